@@ -1,0 +1,251 @@
+//! Boxes (orthotopes) B(c, b) = { c + diag(b) a : |a|_inf <= 1 }.
+
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector};
+
+use crate::check::{finite_vector, length, nonnegative_all, shape};
+use crate::rounding::{containment_tolerance, gamma, UNIT_ROUNDOFF};
+use crate::strip::{tighten_coordinates, Strip};
+use crate::{Error, Parallelotope, Result};
+
+/// Largest dimension for which [`Box::vertices`] and `Parallelotope::vertices` enumerate.
+pub const MAX_VERTEX_DIM: usize = 16;
+
+/// A box (orthotope) B(c, b): centre `c`, half-widths `b >= 0` (zero widths are legal).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Box<D: Dim = nalgebra::Dyn>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    center: OVector<f64, D>,
+    half: OVector<f64, D>,
+}
+
+/// A 2-D box on the stack (the allocation-free fast path of the planar chapters).
+pub type Box2 = Box<nalgebra::U2>;
+
+impl<D: Dim> Box<D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    /// The box `[lower, upper]`. Errors on non-finite bounds, mismatched lengths or lower > upper.
+    pub fn new(lower: OVector<f64, D>, upper: OVector<f64, D>) -> Result<Self> {
+        finite_vector(&lower, "lower")?;
+        finite_vector(&upper, "upper")?;
+        length(upper.len(), lower.len(), "upper")?;
+        if lower.iter().zip(upper.iter()).any(|(l, u)| l > u) {
+            return Err(Error::Negative {
+                what: "upper - lower",
+            });
+        }
+        let center = (&lower + &upper) * 0.5;
+        let mut half = (&upper - &lower) * 0.5;
+        // Round outward: [c - b, c + b] must contain [lower, upper].
+        for i in 0..half.len() {
+            let need = (upper[i] - center[i]).max(center[i] - lower[i]);
+            half[i] = half[i].max(need) + UNIT_ROUNDOFF * (center[i].abs() + half[i]);
+        }
+        Self::check_finite(center, half, "box")
+    }
+
+    /// The box B(center, half_widths). Errors on non-finite input or negative half-widths.
+    pub fn from_center(center: OVector<f64, D>, half_widths: OVector<f64, D>) -> Result<Self> {
+        finite_vector(&center, "center")?;
+        finite_vector(&half_widths, "half_widths")?;
+        length(half_widths.len(), center.len(), "half_widths")?;
+        nonnegative_all(&half_widths, "half_widths")?;
+        Ok(Box {
+            center,
+            half: half_widths,
+        })
+    }
+
+    /// The degenerate box holding the single point `x`.
+    pub fn point(x: OVector<f64, D>) -> Result<Self> {
+        let half = x.map(|_| 0.0f64);
+        Self::from_center(x, half)
+    }
+
+    pub(crate) fn from_parts(center: OVector<f64, D>, half: OVector<f64, D>) -> Self {
+        Box { center, half }
+    }
+
+    fn check_finite(center: OVector<f64, D>, half: OVector<f64, D>, what: &'static str) -> Result<Self> {
+        if center.iter().chain(half.iter()).all(|x| x.is_finite()) {
+            Ok(Box { center, half })
+        } else {
+            Err(Error::Overflow { what })
+        }
+    }
+
+    /// Dimension n.
+    pub fn dim(&self) -> usize {
+        self.center.len()
+    }
+
+    /// Centre c (the nominal estimate).
+    pub fn center(&self) -> &OVector<f64, D> {
+        &self.center
+    }
+
+    /// Half-widths b.
+    pub fn half_widths(&self) -> &OVector<f64, D> {
+        &self.half
+    }
+
+    /// Lower corner c - b.
+    pub fn lower(&self) -> OVector<f64, D> {
+        &self.center - &self.half
+    }
+
+    /// Upper corner c + b.
+    pub fn upper(&self) -> OVector<f64, D> {
+        &self.center + &self.half
+    }
+
+    /// Volume 2^n prod(b) (SPEC 0). May be 0 (degenerate) or overflow to infinity for large n.
+    pub fn volume(&self) -> f64 {
+        self.half.iter().map(|b| 2.0 * b).product()
+    }
+
+    /// Whether `x` is in the box, up to a few ulps of the magnitudes involved.
+    pub fn contains(&self, x: &OVector<f64, D>) -> bool {
+        if x.len() != self.dim() {
+            return false;
+        }
+        let tol = containment_tolerance(1);
+        (0..self.dim()).all(|i| {
+            (x[i] - self.center[i]).abs()
+                <= self.half[i] + tol * (self.half[i] + self.center[i].abs() + x[i].abs())
+        })
+    }
+
+    /// The 2^n vertices (n <= [`MAX_VERTEX_DIM`]), in Gray-code order.
+    pub fn vertices(&self) -> Result<Vec<OVector<f64, D>>> {
+        let t = OMatrix::<f64, D, D>::from_diagonal(&self.half);
+        crate::parallelotope::enumerate_vertices(&self.center, &t)
+    }
+
+    /// This box as the parallelotope P(diag(b), c).
+    pub fn to_parallelotope(&self) -> Parallelotope<D> {
+        Parallelotope::from_box(self)
+    }
+
+    /// Proposition 2.1 (box time update): the smallest box containing
+    /// `A B(c, b) + B u + W B_inf`, where `W = G diag(eps_w)` (n x q).
+    /// Exact: `c' = A c + B u`, `b'_i = sum_j |(A diag b)_ij| + sum_j |W_ij|`, rounded outward.
+    /// Cost O(n (n + p + q)).
+    pub fn time_update<P: Dim, Q: Dim>(
+        &self,
+        a: &OMatrix<f64, D, D>,
+        b: &OMatrix<f64, D, P>,
+        u: &OVector<f64, P>,
+        w: &OMatrix<f64, D, Q>,
+    ) -> Result<Self>
+    where
+        DefaultAllocator: Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
+    {
+        let n = self.dim();
+        shape(a, n, n, "A")?;
+        shape(b, n, u.len(), "B")?;
+        shape(w, n, w.ncols(), "W")?;
+        finite_vector(a, "A")?;
+        finite_vector(b, "B")?;
+        finite_vector(u, "u")?;
+        finite_vector(w, "W")?;
+        let (p, q) = (u.len(), w.ncols());
+        let mut center = self.center.clone_owned();
+        let mut half = self.half.clone_owned();
+        for i in 0..n {
+            let (mut ci, mut mag, mut bi) = (0.0, 0.0, 0.0);
+            for j in 0..n {
+                let t = a[(i, j)] * self.center[j];
+                ci += t;
+                mag += t.abs();
+                bi += (a[(i, j)] * self.half[j]).abs();
+            }
+            for j in 0..p {
+                let t = b[(i, j)] * u[j];
+                ci += t;
+                mag += t.abs();
+            }
+            for j in 0..q {
+                bi += w[(i, j)].abs();
+            }
+            center[i] = ci;
+            half[i] = bi + gamma(n + p + q + 2) * (mag + bi);
+        }
+        Self::check_finite(center, half, "box time update")
+    }
+
+    /// The exact intersection with another box. Empty gives [`Error::Empty`].
+    pub fn intersect(&self, other: &Self) -> Result<Self> {
+        length(other.dim(), self.dim(), "other box")?;
+        let mut lo = self.lower();
+        let mut hi = self.upper();
+        let (olo, ohi) = (other.lower(), other.upper());
+        for i in 0..self.dim() {
+            lo[i] = lo[i].max(olo[i]);
+            hi[i] = hi[i].min(ohi[i]);
+            // Widen by the rounding of lower()/upper() before deciding emptiness.
+            let slack = 2.0 * UNIT_ROUNDOFF * (self.center[i].abs() + self.half[i] + other.center[i].abs() + other.half[i]);
+            if lo[i] > hi[i] + slack {
+                return Err(Error::empty());
+            }
+            lo[i] -= slack;
+            hi[i] += slack;
+            if lo[i] > hi[i] {
+                let m = 0.5 * (lo[i] + hi[i]);
+                lo[i] = m;
+                hi[i] = m;
+            }
+        }
+        Self::new(lo, hi)
+    }
+
+    /// Theorem 2.6, box variant: the minimum box containing `B ∩ S` (orientation kept).
+    /// Exact: each interval is the projection of `B ∩ S` on its axis. Empty gives
+    /// [`Error::Empty`]. Cost O(n), no allocation for fixed dimensions.
+    pub fn intersect_strip(&self, strip: &Strip<D>) -> Result<Self> {
+        let mut out = self.clone();
+        out.intersect_strip_mut(strip)?;
+        Ok(out)
+    }
+
+    /// In-place [`Box::intersect_strip`]; on error the box is unchanged.
+    pub fn intersect_strip_mut(&mut self, strip: &Strip<D>) -> Result<()> {
+        let n = self.dim();
+        length(strip.dim(), n, "strip normal")?;
+        let d = strip.normal();
+        let g = d.component_mul(&self.half);
+        let (dc, mag_c) = crate::strip::dot_with_magnitude(d, &self.center);
+        let delta = dc - strip.value();
+        let mag_g: f64 = g.iter().map(|x| x.abs()).sum();
+        let data_err = gamma(n + 2) * (mag_c + strip.value().abs() + mag_g);
+        let t = tighten_coordinates(&g, delta, strip.half_width(), data_err)?;
+        for i in 0..n {
+            let b = self.half[i];
+            let c = self.center[i] + b * t.mid[i];
+            let h = b * t.half[i];
+            self.center[i] = c;
+            self.half[i] = h + gamma(3) * (c.abs() + h + b);
+        }
+        Ok(())
+    }
+
+    /// Minkowski sum of two boxes (exact: a box).
+    pub fn minkowski_sum(&self, other: &Self) -> Result<Self> {
+        length(other.dim(), self.dim(), "other box")?;
+        let center = &self.center + &other.center;
+        let mut half = &self.half + &other.half;
+        for i in 0..self.dim() {
+            half[i] += gamma(2) * (center[i].abs() + half[i]);
+        }
+        Self::check_finite(center, half, "box sum")
+    }
+
+    /// The image `A B + drift` (exact: a parallelotope P(A diag b, A c + drift)).
+    pub fn linear_map(&self, a: &OMatrix<f64, D, D>, drift: &OVector<f64, D>) -> Result<Parallelotope<D>> {
+        self.to_parallelotope().linear_map(a, drift)
+    }
+}

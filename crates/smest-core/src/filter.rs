@@ -1,0 +1,310 @@
+//! The recursive set-membership filter of SPEC 2: x(k+1) = A x + B u + G w, y = C x + v,
+//! |w_i| <= eps_w_i, |v_i| <= eps_v_i. Prediction (2.20), correction (2.21).
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::check::{finite_vector, length, nonnegative_all, shape};
+use crate::{Box, Error, Parallelotope, Result, Strip};
+
+/// The class R of the filter's sets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SetShape {
+    /// Boxes: Proposition 2.1 and the box variant of Theorem 2.6 (exact per operation).
+    Box,
+    /// Parallelotopes: Theorem 2.5 (Theorem 3.1 in the plane) and Theorem 2.6.
+    Parallelotope,
+}
+
+/// A set held by the filter.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StateSet {
+    /// A box.
+    Box(Box),
+    /// A parallelotope.
+    Parallelotope(Parallelotope),
+}
+
+impl StateSet {
+    /// Dimension n.
+    pub fn dim(&self) -> usize {
+        match self {
+            StateSet::Box(b) => b.dim(),
+            StateSet::Parallelotope(p) => p.dim(),
+        }
+    }
+
+    /// Centre (the nominal estimate).
+    pub fn center(&self) -> &DVector<f64> {
+        match self {
+            StateSet::Box(b) => b.center(),
+            StateSet::Parallelotope(p) => p.center(),
+        }
+    }
+
+    /// Volume.
+    pub fn volume(&self) -> f64 {
+        match self {
+            StateSet::Box(b) => b.volume(),
+            StateSet::Parallelotope(p) => p.volume(),
+        }
+    }
+
+    /// The minimum box containing the set (Lemma 6.1 for parallelotopes).
+    pub fn bounding_box(&self) -> Box {
+        match self {
+            StateSet::Box(b) => b.clone(),
+            StateSet::Parallelotope(p) => p.bounding_box(),
+        }
+    }
+
+    /// Whether the set contains `x` (up to a few ulps).
+    pub fn contains(&self, x: &DVector<f64>) -> bool {
+        match self {
+            StateSet::Box(b) => b.contains(x),
+            StateSet::Parallelotope(p) => p.contains(x),
+        }
+    }
+
+    /// The shape class.
+    pub fn shape(&self) -> SetShape {
+        match self {
+            StateSet::Box(_) => SetShape::Box,
+            StateSet::Parallelotope(_) => SetShape::Parallelotope,
+        }
+    }
+
+    /// This set as a member of `shape`: a box becomes P(diag b, c) (exact); a parallelotope
+    /// becomes its bounding box (Lemma 6.1, the minimum box containing it).
+    pub fn into_shape(self, shape: SetShape) -> StateSet {
+        match (self, shape) {
+            (StateSet::Box(b), SetShape::Parallelotope) => StateSet::Parallelotope(b.to_parallelotope()),
+            (StateSet::Parallelotope(p), SetShape::Box) => StateSet::Box(p.bounding_box()),
+            (s, _) => s,
+        }
+    }
+}
+
+/// The system matrices and noise bounds of one step (they may change from step to step).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearModel {
+    a: DMatrix<f64>,
+    b: DMatrix<f64>,
+    g: DMatrix<f64>,
+    c: DMatrix<f64>,
+    eps_w: DVector<f64>,
+    eps_v: DVector<f64>,
+    /// W = G diag(eps_w), the generators of the process-noise set.
+    w: DMatrix<f64>,
+    /// Rows of C, as strip normals.
+    rows: Vec<DVector<f64>>,
+}
+
+impl LinearModel {
+    /// Validate and build: A n x n, B n x p, G n x q, C m x n, eps_w (q) >= 0, eps_v (m) >= 0,
+    /// all finite. Singular A, zero bounds and p = 0 / m = 0 are legal.
+    pub fn new(
+        a: DMatrix<f64>,
+        b: DMatrix<f64>,
+        g: DMatrix<f64>,
+        c: DMatrix<f64>,
+        eps_w: DVector<f64>,
+        eps_v: DVector<f64>,
+    ) -> Result<Self> {
+        let n = a.nrows();
+        if n == 0 {
+            return Err(Error::Invalid("A must be a non-empty square matrix".into()));
+        }
+        shape(&a, n, n, "A")?;
+        shape(&b, n, b.ncols(), "B")?;
+        shape(&g, n, g.ncols(), "G")?;
+        shape(&c, c.nrows(), n, "C")?;
+        length(eps_w.len(), g.ncols(), "eps_w")?;
+        length(eps_v.len(), c.nrows(), "eps_v")?;
+        for (m, what) in [(&a, "A"), (&b, "B"), (&g, "G"), (&c, "C")] {
+            finite_vector(m, what)?;
+        }
+        finite_vector(&eps_w, "eps_w")?;
+        finite_vector(&eps_v, "eps_v")?;
+        nonnegative_all(&eps_w, "eps_w")?;
+        nonnegative_all(&eps_v, "eps_v")?;
+        let mut w = g.clone();
+        for (j, e) in eps_w.iter().enumerate() {
+            w.column_mut(j).scale_mut(*e);
+        }
+        let rows = (0..c.nrows()).map(|i| c.row(i).transpose()).collect();
+        Ok(LinearModel {
+            a,
+            b,
+            g,
+            c,
+            eps_w,
+            eps_v,
+            w,
+            rows,
+        })
+    }
+
+    /// State dimension n.
+    pub fn state_dim(&self) -> usize {
+        self.a.nrows()
+    }
+    /// Input dimension p.
+    pub fn input_dim(&self) -> usize {
+        self.b.ncols()
+    }
+    /// Measurement dimension m.
+    pub fn output_dim(&self) -> usize {
+        self.c.nrows()
+    }
+    /// A.
+    pub fn a(&self) -> &DMatrix<f64> {
+        &self.a
+    }
+    /// B.
+    pub fn b(&self) -> &DMatrix<f64> {
+        &self.b
+    }
+    /// G.
+    pub fn g(&self) -> &DMatrix<f64> {
+        &self.g
+    }
+    /// C.
+    pub fn c(&self) -> &DMatrix<f64> {
+        &self.c
+    }
+    /// Process-noise bounds eps_w.
+    pub fn eps_w(&self) -> &DVector<f64> {
+        &self.eps_w
+    }
+    /// Measurement-noise bounds eps_v.
+    pub fn eps_v(&self) -> &DVector<f64> {
+        &self.eps_v
+    }
+}
+
+/// The recursive set-membership estimator (2.20)-(2.21) with box or parallelotope sets.
+///
+/// Guarantee: if the true initial state is in the initial set and every noise sample respects
+/// its bound, the true state is in [`LinearSetFilter::set`] after every call. Cost per step
+/// O(n^2 (n + q + m)) for parallelotopes, O(n (n + p + q + m)) for boxes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearSetFilter {
+    model: LinearModel,
+    set: StateSet,
+    passes: usize,
+    step: usize,
+}
+
+impl LinearSetFilter {
+    /// A filter with sets of class `shape`, starting from R{initial} (the initial set converted
+    /// to the class, see [`StateSet::into_shape`]). `passes >= 1` sweeps of the measurement
+    /// strips per update (further passes may tighten parallelotopes).
+    pub fn new(model: LinearModel, initial: StateSet, shape: SetShape, passes: usize) -> Result<Self> {
+        length(initial.dim(), model.state_dim(), "initial set")?;
+        if passes == 0 {
+            return Err(Error::Invalid("passes must be at least 1".into()));
+        }
+        Ok(LinearSetFilter {
+            model,
+            set: initial.into_shape(shape),
+            passes,
+            step: 0,
+        })
+    }
+
+    /// The current guaranteed set.
+    pub fn set(&self) -> &StateSet {
+        &self.set
+    }
+
+    /// The current model.
+    pub fn model(&self) -> &LinearModel {
+        &self.model
+    }
+
+    /// Number of measurement passes per update.
+    pub fn passes(&self) -> usize {
+        self.passes
+    }
+
+    /// Number of completed predictions (the step counter used in error reports).
+    pub fn step_count(&self) -> usize {
+        self.step
+    }
+
+    /// Restore a filter exactly (checkpointing): the model, the set, passes and step counter.
+    pub fn from_parts(model: LinearModel, set: StateSet, passes: usize, step: usize) -> Result<Self> {
+        let shape = set.shape();
+        let mut f = Self::new(model, set, shape, passes)?;
+        f.step = step;
+        Ok(f)
+    }
+
+    /// Replace the model (time-varying systems); the state dimension must not change.
+    pub fn set_model(&mut self, model: LinearModel) -> Result<()> {
+        length(model.state_dim(), self.model.state_dim(), "model state dimension")?;
+        self.model = model;
+        Ok(())
+    }
+
+    /// Prediction (2.20): R(k|k-1) = R{A R + B u + G diag(eps_w) B_inf}.
+    pub fn predict(&mut self, u: &DVector<f64>) -> Result<()> {
+        length(u.len(), self.model.input_dim(), "u")?;
+        let m = &self.model;
+        self.set = match &self.set {
+            StateSet::Box(b) => StateSet::Box(b.time_update(&m.a, &m.b, u, &m.w)?),
+            StateSet::Parallelotope(p) => StateSet::Parallelotope(p.time_update(&m.a, &m.b, u, &m.w)?),
+        };
+        self.step += 1;
+        Ok(())
+    }
+
+    /// Correction (2.21): intersect with the strips |y_i - C_i x| <= eps_v_i one at a time
+    /// (Theorem 2.6), `passes` sweeps. An empty intersection returns [`Error::Empty`] naming the
+    /// measurement and step, and leaves the set as it was before the call.
+    pub fn update(&mut self, y: &DVector<f64>) -> Result<()> {
+        length(y.len(), self.model.output_dim(), "y")?;
+        finite_vector(y, "y")?;
+        let mut work = self.set.clone();
+        for pass in 0..self.passes {
+            let before = work.volume();
+            for (i, row) in self.model.rows.iter().enumerate() {
+                let s = Strip::from_parts(row.clone(), y[i], self.model.eps_v[i]);
+                let r = match &mut work {
+                    StateSet::Box(b) => b.intersect_strip_mut(&s),
+                    StateSet::Parallelotope(p) => p.intersect_strip_mut(&s),
+                };
+                r.map_err(|e| e.at_measurement(i).at_step(self.step))?;
+            }
+            if pass + 1 < self.passes && work.volume() >= before * (1.0 - 1e-9) {
+                break;
+            }
+        }
+        self.set = work;
+        Ok(())
+    }
+
+    /// One step: predict with `u`, then update with `y`.
+    pub fn step(&mut self, u: &DVector<f64>, y: &DVector<f64>) -> Result<()> {
+        self.predict(u)?;
+        self.update(y)
+    }
+
+    /// Run a whole sequence: row k of `inputs` (K x p) and of `outputs` (K x m) drive step k.
+    /// Returns the K sets R(k|k). Stops at the first error (reported with its step).
+    pub fn run(&mut self, inputs: &DMatrix<f64>, outputs: &DMatrix<f64>) -> Result<Vec<StateSet>> {
+        let k = inputs.nrows();
+        shape(inputs, k, self.model.input_dim(), "inputs")?;
+        shape(outputs, k, self.model.output_dim(), "outputs")?;
+        finite_vector(inputs, "inputs")?;
+        finite_vector(outputs, "outputs")?;
+        let mut out = Vec::with_capacity(k);
+        for s in 0..k {
+            let u = inputs.row(s).transpose();
+            let y = outputs.row(s).transpose();
+            self.step(&u, &y)?;
+            out.push(self.set.clone());
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,37 @@
+//! # smest-core
+//!
+//! Guaranteed (set-membership) state estimation under unknown-but-bounded noise: every set this
+//! crate returns contains the true state whenever the noise respects its bounds (see
+//! `SPEC.md`, section 0). Pure Rust on nalgebra; no Python.
+//!
+//! - Sets: [`Box`] (orthotope), [`Parallelotope`], [`Strip`], [`Zonotope`] (parpolygon).
+//! - Kernels: Proposition 2.1 ([`Box::time_update`]), Theorem 2.5 ([`Parallelotope::absorb`],
+//!   [`Zonotope::to_parallelotope`]), Theorem 3.1 ([`sum_parallelograms`]), Theorem 2.6
+//!   ([`Parallelotope::intersect_strip`], [`Box::intersect_strip`]), Lemma 6.1
+//!   ([`Parallelotope::bounding_box`]), Proposition 3.1 ([`Parallelotope::tighten`]).
+//! - The recursive filter (2.20)-(2.21): [`LinearSetFilter`].
+//!
+//! Every type is generic over the nalgebra dimension `D`: `Dyn` for any n, `U2` for the
+//! allocation-free planar fast path ([`Box2`], [`Parallelogram`]).
+//! Floating point: see [`rounding`] for the outward-rounding policy.
+
+mod boxset;
+mod check;
+mod error;
+pub mod filter;
+pub mod lp;
+mod parallelotope;
+mod planar;
+pub mod rounding;
+mod strip;
+mod zonotope;
+
+pub use boxset::{Box, Box2, MAX_VERTEX_DIM};
+pub use error::{Error, Result};
+pub use filter::{LinearModel, LinearSetFilter, SetShape, StateSet};
+pub use parallelotope::{Parallelogram, Parallelotope};
+pub use planar::sum_parallelograms;
+pub use strip::Strip;
+pub use zonotope::Zonotope;
+
+pub use nalgebra;

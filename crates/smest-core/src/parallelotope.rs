@@ -1,0 +1,803 @@
+//! Parallelotopes P(T, c) = { c + T a : |a|_inf <= 1 } and their kernels (SPEC 1.2, 1.4, 1.5).
+//!
+//! The generator form (T, c) is primary: it represents degenerate sets (singular T, e.g. a
+//! start position known exactly) without NaN. The strip form (2.16) — the rows of T^-1 — is
+//! kept alongside whenever T is nonsingular and is updated in O(n^2) by every kernel that
+//! changes T (Theorem 2.5: Sherman–Morrison on one column; Theorem 2.6: row scaling and one row
+//! replaced by the new strip's normal). It is also what absorbs each kernel's rounding error
+//! (see [`crate::rounding`]).
+
+use nalgebra::allocator::Allocator;
+use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OMatrix, OVector};
+
+use crate::boxset::MAX_VERTEX_DIM;
+use crate::check::{finite_vector, length, shape};
+use crate::lp::DenseLp;
+use crate::rounding::{containment_tolerance, gamma, UNIT_ROUNDOFF};
+use crate::strip::{dot_with_magnitude, tighten_coordinates, Strip};
+use crate::{Box, Error, Result};
+
+/// A parallelotope P(T, c): centre `c`, square generator matrix `T` (columns = generators).
+#[derive(Debug, Clone)]
+pub struct Parallelotope<D: Dim = nalgebra::Dyn>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    center: OVector<f64, D>,
+    generators: OMatrix<f64, D, D>,
+    /// Rows of T^-1 (the strip form), when T is nonsingular.
+    strips: Option<OMatrix<f64, D, D>>,
+}
+
+/// A parallelogram on the stack (the allocation-free fast path of the planar chapters).
+pub type Parallelogram = Parallelotope<nalgebra::U2>;
+
+impl<D: Dim> PartialEq for Parallelotope<D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    fn eq(&self, other: &Self) -> bool {
+        self.center == other.center && self.generators == other.generators
+    }
+}
+
+/// T^-1 when it exists and is finite.
+pub(crate) fn invert<D: Dim>(t: &OMatrix<f64, D, D>) -> Option<OMatrix<f64, D, D>>
+where
+    DefaultAllocator: Allocator<D, D>,
+{
+    if t.iter().all(|x| *x == 0.0) {
+        return None;
+    }
+    t.clone()
+        .try_inverse()
+        .filter(|inv| inv.iter().all(|x| x.is_finite()))
+}
+
+/// |det T| by Gaussian elimination with partial pivoting (0 for singular T).
+fn abs_det<D: Dim>(t: &OMatrix<f64, D, D>) -> f64
+where
+    DefaultAllocator: Allocator<D, D>,
+{
+    let n = t.nrows();
+    let mut m = t.clone();
+    let mut det = 1.0;
+    for k in 0..n {
+        let (mut p, mut best) = (k, m[(k, k)].abs());
+        for i in k + 1..n {
+            if m[(i, k)].abs() > best {
+                best = m[(i, k)].abs();
+                p = i;
+            }
+        }
+        if best == 0.0 {
+            return 0.0;
+        }
+        m.swap_rows(k, p);
+        let pivot = m[(k, k)];
+        det *= pivot.abs();
+        for i in k + 1..n {
+            let f = m[(i, k)] / pivot;
+            for j in k..n {
+                let v = m[(k, j)];
+                m[(i, j)] -= f * v;
+            }
+        }
+    }
+    det
+}
+
+/// Vertices c + T s, s in {-1, 1}^n, in Gray-code order (n <= MAX_VERTEX_DIM).
+pub(crate) fn enumerate_vertices<D: Dim>(
+    c: &OVector<f64, D>,
+    t: &OMatrix<f64, D, D>,
+) -> Result<Vec<OVector<f64, D>>>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    let n = c.len();
+    if n > MAX_VERTEX_DIM {
+        return Err(Error::Invalid(format!(
+            "vertex enumeration is limited to dimension {MAX_VERTEX_DIM} (2^n vertices); got {n}"
+        )));
+    }
+    let count = 1usize << n;
+    let mut out = Vec::with_capacity(count);
+    for k in 0..count {
+        let gray = k ^ (k >> 1);
+        let mut v = c.clone_owned();
+        for j in 0..n {
+            let s = if gray & (1 << j) != 0 { 1.0 } else { -1.0 };
+            for i in 0..n {
+                v[i] += s * t[(i, j)];
+            }
+        }
+        out.push(v);
+    }
+    Ok(out)
+}
+
+impl<D: Dim> Parallelotope<D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    /// P(generators, center). Errors on non-finite entries or mismatched shapes; a singular
+    /// generator matrix is legal (a degenerate set).
+    pub fn new(center: OVector<f64, D>, generators: OMatrix<f64, D, D>) -> Result<Self> {
+        let n = center.len();
+        finite_vector(&center, "center")?;
+        shape(&generators, n, n, "generators")?;
+        finite_vector(&generators, "generators")?;
+        let strips = invert(&generators);
+        Ok(Parallelotope {
+            center,
+            generators,
+            strips,
+        })
+    }
+
+    /// The box B(c, b) as P(diag(b), c) (exact).
+    pub fn from_box(b: &Box<D>) -> Self {
+        let generators = OMatrix::<f64, D, D>::from_diagonal(b.half_widths());
+        let strips = if b.half_widths().iter().all(|h| *h > 0.0) {
+            Some(OMatrix::<f64, D, D>::from_diagonal(&b.half_widths().map(|h| 1.0 / h)))
+        } else {
+            None
+        };
+        Parallelotope {
+            center: b.center().clone_owned(),
+            generators,
+            strips,
+        }
+    }
+
+    /// Dimension n.
+    pub fn dim(&self) -> usize {
+        self.center.len()
+    }
+
+    /// Centre c (the nominal estimate).
+    pub fn center(&self) -> &OVector<f64, D> {
+        &self.center
+    }
+
+    /// Generator matrix T (columns are generators).
+    pub fn generators(&self) -> &OMatrix<f64, D, D> {
+        &self.generators
+    }
+
+    /// Whether T is singular (the set has zero volume and no strip form).
+    pub fn is_degenerate(&self) -> bool {
+        self.strip_matrix().is_none()
+    }
+
+    fn strip_matrix(&self) -> Option<OMatrix<f64, D, D>> {
+        self.strips.clone().or_else(|| invert(&self.generators))
+    }
+
+    /// The strip form (2.16): rows p_i of T^-1 and s = T^-1 c, so that
+    /// P = { x : |p_i x - s_i| <= 1 }. `None` for a degenerate set.
+    pub fn strip_form(&self) -> Option<(OMatrix<f64, D, D>, OVector<f64, D>)> {
+        self.strip_matrix().map(|p| {
+            let s = &p * &self.center;
+            (p, s)
+        })
+    }
+
+    /// Volume 2^n |det T| (SPEC 0). 0 for degenerate sets; may overflow for large n.
+    pub fn volume(&self) -> f64 {
+        2f64.powi(self.dim() as i32) * abs_det(&self.generators)
+    }
+
+    /// Lemma 6.1: the minimum box containing P(T, c) is B(c, d) with `d_i = sum_j |T_ij|`
+    /// (exact, rounded outward). Cost O(n^2).
+    pub fn bounding_box(&self) -> Box<D> {
+        let n = self.dim();
+        let mut half = self.center.map(|_| 0.0f64);
+        for i in 0..n {
+            let s: f64 = (0..n).map(|j| self.generators[(i, j)].abs()).sum();
+            half[i] = s * (1.0 + gamma(n + 1));
+        }
+        // Finite inputs give finite sums unless they overflow; saturate to keep the box valid.
+        let half = half.map(|h| if h.is_finite() { h } else { f64::MAX });
+        Box::from_parts(self.center.clone_owned(), half)
+    }
+
+    /// Whether `x` belongs to P, up to a few ulps. Nonsingular T: the coordinates
+    /// a = T^-1 (x - c) with one step of iterative refinement, |a|_inf <= 1 + tol. Degenerate T:
+    /// an LP decides whether x - c = T a has a solution with |a|_inf <= 1.
+    pub fn contains(&self, x: &OVector<f64, D>) -> bool {
+        let n = self.dim();
+        if x.len() != n || x.iter().any(|v| !v.is_finite()) {
+            return false;
+        }
+        let d = x - &self.center;
+        match self.strip_matrix() {
+            Some(p) => {
+                let mut a = &p * &d;
+                let r = &d - &self.generators * &a;
+                a += &p * r;
+                let tol = containment_tolerance(n);
+                a.iter().all(|ai| ai.abs() <= 1.0 + tol)
+            }
+            None => self.contains_degenerate(&d),
+        }
+    }
+
+    fn contains_degenerate(&self, d: &OVector<f64, D>) -> bool {
+        // minimize s  s.t.  |T a - d|_inf <= s, |a|_inf <= 1  (variables a_1..a_n, s)
+        let n = self.dim();
+        let mut lp = DenseLp::new(n + 1);
+        lp.objective[n] = 1.0;
+        for i in 0..n {
+            let mut row: Vec<f64> = (0..n).map(|j| self.generators[(i, j)]).collect();
+            row.push(-1.0);
+            lp.inequalities.push((row.clone(), d[i]));
+            let neg: Vec<f64> = row[..n].iter().map(|v| -v).chain(std::iter::once(-1.0)).collect();
+            lp.inequalities.push((neg, -d[i]));
+            let mut bound = vec![0.0; n + 1];
+            bound[i] = 1.0;
+            lp.inequalities.push((bound.clone(), 1.0));
+            bound[i] = -1.0;
+            lp.inequalities.push((bound, 1.0));
+        }
+        let scale = 1.0
+            + d.amax()
+            + self.generators.amax()
+            + self.center.amax();
+        match lp.solve() {
+            Ok(sol) => sol.objective <= 1e-9 * scale,
+            Err(_) => false,
+        }
+    }
+
+    /// The 2^n vertices c + T s (n <= 16), in Gray-code order.
+    pub fn vertices(&self) -> Result<Vec<OVector<f64, D>>> {
+        enumerate_vertices(&self.center, &self.generators)
+    }
+
+    /// The image A P + drift = P(A T, A c + drift) (exact, rounded outward). Cost O(n^3)
+    /// (the strip form of the image is recomputed).
+    pub fn linear_map(&self, a: &OMatrix<f64, D, D>, drift: &OVector<f64, D>) -> Result<Self> {
+        let n = self.dim();
+        shape(a, n, n, "A")?;
+        length(drift.len(), n, "drift")?;
+        finite_vector(a, "A")?;
+        finite_vector(drift, "drift")?;
+        let MappedParallelotope { set: mut out, err } = self.mapped(a, drift, None);
+        out.strips = invert(&out.generators);
+        out.finish(err)
+    }
+
+    /// A P + B-term, accumulating the rounding bound into `self`'s scratch error.
+    fn mapped(&self, a: &OMatrix<f64, D, D>, drift: &OVector<f64, D>, drift_mag: Option<&OVector<f64, D>>) -> MappedParallelotope<D> {
+        let n = self.dim();
+        let generators = a * &self.generators;
+        let center = a * &self.center + drift;
+        let mut err = self.center.map(|_| 0.0f64);
+        for i in 0..n {
+            let (mut mc, mut mt) = (drift[i].abs(), 0.0);
+            if let Some(m) = drift_mag {
+                mc += m[i];
+            }
+            for j in 0..n {
+                mc += (a[(i, j)] * self.center[j]).abs();
+                for k in 0..n {
+                    mt += (a[(i, k)] * self.generators[(k, j)]).abs();
+                }
+            }
+            err[i] = gamma(n + 2) * (mc + mt);
+        }
+        MappedParallelotope {
+            set: Parallelotope {
+                center,
+                generators,
+                strips: None,
+            },
+            err,
+        }
+    }
+
+    /// Time update (2.20): P{A P + B u + W B_inf}, W = G diag(eps_w) (n x q). The image
+    /// P(A T, A c + B u) absorbs the columns of W one at a time by Theorem 2.5 (O(n^2) each,
+    /// plus one O(n^3) inversion); for n = 2 with q <= 2 the optimal Theorem 3.1 is used.
+    /// Always contains the exact sum (outward rounding included).
+    pub fn time_update<P: Dim, Q: Dim>(
+        &self,
+        a: &OMatrix<f64, D, D>,
+        b: &OMatrix<f64, D, P>,
+        u: &OVector<f64, P>,
+        w: &OMatrix<f64, D, Q>,
+    ) -> Result<Self>
+    where
+        DefaultAllocator: Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
+    {
+        let n = self.dim();
+        shape(a, n, n, "A")?;
+        shape(b, n, u.len(), "B")?;
+        shape(w, n, w.ncols(), "W")?;
+        finite_vector(a, "A")?;
+        finite_vector(b, "B")?;
+        finite_vector(u, "u")?;
+        finite_vector(w, "W")?;
+        let bu = b * u;
+        let mut bu_mag = self.center.map(|_| 0.0f64);
+        for i in 0..n {
+            bu_mag[i] = (0..u.len()).map(|j| (b[(i, j)] * u[j]).abs()).sum::<f64>() * gamma(u.len() + 1);
+        }
+        let MappedParallelotope { set: mut out, mut err } = self.mapped(a, &bu, Some(&bu_mag));
+        if n == 2 && w.ncols() <= 2 {
+            let mut w2 = self.generators.map(|_| 0.0f64);
+            for j in 0..w.ncols() {
+                for i in 0..2 {
+                    w2[(i, j)] = w[(i, j)];
+                }
+            }
+            let (t, e) = crate::planar::sum_generators(&out.generators, &w2);
+            out.generators = t;
+            for i in 0..2 {
+                err[i] += e[i];
+            }
+            out.strips = invert(&out.generators);
+        } else {
+            out.strips = invert(&out.generators);
+            for k in 0..w.ncols() {
+                let col = w.column(k).clone_owned();
+                out.absorb_column(&col, &mut err);
+            }
+        }
+        out.finish(err)
+    }
+
+    /// Theorem 2.5 for one segment: the minimum-volume parallelotope, among those built from
+    /// n of the n+1 generator directions, containing P(T, c) + seg(t). Cost O(n^2) with a
+    /// strip form; degenerate T is handled by filling a zero column or freeing a dependent one.
+    pub fn absorb(&self, t: &OVector<f64, D>) -> Result<Self> {
+        length(t.len(), self.dim(), "segment")?;
+        finite_vector(t, "segment")?;
+        let mut out = self.clone();
+        let mut err = self.center.map(|_| 0.0f64);
+        out.absorb_column(t, &mut err);
+        out.finish(err)
+    }
+
+    fn absorb_column(&mut self, t: &OVector<f64, D>, err: &mut OVector<f64, D>) {
+        let n = self.dim();
+        if t.iter().all(|x| *x == 0.0) {
+            return;
+        }
+        if let Some(p) = self.strips.as_ref() {
+            let h = p * t;
+            let th = &self.generators * &h;
+            let mut reliable = true;
+            let mut res = self.center.map(|_| 0.0f64);
+            for i in 0..n {
+                let mag: f64 = (0..n).map(|j| (self.generators[(i, j)] * h[j]).abs()).sum::<f64>() + t[i].abs();
+                let r = (t[i] - th[i]).abs();
+                res[i] = r + gamma(n + 2) * mag;
+                if r > 1e-8 * mag {
+                    reliable = false;
+                }
+            }
+            if reliable {
+                *err += res;
+                self.apply_theorem_2_5(&h, t, err);
+                return;
+            }
+        }
+        self.absorb_degenerate(t, err);
+    }
+
+    /// Theorem 2.5 with the coordinates h of t in the basis T (t = T h up to the residual
+    /// already accounted in `err`).
+    fn apply_theorem_2_5(&mut self, h: &OVector<f64, D>, t: &OVector<f64, D>, err: &mut OVector<f64, D>) {
+        let n = self.dim();
+        let mut star = None;
+        let mut best = 1.0;
+        for i in 0..n {
+            if h[i].abs() > best {
+                best = h[i].abs();
+                star = Some(i);
+            }
+        }
+        match star {
+            None => {
+                for j in 0..n {
+                    let r = 1.0 + h[j].abs();
+                    self.generators.column_mut(j).scale_mut(r);
+                    if let Some(p) = self.strips.as_mut() {
+                        p.row_mut(j).scale_mut(1.0 / r);
+                    }
+                }
+            }
+            Some(k) => {
+                let hs = h[k];
+                let rk = 1.0 + 1.0 / hs.abs();
+                for j in 0..n {
+                    if j != k {
+                        let r = 1.0 + h[j].abs() / hs.abs();
+                        self.generators.column_mut(j).scale_mut(r);
+                    }
+                }
+                for i in 0..n {
+                    self.generators[(i, k)] = rk * t[i];
+                }
+                if let Some(p) = self.strips.as_mut() {
+                    let pk: OVector<f64, D> = p.row(k).transpose();
+                    for j in 0..n {
+                        if j != k {
+                            let f = h[j] / hs;
+                            let r = 1.0 + h[j].abs() / hs.abs();
+                            for l in 0..n {
+                                p[(j, l)] = (p[(j, l)] - f * pk[l]) / r;
+                            }
+                        }
+                    }
+                    for l in 0..n {
+                        p[(k, l)] = pk[l] / (hs * rk);
+                    }
+                }
+            }
+        }
+        for i in 0..n {
+            let s: f64 = (0..n).map(|j| self.generators[(i, j)].abs()).sum();
+            err[i] += gamma(4) * s;
+        }
+    }
+
+    /// Theorem 2.5 when T is singular or too ill-conditioned for its strip form.
+    fn absorb_degenerate(&mut self, t: &OVector<f64, D>, err: &mut OVector<f64, D>) {
+        let n = self.dim();
+        if let Some(k) = (0..n).find(|&k| (0..n).all(|i| self.generators[(i, k)] == 0.0)) {
+            // An empty slot: P + seg(t) is exactly the parallelotope with t in that slot.
+            for i in 0..n {
+                self.generators[(i, k)] = t[i];
+            }
+            self.strips = invert(&self.generators);
+            return;
+        }
+        let tm = DMatrix::from_iterator(n, n, self.generators.iter().cloned());
+        let tv = DVector::from_iterator(n, t.iter().cloned());
+        let svd = tm.clone().svd(true, true);
+        let smax = svd.singular_values.max();
+        let tol = 1e-12 * smax * n as f64;
+        let in_range = svd
+            .solve(&tv, tol)
+            .ok()
+            .filter(|h| (&tv - &tm * h).amax() <= 1e-10 * (tv.amax() + smax * h.amax()));
+        if let Some(hd) = in_range {
+            let mut h = self.center.map(|_| 0.0f64);
+            for i in 0..n {
+                h[i] = hd[i];
+            }
+            let res = &tv - &tm * &hd;
+            for i in 0..n {
+                err[i] += res[i].abs() + gamma(n + 2) * (tv[i].abs() + smax * hd.amax());
+            }
+            self.strips = None;
+            self.apply_theorem_2_5(&h, t, err);
+            self.strips = invert(&self.generators);
+            return;
+        }
+        // t leaves the span of T: free the slot of a dependent column (T z = 0), enclosing
+        // its segment in the others (factors 1 + |z_j|), and put t there.
+        let (imin, _) = svd
+            .singular_values
+            .iter()
+            .enumerate()
+            .fold((0, f64::INFINITY), |acc, (i, s)| if *s < acc.1 { (i, *s) } else { acc });
+        let vt = match svd.v_t.as_ref() {
+            Some(v) => v,
+            None => return,
+        };
+        let mut z: Vec<f64> = (0..n).map(|j| vt[(imin, j)]).collect();
+        let (k, zk) = z
+            .iter()
+            .enumerate()
+            .fold((0, 0.0f64), |acc, (i, v)| if v.abs() > acc.1.abs() { (i, *v) } else { acc });
+        for v in z.iter_mut() {
+            *v /= zk;
+        }
+        for i in 0..n {
+            let resid: f64 = (0..n).map(|j| self.generators[(i, j)] * z[j]).sum::<f64>();
+            err[i] += resid.abs() + gamma(n + 2) * (0..n).map(|j| (self.generators[(i, j)] * z[j]).abs()).sum::<f64>();
+        }
+        for j in 0..n {
+            if j != k {
+                self.generators.column_mut(j).scale_mut(1.0 + z[j].abs());
+            }
+        }
+        for i in 0..n {
+            self.generators[(i, k)] = t[i];
+        }
+        self.strips = invert(&self.generators);
+    }
+
+    fn finish(mut self, err: OVector<f64, D>) -> Result<Self> {
+        self.absorb_rounding(&err)?;
+        Ok(self)
+    }
+
+    /// Absorb the x-space rounding bound `err` (a box B(0, err)) exactly into the generators
+    /// through the strip form, and check the result is finite.
+    fn absorb_rounding(&mut self, err: &OVector<f64, D>) -> Result<()> {
+        let n = self.dim();
+        match self.strips.as_mut() {
+            Some(p) => {
+                for i in 0..n {
+                    let v: f64 = (0..n).map(|j| (p[(i, j)] * err[j]).abs()).sum();
+                    let s = 1.0 + 2.0 * v + 4.0 * UNIT_ROUNDOFF;
+                    self.generators.column_mut(i).scale_mut(s);
+                    p.row_mut(i).scale_mut(1.0 / s);
+                }
+            }
+            None => {
+                // No strip form: only the relative margin (see crate::rounding).
+                self.generators.scale_mut(1.0 + gamma(4 * n + 4));
+            }
+        }
+        if self.center.iter().chain(self.generators.iter()).all(|v| v.is_finite()) {
+            if let Some(p) = &self.strips {
+                if p.iter().any(|v| !v.is_finite()) {
+                    self.strips = None;
+                }
+            }
+            Ok(())
+        } else {
+            Err(Error::Overflow {
+                what: "parallelotope",
+            })
+        }
+    }
+
+    /// Theorem 2.6: the minimum-volume parallelotope, among the n+1 made of n of the strips of
+    /// P and the new strip (all tightened to P ∩ S), containing P ∩ S. Empty gives
+    /// [`Error::Empty`]. Works in generator coordinates, so degenerate P and zero-width
+    /// strips are handled. Cost O(n^2).
+    pub fn intersect_strip(&self, strip: &Strip<D>) -> Result<Self> {
+        let mut out = self.clone();
+        out.intersect_strip_mut(strip)?;
+        Ok(out)
+    }
+
+    /// In-place [`Parallelotope::intersect_strip`]; on [`Error::Empty`] the set is unchanged.
+    pub fn intersect_strip_mut(&mut self, strip: &Strip<D>) -> Result<()> {
+        let n = self.dim();
+        length(strip.dim(), n, "strip normal")?;
+        let d = strip.normal();
+        let mut g = self.center.map(|_| 0.0f64);
+        let mut mag_g = 0.0;
+        for i in 0..n {
+            let mut s = 0.0;
+            for k in 0..n {
+                let v = d[k] * self.generators[(k, i)];
+                s += v;
+                mag_g += v.abs();
+            }
+            g[i] = s;
+        }
+        let (dc, mag_c) = dot_with_magnitude(d, &self.center);
+        let delta = dc - strip.value();
+        let data_err = gamma(n + 2) * (mag_c + strip.value().abs() + mag_g);
+        let tt = tighten_coordinates(&g, delta, strip.half_width(), data_err)?;
+
+        let mut star = None;
+        let mut best = tt.h_half;
+        for i in 0..n {
+            let s = g[i].abs() * tt.half[i];
+            if s > best {
+                best = s;
+                star = Some(i);
+            }
+        }
+        let mut a0 = tt.mid.clone();
+        let mut err = self.center.map(|_| 0.0f64);
+        let tk = star.map(|k| self.generators.column(k).clone_owned());
+        if let Some(k) = star {
+            let gk = g[k];
+            let mut s = tt.h_mid;
+            let mut mag = tt.h_mid.abs();
+            for j in 0..n {
+                if j != k {
+                    s -= g[j] * tt.mid[j];
+                    mag += (g[j] * tt.mid[j]).abs();
+                }
+            }
+            a0[k] = s / gk;
+            let col = tk.as_ref().map(|c| c.map(|v| v.abs() * gamma(n + 3) * mag / gk.abs()));
+            if let Some(c) = col {
+                err += c;
+            }
+        }
+        // Centre c' = c + T a0.
+        for i in 0..n {
+            let (mut s, mut mag) = (self.center[i], self.center[i].abs());
+            for j in 0..n {
+                let v = self.generators[(i, j)] * a0[j];
+                s += v;
+                mag += v.abs();
+            }
+            self.center[i] = s;
+            err[i] += gamma(n + 2) * mag;
+        }
+        match (star, tk) {
+            (Some(k), Some(tk)) => {
+                let gk = g[k];
+                for j in 0..n {
+                    if j == k {
+                        continue;
+                    }
+                    let f = g[j] / gk;
+                    let w = tt.half[j];
+                    for i in 0..n {
+                        let v = w * (self.generators[(i, j)] - f * tk[i]);
+                        err[i] += gamma(4) * w * (self.generators[(i, j)].abs() + (f * tk[i]).abs());
+                        self.generators[(i, j)] = v;
+                    }
+                }
+                let fk = tt.h_half / gk;
+                for i in 0..n {
+                    self.generators[(i, k)] = fk * tk[i];
+                    err[i] += gamma(2) * (fk * tk[i]).abs();
+                }
+                let keep = tt.h_half > 0.0 && (0..n).all(|j| j == k || tt.half[j] > 0.0);
+                match (keep, self.strips.as_mut()) {
+                    (true, Some(p)) => {
+                        for j in 0..n {
+                            if j != k {
+                                p.row_mut(j).scale_mut(1.0 / tt.half[j]);
+                            }
+                        }
+                        for l in 0..n {
+                            p[(k, l)] = d[l] / tt.h_half;
+                        }
+                    }
+                    _ => self.strips = None,
+                }
+            }
+            _ => {
+                for j in 0..n {
+                    let w = tt.half[j];
+                    self.generators.column_mut(j).scale_mut(w);
+                }
+                for i in 0..n {
+                    let s: f64 = (0..n).map(|j| self.generators[(i, j)].abs()).sum();
+                    err[i] += UNIT_ROUNDOFF * s;
+                }
+                let keep = tt.half.iter().all(|w| *w > 0.0);
+                match (keep, self.strips.as_mut()) {
+                    (true, Some(p)) => {
+                        for j in 0..n {
+                            p.row_mut(j).scale_mut(1.0 / tt.half[j]);
+                        }
+                    }
+                    _ => self.strips = None,
+                }
+            }
+        }
+        self.absorb_rounding(&err)
+    }
+
+    /// The strips of another parallelotope that contain it: the rows of its T^-1 when it is
+    /// nonsingular (exactly its faces), or its left singular directions when it is degenerate
+    /// (zero width across its collapsed directions). Widths are computed from the directions
+    /// used, so the strips contain the set whatever the rounding of the inverse.
+    pub fn enclosing_strips(&self) -> Vec<Strip<D>> {
+        let n = self.dim();
+        let dirs: Vec<OVector<f64, D>> = match self.strip_matrix() {
+            Some(p) => (0..n).map(|i| p.row(i).transpose().clone_owned()).collect(),
+            None => {
+                let tm = DMatrix::from_iterator(n, n, self.generators.iter().cloned());
+                let svd = tm.svd(true, false);
+                match svd.u {
+                    Some(u) => (0..n)
+                        .map(|k| {
+                            let mut v = self.center.map(|_| 0.0f64);
+                            for i in 0..n {
+                                v[i] = u[(i, k)];
+                            }
+                            v
+                        })
+                        .collect(),
+                    None => Vec::new(),
+                }
+            }
+        };
+        dirs.into_iter()
+            .filter_map(|p| {
+                let mut width = 0.0;
+                for j in 0..n {
+                    let (v, m) = dot_with_magnitude(&p, &self.generators.column(j).clone_owned());
+                    width += v.abs() + gamma(n + 1) * m;
+                }
+                let (value, mag) = dot_with_magnitude(&p, &self.center);
+                let width = width * (1.0 + gamma(n + 2)) + gamma(n + 2) * mag;
+                Strip::new(p, value, width).ok()
+            })
+            .collect()
+    }
+
+    /// Parallelotope ∩ parallelotope: intersect with the other's n strips, one at a time, by
+    /// Theorem 2.6 (contains the intersection; O(n^3)). Empty gives [`Error::Empty`] with the
+    /// index of the strip that emptied it.
+    pub fn intersect(&self, other: &Self) -> Result<Self> {
+        length(other.dim(), self.dim(), "other parallelotope")?;
+        let mut out = self.clone();
+        for (i, s) in other.enclosing_strips().iter().enumerate() {
+            out.intersect_strip_mut(s).map_err(|e| e.at_measurement(i))?;
+        }
+        Ok(out)
+    }
+
+    /// Proposition 3.1 (fixed-shape tightening P_T{X}, (3.22)): keep the strip directions of P
+    /// and shrink each strip to the range of the points X. Contains X; the minimum among
+    /// parallelotopes with P's directions. Errors: no points (empty), degenerate P (its
+    /// directions are undefined: [`Error::Singular`]). Cost O(k n^2).
+    pub fn tighten(&self, points: &[OVector<f64, D>]) -> Result<Self> {
+        let n = self.dim();
+        if points.is_empty() {
+            return Err(Error::empty());
+        }
+        let p = self.strip_matrix().ok_or(Error::Singular {
+            what: "parallelotope shape (generators)",
+        })?;
+        let mut lo = self.center.map(|_| f64::INFINITY);
+        let mut hi = self.center.map(|_| f64::NEG_INFINITY);
+        let mut err = self.center.map(|_| 0.0f64);
+        for q in points {
+            length(q.len(), n, "point")?;
+            finite_vector(q, "points")?;
+            let dq = q - &self.center;
+            let a = &p * &dq;
+            let r = &dq - &self.generators * &a;
+            for i in 0..n {
+                lo[i] = lo[i].min(a[i]);
+                hi[i] = hi[i].max(a[i]);
+                let mag: f64 = (0..n).map(|j| (self.generators[(i, j)] * a[j]).abs()).sum::<f64>() + dq[i].abs();
+                err[i] = err[i].max(r[i].abs() + gamma(n + 2) * (mag + q[i].abs() + self.center[i].abs()));
+            }
+        }
+        let mut out = self.clone();
+        let mut mid = lo.clone();
+        for i in 0..n {
+            mid[i] = 0.5 * (lo[i] + hi[i]);
+            let w = 0.5 * (hi[i] - lo[i]);
+            let w = w + 2.0 * UNIT_ROUNDOFF * (w + mid[i].abs());
+            out.generators.column_mut(i).scale_mut(w);
+            lo[i] = w;
+        }
+        out.center = &self.center + &self.generators * &mid;
+        for i in 0..n {
+            let mag: f64 = (0..n).map(|j| (self.generators[(i, j)] * mid[j]).abs()).sum::<f64>() + self.center[i].abs();
+            err[i] += gamma(n + 3) * mag;
+        }
+        out.strips = if lo.iter().all(|w| *w > 0.0) {
+            let mut q = p;
+            for i in 0..n {
+                q.row_mut(i).scale_mut(1.0 / lo[i]);
+            }
+            Some(q)
+        } else {
+            None
+        };
+        out.finish(err)
+    }
+
+    /// Minkowski sum P + Q: Theorem 3.1 (optimal) in the plane, otherwise Q's generators
+    /// absorbed one at a time by Theorem 2.5. Contains the exact sum.
+    pub fn minkowski_sum(&self, other: &Self) -> Result<Self> {
+        let n = self.dim();
+        length(other.dim(), n, "other parallelotope")?;
+        let id = OMatrix::<f64, D, D>::identity_generic(self.center.shape_generic().0, self.center.shape_generic().0);
+        let u = other.center.clone_owned();
+        self.time_update(&id, &id, &u, &other.generators)
+    }
+}
+
+struct MappedParallelotope<D: Dim>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    set: Parallelotope<D>,
+    err: OVector<f64, D>,
+}

@@ -1,0 +1,91 @@
+//! Theorem 3.1: the minimum-area parallelogram containing the sum of two parallelograms.
+
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OMatrix};
+
+use crate::rounding::gamma;
+use crate::{Error, Parallelotope, Result};
+
+fn det2(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+
+/// Theorem 3.1 on generator matrices (both 2 x 2): the generators of the minimum-area
+/// parallelogram containing P(T1, 0) + P(T2, 0), and a bound on the x-space rounding error of
+/// the result (to be absorbed by the caller). Uses the normalisation eta_ij = |det[t_i t_j]|,
+/// which also covers singular T1; collinear generators give a degenerate (segment) result.
+pub(crate) fn sum_generators<D: Dim>(t1: &OMatrix<f64, D, D>, t2: &OMatrix<f64, D, D>) -> (OMatrix<f64, D, D>, [f64; 2])
+where
+    DefaultAllocator: Allocator<D, D>,
+{
+    let t = [
+        [t1[(0, 0)], t1[(1, 0)]],
+        [t1[(0, 1)], t1[(1, 1)]],
+        [t2[(0, 0)], t2[(1, 0)]],
+        [t2[(0, 1)], t2[(1, 1)]],
+    ];
+    let mut eta = [[0.0f64; 4]; 4];
+    for i in 0..4 {
+        for j in 0..4 {
+            eta[i][j] = det2(t[i], t[j]).abs();
+        }
+    }
+    let alpha: Vec<f64> = (0..4).map(|i| (0..4).filter(|&k| k != i).map(|k| eta[i][k]).sum()).collect();
+    let mut best: Option<(usize, usize, f64)> = None;
+    for i in 0..4 {
+        for j in i + 1..4 {
+            if eta[i][j] > 0.0 {
+                let nu = alpha[i] * alpha[j] / eta[i][j];
+                if best.is_none_or(|b| nu < b.2) {
+                    best = Some((i, j, nu));
+                }
+            }
+        }
+    }
+    let mut out = t1.clone_owned();
+    match best {
+        Some((i, j, _)) => {
+            let e = eta[i][j];
+            for r in 0..2 {
+                out[(r, 0)] = alpha[j] * t[i][r] / e;
+                out[(r, 1)] = alpha[i] * t[j][r] / e;
+            }
+        }
+        None => {
+            // All generators collinear (or zero): the sum is a segment along the longest one.
+            let (k, len) = (0..4)
+                .map(|k| (k, t[k][0].hypot(t[k][1])))
+                .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+            let total: f64 = if len > 0.0 {
+                (0..4).map(|m| (t[m][0] * t[k][0] + t[m][1] * t[k][1]).abs() / len).sum()
+            } else {
+                0.0
+            };
+            for r in 0..2 {
+                out[(r, 0)] = if len > 0.0 { t[k][r] / len * total } else { 0.0 };
+                out[(r, 1)] = 0.0;
+            }
+        }
+    }
+    let mut err = [0.0; 2];
+    for (r, e) in err.iter_mut().enumerate() {
+        *e = gamma(24) * (out[(r, 0)].abs() + out[(r, 1)].abs());
+    }
+    (out, err)
+}
+
+/// Theorem 3.1: P{P(T1, c1) + P(T2, c2)}, the exact minimum-area parallelogram containing the
+/// sum (never worse than two Theorem 2.5 steps). Both sets must be 2-D. Cost O(1).
+pub fn sum_parallelograms<D: Dim>(p1: &Parallelotope<D>, p2: &Parallelotope<D>) -> Result<Parallelotope<D>>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<D> + Allocator<D, D>,
+{
+    if p1.dim() != 2 || p2.dim() != 2 {
+        return Err(Error::Dimension {
+            what: "parallelograms (Theorem 3.1)",
+            expected: "dimension 2".into(),
+            got: format!("dimensions {} and {}", p1.dim(), p2.dim()),
+        });
+    }
+    p1.minkowski_sum(p2)
+}

@@ -1,0 +1,31 @@
+//! Outward-rounding policy: every computed set contains the exact result of the operation.
+//!
+//! Each kernel bounds its own floating-point error a priori with Higham's
+//! `gamma_k = k u / (1 - k u)` (u = 2^-53, the unit roundoff) applied to the magnitudes that
+//! enter a sum (e.g. `|A| |c| + |B| |u|` for a centre, `sum_j |T_ij|` for a width):
+//! - boxes add that bound to their half-widths (rigorous for every box kernel);
+//! - parallelotopes accumulate the bound as a vector `e` (x-space) and absorb `B(0, e)` exactly
+//!   into the generators using the strip form: column `i` is scaled by `1 + 2 (|T^-1| e)_i`
+//!   (see [`crate::Parallelotope`]); coordinate intervals computed in the generator coordinates
+//!   (Theorem 2.6) are widened by the error bound of the data they are computed from.
+//!
+//! The margins are a few ulps of the magnitudes involved, so the soundness tests check
+//! containment with a tolerance of a few ulps only. Degenerate parallelotopes (singular `T`) have
+//! no strip form; they receive the coordinate-space margins but no x-space absorption, which is
+//! exact for their collapsed directions only up to rounding of their centre.
+
+/// Unit roundoff of f64 (2^-53).
+pub const UNIT_ROUNDOFF: f64 = f64::EPSILON / 2.0;
+
+/// Higham's `gamma_k = k u / (1 - k u)`: bounds the relative error of a k-term dot product.
+#[inline]
+pub fn gamma(k: usize) -> f64 {
+    let ku = k as f64 * UNIT_ROUNDOFF;
+    ku / (1.0 - ku)
+}
+
+/// Tolerance (in the unit of the set's own coordinates) used by `contains`: a few ulps.
+#[inline]
+pub fn containment_tolerance(n: usize) -> f64 {
+    gamma(4 * n + 8)
+}

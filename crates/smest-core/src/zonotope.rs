@@ -1,0 +1,185 @@
+//! Parpolygons / zonotopes Z(G, c) = { c + G a : |a|_inf <= 1 }, G is n x m.
+
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, Dyn, OMatrix, OVector};
+
+use crate::check::{finite_vector, length};
+use crate::lp::DenseLp;
+use crate::rounding::{containment_tolerance, gamma};
+use crate::{Box, Error, Parallelotope, Result};
+
+/// A zonotope (parpolygon in the plane): centre `c`, generators the m columns of `G`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Zonotope<D: Dim = Dyn>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, Dyn>,
+{
+    center: OVector<f64, D>,
+    generators: OMatrix<f64, D, Dyn>,
+}
+
+/// Largest number of n-subsets of generators summed by [`Zonotope::volume`].
+pub const MAX_VOLUME_SUBSETS: usize = 1_000_000;
+
+impl<D: Dim> Zonotope<D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, Dyn> + Allocator<D, D>,
+{
+    /// Z(G, c). Errors on non-finite entries or mismatched shapes; m = 0 is a point.
+    pub fn new(center: OVector<f64, D>, generators: OMatrix<f64, D, Dyn>) -> Result<Self> {
+        finite_vector(&center, "center")?;
+        finite_vector(&generators, "generators")?;
+        length(generators.nrows(), center.len(), "generators (rows)")?;
+        Ok(Zonotope { center, generators })
+    }
+
+    /// Dimension n.
+    pub fn dim(&self) -> usize {
+        self.center.len()
+    }
+
+    /// Centre c.
+    pub fn center(&self) -> &OVector<f64, D> {
+        &self.center
+    }
+
+    /// Generators G (n x m).
+    pub fn generators(&self) -> &OMatrix<f64, D, Dyn> {
+        &self.generators
+    }
+
+    /// The minimum box containing Z: B(c, d), `d_i = sum_j |G_ij|` (exact, rounded outward).
+    pub fn bounding_box(&self) -> Box<D> {
+        let m = self.generators.ncols();
+        let half = self.center.map(|_| 0.0f64);
+        let mut half = half;
+        for i in 0..self.dim() {
+            let s: f64 = (0..m).map(|j| self.generators[(i, j)].abs()).sum();
+            half[i] = (s * (1.0 + gamma(m + 1))).min(f64::MAX);
+        }
+        Box::from_parts(self.center.clone_owned(), half)
+    }
+
+    /// Volume: 2^n sum over n-subsets S of the generators of |det G_S| (exact). Errors when
+    /// there are more than [`MAX_VOLUME_SUBSETS`] subsets.
+    pub fn volume(&self) -> Result<f64> {
+        let (n, m) = (self.dim(), self.generators.ncols());
+        if m < n {
+            return Ok(0.0);
+        }
+        let mut count = 1f64;
+        for k in 0..n {
+            count = count * (m - k) as f64 / (k + 1) as f64;
+        }
+        if count > MAX_VOLUME_SUBSETS as f64 {
+            return Err(Error::Invalid(format!("zonotope volume: {count:.0} generator subsets exceed the limit")));
+        }
+        let mut idx: Vec<usize> = (0..n).collect();
+        let mut total = 0.0;
+        loop {
+            let sub = nalgebra::DMatrix::from_fn(n, n, |i, j| self.generators[(i, idx[j])]);
+            total += sub.determinant().abs();
+            // next combination
+            let mut k = n;
+            loop {
+                if k == 0 {
+                    return Ok(2f64.powi(n as i32) * total);
+                }
+                k -= 1;
+                if idx[k] < m - n + k {
+                    idx[k] += 1;
+                    for l in k + 1..n {
+                        idx[l] = idx[l - 1] + 1;
+                    }
+                    break;
+                }
+            }
+        }
+    }
+
+    /// Whether `x` is in Z (an LP: x - c = G a with |a|_inf <= 1, up to a few ulps).
+    pub fn contains(&self, x: &OVector<f64, D>) -> bool {
+        let (n, m) = (self.dim(), self.generators.ncols());
+        if x.len() != n || x.iter().any(|v| !v.is_finite()) {
+            return false;
+        }
+        let d = x - &self.center;
+        if m == 0 {
+            return d.iter().all(|v| v.abs() <= containment_tolerance(n) * (1.0 + self.center.amax()));
+        }
+        let mut lp = DenseLp::new(m + 1);
+        lp.objective[m] = 1.0;
+        for i in 0..n {
+            let mut row: Vec<f64> = (0..m).map(|j| self.generators[(i, j)]).collect();
+            row.push(-1.0);
+            let neg: Vec<f64> = row[..m].iter().map(|v| -v).chain(std::iter::once(-1.0)).collect();
+            lp.inequalities.push((row, d[i]));
+            lp.inequalities.push((neg, -d[i]));
+        }
+        for j in 0..m {
+            let mut b = vec![0.0; m + 1];
+            b[j] = 1.0;
+            lp.inequalities.push((b.clone(), 1.0));
+            b[j] = -1.0;
+            lp.inequalities.push((b, 1.0));
+        }
+        let scale = 1.0 + d.amax() + self.generators.amax() + self.center.amax();
+        lp.solve().map(|s| s.objective <= 1e-9 * scale).unwrap_or(false)
+    }
+
+    /// Vertices of a 2-D zonotope (a convex polygon with at most 2m vertices), counter-clockwise.
+    pub fn vertices(&self) -> Result<Vec<OVector<f64, D>>> {
+        if self.dim() != 2 {
+            return Err(Error::Invalid("zonotope vertices are available in the plane (n = 2) only".into()));
+        }
+        let m = self.generators.ncols();
+        // Generators pointing to the upper half-plane, sorted by angle.
+        let mut g: Vec<[f64; 2]> = (0..m)
+            .map(|j| [self.generators[(0, j)], self.generators[(1, j)]])
+            .filter(|v| v[0] != 0.0 || v[1] != 0.0)
+            .map(|v| if v[1] < 0.0 || (v[1] == 0.0 && v[0] < 0.0) { [-v[0], -v[1]] } else { v })
+            .collect();
+        g.sort_by(|a, b| a[1].atan2(a[0]).total_cmp(&b[1].atan2(b[0])));
+        let mut p = [self.center[0], self.center[1]];
+        for v in &g {
+            p[0] += v[0];
+            p[1] += v[1];
+        }
+        let mut out = Vec::with_capacity(2 * g.len().max(1));
+        for v in g.iter().chain(g.iter()).take(2 * g.len()).enumerate() {
+            let (k, v) = v;
+            let mut x = self.center.clone_owned();
+            x[0] = p[0];
+            x[1] = p[1];
+            out.push(x);
+            let s = if k < g.len() { -2.0 } else { 2.0 };
+            p[0] += s * v[0];
+            p[1] += s * v[1];
+        }
+        if out.is_empty() {
+            out.push(self.center.clone_owned());
+        }
+        Ok(out)
+    }
+
+    /// Theorem 2.5 applied sequentially (parpolygon -> parallelotope): start from the first n
+    /// generators (a degenerate start is allowed) and absorb the others one at a time.
+    /// Contains Z; O(m n^2). Not the global optimum for m > n + 1 (the SPEC's recursion).
+    pub fn to_parallelotope(&self) -> Result<Parallelotope<D>> {
+        let (n, m) = (self.dim(), self.generators.ncols());
+        let mut t = OMatrix::<f64, D, D>::zeros_generic(self.center.shape_generic().0, self.center.shape_generic().0);
+        for j in 0..m.min(n) {
+            for i in 0..n {
+                t[(i, j)] = self.generators[(i, j)];
+            }
+        }
+        let start = Parallelotope::new(self.center.clone_owned(), t)?;
+        if m <= n {
+            return Ok(start);
+        }
+        let id = OMatrix::<f64, D, D>::identity_generic(self.center.shape_generic().0, self.center.shape_generic().0);
+        let zero = self.center.map(|_| 0.0f64);
+        let rest = self.generators.columns(n, m - n).clone_owned();
+        start.time_update(&id, &id, &zero, &rest)
+    }
+}
