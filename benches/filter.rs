@@ -1,1 +1,266 @@
-fn main() {}
+//! Criterion benches of the recursive set filter (2.20)-(2.21) at n = 12.
+//!
+//! System: x(k+1) = A x + B u + G w, y = C x + v with a stable dense A (rotation blocks scaled
+//! by 0.98, in a random orthonormal basis), p = 4 inputs, G = I (q = 12 noise columns),
+//! m = 12 scalar measurements with C = I or a random dense (orthonormal) C, and bounded noise
+//! |w_i| <= 0.01, |v_i| <= 0.1. The inputs and measurements come from a simulated true
+//! trajectory whose noise respects the bounds, so the guaranteed filter never meets an empty
+//! intersection. `STEPS` steps are pre-generated and cycled through; the filter is re-created
+//! from the initial set whenever the sequence wraps.
+//!
+//! Benches: one `step` (predict + update) per iteration; `predict` and `update` alone (from a
+//! clone of a filter after `WARM` steps); `run` over `RUN` steps (throughput in steps).
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use smest_core::nalgebra::{DMatrix, DVector};
+use smest_core::{Box, LinearModel, LinearSetFilter, SetShape, StateSet};
+
+const N: usize = 12;
+const P: usize = 4;
+const STEPS: usize = 10_000;
+const RUN: usize = 1_000;
+const WARM: usize = 100;
+const EPS_W: f64 = 0.01;
+const EPS_V: f64 = 0.1;
+
+fn uniform(rng: &mut StdRng, eps: f64) -> f64 {
+    rng.random_range(-eps..=eps)
+}
+
+fn random_orthogonal(n: usize, rng: &mut StdRng) -> DMatrix<f64> {
+    DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0))
+        .qr()
+        .q()
+}
+
+/// Rotation-like 2 x 2 blocks scaled by 0.98, expressed in a random orthonormal basis.
+fn stable_matrix(n: usize, rng: &mut StdRng) -> DMatrix<f64> {
+    let mut a = DMatrix::zeros(n, n);
+    let mut i = 0;
+    while i + 1 < n {
+        let th: f64 = rng.random_range(0.05..0.5);
+        let (s, c) = th.sin_cos();
+        a[(i, i)] = 0.98 * c;
+        a[(i, i + 1)] = -0.98 * s;
+        a[(i + 1, i)] = 0.98 * s;
+        a[(i + 1, i + 1)] = 0.98 * c;
+        i += 2;
+    }
+    if i < n {
+        a[(i, i)] = 0.98;
+    }
+    let q = random_orthogonal(n, rng);
+    &q * a * q.transpose()
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Sensor {
+    Identity,
+    Dense,
+}
+
+impl Sensor {
+    fn name(self) -> &'static str {
+        match self {
+            Sensor::Identity => "C_identity",
+            Sensor::Dense => "C_dense",
+        }
+    }
+}
+
+/// A system and a simulated run of it.
+struct Scenario {
+    model: LinearModel,
+    initial: StateSet,
+    inputs: Vec<DVector<f64>>,
+    outputs: Vec<DVector<f64>>,
+}
+
+impl Scenario {
+    fn new(sensor: Sensor, seed: u64) -> Self {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let a = stable_matrix(N, &mut rng);
+        let b = DMatrix::from_fn(N, P, |_, _| 0.1 * rng.random_range(-1.0..1.0));
+        let g = DMatrix::identity(N, N);
+        let c = match sensor {
+            Sensor::Identity => DMatrix::identity(N, N),
+            Sensor::Dense => random_orthogonal(N, &mut rng),
+        };
+        let model = LinearModel::new(
+            a.clone(),
+            b.clone(),
+            g.clone(),
+            c.clone(),
+            DVector::from_element(N, EPS_W),
+            DVector::from_element(N, EPS_V),
+        )
+        .expect("valid model");
+
+        let x0 = DVector::from_fn(N, |_, _| rng.random_range(-1.0..1.0));
+        // The initial box contains x0 (offset centre, half-width 1).
+        let c0 = x0.map(|v| v + 0.5 * rng.random_range(-1.0..1.0));
+        let initial =
+            StateSet::Box(Box::from_center(c0, DVector::from_element(N, 1.0)).expect("valid box"));
+
+        let mut x = x0;
+        let mut inputs = Vec::with_capacity(STEPS);
+        let mut outputs = Vec::with_capacity(STEPS);
+        for k in 0..STEPS {
+            let t = k as f64;
+            let u = DVector::from_fn(P, |j, _| (0.01 * (j + 1) as f64 * t + j as f64).sin());
+            let w = DVector::from_fn(N, |_, _| uniform(&mut rng, EPS_W));
+            x = &a * &x + &b * &u + &g * w;
+            let v = DVector::from_fn(N, |_, _| uniform(&mut rng, EPS_V));
+            let y = &c * &x + v;
+            inputs.push(u);
+            outputs.push(y);
+        }
+        Scenario {
+            model,
+            initial,
+            inputs,
+            outputs,
+        }
+    }
+
+    fn filter(&self, shape: SetShape) -> LinearSetFilter {
+        LinearSetFilter::new(self.model.clone(), self.initial.clone(), shape, 1)
+            .expect("valid filter")
+    }
+
+    /// A filter after `steps` steps of the simulated run.
+    fn filter_after(&self, shape: SetShape, steps: usize) -> LinearSetFilter {
+        let mut f = self.filter(shape);
+        for k in 0..steps {
+            f.step(&self.inputs[k], &self.outputs[k])
+                .expect("consistent data");
+        }
+        f
+    }
+
+    fn rows(v: &[DVector<f64>]) -> DMatrix<f64> {
+        DMatrix::from_fn(v.len(), v[0].len(), |i, j| v[i][j])
+    }
+}
+
+/// The benchmarked (shape, sensor) cases. Boxes with a dense C are not benchmarked: with a
+/// dense A the box filter's wrapping effect makes the half-widths grow geometrically (the row
+/// sums of |A| are about 1.3 here, and a dense strip tightens each axis only a little), so that
+/// sequence overflows (at step 2551 with this seed); it is not a realistic box workload.
+const CASES: [(SetShape, &str, Sensor); 3] = [
+    (SetShape::Box, "box", Sensor::Identity),
+    (SetShape::Parallelotope, "parallelotope", Sensor::Identity),
+    (SetShape::Parallelotope, "parallelotope", Sensor::Dense),
+];
+
+fn case_id(shape: &str, sensor: Sensor) -> BenchmarkId {
+    BenchmarkId::new(shape, format!("n{N}_q{N}_m{N}_{}", sensor.name()))
+}
+
+fn scenario(sensor: Sensor) -> Scenario {
+    match sensor {
+        Sensor::Identity => Scenario::new(sensor, 2020),
+        Sensor::Dense => Scenario::new(sensor, 2021),
+    }
+}
+
+fn bench_step(c: &mut Criterion) {
+    let mut g = c.benchmark_group("filter_step");
+    for (shape, name, sensor) in CASES {
+        let sc = scenario(sensor);
+        // The whole sequence must be consistent (this also checks the guarantee holds).
+        sc.filter_after(shape, STEPS);
+        g.bench_function(case_id(name, sensor), |b| {
+            let mut f = sc.filter(shape);
+            let mut k = 0;
+            b.iter(|| {
+                if k == STEPS {
+                    f = sc.filter(shape);
+                    k = 0;
+                }
+                f.step(black_box(&sc.inputs[k]), black_box(&sc.outputs[k]))
+                    .expect("consistent data");
+                k += 1;
+            })
+        });
+    }
+    g.finish();
+}
+
+fn bench_parts(c: &mut Criterion) {
+    let mut g = c.benchmark_group("filter_parts");
+    for (shape, name, sensor) in CASES {
+        let sc = scenario(sensor);
+        let (u, y) = (&sc.inputs[WARM], &sc.outputs[WARM]);
+        let f = sc.filter_after(shape, WARM);
+        let mut predicted = f.clone();
+        predicted.predict(u).expect("predict");
+        assert!(predicted.clone().update(y).is_ok());
+        g.bench_function(
+            BenchmarkId::new(format!("{name}_predict"), sensor.name()),
+            |b| {
+                b.iter_batched_ref(
+                    || f.clone(),
+                    |q| q.predict(black_box(u)),
+                    BatchSize::SmallInput,
+                )
+            },
+        );
+        g.bench_function(
+            BenchmarkId::new(format!("{name}_update"), sensor.name()),
+            |b| {
+                b.iter_batched_ref(
+                    || predicted.clone(),
+                    |q| q.update(black_box(y)),
+                    BatchSize::SmallInput,
+                )
+            },
+        );
+    }
+    g.finish();
+}
+
+fn bench_run(c: &mut Criterion) {
+    let mut g = c.benchmark_group(format!("filter_run_{RUN}_steps"));
+    g.throughput(Throughput::Elements(RUN as u64));
+    g.sample_size(20);
+    for (shape, name, sensor) in CASES {
+        let sc = scenario(sensor);
+        let inputs = Scenario::rows(&sc.inputs[..RUN]);
+        let outputs = Scenario::rows(&sc.outputs[..RUN]);
+        let f = sc.filter(shape);
+        assert_eq!(
+            f.clone()
+                .run(&inputs, &outputs)
+                .expect("consistent data")
+                .len(),
+            RUN
+        );
+        g.bench_function(case_id(name, sensor), |b| {
+            b.iter_batched(
+                || f.clone(),
+                |mut f| f.run(black_box(&inputs), black_box(&outputs)),
+                BatchSize::PerIteration,
+            )
+        });
+    }
+    g.finish();
+}
+
+fn config() -> Criterion {
+    Criterion::default()
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(2))
+}
+
+criterion_group! {
+    name = filter;
+    config = config();
+    targets = bench_step, bench_parts, bench_run
+}
+criterion_main!(filter);

@@ -17,6 +17,7 @@
 
 mod boxset;
 mod check;
+mod checkpoint;
 mod error;
 pub mod filter;
 pub mod lp;

@@ -23,10 +23,10 @@ pub struct Parallelotope<D: Dim = nalgebra::Dyn>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
-    center: OVector<f64, D>,
-    generators: OMatrix<f64, D, D>,
+    pub(crate) center: OVector<f64, D>,
+    pub(crate) generators: OMatrix<f64, D, D>,
     /// Rows of T^-1 (the strip form), when T is nonsingular.
-    strips: Option<OMatrix<f64, D, D>>,
+    pub(crate) strips: Option<OMatrix<f64, D, D>>,
 }
 
 /// A parallelogram on the stack (the allocation-free fast path of the planar chapters).

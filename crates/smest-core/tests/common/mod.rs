@@ -1,0 +1,65 @@
+//! Shared helpers of the smest-core integration tests (SPEC section 9).
+//!
+//! - [`gen`]: seeded random data (systems, sets, strips) with a mixture of "special" values.
+//! - [`exact`]: compensated arithmetic, exact zonotope points and an exact LP over
+//!   cube ∩ slab, so that the points the tests feed to `contains` are the exact points of
+//!   the exact set, rounded once (no test-side rounding can be blamed on the crate).
+//! - [`oracle`]: brute-force references (vertex bounding boxes, candidate volumes, LPs).
+//!
+//! # Case counts
+//!
+//! Every property runs `cases_for(cost)` = `SMEST_CASES / cost` cases (at least 1), where
+//! `SMEST_CASES` is an environment variable (default [`DEFAULT_CASES`] = 2000) and `cost` is
+//! the relative cost of one case of that property (1 for cheap kernels, more for vertex
+//! enumeration in high dimension, LPs and 1000-step filter runs). The default keeps the whole
+//! `cargo test --workspace` (debug, 2 cores) well under two minutes.
+//!
+//! The deep run is `SMEST_CASES=1000000 cargo test -p smest-core --release`.
+//!
+//! The proptest RNG seed is fixed (`SMEST_SEED`, default [`DEFAULT_SEED`]), so every run is
+//! reproducible; set `SMEST_SEED` to explore other cases.
+#![allow(dead_code)]
+
+pub mod check;
+pub mod exact;
+pub mod gen;
+pub mod oracle;
+
+use proptest::test_runner::{Config as ProptestConfig, RngSeed};
+
+/// Default base number of cases (the cheap properties run this many).
+pub const DEFAULT_CASES: u32 = 2000;
+/// Default proptest seed.
+pub const DEFAULT_SEED: u64 = 0x5e7_e571;
+
+/// The base number of cases: `SMEST_CASES` or [`DEFAULT_CASES`].
+pub fn cases() -> u32 {
+    std::env::var("SMEST_CASES")
+        .ok()
+        .and_then(|s| s.trim().parse::<u32>().ok())
+        .unwrap_or(DEFAULT_CASES)
+}
+
+/// Number of cases of a property whose cases cost `cost` times a cheap one.
+pub fn cases_for(cost: u32) -> u32 {
+    (cases() / cost.max(1)).max(1)
+}
+
+/// The proptest configuration of a property of relative cost `cost` (seeded, no
+/// failure-persistence files in the source tree).
+pub fn config(cost: u32) -> ProptestConfig {
+    let mut c = ProptestConfig::with_cases(cases_for(cost));
+    let seed = std::env::var("SMEST_SEED")
+        .ok()
+        .and_then(|s| s.trim().parse::<u64>().ok())
+        .unwrap_or(DEFAULT_SEED);
+    c.rng_seed = RngSeed::Fixed(seed);
+    c.failure_persistence = None;
+    c.max_shrink_iters = 64;
+    c
+}
+
+/// Whether every entry is finite (no NaN may escape an `Ok`).
+pub fn all_finite<'a>(it: impl IntoIterator<Item = &'a f64>) -> bool {
+    it.into_iter().all(|x| x.is_finite())
+}

@@ -1,0 +1,343 @@
+//! Python class for the recursive set-membership filter.
+
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+use smest_core::nalgebra::{DMatrix, DVector};
+use smest_core::{Error, LinearModel, LinearSetFilter, SetShape, StateSet};
+
+use crate::convert::{mat_out, matrix, vec_out, vector};
+use crate::errors::{detached, guarded, shape_error, to_py};
+use crate::sets::{PyBox, PyParallelotope};
+
+pub fn set_to_py(py: Python<'_>, s: &StateSet) -> PyResult<Py<PyAny>> {
+    Ok(match s {
+        StateSet::Box(b) => Py::new(py, PyBox { inner: b.clone() })?.into_any(),
+        StateSet::Parallelotope(p) => Py::new(py, PyParallelotope { inner: p.clone() })?.into_any(),
+    })
+}
+
+fn set_from_py(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<StateSet> {
+    if let Ok(b) = obj.cast::<PyBox>() {
+        return Ok(StateSet::Box(b.get().inner.clone()));
+    }
+    if let Ok(p) = obj.cast::<PyParallelotope>() {
+        return Ok(StateSet::Parallelotope(p.get().inner.clone()));
+    }
+    Err(shape_error(py, "initial: expected a Box or a Parallelotope".into()))
+}
+
+fn parse_shape(py: Python<'_>, shape: &str) -> PyResult<SetShape> {
+    match shape {
+        "box" => Ok(SetShape::Box),
+        "parallelotope" => Ok(SetShape::Parallelotope),
+        other => Err(shape_error(py, format!("shape: expected 'box' or 'parallelotope', got {other:?}"))),
+    }
+}
+
+fn shape_name(s: SetShape) -> &'static str {
+    match s {
+        SetShape::Box => "box",
+        SetShape::Parallelotope => "parallelotope",
+    }
+}
+
+/// Optional B: None means no input (n x 0).
+fn b_arg(b: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<DMatrix<f64>> {
+    match b {
+        Some(b) if !b.is_none() => matrix(b, "B", Some(n), None),
+        _ => Ok(DMatrix::zeros(n, 0)),
+    }
+}
+
+/// LinearSetFilter(A, B, G, C, eps_w, eps_v, initial, shape="parallelotope", passes=1)
+///
+/// The recursive set-membership estimator of SPEC 2 for x(k+1) = A x + B u + G w,
+/// y = C x + v, |w_i| <= eps_w[i], |v_i| <= eps_v[i]: prediction (2.20) and correction (2.21)
+/// with boxes (Proposition 2.1, Theorem 2.6 box variant) or parallelotopes (Theorem 2.5 /
+/// Theorem 3.1, Theorem 2.6).
+///
+/// Guarantee: if the initial state is in `initial` and every noise sample respects its bound,
+/// the true state is in `.set` after every call. B may be None (no input). Matrices may change
+/// from step to step (keyword arguments of predict / update replace the model's from then on).
+/// Cost per step O(n^2 (n + q + m)) for parallelotopes, O(n (n + q + m)) for boxes.
+#[pyclass(module = "smest._core", name = "LinearSetFilter")]
+pub struct PyLinearSetFilter {
+    inner: LinearSetFilter,
+}
+
+impl PyLinearSetFilter {
+    /// A model with the given replacements applied.
+    #[allow(clippy::too_many_arguments)]
+    fn replaced(
+        &self,
+        py: Python<'_>,
+        a: Option<&Bound<'_, PyAny>>,
+        b: Option<&Bound<'_, PyAny>>,
+        g: Option<&Bound<'_, PyAny>>,
+        eps_w: Option<&Bound<'_, PyAny>>,
+        c: Option<&Bound<'_, PyAny>>,
+        eps_v: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Option<LinearModel>> {
+        if a.is_none() && b.is_none() && g.is_none() && eps_w.is_none() && c.is_none() && eps_v.is_none() {
+            return Ok(None);
+        }
+        let m = self.inner.model();
+        let n = m.state_dim();
+        let a = a.map(|x| matrix(x, "A", Some(n), Some(n))).transpose()?.unwrap_or_else(|| m.a().clone());
+        let b = match b {
+            Some(x) => b_arg(Some(x), n)?,
+            None => m.b().clone(),
+        };
+        let g = g.map(|x| matrix(x, "G", Some(n), None)).transpose()?.unwrap_or_else(|| m.g().clone());
+        let eps_w = eps_w.map(|x| vector(x, "eps_w", Some(g.ncols()))).transpose()?.unwrap_or_else(|| m.eps_w().clone());
+        let c = c.map(|x| matrix(x, "C", None, Some(n))).transpose()?.unwrap_or_else(|| m.c().clone());
+        let eps_v = eps_v.map(|x| vector(x, "eps_v", Some(c.nrows()))).transpose()?.unwrap_or_else(|| m.eps_v().clone());
+        let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
+        Ok(Some(model))
+    }
+
+    fn input(&self, py: Python<'_>, u: Option<&Bound<'_, PyAny>>) -> PyResult<DVector<f64>> {
+        let p = self.inner.model().input_dim();
+        match u {
+            Some(u) if !u.is_none() => vector(u, "u", Some(p)),
+            _ if p == 0 => Ok(DVector::zeros(0)),
+            _ => Err(shape_error(py, format!("u: the model has {p} inputs; pass u"))),
+        }
+    }
+
+    /// Run `f` on the filter; an empty set becomes `False` unless `raise_on_empty`.
+    fn apply(&mut self, py: Python<'_>, raise_on_empty: bool, f: impl FnOnce(&mut LinearSetFilter) -> smest_core::Result<()> + Send) -> PyResult<bool> {
+        let inner = &mut self.inner;
+        detached(py, || match f(inner) {
+            Err(Error::Empty { .. }) if !raise_on_empty => Ok(false),
+            Err(e) => Err(e),
+            Ok(()) => Ok(true),
+        })
+    }
+}
+
+#[pymethods]
+impl PyLinearSetFilter {
+    #[new]
+    #[pyo3(signature = (A, B, G, C, eps_w, eps_v, initial, shape="parallelotope", passes=1))]
+    #[allow(clippy::too_many_arguments, non_snake_case)]
+    fn new(
+        py: Python<'_>,
+        A: &Bound<'_, PyAny>,
+        B: Option<&Bound<'_, PyAny>>,
+        G: &Bound<'_, PyAny>,
+        C: &Bound<'_, PyAny>,
+        eps_w: &Bound<'_, PyAny>,
+        eps_v: &Bound<'_, PyAny>,
+        initial: &Bound<'_, PyAny>,
+        shape: &str,
+        passes: usize,
+    ) -> PyResult<Self> {
+        let a = matrix(A, "A", None, None)?;
+        let n = a.nrows();
+        if n == 0 || a.ncols() != n {
+            return Err(shape_error(py, format!("A: expected a non-empty square matrix, got ({}, {})", a.nrows(), a.ncols())));
+        }
+        let b = b_arg(B, n)?;
+        let g = matrix(G, "G", Some(n), None)?;
+        let c = matrix(C, "C", None, Some(n))?;
+        let eps_w = vector(eps_w, "eps_w", Some(g.ncols()))?;
+        let eps_v = vector(eps_v, "eps_v", Some(c.nrows()))?;
+        let initial = set_from_py(py, initial)?;
+        if initial.dim() != n {
+            return Err(shape_error(py, format!("initial: expected dimension {n}, got {}", initial.dim())));
+        }
+        let shape = parse_shape(py, shape)?;
+        let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
+        let inner = guarded(py, || LinearSetFilter::new(model, initial, shape, passes))?;
+        Ok(PyLinearSetFilter { inner })
+    }
+
+    /// predict(u=None, *, A=None, B=None, G=None, eps_w=None): the prediction (2.20).
+    /// Given matrices replace the model's from this step on.
+    #[pyo3(signature = (u=None, *, A=None, B=None, G=None, eps_w=None))]
+    #[allow(non_snake_case)]
+    fn predict(
+        &mut self,
+        py: Python<'_>,
+        u: Option<&Bound<'_, PyAny>>,
+        A: Option<&Bound<'_, PyAny>>,
+        B: Option<&Bound<'_, PyAny>>,
+        G: Option<&Bound<'_, PyAny>>,
+        eps_w: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        if let Some(m) = self.replaced(py, A, B, G, eps_w, None, None)? {
+            guarded(py, || self.inner.set_model(m))?;
+        }
+        let u = self.input(py, u)?;
+        self.apply(py, true, move |f| f.predict(&u)).map(|_| ())
+    }
+
+    /// update(y, *, C=None, eps_v=None, raise_on_empty=True) -> bool: the correction (2.21),
+    /// one strip per scalar measurement (Theorem 2.6), `passes` sweeps. If the data empty the
+    /// set, raises EmptySetError (with .measurement and .step) or, with raise_on_empty=False,
+    /// returns False; the set is then left as it was.
+    #[pyo3(signature = (y, *, C=None, eps_v=None, raise_on_empty=true))]
+    #[allow(non_snake_case)]
+    fn update(
+        &mut self,
+        py: Python<'_>,
+        y: &Bound<'_, PyAny>,
+        C: Option<&Bound<'_, PyAny>>,
+        eps_v: Option<&Bound<'_, PyAny>>,
+        raise_on_empty: bool,
+    ) -> PyResult<bool> {
+        if let Some(m) = self.replaced(py, None, None, None, None, C, eps_v)? {
+            guarded(py, || self.inner.set_model(m))?;
+        }
+        let y = vector(y, "y", Some(self.inner.model().output_dim()))?;
+        self.apply(py, raise_on_empty, move |f| f.update(&y))
+    }
+
+    /// step(u, y, raise_on_empty=True) -> bool: predict(u) then update(y).
+    #[pyo3(signature = (u, y, raise_on_empty=true))]
+    fn step(&mut self, py: Python<'_>, u: Option<&Bound<'_, PyAny>>, y: &Bound<'_, PyAny>, raise_on_empty: bool) -> PyResult<bool> {
+        let u = self.input(py, u)?;
+        let y = vector(y, "y", Some(self.inner.model().output_dim()))?;
+        self.inner.predict(&u).map_err(|e| to_py(py, e))?;
+        self.apply(py, raise_on_empty, move |f| f.update(&y))
+    }
+
+    /// run(U, Y) -> list of sets: step k uses U[k] (shape (K, p); None when p = 0) and Y[k]
+    /// (shape (K, m)); returns the K sets R(k|k). One call for a whole sequence (the
+    /// interpreter is released). Raises EmptySetError at the first inconsistent step.
+    #[pyo3(signature = (U, Y))]
+    #[allow(non_snake_case)]
+    fn run(&mut self, py: Python<'_>, U: Option<&Bound<'_, PyAny>>, Y: &Bound<'_, PyAny>) -> PyResult<Vec<Py<PyAny>>> {
+        let m = self.inner.model();
+        let ys = matrix(Y, "Y", None, Some(m.output_dim()))?;
+        let us = match U {
+            Some(u) if !u.is_none() => matrix(u, "U", Some(ys.nrows()), Some(m.input_dim()))?,
+            _ if m.input_dim() == 0 => DMatrix::zeros(ys.nrows(), 0),
+            _ => return Err(shape_error(py, format!("U: the model has {} inputs; pass U", m.input_dim()))),
+        };
+        let inner = &mut self.inner;
+        let sets = detached(py, || inner.run(&us, &ys))?;
+        sets.iter().map(|s| set_to_py(py, s)).collect()
+    }
+
+    /// The current guaranteed set (Box or Parallelotope).
+    #[getter]
+    fn set(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        set_to_py(py, self.inner.set())
+    }
+    /// Centre of the current set (the nominal estimate), shape (n,).
+    #[getter]
+    fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, self.inner.set().center())
+    }
+    /// "box" or "parallelotope".
+    #[getter]
+    fn shape(&self) -> &'static str {
+        shape_name(self.inner.set().shape())
+    }
+    /// Measurement passes per update.
+    #[getter]
+    fn passes(&self) -> usize {
+        self.inner.passes()
+    }
+    /// Number of predictions made so far.
+    #[getter]
+    fn steps(&self) -> usize {
+        self.inner.step_count()
+    }
+    /// State dimension n.
+    #[getter]
+    fn dim(&self) -> usize {
+        self.inner.model().state_dim()
+    }
+    /// The current A.
+    #[getter(A)]
+    fn a_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat_out(py, self.inner.model().a())
+    }
+    /// The current B (n x p).
+    #[getter(B)]
+    fn b_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat_out(py, self.inner.model().b())
+    }
+    /// The current G (n x q).
+    #[getter(G)]
+    fn g_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat_out(py, self.inner.model().g())
+    }
+    /// The current C (m x n).
+    #[getter(C)]
+    fn c_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat_out(py, self.inner.model().c())
+    }
+    /// The current process-noise bounds eps_w.
+    #[getter]
+    fn eps_w<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, self.inner.model().eps_w())
+    }
+    /// The current measurement-noise bounds eps_v.
+    #[getter]
+    fn eps_v<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, self.inner.model().eps_v())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "LinearSetFilter(dim={}, shape={:?}, steps={}, volume={:e})",
+            self.inner.model().state_dim(),
+            shape_name(self.inner.set().shape()),
+            self.inner.step_count(),
+            self.inner.set().volume()
+        )
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let f = py.import("smest._core")?.getattr("_restore_filter")?;
+        let m = self.inner.model();
+        let args = PyTuple::new(
+            py,
+            [
+                mat_out(py, m.a()).into_any(),
+                mat_out(py, m.b()).into_any(),
+                mat_out(py, m.g()).into_any(),
+                mat_out(py, m.c()).into_any(),
+                vec_out(py, m.eps_w()).into_any(),
+                vec_out(py, m.eps_v()).into_any(),
+                set_to_py(py, self.inner.set())?.into_bound(py),
+                self.inner.passes().into_pyobject(py)?.into_any(),
+                self.inner.step_count().into_pyobject(py)?.into_any(),
+            ],
+        )?;
+        Ok((f, args))
+    }
+}
+
+/// Restore a pickled LinearSetFilter exactly.
+#[pyfunction]
+#[allow(clippy::too_many_arguments, non_snake_case)]
+pub fn _restore_filter(
+    py: Python<'_>,
+    A: &Bound<'_, PyAny>,
+    B: &Bound<'_, PyAny>,
+    G: &Bound<'_, PyAny>,
+    C: &Bound<'_, PyAny>,
+    eps_w: &Bound<'_, PyAny>,
+    eps_v: &Bound<'_, PyAny>,
+    set: &Bound<'_, PyAny>,
+    passes: usize,
+    step: usize,
+) -> PyResult<PyLinearSetFilter> {
+    let a = matrix(A, "A", None, None)?;
+    let n = a.nrows();
+    let b = matrix(B, "B", Some(n), None)?;
+    let g = matrix(G, "G", Some(n), None)?;
+    let c = matrix(C, "C", None, Some(n))?;
+    let eps_w = vector(eps_w, "eps_w", Some(g.ncols()))?;
+    let eps_v = vector(eps_v, "eps_v", Some(c.nrows()))?;
+    let set = set_from_py(py, set)?;
+    let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
+    let inner = guarded(py, || LinearSetFilter::from_parts(model, set, passes, step))?;
+    Ok(PyLinearSetFilter { inner })
+}

@@ -1,0 +1,534 @@
+//! Python classes for the sets: Box, Parallelotope, Zonotope, Strip.
+
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use smest_core::nalgebra::{DMatrix, DVector};
+use smest_core::{Box as CoreBox, Parallelotope as CoreParallelotope, Strip as CoreStrip, Zonotope as CoreZonotope};
+
+use crate::convert::{matrix, points, rows_out, vec_out, vector, mat_out};
+use crate::errors::{detached, guarded, or_none, shape_error};
+
+/// `contains` for one point (bool) or k points (bool array).
+fn contains_any(py: Python<'_>, x: &Bound<'_, PyAny>, n: usize, f: impl Fn(&DVector<f64>) -> bool + Sync) -> PyResult<Py<PyAny>> {
+    let (pts, single) = points(x, "points", n)?;
+    let inside: Vec<bool> = detached(py, || Ok(pts.iter().map(&f).collect()))?;
+    if single {
+        Ok(inside[0].into_pyobject(py)?.to_owned().into_any().unbind())
+    } else {
+        Ok(PyArray1::from_vec(py, inside).into_any().unbind())
+    }
+}
+
+
+fn drift_arg(drift: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<DVector<f64>> {
+    match drift {
+        Some(d) => vector(d, "drift", Some(n)),
+        None => Ok(DVector::zeros(n)),
+    }
+}
+
+fn noise_arg(noise: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<DMatrix<f64>> {
+    match noise {
+        Some(w) => matrix(w, "noise", Some(n), None),
+        None => Ok(DMatrix::zeros(n, 0)),
+    }
+}
+
+/// Box(lower, upper): the axis-aligned box (orthotope) B(c, b) = [lower, upper].
+///
+/// Guarantees: every operation returns a box containing the exact result; the box kernels
+/// (Proposition 2.1, Theorem 2.6 box variant, intersection) are exact up to outward rounding.
+/// Zero widths are legal (a point is a box).
+#[pyclass(module = "smest._core", name = "Box", frozen, eq)]
+#[derive(Clone, PartialEq)]
+pub struct PyBox {
+    pub inner: CoreBox,
+}
+
+#[pymethods]
+impl PyBox {
+    #[new]
+    fn new(py: Python<'_>, lower: &Bound<'_, PyAny>, upper: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let lo = vector(lower, "lower", None)?;
+        let up = vector(upper, "upper", Some(lo.len()))?;
+        if lo.is_empty() {
+            return Err(shape_error(py, "lower: a box needs at least one dimension".into()));
+        }
+        guarded(py, || CoreBox::new(lo, up)).map(|inner| PyBox { inner })
+    }
+
+    /// Box.from_center(center, half_widths): B(center, half_widths), half_widths >= 0.
+    #[staticmethod]
+    fn from_center(py: Python<'_>, center: &Bound<'_, PyAny>, half_widths: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let c = vector(center, "center", None)?;
+        let b = vector(half_widths, "half_widths", Some(c.len()))?;
+        if c.is_empty() {
+            return Err(shape_error(py, "center: a box needs at least one dimension".into()));
+        }
+        guarded(py, || CoreBox::from_center(c, b)).map(|inner| PyBox { inner })
+    }
+
+    /// Dimension n.
+    #[getter]
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+    /// Centre c (the nominal estimate), shape (n,).
+    #[getter]
+    fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, self.inner.center())
+    }
+    /// Half-widths b, shape (n,).
+    #[getter]
+    fn half_widths<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, self.inner.half_widths())
+    }
+    /// Lower corner c - b.
+    #[getter]
+    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, &self.inner.lower())
+    }
+    /// Upper corner c + b.
+    #[getter]
+    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, &self.inner.upper())
+    }
+    /// Volume 2^n prod(b).
+    #[getter]
+    fn volume(&self) -> f64 {
+        self.inner.volume()
+    }
+
+    /// contains(points): whether a point (n,) is in the box, or which of k points (k, n) are;
+    /// up to a few ulps. O(k n).
+    fn contains(&self, py: Python<'_>, points: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        contains_any(py, points, self.inner.dim(), |x| self.inner.contains(x))
+    }
+
+    /// The box itself (the minimum box containing it).
+    fn bounding_box(&self) -> Self {
+        self.clone()
+    }
+
+    /// vertices(): the 2^n corners, shape (2^n, n), Gray-code order (n <= 16).
+    fn vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        let v = detached(py, || self.inner.vertices())?;
+        Ok(rows_out(py, &v, self.inner.dim()))
+    }
+
+    /// This box as the parallelotope P(diag(b), c) (exact).
+    fn to_parallelotope(&self) -> PyParallelotope {
+        PyParallelotope {
+            inner: self.inner.to_parallelotope(),
+        }
+    }
+
+    /// time_update(A, drift=None, noise=None): Proposition 2.1, the minimum box containing
+    /// A X + drift + W B_inf with W = noise (n x q, e.g. G diag(eps_w)). Exact. O(n (n + q)).
+    #[pyo3(signature = (A, drift=None, noise=None))]
+    #[allow(non_snake_case)]
+    fn time_update(&self, py: Python<'_>, A: &Bound<'_, PyAny>, drift: Option<&Bound<'_, PyAny>>, noise: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let n = self.inner.dim();
+        let a = matrix(A, "A", Some(n), Some(n))?;
+        let d = drift_arg(drift, n)?;
+        let w = noise_arg(noise, n)?;
+        let id = DMatrix::identity(n, n);
+        guarded(py, || self.inner.time_update(&a, &id, &d, &w)).map(|inner| PyBox { inner })
+    }
+
+    /// intersect_strip(strip, raise_on_empty=True): Theorem 2.6 (box variant), the minimum box
+    /// containing B ∩ S (exact). Empty: EmptySetError, or None if raise_on_empty is False.
+    #[pyo3(signature = (strip, raise_on_empty=true))]
+    fn intersect_strip(&self, py: Python<'_>, strip: PyRef<'_, PyStrip>, raise_on_empty: bool) -> PyResult<Option<Self>> {
+        check_dim(py, strip.inner.dim(), self.inner.dim(), "strip")?;
+        Ok(or_none(py, raise_on_empty, || self.inner.intersect_strip(&strip.inner))?.map(|inner| PyBox { inner }))
+    }
+
+    /// intersect(other, raise_on_empty=True): the exact intersection with another box.
+    #[pyo3(signature = (other, raise_on_empty=true))]
+    fn intersect(&self, py: Python<'_>, other: PyRef<'_, PyBox>, raise_on_empty: bool) -> PyResult<Option<Self>> {
+        check_dim(py, other.inner.dim(), self.inner.dim(), "other")?;
+        Ok(or_none(py, raise_on_empty, || self.inner.intersect(&other.inner))?.map(|inner| PyBox { inner }))
+    }
+
+    /// minkowski_sum(other): the Minkowski sum of two boxes (exact: a box).
+    fn minkowski_sum(&self, py: Python<'_>, other: PyRef<'_, PyBox>) -> PyResult<Self> {
+        check_dim(py, other.inner.dim(), self.inner.dim(), "other")?;
+        guarded(py, || self.inner.minkowski_sum(&other.inner)).map(|inner| PyBox { inner })
+    }
+
+    /// linear_map(A, drift=None): the parallelotope A X + drift (exact).
+    #[pyo3(signature = (A, drift=None))]
+    #[allow(non_snake_case)]
+    fn linear_map(&self, py: Python<'_>, A: &Bound<'_, PyAny>, drift: Option<&Bound<'_, PyAny>>) -> PyResult<PyParallelotope> {
+        let n = self.inner.dim();
+        let a = matrix(A, "A", Some(n), Some(n))?;
+        let d = drift_arg(drift, n)?;
+        guarded(py, || self.inner.linear_map(&a, &d)).map(|inner| PyParallelotope { inner })
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Box(lower={:?}, upper={:?})", self.inner.lower().as_slice(), self.inner.upper().as_slice())
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>))> {
+        let f = py.import("smest._core")?.getattr("_restore_box")?;
+        Ok((f, (vec_out(py, self.inner.center()), vec_out(py, self.inner.half_widths()))))
+    }
+}
+
+pub fn check_dim(py: Python<'_>, got: usize, expected: usize, what: &str) -> PyResult<()> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(shape_error(py, format!("{what}: expected dimension {expected}, got {got}")))
+    }
+}
+
+/// Parallelotope(center, generators): P(T, c) = { c + T a : |a|_inf <= 1 }, T square with the
+/// generators as columns. A singular T (a degenerate set, e.g. a known start) is legal.
+///
+/// Guarantees: every operation returns a parallelotope containing the exact result. Theorem
+/// 2.5 and 2.6 steps are the minimum-volume choice among their n + 1 candidates; Theorem 3.1
+/// (planar sums) is the exact optimum. The strip form (rows of T^-1) is carried and updated in
+/// O(n^2) per step.
+#[pyclass(module = "smest._core", name = "Parallelotope", frozen, eq)]
+#[derive(Clone, PartialEq)]
+pub struct PyParallelotope {
+    pub inner: CoreParallelotope,
+}
+
+#[pymethods]
+impl PyParallelotope {
+    #[new]
+    fn new(py: Python<'_>, center: &Bound<'_, PyAny>, generators: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let c = vector(center, "center", None)?;
+        if c.is_empty() {
+            return Err(shape_error(py, "center: a parallelotope needs at least one dimension".into()));
+        }
+        let t = matrix(generators, "generators", Some(c.len()), Some(c.len()))?;
+        guarded(py, || CoreParallelotope::new(c, t)).map(|inner| PyParallelotope { inner })
+    }
+
+    /// Parallelotope.from_box(box): the box as P(diag(b), c) (exact).
+    #[staticmethod]
+    fn from_box(b: PyRef<'_, PyBox>) -> Self {
+        PyParallelotope {
+            inner: b.inner.to_parallelotope(),
+        }
+    }
+
+    /// Dimension n.
+    #[getter]
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+    /// Centre c (the nominal estimate), shape (n,).
+    #[getter]
+    fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, self.inner.center())
+    }
+    /// Generator matrix T, shape (n, n), columns are generators.
+    #[getter]
+    fn generators<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+        mat_out(py, self.inner.generators())
+    }
+    /// Lower corner of the bounding box (Lemma 6.1).
+    #[getter]
+    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, &self.inner.bounding_box().lower())
+    }
+    /// Upper corner of the bounding box (Lemma 6.1).
+    #[getter]
+    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, &self.inner.bounding_box().upper())
+    }
+    /// Volume 2^n |det T|.
+    #[getter]
+    fn volume(&self) -> f64 {
+        self.inner.volume()
+    }
+    /// Whether T is singular (zero volume, no strip form).
+    #[getter]
+    fn is_degenerate(&self) -> bool {
+        self.inner.is_degenerate()
+    }
+
+    /// strip_form(): (P, s) with P = T^-1 (rows p_i) and s = P c, so that the set is
+    /// { x : |p_i x - s_i| <= 1 } (2.16); None for a degenerate set.
+    fn strip_form<'py>(&self, py: Python<'py>) -> Option<(Bound<'py, numpy::PyArray2<f64>>, Bound<'py, PyArray1<f64>>)> {
+        self.inner.strip_form().map(|(p, s)| (mat_out(py, &p), vec_out(py, &s)))
+    }
+
+    /// strips(): n strips whose intersection contains the set (exactly the set when it is not
+    /// degenerate).
+    fn strips(&self) -> Vec<PyStrip> {
+        self.inner.enclosing_strips().into_iter().map(|inner| PyStrip { inner }).collect()
+    }
+
+    /// contains(points): whether a point (n,) is in the set, or which of k points (k, n) are;
+    /// up to a few ulps. O(k n^2) (an LP per point for degenerate sets).
+    fn contains(&self, py: Python<'_>, points: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        contains_any(py, points, self.inner.dim(), |x| self.inner.contains(x))
+    }
+
+    /// bounding_box(): Lemma 6.1, the minimum box containing the set (exact).
+    fn bounding_box(&self) -> PyBox {
+        PyBox {
+            inner: self.inner.bounding_box(),
+        }
+    }
+
+    /// vertices(): the 2^n vertices c + T s, shape (2^n, n) (n <= 16).
+    fn vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        let v = detached(py, || self.inner.vertices())?;
+        Ok(rows_out(py, &v, self.inner.dim()))
+    }
+
+    /// time_update(A, drift=None, noise=None): (2.20), a parallelotope containing
+    /// A P + drift + W B_inf (W = noise, n x q): Theorem 2.5 absorption of each column of W,
+    /// or the optimal Theorem 3.1 in the plane with q <= 2. O(n^3 + q n^2).
+    #[pyo3(signature = (A, drift=None, noise=None))]
+    #[allow(non_snake_case)]
+    fn time_update(&self, py: Python<'_>, A: &Bound<'_, PyAny>, drift: Option<&Bound<'_, PyAny>>, noise: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let n = self.inner.dim();
+        let a = matrix(A, "A", Some(n), Some(n))?;
+        let d = drift_arg(drift, n)?;
+        let w = noise_arg(noise, n)?;
+        let id = DMatrix::identity(n, n);
+        guarded(py, || self.inner.time_update(&a, &id, &d, &w)).map(|inner| PyParallelotope { inner })
+    }
+
+    /// absorb(segment): Theorem 2.5, the minimum-volume parallelotope among the n + 1 built
+    /// from n of the n + 1 directions, containing P + seg(t). O(n^2).
+    fn absorb(&self, py: Python<'_>, segment: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let t = vector(segment, "segment", Some(self.inner.dim()))?;
+        guarded(py, || self.inner.absorb(&t)).map(|inner| PyParallelotope { inner })
+    }
+
+    /// intersect_strip(strip, raise_on_empty=True): Theorem 2.6, the minimum-volume
+    /// parallelotope among n + 1 candidates containing P ∩ S. O(n^2).
+    /// Empty: EmptySetError, or None if raise_on_empty is False.
+    #[pyo3(signature = (strip, raise_on_empty=true))]
+    fn intersect_strip(&self, py: Python<'_>, strip: PyRef<'_, PyStrip>, raise_on_empty: bool) -> PyResult<Option<Self>> {
+        check_dim(py, strip.inner.dim(), self.inner.dim(), "strip")?;
+        Ok(or_none(py, raise_on_empty, || self.inner.intersect_strip(&strip.inner))?.map(|inner| PyParallelotope { inner }))
+    }
+
+    /// intersect(other, raise_on_empty=True): a parallelotope containing P ∩ Q (Q a
+    /// Parallelotope or a Box), by Theorem 2.6 with each of Q's strips. O(n^3).
+    #[pyo3(signature = (other, raise_on_empty=true))]
+    fn intersect(&self, py: Python<'_>, other: &Bound<'_, PyAny>, raise_on_empty: bool) -> PyResult<Option<Self>> {
+        let q = as_parallelotope(py, other, "other")?;
+        check_dim(py, q.dim(), self.inner.dim(), "other")?;
+        Ok(or_none(py, raise_on_empty, || self.inner.intersect(&q))?.map(|inner| PyParallelotope { inner }))
+    }
+
+    /// tighten(points): Proposition 3.1, the fixed-shape tightening P_T{X} (3.22): the smallest
+    /// parallelotope with P's strip directions containing the points X (k, n).
+    fn tighten(&self, py: Python<'_>, points: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let (pts, _) = crate::convert::points(points, "points", self.inner.dim())?;
+        guarded(py, || self.inner.tighten(&pts)).map(|inner| PyParallelotope { inner })
+    }
+
+    /// minkowski_sum(other): a parallelotope containing P + Q (Q a Parallelotope or Box):
+    /// Theorem 3.1 (optimal) in the plane, Theorem 2.5 absorption otherwise.
+    fn minkowski_sum(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let q = as_parallelotope(py, other, "other")?;
+        check_dim(py, q.dim(), self.inner.dim(), "other")?;
+        guarded(py, || self.inner.minkowski_sum(&q)).map(|inner| PyParallelotope { inner })
+    }
+
+    /// linear_map(A, drift=None): A P + drift = P(A T, A c + drift) (exact).
+    #[pyo3(signature = (A, drift=None))]
+    #[allow(non_snake_case)]
+    fn linear_map(&self, py: Python<'_>, A: &Bound<'_, PyAny>, drift: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let n = self.inner.dim();
+        let a = matrix(A, "A", Some(n), Some(n))?;
+        let d = drift_arg(drift, n)?;
+        guarded(py, || self.inner.linear_map(&a, &d)).map(|inner| PyParallelotope { inner })
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Parallelotope(center={:?}, dim={}, volume={:e})", self.inner.center().as_slice(), self.inner.dim(), self.inner.volume())
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyArray1<f64>>, Bound<'py, numpy::PyArray2<f64>>, Option<Bound<'py, numpy::PyArray2<f64>>>))> {
+        let f = py.import("smest._core")?.getattr("_restore_parallelotope")?;
+        let strips = self.inner.carried_strip_form().map(|p| mat_out(py, p));
+        Ok((f, (vec_out(py, self.inner.center()), mat_out(py, self.inner.generators()), strips)))
+    }
+}
+
+/// A Parallelotope or a Box argument, as a parallelotope.
+pub fn as_parallelotope(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<CoreParallelotope> {
+    if let Ok(p) = obj.cast::<PyParallelotope>() {
+        return Ok(p.get().inner.clone());
+    }
+    if let Ok(b) = obj.cast::<PyBox>() {
+        return Ok(b.get().inner.to_parallelotope());
+    }
+    Err(shape_error(py, format!("{what}: expected a Parallelotope or a Box")))
+}
+
+/// Zonotope(center, generators): Z(G, c) = { c + G a : |a|_inf <= 1 }, G of shape (n, m)
+/// (a parpolygon in the plane).
+#[pyclass(module = "smest._core", name = "Zonotope", frozen, eq)]
+#[derive(Clone, PartialEq)]
+pub struct PyZonotope {
+    pub inner: CoreZonotope,
+}
+
+#[pymethods]
+impl PyZonotope {
+    #[new]
+    fn new(py: Python<'_>, center: &Bound<'_, PyAny>, generators: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let c = vector(center, "center", None)?;
+        if c.is_empty() {
+            return Err(shape_error(py, "center: a zonotope needs at least one dimension".into()));
+        }
+        let g = matrix(generators, "generators", Some(c.len()), None)?;
+        guarded(py, || CoreZonotope::new(c, g)).map(|inner| PyZonotope { inner })
+    }
+    /// Dimension n.
+    #[getter]
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+    /// Centre c, shape (n,).
+    #[getter]
+    fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, self.inner.center())
+    }
+    /// Generators G, shape (n, m).
+    #[getter]
+    fn generators<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+        mat_out(py, self.inner.generators())
+    }
+    /// Lower corner of the bounding box.
+    #[getter]
+    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, &self.inner.bounding_box().lower())
+    }
+    /// Upper corner of the bounding box.
+    #[getter]
+    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, &self.inner.bounding_box().upper())
+    }
+    /// Volume, 2^n times the sum over n-subsets S of |det G_S| (exact; limited to 10^6 subsets).
+    #[getter]
+    fn volume(&self, py: Python<'_>) -> PyResult<f64> {
+        detached(py, || self.inner.volume())
+    }
+    /// contains(points): membership of a point (n,) or of k points (k, n); an LP per point.
+    fn contains(&self, py: Python<'_>, points: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        contains_any(py, points, self.inner.dim(), |x| self.inner.contains(x))
+    }
+    /// bounding_box(): the minimum box containing Z (exact).
+    fn bounding_box(&self) -> PyBox {
+        PyBox {
+            inner: self.inner.bounding_box(),
+        }
+    }
+    /// vertices(): the polygon's vertices counter-clockwise, shape (k, 2) (plane only).
+    fn vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        let v = guarded(py, || self.inner.vertices())?;
+        Ok(rows_out(py, &v, self.inner.dim()))
+    }
+    /// to_parallelotope(): Theorem 2.5 applied sequentially (parpolygon -> parallelotope);
+    /// contains Z. O(m n^2).
+    fn to_parallelotope(&self, py: Python<'_>) -> PyResult<PyParallelotope> {
+        guarded(py, || self.inner.to_parallelotope()).map(|inner| PyParallelotope { inner })
+    }
+    fn __repr__(&self) -> String {
+        format!("Zonotope(center={:?}, generators={})", self.inner.center().as_slice(), self.inner.generators().ncols())
+    }
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyArray1<f64>>, Bound<'py, numpy::PyArray2<f64>>))> {
+        let f = py.import("smest._core")?.getattr("Zonotope")?;
+        Ok((f, (vec_out(py, self.inner.center()), mat_out(py, self.inner.generators()))))
+    }
+}
+
+/// Strip(normal, value, half_width=1.0): { x : |normal . x - value| <= half_width }.
+/// The SPEC's S(p, s) is Strip(p, s); a measurement |y - c x| <= eps is
+/// Strip.from_measurement(c, y, eps). A zero half-width (a hyperplane) is legal.
+#[pyclass(module = "smest._core", name = "Strip", frozen, eq)]
+#[derive(Clone, PartialEq)]
+pub struct PyStrip {
+    pub inner: CoreStrip,
+}
+
+#[pymethods]
+impl PyStrip {
+    #[new]
+    #[pyo3(signature = (normal, value, half_width=1.0))]
+    fn new(py: Python<'_>, normal: &Bound<'_, PyAny>, value: f64, half_width: f64) -> PyResult<Self> {
+        let p = vector(normal, "normal", None)?;
+        if p.is_empty() {
+            return Err(shape_error(py, "normal: a strip needs at least one dimension".into()));
+        }
+        guarded(py, || CoreStrip::new(p, value, half_width)).map(|inner| PyStrip { inner })
+    }
+    /// Strip.from_measurement(c, y, eps): the strip |y - c . x| <= eps of a scalar measurement.
+    #[staticmethod]
+    fn from_measurement(py: Python<'_>, c: &Bound<'_, PyAny>, y: f64, eps: f64) -> PyResult<Self> {
+        Self::new(py, c, y, eps)
+    }
+    /// Normal vector, shape (n,).
+    #[getter]
+    fn normal<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, self.inner.normal())
+    }
+    /// Value at the centre line.
+    #[getter]
+    fn value(&self) -> f64 {
+        self.inner.value()
+    }
+    /// Half-width.
+    #[getter]
+    fn half_width(&self) -> f64 {
+        self.inner.half_width()
+    }
+    /// Dimension n.
+    #[getter]
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+    /// contains(points): whether a point (n,) (or each of k points (k, n)) satisfies the strip.
+    fn contains(&self, py: Python<'_>, points: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
+        contains_any(py, points, self.inner.dim(), |x| self.inner.contains(x))
+    }
+    fn __repr__(&self) -> String {
+        format!("Strip(normal={:?}, value={}, half_width={})", self.inner.normal().as_slice(), self.inner.value(), self.inner.half_width())
+    }
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyArray1<f64>>, f64, f64))> {
+        let f = py.import("smest._core")?.getattr("Strip")?;
+        Ok((f, (vec_out(py, self.inner.normal()), self.inner.value(), self.inner.half_width())))
+    }
+}
+
+/// sum_parallelograms(p, q): Theorem 3.1, the exact minimum-area parallelogram containing
+/// P + Q (both 2-D). O(1).
+#[pyfunction]
+pub fn sum_parallelograms(py: Python<'_>, p: &Bound<'_, PyAny>, q: &Bound<'_, PyAny>) -> PyResult<PyParallelotope> {
+    let a = as_parallelotope(py, p, "p")?;
+    let b = as_parallelotope(py, q, "q")?;
+    guarded(py, || smest_core::sum_parallelograms(&a, &b)).map(|inner| PyParallelotope { inner })
+}
+
+/// Restore a pickled Box exactly.
+#[pyfunction]
+pub fn _restore_box(py: Python<'_>, center: &Bound<'_, PyAny>, half_widths: &Bound<'_, PyAny>) -> PyResult<PyBox> {
+    PyBox::from_center(py, center, half_widths)
+}
+
+/// Restore a pickled Parallelotope exactly (including its carried strip form).
+#[pyfunction]
+#[pyo3(signature = (center, generators, strips=None))]
+pub fn _restore_parallelotope(py: Python<'_>, center: &Bound<'_, PyAny>, generators: &Bound<'_, PyAny>, strips: Option<&Bound<'_, PyAny>>) -> PyResult<PyParallelotope> {
+    let c = vector(center, "center", None)?;
+    let n = c.len();
+    let t = matrix(generators, "generators", Some(n), Some(n))?;
+    let p = strips.map(|s| matrix(s, "strips", Some(n), Some(n))).transpose()?;
+    guarded(py, || CoreParallelotope::from_checkpoint(c, t, p)).map(|inner| PyParallelotope { inner })
+}

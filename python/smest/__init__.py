@@ -1,0 +1,53 @@
+"""smest — guaranteed (set-membership) state estimation for mobile robots.
+
+Noise is only known to be bounded; every estimate is a set guaranteed to contain the true
+state whenever the noise respects its bounds. The sets and kernels live in a Rust core
+(``smest._core``); this package is its public Python face.
+
+Sets: :class:`Box`, :class:`Parallelotope`, :class:`Zonotope`, :class:`Strip`.
+Estimation: :class:`LinearSetFilter` (SPEC 2: prediction (2.20), correction (2.21)).
+Kernels: methods of the sets, plus :func:`sum_parallelograms` (Theorem 3.1).
+Errors: :class:`SmestError` and its subclasses (see :mod:`smest._errors`).
+"""
+
+from ._core import (
+    Box,
+    LinearSetFilter,
+    Parallelotope,
+    Strip,
+    Zonotope,
+    __version__,
+    sum_parallelograms,
+)
+from ._errors import (
+    EmptySetError,
+    InternalError,
+    InvalidInputError,
+    NegativeBoundError,
+    NonFiniteError,
+    NumericalOverflowError,
+    ShapeError,
+    SingularMatrixError,
+    SmestError,
+    SolverError,
+)
+
+__all__ = [
+    "Box",
+    "Parallelotope",
+    "Zonotope",
+    "Strip",
+    "LinearSetFilter",
+    "sum_parallelograms",
+    "SmestError",
+    "InvalidInputError",
+    "ShapeError",
+    "NonFiniteError",
+    "NegativeBoundError",
+    "SingularMatrixError",
+    "EmptySetError",
+    "NumericalOverflowError",
+    "SolverError",
+    "InternalError",
+    "__version__",
+]
