@@ -70,7 +70,11 @@ where
         Box { center, half }
     }
 
-    fn check_finite(center: OVector<f64, D>, half: OVector<f64, D>, what: &'static str) -> Result<Self> {
+    fn check_finite(
+        center: OVector<f64, D>,
+        half: OVector<f64, D>,
+        what: &'static str,
+    ) -> Result<Self> {
         if center.iter().chain(half.iter()).all(|x| x.is_finite()) {
             Ok(Box { center, half })
         } else {
@@ -188,7 +192,9 @@ where
             lo[i] = lo[i].max(olo[i]);
             hi[i] = hi[i].min(ohi[i]);
             // Widen by the rounding of lower()/upper() before deciding emptiness.
-            let slack = 2.0 * UNIT_ROUNDOFF * (self.center[i].abs() + self.half[i] + other.center[i].abs() + other.half[i]);
+            let slack = 2.0
+                * UNIT_ROUNDOFF
+                * (self.center[i].abs() + self.half[i] + other.center[i].abs() + other.half[i]);
             if lo[i] > hi[i] + slack {
                 return Err(Error::empty());
             }
@@ -214,15 +220,19 @@ where
 
     /// In-place [`Box::intersect_strip`]; on error the box is unchanged.
     pub fn intersect_strip_mut(&mut self, strip: &Strip<D>) -> Result<()> {
+        length(strip.dim(), self.dim(), "strip normal")?;
+        self.intersect_slab(strip.normal(), strip.value(), strip.half_width())
+    }
+
+    /// Theorem 2.6 (box variant) with the strip `|d . x - y| <= e` given by parts.
+    pub(crate) fn intersect_slab(&mut self, d: &OVector<f64, D>, y: f64, e: f64) -> Result<()> {
         let n = self.dim();
-        length(strip.dim(), n, "strip normal")?;
-        let d = strip.normal();
         let g = d.component_mul(&self.half);
         let (dc, mag_c) = crate::strip::dot_with_magnitude(d, &self.center);
-        let delta = dc - strip.value();
+        let delta = dc - y;
         let mag_g: f64 = g.iter().map(|x| x.abs()).sum();
-        let data_err = gamma(n + 2) * (mag_c + strip.value().abs() + mag_g);
-        let t = tighten_coordinates(&g, delta, strip.half_width(), data_err)?;
+        let data_err = gamma(n + 2) * (mag_c + y.abs() + mag_g);
+        let t = tighten_coordinates(&g, delta, e, data_err)?;
         for i in 0..n {
             let b = self.half[i];
             let c = self.center[i] + b * t.mid[i];
@@ -245,7 +255,11 @@ where
     }
 
     /// The image `A B + drift` (exact: a parallelotope P(A diag b, A c + drift)).
-    pub fn linear_map(&self, a: &OMatrix<f64, D, D>, drift: &OVector<f64, D>) -> Result<Parallelotope<D>> {
+    pub fn linear_map(
+        &self,
+        a: &OMatrix<f64, D, D>,
+        drift: &OVector<f64, D>,
+    ) -> Result<Parallelotope<D>> {
         self.to_parallelotope().linear_map(a, drift)
     }
 }

@@ -21,7 +21,10 @@ pub(crate) fn nonnegative(x: f64, what: &'static str) -> Result<()> {
     }
 }
 
-pub(crate) fn finite_vector<R: Dim, C: Dim>(m: &OMatrix<f64, R, C>, what: &'static str) -> Result<()>
+pub(crate) fn finite_vector<R: Dim, C: Dim>(
+    m: &OMatrix<f64, R, C>,
+    what: &'static str,
+) -> Result<()>
 where
     DefaultAllocator: Allocator<R, C>,
 {
@@ -32,7 +35,10 @@ where
     }
 }
 
-pub(crate) fn nonnegative_all<R: Dim, C: Dim>(m: &OMatrix<f64, R, C>, what: &'static str) -> Result<()>
+pub(crate) fn nonnegative_all<R: Dim, C: Dim>(
+    m: &OMatrix<f64, R, C>,
+    what: &'static str,
+) -> Result<()>
 where
     DefaultAllocator: Allocator<R, C>,
 {

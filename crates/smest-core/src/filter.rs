@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::check::{finite_vector, length, nonnegative_all, shape};
-use crate::{Box, Error, Parallelotope, Result, Strip};
+use crate::{Box, Error, Parallelotope, Result};
 
 /// The class R of the filter's sets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -77,7 +77,9 @@ impl StateSet {
     /// becomes its bounding box (Lemma 6.1, the minimum box containing it).
     pub fn into_shape(self, shape: SetShape) -> StateSet {
         match (self, shape) {
-            (StateSet::Box(b), SetShape::Parallelotope) => StateSet::Parallelotope(b.to_parallelotope()),
+            (StateSet::Box(b), SetShape::Parallelotope) => {
+                StateSet::Parallelotope(b.to_parallelotope())
+            }
             (StateSet::Parallelotope(p), SetShape::Box) => StateSet::Box(p.bounding_box()),
             (s, _) => s,
         }
@@ -199,7 +201,12 @@ impl LinearSetFilter {
     /// A filter with sets of class `shape`, starting from R{initial} (the initial set converted
     /// to the class, see [`StateSet::into_shape`]). `passes >= 1` sweeps of the measurement
     /// strips per update (further passes may tighten parallelotopes).
-    pub fn new(model: LinearModel, initial: StateSet, shape: SetShape, passes: usize) -> Result<Self> {
+    pub fn new(
+        model: LinearModel,
+        initial: StateSet,
+        shape: SetShape,
+        passes: usize,
+    ) -> Result<Self> {
         length(initial.dim(), model.state_dim(), "initial set")?;
         if passes == 0 {
             return Err(Error::Invalid("passes must be at least 1".into()));
@@ -233,7 +240,12 @@ impl LinearSetFilter {
     }
 
     /// Restore a filter exactly (checkpointing): the model, the set, passes and step counter.
-    pub fn from_parts(model: LinearModel, set: StateSet, passes: usize, step: usize) -> Result<Self> {
+    pub fn from_parts(
+        model: LinearModel,
+        set: StateSet,
+        passes: usize,
+        step: usize,
+    ) -> Result<Self> {
         let shape = set.shape();
         let mut f = Self::new(model, set, shape, passes)?;
         f.step = step;
@@ -242,7 +254,11 @@ impl LinearSetFilter {
 
     /// Replace the model (time-varying systems); the state dimension must not change.
     pub fn set_model(&mut self, model: LinearModel) -> Result<()> {
-        length(model.state_dim(), self.model.state_dim(), "model state dimension")?;
+        length(
+            model.state_dim(),
+            self.model.state_dim(),
+            "model state dimension",
+        )?;
         self.model = model;
         Ok(())
     }
@@ -253,7 +269,9 @@ impl LinearSetFilter {
         let m = &self.model;
         self.set = match &self.set {
             StateSet::Box(b) => StateSet::Box(b.time_update(&m.a, &m.b, u, &m.w)?),
-            StateSet::Parallelotope(p) => StateSet::Parallelotope(p.time_update(&m.a, &m.b, u, &m.w)?),
+            StateSet::Parallelotope(p) => {
+                StateSet::Parallelotope(p.time_update(&m.a, &m.b, u, &m.w)?)
+            }
         };
         self.step += 1;
         Ok(())
@@ -267,12 +285,12 @@ impl LinearSetFilter {
         finite_vector(y, "y")?;
         let mut work = self.set.clone();
         for pass in 0..self.passes {
-            let before = work.volume();
+            let before = if self.passes > 1 { work.volume() } else { 0.0 };
             for (i, row) in self.model.rows.iter().enumerate() {
-                let s = Strip::from_parts(row.clone(), y[i], self.model.eps_v[i]);
+                let (yi, ei) = (y[i], self.model.eps_v[i]);
                 let r = match &mut work {
-                    StateSet::Box(b) => b.intersect_strip_mut(&s),
-                    StateSet::Parallelotope(p) => p.intersect_strip_mut(&s),
+                    StateSet::Box(b) => b.intersect_slab(row, yi, ei),
+                    StateSet::Parallelotope(p) => p.intersect_slab(row, yi, ei),
                 };
                 r.map_err(|e| e.at_measurement(i).at_step(self.step))?;
             }

@@ -3,7 +3,9 @@
 //! parallelotopes here; map fusion and pose refinement in later chapters).
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
 
 use crate::{Error, Result};
 
@@ -40,9 +42,15 @@ impl DenseLp {
     /// limit, ...) is an [`Error::Solver`] (infeasible: [`Error::Empty`]), never a silent answer.
     pub fn solve(&self) -> Result<LpSolution> {
         let n = self.objective.len();
-        let rows: Vec<&(Vec<f64>, f64)> = self.equalities.iter().chain(self.inequalities.iter()).collect();
+        let rows: Vec<&(Vec<f64>, f64)> = self
+            .equalities
+            .iter()
+            .chain(self.inequalities.iter())
+            .collect();
         if rows.iter().any(|(a, _)| a.len() != n) {
-            return Err(Error::Invalid("LP row length differs from the number of variables".into()));
+            return Err(Error::Invalid(
+                "LP row length differs from the number of variables".into(),
+            ));
         }
         let m = rows.len();
         let mut colptr = Vec::with_capacity(n + 1);
@@ -81,7 +89,9 @@ impl DenseLp {
                 x: solver.solution.x.clone(),
                 objective: solver.solution.obj_val,
             }),
-            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Err(Error::empty()),
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                Err(Error::empty())
+            }
             s => Err(Error::Solver(format!("{s:?}"))),
         }
     }

@@ -41,17 +41,40 @@ where
     }
 }
 
-/// T^-1 when it exists and is finite.
+/// Largest accepted column-equilibrated residual `max |(P T - I)_jl| |t_j|_1 / |t_l|_1` of a
+/// computed inverse P. Beyond it T is numerically singular: its computed inverse is not a
+/// reliable strip form (it would mis-size the rounding margins and `contains`), and the set is
+/// handled as degenerate. The measure is invariant under column scaling of T, so a badly
+/// scaled but well-conditioned T (a box with widths 1 and 1e-12) keeps its strip form.
+const INVERSE_TOLERANCE: f64 = 1e-6;
+
+/// T^-1 when it exists, is finite and is accurate (see [`INVERSE_TOLERANCE`]).
 pub(crate) fn invert<D: Dim>(t: &OMatrix<f64, D, D>) -> Option<OMatrix<f64, D, D>>
 where
     DefaultAllocator: Allocator<D, D>,
 {
-    if t.iter().all(|x| *x == 0.0) {
+    let n = t.nrows();
+    let colnorm: Vec<f64> = (0..n)
+        .map(|j| t.column(j).iter().map(|v| v.abs()).sum())
+        .collect();
+    if colnorm.iter().any(|c| !(c.is_finite() && *c > 0.0)) {
         return None;
     }
-    t.clone()
+    let inv = t
+        .clone()
         .try_inverse()
-        .filter(|inv| inv.iter().all(|x| x.is_finite()))
+        .filter(|inv| inv.iter().all(|x| x.is_finite()))?;
+    let e = &inv * t;
+    for j in 0..n {
+        for l in 0..n {
+            let target = if j == l { 1.0 } else { 0.0 };
+            let r = (e[(j, l)] - target).abs() * (colnorm[j] / colnorm[l]);
+            if !(r <= INVERSE_TOLERANCE) {
+                return None;
+            }
+        }
+    }
+    Some(inv)
 }
 
 /// |det T| by Gaussian elimination with partial pivoting (0 for singular T).
@@ -140,7 +163,9 @@ where
     pub fn from_box(b: &Box<D>) -> Self {
         let generators = OMatrix::<f64, D, D>::from_diagonal(b.half_widths());
         let strips = if b.half_widths().iter().all(|h| *h > 0.0) {
-            Some(OMatrix::<f64, D, D>::from_diagonal(&b.half_widths().map(|h| 1.0 / h)))
+            Some(OMatrix::<f64, D, D>::from_diagonal(
+                &b.half_widths().map(|h| 1.0 / h),
+            ))
         } else {
             None
         };
@@ -166,7 +191,8 @@ where
         &self.generators
     }
 
-    /// Whether T is singular (the set has zero volume and no strip form).
+    /// Whether T is singular or numerically singular (no reliable strip form; the set has
+    /// zero or nearly zero volume).
     pub fn is_degenerate(&self) -> bool {
         self.strip_matrix().is_none()
     }
@@ -203,9 +229,12 @@ where
         Box::from_parts(self.center.clone_owned(), half)
     }
 
-    /// Whether `x` belongs to P, up to a few ulps. Nonsingular T: the coordinates
-    /// a = T^-1 (x - c) with one step of iterative refinement, |a|_inf <= 1 + tol. Degenerate T:
-    /// an LP decides whether x - c = T a has a solution with |a|_inf <= 1.
+    /// Whether `x` belongs to P, up to a few ulps of the magnitudes involved (as
+    /// [`Box::contains`]). Nonsingular T: the coordinates a = T^-1 (x - c), iteratively refined,
+    /// satisfy |a_i| <= 1 + tol + (|T^-1| m)_i, where m = tol' (|x| + |c| + |T| |a|) bounds the
+    /// rounding of x - c - T a in x-space (so the double nearest to a boundary point of P far
+    /// from the origin is accepted). Degenerate T: an LP (polished to a certificate) decides
+    /// whether |x - c - T a|_inf <= 1e-9 (1 + |x - c| + |T| + |c|) for some |a|_inf <= 1.
     pub fn contains(&self, x: &OVector<f64, D>) -> bool {
         let n = self.dim();
         if x.len() != n || x.iter().any(|v| !v.is_finite()) {
@@ -215,40 +244,33 @@ where
         match self.strip_matrix() {
             Some(p) => {
                 let mut a = &p * &d;
-                let r = &d - &self.generators * &a;
-                a += &p * r;
+                for _ in 0..3 {
+                    let r = &d - &self.generators * &a;
+                    a += &p * r;
+                }
                 let tol = containment_tolerance(n);
-                a.iter().all(|ai| ai.abs() <= 1.0 + tol)
+                let tol1 = containment_tolerance(1);
+                let mut mag = x.map(|v| v.abs()) + self.center.map(|v| v.abs());
+                for i in 0..n {
+                    mag[i] += (0..n)
+                        .map(|j| (self.generators[(i, j)] * a[j]).abs())
+                        .sum::<f64>();
+                }
+                (0..n).all(|i| {
+                    let slack: f64 = (0..n).map(|j| p[(i, j)].abs() * mag[j]).sum();
+                    a[i].abs() <= 1.0 + tol + tol1 * slack
+                })
             }
             None => self.contains_degenerate(&d),
         }
     }
 
     fn contains_degenerate(&self, d: &OVector<f64, D>) -> bool {
-        // minimize s  s.t.  |T a - d|_inf <= s, |a|_inf <= 1  (variables a_1..a_n, s)
         let n = self.dim();
-        let mut lp = DenseLp::new(n + 1);
-        lp.objective[n] = 1.0;
-        for i in 0..n {
-            let mut row: Vec<f64> = (0..n).map(|j| self.generators[(i, j)]).collect();
-            row.push(-1.0);
-            lp.inequalities.push((row.clone(), d[i]));
-            let neg: Vec<f64> = row[..n].iter().map(|v| -v).chain(std::iter::once(-1.0)).collect();
-            lp.inequalities.push((neg, -d[i]));
-            let mut bound = vec![0.0; n + 1];
-            bound[i] = 1.0;
-            lp.inequalities.push((bound.clone(), 1.0));
-            bound[i] = -1.0;
-            lp.inequalities.push((bound, 1.0));
-        }
-        let scale = 1.0
-            + d.amax()
-            + self.generators.amax()
-            + self.center.amax();
-        match lp.solve() {
-            Ok(sol) => sol.objective <= 1e-9 * scale,
-            Err(_) => false,
-        }
+        let scale = 1.0 + d.amax() + self.generators.amax() + self.center.amax();
+        let g = DMatrix::from_iterator(n, n, self.generators.iter().cloned());
+        let dv = DVector::from_iterator(n, d.iter().cloned());
+        crate::zonotope::in_zonotope(&g, &dv, 1e-9 * scale)
     }
 
     /// The 2^n vertices c + T s (n <= 16), in Gray-code order.
@@ -270,24 +292,22 @@ where
     }
 
     /// A P + B-term, accumulating the rounding bound into `self`'s scratch error.
-    fn mapped(&self, a: &OMatrix<f64, D, D>, drift: &OVector<f64, D>, drift_mag: Option<&OVector<f64, D>>) -> MappedParallelotope<D> {
+    fn mapped(
+        &self,
+        a: &OMatrix<f64, D, D>,
+        drift: &OVector<f64, D>,
+        drift_mag: Option<&OVector<f64, D>>,
+    ) -> MappedParallelotope<D> {
         let n = self.dim();
         let generators = a * &self.generators;
         let center = a * &self.center + drift;
-        let mut err = self.center.map(|_| 0.0f64);
-        for i in 0..n {
-            let (mut mc, mut mt) = (drift[i].abs(), 0.0);
-            if let Some(m) = drift_mag {
-                mc += m[i];
-            }
-            for j in 0..n {
-                mc += (a[(i, j)] * self.center[j]).abs();
-                for k in 0..n {
-                    mt += (a[(i, k)] * self.generators[(k, j)]).abs();
-                }
-            }
-            err[i] = gamma(n + 2) * (mc + mt);
+        // Row sums of |A| |T| equal |A| (row sums of |T|): one matrix-vector product.
+        let row_abs: OVector<f64, D> = self.generators.abs().column_sum();
+        let mut mag = a.abs() * (row_abs + self.center.abs()) + drift.abs();
+        if let Some(m) = drift_mag {
+            mag += m;
         }
+        let err = mag * gamma(n + 2);
         MappedParallelotope {
             set: Parallelotope {
                 center,
@@ -323,9 +343,13 @@ where
         let bu = b * u;
         let mut bu_mag = self.center.map(|_| 0.0f64);
         for i in 0..n {
-            bu_mag[i] = (0..u.len()).map(|j| (b[(i, j)] * u[j]).abs()).sum::<f64>() * gamma(u.len() + 1);
+            bu_mag[i] =
+                (0..u.len()).map(|j| (b[(i, j)] * u[j]).abs()).sum::<f64>() * gamma(u.len() + 1);
         }
-        let MappedParallelotope { set: mut out, mut err } = self.mapped(a, &bu, Some(&bu_mag));
+        let MappedParallelotope {
+            set: mut out,
+            mut err,
+        } = self.mapped(a, &bu, Some(&bu_mag));
         if n == 2 && w.ncols() <= 2 {
             let mut w2 = self.generators.map(|_| 0.0f64);
             for j in 0..w.ncols() {
@@ -372,7 +396,10 @@ where
             let mut reliable = true;
             let mut res = self.center.map(|_| 0.0f64);
             for i in 0..n {
-                let mag: f64 = (0..n).map(|j| (self.generators[(i, j)] * h[j]).abs()).sum::<f64>() + t[i].abs();
+                let mag: f64 = (0..n)
+                    .map(|j| (self.generators[(i, j)] * h[j]).abs())
+                    .sum::<f64>()
+                    + t[i].abs();
                 let r = (t[i] - th[i]).abs();
                 res[i] = r + gamma(n + 2) * mag;
                 if r > 1e-8 * mag {
@@ -390,7 +417,12 @@ where
 
     /// Theorem 2.5 with the coordinates h of t in the basis T (t = T h up to the residual
     /// already accounted in `err`).
-    fn apply_theorem_2_5(&mut self, h: &OVector<f64, D>, t: &OVector<f64, D>, err: &mut OVector<f64, D>) {
+    fn apply_theorem_2_5(
+        &mut self,
+        h: &OVector<f64, D>,
+        t: &OVector<f64, D>,
+        err: &mut OVector<f64, D>,
+    ) {
         let n = self.dim();
         let mut star = None;
         let mut best = 1.0;
@@ -481,26 +513,36 @@ where
         }
         // t leaves the span of T: free the slot of a dependent column (T z = 0), enclosing
         // its segment in the others (factors 1 + |z_j|), and put t there.
-        let (imin, _) = svd
-            .singular_values
-            .iter()
-            .enumerate()
-            .fold((0, f64::INFINITY), |acc, (i, s)| if *s < acc.1 { (i, *s) } else { acc });
+        let (imin, _) =
+            svd.singular_values
+                .iter()
+                .enumerate()
+                .fold(
+                    (0, f64::INFINITY),
+                    |acc, (i, s)| if *s < acc.1 { (i, *s) } else { acc },
+                );
         let vt = match svd.v_t.as_ref() {
             Some(v) => v,
             None => return,
         };
         let mut z: Vec<f64> = (0..n).map(|j| vt[(imin, j)]).collect();
-        let (k, zk) = z
-            .iter()
-            .enumerate()
-            .fold((0, 0.0f64), |acc, (i, v)| if v.abs() > acc.1.abs() { (i, *v) } else { acc });
+        let (k, zk) = z.iter().enumerate().fold((0, 0.0f64), |acc, (i, v)| {
+            if v.abs() > acc.1.abs() {
+                (i, *v)
+            } else {
+                acc
+            }
+        });
         for v in z.iter_mut() {
             *v /= zk;
         }
         for i in 0..n {
             let resid: f64 = (0..n).map(|j| self.generators[(i, j)] * z[j]).sum::<f64>();
-            err[i] += resid.abs() + gamma(n + 2) * (0..n).map(|j| (self.generators[(i, j)] * z[j]).abs()).sum::<f64>();
+            err[i] += resid.abs()
+                + gamma(n + 2)
+                    * (0..n)
+                        .map(|j| (self.generators[(i, j)] * z[j]).abs())
+                        .sum::<f64>();
         }
         for j in 0..n {
             if j != k {
@@ -522,26 +564,33 @@ where
     /// through the strip form, and check the result is finite.
     fn absorb_rounding(&mut self, err: &OVector<f64, D>) -> Result<()> {
         let n = self.dim();
-        match self.strips.as_mut() {
+        let mut scale = self.center.map(|_| 1.0 + 4.0 * UNIT_ROUNDOFF);
+        match self.strips.as_ref() {
             Some(p) => {
-                for i in 0..n {
-                    let v: f64 = (0..n).map(|j| (p[(i, j)] * err[j]).abs()).sum();
-                    let s = 1.0 + 2.0 * v + 4.0 * UNIT_ROUNDOFF;
-                    self.generators.column_mut(i).scale_mut(s);
-                    p.row_mut(i).scale_mut(1.0 / s);
+                // scale_i = 1 + 2 (|T^-1| err)_i: B(0, err) ⊂ P(T diag(scale - 1), 0).
+                for (col, ej) in p.as_slice().chunks_exact(n).zip(err.iter()) {
+                    for (si, pv) in scale.iter_mut().zip(col) {
+                        *si += 2.0 * (pv * ej).abs();
+                    }
                 }
             }
-            None => {
-                // No strip form: only the relative margin (see crate::rounding).
-                self.generators.scale_mut(1.0 + gamma(4 * n + 4));
+            None => scale.fill(1.0 + gamma(4 * n + 4)),
+        }
+        // The strip form is left as is: the relative change (about 1e-15) is below its own
+        // rounding, and it is only ever used up to rounding.
+        let mut finite = self.center.iter().all(|v| v.is_finite());
+        for (col, s) in self
+            .generators
+            .as_mut_slice()
+            .chunks_exact_mut(n)
+            .zip(scale.iter())
+        {
+            for v in col.iter_mut() {
+                *v *= s;
+                finite &= v.is_finite();
             }
         }
-        if self.center.iter().chain(self.generators.iter()).all(|v| v.is_finite()) {
-            if let Some(p) = &self.strips {
-                if p.iter().any(|v| !v.is_finite()) {
-                    self.strips = None;
-                }
-            }
+        if finite {
             Ok(())
         } else {
             Err(Error::Overflow {
@@ -562,118 +611,134 @@ where
 
     /// In-place [`Parallelotope::intersect_strip`]; on [`Error::Empty`] the set is unchanged.
     pub fn intersect_strip_mut(&mut self, strip: &Strip<D>) -> Result<()> {
+        length(strip.dim(), self.dim(), "strip normal")?;
+        self.intersect_slab(strip.normal(), strip.value(), strip.half_width())
+    }
+
+    /// Theorem 2.6 with the strip `|d . x - y| <= e` given by parts (validated by the caller).
+    pub(crate) fn intersect_slab(&mut self, d: &OVector<f64, D>, y: f64, e: f64) -> Result<()> {
         let n = self.dim();
-        length(strip.dim(), n, "strip normal")?;
-        let d = strip.normal();
+        // g = d' T (in generator coordinates), with the magnitude of its terms.
         let mut g = self.center.map(|_| 0.0f64);
         let mut mag_g = 0.0;
-        for i in 0..n {
-            let mut s = 0.0;
-            for k in 0..n {
-                let v = d[k] * self.generators[(k, i)];
-                s += v;
-                mag_g += v.abs();
+        {
+            let t = self.generators.as_slice();
+            let ds = d.as_slice();
+            for (j, col) in t.chunks_exact(n).enumerate() {
+                let (mut s, mut m) = (0.0, 0.0);
+                for (dv, tv) in ds.iter().zip(col) {
+                    let v = dv * tv;
+                    s += v;
+                    m += v.abs();
+                }
+                g[j] = s;
+                mag_g += m;
             }
-            g[i] = s;
         }
         let (dc, mag_c) = dot_with_magnitude(d, &self.center);
-        let delta = dc - strip.value();
-        let data_err = gamma(n + 2) * (mag_c + strip.value().abs() + mag_g);
-        let tt = tighten_coordinates(&g, delta, strip.half_width(), data_err)?;
+        let delta = dc - y;
+        let data_err = gamma(n + 2) * (mag_c + y.abs() + mag_g);
+        let mut tt = tighten_coordinates(&g, delta, e, data_err)?;
 
         let mut star = None;
         let mut best = tt.h_half;
         for i in 0..n {
-            let s = g[i].abs() * tt.half[i];
-            if s > best {
-                best = s;
+            let sc = g[i].abs() * tt.half[i];
+            if sc > best {
+                best = sc;
                 star = Some(i);
             }
         }
-        let mut a0 = tt.mid.clone();
+        // err accumulates the x-space rounding bound (see crate::rounding).
         let mut err = self.center.map(|_| 0.0f64);
-        let tk = star.map(|k| self.generators.column(k).clone_owned());
         if let Some(k) = star {
             let gk = g[k];
-            let mut s = tt.h_mid;
-            let mut mag = tt.h_mid.abs();
+            let (mut sum, mut mag) = (tt.h_mid, tt.h_mid.abs());
             for j in 0..n {
                 if j != k {
-                    s -= g[j] * tt.mid[j];
+                    sum -= g[j] * tt.mid[j];
                     mag += (g[j] * tt.mid[j]).abs();
                 }
             }
-            a0[k] = s / gk;
-            let col = tk.as_ref().map(|c| c.map(|v| v.abs() * gamma(n + 3) * mag / gk.abs()));
-            if let Some(c) = col {
-                err += c;
+            tt.mid[k] = sum / gk;
+            let rel = gamma(n + 3) * mag / gk.abs();
+            for (ei, ti) in err.iter_mut().zip(self.generators.column(k).iter()) {
+                *ei += ti.abs() * rel;
             }
         }
+        let a0 = &tt.mid;
         // Centre c' = c + T a0.
-        for i in 0..n {
-            let (mut s, mut mag) = (self.center[i], self.center[i].abs());
-            for j in 0..n {
-                let v = self.generators[(i, j)] * a0[j];
-                s += v;
-                mag += v.abs();
+        {
+            let mut mag = self.center.abs();
+            let t = self.generators.as_slice();
+            let c = self.center.as_mut_slice();
+            let es = err.as_mut_slice();
+            let mag = mag.as_mut_slice();
+            for (j, col) in t.chunks_exact(n).enumerate() {
+                let aj = a0[j];
+                for ((ci, mi), ti) in c.iter_mut().zip(mag.iter_mut()).zip(col) {
+                    let v = ti * aj;
+                    *ci += v;
+                    *mi += v.abs();
+                }
             }
-            self.center[i] = s;
-            err[i] += gamma(n + 2) * mag;
+            for (ei, mi) in es.iter_mut().zip(mag.iter()) {
+                *ei += gamma(n + 2) * mi;
+            }
         }
-        match (star, tk) {
-            (Some(k), Some(tk)) => {
+        // New generators, and the row factors of the strip form (row k: the new strip).
+        let mut row_scale = tt.half.map(|w| 1.0 / w);
+        let g4 = gamma(4);
+        match star {
+            Some(k) => {
                 let gk = g[k];
-                for j in 0..n {
+                let tk: OVector<f64, D> = self.generators.column(k).clone_owned();
+                let t = self.generators.as_mut_slice();
+                for (j, col) in t.chunks_exact_mut(n).enumerate() {
                     if j == k {
-                        continue;
+                        let fk = tt.h_half / gk;
+                        for ((ci, tv), ei) in col.iter_mut().zip(tk.iter()).zip(err.iter_mut()) {
+                            *ci = fk * tv;
+                            *ei += g4 * ci.abs();
+                        }
+                    } else {
+                        let f = g[j] / gk;
+                        let w = tt.half[j];
+                        for ((ci, tv), ei) in col.iter_mut().zip(tk.iter()).zip(err.iter_mut()) {
+                            let ft = f * tv;
+                            *ei += g4 * w * (ci.abs() + ft.abs());
+                            *ci = w * (*ci - ft);
+                        }
                     }
-                    let f = g[j] / gk;
+                }
+                row_scale[k] = 1.0 / tt.h_half;
+            }
+            None => {
+                let t = self.generators.as_mut_slice();
+                for (j, col) in t.chunks_exact_mut(n).enumerate() {
                     let w = tt.half[j];
-                    for i in 0..n {
-                        let v = w * (self.generators[(i, j)] - f * tk[i]);
-                        err[i] += gamma(4) * w * (self.generators[(i, j)].abs() + (f * tk[i]).abs());
-                        self.generators[(i, j)] = v;
+                    for (ci, ei) in col.iter_mut().zip(err.iter_mut()) {
+                        *ci *= w;
+                        *ei += UNIT_ROUNDOFF * ci.abs();
                     }
-                }
-                let fk = tt.h_half / gk;
-                for i in 0..n {
-                    self.generators[(i, k)] = fk * tk[i];
-                    err[i] += gamma(2) * (fk * tk[i]).abs();
-                }
-                let keep = tt.h_half > 0.0 && (0..n).all(|j| j == k || tt.half[j] > 0.0);
-                match (keep, self.strips.as_mut()) {
-                    (true, Some(p)) => {
-                        for j in 0..n {
-                            if j != k {
-                                p.row_mut(j).scale_mut(1.0 / tt.half[j]);
-                            }
-                        }
-                        for l in 0..n {
-                            p[(k, l)] = d[l] / tt.h_half;
-                        }
-                    }
-                    _ => self.strips = None,
                 }
             }
-            _ => {
-                for j in 0..n {
-                    let w = tt.half[j];
-                    self.generators.column_mut(j).scale_mut(w);
-                }
-                for i in 0..n {
-                    let s: f64 = (0..n).map(|j| self.generators[(i, j)].abs()).sum();
-                    err[i] += UNIT_ROUNDOFF * s;
-                }
-                let keep = tt.half.iter().all(|w| *w > 0.0);
-                match (keep, self.strips.as_mut()) {
-                    (true, Some(p)) => {
-                        for j in 0..n {
-                            p.row_mut(j).scale_mut(1.0 / tt.half[j]);
-                        }
+        }
+        // Strip form: rows scaled by 1/w_j, row k replaced by d / h_half (exact update).
+        if row_scale.iter().all(|r| r.is_finite()) {
+            if let Some(p) = self.strips.as_mut() {
+                let ps = p.as_mut_slice();
+                for (l, col) in ps.chunks_exact_mut(n).enumerate() {
+                    for (pv, r) in col.iter_mut().zip(row_scale.iter()) {
+                        *pv *= r;
                     }
-                    _ => self.strips = None,
+                    if let Some(k) = star {
+                        col[k] = d[l] * row_scale[k];
+                    }
                 }
             }
+        } else {
+            self.strips = None;
         }
         self.absorb_rounding(&err)
     }
@@ -724,7 +789,8 @@ where
         length(other.dim(), self.dim(), "other parallelotope")?;
         let mut out = self.clone();
         for (i, s) in other.enclosing_strips().iter().enumerate() {
-            out.intersect_strip_mut(s).map_err(|e| e.at_measurement(i))?;
+            out.intersect_strip_mut(s)
+                .map_err(|e| e.at_measurement(i))?;
         }
         Ok(out)
     }
@@ -753,8 +819,12 @@ where
             for i in 0..n {
                 lo[i] = lo[i].min(a[i]);
                 hi[i] = hi[i].max(a[i]);
-                let mag: f64 = (0..n).map(|j| (self.generators[(i, j)] * a[j]).abs()).sum::<f64>() + dq[i].abs();
-                err[i] = err[i].max(r[i].abs() + gamma(n + 2) * (mag + q[i].abs() + self.center[i].abs()));
+                let mag: f64 = (0..n)
+                    .map(|j| (self.generators[(i, j)] * a[j]).abs())
+                    .sum::<f64>()
+                    + dq[i].abs();
+                err[i] = err[i]
+                    .max(r[i].abs() + gamma(n + 2) * (mag + q[i].abs() + self.center[i].abs()));
             }
         }
         let mut out = self.clone();
@@ -768,7 +838,10 @@ where
         }
         out.center = &self.center + &self.generators * &mid;
         for i in 0..n {
-            let mag: f64 = (0..n).map(|j| (self.generators[(i, j)] * mid[j]).abs()).sum::<f64>() + self.center[i].abs();
+            let mag: f64 = (0..n)
+                .map(|j| (self.generators[(i, j)] * mid[j]).abs())
+                .sum::<f64>()
+                + self.center[i].abs();
             err[i] += gamma(n + 3) * mag;
         }
         out.strips = if lo.iter().all(|w| *w > 0.0) {
@@ -788,7 +861,10 @@ where
     pub fn minkowski_sum(&self, other: &Self) -> Result<Self> {
         let n = self.dim();
         length(other.dim(), n, "other parallelotope")?;
-        let id = OMatrix::<f64, D, D>::identity_generic(self.center.shape_generic().0, self.center.shape_generic().0);
+        let id = OMatrix::<f64, D, D>::identity_generic(
+            self.center.shape_generic().0,
+            self.center.shape_generic().0,
+        );
         let u = other.center.clone_owned();
         self.time_update(&id, &id, &u, &other.generators)
     }

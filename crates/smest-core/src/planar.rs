@@ -14,7 +14,10 @@ fn det2(a: [f64; 2], b: [f64; 2]) -> f64 {
 /// parallelogram containing P(T1, 0) + P(T2, 0), and a bound on the x-space rounding error of
 /// the result (to be absorbed by the caller). Uses the normalisation eta_ij = |det[t_i t_j]|,
 /// which also covers singular T1; collinear generators give a degenerate (segment) result.
-pub(crate) fn sum_generators<D: Dim>(t1: &OMatrix<f64, D, D>, t2: &OMatrix<f64, D, D>) -> (OMatrix<f64, D, D>, [f64; 2])
+pub(crate) fn sum_generators<D: Dim>(
+    t1: &OMatrix<f64, D, D>,
+    t2: &OMatrix<f64, D, D>,
+) -> (OMatrix<f64, D, D>, [f64; 2])
 where
     DefaultAllocator: Allocator<D, D>,
 {
@@ -30,7 +33,8 @@ where
             eta[i][j] = det2(t[i], t[j]).abs();
         }
     }
-    let alpha: Vec<f64> = (0..4).map(|i| (0..4).filter(|&k| k != i).map(|k| eta[i][k]).sum()).collect();
+    let alpha: [f64; 4] =
+        std::array::from_fn(|i| (0..4).filter(|&k| k != i).map(|k| eta[i][k]).sum());
     let mut best: Option<(usize, usize, f64)> = None;
     for i in 0..4 {
         for j in i + 1..4 {
@@ -57,12 +61,18 @@ where
                 .map(|k| (k, t[k][0].hypot(t[k][1])))
                 .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
             let total: f64 = if len > 0.0 {
-                (0..4).map(|m| (t[m][0] * t[k][0] + t[m][1] * t[k][1]).abs() / len).sum()
+                (0..4)
+                    .map(|m| (t[m][0] * t[k][0] + t[m][1] * t[k][1]).abs() / len)
+                    .sum()
             } else {
                 0.0
             };
             for r in 0..2 {
-                out[(r, 0)] = if len > 0.0 { t[k][r] / len * total } else { 0.0 };
+                out[(r, 0)] = if len > 0.0 {
+                    t[k][r] / len * total
+                } else {
+                    0.0
+                };
                 out[(r, 1)] = 0.0;
             }
         }
@@ -76,7 +86,10 @@ where
 
 /// Theorem 3.1: P{P(T1, c1) + P(T2, c2)}, the exact minimum-area parallelogram containing the
 /// sum (never worse than two Theorem 2.5 steps). Both sets must be 2-D. Cost O(1).
-pub fn sum_parallelograms<D: Dim>(p1: &Parallelotope<D>, p2: &Parallelotope<D>) -> Result<Parallelotope<D>>
+pub fn sum_parallelograms<D: Dim>(
+    p1: &Parallelotope<D>,
+    p2: &Parallelotope<D>,
+) -> Result<Parallelotope<D>>
 where
     DefaultAllocator: nalgebra::allocator::Allocator<D> + Allocator<D, D>,
 {

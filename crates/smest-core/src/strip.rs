@@ -41,15 +41,6 @@ where
         })
     }
 
-    /// A strip from already-validated parts (finite, half_width >= 0).
-    pub(crate) fn from_parts(normal: OVector<f64, D>, value: f64, half_width: f64) -> Self {
-        Strip {
-            normal,
-            value,
-            half_width,
-        }
-    }
-
     /// The measurement strip `{ x : |y - c . x| <= eps }` (SPEC 0: S(c/eps, y/eps)).
     pub fn from_measurement(c: OVector<f64, D>, y: f64, eps: f64) -> Result<Self> {
         Self::new(c, y, eps)

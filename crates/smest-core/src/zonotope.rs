@@ -72,7 +72,9 @@ where
             count = count * (m - k) as f64 / (k + 1) as f64;
         }
         if count > MAX_VOLUME_SUBSETS as f64 {
-            return Err(Error::Invalid(format!("zonotope volume: {count:.0} generator subsets exceed the limit")));
+            return Err(Error::Invalid(format!(
+                "zonotope volume: {count:.0} generator subsets exceed the limit"
+            )));
         }
         let mut idx: Vec<usize> = (0..n).collect();
         let mut total = 0.0;
@@ -105,14 +107,20 @@ where
         }
         let d = x - &self.center;
         if m == 0 {
-            return d.iter().all(|v| v.abs() <= containment_tolerance(n) * (1.0 + self.center.amax()));
+            return d
+                .iter()
+                .all(|v| v.abs() <= containment_tolerance(n) * (1.0 + self.center.amax()));
         }
         let mut lp = DenseLp::new(m + 1);
         lp.objective[m] = 1.0;
         for i in 0..n {
             let mut row: Vec<f64> = (0..m).map(|j| self.generators[(i, j)]).collect();
             row.push(-1.0);
-            let neg: Vec<f64> = row[..m].iter().map(|v| -v).chain(std::iter::once(-1.0)).collect();
+            let neg: Vec<f64> = row[..m]
+                .iter()
+                .map(|v| -v)
+                .chain(std::iter::once(-1.0))
+                .collect();
             lp.inequalities.push((row, d[i]));
             lp.inequalities.push((neg, -d[i]));
         }
@@ -124,20 +132,30 @@ where
             lp.inequalities.push((b, 1.0));
         }
         let scale = 1.0 + d.amax() + self.generators.amax() + self.center.amax();
-        lp.solve().map(|s| s.objective <= 1e-9 * scale).unwrap_or(false)
+        lp.solve()
+            .map(|s| s.objective <= 1e-9 * scale)
+            .unwrap_or(false)
     }
 
     /// Vertices of a 2-D zonotope (a convex polygon with at most 2m vertices), counter-clockwise.
     pub fn vertices(&self) -> Result<Vec<OVector<f64, D>>> {
         if self.dim() != 2 {
-            return Err(Error::Invalid("zonotope vertices are available in the plane (n = 2) only".into()));
+            return Err(Error::Invalid(
+                "zonotope vertices are available in the plane (n = 2) only".into(),
+            ));
         }
         let m = self.generators.ncols();
         // Generators pointing to the upper half-plane, sorted by angle.
         let mut g: Vec<[f64; 2]> = (0..m)
             .map(|j| [self.generators[(0, j)], self.generators[(1, j)]])
             .filter(|v| v[0] != 0.0 || v[1] != 0.0)
-            .map(|v| if v[1] < 0.0 || (v[1] == 0.0 && v[0] < 0.0) { [-v[0], -v[1]] } else { v })
+            .map(|v| {
+                if v[1] < 0.0 || (v[1] == 0.0 && v[0] < 0.0) {
+                    [-v[0], -v[1]]
+                } else {
+                    v
+                }
+            })
             .collect();
         g.sort_by(|a, b| a[1].atan2(a[0]).total_cmp(&b[1].atan2(b[0])));
         let mut p = [self.center[0], self.center[1]];
@@ -167,7 +185,10 @@ where
     /// Contains Z; O(m n^2). Not the global optimum for m > n + 1 (the SPEC's recursion).
     pub fn to_parallelotope(&self) -> Result<Parallelotope<D>> {
         let (n, m) = (self.dim(), self.generators.ncols());
-        let mut t = OMatrix::<f64, D, D>::zeros_generic(self.center.shape_generic().0, self.center.shape_generic().0);
+        let mut t = OMatrix::<f64, D, D>::zeros_generic(
+            self.center.shape_generic().0,
+            self.center.shape_generic().0,
+        );
         for j in 0..m.min(n) {
             for i in 0..n {
                 t[(i, j)] = self.generators[(i, j)];
@@ -177,7 +198,10 @@ where
         if m <= n {
             return Ok(start);
         }
-        let id = OMatrix::<f64, D, D>::identity_generic(self.center.shape_generic().0, self.center.shape_generic().0);
+        let id = OMatrix::<f64, D, D>::identity_generic(
+            self.center.shape_generic().0,
+            self.center.shape_generic().0,
+        );
         let zero = self.center.map(|_| 0.0f64);
         let rest = self.generators.columns(n, m - n).clone_owned();
         start.time_update(&id, &id, &zero, &rest)

@@ -33,7 +33,11 @@ fn check_finite(py: Python<'_>, values: &[f64], what: &str) -> PyResult<()> {
     if values.iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
-        Err(raise(py, "NonFiniteError", format!("{what} contains NaN or infinity")))
+        Err(raise(
+            py,
+            "NonFiniteError",
+            format!("{what} contains NaN or infinity"),
+        ))
     }
 }
 
@@ -48,11 +52,19 @@ pub fn vector(obj: &Bound<'_, PyAny>, what: &str, len: Option<usize>) -> PyResul
     let a = as_array(obj, what)?;
     let v = match a.ndim() {
         0 | 1 => values(&a)?,
-        d => return Err(shape_error(py, format!("{what}: expected a 1-D array, got {d}-D"))),
+        d => {
+            return Err(shape_error(
+                py,
+                format!("{what}: expected a 1-D array, got {d}-D"),
+            ))
+        }
     };
     if let Some(n) = len {
         if v.len() != n {
-            return Err(shape_error(py, format!("{what}: expected length {n}, got {}", v.len())));
+            return Err(shape_error(
+                py,
+                format!("{what}: expected length {n}, got {}", v.len()),
+            ));
         }
     }
     check_finite(py, &v, what)?;
@@ -60,11 +72,19 @@ pub fn vector(obj: &Bound<'_, PyAny>, what: &str, len: Option<usize>) -> PyResul
 }
 
 /// A 2-D float matrix; `rows` / `cols` are checked when given.
-pub fn matrix(obj: &Bound<'_, PyAny>, what: &str, rows: Option<usize>, cols: Option<usize>) -> PyResult<DMatrix<f64>> {
+pub fn matrix(
+    obj: &Bound<'_, PyAny>,
+    what: &str,
+    rows: Option<usize>,
+    cols: Option<usize>,
+) -> PyResult<DMatrix<f64>> {
     let py = obj.py();
     let a = as_array(obj, what)?;
     if a.ndim() != 2 {
-        return Err(shape_error(py, format!("{what}: expected a 2-D array, got {}-D", a.ndim())));
+        return Err(shape_error(
+            py,
+            format!("{what}: expected a 2-D array, got {}-D", a.ndim()),
+        ));
     }
     let (r, c) = (a.shape()[0], a.shape()[1]);
     let ok_r = rows.is_none_or(|x| x == r);
@@ -73,7 +93,11 @@ pub fn matrix(obj: &Bound<'_, PyAny>, what: &str, rows: Option<usize>, cols: Opt
         let fmt = |x: Option<usize>| x.map_or("any".to_string(), |v| v.to_string());
         return Err(shape_error(
             py,
-            format!("{what}: expected shape ({}, {}), got ({r}, {c})", fmt(rows), fmt(cols)),
+            format!(
+                "{what}: expected shape ({}, {}), got ({r}, {c})",
+                fmt(rows),
+                fmt(cols)
+            ),
         ));
     }
     let v = values(&a)?;
@@ -90,9 +114,15 @@ pub fn points(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<(Vec<DVe
         1 => Ok((vec![vector(a.as_any(), what, Some(n))?], true)),
         2 => {
             let m = matrix(a.as_any(), what, None, Some(n))?;
-            Ok(((0..m.nrows()).map(|i| m.row(i).transpose()).collect(), false))
+            Ok((
+                (0..m.nrows()).map(|i| m.row(i).transpose()).collect(),
+                false,
+            ))
         }
-        d => Err(shape_error(py, format!("{what}: expected a point (n,) or points (k, n), got {d}-D"))),
+        d => Err(shape_error(
+            py,
+            format!("{what}: expected a point (n,) or points (k, n), got {d}-D"),
+        )),
     }
 }
 

@@ -69,23 +69,38 @@ pub fn guarded<T>(py: Python<'_>, f: impl FnOnce() -> smest_core::Result<T>) -> 
     match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
         Ok(Ok(v)) => Ok(v),
         Ok(Err(e)) => Err(to_py(py, e)),
-        Err(_) => Err(raise(py, "InternalError", "internal error (a Rust panic was caught); please report it".into())),
+        Err(_) => Err(raise(
+            py,
+            "InternalError",
+            "internal error (a Rust panic was caught); please report it".into(),
+        )),
     }
 }
 
 /// [`guarded`], with the interpreter released during the call (long computations).
-pub fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> smest_core::Result<T> + Send) -> PyResult<T> {
+pub fn detached<T: Send>(
+    py: Python<'_>,
+    f: impl FnOnce() -> smest_core::Result<T> + Send,
+) -> PyResult<T> {
     let r = py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)));
     match r {
         Ok(Ok(v)) => Ok(v),
         Ok(Err(e)) => Err(to_py(py, e)),
-        Err(_) => Err(raise(py, "InternalError", "internal error (a Rust panic was caught); please report it".into())),
+        Err(_) => Err(raise(
+            py,
+            "InternalError",
+            "internal error (a Rust panic was caught); please report it".into(),
+        )),
     }
 }
 
 /// [`guarded`], with an empty set turned into `None` when the caller asked for a non-raising
 /// result (`raise_on_empty=False`).
-pub fn or_none<T>(py: Python<'_>, raise_on_empty: bool, f: impl FnOnce() -> smest_core::Result<T>) -> PyResult<Option<T>> {
+pub fn or_none<T>(
+    py: Python<'_>,
+    raise_on_empty: bool,
+    f: impl FnOnce() -> smest_core::Result<T>,
+) -> PyResult<Option<T>> {
     guarded(py, || match f() {
         Ok(v) => Ok(Some(v)),
         Err(Error::Empty { .. }) if !raise_on_empty => Ok(None),

@@ -24,14 +24,20 @@ fn set_from_py(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<StateSet> {
     if let Ok(p) = obj.cast::<PyParallelotope>() {
         return Ok(StateSet::Parallelotope(p.get().inner.clone()));
     }
-    Err(shape_error(py, "initial: expected a Box or a Parallelotope".into()))
+    Err(shape_error(
+        py,
+        "initial: expected a Box or a Parallelotope".into(),
+    ))
 }
 
 fn parse_shape(py: Python<'_>, shape: &str) -> PyResult<SetShape> {
     match shape {
         "box" => Ok(SetShape::Box),
         "parallelotope" => Ok(SetShape::Parallelotope),
-        other => Err(shape_error(py, format!("shape: expected 'box' or 'parallelotope', got {other:?}"))),
+        other => Err(shape_error(
+            py,
+            format!("shape: expected 'box' or 'parallelotope', got {other:?}"),
+        )),
     }
 }
 
@@ -79,20 +85,41 @@ impl PyLinearSetFilter {
         c: Option<&Bound<'_, PyAny>>,
         eps_v: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Option<LinearModel>> {
-        if a.is_none() && b.is_none() && g.is_none() && eps_w.is_none() && c.is_none() && eps_v.is_none() {
+        if a.is_none()
+            && b.is_none()
+            && g.is_none()
+            && eps_w.is_none()
+            && c.is_none()
+            && eps_v.is_none()
+        {
             return Ok(None);
         }
         let m = self.inner.model();
         let n = m.state_dim();
-        let a = a.map(|x| matrix(x, "A", Some(n), Some(n))).transpose()?.unwrap_or_else(|| m.a().clone());
+        let a = a
+            .map(|x| matrix(x, "A", Some(n), Some(n)))
+            .transpose()?
+            .unwrap_or_else(|| m.a().clone());
         let b = match b {
             Some(x) => b_arg(Some(x), n)?,
             None => m.b().clone(),
         };
-        let g = g.map(|x| matrix(x, "G", Some(n), None)).transpose()?.unwrap_or_else(|| m.g().clone());
-        let eps_w = eps_w.map(|x| vector(x, "eps_w", Some(g.ncols()))).transpose()?.unwrap_or_else(|| m.eps_w().clone());
-        let c = c.map(|x| matrix(x, "C", None, Some(n))).transpose()?.unwrap_or_else(|| m.c().clone());
-        let eps_v = eps_v.map(|x| vector(x, "eps_v", Some(c.nrows()))).transpose()?.unwrap_or_else(|| m.eps_v().clone());
+        let g = g
+            .map(|x| matrix(x, "G", Some(n), None))
+            .transpose()?
+            .unwrap_or_else(|| m.g().clone());
+        let eps_w = eps_w
+            .map(|x| vector(x, "eps_w", Some(g.ncols())))
+            .transpose()?
+            .unwrap_or_else(|| m.eps_w().clone());
+        let c = c
+            .map(|x| matrix(x, "C", None, Some(n)))
+            .transpose()?
+            .unwrap_or_else(|| m.c().clone());
+        let eps_v = eps_v
+            .map(|x| vector(x, "eps_v", Some(c.nrows())))
+            .transpose()?
+            .unwrap_or_else(|| m.eps_v().clone());
         let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
         Ok(Some(model))
     }
@@ -102,12 +129,20 @@ impl PyLinearSetFilter {
         match u {
             Some(u) if !u.is_none() => vector(u, "u", Some(p)),
             _ if p == 0 => Ok(DVector::zeros(0)),
-            _ => Err(shape_error(py, format!("u: the model has {p} inputs; pass u"))),
+            _ => Err(shape_error(
+                py,
+                format!("u: the model has {p} inputs; pass u"),
+            )),
         }
     }
 
     /// Run `f` on the filter; an empty set becomes `False` unless `raise_on_empty`.
-    fn apply(&mut self, py: Python<'_>, raise_on_empty: bool, f: impl FnOnce(&mut LinearSetFilter) -> smest_core::Result<()> + Send) -> PyResult<bool> {
+    fn apply(
+        &mut self,
+        py: Python<'_>,
+        raise_on_empty: bool,
+        f: impl FnOnce(&mut LinearSetFilter) -> smest_core::Result<()> + Send,
+    ) -> PyResult<bool> {
         let inner = &mut self.inner;
         detached(py, || match f(inner) {
             Err(Error::Empty { .. }) if !raise_on_empty => Ok(false),
@@ -137,7 +172,14 @@ impl PyLinearSetFilter {
         let a = matrix(A, "A", None, None)?;
         let n = a.nrows();
         if n == 0 || a.ncols() != n {
-            return Err(shape_error(py, format!("A: expected a non-empty square matrix, got ({}, {})", a.nrows(), a.ncols())));
+            return Err(shape_error(
+                py,
+                format!(
+                    "A: expected a non-empty square matrix, got ({}, {})",
+                    a.nrows(),
+                    a.ncols()
+                ),
+            ));
         }
         let b = b_arg(B, n)?;
         let g = matrix(G, "G", Some(n), None)?;
@@ -146,7 +188,10 @@ impl PyLinearSetFilter {
         let eps_v = vector(eps_v, "eps_v", Some(c.nrows()))?;
         let initial = set_from_py(py, initial)?;
         if initial.dim() != n {
-            return Err(shape_error(py, format!("initial: expected dimension {n}, got {}", initial.dim())));
+            return Err(shape_error(
+                py,
+                format!("initial: expected dimension {n}, got {}", initial.dim()),
+            ));
         }
         let shape = parse_shape(py, shape)?;
         let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
@@ -197,7 +242,13 @@ impl PyLinearSetFilter {
 
     /// step(u, y, raise_on_empty=True) -> bool: predict(u) then update(y).
     #[pyo3(signature = (u, y, raise_on_empty=true))]
-    fn step(&mut self, py: Python<'_>, u: Option<&Bound<'_, PyAny>>, y: &Bound<'_, PyAny>, raise_on_empty: bool) -> PyResult<bool> {
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        u: Option<&Bound<'_, PyAny>>,
+        y: &Bound<'_, PyAny>,
+        raise_on_empty: bool,
+    ) -> PyResult<bool> {
         let u = self.input(py, u)?;
         let y = vector(y, "y", Some(self.inner.model().output_dim()))?;
         self.inner.predict(&u).map_err(|e| to_py(py, e))?;
@@ -209,13 +260,23 @@ impl PyLinearSetFilter {
     /// interpreter is released). Raises EmptySetError at the first inconsistent step.
     #[pyo3(signature = (U, Y))]
     #[allow(non_snake_case)]
-    fn run(&mut self, py: Python<'_>, U: Option<&Bound<'_, PyAny>>, Y: &Bound<'_, PyAny>) -> PyResult<Vec<Py<PyAny>>> {
+    fn run(
+        &mut self,
+        py: Python<'_>,
+        U: Option<&Bound<'_, PyAny>>,
+        Y: &Bound<'_, PyAny>,
+    ) -> PyResult<Vec<Py<PyAny>>> {
         let m = self.inner.model();
         let ys = matrix(Y, "Y", None, Some(m.output_dim()))?;
         let us = match U {
             Some(u) if !u.is_none() => matrix(u, "U", Some(ys.nrows()), Some(m.input_dim()))?,
             _ if m.input_dim() == 0 => DMatrix::zeros(ys.nrows(), 0),
-            _ => return Err(shape_error(py, format!("U: the model has {} inputs; pass U", m.input_dim()))),
+            _ => {
+                return Err(shape_error(
+                    py,
+                    format!("U: the model has {} inputs; pass U", m.input_dim()),
+                ))
+            }
         };
         let inner = &mut self.inner;
         let sets = detached(py, || inner.run(&us, &ys))?;
@@ -293,7 +354,10 @@ impl PyLinearSetFilter {
         )
     }
 
-    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let f = py.import("smest._core")?.getattr("_restore_filter")?;
         let m = self.inner.model();
         let args = PyTuple::new(

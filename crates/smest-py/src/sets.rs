@@ -3,13 +3,21 @@
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use smest_core::nalgebra::{DMatrix, DVector};
-use smest_core::{Box as CoreBox, Parallelotope as CoreParallelotope, Strip as CoreStrip, Zonotope as CoreZonotope};
+use smest_core::{
+    Box as CoreBox, Parallelotope as CoreParallelotope, Strip as CoreStrip,
+    Zonotope as CoreZonotope,
+};
 
-use crate::convert::{matrix, points, rows_out, vec_out, vector, mat_out};
+use crate::convert::{mat_out, matrix, points, rows_out, vec_out, vector};
 use crate::errors::{detached, guarded, or_none, shape_error};
 
 /// `contains` for one point (bool) or k points (bool array).
-fn contains_any(py: Python<'_>, x: &Bound<'_, PyAny>, n: usize, f: impl Fn(&DVector<f64>) -> bool + Sync) -> PyResult<Py<PyAny>> {
+fn contains_any(
+    py: Python<'_>,
+    x: &Bound<'_, PyAny>,
+    n: usize,
+    f: impl Fn(&DVector<f64>) -> bool + Sync,
+) -> PyResult<Py<PyAny>> {
     let (pts, single) = points(x, "points", n)?;
     let inside: Vec<bool> = detached(py, || Ok(pts.iter().map(&f).collect()))?;
     if single {
@@ -18,7 +26,6 @@ fn contains_any(py: Python<'_>, x: &Bound<'_, PyAny>, n: usize, f: impl Fn(&DVec
         Ok(PyArray1::from_vec(py, inside).into_any().unbind())
     }
 }
-
 
 fn drift_arg(drift: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<DVector<f64>> {
     match drift {
@@ -52,18 +59,28 @@ impl PyBox {
         let lo = vector(lower, "lower", None)?;
         let up = vector(upper, "upper", Some(lo.len()))?;
         if lo.is_empty() {
-            return Err(shape_error(py, "lower: a box needs at least one dimension".into()));
+            return Err(shape_error(
+                py,
+                "lower: a box needs at least one dimension".into(),
+            ));
         }
         guarded(py, || CoreBox::new(lo, up)).map(|inner| PyBox { inner })
     }
 
     /// Box.from_center(center, half_widths): B(center, half_widths), half_widths >= 0.
     #[staticmethod]
-    fn from_center(py: Python<'_>, center: &Bound<'_, PyAny>, half_widths: &Bound<'_, PyAny>) -> PyResult<Self> {
+    fn from_center(
+        py: Python<'_>,
+        center: &Bound<'_, PyAny>,
+        half_widths: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
         let c = vector(center, "center", None)?;
         let b = vector(half_widths, "half_widths", Some(c.len()))?;
         if c.is_empty() {
-            return Err(shape_error(py, "center: a box needs at least one dimension".into()));
+            return Err(shape_error(
+                py,
+                "center: a box needs at least one dimension".into(),
+            ));
         }
         guarded(py, || CoreBox::from_center(c, b)).map(|inner| PyBox { inner })
     }
@@ -127,7 +144,13 @@ impl PyBox {
     /// A X + drift + W B_inf with W = noise (n x q, e.g. G diag(eps_w)). Exact. O(n (n + q)).
     #[pyo3(signature = (A, drift=None, noise=None))]
     #[allow(non_snake_case)]
-    fn time_update(&self, py: Python<'_>, A: &Bound<'_, PyAny>, drift: Option<&Bound<'_, PyAny>>, noise: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    fn time_update(
+        &self,
+        py: Python<'_>,
+        A: &Bound<'_, PyAny>,
+        drift: Option<&Bound<'_, PyAny>>,
+        noise: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         let n = self.inner.dim();
         let a = matrix(A, "A", Some(n), Some(n))?;
         let d = drift_arg(drift, n)?;
@@ -139,16 +162,32 @@ impl PyBox {
     /// intersect_strip(strip, raise_on_empty=True): Theorem 2.6 (box variant), the minimum box
     /// containing B ∩ S (exact). Empty: EmptySetError, or None if raise_on_empty is False.
     #[pyo3(signature = (strip, raise_on_empty=true))]
-    fn intersect_strip(&self, py: Python<'_>, strip: PyRef<'_, PyStrip>, raise_on_empty: bool) -> PyResult<Option<Self>> {
+    fn intersect_strip(
+        &self,
+        py: Python<'_>,
+        strip: PyRef<'_, PyStrip>,
+        raise_on_empty: bool,
+    ) -> PyResult<Option<Self>> {
         check_dim(py, strip.inner.dim(), self.inner.dim(), "strip")?;
-        Ok(or_none(py, raise_on_empty, || self.inner.intersect_strip(&strip.inner))?.map(|inner| PyBox { inner }))
+        Ok(or_none(py, raise_on_empty, || {
+            self.inner.intersect_strip(&strip.inner)
+        })?
+        .map(|inner| PyBox { inner }))
     }
 
     /// intersect(other, raise_on_empty=True): the exact intersection with another box.
     #[pyo3(signature = (other, raise_on_empty=true))]
-    fn intersect(&self, py: Python<'_>, other: PyRef<'_, PyBox>, raise_on_empty: bool) -> PyResult<Option<Self>> {
+    fn intersect(
+        &self,
+        py: Python<'_>,
+        other: PyRef<'_, PyBox>,
+        raise_on_empty: bool,
+    ) -> PyResult<Option<Self>> {
         check_dim(py, other.inner.dim(), self.inner.dim(), "other")?;
-        Ok(or_none(py, raise_on_empty, || self.inner.intersect(&other.inner))?.map(|inner| PyBox { inner }))
+        Ok(
+            or_none(py, raise_on_empty, || self.inner.intersect(&other.inner))?
+                .map(|inner| PyBox { inner }),
+        )
     }
 
     /// minkowski_sum(other): the Minkowski sum of two boxes (exact: a box).
@@ -160,7 +199,12 @@ impl PyBox {
     /// linear_map(A, drift=None): the parallelotope A X + drift (exact).
     #[pyo3(signature = (A, drift=None))]
     #[allow(non_snake_case)]
-    fn linear_map(&self, py: Python<'_>, A: &Bound<'_, PyAny>, drift: Option<&Bound<'_, PyAny>>) -> PyResult<PyParallelotope> {
+    fn linear_map(
+        &self,
+        py: Python<'_>,
+        A: &Bound<'_, PyAny>,
+        drift: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PyParallelotope> {
         let n = self.inner.dim();
         let a = matrix(A, "A", Some(n), Some(n))?;
         let d = drift_arg(drift, n)?;
@@ -168,12 +212,28 @@ impl PyBox {
     }
 
     fn __repr__(&self) -> String {
-        format!("Box(lower={:?}, upper={:?})", self.inner.lower().as_slice(), self.inner.upper().as_slice())
+        format!(
+            "Box(lower={:?}, upper={:?})",
+            self.inner.lower().as_slice(),
+            self.inner.upper().as_slice()
+        )
     }
 
-    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>))> {
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(
+        Bound<'py, PyAny>,
+        (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>),
+    )> {
         let f = py.import("smest._core")?.getattr("_restore_box")?;
-        Ok((f, (vec_out(py, self.inner.center()), vec_out(py, self.inner.half_widths()))))
+        Ok((
+            f,
+            (
+                vec_out(py, self.inner.center()),
+                vec_out(py, self.inner.half_widths()),
+            ),
+        ))
     }
 }
 
@@ -181,7 +241,10 @@ pub fn check_dim(py: Python<'_>, got: usize, expected: usize, what: &str) -> PyR
     if got == expected {
         Ok(())
     } else {
-        Err(shape_error(py, format!("{what}: expected dimension {expected}, got {got}")))
+        Err(shape_error(
+            py,
+            format!("{what}: expected dimension {expected}, got {got}"),
+        ))
     }
 }
 
@@ -201,10 +264,17 @@ pub struct PyParallelotope {
 #[pymethods]
 impl PyParallelotope {
     #[new]
-    fn new(py: Python<'_>, center: &Bound<'_, PyAny>, generators: &Bound<'_, PyAny>) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        center: &Bound<'_, PyAny>,
+        generators: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
         let c = vector(center, "center", None)?;
         if c.is_empty() {
-            return Err(shape_error(py, "center: a parallelotope needs at least one dimension".into()));
+            return Err(shape_error(
+                py,
+                "center: a parallelotope needs at least one dimension".into(),
+            ));
         }
         let t = matrix(generators, "generators", Some(c.len()), Some(c.len()))?;
         guarded(py, || CoreParallelotope::new(c, t)).map(|inner| PyParallelotope { inner })
@@ -256,14 +326,23 @@ impl PyParallelotope {
 
     /// strip_form(): (P, s) with P = T^-1 (rows p_i) and s = P c, so that the set is
     /// { x : |p_i x - s_i| <= 1 } (2.16); None for a degenerate set.
-    fn strip_form<'py>(&self, py: Python<'py>) -> Option<(Bound<'py, numpy::PyArray2<f64>>, Bound<'py, PyArray1<f64>>)> {
-        self.inner.strip_form().map(|(p, s)| (mat_out(py, &p), vec_out(py, &s)))
+    fn strip_form<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> Option<(Bound<'py, numpy::PyArray2<f64>>, Bound<'py, PyArray1<f64>>)> {
+        self.inner
+            .strip_form()
+            .map(|(p, s)| (mat_out(py, &p), vec_out(py, &s)))
     }
 
     /// strips(): n strips whose intersection contains the set (exactly the set when it is not
     /// degenerate).
     fn strips(&self) -> Vec<PyStrip> {
-        self.inner.enclosing_strips().into_iter().map(|inner| PyStrip { inner }).collect()
+        self.inner
+            .enclosing_strips()
+            .into_iter()
+            .map(|inner| PyStrip { inner })
+            .collect()
     }
 
     /// contains(points): whether a point (n,) is in the set, or which of k points (k, n) are;
@@ -290,13 +369,20 @@ impl PyParallelotope {
     /// or the optimal Theorem 3.1 in the plane with q <= 2. O(n^3 + q n^2).
     #[pyo3(signature = (A, drift=None, noise=None))]
     #[allow(non_snake_case)]
-    fn time_update(&self, py: Python<'_>, A: &Bound<'_, PyAny>, drift: Option<&Bound<'_, PyAny>>, noise: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    fn time_update(
+        &self,
+        py: Python<'_>,
+        A: &Bound<'_, PyAny>,
+        drift: Option<&Bound<'_, PyAny>>,
+        noise: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         let n = self.inner.dim();
         let a = matrix(A, "A", Some(n), Some(n))?;
         let d = drift_arg(drift, n)?;
         let w = noise_arg(noise, n)?;
         let id = DMatrix::identity(n, n);
-        guarded(py, || self.inner.time_update(&a, &id, &d, &w)).map(|inner| PyParallelotope { inner })
+        guarded(py, || self.inner.time_update(&a, &id, &d, &w))
+            .map(|inner| PyParallelotope { inner })
     }
 
     /// absorb(segment): Theorem 2.5, the minimum-volume parallelotope among the n + 1 built
@@ -310,18 +396,32 @@ impl PyParallelotope {
     /// parallelotope among n + 1 candidates containing P ∩ S. O(n^2).
     /// Empty: EmptySetError, or None if raise_on_empty is False.
     #[pyo3(signature = (strip, raise_on_empty=true))]
-    fn intersect_strip(&self, py: Python<'_>, strip: PyRef<'_, PyStrip>, raise_on_empty: bool) -> PyResult<Option<Self>> {
+    fn intersect_strip(
+        &self,
+        py: Python<'_>,
+        strip: PyRef<'_, PyStrip>,
+        raise_on_empty: bool,
+    ) -> PyResult<Option<Self>> {
         check_dim(py, strip.inner.dim(), self.inner.dim(), "strip")?;
-        Ok(or_none(py, raise_on_empty, || self.inner.intersect_strip(&strip.inner))?.map(|inner| PyParallelotope { inner }))
+        Ok(or_none(py, raise_on_empty, || {
+            self.inner.intersect_strip(&strip.inner)
+        })?
+        .map(|inner| PyParallelotope { inner }))
     }
 
     /// intersect(other, raise_on_empty=True): a parallelotope containing P ∩ Q (Q a
     /// Parallelotope or a Box), by Theorem 2.6 with each of Q's strips. O(n^3).
     #[pyo3(signature = (other, raise_on_empty=true))]
-    fn intersect(&self, py: Python<'_>, other: &Bound<'_, PyAny>, raise_on_empty: bool) -> PyResult<Option<Self>> {
+    fn intersect(
+        &self,
+        py: Python<'_>,
+        other: &Bound<'_, PyAny>,
+        raise_on_empty: bool,
+    ) -> PyResult<Option<Self>> {
         let q = as_parallelotope(py, other, "other")?;
         check_dim(py, q.dim(), self.inner.dim(), "other")?;
-        Ok(or_none(py, raise_on_empty, || self.inner.intersect(&q))?.map(|inner| PyParallelotope { inner }))
+        Ok(or_none(py, raise_on_empty, || self.inner.intersect(&q))?
+            .map(|inner| PyParallelotope { inner }))
     }
 
     /// tighten(points): Proposition 3.1, the fixed-shape tightening P_T{X} (3.22): the smallest
@@ -342,7 +442,12 @@ impl PyParallelotope {
     /// linear_map(A, drift=None): A P + drift = P(A T, A c + drift) (exact).
     #[pyo3(signature = (A, drift=None))]
     #[allow(non_snake_case)]
-    fn linear_map(&self, py: Python<'_>, A: &Bound<'_, PyAny>, drift: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    fn linear_map(
+        &self,
+        py: Python<'_>,
+        A: &Bound<'_, PyAny>,
+        drift: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         let n = self.inner.dim();
         let a = matrix(A, "A", Some(n), Some(n))?;
         let d = drift_arg(drift, n)?;
@@ -350,25 +455,56 @@ impl PyParallelotope {
     }
 
     fn __repr__(&self) -> String {
-        format!("Parallelotope(center={:?}, dim={}, volume={:e})", self.inner.center().as_slice(), self.inner.dim(), self.inner.volume())
+        format!(
+            "Parallelotope(center={:?}, dim={}, volume={:e})",
+            self.inner.center().as_slice(),
+            self.inner.dim(),
+            self.inner.volume()
+        )
     }
 
-    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyArray1<f64>>, Bound<'py, numpy::PyArray2<f64>>, Option<Bound<'py, numpy::PyArray2<f64>>>))> {
-        let f = py.import("smest._core")?.getattr("_restore_parallelotope")?;
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(
+        Bound<'py, PyAny>,
+        (
+            Bound<'py, PyArray1<f64>>,
+            Bound<'py, numpy::PyArray2<f64>>,
+            Option<Bound<'py, numpy::PyArray2<f64>>>,
+        ),
+    )> {
+        let f = py
+            .import("smest._core")?
+            .getattr("_restore_parallelotope")?;
         let strips = self.inner.carried_strip_form().map(|p| mat_out(py, p));
-        Ok((f, (vec_out(py, self.inner.center()), mat_out(py, self.inner.generators()), strips)))
+        Ok((
+            f,
+            (
+                vec_out(py, self.inner.center()),
+                mat_out(py, self.inner.generators()),
+                strips,
+            ),
+        ))
     }
 }
 
 /// A Parallelotope or a Box argument, as a parallelotope.
-pub fn as_parallelotope(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<CoreParallelotope> {
+pub fn as_parallelotope(
+    py: Python<'_>,
+    obj: &Bound<'_, PyAny>,
+    what: &str,
+) -> PyResult<CoreParallelotope> {
     if let Ok(p) = obj.cast::<PyParallelotope>() {
         return Ok(p.get().inner.clone());
     }
     if let Ok(b) = obj.cast::<PyBox>() {
         return Ok(b.get().inner.to_parallelotope());
     }
-    Err(shape_error(py, format!("{what}: expected a Parallelotope or a Box")))
+    Err(shape_error(
+        py,
+        format!("{what}: expected a Parallelotope or a Box"),
+    ))
 }
 
 /// Zonotope(center, generators): Z(G, c) = { c + G a : |a|_inf <= 1 }, G of shape (n, m)
@@ -382,10 +518,17 @@ pub struct PyZonotope {
 #[pymethods]
 impl PyZonotope {
     #[new]
-    fn new(py: Python<'_>, center: &Bound<'_, PyAny>, generators: &Bound<'_, PyAny>) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        center: &Bound<'_, PyAny>,
+        generators: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
         let c = vector(center, "center", None)?;
         if c.is_empty() {
-            return Err(shape_error(py, "center: a zonotope needs at least one dimension".into()));
+            return Err(shape_error(
+                py,
+                "center: a zonotope needs at least one dimension".into(),
+            ));
         }
         let g = matrix(generators, "generators", Some(c.len()), None)?;
         guarded(py, || CoreZonotope::new(c, g)).map(|inner| PyZonotope { inner })
@@ -441,11 +584,27 @@ impl PyZonotope {
         guarded(py, || self.inner.to_parallelotope()).map(|inner| PyParallelotope { inner })
     }
     fn __repr__(&self) -> String {
-        format!("Zonotope(center={:?}, generators={})", self.inner.center().as_slice(), self.inner.generators().ncols())
+        format!(
+            "Zonotope(center={:?}, generators={})",
+            self.inner.center().as_slice(),
+            self.inner.generators().ncols()
+        )
     }
-    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyArray1<f64>>, Bound<'py, numpy::PyArray2<f64>>))> {
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(
+        Bound<'py, PyAny>,
+        (Bound<'py, PyArray1<f64>>, Bound<'py, numpy::PyArray2<f64>>),
+    )> {
         let f = py.import("smest._core")?.getattr("Zonotope")?;
-        Ok((f, (vec_out(py, self.inner.center()), mat_out(py, self.inner.generators()))))
+        Ok((
+            f,
+            (
+                vec_out(py, self.inner.center()),
+                mat_out(py, self.inner.generators()),
+            ),
+        ))
     }
 }
 
@@ -462,10 +621,18 @@ pub struct PyStrip {
 impl PyStrip {
     #[new]
     #[pyo3(signature = (normal, value, half_width=1.0))]
-    fn new(py: Python<'_>, normal: &Bound<'_, PyAny>, value: f64, half_width: f64) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        normal: &Bound<'_, PyAny>,
+        value: f64,
+        half_width: f64,
+    ) -> PyResult<Self> {
         let p = vector(normal, "normal", None)?;
         if p.is_empty() {
-            return Err(shape_error(py, "normal: a strip needs at least one dimension".into()));
+            return Err(shape_error(
+                py,
+                "normal: a strip needs at least one dimension".into(),
+            ));
         }
         guarded(py, || CoreStrip::new(p, value, half_width)).map(|inner| PyStrip { inner })
     }
@@ -499,18 +666,37 @@ impl PyStrip {
         contains_any(py, points, self.inner.dim(), |x| self.inner.contains(x))
     }
     fn __repr__(&self) -> String {
-        format!("Strip(normal={:?}, value={}, half_width={})", self.inner.normal().as_slice(), self.inner.value(), self.inner.half_width())
+        format!(
+            "Strip(normal={:?}, value={}, half_width={})",
+            self.inner.normal().as_slice(),
+            self.inner.value(),
+            self.inner.half_width()
+        )
     }
-    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyArray1<f64>>, f64, f64))> {
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyArray1<f64>>, f64, f64))> {
         let f = py.import("smest._core")?.getattr("Strip")?;
-        Ok((f, (vec_out(py, self.inner.normal()), self.inner.value(), self.inner.half_width())))
+        Ok((
+            f,
+            (
+                vec_out(py, self.inner.normal()),
+                self.inner.value(),
+                self.inner.half_width(),
+            ),
+        ))
     }
 }
 
 /// sum_parallelograms(p, q): Theorem 3.1, the exact minimum-area parallelogram containing
 /// P + Q (both 2-D). O(1).
 #[pyfunction]
-pub fn sum_parallelograms(py: Python<'_>, p: &Bound<'_, PyAny>, q: &Bound<'_, PyAny>) -> PyResult<PyParallelotope> {
+pub fn sum_parallelograms(
+    py: Python<'_>,
+    p: &Bound<'_, PyAny>,
+    q: &Bound<'_, PyAny>,
+) -> PyResult<PyParallelotope> {
     let a = as_parallelotope(py, p, "p")?;
     let b = as_parallelotope(py, q, "q")?;
     guarded(py, || smest_core::sum_parallelograms(&a, &b)).map(|inner| PyParallelotope { inner })
@@ -518,17 +704,29 @@ pub fn sum_parallelograms(py: Python<'_>, p: &Bound<'_, PyAny>, q: &Bound<'_, Py
 
 /// Restore a pickled Box exactly.
 #[pyfunction]
-pub fn _restore_box(py: Python<'_>, center: &Bound<'_, PyAny>, half_widths: &Bound<'_, PyAny>) -> PyResult<PyBox> {
+pub fn _restore_box(
+    py: Python<'_>,
+    center: &Bound<'_, PyAny>,
+    half_widths: &Bound<'_, PyAny>,
+) -> PyResult<PyBox> {
     PyBox::from_center(py, center, half_widths)
 }
 
 /// Restore a pickled Parallelotope exactly (including its carried strip form).
 #[pyfunction]
 #[pyo3(signature = (center, generators, strips=None))]
-pub fn _restore_parallelotope(py: Python<'_>, center: &Bound<'_, PyAny>, generators: &Bound<'_, PyAny>, strips: Option<&Bound<'_, PyAny>>) -> PyResult<PyParallelotope> {
+pub fn _restore_parallelotope(
+    py: Python<'_>,
+    center: &Bound<'_, PyAny>,
+    generators: &Bound<'_, PyAny>,
+    strips: Option<&Bound<'_, PyAny>>,
+) -> PyResult<PyParallelotope> {
     let c = vector(center, "center", None)?;
     let n = c.len();
     let t = matrix(generators, "generators", Some(n), Some(n))?;
-    let p = strips.map(|s| matrix(s, "strips", Some(n), Some(n))).transpose()?;
-    guarded(py, || CoreParallelotope::from_checkpoint(c, t, p)).map(|inner| PyParallelotope { inner })
+    let p = strips
+        .map(|s| matrix(s, "strips", Some(n), Some(n)))
+        .transpose()?;
+    guarded(py, || CoreParallelotope::from_checkpoint(c, t, p))
+        .map(|inner| PyParallelotope { inner })
 }

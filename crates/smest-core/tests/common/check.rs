@@ -33,15 +33,25 @@ pub fn check_directions(r: &Parallelotope, g: &mut Gen) -> Vec<DVector<f64>> {
 }
 
 fn fail(what: &str, x: &DVector<f64>, set: &dyn std::fmt::Debug) -> TestCaseError {
-    TestCaseError::fail(format!("{what}: point {x:?} of the exact set is outside the result {set:?}"))
+    TestCaseError::fail(format!(
+        "{what}: point {x:?} of the exact set is outside the result {set:?}"
+    ))
 }
 
 /// Every vertex of the exact zonotope `z` is in the parallelotope `r`. Complete for
 /// nondegenerate `r` (the extreme vertex in the direction of each face); degenerate results
 /// get all vertices (small m) or random ones.
-pub fn zono_in_par(what: &str, z: &ExactZono, r: &Parallelotope, g: &mut Gen) -> Result<(), TestCaseError> {
+pub fn zono_in_par(
+    what: &str,
+    z: &ExactZono,
+    r: &Parallelotope,
+    g: &mut Gen,
+) -> Result<(), TestCaseError> {
     let gm = z.gen_matrix();
-    let mut pts: Vec<DVector<f64>> = check_directions(r, g).iter().map(|d| z.extreme(&gm, d)).collect();
+    let mut pts: Vec<DVector<f64>> = check_directions(r, g)
+        .iter()
+        .map(|d| z.extreme(&gm, d))
+        .collect();
     let m = z.num_gens();
     if m <= 8 {
         pts.extend(z.all_vertices());
@@ -75,7 +85,13 @@ pub fn zono_in_box(what: &str, z: &ExactZono, r: &SBox) -> Result<(), TestCaseEr
 /// Exact points of P(T, c) ∩ S: the maximiser over P ∩ S of each direction in `dirs`
 /// (exact LP, nudged a few ulps inside the strip) plus rejection samples. Empty vector if the
 /// intersection is empty (or thinner than the test's own rounding margin).
-pub fn par_strip_points(c: &DVector<f64>, t: &DMatrix<f64>, s: &Strip, dirs: &[DVector<f64>], g: &mut Gen) -> Vec<DVector<f64>> {
+pub fn par_strip_points(
+    c: &DVector<f64>,
+    t: &DMatrix<f64>,
+    s: &Strip,
+    dirs: &[DVector<f64>],
+    g: &mut Gen,
+) -> Vec<DVector<f64>> {
     let n = c.len();
     let (gv, lo, hi) = strip_slab(c, t, s);
     let mut out = Vec::new();

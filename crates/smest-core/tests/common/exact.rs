@@ -68,7 +68,13 @@ pub fn dot(a: &DVector<f64>, b: &DVector<f64>) -> f64 {
 
 /// The strip `|d.x - v| <= e` in the generator coordinates of P(T, c):
 /// `lo <= g.a <= hi` with `g = T' d`, `lo = -e - (d.c - v)`, `hi = e - (d.c - v)` (accurate).
-pub fn slab(c: &DVector<f64>, t: &DMatrix<f64>, d: &DVector<f64>, v: f64, e: f64) -> (DVector<f64>, f64, f64) {
+pub fn slab(
+    c: &DVector<f64>,
+    t: &DMatrix<f64>,
+    d: &DVector<f64>,
+    v: f64,
+    e: f64,
+) -> (DVector<f64>, f64, f64) {
     let n = c.len();
     let g = DVector::from_fn(n, |j, _| {
         let mut acc = Acc::default();
@@ -108,7 +114,12 @@ pub fn slab_margin(g: &DVector<f64>, lo: f64, hi: f64) -> f64 {
 /// argmax f.a over { |a|_inf <= 1, lo <= g.a <= hi }, exactly, then pulled inside the slab by
 /// [`slab_margin`] so that the point is certainly in the exact set. `None` when the
 /// intersection is empty or thinner than the margin.
-pub fn cube_slab_argmax(f: &DVector<f64>, g: &DVector<f64>, lo: f64, hi: f64) -> Option<DVector<f64>> {
+pub fn cube_slab_argmax(
+    f: &DVector<f64>,
+    g: &DVector<f64>,
+    lo: f64,
+    hi: f64,
+) -> Option<DVector<f64>> {
     let n = g.len();
     let m = slab_margin(g, lo, hi);
     let (lo, hi) = (lo + m, hi - m); // aim inside the slab by m
@@ -238,7 +249,10 @@ impl ExactZono {
                             }
                         }
                     }
-                    None => sb.iter().enumerate().for_each(|(k, sk)| acc.add_prod(b.gens[(i, k)], *sk)),
+                    None => sb
+                        .iter()
+                        .enumerate()
+                        .for_each(|(k, sk)| acc.add_prod(b.gens[(i, k)], *sk)),
                 }
             }
             off += m;
@@ -274,7 +288,13 @@ impl ExactZono {
     /// The vertex maximising `dir . x` (exact vertex, rounded once).
     pub fn extreme(&self, g: &DMatrix<f64>, dir: &DVector<f64>) -> DVector<f64> {
         let s: Vec<f64> = (0..g.ncols())
-            .map(|k| if dir.dot(&g.column(k)) >= 0.0 { 1.0 } else { -1.0 })
+            .map(|k| {
+                if dir.dot(&g.column(k)) >= 0.0 {
+                    1.0
+                } else {
+                    -1.0
+                }
+            })
             .collect();
         self.point(&s)
     }
@@ -285,7 +305,9 @@ impl ExactZono {
         assert!(m <= 20);
         (0..1usize << m)
             .map(|mask| {
-                let s: Vec<f64> = (0..m).map(|k| if mask >> k & 1 == 1 { 1.0 } else { -1.0 }).collect();
+                let s: Vec<f64> = (0..m)
+                    .map(|k| if mask >> k & 1 == 1 { 1.0 } else { -1.0 })
+                    .collect();
                 self.point(&s)
             })
             .collect()

@@ -28,7 +28,9 @@ pub fn bbox(points: &[DVector<f64>]) -> (DVector<f64>, DVector<f64>) {
 
 /// |a - b| <= tol * scale, componentwise.
 pub fn close_vec(a: &DVector<f64>, b: &DVector<f64>, tol: f64, scale: f64) -> bool {
-    a.iter().zip(b.iter()).all(|(x, y)| (x - y).abs() <= tol * scale)
+    a.iter()
+        .zip(b.iter())
+        .all(|(x, y)| (x - y).abs() <= tol * scale)
 }
 
 /// Relative closeness of two non-negative quantities (volumes).
@@ -156,8 +158,10 @@ pub fn lp_box_strip_bounds(b: &SBox, s: &Strip) -> Option<(DVector<f64>, DVector
         lp.inequalities.push((r, -lo[i]));
     }
     let d: Vec<f64> = s.normal().iter().cloned().collect();
-    lp.inequalities.push((d.clone(), s.value() + s.half_width()));
-    lp.inequalities.push((d.iter().map(|x| -x).collect(), s.half_width() - s.value()));
+    lp.inequalities
+        .push((d.clone(), s.value() + s.half_width()));
+    lp.inequalities
+        .push((d.iter().map(|x| -x).collect(), s.half_width() - s.value()));
     let mut out_lo = DVector::zeros(n);
     let mut out_hi = DVector::zeros(n);
     for i in 0..n {
@@ -178,7 +182,12 @@ pub fn lp_box_strip_bounds(b: &SBox, s: &Strip) -> Option<(DVector<f64>, DVector
 
 /// argmax f . x over P ∩ Q by clarabel, in the generator coordinates a of P (|a| <= 1,
 /// Q given by its strip form). Returns the coordinates a (approximate, LP accuracy).
-pub fn lp_argmax_par_par(p: &Parallelotope, q_rows: &DMatrix<f64>, q_s: &DVector<f64>, f: &DVector<f64>) -> Option<DVector<f64>> {
+pub fn lp_argmax_par_par(
+    p: &Parallelotope,
+    q_rows: &DMatrix<f64>,
+    q_s: &DVector<f64>,
+    f: &DVector<f64>,
+) -> Option<DVector<f64>> {
     let n = p.dim();
     let t = p.generators();
     let m = q_rows * t; // rows of the Q constraints in a
@@ -192,7 +201,8 @@ pub fn lp_argmax_par_par(p: &Parallelotope, q_rows: &DMatrix<f64>, q_s: &DVector
         lp.inequalities.push((r, 1.0));
         let row: Vec<f64> = (0..n).map(|j| m[(i, j)]).collect();
         lp.inequalities.push((row.clone(), 1.0 - off[i]));
-        lp.inequalities.push((row.iter().map(|x| -x).collect(), 1.0 + off[i]));
+        lp.inequalities
+            .push((row.iter().map(|x| -x).collect(), 1.0 + off[i]));
     }
     let ft = t.transpose() * f;
     lp.objective = ft.iter().map(|x| -x).collect();
