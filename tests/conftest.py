@@ -5,7 +5,7 @@ Depth of the property tests
 Every property runs ``SMEST_HYPOTHESIS_EXAMPLES`` examples (default 300, which keeps the whole
 suite at about a minute on two cores). The deep run is ``SMEST_HYPOTHESIS_EXAMPLES=1000000``
 (hours; run it before a release or after touching a kernel). The filter properties, where one
-example is a whole 200-1000-step run, use ``filter_examples()`` = a tenth of that number.
+example is a whole 200-1000-step run, use ``filter_examples()`` = a third of that number.
 
 Brute-force references
 ----------------------
@@ -22,6 +22,7 @@ from __future__ import annotations
 import itertools
 import os
 from collections.abc import Sequence
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -53,7 +54,7 @@ settings.load_profile("smest")
 
 def filter_examples() -> int:
     """Examples for the properties whose single example is a long filter run."""
-    return max(5, EXAMPLES // 10)
+    return max(5, EXAMPLES // 3)
 
 
 # --------------------------------------------------------------------------------------------
@@ -102,7 +103,8 @@ def unit_box_point(n: int) -> st.SearchStrategy[np.ndarray]:
         np.float64,
         (n,),
         elements=st.one_of(
-            st.sampled_from([-1.0, 1.0, 0.0]), st.floats(-1.0, 1.0, allow_subnormal=False)
+            st.sampled_from([-1.0, 1.0, 0.0]),
+            st.floats(-1.0, 1.0, allow_subnormal=False).map(lambda x: 0.0 if abs(x) < 1e-6 else x),
         ),
     )
 
@@ -202,25 +204,55 @@ def parallelotope_strip_vertices(
     return (c[None, :] + a @ t.T).astype(np.float64), a
 
 
-def polytope_vertices(rows: np.ndarray, lo: np.ndarray, hi: np.ndarray, rtol=1e-12) -> np.ndarray:
-    """Vertices of { x : lo <= R x <= hi } (R is k x n, k >= n) by brute force over every choice
-    of n active constraints; feasibility checked with a relative tolerance ``rtol``."""
-    rows = np.asarray(rows, dtype=np.float64)
-    k, n = rows.shape
-    scale = 1.0 + np.max(np.abs(np.concatenate([lo, hi])))
-    pts = []
-    for idx in itertools.combinations(range(k), n):
-        m = rows[list(idx)]
-        if abs(np.linalg.det(m)) < 1e-12 * np.prod(np.linalg.norm(m, axis=1)):
-            continue
+def _solve_exact(m: list[list[Fraction]], rhs: list[Fraction]) -> list[Fraction] | None:
+    """Exact solution of m x = rhs (Gaussian elimination over the rationals); None if singular."""
+    n = len(rhs)
+    a = [row[:] + [r] for row, r in zip(m, rhs, strict=True)]
+    for k in range(n):
+        piv = next((i for i in range(k, n) if a[i][k] != 0), None)
+        if piv is None:
+            return None
+        a[k], a[piv] = a[piv], a[k]
+        for i in range(k + 1, n):
+            f = a[i][k] / a[k][k]
+            if f:
+                for j in range(k, n + 1):
+                    a[i][j] -= f * a[k][j]
+    x = [Fraction(0)] * n
+    for i in reversed(range(n)):
+        x[i] = (a[i][n] - sum(a[i][j] * x[j] for j in range(i + 1, n))) / a[i][i]
+    return x
+
+
+def exact_intersection_vertices(p: smest.Parallelotope, qc, qt) -> np.ndarray:
+    """Vertices of P ∩ Q, Q = P(qt, qc) nonsingular, in exact rational arithmetic (the float64
+    data taken as exact), each coordinate correctly rounded to float64. Works in P's generator
+    coordinates a: |a_i| <= 1 and |M a + d| <= 1 with M = T_Q^-1 T_P, d = T_Q^-1 (c_P - c_Q)."""
+    n = p.dim
+    tp = [[Fraction(float(v)) for v in row] for row in p.generators]
+    cp = [Fraction(float(v)) for v in p.center]
+    tq = [[Fraction(float(v)) for v in row] for row in np.asarray(qt)]
+    cq = [Fraction(float(v)) for v in np.asarray(qc)]
+    cols = [_solve_exact(tq, [tp[i][j] for i in range(n)]) for j in range(n)]
+    d = _solve_exact(tq, [cp[i] - cq[i] for i in range(n)])
+    if d is None or any(c is None for c in cols):
+        raise ValueError("singular T_Q")
+    rows = [[Fraction(int(i == j)) for j in range(n)] for i in range(n)]  # a_i
+    rows += [[cols[j][i] for j in range(n)] for i in range(n)]  # (M a)_i
+    lo = [Fraction(-1)] * n + [-1 - d[i] for i in range(n)]
+    hi = [Fraction(1)] * n + [1 - d[i] for i in range(n)]
+    out = set()
+    for idx in itertools.combinations(range(2 * n), n):
         for side in itertools.product((0, 1), repeat=n):
-            rhs = np.array([(lo, hi)[s][i] for s, i in zip(side, idx, strict=True)])
-            x = np.linalg.solve(m, rhs)
-            v = rows @ x
-            tol = rtol * (scale + np.abs(rows) @ np.abs(x))
-            if np.all(v >= lo - tol) and np.all(v <= hi + tol):
-                pts.append(x)
-    return np.array(pts).reshape(-1, n)
+            rhs = [(lo, hi)[s][i] for s, i in zip(side, idx, strict=True)]
+            a = _solve_exact([rows[i] for i in idx], rhs)
+            if a is None:
+                continue
+            vals = [sum(r[j] * a[j] for j in range(n)) for r in rows]
+            if all(lo[k] <= vals[k] <= hi[k] for k in range(2 * n)):
+                x = [cp[i] + sum(tp[i][j] * a[j] for j in range(n)) for i in range(n)]
+                out.add(tuple(float(v) for v in x))
+    return np.array(sorted(out)).reshape(-1, n)
 
 
 # --------------------------------------------------------------------------------------------

@@ -20,10 +20,10 @@ from conftest import (
     boxes,
     coords,
     entries,
+    exact_intersection_vertices,
     matrices,
     parallelotope_strip_vertices,
     parallelotopes,
-    polytope_vertices,
     pos_widths,
     sign_matrix,
     unit_box_point,
@@ -164,8 +164,11 @@ def test_box_contains_inside_and_outside(data):
 @given(parallelotopes(), st.data())
 def test_parallelotope_contains_inside_and_outside(p, data):
     n = p.dim
+    # Inside: the vertices and a random point, each correctly rounded from the exact value.
     a = data.draw(unit_box_point(n))
-    assert p.contains(p.center + p.generators @ a)
+    exact = np.asarray(p.center, LD) + np.asarray(p.generators, LD) @ np.asarray(a, LD)
+    assert_contains(p, np.vstack([zonotope_points([p.center], [p.generators]), [exact]]))
+    # Outside: just beyond a face.
     i = data.draw(st.integers(0, n - 1))
     a_out = a.copy()
     a_out[i] = 1.0 + 1e-6
@@ -275,14 +278,11 @@ def test_parallelotope_intersect_sound(data):
     r = p.intersect(q)
     assert r is not None
     assert_no_nan(r)
-    # Vertices of P ∩ Q: brute force over active constraints of the 2n strips.
-    pinv, qinv = np.linalg.inv(p.generators), np.linalg.inv(qt)
-    rows = np.vstack([pinv, qinv])
-    mid = np.concatenate([pinv @ p.center, qinv @ q.center])
-    verts = polytope_vertices(rows, mid - 1.0, mid + 1.0)
+    # Vertices of P ∩ Q: brute force over active constraints, in exact arithmetic.
+    verts = exact_intersection_vertices(p, q.center, qt)
     assert len(verts) > 0
-    # Keep the vertices that are (by a strict check) inside both sets up to rounding.
-    assert_contains(r, verts[p.contains(verts) & q.contains(verts)], "vertex of P ∩ Q")
+    assert_contains(r, verts, "vertex of P ∩ Q")
+    qinv = np.linalg.inv(qt)
     rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1)))
     pts = p.center + rng.uniform(-1, 1, size=(300, n)) @ p.generators.T
     keep = np.all(np.abs((pts - q.center) @ qinv.T) <= 1.0 - 1e-9, axis=1)

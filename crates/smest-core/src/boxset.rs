@@ -38,8 +38,11 @@ where
                 what: "upper - lower",
             });
         }
-        let center = (&lower + &upper) * 0.5;
-        let mut half = (&upper - &lower) * 0.5;
+        // Halve first: lower + upper (or upper - lower) overflows for bounds near f64::MAX
+        // although the box itself is representable. (Halving is exact for normal numbers;
+        // the outward step below covers the subnormal case.)
+        let center = &lower * 0.5 + &upper * 0.5;
+        let mut half = &upper * 0.5 - &lower * 0.5;
         // Round outward: [c - b, c + b] must contain [lower, upper].
         for i in 0..half.len() {
             let need = (upper[i] - center[i]).max(center[i] - lower[i]);
@@ -188,6 +191,12 @@ where
         let mut lo = self.lower();
         let mut hi = self.upper();
         let (olo, ohi) = (other.lower(), other.upper());
+        if lo.iter().chain(hi.iter()).chain(olo.iter()).chain(ohi.iter()).any(|v| !v.is_finite()) {
+            // c ± b overflows: the corners of a box this large are not representable.
+            return Err(Error::Overflow {
+                what: "box intersection",
+            });
+        }
         for i in 0..self.dim() {
             lo[i] = lo[i].max(olo[i]);
             hi[i] = hi[i].min(ohi[i]);
@@ -201,9 +210,14 @@ where
             lo[i] -= slack;
             hi[i] += slack;
             if lo[i] > hi[i] {
-                let m = 0.5 * (lo[i] + hi[i]);
+                let m = 0.5 * lo[i] + 0.5 * hi[i];
                 lo[i] = m;
                 hi[i] = m;
+            }
+            if !(lo[i].is_finite() && hi[i].is_finite()) {
+                return Err(Error::Overflow {
+                    what: "box intersection",
+                });
             }
         }
         Self::new(lo, hi)
@@ -233,14 +247,26 @@ where
         let mag_g: f64 = g.iter().map(|x| x.abs()).sum();
         let data_err = gamma(n + 2) * (mag_c + y.abs() + mag_g);
         let t = tighten_coordinates(&g, delta, e, data_err)?;
+        let mut center = self.center.clone_owned();
+        let mut half = self.half.clone_owned();
         for i in 0..n {
             let b = self.half[i];
             let c = self.center[i] + b * t.mid[i];
             let h = b * t.half[i];
-            self.center[i] = c;
-            self.half[i] = h + gamma(3) * (c.abs() + h + b);
+            center[i] = c;
+            half[i] = h + gamma(3) * (c.abs() + h + b);
         }
-        Ok(())
+        // Huge inputs (half-widths near f64::MAX) can overflow here: report it, never return
+        // an infinite (or NaN) box; the box is left unchanged.
+        if center.iter().chain(half.iter()).all(|v| v.is_finite()) {
+            self.center = center;
+            self.half = half;
+            Ok(())
+        } else {
+            Err(Error::Overflow {
+                what: "box ∩ strip",
+            })
+        }
     }
 
     /// Minkowski sum of two boxes (exact: a box).

@@ -28,7 +28,7 @@ pub(crate) fn finite_vector<R: Dim, C: Dim>(
 where
     DefaultAllocator: Allocator<R, C>,
 {
-    if m.iter().all(|x| x.is_finite()) {
+    if m.as_slice().iter().all(|x| x.is_finite()) {
         Ok(())
     } else {
         Err(Error::NonFinite { what })
@@ -42,7 +42,7 @@ pub(crate) fn nonnegative_all<R: Dim, C: Dim>(
 where
     DefaultAllocator: Allocator<R, C>,
 {
-    if m.iter().all(|x| *x >= 0.0) {
+    if m.as_slice().iter().all(|x| *x >= 0.0) {
         Ok(())
     } else {
         Err(Error::Negative { what })

@@ -15,6 +15,9 @@
 //! allocation-free planar fast path ([`Box2`], [`Parallelogram`]).
 //! Floating point: see [`rounding`] for the outward-rounding policy.
 
+// Index loops mirror the SPEC's formulas (sums over i, j); keep them readable.
+#![allow(clippy::needless_range_loop, clippy::type_complexity)]
+
 mod boxset;
 mod check;
 mod checkpoint;

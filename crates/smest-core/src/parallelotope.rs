@@ -12,7 +12,6 @@ use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OMatrix, OVector};
 
 use crate::boxset::MAX_VERTEX_DIM;
 use crate::check::{finite_vector, length, shape};
-use crate::lp::DenseLp;
 use crate::rounding::{containment_tolerance, gamma, UNIT_ROUNDOFF};
 use crate::strip::{dot_with_magnitude, tighten_coordinates, Strip};
 use crate::{Box, Error, Result};
@@ -54,10 +53,12 @@ where
     DefaultAllocator: Allocator<D, D>,
 {
     let n = t.nrows();
-    let colnorm: Vec<f64> = (0..n)
-        .map(|j| t.column(j).iter().map(|v| v.abs()).sum())
-        .collect();
-    if colnorm.iter().any(|c| !(c.is_finite() && *c > 0.0)) {
+    // Column 1-norms, computed in place (no allocation for fixed dimensions).
+    let colnorm = |j: usize| -> f64 { t.column(j).iter().map(|v| v.abs()).sum() };
+    if (0..n).any(|j| {
+        let c = colnorm(j);
+        !(c.is_finite() && c > 0.0)
+    }) {
         return None;
     }
     let inv = t
@@ -66,10 +67,11 @@ where
         .filter(|inv| inv.iter().all(|x| x.is_finite()))?;
     let e = &inv * t;
     for j in 0..n {
+        let cj = colnorm(j);
         for l in 0..n {
             let target = if j == l { 1.0 } else { 0.0 };
-            let r = (e[(j, l)] - target).abs() * (colnorm[j] / colnorm[l]);
-            if !(r <= INVERSE_TOLERANCE) {
+            let r = (e[(j, l)] - target).abs() * (cj / colnorm(l));
+            if r.is_nan() || r > INVERSE_TOLERANCE {
                 return None;
             }
         }
@@ -402,7 +404,12 @@ where
                     + t[i].abs();
                 let r = (t[i] - th[i]).abs();
                 res[i] = r + gamma(n + 2) * mag;
-                if r > 1e-8 * mag {
+                // The coordinates h must be accurate relative to the size of the data: for a
+                // T that is nearly singular across t (|T| |h| >> |t| + |T|), the rounding of
+                // T h alone would dwarf the set, and the Sherman-Morrison update of the strip
+                // form would cancel catastrophically; the SVD path handles that case.
+                let size = t[i].abs() + (0..n).map(|j| self.generators[(i, j)].abs()).sum::<f64>();
+                if r > 1e-8 * mag || gamma(n + 2) * mag > 1e-8 * size {
                     reliable = false;
                 }
             }
@@ -490,7 +497,10 @@ where
         }
         let tm = DMatrix::from_iterator(n, n, self.generators.iter().cloned());
         let tv = DVector::from_iterator(n, t.iter().cloned());
-        let svd = tm.clone().svd(true, true);
+        let Some(svd) = crate::zonotope::robust_svd(&tm) else {
+            self.enclose_in_bounding_box(t);
+            return;
+        };
         let smax = svd.singular_values.max();
         let tol = 1e-12 * smax * n as f64;
         let in_range = svd
@@ -521,9 +531,9 @@ where
                     (0, f64::INFINITY),
                     |acc, (i, s)| if *s < acc.1 { (i, *s) } else { acc },
                 );
-        let vt = match svd.v_t.as_ref() {
-            Some(v) => v,
-            None => return,
+        let Some(vt) = svd.v_t.as_ref() else {
+            self.enclose_in_bounding_box(t);
+            return;
         };
         let mut z: Vec<f64> = (0..n).map(|j| vt[(imin, j)]).collect();
         let (k, zk) = z.iter().enumerate().fold((0, 0.0f64), |acc, (i, v)| {
@@ -555,6 +565,21 @@ where
         self.strips = invert(&self.generators);
     }
 
+    /// Fallback of Theorem 2.5 when no reliable decomposition of T exists (extreme
+    /// magnitudes): P + seg(t) is inside its bounding box B(c, d + |t|) (Lemma 6.1), taken
+    /// as the parallelotope P(diag(d + |t|), c). Sound; non-finite widths are reported as
+    /// an overflow by `finish`.
+    fn enclose_in_bounding_box(&mut self, t: &OVector<f64, D>) {
+        let n = self.dim();
+        let mut d = self.center.map(|_| 0.0f64);
+        for i in 0..n {
+            let s: f64 = (0..n).map(|j| self.generators[(i, j)].abs()).sum::<f64>() + t[i].abs();
+            d[i] = s * (1.0 + gamma(n + 2));
+        }
+        self.generators = OMatrix::<f64, D, D>::from_diagonal(&d);
+        self.strips = invert(&self.generators);
+    }
+
     fn finish(mut self, err: OVector<f64, D>) -> Result<Self> {
         self.absorb_rounding(&err)?;
         Ok(self)
@@ -564,6 +589,25 @@ where
     /// through the strip form, and check the result is finite.
     fn absorb_rounding(&mut self, err: &OVector<f64, D>) -> Result<()> {
         let n = self.dim();
+        if self.strips.is_none() {
+            // No carried strip form (the set was degenerate when the kernel started): the
+            // relative margin first, then the strip form of the result, if it has one, absorbs
+            // the x-space bound as for any nondegenerate set. `contains` recomputes exactly
+            // this inverse from exactly these generators, so the two always agree on whether
+            // the set is degenerate (the x-space bound would otherwise be dropped for a set
+            // that `contains` then tests to a few ulps).
+            self.generators.scale_mut(1.0 + gamma(4 * n + 4));
+            self.strips = invert(&self.generators);
+            if self.strips.is_none() {
+                return if self.center.iter().chain(self.generators.iter()).all(|v| v.is_finite()) {
+                    Ok(())
+                } else {
+                    Err(Error::Overflow {
+                        what: "parallelotope",
+                    })
+                };
+            }
+        }
         let mut scale = self.center.map(|_| 1.0 + 4.0 * UNIT_ROUNDOFF);
         match self.strips.as_ref() {
             Some(p) => {
@@ -576,8 +620,19 @@ where
             }
             None => scale.fill(1.0 + gamma(4 * n + 4)),
         }
-        // The strip form is left as is: the relative change (about 1e-15) is below its own
-        // rounding, and it is only ever used up to rounding.
+        // The strip form follows the column scaling (rows divided by scale_i). A relative change
+        // of about 1e-15 could be skipped, but the factors are large whenever the rounding
+        // bound is large against the set (a tiny set far from the origin, a thin set): leaving
+        // the rows unscaled there breaks P T = I and with it `contains` and later margins.
+        if let Some(p) = self.strips.as_mut() {
+            if scale.iter().any(|s| *s > 1.0 + 1e-12) {
+                for col in p.as_mut_slice().chunks_exact_mut(n) {
+                    for (pv, s) in col.iter_mut().zip(scale.iter()) {
+                        *pv /= s;
+                    }
+                }
+            }
+        }
         let mut finite = self.center.iter().all(|v| v.is_finite());
         for (col, s) in self
             .generators
@@ -753,8 +808,7 @@ where
             Some(p) => (0..n).map(|i| p.row(i).transpose().clone_owned()).collect(),
             None => {
                 let tm = DMatrix::from_iterator(n, n, self.generators.iter().cloned());
-                let svd = tm.svd(true, false);
-                match svd.u {
+                match crate::zonotope::robust_svd(&tm).and_then(|svd| svd.u) {
                     Some(u) => (0..n)
                         .map(|k| {
                             let mut v = self.center.map(|_| 0.0f64);
@@ -764,7 +818,14 @@ where
                             v
                         })
                         .collect(),
-                    None => Vec::new(),
+                    // No decomposition: the axis directions (the bounding box) are sound.
+                    None => (0..n)
+                        .map(|k| {
+                            let mut v = self.center.map(|_| 0.0f64);
+                            v[k] = 1.0;
+                            v
+                        })
+                        .collect(),
                 }
             }
         };

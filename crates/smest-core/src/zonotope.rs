@@ -1,7 +1,7 @@
 //! Parpolygons / zonotopes Z(G, c) = { c + G a : |a|_inf <= 1 }, G is n x m.
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, Dyn, OMatrix, OVector};
+use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, Dyn, OMatrix, OVector};
 
 use crate::check::{finite_vector, length};
 use crate::lp::DenseLp;
@@ -99,7 +99,8 @@ where
         }
     }
 
-    /// Whether `x` is in Z (an LP: x - c = G a with |a|_inf <= 1, up to a few ulps).
+    /// Whether `x` is in Z: some |a|_inf <= 1 has |x - c - G a|_inf <= 1e-9 (1 + |x - c| + |G| + |c|)
+    /// (least squares, else an LP polished to a certificate).
     pub fn contains(&self, x: &OVector<f64, D>) -> bool {
         let (n, m) = (self.dim(), self.generators.ncols());
         if x.len() != n || x.iter().any(|v| !v.is_finite()) {
@@ -107,34 +108,12 @@ where
         }
         let d = x - &self.center;
         if m == 0 {
-            return d
-                .iter()
-                .all(|v| v.abs() <= containment_tolerance(n) * (1.0 + self.center.amax()));
-        }
-        let mut lp = DenseLp::new(m + 1);
-        lp.objective[m] = 1.0;
-        for i in 0..n {
-            let mut row: Vec<f64> = (0..m).map(|j| self.generators[(i, j)]).collect();
-            row.push(-1.0);
-            let neg: Vec<f64> = row[..m]
-                .iter()
-                .map(|v| -v)
-                .chain(std::iter::once(-1.0))
-                .collect();
-            lp.inequalities.push((row, d[i]));
-            lp.inequalities.push((neg, -d[i]));
-        }
-        for j in 0..m {
-            let mut b = vec![0.0; m + 1];
-            b[j] = 1.0;
-            lp.inequalities.push((b.clone(), 1.0));
-            b[j] = -1.0;
-            lp.inequalities.push((b, 1.0));
+            return d.iter().all(|v| v.abs() <= containment_tolerance(n) * (1.0 + self.center.amax()));
         }
         let scale = 1.0 + d.amax() + self.generators.amax() + self.center.amax();
-        lp.solve()
-            .map(|s| s.objective <= 1e-9 * scale)
-            .unwrap_or(false)
+        let g = DMatrix::from_iterator(n, m, self.generators.iter().cloned());
+        let dv = DVector::from_iterator(n, d.iter().cloned());
+        in_zonotope(&g, &dv, 1e-9 * scale)
     }
 
     /// Vertices of a 2-D zonotope (a convex polygon with at most 2m vertices), counter-clockwise.
@@ -206,4 +185,148 @@ where
         let rest = self.generators.columns(n, m - n).clone_owned();
         start.time_update(&id, &id, &zero, &rest)
     }
+}
+
+/// Whether `d = G a + r` for some |a|_inf <= 1 and |r|_inf <= tol (G is n x m).
+///
+/// The interior-point LP alone is not accurate enough for a tolerance of 1e-9 (it stops a
+/// few 1e-9 away from the optimum, even for d = 0), so the answer is a certificate: a feasible
+/// `a` whose residual is computed directly. Candidates: the least-squares solution, then the
+/// LP solution polished by least-squares steps on its unsaturated coordinates. A point whose
+/// distance to the span of G exceeds the tolerance is rejected without an LP.
+pub(crate) fn in_zonotope(g: &DMatrix<f64>, d: &DVector<f64>, tol: f64) -> bool {
+    let (n, m) = g.shape();
+    if m == 0 || g.iter().all(|v| *v == 0.0) {
+        return d.amax() <= tol;
+    }
+    let residual = |a: &DVector<f64>| (d - g * a).amax();
+    let svd = robust_svd(g);
+    let smax = svd.as_ref().map_or(g.amax(), |s| s.singular_values.max());
+    let cut = smax * 1e-13 * (n.max(m) as f64);
+    if let Some(svd) = &svd {
+        if let Ok(a0) = svd.solve(d, cut) {
+            let r0 = d - g * &a0;
+            if svd_error(g, svd) <= 1e-12 * (1.0 + g.amax())
+                && r0.norm() > (n as f64).sqrt() * tol + 2.0 * (m as f64).sqrt() * cut
+            {
+                return false; // too far from the span of G for any coefficients
+            }
+            if a0.amax() <= 1.0 && r0.amax() <= tol {
+                return true;
+            }
+        }
+    }
+    // minimize s  s.t.  |G a - d|_inf <= s, |a|_inf <= 1  (variables a_1..a_m, s)
+    let mut lp = DenseLp::new(m + 1);
+    lp.objective[m] = 1.0;
+    for i in 0..n {
+        let mut row: Vec<f64> = (0..m).map(|j| g[(i, j)]).collect();
+        row.push(-1.0);
+        let neg: Vec<f64> = row[..m].iter().map(|v| -v).chain(std::iter::once(-1.0)).collect();
+        lp.inequalities.push((row, d[i]));
+        lp.inequalities.push((neg, -d[i]));
+    }
+    for j in 0..m {
+        let mut b = vec![0.0; m + 1];
+        b[j] = 1.0;
+        lp.inequalities.push((b.clone(), 1.0));
+        b[j] = -1.0;
+        lp.inequalities.push((b, 1.0));
+    }
+    let Ok(sol) = lp.solve() else {
+        return false;
+    };
+    let a_lp = DVector::from_iterator(m, sol.x[..m].iter().map(|v| v.clamp(-1.0, 1.0)));
+    if residual(&a_lp) <= tol {
+        return true;
+    }
+    // Polish: snap the (nearly) saturated coordinates to their bound, then least-squares
+    // steps on the free ones (a coordinate that hits a bound becomes fixed).
+    for snap in [0.0, 1e-8, 1e-6, 1e-4] {
+        let mut a = a_lp.map(|v| if v.abs() >= 1.0 - snap { v.signum() } else { v });
+        for _ in 0..(m + 2) {
+            let r = d - g * &a;
+            if r.amax() <= tol {
+                return true;
+            }
+            let free: Vec<usize> = (0..m).filter(|&j| a[j].abs() < 1.0).collect();
+            if free.is_empty() {
+                break;
+            }
+            let gf = g.select_columns(&free);
+            let Some(Ok(delta)) = robust_svd(&gf).map(|s| s.solve(&r, cut)) else {
+                break;
+            };
+            // Step as far as possible towards the least-squares correction within the bounds.
+            let mut step = 1.0f64;
+            for (k, &j) in free.iter().enumerate() {
+                let target = a[j] + delta[k];
+                if target.abs() > 1.0 && delta[k] != 0.0 {
+                    step = step.min(((target.signum() - a[j]) / delta[k]).abs());
+                }
+            }
+            for (k, &j) in free.iter().enumerate() {
+                let v = a[j] + step * delta[k];
+                a[j] = if (v.abs() - 1.0).abs() <= 1e-15 || v.abs() > 1.0 { v.signum() } else { v };
+            }
+            if step == 0.0 {
+                break;
+            }
+        }
+    }
+    sol.objective <= tol
+}
+
+/// max |U S V' - M| of a decomposition.
+pub(crate) fn svd_error(m: &DMatrix<f64>, svd: &nalgebra::SVD<f64, Dyn, Dyn>) -> f64 {
+    match svd.clone().recompose() {
+        Ok(r) => (r - m).amax(),
+        Err(_) => f64::INFINITY,
+    }
+}
+
+/// A full SVD (U and V') of `m`, checked by recomposition; `None` for non-finite input or
+/// when no decomposition converges. nalgebra's default convergence threshold (machine
+/// epsilon) occasionally returns a wrong decomposition of a rank-deficient matrix
+/// (dimforge/nalgebra#1172: |U S V' - M| of order 1e-2 for a 5 x 5 matrix of rank 4), exactly
+/// the matrices the degenerate paths decompose, so looser thresholds are tried in turn and
+/// the most accurate decomposition is returned. The matrix is first scaled by a power of two
+/// (exact) so that entries near 1e300 do not overflow inside the iteration, and the number of
+/// iterations is bounded (nalgebra's unbounded default never returns when the iteration
+/// breaks down).
+pub(crate) fn robust_svd(m: &DMatrix<f64>) -> Option<nalgebra::SVD<f64, Dyn, Dyn>> {
+    if !m.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let amax = m.amax();
+    let s = if amax > 0.0 {
+        2f64.powi(amax.log2().round() as i32)
+    } else {
+        1.0
+    };
+    let ms = m / s;
+    if !ms.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let size = m.nrows().max(m.ncols());
+    let max_iter = 200 * (m.nrows() + m.ncols()) + 100;
+    let mut best: Option<(f64, nalgebra::SVD<f64, Dyn, Dyn>)> = None;
+    for eps in [f64::EPSILON, 1e-13, 1e-11] {
+        if let Some(svd) = ms.clone().try_svd(true, true, eps, max_iter) {
+            let e = svd_error(&ms, &svd);
+            let good = e <= 1e-13 * (1.0 + ms.amax()) * size as f64;
+            if best.as_ref().is_none_or(|b| e < b.0) {
+                best = Some((e, svd));
+            }
+            if good {
+                break;
+            }
+        }
+    }
+    let (e, mut svd) = best?;
+    if !e.is_finite() {
+        return None;
+    }
+    svd.singular_values *= s;
+    Some(svd)
 }

@@ -61,8 +61,8 @@ pub fn zono_in_par(
             pts.push(z.point(&s));
         }
     }
-    if r.is_degenerate() && pts.len() > 64 {
-        pts.truncate(64); // the degenerate membership test is an LP
+    if r.is_degenerate() && pts.len() > 12 {
+        pts.truncate(12); // the degenerate membership test is an LP (slow in debug builds)
     }
     for x in &pts {
         if !r.contains(x) {

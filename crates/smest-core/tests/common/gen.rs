@@ -138,10 +138,13 @@ impl Gen {
         Parallelotope::new(c, self.generators(n)).unwrap()
     }
 
-    /// A nonsingular, well-conditioned parallelotope (cond(T) <= 1e3) in general position.
+    /// A nonsingular, well-conditioned parallelotope (cond(T) <= 1e2) in general position.
+    /// Centre and generators share one random scale, so the outward rounding (a few ulps of
+    /// |c| and |T|) stays far below the 1e-9 of the tightness comparisons.
     pub fn good_parallelotope(&mut self, n: usize) -> Parallelotope {
-        let c = self.generic_vec(n) * 3.0;
-        let t = self.conditioned(n, 1e3) * self.scale();
+        let s = self.range(0.5, 2.0) * self.scale();
+        let c = self.generic_vec(n) * (3.0 * s);
+        let t = self.conditioned(n, 1e2) * s;
         Parallelotope::new(c, t).unwrap()
     }
 
@@ -152,10 +155,11 @@ impl Gen {
         SBox::from_center(c, b).unwrap()
     }
 
-    /// A box in general position (all half-widths positive).
+    /// A box in general position (all half-widths positive; centre on the same scale).
     pub fn good_box(&mut self, n: usize) -> SBox {
-        let c = self.generic_vec(n) * 3.0;
-        let b = DVector::from_fn(n, |_, _| self.range(0.05, 1.0)) * self.scale();
+        let s = self.scale();
+        let c = self.generic_vec(n) * (3.0 * s);
+        let b = DVector::from_fn(n, |_, _| self.range(0.05, 1.0)) * s;
         SBox::from_center(c, b).unwrap()
     }
 

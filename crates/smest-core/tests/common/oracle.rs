@@ -145,23 +145,27 @@ pub fn thm26_min_volume(p: &Parallelotope, s: &Strip) -> Option<f64> {
     Some(best)
 }
 
-/// min / max of x_i over B ∩ S by clarabel (DenseLp), for every i.
+/// min / max of x_i over B ∩ S by clarabel (DenseLp), for every i. The LP is posed in the
+/// box coordinates a (x = c + diag(b) a, |a| <= 1, the strip row normalised), so that the
+/// solver's absolute tolerances are relative to the box whatever its scale and position.
 pub fn lp_box_strip_bounds(b: &SBox, s: &Strip) -> Option<(DVector<f64>, DVector<f64>)> {
     let n = b.dim();
-    let (lo, hi) = (b.lower(), b.upper());
+    let (c, h) = (b.center(), b.half_widths());
     let mut lp = DenseLp::new(n);
     for i in 0..n {
         let mut r = vec![0.0; n];
         r[i] = 1.0;
-        lp.inequalities.push((r.clone(), hi[i]));
+        lp.inequalities.push((r.clone(), 1.0));
         r[i] = -1.0;
-        lp.inequalities.push((r, -lo[i]));
+        lp.inequalities.push((r, 1.0));
     }
-    let d: Vec<f64> = s.normal().iter().cloned().collect();
-    lp.inequalities
-        .push((d.clone(), s.value() + s.half_width()));
-    lp.inequalities
-        .push((d.iter().map(|x| -x).collect(), s.half_width() - s.value()));
+    // |g . a + delta| <= e with g = d o b, delta = d . c - v; divided by |g|_1.
+    let g: Vec<f64> = (0..n).map(|i| s.normal()[i] * h[i]).collect();
+    let norm: f64 = g.iter().map(|x| x.abs()).sum::<f64>().max(f64::MIN_POSITIVE);
+    let delta = s.normal().dot(c) - s.value();
+    let gn: Vec<f64> = g.iter().map(|x| x / norm).collect();
+    lp.inequalities.push((gn.clone(), (s.half_width() - delta) / norm));
+    lp.inequalities.push((gn.iter().map(|x| -x).collect(), (s.half_width() + delta) / norm));
     let mut out_lo = DVector::zeros(n);
     let mut out_hi = DVector::zeros(n);
     for i in 0..n {
@@ -170,10 +174,11 @@ pub fn lp_box_strip_bounds(b: &SBox, s: &Strip) -> Option<(DVector<f64>, DVector
             q.objective = vec![0.0; n];
             q.objective[i] = sign;
             let sol = q.solve().ok()?;
+            let x = c[i] + h[i] * sol.x[i];
             if sign > 0.0 {
-                out_lo[i] = sol.x[i];
+                out_lo[i] = x;
             } else {
-                out_hi[i] = sol.x[i];
+                out_hi[i] = x;
             }
         }
     }

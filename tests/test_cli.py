@@ -1,0 +1,95 @@
+"""The command line: ``python -m smest demo`` and ``smest --help``."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import smest
+
+
+def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    env = dict(os.environ, MPLBACKEND="Agg")
+    return subprocess.run(
+        list(args), capture_output=True, text=True, timeout=300, cwd=cwd, env=env, check=False
+    )
+
+
+def smest_script() -> str:
+    """The ``smest`` console script of the interpreter running the tests."""
+    found = shutil.which("smest", path=str(Path(sys.executable).parent))
+    if found is None:
+        pytest.fail("the smest console script is not installed next to the interpreter")
+    return found
+
+
+def test_demo_writes_table_and_figure(tmp_path):
+    out = tmp_path / "out"
+    r = run(sys.executable, "-m", "smest", "demo", "--steps", "5", "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    assert "truth inside every set: yes" in r.stdout
+    lines = r.stdout.splitlines()
+    header = next(i for i, line in enumerate(lines) if line.strip().startswith("step"))
+    rows = [line for line in lines[header + 2 : header + 7]]
+    assert [int(row.split("|")[0]) for row in rows] == [1, 2, 3, 4, 5]
+    assert all(row.rstrip().endswith("yes") for row in rows)
+    png = out / "demo.png"
+    assert png.is_file() and png.stat().st_size > 1000
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert f"figure: {png}" in r.stdout
+
+
+def test_demo_no_plot(tmp_path):
+    r = run(
+        sys.executable,
+        "-m",
+        "smest",
+        "demo",
+        "--steps",
+        "3",
+        "--no-plot",
+        "--out",
+        str(tmp_path / "none"),
+    )
+    assert r.returncode == 0, r.stderr
+    assert "truth inside every set: yes" in r.stdout
+    assert not (tmp_path / "none").exists()
+
+
+def test_demo_rejects_zero_steps(tmp_path):
+    r = run(sys.executable, "-m", "smest", "demo", "--steps", "0", "--out", str(tmp_path))
+    assert r.returncode != 0
+    assert "--steps" in r.stderr
+
+
+def test_console_script_help():
+    r = run(smest_script(), "--help")
+    assert r.returncode == 0, r.stderr
+    assert "usage: smest" in r.stdout
+    assert "demo" in r.stdout
+
+
+def test_help_and_version_via_module():
+    r = run(sys.executable, "-m", "smest", "--help")
+    assert r.returncode == 0 and "demo" in r.stdout
+    r = run(sys.executable, "-m", "smest", "demo", "--help")
+    assert r.returncode == 0 and "--steps" in r.stdout
+    r = run(sys.executable, "-m", "smest", "--version")
+    assert r.returncode == 0 and smest.__version__ in r.stdout
+
+
+def test_no_command_prints_help_and_fails():
+    r = run(sys.executable, "-m", "smest")
+    assert r.returncode == 2
+    assert "usage: smest" in r.stdout
+
+
+def test_unknown_command_fails():
+    r = run(sys.executable, "-m", "smest", "frobnicate")
+    assert r.returncode == 2
+    assert "invalid choice" in r.stderr
