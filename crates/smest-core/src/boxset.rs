@@ -160,6 +160,22 @@ where
         finite_vector(b, "B")?;
         finite_vector(u, "u")?;
         finite_vector(w, "W")?;
+        self.time_update_validated(a, b, u, w)
+    }
+
+    /// [`Self::time_update`] on arguments already validated (shapes and finite matrices; the
+    /// filter validates its model once, and each input as it comes).
+    pub(crate) fn time_update_validated<P: Dim, Q: Dim>(
+        &self,
+        a: &OMatrix<f64, D, D>,
+        b: &OMatrix<f64, D, P>,
+        u: &OVector<f64, P>,
+        w: &OMatrix<f64, D, Q>,
+    ) -> Result<Self>
+    where
+        DefaultAllocator: Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
+    {
+        let n = self.dim();
         let (p, q) = (u.len(), w.ncols());
         let mut center = self.center.clone_owned();
         let mut half = self.half.clone_owned();
@@ -191,7 +207,13 @@ where
         let mut lo = self.lower();
         let mut hi = self.upper();
         let (olo, ohi) = (other.lower(), other.upper());
-        if lo.iter().chain(hi.iter()).chain(olo.iter()).chain(ohi.iter()).any(|v| !v.is_finite()) {
+        if lo
+            .iter()
+            .chain(hi.iter())
+            .chain(olo.iter())
+            .chain(ohi.iter())
+            .any(|v| !v.is_finite())
+        {
             // c ± b overflows: the corners of a box this large are not representable.
             return Err(Error::Overflow {
                 what: "box intersection",

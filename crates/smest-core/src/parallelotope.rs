@@ -50,27 +50,29 @@ const INVERSE_TOLERANCE: f64 = 1e-6;
 /// T^-1 when it exists, is finite and is accurate (see [`INVERSE_TOLERANCE`]).
 pub(crate) fn invert<D: Dim>(t: &OMatrix<f64, D, D>) -> Option<OMatrix<f64, D, D>>
 where
-    DefaultAllocator: Allocator<D, D>,
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
 {
     let n = t.nrows();
-    // Column 1-norms, computed in place (no allocation for fixed dimensions).
-    let colnorm = |j: usize| -> f64 { t.column(j).iter().map(|v| v.abs()).sum() };
-    if (0..n).any(|j| {
-        let c = colnorm(j);
-        !(c.is_finite() && c > 0.0)
-    }) {
+    // Column 1-norms (no allocation for fixed dimensions).
+    let colnorm: OVector<f64, D> = OVector::from_iterator_generic(
+        t.shape_generic().1,
+        nalgebra::U1,
+        t.as_slice()
+            .chunks_exact(n.max(1))
+            .map(|c| c.iter().map(|v| v.abs()).sum::<f64>()),
+    );
+    if colnorm.iter().any(|c| !(c.is_finite() && *c > 0.0)) {
         return None;
     }
     let inv = t
         .clone()
         .try_inverse()
-        .filter(|inv| inv.iter().all(|x| x.is_finite()))?;
+        .filter(|inv| inv.as_slice().iter().all(|x| x.is_finite()))?;
     let e = &inv * t;
-    for j in 0..n {
-        let cj = colnorm(j);
-        for l in 0..n {
+    for l in 0..n {
+        for j in 0..n {
             let target = if j == l { 1.0 } else { 0.0 };
-            let r = (e[(j, l)] - target).abs() * (cj / colnorm(l));
+            let r = (e[(j, l)] - target).abs() * (colnorm[j] / colnorm[l]);
             if r.is_nan() || r > INVERSE_TOLERANCE {
                 return None;
             }
@@ -342,6 +344,22 @@ where
         finite_vector(b, "B")?;
         finite_vector(u, "u")?;
         finite_vector(w, "W")?;
+        self.time_update_validated(a, b, u, w)
+    }
+
+    /// [`Self::time_update`] on arguments already validated (shapes and finite matrices; the
+    /// filter validates its model once, and each input as it comes).
+    pub(crate) fn time_update_validated<P: Dim, Q: Dim>(
+        &self,
+        a: &OMatrix<f64, D, D>,
+        b: &OMatrix<f64, D, P>,
+        u: &OVector<f64, P>,
+        w: &OMatrix<f64, D, Q>,
+    ) -> Result<Self>
+    where
+        DefaultAllocator: Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
+    {
+        let n = self.dim();
         let bu = b * u;
         let mut bu_mag = self.center.map(|_| 0.0f64);
         for i in 0..n {
@@ -394,22 +412,33 @@ where
         }
         if let Some(p) = self.strips.as_ref() {
             let h = p * t;
-            let th = &self.generators * &h;
+            // One pass down the columns of T: T h, |T| |h| and the row sums of |T|.
+            let mut th = self.center.map(|_| 0.0f64);
+            let mut mag = t.abs();
+            let mut size = t.abs();
+            for (col, hj) in self.generators.as_slice().chunks_exact(n).zip(h.as_slice()) {
+                for (((tv, thi), mi), si) in col
+                    .iter()
+                    .zip(th.as_mut_slice())
+                    .zip(mag.as_mut_slice())
+                    .zip(size.as_mut_slice())
+                {
+                    let v = tv * hj;
+                    *thi += v;
+                    *mi += v.abs();
+                    *si += tv.abs();
+                }
+            }
             let mut reliable = true;
-            let mut res = self.center.map(|_| 0.0f64);
+            let mut res = th;
             for i in 0..n {
-                let mag: f64 = (0..n)
-                    .map(|j| (self.generators[(i, j)] * h[j]).abs())
-                    .sum::<f64>()
-                    + t[i].abs();
-                let r = (t[i] - th[i]).abs();
-                res[i] = r + gamma(n + 2) * mag;
+                let r = (t[i] - res[i]).abs();
+                res[i] = r + gamma(n + 2) * mag[i];
                 // The coordinates h must be accurate relative to the size of the data: for a
                 // T that is nearly singular across t (|T| |h| >> |t| + |T|), the rounding of
                 // T h alone would dwarf the set, and the Sherman-Morrison update of the strip
                 // form would cancel catastrophically; the SVD path handles that case.
-                let size = t[i].abs() + (0..n).map(|j| self.generators[(i, j)].abs()).sum::<f64>();
-                if r > 1e-8 * mag || gamma(n + 2) * mag > 1e-8 * size {
+                if r > 1e-8 * mag[i] || gamma(n + 2) * mag[i] > 1e-8 * size[i] {
                     reliable = false;
                 }
             }
@@ -439,48 +468,58 @@ where
                 star = Some(i);
             }
         }
-        match star {
-            None => {
-                for j in 0..n {
-                    let r = 1.0 + h[j].abs();
-                    self.generators.column_mut(j).scale_mut(r);
-                    if let Some(p) = self.strips.as_mut() {
-                        p.row_mut(j).scale_mut(1.0 / r);
-                    }
+        // Column factors r_j (Theorem 2.5) and, for the strip form, the row update
+        // p_j <- (p_j - f_j p_k) / r_j (Sherman-Morrison on the replaced column k).
+        let (hs, k) = match star {
+            Some(k) => (h[k].abs(), k),
+            None => (1.0, n),
+        };
+        let r = h.map(|v| 1.0 + v.abs() / hs);
+        let inv_r = r.map(|v| 1.0 / v);
+        let n_cols = n;
+        for (j, col) in self
+            .generators
+            .as_mut_slice()
+            .chunks_exact_mut(n_cols)
+            .enumerate()
+        {
+            if j == k {
+                let rk = 1.0 + 1.0 / hs;
+                for (cv, tv) in col.iter_mut().zip(t.iter()) {
+                    *cv = rk * tv;
+                }
+            } else {
+                let rj = r[j];
+                for cv in col.iter_mut() {
+                    *cv *= rj;
                 }
             }
-            Some(k) => {
-                let hs = h[k];
-                let rk = 1.0 + 1.0 / hs.abs();
-                for j in 0..n {
-                    if j != k {
-                        let r = 1.0 + h[j].abs() / hs.abs();
-                        self.generators.column_mut(j).scale_mut(r);
+        }
+        if let Some(p) = self.strips.as_mut() {
+            if k < n {
+                let hk = h[k];
+                let rk = 1.0 + 1.0 / hs;
+                let f = h.map(|v| v / hk);
+                for col in p.as_mut_slice().chunks_exact_mut(n) {
+                    let pk = col[k];
+                    for ((pv, fj), ir) in col.iter_mut().zip(f.iter()).zip(inv_r.iter()) {
+                        *pv = (*pv - fj * pk) * ir;
                     }
+                    col[k] = pk / (hk * rk);
                 }
-                for i in 0..n {
-                    self.generators[(i, k)] = rk * t[i];
-                }
-                if let Some(p) = self.strips.as_mut() {
-                    let pk: OVector<f64, D> = p.row(k).transpose();
-                    for j in 0..n {
-                        if j != k {
-                            let f = h[j] / hs;
-                            let r = 1.0 + h[j].abs() / hs.abs();
-                            for l in 0..n {
-                                p[(j, l)] = (p[(j, l)] - f * pk[l]) / r;
-                            }
-                        }
-                    }
-                    for l in 0..n {
-                        p[(k, l)] = pk[l] / (hs * rk);
+            } else {
+                for col in p.as_mut_slice().chunks_exact_mut(n) {
+                    for (pv, ir) in col.iter_mut().zip(inv_r.iter()) {
+                        *pv *= ir;
                     }
                 }
             }
         }
-        for i in 0..n {
-            let s: f64 = (0..n).map(|j| self.generators[(i, j)].abs()).sum();
-            err[i] += gamma(4) * s;
+        let g4 = gamma(4);
+        for col in self.generators.as_slice().chunks_exact(n) {
+            for (ei, cv) in err.iter_mut().zip(col) {
+                *ei += g4 * cv.abs();
+            }
         }
     }
 
@@ -599,7 +638,12 @@ where
             self.generators.scale_mut(1.0 + gamma(4 * n + 4));
             self.strips = invert(&self.generators);
             if self.strips.is_none() {
-                return if self.center.iter().chain(self.generators.iter()).all(|v| v.is_finite()) {
+                return if self
+                    .center
+                    .iter()
+                    .chain(self.generators.iter())
+                    .all(|v| v.is_finite())
+                {
                     Ok(())
                 } else {
                     Err(Error::Overflow {

@@ -108,7 +108,9 @@ where
         }
         let d = x - &self.center;
         if m == 0 {
-            return d.iter().all(|v| v.abs() <= containment_tolerance(n) * (1.0 + self.center.amax()));
+            return d
+                .iter()
+                .all(|v| v.abs() <= containment_tolerance(n) * (1.0 + self.center.amax()));
         }
         let scale = 1.0 + d.amax() + self.generators.amax() + self.center.amax();
         let g = DMatrix::from_iterator(n, m, self.generators.iter().cloned());
@@ -195,10 +197,15 @@ where
 /// LP solution polished by least-squares steps on its unsaturated coordinates. A point whose
 /// distance to the span of G exceeds the tolerance is rejected without an LP.
 pub(crate) fn in_zonotope(g: &DMatrix<f64>, d: &DVector<f64>, tol: f64) -> bool {
-    let (n, m) = g.shape();
-    if m == 0 || g.iter().all(|v| *v == 0.0) {
+    // Zero generators contribute nothing.
+    let nonzero: Vec<usize> = (0..g.ncols())
+        .filter(|&j| g.column(j).iter().any(|v| *v != 0.0))
+        .collect();
+    if nonzero.is_empty() {
         return d.amax() <= tol;
     }
+    let g = &g.select_columns(&nonzero);
+    let (n, m) = g.shape();
     let residual = |a: &DVector<f64>| (d - g * a).amax();
     let svd = robust_svd(g);
     let smax = svd.as_ref().map_or(g.amax(), |s| s.singular_values.max());
@@ -206,13 +213,27 @@ pub(crate) fn in_zonotope(g: &DMatrix<f64>, d: &DVector<f64>, tol: f64) -> bool 
     if let Some(svd) = &svd {
         if let Ok(a0) = svd.solve(d, cut) {
             let r0 = d - g * &a0;
-            if svd_error(g, svd) <= 1e-12 * (1.0 + g.amax())
-                && r0.norm() > (n as f64).sqrt() * tol + 2.0 * (m as f64).sqrt() * cut
-            {
+            let accurate = svd_error(g, svd) <= 1e-12 * (1.0 + g.amax());
+            let slack = (n as f64).sqrt() * tol + 2.0 * (m as f64).sqrt() * cut;
+            if accurate && r0.norm() > slack {
                 return false; // too far from the span of G for any coefficients
             }
             if a0.amax() <= 1.0 && r0.amax() <= tol {
                 return true;
+            }
+            // Independent generators: a0 is the only exact representation, and
+            // |G a - d|_2 >= smin |a - a0|_2 - |r0|_2 for every a; if that exceeds the
+            // tolerance for the nearest point of the cube, x is outside (no LP needed).
+            let smin = svd.singular_values.min();
+            if accurate && m <= n && smin > cut {
+                let dist = (&a0 - a0.map(|v| v.clamp(-1.0, 1.0))).norm();
+                if smin * dist - r0.norm() > slack {
+                    return false;
+                }
+                let a = a0.map(|v| v.clamp(-1.0, 1.0));
+                if residual(&a) <= tol {
+                    return true;
+                }
             }
         }
     }
@@ -222,7 +243,11 @@ pub(crate) fn in_zonotope(g: &DMatrix<f64>, d: &DVector<f64>, tol: f64) -> bool 
     for i in 0..n {
         let mut row: Vec<f64> = (0..m).map(|j| g[(i, j)]).collect();
         row.push(-1.0);
-        let neg: Vec<f64> = row[..m].iter().map(|v| -v).chain(std::iter::once(-1.0)).collect();
+        let neg: Vec<f64> = row[..m]
+            .iter()
+            .map(|v| -v)
+            .chain(std::iter::once(-1.0))
+            .collect();
         lp.inequalities.push((row, d[i]));
         lp.inequalities.push((neg, -d[i]));
     }
@@ -267,7 +292,11 @@ pub(crate) fn in_zonotope(g: &DMatrix<f64>, d: &DVector<f64>, tol: f64) -> bool 
             }
             for (k, &j) in free.iter().enumerate() {
                 let v = a[j] + step * delta[k];
-                a[j] = if (v.abs() - 1.0).abs() <= 1e-15 || v.abs() > 1.0 { v.signum() } else { v };
+                a[j] = if (v.abs() - 1.0).abs() <= 1e-15 || v.abs() > 1.0 {
+                    v.signum()
+                } else {
+                    v
+                };
             }
             if step == 0.0 {
                 break;

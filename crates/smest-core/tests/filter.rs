@@ -9,7 +9,9 @@ use common::gen::Gen;
 use common::{cases_for, config};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
-use smest_core::{Box as SBox, Error, LinearModel, LinearSetFilter, Parallelotope, SetShape, StateSet};
+use smest_core::{
+    Box as SBox, Error, LinearModel, LinearSetFilter, Parallelotope, SetShape, StateSet,
+};
 
 /// A random system with bounded noise and its simulated truth.
 struct Sim {
@@ -78,10 +80,33 @@ impl Sim {
             c = gen.generic_mat(m, n);
         }
         let eps_w = DVector::from_fn(nq, |_, _| gen.range(0.01, 0.2));
-        let eps_v = DVector::from_fn(m, |_, _| if gen.bool(0.05) { 0.0 } else { gen.range(0.05, 0.5) });
-        let model = LinearModel::new(a.clone(), b.clone(), g.clone(), c.clone(), eps_w.clone(), eps_v.clone()).unwrap();
+        let eps_v = DVector::from_fn(m, |_, _| {
+            if gen.bool(0.05) {
+                0.0
+            } else {
+                gen.range(0.05, 0.5)
+            }
+        });
+        let model = LinearModel::new(
+            a.clone(),
+            b.clone(),
+            g.clone(),
+            c.clone(),
+            eps_w.clone(),
+            eps_v.clone(),
+        )
+        .unwrap();
         let x = gen.generic_vec(n) * 5.0;
-        Sim { model, a, b, g, c, eps_w, eps_v, x }
+        Sim {
+            model,
+            a,
+            b,
+            g,
+            c,
+            eps_w,
+            eps_v,
+            x,
+        }
     }
 
     fn n(&self) -> usize {
@@ -124,7 +149,12 @@ fn run_both(seed: u64, n: usize, steps: usize) -> Result<(usize, Vec<f64>), Test
 }
 
 /// [`run_both`]; also returns log10(vol P / vol B) at every step.
-fn run_both_c(seed: u64, n: usize, steps: usize, generic_c: bool) -> Result<(usize, Vec<f64>), TestCaseError> {
+fn run_both_c(
+    seed: u64,
+    n: usize,
+    steps: usize,
+    generic_c: bool,
+) -> Result<(usize, Vec<f64>), TestCaseError> {
     let mut gen = Gen::new(seed);
     let mut sim = Sim::with_c(&mut gen, n, generic_c);
     let init = StateSet::Box(sim.initial(&mut gen));
@@ -139,10 +169,22 @@ fn run_both_c(seed: u64, n: usize, steps: usize, generic_c: bool) -> Result<(usi
         for (name, f) in [("box", &mut fb), ("parallelotope", &mut fp)] {
             f.predict(&u).unwrap();
             prop_assert!(no_nan(f.set()), "{name}: NaN after prediction {k}");
-            prop_assert!(f.set().contains(&sim.x), "{name}: truth {:?} outside R({k}|{}) = {:?}", sim.x, k.wrapping_sub(1), f.set());
-            f.update(&y).map_err(|e| TestCaseError::fail(format!("{name}: update at step {k}: {e}")))?;
+            prop_assert!(
+                f.set().contains(&sim.x),
+                "{name}: truth {:?} outside R({k}|{}) = {:?}",
+                sim.x,
+                k.wrapping_sub(1),
+                f.set()
+            );
+            f.update(&y)
+                .map_err(|e| TestCaseError::fail(format!("{name}: update at step {k}: {e}")))?;
             prop_assert!(no_nan(f.set()), "{name}: NaN after correction {k}");
-            prop_assert!(f.set().contains(&sim.x), "{name}: truth {:?} outside R({k}|{k}) = {:?}", sim.x, f.set());
+            prop_assert!(
+                f.set().contains(&sim.x),
+                "{name}: truth {:?} outside R({k}|{k}) = {:?}",
+                sim.x,
+                f.set()
+            );
         }
         let (vp, vb) = (fp.set().volume(), fb.set().volume());
         if vp > vb {
@@ -190,7 +232,11 @@ proptest! {
 fn parallelotope_vs_box_volume() {
     for generic_c in [false, true] {
         let steps = if generic_c { 60 } else { 300 };
-        for (n, runs) in [(2usize, cases_for(200)), (4, cases_for(400)), (12, cases_for(1000))] {
+        for (n, runs) in [
+            (2usize, cases_for(200)),
+            (4, cases_for(400)),
+            (12, cases_for(1000)),
+        ] {
             let (mut worse, mut total, mut lr) = (0usize, 0usize, Vec::new());
             for r in 0..runs {
                 let (w, l) = run_both_c(1000 + r as u64, n, steps, generic_c).unwrap();
@@ -208,7 +254,10 @@ fn parallelotope_vs_box_volume() {
                 100.0 * ratio
             );
             if generic_c && n >= 4 {
-                assert!(ratio < 0.02, "n = {n}: the parallelotope should be smaller in nearly every step");
+                assert!(
+                    ratio < 0.02,
+                    "n = {n}: the parallelotope should be smaller in nearly every step"
+                );
             }
         }
     }
@@ -273,7 +322,8 @@ fn empty_intersection_reports_measurement_and_step() {
     let eps_w = DVector::from_element(n, 0.1);
     let eps_v = DVector::from_element(n, 0.1);
     let model = LinearModel::new(a, b, g, c, eps_w, eps_v).unwrap();
-    let init = StateSet::Box(SBox::from_center(DVector::zeros(n), DVector::from_element(n, 1.0)).unwrap());
+    let init =
+        StateSet::Box(SBox::from_center(DVector::zeros(n), DVector::from_element(n, 1.0)).unwrap());
     for shape in [SetShape::Box, SetShape::Parallelotope] {
         for bad in 0..n {
             let mut f = LinearSetFilter::new(model.clone(), init.clone(), shape, 1).unwrap();
@@ -286,9 +336,20 @@ fn empty_intersection_reports_measurement_and_step() {
             let mut y = DVector::zeros(n);
             y[bad] = 5.0; // the set is within [-1.4, 1.4]^3 after 3 predictions
             let err = f.update(&y).unwrap_err();
-            assert_eq!(err, Error::Empty { measurement: Some(bad), step: Some(f.step_count()) }, "{shape:?}");
+            assert_eq!(
+                err,
+                Error::Empty {
+                    measurement: Some(bad),
+                    step: Some(f.step_count())
+                },
+                "{shape:?}"
+            );
             assert_eq!(f.step_count(), 3);
-            assert_eq!(f.set(), &before, "the set must be unchanged after an empty update");
+            assert_eq!(
+                f.set(),
+                &before,
+                "the set must be unchanged after an empty update"
+            );
             // The same through run(): rows are steps; step 2 (the third row) is inconsistent.
             let mut f = LinearSetFilter::new(model.clone(), init.clone(), shape, 1).unwrap();
             let inputs = DMatrix::zeros(3, 1);

@@ -7,14 +7,14 @@ mod common;
 use std::fmt::Debug;
 
 use common::check::{box_finite, par_finite};
-use common::gen::Gen;
 use common::config;
+use common::gen::Gen;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use smest_core::lp::DenseLp;
 use smest_core::{
-    sum_parallelograms, Box as SBox, Error, LinearModel, LinearSetFilter, Parallelotope, SetShape, StateSet,
-    Strip, Zonotope,
+    sum_parallelograms, Box as SBox, Error, LinearModel, LinearSetFilter, Parallelotope, SetShape,
+    StateSet, Strip, Zonotope,
 };
 
 const BAD: [f64; 3] = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
@@ -45,7 +45,10 @@ fn negative<T: Debug>(r: smest_core::Result<T>, what: &str) {
 
 #[track_caller]
 fn invalid<T: Debug>(r: smest_core::Result<T>) {
-    assert!(matches!(r, Err(Error::Invalid(_))), "expected Invalid, got {r:?}");
+    assert!(
+        matches!(r, Err(Error::Invalid(_))),
+        "expected Invalid, got {r:?}"
+    );
 }
 
 /// `v` with entry `k` (mod len) replaced by `bad`.
@@ -74,15 +77,24 @@ fn box_constructors() {
         for k in 0..3 {
             non_finite(SBox::new(poison_v(&lo, k, bad), hi.clone()), "lower");
             non_finite(SBox::new(lo.clone(), poison_v(&hi, k, bad)), "upper");
-            non_finite(SBox::from_center(poison_v(&lo, k, bad), hi.clone()), "center");
-            non_finite(SBox::from_center(lo.clone(), poison_v(&hi, k, bad)), "half_widths");
+            non_finite(
+                SBox::from_center(poison_v(&lo, k, bad), hi.clone()),
+                "center",
+            );
+            non_finite(
+                SBox::from_center(lo.clone(), poison_v(&hi, k, bad)),
+                "half_widths",
+            );
             non_finite(SBox::point(poison_v(&lo, k, bad)), "center");
         }
     }
     dimension(SBox::new(lo.clone(), v(&[1.0, 2.0])), "upper");
     dimension(SBox::from_center(lo.clone(), v(&[1.0])), "half_widths");
     negative(SBox::new(hi.clone(), lo.clone()), "upper - lower");
-    negative(SBox::from_center(lo.clone(), v(&[1.0, -1e-300, 0.0])), "half_widths");
+    negative(
+        SBox::from_center(lo.clone(), v(&[1.0, -1e-300, 0.0])),
+        "half_widths",
+    );
     // -0.0 and 0 widths are legal (degenerate boxes).
     let b = SBox::from_center(lo.clone(), v(&[-0.0, 0.0, 1.0])).unwrap();
     assert!(b.contains(&lo));
@@ -90,11 +102,21 @@ fn box_constructors() {
     // and upper - lower overflow); at f64::MAX itself the outward rounding step overflows.
     let big = SBox::new(v(&[-1e308, -1e308]), v(&[1e308, 1.5e308])).unwrap();
     assert!(box_finite(&big) && big.contains(&v(&[1e308, -1e308])));
-    assert!(matches!(SBox::new(v(&[-f64::MAX]), v(&[f64::MAX])), Err(Error::Overflow { .. })));
+    assert!(matches!(
+        SBox::new(v(&[-f64::MAX]), v(&[f64::MAX])),
+        Err(Error::Overflow { .. })
+    ));
     let far = SBox::from_center(v(&[-1e308]), v(&[1e308])).unwrap();
-    assert!(matches!(far.intersect(&far), Err(Error::Overflow { .. })), "corners overflow");
+    assert!(
+        matches!(far.intersect(&far), Err(Error::Overflow { .. })),
+        "corners overflow"
+    );
     // Too many vertices to enumerate.
-    invalid(SBox::from_center(DVector::zeros(17), DVector::zeros(17)).unwrap().vertices());
+    invalid(
+        SBox::from_center(DVector::zeros(17), DVector::zeros(17))
+            .unwrap()
+            .vertices(),
+    );
 }
 
 #[test]
@@ -109,8 +131,14 @@ fn strip_constructors() {
         non_finite(Strip::from_measurement(d.clone(), bad, 1.0), "strip value");
     }
     negative(Strip::new(d.clone(), 0.0, -1.0), "strip half_width");
-    negative(Strip::from_measurement(d.clone(), 0.0, -1e-300), "strip half_width");
-    assert!(Strip::new(d, 0.0, 0.0).is_ok(), "a zero half-width (exact measurement) is legal");
+    negative(
+        Strip::from_measurement(d.clone(), 0.0, -1e-300),
+        "strip half_width",
+    );
+    assert!(
+        Strip::new(d, 0.0, 0.0).is_ok(),
+        "a zero half-width (exact measurement) is legal"
+    );
 }
 
 #[test]
@@ -119,20 +147,48 @@ fn parallelotope_constructors() {
     let t = DMatrix::from_row_slice(3, 3, &[1.0, 0.5, 0.0, 0.0, 1.0, 0.2, 0.3, 0.0, 1.0]);
     for bad in BAD {
         for k in 0..9 {
-            non_finite(Parallelotope::new(poison_v(&c, k, bad), t.clone()), "center");
-            non_finite(Parallelotope::new(c.clone(), poison_m(&t, k, bad)), "generators");
-            non_finite(Parallelotope::from_checkpoint(poison_v(&c, k, bad), t.clone(), None), "center");
-            non_finite(Parallelotope::from_checkpoint(c.clone(), poison_m(&t, k, bad), None), "generators");
-            non_finite(Parallelotope::from_checkpoint(c.clone(), t.clone(), Some(poison_m(&t, k, bad))), "strip form");
+            non_finite(
+                Parallelotope::new(poison_v(&c, k, bad), t.clone()),
+                "center",
+            );
+            non_finite(
+                Parallelotope::new(c.clone(), poison_m(&t, k, bad)),
+                "generators",
+            );
+            non_finite(
+                Parallelotope::from_checkpoint(poison_v(&c, k, bad), t.clone(), None),
+                "center",
+            );
+            non_finite(
+                Parallelotope::from_checkpoint(c.clone(), poison_m(&t, k, bad), None),
+                "generators",
+            );
+            non_finite(
+                Parallelotope::from_checkpoint(c.clone(), t.clone(), Some(poison_m(&t, k, bad))),
+                "strip form",
+            );
         }
     }
-    dimension(Parallelotope::new(c.clone(), DMatrix::zeros(3, 2)), "generators");
-    dimension(Parallelotope::new(c.clone(), DMatrix::zeros(2, 3)), "generators");
-    dimension(Parallelotope::from_checkpoint(c.clone(), t.clone(), Some(DMatrix::zeros(2, 2))), "strip form");
+    dimension(
+        Parallelotope::new(c.clone(), DMatrix::zeros(3, 2)),
+        "generators",
+    );
+    dimension(
+        Parallelotope::new(c.clone(), DMatrix::zeros(2, 3)),
+        "generators",
+    );
+    dimension(
+        Parallelotope::from_checkpoint(c.clone(), t.clone(), Some(DMatrix::zeros(2, 2))),
+        "strip form",
+    );
     // Singular generators are legal.
     let p = Parallelotope::new(c.clone(), DMatrix::zeros(3, 3)).unwrap();
     assert!(p.is_degenerate() && p.volume() == 0.0 && p.contains(&c));
-    invalid(Parallelotope::new(DVector::zeros(17), DMatrix::identity(17, 17)).unwrap().vertices());
+    invalid(
+        Parallelotope::new(DVector::zeros(17), DMatrix::identity(17, 17))
+            .unwrap()
+            .vertices(),
+    );
 }
 
 #[test]
@@ -145,11 +201,22 @@ fn zonotope_constructors() {
             non_finite(Zonotope::new(c.clone(), poison_m(&g, k, bad)), "generators");
         }
     }
-    dimension(Zonotope::new(c.clone(), DMatrix::zeros(3, 2)), "generators (rows)");
+    dimension(
+        Zonotope::new(c.clone(), DMatrix::zeros(3, 2)),
+        "generators (rows)",
+    );
     let z = Zonotope::new(c.clone(), g).unwrap();
     assert!(!z.contains(&v(&[f64::NAN, 0.0])) && !z.contains(&v(&[1.0])));
-    invalid(Zonotope::new(DVector::zeros(3), DMatrix::zeros(3, 2)).unwrap().vertices());
-    invalid(Zonotope::new(DVector::zeros(8), DMatrix::zeros(8, 60)).unwrap().volume());
+    invalid(
+        Zonotope::new(DVector::zeros(3), DMatrix::zeros(3, 2))
+            .unwrap()
+            .vertices(),
+    );
+    invalid(
+        Zonotope::new(DVector::zeros(8), DMatrix::zeros(8, 60))
+            .unwrap()
+            .volume(),
+    );
 }
 
 /// Time updates, linear maps, absorption: every argument poisoned in turn, every shape wrong.
@@ -166,19 +233,64 @@ fn kernels_reject_bad_arguments() {
     for bad in BAD {
         for k in 0..12 {
             for (name, r) in [
-                ("A", b0.time_update(&poison_m(&a, k, bad), &bm, &u, &w).map(|_| ())),
-                ("B", b0.time_update(&a, &poison_m(&bm, k, bad), &u, &w).map(|_| ())),
-                ("u", b0.time_update(&a, &bm, &poison_v(&u, k, bad), &w).map(|_| ())),
-                ("W", b0.time_update(&a, &bm, &u, &poison_m(&w, k, bad)).map(|_| ())),
-                ("A", p0.time_update(&poison_m(&a, k, bad), &bm, &u, &w).map(|_| ())),
-                ("B", p0.time_update(&a, &poison_m(&bm, k, bad), &u, &w).map(|_| ())),
-                ("u", p0.time_update(&a, &bm, &poison_v(&u, k, bad), &w).map(|_| ())),
-                ("W", p0.time_update(&a, &bm, &u, &poison_m(&w, k, bad)).map(|_| ())),
-                ("A", p0.linear_map(&poison_m(&a, k, bad), &drift).map(|_| ())),
-                ("drift", p0.linear_map(&a, &poison_v(&drift, k, bad)).map(|_| ())),
-                ("A", b0.linear_map(&poison_m(&a, k, bad), &drift).map(|_| ())),
+                (
+                    "A",
+                    b0.time_update(&poison_m(&a, k, bad), &bm, &u, &w)
+                        .map(|_| ()),
+                ),
+                (
+                    "B",
+                    b0.time_update(&a, &poison_m(&bm, k, bad), &u, &w)
+                        .map(|_| ()),
+                ),
+                (
+                    "u",
+                    b0.time_update(&a, &bm, &poison_v(&u, k, bad), &w)
+                        .map(|_| ()),
+                ),
+                (
+                    "W",
+                    b0.time_update(&a, &bm, &u, &poison_m(&w, k, bad))
+                        .map(|_| ()),
+                ),
+                (
+                    "A",
+                    p0.time_update(&poison_m(&a, k, bad), &bm, &u, &w)
+                        .map(|_| ()),
+                ),
+                (
+                    "B",
+                    p0.time_update(&a, &poison_m(&bm, k, bad), &u, &w)
+                        .map(|_| ()),
+                ),
+                (
+                    "u",
+                    p0.time_update(&a, &bm, &poison_v(&u, k, bad), &w)
+                        .map(|_| ()),
+                ),
+                (
+                    "W",
+                    p0.time_update(&a, &bm, &u, &poison_m(&w, k, bad))
+                        .map(|_| ()),
+                ),
+                (
+                    "A",
+                    p0.linear_map(&poison_m(&a, k, bad), &drift).map(|_| ()),
+                ),
+                (
+                    "drift",
+                    p0.linear_map(&a, &poison_v(&drift, k, bad)).map(|_| ()),
+                ),
+                (
+                    "A",
+                    b0.linear_map(&poison_m(&a, k, bad), &drift).map(|_| ()),
+                ),
                 ("segment", p0.absorb(&poison_v(&drift, k, bad)).map(|_| ())),
-                ("points", p0.tighten(&[drift.clone(), poison_v(&drift, k, bad)]).map(|_| ())),
+                (
+                    "points",
+                    p0.tighten(&[drift.clone(), poison_v(&drift, k, bad)])
+                        .map(|_| ()),
+                ),
             ] {
                 non_finite(r, name);
             }
@@ -199,7 +311,10 @@ fn kernels_reject_bad_arguments() {
     dimension(p0.tighten(&[v(&[1.0])]), "point");
     assert_eq!(p0.tighten(&[]).unwrap_err(), Error::empty());
     let flat = Parallelotope::new(drift.clone(), DMatrix::zeros(n, n)).unwrap();
-    assert!(matches!(flat.tighten(std::slice::from_ref(&drift)), Err(Error::Singular { .. })));
+    assert!(matches!(
+        flat.tighten(std::slice::from_ref(&drift)),
+        Err(Error::Singular { .. })
+    ));
     // Binary operations between sets of different dimensions.
     let b2 = SBox::point(v(&[0.0, 0.0])).unwrap();
     let p2 = b2.to_parallelotope();
@@ -210,10 +325,20 @@ fn kernels_reject_bad_arguments() {
     dimension(b0.minkowski_sum(&b2), "other box");
     dimension(p0.intersect(&p2), "other parallelotope");
     dimension(p0.minkowski_sum(&p2), "other parallelotope");
-    assert!(matches!(sum_parallelograms(&p0, &p0), Err(Error::Dimension { .. })));
-    assert!(matches!(sum_parallelograms(&p2, &p0), Err(Error::Dimension { .. })));
+    assert!(matches!(
+        sum_parallelograms(&p0, &p0),
+        Err(Error::Dimension { .. })
+    ));
+    assert!(matches!(
+        sum_parallelograms(&p2, &p0),
+        Err(Error::Dimension { .. })
+    ));
     // Membership of bad points is false, never a panic.
-    for x in [v(&[f64::NAN, 0.0, 0.0]), v(&[f64::INFINITY, 0.0, 0.0]), v(&[0.0, 1.0])] {
+    for x in [
+        v(&[f64::NAN, 0.0, 0.0]),
+        v(&[f64::INFINITY, 0.0, 0.0]),
+        v(&[0.0, 1.0]),
+    ] {
         assert!(!b0.contains(&x) && !p0.contains(&x) && !flat.contains(&x));
     }
     // LP rows of the wrong length.
@@ -231,8 +356,20 @@ fn filter_rejects_bad_arguments() {
     let c = DMatrix::from_row_slice(1, n, &[1.0, 0.5]);
     let ew = v(&[0.1, 0.1]);
     let ev = v(&[0.2]);
-    let model = |a: &DMatrix<f64>, b: &DMatrix<f64>, g: &DMatrix<f64>, c: &DMatrix<f64>, ew: &DVector<f64>, ev: &DVector<f64>| {
-        LinearModel::new(a.clone(), b.clone(), g.clone(), c.clone(), ew.clone(), ev.clone())
+    let model = |a: &DMatrix<f64>,
+                 b: &DMatrix<f64>,
+                 g: &DMatrix<f64>,
+                 c: &DMatrix<f64>,
+                 ew: &DVector<f64>,
+                 ev: &DVector<f64>| {
+        LinearModel::new(
+            a.clone(),
+            b.clone(),
+            g.clone(),
+            c.clone(),
+            ew.clone(),
+            ev.clone(),
+        )
     };
     for bad in BAD {
         for k in 0..4 {
@@ -244,7 +381,14 @@ fn filter_rejects_bad_arguments() {
             non_finite(model(&a, &b, &g, &c, &ew, &poison_v(&ev, k, bad)), "eps_v");
         }
     }
-    invalid(model(&DMatrix::zeros(0, 0), &DMatrix::zeros(0, 1), &DMatrix::zeros(0, 0), &DMatrix::zeros(1, 0), &DVector::zeros(0), &ev));
+    invalid(model(
+        &DMatrix::zeros(0, 0),
+        &DMatrix::zeros(0, 1),
+        &DMatrix::zeros(0, 0),
+        &DMatrix::zeros(1, 0),
+        &DVector::zeros(0),
+        &ev,
+    ));
     dimension(model(&DMatrix::zeros(2, 3), &b, &g, &c, &ew, &ev), "A");
     dimension(model(&a, &DMatrix::zeros(3, 1), &g, &c, &ew, &ev), "B");
     dimension(model(&a, &b, &DMatrix::zeros(3, 2), &c, &ew, &ev), "G");
@@ -257,8 +401,16 @@ fn filter_rejects_bad_arguments() {
     let m = model(&a, &b, &g, &c, &ew, &ev).unwrap();
     let init = StateSet::Box(SBox::from_center(DVector::zeros(n), v(&[1.0, 1.0])).unwrap());
     let init3 = StateSet::Box(SBox::point(DVector::zeros(3)).unwrap());
-    dimension(LinearSetFilter::new(m.clone(), init3.clone(), SetShape::Box, 1), "initial set");
-    invalid(LinearSetFilter::new(m.clone(), init.clone(), SetShape::Box, 0));
+    dimension(
+        LinearSetFilter::new(m.clone(), init3.clone(), SetShape::Box, 1),
+        "initial set",
+    );
+    invalid(LinearSetFilter::new(
+        m.clone(),
+        init.clone(),
+        SetShape::Box,
+        0,
+    ));
     for shape in [SetShape::Box, SetShape::Parallelotope] {
         let mut f = LinearSetFilter::new(m.clone(), init.clone(), shape, 1).unwrap();
         let before = f.clone();
@@ -267,24 +419,48 @@ fn filter_rejects_bad_arguments() {
         dimension(f.update(&v(&[1.0, 2.0])), "y");
         for bad in BAD {
             non_finite(f.update(&v(&[bad])), "y");
-            non_finite(f.run(&DMatrix::from_element(2, 1, bad), &DMatrix::zeros(2, 1)), "inputs");
-            non_finite(f.run(&DMatrix::zeros(2, 1), &DMatrix::from_element(2, 1, bad)), "outputs");
+            non_finite(
+                f.run(&DMatrix::from_element(2, 1, bad), &DMatrix::zeros(2, 1)),
+                "inputs",
+            );
+            non_finite(
+                f.run(&DMatrix::zeros(2, 1), &DMatrix::from_element(2, 1, bad)),
+                "outputs",
+            );
         }
-        dimension(f.run(&DMatrix::zeros(2, 2), &DMatrix::zeros(2, 1)), "inputs");
-        dimension(f.run(&DMatrix::zeros(2, 1), &DMatrix::zeros(3, 1)), "outputs");
+        dimension(
+            f.run(&DMatrix::zeros(2, 2), &DMatrix::zeros(2, 1)),
+            "inputs",
+        );
+        dimension(
+            f.run(&DMatrix::zeros(2, 1), &DMatrix::zeros(3, 1)),
+            "outputs",
+        );
         assert_eq!(f, before, "a rejected call must leave the filter unchanged");
         let m3 = LinearModel::new(
-            DMatrix::identity(3, 3), DMatrix::zeros(3, 0), DMatrix::zeros(3, 0),
-            DMatrix::zeros(0, 3), DVector::zeros(0), DVector::zeros(0),
-        ).unwrap();
+            DMatrix::identity(3, 3),
+            DMatrix::zeros(3, 0),
+            DMatrix::zeros(3, 0),
+            DMatrix::zeros(0, 3),
+            DVector::zeros(0),
+            DVector::zeros(0),
+        )
+        .unwrap();
         dimension(f.set_model(m3.clone()), "model state dimension");
-        dimension(LinearSetFilter::from_parts(m3, init.clone(), 1, 0), "initial set");
+        dimension(
+            LinearSetFilter::from_parts(m3, init.clone(), 1, 0),
+            "initial set",
+        );
     }
 }
 
 /// A result of a kernel on extreme data: Ok and finite, or Overflow (or Empty for
 /// intersections); nothing else, no panic.
-fn acceptable<T>(r: &smest_core::Result<T>, finite: impl Fn(&T) -> bool, what: &str) -> Result<(), TestCaseError> {
+fn acceptable<T>(
+    r: &smest_core::Result<T>,
+    finite: impl Fn(&T) -> bool,
+    what: &str,
+) -> Result<(), TestCaseError> {
     match r {
         Ok(x) => prop_assert!(finite(x), "{what}: Ok with a non-finite entry"),
         Err(Error::Overflow { .. }) | Err(Error::Empty { .. }) => {}

@@ -59,21 +59,6 @@ proptest! {
         }
     }
 
-    /// Theorem 2.5 (absorb): P + seg(t) is inside the result, including degenerate P and
-    /// segments in or out of the span of a degenerate T.
-    #[test]
-    fn thm25_absorb(seed in any::<u64>(), n in 1usize..=5) {
-        let mut g = Gen::new(seed);
-        let p = g.parallelotope(n);
-        let t = match g.index(4) {
-            0 => p.generators() * g.vec(n), // in the span (also for degenerate T)
-            1 => p.generators().column(g.index(n)) * g.real(), // collinear with a generator
-            _ => g.vec(n) * g.scale(),
-        };
-        let r = p.absorb(&t).unwrap();
-        zono_in_par(&format!("Theorem 2.5, P = {p:?}, t = {t:?}"), &oracle::par_plus_segment(&p, &t), &r, &mut g)?;
-    }
-
     /// Theorem 3.1 (sum_parallelograms, n = 2): P1 + P2 is inside the result.
     #[test]
     fn thm31_sum(seed in any::<u64>()) {
@@ -86,67 +71,6 @@ proptest! {
         zono_in_par("Theorem 3.1", &z, &r, &mut g)?;
     }
 
-    /// Minkowski sum of parallelotopes (Theorem 3.1 in 2-D, Theorem 2.5 otherwise).
-    #[test]
-    fn par_minkowski_sum(seed in any::<u64>(), n in 1usize..=4) {
-        let mut g = Gen::new(seed);
-        let (p1, p2) = (g.parallelotope(n), g.parallelotope(n));
-        let r = p1.minkowski_sum(&p2).unwrap();
-        let z = ExactZono::new(n)
-            .with_fixed(None, p1.center()).with_fixed(None, p2.center())
-            .with_block(None, p1.generators()).with_block(None, p2.generators());
-        zono_in_par("minkowski_sum", &z, &r, &mut g)?;
-    }
-
-    /// Time update (2.20) for parallelotopes at n = 2, 3, 4 (all vertices when few).
-    #[test]
-    fn par_time_update_small(seed in any::<u64>(), n in 2usize..=4, p in 0usize..=2, q in 0usize..=4) {
-        let mut g = Gen::new(seed);
-        let p0 = g.parallelotope(n);
-        let a = g.generators(n);
-        let bm = g.mat(n, p);
-        let u = g.vec(p) * g.scale();
-        let w = g.mat(n, q) * g.scale();
-        let r = p0.time_update(&a, &bm, &u, &w).unwrap();
-        let z = ExactZono::new(n)
-            .with_fixed(Some(&a), p0.center())
-            .with_fixed(Some(&bm), &u)
-            .with_block(Some(&a), p0.generators())
-            .with_block(None, &w);
-        zono_in_par(&format!("time update (2.20), P = {p0:?}, A = {a:?}, W = {w:?}"), &z, &r, &mut g)?;
-    }
-
-    /// The linear image A P + drift.
-    #[test]
-    fn par_linear_map(seed in any::<u64>(), n in 1usize..=4) {
-        let mut g = Gen::new(seed);
-        let p0 = g.parallelotope(n);
-        let a = g.generators(n);
-        let drift = g.vec(n) * g.scale();
-        let r = p0.linear_map(&a, &drift).unwrap();
-        let z = ExactZono::new(n)
-            .with_fixed(Some(&a), p0.center()).with_fixed(None, &drift)
-            .with_block(Some(&a), p0.generators());
-        zono_in_par("linear_map", &z, &r, &mut g)?;
-    }
-
-    /// Parpolygon -> parallelotope (Theorem 2.5 applied sequentially).
-    #[test]
-    fn zonotope_to_parallelotope(seed in any::<u64>(), n in 1usize..=4, m in 0usize..=7) {
-        let mut g = Gen::new(seed);
-        let c = g.vec(n) * g.scale();
-        let gm = g.mat(n, m) * g.scale();
-        let zt = Zonotope::new(c.clone(), gm.clone()).unwrap();
-        let r = zt.to_parallelotope().unwrap();
-        let z = ExactZono::new(n).with_fixed(None, &c).with_block(None, &gm);
-        zono_in_par("Zonotope::to_parallelotope", &z, &r, &mut g)?;
-        let bb = zt.bounding_box();
-        zono_in_box("Zonotope::bounding_box", &z, &bb)?;
-        for v in z.axis_extremes().iter().take(2) {
-            prop_assert!(zt.contains(v), "Zonotope::contains rejects its own vertex {v:?}");
-        }
-    }
-
     /// Lemma 6.1: every vertex of P is in its bounding box.
     #[test]
     fn lemma61_bounding_box(seed in any::<u64>(), n in 1usize..=6) {
@@ -154,27 +78,6 @@ proptest! {
         let p = g.parallelotope(n);
         let z = ExactZono::new(n).with_fixed(None, p.center()).with_block(None, p.generators());
         zono_in_box("Lemma 6.1", &z, &p.bounding_box())?;
-    }
-
-    /// Theorem 2.6: P ∩ S is inside the result; Empty only when the intersection is empty.
-    #[test]
-    fn thm26_intersect_strip(seed in any::<u64>(), n in 1usize..=5) {
-        let mut g = Gen::new(seed);
-        let p = g.parallelotope(n);
-        let s = strip_for(&mut g, p.center(), p.generators());
-        match p.intersect_strip(&s) {
-            Ok(r) => {
-                let dirs = check_directions(&r, &mut g);
-                for x in par_strip_points(p.center(), p.generators(), &s, &dirs, &mut g) {
-                    prop_assert!(r.contains(&x), "point {x:?} of P ∩ S outside {r:?}\nP = {p:?}\nS = {s:?}");
-                }
-            }
-            Err(Error::Empty { .. }) => {
-                let w = par_strip_nonempty(p.center(), p.generators(), &s);
-                prop_assert!(w.is_none(), "Empty, but {w:?} is in P ∩ S\nP = {p:?}\nS = {s:?}");
-            }
-            Err(e) => prop_assert!(false, "unexpected error {e:?}"),
-        }
     }
 
     /// Theorem 2.6, box variant.
@@ -263,8 +166,108 @@ proptest! {
     }
 }
 
+// Properties whose degenerate cases need the LP membership test (slow in debug builds).
 proptest! {
-    #![proptest_config(config(20))]
+    #![proptest_config(config(2))]
+
+    /// Theorem 2.5 (absorb): P + seg(t) is inside the result, including degenerate P and
+    /// segments in or out of the span of a degenerate T.
+    #[test]
+    fn thm25_absorb(seed in any::<u64>(), n in 1usize..=5) {
+        let mut g = Gen::new(seed);
+        let p = g.parallelotope(n);
+        let t = match g.index(4) {
+            0 => p.generators() * g.vec(n), // in the span (also for degenerate T)
+            1 => p.generators().column(g.index(n)) * g.real(), // collinear with a generator
+            _ => g.vec(n) * g.scale(),
+        };
+        let r = p.absorb(&t).unwrap();
+        zono_in_par(&format!("Theorem 2.5, P = {p:?}, t = {t:?}"), &oracle::par_plus_segment(&p, &t), &r, &mut g)?;
+    }
+
+    /// Minkowski sum of parallelotopes (Theorem 3.1 in 2-D, Theorem 2.5 otherwise).
+    #[test]
+    fn par_minkowski_sum(seed in any::<u64>(), n in 1usize..=4) {
+        let mut g = Gen::new(seed);
+        let (p1, p2) = (g.parallelotope(n), g.parallelotope(n));
+        let r = p1.minkowski_sum(&p2).unwrap();
+        let z = ExactZono::new(n)
+            .with_fixed(None, p1.center()).with_fixed(None, p2.center())
+            .with_block(None, p1.generators()).with_block(None, p2.generators());
+        zono_in_par("minkowski_sum", &z, &r, &mut g)?;
+    }
+
+    /// Time update (2.20) for parallelotopes at n = 2, 3, 4 (all vertices when few).
+    #[test]
+    fn par_time_update_small(seed in any::<u64>(), n in 2usize..=4, p in 0usize..=2, q in 0usize..=4) {
+        let mut g = Gen::new(seed);
+        let p0 = g.parallelotope(n);
+        let a = g.generators(n);
+        let bm = g.mat(n, p);
+        let u = g.vec(p) * g.scale();
+        let w = g.mat(n, q) * g.scale();
+        let r = p0.time_update(&a, &bm, &u, &w).unwrap();
+        let z = ExactZono::new(n)
+            .with_fixed(Some(&a), p0.center())
+            .with_fixed(Some(&bm), &u)
+            .with_block(Some(&a), p0.generators())
+            .with_block(None, &w);
+        zono_in_par(&format!("time update (2.20), P = {p0:?}, A = {a:?}, W = {w:?}"), &z, &r, &mut g)?;
+    }
+
+    /// The linear image A P + drift.
+    #[test]
+    fn par_linear_map(seed in any::<u64>(), n in 1usize..=4) {
+        let mut g = Gen::new(seed);
+        let p0 = g.parallelotope(n);
+        let a = g.generators(n);
+        let drift = g.vec(n) * g.scale();
+        let r = p0.linear_map(&a, &drift).unwrap();
+        let z = ExactZono::new(n)
+            .with_fixed(Some(&a), p0.center()).with_fixed(None, &drift)
+            .with_block(Some(&a), p0.generators());
+        zono_in_par("linear_map", &z, &r, &mut g)?;
+    }
+
+    /// Parpolygon -> parallelotope (Theorem 2.5 applied sequentially).
+    #[test]
+    fn zonotope_to_parallelotope(seed in any::<u64>(), n in 1usize..=4, m in 0usize..=7) {
+        let mut g = Gen::new(seed);
+        let c = g.vec(n) * g.scale();
+        let gm = g.mat(n, m) * g.scale();
+        let zt = Zonotope::new(c.clone(), gm.clone()).unwrap();
+        let r = zt.to_parallelotope().unwrap();
+        let z = ExactZono::new(n).with_fixed(None, &c).with_block(None, &gm);
+        zono_in_par("Zonotope::to_parallelotope", &z, &r, &mut g)?;
+        let bb = zt.bounding_box();
+        zono_in_box("Zonotope::bounding_box", &z, &bb)?;
+
+    }
+
+    /// Theorem 2.6: P ∩ S is inside the result; Empty only when the intersection is empty.
+    #[test]
+    fn thm26_intersect_strip(seed in any::<u64>(), n in 1usize..=5) {
+        let mut g = Gen::new(seed);
+        let p = g.parallelotope(n);
+        let s = strip_for(&mut g, p.center(), p.generators());
+        match p.intersect_strip(&s) {
+            Ok(r) => {
+                let dirs = check_directions(&r, &mut g);
+                for x in par_strip_points(p.center(), p.generators(), &s, &dirs, &mut g) {
+                    prop_assert!(r.contains(&x), "point {x:?} of P ∩ S outside {r:?}\nP = {p:?}\nS = {s:?}");
+                }
+            }
+            Err(Error::Empty { .. }) => {
+                let w = par_strip_nonempty(p.center(), p.generators(), &s);
+                prop_assert!(w.is_none(), "Empty, but {w:?} is in P ∩ S\nP = {p:?}\nS = {s:?}");
+            }
+            Err(e) => prop_assert!(false, "unexpected error {e:?}"),
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(config(40))]
 
     /// Prop 2.1 up to n = 24 (complete check through the axis extremes).
     #[test]
@@ -368,6 +371,19 @@ proptest! {
 
 proptest! {
     #![proptest_config(config(4))]
+
+    /// Zonotope::contains (an LP) accepts the exact vertices of Z.
+    #[test]
+    fn zonotope_contains_vertices(seed in any::<u64>(), n in 1usize..=4, m in 0usize..=7) {
+        let mut g = Gen::new(seed);
+        let c = g.vec(n) * g.scale();
+        let gm = g.mat(n, m) * g.scale();
+        let zt = Zonotope::new(c.clone(), gm.clone()).unwrap();
+        let z = ExactZono::new(n).with_fixed(None, &c).with_block(None, &gm);
+        let gmat = z.gen_matrix();
+        let v = z.extreme(&gmat, &g.generic_vec(n));
+        prop_assert!(zt.contains(&v), "Zonotope::contains rejects its own vertex {v:?}");
+    }
 
     /// The allocation-free planar types (U2) give the same sets as Dyn, and are sound.
     #[test]

@@ -29,7 +29,11 @@ fn cutting_strip(g: &mut Gen, c: &DVector<f64>, t: &DMatrix<f64>) -> Strip {
 }
 
 /// Exact coordinate bounds of P(T, c) ∩ S along the axes (exact LP over cube ∩ slab).
-fn exact_axis_bounds(c: &DVector<f64>, t: &DMatrix<f64>, s: &Strip) -> (DVector<f64>, DVector<f64>) {
+fn exact_axis_bounds(
+    c: &DVector<f64>,
+    t: &DMatrix<f64>,
+    s: &Strip,
+) -> (DVector<f64>, DVector<f64>) {
     let n = c.len();
     let (gv, lo, hi) = strip_slab(c, t, s);
     let mut l = DVector::zeros(n);

@@ -161,11 +161,19 @@ pub fn lp_box_strip_bounds(b: &SBox, s: &Strip) -> Option<(DVector<f64>, DVector
     }
     // |g . a + delta| <= e with g = d o b, delta = d . c - v; divided by |g|_1.
     let g: Vec<f64> = (0..n).map(|i| s.normal()[i] * h[i]).collect();
-    let norm: f64 = g.iter().map(|x| x.abs()).sum::<f64>().max(f64::MIN_POSITIVE);
+    let norm: f64 = g
+        .iter()
+        .map(|x| x.abs())
+        .sum::<f64>()
+        .max(f64::MIN_POSITIVE);
     let delta = s.normal().dot(c) - s.value();
     let gn: Vec<f64> = g.iter().map(|x| x / norm).collect();
-    lp.inequalities.push((gn.clone(), (s.half_width() - delta) / norm));
-    lp.inequalities.push((gn.iter().map(|x| -x).collect(), (s.half_width() + delta) / norm));
+    lp.inequalities
+        .push((gn.clone(), (s.half_width() - delta) / norm));
+    lp.inequalities.push((
+        gn.iter().map(|x| -x).collect(),
+        (s.half_width() + delta) / norm,
+    ));
     let mut out_lo = DVector::zeros(n);
     let mut out_hi = DVector::zeros(n);
     for i in 0..n {
