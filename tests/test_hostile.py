@@ -256,6 +256,7 @@ ARGS: list[Arg] = [
         lambda v: Strip([1.0, 0.0], 0.0, v),
         [[1.0, 1.0]],
         scalar=True,
+        none_ok=True,  # an optional argument: None means its default (1.0)
     ),
     Arg(
         "Strip.from_measurement.c",
@@ -516,9 +517,6 @@ OBJECT_ARGS = [
     ),
     pytest.param(
         lambda: LinearSetFilter(**filter_args(), shape="circle"), "shape", id="Filter.shape=circle"
-    ),
-    pytest.param(
-        lambda: LinearSetFilter(**filter_args(), shape=None), "shape", id="Filter.shape=None"
     ),
     pytest.param(
         lambda: LinearSetFilter(**filter_args(), passes="2"), "passes", id="Filter.passes=str"
@@ -835,7 +833,7 @@ def _scaled_ops(s: float):
 
 MAGNITUDES = [
     pytest.param(s, i, id=f"{name}-{s:g}")
-    for s in (1e300, 1e154, 1e-154, 1e-300)
+    for s in (1e300, 1e154, 1e-105, 1e-110, 1e-154, 1e-300)
     for i, (name, _, _) in enumerate(_scaled_ops(1.0))
 ]
 
@@ -852,6 +850,9 @@ def test_extreme_magnitudes(scale, index):
     assert_finite(r)
     if exact is not None:
         assert_contains(r, exact, f"exact point of {name}")
+        # Box.contains has a relative tolerance: this also catches a result collapsed to a
+        # point that a degenerate set's absolute LP tolerance would wave through.
+        assert_contains(r.bounding_box(), exact, f"exact point of {name} (bounding box)")
 
 
 @pytest.mark.parametrize("scale", [1e300, 1e200, 1e155, 1e-155, 1e-200, 1e-300])

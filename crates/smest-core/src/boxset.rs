@@ -57,6 +57,16 @@ where
         finite_vector(&half_widths, "half_widths")?;
         length(half_widths.len(), center.len(), "half_widths")?;
         nonnegative_all(&half_widths, "half_widths")?;
+        // The corners c ± b must be representable (`lower`/`upper` never return infinity).
+        if center
+            .iter()
+            .zip(half_widths.iter())
+            .any(|(c, b)| !(c.abs() + b).is_finite())
+        {
+            return Err(Error::Overflow {
+                what: "box corners",
+            });
+        }
         Ok(Box {
             center,
             half: half_widths,

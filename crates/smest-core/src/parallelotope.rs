@@ -64,9 +64,13 @@ where
     if colnorm.iter().any(|c| !(c.is_finite() && *c > 0.0)) {
         return None;
     }
-    let inv = t
-        .clone()
+    // Invert T / s for a power of two s near its largest entry (exact scaling): the small-n
+    // closed forms go through det T, which would under- or overflow for sets of extreme size.
+    let amax = t.as_slice().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let s = 2f64.powi((amax.log2().round() as i32).clamp(-1000, 1000));
+    let inv = (t * (1.0 / s))
         .try_inverse()
+        .map(|m| m * (1.0 / s))
         .filter(|inv| inv.as_slice().iter().all(|x| x.is_finite()))?;
     let e = &inv * t;
     for l in 0..n {
@@ -271,6 +275,8 @@ where
 
     fn contains_degenerate(&self, d: &OVector<f64, D>) -> bool {
         let n = self.dim();
+        // Numerically singular sets are decided to 1e-9 of max(1, their magnitudes): see
+        // crate::rounding (their collapsed directions carry no x-space margin).
         let scale = 1.0 + d.amax() + self.generators.amax() + self.center.amax();
         let g = DMatrix::from_iterator(n, n, self.generators.iter().cloned());
         let dv = DVector::from_iterator(n, d.iter().cloned());
@@ -438,7 +444,10 @@ where
                 // T that is nearly singular across t (|T| |h| >> |t| + |T|), the rounding of
                 // T h alone would dwarf the set, and the Sherman-Morrison update of the strip
                 // form would cancel catastrophically; the SVD path handles that case.
-                if r > 1e-8 * mag[i] || gamma(n + 2) * mag[i] > 1e-8 * size[i] {
+                // (A residual below that is absorbed exactly with the rest of `err`, however
+                // small t is against T: a segment far below the set's ulp must not send a
+                // nonsingular T down the degenerate path.)
+                if r > 1e-8 * size[i] || gamma(n + 2) * mag[i] > 1e-8 * size[i] {
                     reliable = false;
                 }
             }
@@ -574,6 +583,12 @@ where
             self.enclose_in_bounding_box(t);
             return;
         };
+        if svd.singular_values[imin] > 1e-10 * smax {
+            // T is not singular after all (t was merely out of scale with it): no column is
+            // dependent, so enclose the sum in its bounding box instead (sound, rare).
+            self.enclose_in_bounding_box(t);
+            return;
+        }
         let mut z: Vec<f64> = (0..n).map(|j| vt[(imin, j)]).collect();
         let (k, zk) = z.iter().enumerate().fold((0, 0.0f64), |acc, (i, v)| {
             if v.abs() > acc.1.abs() {
@@ -919,7 +934,8 @@ where
             length(q.len(), n, "point")?;
             finite_vector(q, "points")?;
             let dq = q - &self.center;
-            let a = &p * &dq;
+            let mut a = &p * &dq;
+            a += &p * (&dq - &self.generators * &a); // one step of iterative refinement
             let r = &dq - &self.generators * &a;
             for i in 0..n {
                 lo[i] = lo[i].min(a[i]);

@@ -21,11 +21,23 @@ pub(crate) fn sum_generators<D: Dim>(
 where
     DefaultAllocator: Allocator<D, D>,
 {
+    // Work on generators scaled by a power of two near their largest entry (exact): the
+    // determinants below would under- or overflow for sets of extreme size.
+    let amax = t1
+        .iter()
+        .chain(t2.iter())
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let scale = if amax > 0.0 {
+        2f64.powi((amax.log2().round() as i32).clamp(-1000, 1000))
+    } else {
+        1.0
+    };
+    let inv = 1.0 / scale;
     let t = [
-        [t1[(0, 0)], t1[(1, 0)]],
-        [t1[(0, 1)], t1[(1, 1)]],
-        [t2[(0, 0)], t2[(1, 0)]],
-        [t2[(0, 1)], t2[(1, 1)]],
+        [t1[(0, 0)] * inv, t1[(1, 0)] * inv],
+        [t1[(0, 1)] * inv, t1[(1, 1)] * inv],
+        [t2[(0, 0)] * inv, t2[(1, 0)] * inv],
+        [t2[(0, 1)] * inv, t2[(1, 1)] * inv],
     ];
     let mut eta = [[0.0f64; 4]; 4];
     for i in 0..4 {
@@ -77,6 +89,7 @@ where
             }
         }
     }
+    out *= scale;
     let mut err = [0.0; 2];
     for (r, e) in err.iter_mut().enumerate() {
         *e = gamma(24) * (out[(r, 0)].abs() + out[(r, 1)].abs());

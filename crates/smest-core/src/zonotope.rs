@@ -76,16 +76,27 @@ where
                 "zonotope volume: {count:.0} generator subsets exceed the limit"
             )));
         }
+        let amax = self.generators.amax();
+        if amax == 0.0 {
+            return Ok(0.0);
+        }
+        // Exact power-of-two scaling keeps the subset determinants finite.
+        let scale = 2f64.powi((amax.log2().round() as i32).clamp(-1000, 1000));
+        let inv = 1.0 / scale;
         let mut idx: Vec<usize> = (0..n).collect();
         let mut total = 0.0;
         loop {
-            let sub = nalgebra::DMatrix::from_fn(n, n, |i, j| self.generators[(i, idx[j])]);
+            let sub = nalgebra::DMatrix::from_fn(n, n, |i, j| self.generators[(i, idx[j])] * inv);
             total += sub.determinant().abs();
             // next combination
             let mut k = n;
             loop {
                 if k == 0 {
-                    return Ok(2f64.powi(n as i32) * total);
+                    // 2^n sum |det G_S| with G = scale G' (may overflow to infinity, never NaN).
+                    if total == 0.0 {
+                        return Ok(0.0);
+                    }
+                    return Ok(2f64.powi(n as i32) * total * scale.powi(n as i32));
                 }
                 k -= 1;
                 if idx[k] < m - n + k {
@@ -112,7 +123,8 @@ where
                 .iter()
                 .all(|v| v.abs() <= containment_tolerance(n) * (1.0 + self.center.amax()));
         }
-        let scale = 1.0 + d.amax() + self.generators.amax() + self.center.amax();
+        // Relative to the magnitudes of the data: membership does not depend on the unit.
+        let scale = d.amax() + self.generators.amax() + self.center.amax();
         let g = DMatrix::from_iterator(n, m, self.generators.iter().cloned());
         let dv = DVector::from_iterator(n, d.iter().cloned());
         in_zonotope(&g, &dv, 1e-9 * scale)

@@ -225,9 +225,9 @@ proptest! {
 /// How often the parallelotope is larger than the box on the same data. Reported with
 /// `--nocapture`. What the runs show (SMEST_CASES = 50000): with near-axis measurement rows
 /// (C close to a permutation, the systems of the soundness runs) the box is often the smaller
-/// set at low dimension (about 40% of the steps at n = 2, 15% at n = 4, none at n = 12); with
-/// generic measurement rows the parallelotope is larger in about 13% of the steps at n = 2 and
-/// practically never at n >= 4. Only the last is asserted (below 2% of the steps).
+/// set at low dimension (38% of the steps at n = 2, 16% at n = 4, never at n = 12); with
+/// generic measurement rows the parallelotope is larger in 13% of the steps at n = 2, 0.3% at
+/// n = 4 and never at n = 12. Only the generic case at n >= 4 is asserted (below 2%).
 #[test]
 fn parallelotope_vs_box_volume() {
     for generic_c in [false, true] {

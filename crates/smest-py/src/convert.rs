@@ -18,6 +18,12 @@ fn as_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyA
         return Ok(a.clone());
     }
     let py = obj.py();
+    if obj.is_none() {
+        return Err(shape_error(
+            py,
+            format!("{what}: expected an array of numbers, got None"),
+        ));
+    }
     let asarray = ASARRAY.import(py, "numpy", "asarray")?;
     let kwargs = PyDict::new(py);
     kwargs.set_item("dtype", "float64")?;
@@ -141,4 +147,81 @@ pub fn mat_out<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f6
 pub fn rows_out<'py>(py: Python<'py>, pts: &[DVector<f64>], n: usize) -> Bound<'py, PyArray2<f64>> {
     let a = Array2::from_shape_fn((pts.len(), n), |(i, j)| pts[i][j]);
     PyArray2::from_owned_array(py, a)
+}
+
+/// A finite float scalar (ints and numpy scalars accepted).
+pub fn number(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<f64> {
+    let py = obj.py();
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(shape_error(
+            py,
+            format!("{what}: expected a number, got a bool"),
+        ));
+    }
+    let v: f64 = obj
+        .extract()
+        .map_err(|_| shape_error(py, format!("{what}: expected a number")))?;
+    if !v.is_finite() {
+        return Err(raise(
+            py,
+            "NonFiniteError",
+            format!("{what} contains NaN or infinity"),
+        ));
+    }
+    Ok(v)
+}
+
+/// An optional bool flag (None: the default).
+pub fn flag(obj: Option<&Bound<'_, PyAny>>, what: &str, default: bool) -> PyResult<bool> {
+    match obj {
+        None => Ok(default),
+        Some(o) if o.is_none() => Ok(default),
+        Some(o) => o
+            .cast::<pyo3::types::PyBool>()
+            .map(|b| b.is_true())
+            .map_err(|_| shape_error(o.py(), format!("{what}: expected True or False"))),
+    }
+}
+
+/// An optional positive integer (None: the default).
+pub fn positive_count(
+    obj: Option<&Bound<'_, PyAny>>,
+    what: &str,
+    default: usize,
+) -> PyResult<usize> {
+    match obj {
+        None => Ok(default),
+        Some(o) if o.is_none() => Ok(default),
+        Some(o) => {
+            let py = o.py();
+            if o.is_instance_of::<pyo3::types::PyBool>() {
+                return Err(shape_error(
+                    py,
+                    format!("{what}: expected a positive integer"),
+                ));
+            }
+            let v: i64 = o
+                .extract()
+                .map_err(|_| shape_error(py, format!("{what}: expected a positive integer")))?;
+            if v < 1 {
+                return Err(raise(
+                    py,
+                    "InvalidInputError",
+                    format!("{what} must be at least 1, got {v}"),
+                ));
+            }
+            Ok(v as usize)
+        }
+    }
+}
+
+/// An optional string (None: the default).
+pub fn text(obj: Option<&Bound<'_, PyAny>>, what: &str, default: &str) -> PyResult<String> {
+    match obj {
+        None => Ok(default.to_string()),
+        Some(o) if o.is_none() => Ok(default.to_string()),
+        Some(o) => o
+            .extract::<String>()
+            .map_err(|_| shape_error(o.py(), format!("{what}: expected a string"))),
+    }
 }

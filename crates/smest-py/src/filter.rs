@@ -6,7 +6,7 @@ use pyo3::types::PyTuple;
 use smest_core::nalgebra::{DMatrix, DVector};
 use smest_core::{Error, LinearModel, LinearSetFilter, SetShape, StateSet};
 
-use crate::convert::{mat_out, matrix, vec_out, vector};
+use crate::convert::{flag, mat_out, matrix, positive_count, text, vec_out, vector};
 use crate::errors::{detached, guarded, shape_error, to_py};
 use crate::sets::{PyBox, PyParallelotope};
 
@@ -155,7 +155,7 @@ impl PyLinearSetFilter {
 #[pymethods]
 impl PyLinearSetFilter {
     #[new]
-    #[pyo3(signature = (A, B, G, C, eps_w, eps_v, initial, shape="parallelotope", passes=1))]
+    #[pyo3(signature = (A, B, G, C, eps_w, eps_v, initial, shape=None, passes=None))]
     #[allow(clippy::too_many_arguments, non_snake_case)]
     fn new(
         py: Python<'_>,
@@ -166,9 +166,11 @@ impl PyLinearSetFilter {
         eps_w: &Bound<'_, PyAny>,
         eps_v: &Bound<'_, PyAny>,
         initial: &Bound<'_, PyAny>,
-        shape: &str,
-        passes: usize,
+        shape: Option<&Bound<'_, PyAny>>,
+        passes: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let shape = text(shape, "shape", "parallelotope")?;
+        let passes = positive_count(passes, "passes", 1)?;
         let a = matrix(A, "A", None, None)?;
         let n = a.nrows();
         if n == 0 || a.ncols() != n {
@@ -193,7 +195,7 @@ impl PyLinearSetFilter {
                 format!("initial: expected dimension {n}, got {}", initial.dim()),
             ));
         }
-        let shape = parse_shape(py, shape)?;
+        let shape = parse_shape(py, &shape)?;
         let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
         let inner = guarded(py, || LinearSetFilter::new(model, initial, shape, passes))?;
         Ok(PyLinearSetFilter { inner })
@@ -212,10 +214,24 @@ impl PyLinearSetFilter {
         G: Option<&Bound<'_, PyAny>>,
         eps_w: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        if let Some(m) = self.replaced(py, A, B, G, eps_w, None, None)? {
+        // Validate everything before changing the model: a failed call changes nothing.
+        let model = self.replaced(py, A, B, G, eps_w, None, None)?;
+        let p = model
+            .as_ref()
+            .map_or(self.inner.model().input_dim(), |m| m.input_dim());
+        let u = match u {
+            Some(u) if !u.is_none() => vector(u, "u", Some(p))?,
+            _ if p == 0 => DVector::zeros(0),
+            _ => {
+                return Err(shape_error(
+                    py,
+                    format!("u: the model has {p} inputs; pass u"),
+                ))
+            }
+        };
+        if let Some(m) = model {
             guarded(py, || self.inner.set_model(m))?;
         }
-        let u = self.input(py, u)?;
         self.apply(py, true, move |f| f.predict(&u)).map(|_| ())
     }
 
@@ -223,7 +239,7 @@ impl PyLinearSetFilter {
     /// one strip per scalar measurement (Theorem 2.6), `passes` sweeps. If the data empty the
     /// set, raises EmptySetError (with .measurement and .step) or, with raise_on_empty=False,
     /// returns False; the set is then left as it was.
-    #[pyo3(signature = (y, *, C=None, eps_v=None, raise_on_empty=true))]
+    #[pyo3(signature = (y, *, C=None, eps_v=None, raise_on_empty=None))]
     #[allow(non_snake_case)]
     fn update(
         &mut self,
@@ -231,24 +247,30 @@ impl PyLinearSetFilter {
         y: &Bound<'_, PyAny>,
         C: Option<&Bound<'_, PyAny>>,
         eps_v: Option<&Bound<'_, PyAny>>,
-        raise_on_empty: bool,
+        raise_on_empty: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<bool> {
-        if let Some(m) = self.replaced(py, None, None, None, None, C, eps_v)? {
+        let raise_on_empty = flag(raise_on_empty, "raise_on_empty", true)?;
+        let model = self.replaced(py, None, None, None, None, C, eps_v)?;
+        let m_out = model
+            .as_ref()
+            .map_or(self.inner.model().output_dim(), |m| m.output_dim());
+        let y = vector(y, "y", Some(m_out))?;
+        if let Some(m) = model {
             guarded(py, || self.inner.set_model(m))?;
         }
-        let y = vector(y, "y", Some(self.inner.model().output_dim()))?;
         self.apply(py, raise_on_empty, move |f| f.update(&y))
     }
 
     /// step(u, y, raise_on_empty=True) -> bool: predict(u) then update(y).
-    #[pyo3(signature = (u, y, raise_on_empty=true))]
+    #[pyo3(signature = (u, y, raise_on_empty=None))]
     fn step(
         &mut self,
         py: Python<'_>,
         u: Option<&Bound<'_, PyAny>>,
         y: &Bound<'_, PyAny>,
-        raise_on_empty: bool,
+        raise_on_empty: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<bool> {
+        let raise_on_empty = flag(raise_on_empty, "raise_on_empty", true)?;
         let u = self.input(py, u)?;
         let y = vector(y, "y", Some(self.inner.model().output_dim()))?;
         self.inner.predict(&u).map_err(|e| to_py(py, e))?;

@@ -8,8 +8,8 @@ use smest_core::{
     Zonotope as CoreZonotope,
 };
 
-use crate::convert::{mat_out, matrix, points, rows_out, vec_out, vector};
-use crate::errors::{detached, guarded, or_none, shape_error};
+use crate::convert::{flag, mat_out, matrix, number, points, rows_out, vec_out, vector};
+use crate::errors::{detached, guarded, or_none, raise, shape_error};
 
 /// `contains` for one point (bool) or k points (bool array).
 fn contains_any(
@@ -161,13 +161,15 @@ impl PyBox {
 
     /// intersect_strip(strip, raise_on_empty=True): Theorem 2.6 (box variant), the minimum box
     /// containing B ∩ S (exact). Empty: EmptySetError, or None if raise_on_empty is False.
-    #[pyo3(signature = (strip, raise_on_empty=true))]
+    #[pyo3(signature = (strip, raise_on_empty=None))]
     fn intersect_strip(
         &self,
         py: Python<'_>,
-        strip: PyRef<'_, PyStrip>,
-        raise_on_empty: bool,
+        strip: &Bound<'_, PyAny>,
+        raise_on_empty: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Option<Self>> {
+        let strip = strip_arg(py, strip)?;
+        let raise_on_empty = flag(raise_on_empty, "raise_on_empty", true)?;
         check_dim(py, strip.inner.dim(), self.inner.dim(), "strip")?;
         Ok(or_none(py, raise_on_empty, || {
             self.inner.intersect_strip(&strip.inner)
@@ -176,13 +178,15 @@ impl PyBox {
     }
 
     /// intersect(other, raise_on_empty=True): the exact intersection with another box.
-    #[pyo3(signature = (other, raise_on_empty=true))]
+    #[pyo3(signature = (other, raise_on_empty=None))]
     fn intersect(
         &self,
         py: Python<'_>,
-        other: PyRef<'_, PyBox>,
-        raise_on_empty: bool,
+        other: &Bound<'_, PyAny>,
+        raise_on_empty: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Option<Self>> {
+        let other = box_arg(py, other, "other")?;
+        let raise_on_empty = flag(raise_on_empty, "raise_on_empty", true)?;
         check_dim(py, other.inner.dim(), self.inner.dim(), "other")?;
         Ok(
             or_none(py, raise_on_empty, || self.inner.intersect(&other.inner))?
@@ -191,7 +195,8 @@ impl PyBox {
     }
 
     /// minkowski_sum(other): the Minkowski sum of two boxes (exact: a box).
-    fn minkowski_sum(&self, py: Python<'_>, other: PyRef<'_, PyBox>) -> PyResult<Self> {
+    fn minkowski_sum(&self, py: Python<'_>, other: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let other = box_arg(py, other, "other")?;
         check_dim(py, other.inner.dim(), self.inner.dim(), "other")?;
         guarded(py, || self.inner.minkowski_sum(&other.inner)).map(|inner| PyBox { inner })
     }
@@ -235,6 +240,18 @@ impl PyBox {
             ),
         ))
     }
+}
+
+fn strip_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<PyStrip> {
+    obj.cast::<PyStrip>()
+        .map(|s| s.get().clone())
+        .map_err(|_| shape_error(py, "strip: expected a Strip".into()))
+}
+
+fn box_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<PyBox> {
+    obj.cast::<PyBox>()
+        .map(|b| b.get().clone())
+        .map_err(|_| shape_error(py, format!("{what}: expected a Box")))
 }
 
 pub fn check_dim(py: Python<'_>, got: usize, expected: usize, what: &str) -> PyResult<()> {
@@ -282,10 +299,11 @@ impl PyParallelotope {
 
     /// Parallelotope.from_box(box): the box as P(diag(b), c) (exact).
     #[staticmethod]
-    fn from_box(b: PyRef<'_, PyBox>) -> Self {
-        PyParallelotope {
+    fn from_box(py: Python<'_>, b: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let b = box_arg(py, b, "b")?;
+        Ok(PyParallelotope {
             inner: b.inner.to_parallelotope(),
-        }
+        })
     }
 
     /// Dimension n.
@@ -395,13 +413,15 @@ impl PyParallelotope {
     /// intersect_strip(strip, raise_on_empty=True): Theorem 2.6, the minimum-volume
     /// parallelotope among n + 1 candidates containing P ∩ S. O(n^2).
     /// Empty: EmptySetError, or None if raise_on_empty is False.
-    #[pyo3(signature = (strip, raise_on_empty=true))]
+    #[pyo3(signature = (strip, raise_on_empty=None))]
     fn intersect_strip(
         &self,
         py: Python<'_>,
-        strip: PyRef<'_, PyStrip>,
-        raise_on_empty: bool,
+        strip: &Bound<'_, PyAny>,
+        raise_on_empty: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Option<Self>> {
+        let strip = strip_arg(py, strip)?;
+        let raise_on_empty = flag(raise_on_empty, "raise_on_empty", true)?;
         check_dim(py, strip.inner.dim(), self.inner.dim(), "strip")?;
         Ok(or_none(py, raise_on_empty, || {
             self.inner.intersect_strip(&strip.inner)
@@ -411,13 +431,14 @@ impl PyParallelotope {
 
     /// intersect(other, raise_on_empty=True): a parallelotope containing P ∩ Q (Q a
     /// Parallelotope or a Box), by Theorem 2.6 with each of Q's strips. O(n^3).
-    #[pyo3(signature = (other, raise_on_empty=true))]
+    #[pyo3(signature = (other, raise_on_empty=None))]
     fn intersect(
         &self,
         py: Python<'_>,
         other: &Bound<'_, PyAny>,
-        raise_on_empty: bool,
+        raise_on_empty: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Option<Self>> {
+        let raise_on_empty = flag(raise_on_empty, "raise_on_empty", true)?;
         let q = as_parallelotope(py, other, "other")?;
         check_dim(py, q.dim(), self.inner.dim(), "other")?;
         Ok(or_none(py, raise_on_empty, || self.inner.intersect(&q))?
@@ -620,14 +641,19 @@ pub struct PyStrip {
 #[pymethods]
 impl PyStrip {
     #[new]
-    #[pyo3(signature = (normal, value, half_width=1.0))]
+    #[pyo3(signature = (normal, value, half_width=None))]
     fn new(
         py: Python<'_>,
         normal: &Bound<'_, PyAny>,
-        value: f64,
-        half_width: f64,
+        value: &Bound<'_, PyAny>,
+        half_width: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let p = vector(normal, "normal", None)?;
+        let value = number(value, "value")?;
+        let half_width = match half_width {
+            Some(h) if !h.is_none() => number(h, "half_width")?,
+            _ => 1.0,
+        };
         if p.is_empty() {
             return Err(shape_error(
                 py,
@@ -638,8 +664,29 @@ impl PyStrip {
     }
     /// Strip.from_measurement(c, y, eps): the strip |y - c . x| <= eps of a scalar measurement.
     #[staticmethod]
-    fn from_measurement(py: Python<'_>, c: &Bound<'_, PyAny>, y: f64, eps: f64) -> PyResult<Self> {
-        Self::new(py, c, y, eps)
+    fn from_measurement(
+        py: Python<'_>,
+        c: &Bound<'_, PyAny>,
+        y: &Bound<'_, PyAny>,
+        eps: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        let c = vector(c, "c", None)?;
+        if c.is_empty() {
+            return Err(shape_error(
+                py,
+                "c: a strip needs at least one dimension".into(),
+            ));
+        }
+        let y = number(y, "y")?;
+        let eps = number(eps, "eps")?;
+        if eps < 0.0 {
+            return Err(raise(
+                py,
+                "NegativeBoundError",
+                "eps must be non-negative".into(),
+            ));
+        }
+        guarded(py, || CoreStrip::from_measurement(c, y, eps)).map(|inner| PyStrip { inner })
     }
     /// Normal vector, shape (n,).
     #[getter]
@@ -699,6 +746,8 @@ pub fn sum_parallelograms(
 ) -> PyResult<PyParallelotope> {
     let a = as_parallelotope(py, p, "p")?;
     let b = as_parallelotope(py, q, "q")?;
+    check_dim(py, a.dim(), 2, "p (Theorem 3.1 sums parallelograms)")?;
+    check_dim(py, b.dim(), 2, "q (Theorem 3.1 sums parallelograms)")?;
     guarded(py, || smest_core::sum_parallelograms(&a, &b)).map(|inner| PyParallelotope { inner })
 }
 

@@ -144,7 +144,8 @@ impl Gen {
     pub fn good_parallelotope(&mut self, n: usize) -> Parallelotope {
         let s = self.range(0.5, 2.0) * self.scale();
         let c = self.generic_vec(n) * (3.0 * s);
-        let t = self.conditioned(n, 1e2) * s;
+        let t = self.conditioned(n, 1e2);
+        let t = &t * (s / t.amax());
         Parallelotope::new(c, t).unwrap()
     }
 

@@ -5,6 +5,8 @@
 //!   cube ∩ slab, so that the points the tests feed to `contains` are the exact points of
 //!   the exact set, rounded once (no test-side rounding can be blamed on the crate).
 //! - [`oracle`]: brute-force references (vertex bounding boxes, candidate volumes, LPs).
+//! - [`check`]: the containment checks (complete for nondegenerate results: the exact set's
+//!   extreme point in the direction of every face of the result).
 //!
 //! # Case counts
 //!
@@ -12,7 +14,8 @@
 //! `SMEST_CASES` is an environment variable (default [`DEFAULT_CASES`] = 2000) and `cost` is
 //! the relative cost of one case of that property (1 for cheap kernels, more for vertex
 //! enumeration in high dimension, LPs and 1000-step filter runs). The default keeps the whole
-//! `cargo test --workspace` (debug, 2 cores) well under two minutes.
+//! `cargo test --workspace` (debug, 2 cores) well under two minutes: the smest-core tests take
+//! about 35 s once built.
 //!
 //! The deep run is `SMEST_CASES=1000000 cargo test -p smest-core --release`.
 //!
