@@ -311,6 +311,9 @@ def test_tighten_touches_every_face(data):
     y = (pts - p.center) @ pin.T  # coordinates in the old shape
     half = (y.max(axis=0) - y.min(axis=0)) / 2
     assume(np.all(half > 1e-6 * (1 + np.abs(y).max())))
+    # Points far outside P in its own coordinates carry an outward-rounding margin that grows
+    # with that distance (|T| |a| enters the error bound): compare near P only.
+    assume(np.abs(y).max() <= 100.0)
     rtol = volume_rtol(r, np.abs(pts).max())
     rc = np.linalg.solve(r.generators, (pts - r.center).T)
     assert np.allclose(rc.max(axis=1), 1.0, atol=rtol), rc.max(axis=1)

@@ -41,8 +41,8 @@ pub enum Error {
     #[error("{0}")]
     Invalid(String),
     /// The intersection is empty: the data contradict the bounds or the model.
-    /// `measurement` is the index of the strip (scalar measurement) that emptied the set,
-    /// `step` the filter step (0-based), when known.
+    /// `measurement` is the 0-based index of the strip (scalar measurement) that emptied the
+    /// set; `step` the filter's step counter (predictions made so far), when known.
     #[error("{}", empty_message(*.measurement, *.step))]
     Empty {
         /// Index of the measurement (strip) that made the set empty, when known.

@@ -10,9 +10,13 @@
 //!   (Theorem 2.6) are widened by the error bound of the data they are computed from.
 //!
 //! The margins are a few ulps of the magnitudes involved, so the soundness tests check
-//! containment with a tolerance of a few ulps only. Degenerate parallelotopes (singular `T`) have
-//! no strip form; they receive the coordinate-space margins but no x-space absorption, which is
-//! exact for their collapsed directions only up to rounding of their centre.
+//! containment with a tolerance of a few ulps only.
+//!
+//! Known limit: numerically singular parallelotopes (no reliable strip form, e.g. a filter with
+//! zero process noise whose set collapses) receive a relative margin of a few ulps on their
+//! generators but no x-space absorption across their collapsed directions; their membership
+//! test (`contains`, an LP certificate) accepts residuals up to 1e-9 of max(1, the magnitudes).
+//! Subnormal underflow of tiny products is not covered by the a-priori bounds.
 
 /// Unit roundoff of f64 (2^-53).
 pub const UNIT_ROUNDOFF: f64 = f64::EPSILON / 2.0;

@@ -2,6 +2,9 @@
 //! call the core (releasing the interpreter for long calls), map errors to the exception
 //! classes of `smest._errors`. No algorithm lives here.
 
+// pyo3 return types (tuples of bound numpy arrays for `__reduce__`) read best spelled out.
+#![allow(clippy::type_complexity)]
+
 use pyo3::prelude::*;
 
 mod convert;
