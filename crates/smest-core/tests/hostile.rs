@@ -103,9 +103,12 @@ fn box_constructors() {
         SBox::new(v(&[-f64::MAX]), v(&[f64::MAX])),
         Err(Error::Overflow { .. })
     ));
-    let far = SBox::from_center(v(&[-1e308]), v(&[1e308])).unwrap();
+    // Corners c ± b beyond f64 are refused at construction, as by `Box::new`.
     assert!(
-        matches!(far.intersect(&far), Err(Error::Overflow { .. })),
+        matches!(
+            SBox::from_center(v(&[-1e308]), v(&[1e308])),
+            Err(Error::Overflow { .. })
+        ),
         "corners overflow"
     );
     // Too many vertices to enumerate.
