@@ -64,7 +64,8 @@ def main() -> None:
     p.add_argument("--steps", type=int, default=2000)
     p.add_argument("--repeats", type=int, default=7)
     args = p.parse_args()
-    print(f"machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}")
+    machine = platform.processor() or platform.machine()
+    print(f"machine: {machine}, Python {platform.python_version()}")
     print("n = 12, q = 12 noise columns, m = 12 measurements; median us per step")
     print(f"{'shape':<14} {'one call per step':>18} {'batched run':>12}")
     for shape in ("box", "parallelotope"):
