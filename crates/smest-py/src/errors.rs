@@ -66,7 +66,15 @@ pub fn to_py(py: Python<'_>, e: Error) -> PyErr {
 /// Run a core call, turning its error into the Python exception and a panic (a bug) into
 /// `smest.InternalError`: no Rust panic ever reaches Python.
 pub fn guarded<T>(py: Python<'_>, f: impl FnOnce() -> smest_core::Result<T>) -> PyResult<T> {
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
+    settle(
+        py,
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)),
+    )
+}
+
+/// The Python outcome of a core call run under `catch_unwind`.
+fn settle<T>(py: Python<'_>, r: std::thread::Result<smest_core::Result<T>>) -> PyResult<T> {
+    match r {
         Ok(Ok(v)) => Ok(v),
         Ok(Err(e)) => Err(to_py(py, e)),
         Err(_) => Err(raise(
@@ -83,15 +91,7 @@ pub fn detached<T: Send>(
     f: impl FnOnce() -> smest_core::Result<T> + Send,
 ) -> PyResult<T> {
     let r = py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)));
-    match r {
-        Ok(Ok(v)) => Ok(v),
-        Ok(Err(e)) => Err(to_py(py, e)),
-        Err(_) => Err(raise(
-            py,
-            "InternalError",
-            "internal error (a Rust panic was caught); please report it".into(),
-        )),
-    }
+    settle(py, r)
 }
 
 /// [`guarded`], with an empty set turned into `None` when the caller asked for a non-raising
