@@ -3,7 +3,7 @@
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector};
 
-use crate::check::{finite_vector, length, nonnegative_all, shape};
+use crate::check::{finite_vector, length, nonnegative_all};
 use crate::rounding::{containment_tolerance, gamma, UNIT_ROUNDOFF};
 use crate::strip::{tighten_coordinates, Strip};
 use crate::{Error, Parallelotope, Result};
@@ -162,14 +162,7 @@ where
     where
         DefaultAllocator: Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
     {
-        let n = self.dim();
-        shape(a, n, n, "A")?;
-        shape(b, n, u.len(), "B")?;
-        shape(w, n, w.ncols(), "W")?;
-        finite_vector(a, "A")?;
-        finite_vector(b, "B")?;
-        finite_vector(u, "u")?;
-        finite_vector(w, "W")?;
+        crate::check::time_update_args(self.dim(), a, b, u, w)?;
         self.time_update_validated(a, b, u, w)
     }
 

@@ -80,3 +80,24 @@ pub(crate) fn length(got: usize, expected: usize, what: &'static str) -> Result<
         })
     }
 }
+
+/// Arguments of a time update B{A X + B u + W B_inf} on an n-dimensional set (Proposition 2.1,
+/// (2.20)): A is n x n, B is n x p with p = len(u), W has n rows; all finite.
+pub(crate) fn time_update_args<D: Dim, P: Dim, Q: Dim>(
+    n: usize,
+    a: &OMatrix<f64, D, D>,
+    b: &OMatrix<f64, D, P>,
+    u: &OMatrix<f64, P, nalgebra::U1>,
+    w: &OMatrix<f64, D, Q>,
+) -> Result<()>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
+{
+    shape(a, n, n, "A")?;
+    shape(b, n, u.len(), "B")?;
+    shape(w, n, w.ncols(), "W")?;
+    finite_vector(a, "A")?;
+    finite_vector(b, "B")?;
+    finite_vector(u, "u")?;
+    finite_vector(w, "W")
+}

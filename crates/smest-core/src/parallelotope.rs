@@ -342,14 +342,7 @@ where
     where
         DefaultAllocator: Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
     {
-        let n = self.dim();
-        shape(a, n, n, "A")?;
-        shape(b, n, u.len(), "B")?;
-        shape(w, n, w.ncols(), "W")?;
-        finite_vector(a, "A")?;
-        finite_vector(b, "B")?;
-        finite_vector(u, "u")?;
-        finite_vector(w, "W")?;
+        crate::check::time_update_args(self.dim(), a, b, u, w)?;
         self.time_update_validated(a, b, u, w)
     }
 
