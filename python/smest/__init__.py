@@ -39,6 +39,10 @@ __all__ = [
     "Strip",
     "LinearSetFilter",
     "sum_parallelograms",
+    # -- localization (issue 3) --
+    # -- slam (issue 4) --
+    # -- fusion (issue 5) --
+    # -- end of feature names --
     "SmestError",
     "InvalidInputError",
     "ShapeError",

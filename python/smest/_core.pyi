@@ -16,6 +16,11 @@ __all__ = [
     "_restore_filter",
     "_restore_parallelotope",
     "sum_parallelograms",
+    # -- localization (issue 3) --
+    # -- slam (issue 4) --
+    # -- fusion (issue 5) --
+    # -- ttc (issue 6) --
+    # -- end of feature names --
 ]
 
 __version__: str
@@ -216,3 +221,13 @@ def _restore_filter(
     passes: int,
     step: int,
 ) -> LinearSetFilter: ...
+
+# -- localization (issue 3) --
+
+# -- slam (issue 4) --
+
+# -- fusion (issue 5) --
+
+# -- ttc (issue 6) --
+
+# -- end of feature stubs --

@@ -29,7 +29,13 @@ def command(name: str, help_text: str, register: Register) -> Callable[[Run], Ru
 
 
 def _load_commands() -> None:
+    # Each import registers its commands. One line per feature module.
     from . import demo  # noqa: F401  (registers "demo")
+    from .experiments import command  # noqa: F401  (registers "reproduce")
+
+    # -- slam (issue 4): `smest mrclam` --
+
+    # -- end of command modules --
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -23,11 +23,16 @@ mod check;
 mod checkpoint;
 mod error;
 pub mod filter;
+pub mod fusion;
+pub mod localization;
 pub mod lp;
 mod parallelotope;
 mod planar;
 pub mod rounding;
+pub mod sector;
+pub mod slam;
 mod strip;
+pub mod ttc;
 mod zonotope;
 
 pub use boxset::{Box, Box2, MAX_VERTEX_DIM};
@@ -35,6 +40,7 @@ pub use error::{Error, Result};
 pub use filter::{LinearModel, LinearSetFilter, SetShape, StateSet};
 pub use parallelotope::{Parallelogram, Parallelotope};
 pub use planar::sum_parallelograms;
+pub use sector::{wrap_angle, AnnularSector};
 pub use strip::Strip;
 pub use zonotope::Zonotope;
 

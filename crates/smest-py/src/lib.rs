@@ -10,7 +10,11 @@ use pyo3::prelude::*;
 mod convert;
 mod errors;
 mod filter;
+mod fusion;
+mod localization;
 mod sets;
+mod slam;
+mod ttc;
 
 /// The compiled core of smest (see the `smest` package for the documented public API).
 #[pymodule]
@@ -24,6 +28,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sets::_restore_box, m)?)?;
     m.add_function(wrap_pyfunction!(sets::_restore_parallelotope, m)?)?;
     m.add_function(wrap_pyfunction!(filter::_restore_filter, m)?)?;
+    localization::register(m)?;
+    slam::register(m)?;
+    fusion::register(m)?;
+    ttc::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -1,0 +1,1 @@
+//! Localization in a known map from visual angles (SPEC 3) and pose estimation (SPEC 4).

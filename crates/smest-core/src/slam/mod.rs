@@ -1,0 +1,1 @@
+//! Set-membership SLAM from range and bearing (SPEC 5).

@@ -1,0 +1,1 @@
+//! Guaranteed time to contact from a tracked contour (SPEC 7).

@@ -1,0 +1,42 @@
+"""``smest reproduce E<k>``: run an experiment of SPEC 8 and write JSON, CSV and PNG."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..cli import command
+from ._runner import load_experiments, run_experiment
+
+
+def _register(p: argparse.ArgumentParser) -> None:
+    names = ", ".join(f"{k} ({s.title})" for k, s in load_experiments().items())
+    p.add_argument("experiment", help=f"which experiment: {names or 'none registered'}")
+    p.add_argument("--runs", type=int, default=None, help="configurations (default: the SPEC's)")
+    p.add_argument("--seed", type=int, default=0, help="seed (default 0)")
+    p.add_argument("--out", type=Path, default=Path("out"), help="output folder (default out/)")
+    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    p.add_argument("--no-plot", action="store_true", help="skip the figures")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+@command("reproduce", "Run an experiment of SPEC 8 (JSON, CSV and PNG results).", _register)
+def run_reproduce(args: argparse.Namespace) -> int:
+    try:
+        result, path = run_experiment(
+            args.experiment,
+            runs=args.runs,
+            seed=args.seed,
+            out=args.out,
+            plot=not args.no_plot,
+            quiet=args.quiet,
+            jobs=args.jobs,
+        )
+    except (KeyError, ValueError) as e:
+        raise SystemExit(f"smest reproduce: {e.args[0]}") from None
+    for line in result.lines:
+        print(line)
+    print(f"results: {path}")
+    for fig in result.figures:
+        print(f"figure: {fig}")
+    return 0
