@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from ._core import Box, Parallelotope, Zonotope
+from .._core import Box, Parallelotope, Zonotope
 
 
 def set_polygon(s: Box | Parallelotope | Zonotope, dims: tuple[int, int] = (0, 1)) -> np.ndarray:
