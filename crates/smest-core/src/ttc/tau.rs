@@ -1,0 +1,317 @@
+//! Theorem 6.1: guaranteed bounds on the time to contact tau = 2 A / A_dot over a box of states.
+//!
+//! The state is xi = [Q; Q_dot] (p shape components and their rates), A(Q) = Q' K Q and
+//! A_dot = Q' J Q_dot with J = K + K' ((6.20)-(6.21)), K with a zero diagonal (so both are
+//! multilinear: affine in each coordinate). On a box B, a ratio of two multilinear functions
+//! whose denominator does not vanish is monotone in each coordinate, so its extremes over B are
+//! attained at vertices of B (for B = B{P(k|k)}, Lemma 6.1).
+//!
+//! Only the coordinates tau depends on are enumerated (a zero row of J: e.g. the translations,
+//! which never enter the area), 2^r vertices (r = 8 for both the 12- and the 8-state layouts of
+//! the affine shape space), in Gray-code order: each vertex differs from the previous one in one
+//! coordinate, and A, A_dot and the auxiliary vectors J Q, J Q_dot are updated in O(p).
+//!
+//! Outcomes (all bounds rounded outward, see [`crate::rounding`]):
+//! - A_dot has one strict sign on B: tau in [min, max] over the vertices (Theorem 6.1).
+//! - A_dot can vanish on B (its range over the vertices contains 0) and A > 0 on B: then
+//!   1 / tau = A_dot / (2 A) is a ratio with a non-vanishing denominator, its maximum r_max is at
+//!   a vertex, and the guarantee reads "the contour is not approaching (A_dot <= 0) or
+//!   tau >= 1 / r_max": `min` = 1 / r_max (+inf if r_max <= 0), `max` = +inf.
+//! - A_dot and A can both vanish on B: nothing can be said, `min` = -inf, `max` = +inf.
+
+use nalgebra::DMatrix;
+
+use crate::boxset::MAX_VERTEX_DIM;
+use crate::rounding::{gamma, UNIT_ROUNDOFF};
+use crate::{Box, Error, Result};
+
+/// Incremental updates between two direct evaluations (bounds the error growth).
+const REFRESH: usize = 16;
+
+/// Guaranteed bounds on the time to contact over a set of states.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TauBounds {
+    /// Lower bound (see the module doc for the infinite cases).
+    pub min: f64,
+    /// tau at the centre of the box (the nominal estimate; +-inf when A_dot = 0 there).
+    pub nominal: f64,
+    /// Upper bound (+inf when A_dot can vanish).
+    pub max: f64,
+    /// Whether the area rate can vanish on the box.
+    pub rate_can_vanish: bool,
+    /// Number of vertices evaluated (2^r).
+    pub vertices: usize,
+}
+
+/// Precomputed data of Theorem 6.1 for one area form K, with the scratch space of the vertex
+/// enumeration (no allocation per evaluation).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TauEvaluator {
+    p: usize,
+    k: DMatrix<f64>,
+    j: DMatrix<f64>,
+    relevant: Vec<usize>,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    uq: Vec<f64>,
+    ud: Vec<f64>,
+    at_lower: Vec<bool>,
+    values: Vec<(f64, f64)>,
+}
+
+impl TauEvaluator {
+    /// For the area form `k` (p x p, finite, zero diagonal). The state box must then have
+    /// dimension 2p. Errors: not square, non-finite, a nonzero diagonal (A not multilinear),
+    /// more than 16 relevant coordinates.
+    pub fn new(k: &DMatrix<f64>) -> Result<Self> {
+        let p = k.nrows();
+        if p == 0 || k.ncols() != p {
+            return Err(Error::Dimension {
+                what: "area form K",
+                expected: "a non-empty square matrix".into(),
+                got: format!("{}x{}", k.nrows(), k.ncols()),
+            });
+        }
+        if k.iter().any(|v| !v.is_finite()) {
+            return Err(Error::NonFinite {
+                what: "area form K",
+            });
+        }
+        if (0..p).any(|i| k[(i, i)] != 0.0) {
+            return Err(Error::Invalid(
+                "area form K must have a zero diagonal (A multilinear, Theorem 6.1)".into(),
+            ));
+        }
+        let j = k + k.transpose();
+        let active: Vec<usize> = (0..p)
+            .filter(|&i| (0..p).any(|l| j[(i, l)] != 0.0))
+            .collect();
+        let relevant: Vec<usize> = active
+            .iter()
+            .cloned()
+            .chain(active.iter().map(|i| i + p))
+            .collect();
+        if relevant.len() > MAX_VERTEX_DIM {
+            return Err(Error::Invalid(format!(
+                "Theorem 6.1 enumerates 2^r vertices; r = {} exceeds {MAX_VERTEX_DIM}",
+                relevant.len()
+            )));
+        }
+        let count = 1usize << relevant.len();
+        Ok(TauEvaluator {
+            p,
+            k: k.clone(),
+            j,
+            at_lower: vec![true; relevant.len()],
+            relevant,
+            q: vec![0.0; p],
+            qd: vec![0.0; p],
+            uq: vec![0.0; p],
+            ud: vec![0.0; p],
+            values: vec![(0.0, 0.0); count],
+        })
+    }
+
+    /// State dimension 2p this evaluator expects.
+    pub fn state_dim(&self) -> usize {
+        2 * self.p
+    }
+
+    /// Theorem 6.1 on the box B(center, half) (validated: dimension 2p, finite, half >= 0).
+    pub fn bounds_of_box(&mut self, b: &Box) -> Result<TauBounds> {
+        if b.dim() != 2 * self.p {
+            return Err(Error::Dimension {
+                what: "state box",
+                expected: format!("dimension {}", 2 * self.p),
+                got: format!("dimension {}", b.dim()),
+            });
+        }
+        Ok(self.bounds(b.center().as_slice(), b.half_widths().as_slice()))
+    }
+
+    fn form(&self, a: &[f64], b: &[f64], m: &DMatrix<f64>) -> f64 {
+        let mut s = 0.0;
+        for i in 0..self.p {
+            for l in 0..self.p {
+                s += a[i] * m[(i, l)] * b[l];
+            }
+        }
+        s
+    }
+
+    /// Direct evaluation at the current vertex: J q, J q_dot, A and A_dot.
+    fn refresh(&mut self) -> (f64, f64) {
+        let p = self.p;
+        for i in 0..p {
+            let (mut su, mut sd) = (0.0, 0.0);
+            for l in 0..p {
+                su += self.j[(i, l)] * self.q[l];
+                sd += self.j[(i, l)] * self.qd[l];
+            }
+            self.uq[i] = su;
+            self.ud[i] = sd;
+        }
+        let a = self.form(&self.q, &self.q, &self.k);
+        let d = self.form(&self.q, &self.qd, &self.j);
+        (a, d)
+    }
+
+    /// Theorem 6.1 on B(c, h); `c` and `h` have length 2p (finite, h >= 0: the caller's box).
+    pub fn bounds(&mut self, c: &[f64], h: &[f64]) -> TauBounds {
+        let p = self.p;
+        // Nominal: tau at the centre.
+        let a_c = self.form(&c[..p], &c[..p], &self.k);
+        let d_c = self.form(&c[..p], &c[p..], &self.j);
+        let nominal = 2.0 * a_c / d_c;
+        let nominal = if nominal.is_nan() { f64::INFINITY } else { nominal };
+
+        // Magnitudes for the a-priori error bound.
+        let mag = |i: usize| c[i].abs() + h[i];
+        let (mut ma, mut md) = (0.0, 0.0);
+        for i in 0..p {
+            for l in 0..p {
+                ma += self.k[(i, l)].abs() * mag(i) * mag(l);
+                md += self.j[(i, l)].abs() * mag(i) * mag(p + l);
+            }
+        }
+        let r = self.relevant.len();
+        let n_flips = (1usize << r) - 1;
+        // Each value is at most REFRESH incremental updates away from a direct evaluation.
+        let nf = n_flips.min(REFRESH) as f64;
+        let growth = 1.0 + 4.0 * nf + 4.0 * nf * (nf + 1.0);
+        let g = gamma(2 * REFRESH + 4 * p + 8) * growth;
+        let (ea, ed) = (g * ma, g * md);
+        if !(ea.is_finite() && ed.is_finite()) {
+            // Magnitudes beyond double precision: nothing reliable can be said.
+            return TauBounds {
+                min: f64::NEG_INFINITY,
+                nominal,
+                max: f64::INFINITY,
+                rate_can_vanish: true,
+                vertices: 0,
+            };
+        }
+
+        // Gray-code walk over the relevant coordinates, starting at their lower ends.
+        self.q.copy_from_slice(&c[..p]);
+        self.qd.copy_from_slice(&c[p..]);
+        for (t, &i) in self.relevant.iter().enumerate() {
+            self.at_lower[t] = true;
+            if i < p {
+                self.q[i] = c[i] - h[i];
+            } else {
+                self.qd[i - p] = c[i] - h[i];
+            }
+        }
+        let (mut a, mut d) = self.refresh();
+        self.values[0] = (a, d);
+        for step in 1..=n_flips {
+            let t = step.trailing_zeros() as usize;
+            let i = self.relevant[t];
+            let lower = self.at_lower[t];
+            let delta = if lower { 2.0 * h[i] } else { -2.0 * h[i] };
+            let target = if lower { c[i] + h[i] } else { c[i] - h[i] };
+            self.at_lower[t] = !lower;
+            if i < p {
+                self.q[i] = target;
+            } else {
+                self.qd[i - p] = target;
+            }
+            if step % REFRESH == 0 {
+                (a, d) = self.refresh();
+            } else if i < p {
+                a += delta * self.uq[i];
+                d += delta * self.ud[i];
+                for l in 0..p {
+                    self.uq[l] += delta * self.j[(l, i)];
+                }
+            } else {
+                let i = i - p;
+                d += delta * self.uq[i];
+                for l in 0..p {
+                    self.ud[l] += delta * self.j[(l, i)];
+                }
+            }
+            self.values[step] = (a, d);
+        }
+        let vals = &self.values[..=n_flips];
+
+        let (mut d_lo, mut d_hi, mut a_lo) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY);
+        for &(a, d) in vals {
+            d_lo = d_lo.min(d - ed);
+            d_hi = d_hi.max(d + ed);
+            a_lo = a_lo.min(a - ea);
+        }
+        let vertices = n_flips + 1;
+        let strict = d_lo > 0.0 || d_hi < 0.0;
+        if strict {
+            // Theorem 6.1: interval quotient (2A +- 2ea) / (D +- ed) at each vertex.
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for &(a, d) in vals {
+                let (n1, n2) = (2.0 * (a - ea), 2.0 * (a + ea));
+                let (d1, d2) = (d - ed, d + ed);
+                let qs = [n1 / d1, n1 / d2, n2 / d1, n2 / d2];
+                for qv in qs {
+                    lo = lo.min(qv);
+                    hi = hi.max(qv);
+                }
+            }
+            return TauBounds {
+                min: down(lo),
+                nominal,
+                max: up(hi),
+                rate_can_vanish: false,
+                vertices,
+            };
+        }
+        if a_lo > 0.0 {
+            // 1 / tau = D / (2 A), A > 0 on B: its maximum is at a vertex.
+            let mut r_max = f64::NEG_INFINITY;
+            for &(a, d) in vals {
+                let (a1, a2) = (2.0 * (a - ea), 2.0 * (a + ea));
+                let n2 = d + ed;
+                r_max = r_max.max((n2 / a1).max(n2 / a2));
+            }
+            let r_max = up(r_max);
+            let min = if r_max > 0.0 { down(1.0 / r_max) } else { f64::INFINITY };
+            return TauBounds {
+                min,
+                nominal,
+                max: f64::INFINITY,
+                rate_can_vanish: true,
+                vertices,
+            };
+        }
+        TauBounds {
+            min: f64::NEG_INFINITY,
+            nominal,
+            max: f64::INFINITY,
+            rate_can_vanish: true,
+            vertices,
+        }
+    }
+}
+
+/// One rounding step down (a quotient's own rounding error is below u |x|).
+fn down(x: f64) -> f64 {
+    if x.is_finite() {
+        x - 2.0 * UNIT_ROUNDOFF * x.abs() - f64::MIN_POSITIVE
+    } else {
+        x
+    }
+}
+
+/// One rounding step up.
+fn up(x: f64) -> f64 {
+    if x.is_finite() {
+        x + 2.0 * UNIT_ROUNDOFF * x.abs() + f64::MIN_POSITIVE
+    } else {
+        x
+    }
+}
+
+/// Theorem 6.1 on the box `b` (dimension 2p) for the area form `k` (p x p): see the module doc.
+/// Allocates an evaluator; trackers keep one ([`TauEvaluator`]).
+pub fn tau_bounds(b: &Box, k: &DMatrix<f64>) -> Result<TauBounds> {
+    TauEvaluator::new(k)?.bounds_of_box(b)
+}

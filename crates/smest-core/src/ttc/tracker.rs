@@ -1,0 +1,375 @@
+//! The guaranteed contour tracker (SPEC 7.2-7.3): the recursive set filter (2.20)-(2.21) with
+//! box or parallelotope sets on the contour models of [`super::model`], contour-point
+//! measurements (6.9), and Theorem 6.1 on B{P(k|k)} (Lemma 6.1) at every frame.
+//!
+//! Frame 0 is a correction of the prior set only; every later frame is a prediction over delta
+//! (with the model linearized about the current centre) followed by the correction. An empty
+//! intersection is not an error: it is the model-validation event of the method ("model
+//! invalidated at frame k", [`ContourTracker::invalidated_at`]); the tracker then keeps its last
+//! consistent set and reports every later frame as inconsistent.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::model::{scalar_transition, state_matrices, MotionModel, StateLayout};
+use super::shape_space::{ShapeSpace, SHAPE_DIM};
+use super::tau::{TauBounds, TauEvaluator};
+use crate::check::{finite_scalar, nonnegative};
+use crate::{Box, Error, Result, SetShape, StateSet};
+
+/// Configuration of a tracker.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackerConfig {
+    /// 12- or 8-state.
+    pub layout: StateLayout,
+    /// Random walk or uniform approach.
+    pub model: MotionModel,
+    /// Sampling period (s), > 0.
+    pub delta: f64,
+    /// Bounds on the acceleration noise of each shape component (length p).
+    pub eps_w: Vec<f64>,
+    /// Bound on each coordinate of a measured contour point (image units).
+    pub eps_v: f64,
+    /// Boxes or parallelotopes.
+    pub shape: SetShape,
+    /// Centre of the prior set at frame 0 (length 2p).
+    pub initial_center: Vec<f64>,
+    /// Half-widths of the prior box at frame 0 (length 2p).
+    pub initial_half_widths: Vec<f64>,
+}
+
+/// What a frame yields.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TtcEstimate {
+    /// Frame index (0-based).
+    pub frame: usize,
+    /// Theorem 6.1 on B{set}; `None` once the model has been invalidated.
+    pub tau: Option<TauBounds>,
+    /// Volume of the set (0 once invalidated).
+    pub volume: f64,
+    /// False from the frame whose measurements emptied the set on.
+    pub consistent: bool,
+}
+
+/// The tracker.
+#[derive(Debug, Clone)]
+pub struct ContourTracker {
+    space: ShapeSpace,
+    cfg: TrackerConfig,
+    set: StateSet,
+    frame: usize,
+    predicted: bool,
+    invalidated_at: Option<usize>,
+    evaluator: TauEvaluator,
+}
+
+/// The area form of a layout (the 8-state drops the translation rows and columns).
+pub(crate) fn layout_area_form(space: &ShapeSpace, layout: StateLayout) -> DMatrix<f64> {
+    let o = layout.offset();
+    let p = layout.shape_dim();
+    space.area_form().view((o, o), (p, p)).clone_owned()
+}
+
+/// Validate a configuration against its layout.
+pub(crate) fn validate_config(cfg: &TrackerConfig) -> Result<()> {
+    cfg.model.validate()?;
+    let p = cfg.layout.shape_dim();
+    if !(cfg.delta.is_finite() && cfg.delta > 0.0) {
+        return Err(Error::Invalid(format!(
+            "delta must be finite and positive, got {}",
+            cfg.delta
+        )));
+    }
+    crate::check::length(cfg.eps_w.len(), p, "eps_w")?;
+    crate::check::length(cfg.initial_center.len(), 2 * p, "initial center")?;
+    crate::check::length(cfg.initial_half_widths.len(), 2 * p, "initial half-widths")?;
+    for v in &cfg.eps_w {
+        finite_scalar(*v, "eps_w")?;
+        nonnegative(*v, "eps_w")?;
+    }
+    finite_scalar(cfg.eps_v, "eps_v")?;
+    nonnegative(cfg.eps_v, "eps_v")?;
+    Ok(())
+}
+
+impl ContourTracker {
+    /// A tracker of the contour of `space` (whose template is the contour at t = 0).
+    pub fn new(space: ShapeSpace, cfg: TrackerConfig) -> Result<Self> {
+        validate_config(&cfg)?;
+        let prior = Box::from_center(
+            DVector::from_vec(cfg.initial_center.clone()),
+            DVector::from_vec(cfg.initial_half_widths.clone()),
+        )?;
+        let set = StateSet::Box(prior).into_shape(cfg.shape);
+        let evaluator = TauEvaluator::new(&layout_area_form(&space, cfg.layout))?;
+        Ok(ContourTracker {
+            space,
+            cfg,
+            set,
+            frame: 0,
+            predicted: false,
+            invalidated_at: None,
+            evaluator,
+        })
+    }
+
+    /// The shape space.
+    pub fn shape_space(&self) -> &ShapeSpace {
+        &self.space
+    }
+    /// The configuration.
+    pub fn config(&self) -> &TrackerConfig {
+        &self.cfg
+    }
+    /// The current set: R(k|k) after a frame, R(k|k-1) between [`Self::begin_frame`] and the
+    /// update; the last consistent set once invalidated.
+    pub fn set(&self) -> &StateSet {
+        &self.set
+    }
+    /// Frames processed so far.
+    pub fn frame_count(&self) -> usize {
+        self.frame
+    }
+    /// The frame at which the feasible set became empty, if it did.
+    pub fn invalidated_at(&self) -> Option<usize> {
+        self.invalidated_at
+    }
+
+    /// Full Q and Q_dot of the current centre.
+    pub fn center_shape(&self) -> ([f64; SHAPE_DIM], [f64; SHAPE_DIM]) {
+        let c = self.set.center();
+        let (mut q, mut qd) = self.cfg.layout.expand(c.as_slice());
+        if self.cfg.layout == StateLayout::Reduced8 {
+            q[0] = 0.0;
+            q[1] = 0.0;
+            qd[0] = 0.0;
+            qd[1] = 0.0;
+        }
+        (q, qd)
+    }
+
+    /// The transition (A, G) of the next prediction, linearized about the current centre.
+    pub fn transition(&self) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
+        transition_about(&self.cfg, self.set.center().as_slice())
+    }
+
+    /// Start a frame: the prediction (2.20) over delta, except at frame 0. Idempotent until the
+    /// next update. No-op once invalidated.
+    pub fn begin_frame(&mut self) -> Result<()> {
+        if self.predicted || self.invalidated_at.is_some() {
+            return Ok(());
+        }
+        if self.frame > 0 {
+            let (a, g) = self.transition()?;
+            let mut w = g;
+            for (j, e) in self.cfg.eps_w.iter().enumerate() {
+                w.column_mut(j).scale_mut(*e);
+            }
+            let n = a.nrows();
+            let (b0, u0) = (DMatrix::zeros(n, 0), DVector::zeros(0));
+            self.set = match &self.set {
+                StateSet::Box(b) => StateSet::Box(b.time_update(&a, &b0, &u0, &w)?),
+                StateSet::Parallelotope(p) => {
+                    StateSet::Parallelotope(p.time_update(&a, &b0, &u0, &w)?)
+                }
+            };
+        }
+        self.predicted = true;
+        Ok(())
+    }
+
+    /// One frame of contour points (6.9): the point `(xs[k], ys[k])` is the curve at parameter
+    /// `params[k]`, each coordinate within `eps_v`. Returns the frame's estimate.
+    pub fn step_points(&mut self, xs: &[f64], ys: &[f64], params: &[f64]) -> Result<TtcEstimate> {
+        let strips = point_strips(&self.space, xs, ys, params, self.cfg.eps_v)?;
+        self.step_strips(&strips)
+    }
+
+    /// One frame of normal-displacement measurements (the image stage): at parameter `params[k]`
+    /// the edge point `(xs[k], ys[k])` found along the unit normal `(nx[k], ny[k])` satisfies
+    /// |n . (z - curve(u_k))| <= bounds[k].
+    #[allow(clippy::too_many_arguments)]
+    pub fn step_normals(
+        &mut self,
+        xs: &[f64],
+        ys: &[f64],
+        nx: &[f64],
+        ny: &[f64],
+        params: &[f64],
+        bounds: &[f64],
+    ) -> Result<TtcEstimate> {
+        let strips = normal_strips(&self.space, xs, ys, nx, ny, params, bounds)?;
+        self.step_strips(&strips)
+    }
+
+    /// Predict (if not yet done) and intersect with the strips |row . Q - y| <= e.
+    fn step_strips(&mut self, strips: &[Measurement]) -> Result<TtcEstimate> {
+        if self.invalidated_at.is_some() {
+            self.frame += 1;
+            return Ok(self.invalid_estimate());
+        }
+        self.begin_frame()?;
+        let layout = self.cfg.layout;
+        let (p, o) = (layout.shape_dim(), layout.offset());
+        let n = layout.state_dim();
+        let mut work = self.set.clone();
+        let mut d = DVector::zeros(n);
+        let mut outcome = Ok(());
+        for (idx, (row, y, e)) in strips.iter().enumerate() {
+            for i in 0..p {
+                d[i] = row[o + i];
+            }
+            let r = match &mut work {
+                StateSet::Box(b) => b.intersect_slab(&d, *y, *e),
+                StateSet::Parallelotope(q) => q.intersect_slab(&d, *y, *e),
+            };
+            if let Err(err) = r {
+                outcome = Err(err.at_measurement(idx).at_step(self.frame));
+                break;
+            }
+        }
+        self.predicted = false;
+        match outcome {
+            Ok(()) => {
+                self.set = work;
+                let est = self.estimate();
+                self.frame += 1;
+                Ok(est)
+            }
+            Err(Error::Empty { .. }) => {
+                self.invalidated_at = Some(self.frame);
+                self.frame += 1;
+                Ok(self.invalid_estimate())
+            }
+            Err(e) => Err(e),
+        }
+    }
+
+    fn invalid_estimate(&self) -> TtcEstimate {
+        TtcEstimate {
+            frame: self.frame - 1,
+            tau: None,
+            volume: 0.0,
+            consistent: false,
+        }
+    }
+
+    /// Theorem 6.1 on the bounding box of the current set (frame index: the current frame).
+    pub fn estimate(&mut self) -> TtcEstimate {
+        if self.invalidated_at.is_some() {
+            return TtcEstimate {
+                frame: self.frame,
+                tau: None,
+                volume: 0.0,
+                consistent: false,
+            };
+        }
+        let bb = self.set.bounding_box();
+        let tau = self
+            .evaluator
+            .bounds(bb.center().as_slice(), bb.half_widths().as_slice());
+        TtcEstimate {
+            frame: self.frame,
+            tau: Some(tau),
+            volume: self.set.volume(),
+            consistent: true,
+        }
+    }
+}
+
+/// The transition (A, G) of `cfg` linearized about the state `center` (layout of `cfg`).
+pub(crate) fn transition_about(
+    cfg: &TrackerConfig,
+    center: &[f64],
+) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
+    let (s, s_dot) = match cfg.model {
+        MotionModel::RandomWalk => (1.0, 0.0),
+        MotionModel::UniformApproach { .. } => {
+            let (q, qd) = cfg.layout.expand(center);
+            ShapeSpace::scale_and_rate(&q, &qd).ok_or_else(|| {
+                Error::Invalid(
+                    "the centre estimate has a non-positive area ratio (degenerate shape): \
+                     the uniform-approach model cannot be linearized there"
+                        .into(),
+                )
+            })?
+        }
+    };
+    let t = scalar_transition(cfg.model, cfg.delta, s, s_dot)?;
+    Ok(state_matrices(cfg.layout, &t))
+}
+
+/// The default prior of a layout: centre at the template Q0 with rates (0, 0, r, r, 0, 0),
+/// r = 1 / tau0_guess (0 for the random walk).
+pub fn default_initial_center(layout: StateLayout, model: MotionModel) -> Vec<f64> {
+    let r = match model {
+        MotionModel::UniformApproach { tau0_guess } => 1.0 / tau0_guess,
+        MotionModel::RandomWalk => 0.0,
+    };
+    let q0 = [0.0, 0.0, 1.0, 1.0, 0.0, 0.0];
+    let qd0 = [0.0, 0.0, r, r, 0.0, 0.0];
+    let o = layout.offset();
+    q0[o..].iter().chain(qd0[o..].iter()).cloned().collect()
+}
+
+/// One scalar measurement |row . Q - y| <= e (row over the full Q).
+pub(crate) type Measurement = ([f64; SHAPE_DIM], f64, f64);
+
+/// The 2l measurements of contour points at known parameters (6.9).
+pub(crate) fn point_strips(
+    space: &ShapeSpace,
+    xs: &[f64],
+    ys: &[f64],
+    params: &[f64],
+    eps_v: f64,
+) -> Result<Vec<Measurement>> {
+    let l = params.len();
+    crate::check::length(xs.len(), l, "point x coordinates")?;
+    crate::check::length(ys.len(), l, "point y coordinates")?;
+    for (what, v) in [("points", xs), ("points", ys), ("params", params)] {
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err(Error::NonFinite { what });
+        }
+    }
+    let (cx, cy) = space.reference();
+    let mut strips = Vec::with_capacity(2 * l);
+    for k in 0..l {
+        let (rx, ry) = space.point_rows(params[k]);
+        strips.push((rx, xs[k] - cx, eps_v));
+        strips.push((ry, ys[k] - cy, eps_v));
+    }
+    Ok(strips)
+}
+
+/// The l normal-displacement measurements n_k . z_k = n_k . curve(u_k) +- bounds[k].
+pub(crate) fn normal_strips(
+    space: &ShapeSpace,
+    xs: &[f64],
+    ys: &[f64],
+    nx: &[f64],
+    ny: &[f64],
+    params: &[f64],
+    bounds: &[f64],
+) -> Result<Vec<Measurement>> {
+    let l = params.len();
+    for (v, what) in [(xs, "x"), (ys, "y"), (nx, "nx"), (ny, "ny"), (bounds, "bounds"), (params, "params")] {
+        crate::check::length(v.len(), l, what)?;
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err(Error::NonFinite { what });
+        }
+    }
+    if bounds.iter().any(|b| *b < 0.0) {
+        return Err(Error::Negative { what: "bounds" });
+    }
+    let (cx, cy) = space.reference();
+    let mut strips = Vec::with_capacity(l);
+    for k in 0..l {
+        let (rx, ry) = space.point_rows(params[k]);
+        let mut row = [0.0; SHAPE_DIM];
+        for i in 0..SHAPE_DIM {
+            row[i] = nx[k] * rx[i] + ny[k] * ry[i];
+        }
+        let y = nx[k] * (xs[k] - cx) + ny[k] * (ys[k] - cy);
+        strips.push((row, y, bounds[k]));
+    }
+    Ok(strips)
+}
