@@ -28,7 +28,9 @@ fn template(rng: &mut StdRng, m: usize) -> (Vec<f64>, Vec<f64>) {
 /// Shoelace area of the curve sampled at k points per span.
 fn polygon_area(sp: &ClosedBSpline, x: &[f64], y: &[f64], k: usize) -> f64 {
     let n = sp.count() * k;
-    let pts: Vec<(f64, f64)> = (0..n).map(|i| sp.point(x, y, i as f64 / k as f64)).collect();
+    let pts: Vec<(f64, f64)> = (0..n)
+        .map(|i| sp.point(x, y, i as f64 / k as f64))
+        .collect();
     (0..n)
         .map(|i| {
             let (a, b) = (pts[i], pts[(i + 1) % n]);
@@ -70,9 +72,16 @@ fn area_matrix_matches_numerical_integration() {
             }
             let err = (&s - &num).amax();
             assert!(err < 1e-6, "h = {h}, m = {m}: |S - numerical| = {err}");
-            assert_eq!(s.clone() + s.transpose(), DMatrix::zeros(m, m), "S antisymmetric");
+            assert_eq!(
+                s.clone() + s.transpose(),
+                DMatrix::zeros(m, m),
+                "S antisymmetric"
+            );
             let h_metric = sp.metric();
-            assert!((h_metric.sum() - 1.0).abs() < 1e-12, "H sums to 1 (partition of unity)");
+            assert!(
+                (h_metric.sum() - 1.0).abs() < 1e-12,
+                "H sums to 1 (partition of unity)"
+            );
         }
     }
 }
@@ -176,7 +185,9 @@ fn tau_infinite_cases() {
     let space = ShapeSpace::new(&x, &y, 3).unwrap();
     let k = space.area_form().clone();
     // Rate straddles zero: tau_max = inf, tau_min = 1 / max rate ratio.
-    let c = DVector::from_vec(vec![0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let c = DVector::from_vec(vec![
+        0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+    ]);
     let mut hw = DVector::from_element(12, 0.0);
     hw[8] = 0.1;
     let b = SBox::from_center(c.clone(), hw).unwrap();
@@ -190,7 +201,10 @@ fn tau_infinite_cases() {
     c2[9] = 0.1;
     let p = SBox::point(c2).unwrap();
     let tb = tau_bounds(&p, &k).unwrap();
-    assert!((tb.min - 10.0).abs() < 1e-9 && (tb.max - 10.0).abs() < 1e-9, "{tb:?}");
+    assert!(
+        (tb.min - 10.0).abs() < 1e-9 && (tb.max - 10.0).abs() < 1e-9,
+        "{tb:?}"
+    );
     // A box so wide that A can vanish too: no bound.
     let wide = SBox::from_center(c, DVector::from_element(12, 5.0)).unwrap();
     let tb = tau_bounds(&wide, &k).unwrap();
@@ -206,7 +220,11 @@ fn tau_hostile_inputs() {
     assert!(TauEvaluator::new(&DMatrix::from_element(2, 2, f64::NAN)).is_err());
     let b3 = SBox::point(DVector::from_element(3, 1.0)).unwrap();
     assert!(tau_bounds(&b3, &k).is_err());
-    let big = SBox::from_center(DVector::from_element(4, 1e200), DVector::from_element(4, 1e200)).unwrap();
+    let big = SBox::from_center(
+        DVector::from_element(4, 1e200),
+        DVector::from_element(4, 1e200),
+    )
+    .unwrap();
     let tb = tau_bounds(&big, &k).unwrap();
     assert!(!tb.min.is_nan() && !tb.max.is_nan());
     // K = 0: no area at all.
@@ -220,8 +238,14 @@ fn tau_hostile_inputs() {
 #[test]
 fn shape_space_hostile_inputs() {
     assert!(ShapeSpace::new(&[0.0, 1.0, 2.0], &[0.0, 1.0], 3).is_err());
-    assert!(ShapeSpace::new(&[0.0, 1.0, 2.0, 3.0], &[0.0, 1.0, 2.0, 3.0], 3).is_err(), "collinear");
-    assert!(ShapeSpace::new(&[0.0, 1.0, 1.0], &[0.0, 0.0, 1.0], 3).is_err(), "too few points");
+    assert!(
+        ShapeSpace::new(&[0.0, 1.0, 2.0, 3.0], &[0.0, 1.0, 2.0, 3.0], 3).is_err(),
+        "collinear"
+    );
+    assert!(
+        ShapeSpace::new(&[0.0, 1.0, 1.0], &[0.0, 0.0, 1.0], 3).is_err(),
+        "too few points"
+    );
     assert!(ShapeSpace::new(&[0.0, 1.0, 1.0, f64::NAN], &[0.0, 0.0, 1.0, 1.0], 3).is_err());
     assert!(ShapeSpace::new(&[0.0, 1.0, 1.0, 0.0], &[0.0, 0.0, 1.0, 1.0], 0).is_err());
     assert!(ShapeSpace::new(&[0.0, 1.0, 1.0, 0.0], &[0.0, 0.0, 1.0, 1.0], 9).is_err());

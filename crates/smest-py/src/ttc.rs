@@ -1,8 +1,702 @@
-//! Bindings of time to contact (SPEC 7, issue 6).
+//! Bindings of time to contact (SPEC 7, issue 6). The documented Python face is the
+//! `smest.ttc` package; these classes are its engine.
 
+use numpy::ndarray::Array2;
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
+use smest_core::nalgebra::DMatrix;
+use smest_core::ttc::image::{
+    measure_edges, ApproachScene, EdgeMeasurement, EdgeSearch, GrayImage,
+};
+use smest_core::ttc::kalman::{CovarianceMatching, KalmanTracker};
+use smest_core::ttc::tracker::default_initial_center;
+use smest_core::ttc::{
+    chi2, tau_bounds as core_tau_bounds, ContourTracker, MotionModel, ShapeSpace, StateLayout,
+    TrackerConfig, TtcEstimate,
+};
+use smest_core::SetShape;
+
+use crate::convert::{mat_out, matrix, number, vec_out, vector};
+use crate::errors::{detached, guarded, raise, shape_error};
+use crate::filter::set_to_py;
+use crate::sets::PyBox;
+
+type Estimate = (f64, f64, f64, f64, bool);
+
+fn estimate_tuple(e: &TtcEstimate) -> Estimate {
+    match e.tau {
+        Some(t) => (t.min, t.nominal, t.max, e.volume, e.consistent),
+        None => (f64::NAN, f64::NAN, f64::NAN, 0.0, false),
+    }
+}
+
+/// (m, 2) points as two coordinate vectors.
+fn xy(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f64>, Vec<f64>)> {
+    let m = matrix(obj, what, None, Some(2))?;
+    Ok((
+        m.column(0).iter().cloned().collect(),
+        m.column(1).iter().cloned().collect(),
+    ))
+}
+
+fn xy_out<'py>(py: Python<'py>, x: &[f64], y: &[f64]) -> Bound<'py, PyArray2<f64>> {
+    let a = Array2::from_shape_fn((x.len(), 2), |(i, j)| if j == 0 { x[i] } else { y[i] });
+    PyArray2::from_owned_array(py, a)
+}
+
+fn image_arg(obj: &Bound<'_, PyAny>) -> PyResult<GrayImage> {
+    let m = matrix(obj, "image", None, None)?;
+    let (h, w) = (m.nrows(), m.ncols());
+    let data: Vec<f64> = (0..h)
+        .flat_map(|i| (0..w).map(move |j| (i, j)))
+        .map(|(i, j)| m[(i, j)])
+        .collect();
+    guarded(obj.py(), || GrayImage::new(w, h, data))
+}
+
+fn params_arg(
+    obj: Option<&Bound<'_, PyAny>>,
+    default_count: usize,
+    m: usize,
+) -> PyResult<Vec<f64>> {
+    match obj {
+        Some(o) if !o.is_none() => Ok(vector(o, "params", None)?.iter().cloned().collect()),
+        _ => Ok((0..default_count)
+            .map(|k| k as f64 * m as f64 / default_count as f64)
+            .collect()),
+    }
+}
+
+fn edges_out<'py>(py: Python<'py>, e: &[EdgeMeasurement]) -> Bound<'py, PyArray2<f64>> {
+    let a = Array2::from_shape_fn((e.len(), 7), |(i, j)| {
+        let m = &e[i];
+        [
+            m.param, m.point.0, m.point.1, m.normal.0, m.normal.1, m.offset, m.strength,
+        ][j]
+    });
+    PyArray2::from_owned_array(py, a)
+}
+
+fn shape_q(py: Python<'_>, q: &Bound<'_, PyAny>) -> PyResult<[f64; 6]> {
+    let v = vector(q, "Q", Some(6))?;
+    let _ = py;
+    Ok([v[0], v[1], v[2], v[3], v[4], v[5]])
+}
+
+/// ShapeSpace(template_control_points, degree=3)
+///
+/// The affine shape space (SPEC 7.1) of a closed uniform B-spline template.
+#[pyclass(module = "smest._core", name = "ShapeSpace", frozen)]
+pub struct PyShapeSpace {
+    inner: ShapeSpace,
+}
+
+#[pymethods]
+impl PyShapeSpace {
+    #[new]
+    #[pyo3(signature = (template_control_points, degree=3))]
+    fn new(
+        py: Python<'_>,
+        template_control_points: &Bound<'_, PyAny>,
+        degree: usize,
+    ) -> PyResult<Self> {
+        let (x, y) = xy(template_control_points, "template_control_points")?;
+        let inner = guarded(py, || ShapeSpace::new(&x, &y, degree))?;
+        Ok(PyShapeSpace { inner })
+    }
+    #[getter]
+    fn degree(&self) -> usize {
+        self.inner.spline().degree()
+    }
+    #[getter]
+    fn count(&self) -> usize {
+        self.inner.count()
+    }
+    #[getter]
+    fn reference<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let (a, b) = self.inner.reference();
+        PyArray1::from_slice(py, &[a, b])
+    }
+    #[getter]
+    fn area_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat_out(py, self.inner.area_matrix())
+    }
+    #[getter]
+    fn metric<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat_out(py, self.inner.metric())
+    }
+    #[getter]
+    #[allow(non_snake_case)]
+    fn W<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat_out(py, self.inner.w())
+    }
+    #[getter]
+    #[allow(non_snake_case)]
+    fn M<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat_out(py, self.inner.pseudo_inverse())
+    }
+    #[getter]
+    fn area_form<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat_out(py, self.inner.area_form())
+    }
+    #[getter]
+    fn template_area(&self) -> f64 {
+        self.inner.template_area()
+    }
+    /// Control points (m, 2) of the shape Q.
+    #[allow(non_snake_case)]
+    fn control_points<'py>(
+        &self,
+        py: Python<'py>,
+        Q: &Bound<'_, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = shape_q(py, Q)?;
+        let (x, y) = self.inner.control_points(&q);
+        Ok(xy_out(py, &x, &y))
+    }
+    /// Q of the control points (m, 2) (H-weighted projection).
+    fn shape_of<'py>(
+        &self,
+        py: Python<'py>,
+        points: &Bound<'_, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (x, y) = xy(points, "points")?;
+        let q = guarded(py, || self.inner.shape_of(&x, &y))?;
+        Ok(PyArray1::from_slice(py, &q))
+    }
+    /// A(Q) (6.20).
+    #[allow(non_snake_case)]
+    fn area(&self, py: Python<'_>, Q: &Bound<'_, PyAny>) -> PyResult<f64> {
+        Ok(self.inner.area(&shape_q(py, Q)?))
+    }
+    /// dA/dt (6.21).
+    #[allow(non_snake_case)]
+    fn area_rate(
+        &self,
+        py: Python<'_>,
+        Q: &Bound<'_, PyAny>,
+        Q_dot: &Bound<'_, PyAny>,
+    ) -> PyResult<f64> {
+        Ok(self.inner.area_rate(&shape_q(py, Q)?, &shape_q(py, Q_dot)?))
+    }
+    /// Curve points (k, 2) of shape Q at the parameters u.
+    #[allow(non_snake_case)]
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        Q: &Bound<'_, PyAny>,
+        u: &Bound<'_, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = shape_q(py, Q)?;
+        let u = vector(u, "u", None)?;
+        let (x, y) = self.inner.control_points(&q);
+        let (px, py_): (Vec<f64>, Vec<f64>) = u
+            .iter()
+            .map(|t| self.inner.spline().point(&x, &y, *t))
+            .unzip();
+        Ok(xy_out(py, &px, &py_))
+    }
+    /// Edge search along the normals of the contour of Q (see `smest.ttc.measure_edges`).
+    #[allow(non_snake_case, clippy::too_many_arguments)]
+    #[pyo3(signature = (image, Q, params, windows, edge_bound=1.0, max_window=40.0, min_contrast=0.05))]
+    fn measure_edges<'py>(
+        &self,
+        py: Python<'py>,
+        image: &Bound<'_, PyAny>,
+        Q: &Bound<'_, PyAny>,
+        params: &Bound<'_, PyAny>,
+        windows: &Bound<'_, PyAny>,
+        edge_bound: f64,
+        max_window: f64,
+        min_contrast: f64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let img = image_arg(image)?;
+        let q = shape_q(py, Q)?;
+        let params: Vec<f64> = vector(params, "params", None)?.iter().cloned().collect();
+        let windows: Vec<f64> = vector(windows, "windows", Some(params.len()))?
+            .iter()
+            .cloned()
+            .collect();
+        let opts = EdgeSearch {
+            edge_bound,
+            max_window,
+            min_contrast,
+        };
+        let e = detached(py, || {
+            measure_edges(&img, &self.inner, &q, &params, &windows, &opts)
+        })?;
+        Ok(edges_out(py, &e))
+    }
+}
+
+/// Common constructor arguments of the two trackers.
+struct Setup {
+    space: ShapeSpace,
+    cfg: TrackerConfig,
+}
+
+fn per_component(obj: &Bound<'_, PyAny>, what: &str, p: usize) -> PyResult<Vec<f64>> {
+    let v = vector(obj, what, None)?;
+    match v.len() {
+        1 => Ok(vec![v[0]; p]),
+        n if n == p => Ok(v.iter().cloned().collect()),
+        n => Err(shape_error(
+            obj.py(),
+            format!("{what}: expected a scalar or length {p}, got length {n}"),
+        )),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn setup(
+    py: Python<'_>,
+    template: &Bound<'_, PyAny>,
+    degree: usize,
+    model: &str,
+    tau0_guess: Option<&Bound<'_, PyAny>>,
+    delta: &Bound<'_, PyAny>,
+    eps_w: &Bound<'_, PyAny>,
+    eps_v: &Bound<'_, PyAny>,
+    state: &str,
+    shape: &str,
+    initial_center: Option<&Bound<'_, PyAny>>,
+    initial_half_widths: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Setup> {
+    let (x, y) = xy(template, "template_control_points")?;
+    let space = guarded(py, || ShapeSpace::new(&x, &y, degree))?;
+    let layout = match state {
+        "12" => StateLayout::Full12,
+        "8" => StateLayout::Reduced8,
+        o => {
+            return Err(raise(
+                py,
+                "InvalidInputError",
+                format!("state: expected '12' or '8', got {o:?}"),
+            ))
+        }
+    };
+    let guess = tau0_guess
+        .filter(|o| !o.is_none())
+        .map(|o| number(o, "tau0_guess"))
+        .transpose()?;
+    let model = match (model, guess) {
+        ("uniform", Some(g)) => MotionModel::UniformApproach { tau0_guess: g },
+        ("uniform", None) => {
+            return Err(raise(
+                py,
+                "InvalidInputError",
+                "model='uniform' needs tau0_guess".into(),
+            ))
+        }
+        ("random_walk", _) => MotionModel::RandomWalk,
+        (o, _) => {
+            return Err(raise(
+                py,
+                "InvalidInputError",
+                format!("model: expected 'uniform' or 'random_walk', got {o:?}"),
+            ))
+        }
+    };
+    let shape = match shape {
+        "parallelotope" => SetShape::Parallelotope,
+        "box" => SetShape::Box,
+        o => {
+            return Err(raise(
+                py,
+                "InvalidInputError",
+                format!("shape: expected 'box' or 'parallelotope', got {o:?}"),
+            ))
+        }
+    };
+    let p = layout.shape_dim();
+    let n = layout.state_dim();
+    let initial_center = match initial_center {
+        Some(o) if !o.is_none() => vector(o, "initial_center", Some(n))?
+            .iter()
+            .cloned()
+            .collect(),
+        _ => default_initial_center(layout, model),
+    };
+    let initial_half_widths = match initial_half_widths {
+        Some(o) if !o.is_none() => per_component(o, "initial_half_widths", n)?,
+        _ => {
+            // Translation +-2 (image units), linear part +-0.05; rates: translation +-(template
+            // radius / 2 per second), linear part +-0.05 per second.
+            let radius = x
+                .iter()
+                .zip(&y)
+                .map(|(a, b)| {
+                    let (cx, cy) = space.reference();
+                    (a - cx).hypot(b - cy)
+                })
+                .fold(0.0, f64::max);
+            let qw = [2.0, 2.0, 0.05, 0.05, 0.05, 0.05];
+            let rw = [radius / 2.0, radius / 2.0, 0.05, 0.05, 0.05, 0.05];
+            let o = layout.offset();
+            qw[o..].iter().chain(rw[o..].iter()).cloned().collect()
+        }
+    };
+    let cfg = TrackerConfig {
+        layout,
+        model,
+        delta: number(delta, "delta")?,
+        eps_w: per_component(eps_w, "eps_w", p)?,
+        eps_v: number(eps_v, "eps_v")?,
+        shape,
+        initial_center,
+        initial_half_widths,
+    };
+    Ok(Setup { space, cfg })
+}
+
+/// The guaranteed contour tracker (see `smest.ttc.ContourTracker`).
+#[pyclass(module = "smest._core", name = "ContourTracker")]
+pub struct PyContourTracker {
+    inner: ContourTracker,
+    last_edges: Vec<EdgeMeasurement>,
+}
+
+#[pymethods]
+impl PyContourTracker {
+    #[new]
+    #[pyo3(signature = (template_control_points, degree=3, model="uniform", tau0_guess=None, *, delta, eps_w, eps_v, state="12", shape="parallelotope", initial_center=None, initial_half_widths=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        template_control_points: &Bound<'_, PyAny>,
+        degree: usize,
+        model: &str,
+        tau0_guess: Option<&Bound<'_, PyAny>>,
+        delta: &Bound<'_, PyAny>,
+        eps_w: &Bound<'_, PyAny>,
+        eps_v: &Bound<'_, PyAny>,
+        state: &str,
+        shape: &str,
+        initial_center: Option<&Bound<'_, PyAny>>,
+        initial_half_widths: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let s = setup(
+            py,
+            template_control_points,
+            degree,
+            model,
+            tau0_guess,
+            delta,
+            eps_w,
+            eps_v,
+            state,
+            shape,
+            initial_center,
+            initial_half_widths,
+        )?;
+        let inner = guarded(py, || ContourTracker::new(s.space, s.cfg))?;
+        Ok(PyContourTracker {
+            inner,
+            last_edges: Vec::new(),
+        })
+    }
+
+    /// One frame of contour points (l, 2) at `params` (default: l evenly spaced parameters).
+    #[pyo3(signature = (points, params=None))]
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        points: &Bound<'_, PyAny>,
+        params: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Estimate> {
+        let (x, y) = xy(points, "points")?;
+        let params = params_arg(params, x.len(), self.inner.shape_space().count())?;
+        let inner = &mut self.inner;
+        let e = detached(py, || inner.step_points(&x, &y, &params))?;
+        Ok(estimate_tuple(&e))
+    }
+
+    /// One frame from a grayscale image (H, W).
+    #[pyo3(signature = (image, params=None, edge_bound=1.0, max_window=40.0, min_contrast=0.05))]
+    fn step_frame(
+        &mut self,
+        py: Python<'_>,
+        image: &Bound<'_, PyAny>,
+        params: Option<&Bound<'_, PyAny>>,
+        edge_bound: f64,
+        max_window: f64,
+        min_contrast: f64,
+    ) -> PyResult<Estimate> {
+        let img = image_arg(image)?;
+        let m = self.inner.shape_space().count();
+        let params = params_arg(params, 4 * m, m)?;
+        let opts = EdgeSearch {
+            edge_bound,
+            max_window,
+            min_contrast,
+        };
+        let inner = &mut self.inner;
+        let (e, edges) = detached(py, || inner.step_frame(&img, &params, &opts))?;
+        self.last_edges = edges;
+        Ok(estimate_tuple(&e))
+    }
+
+    /// The current set (Box or Parallelotope).
+    #[getter]
+    fn set(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        set_to_py(py, self.inner.set())
+    }
+    #[getter]
+    fn invalidated_at(&self) -> Option<usize> {
+        self.inner.invalidated_at()
+    }
+    #[getter]
+    fn frame_count(&self) -> usize {
+        self.inner.frame_count()
+    }
+    #[getter]
+    fn last_edges<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        edges_out(py, &self.last_edges)
+    }
+    #[getter]
+    fn shape_space(&self) -> PyShapeSpace {
+        PyShapeSpace {
+            inner: self.inner.shape_space().clone(),
+        }
+    }
+    /// (A, G) of the next prediction.
+    fn transition<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+        let (a, g) = guarded(py, || self.inner.transition())?;
+        Ok((mat_out(py, &a), mat_out(py, &g)))
+    }
+}
+
+/// The Kalman baseline (see `smest.ttc.KalmanTracker`).
+#[pyclass(module = "smest._core", name = "KalmanTracker")]
+pub struct PyKalmanTracker {
+    inner: KalmanTracker,
+    last_edges: Vec<EdgeMeasurement>,
+}
+
+#[pymethods]
+impl PyKalmanTracker {
+    #[new]
+    #[pyo3(signature = (template_control_points, degree=3, model="uniform", tau0_guess=None, *, delta, eps_w, eps_v, state="12", matching="inner", confidence=0.99, initial_center=None, initial_half_widths=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        template_control_points: &Bound<'_, PyAny>,
+        degree: usize,
+        model: &str,
+        tau0_guess: Option<&Bound<'_, PyAny>>,
+        delta: &Bound<'_, PyAny>,
+        eps_w: &Bound<'_, PyAny>,
+        eps_v: &Bound<'_, PyAny>,
+        state: &str,
+        matching: &str,
+        confidence: f64,
+        initial_center: Option<&Bound<'_, PyAny>>,
+        initial_half_widths: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let s = setup(
+            py,
+            template_control_points,
+            degree,
+            model,
+            tau0_guess,
+            delta,
+            eps_w,
+            eps_v,
+            state,
+            "box",
+            initial_center,
+            initial_half_widths,
+        )?;
+        let matching = match matching {
+            "inner" => CovarianceMatching::Inner,
+            "equal_volume" => CovarianceMatching::EqualVolume,
+            o => {
+                return Err(raise(
+                    py,
+                    "InvalidInputError",
+                    format!("matching: expected 'inner' or 'equal_volume', got {o:?}"),
+                ))
+            }
+        };
+        let inner = guarded(py, || {
+            KalmanTracker::new(s.space, s.cfg, matching, confidence)
+        })?;
+        Ok(PyKalmanTracker {
+            inner,
+            last_edges: Vec::new(),
+        })
+    }
+
+    #[pyo3(signature = (points, params=None))]
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        points: &Bound<'_, PyAny>,
+        params: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Estimate> {
+        let (x, y) = xy(points, "points")?;
+        let params = params_arg(params, x.len(), self.inner.shape_space().count())?;
+        let inner = &mut self.inner;
+        let e = detached(py, || inner.step_points(&x, &y, &params))?;
+        Ok(estimate_tuple(&e))
+    }
+
+    #[pyo3(signature = (image, params=None, edge_bound=1.0, max_window=40.0, min_contrast=0.05))]
+    fn step_frame(
+        &mut self,
+        py: Python<'_>,
+        image: &Bound<'_, PyAny>,
+        params: Option<&Bound<'_, PyAny>>,
+        edge_bound: f64,
+        max_window: f64,
+        min_contrast: f64,
+    ) -> PyResult<Estimate> {
+        let img = image_arg(image)?;
+        let m = self.inner.shape_space().count();
+        let params = params_arg(params, 4 * m, m)?;
+        let opts = EdgeSearch {
+            edge_bound,
+            max_window,
+            min_contrast,
+        };
+        let inner = &mut self.inner;
+        let (e, edges) = detached(py, || inner.step_frame(&img, &params, &opts))?;
+        self.last_edges = edges;
+        Ok(estimate_tuple(&e))
+    }
+
+    #[getter]
+    fn mean<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_out(py, self.inner.mean())
+    }
+    #[getter]
+    fn covariance<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat_out(py, self.inner.covariance())
+    }
+    /// The box around the confidence ellipsoid.
+    fn confidence_box(&self, py: Python<'_>) -> PyResult<PyBox> {
+        Ok(PyBox {
+            inner: guarded(py, || self.inner.confidence_box())?,
+        })
+    }
+    #[getter]
+    fn frame_count(&self) -> usize {
+        self.inner.frame_count()
+    }
+    #[getter]
+    fn last_edges<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        edges_out(py, &self.last_edges)
+    }
+}
+
+/// Theorem 6.1 on a box of states [Q; Q_dot] for the area form K:
+/// (tau_min, tau_nominal, tau_max, rate_can_vanish).
+#[pyfunction]
+#[pyo3(signature = (b, area_form))]
+fn tau_bounds(
+    py: Python<'_>,
+    b: &Bound<'_, PyAny>,
+    area_form: &Bound<'_, PyAny>,
+) -> PyResult<(f64, f64, f64, bool)> {
+    let b = b
+        .cast::<PyBox>()
+        .map_err(|_| shape_error(py, "box: expected a smest.Box".into()))?
+        .get()
+        .inner
+        .clone();
+    let k: DMatrix<f64> = matrix(area_form, "area_form", None, None)?;
+    let t = guarded(py, || core_tau_bounds(&b, &k))?;
+    Ok((t.min, t.nominal, t.max, t.rate_can_vanish))
+}
+
+/// The chi-square quantile with `dof` degrees of freedom at `prob`.
+#[pyfunction]
+fn chi2_quantile(py: Python<'_>, dof: usize, prob: f64) -> PyResult<f64> {
+    guarded(py, || chi2::chi2_quantile(dof, prob))
+}
+
+/// ApproachScene: synthetic frames of an approached planar object (see `smest.ttc`).
+#[pyclass(module = "smest._core", name = "ApproachScene", frozen)]
+pub struct PyApproachScene {
+    inner: ApproachScene,
+}
+
+#[pymethods]
+impl PyApproachScene {
+    #[new]
+    #[pyo3(signature = (outline, width=640, height=480, focal=500.0, distance=10.0, tau0=12.5, degree=3, target=(0.0, 0.0), noise=0.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        outline: &Bound<'_, PyAny>,
+        width: usize,
+        height: usize,
+        focal: f64,
+        distance: f64,
+        tau0: f64,
+        degree: usize,
+        target: (f64, f64),
+        noise: f64,
+    ) -> PyResult<Self> {
+        let (x, y) = xy(outline, "outline")?;
+        let inner = ApproachScene {
+            width,
+            height,
+            focal,
+            distance,
+            tau0,
+            outline_x: x,
+            outline_y: y,
+            degree,
+            target,
+            noise,
+        };
+        // Validate now (render of a 2x2 dummy would be wasteful): contour at t = 0.
+        guarded(py, || inner.contour_control_points(0.0).map(|_| ()))?;
+        Ok(PyApproachScene { inner })
+    }
+    /// The frame at time t, (height, width) float64.
+    #[pyo3(signature = (t, seed=0))]
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let img = detached(py, || self.inner.render(t, seed))?;
+        let a = Array2::from_shape_vec((img.height, img.width), img.data)
+            .map_err(|e| raise(py, "InternalError", e.to_string()))?;
+        Ok(PyArray2::from_owned_array(py, a))
+    }
+    /// Image control points (m, 2) of the contour at time t.
+    fn contour_control_points<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (x, y) = guarded(py, || self.inner.contour_control_points(t))?;
+        Ok(xy_out(py, &x, &y))
+    }
+    /// True time to contact tau0 - t.
+    fn true_tau(&self, t: f64) -> f64 {
+        self.inner.tau0 - t
+    }
+    #[getter]
+    fn shape(&self) -> (usize, usize) {
+        (self.inner.height, self.inner.width)
+    }
+}
 
 /// Adds this module's classes and functions to `smest._core`.
-pub(crate) fn register(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyShapeSpace>()?;
+    m.add_class::<PyContourTracker>()?;
+    m.add_class::<PyKalmanTracker>()?;
+    m.add_class::<PyApproachScene>()?;
+    m.add_function(wrap_pyfunction!(tau_bounds, m)?)?;
+    m.add_function(wrap_pyfunction!(chi2_quantile, m)?)?;
     Ok(())
 }

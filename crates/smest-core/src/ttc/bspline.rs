@@ -211,7 +211,9 @@ impl ClosedBSpline {
         let h = self.degree as i64;
         let mut c = vec![0.0; (2 * h + 1) as usize];
         for k in 1..=h {
-            let v = self.integral(|x| cardinal(self.degree, x) * cardinal_derivative(self.degree, x - k as f64));
+            let v = self.integral(|x| {
+                cardinal(self.degree, x) * cardinal_derivative(self.degree, x - k as f64)
+            });
             c[(h + k) as usize] = v;
             c[(h - k) as usize] = -v;
         }
@@ -224,7 +226,8 @@ impl ClosedBSpline {
         let h = self.degree as i64;
         let mut e = vec![0.0; (2 * h + 1) as usize];
         for k in 0..=h {
-            let v = self.integral(|x| cardinal(self.degree, x) * cardinal(self.degree, x - k as f64));
+            let v =
+                self.integral(|x| cardinal(self.degree, x) * cardinal(self.degree, x - k as f64));
             e[(h + k) as usize] = v;
             e[(h - k) as usize] = v;
         }

@@ -74,7 +74,9 @@ pub fn chi2_cdf(d: usize, x: f64) -> f64 {
 /// The quantile x with chi2_cdf(d, x) = prob, for d >= 1 and 0 < prob < 1.
 pub fn chi2_quantile(d: usize, prob: f64) -> Result<f64> {
     if d == 0 {
-        return Err(Error::Invalid("chi-square degrees of freedom must be >= 1".into()));
+        return Err(Error::Invalid(
+            "chi-square degrees of freedom must be >= 1".into(),
+        ));
     }
     if !(prob > 0.0 && prob < 1.0) {
         return Err(Error::Invalid(format!(

@@ -19,8 +19,8 @@
 //!
 //! Pixel (row i, column j) has its centre at (x, y) = (j, i); y points down.
 
-use super::shape_space::ShapeSpace;
 use super::kalman::KalmanTracker;
+use super::shape_space::ShapeSpace;
 use super::tracker::{ContourTracker, TtcEstimate};
 use super::{ClosedBSpline, StateLayout};
 use crate::check::finite_scalar;
@@ -130,7 +130,11 @@ impl ApproachScene {
             return Err(Error::Invalid("image size out of range".into()));
         }
         if self.outline_x.len() != self.outline_y.len()
-            || self.outline_x.iter().chain(&self.outline_y).any(|v| !v.is_finite())
+            || self
+                .outline_x
+                .iter()
+                .chain(&self.outline_y)
+                .any(|v| !v.is_finite())
         {
             return Err(Error::Invalid(
                 "outline: equal numbers of finite x and y values".into(),
@@ -253,7 +257,8 @@ impl ApproachScene {
                 if c > 0.0 {
                     let ox = (j as f64 - cx) / k + a * self.target.0;
                     let oy = (i as f64 - cy) / k + a * self.target.1;
-                    let obj = 0.75 + 0.08 * (two_pi * ox / lambda).sin() * (two_pi * oy / lambda).sin();
+                    let obj =
+                        0.75 + 0.08 * (two_pi * ox / lambda).sin() * (two_pi * oy / lambda).sin();
                     v = bg + c * (obj - bg);
                 }
                 if self.noise > 0.0 {
@@ -396,14 +401,24 @@ pub fn functional_half_width(set: &StateSet, row: &[f64]) -> f64 {
         StateSet::Parallelotope(p) => {
             let t = p.generators();
             (0..t.ncols())
-                .map(|j| (0..t.nrows()).map(|i| row[i] * t[(i, j)]).sum::<f64>().abs())
+                .map(|j| {
+                    (0..t.nrows())
+                        .map(|i| row[i] * t[(i, j)])
+                        .sum::<f64>()
+                        .abs()
+                })
                 .sum()
         }
     }
 }
 
 /// The state row of the normal functional n . curve(u) (layout of the tracker).
-pub(crate) fn normal_row(space: &ShapeSpace, layout: StateLayout, u: f64, n: (f64, f64)) -> Vec<f64> {
+pub(crate) fn normal_row(
+    space: &ShapeSpace,
+    layout: StateLayout,
+    u: f64,
+    n: (f64, f64),
+) -> Vec<f64> {
     let (rx, ry) = space.point_rows(u);
     let (p, o) = (layout.shape_dim(), layout.offset());
     let mut row = vec![0.0; 2 * p];

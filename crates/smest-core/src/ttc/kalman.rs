@@ -20,8 +20,8 @@ use super::chi2::{chi2_quantile, unit_ball_volume};
 use super::shape_space::ShapeSpace;
 use super::tau::TauEvaluator;
 use super::tracker::{
-    layout_area_form, normal_strips, point_strips, transition_about, validate_config,
-    Measurement, TrackerConfig, TtcEstimate,
+    layout_area_form, normal_strips, point_strips, transition_about, validate_config, Measurement,
+    TrackerConfig, TtcEstimate,
 };
 use crate::{Error, Result};
 
@@ -77,7 +77,11 @@ impl KalmanTracker {
         confidence: f64,
     ) -> Result<Self> {
         validate_config(&cfg)?;
-        if cfg.initial_half_widths.iter().any(|h| *h < 0.0 || !h.is_finite()) {
+        if cfg
+            .initial_half_widths
+            .iter()
+            .any(|h| *h < 0.0 || !h.is_finite())
+        {
             return Err(Error::Negative {
                 what: "initial half-widths",
             });
@@ -148,7 +152,10 @@ impl KalmanTracker {
     /// The box around the confidence ellipsoid at the output level:
     /// B(mean, sqrt(chi2_{n,confidence} diag P)).
     pub fn confidence_box(&self) -> Result<crate::Box> {
-        let half = self.cov.diagonal().map(|v| (self.chi2_state * v.max(0.0)).sqrt());
+        let half = self
+            .cov
+            .diagonal()
+            .map(|v| (self.chi2_state * v.max(0.0)).sqrt());
         crate::Box::from_center(self.mean.clone(), half)
     }
 
@@ -185,10 +192,8 @@ impl KalmanTracker {
                 }
                 y[k] = *yk;
             }
-            let r = DMatrix::from_diagonal(&DVector::from_vec(matched_variances(
-                &eps,
-                self.matching,
-            )?));
+            let r =
+                DMatrix::from_diagonal(&DVector::from_vec(matched_variances(&eps, self.matching)?));
             let nu = &y - &c * &self.mean;
             let s = &c * &self.cov * c.transpose() + &r;
             let chol = s.clone().cholesky().ok_or(Error::Singular {
@@ -203,7 +208,12 @@ impl KalmanTracker {
             self.cov = &ikc * &self.cov * ikc.transpose() + &gain * r * gain.transpose();
             self.cov = (&self.cov + self.cov.transpose()) * 0.5;
         }
-        if self.mean.iter().chain(self.cov.iter()).any(|v| !v.is_finite()) {
+        if self
+            .mean
+            .iter()
+            .chain(self.cov.iter())
+            .any(|v| !v.is_finite())
+        {
             return Err(Error::Overflow {
                 what: "Kalman filter",
             });

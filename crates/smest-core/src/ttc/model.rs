@@ -157,7 +157,10 @@ pub fn scalar_transition(
         gamma,
         eta,
     };
-    if [t.alpha, t.beta, t.gamma, t.eta].iter().all(|v| v.is_finite()) {
+    if [t.alpha, t.beta, t.gamma, t.eta]
+        .iter()
+        .all(|v| v.is_finite())
+    {
         Ok(t)
     } else {
         Err(Error::Overflow {

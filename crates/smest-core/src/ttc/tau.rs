@@ -163,7 +163,11 @@ impl TauEvaluator {
         let a_c = self.form(&c[..p], &c[..p], &self.k);
         let d_c = self.form(&c[..p], &c[p..], &self.j);
         let nominal = 2.0 * a_c / d_c;
-        let nominal = if nominal.is_nan() { f64::INFINITY } else { nominal };
+        let nominal = if nominal.is_nan() {
+            f64::INFINITY
+        } else {
+            nominal
+        };
 
         // Magnitudes for the a-priori error bound.
         let mag = |i: usize| c[i].abs() + h[i];
@@ -273,7 +277,11 @@ impl TauEvaluator {
                 r_max = r_max.max((n2 / a1).max(n2 / a2));
             }
             let r_max = up(r_max);
-            let min = if r_max > 0.0 { down(1.0 / r_max) } else { f64::INFINITY };
+            let min = if r_max > 0.0 {
+                down(1.0 / r_max)
+            } else {
+                f64::INFINITY
+            };
             return TauBounds {
                 min,
                 nominal,

@@ -351,7 +351,14 @@ pub(crate) fn normal_strips(
     bounds: &[f64],
 ) -> Result<Vec<Measurement>> {
     let l = params.len();
-    for (v, what) in [(xs, "x"), (ys, "y"), (nx, "nx"), (ny, "ny"), (bounds, "bounds"), (params, "params")] {
+    for (v, what) in [
+        (xs, "x"),
+        (ys, "y"),
+        (nx, "nx"),
+        (ny, "ny"),
+        (bounds, "bounds"),
+        (params, "params"),
+    ] {
         crate::check::length(v.len(), l, what)?;
         if v.iter().any(|x| !x.is_finite()) {
             return Err(Error::NonFinite { what });
