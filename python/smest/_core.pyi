@@ -20,6 +20,12 @@ __all__ = [
     # -- slam (issue 4) --
     # -- fusion (issue 5) --
     # -- ttc (issue 6) --
+    "ApproachScene",
+    "ContourTracker",
+    "KalmanTracker",
+    "ShapeSpace",
+    "chi2_quantile",
+    "tau_bounds",
     # -- end of feature names --
 ]
 
@@ -229,5 +235,142 @@ def _restore_filter(
 # -- fusion (issue 5) --
 
 # -- ttc (issue 6) --
+
+_Estimate: TypeAlias = tuple[float, float, float, float, bool]
+
+@final
+class ShapeSpace:
+    def __new__(cls, template_control_points: _ArrayLike, degree: int = 3) -> ShapeSpace: ...
+    @property
+    def degree(self) -> int: ...
+    @property
+    def count(self) -> int: ...
+    @property
+    def reference(self) -> _FloatArray: ...
+    @property
+    def area_matrix(self) -> _FloatArray: ...
+    @property
+    def metric(self) -> _FloatArray: ...
+    @property
+    def W(self) -> _FloatArray: ...
+    @property
+    def M(self) -> _FloatArray: ...
+    @property
+    def area_form(self) -> _FloatArray: ...
+    @property
+    def template_area(self) -> float: ...
+    def control_points(self, Q: _ArrayLike) -> _FloatArray: ...
+    def shape_of(self, points: _ArrayLike) -> _FloatArray: ...
+    def area(self, Q: _ArrayLike) -> float: ...
+    def area_rate(self, Q: _ArrayLike, Q_dot: _ArrayLike) -> float: ...
+    def evaluate(self, Q: _ArrayLike, u: _ArrayLike) -> _FloatArray: ...
+    def measure_edges(
+        self,
+        image: _ArrayLike,
+        Q: _ArrayLike,
+        params: _ArrayLike,
+        windows: _ArrayLike,
+        edge_bound: float = 1.0,
+        max_window: float = 40.0,
+        min_contrast: float = 0.05,
+    ) -> _FloatArray: ...
+
+@final
+class ContourTracker:
+    def __new__(
+        cls,
+        template_control_points: _ArrayLike,
+        degree: int = 3,
+        model: str = "uniform",
+        tau0_guess: float | None = None,
+        *,
+        delta: float,
+        eps_w: float | _ArrayLike,
+        eps_v: float,
+        state: str = "12",
+        shape: str = "parallelotope",
+        initial_center: _ArrayLike | None = None,
+        initial_half_widths: _ArrayLike | None = None,
+    ) -> ContourTracker: ...
+    def step(self, points: _ArrayLike, params: _ArrayLike | None = None) -> _Estimate: ...
+    def step_frame(
+        self,
+        image: _ArrayLike,
+        params: _ArrayLike | None = None,
+        edge_bound: float = 1.0,
+        max_window: float = 40.0,
+        min_contrast: float = 0.05,
+    ) -> _Estimate: ...
+    @property
+    def set(self) -> Box | Parallelotope: ...
+    @property
+    def invalidated_at(self) -> int | None: ...
+    @property
+    def frame_count(self) -> int: ...
+    @property
+    def last_edges(self) -> _FloatArray: ...
+    @property
+    def shape_space(self) -> ShapeSpace: ...
+    def transition(self) -> tuple[_FloatArray, _FloatArray]: ...
+
+@final
+class KalmanTracker:
+    def __new__(
+        cls,
+        template_control_points: _ArrayLike,
+        degree: int = 3,
+        model: str = "uniform",
+        tau0_guess: float | None = None,
+        *,
+        delta: float,
+        eps_w: float | _ArrayLike,
+        eps_v: float,
+        state: str = "12",
+        matching: str = "inner",
+        confidence: float = 0.99,
+        initial_center: _ArrayLike | None = None,
+        initial_half_widths: _ArrayLike | None = None,
+    ) -> KalmanTracker: ...
+    def step(self, points: _ArrayLike, params: _ArrayLike | None = None) -> _Estimate: ...
+    def step_frame(
+        self,
+        image: _ArrayLike,
+        params: _ArrayLike | None = None,
+        edge_bound: float = 1.0,
+        max_window: float = 40.0,
+        min_contrast: float = 0.05,
+    ) -> _Estimate: ...
+    @property
+    def mean(self) -> _FloatArray: ...
+    @property
+    def covariance(self) -> _FloatArray: ...
+    def confidence_box(self) -> Box: ...
+    @property
+    def frame_count(self) -> int: ...
+    @property
+    def last_edges(self) -> _FloatArray: ...
+
+@final
+class ApproachScene:
+    def __new__(
+        cls,
+        outline: _ArrayLike,
+        width: int = 640,
+        height: int = 480,
+        focal: float = 500.0,
+        distance: float = 10.0,
+        tau0: float = 12.5,
+        degree: int = 3,
+        target: tuple[float, float] = ...,
+        noise: float = 0.0,
+    ) -> ApproachScene: ...
+    def render(self, t: float, seed: int = 0) -> _FloatArray: ...
+    def contour_control_points(self, t: float) -> _FloatArray: ...
+    def true_tau(self, t: float) -> float: ...
+    @property
+    def shape(self) -> tuple[int, int]: ...
+
+def tau_bounds(b: Box, area_form: _ArrayLike) -> tuple[float, float, float, bool]: ...
+def chi2_quantile(dof: int, prob: float) -> float: ...
 
 # -- end of feature stubs --

@@ -195,14 +195,14 @@ def run(ctx: Context) -> Result:
     for a_i, approach in enumerate(APPROACHES):
         for s_i, source in enumerate(INPUTS):
             for g_i, guess in enumerate(GUESSES):
-                for r in range(ctx.runs):
-                    seed = int(ctx.rng(9, a_i, s_i, g_i, r).integers(0, 2**31 - 1))
+                for rep in range(ctx.runs):
+                    seed = int(ctx.rng(9, a_i, s_i, g_i, rep).integers(0, 2**31 - 1))
                     items.append(
                         {
                             "approach": approach,
                             "input": source,
                             "tau_guess": guess,
-                            "realization": r,
+                            "realization": rep,
                             "seed": seed,
                         }
                     )
@@ -216,7 +216,7 @@ def run(ctx: Context) -> Result:
     series_rows = []
     for r in runs:
         for k, t in enumerate(r["t"]):
-            row = {
+            row: dict[str, Any] = {
                 "approach": r["approach"],
                 "input": r["input"],
                 "tau_guess": r["tau_guess"],
@@ -243,9 +243,13 @@ def run(ctx: Context) -> Result:
                 sel = [
                     r
                     for r in runs
-                    if r["approach"] == approach and r["input"] == source and r["tau_guess"] == guess
+                    if r["approach"] == approach
+                    and r["input"] == source
+                    and r["tau_guess"] == guess
                 ]
-                inv = [r["invalidated_at_step"] for r in sel if r["invalidated_at_step"] is not None]
+                inv = [
+                    r["invalidated_at_step"] for r in sel if r["invalidated_at_step"] is not None
+                ]
                 inside = [r["truth_inside"] for r in sel if r["truth_inside"] is not None]
                 row: dict[str, Any] = {
                     "approach": approach,

@@ -82,7 +82,11 @@ def kalman_figure(run: dict[str, Any], title: str, cap: float = 30.0) -> Any:
     for ax, name in zip(axes[0], names, strict=True):
         kv = run["kalman"][name]
         ax.fill_between(
-            t, _arr(run["tau_min"], cap), _arr(run["tau_max"], cap), color="tab:blue", alpha=0.2,
+            t,
+            _arr(run["tau_min"], cap),
+            _arr(run["tau_max"], cap),
+            color="tab:blue",
+            alpha=0.2,
             label="set-membership",
         )
         ax.plot(t, _arr(kv["tau_min"], cap), color="tab:orange", label="Kalman bounds")
