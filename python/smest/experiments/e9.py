@@ -92,7 +92,7 @@ def _scene(approach: str, noise: float) -> Any:
 def _tracker(kind: str, template: np.ndarray, guess: float, **kw: Any) -> Any:
     from .. import ttc
 
-    common = dict(delta=DELTA, eps_w=EPS_W, eps_v=EPS_V, state="12")
+    common: dict[str, Any] = dict(delta=DELTA, eps_w=EPS_W, eps_v=EPS_V, state="12")
     if kind == "sm":
         return ttc.ContourTracker(template, 3, "uniform", guess, **common)
     return ttc.KalmanTracker(template, 3, "uniform", guess, **common, **kw)
@@ -251,7 +251,7 @@ def run(ctx: Context) -> Result:
                     r["invalidated_at_step"] for r in sel if r["invalidated_at_step"] is not None
                 ]
                 inside = [r["truth_inside"] for r in sel if r["truth_inside"] is not None]
-                row: dict[str, Any] = {
+                srow: dict[str, Any] = {
                     "approach": approach,
                     "input": source,
                     "tau_guess": guess,
@@ -262,15 +262,15 @@ def run(ctx: Context) -> Result:
                     "time_per_frame_us": float(np.mean([r["time_per_frame_us"] for r in sel])),
                 }
                 for name in sel[0]["kalman"]:
-                    row[f"kf_{name}_truth_inside"] = float(
+                    srow[f"kf_{name}_truth_inside"] = float(
                         np.mean([r["kalman"][name]["truth_inside"] for r in sel])
                     )
-                summary_rows.append(row)
+                summary_rows.append(srow)
                 lines.append(
                     f"{approach:10s} {source:6s} tau_hat0={guess:4.1f}: invalidated "
-                    f"{len(inv)}/{len(sel)} (mean frame {row['mean_invalidated_at_step']}), "
-                    f"truth inside {row['sm_truth_inside']}, "
-                    f"{row['time_per_frame_us']:.0f} us/frame"
+                    f"{len(inv)}/{len(sel)} (mean frame {srow['mean_invalidated_at_step']}), "
+                    f"truth inside {srow['sm_truth_inside']}, "
+                    f"{srow['time_per_frame_us']:.0f} us/frame"
                 )
 
     figures = []
