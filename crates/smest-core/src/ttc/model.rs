@@ -9,9 +9,11 @@
 //!   so the image scale is s(t) = d0 / (d0 - nu t) and s'' = 2 (nu / d0) s s'. Every affine shape
 //!   component of a planar object approached at constant speed is affine in s, hence obeys
 //!   q'' = 2 (nu / d0) s q' + w. With the guess tau_hat0 = d0 / nu this is linearized about the
-//!   current estimate: the coefficient a(r) = (2 / tau_hat0) (s_hat + s_hat' r) over the period,
-//!   with s_hat, s_hat' the scale of the current centre estimate and its rate
-//!   ([`super::ShapeSpace::scale_and_rate`]). The resulting linear time-varying system is
+//!   current estimate: the coefficient a(r) = (2 / tau_hat0) s(r) over the period, with
+//!   s(r) = s_hat + s_hat' r + s_hat'' r^2 / 2 the scale predicted from the current centre
+//!   estimate (s_hat, s_hat' from [`super::ShapeSpace::scale_and_rate`], and the model's own
+//!   s_hat'' = (2 / tau_hat0) s_hat s_hat'). The linearization error (the scale's estimation
+//!   error, the Taylor remainder) is not bounded by the method: `eps_w` must cover it. The resulting linear time-varying system is
 //!   discretized exactly for that coefficient (Gauss-Legendre quadrature of the fundamental
 //!   solution exp(integral a)): q+ = q + beta q', q'+ = alpha q', G = [gamma; eta].
 //!
@@ -132,8 +134,10 @@ pub fn scalar_transition(
             what: "scale estimate",
         });
     }
-    // I(r) = integral_0^r a = (2 / tau) (s r + s_dot r^2 / 2).
-    let big_i = |r: f64| (2.0 / tau) * (s * r + 0.5 * s_dot * r * r);
+    // a(r) = (2 / tau) s(r) with s(r) = s + s_dot r + s_ddot r^2 / 2 (the model's own
+    // s_ddot = (2 / tau) s s_dot); I(r) = integral_0^r a.
+    let s_ddot = (2.0 / tau) * s * s_dot;
+    let big_i = |r: f64| (2.0 / tau) * (s * r + 0.5 * s_dot * r * r + s_ddot * r * r * r / 6.0);
     let (xs, ws) = gauss_legendre(10);
     let i_d = big_i(delta);
     let alpha = i_d.exp();
