@@ -2,7 +2,7 @@
 //! `smest.ttc` package; these classes are its engine.
 
 use numpy::ndarray::Array2;
-use numpy::{PyArray1, PyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use smest_core::nalgebra::DMatrix;
 use smest_core::ttc::image::{
@@ -45,6 +45,16 @@ fn xy_out<'py>(py: Python<'py>, x: &[f64], y: &[f64]) -> Bound<'py, PyArray2<f64
 }
 
 fn image_arg(obj: &Bound<'_, PyAny>) -> PyResult<GrayImage> {
+    // Fast path: a float64 2-D array (one copy, no per-element conversion).
+    if let Ok(a) = obj.cast::<PyArray2<f64>>() {
+        let ro = a.readonly();
+        let (h, w) = (ro.shape()[0], ro.shape()[1]);
+        let data: Vec<f64> = match ro.as_slice() {
+            Ok(s) => s.to_vec(),
+            Err(_) => ro.as_array().iter().cloned().collect(),
+        };
+        return guarded(obj.py(), || GrayImage::new(w, h, data));
+    }
     let m = matrix(obj, "image", None, None)?;
     let (h, w) = (m.nrows(), m.ncols());
     let data: Vec<f64> = (0..h)

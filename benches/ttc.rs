@@ -1,0 +1,167 @@
+//! Criterion benches of time to contact (issue 6, SPEC 7).
+//!
+//! Scene: the E9 object (8-control-point cubic outline, about 60 x 42 px at t = 0) approached
+//! along the optical axis, tau(0) = 12.5 s, delta = 0.5 s, uniform-approach model with the right
+//! guess, parallelotope sets. From points: 16 contour points per frame (32 scalar strips) with
+//! errors within 0.5 px. Each iteration processes frame 6 (t = 3 s) from a clone of the tracker
+//! after frames 0..5 (the clone is made outside the timed part).
+//!
+//! - `frame_points/12`, `frame_points/8`: one frame = prediction (2.20) + 32 strips (2.21) +
+//!   Theorem 6.1 on B{P} (Lemma 6.1); the target is <= 100 us for the 12-state.
+//! - `tau_bounds/12`: Theorem 6.1 alone on the bounding box of the set (256 vertices).
+//! - `measure_edges/640x480`: the edge search along 32 normals (windows 15 px) on a 640 x 480 frame.
+//! - `step_frame/640x480`: a whole frame from the image (prediction, windows, search, update,
+//!   bounds).
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use smest_core::ttc::image::{measure_edges, ApproachScene, EdgeSearch};
+use smest_core::ttc::tracker::default_initial_center;
+use smest_core::ttc::{
+    ContourTracker, MotionModel, ShapeSpace, StateLayout, TauEvaluator, TrackerConfig,
+};
+use smest_core::SetShape;
+
+const M: usize = 8;
+const WARM: usize = 6;
+
+fn scene() -> ApproachScene {
+    let (x, y): (Vec<f64>, Vec<f64>) = (0..M)
+        .map(|i| {
+            let th = std::f64::consts::TAU * i as f64 / M as f64;
+            let r = 1.0 + 0.15 * (3.0 * th + 0.3).sin();
+            (0.6 * r * th.cos(), 0.42 * r * th.sin())
+        })
+        .unzip();
+    ApproachScene {
+        width: 640,
+        height: 480,
+        focal: 500.0,
+        distance: 10.0,
+        tau0: 12.5,
+        outline_x: x,
+        outline_y: y,
+        degree: 3,
+        target: (0.0, 0.0),
+        noise: 0.02,
+    }
+}
+
+fn tracker(sp: &ShapeSpace, layout: StateLayout) -> ContourTracker {
+    let model = MotionModel::UniformApproach { tau0_guess: 12.5 };
+    let o = layout.offset();
+    let qw = [2.0, 2.0, 0.05, 0.05, 0.05, 0.05];
+    let rw = [20.0, 20.0, 0.05, 0.05, 0.05, 0.05];
+    let cfg = TrackerConfig {
+        layout,
+        model,
+        delta: 0.5,
+        eps_w: vec![1e-3; layout.shape_dim()],
+        eps_v: 0.5,
+        shape: SetShape::Parallelotope,
+        initial_center: default_initial_center(layout, model),
+        initial_half_widths: qw[o..].iter().chain(rw[o..].iter()).cloned().collect(),
+    };
+    ContourTracker::new(sp.clone(), cfg).unwrap()
+}
+
+/// Contour points of frame k (deterministic errors within 0.5 px).
+fn frame_points(sc: &ApproachScene, sp: &ShapeSpace, k: usize, u: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let (cx, cy) = sc.contour_control_points(0.5 * k as f64).unwrap();
+    u.iter()
+        .enumerate()
+        .map(|(j, t)| {
+            let (a, b) = sp.spline().point(&cx, &cy, *t);
+            let e = 0.45 * ((j * 7 + k * 3) as f64).sin();
+            (a + e, b - e)
+        })
+        .unzip()
+}
+
+fn bench_points(c: &mut Criterion) {
+    let sc = scene();
+    let (tx, ty) = sc.contour_control_points(0.0).unwrap();
+    let sp = ShapeSpace::new(&tx, &ty, 3).unwrap();
+    let u: Vec<f64> = (0..16).map(|k| k as f64 * M as f64 / 16.0).collect();
+    let frames: Vec<_> = (0..=WARM).map(|k| frame_points(&sc, &sp, k, &u)).collect();
+    let mut g = c.benchmark_group("ttc");
+    for (name, layout) in [("12", StateLayout::Full12), ("8", StateLayout::Reduced8)] {
+        let mut tr = tracker(&sp, layout);
+        for f in &frames[..WARM] {
+            assert!(tr.step_points(&f.0, &f.1, &u).unwrap().consistent);
+        }
+        let next = &frames[WARM];
+        g.bench_function(format!("frame_points/{name}"), |b| {
+            b.iter_batched(
+                || tr.clone(),
+                |mut t| {
+                    t.step_points(black_box(&next.0), black_box(&next.1), &u)
+                        .unwrap()
+                },
+                BatchSize::SmallInput,
+            )
+        });
+        if layout == StateLayout::Full12 {
+            let bb = tr.set().bounding_box();
+            let k = sp.area_form().clone();
+            let mut ev = TauEvaluator::new(&k).unwrap();
+            g.bench_function("tau_bounds/12", |b| {
+                b.iter(|| {
+                    ev.bounds(
+                        black_box(bb.center().as_slice()),
+                        bb.half_widths().as_slice(),
+                    )
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+fn bench_images(c: &mut Criterion) {
+    let sc = scene();
+    let (tx, ty) = sc.contour_control_points(0.0).unwrap();
+    let sp = ShapeSpace::new(&tx, &ty, 3).unwrap();
+    let u: Vec<f64> = (0..4 * M)
+        .map(|k| k as f64 * M as f64 / (4 * M) as f64)
+        .collect();
+    let imgs: Vec<_> = (0..=WARM)
+        .map(|k| sc.render(0.5 * k as f64, k as u64).unwrap())
+        .collect();
+    let opts = EdgeSearch::default();
+    let mut tr = tracker(&sp, StateLayout::Full12);
+    for img in &imgs[..WARM] {
+        assert!(tr.step_frame(img, &u, &opts).unwrap().0.consistent);
+    }
+    let (cx, cy) = sc.contour_control_points(0.5 * WARM as f64).unwrap();
+    let q = sp.shape_of(&cx, &cy).unwrap();
+    let windows = vec![15.0; u.len()];
+    let img = &imgs[WARM];
+    let mut g = c.benchmark_group("ttc");
+    g.bench_function("measure_edges/640x480", |b| {
+        b.iter(|| measure_edges(black_box(img), &sp, &q, &u, &windows, &opts).unwrap())
+    });
+    g.bench_function("step_frame/640x480", |b| {
+        b.iter_batched(
+            || tr.clone(),
+            |mut t| t.step_frame(black_box(img), &u, &opts).unwrap(),
+            BatchSize::SmallInput,
+        )
+    });
+    g.finish();
+}
+
+fn config() -> Criterion {
+    Criterion::default()
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(2))
+}
+
+criterion_group! {
+    name = ttc;
+    config = config();
+    targets = bench_points, bench_images
+}
+criterion_main!(ttc);
