@@ -8,6 +8,7 @@
 //!
 //! - `frame_points/12`, `frame_points/8`: one frame = prediction (2.20) + 32 strips (2.21) +
 //!   Theorem 6.1 on B{P} (Lemma 6.1); the target is <= 100 us for the 12-state.
+//!   `frame_points/12/8points`: the same with 8 points (16 strips) per frame.
 //! - `tau_bounds/12`: Theorem 6.1 alone on the bounding box of the set (256 vertices).
 //! - `measure_edges/640x480`: the edge search along 32 normals (windows 15 px) on a 640 x 480 frame.
 //! - `step_frame/640x480`: a whole frame from the image (prediction, windows, search, update,
@@ -84,10 +85,14 @@ fn bench_points(c: &mut Criterion) {
     let sc = scene();
     let (tx, ty) = sc.contour_control_points(0.0).unwrap();
     let sp = ShapeSpace::new(&tx, &ty, 3).unwrap();
-    let u: Vec<f64> = (0..16).map(|k| k as f64 * M as f64 / 16.0).collect();
-    let frames: Vec<_> = (0..=WARM).map(|k| frame_points(&sc, &sp, k, &u)).collect();
     let mut g = c.benchmark_group("ttc");
-    for (name, layout) in [("12", StateLayout::Full12), ("8", StateLayout::Reduced8)] {
+    for (name, layout, l) in [
+        ("12", StateLayout::Full12, 16),
+        ("8", StateLayout::Reduced8, 16),
+        ("12/8points", StateLayout::Full12, 8),
+    ] {
+        let u: Vec<f64> = (0..l).map(|k| k as f64 * M as f64 / l as f64).collect();
+        let frames: Vec<_> = (0..=WARM).map(|k| frame_points(&sc, &sp, k, &u)).collect();
         let mut tr = tracker(&sp, layout);
         for f in &frames[..WARM] {
             assert!(tr.step_points(&f.0, &f.1, &u).unwrap().consistent);
@@ -103,7 +108,7 @@ fn bench_points(c: &mut Criterion) {
                 BatchSize::SmallInput,
             )
         });
-        if layout == StateLayout::Full12 {
+        if name == "12" {
             let bb = tr.set().bounding_box();
             let k = sp.area_form().clone();
             let mut ev = TauEvaluator::new(&k).unwrap();

@@ -10,6 +10,9 @@
 //!   ([`Parallelotope::intersect_strip`], [`Box::intersect_strip`]), Lemma 6.1
 //!   ([`Parallelotope::bounding_box`]), Proposition 3.1 ([`Parallelotope::tighten`]).
 //! - The recursive filter (2.20)-(2.21): [`LinearSetFilter`].
+//! - Time to contact (SPEC 7): [`ttc`] — closed B-splines and the shape space, the contour
+//!   models, the guaranteed [`ContourTracker`], Theorem 6.1 ([`tau_bounds`]), the Kalman
+//!   baseline, synthetic frames and the edge search.
 //!
 //! Every type is generic over the nalgebra dimension `D`: `Dyn` for any n, `U2` for the
 //! allocation-free planar fast path ([`Box2`], [`Parallelogram`]).
@@ -42,6 +45,7 @@ pub use parallelotope::{Parallelogram, Parallelotope};
 pub use planar::sum_parallelograms;
 pub use sector::{wrap_angle, AnnularSector};
 pub use strip::Strip;
+pub use ttc::{tau_bounds, ContourTracker, ShapeSpace, TauBounds};
 pub use zonotope::Zonotope;
 
 pub use nalgebra;

@@ -48,8 +48,9 @@ pub struct TauBounds {
 #[derive(Debug, Clone, PartialEq)]
 pub struct TauEvaluator {
     p: usize,
-    k: DMatrix<f64>,
-    j: DMatrix<f64>,
+    /// K and J = K + K', row-major.
+    kf: Vec<f64>,
+    jf: Vec<f64>,
     relevant: Vec<usize>,
     q: Vec<f64>,
     qd: Vec<f64>,
@@ -100,8 +101,8 @@ impl TauEvaluator {
         let count = 1usize << relevant.len();
         Ok(TauEvaluator {
             p,
-            k: k.clone(),
-            j,
+            kf: k.transpose().as_slice().to_vec(),
+            jf: j.transpose().as_slice().to_vec(),
             at_lower: vec![true; relevant.len()],
             relevant,
             q: vec![0.0; p],
@@ -129,12 +130,12 @@ impl TauEvaluator {
         Ok(self.bounds(b.center().as_slice(), b.half_widths().as_slice()))
     }
 
-    fn form(&self, a: &[f64], b: &[f64], m: &DMatrix<f64>) -> f64 {
+    /// a' M b for a p x p matrix stored row-major in `m`.
+    fn form(p: usize, a: &[f64], b: &[f64], m: &[f64]) -> f64 {
         let mut s = 0.0;
-        for i in 0..self.p {
-            for l in 0..self.p {
-                s += a[i] * m[(i, l)] * b[l];
-            }
+        for (ai, row) in a.iter().zip(m.chunks_exact(p)) {
+            let r: f64 = row.iter().zip(b).map(|(x, y)| x * y).sum();
+            s += ai * r;
         }
         s
     }
@@ -142,17 +143,12 @@ impl TauEvaluator {
     /// Direct evaluation at the current vertex: J q, J q_dot, A and A_dot.
     fn refresh(&mut self) -> (f64, f64) {
         let p = self.p;
-        for i in 0..p {
-            let (mut su, mut sd) = (0.0, 0.0);
-            for l in 0..p {
-                su += self.j[(i, l)] * self.q[l];
-                sd += self.j[(i, l)] * self.qd[l];
-            }
-            self.uq[i] = su;
-            self.ud[i] = sd;
+        for (i, row) in self.jf.chunks_exact(p).enumerate() {
+            self.uq[i] = row.iter().zip(&self.q).map(|(x, y)| x * y).sum();
+            self.ud[i] = row.iter().zip(&self.qd).map(|(x, y)| x * y).sum();
         }
-        let a = self.form(&self.q, &self.q, &self.k);
-        let d = self.form(&self.q, &self.qd, &self.j);
+        let a = Self::form(p, &self.q, &self.q, &self.kf);
+        let d = self.q.iter().zip(&self.ud).map(|(x, y)| x * y).sum();
         (a, d)
     }
 
@@ -160,8 +156,8 @@ impl TauEvaluator {
     pub fn bounds(&mut self, c: &[f64], h: &[f64]) -> TauBounds {
         let p = self.p;
         // Nominal: tau at the centre.
-        let a_c = self.form(&c[..p], &c[..p], &self.k);
-        let d_c = self.form(&c[..p], &c[p..], &self.j);
+        let a_c = Self::form(p, &c[..p], &c[..p], &self.kf);
+        let d_c = Self::form(p, &c[..p], &c[p..], &self.jf);
         let nominal = 2.0 * a_c / d_c;
         let nominal = if nominal.is_nan() {
             f64::INFINITY
@@ -174,8 +170,8 @@ impl TauEvaluator {
         let (mut ma, mut md) = (0.0, 0.0);
         for i in 0..p {
             for l in 0..p {
-                ma += self.k[(i, l)].abs() * mag(i) * mag(l);
-                md += self.j[(i, l)].abs() * mag(i) * mag(p + l);
+                ma += self.kf[i * p + l].abs() * mag(i) * mag(l);
+                md += self.jf[i * p + l].abs() * mag(i) * mag(p + l);
             }
         }
         let r = self.relevant.len();
@@ -226,14 +222,16 @@ impl TauEvaluator {
             } else if i < p {
                 a += delta * self.uq[i];
                 d += delta * self.ud[i];
-                for l in 0..p {
-                    self.uq[l] += delta * self.j[(l, i)];
+                let col = &self.jf[i * p..(i + 1) * p]; // J symmetric: column i = row i
+                for (u, jv) in self.uq.iter_mut().zip(col) {
+                    *u += delta * jv;
                 }
             } else {
                 let i = i - p;
                 d += delta * self.uq[i];
-                for l in 0..p {
-                    self.ud[l] += delta * self.j[(l, i)];
+                let col = &self.jf[i * p..(i + 1) * p];
+                for (u, jv) in self.ud.iter_mut().zip(col) {
+                    *u += delta * jv;
                 }
             }
             self.values[step] = (a, d);
@@ -241,42 +239,44 @@ impl TauEvaluator {
         let vals = &self.values[..=n_flips];
 
         let (mut d_lo, mut d_hi, mut a_lo) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY);
+        let mut d_abs = f64::INFINITY;
         for &(a, d) in vals {
-            d_lo = d_lo.min(d - ed);
-            d_hi = d_hi.max(d + ed);
-            a_lo = a_lo.min(a - ea);
+            d_lo = d_lo.min(d);
+            d_hi = d_hi.max(d);
+            a_lo = a_lo.min(a);
+            d_abs = d_abs.min(d.abs());
         }
         let vertices = n_flips + 1;
-        let strict = d_lo > 0.0 || d_hi < 0.0;
-        if strict {
-            // Theorem 6.1: interval quotient (2A +- 2ea) / (D +- ed) at each vertex.
-            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        if d_lo - ed > 0.0 || d_hi + ed < 0.0 {
+            // Theorem 6.1. At a vertex with computed (a, d) and exact (A, D), |A - a| <= ea,
+            // |D - d| <= ed: |2A/D - 2a/d| <= (2 ea + |2a/d| ed) / (|d| - ed) <= slack.
+            let (mut lo, mut hi, mut t_abs) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
             for &(a, d) in vals {
-                let (n1, n2) = (2.0 * (a - ea), 2.0 * (a + ea));
-                let (d1, d2) = (d - ed, d + ed);
-                let qs = [n1 / d1, n1 / d2, n2 / d1, n2 / d2];
-                for qv in qs {
-                    lo = lo.min(qv);
-                    hi = hi.max(qv);
-                }
+                let t = 2.0 * a / d;
+                lo = lo.min(t);
+                hi = hi.max(t);
+                t_abs = t_abs.max(t.abs());
             }
+            let slack = (2.0 * ea + t_abs * ed) / (d_abs - ed);
             return TauBounds {
-                min: down(lo),
+                min: down(down(lo) - slack),
                 nominal,
-                max: up(hi),
+                max: up(up(hi) + slack),
                 rate_can_vanish: false,
                 vertices,
             };
         }
-        if a_lo > 0.0 {
-            // 1 / tau = D / (2 A), A > 0 on B: its maximum is at a vertex.
-            let mut r_max = f64::NEG_INFINITY;
+        if a_lo - ea > 0.0 {
+            // 1 / tau = D / (2 A), A > 0 on B: its maximum is at a vertex;
+            // |D/2A - d/2a| <= (ed + |d/2a| 2 ea) / (2 (a - ea)).
+            let (mut r_max, mut r_abs) = (f64::NEG_INFINITY, 0.0f64);
             for &(a, d) in vals {
-                let (a1, a2) = (2.0 * (a - ea), 2.0 * (a + ea));
-                let n2 = d + ed;
-                r_max = r_max.max((n2 / a1).max(n2 / a2));
+                let r = d / (2.0 * a);
+                r_max = r_max.max(r);
+                r_abs = r_abs.max(r.abs());
             }
-            let r_max = up(r_max);
+            let slack = (ed + 2.0 * r_abs * ea) / (2.0 * (a_lo - ea));
+            let r_max = up(up(r_max) + slack);
             let min = if r_max > 0.0 {
                 down(1.0 / r_max)
             } else {
