@@ -55,10 +55,8 @@ impl StateLayout {
     pub fn expand(self, xi: &[f64]) -> ([f64; 6], [f64; 6]) {
         let (p, o) = (self.shape_dim(), self.offset());
         let (mut q, mut qd) = ([0.0; 6], [0.0; 6]);
-        for i in 0..p {
-            q[o + i] = xi[i];
-            qd[o + i] = xi[p + i];
-        }
+        q[o..].copy_from_slice(&xi[..p]);
+        qd[o..].copy_from_slice(&xi[p..2 * p]);
         (q, qd)
     }
 }

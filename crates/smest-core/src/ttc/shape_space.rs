@@ -202,7 +202,7 @@ impl ShapeSpace {
     /// derivative for the rate Q_dot. `None` when det L <= 0 (a degenerate or flipped shape).
     pub fn scale_and_rate(q: &[f64], q_dot: &[f64]) -> Option<(f64, f64)> {
         let det = q[2] * q[3] - q[4] * q[5];
-        if !(det > 0.0) {
+        if det.is_nan() || det <= 0.0 {
             return None;
         }
         let s = det.sqrt();
