@@ -7,6 +7,7 @@ state whenever the noise respects its bounds. The sets and kernels live in a Rus
 Sets: :class:`Box`, :class:`Parallelotope`, :class:`Zonotope`, :class:`Strip`.
 Estimation: :class:`LinearSetFilter` (SPEC 2: prediction (2.20), correction (2.21)).
 Kernels: methods of the sets, plus :func:`sum_parallelograms` (Theorem 3.1).
+Time to contact (SPEC 7): the subpackage :mod:`smest.ttc`.
 Errors: :class:`SmestError` and its subclasses (see :mod:`smest._errors`).
 """
 
