@@ -74,7 +74,7 @@ fn frame_points(sc: &ApproachScene, sp: &ShapeSpace, k: usize, u: &[f64]) -> (Ve
     u.iter()
         .enumerate()
         .map(|(j, t)| {
-            let (a, b) = sp.spline().point(&cx, &cy, *t);
+            let (a, b) = sp.spline().point(&cx, &cy, *t).unwrap();
             let e = 0.45 * ((j * 7 + k * 3) as f64).sin();
             (a + e, b - e)
         })

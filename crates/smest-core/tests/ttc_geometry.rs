@@ -25,11 +25,16 @@ fn template(rng: &mut StdRng, m: usize) -> (Vec<f64>, Vec<f64>) {
         .unzip()
 }
 
+/// The first six entries as a shape vector.
+fn a6(v: &[f64]) -> [f64; 6] {
+    v[..6].try_into().unwrap()
+}
+
 /// Shoelace area of the curve sampled at k points per span.
 fn polygon_area(sp: &ClosedBSpline, x: &[f64], y: &[f64], k: usize) -> f64 {
     let n = sp.count() * k;
     let pts: Vec<(f64, f64)> = (0..n)
-        .map(|i| sp.point(x, y, i as f64 / k as f64))
+        .map(|i| sp.point(x, y, i as f64 / k as f64).unwrap())
         .collect();
     (0..n)
         .map(|i| {
@@ -111,7 +116,7 @@ proptest! {
         let space = ShapeSpace::new(&x, &y, h).unwrap();
         let q: Vec<f64> = (0..6).map(|i| if i < 2 { rng.random_range(-10.0..10.0) }
             else if i < 4 { rng.random_range(0.5..2.0) } else { rng.random_range(-0.3..0.3) }).collect();
-        let (cx, cy) = space.control_points(&q);
+        let (cx, cy) = space.control_points(&a6(&q));
         let back = space.shape_of(&cx, &cy).unwrap();
         for i in 0..6 {
             prop_assert!((back[i] - q[i]).abs() < 1e-9 * (1.0 + q[i].abs()), "{:?} vs {:?}", back, q);
@@ -121,15 +126,15 @@ proptest! {
         for i in 0..m {
             prop_assert!((tx[i] - x[i]).abs() < 1e-12 * 100.0 && (ty[i] - y[i]).abs() < 1e-12 * 100.0);
         }
-        let area = space.area(&q);
+        let area = space.area(&a6(&q));
         let poly = polygon_area(space.spline(), &cx, &cy, 2000);
         prop_assert!((area - poly).abs() <= 1e-5 * poly.abs().max(1.0));
         let qd: Vec<f64> = (0..6).map(|_| rng.random_range(-0.1..0.1)).collect();
         let e = 1e-5;
         let plus: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a + e * b).collect();
         let minus: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a - e * b).collect();
-        let fd = (space.area(&plus) - space.area(&minus)) / (2.0 * e);
-        let rate = space.area_rate(&q, &qd);
+        let fd = (space.area(&a6(&plus)) - space.area(&a6(&minus))) / (2.0 * e);
+        let rate = space.area_rate(&a6(&q), &a6(&qd));
         prop_assert!((fd - rate).abs() <= 1e-6 * (1.0 + area.abs()));
     }
 
@@ -150,9 +155,9 @@ proptest! {
         let hw = DVector::from_fn(12, |i, _| rng.random_range(0.0..1.0) * scale * if i >= 6 { rate * 3.0 } else { 1.0 });
         let b = SBox::from_center(c.clone(), hw.clone()).unwrap();
         let tb = tau_bounds(&b, &k).unwrap();
-        let tau = |xi: &[f64]| 2.0 * space.area(&xi[..6]) / space.area_rate(&xi[..6], &xi[6..]);
+        let tau = |xi: &[f64]| 2.0 * space.area(&a6(&xi[..6])) / space.area_rate(&a6(&xi[..6]), &a6(&xi[6..]));
         let verts = b.vertices().unwrap();
-        let rates: Vec<f64> = verts.iter().map(|v| space.area_rate(&v.as_slice()[..6], &v.as_slice()[6..])).collect();
+        let rates: Vec<f64> = verts.iter().map(|v| space.area_rate(&a6(&v.as_slice()[..6]), &a6(&v.as_slice()[6..]))).collect();
         let vanish = rates.iter().any(|r| *r <= 0.0);
         prop_assert_eq!(tb.rate_can_vanish, vanish);
         if !vanish {
@@ -167,7 +172,7 @@ proptest! {
         }
         for _ in 0..300 {
             let xi: Vec<f64> = (0..12).map(|i| c[i] + hw[i] * rng.random_range(-1.0..=1.0)).collect();
-            let r = space.area_rate(&xi[..6], &xi[6..]);
+            let r = space.area_rate(&a6(&xi[..6]), &a6(&xi[6..]));
             if r > 0.0 {
                 let t = tau(&xi);
                 prop_assert!(tb.min <= t && t <= tb.max, "tau {} outside {:?}", t, tb);
@@ -218,6 +223,18 @@ fn tau_hostile_inputs() {
     assert!(TauEvaluator::new(&bad_diag).is_err());
     assert!(TauEvaluator::new(&DMatrix::zeros(2, 3)).is_err());
     assert!(TauEvaluator::new(&DMatrix::from_element(2, 2, f64::NAN)).is_err());
+    let mut ev = TauEvaluator::new(&k).unwrap();
+    assert!(ev.bounds(&[0.0; 3], &[0.0; 4]).is_err());
+    assert!(ev.bounds(&[f64::NAN; 4], &[0.0; 4]).is_err());
+    assert!(ev.bounds(&[0.0; 4], &[-1.0; 4]).is_err());
+    assert!(ev.bounds(&[1.0; 4], &[0.0; 4]).is_ok());
+    let sp = ClosedBSpline::new(3, 4).unwrap();
+    assert!(sp.point(&[0.0; 3], &[0.0; 4], 0.5).is_err());
+    assert!(sp.point(&[0.0; 4], &[0.0; 4], f64::NAN).is_err());
+    assert!(
+        sp.tangent(&[0.0; 4], &[0.0; 4], 1e300).is_ok(),
+        "huge parameters wrap"
+    );
     let b3 = SBox::point(DVector::from_element(3, 1.0)).unwrap();
     assert!(tau_bounds(&b3, &k).is_err());
     let big = SBox::from_center(

@@ -69,7 +69,7 @@ fn points(
     let (cx, cy) = sp.control_points(q);
     u.iter()
         .map(|t| {
-            let (a, b) = sp.spline().point(&cx, &cy, *t);
+            let (a, b) = sp.spline().point(&cx, &cy, *t).unwrap();
             // The measurement is computed here in floating point (about 1e-13 px of rounding at
             // image coordinates ~300 px): the extreme noise stays that far inside its bound.
             let eps = eps * (1.0 - 1e-12) - 1e-12;
@@ -117,7 +117,7 @@ fn exact_model_run(
             let next = &a * x + &g * nalgebra::DVector::from_vec(w);
             xi = next.iter().cloned().collect();
         }
-        let (q, qd) = layout.expand(&xi);
+        let (q, qd) = layout.expand(&xi).unwrap();
         let (xs, ys) = points(&sp, &q, &u, eps_v, &mut rng);
         let est = tr.step_points(&xs, &ys, &u).unwrap();
         prop_assert!(
@@ -328,7 +328,11 @@ fn scene(target: (f64, f64), noise: f64) -> ApproachScene {
 fn distance_to_curve(sp: &ShapeSpace, cx: &[f64], cy: &[f64], p: (f64, f64)) -> f64 {
     let n = 4000;
     let pts: Vec<(f64, f64)> = (0..n)
-        .map(|i| sp.spline().point(cx, cy, i as f64 * M as f64 / n as f64))
+        .map(|i| {
+            sp.spline()
+                .point(cx, cy, i as f64 * M as f64 / n as f64)
+                .unwrap()
+        })
         .collect();
     let mut best = f64::INFINITY;
     for i in 0..n {

@@ -200,10 +200,12 @@ impl PyShapeSpace {
         let q = shape_q(py, Q)?;
         let u = vector(u, "u", None)?;
         let (x, y) = self.inner.control_points(&q);
-        let (px, py_): (Vec<f64>, Vec<f64>) = u
-            .iter()
-            .map(|t| self.inner.spline().point(&x, &y, *t))
-            .unzip();
+        let pts = guarded(py, || {
+            u.iter()
+                .map(|t| self.inner.spline().point(&x, &y, *t))
+                .collect::<smest_core::Result<Vec<_>>>()
+        })?;
+        let (px, py_): (Vec<f64>, Vec<f64>) = pts.into_iter().unzip();
         Ok(xy_out(py, &px, &py_))
     }
     /// Edge search along the normals of the contour of Q (see `smest.ttc.measure_edges`).

@@ -118,8 +118,8 @@ impl ClosedBSpline {
         }
     }
 
-    /// The h+1 nonzero basis values at u: returns (i0, w) with B_{(i0 + k) mod m}(u) = w[k].
-    /// `u` must be finite (callers validate).
+    /// The h+1 nonzero basis values at u: returns (i0, w) with B_{(i0 + k) mod m}(u) = w[k]
+    /// (all zero for a non-finite u).
     pub fn basis(&self, u: f64) -> (usize, [f64; MAX_DEGREE + 1]) {
         self.basis_with(u, cardinal)
     }
@@ -142,24 +142,29 @@ impl ClosedBSpline {
         ((j + m * (h + 1) - h) % m, w)
     }
 
-    /// The full basis row (B_0(u), ..., B_{m-1}(u)) added into `out` with factor `scale`.
-    pub fn add_basis_row(&self, u: f64, scale: f64, out: &mut [f64]) {
+    /// The curve point sum_i (x_i, y_i) B_i(u). Errors: x or y without m entries, u not finite.
+    pub fn point(&self, x: &[f64], y: &[f64], u: f64) -> Result<(f64, f64)> {
+        self.check(x, y, u)?;
         let (i0, w) = self.basis(u);
-        for (k, wk) in w.iter().enumerate().take(self.degree + 1) {
-            out[(i0 + k) % self.count] += scale * wk;
-        }
+        Ok(self.combine(x, y, i0, &w))
     }
 
-    /// The curve point sum_i (x_i, y_i) B_i(u).
-    pub fn point(&self, x: &[f64], y: &[f64], u: f64) -> (f64, f64) {
-        let (i0, w) = self.basis(u);
-        self.combine(x, y, i0, &w)
-    }
-
-    /// The tangent dS/du at u.
-    pub fn tangent(&self, x: &[f64], y: &[f64], u: f64) -> (f64, f64) {
+    /// The tangent dS/du at u (errors as [`Self::point`]).
+    pub fn tangent(&self, x: &[f64], y: &[f64], u: f64) -> Result<(f64, f64)> {
+        self.check(x, y, u)?;
         let (i0, w) = self.basis_derivative(u);
-        self.combine(x, y, i0, &w)
+        Ok(self.combine(x, y, i0, &w))
+    }
+
+    fn check(&self, x: &[f64], y: &[f64], u: f64) -> Result<()> {
+        if x.len() != self.count || y.len() != self.count {
+            return Err(Error::Dimension {
+                what: "control points",
+                expected: format!("{} x and y values", self.count),
+                got: format!("{} x, {} y", x.len(), y.len()),
+            });
+        }
+        crate::check::finite_scalar(u, "curve parameter")
     }
 
     fn combine(&self, x: &[f64], y: &[f64], i0: usize, w: &[f64]) -> (f64, f64) {

@@ -200,7 +200,7 @@ impl ApproachScene {
         let total = per_span * m;
         let poly: Vec<(f64, f64)> = (0..total)
             .map(|k| spline.point(&px, &py, k as f64 / per_span as f64))
-            .collect();
+            .collect::<Result<_>>()?;
         let (w, h) = (self.width, self.height);
         let mut coverage = vec![0.0f64; w * h];
         const SUB: usize = 4;
@@ -485,7 +485,7 @@ impl KalmanTracker {
     ) -> Result<(TtcEstimate, Vec<EdgeMeasurement>)> {
         self.begin_frame()?;
         let layout = self.config().layout;
-        let (q, _) = layout.expand(self.mean().as_slice());
+        let (q, _) = layout.expand(self.mean().as_slice())?;
         let set = StateSet::Box(self.confidence_box()?);
         let mut windows = Vec::with_capacity(params.len());
         for u in params {

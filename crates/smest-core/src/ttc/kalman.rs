@@ -221,7 +221,7 @@ impl KalmanTracker {
         let half: Vec<f64> = (0..n)
             .map(|i| (self.chi2_state * self.cov[(i, i)].max(0.0)).sqrt())
             .collect();
-        let tau = self.evaluator.bounds(self.mean.as_slice(), &half);
+        let tau = self.evaluator.bounds_unchecked(self.mean.as_slice(), &half);
         let det = self.cov.clone().cholesky().map_or(0.0, |ch| {
             ch.l().diagonal().iter().map(|v| v * v).product::<f64>()
         });

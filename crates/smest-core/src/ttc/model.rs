@@ -51,13 +51,15 @@ impl StateLayout {
     pub fn offset(self) -> usize {
         6 - self.shape_dim()
     }
-    /// The full Q and Q_dot (6 each) of a state vector of this layout.
-    pub fn expand(self, xi: &[f64]) -> ([f64; 6], [f64; 6]) {
+    /// The full Q and Q_dot (6 each) of a state vector of this layout (length 2p; the
+    /// translation of the 8-state layout is 0).
+    pub fn expand(self, xi: &[f64]) -> Result<([f64; 6], [f64; 6])> {
         let (p, o) = (self.shape_dim(), self.offset());
+        crate::check::length(xi.len(), 2 * p, "state vector")?;
         let (mut q, mut qd) = ([0.0; 6], [0.0; 6]);
         q[o..].copy_from_slice(&xi[..p]);
         qd[o..].copy_from_slice(&xi[p..2 * p]);
-        (q, qd)
+        Ok((q, qd))
     }
 }
 

@@ -148,7 +148,7 @@ impl ShapeSpace {
     }
 
     /// Control points (X, Y) (absolute coordinates) of the shape Q.
-    pub fn control_points(&self, q: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    pub fn control_points(&self, q: &[f64; SHAPE_DIM]) -> (Vec<f64>, Vec<f64>) {
         let (cx, cy) = self.reference;
         let x = self
             .x_bar
@@ -188,19 +188,19 @@ impl ShapeSpace {
     }
 
     /// A(Q) = Q' K Q (6.20).
-    pub fn area(&self, q: &[f64]) -> f64 {
+    pub fn area(&self, q: &[f64; SHAPE_DIM]) -> f64 {
         quad(&self.k, q, q)
     }
 
     /// dA/dt = Q' (K + K') Q_dot (6.21).
-    pub fn area_rate(&self, q: &[f64], q_dot: &[f64]) -> f64 {
+    pub fn area_rate(&self, q: &[f64; SHAPE_DIM], q_dot: &[f64; SHAPE_DIM]) -> f64 {
         quad(&self.k, q, q_dot) + quad(&self.k, q_dot, q)
     }
 
     /// The image scale of Q relative to the template: sqrt(det L) with
     /// L = [[Q3, Q6], [Q5, Q4]] (the area ratio A(Q) / A(Q0) is det L); and its time
     /// derivative for the rate Q_dot. `None` when det L <= 0 (a degenerate or flipped shape).
-    pub fn scale_and_rate(q: &[f64], q_dot: &[f64]) -> Option<(f64, f64)> {
+    pub fn scale_and_rate(q: &[f64; SHAPE_DIM], q_dot: &[f64; SHAPE_DIM]) -> Option<(f64, f64)> {
         let det = q[2] * q[3] - q[4] * q[5];
         if det.is_nan() || det <= 0.0 {
             return None;
@@ -229,11 +229,15 @@ impl ShapeSpace {
 
     /// The curve point and its unit normal at u for shape Q: ((x, y), (nx, ny)) with n the
     /// tangent rotated by -90 degrees (outward for a counter-clockwise contour with y up).
-    /// `None` where the tangent vanishes.
-    pub fn point_and_normal(&self, q: &[f64], u: f64) -> Option<((f64, f64), (f64, f64))> {
+    /// `None` where the tangent vanishes or u is not finite.
+    pub fn point_and_normal(
+        &self,
+        q: &[f64; SHAPE_DIM],
+        u: f64,
+    ) -> Option<((f64, f64), (f64, f64))> {
         let (x, y) = self.control_points(q);
-        let p = self.spline.point(&x, &y, u);
-        let (tx, ty) = self.spline.tangent(&x, &y, u);
+        let p = self.spline.point(&x, &y, u).ok()?;
+        let (tx, ty) = self.spline.tangent(&x, &y, u).ok()?;
         let len = tx.hypot(ty);
         if !(len > 0.0 && len.is_finite()) {
             return None;

@@ -127,7 +127,7 @@ impl TauEvaluator {
                 got: format!("dimension {}", b.dim()),
             });
         }
-        Ok(self.bounds(b.center().as_slice(), b.half_widths().as_slice()))
+        Ok(self.bounds_unchecked(b.center().as_slice(), b.half_widths().as_slice()))
     }
 
     /// a' M b for a p x p matrix stored row-major in `m`.
@@ -152,8 +152,24 @@ impl TauEvaluator {
         (a, d)
     }
 
-    /// Theorem 6.1 on B(c, h); `c` and `h` have length 2p (finite, h >= 0: the caller's box).
-    pub fn bounds(&mut self, c: &[f64], h: &[f64]) -> TauBounds {
+    /// Theorem 6.1 on the box B(c, h) given by its centre and half-widths (length 2p, finite,
+    /// h >= 0).
+    pub fn bounds(&mut self, c: &[f64], h: &[f64]) -> Result<TauBounds> {
+        crate::check::length(c.len(), 2 * self.p, "box centre")?;
+        crate::check::length(h.len(), 2 * self.p, "box half-widths")?;
+        if c.iter().chain(h).any(|v| !v.is_finite()) {
+            return Err(Error::NonFinite { what: "box" });
+        }
+        if h.iter().any(|v| *v < 0.0) {
+            return Err(Error::Negative {
+                what: "box half-widths",
+            });
+        }
+        Ok(self.bounds_unchecked(c, h))
+    }
+
+    /// [`Self::bounds`] on a validated box (a `Box`'s own centre and half-widths).
+    pub(crate) fn bounds_unchecked(&mut self, c: &[f64], h: &[f64]) -> TauBounds {
         let p = self.p;
         // Nominal: tau at the centre.
         let a_c = Self::form(p, &c[..p], &c[..p], &self.kf);

@@ -137,14 +137,11 @@ impl ContourTracker {
     /// Full Q and Q_dot of the current centre.
     pub fn center_shape(&self) -> ([f64; SHAPE_DIM], [f64; SHAPE_DIM]) {
         let c = self.set.center();
-        let (mut q, mut qd) = self.cfg.layout.expand(c.as_slice());
-        if self.cfg.layout == StateLayout::Reduced8 {
-            q[0] = 0.0;
-            q[1] = 0.0;
-            qd[0] = 0.0;
-            qd[1] = 0.0;
-        }
-        (q, qd)
+        // The set's dimension is the layout's, so the expansion cannot fail.
+        self.cfg
+            .layout
+            .expand(c.as_slice())
+            .unwrap_or(([0.0; SHAPE_DIM], [0.0; SHAPE_DIM]))
     }
 
     /// The transition (A, G) of the next prediction, linearized about the current centre.
@@ -266,7 +263,7 @@ impl ContourTracker {
         let bb = self.set.bounding_box();
         let tau = self
             .evaluator
-            .bounds(bb.center().as_slice(), bb.half_widths().as_slice());
+            .bounds_unchecked(bb.center().as_slice(), bb.half_widths().as_slice());
         TtcEstimate {
             frame: self.frame,
             tau: Some(tau),
@@ -284,7 +281,7 @@ pub(crate) fn transition_about(
     let (s, s_dot) = match cfg.model {
         MotionModel::RandomWalk => (1.0, 0.0),
         MotionModel::UniformApproach { .. } => {
-            let (q, qd) = cfg.layout.expand(center);
+            let (q, qd) = cfg.layout.expand(center)?;
             ShapeSpace::scale_and_rate(&q, &qd).ok_or_else(|| {
                 Error::Invalid(
                     "the centre estimate has a non-positive area ratio (degenerate shape): \
