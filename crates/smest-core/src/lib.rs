@@ -10,6 +10,8 @@
 //!   ([`Parallelotope::intersect_strip`], [`Box::intersect_strip`]), Lemma 6.1
 //!   ([`Parallelotope::bounding_box`]), Proposition 3.1 ([`Parallelotope::tighten`]).
 //! - The recursive filter (2.20)-(2.21): [`LinearSetFilter`].
+//! - Map fusion by LP (SPEC 6.2, [`fuse_maps`]) and the team filter (SPEC 6.1, [`TeamSlam`]):
+//!   module [`fusion`].
 //!
 //! Every type is generic over the nalgebra dimension `D`: `Dyn` for any n, `U2` for the
 //! allocation-free planar fast path ([`Box2`], [`Parallelogram`]).
@@ -38,6 +40,9 @@ mod zonotope;
 pub use boxset::{Box, Box2, MAX_VERTEX_DIM};
 pub use error::{Error, Result};
 pub use filter::{LinearModel, LinearSetFilter, SetShape, StateSet};
+pub use fusion::{
+    contains_up_to_translation, fuse_maps, BoxMap, Fusion, RangeBearing, Target, TeamSlam,
+};
 pub use parallelotope::{Parallelogram, Parallelotope};
 pub use planar::sum_parallelograms;
 pub use sector::{wrap_angle, AnnularSector};

@@ -1,1 +1,22 @@
 //! Set-valued map fusion by LP (SPEC 6.2) and the team filter (SPEC 6.1).
+//!
+//! - [`BoxMap`]: N features (robots first, then landmarks), each a box; infinite bounds mean
+//!   "not seen".
+//! - [`fuse_maps`]: the two LPs (5.5)-(5.7) with clarabel; [`find_inconsistency`] names the
+//!   contradictory feature pair; [`fusion_statistics`] the total uncertainty and reductions.
+//! - [`contains_up_to_translation`] / [`translation_to`]: the soundness criterion of a map.
+//! - [`TeamSlam`]: the team filter (steps 1-4) with boxes; [`self_centred_map`] builds the
+//!   single-robot maps the team is initialized from.
+
+mod containment;
+mod lp_fusion;
+mod map;
+mod team;
+
+pub use containment::{contains_up_to_translation, translation_to};
+pub use lp_fusion::{
+    find_inconsistency, fuse_maps, fusion_statistics, reduction_pct, Fusion, FusionStats,
+    Inconsistency,
+};
+pub use map::BoxMap;
+pub use team::{self_centred_map, Outlier, OutlierStage, RangeBearing, Target, TeamSlam};
