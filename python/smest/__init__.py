@@ -7,6 +7,7 @@ state whenever the noise respects its bounds. The sets and kernels live in a Rus
 Sets: :class:`Box`, :class:`Parallelotope`, :class:`Zonotope`, :class:`Strip`.
 Estimation: :class:`LinearSetFilter` (SPEC 2: prediction (2.20), correction (2.21)).
 Kernels: methods of the sets, plus :func:`sum_parallelograms` (Theorem 3.1).
+Map fusion and cooperative mapping (SPEC 6): :func:`fuse_maps`, :class:`TeamSlam`.
 Errors: :class:`SmestError` and its subclasses (see :mod:`smest._errors`).
 """
 
@@ -31,6 +32,13 @@ from ._errors import (
     SmestError,
     SolverError,
 )
+from .fusion import (
+    FusionResult,
+    MapInconsistencyError,
+    TeamSlam,
+    contains_up_to_translation,
+    fuse_maps,
+)
 
 __all__ = [
     "Box",
@@ -42,6 +50,11 @@ __all__ = [
     # -- localization (issue 3) --
     # -- slam (issue 4) --
     # -- fusion (issue 5) --
+    "fuse_maps",
+    "FusionResult",
+    "MapInconsistencyError",
+    "TeamSlam",
+    "contains_up_to_translation",
     # -- end of feature names --
     "SmestError",
     "InvalidInputError",

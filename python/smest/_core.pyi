@@ -19,6 +19,11 @@ __all__ = [
     # -- localization (issue 3) --
     # -- slam (issue 4) --
     # -- fusion (issue 5) --
+    "FusionResult",
+    "TeamSlam",
+    "contains_up_to_translation",
+    "fuse_map_bounds",
+    "self_centred_map",
     # -- ttc (issue 6) --
     # -- end of feature names --
 ]
@@ -227,6 +232,115 @@ def _restore_filter(
 # -- slam (issue 4) --
 
 # -- fusion (issue 5) --
+
+@final
+class FusionResult:
+    @property
+    def bounds(self) -> _FloatArray: ...
+    @property
+    def lower(self) -> _FloatArray: ...
+    @property
+    def upper(self) -> _FloatArray: ...
+    @property
+    def known(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def areas(self) -> _FloatArray: ...
+    @property
+    def n_features(self) -> int: ...
+    @property
+    def anchors(self) -> tuple[int | None, int | None]: ...
+    @property
+    def input_uncertainty(self) -> _FloatArray: ...
+    @property
+    def fused_uncertainty(self) -> float: ...
+    @property
+    def average_input_uncertainty(self) -> float: ...
+    @property
+    def best_input_uncertainty(self) -> float: ...
+    @property
+    def reduction_vs_average_pct(self) -> float: ...
+    @property
+    def reduction_vs_best_pct(self) -> float: ...
+    def feature(self, j: int) -> Box | None: ...
+    def contains(self, truth: _ArrayLike) -> bool: ...
+    def translation_to(self, truth: _ArrayLike) -> _FloatArray | None: ...
+
+@final
+class TeamSlam:
+    def __new__(
+        cls,
+        n_robots: int,
+        n_landmarks: int,
+        robots: _ArrayLike | None = None,
+        landmarks: _ArrayLike | None = None,
+        robust: bool | None = None,
+    ) -> TeamSlam: ...
+    @property
+    def n_robots(self) -> int: ...
+    @property
+    def n_landmarks(self) -> int: ...
+    @property
+    def robust(self) -> bool: ...
+    @robust.setter
+    def robust(self, value: bool) -> None: ...
+    @property
+    def updates(self) -> int: ...
+    @property
+    def robots(self) -> _FloatArray: ...
+    @property
+    def landmarks(self) -> _FloatArray: ...
+    @property
+    def outliers(self) -> list[tuple[int, int, int, int, str]]: ...
+    @property
+    def robot_uncertainty(self) -> float: ...
+    @property
+    def landmark_uncertainty(self) -> float: ...
+    def robot(self, i: int) -> Box | None: ...
+    def landmark(self, h: int) -> Box | None: ...
+    def map_bounds(self) -> _FloatArray: ...
+    def predict(self, robot: int, u: _ArrayLike, eps_u: _ArrayLike) -> None: ...
+    def update(
+        self,
+        robot: int,
+        targets: _ArrayLike,
+        ranges: _ArrayLike,
+        bearings: _ArrayLike,
+        eps_range: _ArrayLike,
+        eps_bearing: _ArrayLike,
+    ) -> int: ...
+    def step(
+        self,
+        u: _ArrayLike,
+        eps_u: _ArrayLike,
+        observers: _ArrayLike,
+        targets: _ArrayLike,
+        ranges: _ArrayLike,
+        bearings: _ArrayLike,
+        eps_range: _ArrayLike,
+        eps_bearing: _ArrayLike,
+    ) -> int: ...
+    def initialize(
+        self,
+        observers: _ArrayLike,
+        targets: _ArrayLike,
+        ranges: _ArrayLike,
+        bearings: _ArrayLike,
+        eps_range: _ArrayLike,
+        eps_bearing: _ArrayLike,
+    ) -> FusionResult: ...
+
+def fuse_map_bounds(maps: _ArrayLike) -> FusionResult: ...
+def contains_up_to_translation(bounds: _ArrayLike, truth: _ArrayLike) -> bool: ...
+def self_centred_map(
+    n_robots: int,
+    n_landmarks: int,
+    observer: int,
+    targets: _ArrayLike,
+    ranges: _ArrayLike,
+    bearings: _ArrayLike,
+    eps_range: _ArrayLike,
+    eps_bearing: _ArrayLike,
+) -> _FloatArray: ...
 
 # -- ttc (issue 6) --
 

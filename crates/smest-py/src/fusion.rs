@@ -1,8 +1,779 @@
-//! Bindings of map fusion and the team filter (SPEC 6, issue 5).
+//! Bindings of map fusion (SPEC 6.2) and the team filter (SPEC 6.1), issue 5.
+//!
+//! Map arrays are `(N, 2, 2)` (feature, axis, lower/upper) and stacks of maps `(k, N, 2, 2)`.
+//! A NaN or infinite bound means "no information on that side"; a feature a map did not see has
+//! all four bounds NaN (or -inf/+inf). Features are numbered robots first, then landmarks.
 
+use numpy::ndarray::{Array2, Array3};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyType};
+use smest_core::fusion::{
+    fuse_or_inconsistency, translation_to, BoxMap, Fusion, OutlierStage, RangeBearing, Target,
+    TeamSlam,
+};
+use smest_core::nalgebra::Vector2;
+use smest_core::Box2;
+
+use crate::convert::{flag, matrix, number};
+use crate::errors::{detached, guarded, raise, shape_error};
+use crate::sets::PyBox;
+
+static ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+static INCONSISTENT: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+
+/// `obj` as a float64 array of `ndim` dimensions and its row-major values.
+fn array_nd(obj: &Bound<'_, PyAny>, what: &str, ndim: usize) -> PyResult<(Vec<usize>, Vec<f64>)> {
+    let py = obj.py();
+    if obj.is_none() {
+        return Err(shape_error(
+            py,
+            format!("{what}: expected an array, got None"),
+        ));
+    }
+    let asarray = ASARRAY.import(py, "numpy", "asarray")?;
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("dtype", "float64")?;
+    let a = asarray
+        .call((obj,), Some(&kwargs))
+        .map_err(|_| shape_error(py, format!("{what}: expected an array of numbers")))?
+        .cast_into::<PyArrayDyn<f64>>()
+        .map_err(|_| shape_error(py, format!("{what}: expected an array of numbers")))?;
+    if a.ndim() != ndim {
+        return Err(shape_error(
+            py,
+            format!("{what}: expected a {ndim}-D array, got {}-D", a.ndim()),
+        ));
+    }
+    let shape = a.shape().to_vec();
+    let v = a.readonly().as_array().iter().cloned().collect();
+    Ok((shape, v))
+}
+
+/// One map from `N x 2 x 2` row-major values (NaN bounds: no information).
+fn map_from_values(py: Python<'_>, v: &[f64], n: usize, what: &str) -> PyResult<BoxMap> {
+    let mut lo = Vec::with_capacity(n);
+    let mut hi = Vec::with_capacity(n);
+    for j in 0..n {
+        let b = &v[4 * j..4 * j + 4];
+        let fix = |x: f64, inf: f64| if x.is_nan() { inf } else { x };
+        lo.push([fix(b[0], f64::NEG_INFINITY), fix(b[2], f64::NEG_INFINITY)]);
+        hi.push([fix(b[1], f64::INFINITY), fix(b[3], f64::INFINITY)]);
+    }
+    guarded(py, || BoxMap::new(lo, hi)).map_err(|e| {
+        let msg = format!("{what}: {}", e.value(py));
+        PyErr::from_value(
+            e.value(py)
+                .get_type()
+                .call1((msg,))
+                .unwrap_or_else(|x| x.value(py).clone().into_any()),
+        )
+    })
+}
+
+fn check_map_shape(py: Python<'_>, shape: &[usize], what: &str) -> PyResult<()> {
+    let tail = &shape[shape.len() - 2..];
+    if tail != [2, 2] {
+        return Err(shape_error(
+            py,
+            format!(
+                "{what}: expected shape (..., N, 2, 2) (feature, axis, lower/upper), got {shape:?}"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// `(N, 2, 2)` bounds of a map (infinite where unbounded).
+fn bounds_out<'py>(py: Python<'py>, m: &BoxMap) -> Bound<'py, PyArray3<f64>> {
+    let a = Array3::from_shape_fn((m.len(), 2, 2), |(j, ax, s)| {
+        if s == 0 {
+            m.lower()[j][ax]
+        } else {
+            m.upper()[j][ax]
+        }
+    });
+    PyArray3::from_owned_array(py, a)
+}
+
+/// `(n, 2, 2)` bounds of a list of sets, NaN for unknown sets.
+fn sets_out<'py>(py: Python<'py>, sets: &[Option<Box2>]) -> Bound<'py, PyArray3<f64>> {
+    let a = Array3::from_shape_fn((sets.len(), 2, 2), |(j, ax, s)| match &sets[j] {
+        Some(b) if s == 0 => b.lower()[ax],
+        Some(b) => b.upper()[ax],
+        None => f64::NAN,
+    });
+    PyArray3::from_owned_array(py, a)
+}
+
+fn box_out(py: Python<'_>, b: Option<&Box2>) -> PyResult<Option<Py<PyBox>>> {
+    b.map(|b| {
+        let lo = b.lower();
+        let hi = b.upper();
+        let inner = smest_core::Box::new(
+            smest_core::nalgebra::DVector::from_vec(vec![lo.x, lo.y]),
+            smest_core::nalgebra::DVector::from_vec(vec![hi.x, hi.y]),
+        );
+        guarded(py, || inner).and_then(|inner| Py::new(py, PyBox { inner }))
+    })
+    .transpose()
+}
+
+fn truth_arg(py: Python<'_>, truth: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Vector2<f64>>> {
+    let t = matrix(truth, "truth", Some(n), Some(2))?;
+    let _ = py;
+    Ok((0..n).map(|j| Vector2::new(t[(j, 0)], t[(j, 1)])).collect())
+}
+
+/// fuse_map_bounds(maps): SPEC 6.2 fusion of a stack of box maps, shape (k, N, 2, 2)
+/// (map, feature, axis, lower/upper); NaN/inf bounds = no information. Returns a FusionResult.
+///
+/// Raises MapInconsistencyError (an EmptySetError with `.features`, `.axis`, `.gap`) when the
+/// maps contradict each other, SolverError if clarabel fails. The interpreter is released.
+#[pyfunction]
+pub fn fuse_map_bounds(py: Python<'_>, maps: &Bound<'_, PyAny>) -> PyResult<PyFusionResult> {
+    let (shape, v) = array_nd(maps, "maps", 4)?;
+    check_map_shape(py, &shape, "maps")?;
+    let (k, n) = (shape[0], shape[1]);
+    let maps = (0..k)
+        .map(|i| map_from_values(py, &v[4 * n * i..4 * n * (i + 1)], n, &format!("maps[{i}]")))
+        .collect::<PyResult<Vec<_>>>()?;
+    let r = detached(py, || fuse_or_inconsistency(&maps))?;
+    match r {
+        Ok(f) => Ok(PyFusionResult { inner: f }),
+        Err(inc) => {
+            let cls = INCONSISTENT.import(py, "smest.fusion", "MapInconsistencyError")?;
+            let obj = cls.call1((inc.to_string(), inc.features, inc.axis, inc.gap))?;
+            Err(PyErr::from_value(obj))
+        }
+    }
+}
+
+/// contains_up_to_translation(bounds, truth): whether the map (N, 2, 2) contains the
+/// configuration truth (N, 2) up to a translation (per axis, the intersection over features of
+/// [m_j - x_j, M_j - x_j] is non-empty, up to a few ulps).
+#[pyfunction]
+pub fn contains_up_to_translation(
+    py: Python<'_>,
+    bounds: &Bound<'_, PyAny>,
+    truth: &Bound<'_, PyAny>,
+) -> PyResult<bool> {
+    Ok(translation(py, bounds, truth)?.is_some())
+}
+
+fn translation(
+    py: Python<'_>,
+    bounds: &Bound<'_, PyAny>,
+    truth: &Bound<'_, PyAny>,
+) -> PyResult<Option<Vector2<f64>>> {
+    let (shape, v) = array_nd(bounds, "bounds", 3)?;
+    check_map_shape(py, &shape, "bounds")?;
+    let m = map_from_values(py, &v, shape[0], "bounds")?;
+    let x = truth_arg(py, truth, m.len())?;
+    guarded(py, || translation_to(&m, &x))
+}
+
+/// The result of a map fusion (SPEC 6.2): the fused map and its uncertainty statistics.
+///
+/// Attributes: `bounds` (N, 2, 2) (infinite for features the fusion cannot place), `lower` /
+/// `upper` (N, 2), `known` (N,) bool, `areas` (N,), `anchors` (the feature whose lower bound is
+/// 0, per axis), `input_uncertainty` (k,) (sum of feature-box areas of each input, inf if one is
+/// unbounded), `fused_uncertainty`, `average_input_uncertainty`, `best_input_uncertainty`,
+/// `reduction_vs_average_pct`, `reduction_vs_best_pct` (100 (ref - fused) / ref).
+#[pyclass(module = "smest._core", name = "FusionResult", frozen)]
+pub struct PyFusionResult {
+    inner: Fusion,
+}
+
+#[pymethods]
+impl PyFusionResult {
+    #[getter]
+    fn bounds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
+        bounds_out(py, &self.inner.map)
+    }
+    #[getter]
+    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let m = &self.inner.map;
+        PyArray2::from_owned_array(
+            py,
+            Array2::from_shape_fn((m.len(), 2), |(j, a)| m.lower()[j][a]),
+        )
+    }
+    #[getter]
+    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let m = &self.inner.map;
+        PyArray2::from_owned_array(
+            py,
+            Array2::from_shape_fn((m.len(), 2), |(j, a)| m.upper()[j][a]),
+        )
+    }
+    #[getter]
+    fn known<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        let m = &self.inner.map;
+        PyArray1::from_vec(py, (0..m.len()).map(|j| m.is_bounded(j)).collect())
+    }
+    #[getter]
+    fn areas<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let m = &self.inner.map;
+        PyArray1::from_vec(py, (0..m.len()).map(|j| m.area(j)).collect())
+    }
+    #[getter]
+    fn n_features(&self) -> usize {
+        self.inner.map.len()
+    }
+    #[getter]
+    fn anchors(&self) -> (Option<usize>, Option<usize>) {
+        (self.inner.anchors[0], self.inner.anchors[1])
+    }
+    #[getter]
+    fn input_uncertainty<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.stats.inputs)
+    }
+    #[getter]
+    fn fused_uncertainty(&self) -> f64 {
+        self.inner.stats.fused
+    }
+    #[getter]
+    fn average_input_uncertainty(&self) -> f64 {
+        self.inner.stats.average
+    }
+    #[getter]
+    fn best_input_uncertainty(&self) -> f64 {
+        self.inner.stats.best
+    }
+    #[getter]
+    fn reduction_vs_average_pct(&self) -> f64 {
+        self.inner.stats.reduction_vs_average_pct
+    }
+    #[getter]
+    fn reduction_vs_best_pct(&self) -> f64 {
+        self.inner.stats.reduction_vs_best_pct
+    }
+    /// feature(j): feature j's fused box (a 2-D Box), or None if the fusion cannot place it.
+    fn feature(&self, py: Python<'_>, j: usize) -> PyResult<Option<Py<PyBox>>> {
+        box_out(py, self.inner.map.feature(j).as_ref())
+    }
+    /// contains(truth): whether the fused map contains the configuration truth (N, 2) up to a
+    /// translation.
+    fn contains(&self, py: Python<'_>, truth: &Bound<'_, PyAny>) -> PyResult<bool> {
+        Ok(self.translation_to(py, truth)?.is_some())
+    }
+    /// translation_to(truth): a translation t (2,) with truth[j] + t in feature j's box for every
+    /// j, or None.
+    fn translation_to<'py>(
+        &self,
+        py: Python<'py>,
+        truth: &Bound<'_, PyAny>,
+    ) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        let x = truth_arg(py, truth, self.inner.map.len())?;
+        let t = guarded(py, || translation_to(&self.inner.map, &x))?;
+        Ok(t.map(|t| PyArray1::from_slice(py, t.as_slice())))
+    }
+    fn __repr__(&self) -> String {
+        let s = &self.inner.stats;
+        format!(
+            "FusionResult(n_features={}, maps={}, fused_uncertainty={:.6e}, \
+             reduction_vs_average_pct={:.3}, reduction_vs_best_pct={:.3})",
+            self.inner.map.len(),
+            s.inputs.len(),
+            s.fused,
+            s.reduction_vs_average_pct,
+            s.reduction_vs_best_pct
+        )
+    }
+}
+
+/// A per-measurement value: a scalar (broadcast) or an array of length `len`.
+fn per_measurement(obj: &Bound<'_, PyAny>, what: &str, len: usize) -> PyResult<Vec<f64>> {
+    let py = obj.py();
+    let (shape, v) = match array_nd(obj, what, 0) {
+        Ok(x) => x,
+        Err(_) => array_nd(obj, what, 1)?,
+    };
+    let v = if shape.is_empty() { vec![v[0]; len] } else { v };
+    if v.len() != len {
+        return Err(shape_error(
+            py,
+            format!(
+                "{what}: expected {len} values (one per measurement), got {}",
+                v.len()
+            ),
+        ));
+    }
+    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+        return Err(raise(
+            py,
+            "NonFiniteError",
+            format!("{what} contains a non-finite value ({x})"),
+        ));
+    }
+    Ok(v)
+}
+
+/// Integer indices (one per measurement) given as any integer-valued array.
+fn indices(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<usize>> {
+    let py = obj.py();
+    let (shape, v) = match array_nd(obj, what, 0) {
+        Ok(x) => x,
+        Err(_) => array_nd(obj, what, 1)?,
+    };
+    let _ = shape;
+    v.iter()
+        .map(|&x| {
+            if x.is_finite() && x >= 0.0 && x.fract() == 0.0 && x < 1e15 {
+                Ok(x as usize)
+            } else {
+                Err(raise(
+                    py,
+                    "InvalidInputError",
+                    format!("{what}: expected non-negative integer indices, got {x}"),
+                ))
+            }
+        })
+        .collect()
+}
+
+#[allow(clippy::too_many_arguments)]
+fn measurements(
+    team: &TeamSlam,
+    observers: Option<&Bound<'_, PyAny>>,
+    observer: Option<usize>,
+    targets: &Bound<'_, PyAny>,
+    ranges: &Bound<'_, PyAny>,
+    bearings: &Bound<'_, PyAny>,
+    eps_range: &Bound<'_, PyAny>,
+    eps_bearing: &Bound<'_, PyAny>,
+) -> PyResult<Vec<RangeBearing>> {
+    let py = targets.py();
+    let t = indices(targets, "targets")?;
+    let len = t.len();
+    let obs = match (observers, observer) {
+        (Some(o), _) => {
+            let o = indices(o, "observers")?;
+            if o.len() != len {
+                return Err(shape_error(
+                    py,
+                    format!("observers: expected {len} values, got {}", o.len()),
+                ));
+            }
+            o
+        }
+        (None, Some(j)) => vec![j; len],
+        (None, None) => unreachable!(),
+    };
+    let r = per_measurement(ranges, "ranges", len)?;
+    let b = per_measurement(bearings, "bearings", len)?;
+    let er = per_measurement(eps_range, "eps_range", len)?;
+    let eb = per_measurement(eps_bearing, "eps_bearing", len)?;
+    let (n, m) = (team.n_robots(), team.n_landmarks());
+    (0..len)
+        .map(|i| {
+            if t[i] >= n + m {
+                return Err(raise(
+                    py,
+                    "InvalidInputError",
+                    format!(
+                        "targets[{i}] = {} out of range: features are robots 0..{n} then \
+                         landmarks {n}..{}",
+                        t[i],
+                        n + m
+                    ),
+                ));
+            }
+            Ok(RangeBearing {
+                observer: obs[i],
+                target: Target::from_feature(t[i], n),
+                range: r[i],
+                bearing: b[i],
+                eps_range: er[i],
+                eps_bearing: eb[i],
+            })
+        })
+        .collect()
+}
+
+/// Per-robot 2-vectors: (n, 2), or (2,) / a scalar broadcast to every robot.
+fn per_robot(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<Vector2<f64>>> {
+    let py = obj.py();
+    let (shape, v) = array_nd(obj, what, 2)
+        .or_else(|_| array_nd(obj, what, 1))
+        .or_else(|_| array_nd(obj, what, 0))?;
+    let out: Vec<Vector2<f64>> = match shape.as_slice() {
+        [] => vec![Vector2::repeat(v[0]); n],
+        [2] => vec![Vector2::new(v[0], v[1]); n],
+        [r, 2] if *r == n => (0..n)
+            .map(|i| Vector2::new(v[2 * i], v[2 * i + 1]))
+            .collect(),
+        s => {
+            return Err(shape_error(
+                py,
+                format!("{what}: expected shape ({n}, 2), (2,) or a scalar, got {s:?}"),
+            ))
+        }
+    };
+    if out.iter().any(|p| !(p.x.is_finite() && p.y.is_finite())) {
+        return Err(raise(
+            py,
+            "NonFiniteError",
+            format!("{what} contains NaN or infinity"),
+        ));
+    }
+    Ok(out)
+}
+
+/// Initial sets (k, 2, 2), NaN (all four) = unknown.
+fn initial_sets(
+    obj: Option<&Bound<'_, PyAny>>,
+    what: &str,
+    k: usize,
+) -> PyResult<Option<Vec<Option<Box2>>>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(None);
+    };
+    let py = obj.py();
+    let (shape, v) = array_nd(obj, what, 3)?;
+    if shape != [k, 2, 2] {
+        return Err(shape_error(
+            py,
+            format!("{what}: expected shape ({k}, 2, 2), got {shape:?}"),
+        ));
+    }
+    (0..k)
+        .map(|j| {
+            let b = &v[4 * j..4 * j + 4];
+            if b.iter().all(|x| x.is_nan()) {
+                return Ok(None);
+            }
+            let lo = Vector2::new(b[0], b[2]);
+            let hi = Vector2::new(b[1], b[3]);
+            guarded(py, || Box2::new(lo, hi)).map(Some)
+        })
+        .collect::<PyResult<Vec<_>>>()
+        .map(Some)
+}
+
+fn stage_name(s: OutlierStage) -> &'static str {
+    match s {
+        OutlierStage::Measurement => "measurement",
+        OutlierStage::Observer => "observer",
+        OutlierStage::TargetRobot => "target_robot",
+        OutlierStage::Landmark => "landmark",
+    }
+}
+
+/// TeamSlam(n_robots, n_landmarks, robots=None, landmarks=None, robust=False)
+///
+/// The team filter of cooperative localization and mapping (SPEC 6.1) with boxes: n robots
+/// measuring range and absolute bearing (shared compass) to landmarks and to each other.
+/// Features are numbered robots first (0..n), then landmarks (n..n+m); measurement `targets`
+/// use that numbering. Sets are given/returned as (k, 2, 2) bounds (axis, lower/upper), NaN
+/// for unknown. Default initial sets: robot 0 is the point 0 (its start is the frame), every
+/// other robot and landmark unknown; or call `initialize(...)` (self-centred maps + fusion).
+///
+/// Guarantee: if the initial sets contain the truth and every bound holds, every set contains
+/// the truth after every call. Robust mode flags and skips a measurement that empties a set
+/// (`outliers`); strict mode raises EmptySetError (`measurement` = index in the batch, `step` =
+/// update index) and leaves the filter unchanged.
+#[pyclass(module = "smest._core", name = "TeamSlam")]
+pub struct PyTeamSlam {
+    inner: TeamSlam,
+}
+
+#[pymethods]
+impl PyTeamSlam {
+    #[new]
+    #[pyo3(signature = (n_robots, n_landmarks, robots=None, landmarks=None, robust=None))]
+    fn new(
+        py: Python<'_>,
+        n_robots: usize,
+        n_landmarks: usize,
+        robots: Option<&Bound<'_, PyAny>>,
+        landmarks: Option<&Bound<'_, PyAny>>,
+        robust: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let robust = flag(robust, "robust", false)?;
+        let mut inner = guarded(py, || TeamSlam::new(n_robots, n_landmarks, robust))?;
+        if let Some(r) = initial_sets(robots, "robots", n_robots)? {
+            for (i, b) in r.into_iter().enumerate() {
+                guarded(py, || inner.set_robot(i, b))?;
+            }
+        }
+        if let Some(l) = initial_sets(landmarks, "landmarks", n_landmarks)? {
+            for (h, b) in l.into_iter().enumerate() {
+                guarded(py, || inner.set_landmark(h, b))?;
+            }
+        }
+        Ok(PyTeamSlam { inner })
+    }
+
+    /// Number of robots n.
+    #[getter]
+    fn n_robots(&self) -> usize {
+        self.inner.n_robots()
+    }
+    /// Number of landmarks m.
+    #[getter]
+    fn n_landmarks(&self) -> usize {
+        self.inner.n_landmarks()
+    }
+    /// Whether inconsistent measurements are flagged and skipped.
+    #[getter]
+    fn get_robust(&self) -> bool {
+        self.inner.robust()
+    }
+    #[setter]
+    fn set_robust(&mut self, value: bool) {
+        self.inner.set_robust(value)
+    }
+    /// Number of successful updates (batches) so far.
+    #[getter]
+    fn updates(&self) -> usize {
+        self.inner.updates()
+    }
+    /// Robot sets, (n, 2, 2) bounds (NaN: unknown).
+    #[getter]
+    fn robots<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
+        sets_out(py, self.inner.robots())
+    }
+    /// Landmark sets, (m, 2, 2) bounds (NaN: not seen yet).
+    #[getter]
+    fn landmarks<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
+        sets_out(py, self.inner.landmarks())
+    }
+    /// Flagged measurements: (update, index in batch, observer, target feature, stage) tuples.
+    #[getter]
+    fn outliers(&self) -> Vec<(usize, usize, usize, usize, &'static str)> {
+        let n = self.inner.n_robots();
+        self.inner
+            .outliers()
+            .iter()
+            .map(|o| {
+                (
+                    o.update,
+                    o.index,
+                    o.observer,
+                    o.target.feature(n),
+                    stage_name(o.stage),
+                )
+            })
+            .collect()
+    }
+    /// Sum of the robot box areas (inf if a robot is unknown).
+    #[getter]
+    fn robot_uncertainty(&self) -> f64 {
+        self.inner.robot_uncertainty()
+    }
+    /// Sum of the landmark box areas (inf if a landmark is unknown).
+    #[getter]
+    fn landmark_uncertainty(&self) -> f64 {
+        self.inner.landmark_uncertainty()
+    }
+    /// robot(i): robot i's set (a 2-D Box) or None if unknown.
+    fn robot(&self, py: Python<'_>, i: usize) -> PyResult<Option<Py<PyBox>>> {
+        check_index(py, i, self.inner.n_robots(), "robot")?;
+        box_out(py, self.inner.robot(i))
+    }
+    /// landmark(h): landmark h's set (a 2-D Box) or None if not seen yet.
+    fn landmark(&self, py: Python<'_>, h: usize) -> PyResult<Option<Py<PyBox>>> {
+        check_index(py, h, self.inner.n_landmarks(), "landmark")?;
+        box_out(py, self.inner.landmark(h))
+    }
+    /// map_bounds(): the team's map (robots then landmarks), (n + m, 2, 2), infinite bounds for
+    /// unknown sets (the format of fuse_maps).
+    fn map_bounds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
+        bounds_out(py, &self.inner.map())
+    }
+
+    /// predict(robot, u, eps_u): step 1 (Prop. 2.1) for one robot: R + u + B(0, eps_u);
+    /// eps_u is (2,) or a scalar (per axis). An unknown robot stays unknown.
+    fn predict(
+        &mut self,
+        py: Python<'_>,
+        robot: usize,
+        u: &Bound<'_, PyAny>,
+        eps_u: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let u = per_robot(u, "u", 1)?[0];
+        let e = per_robot(eps_u, "eps_u", 1)?[0];
+        guarded(py, || self.inner.predict(robot, u, e))
+    }
+
+    /// update(robot, targets, ranges, bearings, eps_range, eps_bearing): steps 2-4 of SPEC 6.1
+    /// on robot `robot`'s measurements of the features `targets` (robots 0..n, landmarks
+    /// n..n+m). Bounds are scalars or one per measurement. Returns the number of outliers
+    /// flagged (robust mode).
+    #[allow(clippy::too_many_arguments)]
+    fn update(
+        &mut self,
+        py: Python<'_>,
+        robot: usize,
+        targets: &Bound<'_, PyAny>,
+        ranges: &Bound<'_, PyAny>,
+        bearings: &Bound<'_, PyAny>,
+        eps_range: &Bound<'_, PyAny>,
+        eps_bearing: &Bound<'_, PyAny>,
+    ) -> PyResult<usize> {
+        let z = measurements(
+            &self.inner,
+            None,
+            Some(robot),
+            targets,
+            ranges,
+            bearings,
+            eps_range,
+            eps_bearing,
+        )?;
+        guarded(py, || self.inner.update(&z))
+    }
+
+    /// step(u, eps_u, observers, targets, ranges, bearings, eps_range, eps_bearing): one
+    /// synchronous SPEC 6.1 step for the whole team: every robot's time update (u (n, 2),
+    /// eps_u (n, 2) / (2,) / scalar), then steps 2-4 on the batch of measurements (observer
+    /// robot, target feature, ...). Transactional. Returns the number of outliers flagged.
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        u: &Bound<'_, PyAny>,
+        eps_u: &Bound<'_, PyAny>,
+        observers: &Bound<'_, PyAny>,
+        targets: &Bound<'_, PyAny>,
+        ranges: &Bound<'_, PyAny>,
+        bearings: &Bound<'_, PyAny>,
+        eps_range: &Bound<'_, PyAny>,
+        eps_bearing: &Bound<'_, PyAny>,
+    ) -> PyResult<usize> {
+        let n = self.inner.n_robots();
+        let u = per_robot(u, "u", n)?;
+        let e = per_robot(eps_u, "eps_u", n)?;
+        let z = measurements(
+            &self.inner,
+            Some(observers),
+            None,
+            targets,
+            ranges,
+            bearings,
+            eps_range,
+            eps_bearing,
+        )?;
+        guarded(py, || self.inner.step(&u, &e, &z))
+    }
+
+    /// initialize(observers, targets, ranges, bearings, eps_range, eps_bearing): SPEC 6.1
+    /// initialization: each robot's self-centred map from its own measurements (itself the
+    /// point 0, each measured feature B{M_L}), fused by the LP (SPEC 6.2); the fused map
+    /// replaces every set. Returns the FusionResult. Raises MapInconsistencyError on
+    /// contradictory measurements.
+    #[allow(clippy::too_many_arguments)]
+    fn initialize(
+        &mut self,
+        py: Python<'_>,
+        observers: &Bound<'_, PyAny>,
+        targets: &Bound<'_, PyAny>,
+        ranges: &Bound<'_, PyAny>,
+        bearings: &Bound<'_, PyAny>,
+        eps_range: &Bound<'_, PyAny>,
+        eps_bearing: &Bound<'_, PyAny>,
+    ) -> PyResult<PyFusionResult> {
+        let z = measurements(
+            &self.inner,
+            Some(observers),
+            None,
+            targets,
+            ranges,
+            bearings,
+            eps_range,
+            eps_bearing,
+        )?;
+        let (n, m) = (self.inner.n_robots(), self.inner.n_landmarks());
+        let maps = guarded(py, || {
+            (0..n)
+                .map(|j| smest_core::fusion::self_centred_map(n, m, j, &z))
+                .collect::<smest_core::Result<Vec<_>>>()
+        })?;
+        let r = detached(py, || fuse_or_inconsistency(&maps))?;
+        let f = match r {
+            Ok(f) => f,
+            Err(inc) => {
+                let cls = INCONSISTENT.import(py, "smest.fusion", "MapInconsistencyError")?;
+                let obj = cls.call1((inc.to_string(), inc.features, inc.axis, inc.gap))?;
+                return Err(PyErr::from_value(obj));
+            }
+        };
+        for i in 0..n {
+            guarded(py, || self.inner.set_robot(i, f.map.feature(i)))?;
+        }
+        for h in 0..m {
+            guarded(py, || self.inner.set_landmark(h, f.map.feature(n + h)))?;
+        }
+        Ok(PyFusionResult { inner: f })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "TeamSlam(n_robots={}, n_landmarks={}, robust={}, updates={}, outliers={})",
+            self.inner.n_robots(),
+            self.inner.n_landmarks(),
+            if self.inner.robust() { "True" } else { "False" },
+            self.inner.updates(),
+            self.inner.outliers().len()
+        )
+    }
+}
+
+fn check_index(py: Python<'_>, i: usize, n: usize, what: &str) -> PyResult<()> {
+    if i < n {
+        Ok(())
+    } else {
+        Err(raise(
+            py,
+            "InvalidInputError",
+            format!("{what} index {i} out of range (0..{n})"),
+        ))
+    }
+}
+
+/// self_centred_map(n_robots, n_landmarks, observer, targets, ranges, bearings, eps_range,
+/// eps_bearing): robot `observer`'s self-centred box map (N, 2, 2): itself the point 0, each
+/// measured feature B{M_L} (Prop. 4.2), others NaN-free infinite bounds (not seen).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+pub fn self_centred_map<'py>(
+    py: Python<'py>,
+    n_robots: usize,
+    n_landmarks: usize,
+    observer: usize,
+    targets: &Bound<'_, PyAny>,
+    ranges: &Bound<'_, PyAny>,
+    bearings: &Bound<'_, PyAny>,
+    eps_range: &Bound<'_, PyAny>,
+    eps_bearing: &Bound<'_, PyAny>,
+) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    let team = guarded(py, || TeamSlam::new(n_robots, n_landmarks, false))?;
+    let z = measurements(
+        &team,
+        None,
+        Some(observer),
+        targets,
+        ranges,
+        bearings,
+        eps_range,
+        eps_bearing,
+    )?;
+    let m = guarded(py, || {
+        smest_core::fusion::self_centred_map(n_robots, n_landmarks, observer, &z)
+    })?;
+    Ok(bounds_out(py, &m))
+}
 
 /// Adds this module's classes and functions to `smest._core`.
-pub(crate) fn register(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyFusionResult>()?;
+    m.add_class::<PyTeamSlam>()?;
+    m.add_function(wrap_pyfunction!(fuse_map_bounds, m)?)?;
+    m.add_function(wrap_pyfunction!(contains_up_to_translation, m)?)?;
+    m.add_function(wrap_pyfunction!(self_centred_map, m)?)?;
+    let _ = number;
     Ok(())
 }

@@ -274,6 +274,15 @@ fn validate(maps: &[BoxMap]) -> Result<()> {
 /// names the feature pair and axis, see [`find_inconsistency`]); a clarabel failure
 /// ([`Error::Solver`]).
 pub fn fuse_maps(maps: &[BoxMap]) -> Result<Fusion> {
+    fuse_or_inconsistency(maps)?.map_err(|inc| Error::Invalid(inc.to_string()))
+}
+
+/// [`fuse_maps`] with the contradiction returned as data: `Ok(Err(inconsistency))` when the
+/// maps contradict each other (the first contradictory pair found, x axis first), `Err` for
+/// invalid input or a solver failure.
+pub fn fuse_or_inconsistency(
+    maps: &[BoxMap],
+) -> Result<std::result::Result<Fusion, Inconsistency>> {
     validate(maps)?;
     let n = maps[0].len();
     let mut anchors = [None, None];
@@ -282,11 +291,11 @@ pub fn fuse_maps(maps: &[BoxMap]) -> Result<Fusion> {
     for axis in 0..2 {
         let mut b = PairBounds::from_maps(maps, axis);
         if let Some(inc) = b.worst_pair(axis, true) {
-            return Err(Error::Invalid(inc.to_string()));
+            return Ok(Err(inc));
         }
         b.close();
         if let Some(inc) = b.worst_pair(axis, false) {
-            return Err(Error::Invalid(inc.to_string()));
+            return Ok(Err(inc));
         }
         let anchor = (0..n).find(|&j| {
             maps.iter()
@@ -305,11 +314,11 @@ pub fn fuse_maps(maps: &[BoxMap]) -> Result<Fusion> {
     }
     let fused = BoxMap::new(lower, upper)?;
     let stats = fusion_statistics(maps, &fused);
-    Ok(Fusion {
+    Ok(Ok(Fusion {
         map: fused,
         anchors,
         stats,
-    })
+    }))
 }
 
 /// The LP (5.6)-(5.7) on the features `comp` (closed pair bounds `b`, anchor `comp[0]`):

@@ -15,8 +15,8 @@ mod team;
 
 pub use containment::{contains_up_to_translation, translation_to};
 pub use lp_fusion::{
-    find_inconsistency, fuse_maps, fusion_statistics, reduction_pct, Fusion, FusionStats,
-    Inconsistency,
+    find_inconsistency, fuse_maps, fuse_or_inconsistency, fusion_statistics, reduction_pct, Fusion,
+    FusionStats, Inconsistency,
 };
 pub use map::BoxMap;
 pub use team::{self_centred_map, Outlier, OutlierStage, RangeBearing, Target, TeamSlam};
