@@ -130,7 +130,15 @@ def fuse_maps(maps: Any) -> FusionResult:
     elif isinstance(maps, Sequence | np.ndarray):
         if len(maps) == 0:
             raise ShapeError("maps: expected at least one map")
-        stack = np.stack([map_bounds(m) for m in maps]) if not _is_array4(maps) else maps
+        if _is_array4(maps):
+            stack = maps
+        else:
+            parts = [map_bounds(m) for m in maps]
+            if len({p.shape for p in parts}) != 1:
+                raise ShapeError(
+                    f"maps: every map needs the same features, got shapes {[p.shape for p in parts]}"
+                )
+            stack = np.stack(parts)
     else:
         raise ShapeError("maps: expected an array (k, N, 2, 2) or a sequence of maps")
     return fuse_map_bounds(stack)

@@ -11,9 +11,12 @@
 //! Beyond the SPEC (documented choices):
 //! - A map that did not see a feature (infinite bounds) gives no constraint on it. The pair
 //!   bounds are then closed under chaining (`x_j - x_k <= (x_j - x_l) + (x_l - x_k)`,
-//!   Floyd–Warshall, O(N^3)), which relates features no single map saw together. Closing only
-//!   tightens the bounds the truth satisfies, so the LP optimum can only decrease; with every
-//!   feature in every map the closure leaves the constraints of each map unchanged.
+//!   Floyd–Warshall, O(N^3)), which relates features no single map saw together and is needed
+//!   for soundness then. Closing only tightens bounds the truth satisfies, which relaxes the LP:
+//!   the optimum is never worse than the literal (5.6)-(5.7) and equals it for one map (whose
+//!   bounds are already closed); with several maps it is often smaller (one map may bound
+//!   `x_1 - x_0` tightly and another `x_2 - x_1`). The Python tests check the optimum against
+//!   scipy's `linprog` on the same closed bounds.
 //! - The anchor (`m = 0`) is the first feature bounded by some map on that axis. Features not
 //!   related to the anchor by any chain of maps stay unbounded (their offset is unknown).
 //! - Contradictory maps (`L_jk > U_jk`, directly or through a chain) are reported with the
