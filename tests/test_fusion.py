@@ -118,7 +118,9 @@ def test_one_map_gives_its_relative_constraints():
         for j in range(6):
             for k in range(6):
                 if j != k:
-                    assert r.lower[j, axis] - r.upper[k, axis] <= m[j, axis, 0] - m[k, axis, 1] + 1e-9
+                    assert (
+                        r.lower[j, axis] - r.upper[k, axis] <= m[j, axis, 0] - m[k, axis, 1] + 1e-9
+                    )
     assert r.input_uncertainty.shape == (1,)
 
 

@@ -12,7 +12,7 @@ import smest
 from conftest import filter_examples
 
 
-def measure_all(rng, robots, landmarks, p=1.0, kappa=0.002, eps_t=np.radians(3)):
+def measure_all(rng, robots, landmarks, p=1.0, kappa=0.002, eps_t=0.05235987755982988):  # 3 degrees
     """Every robot measures every other feature (prob. p): arrays of a batch."""
     n = len(robots)
     feats = np.vstack([robots, landmarks]) if len(landmarks) else robots

@@ -135,9 +135,8 @@ def fuse_maps(maps: Any) -> FusionResult:
         else:
             parts = [map_bounds(m) for m in maps]
             if len({p.shape for p in parts}) != 1:
-                raise ShapeError(
-                    f"maps: every map needs the same features, got shapes {[p.shape for p in parts]}"
-                )
+                shapes = [p.shape for p in parts]
+                raise ShapeError(f"maps: every map needs the same features, got shapes {shapes}")
             stack = np.stack(parts)
     else:
         raise ShapeError("maps: expected an array (k, N, 2, 2) or a sequence of maps")

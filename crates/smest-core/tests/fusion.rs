@@ -117,7 +117,7 @@ proptest! {
             }
         }
         for j in 0..n {
-            prop_assert!(f.stats.fused.is_nan() == false && f.map.area(j) >= 0.0);
+            prop_assert!(!f.stats.fused.is_nan() && f.map.area(j) >= 0.0);
         }
     }
 

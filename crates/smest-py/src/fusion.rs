@@ -16,7 +16,7 @@ use smest_core::fusion::{
 use smest_core::nalgebra::Vector2;
 use smest_core::Box2;
 
-use crate::convert::{flag, matrix, number};
+use crate::convert::{flag, matrix};
 use crate::errors::{detached, guarded, raise, shape_error};
 use crate::sets::PyBox;
 
@@ -120,9 +120,8 @@ fn box_out(py: Python<'_>, b: Option<&Box2>) -> PyResult<Option<Py<PyBox>>> {
     .transpose()
 }
 
-fn truth_arg(py: Python<'_>, truth: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Vector2<f64>>> {
+fn truth_arg(truth: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Vector2<f64>>> {
     let t = matrix(truth, "truth", Some(n), Some(2))?;
-    let _ = py;
     Ok((0..n).map(|j| Vector2::new(t[(j, 0)], t[(j, 1)])).collect())
 }
 
@@ -170,7 +169,7 @@ fn translation(
     let (shape, v) = array_nd(bounds, "bounds", 3)?;
     check_map_shape(py, &shape, "bounds")?;
     let m = map_from_values(py, &v, shape[0], "bounds")?;
-    let x = truth_arg(py, truth, m.len())?;
+    let x = truth_arg(truth, m.len())?;
     guarded(py, || translation_to(&m, &x))
 }
 
@@ -266,7 +265,7 @@ impl PyFusionResult {
         py: Python<'py>,
         truth: &Bound<'_, PyAny>,
     ) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
-        let x = truth_arg(py, truth, self.inner.map.len())?;
+        let x = truth_arg(truth, self.inner.map.len())?;
         let t = guarded(py, || translation_to(&self.inner.map, &x))?;
         Ok(t.map(|t| PyArray1::from_slice(py, t.as_slice())))
     }
@@ -774,6 +773,5 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fuse_map_bounds, m)?)?;
     m.add_function(wrap_pyfunction!(contains_up_to_translation, m)?)?;
     m.add_function(wrap_pyfunction!(self_centred_map, m)?)?;
-    let _ = number;
     Ok(())
 }

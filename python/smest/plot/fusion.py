@@ -100,7 +100,7 @@ def team_uncertainty(
     """Figure (Figs 7.17-7.18): total robot and landmark uncertainty vs time, team vs alone.
 
     ``team[kind]`` is one curve, ``alone[kind]`` one curve per robot (kind: "robot",
-    "landmark").
+    "landmark"); the robot panel also shows the sum of the single-robot curves.
     """
     import matplotlib
 
@@ -110,11 +110,44 @@ def team_uncertainty(
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     for ax, kind in zip(axes, ("robot", "landmark"), strict=True):
         ax.semilogy(steps, team[kind], "k-", lw=2, label="team (CLAM)")
+        if kind == "robot":
+            # The team total is over all robots: compare with the sum of the single filters.
+            total = np.sum(np.asarray(alone[kind], dtype=np.float64), axis=0)
+            ax.semilogy(steps, total, "C3-", lw=1.5, label="robots alone (sum)")
         for i, c in enumerate(alone[kind]):
             ax.semilogy(steps, c, "--", lw=1, label=f"robot {i} alone")
         ax.set_xlabel("step")
         ax.set_ylabel(f"total {kind} uncertainty (m$^2$)")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def team_map(
+    bounds: Any, way: Any, landmarks: Any, truth: Any, n_robots: int, title: str = ""
+) -> Any:
+    """Figure: the team's final map (fused frame, translated onto the truth) and the paths."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    b = np.asarray(bounds, dtype=np.float64)
+    x = np.vstack([np.asarray(truth), np.asarray(landmarks)])
+    shift = -_translation(np.nan_to_num(b, nan=np.inf), x)
+    fig, ax = plt.subplots(figsize=(6.5, 6))
+    w = np.asarray(way)
+    for i in range(n_robots):
+        ax.plot(w[:, i, 0], w[:, i, 1], "-", lw=0.8, alpha=0.6, label=f"robot {i} plan")
+    draw_box_map(ax, b[:n_robots], shift, ec="C3", lw=1.2)
+    draw_box_map(ax, b[n_robots:], shift, ec="k", lw=1.2)
+    ax.plot(*np.asarray(truth).T, "r^", ms=5, label="robots (truth, last step)")
+    ax.plot(*np.asarray(landmarks).T, "ko", ms=4, mfc="none", label="landmarks (truth)")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(title or "team map after the last step (boxes)")
+    ax.legend(fontsize=7, loc="best")
     fig.tight_layout()
     return fig

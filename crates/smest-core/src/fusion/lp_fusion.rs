@@ -280,6 +280,51 @@ pub fn fuse_maps(maps: &[BoxMap]) -> Result<Fusion> {
     fuse_or_inconsistency(maps)?.map_err(|inc| Error::Invalid(inc.to_string()))
 }
 
+/// One axis of a fusion: the closed pair bounds, the features related to the anchor
+/// (`comp[0]` is the anchor) and the scaled LP right-hand sides `lb[j c + k] = L_jk / scale`.
+struct AxisProblem {
+    bounds: PairBounds,
+    comp: Vec<usize>,
+    scale: f64,
+    lb: Vec<f64>,
+}
+
+impl AxisProblem {
+    fn new(bounds: PairBounds, comp: Vec<usize>) -> Self {
+        let c = comp.len();
+        let mut scale = 0.0f64;
+        for &j in &comp {
+            for &k in &comp {
+                scale = scale.max(bounds.get(j, k).abs());
+            }
+        }
+        if scale == 0.0 || !scale.is_finite() {
+            scale = 1.0;
+        }
+        let lb = (0..c * c)
+            .map(|jk| {
+                let (j, k) = (jk / c, jk % c);
+                if j == k {
+                    0.0
+                } else {
+                    -bounds.get(comp[k], comp[j]) / scale
+                }
+            })
+            .collect();
+        AxisProblem {
+            bounds,
+            comp,
+            scale,
+            lb,
+        }
+    }
+
+    /// `L_jk` (local indices, unscaled, rounded outward as stored).
+    fn lower(&self, j: usize, k: usize) -> f64 {
+        -self.bounds.get(self.comp[k], self.comp[j])
+    }
+}
+
 /// [`fuse_maps`] with the contradiction returned as data: `Ok(Err(inconsistency))` when the
 /// maps contradict each other (the first contradictory pair found, x axis first), `Err` for
 /// invalid input or a solver failure.
@@ -289,8 +334,7 @@ pub fn fuse_or_inconsistency(
     validate(maps)?;
     let n = maps[0].len();
     let mut anchors = [None, None];
-    let mut lower = vec![[f64::NEG_INFINITY; 2]; n];
-    let mut upper = vec![[f64::INFINITY; 2]; n];
+    let mut problems: [Option<AxisProblem>; 2] = [None, None];
     for axis in 0..2 {
         let mut b = PairBounds::from_maps(maps, axis);
         if let Some(inc) = b.worst_pair(axis, true) {
@@ -309,10 +353,33 @@ pub fn fuse_or_inconsistency(
         let comp: Vec<usize> = (0..n)
             .filter(|&k| b.get(a, k).is_finite() && b.get(k, a).is_finite())
             .collect();
-        let (m, big_m) = solve_axis_lp(&b, &comp, axis)?;
-        for (i, &j) in comp.iter().enumerate() {
+        problems[axis] = Some(AxisProblem::new(b, comp));
+    }
+    let mut lower = vec![[f64::NEG_INFINITY; 2]; n];
+    let mut upper = vec![[f64::INFINITY; 2]; n];
+    let mut store = |axis: usize, p: &AxisProblem, x: Vec<f64>| -> Result<()> {
+        let (m, big_m) = finish_axis(p, &x, axis)?;
+        for (i, &j) in p.comp.iter().enumerate() {
             lower[j][axis] = m[i];
             upper[j][axis] = big_m[i];
+        }
+        Ok(())
+    };
+    match &problems {
+        // Same features on both axes (the usual case): one LP structure, two right-hand sides.
+        [Some(px), Some(py)] if px.comp == py.comp => {
+            let mut xs = solve_lps(px.comp.len(), &[&px.lb, &py.lb])?.into_iter();
+            let (x0, x1) = (xs.next().unwrap_or_default(), xs.next().unwrap_or_default());
+            store(0, px, x0)?;
+            store(1, py, x1)?;
+        }
+        _ => {
+            for (axis, p) in problems.iter().enumerate() {
+                if let Some(p) = p {
+                    let x = solve_lps(p.comp.len(), &[&p.lb])?.pop().unwrap_or_default();
+                    store(axis, p, x)?;
+                }
+            }
         }
     }
     let fused = BoxMap::new(lower, upper)?;
@@ -324,32 +391,66 @@ pub fn fuse_or_inconsistency(
     }))
 }
 
-/// The LP (5.6)-(5.7) on the features `comp` (closed pair bounds `b`, anchor `comp[0]`):
-/// returns `(m, M)`, repaired to satisfy every constraint exactly.
-fn solve_axis_lp(b: &PairBounds, comp: &[usize], axis: usize) -> Result<(Vec<f64>, Vec<f64>)> {
-    let c = comp.len();
-    if c == 1 {
-        return Ok((vec![0.0], vec![0.0]));
+/// Unscale an LP point `[m, M]` and repair it: `m_j <= min(M_j, min_k (L_jk + M_k))`, each
+/// bound rounded down, so that every constraint `m_j - M_k <= L_jk` holds for the exact values.
+/// A repair beyond `1e-6` of the scale is an [`Error::Solver`].
+fn finish_axis(p: &AxisProblem, x: &[f64], axis: usize) -> Result<(Vec<f64>, Vec<f64>)> {
+    let c = p.comp.len();
+    let axis_name = ["x", "y"][axis.min(1)];
+    if x.len() != 2 * c {
+        return Err(Error::Solver(format!(
+            "map fusion LP on the {axis_name} axis: wrong solution length"
+        )));
     }
-    // L_jk = -w[k][j], the lower bound of x_j - x_k (local indices).
-    let lbound = |j: usize, k: usize| -b.get(comp[k], comp[j]);
-    let mut scale = 0.0f64;
-    for &j in comp {
-        for &k in comp {
-            scale = scale.max(b.get(j, k).abs());
+    let big_m: Vec<f64> = x[c..].iter().map(|v| v * p.scale).collect();
+    let mut m: Vec<f64> = x[..c].iter().map(|v| v * p.scale).collect();
+    if m.iter().chain(big_m.iter()).any(|v| !v.is_finite()) {
+        return Err(Error::Solver(format!(
+            "map fusion LP on the {axis_name} axis returned a non-finite point"
+        )));
+    }
+    let mut violation = 0.0f64;
+    for j in 0..c {
+        let mut cap = big_m[j];
+        for k in 0..c {
+            if k != j {
+                let (l, mk) = (p.lower(j, k), big_m[k]);
+                let t = l + mk;
+                cap = cap.min(t - gamma(2) * (l.abs() + mk.abs()));
+            }
+        }
+        if cap < m[j] {
+            violation = violation.max(m[j] - cap);
+            m[j] = cap;
         }
     }
-    if scale == 0.0 || !scale.is_finite() {
-        scale = 1.0;
+    if violation > 1e-6 * p.scale {
+        return Err(Error::Solver(format!(
+            "map fusion LP on the {axis_name} axis: the solution violates its constraints by \
+             {violation:.3e} (scale {:.3e})",
+            p.scale
+        )));
     }
-    let pair_rows = c * (c - 1);
-    let rows = 1 + pair_rows + c;
+    Ok((m, big_m))
+}
+
+/// Solve (5.6)-(5.7) on `c` features for each right-hand side `lb[j c + k] = L_jk` (scaled):
+/// variables `[m, M]`, rows `m_0 = 0`, `m_j - M_k <= L_jk` (all `j != k`), `m_j - M_j <= 0`.
+/// The constraint matrix (2 non-zeros per row) is built column by column in CSC form and
+/// factorized once: the second right-hand side reuses the solver (`update_b`). A lone
+/// feature is the point 0 (no LP).
+fn solve_lps(c: usize, lbs: &[&Vec<f64>]) -> Result<Vec<Vec<f64>>> {
+    if c == 1 {
+        return Ok(lbs.iter().map(|_| vec![0.0, 0.0]).collect());
+    }
+    let p_rows = c * (c - 1);
+    let rows = 1 + p_rows + c;
     let row_of = |j: usize, k: usize| 1 + j * (c - 1) + if k < j { k } else { k - 1 };
     let mut colptr = Vec::with_capacity(2 * c + 1);
-    let mut rowval = Vec::with_capacity(2 * pair_rows + 2 * c + 1);
-    let mut nzval = Vec::with_capacity(2 * pair_rows + 2 * c + 1);
+    let mut rowval = Vec::with_capacity(2 * p_rows + 2 * c + 1);
+    let mut nzval = Vec::with_capacity(2 * p_rows + 2 * c + 1);
     colptr.push(0);
-    // Columns m_j: anchor row, the pair rows (j, k) (contiguous), the width row.
+    // Columns m_j: the anchor row (j = 0), the pair rows (j, k) (contiguous), the width row.
     for j in 0..c {
         if j == 0 {
             rowval.push(0);
@@ -360,7 +461,7 @@ fn solve_axis_lp(b: &PairBounds, comp: &[usize], axis: usize) -> Result<(Vec<f64
             rowval.push(r);
             nzval.push(1.0);
         }
-        rowval.push(1 + pair_rows + j);
+        rowval.push(1 + p_rows + j);
         nzval.push(1.0);
         colptr.push(rowval.len());
     }
@@ -372,74 +473,53 @@ fn solve_axis_lp(b: &PairBounds, comp: &[usize], axis: usize) -> Result<(Vec<f64
                 nzval.push(-1.0);
             }
         }
-        rowval.push(1 + pair_rows + k);
+        rowval.push(1 + p_rows + k);
         nzval.push(-1.0);
         colptr.push(rowval.len());
     }
     let a = CscMatrix::new(rows, 2 * c, colptr, rowval, nzval);
-    let mut rhs = vec![0.0; rows];
-    for j in 0..c {
-        for k in 0..c {
-            if j != k {
-                rhs[row_of(j, k)] = lbound(j, k) / scale;
+    let rhs_of = |lb: &Vec<f64>| {
+        let mut rhs = vec![0.0; rows];
+        for j in 0..c {
+            for k in 0..c {
+                if j != k {
+                    rhs[row_of(j, k)] = lb[j * c + k];
+                }
             }
         }
-    }
+        rhs
+    };
     let mut q = vec![-1.0; c];
     q.extend(std::iter::repeat_n(1.0, c));
     let p = CscMatrix::<f64>::zeros((2 * c, 2 * c));
     let cones = [
         SupportedConeT::ZeroConeT(1),
-        SupportedConeT::NonnegativeConeT(pair_rows + c),
+        SupportedConeT::NonnegativeConeT(p_rows + c),
     ];
+    // No presolve (every row is finite) so that `update_b` is allowed; no iterative refinement
+    // (it doubles the cost; the solution is checked and repaired by `finish_axis` anyway).
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(200)
+        .presolve_enable(false)
+        .iterative_refinement_enable(false)
         .build()
         .map_err(|e| Error::Solver(format!("{e:?}")))?;
-    let mut solver = DefaultSolver::new(&p, &q, &a, &rhs, &cones, settings)
+    let mut out = Vec::with_capacity(lbs.len());
+    let mut solver = DefaultSolver::new(&p, &q, &a, &rhs_of(lbs[0]), &cones, settings)
         .map_err(|e| Error::Solver(format!("{e:?}")))?;
-    solver.solve();
-    let axis_name = ["x", "y"][axis.min(1)];
-    match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
-        s => {
-            return Err(Error::Solver(format!(
-                "map fusion LP on the {axis_name} axis: {s:?}"
-            )))
+    for (i, lb) in lbs.iter().enumerate() {
+        if i > 0 {
+            solver
+                .update_b(&rhs_of(lb))
+                .map_err(|e| Error::Solver(format!("{e:?}")))?;
         }
-    }
-    let x = &solver.solution.x;
-    let big_m: Vec<f64> = x[c..2 * c].iter().map(|v| v * scale).collect();
-    let mut m: Vec<f64> = x[..c].iter().map(|v| v * scale).collect();
-    if m.iter().chain(big_m.iter()).any(|v| !v.is_finite()) {
-        return Err(Error::Solver(format!(
-            "map fusion LP on the {axis_name} axis returned a non-finite point"
-        )));
-    }
-    // Repair: m_j <= min(M_j, min_k (L_jk + M_k)), each bound rounded down, so that every
-    // constraint m_j - M_k <= L_jk holds for the exact values.
-    let mut violation = 0.0f64;
-    for j in 0..c {
-        let mut cap = big_m[j];
-        for k in 0..c {
-            if k != j {
-                let (l, mk) = (lbound(j, k), big_m[k]);
-                let t = l + mk;
-                let t = t - gamma(2) * (l.abs() + mk.abs());
-                cap = cap.min(t);
-            }
+        solver.solve();
+        match solver.solution.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+            s => return Err(Error::Solver(format!("map fusion LP: {s:?}"))),
         }
-        if cap < m[j] {
-            violation = violation.max(m[j] - cap);
-            m[j] = cap;
-        }
+        out.push(solver.solution.x.clone());
     }
-    if violation > 1e-6 * scale {
-        return Err(Error::Solver(format!(
-            "map fusion LP on the {axis_name} axis: the solution violates its constraints by \
-             {violation:.3e} (scale {scale:.3e})"
-        )));
-    }
-    Ok((m, big_m))
+    Ok(out)
 }
