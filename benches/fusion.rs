@@ -2,7 +2,7 @@
 //!
 //! - `fuse_maps` for N = 5, 10, 50, 200 features and k = 2..6 self-centred sensor maps (the E7
 //!   setting: every robot measures every feature; the first k features are the robots).
-//!   Target: N = 50 in <= 20 ms.
+//!   Target: N = 50 in <= 20 ms. For k = 4 also the exact assignment-dual solver.
 //! - One team step (`TeamSlam::step`: 4 time updates + steps 2-4) with 4 robots and 10 / 100
 //!   landmarks, every robot measuring every other feature. Each iteration starts from a clone
 //!   of the same prepared filter (outside the timed part), with consistent measurements.
@@ -14,7 +14,9 @@ use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criteri
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::fuse_maps;
-use smest_core::fusion::{self_centred_map, BoxMap, RangeBearing, Target, TeamSlam};
+use smest_core::fusion::{
+    fuse_maps_with, self_centred_map, BoxMap, FusionMethod, RangeBearing, Target, TeamSlam,
+};
 use smest_core::nalgebra::Vector2;
 
 fn features(rng: &mut StdRng, n: usize, side: f64) -> Vec<Vector2<f64>> {
@@ -70,6 +72,16 @@ fn bench_fusion(c: &mut Criterion) {
             g.bench_with_input(BenchmarkId::new(format!("N{n}"), k), &maps, |b, maps| {
                 b.iter(|| black_box(fuse_maps(black_box(maps)).unwrap()))
             });
+            if k == 4 {
+                let id = BenchmarkId::new(format!("assignment_N{n}"), k);
+                g.bench_with_input(id, &maps, |b, maps| {
+                    b.iter(|| {
+                        black_box(
+                            fuse_maps_with(black_box(maps), FusionMethod::Assignment).unwrap(),
+                        )
+                    })
+                });
+            }
         }
     }
     g.finish();

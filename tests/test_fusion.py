@@ -79,10 +79,14 @@ def test_lp_optimum_matches_scipy(seed, n, k):
     rng = np.random.default_rng(seed)
     x, maps = random_maps(rng, n, k)
     r = smest.fuse_maps(maps)
-    assert r.contains(x)
+    exact = smest.fuse_maps(maps, method="assignment")
+    assert r.contains(x) and exact.contains(x)
     for axis in range(2):
         width = float(np.sum(r.upper[:, axis] - r.lower[:, axis]))
         ref = lp_optimum(maps, axis)
+        assert float(np.sum(exact.upper[:, axis] - exact.lower[:, axis])) == pytest.approx(
+            ref, rel=1e-9, abs=1e-9
+        )
         assert width == pytest.approx(ref, rel=1e-6, abs=1e-6)
         # Chaining only relaxes the LP: never worse than the literal (5.5)-(5.7).
         assert width <= lp_optimum(maps, axis, closed=False) + 1e-6
@@ -189,6 +193,11 @@ def test_missing_features_and_formats():
 def test_hostile_inputs(bad, exc):
     with pytest.raises(exc):
         smest.fuse_maps(bad)
+
+
+def test_unknown_method():
+    with pytest.raises(smest.InvalidInputError):
+        smest.fuse_maps(np.zeros((1, 2, 2, 2)), method="simplex")
 
 
 def test_degenerate_inputs_flow_through():

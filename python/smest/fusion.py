@@ -103,13 +103,17 @@ def map_bounds(m: Any) -> np.ndarray:
     return a
 
 
-def fuse_maps(maps: Any) -> FusionResult:
+def fuse_maps(maps: Any, method: str = "clarabel") -> FusionResult:
     """Fuse box maps of the same N features by the LP of SPEC 6.2 (5.5)-(5.7).
 
     Args:
         maps: an array (k, N, 2, 2) — map, feature, axis, (lower, upper) — or a sequence of k
             maps in any format :func:`map_bounds` accepts. NaN / infinite bounds = no
             information (a feature not seen by that map has all four NaN).
+        method: how the LP is solved: ``"clarabel"`` (interior point, SPEC 6.2; a central
+            optimum) or ``"assignment"`` (exact, through the LP's dual, an assignment problem
+            solved by Kuhn-Munkres in O(N^3); a vertex optimum, much faster for large N). Both
+            reach the same optimal width sum; the area statistics may differ.
 
     Returns:
         A :class:`FusionResult`: ``bounds`` (N, 2, 2) of the fused map (in the frame where the
@@ -125,6 +129,7 @@ def fuse_maps(maps: Any) -> FusionResult:
 
     Cost: O(k N^2 + N^3) plus two sparse LPs with 2N variables and N^2 + 1 rows.
     """
+    stack: Any
     if isinstance(maps, np.ndarray) and maps.ndim == 4:
         stack = maps
     elif isinstance(maps, Sequence | np.ndarray):
@@ -140,7 +145,7 @@ def fuse_maps(maps: Any) -> FusionResult:
             stack = np.stack(parts)
     else:
         raise ShapeError("maps: expected an array (k, N, 2, 2) or a sequence of maps")
-    return fuse_map_bounds(stack)
+    return fuse_map_bounds(stack, method)
 
 
 def _is_array4(x: Any) -> bool:

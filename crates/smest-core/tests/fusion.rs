@@ -9,7 +9,8 @@ use common::gen::Gen;
 use nalgebra::Vector2;
 use proptest::prelude::*;
 use smest_core::fusion::{
-    contains_up_to_translation, find_inconsistency, fuse_maps, translation_to, BoxMap,
+    contains_up_to_translation, find_inconsistency, fuse_maps, fuse_maps_with, translation_to,
+    BoxMap, FusionMethod,
 };
 use smest_core::{AnnularSector, Error};
 
@@ -118,6 +119,28 @@ proptest! {
         }
         for j in 0..n {
             prop_assert!(!f.stats.fused.is_nan() && f.map.area(j) >= 0.0);
+        }
+    }
+
+    /// The two solvers of the LP agree on its optimal value (clarabel's interior point and the
+    /// exact assignment dual), and both fused maps contain the truth.
+    #[test]
+    fn clarabel_and_assignment_agree(seed in any::<u64>()) {
+        let mut g = Gen::new(seed);
+        let n = 1 + g.index(15);
+        let k = 1 + g.index(6);
+        let x = truth(&mut g, n, 20.0);
+        let p_missing = if g.bool(0.5) { 0.0 } else { 0.2 };
+        let maps: Vec<BoxMap> = (0..k).map(|_| random_map(&mut g, &x, p_missing)).collect();
+        let a = fuse_maps_with(&maps, FusionMethod::Clarabel).unwrap();
+        let b = fuse_maps_with(&maps, FusionMethod::Assignment).unwrap();
+        prop_assert!(contains_up_to_translation(&b.map, &x).unwrap());
+        for axis in 0..2 {
+            let (wa, wb) = (bounded_width(&a.map, axis), bounded_width(&b.map, axis));
+            prop_assert!((wa - wb).abs() <= 1e-6 * (1.0 + wa), "axis {axis}: {wa} vs {wb}");
+        }
+        for j in 0..n {
+            prop_assert_eq!(a.map.is_bounded(j), b.map.is_bounded(j));
         }
     }
 
@@ -373,4 +396,29 @@ fn containment_up_to_translation() {
     // Unknown features constrain nothing.
     let u = map(&[([0.0, 0.0], [1.0, 1.0]), ([-INF, -INF], [INF, INF])]);
     assert!(contains_up_to_translation(&u, &outside).unwrap());
+}
+
+#[test]
+fn extreme_magnitudes_never_panic_or_lie() {
+    for t in [1e15, 1e100, 1e300, f64::MAX / 4.0] {
+        let a = map(&[([t, t], [t, t]), ([t * 0.5, -t], [t * 0.75, t])]);
+        let b = map(&[([0.0, 0.0], [0.0, 0.0]), ([-t * 0.5, -t], [-t * 0.25, t])]);
+        match fuse_maps(&[a, b]) {
+            Ok(f) => {
+                let x = [Vector2::new(t, t), Vector2::new(t * 0.6, 0.0)];
+                assert!(
+                    contains_up_to_translation(&f.map, &x).unwrap(),
+                    "{t}: {:?}",
+                    f.map
+                );
+            }
+            Err(e) => assert!(
+                matches!(
+                    e,
+                    Error::Solver(_) | Error::Overflow { .. } | Error::Invalid(_)
+                ),
+                "{e:?}"
+            ),
+        }
+    }
 }

@@ -10,13 +10,13 @@ use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyType};
 use smest_core::fusion::{
-    fuse_or_inconsistency, translation_to, BoxMap, Fusion, OutlierStage, RangeBearing, Target,
-    TeamSlam,
+    fuse_or_inconsistency, fuse_or_inconsistency_with, translation_to, BoxMap, Fusion,
+    FusionMethod, OutlierStage, RangeBearing, Target, TeamSlam,
 };
 use smest_core::nalgebra::Vector2;
 use smest_core::Box2;
 
-use crate::convert::{flag, matrix};
+use crate::convert::{flag, matrix, text};
 use crate::errors::{detached, guarded, raise, shape_error};
 use crate::sets::PyBox;
 
@@ -125,20 +125,38 @@ fn truth_arg(truth: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Vector2<f64>>> 
     Ok((0..n).map(|j| Vector2::new(t[(j, 0)], t[(j, 1)])).collect())
 }
 
-/// fuse_map_bounds(maps): SPEC 6.2 fusion of a stack of box maps, shape (k, N, 2, 2)
-/// (map, feature, axis, lower/upper); NaN/inf bounds = no information. Returns a FusionResult.
+/// fuse_map_bounds(maps, method="clarabel"): SPEC 6.2 fusion of a stack of box maps, shape
+/// (k, N, 2, 2) (map, feature, axis, lower/upper); NaN/inf bounds = no information. Returns a
+/// FusionResult. `method`: "clarabel" (interior point, the default) or "assignment" (exact,
+/// through the LP's dual assignment problem, O(N^3)); same optimal value.
 ///
 /// Raises MapInconsistencyError (an EmptySetError with `.features`, `.axis`, `.gap`) when the
 /// maps contradict each other, SolverError if clarabel fails. The interpreter is released.
 #[pyfunction]
-pub fn fuse_map_bounds(py: Python<'_>, maps: &Bound<'_, PyAny>) -> PyResult<PyFusionResult> {
+#[pyo3(signature = (maps, method=None))]
+pub fn fuse_map_bounds(
+    py: Python<'_>,
+    maps: &Bound<'_, PyAny>,
+    method: Option<&Bound<'_, PyAny>>,
+) -> PyResult<PyFusionResult> {
+    let method = match text(method, "method", "clarabel")?.as_str() {
+        "clarabel" => FusionMethod::Clarabel,
+        "assignment" => FusionMethod::Assignment,
+        other => {
+            return Err(raise(
+                py,
+                "InvalidInputError",
+                format!("method: expected 'clarabel' or 'assignment', got {other:?}"),
+            ))
+        }
+    };
     let (shape, v) = array_nd(maps, "maps", 4)?;
     check_map_shape(py, &shape, "maps")?;
     let (k, n) = (shape[0], shape[1]);
     let maps = (0..k)
         .map(|i| map_from_values(py, &v[4 * n * i..4 * n * (i + 1)], n, &format!("maps[{i}]")))
         .collect::<PyResult<Vec<_>>>()?;
-    let r = detached(py, || fuse_or_inconsistency(&maps))?;
+    let r = detached(py, || fuse_or_inconsistency_with(&maps, method))?;
     match r {
         Ok(f) => Ok(PyFusionResult { inner: f }),
         Err(inc) => {

@@ -91,8 +91,8 @@ def run_cell(item: tuple[int, int, int, int]) -> dict[str, Any]:
 def run(ctx: Context) -> Result:
     items = [(ctx.seed, n, m, ctx.runs) for n in ROBOTS for m in LANDMARKS]
     rows = ctx.map(run_cell, items, label="E7 cells")
-    vs_avg = {str(n): {} for n in ROBOTS}
-    vs_best = {str(n): {} for n in ROBOTS}
+    vs_avg: dict[str, dict[str, float]] = {str(n): {} for n in ROBOTS}
+    vs_best: dict[str, dict[str, float]] = {str(n): {} for n in ROBOTS}
     for r in rows:
         vs_avg[str(r["n_robots"])][str(r["n_landmarks"])] = r["reduction_vs_average_pct"]
         vs_best[str(r["n_robots"])][str(r["n_landmarks"])] = r["reduction_vs_best_pct"]
@@ -103,7 +103,7 @@ def run(ctx: Context) -> Result:
         "reduction_vs_best_pct": vs_best,
         "truth_inside_share": share,
     }
-    config = [
+    config: list[dict[str, Any]] = [
         {"parameter": "side_m", "value": SIDE},
         {"parameter": "kappa_d", "value": KAPPA_D},
         {"parameter": "eps_theta_deg", "value": float(np.degrees(EPS_THETA))},

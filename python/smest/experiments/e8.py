@@ -49,7 +49,7 @@ EPS_THETA = np.radians(3.0)
 def world(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """Landmarks (m, 2) and planned waypoints (STEPS + 1, n, 2)."""
     half = SIDE / 2
-    lm = []
+    lm: list[np.ndarray] = []
     while len(lm) < N_LANDMARKS:
         p = rng.uniform(-half, half, 2)
         if np.hypot(*p) <= DISC:
@@ -124,7 +124,7 @@ def run_one(item: tuple[int, int]) -> dict[str, Any]:
                 z["eps_range"][sel],
                 EPS_THETA,
             )
-            if u is None:
+            if u is None or e is None:
                 alone[i].update(0, *args[1:])
             else:
                 alone[i].step(u[i : i + 1], e[i : i + 1], *args)

@@ -37,6 +37,7 @@ use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 
+use super::assignment::solve_by_assignment;
 use super::map::BoxMap;
 use crate::rounding::gamma;
 use crate::{Error, Result};
@@ -86,7 +87,8 @@ pub struct FusionStats {
     /// Minimum of `inputs`.
     pub best: f64,
     /// `100 (average - fused) / average`; 0 when both are equal (both 0 or both infinite),
-    /// 100 when the average is infinite and the fused total is not.
+    /// 100 when the average is infinite and the fused total is not, `-inf` when the average
+    /// is 0 and the fused total is not (the LP minimises widths, not areas).
     pub reduction_vs_average_pct: f64,
     /// The same against `best`.
     pub reduction_vs_best_pct: f64,
@@ -110,8 +112,8 @@ pub fn reduction_pct(reference: f64, fused: f64) -> f64 {
     } else if reference.is_infinite() {
         100.0
     } else if reference == 0.0 {
-        // fused > 0 = reference: an increase (cannot happen for a fusion of the same maps).
-        -100.0
+        // fused > 0 = reference: an increase (possible: the LP minimises widths, not areas).
+        f64::NEG_INFINITY
     } else {
         100.0 * (reference - fused) / reference
     }
@@ -277,7 +279,24 @@ fn validate(maps: &[BoxMap]) -> Result<()> {
 /// names the feature pair and axis, see [`find_inconsistency`]); a clarabel failure
 /// ([`Error::Solver`]).
 pub fn fuse_maps(maps: &[BoxMap]) -> Result<Fusion> {
-    fuse_or_inconsistency(maps)?.map_err(|inc| Error::Invalid(inc.to_string()))
+    fuse_maps_with(maps, FusionMethod::Clarabel)
+}
+
+/// How the fusion LP (5.6)-(5.7) is solved. Both give an optimum (the same optimal value; the
+/// optimal point may differ when it is not unique) and go through the same exact repair.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FusionMethod {
+    /// Interior point with clarabel (SPEC 6.2), the default: a central optimum.
+    #[default]
+    Clarabel,
+    /// Exact, through the LP's dual, an assignment problem (Kuhn–Munkres, O(N^3), see
+    /// `assignment.rs`): a vertex optimum, and much faster for large N.
+    Assignment,
+}
+
+/// [`fuse_maps`] with the LP solved by `method`.
+pub fn fuse_maps_with(maps: &[BoxMap], method: FusionMethod) -> Result<Fusion> {
+    fuse_or_inconsistency_with(maps, method)?.map_err(|inc| Error::Invalid(inc.to_string()))
 }
 
 /// One axis of a fusion: the closed pair bounds, the features related to the anchor
@@ -331,6 +350,14 @@ impl AxisProblem {
 pub fn fuse_or_inconsistency(
     maps: &[BoxMap],
 ) -> Result<std::result::Result<Fusion, Inconsistency>> {
+    fuse_or_inconsistency_with(maps, FusionMethod::Clarabel)
+}
+
+/// [`fuse_or_inconsistency`] with the LP solved by `method`.
+pub fn fuse_or_inconsistency_with(
+    maps: &[BoxMap],
+    method: FusionMethod,
+) -> Result<std::result::Result<Fusion, Inconsistency>> {
     validate(maps)?;
     let n = maps[0].len();
     let mut anchors = [None, None];
@@ -366,6 +393,13 @@ pub fn fuse_or_inconsistency(
         Ok(())
     };
     match &problems {
+        _ if method == FusionMethod::Assignment => {
+            for (axis, p) in problems.iter().enumerate() {
+                if let Some(p) = p {
+                    store(axis, p, solve_by_assignment(p.comp.len(), &p.lb))?;
+                }
+            }
+        }
         // Same features on both axes (the usual case): one LP structure, two right-hand sides.
         [Some(px), Some(py)] if px.comp == py.comp => {
             let mut xs = solve_lps(px.comp.len(), &[&px.lb, &py.lb])?.into_iter();

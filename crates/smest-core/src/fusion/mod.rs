@@ -2,12 +2,14 @@
 //!
 //! - [`BoxMap`]: N features (robots first, then landmarks), each a box; infinite bounds mean
 //!   "not seen".
-//! - [`fuse_maps`]: the two LPs (5.5)-(5.7) with clarabel; [`find_inconsistency`] names the
+//! - [`fuse_maps`]: the two LPs (5.5)-(5.7) with clarabel (or exactly through their dual, an
+//!   assignment problem: [`fuse_maps_with`], [`FusionMethod`]); [`find_inconsistency`] names the
 //!   contradictory feature pair; [`fusion_statistics`] the total uncertainty and reductions.
 //! - [`contains_up_to_translation`] / [`translation_to`]: the soundness criterion of a map.
 //! - [`TeamSlam`]: the team filter (steps 1-4) with boxes; [`self_centred_map`] builds the
 //!   single-robot maps the team is initialized from.
 
+mod assignment;
 mod containment;
 mod lp_fusion;
 mod map;
@@ -15,7 +17,8 @@ mod team;
 
 pub use containment::{contains_up_to_translation, translation_to};
 pub use lp_fusion::{
-    find_inconsistency, fuse_maps, fuse_or_inconsistency, fusion_statistics, reduction_pct, Fusion,
+    find_inconsistency, fuse_maps, fuse_maps_with, fuse_or_inconsistency,
+    fuse_or_inconsistency_with, fusion_statistics, reduction_pct, Fusion, FusionMethod,
     FusionStats, Inconsistency,
 };
 pub use map::BoxMap;
