@@ -138,3 +138,22 @@ def test_hostile_inputs(call):
     with pytest.raises(smest.InvalidInputError):
         call(team)
     assert team.updates == 0 and team.robot(1) is None
+
+
+def test_pickle_round_trip_is_exact():
+    import pickle
+
+    rng = np.random.default_rng(11)
+    robots = rng.uniform(0, 20, size=(3, 2))
+    landmarks = rng.uniform(0, 20, size=(4, 2))
+    team = smest.TeamSlam(3, 4, robust=True)
+    team.initialize(*measure_all(rng, robots, landmarks))
+    team.update(0, [3], [80.0], [0.0], 0.1, 0.01)  # an outlier, recorded
+    again = pickle.loads(pickle.dumps(team))
+    for a, b in ((team.robots, again.robots), (team.landmarks, again.landmarks)):
+        assert a.tobytes() == b.tobytes()
+    assert again.outliers == team.outliers and again.updates == team.updates
+    assert again.robust and again.n_landmarks == 4
+    z = measure_all(rng, robots, landmarks)
+    assert team.step(np.zeros((3, 2)), 0.01, *z) == again.step(np.zeros((3, 2)), 0.01, *z)
+    assert team.robots.tobytes() == again.robots.tobytes()

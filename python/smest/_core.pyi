@@ -21,6 +21,7 @@ __all__ = [
     # -- fusion (issue 5) --
     "FusionResult",
     "TeamSlam",
+    "_restore_team",
     "contains_up_to_translation",
     "fuse_map_bounds",
     "self_centred_map",
@@ -328,7 +329,15 @@ class TeamSlam:
         eps_range: _ArrayLike,
         eps_bearing: _ArrayLike,
     ) -> FusionResult: ...
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]: ...
 
+def _restore_team(
+    robots: _ArrayLike,
+    landmarks: _ArrayLike,
+    robust: bool,
+    updates: int,
+    outliers: list[tuple[int, int, int, int, str]],
+) -> TeamSlam: ...
 def fuse_map_bounds(maps: _ArrayLike, method: str | None = None) -> FusionResult: ...
 def contains_up_to_translation(bounds: _ArrayLike, truth: _ArrayLike) -> bool: ...
 def self_centred_map(

@@ -8,7 +8,7 @@ use numpy::ndarray::{Array2, Array3};
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyDict, PyType};
+use pyo3::types::{PyDict, PyTuple, PyType};
 use smest_core::fusion::{
     fuse_or_inconsistency, fuse_or_inconsistency_with, translation_to, BoxMap, Fusion,
     FusionMethod, OutlierStage, RangeBearing, Target, TeamSlam,
@@ -470,6 +470,81 @@ fn initial_sets(
         .map(Some)
 }
 
+/// `(k, 2, 2)` exact state of a list of sets: centre and half-widths per axis, NaN if unknown.
+fn sets_state<'py>(py: Python<'py>, sets: &[Option<Box2>]) -> Bound<'py, PyArray3<f64>> {
+    let a = Array3::from_shape_fn((sets.len(), 2, 2), |(j, ax, s)| match &sets[j] {
+        Some(b) if s == 0 => b.center()[ax],
+        Some(b) => b.half_widths()[ax],
+        None => f64::NAN,
+    });
+    PyArray3::from_owned_array(py, a)
+}
+
+fn sets_from_state(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Option<Box2>>> {
+    let py = obj.py();
+    let (shape, v) = array_nd(obj, what, 3)?;
+    if shape.len() != 3 || shape[1..] != [2, 2] {
+        return Err(shape_error(
+            py,
+            format!("{what}: expected shape (k, 2, 2), got {shape:?}"),
+        ));
+    }
+    (0..shape[0])
+        .map(|j| {
+            let b = &v[4 * j..4 * j + 4];
+            if b.iter().all(|x| x.is_nan()) {
+                return Ok(None);
+            }
+            let (c, h) = (Vector2::new(b[0], b[2]), Vector2::new(b[1], b[3]));
+            guarded(py, || Box2::from_center(c, h)).map(Some)
+        })
+        .collect()
+}
+
+fn stage_from_name(py: Python<'_>, s: &str) -> PyResult<OutlierStage> {
+    Ok(match s {
+        "measurement" => OutlierStage::Measurement,
+        "observer" => OutlierStage::Observer,
+        "target_robot" => OutlierStage::TargetRobot,
+        "landmark" => OutlierStage::Landmark,
+        other => {
+            return Err(raise(
+                py,
+                "InvalidInputError",
+                format!("unknown outlier stage {other:?}"),
+            ))
+        }
+    })
+}
+
+/// Restore a pickled TeamSlam exactly (sets, mode, update count, outliers).
+#[pyfunction]
+pub fn _restore_team(
+    py: Python<'_>,
+    robots: &Bound<'_, PyAny>,
+    landmarks: &Bound<'_, PyAny>,
+    robust: bool,
+    updates: usize,
+    outliers: Vec<(usize, usize, usize, usize, String)>,
+) -> PyResult<PyTeamSlam> {
+    let r = sets_from_state(robots, "robots")?;
+    let l = sets_from_state(landmarks, "landmarks")?;
+    let n = r.len();
+    let o = outliers
+        .into_iter()
+        .map(|(update, index, observer, target, stage)| {
+            Ok(smest_core::fusion::Outlier {
+                update,
+                index,
+                observer,
+                target: Target::from_feature(target, n),
+                stage: stage_from_name(py, &stage)?,
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    guarded(py, || TeamSlam::restore(r, l, robust, updates, o)).map(|inner| PyTeamSlam { inner })
+}
+
 fn stage_name(s: OutlierStage) -> &'static str {
     match s {
         OutlierStage::Measurement => "measurement",
@@ -727,6 +802,24 @@ impl PyTeamSlam {
         Ok(PyFusionResult { inner: f })
     }
 
+    /// Pickling (exact): the sets as centres and half-widths, the mode, the update count and
+    /// the outliers.
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let f = py.import("smest._core")?.getattr("_restore_team")?;
+        let args = (
+            sets_state(py, self.inner.robots()),
+            sets_state(py, self.inner.landmarks()),
+            self.inner.robust(),
+            self.inner.updates(),
+            self.outliers(),
+        )
+            .into_pyobject(py)?;
+        Ok((f, args))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "TeamSlam(n_robots={}, n_landmarks={}, robust={}, updates={}, outliers={})",
@@ -791,5 +884,6 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fuse_map_bounds, m)?)?;
     m.add_function(wrap_pyfunction!(contains_up_to_translation, m)?)?;
     m.add_function(wrap_pyfunction!(self_centred_map, m)?)?;
+    m.add_function(wrap_pyfunction!(_restore_team, m)?)?;
     Ok(())
 }

@@ -187,6 +187,33 @@ impl TeamSlam {
         })
     }
 
+    /// A filter restored from a checkpoint: its sets, mode, update count and outlier records
+    /// (exactly as returned by the accessors). Errors: no robot, an outlier naming an index out
+    /// of range.
+    pub fn restore(
+        robots: Vec<Option<Box2>>,
+        landmarks: Vec<Option<Box2>>,
+        robust: bool,
+        updates: usize,
+        outliers: Vec<Outlier>,
+    ) -> Result<Self> {
+        let (n, m) = (robots.len(), landmarks.len());
+        let mut t = Self::with_sets(robots, landmarks, robust)?;
+        for o in &outliers {
+            let bad = o.observer >= n
+                || match o.target {
+                    Target::Robot(i) => i >= n,
+                    Target::Landmark(h) => h >= m,
+                };
+            if bad {
+                return Err(Error::Invalid(format!("outlier record {o:?} out of range")));
+            }
+        }
+        t.updates = updates;
+        t.outliers = outliers;
+        Ok(t)
+    }
+
     /// Number of robots n.
     pub fn n_robots(&self) -> usize {
         self.robots.len()
