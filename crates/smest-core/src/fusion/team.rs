@@ -26,7 +26,7 @@
 //! [`Error::Empty`] with the measurement's index in the batch and the update's index, leaving the
 //! filter unchanged. (A wrong measurement that does not empty a set cannot be detected.)
 //! Cost of an update: O(n + m + number of measurements), no allocation once the scratch buffers
-//! have grown to the batch size.
+//! have grown to the batch size (checked by `tests/team_alloc.rs`).
 
 use nalgebra::Vector2;
 
