@@ -157,3 +157,28 @@ def test_pickle_round_trip_is_exact():
     z = measure_all(rng, robots, landmarks)
     assert team.step(np.zeros((3, 2)), 0.01, *z) == again.step(np.zeros((3, 2)), 0.01, *z)
     assert team.robots.tobytes() == again.robots.tobytes()
+
+
+def test_contradictory_first_measurements_raise_the_pair():
+    team = smest.TeamSlam(2, 1)
+    # Robot 0 sees landmark (feature 2) 10 m east; robot 1 sees it 10 m east too, but robot 0
+    # claims robot 1 is 5 m east of it: the landmark cannot be 10 m from both.
+    z = ([0, 1, 0], [2, 2, 1], [10.0, 10.0, 5.0], [0.0, 0.0, 0.0], 0.1, 0.01)
+    with pytest.raises(smest.MapInconsistencyError) as e:
+        team.initialize(*z)
+    assert e.value.axis == 0 and len(e.value.features) == 2
+    assert team.robot(1) is None  # unchanged
+
+
+def test_self_centred_map_matches_sector_boxes():
+    from smest.fusion import self_centred_map
+
+    m = self_centred_map(2, 1, 0, [1, 2], [5.0, 8.0], [0.3, -1.0], 0.2, 0.05)
+    assert m.shape == (3, 2, 2)
+    np.testing.assert_array_equal(m[0], np.zeros((2, 2)))
+    for f, (r, b) in zip((1, 2), ((5.0, 0.3), (8.0, -1.0)), strict=True):
+        assert m[f, 0, 0] <= r * np.cos(b) <= m[f, 0, 1]
+        assert m[f, 1, 0] <= r * np.sin(b) <= m[f, 1, 1]
+    # Robot 1's measurements are ignored in robot 0's map.
+    m1 = self_centred_map(2, 1, 1, [2], [3.0], [0.0], 0.1, 0.1)
+    assert np.isinf(m1[0]).all() and (m1[1] == 0).all()
