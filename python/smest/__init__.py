@@ -8,6 +8,7 @@ Sets: :class:`Box`, :class:`Parallelotope`, :class:`Zonotope`, :class:`Strip`.
 Estimation: :class:`LinearSetFilter` (SPEC 2: prediction (2.20), correction (2.21)).
 Kernels: methods of the sets, plus :func:`sum_parallelograms` (Theorem 3.1).
 Time to contact (SPEC 7): the subpackage :mod:`smest.ttc`.
+Map fusion and cooperative mapping (SPEC 6): :func:`fuse_maps`, :class:`TeamSlam`.
 Errors: :class:`SmestError` and its subclasses (see :mod:`smest._errors`).
 """
 
@@ -32,6 +33,13 @@ from ._errors import (
     SmestError,
     SolverError,
 )
+from .fusion import (
+    FusionResult,
+    MapInconsistencyError,
+    TeamSlam,
+    contains_up_to_translation,
+    fuse_maps,
+)
 
 __all__ = [
     "Box",
@@ -43,6 +51,11 @@ __all__ = [
     # -- localization (issue 3) --
     # -- slam (issue 4) --
     # -- fusion (issue 5) --
+    "fuse_maps",
+    "FusionResult",
+    "MapInconsistencyError",
+    "TeamSlam",
+    "contains_up_to_translation",
     # -- end of feature names --
     "SmestError",
     "InvalidInputError",
