@@ -10,6 +10,8 @@
 //!   ([`Parallelotope::intersect_strip`], [`Box::intersect_strip`]), Lemma 6.1
 //!   ([`Parallelotope::bounding_box`]), Proposition 3.1 ([`Parallelotope::tighten`]).
 //! - The recursive filter (2.20)-(2.21): [`LinearSetFilter`].
+//! - Set-membership SLAM (SPEC 5, Tables 4.1-4.2): [`BoxSlam`], [`ParallelotopeSlam`]
+//!   ([`slam`]: robust mode, odometry helper, checkpoints).
 //!
 //! Every type is generic over the nalgebra dimension `D`: `Dyn` for any n, `U2` for the
 //! allocation-free planar fast path ([`Box2`], [`Parallelogram`]).
@@ -41,6 +43,7 @@ pub use filter::{LinearModel, LinearSetFilter, SetShape, StateSet};
 pub use parallelotope::{Parallelogram, Parallelotope};
 pub use planar::sum_parallelograms;
 pub use sector::{wrap_angle, AnnularSector};
+pub use slam::{BoxSlam, ParallelotopeSlam, Slam, SlamOptions};
 pub use strip::Strip;
 pub use zonotope::Zonotope;
 

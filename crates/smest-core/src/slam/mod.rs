@@ -1,1 +1,35 @@
 //! Set-membership SLAM from range and bearing (SPEC 5).
+//!
+//! The robot has a compass; its position `p` moves by `p(k+1) = p(k) + u(k) + w(k)` (4.3) and
+//! it measures the range and absolute bearing of the landmarks it sees (4.4)-(4.5), with
+//! bounded errors. The joint set is decomposed ((4.14)-(4.25)) into one planar set for the
+//! robot and one per landmark, linked through the annular sectors `M_L^i` (4.24) of
+//! [`crate::AnnularSector`]:
+//!
+//! - [`BoxSlam`]: boxes, Table 4.1 (every operation exact for boxes);
+//! - [`ParallelotopeSlam`]: parallelograms, Table 4.2 (Theorem 3.1 sums, Theorem 2.6
+//!   intersections, Proposition 4.3 sectors).
+//!
+//! Both are [`Slam<S>`] over the [`SlamSet`] trait. The frame is the robot's start (SPEC 5.3):
+//! the robot set starts as the point 0; a landmark with no prior is unbounded until its first
+//! sighting. Per step O(landmarks seen) time and no allocation; O(m) memory. Robust mode
+//! flags and skips measurements that contradict the sets ([`Outlier`]); [`odometry`] turns
+//! body-frame odometry and a heading interval into a world-frame displacement set;
+//! [`SlamCheckpoint`] saves and restores a state exactly.
+
+mod box_slam;
+mod checkpoint;
+mod engine;
+mod map;
+pub mod odometry;
+mod outlier;
+mod parallelotope_slam;
+mod set;
+
+pub use box_slam::BoxSlam;
+pub use checkpoint::SlamCheckpoint;
+pub use engine::{Displacements, RangeBearing, Slam, SlamLog, SlamOptions};
+pub use map::LandmarkMap;
+pub use outlier::{Outlier, OutlierKind};
+pub use parallelotope_slam::ParallelotopeSlam;
+pub use set::{SlamSet, SlamShape};

@@ -1,0 +1,167 @@
+//! Parallelotope SM-SLAM (SPEC 5.2, Table 4.2): the set operations on [`Parallelogram`].
+//!
+//! 1. `P_p(k|k-1) = P{P_p + u + G diag(eps_w) B_inf}` by Theorem 3.1.
+//! 2. `P_CRi = P{P_li + P{M_R^i}}` (Proposition 4.3 then Theorem 3.1), intersected into the
+//!    robot set two strips at a time by Theorem 2.6.
+//! 3. `P_Cli = P{P_p(k|k) + P{M_L^i}}`; `P_li(k|k) = P{P_li(k|k-1) ∩ P_Cli}` (Theorem 2.6).
+//!
+//! Theorem 3.1 is the exact minimum-area parallelogram of a sum; Theorem 2.6 is optimal among
+//! the parallelograms made of the strips at hand. Every result contains the exact set.
+
+use nalgebra::{Matrix2, Vector2};
+
+use super::set::{SlamSet, SlamShape};
+use crate::rounding::gamma;
+use crate::{sum_parallelograms, AnnularSector, Box2, Error, Parallelogram, Result};
+
+/// Parallelotope SM-SLAM (Table 4.2).
+pub type ParallelotopeSlam = super::Slam<Parallelogram>;
+
+/// Two strip directions enclosing `p`: the rows of its strip form (its faces) when it carries
+/// one, otherwise (a segment or a point) the normal and the direction of its longest
+/// generator, or the axes. Sound whatever the directions: the widths are computed from them.
+fn strip_directions(p: &Parallelogram) -> [Vector2<f64>; 2] {
+    if let Some(s) = p.carried_strip_form() {
+        return [s.row(0).transpose(), s.row(1).transpose()];
+    }
+    let t = p.generators();
+    let (c0, c1) = (t.column(0).into_owned(), t.column(1).into_owned());
+    let long = if c0.norm() >= c1.norm() { c0 } else { c1 };
+    let len = long.norm();
+    if len > 0.0 && len.is_finite() {
+        let u = long / len;
+        [Vector2::new(-u.y, u.x), u]
+    } else {
+        [Vector2::new(1.0, 0.0), Vector2::new(0.0, 1.0)]
+    }
+}
+
+/// `|d . x - value| <= width` containing `p`: value `d . c`, width `sum_j |d . t_j|`, rounded
+/// outward.
+fn enclosing_strip(p: &Parallelogram, d: &Vector2<f64>) -> (f64, f64) {
+    let (c, t) = (p.center(), p.generators());
+    let value = d.dot(c);
+    let mag = (d.x * c.x).abs() + (d.y * c.y).abs();
+    let mut width = 0.0;
+    let mut wmag = 0.0;
+    for j in 0..2 {
+        let (a, b) = (d.x * t[(0, j)], d.y * t[(1, j)]);
+        width += (a + b).abs();
+        wmag += a.abs() + b.abs();
+    }
+    (
+        value,
+        width * (1.0 + gamma(4)) + gamma(4) * (wmag + mag + value.abs()),
+    )
+}
+
+impl SlamSet for Parallelogram {
+    const SHAPE: SlamShape = SlamShape::Parallelotope;
+    const STRIDE: usize = 11;
+
+    fn point(p: &Vector2<f64>) -> Result<Self> {
+        Parallelogram::new(*p, Matrix2::zeros())
+    }
+
+    fn from_box(b: &Box2) -> Self {
+        Parallelogram::from_box(b)
+    }
+
+    fn from_parallelogram(p: &Parallelogram) -> Self {
+        p.clone()
+    }
+
+    fn add_box(&self, b: &Box2) -> Result<Self> {
+        sum_parallelograms(self, &Parallelogram::from_box(b))
+    }
+
+    fn add_parallelogram(&self, p: &Parallelogram) -> Result<Self> {
+        sum_parallelograms(self, p)
+    }
+
+    fn landmark_offset(s: &AnnularSector) -> Self {
+        s.landmark_offset_parallelogram()
+    }
+
+    fn reflected(&self) -> Self {
+        // -P(T, c) = P(T, -c): same generators, same strip form.
+        let mut out = self.clone();
+        out.center = -out.center;
+        out
+    }
+
+    fn sum(&self, other: &Self) -> Result<Self> {
+        sum_parallelograms(self, other)
+    }
+
+    fn intersect_in_place(&mut self, other: &Self) -> Result<()> {
+        let mut out = self.clone();
+        for d in strip_directions(other) {
+            let (value, width) = enclosing_strip(other, &d);
+            if !(value.is_finite() && width.is_finite()) {
+                return Err(Error::Overflow {
+                    what: "parallelogram intersection",
+                });
+            }
+            out.intersect_slab(&d, value, width)?;
+        }
+        *self = out;
+        Ok(())
+    }
+
+    fn area(&self) -> f64 {
+        self.volume()
+    }
+
+    fn bounding_box(&self) -> Box2 {
+        Parallelogram::bounding_box(self)
+    }
+
+    fn centre(&self) -> Vector2<f64> {
+        *self.center()
+    }
+
+    fn contains_point(&self, p: &Vector2<f64>) -> bool {
+        self.contains(p)
+    }
+
+    fn write_row(&self, out: &mut [f64]) {
+        out[0] = self.center()[0];
+        out[1] = self.center()[1];
+        out[2..6].copy_from_slice(self.generators().as_slice());
+        match self.carried_strip_form() {
+            Some(s) => {
+                out[6] = 1.0;
+                out[7..11].copy_from_slice(s.as_slice());
+            }
+            None => {
+                out[6] = 0.0;
+                out[7..11].fill(0.0);
+            }
+        }
+    }
+
+    fn read_row(row: &[f64]) -> Result<Self> {
+        if row.len() != Self::STRIDE {
+            return Err(Error::Dimension {
+                what: "parallelogram checkpoint row",
+                expected: format!("length {}", Self::STRIDE),
+                got: format!("length {}", row.len()),
+            });
+        }
+        let strips = match row[6] {
+            f if f == 1.0 => Some(Matrix2::from_column_slice(&row[7..11])),
+            f if f == 0.0 => None,
+            _ => {
+                return Err(Error::Invalid(
+                    "parallelogram checkpoint row: the strip-form flag must be 0 or 1".into(),
+                ))
+            }
+        };
+        Parallelogram::from_checkpoint(
+            Vector2::new(row[0], row[1]),
+            Matrix2::from_column_slice(&row[2..6]),
+            strips,
+        )
+    }
+}

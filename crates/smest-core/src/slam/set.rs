@@ -1,0 +1,78 @@
+//! The planar set classes SM-SLAM runs on, behind one trait: boxes (Table 4.1) and
+//! parallelograms (Table 4.2). Every operation is on the stack (no allocation).
+
+use nalgebra::Vector2;
+
+use crate::{AnnularSector, Box2, Parallelogram, Result};
+
+/// The class R of the SLAM sets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SlamShape {
+    /// Boxes (Table 4.1): Proposition 2.1, Proposition 4.2, exact box intersections.
+    Box,
+    /// Parallelograms (Table 4.2): Theorem 3.1 for sums, Proposition 4.3, Theorem 2.6.
+    Parallelotope,
+}
+
+impl SlamShape {
+    /// `"box"` or `"parallelotope"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SlamShape::Box => "box",
+            SlamShape::Parallelotope => "parallelotope",
+        }
+    }
+}
+
+mod sealed {
+    pub trait Sealed {}
+    impl Sealed for crate::Box2 {}
+    impl Sealed for crate::Parallelogram {}
+}
+
+/// A planar set class of SM-SLAM: [`Box2`] (Table 4.1) or [`Parallelogram`] (Table 4.2).
+///
+/// Every method returns a set containing the exact result of the operation (outward rounding
+/// included); none allocates. The trait is sealed: the SLAM engine's guarantees rest on these
+/// two implementations.
+pub trait SlamSet:
+    Clone + std::fmt::Debug + PartialEq + Send + Sync + 'static + sealed::Sealed
+{
+    /// Which class this is.
+    const SHAPE: SlamShape;
+    /// Number of floats of one set in a checkpoint row ([`SlamSet::write_row`]).
+    const STRIDE: usize;
+
+    /// The degenerate set holding the single point `p` (e.g. the robot start, SPEC 5.3).
+    fn point(p: &Vector2<f64>) -> Result<Self>;
+    /// The set class's enclosure of a box (exact for both classes).
+    fn from_box(b: &Box2) -> Self;
+    /// The set class's enclosure of a parallelogram (a box takes its Lemma 6.1 bounding box).
+    fn from_parallelogram(p: &Parallelogram) -> Self;
+    /// `R{self + B}` for a box `B` (Proposition 2.1 / Theorem 3.1).
+    fn add_box(&self, b: &Box2) -> Result<Self>;
+    /// `R{self + P}` for a parallelogram `P` (box: `self + B{P}`; parallelogram: Theorem 3.1).
+    fn add_parallelogram(&self, p: &Parallelogram) -> Result<Self>;
+    /// `R{M_L}`: Proposition 4.2 (boxes, exact) or Proposition 4.3 (parallelograms).
+    fn landmark_offset(s: &AnnularSector) -> Self;
+    /// `-self` (exact: `M_R = -M_L`, (4.20)).
+    fn reflected(&self) -> Self;
+    /// `R{self + other}`: exact for boxes, Theorem 3.1 for parallelograms.
+    fn sum(&self, other: &Self) -> Result<Self>;
+    /// `self <- R{self ∩ other}` (exact for boxes; two strips by Theorem 2.6 for
+    /// parallelograms). An empty intersection gives [`crate::Error::Empty`] and leaves `self`
+    /// unchanged.
+    fn intersect_in_place(&mut self, other: &Self) -> Result<()>;
+    /// Area (SPEC 0: `4 b_x b_y` or `4 |det T|`).
+    fn area(&self) -> f64;
+    /// The minimum box containing the set (Lemma 6.1 for parallelograms).
+    fn bounding_box(&self) -> Box2;
+    /// The centre (the nominal estimate).
+    fn centre(&self) -> Vector2<f64>;
+    /// Whether `p` belongs to the set (up to a few ulps).
+    fn contains_point(&self, p: &Vector2<f64>) -> bool;
+    /// The set as [`SlamSet::STRIDE`] floats (checkpointing; restores bit for bit).
+    fn write_row(&self, out: &mut [f64]);
+    /// The set saved by [`SlamSet::write_row`] (validated: lengths, finiteness, signs).
+    fn read_row(row: &[f64]) -> Result<Self>;
+}

@@ -1,0 +1,83 @@
+//! SM-SLAM steps allocate nothing (issue 4): a counting global allocator observes predict and
+//! update of both classes once the filter is built (scratch sized at construction).
+
+mod slam_common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use slam_common::{world, Params};
+use smest_core::nalgebra::Vector2;
+use smest_core::slam::{odometry, SlamSet};
+use smest_core::{Box2, Parallelogram, Slam, SlamOptions};
+
+struct CountingAllocator;
+
+static COUNT: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        COUNT.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+fn steps_allocate<S: SlamSet>(options: SlamOptions) -> usize {
+    let w = world(
+        7,
+        Params {
+            m: 40,
+            steps: 60,
+            visibility: 0.7,
+            zero_bounds: false,
+        },
+    );
+    let mut s = Slam::<S>::new(w.landmarks.len(), options).unwrap();
+    let before = COUNT.load(Ordering::SeqCst);
+    for k in 0..w.u.len() {
+        s.predict(&w.u[k], &w.eps_u[k]).unwrap();
+        s.update(&w.scans[k].view()).unwrap();
+        let d = odometry::world_displacement(
+            &Vector2::new(0.1, 0.0),
+            &Vector2::new(0.01, 0.01),
+            0.3,
+            0.02,
+        )
+        .unwrap();
+        s.predict_set(&d).unwrap();
+        std::hint::black_box(s.robot());
+    }
+    COUNT.load(Ordering::SeqCst) - before
+}
+
+#[test]
+fn slam_steps_do_not_allocate() {
+    for options in [
+        SlamOptions::default(),
+        SlamOptions {
+            robust: true,
+            nearest: None,
+        },
+        SlamOptions {
+            robust: false,
+            nearest: Some(5),
+        },
+    ] {
+        assert_eq!(
+            steps_allocate::<Box2>(options),
+            0,
+            "box SLAM allocated ({options:?})"
+        );
+        assert_eq!(
+            steps_allocate::<Parallelogram>(options),
+            0,
+            "parallelogram SLAM allocated ({options:?})"
+        );
+    }
+}
