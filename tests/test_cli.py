@@ -29,15 +29,27 @@ def smest_script() -> str:
 
 
 def test_demo_writes_table_and_figure(tmp_path):
+    """The main job: SM-SLAM on the E6 scenario, boxes and parallelograms side by side."""
     out = tmp_path / "out"
-    r = run(sys.executable, "-m", "smest", "demo", "--steps", "5", "--out", str(out))
+    r = run(sys.executable, "-m", "smest", "demo", "--steps", "12", "--out", str(out))
     assert r.returncode == 0, r.stderr
+    assert "set-membership SLAM" in r.stdout
     assert "truth inside every set: yes" in r.stdout
     lines = r.stdout.splitlines()
     header = next(i for i, line in enumerate(lines) if line.strip().startswith("step"))
-    rows = [line for line in lines[header + 2 : header + 7]]
-    assert [int(row.split("|")[0]) for row in rows] == [1, 2, 3, 4, 5]
+    assert "robot area" in lines[header] and "lm area" in lines[header]
+    rows = []
+    for line in lines[header + 2 :]:
+        if line.startswith("-"):
+            break
+        rows.append(line)
+    steps = [int(row.split("|")[0]) for row in rows]
+    assert steps[0] == 1 and steps[-1] == 12 and steps == sorted(steps)
     assert all(row.rstrip().endswith("yes") for row in rows)
+    for shape in ("box", "parallelotope"):
+        summary = next(line for line in lines if line.strip().startswith(f"{shape}:"))
+        assert "mean robot area" in summary and "us per step" in summary
+        assert "final mean landmark area" in summary
     png = out / "demo.png"
     assert png.is_file() and png.stat().st_size > 1000
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -6,6 +6,8 @@ state whenever the noise respects its bounds. The sets and kernels live in a Rus
 
 Sets: :class:`Box`, :class:`Parallelotope`, :class:`Zonotope`, :class:`Strip`.
 Estimation: :class:`LinearSetFilter` (SPEC 2: prediction (2.20), correction (2.21)).
+SLAM: :class:`Slam` (SPEC 5, boxes and parallelograms) and the odometry helpers
+:func:`world_displacement`, :func:`world_displacements`, :func:`velocity_displacement`.
 Kernels: methods of the sets, plus :func:`sum_parallelograms` (Theorem 3.1).
 Errors: :class:`SmestError` and its subclasses (see :mod:`smest._errors`).
 """
@@ -31,6 +33,7 @@ from ._errors import (
     SmestError,
     SolverError,
 )
+from .slam import Slam, velocity_displacement, world_displacement, world_displacements
 
 __all__ = [
     "Box",
@@ -41,6 +44,10 @@ __all__ = [
     "sum_parallelograms",
     # -- localization (issue 3) --
     # -- slam (issue 4) --
+    "Slam",
+    "world_displacement",
+    "world_displacements",
+    "velocity_displacement",
     # -- fusion (issue 5) --
     # -- end of feature names --
     "SmestError",

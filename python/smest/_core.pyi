@@ -1,5 +1,6 @@
 """Type stubs of the compiled core ``smest._core`` (checked by ``mypy.stubtest``)."""
 
+from collections.abc import Sequence
 from typing import Any, Literal, TypeAlias, final
 
 import numpy as np
@@ -18,6 +19,11 @@ __all__ = [
     "sum_parallelograms",
     # -- localization (issue 3) --
     # -- slam (issue 4) --
+    "Slam",
+    "_restore_slam",
+    "velocity_displacement",
+    "world_displacement",
+    "world_displacements",
     # -- fusion (issue 5) --
     # -- ttc (issue 6) --
     # -- end of feature names --
@@ -225,6 +231,89 @@ def _restore_filter(
 # -- localization (issue 3) --
 
 # -- slam (issue 4) --
+
+@final
+class Slam:
+    def __new__(
+        cls,
+        shape: Literal["box", "parallelotope"] | None = None,
+        n_landmarks: int | None = None,
+        landmark_priors: Box | Parallelotope | Sequence[Box | Parallelotope | None] | None = None,
+        robust: bool | None = None,
+        nearest: int | None = None,
+        start: Box | Parallelotope | None = None,
+    ) -> Slam: ...
+    def predict(self, u: _ArrayLike, eps_u: _ArrayLike) -> None: ...
+    def predict_set(self, displacement: Box | Parallelotope) -> None: ...
+    def update(
+        self,
+        ids: _ArrayLike,
+        ranges: _ArrayLike,
+        bearings: _ArrayLike,
+        eps_range: _ArrayLike,
+        eps_bearing: _ArrayLike,
+    ) -> int: ...
+    def run(
+        self,
+        u: _ArrayLike,
+        eps_u: _ArrayLike | None,
+        steps: _ArrayLike,
+        ids: _ArrayLike,
+        ranges: _ArrayLike,
+        bearings: _ArrayLike,
+        eps_range: _ArrayLike,
+        eps_bearing: _ArrayLike,
+        *,
+        generators: _ArrayLike | None = None,
+    ) -> dict[str, npt.NDArray[Any]]: ...
+    @property
+    def robot(self) -> Box | Parallelotope: ...
+    def landmark(self, i: int) -> Box | Parallelotope | None: ...
+    @property
+    def landmarks(self) -> dict[str, npt.NDArray[Any]]: ...
+    @property
+    def outliers(self) -> list[dict[str, Any]]: ...
+    @property
+    def shape(self) -> Literal["box", "parallelotope"]: ...
+    @property
+    def n_landmarks(self) -> int: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def robust(self) -> bool: ...
+    @property
+    def nearest(self) -> int | None: ...
+    def __copy__(self) -> Slam: ...
+    def __deepcopy__(self, _memo: Any) -> Slam: ...
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]: ...
+
+def _restore_slam(
+    shape: str,
+    step: int,
+    robust: bool,
+    nearest: int | None,
+    growable: bool,
+    robot: Sequence[float],
+    bounded: Sequence[bool],
+    landmarks: Sequence[Sequence[float]],
+    outliers: Sequence[Sequence[int]],
+    default_prior: Sequence[float] | None,
+) -> Slam: ...
+def world_displacement(
+    body: _ArrayLike, eps_body: _ArrayLike, heading: float, eps_heading: float
+) -> Parallelotope: ...
+def world_displacements(
+    body: _ArrayLike, eps_body: _ArrayLike, heading: _ArrayLike, eps_heading: _ArrayLike
+) -> tuple[_FloatArray, npt.NDArray[np.float64]]: ...
+def velocity_displacement(
+    v: float,
+    omega: float,
+    dt: float,
+    eps_v: float,
+    eps_omega: float,
+    heading: float,
+    eps_heading: float,
+) -> Parallelotope: ...
 
 # -- fusion (issue 5) --
 

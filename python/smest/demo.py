@@ -1,160 +1,101 @@
-"""``smest demo``: the main job of this stage — a linear system tracked by a box filter and a
-parallelotope filter under bounded noise (SPEC 2), with a per-step table and a figure."""
+"""``smest demo``: the main job — set-membership SLAM (SPEC 5) on the simulated scenario of
+experiment E6 (SPEC 8), with boxes (Table 4.1) and parallelograms (Table 4.2): a per-step
+table, a summary (areas, errors, truth always inside, time per step) and a figure of the
+landmark sets and the robot path."""
 
 from __future__ import annotations
 
 import argparse
-import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ._core import Box, LinearSetFilter
 from .cli import command
+from .slam import ScenarioRun, SlamScenario, e6_scenario, run_scenario
 
-
-@dataclass
-class DemoSystem:
-    """x(k+1) = A x + B u + G w, y = C x + v, |w| <= eps_w, |v| <= eps_v (SPEC 2)."""
-
-    A: np.ndarray
-    B: np.ndarray
-    G: np.ndarray
-    C: np.ndarray
-    eps_w: np.ndarray
-    eps_v: np.ndarray
-    x0: np.ndarray
-    prior: Box
-
-
-def demo_system() -> DemoSystem:
-    """A lightly damped planar oscillator driven by a known input, observed through two
-    oblique scalar measurements (rotated axes: the case where parallelotopes beat boxes)."""
-    angle = 0.3
-    rot = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
-    return DemoSystem(
-        A=0.99 * rot,
-        B=np.array([[0.0], [1.0]]),
-        G=np.eye(2),
-        C=np.array([[1.0, 0.6], [-0.5, 1.0]]),
-        eps_w=np.array([0.05, 0.05]),
-        eps_v=np.array([0.2, 0.3]),
-        x0=np.array([2.0, -1.0]),
-        prior=Box([-6.0, -6.0], [6.0, 6.0]),
-    )
-
-
-def simulate(sys: DemoSystem, steps: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Truth X (steps+1, n), inputs U (steps, p) and measurements Y (steps, m), noise drawn
-    uniformly within its bounds."""
-    rng = np.random.default_rng(seed)
-    n, p, m = sys.A.shape[0], sys.B.shape[1], sys.C.shape[0]
-    xs = np.empty((steps + 1, n))
-    us = 0.3 * np.sin(0.2 * np.arange(steps))[:, None] * np.ones((1, p))
-    ys = np.empty((steps, m))
-    xs[0] = sys.x0
-    for k in range(steps):
-        w = rng.uniform(-sys.eps_w, sys.eps_w)
-        xs[k + 1] = sys.A @ xs[k] + sys.B @ us[k] + sys.G @ w
-        ys[k] = sys.C @ xs[k + 1] + rng.uniform(-sys.eps_v, sys.eps_v)
-    return xs, us, ys
+SHAPES = ("box", "parallelotope")
 
 
 def _register(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--steps", type=int, default=30, help="number of filter steps (default 30)")
-    p.add_argument("--seed", type=int, default=1, help="noise seed (default 1)")
+    p.add_argument(
+        "--steps", type=int, default=100, help="SLAM steps, one per metre (default 100: E6)"
+    )
+    p.add_argument("--seed", type=int, default=1, help="world and noise seed (default 1)")
+    p.add_argument("--landmarks", type=int, default=10, help="number of landmarks (default 10)")
     p.add_argument("--out", type=Path, default=Path("out"), help="output folder (default out/)")
     p.add_argument("--no-plot", action="store_true", help="skip the figure")
 
 
-@command("demo", "Track a linear system with box and parallelotope set filters.", _register)
+def demo_scenario(steps: int, seed: int, landmarks: int = 10) -> SlamScenario:
+    """E6's typical run (rho = 5%, eps_theta = 3 deg, kappa_d = 0.002, landmarks unbounded at
+    the start), ``steps`` metres long (three laps whatever the length)."""
+    rng = np.random.default_rng(seed)
+    return e6_scenario(rng, m=landmarks, length=float(steps), step=1.0)
+
+
+@command(
+    "demo",
+    "Set-membership SLAM on the simulated E6 scenario with boxes and parallelograms.",
+    _register,
+)
 def run_demo(args: argparse.Namespace) -> int:
     if args.steps < 1:
         raise SystemExit("smest demo: --steps must be at least 1")
-    sys = demo_system()
-    xs, us, ys = simulate(sys, args.steps, args.seed)
-    filters = {
-        shape: LinearSetFilter(
-            sys.A, sys.B, sys.G, sys.C, sys.eps_w, sys.eps_v, sys.prior, shape=shape
-        )
-        for shape in ("box", "parallelotope")
-    }
-    results, timing = {}, {}
-    for shape, f in filters.items():
-        t0 = time.perf_counter()
-        results[shape] = f.run(us, ys)
-        timing[shape] = (time.perf_counter() - t0) / args.steps * 1e6
-
-    header = (
-        f"{'step':>4} | {'box volume':>11} {'par volume':>11} | "
-        f"{'box err':>8} {'par err':>8} | {'truth in box':>12} {'truth in par':>12}"
+    if args.landmarks < 1:
+        raise SystemExit("smest demo: --landmarks must be at least 1")
+    sc = demo_scenario(args.steps, args.seed, args.landmarks)
+    runs = {shape: run_scenario(sc, shape) for shape in SHAPES}
+    b, p = runs["box"], runs["parallelotope"]
+    print(
+        "smest demo: set-membership SLAM (SPEC 5) on the E6 scenario: "
+        f"{sc.landmarks.shape[0]} landmarks in a {sc.params['side_m']:.0f} m square, "
+        f"{sc.n_steps} steps of about 1 m, compass, rho = {sc.params['rho']:.0%}, "
+        f"eps_theta = {sc.params['eps_theta_deg']:.0f} deg, kappa_d = {sc.params['kappa_d']}"
     )
-    print("smest demo: x(k+1) = A x + B u + G w, y = C x + v with |w| <= eps_w, |v| <= eps_v")
+    header = (
+        f"{'step':>4} | {'robot area box':>14} {'par':>8} | {'robot err box':>13} {'par':>7} | "
+        f"{'lm area box':>11} {'par':>8} | {'truth inside':>12}"
+    )
     print(header)
     print("-" * len(header))
-    all_inside = True
-    for k in range(args.steps):
-        truth = xs[k + 1]
-        b, p = results["box"][k], results["parallelotope"][k]
-        in_b, in_p = bool(b.contains(truth)), bool(p.contains(truth))
-        all_inside &= in_b and in_p
-        eb = float(np.linalg.norm(b.center - truth))
-        ep = float(np.linalg.norm(p.center - truth))
+    every = max(1, sc.n_steps // 20)
+    rows = sorted(set(range(0, sc.n_steps, every)) | {sc.n_steps - 1})
+    for k in rows:
+        inside = bool(b.robot_inside[k] and p.robot_inside[k])
         print(
-            f"{k + 1:>4} | {b.volume:>11.4g} {p.volume:>11.4g} | {eb:>8.4f} {ep:>8.4f} | "
-            f"{'yes' if in_b else 'NO':>12} {'yes' if in_p else 'NO':>12}"
+            f"{k + 1:>4} | {b.robot_area[k]:>14.4g} {p.robot_area[k]:>8.4g} | "
+            f"{b.robot_error[k]:>13.3f} {p.robot_error[k]:>7.3f} | "
+            f"{b.landmark_area[k]:>11.4g} {p.landmark_area[k]:>8.4g} | "
+            f"{'yes' if inside else 'NO':>12}"
         )
-    mean_b = np.mean([s.volume for s in results["box"]])
-    mean_p = np.mean([s.volume for s in results["parallelotope"]])
     print("-" * len(header))
-    print(
-        f"mean volume: box {mean_b:.4g}, parallelotope {mean_p:.4g}; "
-        f"time per step: box {timing['box']:.1f} us, parallelotope {timing['parallelotope']:.1f} us"
-    )
+    for r in (b, p):
+        print(_summary(r))
+    all_inside = all(r.all_inside for r in runs.values())
     print(f"truth inside every set: {'yes' if all_inside else 'NO'}")
     if not args.no_plot:
-        path = plot_demo(args.out, sys, xs, results)
+        path = plot_demo(args.out, sc, [b, p])
         print(f"figure: {path}")
     return 0 if all_inside else 1
 
 
-def plot_demo(out: Path, sys: DemoSystem, xs: np.ndarray, results: dict) -> Path:
-    """Sets over time in the plane (every few steps) and set volumes versus time."""
-    import matplotlib
+def _summary(r: ScenarioRun) -> str:
+    return (
+        f"{r.shape:>13}: mean robot area {np.mean(r.robot_area):.4g} m^2, "
+        f"mean robot error {np.mean(r.robot_error):.3f} m, final mean landmark area "
+        f"{r.landmark_area[-1]:.4g} m^2, final mean landmark error {r.landmark_error[-1]:.3f} m, "
+        f"{r.us_per_step:.1f} us per step"
+    )
 
-    matplotlib.use("Agg")
+
+def plot_demo(out: Path, sc: SlamScenario, runs: list[ScenarioRun]) -> Path:
+    """The landmark sets, the robot path and sets, and the set sizes versus time."""
     import matplotlib.pyplot as plt
 
-    from .plot import draw_set
+    from .plot.slam import slam_figure
 
     out.mkdir(parents=True, exist_ok=True)
-    steps = len(results["box"])
-    fig, (ax, axv) = plt.subplots(1, 2, figsize=(12, 5.5))
-    cmap = plt.get_cmap("viridis")
-    every = max(1, steps // 8)
-    for k in range(0, steps, every):
-        color = cmap(k / max(1, steps - 1))
-        draw_set(ax, results["box"][k], edgecolor=color, linestyle="--", linewidth=1)
-        draw_set(ax, results["parallelotope"][k], edgecolor=color, linewidth=1.5)
-        ax.plot(*xs[k + 1], "o", color=color, markersize=4)
-    ax.plot(xs[1:, 0], xs[1:, 1], "-", color="0.6", linewidth=0.8, label="true state")
-    ax.plot([], [], "--", color="k", label="box R(k|k)")
-    ax.plot([], [], "-", color="k", label="parallelotope R(k|k)")
-    ax.set_title(f"Guaranteed sets every {every} steps (colour = time)")
-    ax.set_xlabel("x1")
-    ax.set_ylabel("x2")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.autoscale_view()
-    ax.legend(loc="best")
-    ks = np.arange(1, steps + 1)
-    axv.semilogy(ks, [s.volume for s in results["box"]], "--", label="box")
-    axv.semilogy(ks, [s.volume for s in results["parallelotope"]], "-", label="parallelotope")
-    axv.set_xlabel("step k")
-    axv.set_ylabel("area of R(k|k)")
-    axv.set_title("Set size versus time")
-    axv.legend()
-    fig.tight_layout()
+    fig = slam_figure(runs, sc.landmarks, sc.path, title="SM-SLAM (E6 scenario)")
     path = out / "demo.png"
     fig.savefig(path, dpi=120)
     plt.close(fig)
