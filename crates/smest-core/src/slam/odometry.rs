@@ -37,7 +37,7 @@ fn rotated_box_bounds(
             // Arc end points R(-beta) c and R(beta) c.
             add(Vector2::new(cb * c.x + sb * c.y, -sb * c.x + cb * c.y));
             add(Vector2::new(cb * c.x - sb * c.y, sb * c.x + cb * c.y));
-            let r = c.norm();
+            let r = c.x.hypot(c.y); // (norm() would underflow for tiny c)
             if r == 0.0 {
                 continue;
             }
@@ -84,7 +84,8 @@ pub fn world_displacement(
     nonnegative(eps_heading, "eps_heading")?;
     let beta = eps_heading.min(std::f64::consts::PI);
     let (lo, hi) = rotated_box_bounds(body, eps_body, beta);
-    let radius = (body.abs() + eps_body).norm();
+    let far = body.abs() + eps_body;
+    let radius = far.x.hypot(far.y);
     if !radius.is_finite() {
         return Err(Error::Overflow {
             what: "odometry displacement",
