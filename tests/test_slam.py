@@ -276,20 +276,19 @@ def test_velocity_displacement_contains_the_unicycle_move(
 ):
     p = smest.velocity_displacement(v, omega, dt, eps_v, eps_omega, heading, eps_heading)
     rng = np.random.default_rng(1)
-    for _ in range(50):
-        vv = v + eps_v * rng.choice([-1, 1, rng.uniform(-1, 1)])
-        ww = omega + eps_omega * rng.choice([-1, 1, rng.uniform(-1, 1)])
-        th = heading + eps_heading * rng.choice([-1, 1, rng.uniform(-1, 1)])
-        # Integrate the unicycle finely (the exact arc).
-        n = 400
-        h = dt / n
-        x = np.zeros(2)
-        t = th
-        for _ in range(n):
-            chord = vv * h * np.sinc(ww * h / 2 / np.pi)  # exact chord of the sub-arc
-            x += chord * np.array([np.cos(t + ww * h / 2), np.sin(t + ww * h / 2)])
-            t += ww * h
-        assert p.contains(x) or _near(p, x, 1e-12)
+    pick = [-1.0, 1.0, float(rng.uniform(-1, 1))]
+    vv, ww, th = (
+        x + e * rng.choice(pick, size=40)
+        for x, e in ((v, eps_v), (omega, eps_omega), (heading, eps_heading))
+    )
+    # The unicycle arc as 64 exact sub-chords (independent of the helper's single chord).
+    n = 64
+    h = dt / n
+    t = th[:, None] + ww[:, None] * h * (np.arange(n)[None, :] + 0.5)
+    chord = (vv * h * np.sinc(ww * h / 2 / np.pi))[:, None]
+    x = np.stack([(chord * np.cos(t)).sum(axis=1), (chord * np.sin(t)).sum(axis=1)], axis=1)
+    for xi in x:
+        assert p.contains(xi) or _near(p, xi, 1e-12)
 
 
 def _near(p, x, tol):

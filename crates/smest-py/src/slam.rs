@@ -7,8 +7,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use smest_core::nalgebra::{DMatrix, DVector, Matrix2, Vector2};
 use smest_core::slam::{
-    odometry, Displacements, Outlier, OutlierKind, RangeBearing, SlamCheckpoint, SlamLog,
-    SlamSet, SlamShape,
+    odometry, Displacements, Outlier, OutlierKind, RangeBearing, SlamCheckpoint, SlamLog, SlamSet,
+    SlamShape,
 };
 use smest_core::{
     Box as CoreBox, Box2, Parallelogram, Parallelotope as CoreParallelotope, Slam, SlamOptions,
@@ -174,7 +174,10 @@ fn per_item(obj: &Bound<'_, PyAny>, what: &str, k: usize) -> PyResult<Vec<f64>> 
     } else {
         Err(shape_error(
             obj.py(),
-            format!("{what}: expected a scalar or length {k}, got length {}", v.len()),
+            format!(
+                "{what}: expected a scalar or length {k}, got length {}",
+                v.len()
+            ),
         ))
     }
 }
@@ -185,7 +188,12 @@ fn numpy_ndim(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
 }
 
 /// A (k, 2) array (a (2,) array is broadcast when `broadcast`).
-fn points2(obj: &Bound<'_, PyAny>, what: &str, k: usize, broadcast: bool) -> PyResult<Vec<Vector2<f64>>> {
+fn points2(
+    obj: &Bound<'_, PyAny>,
+    what: &str,
+    k: usize,
+    broadcast: bool,
+) -> PyResult<Vec<Vector2<f64>>> {
     let py = obj.py();
     let nd = numpy_ndim(obj)?;
     if broadcast && nd <= 1 {
@@ -212,9 +220,9 @@ fn points2(obj: &Bound<'_, PyAny>, what: &str, k: usize, broadcast: bool) -> PyR
 fn generators3(obj: &Bound<'_, PyAny>, what: &str, k: usize) -> PyResult<Vec<Matrix2<f64>>> {
     let py = obj.py();
     let np = py.import("numpy")?;
-    let a = np.call_method1("asarray", (obj, "float64")).map_err(|_| {
-        shape_error(py, format!("{what}: expected an array of numbers"))
-    })?;
+    let a = np
+        .call_method1("asarray", (obj, "float64"))
+        .map_err(|_| shape_error(py, format!("{what}: expected an array of numbers")))?;
     let shape: Vec<usize> = a.getattr("shape")?.extract()?;
     if shape != [k, 2, 2] {
         return Err(shape_error(
@@ -386,7 +394,11 @@ impl PySlam {
             _ => guarded(py, || Slam::new(n, options))?,
         };
         for i in 0..n {
-            let p = priors.get(i).cloned().flatten().or_else(|| default_prior.clone());
+            let p = priors
+                .get(i)
+                .cloned()
+                .flatten()
+                .or_else(|| default_prior.clone());
             if let Some(p) = p {
                 guarded(py, || s.set_prior(i, S::from_parallelogram(&p)))?;
             }
@@ -484,7 +496,12 @@ impl PySlam {
 
     /// predict(u, eps_u): step 1 of Tables 4.1 / 4.2, p <- p + u + w with |w_i| <= eps_u[i]
     /// (u in the world frame; eps_u a scalar or a pair).
-    fn predict(&mut self, py: Python<'_>, u: &Bound<'_, PyAny>, eps_u: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn predict(
+        &mut self,
+        py: Python<'_>,
+        u: &Bound<'_, PyAny>,
+        eps_u: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
         let u = vector(u, "u", Some(2))?;
         let e = points2(eps_u, "eps_u", 1, true)?[0];
         let u = Vector2::new(u[0], u[1]);
@@ -543,7 +560,10 @@ impl PySlam {
     ) -> PyResult<Bound<'py, PyDict>> {
         let nd = numpy_ndim(u)?;
         if nd != 2 {
-            return Err(shape_error(py, format!("u: expected shape (K, 2), got {nd}-D")));
+            return Err(shape_error(
+                py,
+                format!("u: expected shape (K, 2), got {nd}-D"),
+            ));
         }
         let k_steps = vector(&u.call_method1("reshape", (-1,))?, "u", None)?.len() / 2;
         let us = points2(u, "u", k_steps, false)?;
@@ -576,7 +596,11 @@ impl PySlam {
         if step_of.len() != z.ids.len() {
             return Err(shape_error(
                 py,
-                format!("steps: expected length {}, got {}", z.ids.len(), step_of.len()),
+                format!(
+                    "steps: expected length {}, got {}",
+                    z.ids.len(),
+                    step_of.len()
+                ),
             ));
         }
         let mut starts = vec![0usize; k_steps + 1];
@@ -585,7 +609,9 @@ impl PySlam {
                 return Err(raise(
                     py,
                     "InvalidInputError",
-                    format!("steps[{j}] = {k}: expected non-decreasing step indices below {k_steps}"),
+                    format!(
+                        "steps[{j}] = {k}: expected non-decreasing step indices below {k_steps}"
+                    ),
                 ));
             }
             starts[k + 1] += 1;
@@ -597,7 +623,10 @@ impl PySlam {
         let log = SlamLog {
             displacements: match &sets {
                 Some(s) => Displacements::Sets(s),
-                None => Displacements::Boxes { u: &us, eps_u: &eps },
+                None => Displacements::Boxes {
+                    u: &us,
+                    eps_u: &eps,
+                },
             },
             starts: &starts,
             measurements: z.view(),
@@ -721,7 +750,10 @@ impl PySlam {
         )
     }
 
-    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let f = py.import("smest._core")?.getattr("_restore_slam")?;
         let c: SlamCheckpoint = dispatch!(&self.inner, s => s.checkpoint());
         let stride = c.robot.len();
@@ -860,7 +892,10 @@ pub fn world_displacements<'py>(
     })?;
     let c = Array2::from_shape_fn((k, 2), |(i, j)| sets[i].center()[j]);
     let g = Array3::from_shape_fn((k, 2, 2), |(i, r, col)| sets[i].generators()[(r, col)]);
-    Ok((PyArray2::from_owned_array(py, c), PyArray3::from_owned_array(py, g)))
+    Ok((
+        PyArray2::from_owned_array(py, c),
+        PyArray3::from_owned_array(py, g),
+    ))
 }
 
 /// velocity_displacement(v, omega, dt, eps_v, eps_omega, heading, eps_heading) ->
@@ -889,7 +924,9 @@ pub fn velocity_displacement(
         number(eps_heading, "eps_heading")?,
     ];
     let p = guarded(py, || {
-        odometry::velocity_displacement(args[0], args[1], args[2], args[3], args[4], args[5], args[6])
+        odometry::velocity_displacement(
+            args[0], args[1], args[2], args[3], args[4], args[5], args[6],
+        )
     })?;
     Ok(PyParallelotope {
         inner: guarded(py, || par_to_core(&p))?,
