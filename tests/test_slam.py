@@ -257,7 +257,8 @@ def test_world_displacement_is_tight_in_the_heading_frame():
     half = np.abs(g).sum(axis=1)
     lo, hi = c - half, c + half
     exp_lo_x = min(0.9 * np.cos(0.2) - 0.05 * np.sin(0.2), 0.9 * np.cos(0.2))
-    assert hi[0] == pytest.approx(np.hypot(1.1, 0.05), abs=1e-9) and lo[0] == pytest.approx(exp_lo_x, abs=1e-9)
+    assert hi[0] == pytest.approx(np.hypot(1.1, 0.05), abs=1e-9)
+    assert lo[0] == pytest.approx(exp_lo_x, abs=1e-9)
     exp_hi_y = 1.1 * np.sin(0.2) + 0.05 * np.cos(0.2)
     assert hi[1] == pytest.approx(exp_hi_y, abs=1e-9) and lo[1] == pytest.approx(-exp_hi_y)
 

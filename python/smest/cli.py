@@ -34,6 +34,7 @@ def _load_commands() -> None:
     from .experiments import command  # noqa: F401  (registers "reproduce")
 
     # -- slam (issue 4): `smest mrclam` --
+    from .mrclam import run_mrclam  # noqa: F401  (registers "mrclam")
 
     # -- end of command modules --
 

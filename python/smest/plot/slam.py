@@ -86,7 +86,8 @@ def slam_figure(
         ks = np.arange(1, len(r.robot_area) + 1)
         axa.semilogy(ks, r.robot_area, "-", color=col, label=f"robot area, {r.shape}")
         if len(r.landmark_area) == len(ks):
-            axa.semilogy(ks, r.landmark_area, ":", color=col, label=f"mean landmark area, {r.shape}")
+            lab = f"mean landmark area, {r.shape}"
+            axa.semilogy(ks, r.landmark_area, ":", color=col, label=lab)
     axa.set_xlabel("step k")
     axa.set_ylabel("area (m$^2$)")
     axa.set_title("Set sizes versus time")
