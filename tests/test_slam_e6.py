@@ -1,0 +1,50 @@
+"""Experiment E6 at a tiny size through the CLI: the JSON keys, CSVs and PNGs it promises."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+METRICS = {"final_mean_landmark_area_m2", "mean_robot_area_m2", "mean_robot_error_m"}
+
+
+def test_e6_tiny_run(tmp_path):
+    out = tmp_path / "tmp"
+    env = dict(os.environ, MPLBACKEND="Agg")
+    r = subprocess.run(
+        [sys.executable, "-m", "smest", "reproduce", "E6", "--runs", "2", "--out", str(out)]
+        + ["--quiet", "--jobs", "1"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=env,
+        check=False,
+    )
+    assert r.returncode == 0, r.stderr
+    rep = json.loads((out / "E6.json").read_text())
+    assert set(rep) == {
+        "typical",
+        "kappa_sweep",
+        "rho_sweep",
+        "truth_always_inside",
+        "configurations",
+        "configurations_outside",
+        "us_per_step",
+        "meta",
+    }
+    assert rep["truth_always_inside"] is True and rep["configurations_outside"] == 0
+    assert rep["configurations"] == 2 * (6 + 2 * 5)
+    for shape in ("box", "parallelotope"):
+        t = rep["typical"][shape]
+        assert METRICS | {"final_mean_landmark_error_m", "truth_inside", "us_per_step"} == set(t)
+        assert t["truth_inside"] is True
+        assert set(rep["kappa_sweep"][shape]) == METRICS
+        assert all(len(v) == 6 for v in rep["kappa_sweep"][shape].values())
+        for kd in ("kappa_d=0.0002", "kappa_d=0.002"):
+            assert all(len(v) == 5 for v in rep["rho_sweep"][shape][kd].values())
+    for name in ("e6_typical", "e6_kappa_sweep", "e6_rho_sweep"):
+        assert (out / f"{name}.csv").is_file()
+    for name in ("e6_typical", "e6_kappa", "e6_rho"):
+        assert (out / f"{name}.png").read_bytes()[:4] == b"\x89PNG"
