@@ -627,7 +627,7 @@ where
         self.strips = invert(&self.generators);
     }
 
-    fn finish(mut self, err: OVector<f64, D>) -> Result<Self> {
+    pub(crate) fn finish(mut self, err: OVector<f64, D>) -> Result<Self> {
         self.absorb_rounding(&err)?;
         Ok(self)
     }

@@ -17,6 +17,9 @@ use crate::{Box2, Error, Parallelogram, Result};
 #[inline]
 pub fn wrap_angle(a: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
+    if a > -PI && a <= PI {
+        return a; // already wrapped (the common case): skip the costly remainder
+    }
     let mut r = a % TAU;
     if r > PI {
         r -= TAU;

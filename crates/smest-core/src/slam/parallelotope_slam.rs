@@ -1,7 +1,7 @@
 //! Parallelotope SM-SLAM (SPEC 5.2, Table 4.2): the set operations on [`Parallelogram`].
 //!
 //! 1. `P_p(k|k-1) = P{P_p + u + G diag(eps_w) B_inf}` by Theorem 3.1.
-//! 2. `P_CRi = P{P_li + P{M_R^i}}` (Proposition 4.3 then Theorem 3.1), intersected into the
+//! 2. `P_CRi = P{P_li + P{M_R^i}}` (Proposition 4.3 then Theorem 3.1, [`crate::sum_parallelograms`]), intersected into the
 //!    robot set two strips at a time by Theorem 2.6.
 //! 3. `P_Cli = P{P_p(k|k) + P{M_L^i}}`; `P_li(k|k) = P{P_li(k|k-1) ∩ P_Cli}` (Theorem 2.6).
 //!
@@ -12,7 +12,7 @@ use nalgebra::{Matrix2, Vector2};
 
 use super::set::{SlamSet, SlamShape};
 use crate::rounding::gamma;
-use crate::{sum_parallelograms, AnnularSector, Box2, Error, Parallelogram, Result};
+use crate::{AnnularSector, Box2, Error, Parallelogram, Result};
 
 /// Parallelotope SM-SLAM (Table 4.2).
 pub type ParallelotopeSlam = super::Slam<Parallelogram>;
@@ -34,6 +34,31 @@ fn strip_directions(p: &Parallelogram) -> [Vector2<f64>; 2] {
     } else {
         [Vector2::new(1.0, 0.0), Vector2::new(0.0, 1.0)]
     }
+}
+
+/// Theorem 3.1 directly on the generators (`planar::sum_generators`): the same result as
+/// [`sum_parallelograms`] without the general time-update path (no identity products, one
+/// strip-form inversion). The x-space rounding bound (the theorem's own and the centre sum's)
+/// is absorbed exactly as every kernel does.
+fn planar_sum(a: &Parallelogram, b: &Parallelogram) -> Result<Parallelogram> {
+    let (generators, e) = crate::planar::sum_generators(&a.generators, &b.generators);
+    let center = a.center + b.center;
+    let err = Vector2::new(
+        e[0] + gamma(2) * (a.center.x.abs() + b.center.x.abs()),
+        e[1] + gamma(2) * (a.center.y.abs() + b.center.y.abs()),
+    );
+    if !(center.x.is_finite() && center.y.is_finite()) {
+        return Err(Error::Overflow {
+            what: "parallelogram sum",
+        });
+    }
+    let strips = crate::parallelotope::invert(&generators);
+    Parallelogram {
+        center,
+        generators,
+        strips,
+    }
+    .finish(err)
 }
 
 /// `|d . x - value| <= width` containing `p`: value `d . c`, width `sum_j |d . t_j|`, rounded
@@ -72,11 +97,11 @@ impl SlamSet for Parallelogram {
     }
 
     fn add_box(&self, b: &Box2) -> Result<Self> {
-        sum_parallelograms(self, &Parallelogram::from_box(b))
+        planar_sum(self, &Parallelogram::from_box(b))
     }
 
     fn add_parallelogram(&self, p: &Parallelogram) -> Result<Self> {
-        sum_parallelograms(self, p)
+        planar_sum(self, p)
     }
 
     fn landmark_offset(s: &AnnularSector) -> Self {
@@ -91,7 +116,7 @@ impl SlamSet for Parallelogram {
     }
 
     fn sum(&self, other: &Self) -> Result<Self> {
-        sum_parallelograms(self, other)
+        planar_sum(self, other)
     }
 
     fn intersect_in_place(&mut self, other: &Self) -> Result<()> {
@@ -163,5 +188,36 @@ impl SlamSet for Parallelogram {
             Matrix2::from_column_slice(&row[2..6]),
             strips,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The direct Theorem 3.1 sum contains every vertex sum and matches the general path's area.
+    #[test]
+    fn planar_sum_contains_the_sum() {
+        let mut x = 0x1234_5678_u64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x % 20_001) as f64 / 10_000.0 - 1.0
+        };
+        for case in 0..500 {
+            let mut g = || Matrix2::new(next(), next(), next(), next());
+            let (ta, tb) = (g(), if case % 7 == 0 { Matrix2::zeros() } else { g() });
+            let a = Parallelogram::new(Vector2::new(next(), next()) * 10.0, ta).unwrap();
+            let b = Parallelogram::new(Vector2::new(next(), next()), tb).unwrap();
+            let s = planar_sum(&a, &b).unwrap();
+            let r = crate::sum_parallelograms(&a, &b).unwrap();
+            for va in a.vertices().unwrap() {
+                for vb in b.vertices().unwrap() {
+                    assert!(s.contains(&(va + vb)), "case {case}");
+                }
+            }
+            assert!((s.volume() - r.volume()).abs() <= 1e-9 * (1.0 + r.volume()));
+        }
     }
 }

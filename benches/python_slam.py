@@ -1,0 +1,85 @@
+"""Python-level benchmarks of SLAM: one ``Slam`` step per Python call (predict + update)
+versus per step inside one batched ``Slam.run``, on the E6 scenario (10 landmarks, all seen);
+and the EKF-SLAM baseline (numpy) at m in {10, 100, 1000} landmarks, all seen.
+
+Usage: python benches/python_slam.py [--repeats R]
+Reports medians over repeats, in microseconds per step. Not part of the test gate.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import statistics
+import time
+
+import numpy as np
+
+from smest import Slam
+from smest.baselines import EkfSlam
+from smest.slam import e6_scenario
+
+
+def slam_calls(shape: str, repeats: int) -> tuple[float, float]:
+    sc = e6_scenario(np.random.default_rng(0), length=300.0)
+    scans = [sc.scan(k) for k in range(sc.n_steps)]
+    per_call, batched = [], []
+    for _ in range(repeats):
+        s = Slam(shape=shape, n_landmarks=10)
+        t0 = time.perf_counter()
+        for k in range(sc.n_steps):
+            s.predict(sc.u[k], sc.eps_u[k])
+            s.update(*scans[k])
+        per_call.append((time.perf_counter() - t0) / sc.n_steps * 1e6)
+        s = Slam(shape=shape, n_landmarks=10)
+        t0 = time.perf_counter()
+        s.run(
+            sc.u, sc.eps_u, sc.steps, sc.ids, sc.ranges, sc.bearings, sc.eps_range, sc.eps_bearing
+        )
+        batched.append((time.perf_counter() - t0) / sc.n_steps * 1e6)
+    return statistics.median(per_call), statistics.median(batched)
+
+
+def ekf_step(m: int, repeats: int, steps: int = 5) -> float:
+    rng = np.random.default_rng(m)
+    lms = rng.uniform(-50, 50, size=(m, 2))
+    q = lms - np.array([0.01, -0.02])
+    d = np.hypot(q[:, 0], q[:, 1])
+    ids = np.arange(m)
+    eps_r = 0.01 + 0.001 * d**2
+    times = []
+    for _ in range(repeats):
+        e = EkfSlam(m)
+        e.update(ids, d, np.arctan2(q[:, 1], q[:, 0]), eps_r, 0.02)  # initialise every landmark
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            e.predict_box([0.0, 0.0], 0.05)
+            r = d + rng.uniform(-1, 1, m) * eps_r * 0.999
+            b = np.arctan2(q[:, 1], q[:, 0]) + rng.uniform(-0.02, 0.02, m)
+            e.update(ids, r, b, eps_r, 0.02)
+        times.append((time.perf_counter() - t0) / steps * 1e6)
+    return statistics.median(times)
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("--repeats", type=int, default=5)
+    args = p.parse_args()
+    print(
+        f"machine: {platform.machine()} {platform.processor()}, Python {platform.python_version()}"
+    )
+    for shape in ("box", "parallelotope"):
+        one, run = slam_calls(shape, args.repeats)
+        print(
+            f"Slam {shape:>13}, 10 landmarks: {one:7.1f} us/step one call per step, "
+            f"{run:6.1f} us/step batched run"
+        )
+    for m in (10, 100, 1000):
+        reps = args.repeats if m < 1000 else 1
+        print(
+            f"EkfSlam m = {m:>4} all seen: {ekf_step(m, reps, 5 if m < 1000 else 1):10.1f} us/step"
+        )
+
+
+if __name__ == "__main__":
+    main()
