@@ -111,6 +111,10 @@ class EkfSlam:
             elif not self._correct(i, r[j], b[j], R):
                 rejected += 1
                 self.outliers.append((self.steps, j, i))
+        if k:
+            # Re-symmetrise once per scan (rounding of the rank-2 updates), in place.
+            self.P += self.P.T
+            self.P *= 0.5
         return rejected
 
     def _initialise(self, i: int, r: float, b: float, R: np.ndarray) -> None:
@@ -143,8 +147,7 @@ class EkfSlam:
             return False
         K = PHt @ Sinv
         self.x += K @ nu
-        self.P -= K @ PHt.T
-        self.P = 0.5 * (self.P + self.P.T)
+        self.P -= K @ PHt.T  # (in place: one n x n temporary)
         return True
 
     # ------------------------------------------------------------------ readout
