@@ -44,7 +44,7 @@ fn scans(m: usize, seen: Option<usize>, seed: u64) -> Vec<Scan> {
     let lms: Vec<Vector2<f64>> = (0..m)
         .map(|_| {
             let r = 50.0 * rng.random::<f64>().sqrt() + 0.5;
-            let a: f64 = rng.random_range(-3.14..3.14);
+            let a: f64 = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
             Vector2::new(r * a.cos(), r * a.sin())
         })
         .collect();

@@ -174,14 +174,14 @@ impl SlamSet for Parallelogram {
                 got: format!("length {}", row.len()),
             });
         }
-        let strips = match row[6] {
-            f if f == 1.0 => Some(Matrix2::from_column_slice(&row[7..11])),
-            f if f == 0.0 => None,
-            _ => {
-                return Err(Error::Invalid(
-                    "parallelogram checkpoint row: the strip-form flag must be 0 or 1".into(),
-                ))
-            }
+        let strips = if row[6] == 1.0 {
+            Some(Matrix2::from_column_slice(&row[7..11]))
+        } else if row[6] == 0.0 {
+            None
+        } else {
+            return Err(Error::Invalid(
+                "parallelogram checkpoint row: the strip-form flag must be 0 or 1".into(),
+            ));
         };
         Parallelogram::from_checkpoint(
             Vector2::new(row[0], row[1]),
