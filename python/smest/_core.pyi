@@ -236,7 +236,7 @@ def _restore_filter(
 class Slam:
     def __new__(
         cls,
-        shape: Literal["box", "parallelotope"] | None = None,
+        shape: str | None = None,
         n_landmarks: int | None = None,
         landmark_priors: Box | Parallelotope | Sequence[Box | Parallelotope | None] | None = None,
         robust: bool | None = None,
