@@ -293,7 +293,7 @@ struct Trace {
     upper: Vec<f64>,
     area: Vec<f64>,
     generators: Vec<f64>,
-    outliers: Vec<f64>,
+    outliers: Vec<i64>,
 }
 
 fn record<S: SlamSet>(t: &mut Trace, s: &Slam<S>, before: usize) {
@@ -313,7 +313,7 @@ fn record<S: SlamSet>(t: &mut Trace, s: &Slam<S>, before: usize) {
         [row[2], row[4], row[3], row[5]] // column-major T -> row-major
     };
     t.generators.extend_from_slice(&g);
-    t.outliers.push((s.outliers().len() - before) as f64);
+    t.outliers.push((s.outliers().len() - before) as i64);
 }
 
 impl PySlam {
