@@ -218,3 +218,11 @@ fn run_with_bad_layout() {
     }
     assert_eq!(s.step(), 0);
 }
+
+#[test]
+fn set_robot_replaces_the_robot_set() {
+    let mut s = Slam::<Box2>::new(1, SlamOptions::default()).unwrap();
+    let b = Box2::from_center(Vector2::new(1.0, 2.0), Vector2::new(0.5, 0.5)).unwrap();
+    s.set_robot(b.clone());
+    assert_eq!(s.robot(), &b);
+}

@@ -212,7 +212,8 @@ impl<S: SlamSet> Slam<S> {
         Ok(s)
     }
 
-    /// Give landmark `i` the prior set `prior` (replaces its current set).
+    /// Give landmark `i` the prior set `prior` (replaces its current set; also the way to
+    /// install a set obtained elsewhere, e.g. by map fusion).
     pub fn set_prior(&mut self, i: usize, prior: S) -> Result<()> {
         if i >= self.map.len() {
             return Err(Error::Invalid(format!(
@@ -222,6 +223,12 @@ impl<S: SlamSet> Slam<S> {
         }
         *self.map.slot_mut(i) = Some(prior);
         Ok(())
+    }
+
+    /// Replace the robot set (e.g. by a set that a team filter or a map fusion proved to
+    /// contain the robot). The guarantee then rests on `robot` containing the true position.
+    pub fn set_robot(&mut self, robot: S) {
+        self.robot = robot;
     }
 
     /// Grow the map to `m` landmarks (new ones unbounded). Allocates; never shrinks.
