@@ -6,6 +6,8 @@ state whenever the noise respects its bounds. The sets and kernels live in a Rus
 
 Sets: :class:`Box`, :class:`Parallelotope`, :class:`Zonotope`, :class:`Strip`.
 Estimation: :class:`LinearSetFilter` (SPEC 2: prediction (2.20), correction (2.21)).
+SLAM: :class:`Slam` (SPEC 5, boxes and parallelograms) and the odometry helpers
+:func:`world_displacement`, :func:`world_displacements`, :func:`velocity_displacement`.
 Kernels: methods of the sets, plus :func:`sum_parallelograms` (Theorem 3.1).
 Time to contact (SPEC 7): the subpackage :mod:`smest.ttc`.
 Map fusion and cooperative mapping (SPEC 6): :func:`fuse_maps`, :class:`TeamSlam`.
@@ -40,6 +42,7 @@ from .fusion import (
     contains_up_to_translation,
     fuse_maps,
 )
+from .slam import Slam, velocity_displacement, world_displacement, world_displacements
 
 __all__ = [
     "Box",
@@ -50,6 +53,10 @@ __all__ = [
     "sum_parallelograms",
     # -- localization (issue 3) --
     # -- slam (issue 4) --
+    "Slam",
+    "world_displacement",
+    "world_displacements",
+    "velocity_displacement",
     # -- fusion (issue 5) --
     "fuse_maps",
     "FusionResult",

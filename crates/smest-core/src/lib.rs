@@ -15,6 +15,8 @@
 //!   baseline, synthetic frames and the edge search.
 //! - Map fusion by LP (SPEC 6.2, [`fuse_maps`]) and the team filter (SPEC 6.1, [`TeamSlam`]):
 //!   module [`fusion`].
+//! - Set-membership SLAM (SPEC 5, Tables 4.1-4.2): [`BoxSlam`], [`ParallelotopeSlam`]
+//!   ([`slam`]: robust mode, odometry helper, checkpoints).
 //!
 //! Every type is generic over the nalgebra dimension `D`: `Dyn` for any n, `U2` for the
 //! allocation-free planar fast path ([`Box2`], [`Parallelogram`]).
@@ -49,6 +51,7 @@ pub use fusion::{
 pub use parallelotope::{Parallelogram, Parallelotope};
 pub use planar::sum_parallelograms;
 pub use sector::{wrap_angle, AnnularSector};
+pub use slam::{BoxSlam, ParallelotopeSlam, Slam, SlamOptions};
 pub use strip::Strip;
 pub use ttc::{tau_bounds, ContourTracker, ShapeSpace, TauBounds};
 pub use zonotope::Zonotope;
