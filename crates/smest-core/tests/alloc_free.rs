@@ -1,34 +1,11 @@
 //! The planar fast path (nalgebra::U2: `Box2`, `Parallelogram`) allocates nothing per step:
 //! a counting global allocator observes every kernel the SLAM and localization chapters use.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod counting;
 
+use counting::allocations_during;
 use smest_core::nalgebra::{Matrix2, Vector2};
 use smest_core::{sum_parallelograms, Box2, Parallelogram, Strip};
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations_during(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    f();
-    ALLOCATIONS.load(Ordering::SeqCst) - before
-}
 
 #[test]
 fn planar_kernels_do_not_allocate() {
@@ -40,7 +17,7 @@ fn planar_kernels_do_not_allocate() {
     let id = Matrix2::identity();
     let u = Vector2::new(0.1, 0.2);
     let w = Matrix2::new(0.05, 0.0, 0.0, 0.05);
-    let n = allocations_during(|| {
+    let (n, ()) = allocations_during(|| {
         for _ in 0..100 {
             let b1 = b.time_update(&a, &id, &u, &w).unwrap();
             let mut b2 = b1.clone();

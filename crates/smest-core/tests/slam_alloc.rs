@@ -1,32 +1,14 @@
 //! SM-SLAM steps allocate nothing (issue 4): a counting global allocator observes predict and
 //! update of both classes once the filter is built (scratch sized at construction).
 
+mod counting;
 mod slam_common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
+use counting::allocations_during;
 use slam_common::{world, Params};
 use smest_core::nalgebra::Vector2;
 use smest_core::slam::{odometry, SlamSet};
 use smest_core::{Box2, Parallelogram, Slam, SlamOptions};
-
-struct CountingAllocator;
-
-static COUNT: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for CountingAllocator {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        COUNT.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
 
 fn steps_allocate<S: SlamSet>(options: SlamOptions) -> usize {
     let w = world(
@@ -39,21 +21,22 @@ fn steps_allocate<S: SlamSet>(options: SlamOptions) -> usize {
         },
     );
     let mut s = Slam::<S>::new(w.landmarks.len(), options).unwrap();
-    let before = COUNT.load(Ordering::SeqCst);
-    for k in 0..w.u.len() {
-        s.predict(&w.u[k], &w.eps_u[k]).unwrap();
-        s.update(&w.scans[k].view()).unwrap();
-        let d = odometry::world_displacement(
-            &Vector2::new(0.1, 0.0),
-            &Vector2::new(0.01, 0.01),
-            0.3,
-            0.02,
-        )
-        .unwrap();
-        s.predict_set(&d).unwrap();
-        std::hint::black_box(s.robot());
-    }
-    COUNT.load(Ordering::SeqCst) - before
+    let (n, ()) = allocations_during(|| {
+        for k in 0..w.u.len() {
+            s.predict(&w.u[k], &w.eps_u[k]).unwrap();
+            s.update(&w.scans[k].view()).unwrap();
+            let d = odometry::world_displacement(
+                &Vector2::new(0.1, 0.0),
+                &Vector2::new(0.01, 0.01),
+                0.3,
+                0.02,
+            )
+            .unwrap();
+            s.predict_set(&d).unwrap();
+            std::hint::black_box(s.robot());
+        }
+    });
+    n
 }
 
 #[test]

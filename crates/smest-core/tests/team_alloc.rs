@@ -1,28 +1,11 @@
 //! The team filter allocates nothing per step once its scratch buffers have grown (a counting
 //! global allocator observes `TeamSlam::step` on batches no larger than the first one).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod counting;
 
+use counting::allocations_during;
 use smest_core::fusion::{RangeBearing, Target, TeamSlam};
 use smest_core::nalgebra::Vector2;
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 #[test]
 fn team_steps_do_not_allocate() {
@@ -55,12 +38,12 @@ fn team_steps_do_not_allocate() {
     let u = vec![Vector2::zeros(); n];
     let eps = vec![Vector2::repeat(0.05); n];
     team.step(&u, &eps, &z).unwrap(); // grows the scratch buffers
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    for _ in 0..50 {
-        team.step(&u, &eps, &z).unwrap();
-        team.update(&z[..4]).unwrap();
-    }
-    let allocated = ALLOCATIONS.load(Ordering::SeqCst) - before;
+    let (allocated, ()) = allocations_during(|| {
+        for _ in 0..50 {
+            team.step(&u, &eps, &z).unwrap();
+            team.update(&z[..4]).unwrap();
+        }
+    });
     assert_eq!(allocated, 0, "the team step allocated {allocated} times");
     assert!(team.robot(0).unwrap().contains(&(robots[0] - start)));
 }
