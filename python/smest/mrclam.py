@@ -340,7 +340,13 @@ def run_ekf(log: Log, gate: float = 0.999) -> tuple[dict[str, Any], EkfSlam, dic
 
 def _register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--data", type=Path, required=True, help="the MRCLAM folder (never copied)")
-    p.add_argument("--robot", type=int, required=True, help="robot number (1-5)")
+    p.add_argument("--robot", type=int, default=None, help="robot number (1-5); not with --team")
+    p.add_argument(
+        "--team",
+        action="store_true",
+        help="all robots: the team filter (robot sightings too) vs each robot alone "
+        "(python/smest/mrclam_team.py documents the design and the report keys)",
+    )
     p.add_argument("--json", type=Path, default=None, help="write the report here (JSON)")
     p.add_argument("--steps", type=int, default=None, help="only the first K steps")
     p.add_argument("--out", type=Path, default=Path("out"), help="figure folder (default out/)")
@@ -353,6 +359,9 @@ def _register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--odo-quantile", type=float, default=1.0, help="odometry-bound quantile")
     p.add_argument("--calibrate-on", choices=["others", "self"], default="others")
     p.add_argument("--no-plot", action="store_true", help="skip the figure")
+    from .mrclam_team import add_arguments
+
+    add_arguments(p)
 
 
 def _fmt(r: dict[str, Any]) -> list[str]:
@@ -368,10 +377,19 @@ def _fmt(r: dict[str, Any]) -> list[str]:
 
 @command(
     "mrclam",
-    "Compass-mode SM-SLAM on a real MRCLAM robot (simulated compass) beside EKF-SLAM.",
+    "Compass-mode SM-SLAM on a real MRCLAM robot (simulated compass) beside EKF-SLAM; "
+    "--team: all robots in the team filter vs each alone.",
     _register,
 )
 def run_mrclam(args: argparse.Namespace) -> int:
+    if args.team:
+        if args.robot is not None:
+            raise SystemExit("smest mrclam: --team runs every robot; drop --robot")
+        from .mrclam_team import run_team_command
+
+        return run_team_command(args)
+    if args.robot is None:
+        raise SystemExit("smest mrclam: give --robot N (or --team)")
     if args.steps is not None and args.steps < 1:
         raise SystemExit("smest mrclam: --steps must be at least 1")
     if not 0.5 <= args.quantile <= 1.0 or not 0.5 <= args.odo_quantile <= 1.0:
