@@ -62,7 +62,6 @@ import argparse
 import json
 import time
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -224,12 +223,17 @@ def build_team_log(
         comp = true_heading + rng.uniform(-1, 1, len(m)) * compass * (1 - 1e-9)
         er = RANGE_R0 + r1 * m[:, 2]
         inner = m[:, 2] - er
-        widen = np.where(inner > delta, np.arcsin(np.clip(delta / np.maximum(inner, 1e-12), 0, 1)), np.pi)
+        widen = np.where(
+            inner > delta, np.arcsin(np.clip(delta / np.maximum(inner, 1e-12), 0, 1)), np.pi
+        )
         eb = np.minimum(eps_b + compass + widen, np.pi)
         if is_robot.any():
             p = r.pose_at(m[is_robot, 0])
             q = np.stack(
-                [ds.robots[int(s)].pose_at(t)[:2] for s, t in zip(m[is_robot, 1], m[is_robot, 0], strict=True)]
+                [
+                    ds.robots[int(s)].pose_at(t)[:2]
+                    for s, t in zip(m[is_robot, 1], m[is_robot, 0], strict=True)
+                ]
             )
             off = q - p[:, :2]
             dr = np.abs(np.hypot(*off.T) - m[is_robot, 2])
@@ -341,7 +345,9 @@ def run_team(log: TeamLog, init: str = "starts", robust: bool = True) -> dict[st
             "robot_mean_area_m2": {
                 str(num): _nanmean(areas[:, i]) for i, num in enumerate(log.numbers)
             },
-            "robot_known_steps": {str(num): int(known[:, i].sum()) for i, num in enumerate(log.numbers)},
+            "robot_known_steps": {
+                str(num): int(known[:, i].sum()) for i, num in enumerate(log.numbers)
+            },
             "landmarks_inside_share": float(np.mean(lm_in)) if lm_in.size else None,
             "landmarks_bounded": int(bounded.sum()),
             "outliers": len(team.outliers),
@@ -392,7 +398,9 @@ def run_alone(log: TeamLog, i: int, robust: bool = True) -> dict[str, Any]:
         "robot_area": area,
         "landmark_total": lm_total,
         "landmark_count": lm_count,
-        "landmark_areas": np.where(np.asarray(lmk["bounded"], bool), np.asarray(lmk["area"]), np.nan),
+        "landmark_areas": np.where(
+            np.asarray(lmk["bounded"], bool), np.asarray(lmk["area"]), np.nan
+        ),
         "report": {
             "robot_inside_share": float(np.mean(inside)),
             "landmarks_inside_share": float(np.mean(lm_in)) if lm_in else None,
@@ -467,7 +475,8 @@ def compare(log: TeamLog, team: dict[str, Any], alone: list[dict[str, Any]], eve
             "alone_robot_m2": ser(alone_robot),
             "team_landmark_m2": ser(team["landmark_total"]),
             "alone_landmark_m2": {
-                str(num): ser(a["landmark_total"]) for num, a in zip(log.numbers, alone, strict=True)
+                str(num): ser(a["landmark_total"])
+                for num, a in zip(log.numbers, alone, strict=True)
             },
         },
     }
@@ -546,8 +555,10 @@ def run_team_command(args: argparse.Namespace) -> int:
         t, a = rep["team"], rep["alone"][str(num)]
         print(
             f"  {num:>5} | {_share(t['robot_inside_share'][str(num)]):>12} | "
-            f"{_share(a['robot_inside_share']):>5} | {_num(t['robot_mean_area_m2'][str(num)]):>19} | "
-            f"{_num(a['mean_robot_uncertainty_m2']):>5} | {_share(a['landmarks_inside_share']):>15} | "
+            f"{_share(a['robot_inside_share']):>5} | "
+            f"{_num(t['robot_mean_area_m2'][str(num)]):>19} | "
+            f"{_num(a['mean_robot_uncertainty_m2']):>5} | "
+            f"{_share(a['landmarks_inside_share']):>15} | "
             f"{a['outliers']:>5}"
         )
     t = rep["team"]

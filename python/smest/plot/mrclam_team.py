@@ -29,7 +29,7 @@ def team_figure(log: Any, team: dict[str, Any], alone: list[dict[str, Any]], rep
     origin = log.path[0, 0]
     colors = plt.get_cmap("tab10")
     for b in team["filter"].landmarks:
-        _rect(ax, b, edgecolor="tab:purple", linewidth=0.9)
+        _rect(ax, b, edgecolor="0.45", linewidth=0.9)
     lm = log.landmarks - origin
     ax.plot(lm[:, 0], lm[:, 1], "k*", markersize=7, label="true landmarks")
     final = team["history"][-1]
@@ -41,7 +41,7 @@ def team_figure(log: Any, team: dict[str, Any], alone: list[dict[str, Any]], rep
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (m), robot 1's start frame")
     ax.set_ylabel("y (m)")
-    ax.set_title("team map: landmark boxes (purple), final robot boxes")
+    ax.set_title("team map: landmark boxes (grey), final robot boxes")
     ax.legend(fontsize=7, loc="best")
     t = log.times - log.times[0]
     bx.semilogy(t, team["robot_total"], color="tab:blue", label="robots, team")
@@ -57,6 +57,7 @@ def team_figure(log: Any, team: dict[str, Any], alone: list[dict[str, Any]], rep
             linewidth=0.8,
             label="landmarks, each robot alone" if i == 0 else None,
         )
+    bx.set_ylim(bottom=1e-2)
     bx.set_xlabel("time (s)")
     bx.set_ylabel("total uncertainty (sum of box areas, m$^2$)")
     red = rep.get("robot_uncertainty_reduction_pct")
