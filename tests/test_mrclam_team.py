@@ -130,11 +130,9 @@ def check_report(path: Path, robots: list[int]) -> dict:
     rep = json.loads(path.read_text())
     assert set(rep) == TOP_KEYS
     assert rep["robots"] == robots
-    assert set(rep["team"]) == COMMON | {
-        "outliers_by_stage",
-        "robot_mean_area_m2",
-        "robot_known_steps",
-    }
+    extra = {"outliers_by_stage", "outlier_list", "robot_mean_area_m2", "robot_known_steps"}
+    assert set(rep["team"]) == COMMON | extra
+    assert len(rep["team"]["outlier_list"]) == rep["team"]["outliers"]
     assert set(rep["alone"]) == {str(n) for n in robots}
     for a in rep["alone"].values():
         assert set(a) == COMMON and 0.0 <= a["robot_inside_share"] <= 1.0
@@ -184,6 +182,8 @@ def test_team_links_init_and_outlier(tmp_path):
     assert known["1"] == rep["steps"] and 0 < known["2"] and 0 < known["3"]
     assert all(v == 1.0 for v in rep["team"]["robot_inside_share"].values())
     assert rep["team"]["outliers"] >= 1 and rep["alone"]["2"]["outliers"] >= 1
+    flagged = rep["team"]["outlier_list"]
+    assert any(o["observer"] == 2 and o["target"] == "landmark 6" for o in flagged), flagged
 
 
 def test_snapping_widens_bounds(tmp_path):

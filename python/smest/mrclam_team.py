@@ -41,6 +41,8 @@ Report (``--json FILE``), keys (uncertainties = sums of box areas, m^2):
 - ``team``: ``robot_inside_share`` {robot: share of the steps where that robot's set is known
   that hold its true position}, ``landmarks_inside_share`` (final bounded landmark sets that
   hold the landmark), ``landmarks_bounded``, ``outliers`` (count), ``outliers_by_stage``,
+  ``outlier_list`` (each flagged measurement: ``t_s``, ``observer``, ``target``, ``range_m``,
+  ``stage``),
   ``us_per_step`` (time of one ``TeamSlam.step``), ``mean_robot_uncertainty_m2``,
   ``final_robot_uncertainty_m2``, ``final_landmark_uncertainty_m2``;
 - ``alone``: {robot: the same keys for that robot alone (``robot_inside_share`` a number,
@@ -100,6 +102,7 @@ class TeamLog:
     landmarks: np.ndarray  # (m, 2) true landmarks, world frame
     calibration: dict[str, Any]
     sighting_within: float
+    subjects: list[int]  # landmark subject numbers (feature n + h is subjects[h])
 
 
 def grid(ds: loader.Dataset, numbers: list[int], period: float, steps: int | None) -> np.ndarray:
@@ -265,6 +268,7 @@ def build_team_log(
         landmarks=np.array([ds.landmarks[s] for s in lm_subjects]).reshape(-1, 2),
         calibration=cal_out,
         sighting_within=float(np.mean(w)) if w.size else float("nan"),
+        subjects=lm_subjects,
     )
 
 
@@ -321,15 +325,26 @@ def run_team(log: TeamLog, init: str = "starts", robust: bool = True) -> dict[st
         lm_total[k] = np.nansum(la)
         lm_count[k] = int(np.isfinite(la).sum())
     truth = np.transpose(log.path - origin, (1, 0, 2))  # (K, n, 2)
-    known = np.isfinite(hist).all(axis=(2, 3))
+    known: np.ndarray = np.all(np.isfinite(hist), axis=(2, 3))
     inside = np.stack([_inside(hist[:, i], truth[:, i]) for i in range(n)], axis=1)
     lm = team.landmarks
     bounded = np.isfinite(lm).all(axis=(1, 2))
     lm_in = _inside(lm[bounded], (log.landmarks - origin)[bounded])
     areas = np.stack([_areas(hist[:, i]) for i in range(n)], axis=1)
     stages: dict[str, int] = {}
-    for o in team.outliers:
-        stages[o[4]] = stages.get(o[4], 0) + 1
+    flagged = []
+    for update, index, observer, target, stage in team.outliers:
+        stages[stage] = stages.get(stage, 0) + 1
+        j = int(sl[update] + index)  # one update per grid step
+        flagged.append(
+            {
+                "t_s": float(log.times[update] - log.times[0]),
+                "observer": log.numbers[observer],
+                "target": _feature_name(log, target),
+                "range_m": float(log.ranges[j]),
+                "stage": stage,
+            }
+        )
     robot_total = np.where(known.all(axis=1), np.nansum(areas, axis=1), np.nan)
     return {
         "filter": team,
@@ -352,6 +367,7 @@ def run_team(log: TeamLog, init: str = "starts", robust: bool = True) -> dict[st
             "landmarks_bounded": int(bounded.sum()),
             "outliers": len(team.outliers),
             "outliers_by_stage": stages,
+            "outlier_list": flagged,
             "us_per_step": spent / k_steps * 1e6,
             "mean_robot_uncertainty_m2": _nanmean(robot_total),
             "final_robot_uncertainty_m2": _finite_or_none(robot_total[-1]),
@@ -414,6 +430,11 @@ def run_alone(log: TeamLog, i: int, robust: bool = True) -> dict[str, Any]:
     }
 
 
+def _feature_name(log: TeamLog, f: int) -> str:
+    n = len(log.numbers)
+    return f"robot {log.numbers[f]}" if f < n else f"landmark {log.subjects[f - n]}"
+
+
 def _nanmean(x: np.ndarray) -> float | None:
     f = np.isfinite(x)
     return float(np.mean(x[f])) if f.any() else None
@@ -437,14 +458,14 @@ def compare(log: TeamLog, team: dict[str, Any], alone: list[dict[str, Any]], eve
     lm_alone = np.array([a["landmark_areas"] for a in alone])  # (n, m), NaN: not bounded
     seen = np.isfinite(lm_alone)
     common = np.isfinite(lm_team) & seen.any(axis=0)
+    red_avg: float | None = None
+    red_best: float | None = None
     if common.any():
         t_tot = float(np.sum(lm_team[common]))
         avg = np.nanmean(np.where(seen, lm_alone, np.nan)[:, common], axis=0)
         best = np.nanmin(np.where(seen, lm_alone, np.nan)[:, common], axis=0)
         red_avg = 100.0 * (1.0 - t_tot / float(np.sum(avg)))
         red_best = 100.0 * (1.0 - t_tot / float(np.sum(best)))
-    else:
-        red_avg = red_best = None
     idx = np.arange(0, len(log.times), max(1, every))
     if idx[-1] != len(log.times) - 1:
         idx = np.append(idx, len(log.times) - 1)
