@@ -12,9 +12,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from smest.datasets import mrclam
-from smest.mrclam_team import build_team_log, run_alone, run_team
+from smest.mrclam_team import build_team_log, run_alone, run_team, widen_for_lag
 
 HEADER = "# UTIAS Multi-Robot Cooperative Localization and Mapping Dataset (test copy)\n# fmt\n"
 BARCODES = {1: 5, 2: 14, 3: 41, 6: 63, 7: 81, 8: 7, 9: 70, 10: 45}  # subject -> barcode
@@ -247,3 +249,33 @@ def test_team_real_data_short_run(tmp_path):
     rep = check_report(tmp_path / "r.json", [1, 2, 3, 4, 5])
     assert rep["steps"] == 150
     assert min(rep["team"]["robot_inside_share"].values()) > 0.9
+
+
+@settings(deadline=None)
+@given(
+    r_true=st.floats(0.05, 8.0),
+    ang=st.floats(-np.pi, np.pi),
+    u_r=st.floats(-1.0, 1.0),
+    u_b=st.floats(-1.0, 1.0),
+    rel=st.floats(0.0, 0.2),
+    eps_b=st.floats(0.0, 0.2),
+    delta=st.floats(0.0, 0.5),
+    turn=st.floats(-np.pi, np.pi),
+    frac=st.floats(0.0, 1.0),
+)
+def test_widen_for_lag_is_sound(r_true, ang, u_r, u_b, rel, eps_b, delta, turn, frac):
+    """A measurement of q within its bounds; the offset then moves by at most delta: the
+    moved offset satisfies the widened bounds."""
+    eps_r = 0.05 + rel * r_true
+    rng_meas = r_true + u_r * eps_r
+    bearing = ang + u_b * eps_b
+    q = r_true * np.array([np.cos(ang), np.sin(ang)])
+    moved = q + frac * delta * np.array([np.cos(turn), np.sin(turn)])
+    er, eb = widen_for_lag(
+        np.array([rng_meas]), np.array([eps_r]), np.array([eps_b]), np.array([delta])
+    )
+    d = np.hypot(*moved)
+    assert abs(rng_meas - d) <= er[0] + 1e-12
+    if eb[0] < np.pi and d > 0:
+        err = abs(np.angle(np.exp(1j * (bearing - np.arctan2(moved[1], moved[0])))))
+        assert err <= eb[0] + 1e-12

@@ -145,6 +145,23 @@ def fit_measurements(parts: list[tuple[np.ndarray, ...]], quantile: float) -> tu
     return r1, float(np.quantile(eb, quantile))
 
 
+def widen_for_lag(
+    ranges: np.ndarray, eps_range: np.ndarray, eps_bearing: np.ndarray, delta: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of a range-and-bearing measurement used after its targets' offset moved by at
+    most ``delta``: if ``|range - |q|| <= eps_range`` and the bearing of ``q`` is within
+    ``eps_bearing``, then for every ``|d| <= delta`` the offset ``q + d`` satisfies the
+    returned bounds ``eps_range + delta`` (triangle inequality) and ``eps_bearing +
+    asin(delta / (range - eps_range))`` (the angle ``d`` can turn a vector of length at least
+    ``range - eps_range > delta``); pi where ``range - eps_range <= delta``. Rounded up by a
+    relative 1e-12."""
+    inner = ranges - eps_range
+    ok = inner > delta
+    turn = np.arcsin(np.clip(delta / np.where(ok, inner, 1.0), 0.0, 1.0))
+    eb = np.where(ok, np.minimum((eps_bearing + turn) * (1 + 1e-12), np.pi), np.pi)
+    return (eps_range + delta) * (1 + 1e-12), eb
+
+
 def max_speed(ds: loader.Dataset, robots: list[int], window: float) -> float:
     s = 0.0
     for n in robots:
@@ -225,11 +242,7 @@ def build_team_log(
         true_heading = r.pose_at(m[:, 0])[:, 2]
         comp = true_heading + rng.uniform(-1, 1, len(m)) * compass * (1 - 1e-9)
         er = RANGE_R0 + r1 * m[:, 2]
-        inner = m[:, 2] - er
-        widen = np.where(
-            inner > delta, np.arcsin(np.clip(delta / np.maximum(inner, 1e-12), 0, 1)), np.pi
-        )
-        eb = np.minimum(eps_b + compass + widen, np.pi)
+        er_w, eb = widen_for_lag(m[:, 2], er, np.full(len(m), eps_b + compass), delta)
         if is_robot.any():
             p = r.pose_at(m[is_robot, 0])
             q = np.stack(
@@ -247,7 +260,7 @@ def build_team_log(
         cols["f"].append(np.array([feature[int(s)] for s in m[:, 1]], dtype=np.int64))
         cols["r"].append(m[:, 2])
         cols["b"].append(m[:, 3] + comp)
-        cols["er"].append(er + delta)
+        cols["er"].append(er_w)
         cols["eb"].append(eb)
     cat = {c: np.concatenate(v) if v else np.zeros(0) for c, v in cols.items() if c != "d"}
     order = np.argsort(cat["k"], kind="stable")
