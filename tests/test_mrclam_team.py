@@ -188,6 +188,25 @@ def test_team_links_init_and_outlier(tmp_path):
     assert any(o["observer"] == 2 and o["target"] == "landmark 6" for o in flagged), flagged
 
 
+def test_team_single_step(tmp_path):
+    """One grid step: no motion, every set from the first scans; no division by zero."""
+    write_team_dataset(tmp_path / "data", duration=8.0)
+    r = run_cli(
+        "--data",
+        str(tmp_path / "data"),
+        "--steps",
+        "1",
+        "--json",
+        str(tmp_path / "r.json"),
+        "--no-plot",
+    )
+    assert r.returncode == 0, r.stderr
+    rep = check_report(tmp_path / "r.json", [1, 2, 3])
+    assert rep["steps"] == 1 and rep["period_s"] is None
+    assert rep["robot_uncertainty_reduction_pct"] is None  # both totals are 0 (points)
+    assert all(v == 1.0 for v in rep["team"]["robot_inside_share"].values())
+
+
 def test_snapping_widens_bounds(tmp_path):
     write_team_dataset(tmp_path)
     ds = mrclam.load(tmp_path)
@@ -220,23 +239,25 @@ def test_snapping_widens_bounds(tmp_path):
         run_team(log, "fusion")
 
 
-def test_team_cli_rejects_bad_arguments(tmp_path):
-    write_team_dataset(tmp_path)
-    r = run_cli("--data", str(tmp_path), "--robot", "1", "--no-plot")
-    assert r.returncode != 0 and "drop --robot" in r.stderr
-    r = run_cli("--data", str(tmp_path), "--period", "0", "--no-plot")
-    assert r.returncode != 0 and "--period" in r.stderr
-    r = run_cli("--data", str(tmp_path), "--shape", "parallelotope", "--no-plot")
-    assert r.returncode != 0 and "boxes" in r.stderr
-    r = run_cli("--data", str(tmp_path / "nope"), "--no-plot")
-    assert r.returncode != 0 and "not found" in r.stderr
-    r = subprocess.run(
-        [sys.executable, "-m", "smest", "mrclam", "--data", str(tmp_path), "--no-plot"],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
-    assert r.returncode != 0 and "--robot" in r.stderr
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--team", "--robot", "1"], "drop --robot"),
+        (["--team", "--period", "0"], "--period"),
+        (["--team", "--shape", "parallelotope"], "boxes"),
+        (["--team", "--series-every", "0"], "--series-every"),
+        (["--team", "--steps", "0"], "--steps"),
+        ([], "--robot"),
+    ],
+)
+def test_team_cli_rejects_bad_arguments(tmp_path, extra, message):
+    from smest.cli import main
+
+    write_team_dataset(tmp_path, duration=5.0)
+    with pytest.raises(SystemExit, match=message):
+        main(["mrclam", "--data", str(tmp_path), "--no-plot", *extra])
+    with pytest.raises(SystemExit, match="not found"):
+        main(["mrclam", "--team", "--data", str(tmp_path / "nope"), "--no-plot"])
 
 
 @pytest.mark.skipif(not REAL.is_dir(), reason="the MRCLAM data folder is not present")

@@ -85,7 +85,7 @@ SPEED_MARGIN = 1.2
 
 @dataclass
 class TeamLog:
-    """Filter inputs of the whole team on the common grid (robot i = index i - 1)."""
+    """Filter inputs of the whole team on the common grid (robot ``numbers[i]`` is index i)."""
 
     numbers: list[int]
     times: np.ndarray  # (K,) grid times (epoch s)
@@ -106,6 +106,8 @@ class TeamLog:
 
 
 def grid(ds: loader.Dataset, numbers: list[int], period: float, steps: int | None) -> np.ndarray:
+    """The common step times: every ``period`` s from the first to the last measurement of any
+    robot (the first ``steps`` of them)."""
     t = np.concatenate([ds.robots[n].measurements[:, 0] for n in numbers])
     if t.size == 0:
         raise ValueError("no measurement in the data set")
@@ -193,7 +195,7 @@ def build_team_log(
     u = np.zeros((n, k_steps, 2))
     eps = np.zeros((n, k_steps, 2))
     path = np.zeros((n, k_steps, 2))
-    cols: dict[str, list[np.ndarray]] = {c: [] for c in ("k", "o", "f", "r", "b", "er", "eb", "d")}
+    cols: dict[str, list[np.ndarray]] = {c: [] for c in ("k", "o", "f", "r", "b", "er", "eb")}
     cal_out: dict[str, Any] = {}
     within = []
     odo_err = {x: _odometry_errors(ds.robots[x], times) for x in numbers}
@@ -262,7 +264,7 @@ def build_team_log(
         cols["b"].append(m[:, 3] + comp)
         cols["er"].append(er_w)
         cols["eb"].append(eb)
-    cat = {c: np.concatenate(v) if v else np.zeros(0) for c, v in cols.items() if c != "d"}
+    cat = {c: np.concatenate(v) if v else np.zeros(0) for c, v in cols.items()}
     order = np.argsort(cat["k"], kind="stable")
     w = np.concatenate(within) if within else np.zeros(0, dtype=bool)
     return TeamLog(
@@ -462,11 +464,9 @@ def compare(log: TeamLog, team: dict[str, Any], alone: list[dict[str, Any]], eve
     n = len(log.numbers)
     alone_robot = np.sum([a["robot_area"] for a in alone], axis=0)
     both = np.isfinite(team["robot_total"]) & np.isfinite(alone_robot)
-    red_r = (
-        100.0 * (1.0 - np.mean(team["robot_total"][both]) / np.mean(alone_robot[both]))
-        if both.any()
-        else None
-    )
+    red_r: float | None = None
+    if both.any() and np.mean(alone_robot[both]) > 0:
+        red_r = 100.0 * (1.0 - np.mean(team["robot_total"][both]) / np.mean(alone_robot[both]))
     lm_team = _areas(team["filter"].landmarks)
     lm_alone = np.array([a["landmark_areas"] for a in alone])  # (n, m), NaN: not bounded
     seen = np.isfinite(lm_alone)
@@ -477,8 +477,9 @@ def compare(log: TeamLog, team: dict[str, Any], alone: list[dict[str, Any]], eve
         t_tot = float(np.sum(lm_team[common]))
         avg = np.nanmean(np.where(seen, lm_alone, np.nan)[:, common], axis=0)
         best = np.nanmin(np.where(seen, lm_alone, np.nan)[:, common], axis=0)
-        red_avg = 100.0 * (1.0 - t_tot / float(np.sum(avg)))
-        red_best = 100.0 * (1.0 - t_tot / float(np.sum(best)))
+        if np.sum(best) > 0:
+            red_avg = 100.0 * (1.0 - t_tot / float(np.sum(avg)))
+            red_best = 100.0 * (1.0 - t_tot / float(np.sum(best)))
     idx = np.arange(0, len(log.times), max(1, every))
     if idx[-1] != len(log.times) - 1:
         idx = np.append(idx, len(log.times) - 1)
@@ -542,6 +543,8 @@ def run_team_command(args: argparse.Namespace) -> int:
         raise SystemExit("smest mrclam: quantiles must be in [0.5, 1]")
     if not (np.isfinite(args.period) and args.period > 0):
         raise SystemExit("smest mrclam: --period must be positive")
+    if args.series_every < 1:
+        raise SystemExit("smest mrclam: --series-every must be at least 1")
     if args.shape != "box":
         raise SystemExit("smest mrclam: --team uses boxes (the team filter has no parallelotopes)")
     try:
@@ -552,15 +555,18 @@ def run_team_command(args: argparse.Namespace) -> int:
         raise SystemExit("smest mrclam: --team needs at least two robots in the data")
     compass = float(np.deg2rad(args.compass_deg))
     rng = np.random.default_rng(args.seed)
-    log = build_team_log(
-        ds,
-        period=args.period,
-        steps=args.steps,
-        compass=compass,
-        quantile=args.quantile,
-        odo_quantile=args.odo_quantile,
-        rng=rng,
-    )
+    try:
+        log = build_team_log(
+            ds,
+            period=args.period,
+            steps=args.steps,
+            compass=compass,
+            quantile=args.quantile,
+            odo_quantile=args.odo_quantile,
+            rng=rng,
+        )
+    except ValueError as e:
+        raise SystemExit(f"smest mrclam --team: {e}") from None
     team = run_team(log, args.init)
     alone = [run_alone(log, i) for i in range(len(log.numbers))]
     rep = compare(log, team, alone, args.series_every)
