@@ -10,6 +10,8 @@
 //!   ([`Parallelotope::intersect_strip`], [`Box::intersect_strip`]), Lemma 6.1
 //!   ([`Parallelotope::bounding_box`]), Proposition 3.1 ([`Parallelotope::tighten`]).
 //! - The recursive filter (2.20)-(2.21): [`LinearSetFilter`].
+//! - Localization from visual angles and pose estimation (SPEC 3-4): [`localization`]
+//!   ([`VisualAngleLocalizer`], [`PoseEstimator`], [`box_ring_update`]).
 //!
 //! Every type is generic over the nalgebra dimension `D`: `Dyn` for any n, `U2` for the
 //! allocation-free planar fast path ([`Box2`], [`Parallelogram`]).
@@ -37,6 +39,10 @@ mod zonotope;
 
 pub use boxset::{Box, Box2, MAX_VERTEX_DIM};
 pub use error::{Error, Result};
+pub use localization::{
+    box_ring_update, parallelogram_ring_update, AngleInterval, PoseEstimator, Ring,
+    VisualAngleLocalizer,
+};
 pub use filter::{LinearModel, LinearSetFilter, SetShape, StateSet};
 pub use parallelotope::{Parallelogram, Parallelotope};
 pub use planar::sum_parallelograms;

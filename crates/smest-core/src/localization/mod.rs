@@ -1,1 +1,25 @@
 //! Localization in a known map from visual angles (SPEC 3) and pose estimation (SPEC 4).
+//!
+//! - [`ring`]: thickened rings C_ij of signed visual angles (absolute and relative bounds) and
+//!   [`AngleInterval`] (intervals on the circle).
+//! - [`box_ring_update`]: Lemma 3.2 / Theorem 3.2, the exact B{B ∩ C}.
+//! - [`parallelogram_ring_update`]: Lemma 3.3 / Proposition 3.1 fixed-shape tightening and the
+//!   reshaping strip (3.24) combined by Theorem 2.6.
+//! - [`VisualAngleLocalizer`]: motion (3.1), all pairs per step (3.12), strict or robust
+//!   (outlier-skipping) mode.
+//! - [`PoseEstimator`]: SPEC 4, pose box, heading interval (3.32), refinement (3.34)-(3.37).
+
+mod box_update;
+mod extent;
+mod localizer;
+mod parallelotope_update;
+mod pose;
+mod refine;
+pub mod ring;
+
+pub use box_update::box_ring_update;
+pub use localizer::{LocalizerSet, Outlier, PairMeasurement, VisualAngleLocalizer};
+pub use parallelotope_update::parallelogram_ring_update;
+pub use pose::{heading_interval, PoseEstimator};
+pub use refine::{refine_lp, refine_sequential, RefineMode, RefineParams, Wedge};
+pub use ring::{relative_interval, visual_angle, AngleInterval, Ring};

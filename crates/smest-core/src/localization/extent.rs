@@ -1,0 +1,298 @@
+//! The candidate points of Lemma 3.2 / Theorem 3.2 (and their parallelogram form, Lemma 3.3)
+//! and the exact extent of P ∩ C along given directions.
+//!
+//! For a parallelogram P = { c + T a : |a|_inf <= 1 } (a box when T is diagonal) and a ring C,
+//! the maximum of `n . x` over the compact set P ∩ C is attained at one of
+//! - E1: the vertices of P that are in C;
+//! - E2: the intersections of the edges of P with the two boundary levels of C;
+//! - E3: the landmarks l_i, l_j inside P (the corners of the ring);
+//! - E4: the points of the boundary circles inside P where the tangent is orthogonal to `n`
+//!   (horizontal or vertical tangents for a box).
+//!
+//! Each candidate is kept only if it passes the membership test of C (allowing for its own
+//! rounding error), so the extent is exact up to the outward padding, which covers the rounding
+//! of every candidate (a-priori bounds, see [`crate::rounding`]).
+
+use nalgebra::{Matrix2, Vector2};
+
+use super::ring::Ring;
+use crate::rounding::gamma;
+use crate::{Error, Result};
+
+/// At most 4 + 16 + 2 + 2 levels * 2 signs * 3 directions.
+const MAX_CANDIDATES: usize = 36;
+
+/// Candidate points of P ∩ C with one common error radius (x-space, infinity norm).
+pub(crate) struct Candidates {
+    pts: [Vector2<f64>; MAX_CANDIDATES],
+    len: usize,
+    /// Error radius of the candidates (each computed point is within it of an exact candidate).
+    pub err: f64,
+}
+
+impl Candidates {
+    fn push(&mut self, p: Vector2<f64>) {
+        if self.len < MAX_CANDIDATES && p.x.is_finite() && p.y.is_finite() {
+            self.pts[self.len] = p;
+            self.len += 1;
+        }
+    }
+
+    /// The accepted candidate points.
+    pub fn points(&self) -> &[Vector2<f64>] {
+        &self.pts[..self.len]
+    }
+
+    /// Exact range `[min, max]` of `n . x` over P ∩ C (padded outward). `Error::Empty` when
+    /// no candidate survived (P ∩ C is empty).
+    pub fn range(&self, n: &Vector2<f64>) -> Result<(f64, f64)> {
+        if self.len == 0 {
+            return Err(Error::empty());
+        }
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut mag = 0.0f64;
+        for p in self.points() {
+            let v = n.x * p.x + n.y * p.y;
+            lo = lo.min(v);
+            hi = hi.max(v);
+            mag = mag.max((n.x * p.x).abs() + (n.y * p.y).abs());
+        }
+        let pad = (n.x.abs() + n.y.abs()) * self.err + gamma(4) * mag;
+        Ok((lo - pad, hi + pad))
+    }
+}
+
+/// Sign-aware stable roots of `A s^2 + B s + C = 0` with an a-priori error bound per root.
+/// `mags` = (|A|, sum of |terms| of B, sum of |terms| of C) bound the coefficients' rounding.
+fn quadratic_roots(a: f64, b: f64, c: f64, mags: (f64, f64, f64), out: &mut [(f64, f64); 2]) -> usize {
+    let g = gamma(16);
+    let disc = b * b - 4.0 * a * c;
+    let disc_err = g * (b * b + 4.0 * (a * c).abs() + mags.1 * mags.1 + 4.0 * mags.0 * mags.2);
+    if disc < -disc_err {
+        return 0;
+    }
+    let sq = disc.max(0.0).sqrt();
+    let q = -0.5 * (b + if b >= 0.0 { sq } else { -sq });
+    let mut k = 0;
+    let mut push = |s: f64| {
+        if s.is_finite() {
+            // |dF| at s bounds the residual of the rounded coefficients; the root moves by at
+            // most |dF| / |F'(s)| or, near a double root, by 2 sqrt(|dF| / |A|).
+            let df = g * (mags.0 * s * s + mags.1 * s.abs() + mags.2);
+            let fp = (2.0 * a * s + b).abs();
+            let mut e = if fp > 0.0 { df / fp } else { f64::INFINITY };
+            if a != 0.0 {
+                e = e.min(2.0 * (df / a.abs()).sqrt() + 2.0 * (disc_err / (a * a)).sqrt());
+            }
+            if fp * fp < 4.0 * disc_err && a != 0.0 {
+                e = e.max((disc_err.sqrt()) / a.abs());
+            }
+            out[k] = (s, e + g * s.abs());
+            k += 1;
+        }
+    };
+    if q != 0.0 {
+        push(c / q);
+        if a != 0.0 {
+            push(q / a);
+        }
+    } else if a != 0.0 {
+        // b = 0 and disc = 0 (up to its error): a double root at 0.
+        push(0.0);
+    }
+    k
+}
+
+/// The parallelogram P = { c + T a : |a|_inf <= 1 } (a box: T diagonal).
+pub(crate) struct Quad {
+    pub c: Vector2<f64>,
+    pub t: Matrix2<f64>,
+}
+
+impl Quad {
+    /// Whether `x` is in P up to `tol` in each generator coordinate (T^-1 given as `inv`),
+    /// or, for a degenerate P, `x` is accepted (the caller filters by C; extra points are
+    /// members of a tiny superset and only loosen by the rounding).
+    fn contains(&self, inv: &Option<Matrix2<f64>>, x: &Vector2<f64>, tol: f64) -> bool {
+        match inv {
+            Some(p) => {
+                let a = p * (x - self.c);
+                a.x.abs() <= 1.0 + tol && a.y.abs() <= 1.0 + tol
+            }
+            None => {
+                // Degenerate: test against the bounding box of P.
+                let d = x - self.c;
+                let hx = self.t[(0, 0)].abs() + self.t[(0, 1)].abs();
+                let hy = self.t[(1, 0)].abs() + self.t[(1, 1)].abs();
+                d.x.abs() <= hx * (1.0 + tol) + tol * (self.c.x.abs() + x.x.abs())
+                    && d.y.abs() <= hy * (1.0 + tol) + tol * (self.c.y.abs() + x.y.abs())
+            }
+        }
+    }
+}
+
+/// The candidate points of P ∩ C for the extents along `dirs` (Lemma 3.2 / 3.3).
+/// `inv` is T^-1 (None for a degenerate P). Cost: 4 vertices, 4 edges x 2 levels (one square
+/// root each), 2 landmarks, 2 levels x 2 signs per direction; no allocation.
+pub(crate) fn candidates(
+    quad: &Quad,
+    inv: &Option<Matrix2<f64>>,
+    ring: &Ring,
+    dirs: &[Vector2<f64>],
+) -> Candidates {
+    let c = quad.c;
+    let t0 = quad.t.column(0).into_owned();
+    let t1 = quad.t.column(1).into_owned();
+    let scale = c.x.abs().max(c.y.abs())
+        + (t0.x.abs() + t1.x.abs()).max(t0.y.abs() + t1.y.abs())
+        + ring.m.x.abs().max(ring.m.y.abs())
+        + ring.d.x.abs().max(ring.d.y.abs());
+    let mut out = Candidates {
+        pts: [Vector2::zeros(); MAX_CANDIDATES],
+        len: 0,
+        err: gamma(8) * scale,
+    };
+    let in_tol = 1e-9;
+    // E1: vertices.
+    let verts = [c - t0 - t1, c + t0 - t1, c + t0 + t1, c - t0 + t1];
+    let vert_err = gamma(4) * scale;
+    for v in &verts {
+        if ring.contains_with(v, vert_err) {
+            out.push(*v);
+        }
+    }
+    if ring.is_full() {
+        return out;
+    }
+    // E3: landmarks in P.
+    for l in [ring.li, ring.lj] {
+        if quad.contains(inv, &l, in_tol) {
+            out.push(l);
+        }
+    }
+    // E2: edges x(s) = x0 + s g, s in [-1, 1], against the zero set of each level.
+    let edges = [
+        (c - t1, t0), // a1 = -1, a0 = s
+        (c + t1, t0), // a1 = +1
+        (c - t0, t1), // a0 = -1, a1 = s
+        (c + t0, t1), // a0 = +1
+    ];
+    let mut max_err = out.err;
+    for lv in &ring.levels[..ring.nlevels] {
+        for (x0, g) in &edges {
+            if g.x == 0.0 && g.y == 0.0 {
+                continue; // a degenerate edge is a vertex (E1)
+            }
+            let q0 = x0 - ring.m;
+            let (gg, qg) = (g.norm_squared(), q0.dot(g));
+            let dxg = ring.d.x * g.y - ring.d.y * g.x;
+            let dxq = ring.d.x * q0.y - ring.d.y * q0.x;
+            let qq = q0.norm_squared();
+            let a = lv.sin * gg;
+            let b = 2.0 * lv.sin * qg - lv.cos * dxg;
+            let cc = lv.sin * (qq - ring.h2) - lv.cos * dxq;
+            let gm = g.x.abs() + g.y.abs();
+            let qm = q0.x.abs() + q0.y.abs();
+            let dm = ring.d.x.abs() + ring.d.y.abs();
+            let mags = (
+                gg,
+                2.0 * qm * gm + dm * gm,
+                qm * qm + ring.h2 + dm * qm,
+            );
+            let mut roots = [(0.0, 0.0); 2];
+            let k = quadratic_roots(a, b, cc, mags, &mut roots);
+            for &(s, es) in &roots[..k] {
+                if s.abs() > 1.0 + in_tol + es {
+                    continue;
+                }
+                let s = s.clamp(-1.0, 1.0);
+                let p = x0 + g * s;
+                let e = es * gm + gamma(4) * (x0.x.abs().max(x0.y.abs()) + gm);
+                if ring.contains_with(&p, e + out.err) {
+                    out.push(p);
+                    max_err = max_err.max(e + out.err);
+                }
+            }
+        }
+        // E4: points of the circle with normal along each direction.
+        if lv.sin != 0.0 {
+            let k = lv.cos / lv.sin;
+            let perp = Vector2::new(-ring.d.y, ring.d.x) * 0.5;
+            let centre = ring.m + perp * k;
+            let r = ring.h2.sqrt() / lv.sin.abs();
+            let e4 = gamma(16) * (r + centre.x.abs().max(centre.y.abs()));
+            // Beyond this radius the arc inside P is straighter than its rounding error:
+            // pad by the sagitta bound instead (diam^2 / (8 r)).
+            let diam = 2.0 * (t0.x.abs() + t1.x.abs() + t0.y.abs() + t1.y.abs());
+            let sagitta = diam * diam / (8.0 * r);
+            if e4 > sagitta {
+                max_err = max_err.max(sagitta + out.err);
+                continue;
+            }
+            for n in dirs {
+                let nn = n.norm();
+                if nn == 0.0 || !nn.is_finite() {
+                    continue;
+                }
+                for sign in [-1.0, 1.0] {
+                    let p = centre + n * (sign * r / nn);
+                    if quad.contains(inv, &p, in_tol) && ring.contains_with(&p, e4 + out.err) {
+                        out.push(p);
+                        max_err = max_err.max(e4 + out.err);
+                    }
+                }
+            }
+        }
+    }
+    out.err = max_err;
+    out
+}
+
+/// The points where the edges of P cross the level `level` of the ring itself (not its
+/// antipodal level a + pi): the intersections used by the reshaping step of (3.24).
+/// Returns how many were written into `out` (at most 8).
+pub(crate) fn level_edge_points(
+    quad: &Quad,
+    ring: &Ring,
+    level: usize,
+    out: &mut [Vector2<f64>; 8],
+) -> usize {
+    let lv = ring.levels[level];
+    let c = quad.c;
+    let t0 = quad.t.column(0).into_owned();
+    let t1 = quad.t.column(1).into_owned();
+    let edges = [(c - t1, t0), (c + t1, t0), (c - t0, t1), (c + t0, t1)];
+    let mut k = 0;
+    for (x0, g) in &edges {
+        if g.x == 0.0 && g.y == 0.0 {
+            continue;
+        }
+        let q0 = x0 - ring.m;
+        let dxg = ring.d.x * g.y - ring.d.y * g.x;
+        let dxq = ring.d.x * q0.y - ring.d.y * q0.x;
+        let a = lv.sin * g.norm_squared();
+        let b = 2.0 * lv.sin * q0.dot(g) - lv.cos * dxg;
+        let cc = lv.sin * (q0.norm_squared() - ring.h2) - lv.cos * dxq;
+        let gm = g.x.abs() + g.y.abs();
+        let qm = q0.x.abs() + q0.y.abs();
+        let dm = ring.d.x.abs() + ring.d.y.abs();
+        let mags = (g.norm_squared(), 2.0 * qm * gm + dm * gm, qm * qm + ring.h2 + dm * qm);
+        let mut roots = [(0.0, 0.0); 2];
+        let n = quadratic_roots(a, b, cc, mags, &mut roots);
+        for &(s, _) in &roots[..n] {
+            if s.abs() > 1.0 {
+                continue;
+            }
+            let p = x0 + g * s;
+            let qi = ring.li - p;
+            let qj = ring.lj - p;
+            let dot = qi.dot(&qj);
+            let cross = qi.x * qj.y - qi.y * qj.x;
+            if cross * lv.sin + dot * lv.cos > 0.0 && k < out.len() {
+                out[k] = p;
+                k += 1;
+            }
+        }
+    }
+    k
+}

@@ -1,0 +1,111 @@
+//! Parallelogram update (Lemma 3.3 / Proposition 3.1 and the reshaping strip of (3.24)).
+
+use nalgebra::{Matrix2, Vector2};
+
+use super::box_update::box_ring_update;
+use super::extent::{candidates, level_edge_points, Quad};
+use super::ring::Ring;
+use crate::rounding::gamma;
+use crate::{Parallelogram, Result, Strip};
+
+/// P{P ∩ C} for a parallelogram P and a ring C (SPEC 3):
+/// 1. fixed-shape tightening P_T{P ∩ C} (Lemma 3.3, Proposition 3.1): the exact range of each
+///    strip direction of P over P ∩ C, from the candidate points E1-E4 taken in those
+///    directions;
+/// 2. reshaping (3.24): Fs = the landmarks in P_T and the crossings of the inner arc (the level
+///    of larger |angle|) with the boundary of P_T. When Fs has exactly two points q1, q2, the
+///    strip parallel to q1 - q2 bounded by the exact support lines of P_T ∩ C in that direction
+///    is combined with P_T by Theorem 2.6 (which keeps the smaller of the candidate shapes).
+///
+/// Contains P ∩ C (rounded outward); never larger than P in P's own strip coordinates.
+/// A degenerate P (no strip form) falls back to the box update of its bounding box.
+/// [`crate::Error::Empty`] when P ∩ C is empty. Cost O(1), no allocation.
+pub fn parallelogram_ring_update(p: &Parallelogram, ring: &Ring) -> Result<Parallelogram> {
+    if ring.is_full() {
+        return Ok(p.clone());
+    }
+    let Some((rows, _)) = p.strip_form() else {
+        let b = box_ring_update(&p.bounding_box(), ring)?;
+        return Ok(Parallelogram::from_box(&b));
+    };
+    let quad = Quad {
+        c: *p.center(),
+        t: *p.generators(),
+    };
+    let inv = Some(rows);
+    let dirs = [
+        rows.row(0).transpose().into_owned(),
+        rows.row(1).transpose().into_owned(),
+    ];
+    let cand = candidates(&quad, &inv, ring, &dirs);
+    // Ranges in generator coordinates a_i = p_i . (x - c), clipped to [-1, 1].
+    let c = quad.c;
+    let mut mid = Vector2::zeros();
+    let mut w = Vector2::zeros();
+    for i in 0..2 {
+        let (lo, hi) = cand.range(&dirs[i])?;
+        let s = dirs[i].dot(&c);
+        let es = gamma(3) * (dirs[i].x.abs() * c.x.abs() + dirs[i].y.abs() * c.y.abs());
+        let lo = (lo - s - es).max(-1.0);
+        let hi = (hi - s + es).min(1.0);
+        let (lo, hi) = if lo > hi { (hi, hi) } else { (lo, hi) };
+        mid[i] = 0.5 * (lo + hi);
+        w[i] = 0.5 * (hi - lo);
+    }
+    let t = quad.t;
+    // Outward rounding of c + T mid and T diag(w), mapped to generator coordinates.
+    let at = t.abs();
+    let err_x = (c.abs() + at * (mid.abs() + w)) * gamma(6);
+    let pad = rows.abs() * err_x;
+    let w = w + pad;
+    let centre = c + t * mid;
+    let tt = Matrix2::from_columns(&[t.column(0) * w[0], t.column(1) * w[1]]);
+    let pt = Parallelogram::new(centre, tt)?;
+    reshape(pt, ring)
+}
+
+/// The reshaping step of (3.24) on the fixed-shape result `pt` (see
+/// [`parallelogram_ring_update`]); returns `pt` itself when Fs does not have two points.
+fn reshape(pt: Parallelogram, ring: &Ring) -> Result<Parallelogram> {
+    let Some((rows, _)) = pt.strip_form() else {
+        return Ok(pt);
+    };
+    let quad = Quad {
+        c: *pt.center(),
+        t: *pt.generators(),
+    };
+    let inv = Some(rows);
+    // The inner arc: the level of larger |angle| (smaller cosine).
+    let inner = if ring.nlevels == 2 && ring.levels[1].cos < ring.levels[0].cos {
+        1
+    } else {
+        0
+    };
+    let mut fs = [Vector2::zeros(); 8];
+    let mut k = level_edge_points(&quad, ring, inner, &mut fs);
+    for l in [ring.li, ring.lj] {
+        let a = rows * (l - quad.c);
+        if a.x.abs() <= 1.0 && a.y.abs() <= 1.0 && k < fs.len() {
+            fs[k] = l;
+            k += 1;
+        }
+    }
+    if k != 2 {
+        return Ok(pt);
+    }
+    let d = fs[0] - fs[1];
+    let n = Vector2::new(-d.y, d.x);
+    let scale = n.x.abs().max(n.y.abs());
+    if !(scale > 0.0 && scale.is_finite()) {
+        return Ok(pt);
+    }
+    let n = n / scale;
+    let cand = candidates(&quad, &inv, ring, &[n]);
+    let (lo, hi) = cand.range(&n)?;
+    let strip = Strip::new(n, 0.5 * (lo + hi), 0.5 * (hi - lo) * (1.0 + gamma(2)))?;
+    match pt.intersect_strip(&strip) {
+        Ok(r) => Ok(r),
+        // The strip holds P_T ∩ C, which is not empty: only rounding can get here.
+        Err(_) => Ok(pt),
+    }
+}
