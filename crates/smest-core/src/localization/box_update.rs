@@ -52,5 +52,14 @@ pub(crate) fn clip_to_box(b: &Box2, lo: Vector2<f64>, hi: Vector2<f64>) -> Resul
             u[i] = l[i];
         }
     }
-    Box2::new(l, u)
+    let out = Box2::new(l, u)?;
+    // Never larger than b: an axis that was not tightened keeps b's own interval.
+    let (mut oc, mut oh) = (*out.center(), *out.half_widths());
+    for i in 0..2 {
+        if oh[i] >= h[i] {
+            oc[i] = c[i];
+            oh[i] = h[i];
+        }
+    }
+    Ok(Box2::from_center(oc, oh).unwrap_or(out))
 }

@@ -1,0 +1,184 @@
+//! Soundness of visual-angle localization and pose estimation (SPEC 3-4, SPEC 9): over many
+//! seeded random configurations per mode, the truth is inside every returned set.
+
+mod common;
+
+use nalgebra::Vector2;
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use smest_core::localization::{
+    visual_angle, PairMeasurement, RefineMode, RefineParams,
+};
+use smest_core::{wrap_angle, AngleInterval, Box2, PoseEstimator, SetShape, VisualAngleLocalizer};
+use std::f64::consts::PI;
+
+fn landmarks(rng: &mut StdRng, m: usize, half: f64) -> Vec<Vector2<f64>> {
+    let mut out: Vec<Vector2<f64>> = Vec::new();
+    while out.len() < m {
+        let l = Vector2::new(rng.random_range(-half..half), rng.random_range(-half..half));
+        if out.iter().all(|o| (o - l).norm() > 1e-3) {
+            out.push(l);
+        }
+    }
+    out
+}
+
+fn room(half: f64) -> Box2 {
+    Box2::new(Vector2::new(-half, -half), Vector2::new(half, half)).unwrap()
+}
+
+fn noisy(rng: &mut StdRng, v: f64, eps: f64) -> f64 {
+    if eps == 0.0 {
+        v
+    } else {
+        // Mostly uniform, sometimes at the bound (the worst case for soundness).
+        match rng.random_range(0..4) {
+            0 => v + eps,
+            1 => v - eps,
+            _ => v + rng.random_range(-eps..=eps),
+        }
+    }
+}
+
+fn shape_of(k: u64) -> SetShape {
+    if k % 2 == 0 {
+        SetShape::Box
+    } else {
+        SetShape::Parallelotope
+    }
+}
+
+#[test]
+fn static_absolute_bound_is_sound() {
+    let n = common::cases_for(2);
+    for seed in 0..n as u64 {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let m = rng.random_range(2..8);
+        let lm = landmarks(&mut rng, m, 10.0);
+        let truth = Vector2::new(rng.random_range(-10.0..10.0), rng.random_range(-10.0..10.0));
+        let eps = [0.0, 1e-6, 0.01, 0.05, 0.3, 1.5, 3.5][rng.random_range(0..7)];
+        let mut meas = Vec::new();
+        for i in 0..m {
+            for j in i + 1..m {
+                let t = visual_angle(&lm[i], &lm[j], &truth);
+                meas.push(PairMeasurement { i, j, angle: wrap_angle(noisy(&mut rng, t, eps)), bound: eps });
+            }
+        }
+        let passes = 1 + (seed % 3) as usize;
+        let mut loc = VisualAngleLocalizer::new(lm.clone(), room(10.0), shape_of(seed), false, passes).unwrap();
+        loc.update(&meas, false).unwrap_or_else(|e| panic!("seed {seed}: {e} {lm:?} {truth:?} eps {eps}"));
+        assert!(loc.set().contains(&truth), "seed {seed}: truth {truth:?} outside {:?} (eps {eps}, lm {lm:?})", loc.set());
+    }
+}
+
+#[test]
+fn static_relative_bound_is_sound() {
+    let n = common::cases_for(2);
+    for seed in 0..n as u64 {
+        let mut rng = StdRng::seed_from_u64(1_000_000 + seed);
+        let m = rng.random_range(2..7);
+        let lm = landmarks(&mut rng, m, 10.0);
+        let truth = Vector2::new(rng.random_range(-10.0..10.0), rng.random_range(-10.0..10.0));
+        let rho = [0.0, 0.01, 0.2, 0.5, 0.9][rng.random_range(0..5)];
+        let mut meas = Vec::new();
+        for i in 0..m {
+            for j in i + 1..m {
+                let t = visual_angle(&lm[i], &lm[j], &truth);
+                let nu = noisy(&mut rng, 0.0, rho);
+                meas.push(PairMeasurement { i, j, angle: t * (1.0 + nu), bound: rho });
+            }
+        }
+        let mut loc = VisualAngleLocalizer::new(lm.clone(), room(10.0), shape_of(seed), false, 1).unwrap();
+        loc.update(&meas, true).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        assert!(loc.set().contains(&truth), "seed {seed}: truth {truth:?} outside {:?}", loc.set());
+    }
+}
+
+#[test]
+fn dynamic_localization_is_sound() {
+    let n = common::cases_for(20);
+    for seed in 0..n as u64 {
+        let mut rng = StdRng::seed_from_u64(2_000_000 + seed);
+        let m = rng.random_range(3..7);
+        let lm = landmarks(&mut rng, m, 10.0);
+        let mut truth = Vector2::new(rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0));
+        let eps = [0.01, 0.05, 0.1][rng.random_range(0..3)];
+        let ew = 0.2;
+        let mut loc = VisualAngleLocalizer::new(lm.clone(), room(10.0), shape_of(seed), false, 1).unwrap();
+        for step in 0..16 {
+            let u = Vector2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            truth += u + Vector2::new(noisy(&mut rng, 0.0, ew), noisy(&mut rng, 0.0, ew));
+            loc.predict(u, Vector2::new(ew, ew)).unwrap();
+            assert!(loc.set().contains(&truth), "seed {seed} step {step}: predict");
+            let bearings: Vec<f64> = lm
+                .iter()
+                .map(|l| noisy(&mut rng, (l - truth).y.atan2((l - truth).x) + 0.7, eps / 2.0))
+                .collect();
+            loc.update_bearings(&bearings, &vec![eps / 2.0; m]).unwrap_or_else(|e| panic!("seed {seed} step {step}: {e}"));
+            assert!(loc.set().contains(&truth), "seed {seed} step {step}: truth outside {:?}", loc.set());
+        }
+    }
+}
+
+fn pose_case(seed: u64) -> (Vec<Vector2<f64>>, Vector2<f64>, f64, Vec<f64>, Vec<f64>) {
+    let mut rng = StdRng::seed_from_u64(3_000_000 + seed);
+    let m = rng.random_range(2..11);
+    let lm = landmarks(&mut rng, m, 10.0);
+    let truth = Vector2::new(rng.random_range(-9.0..9.0), rng.random_range(-9.0..9.0));
+    let heading = rng.random_range(-PI..PI);
+    let eps = [0.0, 0.002, 0.01, 0.02, 0.05][rng.random_range(0..5)];
+    let bearings = lm
+        .iter()
+        .map(|l| {
+            let d = l - truth;
+            wrap_angle(noisy(&mut rng, d.y.atan2(d.x) - heading, eps))
+        })
+        .collect();
+    (lm, truth, heading, bearings, vec![eps; m])
+}
+
+#[test]
+fn pose_estimation_is_sound_with_and_without_refinement() {
+    let n = common::cases_for(4);
+    for seed in 0..n as u64 {
+        let (lm, truth, heading, bearings, eps) = pose_case(seed);
+        for mode in [RefineMode::None, RefineMode::Sequential, RefineMode::Lp] {
+            if mode == RefineMode::Lp && seed % 8 != 0 {
+                continue; // the LP is slower: every 8th case
+            }
+            let mut est = PoseEstimator::new(lm.clone(), room(10.0), AngleInterval::FULL, false).unwrap();
+            let params = RefineParams { mode, max_iter: 10, min_gain: 1e-3 };
+            est.update(&bearings, &eps, params).unwrap_or_else(|e| panic!("seed {seed} {mode:?}: {e}"));
+            assert!(est.position().contains(&truth), "seed {seed} {mode:?}: position {truth:?} outside {:?}", est.position());
+            assert!(est.heading().contains(heading, 1e-12), "seed {seed} {mode:?}: heading {heading} outside {:?}", est.heading());
+        }
+    }
+}
+
+#[test]
+fn dynamic_pose_is_sound() {
+    let n = common::cases_for(40);
+    for seed in 0..n as u64 {
+        let mut rng = StdRng::seed_from_u64(4_000_000 + seed);
+        let m = 5;
+        let lm = landmarks(&mut rng, m, 10.0);
+        let mut p = Vector2::new(5.0, -5.0);
+        let mut th: f64 = rng.random_range(-PI..PI);
+        let prior = Box2::from_center(Vector2::new(5.0, -5.0), Vector2::new(5.0, 5.0)).unwrap();
+        let mut est = PoseEstimator::new(lm.clone(), prior, AngleInterval::FULL, false).unwrap();
+        let eps = 2f64.to_radians();
+        let ew = [0.2, 0.2, 2f64.to_radians()];
+        for step in 0..30 {
+            let u = [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), 0.1];
+            p += Vector2::new(u[0] + noisy(&mut rng, 0.0, ew[0]), u[1] + noisy(&mut rng, 0.0, ew[1]));
+            th = wrap_angle(th + u[2] + noisy(&mut rng, 0.0, ew[2]));
+            est.predict(u, ew).unwrap();
+            let b: Vec<f64> = lm.iter().map(|l| wrap_angle(noisy(&mut rng, (l - p).y.atan2((l - p).x) - th, eps))).collect();
+            let mode = if seed % 2 == 0 { RefineMode::Sequential } else { RefineMode::None };
+            est.update(&b, &vec![eps; m], RefineParams { mode, ..Default::default() })
+                .unwrap_or_else(|e| panic!("seed {seed} step {step}: {e}"));
+            assert!(est.position().contains(&p), "seed {seed} step {step}");
+            assert!(est.heading().contains(th, 1e-12), "seed {seed} step {step}: heading");
+        }
+    }
+}
