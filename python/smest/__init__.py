@@ -6,15 +6,20 @@ state whenever the noise respects its bounds. The sets and kernels live in a Rus
 
 Sets: :class:`Box`, :class:`Parallelotope`, :class:`Zonotope`, :class:`Strip`.
 Estimation: :class:`LinearSetFilter` (SPEC 2: prediction (2.20), correction (2.21)).
+Localization (SPEC 3-4): :class:`VisualAngleLocalizer` (visual angles), :class:`PoseEstimator`
+(relative bearings, heading as a :class:`HeadingInterval`).
 Kernels: methods of the sets, plus :func:`sum_parallelograms` (Theorem 3.1).
 Errors: :class:`SmestError` and its subclasses (see :mod:`smest._errors`).
 """
 
 from ._core import (
     Box,
+    HeadingInterval,
     LinearSetFilter,
     Parallelotope,
+    PoseEstimator,
     Strip,
+    VisualAngleLocalizer,
     Zonotope,
     __version__,
     sum_parallelograms,
@@ -40,6 +45,9 @@ __all__ = [
     "LinearSetFilter",
     "sum_parallelograms",
     # -- localization (issue 3) --
+    "VisualAngleLocalizer",
+    "PoseEstimator",
+    "HeadingInterval",
     # -- slam (issue 4) --
     # -- fusion (issue 5) --
     # -- end of feature names --

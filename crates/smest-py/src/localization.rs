@@ -1,8 +1,609 @@
 //! Bindings of visual-angle localization and pose estimation (SPEC 3-4, issue 3).
 
+use numpy::PyArray1;
 use pyo3::prelude::*;
+use smest_core::localization::{
+    AngleInterval, LocalizerSet, Outlier, PairMeasurement, RefineMode, RefineParams,
+};
+use smest_core::nalgebra::{DMatrix, DVector, Vector2};
+use smest_core::{
+    Box as CoreBox, Box2, Error, Parallelotope as CoreParallelotope, PoseEstimator, SetShape,
+    VisualAngleLocalizer,
+};
+
+use crate::convert::{flag, matrix, number, positive_count, text, vector};
+use crate::errors::{detached, guarded, raise, shape_error, to_py};
+use crate::sets::{PyBox, PyParallelotope};
 
 /// Adds this module's classes and functions to `smest._core`.
-pub(crate) fn register(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyVisualAngleLocalizer>()?;
+    m.add_class::<PyPoseEstimator>()?;
+    m.add_class::<PyHeadingInterval>()?;
     Ok(())
+}
+
+fn landmarks_arg(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Vector2<f64>>> {
+    let m = matrix(obj, "landmarks", None, Some(2))?;
+    Ok((0..m.nrows())
+        .map(|i| Vector2::new(m[(i, 0)], m[(i, 1)]))
+        .collect())
+}
+
+fn box2_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Box2> {
+    let b = obj
+        .cast::<PyBox>()
+        .map_err(|_| shape_error(py, format!("{what}: expected a smest.Box")))?;
+    let inner = &b.get().inner;
+    if inner.dim() != 2 {
+        return Err(shape_error(
+            py,
+            format!("{what}: expected a 2-D box, got dimension {}", inner.dim()),
+        ));
+    }
+    let c = inner.center();
+    let h = inner.half_widths();
+    guarded(py, || {
+        Box2::from_center(Vector2::new(c[0], c[1]), Vector2::new(h[0], h[1]))
+    })
+}
+
+fn box_out(b: &Box2) -> PyBox {
+    let c = DVector::from_column_slice(b.center().as_slice());
+    let h = DVector::from_column_slice(b.half_widths().as_slice());
+    PyBox {
+        inner: CoreBox::from_center(c, h).expect("a valid 2-D box converts"),
+    }
+}
+
+fn set_out(py: Python<'_>, s: &LocalizerSet) -> PyResult<Py<PyAny>> {
+    Ok(match s {
+        LocalizerSet::Box(b) => Py::new(py, box_out(b))?.into_any(),
+        LocalizerSet::Parallelogram(p) => {
+            let c = DVector::from_column_slice(p.center().as_slice());
+            let t = DMatrix::from_column_slice(2, 2, p.generators().as_slice());
+            let inner = CoreParallelotope::new(c, t).map_err(|e| to_py(py, e))?;
+            Py::new(py, PyParallelotope { inner })?.into_any()
+        }
+    })
+}
+
+/// A scalar or a length-`n` vector, as a vector of length `n`.
+fn broadcast(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<f64>> {
+    let v = vector(obj, what, None)?;
+    if v.len() == 1 {
+        Ok(vec![v[0]; n])
+    } else if v.len() == n {
+        Ok(v.as_slice().to_vec())
+    } else {
+        Err(shape_error(
+            obj.py(),
+            format!("{what}: expected a scalar or length {n}, got length {}", v.len()),
+        ))
+    }
+}
+
+fn indices(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<i64>> {
+    let v = vector(obj, what, None)?;
+    v.iter()
+        .map(|x| {
+            if x.fract() == 0.0 && x.abs() < 1e15 {
+                Ok(*x as i64)
+            } else {
+                Err(shape_error(
+                    obj.py(),
+                    format!("{what}: expected integer landmark indices"),
+                ))
+            }
+        })
+        .collect()
+}
+
+fn outliers_out(o: &[Outlier]) -> Vec<(usize, usize, Option<usize>)> {
+    o.iter().map(|x| (x.step, x.i, x.j)).collect()
+}
+
+/// An EmptySetError whose message names the inconsistent measurement.
+fn empty_error(py: Python<'_>, e: Error, describe: impl Fn(usize) -> String) -> PyErr {
+    match e {
+        Error::Empty {
+            measurement: Some(k),
+            step,
+        } => {
+            let msg = format!(
+                "empty set: {} is inconsistent with the current set (step {})",
+                describe(k),
+                step.unwrap_or(0)
+            );
+            let r = py
+                .import("smest._errors")
+                .and_then(|m| m.getattr("EmptySetError"))
+                .and_then(|c| c.call1((msg, Some(k), step)));
+            match r {
+                Ok(obj) => PyErr::from_value(obj),
+                Err(err) => err,
+            }
+        }
+        e => to_py(py, e),
+    }
+}
+
+fn pair_name(m: usize, k: usize) -> String {
+    let mut idx = 0;
+    for i in 0..m {
+        for j in i + 1..m {
+            if idx == k {
+                return format!("the visual angle of landmarks ({i}, {j}) (pair {k})");
+            }
+            idx += 1;
+        }
+    }
+    format!("the bearing of landmark {} (heading / wedge)", k - idx)
+}
+
+/// VisualAngleLocalizer(landmarks, prior, shape="box", robust=False, passes=1)
+///
+/// Set-membership localization in a known map from visual angles (SPEC 3). `landmarks` is
+/// (m, 2); `prior` a 2-D Box (e.g. the room). `shape`: "box" (Lemma 3.2 / Theorem 3.2, exact
+/// per ring) or "parallelotope" (Lemma 3.3 / Proposition 3.1 and the reshaping strip (3.24)).
+///
+/// Guarantee (robust=False): if the robot starts in `prior` and every bound holds, the true
+/// position is in `.set` after every call; an inconsistent measurement raises EmptySetError
+/// naming it (`.measurement`, `.step`) and leaves the set unchanged. robust=True (outlier
+/// detection): an inconsistent ring is skipped and recorded in `.outliers` as
+/// (step, i, j); the guarantee then holds for the inlier measurements only.
+#[pyclass(module = "smest._core", name = "VisualAngleLocalizer")]
+pub struct PyVisualAngleLocalizer {
+    inner: VisualAngleLocalizer,
+}
+
+#[pymethods]
+impl PyVisualAngleLocalizer {
+    #[new]
+    #[pyo3(signature = (landmarks, prior, shape=None, robust=None, passes=None))]
+    fn new(
+        py: Python<'_>,
+        landmarks: &Bound<'_, PyAny>,
+        prior: &Bound<'_, PyAny>,
+        shape: Option<&Bound<'_, PyAny>>,
+        robust: Option<&Bound<'_, PyAny>>,
+        passes: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let lm = landmarks_arg(landmarks)?;
+        let prior = box2_arg(py, prior, "prior")?;
+        let shape = match text(shape, "shape", "box")?.as_str() {
+            "box" => SetShape::Box,
+            "parallelotope" | "parallelogram" => SetShape::Parallelotope,
+            other => {
+                return Err(shape_error(
+                    py,
+                    format!("shape: expected 'box' or 'parallelotope', got {other:?}"),
+                ))
+            }
+        };
+        let robust = flag(robust, "robust", false)?;
+        let passes = positive_count(passes, "passes", 1)?;
+        let inner = guarded(py, || {
+            VisualAngleLocalizer::new(lm, prior, shape, robust, passes)
+        })?;
+        Ok(PyVisualAngleLocalizer { inner })
+    }
+
+    /// predict(u, eps_w): motion (3.1) p <- p + u + w, |w_i| <= eps_w (scalar or length 2).
+    fn predict(
+        &mut self,
+        py: Python<'_>,
+        u: &Bound<'_, PyAny>,
+        eps_w: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let u = vector(u, "u", Some(2))?;
+        let e = broadcast(eps_w, "eps_w", 2)?;
+        let inner = &mut self.inner;
+        guarded(py, || {
+            inner.predict(Vector2::new(u[0], u[1]), Vector2::new(e[0], e[1]))
+        })
+    }
+
+    /// update(i, j, angles, eps, relative=False): one ring per entry (arrays of equal length,
+    /// or scalars): the signed visual angle theta_ij = wrap(atan2(l_j - p) - atan2(l_i - p))
+    /// measured as `angles[k]` with absolute bound `eps[k]` (radians) or, with relative=True,
+    /// relative bound rho = `eps[k]` (0 <= rho < 1; |v| <= rho |theta|).
+    #[pyo3(signature = (i, j, angles, eps, relative=None))]
+    fn update(
+        &mut self,
+        py: Python<'_>,
+        i: &Bound<'_, PyAny>,
+        j: &Bound<'_, PyAny>,
+        angles: &Bound<'_, PyAny>,
+        eps: &Bound<'_, PyAny>,
+        relative: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let relative = flag(relative, "relative", false)?;
+        let a = vector(angles, "angles", None)?;
+        let n = a.len();
+        let ii = indices(i, "i")?;
+        let jj = indices(j, "j")?;
+        if ii.len() != n || jj.len() != n {
+            return Err(shape_error(
+                py,
+                format!(
+                    "i, j: expected {n} indices each (one per angle), got {} and {}",
+                    ii.len(),
+                    jj.len()
+                ),
+            ));
+        }
+        let e = broadcast(eps, "eps", n)?;
+        let m = self.inner.landmarks().len() as i64;
+        let mut meas = Vec::with_capacity(n);
+        for k in 0..n {
+            if ii[k] < 0 || jj[k] < 0 || ii[k] >= m || jj[k] >= m {
+                return Err(raise(
+                    py,
+                    "InvalidInputError",
+                    format!(
+                        "landmark index out of range: pair ({}, {}) with {m} landmarks",
+                        ii[k], jj[k]
+                    ),
+                ));
+            }
+            meas.push(PairMeasurement {
+                i: ii[k] as usize,
+                j: jj[k] as usize,
+                angle: a[k],
+                bound: e[k],
+            });
+        }
+        let inner = &mut self.inner;
+        let r = detached_empty(py, || inner.update(&meas, relative));
+        r.map_err(|e| {
+            empty_error(py, e, |k| {
+                format!(
+                    "measurement {k} (landmarks ({}, {}))",
+                    meas[k].i, meas[k].j
+                )
+            })
+        })
+    }
+
+    /// update_bearings(bearings, eps): all pairs i < j of one panoramic scan (any common
+    /// reference: the heading cancels): the angle wrap(b_j - b_i) with bound eps_i + eps_j.
+    /// `eps` is a scalar or one bound per landmark. Measurement k of an EmptySetError is the
+    /// k-th pair in the order (0,1), (0,2), ..., (1,2), ...
+    fn update_bearings(
+        &mut self,
+        py: Python<'_>,
+        bearings: &Bound<'_, PyAny>,
+        eps: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let m = self.inner.landmarks().len();
+        let b = vector(bearings, "bearings", Some(m))?;
+        let e = broadcast(eps, "eps", m)?;
+        let inner = &mut self.inner;
+        let r = detached_empty(py, || inner.update_bearings(b.as_slice(), &e));
+        r.map_err(|err| empty_error(py, err, |k| pair_name(m, k)))
+    }
+
+    /// The current position set (Box or Parallelotope).
+    #[getter]
+    fn set(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        set_out(py, self.inner.set())
+    }
+    /// Centre of the set (the nominal estimate, Remark 3.3), shape (2,).
+    #[getter]
+    fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let c = self.inner.center();
+        PyArray1::from_slice(py, c.as_slice())
+    }
+    /// Area of the set (m^2).
+    #[getter]
+    fn area(&self) -> f64 {
+        self.inner.set().area()
+    }
+    /// The minimum box containing the set.
+    fn bounding_box(&self) -> PyBox {
+        box_out(&self.inner.set().bounding_box())
+    }
+    /// The landmarks, shape (m, 2).
+    #[getter]
+    fn landmarks<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+        let l = self.inner.landmarks();
+        let m = DMatrix::from_fn(l.len(), 2, |i, k| l[i][k]);
+        crate::convert::mat_out(py, &m)
+    }
+    /// "box" or "parallelotope".
+    #[getter]
+    fn shape(&self) -> &'static str {
+        match self.inner.set() {
+            LocalizerSet::Box(_) => "box",
+            LocalizerSet::Parallelogram(_) => "parallelotope",
+        }
+    }
+    /// Whether inconsistent measurements are skipped and recorded (robust mode).
+    #[getter]
+    fn robust(&self) -> bool {
+        self.inner.robust()
+    }
+    /// Number of predictions made so far.
+    #[getter]
+    fn steps(&self) -> usize {
+        self.inner.step()
+    }
+    /// Skipped inconsistent measurements (robust mode): list of (step, i, j).
+    #[getter]
+    fn outliers(&self) -> Vec<(usize, usize, Option<usize>)> {
+        outliers_out(self.inner.outliers())
+    }
+    fn __repr__(&self) -> String {
+        let c = self.inner.center();
+        format!(
+            "VisualAngleLocalizer(m={}, shape={:?}, center=[{}, {}], area={})",
+            self.inner.landmarks().len(),
+            self.shape(),
+            c.x,
+            c.y,
+            self.inner.set().area()
+        )
+    }
+}
+
+/// HeadingInterval(lower, upper): a closed interval on the circle, from `lower`
+/// counter-clockwise to `upper` (radians; it may cross ±pi). `upper - lower >= 2 pi` is the
+/// whole circle. Attributes are wrap-aware: `lower`, `upper`, `centre` in (-pi, pi], `width`
+/// in [0, 2 pi].
+#[pyclass(module = "smest._core", name = "HeadingInterval", frozen, eq)]
+#[derive(Clone, PartialEq)]
+pub struct PyHeadingInterval {
+    inner: AngleInterval,
+}
+
+fn heading_from_bounds(py: Python<'_>, lower: f64, upper: f64) -> PyResult<AngleInterval> {
+    let tau = std::f64::consts::TAU;
+    let d = upper - lower;
+    let width = if d >= tau { tau } else { d.rem_euclid(tau) };
+    guarded(py, || AngleInterval::new(lower, width))
+}
+
+#[pymethods]
+impl PyHeadingInterval {
+    #[new]
+    fn new(py: Python<'_>, lower: &Bound<'_, PyAny>, upper: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let lo = number(lower, "lower")?;
+        let up = number(upper, "upper")?;
+        Ok(PyHeadingInterval {
+            inner: heading_from_bounds(py, lo, up)?,
+        })
+    }
+    /// HeadingInterval.full(): the whole circle (heading unknown).
+    #[staticmethod]
+    fn full() -> Self {
+        PyHeadingInterval {
+            inner: AngleInterval::FULL,
+        }
+    }
+    /// Lower end, in (-pi, pi].
+    #[getter]
+    fn lower(&self) -> f64 {
+        self.inner.lower()
+    }
+    /// Upper end (lower + width), wrapped to (-pi, pi].
+    #[getter]
+    fn upper(&self) -> f64 {
+        self.inner.upper()
+    }
+    /// Centre (lower + width / 2), wrapped to (-pi, pi]: the nominal heading.
+    #[getter]
+    fn centre(&self) -> f64 {
+        self.inner.centre()
+    }
+    /// Width in [0, 2 pi].
+    #[getter]
+    fn width(&self) -> f64 {
+        self.inner.width()
+    }
+    /// Whether the interval is the whole circle.
+    #[getter]
+    fn is_full(&self) -> bool {
+        self.inner.is_full()
+    }
+    /// contains(angle): whether `angle` (any real, taken mod 2 pi) is in the interval (1e-12).
+    fn contains(&self, angle: &Bound<'_, PyAny>) -> PyResult<bool> {
+        Ok(self.inner.contains(number(angle, "angle")?, 1e-12))
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "HeadingInterval(lower={}, upper={}, width={})",
+            self.inner.lower(),
+            self.inner.upper(),
+            self.inner.width()
+        )
+    }
+}
+
+fn heading_arg(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<AngleInterval> {
+    match obj {
+        None => Ok(AngleInterval::FULL),
+        Some(o) if o.is_none() => Ok(AngleInterval::FULL),
+        Some(o) => {
+            if let Ok(h) = o.cast::<PyHeadingInterval>() {
+                return Ok(h.get().inner);
+            }
+            let v = vector(o, "prior_heading", Some(2))?;
+            heading_from_bounds(py, v[0], v[1])
+        }
+    }
+}
+
+/// PoseEstimator(landmarks, prior_position, prior_heading=None, robust=False)
+///
+/// Set-membership pose estimation [x, y, heading] from bearings relative to the heading
+/// (SPEC 4). `prior_position` is a 2-D Box; `prior_heading` a HeadingInterval, a pair
+/// (lower, upper) read counter-clockwise, or None (unknown: the whole circle).
+///
+/// Guarantee (robust=False): if the pose starts in the prior and every bound holds, the true
+/// position is in `.position` and the true heading in `.heading` after every call; an
+/// inconsistent measurement raises EmptySetError naming it and leaves the state unchanged.
+/// robust=True: inconsistent measurements are skipped and recorded in `.outliers` as
+/// (step, i, j) for a pair, (step, i, None) for a single bearing; the guarantee then holds
+/// for the inlier measurements only.
+#[pyclass(module = "smest._core", name = "PoseEstimator")]
+pub struct PyPoseEstimator {
+    inner: PoseEstimator,
+}
+
+#[pymethods]
+impl PyPoseEstimator {
+    #[new]
+    #[pyo3(signature = (landmarks, prior_position, prior_heading=None, robust=None))]
+    fn new(
+        py: Python<'_>,
+        landmarks: &Bound<'_, PyAny>,
+        prior_position: &Bound<'_, PyAny>,
+        prior_heading: Option<&Bound<'_, PyAny>>,
+        robust: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let lm = landmarks_arg(landmarks)?;
+        let pos = box2_arg(py, prior_position, "prior_position")?;
+        let heading = heading_arg(py, prior_heading)?;
+        let robust = flag(robust, "robust", false)?;
+        let inner = guarded(py, || PoseEstimator::new(lm, pos, heading, robust))?;
+        Ok(PyPoseEstimator { inner })
+    }
+
+    /// predict(u, eps): time update (3.11) of the pose box: world-frame increment
+    /// u = [dx, dy, dtheta] with bounds eps = [ex, ey, etheta] (scalar or length 3).
+    fn predict(
+        &mut self,
+        py: Python<'_>,
+        u: &Bound<'_, PyAny>,
+        eps: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let u = vector(u, "u", Some(3))?;
+        let e = broadcast(eps, "eps", 3)?;
+        let inner = &mut self.inner;
+        guarded(py, || inner.predict([u[0], u[1], u[2]], [e[0], e[1], e[2]]))
+    }
+
+    /// update(bearings, eps, refine="sequential", max_iter=10, min_gain=1e-3): rings from the
+    /// bearing differences (all pairs), heading interval (3.32), then the refinement loop
+    /// (3.34)-(3.35): "lp" (exact LP (3.36)-(3.37), clarabel), "sequential" (one wedge at a
+    /// time, O(m)) or None; it stops when an iteration reduces the area by less than
+    /// `min_gain` (relative) or after `max_iter` iterations.
+    #[pyo3(
+        signature = (bearings, eps, refine=Some("sequential"), max_iter=None, min_gain=None),
+        text_signature = "($self, bearings, eps, refine='sequential', max_iter=None, min_gain=None)"
+    )]
+    fn update(
+        &mut self,
+        py: Python<'_>,
+        bearings: &Bound<'_, PyAny>,
+        eps: &Bound<'_, PyAny>,
+        refine: Option<&str>,
+        max_iter: Option<&Bound<'_, PyAny>>,
+        min_gain: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let m = self.inner.landmarks().len();
+        let b = vector(bearings, "bearings", Some(m))?;
+        let e = broadcast(eps, "eps", m)?;
+        let mode = match refine {
+            None => RefineMode::None,
+            Some("sequential") => RefineMode::Sequential,
+            Some("lp") => RefineMode::Lp,
+            Some(other) => {
+                return Err(shape_error(
+                    py,
+                    format!("refine: expected 'lp', 'sequential' or None, got {other:?}"),
+                ))
+            }
+        };
+        let max_iter = positive_count(max_iter, "max_iter", 10)?;
+        let min_gain = match min_gain {
+            Some(g) if !g.is_none() => number(g, "min_gain")?,
+            _ => 1e-3,
+        };
+        let params = RefineParams {
+            mode,
+            max_iter,
+            min_gain,
+        };
+        let inner = &mut self.inner;
+        let r = detached_empty(py, || inner.update(b.as_slice(), &e, params));
+        r.map_err(|err| empty_error(py, err, |k| pair_name(m, k)))
+    }
+
+    /// The position box R_l.
+    #[getter]
+    fn position(&self) -> PyBox {
+        box_out(self.inner.position())
+    }
+    /// The heading interval R_o (wrap-aware).
+    #[getter]
+    fn heading(&self) -> PyHeadingInterval {
+        PyHeadingInterval {
+            inner: self.inner.heading(),
+        }
+    }
+    /// Nominal pose [x, y, heading]: the box centre and the interval centre.
+    #[getter]
+    fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let c = self.inner.position().center();
+        PyArray1::from_slice(py, &[c.x, c.y, self.inner.heading().centre()])
+    }
+    /// Refinement iterations run by the last update.
+    #[getter]
+    fn iterations(&self) -> usize {
+        self.inner.last_iterations()
+    }
+    /// The landmarks, shape (m, 2).
+    #[getter]
+    fn landmarks<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+        let l = self.inner.landmarks();
+        let m = DMatrix::from_fn(l.len(), 2, |i, k| l[i][k]);
+        crate::convert::mat_out(py, &m)
+    }
+    /// Whether inconsistent measurements are skipped and recorded (robust mode).
+    #[getter]
+    fn robust(&self) -> bool {
+        self.inner.robust()
+    }
+    /// Number of predictions made so far.
+    #[getter]
+    fn steps(&self) -> usize {
+        self.inner.step()
+    }
+    /// Skipped inconsistent measurements (robust mode): (step, i, j) for a pair,
+    /// (step, i, None) for a single bearing.
+    #[getter]
+    fn outliers(&self) -> Vec<(usize, usize, Option<usize>)> {
+        outliers_out(self.inner.outliers())
+    }
+    fn __repr__(&self) -> String {
+        let c = self.inner.position().center();
+        format!(
+            "PoseEstimator(m={}, center=[{}, {}], heading={})",
+            self.inner.landmarks().len(),
+            c.x,
+            c.y,
+            self.inner.heading().centre()
+        )
+    }
+}
+
+/// Run with the interpreter released; core errors stay core errors (so that an empty set can
+/// be described by the caller), panics become InternalError through `detached`.
+fn detached_empty(
+    py: Python<'_>,
+    f: impl FnOnce() -> smest_core::Result<()> + Send,
+) -> Result<(), Error> {
+    let mut out = Ok(());
+    let r = detached(py, || {
+        out = f();
+        Ok(())
+    });
+    if r.is_err() {
+        return Err(Error::Invalid(
+            "internal error (a Rust panic was caught); please report it".into(),
+        ));
+    }
+    out
 }
