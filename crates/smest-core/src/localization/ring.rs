@@ -17,8 +17,8 @@ use crate::{wrap_angle, Error, Result};
 
 /// A closed interval on the circle: the angles `lower + t`, `t in [0, width]`.
 ///
-/// `lower` is wrapped to (-pi, pi]; `width` is in [0, 2 pi] (2 pi: the whole circle). The
-/// interval may cross ±pi. Arithmetic is on the circle (SPEC 0).
+/// `lower` is wrapped to (-pi, pi]; `width` is in [0, 2 pi] (2 pi: the whole circle, reported
+/// as lower = -pi, upper = pi). The interval may cross ±pi. Arithmetic is on the circle (SPEC 0).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AngleInterval {
     lower: f64,
@@ -68,6 +68,9 @@ impl AngleInterval {
     /// Upper end `lower + width`, wrapped to (-pi, pi] (so it may be below `lower` when the
     /// interval crosses ±pi).
     pub fn upper(&self) -> f64 {
+        if self.is_full() {
+            return PI;
+        }
         wrap_angle(self.lower + self.width)
     }
 
