@@ -29,8 +29,12 @@ def config(seed: int, m: int):
     return rng, lm, p
 
 
-@given(seed=st.integers(0, 2**31), m=st.integers(2, 8), shape=st.sampled_from(["box", "parallelotope"]),
-       eps=st.sampled_from([0.0, 1e-4, 0.01, 0.05]))
+@given(
+    seed=st.integers(0, 2**31),
+    m=st.integers(2, 8),
+    shape=st.sampled_from(["box", "parallelotope"]),
+    eps=st.sampled_from([0.0, 1e-4, 0.01, 0.05]),
+)
 def test_localizer_is_sound(seed, m, shape, eps):
     rng, lm, p = config(seed, m)
     b = bearings(lm, p, 0.3) + rng.uniform(-eps, eps, m) / 2
@@ -45,7 +49,9 @@ def test_localizer_is_sound(seed, m, shape, eps):
 def test_relative_bound_is_sound(seed, m, rho):
     rng, lm, p = config(seed, m)
     i, j = np.triu_indices(m, 1)
-    theta = wrap(np.arctan2(lm[j, 1] - p[1], lm[j, 0] - p[0]) - np.arctan2(lm[i, 1] - p[1], lm[i, 0] - p[0]))
+    theta = wrap(
+        np.arctan2(lm[j, 1] - p[1], lm[j, 0] - p[0]) - np.arctan2(lm[i, 1] - p[1], lm[i, 0] - p[0])
+    )
     meas = theta * (1 + rng.uniform(-rho, rho, len(i)))
     for shape in ("box", "parallelotope"):
         loc = smest.VisualAngleLocalizer(lm, ROOM, shape=shape)
@@ -53,8 +59,12 @@ def test_relative_bound_is_sound(seed, m, rho):
         assert loc.set.contains(p)
 
 
-@given(seed=st.integers(0, 2**31), m=st.integers(2, 10), refine=st.sampled_from([None, "sequential", "lp"]),
-       eps=st.sampled_from([0.0, 0.005, 0.02]))
+@given(
+    seed=st.integers(0, 2**31),
+    m=st.integers(2, 10),
+    refine=st.sampled_from([None, "sequential", "lp"]),
+    eps=st.sampled_from([0.0, 0.005, 0.02]),
+)
 def test_pose_is_sound(seed, m, refine, eps):
     rng, lm, p = config(seed, m)
     heading = rng.uniform(-math.pi, math.pi)

@@ -235,7 +235,7 @@ class VisualAngleLocalizer:
         cls,
         landmarks: _ArrayLike,
         prior: Box,
-        shape: Literal["box", "parallelotope", "parallelogram"] | None = None,
+        shape: str | None = None,
         robust: bool | None = None,
         passes: int | None = None,
     ) -> VisualAngleLocalizer: ...

@@ -99,16 +99,26 @@ def run(ctx: Context) -> Result:
         from ..plot.localization import series_figure
 
         for m in SIZES:
-            for metric, label in (("position_error_m", "mean position error (m)"), ("area_m2", "mean area (m²)")):
+            for metric, label in (
+                ("position_error_m", "mean position error (m)"),
+                ("area_m2", "mean area (m²)"),
+            ):
                 series = {
-                    meth: [summary[str(m)][C.key(e)][meth][metric] for e in EPS_DEG] for meth in METHODS
+                    meth: [summary[str(m)][C.key(e)][meth][metric] for e in EPS_DEG]
+                    for meth in METHODS
                 }
                 fig = series_figure(
-                    EPS_DEG, series, "bound eps (degrees)", label, f"E1: {m} landmarks", logy=metric == "area_m2"
+                    EPS_DEG,
+                    series,
+                    "bound eps (degrees)",
+                    label,
+                    f"E1: {m} landmarks",
+                    logy=metric == "area_m2",
                 )
                 figures.append(ctx.save_figure(fig, f"E1_{metric}_{m}"))
     lines = [
-        f"E1 m={m} eps={C.key(e)}: " + ", ".join(
+        f"E1 m={m} eps={C.key(e)}: "
+        + ", ".join(
             f"{meth} err {summary[str(m)][C.key(e)][meth]['position_error_m']:.3f} m "
             f"area {summary[str(m)][C.key(e)][meth]['area_m2']:.4f} m2"
             for meth in METHODS

@@ -60,16 +60,32 @@ def run(ctx: Context) -> Result:
                 "truth_inside_share": C.mean([float(v[2]) for v in vals]),
             }
             for k, v in enumerate(vals):
-                rows.append({"group": k, "placement": name, "shape": shape, "position_error_m": v[0], "area_m2": v[1]})
+                rows.append(
+                    {
+                        "group": k,
+                        "placement": name,
+                        "shape": shape,
+                        "position_error_m": v[0],
+                        "area_m2": v[1],
+                    }
+                )
     figures = []
     if ctx.plot:
         from ..plot.localization import series_figure
 
         groups = list(range(ctx.runs))
         for name in PLACEMENTS:
-            for metric, label in (("position_error_m", "position error (m)"), ("area_m2", "area (m²)")):
-                series = {s: [r[name][s][0 if metric == "position_error_m" else 1] for r in res] for s in SHAPES}
-                fig = series_figure(groups, series, "landmark group", label, f"E2: robot at the {name}", logy=True)
+            for metric, label in (
+                ("position_error_m", "position error (m)"),
+                ("area_m2", "area (m²)"),
+            ):
+                series = {
+                    s: [r[name][s][0 if metric == "position_error_m" else 1] for r in res]
+                    for s in SHAPES
+                }
+                fig = series_figure(
+                    groups, series, "landmark group", label, f"E2: robot at the {name}", logy=True
+                )
                 figures.append(ctx.save_figure(fig, f"E2_{metric}_{name}"))
     lines = [
         f"E2 {name} {shape}: error {summary[name][shape]['position_error_m']:.3f} m, "

@@ -78,7 +78,9 @@ def run(ctx: Context) -> Result:
     summary: dict = {}
     rows = []
     for scen in SCENARIOS:
-        res = ctx.map(run_realization, [(ctx.seed, k, scen) for k in range(ctx.runs)], label=f"E3 {scen}")
+        res = ctx.map(
+            run_realization, [(ctx.seed, k, scen) for k in range(ctx.runs)], label=f"E3 {scen}"
+        )
         summary[scen] = {}
         for shape in SHAPES:
             area = np.mean([r[shape][0] for r in res], axis=0)
@@ -90,17 +92,29 @@ def run(ctx: Context) -> Result:
                 "time_us": 1e6 * C.mean([r[shape][3] for r in res]),
             }
             for step in range(STEPS + 1):
-                rows.append({"scenario": scen, "shape": shape, "step": step,
-                             "area_m2": area[step], "position_error_m": err[step]})
+                rows.append(
+                    {
+                        "scenario": scen,
+                        "shape": shape,
+                        "step": step,
+                        "area_m2": area[step],
+                        "position_error_m": err[step],
+                    }
+                )
     figures = []
     if ctx.plot:
         from ..plot.localization import localization_figure, series_figure
 
         steps = list(range(STEPS + 1))
         for scen in SCENARIOS:
-            for metric, label in (("area_m2", "mean area (m²)"), ("position_error_m", "mean position error (m)")):
+            for metric, label in (
+                ("area_m2", "mean area (m²)"),
+                ("position_error_m", "mean position error (m)"),
+            ):
                 series = {s: summary[scen][s][metric] for s in SHAPES}
-                fig = series_figure(steps, series, "step", label, f"E3 {scen}", logy=metric == "area_m2")
+                fig = series_figure(
+                    steps, series, "step", label, f"E3 {scen}", logy=metric == "area_m2"
+                )
                 figures.append(ctx.save_figure(fig, f"E3_{metric}_{scen}"))
         m = SCENARIOS["abs5"][0]
         lm = scenario_landmarks(ctx.seed, m)
@@ -112,7 +126,8 @@ def run(ctx: Context) -> Result:
         figures.append(ctx.save_figure(fig, "E3_trajectory"))
     lines = [
         f"E3 {scen} {s}: final area {summary[scen][s]['area_m2'][-1]:.4f} m2, final error "
-        f"{summary[scen][s]['position_error_m'][-1]:.3f} m, {summary[scen][s]['time_us']:.0f} us/step"
+        f"{summary[scen][s]['position_error_m'][-1]:.3f} m, "
+        f"{summary[scen][s]['time_us']:.0f} us/step"
         for scen in SCENARIOS
         for s in SHAPES
     ]

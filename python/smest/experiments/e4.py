@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import time
+from typing import Literal
 
 import numpy as np
 
@@ -28,8 +29,18 @@ from ._runner import Context, Result, experiment
 TABLE_EPS = [0.5, 1.0, 1.5, 2.0, 2.5]
 FIG_EPS = [0.25 * k for k in range(1, 11)]
 SIZES = (5, 10)
-MODES = {"none": None, "sequential": "sequential", "lp": "lp"}
-QUANTITIES = ("position_error_m", "box_area_m2", "heading_error_deg", "heading_width_deg", "truth_inside_share")
+MODES: dict[str, Literal["lp", "sequential"] | None] = {
+    "none": None,
+    "sequential": "sequential",
+    "lp": "lp",
+}
+QUANTITIES = (
+    "position_error_m",
+    "box_area_m2",
+    "heading_error_deg",
+    "heading_width_deg",
+    "truth_inside_share",
+)
 
 
 def fig_key(e: float) -> str:
@@ -88,10 +99,12 @@ def run(ctx: Context) -> Result:
     for m in SIZES:
         res = ctx.map(run_config, [(ctx.seed, k, m) for k in range(ctx.runs)], label=f"E4 m={m}")
         refinement[str(m)] = {
-            fig_key(e): {name: _means([r[fig_key(e)][name] for r in res]) for name in MODES} for e in FIG_EPS
+            fig_key(e): {name: _means([r[fig_key(e)][name] for r in res]) for name in MODES}
+            for e in FIG_EPS
         }
         summary[str(m)] = {
-            C.key(e): {q: refinement[str(m)][fig_key(e)]["lp"][q] for q in QUANTITIES} for e in TABLE_EPS
+            C.key(e): {q: refinement[str(m)][fig_key(e)]["lp"][q] for q in QUANTITIES}
+            for e in TABLE_EPS
         }
         for e in TABLE_EPS:
             rows.append({"landmarks": m, "eps_deg": e, **summary[str(m)][C.key(e)]})
@@ -113,9 +126,17 @@ def run(ctx: Context) -> Result:
                 ("heading_error_deg", "mean heading error (deg)"),
                 ("heading_width_deg", "mean heading width (deg)"),
             ):
-                series = {name: [refinement[str(m)][fig_key(e)][name][q] for e in FIG_EPS] for name in MODES}
-                fig = series_figure(FIG_EPS, series, "bearing bound eps (degrees)", label,
-                                    f"E4 refinement gain: {m} landmarks")
+                series = {
+                    name: [refinement[str(m)][fig_key(e)][name][q] for e in FIG_EPS]
+                    for name in MODES
+                }
+                fig = series_figure(
+                    FIG_EPS,
+                    series,
+                    "bearing bound eps (degrees)",
+                    label,
+                    f"E4 refinement gain: {m} landmarks",
+                )
                 figures.append(ctx.save_figure(fig, f"E4_refinement_{q}_{m}"))
     lines = [
         f"E4 m={m} eps={C.key(e)}: err {summary[str(m)][C.key(e)]['position_error_m']:.3f} m, "
@@ -126,4 +147,9 @@ def run(ctx: Context) -> Result:
         for m in SIZES
         for e in TABLE_EPS
     ]
-    return Result(summary=summary, tables={"E4": rows, "E4_refinement": gain_rows}, figures=figures, lines=lines)
+    return Result(
+        summary=summary,
+        tables={"E4": rows, "E4_refinement": gain_rows},
+        figures=figures,
+        lines=lines,
+    )

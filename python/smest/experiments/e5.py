@@ -83,7 +83,18 @@ def run(ctx: Context) -> Result:
         "time_us": 1e6 * C.mean([r["dt"] for r in res]),
     }
     rows = [
-        {"step": k, **{q: summary[q][k] for q in ("box_area_m2", "position_error_m", "heading_width_deg", "heading_error_deg")}}
+        {
+            "step": k,
+            **{
+                q: summary[q][k]
+                for q in (
+                    "box_area_m2",
+                    "position_error_m",
+                    "heading_width_deg",
+                    "heading_error_deg",
+                )
+            },
+        }
         for k in range(STEPS + 1)
     ]
     figures = []
@@ -91,22 +102,44 @@ def run(ctx: Context) -> Result:
         from ..plot.localization import localization_figure, series_figure
 
         steps = list(range(STEPS + 1))
-        fig = series_figure(steps, {"box area (m²)": summary["box_area_m2"], "position error (m)": summary["position_error_m"]},
-                            "step", "mean over realizations", "E5: position", logy=True)
+        fig = series_figure(
+            steps,
+            {
+                "box area (m²)": summary["box_area_m2"],
+                "position error (m)": summary["position_error_m"],
+            },
+            "step",
+            "mean over realizations",
+            "E5: position",
+            logy=True,
+        )
         figures.append(ctx.save_figure(fig, "E5_position"))
-        fig = series_figure(steps, {"heading width (deg)": summary["heading_width_deg"],
-                                    "heading error (deg)": summary["heading_error_deg"]},
-                            "step", "mean over realizations", "E5: heading", logy=True)
+        fig = series_figure(
+            steps,
+            {
+                "heading width (deg)": summary["heading_width_deg"],
+                "heading error (deg)": summary["heading_error_deg"],
+            },
+            "step",
+            "mean over realizations",
+            "E5: heading",
+            logy=True,
+        )
         figures.append(ctx.save_figure(fig, "E5_heading"))
         p0, _, moves = square()
-        fig = localization_figure(landmarks(ctx.seed), {"initial box": Box.from_center([5.0, -5.0], [5.0, 5.0])},
-                                  truth=p0, title="E5: landmarks, initial box, nominal square")
+        fig = localization_figure(
+            landmarks(ctx.seed),
+            {"initial box": Box.from_center([5.0, -5.0], [5.0, 5.0])},
+            truth=p0,
+            title="E5: landmarks, initial box, nominal square",
+        )
         path = np.vstack([p0, p0 + np.cumsum(moves[:, :2], axis=0)])
         fig.axes[0].plot(path[:, 0], path[:, 1], "r--", linewidth=1)
         figures.append(ctx.save_figure(fig, "E5_trajectory"))
     lines = [
         f"E5: final box area {summary['box_area_m2'][-1]:.4f} m2, final heading width "
-        f"{summary['heading_width_deg'][-1]:.3f} deg, truth inside {summary['truth_inside_share']:.3f}, "
+        f"{summary['heading_width_deg'][-1]:.3f} deg, "
+        f"truth inside {summary['truth_inside_share']:.3f}, "
         f"{summary['time_us']:.0f} us/step"
     ]
     return Result(summary=summary, tables={"E5": rows}, figures=figures, lines=lines)

@@ -6,7 +6,7 @@ shaded regions, the estimated sets as polygons and the true position as a cross.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -28,7 +28,7 @@ def draw_landmarks(ax: Any, landmarks: np.ndarray, labels: bool = True, **style:
     return line
 
 
-def draw_truth(ax: Any, p: Sequence[float], **style: Any) -> Any:
+def draw_truth(ax: Any, p: Sequence[float] | np.ndarray, **style: Any) -> Any:
     """The true position as a red cross."""
     style.setdefault("marker", "x")
     style.setdefault("color", "r")
@@ -37,7 +37,9 @@ def draw_truth(ax: Any, p: Sequence[float], **style: Any) -> Any:
     return line
 
 
-def visual_angle_grid(li: Sequence[float], lj: Sequence[float], xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+def visual_angle_grid(
+    li: Sequence[float], lj: Sequence[float], xs: np.ndarray, ys: np.ndarray
+) -> np.ndarray:
     """theta_ij on the grid xs x ys (shape (len(ys), len(xs)))."""
     x, y = np.meshgrid(xs, ys)
     a = np.arctan2(lj[1] - y, lj[0] - x) - np.arctan2(li[1] - y, li[0] - x)
@@ -66,8 +68,8 @@ def draw_ring(
 
 def localization_figure(
     landmarks: np.ndarray,
-    sets: dict[str, Box | Parallelotope],
-    truth: Sequence[float] | None = None,
+    sets: Mapping[str, Box | Parallelotope],
+    truth: Sequence[float] | np.ndarray | None = None,
     rings: Sequence[tuple[int, int, float, float]] = (),
     extent: tuple[float, float, float, float] = (-10, 10, -10, 10),
     title: str = "",
@@ -102,7 +104,7 @@ def localization_figure(
 
 def series_figure(
     x: Sequence[float],
-    series: dict[str, Sequence[float]],
+    series: Mapping[str, Sequence[float]],
     xlabel: str,
     ylabel: str,
     title: str = "",

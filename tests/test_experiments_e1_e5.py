@@ -1,0 +1,111 @@
+"""Tiny runs of the localization experiments E1-E5 through the CLI; the JSON keys are a contract."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+E4_QUANTITIES = {
+    "position_error_m",
+    "box_area_m2",
+    "heading_error_deg",
+    "heading_width_deg",
+    "truth_inside_share",
+}
+
+
+def reproduce(name: str, out, runs: int = 2) -> dict:
+    env = dict(os.environ, MPLBACKEND="Agg")
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "smest",
+            "reproduce",
+            name,
+            "--runs",
+            str(runs),
+            "--out",
+            str(out),
+            "--quiet",
+            "--jobs",
+            "1",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=env,
+        check=False,
+    )
+    assert r.returncode == 0, r.stderr
+    data = json.loads((out / f"{name}.json").read_text())
+    assert data["meta"]["runs"] == runs
+    for fig in data["meta"]["figures"]:
+        assert (out / fig).stat().st_size > 0
+    return data
+
+
+def test_e1(tmp_path):
+    d = reproduce("E1", tmp_path)
+    for m in ("5", "10"):
+        assert set(d[m]) == {f"{0.5 * k:.1f}" for k in range(1, 11)}
+        for row in d[m].values():
+            for meth in ("box", "parallelotope", "exact_box"):
+                assert row[meth]["truth_inside_share"] == 1.0
+                assert row[meth]["area_m2"] >= 0 and row[meth]["position_error_m"] >= 0
+            # The exact set's box is inside the box estimate.
+            assert row["exact_box"]["area_m2"] <= row["box"]["area_m2"] + 1e-12
+
+
+def test_e2(tmp_path):
+    d = reproduce("E2", tmp_path)
+    for placement in ("center", "corner"):
+        for shape in ("box", "parallelotope"):
+            assert {"position_error_m", "area_m2"} <= set(d[placement][shape])
+            assert d[placement][shape]["truth_inside_share"] == 1.0
+
+
+def test_e3(tmp_path):
+    d = reproduce("E3", tmp_path)
+    for scen in ("abs5", "rel8"):
+        for shape in ("box", "parallelotope"):
+            assert len(d[scen][shape]["area_m2"]) == 17
+            assert d[scen][shape]["truth_inside_share"] == 1.0
+
+
+def test_e4(tmp_path):
+    d = reproduce("E4", tmp_path)
+    for m in ("5", "10"):
+        assert set(d[m]) == {"0.5", "1.0", "1.5", "2.0", "2.5"}
+        for row in d[m].values():
+            assert set(row) == E4_QUANTITIES
+            assert row["truth_inside_share"] == 1.0
+        for modes in d["refinement"][m].values():
+            # Refinement never enlarges; the LP is at least as tight as the sequential wedges.
+            assert modes["sequential"]["box_area_m2"] <= modes["none"]["box_area_m2"] * (1 + 1e-12)
+            assert (
+                modes["lp"]["box_area_m2"] <= modes["sequential"]["box_area_m2"] * (1 + 1e-4) + 1e-9
+            )
+
+
+def test_e5(tmp_path):
+    d = reproduce("E5", tmp_path)
+    assert len(d["box_area_m2"]) == 31 and d["truth_inside_share"] == 1.0
+    assert d["heading_width_deg"][-1] < 360
+
+
+def _untimed(x):
+    if isinstance(x, dict):
+        return {k: _untimed(v) for k, v in x.items() if k != "time_us"}
+    return x
+
+
+@pytest.mark.parametrize("name", ["E1", "E4"])
+def test_reproducible(tmp_path, name):
+    a = reproduce(name, tmp_path / "a", runs=1)
+    b = reproduce(name, tmp_path / "b", runs=1)
+    assert _untimed(a["5"]) == _untimed(b["5"])
