@@ -62,9 +62,17 @@ impl Candidates {
     }
 }
 
-/// Sign-aware stable roots of `A s^2 + B s + C = 0` with an a-priori error bound per root.
-/// `mags` = (|A|, sum of |terms| of B, sum of |terms| of C) bound the coefficients' rounding.
-fn quadratic_roots(a: f64, b: f64, c: f64, mags: (f64, f64, f64), out: &mut [(f64, f64); 2]) -> usize {
+/// Sign-aware stable roots of `A s^2 + B s + C = 0` in [-1 - slack, 1 + slack], each with an
+/// a-priori error bound. `mags` = (|A|, sum of |terms| of B, sum of |terms| of C) bound the
+/// coefficients' rounding: a root moves by at most |dF| / |F'(s)| = |dF| / sqrt(disc) or, near a
+/// double root, by 2 sqrt(|dF| / |A|) + sqrt(disc_err) / |A|.
+fn quadratic_roots(
+    a: f64,
+    b: f64,
+    c: f64,
+    mags: (f64, f64, f64),
+    out: &mut [(f64, f64); 2],
+) -> usize {
     let g = gamma(16);
     let disc = b * b - 4.0 * a * c;
     let disc_err = g * (b * b + 4.0 * (a * c).abs() + mags.1 * mags.1 + 4.0 * mags.0 * mags.2);
@@ -73,21 +81,21 @@ fn quadratic_roots(a: f64, b: f64, c: f64, mags: (f64, f64, f64), out: &mut [(f6
     }
     let sq = disc.max(0.0).sqrt();
     let q = -0.5 * (b + if b >= 0.0 { sq } else { -sq });
+    // |dF| at |s| <= 1 (the only roots kept).
+    let df = g * (mags.0 + mags.1 + mags.2);
+    let aa = a.abs();
+    let e = if disc >= 4.0 * (disc_err + aa * df) && sq > 0.0 {
+        2.0 * df / sq + g
+    } else if aa > 0.0 {
+        2.0 * (df / aa).sqrt() + disc_err.sqrt() / aa + g
+    } else {
+        f64::INFINITY
+    };
+    let lim = 1.0 + 1e-9 + e;
     let mut k = 0;
     let mut push = |s: f64| {
-        if s.is_finite() {
-            // |dF| at s bounds the residual of the rounded coefficients; the root moves by at
-            // most |dF| / |F'(s)| or, near a double root, by 2 sqrt(|dF| / |A|).
-            let df = g * (mags.0 * s * s + mags.1 * s.abs() + mags.2);
-            let fp = (2.0 * a * s + b).abs();
-            let mut e = if fp > 0.0 { df / fp } else { f64::INFINITY };
-            if a != 0.0 {
-                e = e.min(2.0 * (df / a.abs()).sqrt() + 2.0 * (disc_err / (a * a)).sqrt());
-            }
-            if fp * fp < 4.0 * disc_err && a != 0.0 {
-                e = e.max((disc_err.sqrt()) / a.abs());
-            }
-            out[k] = (s, e + g * s.abs());
+        if s.is_finite() && s.abs() <= lim {
+            out[k] = (s, e);
             k += 1;
         }
     };
@@ -131,7 +139,8 @@ impl Quad {
     }
 }
 
-/// The candidate points of P ∩ C for the extents along `dirs` (Lemma 3.2 / 3.3).
+/// The candidate points of P ∩ C for the extents along the unit directions `dirs` (Lemma 3.2 /
+/// 3.3).
 /// `inv` is T^-1 (None for a degenerate P). Cost: 4 vertices, 4 edges x 2 levels (one square
 /// root each), 2 landmarks, 2 levels x 2 signs per direction; no allocation.
 pub(crate) fn candidates(
@@ -202,9 +211,6 @@ pub(crate) fn candidates(
             let mut roots = [(0.0, 0.0); 2];
             let k = quadratic_roots(a, b, cc, mags, &mut roots);
             for &(s, es) in &roots[..k] {
-                if s.abs() > 1.0 + in_tol + es {
-                    continue;
-                }
                 let s = s.clamp(-1.0, 1.0);
                 let p = x0 + g * s;
                 let e = es * gm + gamma(4) * (x0.x.abs().max(x0.y.abs()) + gm);
@@ -214,31 +220,23 @@ pub(crate) fn candidates(
                 }
             }
         }
-        // E4: points of the circle with normal along each direction.
+        // E4: points of the circle with normal along each (unit) direction.
         if lv.sin != 0.0 {
-            let k = lv.cos / lv.sin;
-            let perp = Vector2::new(-ring.d.y, ring.d.x) * 0.5;
-            let centre = ring.m + perp * k;
-            let r = ring.h2.sqrt() / lv.sin.abs();
-            let e4 = gamma(16) * (r + centre.x.abs().max(centre.y.abs()));
             // Beyond this radius the arc inside P is straighter than its rounding error:
             // pad by the sagitta bound instead (diam^2 / (8 r)).
             let diam = 2.0 * (t0.x.abs() + t1.x.abs() + t0.y.abs() + t1.y.abs());
-            let sagitta = diam * diam / (8.0 * r);
-            if e4 > sagitta {
+            let sagitta = diam * diam / (8.0 * lv.radius);
+            if lv.extreme_err > sagitta {
                 max_err = max_err.max(sagitta + out.err);
                 continue;
             }
+            let e4 = lv.extreme_err + out.err;
             for n in dirs {
-                let nn = n.norm();
-                if nn == 0.0 || !nn.is_finite() {
-                    continue;
-                }
                 for sign in [-1.0, 1.0] {
-                    let p = centre + n * (sign * r / nn);
-                    if quad.contains(inv, &p, in_tol) && ring.contains_with(&p, e4 + out.err) {
+                    let p = lv.centre + n * (sign * lv.radius);
+                    if quad.contains(inv, &p, in_tol) && ring.contains_with(&p, e4) {
                         out.push(p);
-                        max_err = max_err.max(e4 + out.err);
+                        max_err = max_err.max(e4);
                     }
                 }
             }

@@ -37,7 +37,8 @@ pub fn parallelogram_ring_update(p: &Parallelogram, ring: &Ring) -> Result<Paral
         rows.row(0).transpose().into_owned(),
         rows.row(1).transpose().into_owned(),
     ];
-    let cand = candidates(&quad, &inv, ring, &dirs);
+    let unit = [dirs[0].normalize(), dirs[1].normalize()];
+    let cand = candidates(&quad, &inv, ring, &unit);
     // Ranges in generator coordinates a_i = p_i . (x - c), clipped to [-1, 1].
     let c = quad.c;
     let mut mid = Vector2::zeros();
@@ -95,7 +96,7 @@ fn reshape(pt: Parallelogram, ring: &Ring) -> Result<Parallelogram> {
     }
     let d = fs[0] - fs[1];
     let n = Vector2::new(-d.y, d.x);
-    let scale = n.x.abs().max(n.y.abs());
+    let scale = n.norm();
     if !(scale > 0.0 && scale.is_finite()) {
         return Ok(pt);
     }

@@ -154,6 +154,11 @@ impl AngleInterval {
 pub(crate) struct Level {
     pub sin: f64,
     pub cos: f64,
+    /// Centre and radius of the circle (sin != 0), with the a-priori error of the points
+    /// `centre ± r n` (|n| = 1).
+    pub centre: Vector2<f64>,
+    pub radius: f64,
+    pub extreme_err: f64,
 }
 
 /// The thickened ring C_ij = { p : theta_ij(p) in the feasible angle interval } (SPEC 3).
@@ -197,7 +202,21 @@ impl Ring {
         let hi = interval.lower() + interval.width();
         let level = |a: f64| {
             let (s, c) = a.sin_cos();
-            Level { sin: s, cos: c }
+            let (centre, radius) = if s != 0.0 {
+                let perp = Vector2::new(-d.y, d.x) * 0.5;
+                (m + perp * (c / s), h2.sqrt() / s.abs())
+            } else {
+                (m, f64::INFINITY)
+            };
+            let extreme_err =
+                crate::rounding::gamma(16) * (radius + centre.x.abs().max(centre.y.abs()));
+            Level {
+                sin: s,
+                cos: c,
+                centre,
+                radius,
+                extreme_err,
+            }
         };
         let (levels, nlevels) = if interval.is_full() {
             ([level(0.0), level(0.0)], 0)
