@@ -188,9 +188,43 @@ pub(crate) fn candidates(
     ];
     let mut max_err = out.err;
     for lv in &ring.levels[..ring.nlevels] {
-        for (x0, g) in &edges {
+        // Quick rejection (circles only): P entirely inside the disc, or an edge that certainly
+        // misses the circle, has no E2 candidate. The margin is far above the rounding.
+        let circle = lv.radius.is_finite();
+        let margin = 1e-9 * (lv.radius + scale + lv.centre.x.abs().max(lv.centre.y.abs()));
+        let (r_in, r_out) = ((lv.radius - margin).max(0.0), lv.radius + margin);
+        let vd = [
+            (verts[0] - lv.centre).norm_squared(),
+            (verts[1] - lv.centre).norm_squared(),
+            (verts[2] - lv.centre).norm_squared(),
+            (verts[3] - lv.centre).norm_squared(),
+        ];
+        if circle && vd.iter().all(|d| *d < r_in * r_in) {
+            continue; // P inside the open disc: the circle does not meet P (no E2, no E4)
+        }
+        if circle {
+            // The circle's bounding box misses P's bounding box: no E2, no E4.
+            let hx = t0.x.abs() + t1.x.abs();
+            let hy = t0.y.abs() + t1.y.abs();
+            if (lv.centre.x - c.x).abs() > r_out + hx || (lv.centre.y - c.y).abs() > r_out + hy {
+                continue;
+            }
+        }
+        // Edge k joins vertices ends[k] (see `edges` and `verts`).
+        let ends = [(0, 1), (3, 2), (0, 3), (1, 2)];
+        for (k, (x0, g)) in edges.iter().enumerate() {
             if g.x == 0.0 && g.y == 0.0 {
                 continue; // a degenerate edge is a vertex (E1)
+            }
+            if circle {
+                let (v0, v1) = ends[k];
+                if vd[v0] < r_in * r_in && vd[v1] < r_in * r_in {
+                    continue; // the segment is inside the disc
+                }
+                let t = ((lv.centre - x0).dot(g) / g.norm_squared()).clamp(-1.0, 1.0);
+                if (x0 + g * t - lv.centre).norm_squared() > r_out * r_out {
+                    continue; // the segment is outside the circle
+                }
             }
             let q0 = x0 - ring.m;
             let (gg, qg) = (g.norm_squared(), q0.dot(g));
