@@ -61,7 +61,10 @@ fn ring_updates(c: &mut Criterion) {
             })
         });
     }
-    for (name, b) in [("parallelogram, 1 m set", small), ("parallelogram, room prior", room())] {
+    for (name, b) in [
+        ("parallelogram, 1 m set", small),
+        ("parallelogram, room prior", room()),
+    ] {
         let p = Parallelogram::from_box(&b);
         g.bench_function(name, |bench| {
             let mut k = 0;
@@ -86,7 +89,10 @@ fn localization_steps(c: &mut Criterion) {
             .map(|x| x + rng.random_range(-eps..eps))
             .collect();
         let e = vec![eps; m];
-        for (name, shape) in [("box", SetShape::Box), ("parallelogram", SetShape::Parallelotope)] {
+        for (name, shape) in [
+            ("box", SetShape::Box),
+            ("parallelogram", SetShape::Parallelotope),
+        ] {
             let loc = VisualAngleLocalizer::new(lm.clone(), room(), shape, false, 1).unwrap();
             g.bench_with_input(BenchmarkId::new(name, m), &m, |bench, _| {
                 bench.iter(|| {

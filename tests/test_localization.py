@@ -189,3 +189,35 @@ def test_bad_input():
         est.predict([0.0, 0.0], 0.1)
     with pytest.raises(smest.ShapeError):
         smest.PoseEstimator(lm, ROOM, (0.0, 1.0, 2.0))
+
+
+@given(seed=st.integers(0, 2**31), shape=st.sampled_from(["box", "parallelotope"]))
+def test_dynamic_localizer_is_sound(seed, shape):
+    rng, lm, p = config(seed, 5)
+    p = rng.uniform(-4, 4, 2)
+    loc = smest.VisualAngleLocalizer(lm, ROOM, shape=shape, passes=2)
+    for _ in range(8):
+        u = rng.uniform(-0.8, 0.8, 2)
+        p = p + u + rng.uniform(-0.2, 0.2, 2)
+        loc.predict(u, 0.2)
+        assert loc.set.contains(p)
+        loc.update_bearings(bearings(lm, p, 1.0) + rng.uniform(-0.02, 0.02, 5), 0.02)
+        assert loc.set.contains(p)
+    assert loc.steps == 8
+
+
+def test_plot_helpers(tmp_path):
+    pytest.importorskip("matplotlib")
+    from smest.plot.localization import localization_figure, series_figure
+
+    lm = np.array([[-5.0, 5.0], [5.0, 5.0], [0.0, -6.0]])
+    p = np.array([0.5, 0.5])
+    b = bearings(lm, p)
+    loc = smest.VisualAngleLocalizer(lm, ROOM, shape="parallelotope")
+    loc.update_bearings(b, 0.02)
+    rings = [(0, 1, float(wrap(b[1] - b[0])), 0.04)]
+    fig = localization_figure(lm, {"parallelogram": loc.set}, truth=p, rings=rings, title="t")
+    fig.savefig(tmp_path / "loc.png")
+    fig2 = series_figure([1, 2], {"a": [1.0, 2.0]}, "x", "y", logy=True)
+    fig2.savefig(tmp_path / "s.png")
+    assert (tmp_path / "loc.png").stat().st_size > 0

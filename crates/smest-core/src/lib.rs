@@ -39,11 +39,11 @@ mod zonotope;
 
 pub use boxset::{Box, Box2, MAX_VERTEX_DIM};
 pub use error::{Error, Result};
+pub use filter::{LinearModel, LinearSetFilter, SetShape, StateSet};
 pub use localization::{
     box_ring_update, parallelogram_ring_update, AngleInterval, PoseEstimator, Ring,
     VisualAngleLocalizer,
 };
-pub use filter::{LinearModel, LinearSetFilter, SetShape, StateSet};
 pub use parallelotope::{Parallelogram, Parallelotope};
 pub use planar::sum_parallelograms;
 pub use sector::{wrap_angle, AnnularSector};

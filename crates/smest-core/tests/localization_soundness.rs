@@ -6,9 +6,7 @@ mod common;
 use nalgebra::Vector2;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use smest_core::localization::{
-    visual_angle, PairMeasurement, RefineMode, RefineParams,
-};
+use smest_core::localization::{visual_angle, PairMeasurement, RefineMode, RefineParams};
 use smest_core::{wrap_angle, AngleInterval, Box2, PoseEstimator, SetShape, VisualAngleLocalizer};
 use std::f64::consts::PI;
 
@@ -61,13 +59,25 @@ fn static_absolute_bound_is_sound() {
         for i in 0..m {
             for j in i + 1..m {
                 let t = visual_angle(&lm[i], &lm[j], &truth);
-                meas.push(PairMeasurement { i, j, angle: wrap_angle(noisy(&mut rng, t, eps)), bound: eps });
+                meas.push(PairMeasurement {
+                    i,
+                    j,
+                    angle: wrap_angle(noisy(&mut rng, t, eps)),
+                    bound: eps,
+                });
             }
         }
         let passes = 1 + (seed % 3) as usize;
-        let mut loc = VisualAngleLocalizer::new(lm.clone(), room(10.0), shape_of(seed), false, passes).unwrap();
-        loc.update(&meas, false).unwrap_or_else(|e| panic!("seed {seed}: {e} {lm:?} {truth:?} eps {eps}"));
-        assert!(loc.set().contains(&truth), "seed {seed}: truth {truth:?} outside {:?} (eps {eps}, lm {lm:?})", loc.set());
+        let mut loc =
+            VisualAngleLocalizer::new(lm.clone(), room(10.0), shape_of(seed), false, passes)
+                .unwrap();
+        loc.update(&meas, false)
+            .unwrap_or_else(|e| panic!("seed {seed}: {e} {lm:?} {truth:?} eps {eps}"));
+        assert!(
+            loc.set().contains(&truth),
+            "seed {seed}: truth {truth:?} outside {:?} (eps {eps}, lm {lm:?})",
+            loc.set()
+        );
     }
 }
 
@@ -85,12 +95,23 @@ fn static_relative_bound_is_sound() {
             for j in i + 1..m {
                 let t = visual_angle(&lm[i], &lm[j], &truth);
                 let nu = noisy(&mut rng, 0.0, rho);
-                meas.push(PairMeasurement { i, j, angle: t * (1.0 + nu), bound: rho });
+                meas.push(PairMeasurement {
+                    i,
+                    j,
+                    angle: t * (1.0 + nu),
+                    bound: rho,
+                });
             }
         }
-        let mut loc = VisualAngleLocalizer::new(lm.clone(), room(10.0), shape_of(seed), false, 1).unwrap();
-        loc.update(&meas, true).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
-        assert!(loc.set().contains(&truth), "seed {seed}: truth {truth:?} outside {:?}", loc.set());
+        let mut loc =
+            VisualAngleLocalizer::new(lm.clone(), room(10.0), shape_of(seed), false, 1).unwrap();
+        loc.update(&meas, true)
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        assert!(
+            loc.set().contains(&truth),
+            "seed {seed}: truth {truth:?} outside {:?}",
+            loc.set()
+        );
     }
 }
 
@@ -104,23 +125,41 @@ fn dynamic_localization_is_sound() {
         let mut truth = Vector2::new(rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0));
         let eps = [0.01, 0.05, 0.1][rng.random_range(0..3)];
         let ew = 0.2;
-        let mut loc = VisualAngleLocalizer::new(lm.clone(), room(10.0), shape_of(seed), false, 1).unwrap();
+        let mut loc =
+            VisualAngleLocalizer::new(lm.clone(), room(10.0), shape_of(seed), false, 1).unwrap();
         for step in 0..16 {
             let u = Vector2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
             truth += u + Vector2::new(noisy(&mut rng, 0.0, ew), noisy(&mut rng, 0.0, ew));
             loc.predict(u, Vector2::new(ew, ew)).unwrap();
-            assert!(loc.set().contains(&truth), "seed {seed} step {step}: predict");
+            assert!(
+                loc.set().contains(&truth),
+                "seed {seed} step {step}: predict"
+            );
             let bearings: Vec<f64> = lm
                 .iter()
-                .map(|l| noisy(&mut rng, (l - truth).y.atan2((l - truth).x) + 0.7, eps / 2.0))
+                .map(|l| {
+                    noisy(
+                        &mut rng,
+                        (l - truth).y.atan2((l - truth).x) + 0.7,
+                        eps / 2.0,
+                    )
+                })
                 .collect();
-            loc.update_bearings(&bearings, &vec![eps / 2.0; m]).unwrap_or_else(|e| panic!("seed {seed} step {step}: {e}"));
-            assert!(loc.set().contains(&truth), "seed {seed} step {step}: truth outside {:?}", loc.set());
+            loc.update_bearings(&bearings, &vec![eps / 2.0; m])
+                .unwrap_or_else(|e| panic!("seed {seed} step {step}: {e}"));
+            assert!(
+                loc.set().contains(&truth),
+                "seed {seed} step {step}: truth outside {:?}",
+                loc.set()
+            );
         }
     }
 }
 
-fn pose_case(seed: u64) -> (Vec<Vector2<f64>>, Vector2<f64>, f64, Vec<f64>, Vec<f64>) {
+/// Landmarks, true position, true heading, bearings, bounds.
+type PoseCase = (Vec<Vector2<f64>>, Vector2<f64>, f64, Vec<f64>, Vec<f64>);
+
+fn pose_case(seed: u64) -> PoseCase {
     let mut rng = StdRng::seed_from_u64(3_000_000 + seed);
     let m = rng.random_range(2..11);
     let lm = landmarks(&mut rng, m, 10.0);
@@ -146,11 +185,25 @@ fn pose_estimation_is_sound_with_and_without_refinement() {
             if mode == RefineMode::Lp && seed % 8 != 0 {
                 continue; // the LP is slower: every 8th case
             }
-            let mut est = PoseEstimator::new(lm.clone(), room(10.0), AngleInterval::FULL, false).unwrap();
-            let params = RefineParams { mode, max_iter: 10, min_gain: 1e-3 };
-            est.update(&bearings, &eps, params).unwrap_or_else(|e| panic!("seed {seed} {mode:?}: {e}"));
-            assert!(est.position().contains(&truth), "seed {seed} {mode:?}: position {truth:?} outside {:?}", est.position());
-            assert!(est.heading().contains(heading, 1e-12), "seed {seed} {mode:?}: heading {heading} outside {:?}", est.heading());
+            let mut est =
+                PoseEstimator::new(lm.clone(), room(10.0), AngleInterval::FULL, false).unwrap();
+            let params = RefineParams {
+                mode,
+                max_iter: 10,
+                min_gain: 1e-3,
+            };
+            est.update(&bearings, &eps, params)
+                .unwrap_or_else(|e| panic!("seed {seed} {mode:?}: {e}"));
+            assert!(
+                est.position().contains(&truth),
+                "seed {seed} {mode:?}: position {truth:?} outside {:?}",
+                est.position()
+            );
+            assert!(
+                est.heading().contains(heading, 1e-12),
+                "seed {seed} {mode:?}: heading {heading} outside {:?}",
+                est.heading()
+            );
         }
     }
 }
@@ -169,16 +222,40 @@ fn dynamic_pose_is_sound() {
         let eps = 2f64.to_radians();
         let ew = [0.2, 0.2, 2f64.to_radians()];
         for step in 0..30 {
-            let u = [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), 0.1];
-            p += Vector2::new(u[0] + noisy(&mut rng, 0.0, ew[0]), u[1] + noisy(&mut rng, 0.0, ew[1]));
+            let u = [
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                0.1,
+            ];
+            p += Vector2::new(
+                u[0] + noisy(&mut rng, 0.0, ew[0]),
+                u[1] + noisy(&mut rng, 0.0, ew[1]),
+            );
             th = wrap_angle(th + u[2] + noisy(&mut rng, 0.0, ew[2]));
             est.predict(u, ew).unwrap();
-            let b: Vec<f64> = lm.iter().map(|l| wrap_angle(noisy(&mut rng, (l - p).y.atan2((l - p).x) - th, eps))).collect();
-            let mode = if seed % 2 == 0 { RefineMode::Sequential } else { RefineMode::None };
-            est.update(&b, &vec![eps; m], RefineParams { mode, ..Default::default() })
-                .unwrap_or_else(|e| panic!("seed {seed} step {step}: {e}"));
+            let b: Vec<f64> = lm
+                .iter()
+                .map(|l| wrap_angle(noisy(&mut rng, (l - p).y.atan2((l - p).x) - th, eps)))
+                .collect();
+            let mode = if seed % 2 == 0 {
+                RefineMode::Sequential
+            } else {
+                RefineMode::None
+            };
+            est.update(
+                &b,
+                &vec![eps; m],
+                RefineParams {
+                    mode,
+                    ..Default::default()
+                },
+            )
+            .unwrap_or_else(|e| panic!("seed {seed} step {step}: {e}"));
             assert!(est.position().contains(&p), "seed {seed} step {step}");
-            assert!(est.heading().contains(th, 1e-12), "seed {seed} step {step}: heading");
+            assert!(
+                est.heading().contains(th, 1e-12),
+                "seed {seed} step {step}: heading"
+            );
         }
     }
 }

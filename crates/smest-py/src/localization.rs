@@ -78,7 +78,10 @@ fn broadcast(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<f64>>
     } else {
         Err(shape_error(
             obj.py(),
-            format!("{what}: expected a scalar or length {n}, got length {}", v.len()),
+            format!(
+                "{what}: expected a scalar or length {n}, got length {}",
+                v.len()
+            ),
         ))
     }
 }
@@ -258,10 +261,7 @@ impl PyVisualAngleLocalizer {
         let r = detached_empty(py, || inner.update(&meas, relative));
         r.map_err(|e| {
             empty_error(py, e, |k| {
-                format!(
-                    "measurement {k} (landmarks ({}, {}))",
-                    meas[k].i, meas[k].j
-                )
+                format!("measurement {k} (landmarks ({}, {}))", meas[k].i, meas[k].j)
             })
         })
     }

@@ -22,7 +22,10 @@ pub fn box_ring_update(b: &Box2, ring: &Ring) -> Result<Box2> {
         t: Matrix2::from_diagonal(half),
     };
     let inv = if half.x > 0.0 && half.y > 0.0 {
-        Some(Matrix2::from_diagonal(&Vector2::new(1.0 / half.x, 1.0 / half.y)))
+        Some(Matrix2::from_diagonal(&Vector2::new(
+            1.0 / half.x,
+            1.0 / half.y,
+        )))
     } else {
         None
     };

@@ -237,11 +237,7 @@ pub(crate) fn candidates(
             let gm = g.x.abs() + g.y.abs();
             let qm = q0.x.abs() + q0.y.abs();
             let dm = ring.d.x.abs() + ring.d.y.abs();
-            let mags = (
-                gg,
-                2.0 * qm * gm + dm * gm,
-                qm * qm + ring.h2 + dm * qm,
-            );
+            let mags = (gg, 2.0 * qm * gm + dm * gm, qm * qm + ring.h2 + dm * qm);
             let mut roots = [(0.0, 0.0); 2];
             let k = quadratic_roots(a, b, cc, mags, &mut roots);
             for &(s, es) in &roots[..k] {
@@ -308,7 +304,11 @@ pub(crate) fn level_edge_points(
         let gm = g.x.abs() + g.y.abs();
         let qm = q0.x.abs() + q0.y.abs();
         let dm = ring.d.x.abs() + ring.d.y.abs();
-        let mags = (g.norm_squared(), 2.0 * qm * gm + dm * gm, qm * qm + ring.h2 + dm * qm);
+        let mags = (
+            g.norm_squared(),
+            2.0 * qm * gm + dm * gm,
+            qm * qm + ring.h2 + dm * qm,
+        );
         let mut roots = [(0.0, 0.0); 2];
         let n = quadratic_roots(a, b, cc, mags, &mut roots);
         for &(s, _) in &roots[..n] {

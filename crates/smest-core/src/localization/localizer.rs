@@ -221,7 +221,9 @@ impl VisualAngleLocalizer {
         }
         let (set, outliers) = apply_rings(
             &self.set,
-            meas.iter().zip(rings.iter()).map(|(k, r)| (k.i, k.j, r.as_ref())),
+            meas.iter()
+                .zip(rings.iter())
+                .map(|(k, r)| (k.i, k.j, r.as_ref())),
             self.passes,
             self.robust,
             self.step,
@@ -248,15 +250,16 @@ pub(crate) fn check_landmarks(landmarks: &[Vector2<f64>]) -> Result<()> {
             landmarks.len()
         )));
     }
-    if landmarks.iter().any(|l| !(l.x.is_finite() && l.y.is_finite())) {
+    if landmarks
+        .iter()
+        .any(|l| !(l.x.is_finite() && l.y.is_finite()))
+    {
         return Err(Error::NonFinite { what: "landmarks" });
     }
     for a in 0..landmarks.len() {
         for b in a + 1..landmarks.len() {
             if landmarks[a] == landmarks[b] {
-                return Err(Error::Invalid(format!(
-                    "landmarks {a} and {b} coincide"
-                )));
+                return Err(Error::Invalid(format!("landmarks {a} and {b} coincide")));
             }
         }
     }
@@ -320,7 +323,11 @@ pub(crate) fn apply_rings<'a>(
                 Ok(n) => s = n,
                 Err(Error::Empty { .. }) if robust => {
                     skipped.push(k);
-                    outliers.push(Outlier { step, i, j: Some(j) });
+                    outliers.push(Outlier {
+                        step,
+                        i,
+                        j: Some(j),
+                    });
                 }
                 Err(e) => return Err(e.at_measurement(k).at_step(step)),
             }

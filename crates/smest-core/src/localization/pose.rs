@@ -156,7 +156,12 @@ impl PoseEstimator {
         let npairs = pairs.len();
         let mut rings = Vec::with_capacity(npairs);
         for k in &pairs {
-            rings.push(Ring::absolute(self.landmarks[k.i], self.landmarks[k.j], k.angle, k.bound)?);
+            rings.push(Ring::absolute(
+                self.landmarks[k.i],
+                self.landmarks[k.j],
+                k.angle,
+                k.bound,
+            )?);
         }
         let mut outliers = Vec::new();
         let fail = |e: Error, k: usize, step: usize| e.at_measurement(k).at_step(step);
@@ -176,7 +181,15 @@ impl PoseEstimator {
         // Step 3: heading (3.32).
         let mut skip = vec![false; m];
         let mut heading = self.heading;
-        self.heading_step(&pos, &mut heading, bearings, eps, &mut skip, &mut outliers, npairs)?;
+        self.heading_step(
+            &pos,
+            &mut heading,
+            bearings,
+            eps,
+            &mut skip,
+            &mut outliers,
+            npairs,
+        )?;
         // Step 4: refinement loop.
         let mut iterations = 0;
         if params.mode != RefineMode::None {
@@ -213,7 +226,11 @@ impl PoseEstimator {
                             Some(k) => {
                                 let i = owners[k];
                                 skip[i] = true;
-                                outliers.push(Outlier { step: self.step, i, j: None });
+                                outliers.push(Outlier {
+                                    step: self.step,
+                                    i,
+                                    j: None,
+                                });
                                 continue;
                             }
                             None => break,
@@ -229,9 +246,21 @@ impl PoseEstimator {
                     Err(e) => return Err(e),
                 };
                 pos = new_pos;
-                self.heading_step(&pos, &mut heading, bearings, eps, &mut skip, &mut outliers, npairs)?;
+                self.heading_step(
+                    &pos,
+                    &mut heading,
+                    bearings,
+                    eps,
+                    &mut skip,
+                    &mut outliers,
+                    npairs,
+                )?;
                 let after = pos.volume();
-                let gain = if before > 0.0 { 1.0 - after / before } else { 0.0 };
+                let gain = if before > 0.0 {
+                    1.0 - after / before
+                } else {
+                    0.0
+                };
                 if gain < params.min_gain {
                     break;
                 }

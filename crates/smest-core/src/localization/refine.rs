@@ -126,11 +126,21 @@ pub fn box_wedge_update(b: &Box2, w: &Wedge) -> Result<Box2> {
     let slack = gamma(16) * scale;
     let mut a = [Vector2::zeros(); 8];
     let mut c = [Vector2::zeros(); 8];
-    let k1 = clip(&poly, &w.normals[0], half_plane(&w.normals[0], &w.apex) + slack, &mut a);
+    let k1 = clip(
+        &poly,
+        &w.normals[0],
+        half_plane(&w.normals[0], &w.apex) + slack,
+        &mut a,
+    );
     if k1 == 0 {
         return Err(Error::empty());
     }
-    let k2 = clip(&a[..k1], &w.normals[1], half_plane(&w.normals[1], &w.apex) + slack, &mut c);
+    let k2 = clip(
+        &a[..k1],
+        &w.normals[1],
+        half_plane(&w.normals[1], &w.apex) + slack,
+        &mut c,
+    );
     if k2 == 0 {
         return Err(Error::empty());
     }
@@ -177,9 +187,14 @@ pub fn refine_lp(b: &Box2, wedges: &[Wedge]) -> Result<Box2> {
         }
     }
     let mut ext = [0.0f64; 4];
-    for (k, (obj, sign)) in [([1.0, 0.0], 1.0), ([-1.0, 0.0], -1.0), ([0.0, 1.0], 1.0), ([0.0, -1.0], -1.0)]
-        .iter()
-        .enumerate()
+    for (k, (obj, sign)) in [
+        ([1.0, 0.0], 1.0),
+        ([-1.0, 0.0], -1.0),
+        ([0.0, 1.0], 1.0),
+        ([0.0, -1.0], -1.0),
+    ]
+    .iter()
+    .enumerate()
     {
         lp.objective = obj.to_vec();
         let sol = lp.solve()?;
