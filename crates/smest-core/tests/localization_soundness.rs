@@ -259,3 +259,78 @@ fn dynamic_pose_is_sound() {
         }
     }
 }
+
+/// Hostile geometry: priors from a point to the room around the truth, the truth near a
+/// landmark or on the line through two landmarks, zero and tiny bounds, repeated rings.
+#[test]
+fn hostile_configurations_are_sound() {
+    use smest_core::{box_ring_update, parallelogram_ring_update, Parallelogram, Ring};
+    let n = common::cases_for(1);
+    for seed in 0..n as u64 {
+        let mut rng = StdRng::seed_from_u64(5_000_000 + seed);
+        let m = rng.random_range(2..6);
+        let mut lm = landmarks(&mut rng, m, 10.0);
+        let mut truth = Vector2::new(rng.random_range(-10.0..10.0), rng.random_range(-10.0..10.0));
+        match rng.random_range(0..4) {
+            0 => {
+                truth = lm[0]
+                    + Vector2::new(rng.random_range(-1e-6..1e-6), rng.random_range(-1e-6..1e-6))
+            }
+            1 => {
+                // On the line through l0 and l1 (inside or outside the segment).
+                let t = rng.random_range(-2.0..3.0);
+                truth = lm[0] + (lm[1] - lm[0]) * t;
+            }
+            2 => {
+                // Axis-aligned landmarks (chord parallel to the box edges).
+                lm[1] = Vector2::new(lm[1].x, lm[0].y);
+            }
+            _ => {}
+        }
+        if lm[1] == lm[0] || lm.iter().any(|l| *l == truth) {
+            continue;
+        }
+        let size = [0.0, 1e-9, 1e-3, 0.5, 5.0, 20.0][rng.random_range(0..6)];
+        let half = Vector2::new(
+            size * rng.random_range(0.0..1.0),
+            size * rng.random_range(0.0..1.0),
+        );
+        let off = Vector2::new(
+            half.x * rng.random_range(-1.0..1.0),
+            half.y * rng.random_range(-1.0..1.0),
+        );
+        let mut b = Box2::from_center(truth + off, half).unwrap();
+        if !b.contains(&truth) {
+            continue;
+        }
+        let mut p = Parallelogram::from_box(&b);
+        let eps = [0.0, 1e-12, 1e-6, 0.01, 0.5][rng.random_range(0..5)];
+        for _pass in 0..2 {
+            for i in 0..m {
+                for j in 0..m {
+                    if i == j {
+                        continue;
+                    }
+                    let t = visual_angle(&lm[i], &lm[j], &truth);
+                    let ring = if rng.random_range(0..2) == 0 {
+                        Ring::absolute(lm[i], lm[j], noisy(&mut rng, t, eps), eps).unwrap()
+                    } else {
+                        let rho = eps.min(0.5);
+                        Ring::relative(lm[i], lm[j], t * (1.0 + noisy(&mut rng, 0.0, rho)), rho)
+                            .unwrap()
+                    };
+                    b = box_ring_update(&b, &ring).unwrap_or_else(|e| {
+                        panic!("seed {seed} ({i},{j}): box {e}; truth {truth:?} lm {lm:?}")
+                    });
+                    assert!(
+                        b.contains(&truth),
+                        "seed {seed} ({i},{j}): box {b:?} truth {truth:?} lm {lm:?} eps {eps}"
+                    );
+                    p = parallelogram_ring_update(&p, &ring)
+                        .unwrap_or_else(|e| panic!("seed {seed} ({i},{j}): parallelogram {e}"));
+                    assert!(p.contains(&truth), "seed {seed} ({i},{j}): parallelogram {p:?} truth {truth:?} lm {lm:?} eps {eps}");
+                }
+            }
+        }
+    }
+}

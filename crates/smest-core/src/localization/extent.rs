@@ -58,6 +58,11 @@ impl Candidates {
             mag = mag.max((n.x * p.x).abs() + (n.y * p.y).abs());
         }
         let pad = (n.x.abs() + n.y.abs()) * self.err + gamma(4) * mag;
+        if !(pad.is_finite() && lo.is_finite() && hi.is_finite()) {
+            return Err(Error::Overflow {
+                what: "ring update extent",
+            });
+        }
         Ok((lo - pad, hi + pad))
     }
 }
@@ -241,6 +246,14 @@ pub(crate) fn candidates(
             let mut roots = [(0.0, 0.0); 2];
             let k = quadratic_roots(a, b, cc, mags, &mut roots);
             for &(s, es) in &roots[..k] {
+                if !(es <= 1.0) {
+                    // The edge is (nearly) on the zero set: the root is ill-determined, so the
+                    // whole edge is taken as a candidate (its endpoints; sound, loosens only
+                    // by that edge).
+                    out.push(x0 - g);
+                    out.push(x0 + g);
+                    continue;
+                }
                 let s = s.clamp(-1.0, 1.0);
                 let p = x0 + g * s;
                 let e = es * gm + gamma(4) * (x0.x.abs().max(x0.y.abs()) + gm);

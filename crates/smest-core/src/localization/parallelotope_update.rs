@@ -102,7 +102,9 @@ fn reshape(pt: Parallelogram, ring: &Ring) -> Result<Parallelogram> {
     }
     let n = n / scale;
     let cand = candidates(&quad, &inv, ring, &[n]);
-    let (lo, hi) = cand.range(&n)?;
+    let Ok((lo, hi)) = cand.range(&n) else {
+        return Ok(pt); // the reshaping is optional: keep P_T
+    };
     let strip = Strip::new(n, 0.5 * (lo + hi), 0.5 * (hi - lo) * (1.0 + gamma(2)))?;
     match pt.intersect_strip(&strip) {
         Ok(r) => Ok(r),
