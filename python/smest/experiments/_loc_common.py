@@ -13,7 +13,9 @@ ROOM_HALF = 10.0
 
 
 def wrap(a: np.ndarray | float) -> np.ndarray:
-    return (np.asarray(a, dtype=float) + math.pi) % (2 * math.pi) - math.pi
+    """Angles wrapped to [-pi, pi] (the nearest representative; faster than a modulo)."""
+    a = np.asarray(a, dtype=float)
+    return a - (2 * math.pi) * np.rint(a / (2 * math.pi))
 
 
 def key(eps_deg: float) -> str:
@@ -51,23 +53,25 @@ def grid_exact_box(
     meas: np.ndarray,
     lo: np.ndarray,
     hi: np.ndarray,
-    accept,
+    eps: float,
     n: int = 80,
 ) -> tuple[np.ndarray, np.ndarray] | None:
-    """Bounding box of the grid points (n x n over [lo, hi]) of the exact feasible set, the
-    intersection of every ring; `accept(theta, meas)` says which grid angles are feasible
-    (array (pairs, points)). None when no grid point is feasible."""
+    """Bounding box of the grid points (n x n over [lo, hi]) of the exact feasible set of
+    absolute-bound visual angles: |wrap(theta_ij(p) - meas_ij)| <= eps for every pair (triu
+    order). The pairs filter the points one after the other. None when no point is feasible."""
     xs = np.linspace(lo[0], hi[0], n)
     ys = np.linspace(lo[1], hi[1], n)
     x, y = np.meshgrid(xs, ys)
     pts = np.stack([x.ravel(), y.ravel()], axis=1)
     b = np.arctan2(lm[:, 1][:, None] - pts[:, 1][None, :], lm[:, 0][:, None] - pts[:, 0][None, :])
     i, j = pairs(len(lm))
-    theta = wrap(b[j] - b[i])
-    ok = accept(theta, meas[:, None]).all(axis=0)
-    if not ok.any():
-        return None
-    inside = pts[ok]
+    idx = np.arange(len(pts))
+    for k in range(len(i)):
+        d = wrap(b[j[k], idx] - b[i[k], idx] - meas[k])
+        idx = idx[np.abs(d) <= eps]
+        if idx.size == 0:
+            return None
+    inside = pts[idx]
     return inside.min(axis=0), inside.max(axis=0)
 
 

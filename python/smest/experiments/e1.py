@@ -58,7 +58,7 @@ def run_config(item: tuple[int, int, int]) -> dict:
             meas,
             np.asarray(box.lower),
             np.asarray(box.upper),
-            lambda th, ms, e=eps: np.abs(C.wrap(th - ms)) <= e,
+            eps,
         )
         if g is None:  # thinner than the grid: the box estimate is the best bound known
             lo, hi = np.asarray(box.lower), np.asarray(box.upper)
