@@ -71,6 +71,34 @@ def run_config(item: tuple[int, int, int]) -> dict:
     return out
 
 
+def example_figure(seed: int, m: int = 5, eps_deg: float = 2.0, zoom: bool = False):
+    """One configuration like Fig. 7.1: landmarks, rings, box and parallelogram, truth."""
+    from ..plot.localization import localization_figure
+
+    rng = np.random.default_rng([seed, 1, m, 0])
+    lm = C.landmarks(rng, m)
+    eps = math.radians(eps_deg)
+    i, j = C.pairs(m)
+    meas = C.wrap(C.visual_angles(lm, np.zeros(2)) + rng.uniform(-eps, eps, len(i)))
+    room = Box([-10.0, -10.0], [10.0, 10.0])
+    sets = {}
+    for shape in ("box", "parallelotope"):
+        loc = VisualAngleLocalizer(lm, room, shape=shape)
+        loc.update(i, j, meas, eps)
+        sets[shape] = loc.set
+    n = len(i) if zoom else 3
+    rings = [
+        (int(a), int(b), float(t), eps) for a, b, t in zip(i[:n], j[:n], meas[:n], strict=True)
+    ]
+    extent = (-10.0, 10.0, -10.0, 10.0)
+    if zoom:
+        lo, hi = np.asarray(sets["box"].lower), np.asarray(sets["box"].upper)
+        c, r = 0.5 * (lo + hi), 0.6 * float(max(hi - lo)) + 1e-3
+        extent = (c[0] - r, c[0] + r, c[1] - r, c[1] + r)
+    title = f"E1: {m} landmarks, eps = {eps_deg} deg" + (" (zoom, all rings)" if zoom else "")
+    return localization_figure(lm, sets, truth=np.zeros(2), rings=rings, extent=extent, title=title)
+
+
 @experiment("E1", "Static localization from visual angles (boxes, parallelograms, exact)", 1000)
 def run(ctx: Context) -> Result:
     summary: dict = {}
@@ -116,6 +144,9 @@ def run(ctx: Context) -> Result:
                     logy=metric == "area_m2",
                 )
                 figures.append(ctx.save_figure(fig, f"E1_{metric}_{m}"))
+    if ctx.plot:
+        figures.append(ctx.save_figure(example_figure(ctx.seed), "E1_example"))
+        figures.append(ctx.save_figure(example_figure(ctx.seed, zoom=True), "E1_example_zoom"))
     lines = [
         f"E1 m={m} eps={C.key(e)}: "
         + ", ".join(
