@@ -14,12 +14,9 @@ Errors: :class:`SmestError` and its subclasses (see :mod:`smest._errors`).
 
 from ._core import (
     Box,
-    HeadingInterval,
     LinearSetFilter,
     Parallelotope,
-    PoseEstimator,
     Strip,
-    VisualAngleLocalizer,
     Zonotope,
     __version__,
     sum_parallelograms,
@@ -36,6 +33,7 @@ from ._errors import (
     SmestError,
     SolverError,
 )
+from .localization import HeadingInterval, PoseEstimator, VisualAngleLocalizer
 
 __all__ = [
     "Box",
