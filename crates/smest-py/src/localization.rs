@@ -258,7 +258,7 @@ impl PyVisualAngleLocalizer {
             });
         }
         let inner = &mut self.inner;
-        let r = detached_empty(py, || inner.update(&meas, relative));
+        let r = detached_empty(py, || inner.update(&meas, relative))?;
         r.map_err(|e| {
             empty_error(py, e, |k| {
                 format!("measurement {k} (landmarks ({}, {}))", meas[k].i, meas[k].j)
@@ -280,7 +280,7 @@ impl PyVisualAngleLocalizer {
         let b = vector(bearings, "bearings", Some(m))?;
         let e = broadcast(eps, "eps", m)?;
         let inner = &mut self.inner;
-        let r = detached_empty(py, || inner.update_bearings(b.as_slice(), &e));
+        let r = detached_empty(py, || inner.update_bearings(b.as_slice(), &e))?;
         r.map_err(|err| empty_error(py, err, |k| pair_name(m, k)))
     }
 
@@ -527,7 +527,7 @@ impl PyPoseEstimator {
             min_gain,
         };
         let inner = &mut self.inner;
-        let r = detached_empty(py, || inner.update(b.as_slice(), &e, params));
+        let r = detached_empty(py, || inner.update(b.as_slice(), &e, params))?;
         r.map_err(|err| empty_error(py, err, |k| pair_name(m, k)))
     }
 
@@ -590,20 +590,15 @@ impl PyPoseEstimator {
 }
 
 /// Run with the interpreter released; core errors stay core errors (so that an empty set can
-/// be described by the caller), panics become InternalError through `detached`.
+/// be described by the caller); a panic becomes `smest.InternalError` (through `detached`).
 fn detached_empty(
     py: Python<'_>,
     f: impl FnOnce() -> smest_core::Result<()> + Send,
-) -> Result<(), Error> {
+) -> PyResult<Result<(), Error>> {
     let mut out = Ok(());
-    let r = detached(py, || {
+    detached(py, || {
         out = f();
         Ok(())
-    });
-    if r.is_err() {
-        return Err(Error::Invalid(
-            "internal error (a Rust panic was caught); please report it".into(),
-        ));
-    }
-    out
+    })?;
+    Ok(out)
 }

@@ -246,7 +246,7 @@ pub(crate) fn candidates(
             let mut roots = [(0.0, 0.0); 2];
             let k = quadratic_roots(a, b, cc, mags, &mut roots);
             for &(s, es) in &roots[..k] {
-                if !(es <= 1.0) {
+                if es.is_nan() || es > 1.0 {
                     // The edge is (nearly) on the zero set: the root is ill-determined, so the
                     // whole edge is taken as a candidate (its endpoints; sound, loosens only
                     // by that edge).
