@@ -287,7 +287,7 @@ fn hostile_configurations_are_sound() {
             }
             _ => {}
         }
-        if lm[1] == lm[0] || lm.iter().any(|l| *l == truth) {
+        if lm[1] == lm[0] || lm.contains(&truth) {
             continue;
         }
         let size = [0.0, 1e-9, 1e-3, 0.5, 5.0, 20.0][rng.random_range(0..6)];
