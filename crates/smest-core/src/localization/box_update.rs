@@ -31,8 +31,8 @@ pub fn box_ring_update(b: &Box2, ring: &Ring) -> Result<Box2> {
     };
     let dirs = [Vector2::new(1.0, 0.0), Vector2::new(0.0, 1.0)];
     let cand = candidates(&quad, &inv, ring, &dirs);
-    let (x0, x1) = cand.range(&dirs[0])?;
-    let (y0, y1) = cand.range(&dirs[1])?;
+    let (x0, x1) = cand.range(0)?;
+    let (y0, y1) = cand.range(1)?;
     clip_to_box(b, Vector2::new(x0, y0), Vector2::new(x1, y1))
 }
 
@@ -55,14 +55,27 @@ pub(crate) fn clip_to_box(b: &Box2, lo: Vector2<f64>, hi: Vector2<f64>) -> Resul
             u[i] = l[i];
         }
     }
-    let out = Box2::new(l, u)?;
-    // Never larger than b: an axis that was not tightened keeps b's own interval.
-    let (mut oc, mut oh) = (*out.center(), *out.half_widths());
+    // Centre and half-widths of [l, u], rounded outward (as `Box::new`); an axis that was not
+    // tightened keeps b's own interval (never larger than b).
+    let mut oc = Vector2::zeros();
+    let mut oh = Vector2::zeros();
     for i in 0..2 {
-        if oh[i] >= h[i] {
+        let ci = 0.5 * l[i] + 0.5 * u[i];
+        let need = (u[i] - ci).max(ci - l[i]);
+        let hi = need + UNIT_ROUNDOFF * (ci.abs() + need);
+        if hi >= h[i] {
             oc[i] = c[i];
             oh[i] = h[i];
+        } else {
+            oc[i] = ci;
+            oh[i] = hi;
         }
     }
-    Ok(Box2::from_center(oc, oh).unwrap_or(out))
+    if oc.iter().chain(oh.iter()).all(|v| v.is_finite()) {
+        Ok(Box2::from_parts(oc, oh))
+    } else {
+        Err(crate::Error::Overflow {
+            what: "box ring update",
+        })
+    }
 }

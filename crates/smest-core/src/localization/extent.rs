@@ -19,45 +19,62 @@ use super::ring::Ring;
 use crate::rounding::gamma;
 use crate::{Error, Result};
 
-/// At most 4 + 16 + 2 + 2 levels * 2 signs * 3 directions.
-const MAX_CANDIDATES: usize = 36;
+/// At most three directions are tracked (two strip directions, or one reshaping direction).
+const MAX_DIRS: usize = 3;
 
-/// Candidate points of P ∩ C with one common error radius (x-space, infinity norm).
+/// The running extents of the candidate points of P ∩ C along the requested directions, with
+/// one common error radius (x-space, infinity norm). No point is stored (no allocation).
 pub(crate) struct Candidates {
-    pts: [Vector2<f64>; MAX_CANDIDATES],
-    len: usize,
+    dirs: [Vector2<f64>; MAX_DIRS],
+    nd: usize,
+    lo: [f64; MAX_DIRS],
+    hi: [f64; MAX_DIRS],
+    mag: [f64; MAX_DIRS],
+    count: usize,
     /// Error radius of the candidates (each computed point is within it of an exact candidate).
     pub err: f64,
 }
 
 impl Candidates {
-    fn push(&mut self, p: Vector2<f64>) {
-        if self.len < MAX_CANDIDATES && p.x.is_finite() && p.y.is_finite() {
-            self.pts[self.len] = p;
-            self.len += 1;
+    fn new(dirs: &[Vector2<f64>], err: f64) -> Self {
+        let mut d = [Vector2::zeros(); MAX_DIRS];
+        let nd = dirs.len().min(MAX_DIRS);
+        d[..nd].copy_from_slice(&dirs[..nd]);
+        Candidates {
+            dirs: d,
+            nd,
+            lo: [f64::INFINITY; MAX_DIRS],
+            hi: [f64::NEG_INFINITY; MAX_DIRS],
+            mag: [0.0; MAX_DIRS],
+            count: 0,
+            err,
         }
     }
 
-    /// The accepted candidate points.
-    pub fn points(&self) -> &[Vector2<f64>] {
-        &self.pts[..self.len]
+    fn push(&mut self, p: Vector2<f64>) {
+        if !(p.x.is_finite() && p.y.is_finite()) {
+            return;
+        }
+        self.count += 1;
+        for k in 0..self.nd {
+            let n = self.dirs[k];
+            let v = n.x * p.x + n.y * p.y;
+            self.lo[k] = self.lo[k].min(v);
+            self.hi[k] = self.hi[k].max(v);
+            self.mag[k] = self.mag[k].max((n.x * p.x).abs() + (n.y * p.y).abs());
+        }
     }
 
-    /// Exact range `[min, max]` of `n . x` over P ∩ C (padded outward). `Error::Empty` when
-    /// no candidate survived (P ∩ C is empty).
-    pub fn range(&self, n: &Vector2<f64>) -> Result<(f64, f64)> {
-        if self.len == 0 {
+    /// Exact range `[min, max]` of `n_k . x` over P ∩ C (padded outward), for the k-th
+    /// direction given to [`candidates`]. `Error::Empty` when no candidate survived (P ∩ C is
+    /// empty).
+    pub fn range(&self, k: usize) -> Result<(f64, f64)> {
+        if self.count == 0 {
             return Err(Error::empty());
         }
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        let mut mag = 0.0f64;
-        for p in self.points() {
-            let v = n.x * p.x + n.y * p.y;
-            lo = lo.min(v);
-            hi = hi.max(v);
-            mag = mag.max((n.x * p.x).abs() + (n.y * p.y).abs());
-        }
-        let pad = (n.x.abs() + n.y.abs()) * self.err + gamma(4) * mag;
+        let n = self.dirs[k];
+        let (lo, hi) = (self.lo[k], self.hi[k]);
+        let pad = (n.x.abs() + n.y.abs()) * self.err + gamma(4) * self.mag[k];
         if !(pad.is_finite() && lo.is_finite() && hi.is_finite()) {
             return Err(Error::Overflow {
                 what: "ring update extent",
@@ -144,8 +161,7 @@ impl Quad {
     }
 }
 
-/// The candidate points of P ∩ C for the extents along the unit directions `dirs` (Lemma 3.2 /
-/// 3.3).
+/// The candidate points of P ∩ C and their extents along `dirs` (at most 3; Lemma 3.2 / 3.3).
 /// `inv` is T^-1 (None for a degenerate P). Cost: 4 vertices, 4 edges x 2 levels (one square
 /// root each), 2 landmarks, 2 levels x 2 signs per direction; no allocation.
 pub(crate) fn candidates(
@@ -161,11 +177,13 @@ pub(crate) fn candidates(
         + (t0.x.abs() + t1.x.abs()).max(t0.y.abs() + t1.y.abs())
         + ring.m.x.abs().max(ring.m.y.abs())
         + ring.d.x.abs().max(ring.d.y.abs());
-    let mut out = Candidates {
-        pts: [Vector2::zeros(); MAX_CANDIDATES],
-        len: 0,
-        err: gamma(8) * scale,
-    };
+    let mut out = Candidates::new(dirs, gamma(8) * scale);
+    // Unit directions for the tangent points (E4).
+    let mut unit = [Vector2::zeros(); MAX_DIRS];
+    for (u, n) in unit.iter_mut().zip(dirs.iter()) {
+        let nn = n.norm();
+        *u = if nn > 0.0 && nn.is_finite() { n / nn } else { Vector2::zeros() };
+    }
     let in_tol = 1e-9;
     // E1: vertices.
     let verts = [c - t0 - t1, c + t0 - t1, c + t0 + t1, c - t0 + t1];
@@ -274,7 +292,7 @@ pub(crate) fn candidates(
                 continue;
             }
             let e4 = lv.extreme_err + out.err;
-            for n in dirs {
+            for n in &unit[..dirs.len().min(MAX_DIRS)] {
                 for sign in [-1.0, 1.0] {
                     let p = lv.centre + n * (sign * lv.radius);
                     if quad.contains(inv, &p, in_tol) && ring.contains_with(&p, e4) {

@@ -37,14 +37,13 @@ pub fn parallelogram_ring_update(p: &Parallelogram, ring: &Ring) -> Result<Paral
         rows.row(0).transpose().into_owned(),
         rows.row(1).transpose().into_owned(),
     ];
-    let unit = [dirs[0].normalize(), dirs[1].normalize()];
-    let cand = candidates(&quad, &inv, ring, &unit);
+    let cand = candidates(&quad, &inv, ring, &dirs);
     // Ranges in generator coordinates a_i = p_i . (x - c), clipped to [-1, 1].
     let c = quad.c;
     let mut mid = Vector2::zeros();
     let mut w = Vector2::zeros();
     for i in 0..2 {
-        let (lo, hi) = cand.range(&dirs[i])?;
+        let (lo, hi) = cand.range(i)?;
         let s = dirs[i].dot(&c);
         let es = gamma(3) * (dirs[i].x.abs() * c.x.abs() + dirs[i].y.abs() * c.y.abs());
         let lo = (lo - s - es).max(-1.0);
@@ -102,7 +101,7 @@ fn reshape(pt: Parallelogram, ring: &Ring) -> Result<Parallelogram> {
     }
     let n = n / scale;
     let cand = candidates(&quad, &inv, ring, &[n]);
-    let Ok((lo, hi)) = cand.range(&n) else {
+    let Ok((lo, hi)) = cand.range(0) else {
         return Ok(pt); // the reshaping is optional: keep P_T
     };
     let strip = Strip::new(n, 0.5 * (lo + hi), 0.5 * (hi - lo) * (1.0 + gamma(2)))?;
