@@ -182,7 +182,11 @@ pub(crate) fn candidates(
     let mut unit = [Vector2::zeros(); MAX_DIRS];
     for (u, n) in unit.iter_mut().zip(dirs.iter()) {
         let nn = n.norm();
-        *u = if nn > 0.0 && nn.is_finite() { n / nn } else { Vector2::zeros() };
+        *u = if nn > 0.0 && nn.is_finite() {
+            n / nn
+        } else {
+            Vector2::zeros()
+        };
     }
     let in_tol = 1e-9;
     // E1: vertices.
