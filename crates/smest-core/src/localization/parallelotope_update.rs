@@ -60,7 +60,25 @@ pub fn parallelogram_ring_update(p: &Parallelogram, ring: &Ring) -> Result<Paral
     let w = w + pad;
     let centre = c + t * mid;
     let tt = Matrix2::from_columns(&[t.column(0) * w[0], t.column(1) * w[1]]);
-    let pt = Parallelogram::new(centre, tt)?;
+    if !(centre.iter().chain(tt.iter()).all(|v| v.is_finite())) {
+        return Err(crate::Error::Overflow {
+            what: "parallelogram ring update",
+        });
+    }
+    // The strip form of T diag(w) is diag(1/w) T^-1 (as in Proposition 3.1): no inversion.
+    let strips = if w[0] > 0.0 && w[1] > 0.0 {
+        let mut q = rows;
+        q.row_mut(0).scale_mut(1.0 / w[0]);
+        q.row_mut(1).scale_mut(1.0 / w[1]);
+        Some(q).filter(|q| q.iter().all(|v| v.is_finite()))
+    } else {
+        None
+    };
+    let pt = Parallelogram {
+        center: centre,
+        generators: tt,
+        strips,
+    };
     reshape(pt, ring)
 }
 
