@@ -57,7 +57,14 @@ pub fn parallelogram_ring_update(p: &Parallelogram, ring: &Ring) -> Result<Paral
     let at = t.abs();
     let err_x = (c.abs() + at * (mid.abs() + w)) * gamma(6);
     let pad = rows.abs() * err_x;
-    let w = w + pad;
+    let mut w = w + pad;
+    for i in 0..2 {
+        if w[i] >= 1.0 {
+            // Not tightened along this direction: keep P's own strip (never larger than P).
+            w[i] = 1.0;
+            mid[i] = 0.0;
+        }
+    }
     let centre = c + t * mid;
     let tt = Matrix2::from_columns(&[t.column(0) * w[0], t.column(1) * w[1]]);
     if !(centre.iter().chain(tt.iter()).all(|v| v.is_finite())) {
@@ -124,7 +131,10 @@ fn reshape(pt: Parallelogram, ring: &Ring) -> Result<Parallelogram> {
     };
     let strip = Strip::new(n, 0.5 * (lo + hi), 0.5 * (hi - lo) * (1.0 + gamma(2)))?;
     match pt.intersect_strip(&strip) {
-        Ok(r) => Ok(r),
+        // Theorem 2.6 keeps the smallest candidate up to its outward rounding: never return a
+        // set larger than P_T itself.
+        Ok(r) if r.volume() < pt.volume() => Ok(r),
+        Ok(_) => Ok(pt),
         // The strip holds P_T ∩ C, which is not empty: only rounding can get here.
         Err(_) => Ok(pt),
     }
