@@ -8,6 +8,8 @@ Sets: :class:`Box`, :class:`Parallelotope`, :class:`Zonotope`, :class:`Strip`.
 Estimation: :class:`LinearSetFilter` (SPEC 2: prediction (2.20), correction (2.21)).
 SLAM: :class:`Slam` (SPEC 5, boxes and parallelograms) and the odometry helpers
 :func:`world_displacement`, :func:`world_displacements`, :func:`velocity_displacement`.
+Localization (SPEC 3-4): :class:`VisualAngleLocalizer` (visual angles), :class:`PoseEstimator`
+(relative bearings, heading as a :class:`HeadingInterval`).
 Kernels: methods of the sets, plus :func:`sum_parallelograms` (Theorem 3.1).
 Time to contact (SPEC 7): the subpackage :mod:`smest.ttc`.
 Map fusion and cooperative mapping (SPEC 6): :func:`fuse_maps`, :class:`TeamSlam`.
@@ -42,6 +44,7 @@ from .fusion import (
     contains_up_to_translation,
     fuse_maps,
 )
+from .localization import HeadingInterval, PoseEstimator, VisualAngleLocalizer
 from .slam import Slam, velocity_displacement, world_displacement, world_displacements
 
 __all__ = [
@@ -52,6 +55,9 @@ __all__ = [
     "LinearSetFilter",
     "sum_parallelograms",
     # -- localization (issue 3) --
+    "VisualAngleLocalizer",
+    "PoseEstimator",
+    "HeadingInterval",
     # -- slam (issue 4) --
     "Slam",
     "world_displacement",

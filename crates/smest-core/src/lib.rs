@@ -17,6 +17,8 @@
 //!   module [`fusion`].
 //! - Set-membership SLAM (SPEC 5, Tables 4.1-4.2): [`BoxSlam`], [`ParallelotopeSlam`]
 //!   ([`slam`]: robust mode, odometry helper, checkpoints).
+//! - Localization from visual angles and pose estimation (SPEC 3-4): [`localization`]
+//!   ([`VisualAngleLocalizer`], [`PoseEstimator`], [`box_ring_update`]).
 //!
 //! Every type is generic over the nalgebra dimension `D`: `Dyn` for any n, `U2` for the
 //! allocation-free planar fast path ([`Box2`], [`Parallelogram`]).
@@ -47,6 +49,9 @@ pub use error::{Error, Result};
 pub use filter::{LinearModel, LinearSetFilter, SetShape, StateSet};
 pub use fusion::{
     contains_up_to_translation, fuse_maps, BoxMap, Fusion, RangeBearing, Target, TeamSlam,
+pub use localization::{
+    box_ring_update, parallelogram_ring_update, AngleInterval, PoseEstimator, Ring,
+    VisualAngleLocalizer,
 };
 pub use parallelotope::{Parallelogram, Parallelotope};
 pub use planar::sum_parallelograms;

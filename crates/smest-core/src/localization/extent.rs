@@ -1,0 +1,365 @@
+//! The candidate points of Lemma 3.2 / Theorem 3.2 (and their parallelogram form, Lemma 3.3)
+//! and the exact extent of P ∩ C along given directions.
+//!
+//! For a parallelogram P = { c + T a : |a|_inf <= 1 } (a box when T is diagonal) and a ring C,
+//! the maximum of `n . x` over the compact set P ∩ C is attained at one of
+//! - E1: the vertices of P that are in C;
+//! - E2: the intersections of the edges of P with the two boundary levels of C;
+//! - E3: the landmarks l_i, l_j inside P (the corners of the ring);
+//! - E4: the points of the boundary circles inside P where the tangent is orthogonal to `n`
+//!   (horizontal or vertical tangents for a box).
+//!
+//! Each candidate is kept only if it passes the membership test of C (allowing for its own
+//! rounding error), so the extent is exact up to the outward padding, which covers the rounding
+//! of every candidate (a-priori bounds, see [`crate::rounding`]).
+
+use nalgebra::{Matrix2, Vector2};
+
+use super::ring::Ring;
+use crate::rounding::gamma;
+use crate::{Error, Result};
+
+/// At most three directions are tracked (two strip directions, or one reshaping direction).
+const MAX_DIRS: usize = 3;
+
+/// The running extents of the candidate points of P ∩ C along the requested directions, with
+/// one common error radius (x-space, infinity norm). No point is stored (no allocation).
+pub(crate) struct Candidates {
+    dirs: [Vector2<f64>; MAX_DIRS],
+    nd: usize,
+    lo: [f64; MAX_DIRS],
+    hi: [f64; MAX_DIRS],
+    mag: [f64; MAX_DIRS],
+    count: usize,
+    /// Error radius of the candidates (each computed point is within it of an exact candidate).
+    pub err: f64,
+}
+
+impl Candidates {
+    fn new(dirs: &[Vector2<f64>], err: f64) -> Self {
+        let mut d = [Vector2::zeros(); MAX_DIRS];
+        let nd = dirs.len().min(MAX_DIRS);
+        d[..nd].copy_from_slice(&dirs[..nd]);
+        Candidates {
+            dirs: d,
+            nd,
+            lo: [f64::INFINITY; MAX_DIRS],
+            hi: [f64::NEG_INFINITY; MAX_DIRS],
+            mag: [0.0; MAX_DIRS],
+            count: 0,
+            err,
+        }
+    }
+
+    fn push(&mut self, p: Vector2<f64>) {
+        if !(p.x.is_finite() && p.y.is_finite()) {
+            return;
+        }
+        self.count += 1;
+        for k in 0..self.nd {
+            let n = self.dirs[k];
+            let v = n.x * p.x + n.y * p.y;
+            self.lo[k] = self.lo[k].min(v);
+            self.hi[k] = self.hi[k].max(v);
+            self.mag[k] = self.mag[k].max((n.x * p.x).abs() + (n.y * p.y).abs());
+        }
+    }
+
+    /// Exact range `[min, max]` of `n_k . x` over P ∩ C (padded outward), for the k-th
+    /// direction given to [`candidates`]. `Error::Empty` when no candidate survived (P ∩ C is
+    /// empty).
+    pub fn range(&self, k: usize) -> Result<(f64, f64)> {
+        if self.count == 0 {
+            return Err(Error::empty());
+        }
+        let n = self.dirs[k];
+        let (lo, hi) = (self.lo[k], self.hi[k]);
+        let pad = (n.x.abs() + n.y.abs()) * self.err + gamma(4) * self.mag[k];
+        if !(pad.is_finite() && lo.is_finite() && hi.is_finite()) {
+            return Err(Error::Overflow {
+                what: "ring update extent",
+            });
+        }
+        Ok((lo - pad, hi + pad))
+    }
+}
+
+/// Sign-aware stable roots of `A s^2 + B s + C = 0` in [-1 - slack, 1 + slack], each with an
+/// a-priori error bound. `mags` = (|A|, sum of |terms| of B, sum of |terms| of C) bound the
+/// coefficients' rounding: a root moves by at most |dF| / |F'(s)| = |dF| / sqrt(disc) or, near a
+/// double root, by 2 sqrt(|dF| / |A|) + sqrt(disc_err) / |A|.
+fn quadratic_roots(
+    a: f64,
+    b: f64,
+    c: f64,
+    mags: (f64, f64, f64),
+    out: &mut [(f64, f64); 2],
+) -> usize {
+    let g = gamma(16);
+    let disc = b * b - 4.0 * a * c;
+    let disc_err = g * (b * b + 4.0 * (a * c).abs() + mags.1 * mags.1 + 4.0 * mags.0 * mags.2);
+    if disc < -disc_err {
+        return 0;
+    }
+    let sq = disc.max(0.0).sqrt();
+    let q = -0.5 * (b + if b >= 0.0 { sq } else { -sq });
+    // |dF| at |s| <= 1 (the only roots kept).
+    let df = g * (mags.0 + mags.1 + mags.2);
+    let aa = a.abs();
+    let e = if disc >= 4.0 * (disc_err + aa * df) && sq > 0.0 {
+        2.0 * df / sq + g
+    } else if aa > 0.0 {
+        2.0 * (df / aa).sqrt() + disc_err.sqrt() / aa + g
+    } else {
+        f64::INFINITY
+    };
+    let lim = 1.0 + 1e-9 + e;
+    let mut k = 0;
+    let mut push = |s: f64| {
+        if s.is_finite() && s.abs() <= lim {
+            out[k] = (s, e);
+            k += 1;
+        }
+    };
+    if q != 0.0 {
+        push(c / q);
+        if a != 0.0 {
+            push(q / a);
+        }
+    } else if a != 0.0 {
+        // b = 0 and disc = 0 (up to its error): a double root at 0.
+        push(0.0);
+    }
+    k
+}
+
+/// The parallelogram P = { c + T a : |a|_inf <= 1 } (a box: T diagonal).
+pub(crate) struct Quad {
+    pub c: Vector2<f64>,
+    pub t: Matrix2<f64>,
+}
+
+impl Quad {
+    /// Whether `x` is in P up to `tol` in each generator coordinate (T^-1 given as `inv`),
+    /// or, for a degenerate P, `x` is accepted (the caller filters by C; extra points are
+    /// members of a tiny superset and only loosen by the rounding).
+    fn contains(&self, inv: &Option<Matrix2<f64>>, x: &Vector2<f64>, tol: f64) -> bool {
+        match inv {
+            Some(p) => {
+                let a = p * (x - self.c);
+                a.x.abs() <= 1.0 + tol && a.y.abs() <= 1.0 + tol
+            }
+            None => {
+                // Degenerate: test against the bounding box of P.
+                let d = x - self.c;
+                let hx = self.t[(0, 0)].abs() + self.t[(0, 1)].abs();
+                let hy = self.t[(1, 0)].abs() + self.t[(1, 1)].abs();
+                d.x.abs() <= hx * (1.0 + tol) + tol * (self.c.x.abs() + x.x.abs())
+                    && d.y.abs() <= hy * (1.0 + tol) + tol * (self.c.y.abs() + x.y.abs())
+            }
+        }
+    }
+}
+
+/// The candidate points of P ∩ C and their extents along `dirs` (at most 3; Lemma 3.2 / 3.3).
+/// `inv` is T^-1 (None for a degenerate P). Cost: 4 vertices, 4 edges x 2 levels (one square
+/// root each), 2 landmarks, 2 levels x 2 signs per direction; no allocation.
+pub(crate) fn candidates(
+    quad: &Quad,
+    inv: &Option<Matrix2<f64>>,
+    ring: &Ring,
+    dirs: &[Vector2<f64>],
+) -> Candidates {
+    let c = quad.c;
+    let t0 = quad.t.column(0).into_owned();
+    let t1 = quad.t.column(1).into_owned();
+    let scale = c.x.abs().max(c.y.abs())
+        + (t0.x.abs() + t1.x.abs()).max(t0.y.abs() + t1.y.abs())
+        + ring.m.x.abs().max(ring.m.y.abs())
+        + ring.d.x.abs().max(ring.d.y.abs());
+    let mut out = Candidates::new(dirs, gamma(8) * scale);
+    // Unit directions for the tangent points (E4).
+    let mut unit = [Vector2::zeros(); MAX_DIRS];
+    for (u, n) in unit.iter_mut().zip(dirs.iter()) {
+        let nn = n.norm();
+        *u = if nn > 0.0 && nn.is_finite() {
+            n / nn
+        } else {
+            Vector2::zeros()
+        };
+    }
+    let in_tol = 1e-9;
+    // E1: vertices.
+    let verts = [c - t0 - t1, c + t0 - t1, c + t0 + t1, c - t0 + t1];
+    let vert_err = gamma(4) * scale;
+    for v in &verts {
+        if ring.contains_with(v, vert_err) {
+            out.push(*v);
+        }
+    }
+    if ring.is_full() {
+        return out;
+    }
+    // E3: landmarks in P.
+    for l in [ring.li, ring.lj] {
+        if quad.contains(inv, &l, in_tol) {
+            out.push(l);
+        }
+    }
+    // E2: edges x(s) = x0 + s g, s in [-1, 1], against the zero set of each level.
+    let edges = [
+        (c - t1, t0), // a1 = -1, a0 = s
+        (c + t1, t0), // a1 = +1
+        (c - t0, t1), // a0 = -1, a1 = s
+        (c + t0, t1), // a0 = +1
+    ];
+    let mut max_err = out.err;
+    for lv in &ring.levels[..ring.nlevels] {
+        // Quick rejection (circles only): P entirely inside the disc, or an edge that certainly
+        // misses the circle, has no E2 candidate. The margin is far above the rounding.
+        let circle = lv.radius.is_finite();
+        let margin = 1e-9 * (lv.radius + scale + lv.centre.x.abs().max(lv.centre.y.abs()));
+        let (r_in, r_out) = ((lv.radius - margin).max(0.0), lv.radius + margin);
+        let vd = [
+            (verts[0] - lv.centre).norm_squared(),
+            (verts[1] - lv.centre).norm_squared(),
+            (verts[2] - lv.centre).norm_squared(),
+            (verts[3] - lv.centre).norm_squared(),
+        ];
+        if circle && vd.iter().all(|d| *d < r_in * r_in) {
+            continue; // P inside the open disc: the circle does not meet P (no E2, no E4)
+        }
+        if circle {
+            // The circle's bounding box misses P's bounding box: no E2, no E4.
+            let hx = t0.x.abs() + t1.x.abs();
+            let hy = t0.y.abs() + t1.y.abs();
+            if (lv.centre.x - c.x).abs() > r_out + hx || (lv.centre.y - c.y).abs() > r_out + hy {
+                continue;
+            }
+        }
+        // Edge k joins vertices ends[k] (see `edges` and `verts`).
+        let ends = [(0, 1), (3, 2), (0, 3), (1, 2)];
+        for (k, (x0, g)) in edges.iter().enumerate() {
+            if g.x == 0.0 && g.y == 0.0 {
+                continue; // a degenerate edge is a vertex (E1)
+            }
+            if circle {
+                let (v0, v1) = ends[k];
+                if vd[v0] < r_in * r_in && vd[v1] < r_in * r_in {
+                    continue; // the segment is inside the disc
+                }
+                let t = ((lv.centre - x0).dot(g) / g.norm_squared()).clamp(-1.0, 1.0);
+                if (x0 + g * t - lv.centre).norm_squared() > r_out * r_out {
+                    continue; // the segment is outside the circle
+                }
+            }
+            let q0 = x0 - ring.m;
+            let (gg, qg) = (g.norm_squared(), q0.dot(g));
+            let dxg = ring.d.x * g.y - ring.d.y * g.x;
+            let dxq = ring.d.x * q0.y - ring.d.y * q0.x;
+            let qq = q0.norm_squared();
+            let a = lv.sin * gg;
+            let b = 2.0 * lv.sin * qg - lv.cos * dxg;
+            let cc = lv.sin * (qq - ring.h2) - lv.cos * dxq;
+            let gm = g.x.abs() + g.y.abs();
+            let qm = q0.x.abs() + q0.y.abs();
+            let dm = ring.d.x.abs() + ring.d.y.abs();
+            let mags = (gg, 2.0 * qm * gm + dm * gm, qm * qm + ring.h2 + dm * qm);
+            let mut roots = [(0.0, 0.0); 2];
+            let k = quadratic_roots(a, b, cc, mags, &mut roots);
+            for &(s, es) in &roots[..k] {
+                if es.is_nan() || es > 1.0 {
+                    // The edge is (nearly) on the zero set: the root is ill-determined, so the
+                    // whole edge is taken as a candidate (its endpoints; sound, loosens only
+                    // by that edge).
+                    out.push(x0 - g);
+                    out.push(x0 + g);
+                    continue;
+                }
+                let s = s.clamp(-1.0, 1.0);
+                let p = x0 + g * s;
+                let e = es * gm + gamma(4) * (x0.x.abs().max(x0.y.abs()) + gm);
+                if ring.contains_with(&p, e + out.err) {
+                    out.push(p);
+                    max_err = max_err.max(e + out.err);
+                }
+            }
+        }
+        // E4: points of the circle with normal along each (unit) direction.
+        if lv.sin != 0.0 {
+            // Beyond this radius the arc inside P is straighter than its rounding error:
+            // pad by the sagitta bound instead (diam^2 / (8 r)).
+            let diam = 2.0 * (t0.x.abs() + t1.x.abs() + t0.y.abs() + t1.y.abs());
+            let sagitta = diam * diam / (8.0 * lv.radius);
+            if lv.extreme_err > sagitta {
+                max_err = max_err.max(sagitta + out.err);
+                continue;
+            }
+            let e4 = lv.extreme_err + out.err;
+            for n in &unit[..dirs.len().min(MAX_DIRS)] {
+                for sign in [-1.0, 1.0] {
+                    let p = lv.centre + n * (sign * lv.radius);
+                    if quad.contains(inv, &p, in_tol) && ring.contains_with(&p, e4) {
+                        out.push(p);
+                        max_err = max_err.max(e4);
+                    }
+                }
+            }
+        }
+    }
+    out.err = max_err;
+    out
+}
+
+/// The points where the edges of P cross the level `level` of the ring itself (not its
+/// antipodal level a + pi): the intersections used by the reshaping step of (3.24).
+/// Returns how many were written into `out` (at most 8).
+pub(crate) fn level_edge_points(
+    quad: &Quad,
+    ring: &Ring,
+    level: usize,
+    out: &mut [Vector2<f64>; 8],
+) -> usize {
+    let lv = ring.levels[level];
+    let c = quad.c;
+    let t0 = quad.t.column(0).into_owned();
+    let t1 = quad.t.column(1).into_owned();
+    let edges = [(c - t1, t0), (c + t1, t0), (c - t0, t1), (c + t0, t1)];
+    let mut k = 0;
+    for (x0, g) in &edges {
+        if g.x == 0.0 && g.y == 0.0 {
+            continue;
+        }
+        let q0 = x0 - ring.m;
+        let dxg = ring.d.x * g.y - ring.d.y * g.x;
+        let dxq = ring.d.x * q0.y - ring.d.y * q0.x;
+        let a = lv.sin * g.norm_squared();
+        let b = 2.0 * lv.sin * q0.dot(g) - lv.cos * dxg;
+        let cc = lv.sin * (q0.norm_squared() - ring.h2) - lv.cos * dxq;
+        let gm = g.x.abs() + g.y.abs();
+        let qm = q0.x.abs() + q0.y.abs();
+        let dm = ring.d.x.abs() + ring.d.y.abs();
+        let mags = (
+            g.norm_squared(),
+            2.0 * qm * gm + dm * gm,
+            qm * qm + ring.h2 + dm * qm,
+        );
+        let mut roots = [(0.0, 0.0); 2];
+        let n = quadratic_roots(a, b, cc, mags, &mut roots);
+        for &(s, _) in &roots[..n] {
+            if s.abs() > 1.0 {
+                continue;
+            }
+            let p = x0 + g * s;
+            let qi = ring.li - p;
+            let qj = ring.lj - p;
+            let dot = qi.dot(&qj);
+            let cross = qi.x * qj.y - qi.y * qj.x;
+            if cross * lv.sin + dot * lv.cos > 0.0 && k < out.len() {
+                out[k] = p;
+                k += 1;
+            }
+        }
+    }
+    k
+}
