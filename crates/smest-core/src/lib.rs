@@ -49,6 +49,7 @@ pub use error::{Error, Result};
 pub use filter::{LinearModel, LinearSetFilter, SetShape, StateSet};
 pub use fusion::{
     contains_up_to_translation, fuse_maps, BoxMap, Fusion, RangeBearing, Target, TeamSlam,
+};
 pub use localization::{
     box_ring_update, parallelogram_ring_update, AngleInterval, PoseEstimator, Ring,
     VisualAngleLocalizer,
