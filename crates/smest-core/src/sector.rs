@@ -182,11 +182,87 @@ impl AnnularSector {
         })
     }
 
+    /// The data of the exact support function of `M_L` ([`SectorSupport`]): two cos/sin
+    /// pairs, computed once per measurement.
+    pub fn support(&self) -> SectorSupport {
+        let (s, c) = self.bearing.sin_cos();
+        let (s0, c0) = (self.bearing - self.half_angle).sin_cos();
+        let (s1, c1) = (self.bearing + self.half_angle).sin_cos();
+        SectorSupport {
+            inner: self.inner,
+            outer: self.outer,
+            u: Vector2::new(c, s),
+            cos_half: self.half_angle.cos(),
+            ends: [Vector2::new(c0, s0), Vector2::new(c1, s1)],
+            pad: 2.0 * self.margin(),
+        }
+    }
+
     /// `P{M_R}` for `M_R = -M_L`: the reflected parallelogram (exact).
     pub fn robot_offset_parallelogram(&self) -> Parallelogram {
         let p = self.landmark_offset_parallelogram();
         Parallelogram::new(-p.center(), *p.generators())
             .unwrap_or_else(|_| Parallelogram::from_box(&self.robot_offset_box()))
+    }
+}
+
+/// The exact support function of an annular sector `M_L` (4.24): for a direction `d`, the
+/// interval `[min, max]` of `d . q` over `q in M_L`, rounded outward. `d . q = r |d| cos(phi -
+/// psi)` is linear in the radius and unimodal in the angle, so the extremes are at the four
+/// corners, or on the outer arc at `psi` (resp. `psi + pi`) when that direction is inside the
+/// angular range. Exact (up to rounding) for every half-angle, the whole corona included.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SectorSupport {
+    inner: f64,
+    outer: f64,
+    /// The bearing direction.
+    u: Vector2<f64>,
+    cos_half: f64,
+    /// The directions of the two bounding rays.
+    ends: [Vector2<f64>; 2],
+    /// Absolute margin per unit of `|d|_1` (cos/sin and bearing rounding).
+    pad: f64,
+}
+
+impl SectorSupport {
+    /// The sector reduced to the origin (a placeholder).
+    pub const ORIGIN: SectorSupport = SectorSupport {
+        inner: 0.0,
+        outer: 0.0,
+        u: Vector2::new(1.0, 0.0),
+        cos_half: 1.0,
+        ends: [Vector2::new(1.0, 0.0), Vector2::new(1.0, 0.0)],
+        pad: 0.0,
+    };
+
+    /// The bearing direction `u = (cos T, sin T)`.
+    pub fn direction(&self) -> Vector2<f64> {
+        self.u
+    }
+
+    /// `[min, max]` of `d . q` over the sector, rounded outward.
+    pub fn interval(&self, d: &Vector2<f64>) -> (f64, f64) {
+        let norm = d.x.hypot(d.y);
+        let du = d.dot(&self.u);
+        let mut hi = f64::NEG_INFINITY;
+        let mut lo = f64::INFINITY;
+        for e in &self.ends {
+            let c = d.dot(e);
+            for r in [self.inner, self.outer] {
+                hi = hi.max(r * c);
+                lo = lo.min(r * c);
+            }
+        }
+        // Inside the angular range when the angle between d (or -d) and u is at most the
+        // half-angle; a wrong answer at the boundary costs a second-order term, inside `pad`.
+        if du >= norm * self.cos_half {
+            hi = hi.max(self.outer * norm);
+        }
+        if -du >= norm * self.cos_half {
+            lo = lo.min(-self.outer * norm);
+        }
+        let slack = self.pad * (d.x.abs() + d.y.abs()) + gamma(8) * self.outer * norm;
+        (lo - slack, hi + slack)
     }
 }
 

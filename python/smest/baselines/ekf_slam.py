@@ -5,8 +5,15 @@ start), joint Gaussian. The bounded errors of the set-membership inputs are turn
 covariances as if they were uniform within their bounds (variance ``eps^2 / 3``; a uniform
 displacement in the parallelogram ``P(G, c)`` has covariance ``G G^T / 3``). A landmark is
 initialised at its first sighting from the inverse measurement (linearised). Measurements are
-processed one at a time, each an O(n) rank-2 update of the n x n covariance (n = 2 + 2 m), so a
-step costs O(k n^2) for k measurements. Optional Mahalanobis gating rejects a measurement whose
+processed one at a time (the sequential EKF), each a rank-2 update ``P <- P - K (P H^T)^T`` of
+the n x n covariance (n = 2 + 2 m): O(n^2) per measurement, so a step costs O(k n^2) for k
+measurements. The Jacobian touches only the robot and one landmark, so ``P H^T`` is read from
+four columns (O(n)); the rank-2 updates are *delayed* (a blocked, "lazy" update): the factors
+``K`` and ``P H^T`` are stacked and the columns a later measurement needs are corrected from
+them (O(n b) for b pending updates), and every ``block`` measurements (and at the end of each
+scan) they are applied at once as one matrix product ``P -= U V^T`` (BLAS-3). The results are
+those of the dense update, up to rounding; only the memory traffic drops (one pass over P per
+block instead of two per measurement). Optional Mahalanobis gating rejects a measurement whose
 innovation exceeds a chi-square threshold (the EKF's "outliers").
 
 Consistency is scored the usual way: the truth inside the ``prob`` confidence ellipse, i.e.
@@ -50,11 +57,20 @@ class EkfSlam:
         start: np.ndarray | None = None,
         start_cov: np.ndarray | None = None,
         gate: float | None = None,
+        *,
+        block: int = 64,
     ) -> None:
         if n_landmarks < 0:
             raise ValueError("n_landmarks must be non-negative")
+        if block < 1:
+            raise ValueError("block must be at least 1")
         self.m = int(n_landmarks)
         n = 2 + 2 * self.m
+        # Delayed rank-2 updates: P_current = P - U[:, :c] V[:, :c]^T.
+        self._block = int(block)
+        self._u = np.empty((n, 2 * self._block))
+        self._v = np.empty((n, 2 * self._block))
+        self._c = 0
         self.x = np.zeros(n)
         self.P = np.zeros((n, n))
         if start is not None:
@@ -112,12 +128,29 @@ class EkfSlam:
                 rejected += 1
                 self.outliers.append((self.steps, j, i))
         if k:
+            self._flush()
             # Re-symmetrise once per scan (rounding of the rank-2 updates), in place.
             self.P += self.P.T
             self.P *= 0.5
         return rejected
 
+    def _flush(self) -> None:
+        """Apply the pending rank-2 updates: P -= U V^T (one BLAS-3 product)."""
+        c = self._c
+        if c:
+            self.P -= self._u[:, :c] @ self._v[:, :c].T
+            self._c = 0
+
+    def _columns(self, idx: np.ndarray) -> np.ndarray:
+        """The current columns ``idx`` of P (the pending updates applied): O(n c)."""
+        cols = self.P[:, idx]
+        c = self._c
+        if c:
+            cols -= self._u[:, :c] @ self._v[idx, :c].T
+        return cols
+
     def _initialise(self, i: int, r: float, b: float, R: np.ndarray) -> None:
+        self._flush()
         li = slice(2 + 2 * i, 4 + 2 * i)
         c, s = math.cos(b), math.sin(b)
         self.x[li] = self.x[:2] + r * np.array([c, s])
@@ -139,7 +172,7 @@ class EkfSlam:
         z_hat = np.array([d, math.atan2(q[1], q[0])])
         Hl = np.array([[q[0] / d, q[1] / d], [-q[1] / d2, q[0] / d2]])
         H = np.hstack([-Hl, Hl])  # columns for p, l_i
-        PHt = self.P[:, idx] @ H.T  # n x 2
+        PHt = self._columns(idx) @ H.T  # n x 2: P H^T from the four columns H touches
         S = H @ PHt[idx] + R
         nu = np.array([r - z_hat[0], float(_wrap(b - z_hat[1]))])
         Sinv = np.linalg.inv(S)
@@ -147,7 +180,13 @@ class EkfSlam:
             return False
         K = PHt @ Sinv
         self.x += K @ nu
-        self.P -= K @ PHt.T  # (in place: one n x n temporary)
+        # P <- P - K PHt^T, delayed (applied by _flush).
+        c = self._c
+        self._u[:, c : c + 2] = K
+        self._v[:, c : c + 2] = PHt
+        self._c = c + 2
+        if self._c == self._u.shape[1]:
+            self._flush()
         return True
 
     # ------------------------------------------------------------------ readout

@@ -10,6 +10,7 @@
 use nalgebra::Vector2;
 
 use super::set::{SlamSet, SlamShape};
+use crate::sector::SectorSupport;
 use crate::{AnnularSector, Box2, Error, Parallelogram, Result};
 
 /// Box SM-SLAM (Table 4.1).
@@ -55,6 +56,25 @@ impl SlamSet for Box2 {
     fn intersect_in_place(&mut self, other: &Self) -> Result<()> {
         *self = self.intersect(other)?;
         Ok(())
+    }
+
+    fn intersect_sum(
+        &mut self,
+        base: &Self,
+        offset: &Self,
+        _sector: &SectorSupport,
+        robot_side: bool,
+    ) -> Result<()> {
+        let c = if robot_side {
+            base.sum(&offset.reflected())?
+        } else {
+            base.sum(offset)?
+        };
+        self.intersect_in_place(&c)
+    }
+
+    fn enclose_sum(base: &Self, offset: &Self, _sector: &SectorSupport) -> Result<Self> {
+        base.sum(offset)
     }
 
     fn area(&self) -> f64 {

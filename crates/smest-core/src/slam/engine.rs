@@ -6,6 +6,7 @@ use super::map::LandmarkMap;
 use super::outlier::{Outlier, OutlierKind};
 use super::set::SlamSet;
 use crate::check::{finite_scalar, nonnegative};
+use crate::sector::SectorSupport;
 use crate::{AnnularSector, Box2, Error, Parallelogram, Result};
 
 /// Options of [`Slam`].
@@ -130,6 +131,8 @@ const NO_SLOT: u32 = u32::MAX;
 struct Scratch<S: SlamSet> {
     /// `R{M_L^j}` per measurement.
     offsets: Vec<S>,
+    /// The exact support of `M_L^j` per measurement.
+    sectors: Vec<SectorSupport>,
     /// The measurements processed this step (all, or the `m_bar` nearest).
     order: Vec<usize>,
     /// Outlier flag per measurement.
@@ -145,6 +148,7 @@ impl<S: SlamSet> Scratch<S> {
         let cap = m.clamp(16, 1 << 20);
         Scratch {
             offsets: Vec::with_capacity(cap),
+            sectors: Vec::with_capacity(cap),
             order: Vec::with_capacity(cap),
             flags: Vec::with_capacity(cap),
             pending: Vec::with_capacity(cap),
@@ -304,16 +308,19 @@ impl<S: SlamSet> Slam<S> {
         let fail = |e: Error, j: usize| e.at_measurement(j).at_step(step);
         let sc = &mut self.scratch;
         sc.offsets.clear();
+        sc.sectors.clear();
         sc.flags.clear();
         sc.order.clear();
         for j in 0..k {
             match AnnularSector::new(z.ranges[j], z.eps_range[j], z.bearings[j], z.eps_bearing[j]) {
                 Ok(s) => {
                     sc.offsets.push(S::landmark_offset(&s));
+                    sc.sectors.push(s.support());
                     sc.flags.push(None);
                 }
                 Err(Error::Empty { .. }) if robust => {
                     sc.offsets.push(self.robot.clone());
+                    sc.sectors.push(SectorSupport::ORIGIN); // never read: flagged
                     sc.flags.push(Some(OutlierKind::Range));
                 }
                 Err(e) => return Err(fail(e, j)),
@@ -340,8 +347,7 @@ impl<S: SlamSet> Slam<S> {
                 let Some(l) = self.map.get(z.ids[j]) else {
                     continue; // unbounded landmark: no constraint on the robot
                 };
-                let c = l.sum(&sc.offsets[j].reflected()).map_err(|e| fail(e, j))?;
-                match robot.intersect_in_place(&c) {
+                match robot.intersect_sum(l, &sc.offsets[j], &sc.sectors[j], true) {
                     Ok(()) => {}
                     Err(Error::Empty { .. }) if robust => sc.flags[j] = Some(OutlierKind::Robot),
                     Err(e) => return Err(fail(e, j)),
@@ -357,20 +363,20 @@ impl<S: SlamSet> Slam<S> {
                     continue;
                 }
                 let id = z.ids[j];
-                let c = match robot.sum(&sc.offsets[j]) {
-                    Ok(c) => c,
-                    Err(e) => {
-                        Self::reset_slots(sc, z);
-                        return Err(fail(e, j));
-                    }
-                };
                 let prev = match sc.slot[id] {
                     NO_SLOT => self.map.get(id).cloned(),
                     p => sc.pending[p as usize].clone(),
                 };
+                let (offset, sector) = (&sc.offsets[j], &sc.sectors[j]);
                 let new = match prev {
-                    None => c,
-                    Some(mut l) => match l.intersect_in_place(&c) {
+                    None => match S::enclose_sum(&robot, offset, sector) {
+                        Ok(c) => c,
+                        Err(e) => {
+                            Self::reset_slots(sc, z);
+                            return Err(fail(e, j));
+                        }
+                    },
+                    Some(mut l) => match l.intersect_sum(&robot, offset, sector, false) {
                         Ok(()) => l,
                         Err(Error::Empty { .. }) if robust => {
                             sc.flags[j] = Some(OutlierKind::Landmark);

@@ -12,6 +12,7 @@ use nalgebra::{Matrix2, Vector2};
 
 use super::set::{SlamSet, SlamShape};
 use crate::rounding::gamma;
+use crate::sector::SectorSupport;
 use crate::{AnnularSector, Box2, Error, Parallelogram, Result};
 
 /// Parallelotope SM-SLAM (Table 4.2).
@@ -80,6 +81,67 @@ fn enclosing_strip(p: &Parallelogram, d: &Vector2<f64>) -> (f64, f64) {
     )
 }
 
+/// A strip `|d . x - value| <= width` containing `base + M` exactly in the direction `d`
+/// (`M = M_L`, or `M_R = -M_L` when `robot_side`): the support of the parallelogram plus the
+/// exact support of the annular sector ([`SectorSupport::interval`]), rounded outward. Unlike
+/// the strips of `P{base + P{M}}` (Proposition 4.3 then Theorem 3.1), nothing is lost to the
+/// rectangle around the sector or to the minimum-area sum.
+fn exact_sum_strip(
+    base: &Parallelogram,
+    sector: &SectorSupport,
+    d: &Vector2<f64>,
+    robot_side: bool,
+) -> (f64, f64) {
+    let (value, width) = enclosing_strip(base, d);
+    let (lo, hi) = sector.interval(d);
+    let (lo, hi) = if robot_side { (-hi, -lo) } else { (lo, hi) };
+    let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+    let y = value + mid;
+    let e = width + half;
+    (
+        y,
+        e + gamma(4) * (value.abs() + mid.abs() + width + half.abs()),
+    )
+}
+
+/// Theorem 2.6 with the exact strips of `base + M` ([`exact_sum_strip`]) in the directions of
+/// the faces of `set`, of the bearing and its normal, of the faces of `base`, and of the axes
+/// (the last two make the result at most the box method's constraint `B{base} + B{M}` in
+/// width along each axis). Each strip contains `base + M`, and Theorem 2.6 never enlarges the
+/// set, so the result contains `set ∩ (base + M)`.
+fn intersect_exact_sum(
+    set: &mut Parallelogram,
+    base: &Parallelogram,
+    sector: &SectorSupport,
+    robot_side: bool,
+) -> Result<()> {
+    let u = sector.direction();
+    let [a0, a1] = strip_directions(set);
+    let [b0, b1] = strip_directions(base);
+    let dirs = [
+        a0,
+        a1,
+        u,
+        Vector2::new(-u.y, u.x),
+        b0,
+        b1,
+        Vector2::new(1.0, 0.0),
+        Vector2::new(0.0, 1.0),
+    ];
+    let mut out = set.clone();
+    for d in &dirs {
+        let (value, width) = exact_sum_strip(base, sector, d, robot_side);
+        if !(value.is_finite() && width.is_finite()) {
+            return Err(Error::Overflow {
+                what: "parallelogram intersection",
+            });
+        }
+        out.intersect_slab(d, value, width)?;
+    }
+    *set = out;
+    Ok(())
+}
+
 impl SlamSet for Parallelogram {
     const SHAPE: SlamShape = SlamShape::Parallelotope;
     const STRIDE: usize = 11;
@@ -132,6 +194,22 @@ impl SlamSet for Parallelogram {
         }
         *self = out;
         Ok(())
+    }
+
+    fn intersect_sum(
+        &mut self,
+        base: &Self,
+        _offset: &Self,
+        sector: &SectorSupport,
+        robot_side: bool,
+    ) -> Result<()> {
+        intersect_exact_sum(self, base, sector, robot_side)
+    }
+
+    fn enclose_sum(base: &Self, offset: &Self, sector: &SectorSupport) -> Result<Self> {
+        let mut c = planar_sum(base, offset)?;
+        intersect_exact_sum(&mut c, base, sector, false)?;
+        Ok(c)
     }
 
     fn area(&self) -> f64 {

@@ -3,6 +3,7 @@
 
 use nalgebra::Vector2;
 
+use crate::sector::SectorSupport;
 use crate::{AnnularSector, Box2, Parallelogram, Result};
 
 /// The class R of the SLAM sets.
@@ -63,6 +64,22 @@ pub trait SlamSet:
     /// parallelograms). An empty intersection gives [`crate::Error::Empty`] and leaves `self`
     /// unchanged.
     fn intersect_in_place(&mut self, other: &Self) -> Result<()>;
+    /// `self <- R{self ∩ (base + M)}` with `M = M_L` (`robot_side` false: a landmark
+    /// constrained by the robot, (4.23)) or `M = M_R = -M_L` (`robot_side` true: the robot
+    /// constrained by a landmark, (4.19)); `offset` is `R{M_L}` and `sector` the exact support
+    /// of `M_L`. Boxes: the exact box intersection with `base + B{M}` (Table 4.1).
+    /// Parallelograms: Theorem 2.6 with strips that contain `base + M` exactly (see
+    /// `parallelotope_slam`). An empty intersection gives [`crate::Error::Empty`] and leaves
+    /// `self` unchanged.
+    fn intersect_sum(
+        &mut self,
+        base: &Self,
+        offset: &Self,
+        sector: &SectorSupport,
+        robot_side: bool,
+    ) -> Result<()>;
+    /// `R{base + M_L}` (the first sighting of a landmark, SPEC 5.3).
+    fn enclose_sum(base: &Self, offset: &Self, sector: &SectorSupport) -> Result<Self>;
     /// Area (SPEC 0: `4 b_x b_y` or `4 |det T|`).
     fn area(&self) -> f64;
     /// The minimum box containing the set (Lemma 6.1 for parallelograms).

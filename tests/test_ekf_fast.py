@@ -1,0 +1,90 @@
+"""The delayed (blocked) rank-2 updates of EkfSlam give the dense sequential EKF's results."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from smest.baselines import EkfSlam
+from smest.baselines.ekf_slam import _wrap
+from smest.slam import e6_scenario
+
+
+class DenseEkf(EkfSlam):
+    """The former dense formulation, kept as the reference: P <- P - K (P H^T)^T in full after
+    every measurement (O(n^2) memory traffic per measurement)."""
+
+    def _correct(self, i: int, r: float, b: float, R: np.ndarray) -> bool:
+        li = 2 + 2 * i
+        idx = np.array([0, 1, li, li + 1])
+        q = self.x[li : li + 2] - self.x[:2]
+        d2 = float(q @ q)
+        d = math.sqrt(d2)
+        if d < 1e-9:
+            return True
+        z_hat = np.array([d, math.atan2(q[1], q[0])])
+        Hl = np.array([[q[0] / d, q[1] / d], [-q[1] / d2, q[0] / d2]])
+        H = np.hstack([-Hl, Hl])
+        PHt = self.P[:, idx] @ H.T
+        S = H @ PHt[idx] + R
+        nu = np.array([r - z_hat[0], float(_wrap(b - z_hat[1]))])
+        Sinv = np.linalg.inv(S)
+        if self.gate is not None and float(nu @ Sinv @ nu) > self.gate:
+            return False
+        K = PHt @ Sinv
+        self.x += K @ nu
+        self.P -= K @ PHt.T
+        return True
+
+
+def _scan_world(m: int, seed: int):
+    rng = np.random.default_rng(seed)
+    lms = rng.uniform(-20, 20, size=(m, 2))
+    return rng, lms
+
+
+@pytest.mark.parametrize("m", [1, 3, 12])
+@pytest.mark.parametrize("block", [1, 2, 5, 64])
+@pytest.mark.parametrize("gate", [None, 0.99])
+def test_blocked_update_matches_dense(m, block, gate):
+    rng, lms = _scan_world(m, 7 * m + block)
+    fast = EkfSlam(m, gate=gate, block=block)
+    ref = DenseEkf(m, gate=gate)
+    p = np.zeros(2)
+    for step in range(15):
+        u = rng.uniform(-1, 1, 2)
+        p = p + u + rng.uniform(-0.05, 0.05, 2)
+        for e in (fast, ref):
+            e.predict_box(u, 0.05)
+        # every landmark, some twice, in a shuffled order; one gross outlier now and then
+        ids = np.concatenate([rng.permutation(m), rng.integers(0, m, size=m // 2)])
+        q = lms[ids] - p
+        d = np.hypot(q[:, 0], q[:, 1])
+        er = 0.02 + 0.001 * d**2
+        r = d + rng.uniform(-1, 1, d.shape) * er
+        b = np.arctan2(q[:, 1], q[:, 0]) + rng.uniform(-0.03, 0.03, d.shape)
+        if step % 5 == 4:
+            r[0] += 50.0
+        n_fast = fast.update(ids, r, b, er, 0.03)
+        n_ref = ref.update(ids, r, b, er, 0.03)
+        assert n_fast == n_ref
+        np.testing.assert_allclose(fast.x, ref.x, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(fast.P, ref.P, rtol=1e-8, atol=1e-10)
+    assert fast.outliers == ref.outliers
+
+
+def test_blocked_run_matches_dense_on_e6():
+    sc = e6_scenario(np.random.default_rng(3))
+    covs = np.array([np.diag(e**2 / 3) for e in sc.eps_u])
+    args = (sc.u, covs, sc.steps, sc.ids, sc.ranges, sc.bearings, sc.eps_range, sc.eps_bearing)
+    fast = EkfSlam(10, block=4).run(*args)
+    ref = DenseEkf(10).run(*args)
+    np.testing.assert_allclose(fast["center"], ref["center"], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(fast["cov"], ref["cov"], rtol=1e-8, atol=1e-12)
+
+
+def test_bad_block():
+    with pytest.raises(ValueError):
+        EkfSlam(3, block=0)
