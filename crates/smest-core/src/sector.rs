@@ -39,6 +39,14 @@ pub struct AnnularSector {
 }
 
 impl AnnularSector {
+    /// The sector reduced to the origin (range 0, all bounds 0).
+    pub const POINT: AnnularSector = AnnularSector {
+        inner: 0.0,
+        outer: 0.0,
+        bearing: 0.0,
+        half_angle: 0.0,
+    };
+
     /// The sector of range `range ± eps_range` and absolute bearing `bearing ± eps_bearing`.
     /// The inner radius is clipped at 0; an angular half-width of pi or more is the whole
     /// corona. Errors: non-finite or negative bounds, or `range + eps_range < 0` (no offset
@@ -189,6 +197,7 @@ impl AnnularSector {
         let (s0, c0) = (self.bearing - self.half_angle).sin_cos();
         let (s1, c1) = (self.bearing + self.half_angle).sin_cos();
         SectorSupport {
+            sector: *self,
             inner: self.inner,
             outer: self.outer,
             u: Vector2::new(c, s),
@@ -213,6 +222,7 @@ impl AnnularSector {
 /// angular range. Exact (up to rounding) for every half-angle, the whole corona included.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SectorSupport {
+    sector: AnnularSector,
     inner: f64,
     outer: f64,
     /// The bearing direction.
@@ -225,15 +235,10 @@ pub struct SectorSupport {
 }
 
 impl SectorSupport {
-    /// The sector reduced to the origin (a placeholder).
-    pub const ORIGIN: SectorSupport = SectorSupport {
-        inner: 0.0,
-        outer: 0.0,
-        u: Vector2::new(1.0, 0.0),
-        cos_half: 1.0,
-        ends: [Vector2::new(1.0, 0.0), Vector2::new(1.0, 0.0)],
-        pad: 0.0,
-    };
+    /// The sector.
+    pub fn sector(&self) -> &AnnularSector {
+        &self.sector
+    }
 
     /// The bearing direction `u = (cos T, sin T)`.
     pub fn direction(&self) -> Vector2<f64> {

@@ -10,7 +10,6 @@
 use nalgebra::Vector2;
 
 use super::set::{SlamSet, SlamShape};
-use crate::sector::SectorSupport;
 use crate::{AnnularSector, Box2, Error, Parallelogram, Result};
 
 /// Box SM-SLAM (Table 4.1).
@@ -19,6 +18,11 @@ pub type BoxSlam = super::Slam<Box2>;
 impl SlamSet for Box2 {
     const SHAPE: SlamShape = SlamShape::Box;
     const STRIDE: usize = 4;
+    type Offset = Box2;
+
+    fn prepare(s: &AnnularSector) -> Box2 {
+        s.landmark_offset_box()
+    }
 
     fn point(p: &Vector2<f64>) -> Result<Self> {
         Box2::point(*p)
@@ -58,13 +62,7 @@ impl SlamSet for Box2 {
         Ok(())
     }
 
-    fn intersect_sum(
-        &mut self,
-        base: &Self,
-        offset: &Self,
-        _sector: &SectorSupport,
-        robot_side: bool,
-    ) -> Result<()> {
+    fn intersect_sum(&mut self, base: &Self, offset: &Box2, robot_side: bool) -> Result<()> {
         let c = if robot_side {
             base.sum(&offset.reflected())?
         } else {
@@ -73,7 +71,7 @@ impl SlamSet for Box2 {
         self.intersect_in_place(&c)
     }
 
-    fn enclose_sum(base: &Self, offset: &Self, _sector: &SectorSupport) -> Result<Self> {
+    fn enclose_sum(base: &Self, offset: &Box2) -> Result<Self> {
         base.sum(offset)
     }
 

@@ -6,7 +6,6 @@ use super::map::LandmarkMap;
 use super::outlier::{Outlier, OutlierKind};
 use super::set::SlamSet;
 use crate::check::{finite_scalar, nonnegative};
-use crate::sector::SectorSupport;
 use crate::{AnnularSector, Box2, Error, Parallelogram, Result};
 
 /// Options of [`Slam`].
@@ -126,13 +125,14 @@ pub struct SlamLog<'a> {
 
 const NO_SLOT: u32 = u32::MAX;
 
+/// A sector standing in for a measurement flagged before use.
+const PLACEHOLDER: AnnularSector = AnnularSector::POINT;
+
 /// Per-step working memory, sized once (no allocation per step).
 #[derive(Debug, Clone)]
 struct Scratch<S: SlamSet> {
-    /// `R{M_L^j}` per measurement.
-    offsets: Vec<S>,
-    /// The exact support of `M_L^j` per measurement.
-    sectors: Vec<SectorSupport>,
+    /// [`SlamSet::prepare`] of `M_L^j` per measurement.
+    offsets: Vec<S::Offset>,
     /// The measurements processed this step (all, or the `m_bar` nearest).
     order: Vec<usize>,
     /// Outlier flag per measurement.
@@ -148,7 +148,6 @@ impl<S: SlamSet> Scratch<S> {
         let cap = m.clamp(16, 1 << 20);
         Scratch {
             offsets: Vec::with_capacity(cap),
-            sectors: Vec::with_capacity(cap),
             order: Vec::with_capacity(cap),
             flags: Vec::with_capacity(cap),
             pending: Vec::with_capacity(cap),
@@ -308,19 +307,17 @@ impl<S: SlamSet> Slam<S> {
         let fail = |e: Error, j: usize| e.at_measurement(j).at_step(step);
         let sc = &mut self.scratch;
         sc.offsets.clear();
-        sc.sectors.clear();
         sc.flags.clear();
         sc.order.clear();
         for j in 0..k {
             match AnnularSector::new(z.ranges[j], z.eps_range[j], z.bearings[j], z.eps_bearing[j]) {
                 Ok(s) => {
-                    sc.offsets.push(S::landmark_offset(&s));
-                    sc.sectors.push(s.support());
+                    sc.offsets.push(S::prepare(&s));
                     sc.flags.push(None);
                 }
                 Err(Error::Empty { .. }) if robust => {
-                    sc.offsets.push(self.robot.clone());
-                    sc.sectors.push(SectorSupport::ORIGIN); // never read: flagged
+                    // Never read (flagged): any valid sector.
+                    sc.offsets.push(S::prepare(&PLACEHOLDER));
                     sc.flags.push(Some(OutlierKind::Range));
                 }
                 Err(e) => return Err(fail(e, j)),
@@ -347,7 +344,7 @@ impl<S: SlamSet> Slam<S> {
                 let Some(l) = self.map.get(z.ids[j]) else {
                     continue; // unbounded landmark: no constraint on the robot
                 };
-                match robot.intersect_sum(l, &sc.offsets[j], &sc.sectors[j], true) {
+                match robot.intersect_sum(l, &sc.offsets[j], true) {
                     Ok(()) => {}
                     Err(Error::Empty { .. }) if robust => sc.flags[j] = Some(OutlierKind::Robot),
                     Err(e) => return Err(fail(e, j)),
@@ -367,16 +364,16 @@ impl<S: SlamSet> Slam<S> {
                     NO_SLOT => self.map.get(id).cloned(),
                     p => sc.pending[p as usize].clone(),
                 };
-                let (offset, sector) = (&sc.offsets[j], &sc.sectors[j]);
+                let offset = &sc.offsets[j];
                 let new = match prev {
-                    None => match S::enclose_sum(&robot, offset, sector) {
+                    None => match S::enclose_sum(&robot, offset) {
                         Ok(c) => c,
                         Err(e) => {
                             Self::reset_slots(sc, z);
                             return Err(fail(e, j));
                         }
                     },
-                    Some(mut l) => match l.intersect_sum(&robot, offset, sector, false) {
+                    Some(mut l) => match l.intersect_sum(&robot, offset, false) {
                         Ok(()) => l,
                         Err(Error::Empty { .. }) if robust => {
                             sc.flags[j] = Some(OutlierKind::Landmark);

@@ -128,23 +128,44 @@ fn intersect_exact_sum(
         Vector2::new(1.0, 0.0),
         Vector2::new(0.0, 1.0),
     ];
-    let mut out = set.clone();
-    for d in &dirs {
-        let (value, width) = exact_sum_strip(base, sector, d, robot_side);
-        if !(value.is_finite() && width.is_finite()) {
+    let mut strips = [(0.0, 0.0); 8];
+    for (s, d) in strips.iter_mut().zip(&dirs) {
+        *s = exact_sum_strip(base, sector, d, robot_side);
+        if !(s.0.is_finite() && s.1.is_finite()) {
             return Err(Error::Overflow {
                 what: "parallelogram intersection",
             });
         }
+    }
+    // Candidate 1: the set cut by the eight strips.
+    let mut out = set.clone();
+    for (d, &(value, width)) in dirs.iter().zip(&strips) {
         out.intersect_slab(d, value, width)?;
     }
-    *set = out;
+    // Candidate 2: the exact box intersection B{set} ∩ B{base + M} (the box method's step,
+    // the axis strips being exact), cut by the set's own faces and the other strips.
+    let (x, y) = (strips[6], strips[7]);
+    let cb = Box2::from_parts(Vector2::new(x.0, y.0), Vector2::new(x.1, y.1));
+    let mut alt = Parallelogram::from_box(&set.bounding_box().intersect(&cb)?);
+    for d in [a0, a1] {
+        let (value, width) = enclosing_strip(set, &d);
+        alt.intersect_slab(&d, value, width)?;
+    }
+    for (d, &(value, width)) in dirs.iter().zip(&strips).take(6) {
+        alt.intersect_slab(d, value, width)?;
+    }
+    *set = if alt.volume() < out.volume() { alt } else { out };
     Ok(())
 }
 
 impl SlamSet for Parallelogram {
     const SHAPE: SlamShape = SlamShape::Parallelotope;
     const STRIDE: usize = 11;
+    type Offset = SectorSupport;
+
+    fn prepare(s: &AnnularSector) -> SectorSupport {
+        s.support()
+    }
 
     fn point(p: &Vector2<f64>) -> Result<Self> {
         Parallelogram::new(*p, Matrix2::zeros())
@@ -199,16 +220,17 @@ impl SlamSet for Parallelogram {
     fn intersect_sum(
         &mut self,
         base: &Self,
-        _offset: &Self,
-        sector: &SectorSupport,
+        offset: &SectorSupport,
         robot_side: bool,
     ) -> Result<()> {
-        intersect_exact_sum(self, base, sector, robot_side)
+        intersect_exact_sum(self, base, offset, robot_side)
     }
 
-    fn enclose_sum(base: &Self, offset: &Self, sector: &SectorSupport) -> Result<Self> {
-        let mut c = planar_sum(base, offset)?;
-        intersect_exact_sum(&mut c, base, sector, false)?;
+    fn enclose_sum(base: &Self, offset: &SectorSupport) -> Result<Self> {
+        // Proposition 4.3 then Theorem 3.1, cut by the exact strips.
+        let rect = offset.sector().landmark_offset_parallelogram();
+        let mut c = planar_sum(base, &rect)?;
+        intersect_exact_sum(&mut c, base, offset, false)?;
         Ok(c)
     }
 

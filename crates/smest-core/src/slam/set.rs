@@ -3,7 +3,6 @@
 
 use nalgebra::Vector2;
 
-use crate::sector::SectorSupport;
 use crate::{AnnularSector, Box2, Parallelogram, Result};
 
 /// The class R of the SLAM sets.
@@ -43,6 +42,13 @@ pub trait SlamSet:
     const SHAPE: SlamShape;
     /// Number of floats of one set in a checkpoint row ([`SlamSet::write_row`]).
     const STRIDE: usize;
+    /// What a measurement's sector is turned into once per update ([`SlamSet::prepare`]):
+    /// `B{M_L}` for boxes, the exact support data of `M_L` for parallelograms.
+    type Offset: Clone + std::fmt::Debug + Send + Sync + 'static;
+
+    /// The per-measurement data of the sector `s` used by [`SlamSet::intersect_sum`] and
+    /// [`SlamSet::enclose_sum`].
+    fn prepare(s: &AnnularSector) -> Self::Offset;
 
     /// The degenerate set holding the single point `p` (e.g. the robot start, SPEC 5.3).
     fn point(p: &Vector2<f64>) -> Result<Self>;
@@ -66,20 +72,14 @@ pub trait SlamSet:
     fn intersect_in_place(&mut self, other: &Self) -> Result<()>;
     /// `self <- R{self ∩ (base + M)}` with `M = M_L` (`robot_side` false: a landmark
     /// constrained by the robot, (4.23)) or `M = M_R = -M_L` (`robot_side` true: the robot
-    /// constrained by a landmark, (4.19)); `offset` is `R{M_L}` and `sector` the exact support
-    /// of `M_L`. Boxes: the exact box intersection with `base + B{M}` (Table 4.1).
-    /// Parallelograms: Theorem 2.6 with strips that contain `base + M` exactly (see
-    /// `parallelotope_slam`). An empty intersection gives [`crate::Error::Empty`] and leaves
-    /// `self` unchanged.
-    fn intersect_sum(
-        &mut self,
-        base: &Self,
-        offset: &Self,
-        sector: &SectorSupport,
-        robot_side: bool,
-    ) -> Result<()>;
+    /// constrained by a landmark, (4.19)); `offset` is [`SlamSet::prepare`] of `M_L`. Boxes:
+    /// the exact box intersection with `base + B{M}` (Table 4.1). Parallelograms: Theorem 2.6
+    /// with strips that contain `base + M` exactly (see `parallelotope_slam`). An empty
+    /// intersection gives [`crate::Error::Empty`] and leaves `self` unchanged.
+    fn intersect_sum(&mut self, base: &Self, offset: &Self::Offset, robot_side: bool)
+        -> Result<()>;
     /// `R{base + M_L}` (the first sighting of a landmark, SPEC 5.3).
-    fn enclose_sum(base: &Self, offset: &Self, sector: &SectorSupport) -> Result<Self>;
+    fn enclose_sum(base: &Self, offset: &Self::Offset) -> Result<Self>;
     /// Area (SPEC 0: `4 b_x b_y` or `4 |det T|`).
     fn area(&self) -> f64;
     /// The minimum box containing the set (Lemma 6.1 for parallelograms).
