@@ -1,12 +1,17 @@
 //! Parallelotope SM-SLAM (SPEC 5.2, Table 4.2): the set operations on [`Parallelogram`].
 //!
 //! 1. `P_p(k|k-1) = P{P_p + u + G diag(eps_w) B_inf}` by Theorem 3.1.
-//! 2. `P_CRi = P{P_li + P{M_R^i}}` (Proposition 4.3 then Theorem 3.1, [`crate::sum_parallelograms`]), intersected into the
-//!    robot set two strips at a time by Theorem 2.6.
-//! 3. `P_Cli = P{P_p(k|k) + P{M_L^i}}`; `P_li(k|k) = P{P_li(k|k-1) ∩ P_Cli}` (Theorem 2.6).
+//! 2. `P_p(k|k) = P{P_p(k|k-1) ∩ (P_li + M_R^i)}` for each seen landmark in turn.
+//! 3. `P_li(k|k) = P{P_li(k|k-1) ∩ (P_p(k|k) + M_L^i)}`; at a first sighting
+//!    `P{P_p(k|k) + P{M_L^i}}` (Proposition 4.3 then Theorem 3.1), cut as below.
 //!
-//! Theorem 3.1 is the exact minimum-area parallelogram of a sum; Theorem 2.6 is optimal among
-//! the parallelograms made of the strips at hand. Every result contains the exact set.
+//! The intersections (Theorem 2.6) use strips that contain the *exact* sum `P + M` of a
+//! parallelogram and an annular sector (support of P plus the exact support of the sector,
+//! [`crate::sector::SectorSupport`]) instead of the two strips of `P{P + P{M}}`: nothing is
+//! lost to the rectangle of Proposition 4.3 or to the minimum-area sum, and the strips can be
+//! taken in any direction (the faces of the set, the bearing and its normal, the faces of
+//! `P`). The smaller of that set and of the box method's step `B{set} ∩ B{P + M}` (cut by the
+//! same strips) is kept. Every result contains the exact set.
 
 use nalgebra::{Matrix2, Vector2};
 
@@ -104,11 +109,19 @@ fn exact_sum_strip(
     )
 }
 
-/// Theorem 2.6 with the exact strips of `base + M` ([`exact_sum_strip`]) in the directions of
-/// the faces of `set`, of the bearing and its normal, of the faces of `base`, and of the axes
-/// (the last two make the result at most the box method's constraint `B{base} + B{M}` in
-/// width along each axis). Each strip contains `base + M`, and Theorem 2.6 never enlarges the
-/// set, so the result contains `set ∩ (base + M)`.
+/// `P{set ∩ (base + M)}`: the smaller (in area) of two candidates, both containing the exact
+/// intersection (an implementation choice beyond Table 4.2, see README):
+///
+/// 1. `set` cut by Theorem 2.6 with the exact strips of `base + M` ([`exact_sum_strip`]) in
+///    the directions of the faces of `set`, of the bearing and its normal, and of the faces
+///    of `base`;
+/// 2. the exact box intersection `B{set} ∩ B{base + M}` (the box method's step: the exact
+///    axis strips of `base + M` are `B{base} + B{M}`), cut by the faces of `set` and the same
+///    oblique strips.
+///
+/// Each strip contains `base + M` (resp. `set`) and Theorem 2.6 never enlarges a set, so the
+/// result contains `set ∩ (base + M)`. Cost: 8 exact strips (2 cos/sin-free support
+/// evaluations each) and 14 Theorem 2.6 steps.
 fn intersect_exact_sum(
     set: &mut Parallelogram,
     base: &Parallelogram,
@@ -137,9 +150,10 @@ fn intersect_exact_sum(
             });
         }
     }
-    // Candidate 1: the set cut by the eight strips.
+    // Candidate 1: the set cut by the six oblique strips (the axis strips add nothing
+    // measurable here: they serve candidate 2).
     let mut out = set.clone();
-    for (d, &(value, width)) in dirs.iter().zip(&strips) {
+    for (d, &(value, width)) in dirs.iter().zip(&strips).take(6) {
         out.intersect_slab(d, value, width)?;
     }
     // Candidate 2: the exact box intersection B{set} ∩ B{base + M} (the box method's step,
