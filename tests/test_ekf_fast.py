@@ -45,6 +45,12 @@ def _scan_world(m: int, seed: int):
     return rng, lms
 
 
+@pytest.fixture(autouse=True)
+def _always_lazy(monkeypatch):
+    """Exercise the delayed updates at every size (they start at LAZY_MIN_N by default)."""
+    monkeypatch.setattr(EkfSlam, "LAZY_MIN_N", 0)
+
+
 @pytest.mark.parametrize("m", [1, 3, 12])
 @pytest.mark.parametrize("block", [1, 2, 5, 64])
 @pytest.mark.parametrize("gate", [None, 0.99])
@@ -83,6 +89,11 @@ def test_blocked_run_matches_dense_on_e6():
     ref = DenseEkf(10).run(*args)
     np.testing.assert_allclose(fast["center"], ref["center"], rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(fast["cov"], ref["cov"], rtol=1e-8, atol=1e-12)
+
+
+def test_direct_update_below_the_threshold_matches_too(monkeypatch):
+    monkeypatch.setattr(EkfSlam, "LAZY_MIN_N", 10**9)
+    test_blocked_run_matches_dense_on_e6()
 
 
 def test_bad_block():

@@ -11,8 +11,8 @@ measurements. The Jacobian touches only the robot and one landmark, so ``P H^T``
 four columns (O(n)); the rank-2 updates are *delayed* (a blocked, "lazy" update): the factors
 ``K`` and ``P H^T`` are stacked and the columns a later measurement needs are corrected from
 them (O(n b) for b pending updates), and every ``block`` measurements (and at the end of each
-scan) they are applied at once as one matrix product ``P -= U V^T`` (BLAS-3). The results are
-those of the dense update, up to rounding; only the memory traffic drops (one pass over P per
+scan; for ``n >= EkfSlam.LAZY_MIN_N``) they are applied at once as one matrix product
+``P -= U V^T`` (BLAS-3). The results are those of the dense update, up to rounding; only the memory traffic drops (one pass over P per
 block instead of two per measurement). Optional Mahalanobis gating rejects a measurement whose
 innovation exceeds a chi-square threshold (the EKF's "outliers").
 
@@ -45,11 +45,16 @@ def _wrap(a: np.ndarray | float) -> Any:
 class EkfSlam:
     """EKF-SLAM with a compass (position-only robot state).
 
+    The delayed updates are used from ``LAZY_MIN_N`` state entries on (below, the direct
+    rank-2 update is cheaper than the bookkeeping and multi-threaded BLAS start-up).
+
     Parameters: ``n_landmarks`` (fixed map size), ``start`` (the robot start, default the origin
     with zero covariance, as the SLAM frame), ``gate`` (None, or the probability of the chi-square
     gate, e.g. 0.999: a measurement whose normalised innovation exceeds it is skipped and
     counted in :attr:`outliers`).
     """
+
+    LAZY_MIN_N = 400
 
     def __init__(
         self,
@@ -180,6 +185,9 @@ class EkfSlam:
             return False
         K = PHt @ Sinv
         self.x += K @ nu
+        if self.P.shape[0] < self.LAZY_MIN_N:
+            self.P -= K @ PHt.T  # small P: the direct update is cheaper than the bookkeeping
+            return True
         # P <- P - K PHt^T, delayed (applied by _flush).
         c = self._c
         self._u[:, c : c + 2] = K

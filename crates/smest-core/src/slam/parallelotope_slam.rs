@@ -168,7 +168,11 @@ fn intersect_exact_sum(
     for (d, &(value, width)) in dirs.iter().zip(&strips).take(6) {
         alt.intersect_slab(d, value, width)?;
     }
-    *set = if alt.volume() < out.volume() { alt } else { out };
+    *set = if alt.volume() < out.volume() {
+        alt
+    } else {
+        out
+    };
     Ok(())
 }
 
