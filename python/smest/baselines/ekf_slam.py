@@ -12,9 +12,10 @@ four columns (O(n)); the rank-2 updates are *delayed* (a blocked, "lazy" update)
 ``K`` and ``P H^T`` are stacked and the columns a later measurement needs are corrected from
 them (O(n b) for b pending updates), and every ``block`` measurements (and at the end of each
 scan; for ``n >= EkfSlam.LAZY_MIN_N``) they are applied at once as one matrix product
-``P -= U V^T`` (BLAS-3). The results are those of the dense update, up to rounding; only the memory traffic drops (one pass over P per
-block instead of two per measurement). Optional Mahalanobis gating rejects a measurement whose
-innovation exceeds a chi-square threshold (the EKF's "outliers").
+``P -= U V^T`` (BLAS-3). The results are those of the dense update, up to rounding; only the
+memory traffic drops (one pass over P per block instead of two per measurement). Optional
+Mahalanobis gating rejects a measurement whose innovation exceeds a chi-square threshold (the
+EKF's "outliers").
 
 Consistency is scored the usual way: the truth inside the ``prob`` confidence ellipse, i.e.
 ``(x - x_hat)^T P^-1 (x - x_hat) <= chi2_2(prob) = -2 ln(1 - prob)``.
