@@ -18,6 +18,11 @@ pub type BoxSlam = super::Slam<Box2>;
 impl SlamSet for Box2 {
     const SHAPE: SlamShape = SlamShape::Box;
     const STRIDE: usize = 4;
+    type Offset = Box2;
+
+    fn prepare(s: &AnnularSector) -> Box2 {
+        s.landmark_offset_box()
+    }
 
     fn point(p: &Vector2<f64>) -> Result<Self> {
         Box2::point(*p)
@@ -55,6 +60,19 @@ impl SlamSet for Box2 {
     fn intersect_in_place(&mut self, other: &Self) -> Result<()> {
         *self = self.intersect(other)?;
         Ok(())
+    }
+
+    fn intersect_sum(&mut self, base: &Self, offset: &Box2, robot_side: bool) -> Result<()> {
+        let c = if robot_side {
+            base.sum(&offset.reflected())?
+        } else {
+            base.sum(offset)?
+        };
+        self.intersect_in_place(&c)
+    }
+
+    fn enclose_sum(base: &Self, offset: &Box2) -> Result<Self> {
+        base.sum(offset)
     }
 
     fn area(&self) -> f64 {

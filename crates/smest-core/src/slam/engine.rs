@@ -125,11 +125,14 @@ pub struct SlamLog<'a> {
 
 const NO_SLOT: u32 = u32::MAX;
 
+/// A sector standing in for a measurement flagged before use.
+const PLACEHOLDER: AnnularSector = AnnularSector::POINT;
+
 /// Per-step working memory, sized once (no allocation per step).
 #[derive(Debug, Clone)]
 struct Scratch<S: SlamSet> {
-    /// `R{M_L^j}` per measurement.
-    offsets: Vec<S>,
+    /// [`SlamSet::prepare`] of `M_L^j` per measurement.
+    offsets: Vec<S::Offset>,
     /// The measurements processed this step (all, or the `m_bar` nearest).
     order: Vec<usize>,
     /// Outlier flag per measurement.
@@ -309,11 +312,12 @@ impl<S: SlamSet> Slam<S> {
         for j in 0..k {
             match AnnularSector::new(z.ranges[j], z.eps_range[j], z.bearings[j], z.eps_bearing[j]) {
                 Ok(s) => {
-                    sc.offsets.push(S::landmark_offset(&s));
+                    sc.offsets.push(S::prepare(&s));
                     sc.flags.push(None);
                 }
                 Err(Error::Empty { .. }) if robust => {
-                    sc.offsets.push(self.robot.clone());
+                    // Never read (flagged): any valid sector.
+                    sc.offsets.push(S::prepare(&PLACEHOLDER));
                     sc.flags.push(Some(OutlierKind::Range));
                 }
                 Err(e) => return Err(fail(e, j)),
@@ -340,8 +344,7 @@ impl<S: SlamSet> Slam<S> {
                 let Some(l) = self.map.get(z.ids[j]) else {
                     continue; // unbounded landmark: no constraint on the robot
                 };
-                let c = l.sum(&sc.offsets[j].reflected()).map_err(|e| fail(e, j))?;
-                match robot.intersect_in_place(&c) {
+                match robot.intersect_sum(l, &sc.offsets[j], true) {
                     Ok(()) => {}
                     Err(Error::Empty { .. }) if robust => sc.flags[j] = Some(OutlierKind::Robot),
                     Err(e) => return Err(fail(e, j)),
@@ -357,20 +360,20 @@ impl<S: SlamSet> Slam<S> {
                     continue;
                 }
                 let id = z.ids[j];
-                let c = match robot.sum(&sc.offsets[j]) {
-                    Ok(c) => c,
-                    Err(e) => {
-                        Self::reset_slots(sc, z);
-                        return Err(fail(e, j));
-                    }
-                };
                 let prev = match sc.slot[id] {
                     NO_SLOT => self.map.get(id).cloned(),
                     p => sc.pending[p as usize].clone(),
                 };
+                let offset = &sc.offsets[j];
                 let new = match prev {
-                    None => c,
-                    Some(mut l) => match l.intersect_in_place(&c) {
+                    None => match S::enclose_sum(&robot, offset) {
+                        Ok(c) => c,
+                        Err(e) => {
+                            Self::reset_slots(sc, z);
+                            return Err(fail(e, j));
+                        }
+                    },
+                    Some(mut l) => match l.intersect_sum(&robot, offset, false) {
                         Ok(()) => l,
                         Err(Error::Empty { .. }) if robust => {
                             sc.flags[j] = Some(OutlierKind::Landmark);

@@ -1,17 +1,23 @@
 //! Parallelotope SM-SLAM (SPEC 5.2, Table 4.2): the set operations on [`Parallelogram`].
 //!
 //! 1. `P_p(k|k-1) = P{P_p + u + G diag(eps_w) B_inf}` by Theorem 3.1.
-//! 2. `P_CRi = P{P_li + P{M_R^i}}` (Proposition 4.3 then Theorem 3.1, [`crate::sum_parallelograms`]), intersected into the
-//!    robot set two strips at a time by Theorem 2.6.
-//! 3. `P_Cli = P{P_p(k|k) + P{M_L^i}}`; `P_li(k|k) = P{P_li(k|k-1) ∩ P_Cli}` (Theorem 2.6).
+//! 2. `P_p(k|k) = P{P_p(k|k-1) ∩ (P_li + M_R^i)}` for each seen landmark in turn.
+//! 3. `P_li(k|k) = P{P_li(k|k-1) ∩ (P_p(k|k) + M_L^i)}`; at a first sighting
+//!    `P{P_p(k|k) + P{M_L^i}}` (Proposition 4.3 then Theorem 3.1), cut as below.
 //!
-//! Theorem 3.1 is the exact minimum-area parallelogram of a sum; Theorem 2.6 is optimal among
-//! the parallelograms made of the strips at hand. Every result contains the exact set.
+//! The intersections (Theorem 2.6) use strips that contain the *exact* sum `P + M` of a
+//! parallelogram and an annular sector (support of P plus the exact support of the sector,
+//! [`crate::sector::SectorSupport`]) instead of the two strips of `P{P + P{M}}`: nothing is
+//! lost to the rectangle of Proposition 4.3 or to the minimum-area sum, and the strips can be
+//! taken in any direction (the faces of the set, the bearing and its normal, the faces of
+//! `P`). The smaller of that set and of the box method's step `B{set} ∩ B{P + M}` (cut by the
+//! same strips) is kept. Every result contains the exact set.
 
 use nalgebra::{Matrix2, Vector2};
 
 use super::set::{SlamSet, SlamShape};
 use crate::rounding::gamma;
+use crate::sector::SectorSupport;
 use crate::{AnnularSector, Box2, Error, Parallelogram, Result};
 
 /// Parallelotope SM-SLAM (Table 4.2).
@@ -80,9 +86,104 @@ fn enclosing_strip(p: &Parallelogram, d: &Vector2<f64>) -> (f64, f64) {
     )
 }
 
+/// A strip `|d . x - value| <= width` containing `base + M` exactly in the direction `d`
+/// (`M = M_L`, or `M_R = -M_L` when `robot_side`): the support of the parallelogram plus the
+/// exact support of the annular sector ([`SectorSupport::interval`]), rounded outward. Unlike
+/// the strips of `P{base + P{M}}` (Proposition 4.3 then Theorem 3.1), nothing is lost to the
+/// rectangle around the sector or to the minimum-area sum.
+fn exact_sum_strip(
+    base: &Parallelogram,
+    sector: &SectorSupport,
+    d: &Vector2<f64>,
+    robot_side: bool,
+) -> (f64, f64) {
+    let (value, width) = enclosing_strip(base, d);
+    let (lo, hi) = sector.interval(d);
+    let (lo, hi) = if robot_side { (-hi, -lo) } else { (lo, hi) };
+    let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+    let y = value + mid;
+    let e = width + half;
+    (
+        y,
+        e + gamma(4) * (value.abs() + mid.abs() + width + half.abs()),
+    )
+}
+
+/// `P{set ∩ (base + M)}`: the smaller (in area) of two candidates, both containing the exact
+/// intersection (an implementation choice beyond Table 4.2, see README):
+///
+/// 1. `set` cut by Theorem 2.6 with the exact strips of `base + M` ([`exact_sum_strip`]) in
+///    the directions of the faces of `set`, of the bearing and its normal, and of the faces
+///    of `base`;
+/// 2. the exact box intersection `B{set} ∩ B{base + M}` (the box method's step: the exact
+///    axis strips of `base + M` are `B{base} + B{M}`), cut by the faces of `set` and the same
+///    oblique strips.
+///
+/// Each strip contains `base + M` (resp. `set`) and Theorem 2.6 never enlarges a set, so the
+/// result contains `set ∩ (base + M)`. Cost: 8 exact strips (2 cos/sin-free support
+/// evaluations each) and 14 Theorem 2.6 steps.
+fn intersect_exact_sum(
+    set: &mut Parallelogram,
+    base: &Parallelogram,
+    sector: &SectorSupport,
+    robot_side: bool,
+) -> Result<()> {
+    let u = sector.direction();
+    let [a0, a1] = strip_directions(set);
+    let [b0, b1] = strip_directions(base);
+    let dirs = [
+        a0,
+        a1,
+        u,
+        Vector2::new(-u.y, u.x),
+        b0,
+        b1,
+        Vector2::new(1.0, 0.0),
+        Vector2::new(0.0, 1.0),
+    ];
+    let mut strips = [(0.0, 0.0); 8];
+    for (s, d) in strips.iter_mut().zip(&dirs) {
+        *s = exact_sum_strip(base, sector, d, robot_side);
+        if !(s.0.is_finite() && s.1.is_finite()) {
+            return Err(Error::Overflow {
+                what: "parallelogram intersection",
+            });
+        }
+    }
+    // Candidate 1: the set cut by the six oblique strips (the axis strips add nothing
+    // measurable here: they serve candidate 2).
+    let mut out = set.clone();
+    for (d, &(value, width)) in dirs.iter().zip(&strips).take(6) {
+        out.intersect_slab(d, value, width)?;
+    }
+    // Candidate 2: the exact box intersection B{set} ∩ B{base + M} (the box method's step,
+    // the axis strips being exact), cut by the set's own faces and the other strips.
+    let (x, y) = (strips[6], strips[7]);
+    let cb = Box2::from_parts(Vector2::new(x.0, y.0), Vector2::new(x.1, y.1));
+    let mut alt = Parallelogram::from_box(&set.bounding_box().intersect(&cb)?);
+    for d in [a0, a1] {
+        let (value, width) = enclosing_strip(set, &d);
+        alt.intersect_slab(&d, value, width)?;
+    }
+    for (d, &(value, width)) in dirs.iter().zip(&strips).take(6) {
+        alt.intersect_slab(d, value, width)?;
+    }
+    *set = if alt.volume() < out.volume() {
+        alt
+    } else {
+        out
+    };
+    Ok(())
+}
+
 impl SlamSet for Parallelogram {
     const SHAPE: SlamShape = SlamShape::Parallelotope;
     const STRIDE: usize = 11;
+    type Offset = SectorSupport;
+
+    fn prepare(s: &AnnularSector) -> SectorSupport {
+        s.support()
+    }
 
     fn point(p: &Vector2<f64>) -> Result<Self> {
         Parallelogram::new(*p, Matrix2::zeros())
@@ -132,6 +233,23 @@ impl SlamSet for Parallelogram {
         }
         *self = out;
         Ok(())
+    }
+
+    fn intersect_sum(
+        &mut self,
+        base: &Self,
+        offset: &SectorSupport,
+        robot_side: bool,
+    ) -> Result<()> {
+        intersect_exact_sum(self, base, offset, robot_side)
+    }
+
+    fn enclose_sum(base: &Self, offset: &SectorSupport) -> Result<Self> {
+        // Proposition 4.3 then Theorem 3.1, cut by the exact strips.
+        let rect = offset.sector().landmark_offset_parallelogram();
+        let mut c = planar_sum(base, &rect)?;
+        intersect_exact_sum(&mut c, base, offset, false)?;
+        Ok(c)
     }
 
     fn area(&self) -> f64 {
