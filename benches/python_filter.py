@@ -1,5 +1,6 @@
 """Python-level benchmark of one LinearSetFilter step (n = 12, 12 noise columns, 12 scalar
-measurements): one Python call per step (`step`) versus per step inside one batched `run`.
+measurements): one Python call per step (`step`) versus per step inside one batched `run`
+(one set object per step) and `run_arrays` (centres and generators as two arrays).
 
 Usage: python benches/python_filter.py [--steps N] [--repeats R]
 Reports the median over repeats, in microseconds per step. Not part of the test gate.
@@ -41,11 +42,11 @@ def simulate(a, b, g, c, eps_w, eps_v, steps: int, seed: int = 1):
     return us, ys
 
 
-def bench(shape: str, steps: int, repeats: int) -> tuple[float, float]:
+def bench(shape: str, steps: int, repeats: int) -> tuple[float, float, float]:
     a, b, g, c, eps_w, eps_v = system()
     us, ys = simulate(a, b, g, c, eps_w, eps_v, steps)
     prior = smest.Box(-np.ones(12), np.ones(12))
-    per_call, batched = [], []
+    per_call, batched, arrays = [], [], []
     for _ in range(repeats):
         f = smest.LinearSetFilter(a, b, g, c, eps_w, eps_v, prior, shape=shape)
         t0 = time.perf_counter()
@@ -56,7 +57,11 @@ def bench(shape: str, steps: int, repeats: int) -> tuple[float, float]:
         t0 = time.perf_counter()
         f.run(us, ys)
         batched.append((time.perf_counter() - t0) / steps * 1e6)
-    return statistics.median(per_call), statistics.median(batched)
+        f = smest.LinearSetFilter(a, b, g, c, eps_w, eps_v, prior, shape=shape)
+        t0 = time.perf_counter()
+        f.run_arrays(us, ys)
+        arrays.append((time.perf_counter() - t0) / steps * 1e6)
+    return statistics.median(per_call), statistics.median(batched), statistics.median(arrays)
 
 
 def main() -> None:
@@ -67,10 +72,10 @@ def main() -> None:
     machine = platform.processor() or platform.machine()
     print(f"machine: {machine}, Python {platform.python_version()}")
     print("n = 12, q = 12 noise columns, m = 12 measurements; median us per step")
-    print(f"{'shape':<14} {'one call per step':>18} {'batched run':>12}")
+    print(f"{'shape':<14} {'one call per step':>18} {'batched run':>12} {'run_arrays':>11}")
     for shape in ("box", "parallelotope"):
-        call, run = bench(shape, args.steps, args.repeats)
-        print(f"{shape:<14} {call:>18.2f} {run:>12.2f}")
+        call, run, arr = bench(shape, args.steps, args.repeats)
+        print(f"{shape:<14} {call:>18.2f} {run:>12.2f} {arr:>11.2f}")
 
 
 if __name__ == "__main__":

@@ -100,6 +100,12 @@ where
         self.center.len()
     }
 
+    /// `*self = other.clone()` reusing this box's buffers (same dimension; no allocation).
+    pub(crate) fn copy_from_set(&mut self, other: &Self) {
+        self.center.copy_from(&other.center);
+        self.half.copy_from(&other.half);
+    }
+
     /// Centre c (the nominal estimate).
     pub fn center(&self) -> &OVector<f64, D> {
         &self.center

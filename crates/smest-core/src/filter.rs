@@ -189,12 +189,35 @@ impl LinearModel {
 /// Guarantee: if the true initial state is in the initial set and every noise sample respects
 /// its bound, the true state is in [`LinearSetFilter::set`] after every call. Cost per step
 /// O(n^2 (n + q + m)) for parallelotopes, O(n (n + p + q + m)) for boxes.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct LinearSetFilter {
     model: LinearModel,
     set: StateSet,
     passes: usize,
     step: usize,
+    /// Scratch copy of the set before an update (restored when the update fails), kept so
+    /// that an update does not allocate. Not part of the filter's state.
+    backup: Option<StateSet>,
+}
+
+impl PartialEq for LinearSetFilter {
+    fn eq(&self, other: &Self) -> bool {
+        self.model == other.model
+            && self.set == other.set
+            && self.passes == other.passes
+            && self.step == other.step
+    }
+}
+
+/// `dst = src.clone()`, reusing the buffers of `dst` when the shapes agree (no allocation).
+fn copy_set(dst: &mut Option<StateSet>, src: &StateSet) {
+    match (dst.as_mut(), src) {
+        (Some(StateSet::Box(d)), StateSet::Box(s)) if d.dim() == s.dim() => d.copy_from_set(s),
+        (Some(StateSet::Parallelotope(d)), StateSet::Parallelotope(s)) if d.dim() == s.dim() => {
+            d.copy_from_set(s)
+        }
+        _ => *dst = Some(src.clone()),
+    }
 }
 
 impl LinearSetFilter {
@@ -216,6 +239,7 @@ impl LinearSetFilter {
             set: initial.into_shape(shape),
             passes,
             step: 0,
+            backup: None,
         })
     }
 
@@ -283,12 +307,24 @@ impl LinearSetFilter {
     pub fn update(&mut self, y: &DVector<f64>) -> Result<()> {
         length(y.len(), self.model.output_dim(), "y")?;
         finite_vector(y, "y")?;
-        let mut work = self.set.clone();
+        copy_set(&mut self.backup, &self.set);
+        let result = self.sweep(y);
+        if result.is_err() {
+            if let Some(b) = self.backup.as_mut() {
+                std::mem::swap(&mut self.set, b);
+            }
+        }
+        result
+    }
+
+    /// The `passes` sweeps of [`Self::update`], in place.
+    fn sweep(&mut self, y: &DVector<f64>) -> Result<()> {
+        let work = &mut self.set;
         for pass in 0..self.passes {
             let before = if self.passes > 1 { work.volume() } else { 0.0 };
             for (i, row) in self.model.rows.iter().enumerate() {
                 let (yi, ei) = (y[i], self.model.eps_v[i]);
-                let r = match &mut work {
+                let r = match &mut *work {
                     StateSet::Box(b) => b.intersect_slab(row, yi, ei),
                     StateSet::Parallelotope(p) => p.intersect_slab(row, yi, ei),
                 };
@@ -298,7 +334,6 @@ impl LinearSetFilter {
                 break;
             }
         }
-        self.set = work;
         Ok(())
     }
 
@@ -311,18 +346,33 @@ impl LinearSetFilter {
     /// Run a whole sequence: row k of `inputs` (K x p) and of `outputs` (K x m) drive step k.
     /// Returns the K sets R(k|k). Stops at the first error (reported with its step).
     pub fn run(&mut self, inputs: &DMatrix<f64>, outputs: &DMatrix<f64>) -> Result<Vec<StateSet>> {
+        let mut out = Vec::with_capacity(inputs.nrows());
+        self.run_with(inputs, outputs, |_, s| out.push(s.clone()))?;
+        Ok(out)
+    }
+
+    /// [`LinearSetFilter::run`] without collecting the sets: `visit(k, R(k|k))` is called after
+    /// step k (e.g. to copy centres and generators into preallocated arrays). Stops at the
+    /// first error (reported with its step); the steps before it have been visited.
+    pub fn run_with(
+        &mut self,
+        inputs: &DMatrix<f64>,
+        outputs: &DMatrix<f64>,
+        mut visit: impl FnMut(usize, &StateSet),
+    ) -> Result<()> {
         let k = inputs.nrows();
         shape(inputs, k, self.model.input_dim(), "inputs")?;
         shape(outputs, k, self.model.output_dim(), "outputs")?;
         finite_vector(inputs, "inputs")?;
         finite_vector(outputs, "outputs")?;
-        let mut out = Vec::with_capacity(k);
+        let mut u = DVector::zeros(self.model.input_dim());
+        let mut y = DVector::zeros(self.model.output_dim());
         for s in 0..k {
-            let u = inputs.row(s).transpose();
-            let y = outputs.row(s).transpose();
+            u.tr_copy_from(&inputs.row(s));
+            y.tr_copy_from(&outputs.row(s));
             self.step(&u, &y)?;
-            out.push(self.set.clone());
+            visit(s, &self.set);
         }
-        Ok(out)
+        Ok(())
     }
 }

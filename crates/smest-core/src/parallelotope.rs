@@ -13,7 +13,7 @@ use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OMatrix, OVector};
 use crate::boxset::MAX_VERTEX_DIM;
 use crate::check::{finite_vector, length, shape};
 use crate::rounding::{containment_tolerance, gamma, UNIT_ROUNDOFF};
-use crate::strip::{dot_with_magnitude, tighten_coordinates, Strip};
+use crate::strip::{dot_with_magnitude, tighten_into, with_scratch, Strip};
 use crate::{Box, Error, Result};
 
 /// A parallelotope P(T, c): centre `c`, square generator matrix `T` (columns = generators).
@@ -189,6 +189,17 @@ where
         self.center.len()
     }
 
+    /// `*self = other.clone()` reusing this set's buffers (same dimension; no allocation
+    /// unless the strip form appears).
+    pub(crate) fn copy_from_set(&mut self, other: &Self) {
+        self.center.copy_from(&other.center);
+        self.generators.copy_from(&other.generators);
+        match (self.strips.as_mut(), other.strips.as_ref()) {
+            (Some(p), Some(q)) => p.copy_from(q),
+            (_, q) => self.strips = q.cloned(),
+        }
+    }
+
     /// Centre c (the nominal estimate).
     pub fn center(&self) -> &OVector<f64, D> {
         &self.center
@@ -311,9 +322,20 @@ where
         let n = self.dim();
         let generators = a * &self.generators;
         let center = a * &self.center + drift;
-        // Row sums of |A| |T| equal |A| (row sums of |T|): one matrix-vector product.
-        let row_abs: OVector<f64, D> = self.generators.abs().column_sum();
-        let mut mag = a.abs() * (row_abs + self.center.abs()) + drift.abs();
+        // Row sums of |A| |T| equal |A| (row sums of |T|): one matrix-vector product (no
+        // n x n temporaries).
+        let mut v = self.center.abs();
+        for col in self.generators.as_slice().chunks_exact(n) {
+            for (vi, tv) in v.iter_mut().zip(col) {
+                *vi += tv.abs();
+            }
+        }
+        let mut mag = drift.abs();
+        for (col, vj) in a.as_slice().chunks_exact(n).zip(v.iter()) {
+            for (mi, av) in mag.iter_mut().zip(col) {
+                *mi += av.abs() * vj;
+            }
+        }
         if let Some(m) = drift_mag {
             mag += m;
         }
@@ -384,9 +406,9 @@ where
             out.strips = invert(&out.generators);
         } else {
             out.strips = invert(&out.generators);
-            for k in 0..w.ncols() {
-                let col = w.column(k).clone_owned();
-                out.absorb_column(&col, &mut err);
+            let e = err.as_mut_slice();
+            for col in w.as_slice().chunks_exact(n) {
+                out.absorb_column_slice(col, e);
             }
         }
         out.finish(err)
@@ -405,62 +427,96 @@ where
     }
 
     fn absorb_column(&mut self, t: &OVector<f64, D>, err: &mut OVector<f64, D>) {
+        self.absorb_column_slice(t.as_slice(), err.as_mut_slice());
+    }
+
+    /// Theorem 2.5 for the segment `t` (a slice of length n), accumulating the rounding bound
+    /// into `err`. Allocation-free on the strip-form path for n <= 128.
+    fn absorb_column_slice(&mut self, t: &[f64], err: &mut [f64]) {
         let n = self.dim();
         if t.iter().all(|x| *x == 0.0) {
             return;
         }
-        if let Some(p) = self.strips.as_ref() {
-            let h = p * t;
-            // One pass down the columns of T: T h, |T| |h| and the row sums of |T|.
-            let mut th = self.center.map(|_| 0.0f64);
-            let mut mag = t.abs();
-            let mut size = t.abs();
-            for (col, hj) in self.generators.as_slice().chunks_exact(n).zip(h.as_slice()) {
-                for (((tv, thi), mi), si) in col
-                    .iter()
-                    .zip(th.as_mut_slice())
-                    .zip(mag.as_mut_slice())
-                    .zip(size.as_mut_slice())
-                {
-                    let v = tv * hj;
-                    *thi += v;
-                    *mi += v.abs();
-                    *si += tv.abs();
+        if self.strips.is_some() {
+            let done = with_scratch(4 * n, |buf| {
+                let (h, buf) = buf.split_at_mut(n);
+                let (th, buf) = buf.split_at_mut(n);
+                let (mag, size) = buf.split_at_mut(n);
+                let p = self.strips.as_ref().expect("checked above");
+                // h = T^-1 t (same summation order as nalgebra's gemv).
+                for (j, (col, tj)) in p.as_slice().chunks_exact(n).zip(t).enumerate() {
+                    if j == 0 {
+                        for (hi, pv) in h.iter_mut().zip(col) {
+                            *hi = pv * tj;
+                        }
+                    } else {
+                        for (hi, pv) in h.iter_mut().zip(col) {
+                            *hi += pv * tj;
+                        }
+                    }
                 }
-            }
-            let mut reliable = true;
-            let mut res = th;
-            for i in 0..n {
-                let r = (t[i] - res[i]).abs();
-                res[i] = r + gamma(n + 2) * mag[i];
-                // The coordinates h must be accurate relative to the size of the data: for a
-                // T that is nearly singular across t (|T| |h| >> |t| + |T|), the rounding of
-                // T h alone would dwarf the set, and the Sherman-Morrison update of the strip
-                // form would cancel catastrophically; the SVD path handles that case.
-                // (A residual below that is absorbed exactly with the rest of `err`, however
-                // small t is against T: a segment far below the set's ulp must not send a
-                // nonsingular T down the degenerate path.)
-                if r > 1e-8 * size[i] || gamma(n + 2) * mag[i] > 1e-8 * size[i] {
-                    reliable = false;
+                // One pass down the columns of T: T h, |T| |h| and the row sums of |T|.
+                for ((mi, si), tv) in mag.iter_mut().zip(size.iter_mut()).zip(t) {
+                    *mi = tv.abs();
+                    *si = tv.abs();
                 }
-            }
-            if reliable {
-                *err += res;
-                self.apply_theorem_2_5(&h, t, err);
+                for (col, hj) in self.generators.as_slice().chunks_exact(n).zip(h.iter()) {
+                    for (((tv, thi), mi), si) in col
+                        .iter()
+                        .zip(th.iter_mut())
+                        .zip(mag.iter_mut())
+                        .zip(size.iter_mut())
+                    {
+                        let v = tv * hj;
+                        *thi += v;
+                        *mi += v.abs();
+                        *si += tv.abs();
+                    }
+                }
+                let mut reliable = true;
+                for i in 0..n {
+                    let r = (t[i] - th[i]).abs();
+                    th[i] = r + gamma(n + 2) * mag[i];
+                    // The coordinates h must be accurate relative to the size of the data: for
+                    // a T that is nearly singular across t (|T| |h| >> |t| + |T|), the rounding
+                    // of T h alone would dwarf the set, and the Sherman-Morrison update of the
+                    // strip form would cancel catastrophically; the SVD path handles that case.
+                    // (A residual below that is absorbed exactly with the rest of `err`,
+                    // however small t is against T: a segment far below the set's ulp must not
+                    // send a nonsingular T down the degenerate path.)
+                    if r > 1e-8 * size[i] || gamma(n + 2) * mag[i] > 1e-8 * size[i] {
+                        reliable = false;
+                    }
+                }
+                if reliable {
+                    for (ei, ri) in err.iter_mut().zip(th.iter()) {
+                        *ei += ri;
+                    }
+                    self.apply_theorem_2_5(h, t, err, size);
+                }
+                reliable
+            });
+            if done {
                 return;
             }
         }
-        self.absorb_degenerate(t, err);
+        let tv = OVector::<f64, D>::from_column_slice_generic(
+            self.center.shape_generic().0,
+            nalgebra::U1,
+            t,
+        );
+        let mut e = OVector::<f64, D>::from_column_slice_generic(
+            self.center.shape_generic().0,
+            nalgebra::U1,
+            err,
+        );
+        self.absorb_degenerate(&tv, &mut e);
+        err.copy_from_slice(e.as_slice());
     }
 
     /// Theorem 2.5 with the coordinates h of t in the basis T (t = T h up to the residual
-    /// already accounted in `err`).
-    fn apply_theorem_2_5(
-        &mut self,
-        h: &OVector<f64, D>,
-        t: &OVector<f64, D>,
-        err: &mut OVector<f64, D>,
-    ) {
+    /// already accounted in `err`). `work` is scratch of length n.
+    fn apply_theorem_2_5(&mut self, h: &[f64], t: &[f64], err: &mut [f64], work: &mut [f64]) {
         let n = self.dim();
         let mut star = None;
         let mut best = 1.0;
@@ -476,22 +532,21 @@ where
             Some(k) => (h[k].abs(), k),
             None => (1.0, n),
         };
-        let r = h.map(|v| 1.0 + v.abs() / hs);
-        let inv_r = r.map(|v| 1.0 / v);
-        let n_cols = n;
+        let inv_r = work;
         for (j, col) in self
             .generators
             .as_mut_slice()
-            .chunks_exact_mut(n_cols)
+            .chunks_exact_mut(n)
             .enumerate()
         {
+            let rj = 1.0 + h[j].abs() / hs;
+            inv_r[j] = 1.0 / rj;
             if j == k {
                 let rk = 1.0 + 1.0 / hs;
                 for (cv, tv) in col.iter_mut().zip(t.iter()) {
                     *cv = rk * tv;
                 }
             } else {
-                let rj = r[j];
                 for cv in col.iter_mut() {
                     *cv *= rj;
                 }
@@ -501,11 +556,10 @@ where
             if k < n {
                 let hk = h[k];
                 let rk = 1.0 + 1.0 / hs;
-                let f = h.map(|v| v / hk);
                 for col in p.as_mut_slice().chunks_exact_mut(n) {
                     let pk = col[k];
-                    for ((pv, fj), ir) in col.iter_mut().zip(f.iter()).zip(inv_r.iter()) {
-                        *pv = (*pv - fj * pk) * ir;
+                    for ((pv, hj), ir) in col.iter_mut().zip(h.iter()).zip(inv_r.iter()) {
+                        *pv = (*pv - (hj / hk) * pk) * ir;
                     }
                     col[k] = pk / (hk * rk);
                 }
@@ -558,7 +612,13 @@ where
                 err[i] += res[i].abs() + gamma(n + 2) * (tv[i].abs() + smax * hd.amax());
             }
             self.strips = None;
-            self.apply_theorem_2_5(&h, t, err);
+            let mut work = h.clone();
+            self.apply_theorem_2_5(
+                h.as_slice(),
+                t.as_slice(),
+                err.as_mut_slice(),
+                work.as_mut_slice(),
+            );
             self.strips = invert(&self.generators);
             return;
         }
@@ -672,6 +732,13 @@ where
             }
             None => scale.fill(1.0 + gamma(4 * n + 4)),
         }
+        self.scale_columns(scale.as_mut_slice())
+    }
+
+    /// The column scaling T diag(scale) of the rounding absorption, the strip form following
+    /// it; checks that the result is finite.
+    fn scale_columns(&mut self, scale: &[f64]) -> Result<()> {
+        let n = self.dim();
         // The strip form follows the column scaling (rows divided by scale_i). A relative change
         // of about 1e-15 could be skipped, but the factors are large whenever the rounding
         // bound is large against the set (a tiny set far from the origin, a thin set): leaving
@@ -723,94 +790,108 @@ where
     }
 
     /// Theorem 2.6 with the strip `|d . x - y| <= e` given by parts (validated by the caller).
+    ///
+    /// Allocation-free for n <= 64 (stack scratch); four passes over n x n data: g = d'T, the
+    /// centre, the new generators, and the strip-form update fused with the rounding
+    /// absorption's |T^-1| err (then the column scaling of T).
     pub(crate) fn intersect_slab(&mut self, d: &OVector<f64, D>, y: f64, e: f64) -> Result<()> {
         let n = self.dim();
+        with_scratch(8 * n, |buf| self.intersect_slab_in(d.as_slice(), y, e, buf))
+    }
+
+    fn intersect_slab_in(&mut self, d: &[f64], y: f64, e: f64, buf: &mut [f64]) -> Result<()> {
+        let n = self.dim();
+        let (g, buf) = buf.split_at_mut(n);
+        let (err, buf) = buf.split_at_mut(n);
+        let (mag, buf) = buf.split_at_mut(n);
+        let (row_scale, buf) = buf.split_at_mut(n);
+        let (tk, buf) = buf.split_at_mut(n);
+        let (mid, buf) = buf.split_at_mut(n);
+        let (half, scale) = buf.split_at_mut(n);
         // g = d' T (in generator coordinates), with the magnitude of its terms.
-        let mut g = self.center.map(|_| 0.0f64);
         let mut mag_g = 0.0;
-        {
-            let t = self.generators.as_slice();
-            let ds = d.as_slice();
-            for (j, col) in t.chunks_exact(n).enumerate() {
-                let (mut s, mut m) = (0.0, 0.0);
-                for (dv, tv) in ds.iter().zip(col) {
-                    let v = dv * tv;
-                    s += v;
-                    m += v.abs();
-                }
-                g[j] = s;
-                mag_g += m;
+        for (gj, col) in g.iter_mut().zip(self.generators.as_slice().chunks_exact(n)) {
+            let (mut s, mut m) = (0.0, 0.0);
+            for (dv, tv) in d.iter().zip(col) {
+                let v = dv * tv;
+                s += v;
+                m += v.abs();
             }
+            *gj = s;
+            mag_g += m;
         }
-        let (dc, mag_c) = dot_with_magnitude(d, &self.center);
+        let (mut dc, mut mag_c) = (0.0, 0.0);
+        for (x, c) in d.iter().zip(self.center.iter()) {
+            dc += x * c;
+            mag_c += (x * c).abs();
+        }
         let delta = dc - y;
         let data_err = gamma(n + 2) * (mag_c + y.abs() + mag_g);
-        let mut tt = tighten_coordinates(&g, delta, e, data_err)?;
+        let (h_mid, h_half) = tighten_into(g, delta, e, data_err, mid, half)?;
 
         let mut star = None;
-        let mut best = tt.h_half;
+        let mut best = h_half;
         for i in 0..n {
-            let sc = g[i].abs() * tt.half[i];
+            let sc = g[i].abs() * half[i];
             if sc > best {
                 best = sc;
                 star = Some(i);
             }
         }
         // err accumulates the x-space rounding bound (see crate::rounding).
-        let mut err = self.center.map(|_| 0.0f64);
         if let Some(k) = star {
             let gk = g[k];
-            let (mut sum, mut mag) = (tt.h_mid, tt.h_mid.abs());
+            let (mut sum, mut m) = (h_mid, h_mid.abs());
             for j in 0..n {
                 if j != k {
-                    sum -= g[j] * tt.mid[j];
-                    mag += (g[j] * tt.mid[j]).abs();
+                    sum -= g[j] * mid[j];
+                    m += (g[j] * mid[j]).abs();
                 }
             }
-            tt.mid[k] = sum / gk;
-            let rel = gamma(n + 3) * mag / gk.abs();
-            for (ei, ti) in err.iter_mut().zip(self.generators.column(k).iter()) {
+            mid[k] = sum / gk;
+            let rel = gamma(n + 3) * m / gk.abs();
+            let col = &self.generators.as_slice()[k * n..(k + 1) * n];
+            for ((ei, ti), tki) in err.iter_mut().zip(col).zip(tk.iter_mut()) {
                 *ei += ti.abs() * rel;
+                *tki = *ti;
             }
         }
-        let a0 = &tt.mid;
         // Centre c' = c + T a0.
         {
-            let mut mag = self.center.abs();
-            let t = self.generators.as_slice();
             let c = self.center.as_mut_slice();
-            let es = err.as_mut_slice();
-            let mag = mag.as_mut_slice();
-            for (j, col) in t.chunks_exact(n).enumerate() {
-                let aj = a0[j];
+            for (mi, ci) in mag.iter_mut().zip(c.iter()) {
+                *mi = ci.abs();
+            }
+            for (col, aj) in self.generators.as_slice().chunks_exact(n).zip(mid.iter()) {
                 for ((ci, mi), ti) in c.iter_mut().zip(mag.iter_mut()).zip(col) {
                     let v = ti * aj;
                     *ci += v;
                     *mi += v.abs();
                 }
             }
-            for (ei, mi) in es.iter_mut().zip(mag.iter()) {
+            for (ei, mi) in err.iter_mut().zip(mag.iter()) {
                 *ei += gamma(n + 2) * mi;
             }
         }
         // New generators, and the row factors of the strip form (row k: the new strip).
-        let mut row_scale = tt.half.map(|w| 1.0 / w);
+        for (r, w) in row_scale.iter_mut().zip(half.iter()) {
+            *r = 1.0 / w;
+        }
         let g4 = gamma(4);
+        let t = self.generators.as_mut_slice();
         match star {
             Some(k) => {
                 let gk = g[k];
-                let tk: OVector<f64, D> = self.generators.column(k).clone_owned();
-                let t = self.generators.as_mut_slice();
                 for (j, col) in t.chunks_exact_mut(n).enumerate() {
                     if j == k {
-                        let fk = tt.h_half / gk;
+                        let fk = h_half / gk;
                         for ((ci, tv), ei) in col.iter_mut().zip(tk.iter()).zip(err.iter_mut()) {
                             *ci = fk * tv;
                             *ei += g4 * ci.abs();
                         }
                     } else {
                         let f = g[j] / gk;
-                        let w = tt.half[j];
+                        let w = half[j];
                         for ((ci, tv), ei) in col.iter_mut().zip(tk.iter()).zip(err.iter_mut()) {
                             let ft = f * tv;
                             *ei += g4 * w * (ci.abs() + ft.abs());
@@ -818,12 +899,10 @@ where
                         }
                     }
                 }
-                row_scale[k] = 1.0 / tt.h_half;
+                row_scale[k] = 1.0 / h_half;
             }
             None => {
-                let t = self.generators.as_mut_slice();
-                for (j, col) in t.chunks_exact_mut(n).enumerate() {
-                    let w = tt.half[j];
+                for (col, w) in t.chunks_exact_mut(n).zip(half.iter()) {
                     for (ci, ei) in col.iter_mut().zip(err.iter_mut()) {
                         *ci *= w;
                         *ei += UNIT_ROUNDOFF * ci.abs();
@@ -831,23 +910,32 @@ where
                 }
             }
         }
-        // Strip form: rows scaled by 1/w_j, row k replaced by d / h_half (exact update).
-        if row_scale.iter().all(|r| r.is_finite()) {
-            if let Some(p) = self.strips.as_mut() {
-                let ps = p.as_mut_slice();
-                for (l, col) in ps.chunks_exact_mut(n).enumerate() {
-                    for (pv, r) in col.iter_mut().zip(row_scale.iter()) {
-                        *pv *= r;
-                    }
-                    if let Some(k) = star {
-                        col[k] = d[l] * row_scale[k];
-                    }
-                }
-            }
-        } else {
+        // Strip form: rows scaled by 1/w_j, row k replaced by d / h_half (exact update), in the
+        // same pass as scale_i = 1 + 2 (|T^-1| err)_i of the rounding absorption.
+        if !row_scale.iter().all(|r| r.is_finite()) {
             self.strips = None;
         }
-        self.absorb_rounding(&err)
+        let Some(p) = self.strips.as_mut() else {
+            let err = OVector::<f64, D>::from_column_slice_generic(
+                self.center.shape_generic().0,
+                nalgebra::U1,
+                err,
+            );
+            return self.absorb_rounding(&err);
+        };
+        scale.fill(1.0 + 4.0 * UNIT_ROUNDOFF);
+        for ((col, dl), el) in p.as_mut_slice().chunks_exact_mut(n).zip(d).zip(err.iter()) {
+            for (pv, r) in col.iter_mut().zip(row_scale.iter()) {
+                *pv *= r;
+            }
+            if let Some(k) = star {
+                col[k] = dl * row_scale[k];
+            }
+            for (si, pv) in scale.iter_mut().zip(col.iter()) {
+                *si += 2.0 * (pv * el).abs();
+            }
+        }
+        self.scale_columns(scale)
     }
 
     /// The strips of another parallelotope that contain it: the rows of its T^-1 when it is

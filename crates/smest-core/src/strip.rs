@@ -100,10 +100,21 @@ where
     pub mid: OVector<f64, D>,
     /// Half-widths of the tightened coordinate intervals.
     pub half: OVector<f64, D>,
-    /// Midpoint of the range of `g . a` on the intersection (the tightened new strip).
-    pub h_mid: f64,
-    /// Half-width of that range, already widened by the data error.
-    pub h_half: f64,
+}
+
+/// Run `f` on a zeroed scratch slice of `len` doubles: on the stack for the sizes of the
+/// real-time kernels (no heap allocation per call), on the heap beyond them.
+#[inline]
+pub(crate) fn with_scratch<R>(len: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
+    if len <= 16 {
+        f(&mut [0.0f64; 16][..len])
+    } else if len <= 128 {
+        f(&mut [0.0f64; 128][..len])
+    } else if len <= 512 {
+        f(&mut [0.0f64; 512][..len])
+    } else {
+        f(&mut vec![0.0f64; len])
+    }
 }
 
 /// Theorem 2.6, in generator coordinates: the exact coordinate intervals of
@@ -119,6 +130,30 @@ pub(crate) fn tighten_coordinates<D: Dim>(
 where
     DefaultAllocator: Allocator<D>,
 {
+    let mut mid = g.clone_owned();
+    let mut half = g.clone_owned();
+    tighten_into(
+        g.as_slice(),
+        delta,
+        e,
+        data_err,
+        mid.as_mut_slice(),
+        half.as_mut_slice(),
+    )?;
+    Ok(Tightened { mid, half })
+}
+
+/// [`tighten_coordinates`] on slices: writes the midpoints and half-widths of the tightened
+/// coordinate intervals into `mid` and `half` (left untouched on [`Error::Empty`]) and returns
+/// `(h_mid, h_half)`. No allocation.
+pub(crate) fn tighten_into(
+    g: &[f64],
+    delta: f64,
+    e: f64,
+    data_err: f64,
+    mid: &mut [f64],
+    half: &mut [f64],
+) -> Result<(f64, f64)> {
     let n = g.len();
     let sg: f64 = g.iter().map(|x| x.abs()).sum();
     let slack = gamma(n + 2) * (sg + delta.abs());
@@ -133,10 +168,8 @@ where
     let h_mid = 0.5 * (r_plus + r_minus) - delta;
     let h_half = 0.5 * (r_plus - r_minus) + 2.0 * err + 4.0 * UNIT_ROUNDOFF * (h_mid.abs() + e);
 
-    let mut mid = g.clone_owned();
-    let mut half = g.clone_owned();
-    for i in 0..n {
-        let gi = g[i].abs() - err;
+    for ((gv, mv), hv) in g.iter().zip(mid.iter_mut()).zip(half.iter_mut()) {
+        let gi = gv.abs() - err;
         let (lo, hi) = if gi <= 0.0 {
             (-1.0, 1.0)
         } else {
@@ -144,7 +177,7 @@ where
             let dn = 1.0 - (e + eps_plus) / gi;
             let up = (up + 4.0 * UNIT_ROUNDOFF * (up.abs() + 1.0)).min(1.0);
             let dn = (dn - 4.0 * UNIT_ROUNDOFF * (dn.abs() + 1.0)).max(-1.0);
-            if g[i] >= 0.0 {
+            if *gv >= 0.0 {
                 (dn, up)
             } else {
                 (-up, -dn)
@@ -152,13 +185,8 @@ where
         };
         let m = 0.5 * (lo + hi);
         let w = 0.5 * (hi - lo);
-        mid[i] = m;
-        half[i] = (w + 2.0 * UNIT_ROUNDOFF * (m.abs() + w)).max(0.0);
+        *mv = m;
+        *hv = (w + 2.0 * UNIT_ROUNDOFF * (m.abs() + w)).max(0.0);
     }
-    Ok(Tightened {
-        mid,
-        half,
-        h_mid,
-        h_half,
-    })
+    Ok((h_mid, h_half))
 }

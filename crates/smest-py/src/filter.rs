@@ -1,6 +1,7 @@
 //! Python class for the recursive set-membership filter.
 
-use numpy::{PyArray1, PyArray2};
+use numpy::ndarray::{Array2, Array3};
+use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use smest_core::nalgebra::{DMatrix, DVector};
@@ -303,6 +304,64 @@ impl PyLinearSetFilter {
         let inner = &mut self.inner;
         let sets = detached(py, || inner.run(&us, &ys))?;
         sets.iter().map(|s| set_to_py(py, s)).collect()
+    }
+
+    /// run_arrays(U, Y) -> (centers, generators): as `run`, but the K sets come back as two
+    /// arrays instead of K Python objects: centers (K, n) and generators (K, n, n) (for boxes
+    /// diag(half-widths), the exact parallelotope P(diag b, c)). Step k's set is
+    /// P(generators[k], centers[k]). Raises EmptySetError at the first inconsistent step.
+    #[pyo3(signature = (U, Y))]
+    #[allow(non_snake_case)]
+    fn run_arrays<'py>(
+        &mut self,
+        py: Python<'py>,
+        U: Option<&Bound<'py, PyAny>>,
+        Y: &Bound<'py, PyAny>,
+    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray3<f64>>)> {
+        let m = self.inner.model();
+        let n = m.state_dim();
+        let ys = matrix(Y, "Y", None, Some(m.output_dim()))?;
+        let us = match U {
+            Some(u) if !u.is_none() => matrix(u, "U", Some(ys.nrows()), Some(m.input_dim()))?,
+            _ if m.input_dim() == 0 => DMatrix::zeros(ys.nrows(), 0),
+            _ => {
+                return Err(shape_error(
+                    py,
+                    format!("U: the model has {} inputs; pass U", m.input_dim()),
+                ))
+            }
+        };
+        let k = ys.nrows();
+        let mut centers = Array2::<f64>::zeros((k, n));
+        let mut gens = Array3::<f64>::zeros((k, n, n));
+        let inner = &mut self.inner;
+        detached(py, || {
+            inner.run_with(&us, &ys, |s, set| {
+                let c = set.center();
+                for i in 0..n {
+                    centers[(s, i)] = c[i];
+                }
+                match set {
+                    StateSet::Box(b) => {
+                        for i in 0..n {
+                            gens[(s, i, i)] = b.half_widths()[i];
+                        }
+                    }
+                    StateSet::Parallelotope(p) => {
+                        let t = p.generators();
+                        for i in 0..n {
+                            for j in 0..n {
+                                gens[(s, i, j)] = t[(i, j)];
+                            }
+                        }
+                    }
+                }
+            })
+        })?;
+        Ok((
+            PyArray2::from_owned_array(py, centers),
+            PyArray3::from_owned_array(py, gens),
+        ))
     }
 
     /// The current guaranteed set (Box or Parallelotope).
