@@ -14,6 +14,9 @@
 //! - `step_frame/640x480`: a whole frame from the image (prediction, windows, search, update,
 //!   bounds).
 
+#[path = "../crates/smest-core/tests/ttc_common/mod.rs"]
+mod ttc_common;
+
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -24,31 +27,10 @@ use smest_core::ttc::{
     ContourTracker, MotionModel, ShapeSpace, StateLayout, TauEvaluator, TrackerConfig,
 };
 use smest_core::SetShape;
+use ttc_common::scene;
 
 const M: usize = 8;
 const WARM: usize = 6;
-
-fn scene() -> ApproachScene {
-    let (x, y): (Vec<f64>, Vec<f64>) = (0..M)
-        .map(|i| {
-            let th = std::f64::consts::TAU * i as f64 / M as f64;
-            let r = 1.0 + 0.15 * (3.0 * th + 0.3).sin();
-            (0.6 * r * th.cos(), 0.42 * r * th.sin())
-        })
-        .unzip();
-    ApproachScene {
-        width: 640,
-        height: 480,
-        focal: 500.0,
-        distance: 10.0,
-        tau0: 12.5,
-        outline_x: x,
-        outline_y: y,
-        degree: 3,
-        target: (0.0, 0.0),
-        noise: 0.02,
-    }
-}
 
 fn tracker(sp: &ShapeSpace, layout: StateLayout) -> ContourTracker {
     let model = MotionModel::UniformApproach { tau0_guess: 12.5 };
@@ -82,7 +64,7 @@ fn frame_points(sc: &ApproachScene, sp: &ShapeSpace, k: usize, u: &[f64]) -> (Ve
 }
 
 fn bench_points(c: &mut Criterion) {
-    let sc = scene();
+    let sc = scene((0.0, 0.0), 0.02);
     let (tx, ty) = sc.contour_control_points(0.0).unwrap();
     let sp = ShapeSpace::new(&tx, &ty, 3).unwrap();
     let mut g = c.benchmark_group("ttc");
@@ -126,7 +108,7 @@ fn bench_points(c: &mut Criterion) {
 }
 
 fn bench_images(c: &mut Criterion) {
-    let sc = scene();
+    let sc = scene((0.0, 0.0), 0.02);
     let (tx, ty) = sc.contour_control_points(0.0).unwrap();
     let sp = ShapeSpace::new(&tx, &ty, 3).unwrap();
     let u: Vec<f64> = (0..4 * M)

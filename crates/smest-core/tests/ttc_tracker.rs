@@ -3,6 +3,7 @@
 //! measurement stage against rendered frames, and hostile inputs.
 
 mod common;
+mod ttc_common;
 
 use common::config;
 use proptest::prelude::*;
@@ -14,6 +15,7 @@ use smest_core::ttc::kalman::{matched_variances, CovarianceMatching, KalmanTrack
 use smest_core::ttc::tracker::default_initial_center;
 use smest_core::ttc::{ContourTracker, MotionModel, ShapeSpace, StateLayout, TrackerConfig};
 use smest_core::SetShape;
+use ttc_common::scene;
 
 const M: usize = 8;
 
@@ -299,28 +301,6 @@ fn kalman_tracks_the_approach() {
             tb.nominal
         );
         assert!(tb.min < tb.max);
-    }
-}
-
-fn scene(target: (f64, f64), noise: f64) -> ApproachScene {
-    let (x, y): (Vec<f64>, Vec<f64>) = (0..M)
-        .map(|i| {
-            let th = std::f64::consts::TAU * i as f64 / M as f64;
-            let r = 1.0 + 0.15 * (3.0 * th + 0.3).sin();
-            (0.6 * r * th.cos(), 0.42 * r * th.sin())
-        })
-        .unzip();
-    ApproachScene {
-        width: 640,
-        height: 480,
-        focal: 500.0,
-        distance: 10.0,
-        tau0: 12.5,
-        outline_x: x,
-        outline_y: y,
-        degree: 3,
-        target,
-        noise,
     }
 }
 

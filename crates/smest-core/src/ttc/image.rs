@@ -428,6 +428,45 @@ pub(crate) fn normal_row(
     row
 }
 
+/// The edge search of one frame: windows from the range of the normal functional over `set`
+/// (plus the edge bound) along the normals of the centre contour `q`, then the edges found
+/// and their columns (x, y, nx, ny, param, bound) for `step_normals`.
+fn search_edges(
+    image: &GrayImage,
+    space: &ShapeSpace,
+    layout: StateLayout,
+    q: &[f64; 6],
+    set: &StateSet,
+    params: &[f64],
+    opts: &EdgeSearch,
+) -> Result<(Vec<EdgeMeasurement>, [Vec<f64>; 6])> {
+    let mut windows = Vec::with_capacity(params.len());
+    for u in params {
+        if !u.is_finite() {
+            return Err(Error::NonFinite { what: "params" });
+        }
+        let w = match space.point_and_normal(q, *u) {
+            Some((_, n)) => {
+                let row = normal_row(space, layout, *u, n);
+                functional_half_width(set, &row) + opts.edge_bound
+            }
+            None => 0.0,
+        };
+        windows.push(w);
+    }
+    let edges = measure_edges(image, space, q, params, &windows, opts)?;
+    let mut cols: [Vec<f64>; 6] = Default::default();
+    for e in &edges {
+        cols[0].push(e.point.0);
+        cols[1].push(e.point.1);
+        cols[2].push(e.normal.0);
+        cols[3].push(e.normal.1);
+        cols[4].push(e.param);
+        cols[5].push(opts.edge_bound);
+    }
+    Ok((edges, cols))
+}
+
 impl ContourTracker {
     /// One frame from an image: predict, search the edges along the normals of the predicted
     /// centre contour with windows set by the predicted set (the range of the normal
@@ -445,30 +484,15 @@ impl ContourTracker {
         self.begin_frame()?;
         let (q, _) = self.center_shape();
         let layout = self.config().layout;
-        let mut windows = Vec::with_capacity(params.len());
-        for u in params {
-            if !u.is_finite() {
-                return Err(Error::NonFinite { what: "params" });
-            }
-            let w = match self.shape_space().point_and_normal(&q, *u) {
-                Some((_, n)) => {
-                    let row = normal_row(self.shape_space(), layout, *u, n);
-                    functional_half_width(self.set(), &row) + opts.edge_bound
-                }
-                None => 0.0,
-            };
-            windows.push(w);
-        }
-        let edges = measure_edges(image, self.shape_space(), &q, params, &windows, opts)?;
-        let mut cols: [Vec<f64>; 6] = Default::default();
-        for e in &edges {
-            cols[0].push(e.point.0);
-            cols[1].push(e.point.1);
-            cols[2].push(e.normal.0);
-            cols[3].push(e.normal.1);
-            cols[4].push(e.param);
-            cols[5].push(opts.edge_bound);
-        }
+        let (edges, cols) = search_edges(
+            image,
+            self.shape_space(),
+            layout,
+            &q,
+            self.set(),
+            params,
+            opts,
+        )?;
         let est = self.step_normals(&cols[0], &cols[1], &cols[2], &cols[3], &cols[4], &cols[5])?;
         Ok((est, edges))
     }
@@ -487,30 +511,8 @@ impl KalmanTracker {
         let layout = self.config().layout;
         let (q, _) = layout.expand(self.mean().as_slice())?;
         let set = StateSet::Box(self.confidence_box()?);
-        let mut windows = Vec::with_capacity(params.len());
-        for u in params {
-            if !u.is_finite() {
-                return Err(Error::NonFinite { what: "params" });
-            }
-            let w = match self.shape_space().point_and_normal(&q, *u) {
-                Some((_, n)) => {
-                    let row = normal_row(self.shape_space(), layout, *u, n);
-                    functional_half_width(&set, &row) + opts.edge_bound
-                }
-                None => 0.0,
-            };
-            windows.push(w);
-        }
-        let edges = measure_edges(image, self.shape_space(), &q, params, &windows, opts)?;
-        let mut cols: [Vec<f64>; 6] = Default::default();
-        for e in &edges {
-            cols[0].push(e.point.0);
-            cols[1].push(e.point.1);
-            cols[2].push(e.normal.0);
-            cols[3].push(e.normal.1);
-            cols[4].push(e.param);
-            cols[5].push(opts.edge_bound);
-        }
+        let (edges, cols) =
+            search_edges(image, self.shape_space(), layout, &q, &set, params, opts)?;
         let est = self.step_normals(&cols[0], &cols[1], &cols[2], &cols[3], &cols[4], &cols[5])?;
         Ok((est, edges))
     }

@@ -1,0 +1,30 @@
+//! The approach scene shared by the TTC tracker tests and the TTC benches: the E9 object
+//! (8-control-point cubic outline) on a 640 x 480 frame, tau(0) = 12.5 s.
+
+use smest_core::ttc::image::ApproachScene;
+
+/// Control points of the outline.
+const M: usize = 8;
+
+/// The scene, the object centred on `target`, pixel noise `noise`.
+pub fn scene(target: (f64, f64), noise: f64) -> ApproachScene {
+    let (x, y): (Vec<f64>, Vec<f64>) = (0..M)
+        .map(|i| {
+            let th = std::f64::consts::TAU * i as f64 / M as f64;
+            let r = 1.0 + 0.15 * (3.0 * th + 0.3).sin();
+            (0.6 * r * th.cos(), 0.42 * r * th.sin())
+        })
+        .unzip();
+    ApproachScene {
+        width: 640,
+        height: 480,
+        focal: 500.0,
+        distance: 10.0,
+        tau0: 12.5,
+        outline_x: x,
+        outline_y: y,
+        degree: 3,
+        target,
+        noise,
+    }
+}
