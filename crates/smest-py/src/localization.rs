@@ -30,6 +30,10 @@ fn landmarks_arg(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Vector2<f64>>> {
         .collect())
 }
 
+fn landmarks_out<'py>(py: Python<'py>, l: &[Vector2<f64>]) -> Bound<'py, numpy::PyArray2<f64>> {
+    crate::convert::mat_out(py, &DMatrix::from_fn(l.len(), 2, |i, k| l[i][k]))
+}
+
 fn box2_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Box2> {
     let b = obj
         .cast::<PyBox>()
@@ -307,9 +311,7 @@ impl PyVisualAngleLocalizer {
     /// The landmarks, shape (m, 2).
     #[getter]
     fn landmarks<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
-        let l = self.inner.landmarks();
-        let m = DMatrix::from_fn(l.len(), 2, |i, k| l[i][k]);
-        crate::convert::mat_out(py, &m)
+        landmarks_out(py, self.inner.landmarks())
     }
     /// "box" or "parallelotope".
     #[getter]
@@ -557,9 +559,7 @@ impl PyPoseEstimator {
     /// The landmarks, shape (m, 2).
     #[getter]
     fn landmarks<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
-        let l = self.inner.landmarks();
-        let m = DMatrix::from_fn(l.len(), 2, |i, k| l[i][k]);
-        crate::convert::mat_out(py, &m)
+        landmarks_out(py, self.inner.landmarks())
     }
     /// Whether inconsistent measurements are skipped and recorded (robust mode).
     #[getter]

@@ -181,15 +181,10 @@ impl PoseEstimator {
         // Step 3: heading (3.32).
         let mut skip = vec![false; m];
         let mut heading = self.heading;
-        self.heading_step(
-            &pos,
-            &mut heading,
-            bearings,
-            eps,
-            &mut skip,
-            &mut outliers,
-            npairs,
-        )?;
+        let heading_step = |pos: &Box2, heading: &mut _, skip: &mut _, outliers: &mut _| {
+            self.heading_step(pos, heading, bearings, eps, skip, outliers, npairs)
+        };
+        heading_step(&pos, &mut heading, &mut skip, &mut outliers)?;
         // Step 4: refinement loop.
         let mut iterations = 0;
         if params.mode != RefineMode::None {
@@ -246,15 +241,7 @@ impl PoseEstimator {
                     Err(e) => return Err(e),
                 };
                 pos = new_pos;
-                self.heading_step(
-                    &pos,
-                    &mut heading,
-                    bearings,
-                    eps,
-                    &mut skip,
-                    &mut outliers,
-                    npairs,
-                )?;
+                heading_step(&pos, &mut heading, &mut skip, &mut outliers)?;
                 let after = pos.volume();
                 let gain = if before > 0.0 {
                     1.0 - after / before
