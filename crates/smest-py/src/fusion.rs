@@ -108,16 +108,8 @@ fn sets_out<'py>(py: Python<'py>, sets: &[Option<Box2>]) -> Bound<'py, PyArray3<
 }
 
 fn box_out(py: Python<'_>, b: Option<&Box2>) -> PyResult<Option<Py<PyBox>>> {
-    b.map(|b| {
-        let lo = b.lower();
-        let hi = b.upper();
-        let inner = smest_core::Box::new(
-            smest_core::nalgebra::DVector::from_vec(vec![lo.x, lo.y]),
-            smest_core::nalgebra::DVector::from_vec(vec![hi.x, hi.y]),
-        );
-        guarded(py, || inner).and_then(|inner| Py::new(py, PyBox { inner }))
-    })
-    .transpose()
+    b.map(|b| Py::new(py, crate::sets::box2_out(py, b)?))
+        .transpose()
 }
 
 fn truth_arg(truth: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Vector2<f64>>> {

@@ -7,8 +7,7 @@ use smest_core::localization::{
 };
 use smest_core::nalgebra::{DMatrix, DVector, Vector2};
 use smest_core::{
-    Box as CoreBox, Box2, Error, Parallelotope as CoreParallelotope, PoseEstimator, SetShape,
-    VisualAngleLocalizer,
+    Box2, Error, Parallelotope as CoreParallelotope, PoseEstimator, SetShape, VisualAngleLocalizer,
 };
 
 use crate::convert::{flag, matrix, number, positive_count, text, vector};
@@ -52,17 +51,13 @@ fn box2_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Box2
     })
 }
 
-fn box_out(b: &Box2) -> PyBox {
-    let c = DVector::from_column_slice(b.center().as_slice());
-    let h = DVector::from_column_slice(b.half_widths().as_slice());
-    PyBox {
-        inner: CoreBox::from_center(c, h).expect("a valid 2-D box converts"),
-    }
+fn box_out(py: Python<'_>, b: &Box2) -> PyResult<PyBox> {
+    crate::sets::box2_out(py, b)
 }
 
 fn set_out(py: Python<'_>, s: &LocalizerSet) -> PyResult<Py<PyAny>> {
     Ok(match s {
-        LocalizerSet::Box(b) => Py::new(py, box_out(b))?.into_any(),
+        LocalizerSet::Box(b) => Py::new(py, box_out(py, b)?)?.into_any(),
         LocalizerSet::Parallelogram(p) => {
             let c = DVector::from_column_slice(p.center().as_slice());
             let t = DMatrix::from_column_slice(2, 2, p.generators().as_slice());
@@ -305,8 +300,8 @@ impl PyVisualAngleLocalizer {
         self.inner.set().area()
     }
     /// The minimum box containing the set.
-    fn bounding_box(&self) -> PyBox {
-        box_out(&self.inner.set().bounding_box())
+    fn bounding_box(&self, py: Python<'_>) -> PyResult<PyBox> {
+        box_out(py, &self.inner.set().bounding_box())
     }
     /// The landmarks, shape (m, 2).
     #[getter]
@@ -535,8 +530,8 @@ impl PyPoseEstimator {
 
     /// The position box R_l.
     #[getter]
-    fn position(&self) -> PyBox {
-        box_out(self.inner.position())
+    fn position(&self, py: Python<'_>) -> PyResult<PyBox> {
+        box_out(py, self.inner.position())
     }
     /// The heading interval R_o (wrap-aware).
     #[getter]

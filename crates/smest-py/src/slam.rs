@@ -10,9 +10,7 @@ use smest_core::slam::{
     odometry, Displacements, Outlier, OutlierKind, RangeBearing, SlamCheckpoint, SlamLog, SlamSet,
     SlamShape,
 };
-use smest_core::{
-    Box as CoreBox, Box2, Parallelogram, Parallelotope as CoreParallelotope, Slam, SlamOptions,
-};
+use smest_core::{Box2, Parallelogram, Parallelotope as CoreParallelotope, Slam, SlamOptions};
 
 use crate::convert::{flag, number, text, vector};
 use crate::errors::{detached, guarded, raise, shape_error};
@@ -26,10 +24,6 @@ trait PySet: SlamSet {
 
 fn dvec(v: &Vector2<f64>) -> DVector<f64> {
     DVector::from_column_slice(v.as_slice())
-}
-
-fn box2_to_core(b: &Box2) -> smest_core::Result<CoreBox> {
-    CoreBox::from_center(dvec(b.center()), dvec(b.half_widths()))
 }
 
 fn par_to_core(p: &Parallelogram) -> smest_core::Result<CoreParallelotope> {
@@ -54,8 +48,7 @@ fn planar(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Parall
 
 impl PySet for Box2 {
     fn to_py(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let inner = guarded(py, || box2_to_core(self))?;
-        Ok(Py::new(py, PyBox { inner })?.into_any())
+        Ok(Py::new(py, crate::sets::box2_out(py, self)?)?.into_any())
     }
     fn from_py(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Self> {
         if let Ok(b) = obj.cast::<PyBox>() {
@@ -642,16 +635,20 @@ impl PySlam {
         }))?;
         let k = trace.area.len();
         let d = PyDict::new(py);
-        let arr2 = |v: Vec<f64>| Array2::from_shape_vec((k, 2), v).expect("shape");
-        d.set_item("center", PyArray2::from_owned_array(py, arr2(trace.center)))?;
-        d.set_item("lower", PyArray2::from_owned_array(py, arr2(trace.lower)))?;
-        d.set_item("upper", PyArray2::from_owned_array(py, arr2(trace.upper)))?;
+        let shape_err = |e: numpy::ndarray::ShapeError| raise(py, "InternalError", e.to_string());
+        let arr2 = |v: Vec<f64>| Array2::from_shape_vec((k, 2), v).map_err(shape_err);
+        d.set_item(
+            "center",
+            PyArray2::from_owned_array(py, arr2(trace.center)?),
+        )?;
+        d.set_item("lower", PyArray2::from_owned_array(py, arr2(trace.lower)?))?;
+        d.set_item("upper", PyArray2::from_owned_array(py, arr2(trace.upper)?))?;
         d.set_item("area", PyArray1::from_vec(py, trace.area))?;
         d.set_item(
             "generators",
             PyArray3::from_owned_array(
                 py,
-                Array3::from_shape_vec((k, 2, 2), trace.generators).expect("shape"),
+                Array3::from_shape_vec((k, 2, 2), trace.generators).map_err(shape_err)?,
             ),
         )?;
         d.set_item("outliers", PyArray1::from_vec(py, trace.outliers))?;
@@ -758,7 +755,8 @@ impl PySlam {
         let c: SlamCheckpoint = dispatch!(&self.inner, s => s.checkpoint());
         let stride = c.robot.len();
         let m = c.bounded.len();
-        let lm = Array2::from_shape_vec((m, stride), c.landmarks).expect("shape");
+        let lm = Array2::from_shape_vec((m, stride), c.landmarks)
+            .map_err(|e| raise(py, "InternalError", e.to_string()))?;
         let out = Array2::from_shape_fn((c.outliers.len(), 4), |(i, j)| {
             let o = &c.outliers[i];
             [o.step, o.measurement, o.landmark, o.kind.code() as usize][j] as i64
