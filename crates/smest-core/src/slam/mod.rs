@@ -19,11 +19,17 @@
 
 mod box_slam;
 mod checkpoint;
+pub mod contract;
 mod engine;
+pub mod heading;
 mod map;
 pub mod odometry;
 mod outlier;
 mod parallelotope_slam;
+mod pose_records;
+mod pose_slam;
+mod pose_update;
+mod relaxed;
 mod set;
 
 pub use box_slam::BoxSlam;
@@ -32,4 +38,9 @@ pub use engine::{Displacements, RangeBearing, Slam, SlamLog, SlamOptions};
 pub use map::LandmarkMap;
 pub use outlier::{Outlier, OutlierKind};
 pub use parallelotope_slam::ParallelotopeSlam;
+pub use pose_records::{
+    OutlierPolicy, PoseOutlier, PoseOutlierKind, PoseSlamOptions, PoseUpdate, Recovery,
+    RecoveryReason,
+};
+pub use pose_slam::{PoseLog, PoseSet, PoseSlam, MAX_LANDMARKS, RECOVERY_ATTEMPTS, SHRINK};
 pub use set::{SlamSet, SlamShape};

@@ -1,0 +1,236 @@
+//! Exact contraction of a range-and-bearing measurement on a robot box and a landmark box
+//! (issue 10, item 3; the candidate-point method of SPEC 3.2 applied to the annular sectors of
+//! SPEC 5, (4.24)).
+//!
+//! With `P` the robot box, `L` the landmark box and `S` the annular sector `M_L` (the offset
+//! `q = l - p` lies in `S`), the feasible pairs are `F = {(p, l) in P x L : l - p in S}`.
+//! They are coupled only through `q`: `(p, l)` is feasible iff `q = l - p` lies in
+//! `Q = S ∩ (L - P)` (`L - P` is the box `[L.lo - P.hi, L.hi - P.lo]`), `p in P ∩ (L - q)` and
+//! `l = p + q`. For a fixed `q in Q` the feasible `p` form the non-empty box `P ∩ (L - q)`, so
+//! per axis `min p_x = max(P.lo_x, L.lo_x - max_Q q_x)` and `max p_x = min(P.hi_x, L.hi_x -
+//! min_Q q_x)`: the bounding box of the feasible robot positions is exactly
+//! `P ∩ (L - hull(Q))`, and that of the feasible landmark positions `L ∩ (P + hull(Q))`, where
+//! `hull(Q)` is the bounding box of `Q` ([`sector_box_hull`]). Both never exceed the Table
+//! 4.1 result `P ∩ (L + B{M_R})` (`hull(Q) ⊂ B{S}`).
+
+use nalgebra::Vector2;
+
+use crate::rounding::gamma;
+use crate::{wrap_angle, AnnularSector, Box2, Error, Result};
+
+/// A box from its corners, rounded outward (centre and half-widths recomputed in floating
+/// point: the half-width is padded so that `[lo, hi]` stays inside). `lo <= hi` is assumed.
+pub(crate) fn box_from_bounds(lo: Vector2<f64>, hi: Vector2<f64>) -> Box2 {
+    let c = lo * 0.5 + hi * 0.5;
+    let h = Vector2::new(
+        (hi.x - c.x).max(c.x - lo.x),
+        (hi.y - c.y).max(c.y - lo.y),
+    );
+    let pad = (c.abs() + h) * gamma(2);
+    Box2::from_parts(c, h + pad)
+}
+
+/// `x` rounded down by a few ulps (and at least the smallest normal), for outward rounding.
+#[inline]
+pub(crate) fn down(x: f64) -> f64 {
+    x - (x.abs() * gamma(2) + f64::MIN_POSITIVE)
+}
+
+/// `x` rounded up by a few ulps (and at least the smallest normal).
+#[inline]
+pub(crate) fn up(x: f64) -> f64 {
+    x + (x.abs() * gamma(2) + f64::MIN_POSITIVE)
+}
+
+/// The exact bounding box of `S ∩ B` for an annular sector `S` and a box `B`, or `None` when
+/// the intersection is empty (up to rounding: `None` is returned only when no point within a
+/// few ulps of both sets exists).
+///
+/// Candidate-point method (SPEC 3.2, Lemma 3.2 transposed to sectors): the extremes of a
+/// coordinate over the compact set `S ∩ B` are on its boundary, made of pieces of the box
+/// edges, of the two arcs and of the two rays; on each piece they are at a piece end or at an
+/// arc point of horizontal or vertical tangent. The candidates are therefore: the box
+/// vertices inside `S`; the intersections of the box edges with both arcs and with both rays;
+/// the arc points at the axis directions inside the angular range and inside `B`; the sector
+/// corners inside `B`. Membership is tested with an outward tolerance of a few ulps (a kept
+/// near-member loosens the result by that much at most), the result is padded by the
+/// rounding of the candidates and clipped to `B` (exact: `S ∩ B ⊂ B`). A whole corona
+/// (half-angle pi) has no rays and no corners. Cost: at most 36 candidates, 4 sin/cos pairs,
+/// no allocation.
+pub fn sector_box_hull(s: &AnnularSector, b: &Box2) -> Option<Box2> {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let (blo, bhi) = (b.lower(), b.upper());
+    let (r0, r1) = (s.inner_radius(), s.outer_radius());
+    let (t, a) = (s.bearing(), s.half_angle());
+    let full = a >= PI;
+    let scale = blo.abs().max() + bhi.abs().max() + r1;
+    let tol = gamma(64) * scale + f64::MIN_POSITIVE;
+    let atol = gamma(64) * (1.0 + t.abs() + a);
+    let in_box = |q: &Vector2<f64>| {
+        q.x >= blo.x - tol && q.x <= bhi.x + tol && q.y >= blo.y - tol && q.y <= bhi.y + tol
+    };
+    let in_angle = |q: &Vector2<f64>| {
+        if full {
+            return true;
+        }
+        let r = q.x.hypot(q.y);
+        if r <= tol {
+            return true;
+        }
+        wrap_angle(q.y.atan2(q.x) - t).abs() <= a + atol + tol / r
+    };
+    let in_sector = |q: &Vector2<f64>| {
+        let r = q.x.hypot(q.y);
+        r >= r0 - tol && r <= r1 + tol && in_angle(q)
+    };
+    let mut lo = Vector2::repeat(f64::INFINITY);
+    let mut hi = Vector2::repeat(f64::NEG_INFINITY);
+    let mut add = |q: Vector2<f64>| {
+        lo = lo.inf(&q);
+        hi = hi.sup(&q);
+    };
+    // 1. Box vertices inside S.
+    for v in [
+        Vector2::new(blo.x, blo.y),
+        Vector2::new(bhi.x, blo.y),
+        Vector2::new(bhi.x, bhi.y),
+        Vector2::new(blo.x, bhi.y),
+    ] {
+        if in_sector(&v) {
+            add(v);
+        }
+    }
+    // 2. Box edges with both arcs (x = c or y = c against the circle of radius r).
+    for r in [r0, r1] {
+        if r <= 0.0 {
+            continue; // the inner "arc" is the apex, a corner (5.)
+        }
+        for (axis, c, lo_o, hi_o) in [
+            (0usize, blo.x, blo.y, bhi.y),
+            (0, bhi.x, blo.y, bhi.y),
+            (1, blo.y, blo.x, bhi.x),
+            (1, bhi.y, blo.x, bhi.x),
+        ] {
+            let disc = r * r - c * c;
+            if disc < -gamma(8) * (r * r + c * c) {
+                continue;
+            }
+            let w = disc.max(0.0).sqrt();
+            for o in [-w, w] {
+                if o < lo_o - tol || o > hi_o + tol {
+                    continue;
+                }
+                let q = if axis == 0 {
+                    Vector2::new(c, o)
+                } else {
+                    Vector2::new(o, c)
+                };
+                if in_angle(&q) {
+                    add(q);
+                }
+            }
+        }
+    }
+    // 3. and 5. Rays: their intersections with the box edges, and the sector corners.
+    if !full {
+        for ang in [t - a, t + a] {
+            let (sn, cs) = ang.sin_cos();
+            let u = Vector2::new(cs, sn);
+            for r in [r0, r1] {
+                let q = u * r;
+                if in_box(&q) {
+                    add(q);
+                }
+            }
+            for (axis, c) in [(0usize, blo.x), (0, bhi.x), (1, blo.y), (1, bhi.y)] {
+                let ui = u[axis];
+                if ui == 0.0 {
+                    continue;
+                }
+                let len = c / ui;
+                if len < r0 - tol || len > r1 + tol {
+                    continue;
+                }
+                let mut q = u * len;
+                q[axis] = c;
+                if in_box(&q) {
+                    add(q);
+                }
+            }
+        }
+    }
+    // 4. Arc points at the axis directions.
+    for r in [r0, r1] {
+        for (phi, dir) in [
+            (0.0, Vector2::new(1.0, 0.0)),
+            (FRAC_PI_2, Vector2::new(0.0, 1.0)),
+            (PI, Vector2::new(-1.0, 0.0)),
+            (-FRAC_PI_2, Vector2::new(0.0, -1.0)),
+        ] {
+            if !full && wrap_angle(phi - t).abs() > a + atol {
+                continue;
+            }
+            let q = dir * r;
+            if in_box(&q) {
+                add(q);
+            }
+        }
+    }
+    if lo.x > hi.x {
+        return None;
+    }
+    // Candidates carry a few ulps of `scale` of error (sin/cos, sqrt, the division).
+    let pad = tol;
+    let lo = Vector2::new((lo.x - pad).max(blo.x), (lo.y - pad).max(blo.y));
+    let hi = Vector2::new((hi.x + pad).min(bhi.x), (hi.y + pad).min(bhi.y));
+    Some(box_from_bounds(lo, hi.sup(&lo)))
+}
+
+/// The box `L - P = [L.lo - P.hi, L.hi - P.lo]` of the offsets from `P` to `L`, rounded outward.
+pub(crate) fn difference_box(p: &Box2, l: &Box2) -> Box2 {
+    let (plo, phi, llo, lhi) = (p.lower(), p.upper(), l.lower(), l.upper());
+    let lo = Vector2::new(down(llo.x - phi.x), down(llo.y - phi.y));
+    let hi = Vector2::new(up(lhi.x - plo.x), up(lhi.y - plo.y));
+    box_from_bounds(lo, hi)
+}
+
+/// Exact contraction of one range-and-bearing measurement (module documentation): returns
+/// `(P ∩ (L - hull(Q)), L ∩ (P + hull(Q)))` with `Q = S ∩ (L - P)`, the exact bounding boxes of
+/// the robot and landmark positions compatible with `p in P`, `l in L`, `l - p in S`, rounded
+/// outward. [`Error::Empty`] when no such pair exists. O(1), no allocation.
+pub fn contract_pair(p: &Box2, l: &Box2, s: &AnnularSector) -> Result<(Box2, Box2)> {
+    let empty = || Error::Empty {
+        measurement: None,
+        step: None,
+    };
+    let q = sector_box_hull(s, &difference_box(p, l)).ok_or_else(empty)?;
+    let (plo, phi, llo, lhi) = (p.lower(), p.upper(), l.lower(), l.upper());
+    let (qlo, qhi) = (q.lower(), q.upper());
+    let mut out = [Vector2::zeros(); 4];
+    for i in 0..2 {
+        // Robot: P ∩ (L - hull(Q)).
+        out[0][i] = plo[i].max(down(llo[i] - qhi[i]));
+        out[1][i] = phi[i].min(up(lhi[i] - qlo[i]));
+        // Landmark: L ∩ (P + hull(Q)).
+        out[2][i] = llo[i].max(down(plo[i] + qlo[i]));
+        out[3][i] = lhi[i].min(up(phi[i] + qhi[i]));
+    }
+    for (lo, hi) in [(0, 1), (2, 3)] {
+        for i in 0..2 {
+            if out[lo][i] > out[hi][i] {
+                // Non-empty in exact arithmetic whenever Q is; a crossing is rounding only.
+                let tol = gamma(64) * (out[lo][i].abs() + out[hi][i].abs()) + f64::MIN_POSITIVE;
+                if out[lo][i] - out[hi][i] > tol {
+                    return Err(empty());
+                }
+                let (a, b) = (out[hi][i], out[lo][i]);
+                out[lo][i] = a;
+                out[hi][i] = b;
+            }
+        }
+    }
+    Ok((
+        box_from_bounds(out[0], out[1]),
+        box_from_bounds(out[2], out[3]),
+    ))
+}
