@@ -416,7 +416,11 @@ impl PySlam {
         let shape = shape_of(py, &text(shape, "shape", "box")?)?;
         let robust = flag(robust, "robust", false)?;
         let nearest = nearest_arg(nearest)?;
-        let options = SlamOptions { robust, nearest };
+        let options = SlamOptions {
+            robust,
+            nearest,
+            contract: false,
+        };
         let n_given = match n_landmarks {
             Some(o) if !o.is_none() => {
                 if o.is_instance_of::<pyo3::types::PyBool>() {
@@ -821,7 +825,11 @@ pub fn _restore_slam(
     let c = SlamCheckpoint {
         shape,
         step,
-        options: SlamOptions { robust, nearest },
+        options: SlamOptions {
+            robust,
+            nearest,
+            contract: false,
+        },
         robot,
         bounded,
         landmarks: landmarks.concat(),

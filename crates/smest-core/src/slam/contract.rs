@@ -22,10 +22,7 @@ use crate::{wrap_angle, AnnularSector, Box2, Error, Result};
 /// point: the half-width is padded so that `[lo, hi]` stays inside). `lo <= hi` is assumed.
 pub(crate) fn box_from_bounds(lo: Vector2<f64>, hi: Vector2<f64>) -> Box2 {
     let c = lo * 0.5 + hi * 0.5;
-    let h = Vector2::new(
-        (hi.x - c.x).max(c.x - lo.x),
-        (hi.y - c.y).max(c.y - lo.y),
-    );
+    let h = Vector2::new((hi.x - c.x).max(c.x - lo.x), (hi.y - c.y).max(c.y - lo.y));
     let pad = (c.abs() + h) * gamma(2);
     Box2::from_parts(c, h + pad)
 }

@@ -18,6 +18,11 @@ pub struct SlamOptions {
     /// Use only the `m_bar` measurements of smallest range at each update (SPEC 5.3: constant
     /// time per step). `None`: every measurement.
     pub nearest: Option<usize>,
+    /// Exact contraction (issue 10): after each Table 4.1 / 4.2 intersection, the robot and
+    /// landmark sets are also intersected with the exact bounding boxes of their feasible
+    /// parts ([`super::contract::contract_pair`]), which are never larger than the Table 4.1
+    /// boxes. Off by default: Tables 4.1 and 4.2 exactly as specified.
+    pub contract: bool,
 }
 
 /// One update's range-and-bearing measurements (4.4)-(4.5), one entry per measurement:
@@ -133,6 +138,8 @@ const PLACEHOLDER: AnnularSector = AnnularSector::POINT;
 struct Scratch<S: SlamSet> {
     /// [`SlamSet::prepare`] of `M_L^j` per measurement.
     offsets: Vec<S::Offset>,
+    /// The sectors `M_L^j` (for the exact contraction).
+    sectors: Vec<AnnularSector>,
     /// The measurements processed this step (all, or the `m_bar` nearest).
     order: Vec<usize>,
     /// Outlier flag per measurement.
@@ -148,6 +155,7 @@ impl<S: SlamSet> Scratch<S> {
         let cap = m.clamp(16, 1 << 20);
         Scratch {
             offsets: Vec::with_capacity(cap),
+            sectors: Vec::with_capacity(cap),
             order: Vec::with_capacity(cap),
             flags: Vec::with_capacity(cap),
             pending: Vec::with_capacity(cap),
@@ -307,17 +315,20 @@ impl<S: SlamSet> Slam<S> {
         let fail = |e: Error, j: usize| e.at_measurement(j).at_step(step);
         let sc = &mut self.scratch;
         sc.offsets.clear();
+        sc.sectors.clear();
         sc.flags.clear();
         sc.order.clear();
         for j in 0..k {
             match AnnularSector::new(z.ranges[j], z.eps_range[j], z.bearings[j], z.eps_bearing[j]) {
                 Ok(s) => {
                     sc.offsets.push(S::prepare(&s));
+                    sc.sectors.push(s);
                     sc.flags.push(None);
                 }
                 Err(Error::Empty { .. }) if robust => {
                     // Never read (flagged): any valid sector.
                     sc.offsets.push(S::prepare(&PLACEHOLDER));
+                    sc.sectors.push(PLACEHOLDER);
                     sc.flags.push(Some(OutlierKind::Range));
                 }
                 Err(e) => return Err(fail(e, j)),
@@ -344,8 +355,17 @@ impl<S: SlamSet> Slam<S> {
                 let Some(l) = self.map.get(z.ids[j]) else {
                     continue; // unbounded landmark: no constraint on the robot
                 };
-                match robot.intersect_sum(l, &sc.offsets[j], true) {
-                    Ok(()) => {}
+                let contract = self.options.contract;
+                let mut next = robot.clone();
+                let r = next.intersect_sum(l, &sc.offsets[j], true).and_then(|_| {
+                    if contract {
+                        contract_robot(&mut next, l, &sc.sectors[j])
+                    } else {
+                        Ok(())
+                    }
+                });
+                match r {
+                    Ok(()) => robot = next,
                     Err(Error::Empty { .. }) if robust => sc.flags[j] = Some(OutlierKind::Robot),
                     Err(e) => return Err(fail(e, j)),
                 }
@@ -373,7 +393,13 @@ impl<S: SlamSet> Slam<S> {
                             return Err(fail(e, j));
                         }
                     },
-                    Some(mut l) => match l.intersect_sum(&robot, offset, false) {
+                    Some(mut l) => match l.intersect_sum(&robot, offset, false).and_then(|_| {
+                        if self.options.contract {
+                            contract_landmark(&mut l, &robot, &sc.sectors[j])
+                        } else {
+                            Ok(())
+                        }
+                    }) {
                         Ok(()) => l,
                         Err(Error::Empty { .. }) if robust => {
                             sc.flags[j] = Some(OutlierKind::Landmark);
@@ -463,6 +489,18 @@ impl<S: SlamSet> Slam<S> {
         }
         Ok(())
     }
+}
+
+/// `robot <- R{robot ∩ (P ∩ (L - hull(Q)))}` (the exact contraction on bounding boxes).
+fn contract_robot<S: SlamSet>(robot: &mut S, l: &S, s: &AnnularSector) -> Result<()> {
+    let (pb, _) = super::contract::contract_pair(&robot.bounding_box(), &l.bounding_box(), s)?;
+    robot.intersect_in_place(&S::from_box(&pb))
+}
+
+/// `l <- R{l ∩ (L ∩ (P + hull(Q)))}`.
+fn contract_landmark<S: SlamSet>(l: &mut S, robot: &S, s: &AnnularSector) -> Result<()> {
+    let (_, lb) = super::contract::contract_pair(&robot.bounding_box(), &l.bounding_box(), s)?;
+    l.intersect_in_place(&S::from_box(&lb))
 }
 
 /// The box `B(u, eps_u)` of a displacement and its per-axis bounds (validated).

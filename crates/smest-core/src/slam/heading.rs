@@ -279,7 +279,10 @@ mod tests {
             let d = Box2::from_center(Vector2::new(c[0], c[1]), Vector2::new(e[0], e[1])).unwrap();
             let h = HeadingInterval::new(lo, hi).unwrap();
             let b = rotated_box_hull(&d, &h);
-            let (mut slo, mut shi) = (Vector2::repeat(f64::INFINITY), Vector2::repeat(-f64::INFINITY));
+            let (mut slo, mut shi) = (
+                Vector2::repeat(f64::INFINITY),
+                Vector2::repeat(-f64::INFINITY),
+            );
             let n = 60;
             for i in 0..=n {
                 let th = lo + (hi - lo) * i as f64 / n as f64;

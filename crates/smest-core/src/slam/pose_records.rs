@@ -73,8 +73,14 @@ impl PoseSlamOptions {
         }
         finite_scalar(self.recovery_inflation, "recovery_inflation")?;
         nonnegative(self.recovery_inflation, "recovery_inflation")?;
-        finite_scalar(self.recovery_heading_inflation, "recovery_heading_inflation")?;
-        nonnegative(self.recovery_heading_inflation, "recovery_heading_inflation")?;
+        finite_scalar(
+            self.recovery_heading_inflation,
+            "recovery_heading_inflation",
+        )?;
+        nonnegative(
+            self.recovery_heading_inflation,
+            "recovery_heading_inflation",
+        )?;
         Ok(())
     }
 

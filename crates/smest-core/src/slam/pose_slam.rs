@@ -59,12 +59,7 @@ pub trait PoseSet: SlamSet + sealed::Sealed {
 impl PoseSet for Box2 {
     fn corners(&self) -> [Vector2<f64>; 4] {
         let (lo, hi) = (self.lower(), self.upper());
-        [
-            lo,
-            Vector2::new(hi.x, lo.y),
-            hi,
-            Vector2::new(lo.x, hi.y),
-        ]
+        [lo, Vector2::new(hi.x, lo.y), hi, Vector2::new(lo.x, hi.y)]
     }
 }
 
@@ -169,7 +164,11 @@ impl<S: PoseSet> PoseSlam<S> {
     }
 
     /// As [`PoseSlam::new`] from a start set and heading interval containing the true start.
-    pub fn with_start(robot: S, heading: HeadingInterval, options: PoseSlamOptions) -> Result<Self> {
+    pub fn with_start(
+        robot: S,
+        heading: HeadingInterval,
+        options: PoseSlamOptions,
+    ) -> Result<Self> {
         options.validate()?;
         Ok(PoseSlam {
             robot,
@@ -368,7 +367,13 @@ impl<S: PoseSet> PoseSlam<S> {
             }
         }
         validate(&log.measurements)?;
-        let need = log.measurements.ids.iter().map(|&i| i + 1).max().unwrap_or(0);
+        let need = log
+            .measurements
+            .ids
+            .iter()
+            .map(|&i| i + 1)
+            .max()
+            .unwrap_or(0);
         self.grow(need)?;
         for k in 0..steps {
             let (robot, heading, step) = (self.robot.clone(), self.heading, self.step);

@@ -257,7 +257,7 @@ impl<S: PoseSet> PoseSlam<S> {
                 let before = size(&p, &h, &self.scratch.work);
                 h = self.heading_phase(z, &p, h, qk)?;
                 p = self.robot_phase(z, p, &h, qk)?;
-                if let Some(j) = self.landmark_phase(z, &p, &h)? {
+                if let Some(j) = self.landmark_phase(z, &p, &h, qk)? {
                     self.scratch.restart_flags[j] = Some(PoseOutlierKind::Landmark);
                     continue 'restart;
                 }
@@ -311,10 +311,12 @@ impl<S: PoseSet> PoseSlam<S> {
                 16
             };
             let lb = l.bounding_box();
-            let mag = pbox.lower().abs().max() + pbox.upper().abs().max()
+            let mag = pbox.lower().abs().max()
+                + pbox.upper().abs().max()
                 + lb.lower().abs().max()
                 + lb.upper().abs().max();
-            let Some((lo, hi)) = bearing_heading(&pts[..npts], mag, z.bearings[j], z.eps_bearing[j])
+            let Some((lo, hi)) =
+                bearing_heading(&pts[..npts], mag, z.bearings[j], z.eps_bearing[j])
             else {
                 continue;
             };
@@ -352,7 +354,8 @@ impl<S: PoseSet> PoseSlam<S> {
         }
         for j in 0..z.len() {
             if sc.informative[j] {
-                let keep = sc.heading_cand[j].is_some_and(|(a, b)| b >= h.lower() && a <= h.upper());
+                let keep =
+                    sc.heading_cand[j].is_some_and(|(a, b)| b >= h.lower() && a <= h.upper());
                 if !keep {
                     sc.flags[j] = Some(PoseOutlierKind::Heading);
                 }
@@ -381,7 +384,13 @@ impl<S: PoseSet> PoseSlam<S> {
             let Some(l) = &sc.work[sc.widx[j] as usize] else {
                 continue;
             };
-            let s = absolute_sector(h, z.ranges[j], z.eps_range[j], z.bearings[j], z.eps_bearing[j])?;
+            let s = absolute_sector(
+                h,
+                z.ranges[j],
+                z.eps_range[j],
+                z.bearings[j],
+                z.eps_bearing[j],
+            )?;
             if qk == 0 {
                 let p0 = p.clone();
                 match contract_into(&mut p, &p0, l, &s, true) {
@@ -435,7 +444,9 @@ impl<S: PoseSet> PoseSlam<S> {
         let pb = p.bounding_box();
         for j in 0..z.len() {
             if sc.informative[j] {
-                let keep = sc.box_cand[j].as_ref().is_some_and(|b| b.intersect(&pb).is_ok());
+                let keep = sc.box_cand[j]
+                    .as_ref()
+                    .is_some_and(|b| b.intersect(&pb).is_ok());
                 if !keep {
                     sc.flags[j] = Some(PoseOutlierKind::Robot);
                 }
@@ -445,20 +456,29 @@ impl<S: PoseSet> PoseSlam<S> {
     }
 
     /// Landmark updates; returns the measurement to flag (and restart without) when one
-    /// empties its landmark's set in the reject policy.
+    /// empties its landmark's set (reject policy, or q > 0).
     fn landmark_phase(
         &mut self,
         z: &RangeBearing<'_>,
         p: &S,
         h: &HeadingInterval,
+        qk: usize,
     ) -> std::result::Result<Option<usize>, Stop> {
-        let strict = self.strict();
+        // With q > 0 the robot set keeps the truth, so a measurement emptying its landmark's
+        // set is a proven outlier in either policy.
+        let strict = self.strict() && qk == 0;
         let sc = &mut self.scratch;
         for j in 0..z.len() {
             if sc.flags[j].is_some() {
                 continue;
             }
-            let s = absolute_sector(h, z.ranges[j], z.eps_range[j], z.bearings[j], z.eps_bearing[j])?;
+            let s = absolute_sector(
+                h,
+                z.ranges[j],
+                z.eps_range[j],
+                z.bearings[j],
+                z.eps_bearing[j],
+            )?;
             let w = sc.widx[j] as usize;
             match sc.work[w].as_mut() {
                 None => sc.work[w] = Some(S::enclose_sum(p, &S::prepare(&s))?),
