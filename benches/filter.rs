@@ -18,7 +18,7 @@ use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criteri
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::{DMatrix, DVector};
-use smest_core::{Box, LinearModel, LinearSetFilter, SetShape, StateSet};
+use smest_core::{IntervalBox, LinearModel, LinearSetFilter, Shape, StateSet};
 
 const N: usize = 12;
 const P: usize = 4;
@@ -102,10 +102,11 @@ impl Scenario {
         .expect("valid model");
 
         let x0 = DVector::from_fn(N, |_, _| rng.random_range(-1.0..1.0));
-        // The initial box contains x0 (offset centre, half-width 1).
+        // The initial box contains x0 (offset center, half-width 1).
         let c0 = x0.map(|v| v + 0.5 * rng.random_range(-1.0..1.0));
-        let initial =
-            StateSet::Box(Box::from_center(c0, DVector::from_element(N, 1.0)).expect("valid box"));
+        let initial = StateSet::Box(
+            IntervalBox::from_center(c0, DVector::from_element(N, 1.0)).expect("valid box"),
+        );
 
         let mut x = x0;
         let mut inputs = Vec::with_capacity(STEPS);
@@ -128,13 +129,13 @@ impl Scenario {
         }
     }
 
-    fn filter(&self, shape: SetShape) -> LinearSetFilter {
+    fn filter(&self, shape: Shape) -> LinearSetFilter {
         LinearSetFilter::new(self.model.clone(), self.initial.clone(), shape, 1)
             .expect("valid filter")
     }
 
     /// A filter after `steps` steps of the simulated run.
-    fn filter_after(&self, shape: SetShape, steps: usize) -> LinearSetFilter {
+    fn filter_after(&self, shape: Shape, steps: usize) -> LinearSetFilter {
         let mut f = self.filter(shape);
         for k in 0..steps {
             f.step(&self.inputs[k], &self.outputs[k])
@@ -152,10 +153,10 @@ impl Scenario {
 /// dense A the box filter's wrapping effect makes the half-widths grow geometrically (the row
 /// sums of |A| are about 1.3 here, and a dense strip tightens each axis only a little), so that
 /// sequence overflows (at step 2551 with this seed); it is not a realistic box workload.
-const CASES: [(SetShape, &str, Sensor); 3] = [
-    (SetShape::Box, "box", Sensor::Identity),
-    (SetShape::Parallelotope, "parallelotope", Sensor::Identity),
-    (SetShape::Parallelotope, "parallelotope", Sensor::Dense),
+const CASES: [(Shape, &str, Sensor); 3] = [
+    (Shape::Box, "box", Sensor::Identity),
+    (Shape::Parallelotope, "parallelotope", Sensor::Identity),
+    (Shape::Parallelotope, "parallelotope", Sensor::Dense),
 ];
 
 fn case_id(shape: &str, sensor: Sensor) -> BenchmarkId {

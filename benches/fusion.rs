@@ -1,6 +1,6 @@
 //! Criterion benches of map fusion (SPEC 6.2) and the team filter (SPEC 6.1).
 //!
-//! - `fuse_maps` for N = 5, 10, 50, 200 features and k = 2..6 self-centred sensor maps (the E7
+//! - `fuse_maps` for N = 5, 10, 50, 200 features and k = 2..6 self-centered sensor maps (the E7
 //!   setting: every robot measures every feature; the first k features are the robots).
 //!   Target: N = 50 in <= 20 ms. For k = 4 also the exact assignment-dual solver.
 //! - One team step (`TeamSlam::step`: 4 time updates + steps 2-4) with 4 robots and 10 / 100
@@ -15,7 +15,7 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::fuse_maps;
 use smest_core::fusion::{
-    fuse_maps_with, self_centred_map, BoxMap, FusionMethod, RangeBearing, Target, TeamSlam,
+    fuse_maps_with, self_centered_map, BoxMap, FusionMethod, RangeBearing, Target, TeamSlam,
 };
 use smest_core::nalgebra::Vector2;
 
@@ -62,7 +62,7 @@ fn bench_fusion(c: &mut Criterion) {
             let x = features(&mut rng, n.max(k), 20.0);
             let z = measurements(&mut rng, &x, k);
             let maps: Vec<BoxMap> = (0..k)
-                .map(|j| self_centred_map(k, n.max(k) - k, j, &z).unwrap())
+                .map(|j| self_centered_map(k, n.max(k) - k, j, &z).unwrap())
                 .collect();
             if n >= 200 {
                 g.sample_size(10);

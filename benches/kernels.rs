@@ -1,10 +1,10 @@
 //! Criterion benches of the set-geometry kernels (SPEC sections 1.1-1.5).
 //!
 //! - Theorem 2.6: `Parallelotope::intersect_strip_mut` (Dyn at n = 2, 4, 8, 12, 24 and the
-//!   stack path `Parallelogram`) and its box variant `Box::intersect_strip_mut`.
+//!   stack path `Parallelogram`) and its box variant `IntervalBox::intersect_strip_mut`.
 //! - Theorem 2.5: `Parallelotope::absorb`.
 //! - Theorem 3.1: `sum_parallelograms` on `U2` and `Dyn`.
-//! - Proposition 2.1: `Box::time_update` at n = 12 (and, for reference, the parallelotope time
+//! - Proposition 2.1: `IntervalBox::time_update` at n = 12 (and, for reference, the parallelotope time
 //!   update (2.20) at n = 12, which is what a filter prediction costs).
 //! - Lemma 6.1: `Parallelotope::bounding_box` at n = 12.
 //!
@@ -19,7 +19,7 @@ use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criteri
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::{DMatrix, DVector, Matrix2, Vector2, U2};
-use smest_core::{sum_parallelograms, Box, Box2, Parallelogram, Parallelotope, Strip};
+use smest_core::{sum_parallelograms, Box2, IntervalBox, Parallelogram, Parallelotope, Strip};
 
 const DIMS: [usize; 5] = [2, 4, 8, 12, 24];
 
@@ -46,13 +46,13 @@ fn random_parallelotope(n: usize, rng: &mut StdRng) -> Parallelotope {
     Parallelotope::new(c, t).expect("valid parallelotope")
 }
 
-fn random_box(n: usize, rng: &mut StdRng) -> Box {
+fn random_box(n: usize, rng: &mut StdRng) -> IntervalBox {
     let c = random_vector(n, 5.0, rng);
     let b = DVector::from_fn(n, |_, _| rng.random_range(0.5..1.5));
-    Box::from_center(c, b).expect("valid box")
+    IntervalBox::from_center(c, b).expect("valid box")
 }
 
-/// A strip that cuts a set whose values `d . x` range over `d . c +- range`: off-centre by 0.1
+/// A strip that cuts a set whose values `d . x` range over `d . c +- range`: off-center by 0.1
 /// range and of half-width 0.3 range, so the intersection is non-empty and (for
 /// parallelotopes) the new strip replaces one of the old ones (the general branch of 2.6).
 fn cutting_strip(d: DVector<f64>, center: &DVector<f64>, range: f64) -> Strip {
@@ -69,7 +69,7 @@ fn strip_for_parallelotope(p: &Parallelotope, rng: &mut StdRng) -> Strip {
     cutting_strip(d, p.center(), range)
 }
 
-fn strip_for_box(b: &Box, rng: &mut StdRng) -> Strip {
+fn strip_for_box(b: &IntervalBox, rng: &mut StdRng) -> Strip {
     let d = random_vector(b.dim(), 1.0, rng);
     let range: f64 = d
         .component_mul(b.half_widths())
@@ -93,7 +93,7 @@ fn to_u2_strip(s: &Strip) -> Strip<U2> {
     Strip::new(to_u2_vector(s.normal()), s.value(), s.half_width()).expect("valid strip")
 }
 
-fn to_u2_box(b: &Box) -> Box2 {
+fn to_u2_box(b: &IntervalBox) -> Box2 {
     Box2::from_center(to_u2_vector(b.center()), to_u2_vector(b.half_widths())).expect("valid box")
 }
 

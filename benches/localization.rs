@@ -18,7 +18,7 @@ use smest_core::localization::{RefineMode, RefineParams};
 use smest_core::nalgebra::Vector2;
 use smest_core::{
     box_ring_update, parallelogram_ring_update, wrap_angle, AngleInterval, Box2, Parallelogram,
-    PoseEstimator, Ring, SetShape, VisualAngleLocalizer,
+    PoseEstimator, Ring, Shape, VisualAngleLocalizer,
 };
 
 fn landmarks(m: usize, rng: &mut StdRng) -> Vec<Vector2<f64>> {
@@ -89,10 +89,7 @@ fn localization_steps(c: &mut Criterion) {
             .map(|x| x + rng.random_range(-eps..eps))
             .collect();
         let e = vec![eps; m];
-        for (name, shape) in [
-            ("box", SetShape::Box),
-            ("parallelogram", SetShape::Parallelotope),
-        ] {
+        for (name, shape) in [("box", Shape::Box), ("parallelogram", Shape::Parallelotope)] {
             let loc = VisualAngleLocalizer::new(lm.clone(), room(), shape, false, 1).unwrap();
             g.bench_with_input(BenchmarkId::new(name, m), &m, |bench, _| {
                 bench.iter(|| {

@@ -14,7 +14,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::Vector2;
-use smest_core::slam::{RangeBearing, SlamSet};
+use smest_core::slam::{RangeBearingScan, SlamSet};
 use smest_core::{Box2, Parallelogram, Slam, SlamOptions};
 
 const SCANS: usize = 4;
@@ -28,8 +28,8 @@ struct Scan {
 }
 
 impl Scan {
-    fn view(&self) -> RangeBearing<'_> {
-        RangeBearing {
+    fn view(&self) -> RangeBearingScan<'_> {
+        RangeBearingScan {
             ids: &self.ids,
             ranges: &self.ranges,
             bearings: &self.bearings,

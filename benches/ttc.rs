@@ -1,4 +1,4 @@
-//! Criterion benches of time to contact (issue 6, SPEC 7).
+//! Criterion benches of time to contact (SPEC 7).
 //!
 //! Scene: the E9 object (8-control-point cubic outline, about 60 x 42 px at t = 0) approached
 //! along the optical axis, tau(0) = 12.5 s, delta = 0.5 s, uniform-approach model with the right
@@ -26,7 +26,7 @@ use smest_core::ttc::tracker::default_initial_center;
 use smest_core::ttc::{
     ContourTracker, MotionModel, ShapeSpace, StateLayout, TauEvaluator, TrackerConfig,
 };
-use smest_core::SetShape;
+use smest_core::Shape;
 use ttc_common::scene;
 
 const M: usize = 8;
@@ -43,7 +43,7 @@ fn tracker(sp: &ShapeSpace, layout: StateLayout) -> ContourTracker {
         delta: 0.5,
         eps_w: vec![1e-3; layout.shape_dim()],
         eps_v: 0.5,
-        shape: SetShape::Parallelotope,
+        shape: Shape::Parallelotope,
         initial_center: default_initial_center(layout, model),
         initial_half_widths: qw[o..].iter().chain(rw[o..].iter()).cloned().collect(),
     };

@@ -116,7 +116,9 @@ def test_heading_interval_is_wrap_aware():
     h = smest.HeadingInterval(3.0, -3.0)  # crosses pi
     assert h.contains(math.pi) and h.contains(-3.1) and not h.contains(0.0)
     assert h.width == pytest.approx(2 * math.pi - 6.0)
-    assert abs(wrap(h.centre - math.pi)) < 1e-12
+    assert abs(wrap(h.center - math.pi)) < 1e-12
+    with pytest.warns(DeprecationWarning, match="center"):
+        assert h.centre == h.center
     assert smest.HeadingInterval.full().is_full
     assert smest.HeadingInterval(-math.pi, math.pi).is_full
 

@@ -8,12 +8,12 @@ use crate::rounding::{containment_tolerance, gamma, UNIT_ROUNDOFF};
 use crate::strip::{tighten_coordinates, Strip};
 use crate::{Error, Parallelotope, Result};
 
-/// Largest dimension for which [`Box::vertices`] and `Parallelotope::vertices` enumerate.
+/// Largest dimension for which [`IntervalBox::vertices`] and `Parallelotope::vertices` enumerate.
 pub const MAX_VERTEX_DIM: usize = 16;
 
-/// A box (orthotope) B(c, b): centre `c`, half-widths `b >= 0` (zero widths are legal).
+/// A box (orthotope) B(c, b): center `c`, half-widths `b >= 0` (zero widths are legal).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Box<D: Dim = nalgebra::Dyn>
+pub struct IntervalBox<D: Dim = nalgebra::Dyn>
 where
     DefaultAllocator: Allocator<D>,
 {
@@ -22,9 +22,9 @@ where
 }
 
 /// A 2-D box on the stack (the allocation-free fast path of the planar chapters).
-pub type Box2 = Box<nalgebra::U2>;
+pub type Box2 = IntervalBox<nalgebra::U2>;
 
-impl<D: Dim> Box<D>
+impl<D: Dim> IntervalBox<D>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
@@ -67,7 +67,7 @@ where
                 what: "box corners",
             });
         }
-        Ok(Box {
+        Ok(IntervalBox {
             center,
             half: half_widths,
         })
@@ -80,7 +80,7 @@ where
     }
 
     pub(crate) fn from_parts(center: OVector<f64, D>, half: OVector<f64, D>) -> Self {
-        Box { center, half }
+        IntervalBox { center, half }
     }
 
     fn check_finite(
@@ -89,7 +89,7 @@ where
         what: &'static str,
     ) -> Result<Self> {
         if center.iter().chain(half.iter()).all(|x| x.is_finite()) {
-            Ok(Box { center, half })
+            Ok(IntervalBox { center, half })
         } else {
             Err(Error::Overflow { what })
         }
@@ -106,7 +106,7 @@ where
         self.half.copy_from(&other.half);
     }
 
-    /// Centre c (the nominal estimate).
+    /// Center c (the nominal estimate).
     pub fn center(&self) -> &OVector<f64, D> {
         &self.center
     }
@@ -263,7 +263,7 @@ where
         Ok(out)
     }
 
-    /// In-place [`Box::intersect_strip`]; on error the box is unchanged.
+    /// In-place [`IntervalBox::intersect_strip`]; on error the box is unchanged.
     pub fn intersect_strip_mut(&mut self, strip: &Strip<D>) -> Result<()> {
         length(strip.dim(), self.dim(), "strip normal")?;
         self.intersect_slab(strip.normal(), strip.value(), strip.half_width())

@@ -17,7 +17,7 @@ where
         self.strips.as_ref()
     }
 
-    /// Restore a set saved with [`Parallelotope::carried_strip_form`]: the same centre,
+    /// Restore a set saved with [`Parallelotope::carried_strip_form`]: the same center,
     /// generators and strip form, so every later operation gives bit-identical results.
     /// Validates shapes and finiteness; the strip form is trusted to be T^-1 up to rounding.
     pub fn from_checkpoint(

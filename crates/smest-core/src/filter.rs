@@ -4,22 +4,13 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::check::{finite_vector, length, nonnegative_all, shape};
-use crate::{Box, Error, Parallelotope, Result};
-
-/// The class R of the filter's sets.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SetShape {
-    /// Boxes: Proposition 2.1 and the box variant of Theorem 2.6 (exact per operation).
-    Box,
-    /// Parallelotopes: Theorem 2.5 (Theorem 3.1 in the plane) and Theorem 2.6.
-    Parallelotope,
-}
+use crate::{Error, IntervalBox, Parallelotope, Result, Shape};
 
 /// A set held by the filter.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StateSet {
     /// A box.
-    Box(Box),
+    Box(IntervalBox),
     /// A parallelotope.
     Parallelotope(Parallelotope),
 }
@@ -33,7 +24,7 @@ impl StateSet {
         }
     }
 
-    /// Centre (the nominal estimate).
+    /// Center (the nominal estimate).
     pub fn center(&self) -> &DVector<f64> {
         match self {
             StateSet::Box(b) => b.center(),
@@ -50,7 +41,7 @@ impl StateSet {
     }
 
     /// The minimum box containing the set (Lemma 6.1 for parallelotopes).
-    pub fn bounding_box(&self) -> Box {
+    pub fn bounding_box(&self) -> IntervalBox {
         match self {
             StateSet::Box(b) => b.clone(),
             StateSet::Parallelotope(p) => p.bounding_box(),
@@ -66,23 +57,25 @@ impl StateSet {
     }
 
     /// The shape class.
-    pub fn shape(&self) -> SetShape {
+    pub fn shape(&self) -> Shape {
         match self {
-            StateSet::Box(_) => SetShape::Box,
-            StateSet::Parallelotope(_) => SetShape::Parallelotope,
+            StateSet::Box(_) => Shape::Box,
+            StateSet::Parallelotope(_) => Shape::Parallelotope,
         }
     }
 
     /// This set as a member of `shape`: a box becomes P(diag b, c) (exact); a parallelotope
-    /// becomes its bounding box (Lemma 6.1, the minimum box containing it).
-    pub fn into_shape(self, shape: SetShape) -> StateSet {
-        match (self, shape) {
-            (StateSet::Box(b), SetShape::Parallelotope) => {
+    /// becomes its bounding box (Lemma 6.1, the minimum box containing it). The filter keeps
+    /// no zonotopes: [`Shape::Zonotope`] is [`Error::Invalid`].
+    pub fn into_shape(self, shape: Shape) -> Result<StateSet> {
+        Ok(match (self, shape) {
+            (_, Shape::Zonotope) => return Err(shape.unsupported("the set-membership filter")),
+            (StateSet::Box(b), Shape::Parallelotope) => {
                 StateSet::Parallelotope(b.to_parallelotope())
             }
-            (StateSet::Parallelotope(p), SetShape::Box) => StateSet::Box(p.bounding_box()),
+            (StateSet::Parallelotope(p), Shape::Box) => StateSet::Box(p.bounding_box()),
             (s, _) => s,
-        }
+        })
     }
 }
 
@@ -224,19 +217,14 @@ impl LinearSetFilter {
     /// A filter with sets of class `shape`, starting from R{initial} (the initial set converted
     /// to the class, see [`StateSet::into_shape`]). `passes >= 1` sweeps of the measurement
     /// strips per update (further passes may tighten parallelotopes).
-    pub fn new(
-        model: LinearModel,
-        initial: StateSet,
-        shape: SetShape,
-        passes: usize,
-    ) -> Result<Self> {
+    pub fn new(model: LinearModel, initial: StateSet, shape: Shape, passes: usize) -> Result<Self> {
         length(initial.dim(), model.state_dim(), "initial set")?;
         if passes == 0 {
             return Err(Error::Invalid("passes must be at least 1".into()));
         }
         Ok(LinearSetFilter {
             model,
-            set: initial.into_shape(shape),
+            set: initial.into_shape(shape)?,
             passes,
             step: 0,
             backup: None,
@@ -352,7 +340,7 @@ impl LinearSetFilter {
     }
 
     /// [`LinearSetFilter::run`] without collecting the sets: `visit(k, R(k|k))` is called after
-    /// step k (e.g. to copy centres and generators into preallocated arrays). Stops at the
+    /// step k (e.g. to copy centers and generators into preallocated arrays). Stops at the
     /// first error (reported with its step); the steps before it have been visited.
     pub fn run_with(
         &mut self,

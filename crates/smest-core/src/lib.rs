@@ -4,10 +4,10 @@
 //! crate returns contains the true state whenever the noise respects its bounds (see
 //! `SPEC.md`, section 0). Pure Rust on nalgebra; no Python.
 //!
-//! - Sets: [`Box`] (orthotope), [`Parallelotope`], [`Strip`], [`Zonotope`] (parpolygon).
-//! - Kernels: Proposition 2.1 ([`Box::time_update`]), Theorem 2.5 ([`Parallelotope::absorb`],
+//! - Sets: [`IntervalBox`] (orthotope), [`Parallelotope`], [`Strip`], [`Zonotope`] (parpolygon).
+//! - Kernels: Proposition 2.1 ([`IntervalBox::time_update`]), Theorem 2.5 ([`Parallelotope::absorb`],
 //!   [`Zonotope::to_parallelotope`]), Theorem 3.1 ([`sum_parallelograms`]), Theorem 2.6
-//!   ([`Parallelotope::intersect_strip`], [`Box::intersect_strip`]), Lemma 6.1
+//!   ([`Parallelotope::intersect_strip`], [`IntervalBox::intersect_strip`]), Lemma 6.1
 //!   ([`Parallelotope::bounding_box`]), Proposition 3.1 ([`Parallelotope::tighten`]).
 //! - The recursive filter (2.20)-(2.21): [`LinearSetFilter`].
 //! - Time to contact (SPEC 7): [`ttc`] — closed B-splines and the shape space, the contour
@@ -19,6 +19,23 @@
 //!   ([`slam`]: robust mode, odometry helper, checkpoints).
 //! - Localization from visual angles and pose estimation (SPEC 3-4): [`localization`]
 //!   ([`VisualAngleLocalizer`], [`PoseEstimator`], [`box_ring_update`]).
+//!
+//! ## Vocabulary
+//!
+//! - Sets: [`IntervalBox`] (named so that it does not shadow `std::boxed::Box`; [`Box2`] is the
+//!   planar one), [`Parallelotope`] ([`Parallelogram`] in the plane), [`Zonotope`], [`Strip`];
+//!   every set has `center()`. The class R a method keeps is one [`Shape`].
+//! - Measurements: [`RangeBearing`] is one range-bearing measurement (observer, target, range,
+//!   bearing and their bounds; SPEC 5-6). [`slam::RangeBearingScan`] is the batch of one SLAM
+//!   step (the one robot to landmarks) as parallel slices, so that numpy arrays pass without a
+//!   copy.
+//! - Outliers (robust modes): one record per method, since they name different things, with
+//!   the same field names — `step` (the filter's step or update count), `measurement` (index in
+//!   the batch) and `stage` (which step of the method flagged it):
+//!   [`slam::SlamOutlier`] / [`slam::SlamOutlierStage`] (Tables 4.1-4.2, a landmark),
+//!   [`fusion::TeamOutlier`] / [`fusion::TeamOutlierStage`] (SPEC 6.1, observer and target),
+//!   [`localization::AngleOutlier`] (SPEC 3, a landmark pair, no stage: it always emptied the
+//!   position set).
 //!
 //! Every type is generic over the nalgebra dimension `D`: `Dyn` for any n, `U2` for the
 //! allocation-free planar fast path ([`Box2`], [`Parallelogram`]).
@@ -39,14 +56,15 @@ mod parallelotope;
 mod planar;
 pub mod rounding;
 pub mod sector;
+mod shape;
 pub mod slam;
 mod strip;
 pub mod ttc;
 mod zonotope;
 
-pub use boxset::{Box, Box2, MAX_VERTEX_DIM};
+pub use boxset::{Box2, IntervalBox, MAX_VERTEX_DIM};
 pub use error::{Error, Result};
-pub use filter::{LinearModel, LinearSetFilter, SetShape, StateSet};
+pub use filter::{LinearModel, LinearSetFilter, StateSet};
 pub use fusion::{
     contains_up_to_translation, fuse_maps, BoxMap, Fusion, RangeBearing, Target, TeamSlam,
 };
@@ -57,6 +75,7 @@ pub use localization::{
 pub use parallelotope::{Parallelogram, Parallelotope};
 pub use planar::sum_parallelograms;
 pub use sector::{wrap_angle, AnnularSector};
+pub use shape::Shape;
 pub use slam::{BoxSlam, ParallelotopeSlam, Slam, SlamOptions};
 pub use strip::Strip;
 pub use ttc::{tau_bounds, ContourTracker, ShapeSpace, TauBounds};

@@ -14,9 +14,9 @@ use crate::boxset::MAX_VERTEX_DIM;
 use crate::check::{finite_vector, length, shape};
 use crate::rounding::{containment_tolerance, gamma, UNIT_ROUNDOFF};
 use crate::strip::{dot_with_magnitude, tighten_into, with_scratch, Strip};
-use crate::{Box, Error, Result};
+use crate::{Error, IntervalBox, Result};
 
-/// A parallelotope P(T, c): centre `c`, square generator matrix `T` (columns = generators).
+/// A parallelotope P(T, c): center `c`, square generator matrix `T` (columns = generators).
 #[derive(Debug, Clone)]
 pub struct Parallelotope<D: Dim = nalgebra::Dyn>
 where
@@ -168,7 +168,7 @@ where
     }
 
     /// The box B(c, b) as P(diag(b), c) (exact).
-    pub fn from_box(b: &Box<D>) -> Self {
+    pub fn from_box(b: &IntervalBox<D>) -> Self {
         let generators = OMatrix::<f64, D, D>::from_diagonal(b.half_widths());
         let strips = if b.half_widths().iter().all(|h| *h > 0.0) {
             Some(OMatrix::<f64, D, D>::from_diagonal(
@@ -200,7 +200,7 @@ where
         }
     }
 
-    /// Centre c (the nominal estimate).
+    /// Center c (the nominal estimate).
     pub fn center(&self) -> &OVector<f64, D> {
         &self.center
     }
@@ -236,7 +236,7 @@ where
 
     /// Lemma 6.1: the minimum box containing P(T, c) is B(c, d) with `d_i = sum_j |T_ij|`
     /// (exact, rounded outward). Cost O(n^2).
-    pub fn bounding_box(&self) -> Box<D> {
+    pub fn bounding_box(&self) -> IntervalBox<D> {
         let n = self.dim();
         let mut half = self.center.map(|_| 0.0f64);
         for i in 0..n {
@@ -245,11 +245,11 @@ where
         }
         // Finite inputs give finite sums unless they overflow; saturate to keep the box valid.
         let half = half.map(|h| if h.is_finite() { h } else { f64::MAX });
-        Box::from_parts(self.center.clone_owned(), half)
+        IntervalBox::from_parts(self.center.clone_owned(), half)
     }
 
     /// Whether `x` belongs to P, up to a few ulps of the magnitudes involved (as
-    /// [`Box::contains`]). Nonsingular T: the coordinates a = T^-1 (x - c), iteratively refined,
+    /// [`IntervalBox::contains`]). Nonsingular T: the coordinates a = T^-1 (x - c), iteratively refined,
     /// satisfy |a_i| <= 1 + tol + (|T^-1| m)_i, where m = tol' (|x| + |c| + |T| |a|) bounds the
     /// rounding of x - c - T a in x-space (so the double nearest to a boundary point of P far
     /// from the origin is accepted). Degenerate T: an LP (polished to a certificate) decides
@@ -792,7 +792,7 @@ where
     /// Theorem 2.6 with the strip `|d . x - y| <= e` given by parts (validated by the caller).
     ///
     /// Allocation-free for n <= 64 (stack scratch); four passes over n x n data: g = d'T, the
-    /// centre, the new generators, and the strip-form update fused with the rounding
+    /// center, the new generators, and the strip-form update fused with the rounding
     /// absorption's |T^-1| err (then the column scaling of T).
     pub(crate) fn intersect_slab(&mut self, d: &OVector<f64, D>, y: f64, e: f64) -> Result<()> {
         let n = self.dim();
@@ -856,7 +856,7 @@ where
                 *tki = *ti;
             }
         }
-        // Centre c' = c + T a0.
+        // Center c' = c + T a0.
         {
             let c = self.center.as_mut_slice();
             for (mi, ci) in mag.iter_mut().zip(c.iter()) {

@@ -2,7 +2,7 @@
 //!
 //! Each kernel bounds its own floating-point error a priori with Higham's
 //! `gamma_k = k u / (1 - k u)` (u = 2^-53, the unit roundoff) applied to the magnitudes that
-//! enter a sum (e.g. `|A| |c| + |B| |u|` for a centre, `sum_j |T_ij|` for a width):
+//! enter a sum (e.g. `|A| |c| + |B| |u|` for a center, `sum_j |T_ij|` for a width):
 //! - boxes add that bound to their half-widths (rigorous for every box kernel);
 //! - parallelotopes accumulate the bound as a vector `e` (x-space) and absorb `B(0, e)` exactly
 //!   into the generators using the strip form: column `i` is scaled by `1 + 2 (|T^-1| e)_i`

@@ -164,7 +164,7 @@ impl AnnularSector {
         Box2::from_parts(-b.center(), *b.half_widths())
     }
 
-    /// Proposition 4.3 (for `eps_theta < pi/2`): `P{M_L}`, the rectangle with centre
+    /// Proposition 4.3 (for `eps_theta < pi/2`): `P{M_L}`, the rectangle with center
     /// `((dmax + dmin)/2) u` and generators `((dmax - dmin)/2) u` and `dmax sin(eps_theta) v`
     /// (`u` the bearing direction, `v` its normal, `dmin = inner cos(eps_theta)`), rounded
     /// outward. For wider sectors the minimum box of Proposition 4.2 is returned instead.

@@ -51,7 +51,7 @@ where
         &self.normal
     }
 
-    /// The value `s` at the centre line.
+    /// The value `s` at the center line.
     pub fn value(&self) -> f64 {
         self.value
     }

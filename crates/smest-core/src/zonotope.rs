@@ -6,9 +6,9 @@ use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, Dyn, OMatrix, OVector};
 use crate::check::{finite_vector, length};
 use crate::lp::DenseLp;
 use crate::rounding::{containment_tolerance, gamma};
-use crate::{Box, Error, Parallelotope, Result};
+use crate::{Error, IntervalBox, Parallelotope, Result};
 
-/// A zonotope (parpolygon in the plane): centre `c`, generators the m columns of `G`.
+/// A zonotope (parpolygon in the plane): center `c`, generators the m columns of `G`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Zonotope<D: Dim = Dyn>
 where
@@ -38,7 +38,7 @@ where
         self.center.len()
     }
 
-    /// Centre c.
+    /// Center c.
     pub fn center(&self) -> &OVector<f64, D> {
         &self.center
     }
@@ -49,7 +49,7 @@ where
     }
 
     /// The minimum box containing Z: B(c, d), `d_i = sum_j |G_ij|` (exact, rounded outward).
-    pub fn bounding_box(&self) -> Box<D> {
+    pub fn bounding_box(&self) -> IntervalBox<D> {
         let m = self.generators.ncols();
         let half = self.center.map(|_| 0.0f64);
         let mut half = half;
@@ -57,7 +57,7 @@ where
             let s: f64 = (0..m).map(|j| self.generators[(i, j)].abs()).sum();
             half[i] = (s * (1.0 + gamma(m + 1))).min(f64::MAX);
         }
-        Box::from_parts(self.center.clone_owned(), half)
+        IntervalBox::from_parts(self.center.clone_owned(), half)
     }
 
     /// Volume: 2^n sum over n-subsets S of the generators of |det G_S| (exact). Errors when

@@ -10,8 +10,8 @@ use common::gen::Gen;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use smest_core::{
-    sum_parallelograms, Box as SBox, Error, LinearModel, LinearSetFilter, Parallelotope, SetShape,
-    StateSet, Strip,
+    sum_parallelograms, Error, IntervalBox as SBox, LinearModel, LinearSetFilter, Parallelotope,
+    Shape, StateSet, Strip,
 };
 
 /// A result of a kernel on extreme data: Ok and finite, or Overflow (or Empty for
@@ -57,16 +57,16 @@ proptest! {
         let half = t.column(0).abs();
         let b = SBox::from_center(c.clone(), half).unwrap();
         let strip = Strip::new(g.vec(n) * sa, g.unit() * sc.max(sa), g.range(0.0, 1.0) * st.max(sa)).unwrap();
-        acceptable(&b.time_update(&a, &bm, &u, &w), box_finite, "Box::time_update")?;
+        acceptable(&b.time_update(&a, &bm, &u, &w), box_finite, "IntervalBox::time_update")?;
         acceptable(&p.time_update(&a, &bm, &u, &w), par_finite, "Parallelotope::time_update")?;
         acceptable(&p.linear_map(&a, &c), par_finite, "linear_map")?;
         acceptable(&p.absorb(&w.column(0).clone_owned()), par_finite, "absorb")?;
-        acceptable(&b.intersect_strip(&strip), box_finite, "Box::intersect_strip")?;
+        acceptable(&b.intersect_strip(&strip), box_finite, "IntervalBox::intersect_strip")?;
         acceptable(&p.intersect_strip(&strip), par_finite, "Parallelotope::intersect_strip")?;
         acceptable(&p.intersect(&p.absorb(&w.column(1).clone_owned()).unwrap_or(p.clone())), par_finite, "intersect")?;
         acceptable(&p.minkowski_sum(&p), par_finite, "minkowski_sum")?;
-        acceptable(&b.minkowski_sum(&b), box_finite, "Box::minkowski_sum")?;
-        acceptable(&b.intersect(&b), box_finite, "Box::intersect")?;
+        acceptable(&b.minkowski_sum(&b), box_finite, "IntervalBox::minkowski_sum")?;
+        acceptable(&b.intersect(&b), box_finite, "IntervalBox::intersect")?;
         let q = &c + w.column(0);
         match p.tighten(&[c.clone(), q.clone()]) {
             Err(Error::Singular { .. }) => prop_assert!(p.is_degenerate()),
@@ -77,13 +77,13 @@ proptest! {
         if n == 2 {
             acceptable(&sum_parallelograms(&p, &p), par_finite, "sum_parallelograms")?;
         }
-        // Tiny data: the centre and a vertex of the input stay inside the images.
+        // Tiny data: the center and a vertex of the input stay inside the images.
         if e < 0 {
             if let Ok(r) = p.absorb(&w.column(0).clone_owned()) {
-                prop_assert!(r.contains(&c), "absorb lost the centre at 1e{e}");
+                prop_assert!(r.contains(&c), "absorb lost the center at 1e{e}");
             }
             if let Ok(r) = b.time_update(&DMatrix::identity(n, n), &DMatrix::zeros(n, 0), &DVector::zeros(0), &w) {
-                prop_assert!(r.contains(&b.upper()) && r.contains(&c), "Box::time_update lost a point at 1e{e}");
+                prop_assert!(r.contains(&b.upper()) && r.contains(&c), "IntervalBox::time_update lost a point at 1e{e}");
             }
         }
     }
@@ -102,7 +102,7 @@ proptest! {
         let Ok(init) = SBox::from_center(g.vec(n) * s, g.nonneg(n) * s) else {
             return Ok(());
         };
-        for shape in [SetShape::Box, SetShape::Parallelotope] {
+        for shape in [Shape::Box, Shape::Parallelotope] {
             let mut f = LinearSetFilter::new(model.clone(), StateSet::Box(init.clone()), shape, 2).unwrap();
             for _ in 0..5 {
                 let r = f.step(&(g.vec(1) * s), &(g.vec(n) * s));

@@ -10,7 +10,7 @@ use common::{cases_for, config};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use smest_core::{
-    Box as SBox, Error, LinearModel, LinearSetFilter, Parallelotope, SetShape, StateSet,
+    Error, IntervalBox as SBox, LinearModel, LinearSetFilter, Parallelotope, Shape, StateSet,
 };
 
 /// A random system with bounded noise and its simulated truth.
@@ -126,12 +126,12 @@ impl Sim {
         acc_sum(v.len(), &[(&self.c, &self.x), (&id, &v)])
     }
 
-    /// An initial box containing the truth (off-centre).
+    /// An initial box containing the truth (off-center).
     fn initial(&self, gen: &mut Gen) -> SBox {
         let n = self.n();
         let half = DVector::from_fn(n, |_, _| gen.range(0.5, 2.0));
-        let centre = DVector::from_fn(n, |i, _| self.x[i] + 0.9 * half[i] * gen.unit());
-        SBox::from_center(centre, half).unwrap()
+        let center = DVector::from_fn(n, |i, _| self.x[i] + 0.9 * half[i] * gen.unit());
+        SBox::from_center(center, half).unwrap()
     }
 }
 
@@ -158,8 +158,8 @@ fn run_both_c(
     let mut gen = Gen::new(seed);
     let mut sim = Sim::with_c(&mut gen, n, generic_c);
     let init = StateSet::Box(sim.initial(&mut gen));
-    let mut fb = LinearSetFilter::new(sim.model.clone(), init.clone(), SetShape::Box, 1).unwrap();
-    let mut fp = LinearSetFilter::new(sim.model.clone(), init, SetShape::Parallelotope, 1).unwrap();
+    let mut fb = LinearSetFilter::new(sim.model.clone(), init.clone(), Shape::Box, 1).unwrap();
+    let mut fp = LinearSetFilter::new(sim.model.clone(), init, Shape::Parallelotope, 1).unwrap();
     let p = sim.b.ncols();
     let mut worse = 0;
     let mut log_ratio = Vec::with_capacity(steps);
@@ -277,7 +277,7 @@ proptest! {
         } else {
             StateSet::Parallelotope(Parallelotope::new(sim.x.clone(), DMatrix::zeros(n, n)).unwrap())
         };
-        let shape = if shape_is_box { SetShape::Box } else { SetShape::Parallelotope };
+        let shape = if shape_is_box { Shape::Box } else { Shape::Parallelotope };
         let mut f = LinearSetFilter::new(sim.model.clone(), init, shape, 2).unwrap();
         prop_assert!(f.set().contains(&sim.x));
         let y0 = sim.measure(&mut gen);
@@ -299,7 +299,7 @@ proptest! {
         let mut gen = Gen::new(seed);
         let mut sim = Sim::new(&mut gen, n);
         let init = StateSet::Box(sim.initial(&mut gen));
-        let mut f = LinearSetFilter::new(sim.model.clone(), init, SetShape::Parallelotope, 3).unwrap();
+        let mut f = LinearSetFilter::new(sim.model.clone(), init, Shape::Parallelotope, 3).unwrap();
         let p = sim.b.ncols();
         for k in 0..50 {
             let u = DVector::from_fn(p, |_, _| gen.unit());
@@ -324,7 +324,7 @@ fn empty_intersection_reports_measurement_and_step() {
     let model = LinearModel::new(a, b, g, c, eps_w, eps_v).unwrap();
     let init =
         StateSet::Box(SBox::from_center(DVector::zeros(n), DVector::from_element(n, 1.0)).unwrap());
-    for shape in [SetShape::Box, SetShape::Parallelotope] {
+    for shape in [Shape::Box, Shape::Parallelotope] {
         for bad in 0..n {
             let mut f = LinearSetFilter::new(model.clone(), init.clone(), shape, 1).unwrap();
             let u = DVector::zeros(1);

@@ -65,7 +65,7 @@ fn random_map(g: &mut Gen, x: &[Vector2<f64>], p_missing: f64) -> BoxMap {
     BoxMap::new(lo, hi).unwrap()
 }
 
-/// A self-centred map as in E7: the observer a point at 0, every other feature B{M_L} of one
+/// A self-centered map as in E7: the observer a point at 0, every other feature B{M_L} of one
 /// range-and-bearing measurement with noise inside the bounds.
 fn sensor_map(g: &mut Gen, x: &[Vector2<f64>], observer: usize) -> BoxMap {
     let mut lo = Vec::new();

@@ -10,8 +10,8 @@ use common::check::box_finite;
 use nalgebra::{DMatrix, DVector};
 use smest_core::lp::DenseLp;
 use smest_core::{
-    sum_parallelograms, Box as SBox, Error, LinearModel, LinearSetFilter, Parallelotope, SetShape,
-    StateSet, Strip, Zonotope,
+    sum_parallelograms, Error, IntervalBox as SBox, LinearModel, LinearSetFilter, Parallelotope,
+    Shape, StateSet, Strip, Zonotope,
 };
 
 const BAD: [f64; 3] = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
@@ -103,7 +103,7 @@ fn box_constructors() {
         SBox::new(v(&[-f64::MAX]), v(&[f64::MAX])),
         Err(Error::Overflow { .. })
     ));
-    // Corners c ± b beyond f64 are refused at construction, as by `Box::new`.
+    // Corners c ± b beyond f64 are refused at construction, as by `IntervalBox::new`.
     assert!(
         matches!(
             SBox::from_center(v(&[-1e308]), v(&[1e308])),
@@ -402,16 +402,11 @@ fn filter_rejects_bad_arguments() {
     let init = StateSet::Box(SBox::from_center(DVector::zeros(n), v(&[1.0, 1.0])).unwrap());
     let init3 = StateSet::Box(SBox::point(DVector::zeros(3)).unwrap());
     dimension(
-        LinearSetFilter::new(m.clone(), init3.clone(), SetShape::Box, 1),
+        LinearSetFilter::new(m.clone(), init3.clone(), Shape::Box, 1),
         "initial set",
     );
-    invalid(LinearSetFilter::new(
-        m.clone(),
-        init.clone(),
-        SetShape::Box,
-        0,
-    ));
-    for shape in [SetShape::Box, SetShape::Parallelotope] {
+    invalid(LinearSetFilter::new(m.clone(), init.clone(), Shape::Box, 0));
+    for shape in [Shape::Box, Shape::Parallelotope] {
         let mut f = LinearSetFilter::new(m.clone(), init.clone(), shape, 1).unwrap();
         let before = f.clone();
         dimension(f.predict(&v(&[1.0, 2.0])), "u");

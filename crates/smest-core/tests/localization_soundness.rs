@@ -7,7 +7,7 @@ use nalgebra::Vector2;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::localization::{visual_angle, PairMeasurement, RefineMode, RefineParams};
-use smest_core::{wrap_angle, AngleInterval, Box2, PoseEstimator, SetShape, VisualAngleLocalizer};
+use smest_core::{wrap_angle, AngleInterval, Box2, PoseEstimator, Shape, VisualAngleLocalizer};
 use std::f64::consts::PI;
 
 fn landmarks(rng: &mut StdRng, m: usize, half: f64) -> Vec<Vector2<f64>> {
@@ -38,11 +38,11 @@ fn noisy(rng: &mut StdRng, v: f64, eps: f64) -> f64 {
     }
 }
 
-fn shape_of(k: u64) -> SetShape {
+fn shape_of(k: u64) -> Shape {
     if k % 2 == 0 {
-        SetShape::Box
+        Shape::Box
     } else {
-        SetShape::Parallelotope
+        Shape::Parallelotope
     }
 }
 

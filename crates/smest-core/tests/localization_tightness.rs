@@ -13,7 +13,7 @@ use smest_core::localization::{
     visual_angle, AngleInterval, PairMeasurement, RefineMode, RefineParams, Ring, Wedge,
 };
 use smest_core::{
-    wrap_angle, Box2, Error, Parallelogram, PoseEstimator, SetShape, VisualAngleLocalizer,
+    wrap_angle, Box2, Error, Parallelogram, PoseEstimator, Shape, VisualAngleLocalizer,
 };
 use std::f64::consts::PI;
 
@@ -55,11 +55,11 @@ fn grid_bbox(
         if a.sin().abs() < 1e-9 {
             continue;
         }
-        let centre = m + Vector2::new(-d.y, d.x) * (0.5 * a.cos() / a.sin());
+        let center = m + Vector2::new(-d.y, d.x) * (0.5 * a.cos() / a.sin());
         let r = 0.5 * d.norm() / a.sin().abs();
         for t in 0..20000 {
             let phi = t as f64 * std::f64::consts::TAU / 20000.0;
-            let q = centre + Vector2::new(phi.cos(), phi.sin()) * r;
+            let q = center + Vector2::new(phi.cos(), phi.sin()) * r;
             if b.contains(&q) && ring.contains(&q) {
                 l = l.inf(&q);
                 u = u.sup(&q);
@@ -164,7 +164,7 @@ fn parallelogram_update_contains_the_gridded_set_and_is_not_larger_than_the_box(
 fn intervals_on_the_circle() {
     let a = AngleInterval::centered(PI - 0.1, 0.2).unwrap(); // crosses pi
     assert!(a.contains(PI, 0.0) && a.contains(-PI + 0.05, 0.0) && !a.contains(0.0, 0.0));
-    assert!((a.centre() - (PI - 0.1)).abs() < 1e-12);
+    assert!((a.center() - (PI - 0.1)).abs() < 1e-12);
     let b = AngleInterval::centered(-PI + 0.05, 0.1).unwrap();
     let c = a.intersect(&b).unwrap();
     assert!((c.width() - 0.15).abs() < 1e-12 && c.contains(-PI + 0.02, 0.0));
@@ -320,7 +320,7 @@ fn two_landmark_data() -> (Vec<Vector2<f64>>, Vec<PairMeasurement>) {
 #[test]
 fn inconsistent_measurements_strict_and_robust() {
     let (lm, meas) = two_landmark_data();
-    for shape in [SetShape::Box, SetShape::Parallelotope] {
+    for shape in [Shape::Box, Shape::Parallelotope] {
         let mut strict = VisualAngleLocalizer::new(
             lm.clone(),
             bx((-10.0, -10.0), (10.0, 10.0)),
@@ -406,12 +406,12 @@ fn bad_input_is_an_error() {
     assert!(Ring::absolute(l, Vector2::new(1.0, 0.0), 0.1, -0.1).is_err());
     assert!(Ring::absolute(Vector2::new(f64::INFINITY, 0.0), l, 0.1, 0.1).is_err());
     let prior = bx((-1.0, -1.0), (1.0, 1.0));
-    assert!(VisualAngleLocalizer::new(vec![l], prior.clone(), SetShape::Box, false, 1).is_err());
-    assert!(VisualAngleLocalizer::new(vec![l, l], prior.clone(), SetShape::Box, false, 1).is_err());
+    assert!(VisualAngleLocalizer::new(vec![l], prior.clone(), Shape::Box, false, 1).is_err());
+    assert!(VisualAngleLocalizer::new(vec![l, l], prior.clone(), Shape::Box, false, 1).is_err());
     assert!(VisualAngleLocalizer::new(
         vec![l, Vector2::new(1.0, 0.0)],
         prior.clone(),
-        SetShape::Box,
+        Shape::Box,
         false,
         0
     )
@@ -419,7 +419,7 @@ fn bad_input_is_an_error() {
     let mut loc = VisualAngleLocalizer::new(
         vec![l, Vector2::new(1.0, 0.0)],
         prior.clone(),
-        SetShape::Box,
+        Shape::Box,
         false,
         1,
     )

@@ -1,4 +1,4 @@
-//! SM-SLAM steps allocate nothing (issue 4): a counting global allocator observes predict and
+//! SM-SLAM steps allocate nothing (SPEC 5): a counting global allocator observes predict and
 //! update of both classes once the filter is built (scratch sized at construction).
 
 mod counting;

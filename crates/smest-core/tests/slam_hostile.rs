@@ -2,14 +2,14 @@
 //! panic, never a NaN in a set) and leaves the filter unchanged.
 
 use smest_core::nalgebra::Vector2;
-use smest_core::slam::{odometry, RangeBearing, SlamCheckpoint};
+use smest_core::slam::{odometry, RangeBearingScan, SlamCheckpoint};
 use smest_core::{Box2, Error, Parallelogram, Slam, SlamOptions};
 
 fn filter() -> Slam<Parallelogram> {
     let mut s = Slam::<Parallelogram>::new(3, SlamOptions::default()).unwrap();
     s.predict(&Vector2::new(1.0, 0.0), &Vector2::new(0.1, 0.1))
         .unwrap();
-    s.update(&RangeBearing {
+    s.update(&RangeBearingScan {
         ids: &[0, 1],
         ranges: &[2.0, 3.0],
         bearings: &[0.5, -1.0],
@@ -23,7 +23,7 @@ fn filter() -> Slam<Parallelogram> {
 fn one(id: usize, r: f64, b: f64, er: f64, eb: f64) -> Result<usize, Error> {
     let mut s = filter();
     let before: SlamCheckpoint = s.checkpoint();
-    let out = s.update(&RangeBearing {
+    let out = s.update(&RangeBearingScan {
         ids: &[id],
         ranges: &[r],
         bearings: &[b],
@@ -95,7 +95,7 @@ fn impossible_range_is_empty() {
 #[test]
 fn mismatched_lengths() {
     let mut s = filter();
-    let e = s.update(&RangeBearing {
+    let e = s.update(&RangeBearingScan {
         ids: &[0, 1],
         ranges: &[1.0],
         bearings: &[0.0, 0.0],
@@ -160,7 +160,7 @@ fn landmark_on_the_robot_flows_through() {
     // Zero range, zero bounds: a degenerate sector at the robot; no NaN anywhere.
     let mut s = Slam::<Parallelogram>::new(1, SlamOptions::default()).unwrap();
     for _ in 0..3 {
-        s.update(&RangeBearing {
+        s.update(&RangeBearingScan {
             ids: &[0],
             ranges: &[0.0],
             bearings: &[1.0],
@@ -201,7 +201,7 @@ fn odometry_bad_inputs() {
 fn run_with_bad_layout() {
     let mut s = Slam::<Box2>::new(1, SlamOptions::default()).unwrap();
     let u = [Vector2::zeros(); 2];
-    let z = RangeBearing {
+    let z = RangeBearingScan {
         ids: &[0],
         ranges: &[1.0],
         bearings: &[0.0],

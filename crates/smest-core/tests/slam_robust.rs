@@ -9,7 +9,7 @@ use proptest::prelude::*;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use slam_common::{assert_truth_inside, world, Params, World};
-use smest_core::slam::{OutlierKind, SlamSet};
+use smest_core::slam::{SlamOutlierStage, SlamSet};
 use smest_core::{Box2, Error, Parallelogram, Slam, SlamOptions};
 
 use common::config;
@@ -108,7 +108,10 @@ fn robust_run<S: SlamSet>(seed: u64) {
         flagged, injected,
         "flagged outliers differ from the injected ones"
     );
-    assert!(s.outliers().iter().all(|o| o.kind != OutlierKind::Range));
+    assert!(s
+        .outliers()
+        .iter()
+        .all(|o| o.stage != SlamOutlierStage::Range));
 }
 
 proptest! {

@@ -10,7 +10,7 @@ use proptest::prelude::*;
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 use slam_common::{assert_truth_inside, prior_box, world, Params, World};
-use smest_core::slam::{SlamSet, SlamShape};
+use smest_core::slam::SlamSet;
 use smest_core::{Box2, BoxSlam, Parallelogram, ParallelotopeSlam, Slam, SlamOptions};
 
 use common::config;
@@ -26,10 +26,7 @@ fn run<S: SlamSet>(w: &World, priors: Option<u64>, options: SlamOptions) -> Slam
             }
         }
     }
-    let what = match S::SHAPE {
-        SlamShape::Box => "box",
-        SlamShape::Parallelotope => "parallelotope",
-    };
+    let what = S::SHAPE.name();
     assert_truth_inside(&s, w, 0, what);
     for k in 0..w.u.len() {
         s.predict(&w.u[k], &w.eps_u[k]).unwrap();

@@ -14,7 +14,7 @@
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::{Matrix2, Vector2};
-use smest_core::slam::{RangeBearing, SlamOptions, SlamSet};
+use smest_core::slam::{RangeBearingScan, SlamOptions, SlamSet};
 use smest_core::{sum_parallelograms, AnnularSector, Box2, Parallelogram, Slam};
 
 type P2 = Vector2<f64>;
@@ -152,7 +152,7 @@ fn case(rng: &mut StdRng) -> Case {
 fn step<S: SlamSet>(robot: S, landmark: S, z: (f64, f64, f64, f64)) -> (S, S) {
     let mut slam = Slam::<S>::with_start(robot, 1, SlamOptions::default()).unwrap();
     slam.set_prior(0, landmark).unwrap();
-    let zz = RangeBearing {
+    let zz = RangeBearingScan {
         ids: &[0],
         ranges: &[z.0],
         bearings: &[z.2],

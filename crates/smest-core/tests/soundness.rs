@@ -22,7 +22,7 @@ use smest_core::{sum_parallelograms, Error, Parallelotope, Strip, Zonotope};
 fn strip_for(g: &mut Gen, c: &DVector<f64>, t: &DMatrix<f64>) -> Strip {
     let s = g.strip_near(c, t, 1.5);
     if g.bool(0.2) {
-        // Nearly tangent: the centre line at the support value ± (1 ± 1e-12) half-widths.
+        // Nearly tangent: the center line at the support value ± (1 ± 1e-12) half-widths.
         let (gv, lo, hi) = common::exact::strip_slab(c, t, &s);
         let sg: f64 = gv.iter().map(|x| x.abs()).sum();
         let _ = (lo, hi);
@@ -125,7 +125,7 @@ proptest! {
         }
     }
 
-    /// Box ∩ box and box + box.
+    /// IntervalBox ∩ box and box + box.
     #[test]
     fn box_intersect_and_sum(seed in any::<u64>(), n in 1usize..=5) {
         let mut g = Gen::new(seed);
@@ -135,14 +135,14 @@ proptest! {
             .with_fixed(None, b1.center()).with_fixed(None, b2.center())
             .with_block(None, &DMatrix::from_diagonal(b1.half_widths()))
             .with_block(None, &DMatrix::from_diagonal(b2.half_widths()));
-        zono_in_box("Box::minkowski_sum", &z, &b1.minkowski_sum(&b2).unwrap())?;
-        // Points of the intersection: coordinates picked among the four bounds and b1's centre.
+        zono_in_box("IntervalBox::minkowski_sum", &z, &b1.minkowski_sum(&b2).unwrap())?;
+        // Points of the intersection: coordinates picked among the four bounds and b1's center.
         let cand: Vec<DVector<f64>> = (0..16)
             .map(|_| DVector::from_fn(n, |i, _| match g.index(5) {
                 0 => b1.lower()[i], 1 => b1.upper()[i], 2 => b2.lower()[i], 3 => b2.upper()[i], _ => b1.center()[i],
             }))
             .collect();
-        let inside = |b: &smest_core::Box, x: &DVector<f64>| {
+        let inside = |b: &smest_core::IntervalBox, x: &DVector<f64>| {
             (0..n).all(|i| {
                 let mut acc = common::exact::Acc::default();
                 acc.add(x[i]);
@@ -444,7 +444,7 @@ proptest! {
         let s = strip_for(&mut g, b.center(), &t);
         let s2 = Strip::<U2>::new(v2(s.normal()), s.value(), s.half_width()).unwrap();
         if let Ok(r2) = b2.intersect_strip(&s2) {
-            let r = smest_core::Box::from_center(
+            let r = smest_core::IntervalBox::from_center(
                 DVector::from_column_slice(r2.center().as_slice()),
                 DVector::from_column_slice(r2.half_widths().as_slice()),
             ).unwrap();

@@ -8,7 +8,7 @@ use common::config;
 use common::gen::Gen;
 use nalgebra::Vector2;
 use proptest::prelude::*;
-use smest_core::fusion::{OutlierStage, RangeBearing, Target, TeamSlam};
+use smest_core::fusion::{RangeBearing, Target, TeamOutlierStage, TeamSlam};
 use smest_core::{Box2, Error};
 
 struct World {
@@ -121,7 +121,7 @@ proptest! {
         }
     }
 
-    /// Initialization by self-centred maps and fusion: the team then lives in the fused
+    /// Initialization by self-centered maps and fusion: the team then lives in the fused
     /// frame, which contains the truth up to one translation for the whole run.
     #[test]
     fn fused_initialization_is_sound(seed in any::<u64>()) {
@@ -182,7 +182,7 @@ proptest! {
             }
         }
         for o in team.outliers() {
-            prop_assert!(injected.contains(&(o.update, o.index)), "{:?}", o);
+            prop_assert!(injected.contains(&(o.step, o.measurement)), "{:?}", o);
         }
     }
 }
@@ -227,7 +227,10 @@ fn strict_mode_reports_and_leaves_the_filter_unchanged() {
     team.set_robust(true);
     assert_eq!(team.update(&bad).unwrap(), 1);
     let o = team.outliers()[0];
-    assert_eq!((o.update, o.index, o.stage), (1, 0, OutlierStage::Observer));
+    assert_eq!(
+        (o.step, o.measurement, o.stage),
+        (1, 0, TeamOutlierStage::Observer)
+    );
     assert_eq!(team.robots(), &before.0[..]);
 }
 

@@ -14,7 +14,7 @@ use common::oracle::{self, close_rel};
 use common::{cases_for, config};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
-use smest_core::{sum_parallelograms, Box as SBox, Parallelotope, Strip};
+use smest_core::{sum_parallelograms, IntervalBox as SBox, Parallelotope, Strip};
 
 const REL: f64 = 1e-9;
 

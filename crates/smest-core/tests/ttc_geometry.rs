@@ -11,7 +11,7 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::ttc::bspline::{cardinal, ClosedBSpline};
 use smest_core::ttc::{tau_bounds, ShapeSpace, TauEvaluator};
-use smest_core::Box as SBox;
+use smest_core::IntervalBox as SBox;
 
 /// A random star-shaped template of m control points (counter-clockwise, y up).
 fn template(rng: &mut StdRng, m: usize) -> (Vec<f64>, Vec<f64>) {

@@ -14,7 +14,7 @@ use smest_core::ttc::image::{measure_edges, ApproachScene, EdgeSearch, GrayImage
 use smest_core::ttc::kalman::{matched_variances, CovarianceMatching, KalmanTracker};
 use smest_core::ttc::tracker::default_initial_center;
 use smest_core::ttc::{ContourTracker, MotionModel, ShapeSpace, StateLayout, TrackerConfig};
-use smest_core::SetShape;
+use smest_core::Shape;
 use ttc_common::scene;
 
 const M: usize = 8;
@@ -37,7 +37,7 @@ fn space() -> ShapeSpace {
 fn config_for(
     layout: StateLayout,
     model: MotionModel,
-    shape: SetShape,
+    shape: Shape,
     eps_w: f64,
     eps_v: f64,
 ) -> TrackerConfig {
@@ -97,7 +97,7 @@ fn exact_model_run(
     seed: u64,
     layout: StateLayout,
     model: MotionModel,
-    shape: SetShape,
+    shape: Shape,
 ) -> Result<(), TestCaseError> {
     let mut rng = StdRng::seed_from_u64(seed);
     let sp = space();
@@ -161,7 +161,7 @@ proptest! {
     fn sound_when_model_exact(seed in any::<u64>(), full in any::<bool>(), uniform in any::<bool>(), par in any::<bool>()) {
         let layout = if full { StateLayout::Full12 } else { StateLayout::Reduced8 };
         let model = if uniform { MotionModel::UniformApproach { tau0_guess: 12.5 } } else { MotionModel::RandomWalk };
-        let shape = if par { SetShape::Parallelotope } else { SetShape::Box };
+        let shape = if par { Shape::Parallelotope } else { Shape::Box };
         exact_model_run(seed, layout, model, shape)?;
     }
 }
@@ -175,7 +175,7 @@ fn approach_run(
     let mut rng = StdRng::seed_from_u64(seed);
     let sp = space();
     let model = MotionModel::UniformApproach { tau0_guess: guess };
-    let cfg = config_for(layout, model, SetShape::Parallelotope, 1e-3, 0.5);
+    let cfg = config_for(layout, model, Shape::Parallelotope, 1e-3, 0.5);
     let mut tr = ContourTracker::new(sp.clone(), cfg).unwrap();
     let u = params(16);
     let mut out = Vec::new();
@@ -222,7 +222,7 @@ fn after_invalidation_every_frame_is_inconsistent() {
     let cfg = config_for(
         StateLayout::Full12,
         MotionModel::RandomWalk,
-        SetShape::Parallelotope,
+        Shape::Parallelotope,
         1e-3,
         0.5,
     );
@@ -282,7 +282,7 @@ fn kalman_tracks_the_approach() {
     let sp = space();
     for matching in [CovarianceMatching::Inner, CovarianceMatching::EqualVolume] {
         let model = MotionModel::UniformApproach { tau0_guess: 12.5 };
-        let cfg = config_for(StateLayout::Full12, model, SetShape::Box, 1e-3, 0.5);
+        let cfg = config_for(StateLayout::Full12, model, Shape::Box, 1e-3, 0.5);
         let mut kf = KalmanTracker::new(sp.clone(), cfg, matching, 0.999).unwrap();
         let u = params(16);
         let mut rng = StdRng::seed_from_u64(5);
@@ -369,13 +369,7 @@ fn tracker_end_to_end_from_frames() {
         let (tx, ty) = sc.contour_control_points(0.0).unwrap();
         let sp = ShapeSpace::new(&tx, &ty, 3).unwrap();
         let model = MotionModel::UniformApproach { tau0_guess: 12.5 };
-        let mut cfg = config_for(
-            StateLayout::Full12,
-            model,
-            SetShape::Parallelotope,
-            1e-3,
-            0.5,
-        );
+        let mut cfg = config_for(StateLayout::Full12, model, Shape::Parallelotope, 1e-3, 0.5);
         cfg.initial_half_widths[6] = 20.0;
         cfg.initial_half_widths[7] = 20.0;
         let mut tr = ContourTracker::new(sp, cfg).unwrap();
@@ -399,13 +393,7 @@ fn tracker_end_to_end_from_frames() {
 fn hostile_inputs() {
     let sp = space();
     let model = MotionModel::UniformApproach { tau0_guess: 12.5 };
-    let good = config_for(
-        StateLayout::Full12,
-        model,
-        SetShape::Parallelotope,
-        1e-3,
-        0.5,
-    );
+    let good = config_for(StateLayout::Full12, model, Shape::Parallelotope, 1e-3, 0.5);
     for bad in [
         TrackerConfig {
             delta: 0.0,

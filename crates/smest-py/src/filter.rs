@@ -5,7 +5,7 @@ use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use smest_core::nalgebra::{DMatrix, DVector};
-use smest_core::{Error, LinearModel, LinearSetFilter, SetShape, StateSet};
+use smest_core::{Error, LinearModel, LinearSetFilter, Shape, StateSet};
 
 use crate::convert::{flag, mat_out, matrix, positive_count, text, vec_out, vector};
 use crate::errors::{detached, guarded, shape_error, to_py};
@@ -31,10 +31,10 @@ fn set_from_py(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<StateSet> {
     ))
 }
 
-fn parse_shape(py: Python<'_>, shape: &str) -> PyResult<SetShape> {
+fn parse_shape(py: Python<'_>, shape: &str) -> PyResult<Shape> {
     match shape {
-        "box" => Ok(SetShape::Box),
-        "parallelotope" => Ok(SetShape::Parallelotope),
+        "box" => Ok(Shape::Box),
+        "parallelotope" => Ok(Shape::Parallelotope),
         other => Err(shape_error(
             py,
             format!("shape: expected 'box' or 'parallelotope', got {other:?}"),
@@ -42,11 +42,8 @@ fn parse_shape(py: Python<'_>, shape: &str) -> PyResult<SetShape> {
     }
 }
 
-fn shape_name(s: SetShape) -> &'static str {
-    match s {
-        SetShape::Box => "box",
-        SetShape::Parallelotope => "parallelotope",
-    }
+fn shape_name(s: Shape) -> &'static str {
+    s.name()
 }
 
 /// Optional B: None means no input (n x 0).

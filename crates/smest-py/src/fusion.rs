@@ -11,7 +11,7 @@ use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple, PyType};
 use smest_core::fusion::{
     fuse_or_inconsistency, fuse_or_inconsistency_with, translation_to, BoxMap, Fusion,
-    FusionMethod, OutlierStage, RangeBearing, Target, TeamSlam,
+    FusionMethod, RangeBearing, Target, TeamOutlierStage, TeamSlam,
 };
 use smest_core::nalgebra::Vector2;
 use smest_core::Box2;
@@ -493,12 +493,12 @@ fn sets_from_state(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Option<Bo
         .collect()
 }
 
-fn stage_from_name(py: Python<'_>, s: &str) -> PyResult<OutlierStage> {
+fn stage_from_name(py: Python<'_>, s: &str) -> PyResult<TeamOutlierStage> {
     Ok(match s {
-        "measurement" => OutlierStage::Measurement,
-        "observer" => OutlierStage::Observer,
-        "target_robot" => OutlierStage::TargetRobot,
-        "landmark" => OutlierStage::Landmark,
+        "measurement" => TeamOutlierStage::Measurement,
+        "observer" => TeamOutlierStage::Observer,
+        "target_robot" => TeamOutlierStage::TargetRobot,
+        "landmark" => TeamOutlierStage::Landmark,
         other => {
             return Err(raise(
                 py,
@@ -524,10 +524,10 @@ pub fn _restore_team(
     let n = r.len();
     let o = outliers
         .into_iter()
-        .map(|(update, index, observer, target, stage)| {
-            Ok(smest_core::fusion::Outlier {
-                update,
-                index,
+        .map(|(step, measurement, observer, target, stage)| {
+            Ok(smest_core::fusion::TeamOutlier {
+                step,
+                measurement,
                 observer,
                 target: Target::from_feature(target, n),
                 stage: stage_from_name(py, &stage)?,
@@ -537,12 +537,12 @@ pub fn _restore_team(
     guarded(py, || TeamSlam::restore(r, l, robust, updates, o)).map(|inner| PyTeamSlam { inner })
 }
 
-fn stage_name(s: OutlierStage) -> &'static str {
+fn stage_name(s: TeamOutlierStage) -> &'static str {
     match s {
-        OutlierStage::Measurement => "measurement",
-        OutlierStage::Observer => "observer",
-        OutlierStage::TargetRobot => "target_robot",
-        OutlierStage::Landmark => "landmark",
+        TeamOutlierStage::Measurement => "measurement",
+        TeamOutlierStage::Observer => "observer",
+        TeamOutlierStage::TargetRobot => "target_robot",
+        TeamOutlierStage::Landmark => "landmark",
     }
 }
 
@@ -634,8 +634,8 @@ impl PyTeamSlam {
             .iter()
             .map(|o| {
                 (
-                    o.update,
-                    o.index,
+                    o.step,
+                    o.measurement,
                     o.observer,
                     o.target.feature(n),
                     stage_name(o.stage),
@@ -773,7 +773,7 @@ impl PyTeamSlam {
         let (n, m) = (self.inner.n_robots(), self.inner.n_landmarks());
         let maps = guarded(py, || {
             (0..n)
-                .map(|j| smest_core::fusion::self_centred_map(n, m, j, &z))
+                .map(|j| smest_core::fusion::self_centered_map(n, m, j, &z))
                 .collect::<smest_core::Result<Vec<_>>>()
         })?;
         let r = detached(py, || fuse_or_inconsistency(&maps))?;
@@ -864,7 +864,7 @@ pub fn self_centred_map<'py>(
         eps_bearing,
     )?;
     let m = guarded(py, || {
-        smest_core::fusion::self_centred_map(n_robots, n_landmarks, observer, &z)
+        smest_core::fusion::self_centered_map(n_robots, n_landmarks, observer, &z)
     })?;
     Ok(bounds_out(py, &m))
 }

@@ -3,11 +3,11 @@
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use smest_core::localization::{
-    AngleInterval, LocalizerSet, Outlier, PairMeasurement, RefineMode, RefineParams,
+    AngleInterval, AngleOutlier, LocalizerSet, PairMeasurement, RefineMode, RefineParams,
 };
 use smest_core::nalgebra::{DMatrix, DVector, Vector2};
 use smest_core::{
-    Box2, Error, Parallelotope as CoreParallelotope, PoseEstimator, SetShape, VisualAngleLocalizer,
+    Box2, Error, Parallelotope as CoreParallelotope, PoseEstimator, Shape, VisualAngleLocalizer,
 };
 
 use crate::convert::{flag, matrix, number, positive_count, text, vector};
@@ -101,7 +101,7 @@ fn indices(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<i64>> {
         .collect()
 }
 
-fn outliers_out(o: &[Outlier]) -> Vec<(usize, usize, Option<usize>)> {
+fn outliers_out(o: &[AngleOutlier]) -> Vec<(usize, usize, Option<usize>)> {
     o.iter().map(|x| (x.step, x.i, x.j)).collect()
 }
 
@@ -174,8 +174,8 @@ impl PyVisualAngleLocalizer {
         let lm = landmarks_arg(landmarks)?;
         let prior = box2_arg(py, prior, "prior")?;
         let shape = match text(shape, "shape", "box")?.as_str() {
-            "box" => SetShape::Box,
-            "parallelotope" | "parallelogram" => SetShape::Parallelotope,
+            "box" => Shape::Box,
+            "parallelotope" | "parallelogram" => Shape::Parallelotope,
             other => {
                 return Err(shape_error(
                     py,
@@ -388,10 +388,21 @@ impl PyHeadingInterval {
     fn upper(&self) -> f64 {
         self.inner.upper()
     }
-    /// Centre (lower + width / 2), wrapped to (-pi, pi]: the nominal heading.
+    /// Center (lower + width / 2), wrapped to (-pi, pi]: the nominal heading.
     #[getter]
-    fn centre(&self) -> f64 {
-        self.inner.centre()
+    fn center(&self) -> f64 {
+        self.inner.center()
+    }
+    /// Deprecated alias of `center` (emits a DeprecationWarning).
+    #[getter]
+    fn centre(&self, py: Python<'_>) -> PyResult<f64> {
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyDeprecationWarning>(),
+            c"HeadingInterval.centre is deprecated; use HeadingInterval.center",
+            1,
+        )?;
+        Ok(self.inner.center())
     }
     /// Width in [0, 2 pi].
     #[getter]
@@ -544,7 +555,7 @@ impl PyPoseEstimator {
     #[getter]
     fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         let c = self.inner.position().center();
-        PyArray1::from_slice(py, &[c.x, c.y, self.inner.heading().centre()])
+        PyArray1::from_slice(py, &[c.x, c.y, self.inner.heading().center()])
     }
     /// Refinement iterations run by the last update.
     #[getter]
@@ -579,7 +590,7 @@ impl PyPoseEstimator {
             self.inner.landmarks().len(),
             c.x,
             c.y,
-            self.inner.heading().centre()
+            self.inner.heading().center()
         )
     }
 }

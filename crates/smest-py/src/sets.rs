@@ -4,7 +4,7 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use smest_core::nalgebra::{DMatrix, DVector};
 use smest_core::{
-    Box as CoreBox, Parallelotope as CoreParallelotope, Strip as CoreStrip,
+    IntervalBox as CoreBox, Parallelotope as CoreParallelotope, Strip as CoreStrip,
     Zonotope as CoreZonotope,
 };
 

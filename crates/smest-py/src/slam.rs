@@ -7,13 +7,15 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use smest_core::nalgebra::{DMatrix, DVector, Matrix2, Vector2};
 use smest_core::slam::{
-    odometry, Displacements, Outlier, OutlierKind, RangeBearing, SlamCheckpoint, SlamLog, SlamSet,
-    SlamShape,
+    odometry, Displacements, RangeBearingScan, SlamCheckpoint, SlamLog, SlamOutlier,
+    SlamOutlierStage, SlamSet,
 };
-use smest_core::{Box2, Parallelogram, Parallelotope as CoreParallelotope, Slam, SlamOptions};
+use smest_core::{
+    Box2, Parallelogram, Parallelotope as CoreParallelotope, Shape, Slam, SlamOptions,
+};
 
 use crate::convert::{flag, number, text, vector};
-use crate::errors::{detached, guarded, raise, shape_error};
+use crate::errors::{detached, guarded, raise, shape_error, to_py};
 use crate::sets::{PyBox, PyParallelotope};
 
 /// Conversion of the planar SLAM sets to and from the Python set classes.
@@ -117,10 +119,10 @@ pub struct PySlam {
     default_prior: Option<Parallelogram>,
 }
 
-fn shape_of(py: Python<'_>, s: &str) -> PyResult<SlamShape> {
+fn shape_of(py: Python<'_>, s: &str) -> PyResult<Shape> {
     match s {
-        "box" => Ok(SlamShape::Box),
-        "parallelotope" => Ok(SlamShape::Parallelotope),
+        "box" => Ok(Shape::Box),
+        "parallelotope" => Ok(Shape::Parallelotope),
         other => Err(shape_error(
             py,
             format!("shape: expected 'box' or 'parallelotope', got {other:?}"),
@@ -258,8 +260,8 @@ impl Meas {
             ids,
         })
     }
-    fn view(&self) -> RangeBearing<'_> {
-        RangeBearing {
+    fn view(&self) -> RangeBearingScan<'_> {
+        RangeBearingScan {
             ids: &self.ids,
             ranges: &self.ranges,
             bearings: &self.bearings,
@@ -269,12 +271,12 @@ impl Meas {
     }
 }
 
-fn outlier_dict<'py>(py: Python<'py>, o: &Outlier) -> PyResult<Bound<'py, PyDict>> {
+fn outlier_dict<'py>(py: Python<'py>, o: &SlamOutlier) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("step", o.step)?;
     d.set_item("measurement", o.measurement)?;
     d.set_item("landmark", o.landmark)?;
-    d.set_item("kind", o.kind.name())?;
+    d.set_item("kind", o.stage.name())?;
     Ok(d)
 }
 
@@ -291,7 +293,7 @@ struct Trace {
 
 fn record<S: SlamSet>(t: &mut Trace, s: &Slam<S>, before: usize) {
     let r = s.robot();
-    let c = r.centre();
+    let c = r.center();
     let b = r.bounding_box();
     let (lo, hi) = (b.lower(), b.upper());
     t.center.extend_from_slice(&[c.x, c.y]);
@@ -342,7 +344,7 @@ impl PySlam {
             let set = s.landmark(i);
             bounded.push(set.is_some());
             if let Some(l) = set {
-                let c = l.centre();
+                let c = l.center();
                 let b = l.bounding_box();
                 let mut row = [0.0; 11];
                 l.write_row(&mut row);
@@ -475,10 +477,11 @@ impl PySlam {
         }
         let n = n_given.unwrap_or(per.len());
         let inner = match shape {
-            SlamShape::Box => Inner::Box(Self::build(py, n, options, start, &per, &default_prior)?),
-            SlamShape::Parallelotope => {
+            Shape::Box => Inner::Box(Self::build(py, n, options, start, &per, &default_prior)?),
+            Shape::Parallelotope => {
                 Inner::Par(Self::build(py, n, options, start, &per, &default_prior)?)
             }
+            Shape::Zonotope => return Err(to_py(py, shape.unsupported("Slam"))),
         };
         Ok(PySlam {
             inner,
@@ -759,7 +762,7 @@ impl PySlam {
             .map_err(|e| raise(py, "InternalError", e.to_string()))?;
         let out = Array2::from_shape_fn((c.outliers.len(), 4), |(i, j)| {
             let o = &c.outliers[i];
-            [o.step, o.measurement, o.landmark, o.kind.code() as usize][j] as i64
+            [o.step, o.measurement, o.landmark, o.stage.code() as usize][j] as i64
         });
         let prior = match &self.default_prior {
             Some(p) => {
@@ -807,15 +810,15 @@ pub fn _restore_slam(
     let shape = shape_of(py, shape)?;
     let mut outs = Vec::with_capacity(outliers.len());
     for o in &outliers {
-        let kind = (o.len() == 4 && o.iter().all(|v| *v >= 0))
-            .then(|| OutlierKind::from_code(o[3] as u8))
+        let stage = (o.len() == 4 && o.iter().all(|v| *v >= 0))
+            .then(|| SlamOutlierStage::from_code(o[3] as u8))
             .flatten()
             .ok_or_else(|| raise(py, "InvalidInputError", "outliers: bad record".into()))?;
-        outs.push(Outlier {
+        outs.push(SlamOutlier {
             step: o[0] as usize,
             measurement: o[1] as usize,
             landmark: o[2] as usize,
-            kind,
+            stage,
         });
     }
     let c = SlamCheckpoint {
@@ -831,8 +834,9 @@ pub fn _restore_slam(
         .map(|r| guarded(py, || <Parallelogram as SlamSet>::read_row(&r)))
         .transpose()?;
     let inner = match shape {
-        SlamShape::Box => Inner::Box(guarded(py, || Slam::restore(&c))?),
-        SlamShape::Parallelotope => Inner::Par(guarded(py, || Slam::restore(&c))?),
+        Shape::Box => Inner::Box(guarded(py, || Slam::restore(&c))?),
+        Shape::Parallelotope => Inner::Par(guarded(py, || Slam::restore(&c))?),
+        Shape::Zonotope => return Err(to_py(py, shape.unsupported("Slam"))),
     };
     Ok(PySlam {
         inner,

@@ -14,7 +14,7 @@ use smest_core::ttc::{
     chi2, tau_bounds as core_tau_bounds, ContourTracker, MotionModel, ShapeSpace, StateLayout,
     TrackerConfig, TtcEstimate,
 };
-use smest_core::SetShape;
+use smest_core::Shape;
 
 use crate::convert::{mat_out, matrix, number, vec_out, vector};
 use crate::errors::{detached, guarded, raise, shape_error};
@@ -310,8 +310,8 @@ fn setup(
         }
     };
     let shape = match shape {
-        "parallelotope" => SetShape::Parallelotope,
-        "box" => SetShape::Box,
+        "parallelotope" => Shape::Parallelotope,
+        "box" => Shape::Box,
         o => {
             return Err(raise(
                 py,

@@ -69,7 +69,7 @@ def run_config(item: tuple[int, int, int]) -> dict:
             row[name] = (
                 float(np.linalg.norm(np.asarray(pos.center) - truth)),
                 pos.volume,
-                math.degrees(abs(float(C.wrap(h.centre - heading)))),
+                math.degrees(abs(float(C.wrap(h.center - heading)))),
                 math.degrees(h.width),
                 float(bool(pos.contains(truth)) and h.contains(heading)),
                 est.iterations,

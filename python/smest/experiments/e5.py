@@ -66,7 +66,7 @@ def run_realization(item: tuple[int, int]) -> dict:
         area.append(pos.volume)
         err.append(float(np.linalg.norm(np.asarray(pos.center) - p)))
         hw.append(math.degrees(h.width))
-        he.append(math.degrees(abs(float(C.wrap(h.centre - th)))))
+        he.append(math.degrees(abs(float(C.wrap(h.center - th)))))
         inside = inside and bool(pos.contains(p)) and h.contains(th)
     return {"area": area, "err": err, "hw": hw, "he": he, "inside": inside, "dt": dt / (STEPS + 1)}
 

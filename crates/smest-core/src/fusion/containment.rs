@@ -15,7 +15,7 @@ use crate::{Error, Result};
 /// `[m_j - x_j, M_j - x_j]` (unbounded sides give no constraint); the map contains the
 /// configuration up to a translation iff both intersections are non-empty. Accepts an
 /// intersection that is empty by at most a few ulps of the magnitudes (the tolerance of
-/// [`crate::Box::contains`]). Errors: `truth.len() != map.len()`, non-finite truth. O(N).
+/// [`crate::IntervalBox::contains`]). Errors: `truth.len() != map.len()`, non-finite truth. O(N).
 pub fn translation_to(map: &BoxMap, truth: &[Vector2<f64>]) -> Result<Option<Vector2<f64>>> {
     length(truth.len(), map.len(), "true configuration")?;
     if truth.iter().any(|p| !(p.x.is_finite() && p.y.is_finite())) {

@@ -6,7 +6,7 @@
 //!   assignment problem: [`fuse_maps_with`], [`FusionMethod`]); [`find_inconsistency`] names the
 //!   contradictory feature pair; [`fusion_statistics`] the total uncertainty and reductions.
 //! - [`contains_up_to_translation`] / [`translation_to`]: the soundness criterion of a map.
-//! - [`TeamSlam`]: the team filter (steps 1-4) with boxes; [`self_centred_map`] builds the
+//! - [`TeamSlam`]: the team filter (steps 1-4) with boxes; [`self_centered_map`] builds the
 //!   single-robot maps the team is initialized from.
 
 mod assignment;
@@ -22,4 +22,4 @@ pub use lp_fusion::{
     FusionStats, Inconsistency,
 };
 pub use map::BoxMap;
-pub use team::{self_centred_map, Outlier, OutlierStage, RangeBearing, Target, TeamSlam};
+pub use team::{self_centered_map, RangeBearing, Target, TeamOutlier, TeamOutlierStage, TeamSlam};

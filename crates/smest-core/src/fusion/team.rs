@@ -13,16 +13,16 @@
 //! - step 3: `R_pi(k|k) = R^_pi ∩ A3,i`, over the other robots' measurements of i (their `R^`);
 //! - step 4: `R_lh(k|k) = R_lh(k-1|k-1) ∩ A4`, over the robots that see h (their `R(k|k)`).
 //!
-//! Box ∩ box and box + box are exact, so each step's result is the minimum box of the SPEC's
+//! IntervalBox ∩ box and box + box are exact, so each step's result is the minimum box of the SPEC's
 //! intersection, rounded outward. Guarantee: if the initial sets contain the truth (in a common
 //! frame) and every bound holds, every set contains the truth at every step.
 //! Unknown sets (`None`) are unbounded: an unknown landmark takes `R_pj + B{M_L}` at its first
 //! sighting (SPEC 5.3), an unknown robot `R_target + B{M_R}` when it sees a known feature (or is
-//! seen by a known robot). Initialization by single-robot self-centred maps and fusion (SPEC 6.1):
+//! seen by a known robot). Initialization by single-robot self-centered maps and fusion (SPEC 6.1):
 //! [`TeamSlam::initialize_by_fusion`].
 //!
 //! Robust mode (as the SLAM filter of SPEC 5): a measurement that empties a set is flagged as an
-//! outlier ([`Outlier`]) and skipped in the remaining steps; strict mode returns
+//! outlier ([`TeamOutlier`]) and skipped in the remaining steps; strict mode returns
 //! [`Error::Empty`] with the measurement's index in the batch and the update's index, leaving the
 //! filter unchanged. (A wrong measurement that does not empty a set cannot be detected.)
 //! Cost of an update: O(n + m + number of measurements), no allocation once the scratch buffers
@@ -91,7 +91,7 @@ impl RangeBearing {
 
 /// Which step of SPEC 6.1 found a measurement inconsistent.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum OutlierStage {
+pub enum TeamOutlierStage {
     /// The measurement alone is impossible (`range + eps_range < 0`).
     Measurement,
     /// Step 2: it emptied the observer's set.
@@ -104,17 +104,17 @@ pub enum OutlierStage {
 
 /// A measurement flagged (and skipped) in robust mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Outlier {
+pub struct TeamOutlier {
     /// Index of the update (0-based count of successful [`TeamSlam::update`] calls before it).
-    pub update: usize,
+    pub step: usize,
     /// Index of the measurement in its batch.
-    pub index: usize,
+    pub measurement: usize,
     /// The measuring robot.
     pub observer: usize,
     /// The measured feature.
     pub target: Target,
     /// The step that found it.
-    pub stage: OutlierStage,
+    pub stage: TeamOutlierStage,
 }
 
 /// The team filter (SPEC 6.1) with boxes. See the module documentation.
@@ -124,7 +124,7 @@ pub struct TeamSlam {
     landmarks: Vec<Option<Box2>>,
     robust: bool,
     updates: usize,
-    outliers: Vec<Outlier>,
+    outliers: Vec<TeamOutlier>,
     // Scratch buffers (reused: no allocation per update in steady state).
     offsets: Vec<Option<Box2>>,
     hat: Vec<Option<Box2>>,
@@ -195,7 +195,7 @@ impl TeamSlam {
         landmarks: Vec<Option<Box2>>,
         robust: bool,
         updates: usize,
-        outliers: Vec<Outlier>,
+        outliers: Vec<TeamOutlier>,
     ) -> Result<Self> {
         let (n, m) = (robots.len(), landmarks.len());
         let mut t = Self::with_sets(robots, landmarks, robust)?;
@@ -251,7 +251,7 @@ impl TeamSlam {
         self.updates
     }
     /// Every measurement flagged so far (robust mode).
-    pub fn outliers(&self) -> &[Outlier] {
+    pub fn outliers(&self) -> &[TeamOutlier] {
         &self.outliers
     }
 
@@ -327,7 +327,7 @@ impl TeamSlam {
                 Ok(s) => self.offsets.push(Some(s.landmark_offset_box())),
                 Err(Error::Empty { .. }) if self.robust => {
                     self.offsets.push(None);
-                    self.flag(idx, m, OutlierStage::Measurement);
+                    self.flag(idx, m, TeamOutlierStage::Measurement);
                 }
                 Err(e) => return Err(self.fail(e, idx, before)),
             }
@@ -348,7 +348,7 @@ impl TeamSlam {
                 Err(e) => return Err(self.fail(e, idx, before)),
             };
             if let Err(e) = meet(&mut self.hat[m.observer], c) {
-                self.skip_or_fail(e, idx, m, OutlierStage::Observer, before)?;
+                self.skip_or_fail(e, idx, m, TeamOutlierStage::Observer, before)?;
             }
         }
         // Step 3: each robot against the other robots' measurements of it (their R^).
@@ -365,7 +365,7 @@ impl TeamSlam {
                 Err(e) => return Err(self.fail(e, idx, before)),
             };
             if let Err(e) = meet(&mut self.next_robots[i], c) {
-                self.skip_or_fail(e, idx, m, OutlierStage::TargetRobot, before)?;
+                self.skip_or_fail(e, idx, m, TeamOutlierStage::TargetRobot, before)?;
             }
         }
         // Step 4: each landmark against the robots that see it (their R(k|k)).
@@ -382,7 +382,7 @@ impl TeamSlam {
                 Err(e) => return Err(self.fail(e, idx, before)),
             };
             if let Err(e) = meet(&mut self.next_landmarks[l], c) {
-                self.skip_or_fail(e, idx, m, OutlierStage::Landmark, before)?;
+                self.skip_or_fail(e, idx, m, TeamOutlierStage::Landmark, before)?;
             }
         }
         std::mem::swap(&mut self.robots, &mut self.next_robots);
@@ -422,16 +422,16 @@ impl TeamSlam {
         }
     }
 
-    /// Initialization of SPEC 6.1: every robot builds its self-centred map from its own
-    /// measurements in `z` ([`self_centred_map`]), the maps are fused (SPEC 6.2) and the fused
+    /// Initialization of SPEC 6.1: every robot builds its self-centered map from its own
+    /// measurements in `z` ([`self_centered_map`]), the maps are fused (SPEC 6.2) and the fused
     /// map replaces every robot and landmark set (the frame becomes the fused one; features the
-    /// fusion cannot place become unknown). Returns the fusion. Errors: as [`self_centred_map`]
+    /// fusion cannot place become unknown). Returns the fusion. Errors: as [`self_centered_map`]
     /// and [`fuse_maps`] (contradictory measurements); the filter is then unchanged.
     pub fn initialize_by_fusion(&mut self, z: &[RangeBearing]) -> Result<Fusion> {
         self.validate(z)?;
         let (n, m) = (self.n_robots(), self.n_landmarks());
         let maps = (0..n)
-            .map(|j| self_centred_map(n, m, j, z))
+            .map(|j| self_centered_map(n, m, j, z))
             .collect::<Result<Vec<_>>>()?;
         let fusion = fuse_maps(&maps)?;
         for i in 0..n {
@@ -454,10 +454,10 @@ impl TeamSlam {
         Ok(())
     }
 
-    fn flag(&mut self, idx: usize, m: &RangeBearing, stage: OutlierStage) {
-        self.outliers.push(Outlier {
-            update: self.updates,
-            index: idx,
+    fn flag(&mut self, idx: usize, m: &RangeBearing, stage: TeamOutlierStage) {
+        self.outliers.push(TeamOutlier {
+            step: self.updates,
+            measurement: idx,
             observer: m.observer,
             target: m.target,
             stage,
@@ -470,7 +470,7 @@ impl TeamSlam {
         e: Error,
         idx: usize,
         m: &RangeBearing,
-        stage: OutlierStage,
+        stage: TeamOutlierStage,
         before: usize,
     ) -> Result<()> {
         if self.robust && matches!(e, Error::Empty { .. }) {
@@ -526,12 +526,12 @@ fn total_area(sets: &[Option<Box2>]) -> f64 {
         .sum()
 }
 
-/// The self-centred box map of robot `observer` (SPEC 6.1 initialization, E7): features robots
+/// The self-centered box map of robot `observer` (SPEC 6.1 initialization, E7): features robots
 /// then landmarks; the observer is the point 0, every feature it measured in `z` is
 /// `B{M_L}` (Prop. 4.2; intersected over repeated measurements), every other feature unseen.
 /// Measurements by other robots are ignored. Errors: invalid measurements; repeated
 /// measurements of one feature that contradict ([`Error::Empty`] at the measurement).
-pub fn self_centred_map(
+pub fn self_centered_map(
     n_robots: usize,
     n_landmarks: usize,
     observer: usize,

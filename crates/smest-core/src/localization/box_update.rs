@@ -1,4 +1,4 @@
-//! Box update B{B ∩ C} (Lemma 3.2 / Theorem 3.2): exact, from the candidate points E1-E4.
+//! IntervalBox update B{B ∩ C} (Lemma 3.2 / Theorem 3.2): exact, from the candidate points E1-E4.
 
 use nalgebra::{Matrix2, Vector2};
 
@@ -55,7 +55,7 @@ pub(crate) fn clip_to_box(b: &Box2, lo: Vector2<f64>, hi: Vector2<f64>) -> Resul
             u[i] = l[i];
         }
     }
-    // Centre and half-widths of [l, u], rounded outward (as `Box::new`); an axis that was not
+    // Center and half-widths of [l, u], rounded outward (as `IntervalBox::new`); an axis that was not
     // tightened keeps b's own interval (never larger than b).
     let mut oc = Vector2::zeros();
     let mut oh = Vector2::zeros();

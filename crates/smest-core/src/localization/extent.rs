@@ -218,13 +218,13 @@ pub(crate) fn candidates(
         // Quick rejection (circles only): P entirely inside the disc, or an edge that certainly
         // misses the circle, has no E2 candidate. The margin is far above the rounding.
         let circle = lv.radius.is_finite();
-        let margin = 1e-9 * (lv.radius + scale + lv.centre.x.abs().max(lv.centre.y.abs()));
+        let margin = 1e-9 * (lv.radius + scale + lv.center.x.abs().max(lv.center.y.abs()));
         let (r_in, r_out) = ((lv.radius - margin).max(0.0), lv.radius + margin);
         let vd = [
-            (verts[0] - lv.centre).norm_squared(),
-            (verts[1] - lv.centre).norm_squared(),
-            (verts[2] - lv.centre).norm_squared(),
-            (verts[3] - lv.centre).norm_squared(),
+            (verts[0] - lv.center).norm_squared(),
+            (verts[1] - lv.center).norm_squared(),
+            (verts[2] - lv.center).norm_squared(),
+            (verts[3] - lv.center).norm_squared(),
         ];
         if circle && vd.iter().all(|d| *d < r_in * r_in) {
             continue; // P inside the open disc: the circle does not meet P (no E2, no E4)
@@ -233,7 +233,7 @@ pub(crate) fn candidates(
             // The circle's bounding box misses P's bounding box: no E2, no E4.
             let hx = t0.x.abs() + t1.x.abs();
             let hy = t0.y.abs() + t1.y.abs();
-            if (lv.centre.x - c.x).abs() > r_out + hx || (lv.centre.y - c.y).abs() > r_out + hy {
+            if (lv.center.x - c.x).abs() > r_out + hx || (lv.center.y - c.y).abs() > r_out + hy {
                 continue;
             }
         }
@@ -248,8 +248,8 @@ pub(crate) fn candidates(
                 if vd[v0] < r_in * r_in && vd[v1] < r_in * r_in {
                     continue; // the segment is inside the disc
                 }
-                let t = ((lv.centre - x0).dot(g) / g.norm_squared()).clamp(-1.0, 1.0);
-                if (x0 + g * t - lv.centre).norm_squared() > r_out * r_out {
+                let t = ((lv.center - x0).dot(g) / g.norm_squared()).clamp(-1.0, 1.0);
+                if (x0 + g * t - lv.center).norm_squared() > r_out * r_out {
                     continue; // the segment is outside the circle
                 }
             }
@@ -298,7 +298,7 @@ pub(crate) fn candidates(
             let e4 = lv.extreme_err + out.err;
             for n in &unit[..dirs.len().min(MAX_DIRS)] {
                 for sign in [-1.0, 1.0] {
-                    let p = lv.centre + n * (sign * lv.radius);
+                    let p = lv.center + n * (sign * lv.radius);
                     if quad.contains(inv, &p, in_tol) && ring.contains_with(&p, e4) {
                         out.push(p);
                         max_err = max_err.max(e4);

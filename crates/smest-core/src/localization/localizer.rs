@@ -7,7 +7,7 @@ use super::parallelotope_update::parallelogram_ring_update;
 use super::ring::Ring;
 use crate::check::{finite_scalar, nonnegative};
 use crate::rounding::gamma;
-use crate::{wrap_angle, Box2, Error, Parallelogram, Result, SetShape};
+use crate::{wrap_angle, Box2, Error, Parallelogram, Result, Shape};
 
 /// The position set held by a [`VisualAngleLocalizer`].
 #[derive(Debug, Clone, PartialEq)]
@@ -19,7 +19,7 @@ pub enum LocalizerSet {
 }
 
 impl LocalizerSet {
-    /// Centre of the set (the nominal estimate, Remark 3.3).
+    /// Center of the set (the nominal estimate, Remark 3.3).
     pub fn center(&self) -> Vector2<f64> {
         match self {
             LocalizerSet::Box(b) => *b.center(),
@@ -64,7 +64,7 @@ impl LocalizerSet {
 
 /// An inconsistent measurement skipped in robust mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Outlier {
+pub struct AngleOutlier {
     /// The step (number of predictions made before it).
     pub step: usize,
     /// The first landmark (the only one for a heading constraint).
@@ -102,7 +102,7 @@ pub struct VisualAngleLocalizer {
     robust: bool,
     passes: usize,
     step: usize,
-    outliers: Vec<Outlier>,
+    outliers: Vec<AngleOutlier>,
 }
 
 impl VisualAngleLocalizer {
@@ -111,7 +111,7 @@ impl VisualAngleLocalizer {
     pub fn new(
         landmarks: Vec<Vector2<f64>>,
         prior: Box2,
-        shape: SetShape,
+        shape: Shape,
         robust: bool,
         passes: usize,
     ) -> Result<Self> {
@@ -120,8 +120,9 @@ impl VisualAngleLocalizer {
             return Err(Error::Invalid("passes must be at least 1".into()));
         }
         let set = match shape {
-            SetShape::Box => LocalizerSet::Box(prior),
-            SetShape::Parallelotope => LocalizerSet::Parallelogram(Parallelogram::from_box(&prior)),
+            Shape::Box => LocalizerSet::Box(prior),
+            Shape::Parallelotope => LocalizerSet::Parallelogram(Parallelogram::from_box(&prior)),
+            Shape::Zonotope => return Err(shape.unsupported("VisualAngleLocalizer")),
         };
         Ok(VisualAngleLocalizer {
             landmarks,
@@ -143,7 +144,7 @@ impl VisualAngleLocalizer {
         &self.set
     }
 
-    /// The centre of the set (nominal estimate).
+    /// The center of the set (nominal estimate).
     pub fn center(&self) -> Vector2<f64> {
         self.set.center()
     }
@@ -159,7 +160,7 @@ impl VisualAngleLocalizer {
     }
 
     /// The measurements skipped in robust mode, in order.
-    pub fn outliers(&self) -> &[Outlier] {
+    pub fn outliers(&self) -> &[AngleOutlier] {
         &self.outliers
     }
 
@@ -306,9 +307,9 @@ pub(crate) fn apply_rings<'a>(
     passes: usize,
     robust: bool,
     step: usize,
-) -> Result<(LocalizerSet, Vec<Outlier>)> {
+) -> Result<(LocalizerSet, Vec<AngleOutlier>)> {
     let mut s = set.clone();
-    let mut outliers: Vec<Outlier> = Vec::new();
+    let mut outliers: Vec<AngleOutlier> = Vec::new();
     let mut skipped: Vec<usize> = Vec::new();
     for _ in 0..passes {
         for (k, (i, j, ring)) in rings.clone().enumerate() {
@@ -323,7 +324,7 @@ pub(crate) fn apply_rings<'a>(
                 Ok(n) => s = n,
                 Err(Error::Empty { .. }) if robust => {
                     skipped.push(k);
-                    outliers.push(Outlier {
+                    outliers.push(AngleOutlier {
                         step,
                         i,
                         j: Some(j),

@@ -18,7 +18,7 @@ mod refine;
 pub mod ring;
 
 pub use box_update::box_ring_update;
-pub use localizer::{LocalizerSet, Outlier, PairMeasurement, VisualAngleLocalizer};
+pub use localizer::{AngleOutlier, LocalizerSet, PairMeasurement, VisualAngleLocalizer};
 pub use parallelotope_update::parallelogram_ring_update;
 pub use pose::{heading_interval, PoseEstimator};
 pub use refine::{refine_lp, refine_sequential, RefineMode, RefineParams, Wedge};

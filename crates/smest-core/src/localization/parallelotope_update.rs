@@ -65,9 +65,9 @@ pub fn parallelogram_ring_update(p: &Parallelogram, ring: &Ring) -> Result<Paral
             mid[i] = 0.0;
         }
     }
-    let centre = c + t * mid;
+    let center = c + t * mid;
     let tt = Matrix2::from_columns(&[t.column(0) * w[0], t.column(1) * w[1]]);
-    if !(centre.iter().chain(tt.iter()).all(|v| v.is_finite())) {
+    if !(center.iter().chain(tt.iter()).all(|v| v.is_finite())) {
         return Err(crate::Error::Overflow {
             what: "parallelogram ring update",
         });
@@ -82,7 +82,7 @@ pub fn parallelogram_ring_update(p: &Parallelogram, ring: &Ring) -> Result<Paral
         None
     };
     let pt = Parallelogram {
-        center: centre,
+        center,
         generators: tt,
         strips,
     };

@@ -4,7 +4,7 @@
 use nalgebra::{Matrix2, Vector2};
 
 use super::box_update::box_ring_update;
-use super::localizer::{bearing_pairs, check_landmarks, Outlier};
+use super::localizer::{bearing_pairs, check_landmarks, AngleOutlier};
 use super::refine::{refine_lp, refine_sequential, RefineMode, RefineParams, Wedge};
 use super::ring::{AngleInterval, Ring};
 use crate::check::{finite_scalar, nonnegative};
@@ -19,8 +19,8 @@ pub fn heading_interval(b: &Box2, l: &Vector2<f64>, c: f64, eps: f64) -> Option<
     if b.contains(l) {
         return None;
     }
-    let centre = b.center();
-    let d0 = l - centre;
+    let center = b.center();
+    let d0 = l - center;
     let reference = d0.y.atan2(d0.x);
     let (lo, hi) = (b.lower(), b.upper());
     let (mut dmin, mut dmax) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -66,7 +66,7 @@ pub struct PoseEstimator {
     heading: AngleInterval,
     robust: bool,
     step: usize,
-    outliers: Vec<Outlier>,
+    outliers: Vec<AngleOutlier>,
     last_iterations: usize,
 }
 
@@ -117,7 +117,7 @@ impl PoseEstimator {
 
     /// Measurements skipped in robust mode (pairs from rings, single landmarks from (3.32) or
     /// the wedges).
-    pub fn outliers(&self) -> &[Outlier] {
+    pub fn outliers(&self) -> &[AngleOutlier] {
         &self.outliers
     }
 
@@ -170,7 +170,7 @@ impl PoseEstimator {
         for (k, (pm, ring)) in pairs.iter().zip(rings.iter()).enumerate() {
             match box_ring_update(&pos, ring) {
                 Ok(b) => pos = b,
-                Err(Error::Empty { .. }) if self.robust => outliers.push(Outlier {
+                Err(Error::Empty { .. }) if self.robust => outliers.push(AngleOutlier {
                     step: self.step,
                     i: pm.i,
                     j: Some(pm.j),
@@ -190,7 +190,7 @@ impl PoseEstimator {
         if params.mode != RefineMode::None {
             for _ in 0..params.max_iter {
                 let a = 0.5 * heading.width();
-                let theta_hat = heading.centre();
+                let theta_hat = heading.center();
                 let mut wedges = Vec::with_capacity(m);
                 let mut owners = Vec::with_capacity(m);
                 for i in 0..m {
@@ -221,7 +221,7 @@ impl PoseEstimator {
                             Some(k) => {
                                 let i = owners[k];
                                 skip[i] = true;
-                                outliers.push(Outlier {
+                                outliers.push(AngleOutlier {
                                     step: self.step,
                                     i,
                                     j: None,
@@ -269,7 +269,7 @@ impl PoseEstimator {
         bearings: &[f64],
         eps: &[f64],
         skip: &mut [bool],
-        outliers: &mut Vec<Outlier>,
+        outliers: &mut Vec<AngleOutlier>,
         npairs: usize,
     ) -> Result<()> {
         for (i, l) in self.landmarks.iter().enumerate() {
@@ -283,7 +283,7 @@ impl PoseEstimator {
                 Some(n) => *heading = n,
                 None if self.robust => {
                     skip[i] = true;
-                    outliers.push(Outlier {
+                    outliers.push(AngleOutlier {
                         step: self.step,
                         i,
                         j: None,

@@ -171,7 +171,7 @@ pub fn refine_lp(b: &Box2, wedges: &[Wedge]) -> Result<Box2> {
         return Ok(b.clone());
     }
     let (lo, hi) = (b.lower(), b.upper());
-    // Work in coordinates centred on the box for conditioning.
+    // Work in coordinates centered on the box for conditioning.
     let c = *b.center();
     let scale = 1.0 + b.half_widths().max();
     let mut lp = DenseLp::new(2);

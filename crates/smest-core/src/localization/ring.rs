@@ -41,12 +41,12 @@ impl AngleInterval {
         Ok(Self::from_parts(lower, width))
     }
 
-    /// `centre ± half_width` on the circle.
-    pub fn centered(centre: f64, half_width: f64) -> Result<Self> {
-        finite_scalar(centre, "interval centre")?;
+    /// `center ± half_width` on the circle.
+    pub fn centered(center: f64, half_width: f64) -> Result<Self> {
+        finite_scalar(center, "interval center")?;
         finite_scalar(half_width, "interval half-width")?;
         nonnegative(half_width, "interval half-width")?;
-        Ok(Self::from_parts(centre - half_width, 2.0 * half_width))
+        Ok(Self::from_parts(center - half_width, 2.0 * half_width))
     }
 
     pub(crate) fn from_parts(lower: f64, width: f64) -> Self {
@@ -74,8 +74,8 @@ impl AngleInterval {
         wrap_angle(self.lower + self.width)
     }
 
-    /// Centre `lower + width / 2`, wrapped to (-pi, pi].
-    pub fn centre(&self) -> f64 {
+    /// Center `lower + width / 2`, wrapped to (-pi, pi].
+    pub fn center(&self) -> f64 {
         wrap_angle(self.lower + 0.5 * self.width)
     }
 
@@ -154,9 +154,9 @@ impl AngleInterval {
 pub(crate) struct Level {
     pub sin: f64,
     pub cos: f64,
-    /// Centre and radius of the circle (sin != 0), with the a-priori error of the points
-    /// `centre ± r n` (|n| = 1).
-    pub centre: Vector2<f64>,
+    /// Center and radius of the circle (sin != 0), with the a-priori error of the points
+    /// `center ± r n` (|n| = 1).
+    pub center: Vector2<f64>,
     pub radius: f64,
     pub extreme_err: f64,
 }
@@ -175,7 +175,7 @@ pub struct Ring {
     pub(crate) interval: AngleInterval,
     pub(crate) levels: [Level; 2],
     pub(crate) nlevels: usize,
-    /// Unit vectors (cos, sin) of the lower end, upper end and centre of the interval.
+    /// Unit vectors (cos, sin) of the lower end, upper end and center of the interval.
     pub(crate) e_lo: Vector2<f64>,
     pub(crate) e_hi: Vector2<f64>,
     pub(crate) e_mid: Vector2<f64>,
@@ -202,18 +202,18 @@ impl Ring {
         let hi = interval.lower() + interval.width();
         let level = |a: f64| {
             let (s, c) = a.sin_cos();
-            let (centre, radius) = if s != 0.0 {
+            let (center, radius) = if s != 0.0 {
                 let perp = Vector2::new(-d.y, d.x) * 0.5;
                 (m + perp * (c / s), h2.sqrt() / s.abs())
             } else {
                 (m, f64::INFINITY)
             };
             let extreme_err =
-                crate::rounding::gamma(16) * (radius + centre.x.abs().max(centre.y.abs()));
+                crate::rounding::gamma(16) * (radius + center.x.abs().max(center.y.abs()));
             Level {
                 sin: s,
                 cos: c,
-                centre,
+                center,
                 radius,
                 extreme_err,
             }

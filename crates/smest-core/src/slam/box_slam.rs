@@ -1,4 +1,4 @@
-//! Box SM-SLAM (SPEC 5.1, Table 4.1): the set operations on [`Box2`].
+//! IntervalBox SM-SLAM (SPEC 5.1, Table 4.1): the set operations on [`Box2`].
 //!
 //! 1. `B_p(k|k-1) = B_p(k-1|k-1) + u + B(0, |G| eps_w)` (Proposition 2.1).
 //! 2. `B_CRi = B_li + B{M_R^i}` (Propositions 4.1, 4.2); `B_p(k|k) = B_p(k|k-1) ∩ (∩_i B_CRi)`.
@@ -9,14 +9,15 @@
 
 use nalgebra::Vector2;
 
-use super::set::{SlamSet, SlamShape};
+use super::set::SlamSet;
+use crate::Shape;
 use crate::{AnnularSector, Box2, Error, Parallelogram, Result};
 
-/// Box SM-SLAM (Table 4.1).
+/// IntervalBox SM-SLAM (Table 4.1).
 pub type BoxSlam = super::Slam<Box2>;
 
 impl SlamSet for Box2 {
-    const SHAPE: SlamShape = SlamShape::Box;
+    const SHAPE: Shape = Shape::Box;
     const STRIDE: usize = 4;
     type Offset = Box2;
 
@@ -83,7 +84,7 @@ impl SlamSet for Box2 {
         self.clone()
     }
 
-    fn centre(&self) -> Vector2<f64> {
+    fn center(&self) -> Vector2<f64> {
         *self.center()
     }
 

@@ -6,15 +6,16 @@
 
 use super::engine::{Slam, SlamOptions};
 use super::map::LandmarkMap;
-use super::outlier::{Outlier, OutlierKind};
-use super::set::{SlamSet, SlamShape};
+use super::outlier::{SlamOutlier, SlamOutlierStage};
+use super::set::SlamSet;
+use crate::Shape;
 use crate::{Error, Result};
 
 /// Everything a [`Slam`] holds, as plain arrays.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SlamCheckpoint {
     /// The set class.
-    pub shape: SlamShape,
+    pub shape: Shape,
     /// Predictions made so far.
     pub step: usize,
     /// The options.
@@ -26,7 +27,7 @@ pub struct SlamCheckpoint {
     /// `m * STRIDE` floats, row `i` the set of landmark `i` (zeros when unbounded).
     pub landmarks: Vec<f64>,
     /// The outliers flagged so far.
-    pub outliers: Vec<Outlier>,
+    pub outliers: Vec<SlamOutlier>,
 }
 
 impl<S: SlamSet> Slam<S> {
@@ -81,8 +82,8 @@ impl<S: SlamSet> Slam<S> {
                     "checkpoint outlier names an unknown landmark".into(),
                 ));
             }
-            // (kinds are typed; the code round trip is checked here for completeness)
-            debug_assert!(OutlierKind::from_code(o.kind.code()).is_some());
+            // (stages are typed; the code round trip is checked here for completeness)
+            debug_assert!(SlamOutlierStage::from_code(o.stage.code()).is_some());
         }
         Slam::from_parts(robot, map, c.step, c.options, c.outliers.clone())
     }

@@ -3,7 +3,7 @@
 use nalgebra::Vector2;
 
 use super::map::LandmarkMap;
-use super::outlier::{Outlier, OutlierKind};
+use super::outlier::{SlamOutlier, SlamOutlierStage};
 use super::set::SlamSet;
 use crate::check::{finite_scalar, nonnegative};
 use crate::{AnnularSector, Box2, Error, Parallelogram, Result};
@@ -12,7 +12,7 @@ use crate::{AnnularSector, Box2, Error, Parallelogram, Result};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct SlamOptions {
     /// Robust mode: a measurement that would empty the robot's or its landmark's set is
-    /// flagged ([`Outlier`]) and skipped; strict mode (the default) reports
+    /// flagged ([`SlamOutlier`]) and skipped; strict mode (the default) reports
     /// [`Error::Empty`] and leaves the state unchanged.
     pub robust: bool,
     /// Use only the `m_bar` measurements of smallest range at each update (SPEC 5.3: constant
@@ -20,11 +20,12 @@ pub struct SlamOptions {
     pub nearest: Option<usize>,
 }
 
-/// One update's range-and-bearing measurements (4.4)-(4.5), one entry per measurement:
+/// One update's range-and-bearing measurements (4.4)-(4.5) of the robot to landmarks (the batch
+/// form of [`crate::RangeBearing`], as parallel slices), one entry per measurement:
 /// landmark id, range `D_i`, absolute bearing `T_i` (compass frame, radians) and their bounds
 /// `|v_d| <= eps_range`, `|v_theta| <= eps_bearing`. All slices have the same length.
 #[derive(Debug, Clone, Copy)]
-pub struct RangeBearing<'a> {
+pub struct RangeBearingScan<'a> {
     /// Landmark ids (0-based, `< n_landmarks`); an id may repeat.
     pub ids: &'a [usize],
     /// Measured ranges (m).
@@ -37,7 +38,7 @@ pub struct RangeBearing<'a> {
     pub eps_bearing: &'a [f64],
 }
 
-impl<'a> RangeBearing<'a> {
+impl<'a> RangeBearingScan<'a> {
     /// Number of measurements.
     pub fn len(&self) -> usize {
         self.ids.len()
@@ -49,8 +50,8 @@ impl<'a> RangeBearing<'a> {
     }
 
     /// The measurements `range` (a sub-slice of every field).
-    pub fn slice(&self, range: std::ops::Range<usize>) -> RangeBearing<'a> {
-        RangeBearing {
+    pub fn slice(&self, range: std::ops::Range<usize>) -> RangeBearingScan<'a> {
+        RangeBearingScan {
             ids: &self.ids[range.clone()],
             ranges: &self.ranges[range.clone()],
             bearings: &self.bearings[range.clone()],
@@ -120,7 +121,7 @@ pub struct SlamLog<'a> {
     /// `K + 1` non-decreasing offsets into `measurements`, from 0 to its length.
     pub starts: &'a [usize],
     /// Every measurement of the log, grouped by step.
-    pub measurements: RangeBearing<'a>,
+    pub measurements: RangeBearingScan<'a>,
 }
 
 const NO_SLOT: u32 = u32::MAX;
@@ -135,8 +136,8 @@ struct Scratch<S: SlamSet> {
     offsets: Vec<S::Offset>,
     /// The measurements processed this step (all, or the `m_bar` nearest).
     order: Vec<usize>,
-    /// Outlier flag per measurement.
-    flags: Vec<Option<OutlierKind>>,
+    /// SlamOutlier flag per measurement.
+    flags: Vec<Option<SlamOutlierStage>>,
     /// The landmark set after measurement j (the latest one per landmark is committed).
     pending: Vec<Option<S>>,
     /// Per landmark: the measurement holding its latest pending set this step.
@@ -175,7 +176,7 @@ pub struct Slam<S: SlamSet> {
     pub(super) map: LandmarkMap<S>,
     pub(super) step: usize,
     pub(super) options: SlamOptions,
-    pub(super) outliers: Vec<Outlier>,
+    pub(super) outliers: Vec<SlamOutlier>,
     scratch: Scratch<S>,
 }
 
@@ -206,7 +207,7 @@ impl<S: SlamSet> Slam<S> {
         map: LandmarkMap<S>,
         step: usize,
         options: SlamOptions,
-        outliers: Vec<Outlier>,
+        outliers: Vec<SlamOutlier>,
     ) -> Result<Self> {
         let mut s = Self::with_start(robot, map.len(), options)?;
         s.map = map;
@@ -273,7 +274,7 @@ impl<S: SlamSet> Slam<S> {
     }
 
     /// Every measurement flagged so far (robust mode), in order.
-    pub fn outliers(&self) -> &[Outlier] {
+    pub fn outliers(&self) -> &[SlamOutlier] {
         &self.outliers
     }
 
@@ -299,7 +300,7 @@ impl<S: SlamSet> Slam<S> {
     /// Validation first (lengths, ids, finiteness, signs): a bad argument changes nothing. In
     /// strict mode an inconsistency gives [`Error::Empty`] (with the measurement's index and
     /// the step) and changes nothing either. Cost O(k) for k measurements.
-    pub fn update(&mut self, z: &RangeBearing<'_>) -> Result<usize> {
+    pub fn update(&mut self, z: &RangeBearingScan<'_>) -> Result<usize> {
         z.validate(self.map.len())?;
         let k = z.len();
         let robust = self.options.robust;
@@ -318,7 +319,7 @@ impl<S: SlamSet> Slam<S> {
                 Err(Error::Empty { .. }) if robust => {
                     // Never read (flagged): any valid sector.
                     sc.offsets.push(S::prepare(&PLACEHOLDER));
-                    sc.flags.push(Some(OutlierKind::Range));
+                    sc.flags.push(Some(SlamOutlierStage::Range));
                 }
                 Err(e) => return Err(fail(e, j)),
             }
@@ -346,7 +347,9 @@ impl<S: SlamSet> Slam<S> {
                 };
                 match robot.intersect_sum(l, &sc.offsets[j], true) {
                     Ok(()) => {}
-                    Err(Error::Empty { .. }) if robust => sc.flags[j] = Some(OutlierKind::Robot),
+                    Err(Error::Empty { .. }) if robust => {
+                        sc.flags[j] = Some(SlamOutlierStage::Robot)
+                    }
                     Err(e) => return Err(fail(e, j)),
                 }
             }
@@ -376,7 +379,7 @@ impl<S: SlamSet> Slam<S> {
                     Some(mut l) => match l.intersect_sum(&robot, offset, false) {
                         Ok(()) => l,
                         Err(Error::Empty { .. }) if robust => {
-                            sc.flags[j] = Some(OutlierKind::Landmark);
+                            sc.flags[j] = Some(SlamOutlierStage::Landmark);
                             flagged = true;
                             continue;
                         }
@@ -407,20 +410,20 @@ impl<S: SlamSet> Slam<S> {
         }
         Self::reset_slots(sc, z);
         for j in 0..k {
-            if let Some(kind) = sc.flags[j] {
+            if let Some(stage) = sc.flags[j] {
                 count += 1;
-                self.outliers.push(Outlier {
+                self.outliers.push(SlamOutlier {
                     step,
                     measurement: j,
                     landmark: z.ids[j],
-                    kind,
+                    stage,
                 });
             }
         }
         Ok(count)
     }
 
-    fn reset_slots(sc: &mut Scratch<S>, z: &RangeBearing<'_>) {
+    fn reset_slots(sc: &mut Scratch<S>, z: &RangeBearingScan<'_>) {
         for &j in &sc.order {
             sc.slot[z.ids[j]] = NO_SLOT;
         }

@@ -13,7 +13,7 @@
 //! Both are [`Slam<S>`] over the [`SlamSet`] trait. The frame is the robot's start (SPEC 5.3):
 //! the robot set starts as the point 0; a landmark with no prior is unbounded until its first
 //! sighting. Per step O(landmarks seen) time and no allocation; O(m) memory. Robust mode
-//! flags and skips measurements that contradict the sets ([`Outlier`]); [`odometry`] turns
+//! flags and skips measurements that contradict the sets ([`SlamOutlier`]); [`odometry`] turns
 //! body-frame odometry and a heading interval into a world-frame displacement set;
 //! [`SlamCheckpoint`] saves and restores a state exactly.
 
@@ -28,8 +28,8 @@ mod set;
 
 pub use box_slam::BoxSlam;
 pub use checkpoint::SlamCheckpoint;
-pub use engine::{Displacements, RangeBearing, Slam, SlamLog, SlamOptions};
+pub use engine::{Displacements, RangeBearingScan, Slam, SlamLog, SlamOptions};
 pub use map::LandmarkMap;
-pub use outlier::{Outlier, OutlierKind};
+pub use outlier::{SlamOutlier, SlamOutlierStage};
 pub use parallelotope_slam::ParallelotopeSlam;
-pub use set::{SlamSet, SlamShape};
+pub use set::SlamSet;

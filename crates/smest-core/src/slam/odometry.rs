@@ -1,5 +1,5 @@
 //! Odometry helper: a guaranteed world-frame displacement set for robots whose odometry is in
-//! the body frame (issue 4), so that real logs can drive the compass SM-SLAM of SPEC 5
+//! the body frame, so that real logs can drive the compass SM-SLAM of SPEC 5
 //! (motion (4.3) `p(k+1) = p(k) + u(k) + w(k)` needs a world-frame displacement).
 //!
 //! With the heading `theta` at the start of the move known to be in `[h - e, h + e]` (a

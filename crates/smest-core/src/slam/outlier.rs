@@ -1,8 +1,9 @@
-//! Robust mode (issue 4): measurements that contradict the current sets are flagged and skipped.
+//! Robust mode of SM-SLAM (SPEC 5): measurements that contradict the current sets are flagged
+//! and skipped. Outlier vocabulary of the crate: see the crate documentation.
 
-/// Which set a flagged measurement would have emptied.
+/// Which step of Tables 4.1 / 4.2 flagged a measurement (which set it would have emptied).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum OutlierKind {
+pub enum SlamOutlierStage {
     /// The robot set: `R_p ∩ C_R^i` is empty (step 2 of Tables 4.1 / 4.2).
     Robot,
     /// The landmark's set: `R_li ∩ C_li` is empty (step 3).
@@ -11,31 +12,31 @@ pub enum OutlierKind {
     Range,
 }
 
-impl OutlierKind {
+impl SlamOutlierStage {
     /// `"robot"`, `"landmark"` or `"range"`.
     pub fn name(self) -> &'static str {
         match self {
-            OutlierKind::Robot => "robot",
-            OutlierKind::Landmark => "landmark",
-            OutlierKind::Range => "range",
+            SlamOutlierStage::Robot => "robot",
+            SlamOutlierStage::Landmark => "landmark",
+            SlamOutlierStage::Range => "range",
         }
     }
 
     /// Code used in checkpoints (0, 1, 2).
     pub fn code(self) -> u8 {
         match self {
-            OutlierKind::Robot => 0,
-            OutlierKind::Landmark => 1,
-            OutlierKind::Range => 2,
+            SlamOutlierStage::Robot => 0,
+            SlamOutlierStage::Landmark => 1,
+            SlamOutlierStage::Range => 2,
         }
     }
 
-    /// The kind of a checkpoint code.
+    /// The stage of a checkpoint code.
     pub fn from_code(c: u8) -> Option<Self> {
         match c {
-            0 => Some(OutlierKind::Robot),
-            1 => Some(OutlierKind::Landmark),
-            2 => Some(OutlierKind::Range),
+            0 => Some(SlamOutlierStage::Robot),
+            1 => Some(SlamOutlierStage::Landmark),
+            2 => Some(SlamOutlierStage::Range),
             _ => None,
         }
     }
@@ -49,7 +50,7 @@ impl OutlierKind {
 /// is *not* flagged respects its bounds, the truth stays inside every set. (A gross outlier
 /// that happens to be consistent with the sets is not detectable and is used.)
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct Outlier {
+pub struct SlamOutlier {
     /// The step (number of predictions made before the update).
     pub step: usize,
     /// Index of the measurement in its update call (0-based).
@@ -57,5 +58,5 @@ pub struct Outlier {
     /// The landmark it names.
     pub landmark: usize,
     /// Which set it would have emptied.
-    pub kind: OutlierKind,
+    pub stage: SlamOutlierStage,
 }

@@ -15,9 +15,10 @@
 
 use nalgebra::{Matrix2, Vector2};
 
-use super::set::{SlamSet, SlamShape};
+use super::set::SlamSet;
 use crate::rounding::gamma;
 use crate::sector::SectorSupport;
+use crate::Shape;
 use crate::{AnnularSector, Box2, Error, Parallelogram, Result};
 
 /// Parallelotope SM-SLAM (Table 4.2).
@@ -44,7 +45,7 @@ fn strip_directions(p: &Parallelogram) -> [Vector2<f64>; 2] {
 
 /// Theorem 3.1 directly on the generators (`planar::sum_generators`): the same result as
 /// [`sum_parallelograms`] without the general time-update path (no identity products, one
-/// strip-form inversion). The x-space rounding bound (the theorem's own and the centre sum's)
+/// strip-form inversion). The x-space rounding bound (the theorem's own and the center sum's)
 /// is absorbed exactly as every kernel does.
 fn planar_sum(a: &Parallelogram, b: &Parallelogram) -> Result<Parallelogram> {
     let (generators, e) = crate::planar::sum_generators(&a.generators, &b.generators);
@@ -177,7 +178,7 @@ fn intersect_exact_sum(
 }
 
 impl SlamSet for Parallelogram {
-    const SHAPE: SlamShape = SlamShape::Parallelotope;
+    const SHAPE: Shape = Shape::Parallelotope;
     const STRIDE: usize = 11;
     type Offset = SectorSupport;
 
@@ -260,7 +261,7 @@ impl SlamSet for Parallelogram {
         Parallelogram::bounding_box(self)
     }
 
-    fn centre(&self) -> Vector2<f64> {
+    fn center(&self) -> Vector2<f64> {
         *self.center()
     }
 

@@ -3,26 +3,7 @@
 
 use nalgebra::Vector2;
 
-use crate::{AnnularSector, Box2, Parallelogram, Result};
-
-/// The class R of the SLAM sets.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum SlamShape {
-    /// Boxes (Table 4.1): Proposition 2.1, Proposition 4.2, exact box intersections.
-    Box,
-    /// Parallelograms (Table 4.2): Theorem 3.1 for sums, Proposition 4.3, Theorem 2.6.
-    Parallelotope,
-}
-
-impl SlamShape {
-    /// `"box"` or `"parallelotope"`.
-    pub fn name(self) -> &'static str {
-        match self {
-            SlamShape::Box => "box",
-            SlamShape::Parallelotope => "parallelotope",
-        }
-    }
-}
+use crate::{AnnularSector, Box2, Parallelogram, Result, Shape};
 
 mod sealed {
     pub trait Sealed {}
@@ -39,7 +20,7 @@ pub trait SlamSet:
     Clone + std::fmt::Debug + PartialEq + Send + Sync + 'static + sealed::Sealed
 {
     /// Which class this is.
-    const SHAPE: SlamShape;
+    const SHAPE: Shape;
     /// Number of floats of one set in a checkpoint row ([`SlamSet::write_row`]).
     const STRIDE: usize;
     /// What a measurement's sector is turned into once per update ([`SlamSet::prepare`]):
@@ -84,8 +65,8 @@ pub trait SlamSet:
     fn area(&self) -> f64;
     /// The minimum box containing the set (Lemma 6.1 for parallelograms).
     fn bounding_box(&self) -> Box2;
-    /// The centre (the nominal estimate).
-    fn centre(&self) -> Vector2<f64>;
+    /// The center (the nominal estimate).
+    fn center(&self) -> Vector2<f64>;
     /// Whether `p` belongs to the set (up to a few ulps).
     fn contains_point(&self, p: &Vector2<f64>) -> bool;
     /// The set as [`SlamSet::STRIDE`] floats (checkpointing; restores bit for bit).

@@ -3,7 +3,7 @@
 //! - [`ApproachScene`]: synthetic grayscale frames of a planar textured object (its outline a
 //!   closed B-spline, a sinusoidal texture fixed on the object) in front of a textured background,
 //!   seen by a pinhole camera that moves at constant speed towards a point of the object plane:
-//!   its centre (approach along the optical axis) or any other point (off-centre). The plane is
+//!   its center (approach along the optical axis) or any other point (off-center). The plane is
 //!   fronto-parallel, so each frame's contour is exactly the B-spline with the control points
 //!   scaled by s(t) = 1 / (1 - t / tau0) about the image of the target point: the true time to
 //!   contact is tau(t) = tau0 - t. Anti-aliased by exact horizontal coverage on 4 sub-rows.
@@ -17,7 +17,7 @@
 //!   the bound's margin, not by a theorem). Points whose window leaves the image or whose
 //!   strongest step is below `min_contrast` are dropped.
 //!
-//! Pixel (row i, column j) has its centre at (x, y) = (j, i); y points down.
+//! Pixel (row i, column j) has its center at (x, y) = (j, i); y points down.
 
 use super::kalman::KalmanTracker;
 use super::shape_space::ShapeSpace;
@@ -429,7 +429,7 @@ pub(crate) fn normal_row(
 }
 
 /// The edge search of one frame: windows from the range of the normal functional over `set`
-/// (plus the edge bound) along the normals of the centre contour `q`, then the edges found
+/// (plus the edge bound) along the normals of the center contour `q`, then the edges found
 /// and their columns (x, y, nx, ny, param, bound) for `step_normals`.
 fn search_edges(
     image: &GrayImage,
@@ -469,7 +469,7 @@ fn search_edges(
 
 impl ContourTracker {
     /// One frame from an image: predict, search the edges along the normals of the predicted
-    /// centre contour with windows set by the predicted set (the range of the normal
+    /// center contour with windows set by the predicted set (the range of the normal
     /// functional over it, plus the edge bound), then correct with the normal measurements
     /// (bound `opts.edge_bound`). Returns the estimate and the edges used.
     pub fn step_frame(

@@ -151,12 +151,12 @@ impl KalmanTracker {
 
     /// The box around the confidence ellipsoid at the output level:
     /// B(mean, sqrt(chi2_{n,confidence} diag P)).
-    pub fn confidence_box(&self) -> Result<crate::Box> {
+    pub fn confidence_box(&self) -> Result<crate::IntervalBox> {
         let half = self
             .cov
             .diagonal()
             .map(|v| (self.chi2_state * v.max(0.0)).sqrt());
-        crate::Box::from_center(self.mean.clone(), half)
+        crate::IntervalBox::from_center(self.mean.clone(), half)
     }
 
     /// Start a frame: the prediction over delta, except at frame 0 (idempotent until the next

@@ -10,7 +10,7 @@
 //!   component of a planar object approached at constant speed is affine in s, hence obeys
 //!   q'' = 2 (nu / d0) s q' + w. With the guess tau_hat0 = d0 / nu this is linearized about the
 //!   current estimate: the coefficient a(r) = (2 / tau_hat0) s(r) over the period, with
-//!   s(r) = s_hat + s_hat' r + s_hat'' r^2 / 2 the scale predicted from the current centre
+//!   s(r) = s_hat + s_hat' r + s_hat'' r^2 / 2 the scale predicted from the current center
 //!   estimate (s_hat, s_hat' from [`super::ShapeSpace::scale_and_rate`], and the model's own
 //!   s_hat'' = (2 / tau_hat0) s_hat s_hat'). The linearization error (the scale's estimation
 //!   error, the Taylor remainder) is not bounded by the method: `eps_w` must cover it. The resulting linear time-varying system is

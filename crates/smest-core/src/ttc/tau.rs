@@ -23,7 +23,7 @@ use nalgebra::DMatrix;
 
 use crate::boxset::MAX_VERTEX_DIM;
 use crate::rounding::{gamma, UNIT_ROUNDOFF};
-use crate::{Box, Error, Result};
+use crate::{Error, IntervalBox, Result};
 
 /// Incremental updates between two direct evaluations (bounds the error growth).
 const REFRESH: usize = 16;
@@ -33,7 +33,7 @@ const REFRESH: usize = 16;
 pub struct TauBounds {
     /// Lower bound (see the module doc for the infinite cases).
     pub min: f64,
-    /// tau at the centre of the box (the nominal estimate; +-inf when A_dot = 0 there).
+    /// tau at the center of the box (the nominal estimate; +-inf when A_dot = 0 there).
     pub nominal: f64,
     /// Upper bound (+inf when A_dot can vanish).
     pub max: f64,
@@ -119,7 +119,7 @@ impl TauEvaluator {
     }
 
     /// Theorem 6.1 on the box B(center, half) (validated: dimension 2p, finite, half >= 0).
-    pub fn bounds_of_box(&mut self, b: &Box) -> Result<TauBounds> {
+    pub fn bounds_of_box(&mut self, b: &IntervalBox) -> Result<TauBounds> {
         if b.dim() != 2 * self.p {
             return Err(Error::Dimension {
                 what: "state box",
@@ -152,10 +152,10 @@ impl TauEvaluator {
         (a, d)
     }
 
-    /// Theorem 6.1 on the box B(c, h) given by its centre and half-widths (length 2p, finite,
+    /// Theorem 6.1 on the box B(c, h) given by its center and half-widths (length 2p, finite,
     /// h >= 0).
     pub fn bounds(&mut self, c: &[f64], h: &[f64]) -> Result<TauBounds> {
-        crate::check::length(c.len(), 2 * self.p, "box centre")?;
+        crate::check::length(c.len(), 2 * self.p, "box center")?;
         crate::check::length(h.len(), 2 * self.p, "box half-widths")?;
         if c.iter().chain(h).any(|v| !v.is_finite()) {
             return Err(Error::NonFinite { what: "box" });
@@ -168,10 +168,10 @@ impl TauEvaluator {
         Ok(self.bounds_unchecked(c, h))
     }
 
-    /// [`Self::bounds`] on a validated box (a `Box`'s own centre and half-widths).
+    /// [`Self::bounds`] on a validated box (a `IntervalBox`'s own center and half-widths).
     pub(crate) fn bounds_unchecked(&mut self, c: &[f64], h: &[f64]) -> TauBounds {
         let p = self.p;
-        // Nominal: tau at the centre.
+        // Nominal: tau at the center.
         let a_c = Self::form(p, &c[..p], &c[..p], &self.kf);
         let d_c = Self::form(p, &c[..p], &c[p..], &self.jf);
         let nominal = 2.0 * a_c / d_c;
@@ -336,6 +336,6 @@ fn up(x: f64) -> f64 {
 
 /// Theorem 6.1 on the box `b` (dimension 2p) for the area form `k` (p x p): see the module doc.
 /// Allocates an evaluator; trackers keep one ([`TauEvaluator`]).
-pub fn tau_bounds(b: &Box, k: &DMatrix<f64>) -> Result<TauBounds> {
+pub fn tau_bounds(b: &IntervalBox, k: &DMatrix<f64>) -> Result<TauBounds> {
     TauEvaluator::new(k)?.bounds_of_box(b)
 }

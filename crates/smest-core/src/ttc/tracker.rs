@@ -3,7 +3,7 @@
 //! measurements (6.9), and Theorem 6.1 on B{P(k|k)} (Lemma 6.1) at every frame.
 //!
 //! Frame 0 is a correction of the prior set only; every later frame is a prediction over delta
-//! (with the model linearized about the current centre) followed by the correction. An empty
+//! (with the model linearized about the current center) followed by the correction. An empty
 //! intersection is not an error: it is the model-validation event of the method ("model
 //! invalidated at frame k", [`ContourTracker::invalidated_at`]); the tracker then keeps its last
 //! consistent set and reports every later frame as inconsistent.
@@ -14,7 +14,7 @@ use super::model::{scalar_transition, state_matrices, MotionModel, StateLayout};
 use super::shape_space::{ShapeSpace, SHAPE_DIM};
 use super::tau::{TauBounds, TauEvaluator};
 use crate::check::{finite_scalar, nonnegative};
-use crate::{Box, Error, Result, SetShape, StateSet};
+use crate::{Error, IntervalBox, Result, Shape, StateSet};
 
 /// Configuration of a tracker.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,8 +30,8 @@ pub struct TrackerConfig {
     /// Bound on each coordinate of a measured contour point (image units).
     pub eps_v: f64,
     /// Boxes or parallelotopes.
-    pub shape: SetShape,
-    /// Centre of the prior set at frame 0 (length 2p).
+    pub shape: Shape,
+    /// Center of the prior set at frame 0 (length 2p).
     pub initial_center: Vec<f64>,
     /// Half-widths of the prior box at frame 0 (length 2p).
     pub initial_half_widths: Vec<f64>,
@@ -95,11 +95,11 @@ impl ContourTracker {
     /// A tracker of the contour of `space` (whose template is the contour at t = 0).
     pub fn new(space: ShapeSpace, cfg: TrackerConfig) -> Result<Self> {
         validate_config(&cfg)?;
-        let prior = Box::from_center(
+        let prior = IntervalBox::from_center(
             DVector::from_vec(cfg.initial_center.clone()),
             DVector::from_vec(cfg.initial_half_widths.clone()),
         )?;
-        let set = StateSet::Box(prior).into_shape(cfg.shape);
+        let set = StateSet::Box(prior).into_shape(cfg.shape)?;
         let evaluator = TauEvaluator::new(&layout_area_form(&space, cfg.layout))?;
         Ok(ContourTracker {
             space,
@@ -134,7 +134,7 @@ impl ContourTracker {
         self.invalidated_at
     }
 
-    /// Full Q and Q_dot of the current centre.
+    /// Full Q and Q_dot of the current center.
     pub fn center_shape(&self) -> ([f64; SHAPE_DIM], [f64; SHAPE_DIM]) {
         let c = self.set.center();
         // The set's dimension is the layout's, so the expansion cannot fail.
@@ -144,7 +144,7 @@ impl ContourTracker {
             .unwrap_or(([0.0; SHAPE_DIM], [0.0; SHAPE_DIM]))
     }
 
-    /// The transition (A, G) of the next prediction, linearized about the current centre.
+    /// The transition (A, G) of the next prediction, linearized about the current center.
     pub fn transition(&self) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
         transition_about(&self.cfg, self.set.center().as_slice())
     }
@@ -284,7 +284,7 @@ pub(crate) fn transition_about(
             let (q, qd) = cfg.layout.expand(center)?;
             ShapeSpace::scale_and_rate(&q, &qd).ok_or_else(|| {
                 Error::Invalid(
-                    "the centre estimate has a non-positive area ratio (degenerate shape): \
+                    "the center estimate has a non-positive area ratio (degenerate shape): \
                      the uniform-approach model cannot be linearized there"
                         .into(),
                 )
@@ -295,7 +295,7 @@ pub(crate) fn transition_about(
     Ok(state_matrices(cfg.layout, &t))
 }
 
-/// The default prior of a layout: centre at the template Q0 with rates (0, 0, r, r, 0, 0),
+/// The default prior of a layout: center at the template Q0 with rates (0, 0, r, r, 0, 0),
 /// r = 1 / tau0_guess (0 for the random walk).
 pub fn default_initial_center(layout: StateLayout, model: MotionModel) -> Vec<f64> {
     let r = match model {

@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use proptest::test_runner::TestCaseError;
-use smest_core::{Box as SBox, Parallelotope, Strip};
+use smest_core::{IntervalBox as SBox, Parallelotope, Strip};
 
 use super::exact::{affine, cube_slab_argmax, dot, slab_margin, strip_slab, ExactZono};
 use super::gen::Gen;

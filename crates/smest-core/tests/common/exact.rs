@@ -260,7 +260,7 @@ impl ExactZono {
         DVector::from_iterator(n, accs.iter().map(|a| a.value()))
     }
 
-    /// The centre (all coefficients 0).
+    /// The center (all coefficients 0).
     pub fn center(&self) -> DVector<f64> {
         self.point(&vec![0.0; self.num_gens()])
     }

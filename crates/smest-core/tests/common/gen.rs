@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use smest_core::{Box as SBox, Parallelotope, Strip};
+use smest_core::{IntervalBox as SBox, Parallelotope, Strip};
 
 use super::exact::{slab, Acc};
 
@@ -139,7 +139,7 @@ impl Gen {
     }
 
     /// A nonsingular, well-conditioned parallelotope (cond(T) <= 1e2) in general position.
-    /// Centre and generators share one random scale, so the outward rounding (a few ulps of
+    /// Center and generators share one random scale, so the outward rounding (a few ulps of
     /// |c| and |T|) stays far below the 1e-9 of the tightness comparisons.
     pub fn good_parallelotope(&mut self, n: usize) -> Parallelotope {
         let s = self.range(0.5, 2.0) * self.scale();
@@ -156,7 +156,7 @@ impl Gen {
         SBox::from_center(c, b).unwrap()
     }
 
-    /// A box in general position (all half-widths positive; centre on the same scale).
+    /// A box in general position (all half-widths positive; center on the same scale).
     pub fn good_box(&mut self, n: usize) -> SBox {
         let s = self.scale();
         let c = self.generic_vec(n) * (3.0 * s);
@@ -164,7 +164,7 @@ impl Gen {
         SBox::from_center(c, b).unwrap()
     }
 
-    /// A strip that usually meets P(T, c): its centre line passes through a random point of P
+    /// A strip that usually meets P(T, c): its center line passes through a random point of P
     /// shifted by up to `shift` half-widths. Sometimes the half-width is zero (a hyperplane).
     pub fn strip_near(&mut self, c: &DVector<f64>, t: &DMatrix<f64>, shift: f64) -> Strip {
         let n = c.len();

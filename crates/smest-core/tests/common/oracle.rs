@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use smest_core::lp::DenseLp;
-use smest_core::{Box as SBox, Parallelotope, Strip};
+use smest_core::{IntervalBox as SBox, Parallelotope, Strip};
 
 use super::exact::{cube_slab_argmax, slab_range, strip_slab, ExactZono};
 

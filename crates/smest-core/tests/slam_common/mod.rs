@@ -5,7 +5,7 @@
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::Vector2;
-use smest_core::slam::{RangeBearing, SlamSet};
+use smest_core::slam::{RangeBearingScan, SlamSet};
 use smest_core::{Box2, Slam};
 
 /// Noise `eps * a` with `|a| <= 1 - 1e-9` (a third at the bounds): the f64 truth then
@@ -35,8 +35,8 @@ pub struct Scan {
 }
 
 impl Scan {
-    pub fn view(&self) -> RangeBearing<'_> {
-        RangeBearing {
+    pub fn view(&self) -> RangeBearingScan<'_> {
+        RangeBearingScan {
             ids: &self.ids,
             ranges: &self.ranges,
             bearings: &self.bearings,
@@ -164,7 +164,7 @@ pub fn assert_truth_inside<S: SlamSet>(s: &Slam<S>, w: &World, k: usize, what: &
     }
 }
 
-/// A prior box around each landmark (the truth inside, off-centre).
+/// A prior box around each landmark (the truth inside, off-center).
 pub fn prior_box(rng: &mut StdRng, l: &Vector2<f64>) -> Box2 {
     let h = Vector2::new(rng.random_range(0.0..5.0), rng.random_range(0.0..5.0));
     let off = Vector2::new(noise(rng, h.x), noise(rng, h.y));

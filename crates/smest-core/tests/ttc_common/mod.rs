@@ -6,7 +6,7 @@ use smest_core::ttc::image::ApproachScene;
 /// Control points of the outline.
 const M: usize = 8;
 
-/// The scene, the object centred on `target`, pixel noise `noise`.
+/// The scene, the object centered on `target`, pixel noise `noise`.
 pub fn scene(target: (f64, f64), noise: f64) -> ApproachScene {
     let (x, y): (Vec<f64>, Vec<f64>) = (0..M)
         .map(|i| {
