@@ -12,6 +12,7 @@ mod errors;
 mod filter;
 mod fusion;
 mod localization;
+mod pose_slam;
 mod sets;
 mod slam;
 mod ttc;
@@ -30,6 +31,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(filter::_restore_filter, m)?)?;
     localization::register(m)?;
     slam::register(m)?;
+    pose_slam::register(m)?;
     fusion::register(m)?;
     ttc::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

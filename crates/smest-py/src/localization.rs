@@ -347,11 +347,39 @@ impl PyVisualAngleLocalizer {
 /// HeadingInterval(lower, upper): a closed interval on the circle, from `lower`
 /// counter-clockwise to `upper` (radians; it may cross ±pi). `upper - lower >= 2 pi` is the
 /// whole circle. Attributes are wrap-aware: `lower`, `upper`, `centre` in (-pi, pi], `width`
-/// in [0, 2 pi].
+/// in [0, 2 pi]. `HeadingInterval.unwrapped(lower, upper)` (e.g. `PoseSlam.heading`) is an
+/// interval on the real line instead: `lower <= upper` kept as given (not wrapped, accumulated
+/// turns included), `width = upper - lower`, `contains` tests on the line.
 #[pyclass(module = "smest._core", name = "HeadingInterval", frozen, eq)]
 #[derive(Clone, PartialEq)]
 pub struct PyHeadingInterval {
     inner: AngleInterval,
+    /// The unwrapped ends, for an interval on the line.
+    line: Option<(f64, f64)>,
+}
+
+impl PyHeadingInterval {
+    /// The unwrapped interval `[lower, upper]` (`lower <= upper`, finite).
+    pub(crate) fn unwrapped_from(py: Python<'_>, lower: f64, upper: f64) -> PyResult<Self> {
+        if !(lower.is_finite() && upper.is_finite()) {
+            return Err(raise(
+                py,
+                "NonFiniteError",
+                "heading bounds contain NaN or infinity".into(),
+            ));
+        }
+        if lower > upper {
+            return Err(raise(
+                py,
+                "InvalidInputError",
+                format!("heading: lower ({lower}) must not exceed upper ({upper})"),
+            ));
+        }
+        Ok(PyHeadingInterval {
+            inner: heading_from_bounds(py, lower, upper)?,
+            line: Some((lower, upper)),
+        })
+    }
 }
 
 fn heading_from_bounds(py: Python<'_>, lower: f64, upper: f64) -> PyResult<AngleInterval> {
@@ -369,29 +397,48 @@ impl PyHeadingInterval {
         let up = number(upper, "upper")?;
         Ok(PyHeadingInterval {
             inner: heading_from_bounds(py, lo, up)?,
+            line: None,
         })
+    }
+    /// HeadingInterval.unwrapped(lower, upper): the interval [lower, upper] on the real line
+    /// (not wrapped; lower <= upper).
+    #[staticmethod]
+    fn unwrapped(
+        py: Python<'_>,
+        lower: &Bound<'_, PyAny>,
+        upper: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        Self::unwrapped_from(py, number(lower, "lower")?, number(upper, "upper")?)
     }
     /// HeadingInterval.full(): the whole circle (heading unknown).
     #[staticmethod]
     fn full() -> Self {
         PyHeadingInterval {
             inner: AngleInterval::FULL,
+            line: None,
         }
     }
-    /// Lower end, in (-pi, pi].
+    /// Lower end, in (-pi, pi] (unwrapped: as given).
     #[getter]
     fn lower(&self) -> f64 {
-        self.inner.lower()
+        self.line.map_or(self.inner.lower(), |l| l.0)
     }
-    /// Upper end (lower + width), wrapped to (-pi, pi].
+    /// Upper end (lower + width), wrapped to (-pi, pi] (unwrapped: as given).
     #[getter]
     fn upper(&self) -> f64 {
-        self.inner.upper()
+        self.line.map_or(self.inner.upper(), |l| l.1)
     }
-    /// Center (lower + width / 2), wrapped to (-pi, pi]: the nominal heading.
+    /// Center (lower + width / 2), wrapped to (-pi, pi] (unwrapped: the midpoint on the line):
+    /// the nominal heading.
     #[getter]
     fn center(&self) -> f64 {
-        self.inner.center()
+        self.line
+            .map_or(self.inner.center(), |l| 0.5 * l.0 + 0.5 * l.1)
+    }
+    /// Whether this is an interval on the line (`HeadingInterval.unwrapped`).
+    #[getter]
+    fn is_unwrapped(&self) -> bool {
+        self.line.is_some()
     }
     /// Deprecated alias of `center` (emits a DeprecationWarning).
     #[getter]
@@ -404,21 +451,33 @@ impl PyHeadingInterval {
         )?;
         Ok(self.inner.center())
     }
-    /// Width in [0, 2 pi].
+    /// Width in [0, 2 pi] (unwrapped: upper - lower, any size).
     #[getter]
     fn width(&self) -> f64 {
-        self.inner.width()
+        self.line.map_or(self.inner.width(), |l| l.1 - l.0)
     }
     /// Whether the interval is the whole circle.
     #[getter]
     fn is_full(&self) -> bool {
-        self.inner.is_full()
+        self.line
+            .map_or(self.inner.is_full(), |l| l.1 - l.0 >= std::f64::consts::TAU)
     }
-    /// contains(angle): whether `angle` (any real, taken mod 2 pi) is in the interval (1e-12).
+    /// contains(angle): whether `angle` (any real, taken mod 2 pi) is in the interval (1e-12);
+    /// unwrapped: whether `angle` is in [lower, upper] on the line (1e-12 relative).
     fn contains(&self, angle: &Bound<'_, PyAny>) -> PyResult<bool> {
-        Ok(self.inner.contains(number(angle, "angle")?, 1e-12))
+        let a = number(angle, "angle")?;
+        Ok(match self.line {
+            Some((lo, hi)) => {
+                let tol = 1e-12 * (1.0 + a.abs());
+                a >= lo - tol && a <= hi + tol
+            }
+            None => self.inner.contains(a, 1e-12),
+        })
     }
     fn __repr__(&self) -> String {
+        if let Some((lo, hi)) = self.line {
+            return format!("HeadingInterval.unwrapped(lower={lo}, upper={hi})");
+        }
         format!(
             "HeadingInterval(lower={}, upper={}, width={})",
             self.inner.lower(),
@@ -549,6 +608,7 @@ impl PyPoseEstimator {
     fn heading(&self) -> PyHeadingInterval {
         PyHeadingInterval {
             inner: self.inner.heading(),
+            line: None,
         }
     }
     /// Nominal pose [x, y, heading]: the box centre and the interval centre.

@@ -19,7 +19,7 @@ use crate::errors::{detached, guarded, raise, shape_error, to_py};
 use crate::sets::{PyBox, PyParallelotope};
 
 /// Conversion of the planar SLAM sets to and from the Python set classes.
-trait PySet: SlamSet {
+pub(crate) trait PySet: SlamSet {
     fn to_py(&self, py: Python<'_>) -> PyResult<Py<PyAny>>;
     fn from_py(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Self>;
 }

@@ -26,6 +26,7 @@ mod map;
 pub mod odometry;
 mod outlier;
 mod parallelotope_slam;
+mod pose_checkpoint;
 mod pose_records;
 mod pose_slam;
 mod pose_update;
@@ -35,9 +36,11 @@ mod set;
 pub use box_slam::BoxSlam;
 pub use checkpoint::SlamCheckpoint;
 pub use engine::{Displacements, RangeBearingScan, Slam, SlamLog, SlamOptions};
+pub use heading::HeadingInterval;
 pub use map::LandmarkMap;
 pub use outlier::{SlamOutlier, SlamOutlierStage};
 pub use parallelotope_slam::ParallelotopeSlam;
+pub use pose_checkpoint::PoseCheckpoint;
 pub use pose_records::{
     OutlierPolicy, PoseOutlier, PoseOutlierStage, PoseSlamOptions, PoseUpdate, Recovery,
     RecoveryReason,

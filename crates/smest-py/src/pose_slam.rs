@@ -1,0 +1,739 @@
+//! Bindings of SE(2) set-membership SLAM (`smest_core::slam::PoseSlam`): the `PoseSlam`
+//! class. Thin: convert, validate, call the core, map errors. Landmark ids are any integers;
+//! the bindings map them to the core's dense indices (first-seen order).
+
+use std::collections::HashMap;
+
+use numpy::ndarray::{Array1, Array2};
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyTuple};
+use smest_core::nalgebra::Vector2;
+use smest_core::slam::{
+    HeadingInterval, OutlierPolicy, PoseCheckpoint, PoseLog, PoseOutlier, PoseOutlierStage,
+    PoseSet, PoseSlam, PoseSlamOptions, RangeBearingScan, Recovery, RecoveryReason, SlamSet,
+};
+use smest_core::{Box2, Parallelogram, Shape};
+
+use crate::convert::{flag, matrix, number, positive_count, text, vector};
+use crate::errors::{detached, guarded, raise, shape_error};
+use crate::localization::PyHeadingInterval;
+use crate::slam::PySet;
+
+#[derive(Clone)]
+enum Inner {
+    Box(PoseSlam<Box2>),
+    Par(PoseSlam<Parallelogram>),
+}
+
+macro_rules! dispatch {
+    ($inner:expr, $s:ident => $body:expr) => {
+        match $inner {
+            Inner::Box($s) => $body,
+            Inner::Par($s) => $body,
+        }
+    };
+}
+
+/// PoseSlam(shape="box", landmark_prior=None, outliers="reject", q=0.0, passes=3,
+/// recovery=True, recovery_inflation=0.5, recovery_heading_inflation=0.2, start=None,
+/// start_heading=None)
+///
+/// SE(2) set-membership SLAM without a compass: the robot's position set (a box or a
+/// parallelogram) and heading interval, and one set per landmark, in the frame of the robot's
+/// start pose (position 0 and heading 0, exact, unless `start` / `start_heading` are given).
+/// `predict` takes body-frame odometry with bounds; `update` robot-frame ranges and bearings.
+/// Each update runs up to `passes` passes of heading correction, robot and landmark updates by
+/// exact contraction. `outliers="reject"` flags measurements that contradict the sets (see
+/// `.outliers`); `q` tolerates that many outliers per step by a q-relaxed intersection (a
+/// fraction when below 1); `recovery` inflates and re-localizes a position set proven
+/// inconsistent (see `.recoveries`). `outliers="strict"` raises EmptySetError instead.
+///
+/// Guarantee (strict, q = 0): if every odometry error and measurement respects its bound and
+/// the prior contains every landmark, the true position, heading (relative to the start, not
+/// wrapped) and every bounded landmark are inside their sets after every call. Cost O(k) per
+/// update of k measurements.
+#[pyclass(module = "smest._core", name = "PoseSlam")]
+#[derive(Clone)]
+pub struct PyPoseSlam {
+    inner: Inner,
+    /// Dense index -> user id, and back.
+    ids: Vec<i64>,
+    index: HashMap<i64, usize>,
+}
+
+fn policy_of(py: Python<'_>, s: &str) -> PyResult<OutlierPolicy> {
+    match s {
+        "strict" => Ok(OutlierPolicy::Strict),
+        "reject" => Ok(OutlierPolicy::Reject),
+        other => Err(raise(
+            py,
+            "InvalidInputError",
+            format!("outliers: expected 'strict' or 'reject', got {other:?}"),
+        )),
+    }
+}
+
+fn float_or(obj: Option<&Bound<'_, PyAny>>, what: &str, default: f64) -> PyResult<f64> {
+    match obj {
+        Some(o) if !o.is_none() => number(o, what),
+        _ => Ok(default),
+    }
+}
+
+/// Integer ids (any integers representable exactly).
+fn ids_arg(obj: &Bound<'_, PyAny>) -> PyResult<Vec<i64>> {
+    let py = obj.py();
+    let v = vector(obj, "ids", None)?;
+    v.iter()
+        .enumerate()
+        .map(|(j, x)| {
+            if x.fract() != 0.0 || x.abs() > 9.0e15 {
+                Err(raise(
+                    py,
+                    "InvalidInputError",
+                    format!("ids[{j}] = {x}: expected an integer"),
+                ))
+            } else {
+                Ok(*x as i64)
+            }
+        })
+        .collect()
+}
+
+/// A scalar broadcast to `k` values, or a length-`k` array.
+fn per_item(obj: &Bound<'_, PyAny>, what: &str, k: usize) -> PyResult<Vec<f64>> {
+    let v = vector(obj, what, None)?;
+    let nd: usize = obj
+        .py()
+        .import("numpy")?
+        .call_method1("ndim", (obj,))?
+        .extract()?;
+    if nd == 0 {
+        Ok(vec![v[0]; k])
+    } else if v.len() == k {
+        Ok(v.as_slice().to_vec())
+    } else {
+        Err(shape_error(
+            obj.py(),
+            format!(
+                "{what}: expected a scalar or length {k}, got length {}",
+                v.len()
+            ),
+        ))
+    }
+}
+
+fn outlier_dict<'py>(py: Python<'py>, o: &PoseOutlier, id: i64) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("step", o.step)?;
+    d.set_item("id", id)?;
+    d.set_item("kind", o.stage.name())?;
+    d.set_item("stage", o.stage.name())?;
+    d.set_item("measurement", o.measurement)?;
+    Ok(d)
+}
+
+fn recovery_dict<'py>(py: Python<'py>, r: &Recovery) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("step", r.step)?;
+    d.set_item("reason", r.reason.name())?;
+    d.set_item("inflation", r.inflation)?;
+    d.set_item("heading_inflation", r.heading_inflation)?;
+    d.set_item("resolved", r.resolved)?;
+    Ok(d)
+}
+
+impl PyPoseSlam {
+    /// Dense indices of `ids`, registering new ones (allocates only for new ids).
+    fn dense(&mut self, ids: &[i64]) -> Vec<usize> {
+        ids.iter()
+            .map(|id| {
+                *self.index.entry(*id).or_insert_with(|| {
+                    self.ids.push(*id);
+                    self.ids.len() - 1
+                })
+            })
+            .collect()
+    }
+
+    fn build<S: PySet + PoseSet>(
+        py: Python<'_>,
+        options: PoseSlamOptions,
+        prior: Option<&Bound<'_, PyAny>>,
+        start: Option<&Bound<'_, PyAny>>,
+        heading: HeadingInterval,
+    ) -> PyResult<PoseSlam<S>> {
+        let robot = match start {
+            Some(s) if !s.is_none() => S::from_py(py, s, "start")?,
+            _ => guarded(py, || S::point(&Vector2::zeros()))?,
+        };
+        let mut s = guarded(py, || PoseSlam::with_start(robot, heading, options))?;
+        if let Some(p) = prior.filter(|p| !p.is_none()) {
+            s.set_landmark_prior(Some(S::from_py(py, p, "landmark_prior")?));
+        }
+        Ok(s)
+    }
+
+    fn landmark_set<S: PySet + PoseSet>(
+        py: Python<'_>,
+        s: &PoseSlam<S>,
+        i: usize,
+    ) -> PyResult<Option<Py<PyAny>>> {
+        s.landmark(i).map(|l| l.to_py(py)).transpose()
+    }
+
+    /// Ids in ascending order with their dense index.
+    fn sorted_ids(&self) -> Vec<(i64, usize)> {
+        let mut v: Vec<(i64, usize)> = self.ids.iter().cloned().zip(0..).collect();
+        v.sort_unstable();
+        v
+    }
+}
+
+#[pymethods]
+impl PyPoseSlam {
+    #[new]
+    #[pyo3(signature = (shape=None, landmark_prior=None, outliers=None, q=None, passes=None, recovery=None, recovery_inflation=None, recovery_heading_inflation=None, start=None, start_heading=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        shape: Option<&Bound<'_, PyAny>>,
+        landmark_prior: Option<&Bound<'_, PyAny>>,
+        outliers: Option<&Bound<'_, PyAny>>,
+        q: Option<&Bound<'_, PyAny>>,
+        passes: Option<&Bound<'_, PyAny>>,
+        recovery: Option<&Bound<'_, PyAny>>,
+        recovery_inflation: Option<&Bound<'_, PyAny>>,
+        recovery_heading_inflation: Option<&Bound<'_, PyAny>>,
+        start: Option<&Bound<'_, PyAny>>,
+        start_heading: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let shape = match text(shape, "shape", "box")?.as_str() {
+            "box" => Shape::Box,
+            "parallelotope" => Shape::Parallelotope,
+            other => {
+                return Err(shape_error(
+                    py,
+                    format!("shape: expected 'box' or 'parallelotope', got {other:?}"),
+                ))
+            }
+        };
+        let d = PoseSlamOptions::default();
+        let options = PoseSlamOptions {
+            outliers: policy_of(py, &text(outliers, "outliers", "reject")?)?,
+            q: float_or(q, "q", d.q)?,
+            passes: positive_count(passes, "passes", d.passes)?,
+            recovery: flag(recovery, "recovery", d.recovery)?,
+            recovery_inflation: float_or(
+                recovery_inflation,
+                "recovery_inflation",
+                d.recovery_inflation,
+            )?,
+            recovery_heading_inflation: float_or(
+                recovery_heading_inflation,
+                "recovery_heading_inflation",
+                d.recovery_heading_inflation,
+            )?,
+        };
+        let heading = match start_heading {
+            Some(h) if !h.is_none() => {
+                let v = vector(h, "start_heading", Some(2))?;
+                guarded(py, || HeadingInterval::new(v[0], v[1]))?
+            }
+            _ => guarded(py, || HeadingInterval::point(0.0))?,
+        };
+        let inner = match shape {
+            Shape::Box => Inner::Box(Self::build(py, options, landmark_prior, start, heading)?),
+            _ => Inner::Par(Self::build(py, options, landmark_prior, start, heading)?),
+        };
+        Ok(PyPoseSlam {
+            inner,
+            ids: Vec::new(),
+            index: HashMap::new(),
+        })
+    }
+
+    /// predict(forward, lateral, turn, eps_forward, eps_lateral, eps_turn): body-frame
+    /// odometry (metres, radians; the displacement in the body frame at the start of the
+    /// step), each with its bound. The displacement box rotated by every heading of the
+    /// interval is enclosed exactly; then heading += turn ± eps_turn.
+    #[allow(clippy::too_many_arguments)]
+    fn predict(
+        &mut self,
+        py: Python<'_>,
+        forward: &Bound<'_, PyAny>,
+        lateral: &Bound<'_, PyAny>,
+        turn: &Bound<'_, PyAny>,
+        eps_forward: &Bound<'_, PyAny>,
+        eps_lateral: &Bound<'_, PyAny>,
+        eps_turn: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let a = [
+            number(forward, "forward")?,
+            number(lateral, "lateral")?,
+            number(turn, "turn")?,
+            number(eps_forward, "eps_forward")?,
+            number(eps_lateral, "eps_lateral")?,
+            number(eps_turn, "eps_turn")?,
+        ];
+        dispatch!(&mut self.inner, s => guarded(py, || s.predict(a[0], a[1], a[2], a[3], a[4], a[5])))
+    }
+
+    /// update(ids, ranges, bearings, eps_range, eps_bearing) -> bool: robot-frame range and
+    /// bearing measurements (bounds scalar or per measurement). False when a measurement was
+    /// flagged or a recovery ran (see `.outliers`, `.recoveries`).
+    fn update(
+        &mut self,
+        py: Python<'_>,
+        ids: &Bound<'_, PyAny>,
+        ranges: &Bound<'_, PyAny>,
+        bearings: &Bound<'_, PyAny>,
+        eps_range: &Bound<'_, PyAny>,
+        eps_bearing: &Bound<'_, PyAny>,
+    ) -> PyResult<bool> {
+        let raw = ids_arg(ids)?;
+        let k = raw.len();
+        let r = vector(ranges, "ranges", Some(k))?;
+        let b = vector(bearings, "bearings", Some(k))?;
+        let er = per_item(eps_range, "eps_range", k)?;
+        let eb = per_item(eps_bearing, "eps_bearing", k)?;
+        let (n_ids, n_index) = (self.ids.len(), self.index.clone());
+        let dense = self.dense(&raw);
+        let z = RangeBearingScan {
+            ids: &dense,
+            ranges: r.as_slice(),
+            bearings: b.as_slice(),
+            eps_range: &er,
+            eps_bearing: &eb,
+        };
+        let res = dispatch!(&mut self.inner, s => guarded(py, || s.update(&z)));
+        if res.is_err() {
+            // A rejected call registers no id.
+            self.ids.truncate(n_ids);
+            self.index = n_index;
+        }
+        Ok(res?.clean())
+    }
+
+    /// set_landmark(id, set): install a set (Box or Parallelotope) known to contain landmark
+    /// `id` (a surveyed map, a prior).
+    fn set_landmark(
+        &mut self,
+        py: Python<'_>,
+        id: &Bound<'_, PyAny>,
+        set: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let raw = ids_arg(id)?;
+        if raw.len() != 1 {
+            return Err(shape_error(py, "id: expected one integer".into()));
+        }
+        enum Given {
+            Box(Box2),
+            Par(Parallelogram),
+        }
+        let given = match &self.inner {
+            Inner::Box(_) => Given::Box(<Box2 as PySet>::from_py(py, set, "set")?),
+            Inner::Par(_) => Given::Par(<Parallelogram as PySet>::from_py(py, set, "set")?),
+        };
+        let i = self.dense(&raw)[0];
+        match (&mut self.inner, given) {
+            (Inner::Box(s), Given::Box(b)) => guarded(py, || s.set_landmark(i, b)),
+            (Inner::Par(s), Given::Par(p)) => guarded(py, || s.set_landmark(i, p)),
+            _ => Err(raise(py, "InternalError", "set class mismatch".into())),
+        }
+    }
+
+    /// The position set (Box or Parallelotope).
+    #[getter]
+    fn position(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        dispatch!(&self.inner, s => s.position().to_py(py))
+    }
+
+    /// The heading interval (radians, relative to the start heading, not wrapped).
+    #[getter]
+    fn heading(&self, py: Python<'_>) -> PyResult<PyHeadingInterval> {
+        let h = dispatch!(&self.inner, s => s.heading());
+        PyHeadingInterval::unwrapped_from(py, h.lower(), h.upper())
+    }
+
+    /// landmark(id): the set of landmark `id`, or None (never seen / unbounded).
+    fn landmark(&self, py: Python<'_>, id: &Bound<'_, PyAny>) -> PyResult<Option<Py<PyAny>>> {
+        let raw = ids_arg(id)?;
+        if raw.len() != 1 {
+            return Err(shape_error(py, "id: expected one integer".into()));
+        }
+        match self.index.get(&raw[0]) {
+            None => Ok(None),
+            Some(&i) => dispatch!(&self.inner, s => Self::landmark_set(py, s, i)),
+        }
+    }
+
+    /// Every bounded landmark: {id: set}.
+    #[getter]
+    fn landmarks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (id, i) in self.sorted_ids() {
+            if let Some(set) = dispatch!(&self.inner, s => Self::landmark_set(py, s, i))? {
+                d.set_item(id, set)?;
+            }
+        }
+        Ok(d)
+    }
+
+    /// Every flagged measurement: dicts with keys step, id, kind (also stage, measurement).
+    #[getter]
+    fn outliers<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let l = PyList::empty(py);
+        let outs: Vec<PoseOutlier> = dispatch!(&self.inner, s => s.outliers().to_vec());
+        for o in &outs {
+            l.append(outlier_dict(
+                py,
+                o,
+                self.ids.get(o.landmark).copied().unwrap_or(-1),
+            )?)?;
+        }
+        Ok(l)
+    }
+
+    /// Every recovery: dicts with keys step, reason, inflation (also heading_inflation,
+    /// resolved).
+    #[getter]
+    fn recoveries<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let l = PyList::empty(py);
+        let recs: Vec<Recovery> = dispatch!(&self.inner, s => s.recoveries().to_vec());
+        for r in &recs {
+            l.append(recovery_dict(py, r)?)?;
+        }
+        Ok(l)
+    }
+
+    /// Number of predictions made.
+    #[getter]
+    fn step_count(&self) -> usize {
+        dispatch!(&self.inner, s => s.step())
+    }
+
+    /// "box" or "parallelotope".
+    #[getter]
+    fn shape(&self) -> &'static str {
+        match self.inner {
+            Inner::Box(_) => "box",
+            Inner::Par(_) => "parallelotope",
+        }
+    }
+
+    /// The options, as a dict.
+    #[getter]
+    fn options<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let o = dispatch!(&self.inner, s => s.options());
+        let d = PyDict::new(py);
+        d.set_item("outliers", o.outliers.name())?;
+        d.set_item("q", o.q)?;
+        d.set_item("passes", o.passes)?;
+        d.set_item("recovery", o.recovery)?;
+        d.set_item("recovery_inflation", o.recovery_inflation)?;
+        d.set_item("recovery_heading_inflation", o.recovery_heading_inflation)?;
+        Ok(d)
+    }
+
+    /// run(odometry, odometry_bounds, meas_step, meas_id, meas_range, meas_bearing, eps_range,
+    /// eps_bearing) -> dict: a whole log (K steps, N measurements; measurement j is applied
+    /// after the prediction of step meas_step[j], non-decreasing). The interpreter is released.
+    /// Returns robot_lower/robot_upper (K, 2) (bounding boxes), robot_area (K,) (area of the
+    /// set), heading_lower/heading_upper (K,), landmark_ids (M,) ascending, landmark_lower /
+    /// landmark_upper (M, 2), landmark_area (M,), outliers and recoveries (counts, this run).
+    #[allow(clippy::too_many_arguments)]
+    fn run<'py>(
+        &mut self,
+        py: Python<'py>,
+        odometry: &Bound<'py, PyAny>,
+        odometry_bounds: &Bound<'py, PyAny>,
+        meas_step: &Bound<'py, PyAny>,
+        meas_id: &Bound<'py, PyAny>,
+        meas_range: &Bound<'py, PyAny>,
+        meas_bearing: &Bound<'py, PyAny>,
+        eps_range: &Bound<'py, PyAny>,
+        eps_bearing: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let odo = matrix(odometry, "odometry", None, Some(3))?;
+        let k = odo.nrows();
+        let bnd = matrix(odometry_bounds, "odometry_bounds", Some(k), Some(3))?;
+        let steps = vector(meas_step, "meas_step", None)?;
+        let n = steps.len();
+        let raw = ids_arg(meas_id)?;
+        if raw.len() != n {
+            return Err(shape_error(
+                py,
+                format!("meas_id: expected length {n}, got {}", raw.len()),
+            ));
+        }
+        let r = vector(meas_range, "meas_range", Some(n))?;
+        let b = vector(meas_bearing, "meas_bearing", Some(n))?;
+        let er = vector(eps_range, "eps_range", Some(n))?;
+        let eb = vector(eps_bearing, "eps_bearing", Some(n))?;
+        let mut starts = vec![0usize; k + 1];
+        let mut prev = 0usize;
+        for (j, s) in steps.iter().enumerate() {
+            if s.fract() != 0.0 || *s < 0.0 || *s >= k as f64 {
+                return Err(raise(
+                    py,
+                    "InvalidInputError",
+                    format!("meas_step[{j}] = {s}: expected an integer step in [0, {k})"),
+                ));
+            }
+            let s = *s as usize;
+            if s < prev {
+                return Err(raise(
+                    py,
+                    "InvalidInputError",
+                    format!(
+                        "meas_step: expected non-decreasing steps (meas_step[{j}] = {s} < {prev})"
+                    ),
+                ));
+            }
+            prev = s;
+            starts[s + 1] += 1;
+        }
+        for i in 0..k {
+            starts[i + 1] += starts[i];
+        }
+        let odometry: Vec<[f64; 3]> = (0..k)
+            .map(|i| [odo[(i, 0)], odo[(i, 1)], odo[(i, 2)]])
+            .collect();
+        let bounds: Vec<[f64; 3]> = (0..k)
+            .map(|i| [bnd[(i, 0)], bnd[(i, 1)], bnd[(i, 2)]])
+            .collect();
+        let (n_ids, n_index) = (self.ids.len(), self.index.clone());
+        let dense = self.dense(&raw);
+        let log = PoseLog {
+            odometry: &odometry,
+            bounds: &bounds,
+            starts: &starts,
+            measurements: RangeBearingScan {
+                ids: &dense,
+                ranges: r.as_slice(),
+                bearings: b.as_slice(),
+                eps_range: er.as_slice(),
+                eps_bearing: eb.as_slice(),
+            },
+        };
+        let mut lo = Array2::<f64>::zeros((k, 2));
+        let mut hi = Array2::<f64>::zeros((k, 2));
+        let mut area = Array1::<f64>::zeros(k);
+        let mut hlo = Array1::<f64>::zeros(k);
+        let mut hhi = Array1::<f64>::zeros(k);
+        let (o0, r0) = dispatch!(&self.inner, s => (s.outliers().len(), s.recoveries().len()));
+        let res = dispatch!(&mut self.inner, s => detached(py, || {
+            s.run(&log, |i, s| {
+                let bb = s.position().bounding_box();
+                let (l, u) = (bb.lower(), bb.upper());
+                lo[(i, 0)] = l.x;
+                lo[(i, 1)] = l.y;
+                hi[(i, 0)] = u.x;
+                hi[(i, 1)] = u.y;
+                area[i] = s.position().area();
+                hlo[i] = s.heading().lower();
+                hhi[i] = s.heading().upper();
+            })
+        }));
+        if let Err(e) = res {
+            self.ids.truncate(n_ids);
+            self.index = n_index;
+            return Err(e);
+        }
+        let (o1, r1) = dispatch!(&self.inner, s => (s.outliers().len(), s.recoveries().len()));
+        let ids = self.sorted_ids();
+        let m = ids.len();
+        let mut lid = Array1::<i64>::zeros(m);
+        let mut llo = Array2::<f64>::from_elem((m, 2), f64::NEG_INFINITY);
+        let mut lhi = Array2::<f64>::from_elem((m, 2), f64::INFINITY);
+        let mut larea = Array1::<f64>::from_elem(m, f64::INFINITY);
+        for (row, (id, i)) in ids.iter().enumerate() {
+            lid[row] = *id;
+            dispatch!(&self.inner, s => if let Some(l) = s.landmark(*i) {
+                let bb = l.bounding_box();
+                let (a, c) = (bb.lower(), bb.upper());
+                llo[(row, 0)] = a.x;
+                llo[(row, 1)] = a.y;
+                lhi[(row, 0)] = c.x;
+                lhi[(row, 1)] = c.y;
+                larea[row] = l.area();
+            });
+        }
+        let d = PyDict::new(py);
+        d.set_item("robot_lower", PyArray2::from_owned_array(py, lo))?;
+        d.set_item("robot_upper", PyArray2::from_owned_array(py, hi))?;
+        d.set_item("robot_area", PyArray1::from_owned_array(py, area))?;
+        d.set_item("heading_lower", PyArray1::from_owned_array(py, hlo))?;
+        d.set_item("heading_upper", PyArray1::from_owned_array(py, hhi))?;
+        d.set_item("landmark_ids", PyArray1::from_owned_array(py, lid))?;
+        d.set_item("landmark_lower", PyArray2::from_owned_array(py, llo))?;
+        d.set_item("landmark_upper", PyArray2::from_owned_array(py, lhi))?;
+        d.set_item("landmark_area", PyArray1::from_owned_array(py, larea))?;
+        d.set_item("outliers", o1 - o0)?;
+        d.set_item("recoveries", r1 - r0)?;
+        Ok(d)
+    }
+
+    fn __copy__(&self) -> Self {
+        self.clone()
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.clone()
+    }
+
+    fn __repr__(&self) -> String {
+        let (h, st) = dispatch!(&self.inner, s => (s.heading(), s.step()));
+        format!(
+            "PoseSlam(shape={:?}, step={st}, heading=[{}, {}], landmarks={})",
+            self.shape(),
+            h.lower(),
+            h.upper(),
+            self.ids.len()
+        )
+    }
+
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let f = py.import("smest._core")?.getattr("_restore_pose_slam")?;
+        let c: PoseCheckpoint = dispatch!(&self.inner, s => s.checkpoint());
+        let o = c.options;
+        let opts = (
+            o.outliers.name(),
+            o.q,
+            o.passes,
+            o.recovery,
+            o.recovery_inflation,
+            o.recovery_heading_inflation,
+        );
+        let outs: Vec<(usize, usize, usize, u8)> = c
+            .outliers
+            .iter()
+            .map(|x| (x.step, x.measurement, x.landmark, x.stage.code()))
+            .collect();
+        let recs: Vec<(usize, u8, f64, f64, bool)> = c
+            .recoveries
+            .iter()
+            .map(|r| {
+                (
+                    r.step,
+                    r.reason.code(),
+                    r.inflation,
+                    r.heading_inflation,
+                    r.resolved,
+                )
+            })
+            .collect();
+        let args = PyTuple::new(
+            py,
+            [
+                self.shape().into_pyobject(py)?.into_any(),
+                opts.into_pyobject(py)?.into_any(),
+                c.step.into_pyobject(py)?.into_any(),
+                c.robot.into_pyobject(py)?.into_any(),
+                c.heading.into_pyobject(py)?.into_any(),
+                c.bounded.into_pyobject(py)?.into_any(),
+                c.landmarks.into_pyobject(py)?.into_any(),
+                c.prior.into_pyobject(py)?.into_any(),
+                outs.into_pyobject(py)?.into_any(),
+                recs.into_pyobject(py)?.into_any(),
+                self.ids.clone().into_pyobject(py)?.into_any(),
+            ],
+        )?;
+        Ok((f, args))
+    }
+}
+
+/// Unpickling of `PoseSlam` (validated by the core).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+pub fn _restore_pose_slam(
+    py: Python<'_>,
+    shape: &str,
+    options: (String, f64, usize, bool, f64, f64),
+    step: usize,
+    robot: Vec<f64>,
+    heading: (f64, f64),
+    bounded: Vec<bool>,
+    landmarks: Vec<f64>,
+    prior: Option<Vec<f64>>,
+    outliers: Vec<(usize, usize, usize, u8)>,
+    recoveries: Vec<(usize, u8, f64, f64, bool)>,
+    ids: Vec<i64>,
+) -> PyResult<PyPoseSlam> {
+    let bad = |what: &str| {
+        raise(
+            py,
+            "InvalidInputError",
+            format!("pickled PoseSlam: bad {what}"),
+        )
+    };
+    let shape = match shape {
+        "box" => Shape::Box,
+        "parallelotope" => Shape::Parallelotope,
+        _ => return Err(bad("shape")),
+    };
+    let opts = PoseSlamOptions {
+        outliers: policy_of(py, &options.0)?,
+        q: options.1,
+        passes: options.2,
+        recovery: options.3,
+        recovery_inflation: options.4,
+        recovery_heading_inflation: options.5,
+    };
+    let outliers = outliers
+        .into_iter()
+        .map(|(s, m, l, c)| {
+            Ok(PoseOutlier {
+                step: s,
+                measurement: m,
+                landmark: l,
+                stage: PoseOutlierStage::from_code(c).ok_or_else(|| bad("outlier stage"))?,
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let recoveries = recoveries
+        .into_iter()
+        .map(|(s, c, d, dh, ok)| {
+            Ok(Recovery {
+                step: s,
+                reason: RecoveryReason::from_code(c).ok_or_else(|| bad("recovery reason"))?,
+                inflation: d,
+                heading_inflation: dh,
+                resolved: ok,
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let c = PoseCheckpoint {
+        shape,
+        step,
+        options: opts,
+        robot,
+        heading,
+        bounded,
+        landmarks,
+        prior,
+        outliers,
+        recoveries,
+    };
+    if ids.len() > c.bounded.len() {
+        return Err(bad("ids"));
+    }
+    let inner = match shape {
+        Shape::Box => Inner::Box(guarded(py, || PoseSlam::restore(&c))?),
+        _ => Inner::Par(guarded(py, || PoseSlam::restore(&c))?),
+    };
+    let index = ids.iter().cloned().zip(0..).collect();
+    Ok(PyPoseSlam { inner, ids, index })
+}
+
+/// Adds this module's class and functions to `smest._core`.
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyPoseSlam>()?;
+    m.add_function(wrap_pyfunction!(_restore_pose_slam, m)?)?;
+    Ok(())
+}
