@@ -6,7 +6,8 @@ state whenever the noise respects its bounds. The sets and kernels live in a Rus
 
 Sets: :class:`Box`, :class:`Parallelotope`, :class:`Zonotope`, :class:`Strip`.
 Estimation: :class:`LinearSetFilter` (SPEC 2: prediction (2.20), correction (2.21)).
-SLAM: :class:`Slam` (SPEC 5, boxes and parallelograms) and the odometry helpers
+SLAM: :class:`Slam` (SPEC 5, boxes and parallelograms, with a compass), :class:`PoseSlam`
+(SE(2): heading as a state, no compass) and the odometry helpers
 :func:`world_displacement`, :func:`world_displacements`, :func:`velocity_displacement`.
 Localization (SPEC 3-4): :class:`VisualAngleLocalizer` (visual angles), :class:`PoseEstimator`
 (relative bearings, heading as a :class:`HeadingInterval`).
@@ -45,7 +46,7 @@ from .fusion import (
     fuse_maps,
 )
 from .localization import HeadingInterval, PoseEstimator, VisualAngleLocalizer
-from .slam import Slam, velocity_displacement, world_displacement, world_displacements
+from .slam import PoseSlam, Slam, velocity_displacement, world_displacement, world_displacements
 
 __all__ = [
     "Box",
@@ -60,6 +61,7 @@ __all__ = [
     "HeadingInterval",
     # -- slam (issue 4) --
     "Slam",
+    "PoseSlam",
     "world_displacement",
     "world_displacements",
     "velocity_displacement",

@@ -24,6 +24,8 @@ __all__ = [
     # -- slam (issue 4) --
     "Slam",
     "_restore_slam",
+    "PoseSlam",
+    "_restore_pose_slam",
     "velocity_displacement",
     "world_displacement",
     "world_displacements",
@@ -293,6 +295,10 @@ class HeadingInterval:
     def __new__(cls, lower: float, upper: float) -> HeadingInterval: ...
     @staticmethod
     def full() -> HeadingInterval: ...
+    @staticmethod
+    def unwrapped(lower: float, upper: float) -> HeadingInterval: ...
+    @property
+    def is_unwrapped(self) -> bool: ...
     @property
     def lower(self) -> float: ...
     @property
@@ -412,6 +418,84 @@ def _restore_slam(
     outliers: Sequence[Sequence[int]],
     default_prior: Sequence[float] | None,
 ) -> Slam: ...
+@final
+class PoseSlam:
+    def __new__(
+        cls,
+        shape: str | None = None,
+        landmark_prior: Box | Parallelotope | None = None,
+        outliers: str | None = None,
+        q: float | None = None,
+        passes: int | None = None,
+        recovery: bool | None = None,
+        recovery_inflation: float | None = None,
+        recovery_heading_inflation: float | None = None,
+        start: Box | Parallelotope | None = None,
+        start_heading: _ArrayLike | None = None,
+    ) -> PoseSlam: ...
+    def predict(
+        self,
+        forward: float,
+        lateral: float,
+        turn: float,
+        eps_forward: float,
+        eps_lateral: float,
+        eps_turn: float,
+    ) -> None: ...
+    def update(
+        self,
+        ids: _ArrayLike,
+        ranges: _ArrayLike,
+        bearings: _ArrayLike,
+        eps_range: _ArrayLike | float,
+        eps_bearing: _ArrayLike | float,
+    ) -> bool: ...
+    def set_landmark(self, id: int, set: Box | Parallelotope) -> None: ...
+    def run(
+        self,
+        odometry: _ArrayLike,
+        odometry_bounds: _ArrayLike,
+        meas_step: _ArrayLike,
+        meas_id: _ArrayLike,
+        meas_range: _ArrayLike,
+        meas_bearing: _ArrayLike,
+        eps_range: _ArrayLike,
+        eps_bearing: _ArrayLike,
+    ) -> dict[str, Any]: ...
+    @property
+    def position(self) -> Box | Parallelotope: ...
+    @property
+    def heading(self) -> HeadingInterval: ...
+    def landmark(self, id: int) -> Box | Parallelotope | None: ...
+    @property
+    def landmarks(self) -> dict[int, Box | Parallelotope]: ...
+    @property
+    def outliers(self) -> list[dict[str, Any]]: ...
+    @property
+    def recoveries(self) -> list[dict[str, Any]]: ...
+    @property
+    def step_count(self) -> int: ...
+    @property
+    def shape(self) -> Literal["box", "parallelotope"]: ...
+    @property
+    def options(self) -> dict[str, Any]: ...
+    def __copy__(self) -> PoseSlam: ...
+    def __deepcopy__(self, _memo: Any) -> PoseSlam: ...
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]: ...
+
+def _restore_pose_slam(
+    shape: str,
+    options: tuple[str, float, int, bool, float, float],
+    step: int,
+    robot: Sequence[float],
+    heading: tuple[float, float],
+    bounded: Sequence[bool],
+    landmarks: Sequence[float],
+    prior: Sequence[float] | None,
+    outliers: Sequence[tuple[int, int, int, int]],
+    recoveries: Sequence[tuple[int, int, float, float, bool]],
+    ids: Sequence[int],
+) -> PoseSlam: ...
 def world_displacement(
     body: _ArrayLike, eps_body: _ArrayLike, heading: float, eps_heading: float
 ) -> Parallelotope: ...

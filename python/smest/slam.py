@@ -21,6 +21,7 @@ import numpy as np
 
 from ._core import (
     Parallelotope,
+    PoseSlam,
     Slam,
     velocity_displacement,
     world_displacement,
@@ -29,6 +30,7 @@ from ._core import (
 
 __all__ = [
     "Slam",
+    "PoseSlam",
     "world_displacement",
     "world_displacements",
     "velocity_displacement",

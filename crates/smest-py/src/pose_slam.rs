@@ -524,6 +524,7 @@ impl PyPoseSlam {
         let mut hlo = Array1::<f64>::zeros(k);
         let mut hhi = Array1::<f64>::zeros(k);
         let (o0, r0) = dispatch!(&self.inner, s => (s.outliers().len(), s.recoveries().len()));
+        let step0 = dispatch!(&self.inner, s => s.step());
         let res = dispatch!(&mut self.inner, s => detached(py, || {
             s.run(&log, |i, s| {
                 let bb = s.position().bounding_box();
@@ -538,8 +539,11 @@ impl PyPoseSlam {
             })
         }));
         if let Err(e) = res {
-            self.ids.truncate(n_ids);
-            self.index = n_index;
+            // Validation errors change nothing; a later step's error keeps the earlier steps.
+            if dispatch!(&self.inner, s => s.step()) == step0 {
+                self.ids.truncate(n_ids);
+                self.index = n_index;
+            }
             return Err(e);
         }
         let (o1, r1) = dispatch!(&self.inner, s => (s.outliers().len(), s.recoveries().len()));

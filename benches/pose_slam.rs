@@ -1,0 +1,179 @@
+//! Criterion benches of SE(2) set-membership SLAM (`PoseSlam`, heading as a state) and of the
+//! exact contraction on static localization.
+//!
+//! - `pose_slam_step/{box,parallelotope}/15`: one step (predict with body-frame odometry and
+//!   a turn bound + update with 15 landmarks seen, heading correction included, default 3
+//!   passes). The robot stays put (odometry 0 ± 0.05 m, turn 0 ± 0.01 rad) at a heading of
+//!   0.3 rad, so that the pre-generated scans can be cycled through forever; 40 landmarks in
+//!   a disc of radius 30 m, range bound 0.05 + 0.002 d, bearing bound 0.02 rad; the map is
+//!   warmed up before timing.
+//! - `localization/{100,1000}`: static range-bearing localization (known heading, exact
+//!   landmarks, range ±0.1 m, bearing ±0.02 rad, a 40 x 40 m prior box, N landmarks uniform in
+//!   it): one `PoseSlam::update` with passes until no pass shrinks the set (at most 20). The
+//!   resulting box area is printed once per N (the comparison with Codac:
+//!   `benches/codac_compare.py`).
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use smest_core::nalgebra::Vector2;
+use smest_core::slam::{
+    HeadingInterval, OutlierPolicy, PoseSet, PoseSlam, PoseSlamOptions, RangeBearingScan,
+};
+use smest_core::{Box2, Parallelogram};
+
+struct Scan {
+    ids: Vec<usize>,
+    ranges: Vec<f64>,
+    bearings: Vec<f64>,
+    eps_range: Vec<f64>,
+    eps_bearing: Vec<f64>,
+}
+
+impl Scan {
+    fn view(&self) -> RangeBearingScan<'_> {
+        RangeBearingScan {
+            ids: &self.ids,
+            ranges: &self.ranges,
+            bearings: &self.bearings,
+            eps_range: &self.eps_range,
+            eps_bearing: &self.eps_bearing,
+        }
+    }
+}
+
+fn scan(
+    rng: &mut StdRng,
+    lms: &[Vector2<f64>],
+    ids: Vec<usize>,
+    truth: Vector2<f64>,
+    heading: f64,
+    er: impl Fn(f64) -> f64,
+    eb: f64,
+) -> Scan {
+    let mut s = Scan {
+        ids: ids.clone(),
+        ranges: vec![],
+        bearings: vec![],
+        eps_range: vec![],
+        eps_bearing: vec![],
+    };
+    for &i in &ids {
+        let q = lms[i] - truth;
+        let d = q.norm();
+        let e = er(d);
+        s.ranges.push(d + rng.random_range(-e..e) * 0.999);
+        s.bearings
+            .push(q.y.atan2(q.x) - heading + rng.random_range(-eb..eb) * 0.999);
+        s.eps_range.push(e);
+        s.eps_bearing.push(eb);
+    }
+    s
+}
+
+fn bench_step<S: PoseSet>(c: &mut Criterion, name: &str) {
+    let mut rng = StdRng::seed_from_u64(7);
+    let lms: Vec<Vector2<f64>> = (0..40)
+        .map(|_| {
+            let r = 30.0 * rng.random::<f64>().sqrt() + 1.0;
+            let a: f64 = rng.random_range(-3.14..3.14);
+            Vector2::new(r * a.cos(), r * a.sin())
+        })
+        .collect();
+    let truth = Vector2::new(0.01, -0.02);
+    let scans: Vec<Scan> = (0..6)
+        .map(|_| {
+            let mut ids: Vec<usize> = (0..40).collect();
+            for i in 0..15 {
+                let j = rng.random_range(i..40);
+                ids.swap(i, j);
+            }
+            ids.truncate(15);
+            scan(&mut rng, &lms, ids, truth, 0.3, |d| 0.05 + 0.002 * d, 0.02)
+        })
+        .collect();
+    let mut s = PoseSlam::<S>::with_start(
+        S::from_box(&Box2::from_center(Vector2::zeros(), Vector2::repeat(0.1)).unwrap()),
+        HeadingInterval::new(0.25, 0.35).unwrap(),
+        PoseSlamOptions {
+            outliers: OutlierPolicy::Strict,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    for _ in 0..5 {
+        for sc in &scans {
+            s.predict(0.0, 0.0, 0.0, 0.05, 0.05, 0.01).unwrap();
+            s.update(&sc.view()).unwrap();
+        }
+    }
+    let mut g = c.benchmark_group("pose_slam_step");
+    g.measurement_time(Duration::from_secs(3));
+    let mut k = 0;
+    g.bench_function(BenchmarkId::new(name, 15), |b| {
+        b.iter(|| {
+            k = (k + 1) % scans.len();
+            s.predict(0.0, 0.0, 0.0, 0.05, 0.05, 0.01).unwrap();
+            black_box(s.update(black_box(&scans[k].view())).unwrap())
+        })
+    });
+    g.finish();
+}
+
+fn steps(c: &mut Criterion) {
+    bench_step::<Box2>(c, "box");
+    bench_step::<Parallelogram>(c, "parallelotope");
+}
+
+/// The static localization setup of the Codac comparison.
+fn localization_setup(n: usize, seed: u64) -> (PoseSlam<Box2>, Scan, Vector2<f64>) {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let lms: Vec<Vector2<f64>> = (0..n)
+        .map(|_| Vector2::new(rng.random_range(-20.0..20.0), rng.random_range(-20.0..20.0)))
+        .collect();
+    let truth = Vector2::new(rng.random_range(-15.0..15.0), rng.random_range(-15.0..15.0));
+    let sc = scan(&mut rng, &lms, (0..n).collect(), truth, 0.0, |_| 0.1, 0.02);
+    let mut s = PoseSlam::<Box2>::with_start(
+        Box2::from_center(Vector2::zeros(), Vector2::repeat(20.0)).unwrap(),
+        HeadingInterval::point(0.0).unwrap(),
+        PoseSlamOptions {
+            outliers: OutlierPolicy::Strict,
+            passes: 20,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    for (i, l) in lms.iter().enumerate() {
+        s.set_landmark(i, Box2::point(*l).unwrap()).unwrap();
+    }
+    (s, sc, truth)
+}
+
+fn localization(c: &mut Criterion) {
+    let mut g = c.benchmark_group("localization");
+    g.measurement_time(Duration::from_secs(3));
+    for n in [100usize, 1000] {
+        let (s0, sc, truth) = localization_setup(n, 11);
+        let mut s = s0.clone();
+        s.update(&sc.view()).unwrap();
+        eprintln!(
+            "localization N = {n}: box area {:.6} m^2, truth inside: {}",
+            s.position().volume(),
+            s.position().contains(&truth)
+        );
+        g.bench_function(BenchmarkId::from_parameter(n), |b| {
+            b.iter_batched(
+                || s0.clone(),
+                |mut s| black_box(s.update(&sc.view()).unwrap()),
+                criterion::BatchSize::SmallInput,
+            )
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, steps, localization);
+criterion_main!(benches);
