@@ -66,6 +66,11 @@ pub fn sector_box_hull(s: &AnnularSector, b: &Box2) -> Option<Box2> {
     let in_box = |q: &Vector2<f64>| {
         q.x >= blo.x - tol && q.x <= bhi.x + tol && q.y >= blo.y - tol && q.y <= bhi.y + tol
     };
+    // Angular membership without atan2: with u the bearing direction, the angle between q
+    // and u is at most a iff (a <= pi/2) q.u >= 0 and |u x q| <= |q| sin a, or (a > pi/2)
+    // q.u >= 0 or |u x q| >= |q| sin a; tested with an outward slack of `atol` in angle.
+    let (su, cu) = t.sin_cos();
+    let sa = a.sin();
     let in_angle = |q: &Vector2<f64>| {
         if full {
             return true;
@@ -74,7 +79,14 @@ pub fn sector_box_hull(s: &AnnularSector, b: &Box2) -> Option<Box2> {
         if r <= tol {
             return true;
         }
-        wrap_angle(q.y.atan2(q.x) - t).abs() <= a + atol + tol / r
+        let dot = cu * q.x + su * q.y;
+        let cross = (cu * q.y - su * q.x).abs();
+        let slack = r * (atol + gamma(8)) + tol;
+        if a <= FRAC_PI_2 {
+            dot >= -slack && cross <= r * sa + slack
+        } else {
+            dot >= 0.0 || cross >= r * sa - slack
+        }
     };
     let in_sector = |q: &Vector2<f64>| {
         let r = q.x.hypot(q.y);
