@@ -23,6 +23,7 @@ import itertools
 import os
 from collections.abc import Sequence
 from fractions import Fraction
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -362,3 +363,27 @@ def simulate(rng, a, b, g, c, eps_w, eps_v, x0, steps, u=None):
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20240613)
+
+
+# --------------------------------------------------------------------------------------------
+# real data
+# --------------------------------------------------------------------------------------------
+
+
+def mrclam_data() -> Path:
+    """The MRCLAM folder of the real-data tests (read in place, never copied): ``$SMEST_MRCLAM``
+    if set, else ``shared/data/mrclam6`` beside the repository (CI: a clean clone with a copy of
+    ``shared/`` beside it) or, in a git worktree, beside its main checkout. The tests that need
+    it skip when it is not a folder."""
+    env = os.environ.get("SMEST_MRCLAM")
+    if env:
+        return Path(env)
+    root = Path(__file__).resolve().parents[1]
+    beside = root.parent / "shared" / "data" / "mrclam6"
+    git = root / ".git"
+    if not beside.is_dir() and git.is_file():
+        # A worktree's .git file names <main>/.git/worktrees/<name>.
+        gitdir = Path(git.read_text().partition("gitdir:")[2].strip())
+        main = gitdir.parents[2] if len(gitdir.parents) > 2 else root
+        return main.parent / "shared" / "data" / "mrclam6"
+    return beside

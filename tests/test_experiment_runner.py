@@ -9,8 +9,8 @@ import math
 import numpy as np
 import pytest
 
-from smest.experiments import EXPERIMENTS, Context, Result, experiment, run_experiment
-from smest.experiments._runner import Progress, _jsonable
+from smest.apps.experiments import EXPERIMENTS, Context, Result, experiment, run_experiment
+from smest.apps.experiments._runner import Progress, _jsonable
 
 
 def _square(x: int) -> int:

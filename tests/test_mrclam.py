@@ -1,6 +1,7 @@
 """The MRCLAM loader and ``smest mrclam`` on small files written in the MRCLAM format by the
 tests (the real data are never copied), plus a short run on the real data when the folder
-/work/shared/data/mrclam6 (or $SMEST_MRCLAM) exists."""
+``shared/data/mrclam6`` beside the repository (or $SMEST_MRCLAM, see
+``conftest.mrclam_data``) exists."""
 
 from __future__ import annotations
 
@@ -13,12 +14,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import mrclam_data
+
 from smest.datasets import mrclam
 
 HEADER = "# UTIAS Multi-Robot Cooperative Localization and Mapping Dataset (test copy)\n# fmt\n"
 BARCODES = {1: 5, 2: 14, 6: 63, 7: 81, 8: 7, 9: 70}  # subject -> barcode
 LANDMARKS = {6: (2.0, 1.0), 7: (-1.5, 2.5), 8: (0.5, -2.0), 9: (3.0, -1.0)}
-REAL = Path(os.environ.get("SMEST_MRCLAM", "/work/shared/data/mrclam6"))
+REAL = mrclam_data()
 
 
 def write_dataset(root: Path, seed: int = 0, duration: float = 40.0) -> None:
@@ -105,7 +108,7 @@ def test_loader_subset_and_errors(tmp_path):
 
 
 def test_integrate_commands_is_the_unicycle_arc():
-    from smest.mrclam import integrate_commands
+    from smest.apps.mrclam.common import integrate_commands
 
     odo = np.array([[0.0, 0.2, 0.5], [1.0, 0.2, 0.5], [2.0, 0.0, 0.0]])
     d, turn = integrate_commands(odo, 0.0, 2.0, delay=0.0)

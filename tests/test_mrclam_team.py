@@ -1,6 +1,7 @@
 """``smest mrclam --team`` on small files written in the MRCLAM format by the tests (three
 robots, landmark and robot sightings; the real data are never copied), plus a short run on the
-real data when /work/shared/data/mrclam6 (or $SMEST_MRCLAM) exists."""
+real data when ``shared/data/mrclam6`` beside the repository (or $SMEST_MRCLAM, see
+``conftest.mrclam_data``) exists."""
 
 from __future__ import annotations
 
@@ -15,14 +16,17 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from conftest import mrclam_data
+
 from smest.datasets import mrclam
-from smest.mrclam_team import build_team_log, run_alone, run_team, widen_for_lag
+from smest.apps.mrclam.team import run_alone, run_team
+from smest.apps.mrclam.team_log import build_team_log, widen_for_lag
 
 HEADER = "# UTIAS Multi-Robot Cooperative Localization and Mapping Dataset (test copy)\n# fmt\n"
 BARCODES = {1: 5, 2: 14, 3: 41, 6: 63, 7: 81, 8: 7, 9: 70, 10: 45}  # subject -> barcode
 LANDMARKS = {6: (2.0, 1.0), 7: (-1.5, 2.5), 8: (0.5, -2.0), 9: (3.0, -1.0), 10: (-2.0, -1.0)}
 ROBOTS = {1: (0.12, 0.1), 2: (0.1, -0.12), 3: (0.08, 0.15)}  # v, omega
-REAL = Path(os.environ.get("SMEST_MRCLAM", "/work/shared/data/mrclam6"))
+REAL = mrclam_data()
 T0 = 1248444000.0
 
 
@@ -251,7 +255,7 @@ def test_snapping_widens_bounds(tmp_path):
     ],
 )
 def test_team_cli_rejects_bad_arguments(tmp_path, extra, message):
-    from smest.cli import main
+    from smest.apps.cli import main
 
     write_team_dataset(tmp_path, duration=5.0)
     with pytest.raises(SystemExit, match=message):

@@ -1,5 +1,5 @@
-"""``python -m smest``: the command line (see :mod:`smest.cli`)."""
+"""``python -m smest``: the command line (see :mod:`smest.apps.cli`)."""
 
-from .cli import main
+from .apps.cli import main
 
 raise SystemExit(main())

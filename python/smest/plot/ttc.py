@@ -1,8 +1,8 @@
 """Plots of time-to-contact runs (E9): bounds vs time, parallelotope volume, Kalman comparison.
 
-Each function takes run dicts as produced by :func:`smest.experiments.e9.run_one` (keys ``t``,
-``tau_true``, ``tau_min``, ``tau_nominal``, ``tau_max``, ``volumes``, ``invalidated_at_step``,
-``kalman``) and returns a matplotlib figure (imported lazily, Agg backend).
+Each function takes run dicts as produced by :func:`smest.apps.experiments.e9.run_one` (keys
+``t``, ``tau_true``, ``tau_min``, ``tau_nominal``, ``tau_max``, ``volumes``,
+``invalidated_at_step``, ``kalman``) and returns a matplotlib figure (imported lazily, Agg backend).
 """
 
 from __future__ import annotations

@@ -66,7 +66,7 @@ def experiment(name: str, title: str, full_runs: int) -> Callable[[Run], Run]:
 
 def load_experiments() -> dict[str, Spec]:
     """Import every ``e<k>`` module of this package (each registers itself)."""
-    pkg = importlib.import_module(__package__ or "smest.experiments")
+    pkg = importlib.import_module(__package__ or "smest.apps.experiments")
     for info in pkgutil.iter_modules(pkg.__path__):
         if info.name[:1] == "e" and info.name[1:].isdigit():
             importlib.import_module(f"{pkg.__name__}.{info.name}")

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._core import Box, VisualAngleLocalizer
+from smest import Box, VisualAngleLocalizer
 from . import _loc_common as C
 from ._runner import Context, Result, experiment
 
@@ -71,7 +71,7 @@ def run(ctx: Context) -> Result:
                 )
     figures = []
     if ctx.plot:
-        from ..plot.localization import series_figure
+        from smest.plot.localization import series_figure
 
         groups = list(range(ctx.runs))
         for name in PLACEMENTS:

@@ -77,7 +77,7 @@ CONFIG: dict[str, Any] = {
 
 
 def _scene(approach: str, noise: float) -> Any:
-    from .. import ttc
+    from smest import ttc
 
     outline = ttc.ellipse_outline(8, 0.6, 0.42)
     target = (0.0, 0.0)
@@ -90,7 +90,7 @@ def _scene(approach: str, noise: float) -> Any:
 
 
 def _tracker(kind: str, template: np.ndarray, guess: float, **kw: Any) -> Any:
-    from .. import ttc
+    from smest import ttc
 
     common: dict[str, Any] = dict(delta=DELTA, eps_w=EPS_W, eps_v=EPS_V, state="12")
     if kind == "sm":
@@ -109,7 +109,7 @@ def run_one(item: dict[str, Any]) -> dict[str, Any]:
     rng = np.random.default_rng(item["seed"])
     scene = _scene(approach, PIXEL_NOISE if source == "frames" else 0.0)
     template = scene.contour_control_points(0.0)
-    from .. import ttc
+    from smest import ttc
 
     space = ttc.ShapeSpace(template, 3)
     params = np.arange(POINTS) * space.count / POINTS
@@ -275,7 +275,7 @@ def run(ctx: Context) -> Result:
 
     figures = []
     if ctx.plot:
-        from ..plot import ttc as plot_ttc
+        from smest.plot import ttc as plot_ttc
 
         first = [r for r in runs if r["realization"] == 0]
         for approach in APPROACHES:

@@ -22,7 +22,7 @@ from typing import Literal
 
 import numpy as np
 
-from .._core import Box, PoseEstimator
+from smest import Box, PoseEstimator
 from . import _loc_common as C
 from ._runner import Context, Result, experiment
 
@@ -117,7 +117,7 @@ def run(ctx: Context) -> Result:
     ]
     figures = []
     if ctx.plot:
-        from ..plot.localization import series_figure
+        from smest.plot.localization import series_figure
 
         for m in SIZES:
             for q, label in (

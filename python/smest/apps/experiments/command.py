@@ -5,11 +5,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..cli import command
 from ._runner import load_experiments, run_experiment
 
 
-def _register(p: argparse.ArgumentParser) -> None:
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``smest reproduce`` (the help lists the experiments)."""
     names = ", ".join(f"{k} ({s.title})" for k, s in load_experiments().items())
     p.add_argument("experiment", help=f"which experiment: {names or 'none registered'}")
     p.add_argument("--runs", type=int, default=None, help="configurations (default: the SPEC's)")
@@ -20,8 +20,8 @@ def _register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
-@command("reproduce", "Run an experiment of SPEC 8 (JSON, CSV and PNG results).", _register)
-def run_reproduce(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
+    """``smest reproduce E<k>``: run it, print its lines and the files written."""
     try:
         result, path = run_experiment(
             args.experiment,

@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from ..fusion import fuse_maps, quadratic_range_interval, self_centred_map
+from smest.fusion import fuse_maps, quadratic_range_interval, self_centred_map
 from ._runner import Context, Result, experiment
 
 SIDE = 20.0
@@ -112,7 +112,7 @@ def run(ctx: Context) -> Result:
     ]
     figures = []
     if ctx.plot:
-        from ..plot.fusion import fusion_example, reduction_tables
+        from smest.plot.fusion import fusion_example, reduction_tables
 
         figures.append(
             ctx.save_figure(

@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from ..fusion import TeamSlam, quadratic_range_interval
+from smest.fusion import TeamSlam, quadratic_range_interval
 from ._runner import Context, Result, experiment
 
 N_ROBOTS = 4
@@ -223,7 +223,7 @@ def run(ctx: Context) -> Result:
         table.append(row)
     figures = []
     if ctx.plot:
-        from ..plot.fusion import team_map, team_uncertainty
+        from smest.plot.fusion import team_map, team_uncertainty
 
         figures.append(
             ctx.save_figure(

@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from .._core import Box, VisualAngleLocalizer
+from smest import Box, VisualAngleLocalizer
 from . import _loc_common as C
 from ._runner import Context, Result, experiment
 
@@ -103,7 +103,7 @@ def run(ctx: Context) -> Result:
                 )
     figures = []
     if ctx.plot:
-        from ..plot.localization import localization_figure, series_figure
+        from smest.plot.localization import localization_figure, series_figure
 
         steps = list(range(STEPS + 1))
         for scen in SCENARIOS:

@@ -10,13 +10,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .cli import command
-from .slam import ScenarioRun, SlamScenario, e6_scenario, run_scenario
+from smest.slam import ScenarioRun, SlamScenario, e6_scenario, run_scenario
 
 SHAPES = ("box", "parallelotope")
 
 
-def _register(p: argparse.ArgumentParser) -> None:
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``smest demo``."""
     p.add_argument(
         "--steps", type=int, default=100, help="SLAM steps, one per metre (default 100: E6)"
     )
@@ -33,12 +33,8 @@ def demo_scenario(steps: int, seed: int, landmarks: int = 10) -> SlamScenario:
     return e6_scenario(rng, m=landmarks, length=float(steps), step=1.0)
 
 
-@command(
-    "demo",
-    "Set-membership SLAM on the simulated E6 scenario with boxes and parallelograms.",
-    _register,
-)
-def run_demo(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
+    """``smest demo``: both shapes on one scenario; exit status 1 if a set lost the truth."""
     if args.steps < 1:
         raise SystemExit("smest demo: --steps must be at least 1")
     if args.landmarks < 1:
@@ -92,7 +88,7 @@ def plot_demo(out: Path, sc: SlamScenario, runs: list[ScenarioRun]) -> Path:
     """The landmark sets, the robot path and sets, and the set sizes versus time."""
     import matplotlib.pyplot as plt
 
-    from .plot.slam import slam_figure
+    from smest.plot.slam import slam_figure
 
     out.mkdir(parents=True, exist_ok=True)
     fig = slam_figure(runs, sc.landmarks, sc.path, title="SM-SLAM (E6 scenario)")

@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from .._core import Box, PoseEstimator
+from smest import Box, PoseEstimator
 from . import _loc_common as C
 from ._runner import Context, Result, experiment
 
@@ -99,7 +99,7 @@ def run(ctx: Context) -> Result:
     ]
     figures = []
     if ctx.plot:
-        from ..plot.localization import localization_figure, series_figure
+        from smest.plot.localization import localization_figure, series_figure
 
         steps = list(range(STEPS + 1))
         fig = series_figure(

@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from .._core import Box, VisualAngleLocalizer
+from smest import Box, VisualAngleLocalizer
 from . import _loc_common as C
 from ._runner import Context, Result, experiment
 
@@ -73,7 +73,7 @@ def run_config(item: tuple[int, int, int]) -> dict:
 
 def example_figure(seed: int, m: int = 5, eps_deg: float = 2.0, zoom: bool = False):
     """One configuration like Fig. 7.1: landmarks, rings, box and parallelogram, truth."""
-    from ..plot.localization import localization_figure
+    from smest.plot.localization import localization_figure
 
     rng = np.random.default_rng([seed, 1, m, 0])
     lm = C.landmarks(rng, m)
@@ -124,7 +124,7 @@ def run(ctx: Context) -> Result:
         summary[str(m)] = sm
     figures = []
     if ctx.plot:
-        from ..plot.localization import series_figure
+        from smest.plot.localization import series_figure
 
         for m in SIZES:
             for metric, label in (

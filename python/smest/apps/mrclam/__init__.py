@@ -1,0 +1,24 @@
+"""``smest mrclam``: set-membership SLAM on the real robots of the UTIAS MRCLAM data, one robot
+beside EKF-SLAM (``--robot N``) or the whole team in the team filter beside each robot alone
+(``--team``).
+
+What is real and what is not (stated in the output too):
+
+- Real: the odometry commands, the range-and-bearing measurements (and robot sightings), the
+  ground truth (motion capture) used to score the estimates and to calibrate the bounds.
+- Simulated: the compass. MRCLAM robots have none, so the heading is the ground-truth heading
+  plus uniform noise within ``±--compass-deg`` (and the filters are told that bound).
+
+Modules:
+
+- :mod:`.calibration`: the noise bounds fitted against ground truth (a calibration, not a
+  guarantee), for one robot (:func:`~.calibration.calibrate`) or leave-one-out for the team.
+- :mod:`.common`: odometry integration, simulated compass, world-frame displacement sets.
+- :mod:`.single`: one robot's log, SM-SLAM and EKF-SLAM on it, the scores.
+- :mod:`.team_log`, :mod:`.team`: the team's inputs on a common grid, the team filter and each
+  robot alone, the comparison (design and report keys in :mod:`.team`).
+- :mod:`.command`: the command line; :mod:`.plot`: the team figure.
+
+Frame: the SLAM frame is the robot's start (SPEC 5.3; robot 1's for the team) with the
+compass's (world) axes; the ground truth is compared through the known start pose.
+"""
