@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 
 from conftest import mrclam_data
-
 from smest.datasets import mrclam
 
 HEADER = "# UTIAS Multi-Robot Cooperative Localization and Mapping Dataset (test copy)\n# fmt\n"

@@ -17,10 +17,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import mrclam_data
-
-from smest.datasets import mrclam
 from smest.apps.mrclam.team import run_alone, run_team
 from smest.apps.mrclam.team_log import build_team_log, widen_for_lag
+from smest.datasets import mrclam
 
 HEADER = "# UTIAS Multi-Robot Cooperative Localization and Mapping Dataset (test copy)\n# fmt\n"
 BARCODES = {1: 5, 2: 14, 3: 41, 6: 63, 7: 81, 8: 7, 9: 70, 10: 45}  # subject -> barcode

@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from smest import Box, VisualAngleLocalizer
+
 from . import _loc_common as C
 from ._runner import Context, Result, experiment
 

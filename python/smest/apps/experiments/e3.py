@@ -18,6 +18,7 @@ import time
 import numpy as np
 
 from smest import Box, VisualAngleLocalizer
+
 from . import _loc_common as C
 from ._runner import Context, Result, experiment
 

@@ -23,6 +23,7 @@ from typing import Literal
 import numpy as np
 
 from smest import Box, PoseEstimator
+
 from . import _loc_common as C
 from ._runner import Context, Result, experiment
 

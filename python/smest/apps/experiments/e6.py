@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from smest.slam import e6_scenario, run_scenario
+
 from ._runner import Context, Result, experiment
 
 SHAPES = ("box", "parallelotope")

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from smest.fusion import fuse_maps, quadratic_range_interval, self_centred_map
+
 from ._runner import Context, Result, experiment
 
 SIDE = 20.0

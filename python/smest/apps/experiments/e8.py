@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from smest.fusion import TeamSlam, quadratic_range_interval
+
 from ._runner import Context, Result, experiment
 
 N_ROBOTS = 4

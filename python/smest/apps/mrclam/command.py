@@ -15,6 +15,7 @@ from .single import build_log, run_ekf, run_slam
 from .team import compare, run_alone, run_team
 from .team_log import build_team_log
 
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``smest mrclam`` (both modes, then the ``--team`` group)."""
     p.add_argument("--data", type=Path, required=True, help="the MRCLAM folder (never copied)")

@@ -65,9 +65,7 @@ def body_displacements(odo: np.ndarray, times: np.ndarray) -> np.ndarray:
     return body
 
 
-def compass_readings(
-    heading: np.ndarray, compass: float, rng: np.random.Generator
-) -> np.ndarray:
+def compass_readings(heading: np.ndarray, compass: float, rng: np.random.Generator) -> np.ndarray:
     """The SIMULATED compass: the true ``heading`` plus noise uniform within ``±compass`` (shrunk
     by 1e-9 of the bound so that rounding never pushes the truth across it)."""
     noise = rng.uniform(-1.0, 1.0, size=len(heading))

@@ -14,7 +14,7 @@ import numpy as np
 from smest.datasets import mrclam as loader
 
 from .calibration import ODO_C, RANGE_R0, leave_one_out
-from .common import body_displacements, compass_readings, wrap_angle, world_steps
+from .common import body_displacements, compass_readings, world_steps, wrap_angle
 
 
 @dataclass
