@@ -387,3 +387,38 @@ def mrclam_data() -> Path:
         main = gitdir.parents[2] if len(gitdir.parents) > 2 else root
         return main.parent / "shared" / "data" / "mrclam6"
     return beside
+
+
+MRCLAM_HEADER = (
+    "# UTIAS Multi-Robot Cooperative Localization and Mapping Dataset (test copy)\n# fmt\n"
+)
+
+
+def write_mrclam_files(
+    root: Path,
+    barcodes: dict[int, int],
+    landmarks: dict[int, tuple[float, float]],
+    robots: dict[int, tuple[np.ndarray, np.ndarray, list[str]]],
+) -> None:
+    """Write a data set in the MRCLAM format: ``barcodes`` (subject -> barcode), ``landmarks``
+    (subject -> position) and per robot number its commands (t, v, omega), ground truth
+    (t, x, y, theta) and measurement lines."""
+    root.mkdir(parents=True, exist_ok=True)
+    (root / "Barcodes.dat").write_text(
+        MRCLAM_HEADER + "".join(f"  {s} \t {b}\n" for s, b in barcodes.items())
+    )
+    (root / "Landmark_Groundtruth.dat").write_text(
+        MRCLAM_HEADER
+        + "".join(
+            f"  {s} \t {x:.8f} \t {y:.8f} \t 0.0001 \t 0.0002\n" for s, (x, y) in landmarks.items()
+        )
+    )
+    for n, (odo, gt, rows) in robots.items():
+        (root / f"Robot{n}_Odometry.dat").write_text(
+            MRCLAM_HEADER + "".join(f"{a:.3f} \t {b:.3f} \t {c:.3f}\n" for a, b, c in odo)
+        )
+        (root / f"Robot{n}_Groundtruth.dat").write_text(
+            MRCLAM_HEADER
+            + "".join(f"{a:.3f} \t {b:.8f} \t {c:.8f} \t {d:.8f}\n" for a, b, c, d in gt)
+        )
+        (root / f"Robot{n}_Measurement.dat").write_text(MRCLAM_HEADER + "".join(rows))

@@ -14,10 +14,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import mrclam_data
+from conftest import MRCLAM_HEADER as HEADER
+from conftest import mrclam_data, write_mrclam_files
 from smest.datasets import mrclam
 
-HEADER = "# UTIAS Multi-Robot Cooperative Localization and Mapping Dataset (test copy)\n# fmt\n"
 BARCODES = {1: 5, 2: 14, 6: 63, 7: 81, 8: 7, 9: 70}  # subject -> barcode
 LANDMARKS = {6: (2.0, 1.0), 7: (-1.5, 2.5), 8: (0.5, -2.0), 9: (3.0, -1.0)}
 REAL = mrclam_data()
@@ -28,16 +28,7 @@ def write_dataset(root: Path, seed: int = 0, duration: float = 40.0) -> None:
     of the landmarks within 5 m (robot-frame bearings, small noise), one unknown barcode and
     one sighting of the other robot."""
     rng = np.random.default_rng(seed)
-    root.mkdir(parents=True, exist_ok=True)
-    (root / "Barcodes.dat").write_text(
-        HEADER + "".join(f"  {s} \t {b}\n" for s, b in BARCODES.items())
-    )
-    (root / "Landmark_Groundtruth.dat").write_text(
-        HEADER
-        + "".join(
-            f"  {s} \t {x:.8f} \t {y:.8f} \t 0.0001 \t 0.0002\n" for s, (x, y) in LANDMARKS.items()
-        )
-    )
+    robots = {}
     t0 = 1248444000.0
     for n, (v, w) in {1: (0.12, 0.1), 2: (0.1, -0.12)}.items():
         tc = t0 + np.arange(0.0, duration, 0.02)
@@ -65,13 +56,8 @@ def write_dataset(root: Path, seed: int = 0, duration: float = 40.0) -> None:
                     rows.append(f"{tm:.3f} \t {BARCODES[subj]} \t {r:.3f} \t {b:.3f}\n")
         rows.insert(3, f"{t0 + 1.0:.3f} \t 99 \t 1.000 \t 0.000\n")  # unknown barcode
         rows.insert(5, f"{t0 + 1.5:.3f} \t {BARCODES[3 - n]} \t 2.000 \t 0.100\n")  # a robot
-        (root / f"Robot{n}_Odometry.dat").write_text(
-            HEADER + "".join(f"{a:.3f} \t {b:.3f} \t {c:.3f}\n" for a, b, c in odo)
-        )
-        (root / f"Robot{n}_Groundtruth.dat").write_text(
-            HEADER + "".join(f"{a:.3f} \t {b:.8f} \t {c:.8f} \t {d:.8f}\n" for a, b, c, d in gt)
-        )
-        (root / f"Robot{n}_Measurement.dat").write_text(HEADER + "".join(rows))
+        robots[n] = (odo, gt, rows)
+    write_mrclam_files(root, BARCODES, LANDMARKS, robots)
 
 
 def test_loader_maps_barcodes_and_drops_unknown(tmp_path):

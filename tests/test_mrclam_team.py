@@ -16,12 +16,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import mrclam_data
+from conftest import mrclam_data, write_mrclam_files
 from smest.apps.mrclam.team import run_alone, run_team
 from smest.apps.mrclam.team_log import build_team_log, widen_for_lag
 from smest.datasets import mrclam
 
-HEADER = "# UTIAS Multi-Robot Cooperative Localization and Mapping Dataset (test copy)\n# fmt\n"
 BARCODES = {1: 5, 2: 14, 3: 41, 6: 63, 7: 81, 8: 7, 9: 70, 10: 45}  # subject -> barcode
 LANDMARKS = {6: (2.0, 1.0), 7: (-1.5, 2.5), 8: (0.5, -2.0), 9: (3.0, -1.0), 10: (-2.0, -1.0)}
 ROBOTS = {1: (0.12, 0.1), 2: (0.1, -0.12), 3: (0.08, 0.15)}  # v, omega
@@ -43,16 +42,7 @@ def write_team_dataset(root: Path, seed: int = 0, duration: float = 30.0, outlie
     every landmark and robot within 5 m every 0.3 s (robots out of phase), small noise; with
     ``outlier``, one landmark range off by 3 m."""
     rng = np.random.default_rng(seed)
-    root.mkdir(parents=True, exist_ok=True)
-    (root / "Barcodes.dat").write_text(
-        HEADER + "".join(f"  {s} \t {b}\n" for s, b in BARCODES.items())
-    )
-    (root / "Landmark_Groundtruth.dat").write_text(
-        HEADER
-        + "".join(
-            f"  {s} \t {x:.8f} \t {y:.8f} \t 0.0001 \t 0.0002\n" for s, (x, y) in LANDMARKS.items()
-        )
-    )
+    robots = {}
     tg = T0 + np.arange(0.0, duration, 1 / 60)
     truth = {n: _truth(n, v, w, tg) for n, (v, w) in ROBOTS.items()}
     for n, (v, w) in ROBOTS.items():
@@ -80,13 +70,8 @@ def write_team_dataset(root: Path, seed: int = 0, duration: float = 30.0, outlie
             parts = rows[40].split()
             rows[40] = f"{parts[0]} \t {BARCODES[6]} \t {float(parts[2]) + 3.0:.3f} \t {parts[3]}\n"
         rows.insert(3, f"{T0 + 1.0:.3f} \t 99 \t 1.000 \t 0.000\n")  # unknown barcode
-        (root / f"Robot{n}_Odometry.dat").write_text(
-            HEADER + "".join(f"{a:.3f} \t {b:.3f} \t {c:.3f}\n" for a, b, c in odo)
-        )
-        (root / f"Robot{n}_Groundtruth.dat").write_text(
-            HEADER + "".join(f"{a:.3f} \t {b:.8f} \t {c:.8f} \t {d:.8f}\n" for a, b, c, d in gt)
-        )
-        (root / f"Robot{n}_Measurement.dat").write_text(HEADER + "".join(rows))
+        robots[n] = (odo, gt, rows)
+    write_mrclam_files(root, BARCODES, LANDMARKS, robots)
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess:

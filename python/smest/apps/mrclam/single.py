@@ -50,6 +50,12 @@ class Log:
     landmarks: np.ndarray  # (m, 2) true landmarks, SLAM frame
     subjects: list[int]
 
+    @property
+    def measurements(self) -> tuple[np.ndarray, ...]:
+        """The measurement columns as the filters' ``run`` takes them: steps, ids, ranges,
+        bearings, eps_range, eps_bearing."""
+        return (self.steps, self.ids, self.ranges, self.bearings, self.eps_range, self.eps_bearing)
+
 
 def build_log(
     ds: loader.Dataset,
@@ -107,17 +113,7 @@ def run_slam(log: Log, shape: str, robust: bool = True) -> tuple[dict[str, Any],
     m = log.landmarks.shape[0]
     slam = Slam(shape=shape, n_landmarks=m, robust=robust)
     t0 = time.perf_counter()
-    trace = slam.run(
-        log.u,
-        None,
-        log.steps,
-        log.ids,
-        log.ranges,
-        log.bearings,
-        log.eps_range,
-        log.eps_bearing,
-        generators=log.generators,
-    )
+    trace = slam.run(log.u, None, *log.measurements, generators=log.generators)
     us = (time.perf_counter() - t0) / len(log.times) * 1e6
     inside = [
         bool(Parallelotope(trace["center"][k], trace["generators"][k]).contains(log.path[k]))
@@ -142,16 +138,7 @@ def run_ekf(log: Log, gate: float = 0.999) -> tuple[dict[str, Any], EkfSlam, dic
     m = log.landmarks.shape[0]
     ekf = EkfSlam(m, gate=gate)
     covs = np.einsum("kij,klj->kil", log.generators, log.generators) / 3.0
-    out = ekf.run(
-        log.u,
-        covs,
-        log.steps,
-        log.ids,
-        log.ranges,
-        log.bearings,
-        log.eps_range,
-        log.eps_bearing,
-    )
+    out = ekf.run(log.u, covs, *log.measurements)
     inside = [
         EkfSlam.inside(out["center"][k], out["cov"][k], log.path[k]) for k in range(len(log.times))
     ]
