@@ -105,3 +105,12 @@ def test_unknown_command_fails():
     r = run(sys.executable, "-m", "smest", "frobnicate")
     assert r.returncode == 2
     assert "invalid choice" in r.stderr
+
+
+def test_reproduce_help_lists_every_experiment():
+    """The titles reach the help as written (a "%" in a title is not a format directive)."""
+    r = run(sys.executable, "-m", "smest", "reproduce", "--help")
+    assert r.returncode == 0, r.stderr
+    text = " ".join(r.stdout.split())
+    assert "20% relative bound" in text and "'prog'" not in text
+    assert all(f"E{k} (" in text for k in range(1, 10))

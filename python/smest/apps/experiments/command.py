@@ -11,6 +11,7 @@ from ._runner import load_experiments, run_experiment
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``smest reproduce`` (the help lists the experiments)."""
     names = ", ".join(f"{k} ({s.title})" for k, s in load_experiments().items())
+    names = names.replace("%", "%%")  # argparse formats help strings with %
     p.add_argument("experiment", help=f"which experiment: {names or 'none registered'}")
     p.add_argument("--runs", type=int, default=None, help="configurations (default: the SPEC's)")
     p.add_argument("--seed", type=int, default=0, help="seed (default 0)")
