@@ -27,6 +27,19 @@ pub(crate) fn box_from_bounds(lo: Vector2<f64>, hi: Vector2<f64>) -> Box2 {
     Box2::from_parts(c, h + pad)
 }
 
+/// `|q|` by a square root when the squares neither overflow nor underflow (a few ulps, covered
+/// by the tolerances of the callers), `hypot` otherwise (glibc's `hypot` is several times
+/// slower).
+#[inline]
+pub(crate) fn norm(x: f64, y: f64) -> f64 {
+    let s = x * x + y * y;
+    if s.is_finite() && s > 1e-290 {
+        s.sqrt()
+    } else {
+        x.hypot(y)
+    }
+}
+
 /// `x` rounded down by a few ulps (and at least the smallest normal), for outward rounding.
 #[inline]
 pub(crate) fn down(x: f64) -> f64 {
@@ -75,7 +88,7 @@ pub fn sector_box_hull(s: &AnnularSector, b: &Box2) -> Option<Box2> {
         if full {
             return true;
         }
-        let r = q.x.hypot(q.y);
+        let r = norm(q.x, q.y);
         if r <= tol {
             return true;
         }
@@ -89,7 +102,7 @@ pub fn sector_box_hull(s: &AnnularSector, b: &Box2) -> Option<Box2> {
         }
     };
     let in_sector = |q: &Vector2<f64>| {
-        let r = q.x.hypot(q.y);
+        let r = norm(q.x, q.y);
         r >= r0 - tol && r <= r1 + tol && in_angle(q)
     };
     let mut lo = Vector2::repeat(f64::INFINITY);
