@@ -14,13 +14,25 @@ inside, and the median times of the contraction alone (set-up excluded).
 
 from __future__ import annotations
 
-import argparse
-import statistics
-import time
+import os
 
-import numpy as np
+# Spinning worker threads (OpenMP, OpenBLAS) left behind by one tool would steal the CPU of
+# the other on a small machine: single-threaded, passive waits, for both.
+for _var, _value in (
+    ("OMP_NUM_THREADS", "1"),
+    ("OMP_WAIT_POLICY", "PASSIVE"),
+    ("OPENBLAS_NUM_THREADS", "1"),
+):
+    os.environ.setdefault(_var, _value)
 
-import smest
+import argparse  # noqa: E402
+import gc  # noqa: E402
+import statistics  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+import smest  # noqa: E402
 
 
 def scenario(n: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -48,10 +60,12 @@ def smest_localize(lms, ranges, bearings, repeats: int) -> tuple[smest.Box, floa
         filters.append(s)
     ids = np.arange(n)
     times = []
+    gc.disable()
     for s in filters:
         t0 = time.perf_counter()
         s.update(ids, ranges, bearings, 0.1, 0.02)
         times.append(time.perf_counter() - t0)
+    gc.enable()
     return filters[0].position, statistics.median(times)
 
 
@@ -65,6 +79,7 @@ def codac_localize(lms, ranges, bearings, repeats: int):
     ly = [Interval(float(v)) for v in lms[:, 1]]
     times = []
     result = None
+    gc.disable()
     for _ in range(repeats):
         t0 = time.perf_counter()
         px, py = Interval(-20.0, 20.0), Interval(-20.0, 20.0)
@@ -79,6 +94,7 @@ def codac_localize(lms, ranges, bearings, repeats: int):
                 break
         times.append(time.perf_counter() - t0)
         result = (px, py)
+    gc.enable()
     return result, statistics.median(times)
 
 
@@ -101,7 +117,7 @@ def main() -> None:
             in_s = bool(box.contains(truth))
             in_c = px.contains(float(truth[0])) and py.contains(float(truth[1]))
             print(
-                f"{n:<5} {seed:<5} {a_s:<17.6g} {a_c:<17.6g} {a_s / a_c:<11.3f} "
+                f"{n:<5} {seed:<5} {a_s:<17.9g} {a_c:<17.9g} {a_s / a_c:<11.6f} "
                 f"{ts * 1e6:9.1f} us  {tc * 1e6:11.1f} us  {tc / ts:7.1f}x  {in_s}/{in_c}"
             )
 

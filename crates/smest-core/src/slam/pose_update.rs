@@ -31,6 +31,10 @@
 //!   measurements are flagged `Unresolved` and the predicted sets are kept.
 //!
 //! Every rejection is a [`PoseOutlier`], every recovery a [`Recovery`].
+//!
+//! Two updates that cannot shrink anything are skipped: the heading correction when the
+//! heading is exact (q = 0) and the update of a landmark known as a point; their only effect
+//! would be a consistency test, which the robot update makes as well.
 
 use nalgebra::Vector2;
 
@@ -283,6 +287,11 @@ impl<S: PoseSet> PoseSlam<S> {
         mut h: HeadingInterval,
         qk: usize,
     ) -> std::result::Result<HeadingInterval, Stop> {
+        // An exact heading cannot shrink (the check would only test consistency, which the
+        // robot phase does too): skipped with q = 0.
+        if qk == 0 && h.width() == 0.0 {
+            return Ok(h);
+        }
         let strict = self.strict();
         let pc = p.corners();
         let pbox = p.bounding_box();
@@ -481,6 +490,13 @@ impl<S: PoseSet> PoseSlam<S> {
                 z.eps_bearing[j],
             )?;
             let w = sc.widx[j] as usize;
+            if let Some(l) = &sc.work[w] {
+                // A point (an exactly known landmark) cannot shrink; its consistency with the
+                // measurement is the robot phase's test.
+                if l.bounding_box().half_widths() == &Vector2::zeros() {
+                    continue;
+                }
+            }
             match sc.work[w].as_mut() {
                 None => sc.work[w] = Some(S::enclose_sum(p, &S::prepare(&s))?),
                 Some(l) => {
