@@ -79,7 +79,7 @@ fn bench_step<S: PoseSet>(c: &mut Criterion, name: &str) {
     let lms: Vec<Vector2<f64>> = (0..40)
         .map(|_| {
             let r = 30.0 * rng.random::<f64>().sqrt() + 1.0;
-            let a: f64 = rng.random_range(-3.14..3.14);
+            let a: f64 = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
             Vector2::new(r * a.cos(), r * a.sin())
         })
         .collect();

@@ -63,7 +63,7 @@ fn spacing(s: &AnnularSector, n: usize) -> f64 {
 }
 
 proptest! {
-    #![proptest_config(config(100))]
+    #![proptest_config(config(200))]
 
     /// hull(S ∩ B) contains every sample of S inside B and is no wider than the samples by
     /// more than the sampling step (or the box is clipped through a region the samples miss).

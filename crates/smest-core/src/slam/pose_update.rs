@@ -267,7 +267,8 @@ impl<S: PoseSet> PoseSlam<S> {
                     continue 'restart;
                 }
                 let after = size(&p, &h, &self.scratch.work);
-                if !(after < before * (1.0 - SHRINK)) {
+                // (finite sizes: a NaN cannot arise from validated input)
+                if after >= before * (1.0 - SHRINK) {
                     break;
                 }
             }
