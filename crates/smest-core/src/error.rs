@@ -53,6 +53,36 @@ pub enum Error {
     /// An LP solver returned a status other than solved.
     #[error("LP solver failed: {0}")]
     Solver(String),
+    /// Map fusion (SPEC 6.2): two maps, or a chain of maps, cannot both contain the truth up
+    /// to a translation: the offset bounds (5.5) of features `feature_a < feature_b` on `axis`
+    /// contradict, `L_ab - U_ab = gap > 0`. An empty set, like [`Error::Empty`].
+    #[error("{}", map_inconsistent_message(*.axis, *.feature_a, *.feature_b, *.gap, *.direct))]
+    MapInconsistent {
+        /// The axis (0 = x, 1 = y).
+        axis: usize,
+        /// The first feature of the contradictory pair (the smaller index).
+        feature_a: usize,
+        /// The second feature of the contradictory pair.
+        feature_b: usize,
+        /// By how much the bounds contradict (map units, > 0).
+        gap: f64,
+        /// `true` if two maps contradict directly on this pair; `false` if only a chain of
+        /// pair bounds through other features does.
+        direct: bool,
+    },
+}
+
+fn map_inconsistent_message(axis: usize, a: usize, b: usize, gap: f64, direct: bool) -> String {
+    let axis = ["x", "y"][axis.min(1)];
+    format!(
+        "inconsistent maps: the offset of features {a} and {b} on the {axis} axis is \
+         contradictory by {gap:.6e}{}",
+        if direct {
+            ""
+        } else {
+            " (through a chain of other features)"
+        }
+    )
 }
 
 fn empty_message(measurement: Option<usize>, step: Option<usize>) -> String {

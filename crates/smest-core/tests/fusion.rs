@@ -284,10 +284,14 @@ fn contradictory_maps_name_the_pair() {
     assert_eq!((inc.axis, inc.features, inc.direct), (0, (0, 1), true));
     assert!((inc.gap - 1.0).abs() < 1e-12);
     match fuse_maps(&[a.clone(), b]) {
-        Err(Error::Invalid(msg)) => assert!(
-            msg.contains("features 0 and 1") && msg.contains("x axis"),
-            "{msg}"
-        ),
+        Err(e @ Error::MapInconsistent { .. }) => {
+            let msg = e.to_string();
+            assert!(
+                msg.contains("features 0 and 1") && msg.contains("x axis"),
+                "{msg}"
+            );
+            assert_eq!(e, Error::from(inc));
+        }
         r => panic!("{r:?}"),
     }
     // Touching maps (gap 0) are consistent.
@@ -311,7 +315,14 @@ fn chain_inconsistency_is_found() {
         .unwrap()
         .unwrap();
     assert!(!inc.direct && inc.axis == 0 && inc.gap > 0.5, "{inc:?}");
-    assert!(matches!(fuse_maps(&[a, b, c]), Err(Error::Invalid(_))));
+    assert!(matches!(
+        fuse_maps(&[a, b, c]),
+        Err(Error::MapInconsistent {
+            axis: 0,
+            direct: false,
+            ..
+        })
+    ));
 }
 
 #[test]

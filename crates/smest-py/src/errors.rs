@@ -30,6 +30,8 @@ exception_cells! {
     INTERNAL => "InternalError",
 }
 
+static INCONSISTENT: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+
 /// An exception of class `name` (from `smest._errors`) with `message`.
 pub fn raise(py: Python<'_>, name: &str, message: String) -> PyErr {
     match class(py, name).and_then(|c| c.call1((message,))) {
@@ -54,6 +56,19 @@ pub fn to_py(py: Python<'_>, e: Error) -> PyErr {
         Error::Invalid(_) => raise(py, "InvalidInputError", msg),
         Error::Overflow { .. } => raise(py, "NumericalOverflowError", msg),
         Error::Solver(_) => raise(py, "SolverError", msg),
+        Error::MapInconsistent {
+            axis,
+            feature_a,
+            feature_b,
+            gap,
+            ..
+        } => match INCONSISTENT
+            .import(py, "smest.fusion", "MapInconsistencyError")
+            .and_then(|c| c.call1((msg, (feature_a, feature_b), axis, gap)))
+        {
+            Ok(obj) => PyErr::from_value(obj),
+            Err(err) => err,
+        },
         Error::Empty { measurement, step } => {
             match class(py, "EmptySetError").and_then(|c| c.call1((msg, measurement, step))) {
                 Ok(obj) => PyErr::from_value(obj),

@@ -8,10 +8,10 @@ use numpy::ndarray::{Array2, Array3};
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyDict, PyTuple, PyType};
+use pyo3::types::{PyDict, PyTuple};
 use smest_core::fusion::{
-    fuse_or_inconsistency, fuse_or_inconsistency_with, translation_to, BoxMap, Fusion,
-    FusionMethod, RangeBearing, Target, TeamOutlierStage, TeamSlam,
+    fuse_maps_with, translation_to, BoxMap, Fusion, FusionMethod, RangeBearing, Target,
+    TeamOutlierStage, TeamSlam,
 };
 use smest_core::nalgebra::Vector2;
 use smest_core::Box2;
@@ -21,7 +21,6 @@ use crate::errors::{detached, guarded, raise, shape_error};
 use crate::sets::PyBox;
 
 static ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
-static INCONSISTENT: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 
 /// `obj` as a float64 array of `ndim` dimensions and its row-major values.
 fn array_nd(obj: &Bound<'_, PyAny>, what: &str, ndim: usize) -> PyResult<(Vec<usize>, Vec<f64>)> {
@@ -148,15 +147,8 @@ pub fn fuse_map_bounds(
     let maps = (0..k)
         .map(|i| map_from_values(py, &v[4 * n * i..4 * n * (i + 1)], n, &format!("maps[{i}]")))
         .collect::<PyResult<Vec<_>>>()?;
-    let r = detached(py, || fuse_or_inconsistency_with(&maps, method))?;
-    match r {
-        Ok(f) => Ok(PyFusionResult { inner: f }),
-        Err(inc) => {
-            let cls = INCONSISTENT.import(py, "smest.fusion", "MapInconsistencyError")?;
-            let obj = cls.call1((inc.to_string(), inc.features, inc.axis, inc.gap))?;
-            Err(PyErr::from_value(obj))
-        }
-    }
+    let f = detached(py, || fuse_maps_with(&maps, method))?;
+    Ok(PyFusionResult { inner: f })
 }
 
 /// contains_up_to_translation(bounds, truth): whether the map (N, 2, 2) contains the
@@ -770,27 +762,8 @@ impl PyTeamSlam {
             eps_range,
             eps_bearing,
         )?;
-        let (n, m) = (self.inner.n_robots(), self.inner.n_landmarks());
-        let maps = guarded(py, || {
-            (0..n)
-                .map(|j| smest_core::fusion::self_centered_map(n, m, j, &z))
-                .collect::<smest_core::Result<Vec<_>>>()
-        })?;
-        let r = detached(py, || fuse_or_inconsistency(&maps))?;
-        let f = match r {
-            Ok(f) => f,
-            Err(inc) => {
-                let cls = INCONSISTENT.import(py, "smest.fusion", "MapInconsistencyError")?;
-                let obj = cls.call1((inc.to_string(), inc.features, inc.axis, inc.gap))?;
-                return Err(PyErr::from_value(obj));
-            }
-        };
-        for i in 0..n {
-            guarded(py, || self.inner.set_robot(i, f.map.feature(i)))?;
-        }
-        for h in 0..m {
-            guarded(py, || self.inner.set_landmark(h, f.map.feature(n + h)))?;
-        }
+        let team = &mut self.inner;
+        let f = detached(py, || team.initialize_by_fusion(&z))?;
         Ok(PyFusionResult { inner: f })
     }
 

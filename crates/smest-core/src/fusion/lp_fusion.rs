@@ -20,8 +20,8 @@
 //! - The anchor (`m = 0`) is the first feature bounded by some map on that axis. Features not
 //!   related to the anchor by any chain of maps stay unbounded (their offset is unknown).
 //! - Contradictory maps (`L_jk > U_jk`, directly or through a chain) are reported with the
-//!   feature pair ([`Inconsistency`]); [`fuse_maps`] returns [`Error::Invalid`] naming it
-//!   (the Python binding raises an `EmptySetError` subclass carrying the pair).
+//!   feature pair: [`fuse_maps`] returns [`Error::MapInconsistent`] carrying it
+//!   ([`find_inconsistency`] returns it as an [`Inconsistency`]).
 //!
 //! Guarantee: if every input map contains the true configuration up to a translation, so does
 //! the fused map (proof: the LP constraints are exactly the containment condition of
@@ -56,21 +56,22 @@ pub struct Inconsistency {
     pub direct: bool,
 }
 
+impl From<Inconsistency> for Error {
+    /// [`Error::MapInconsistent`] with the same pair, axis, gap and kind.
+    fn from(inc: Inconsistency) -> Self {
+        Error::MapInconsistent {
+            axis: inc.axis,
+            feature_a: inc.features.0,
+            feature_b: inc.features.1,
+            gap: inc.gap,
+            direct: inc.direct,
+        }
+    }
+}
+
 impl std::fmt::Display for Inconsistency {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let (j, k) = self.features;
-        let axis = ["x", "y"][self.axis.min(1)];
-        write!(
-            f,
-            "inconsistent maps: the offset of features {j} and {k} on the {axis} axis is \
-             contradictory by {:.6e}{}",
-            self.gap,
-            if self.direct {
-                ""
-            } else {
-                " (through a chain of other features)"
-            }
-        )
+        write!(f, "{}", Error::from(*self))
     }
 }
 
@@ -275,8 +276,8 @@ fn validate(maps: &[BoxMap]) -> Result<()> {
 ///
 /// Guarantee: if every input contains the true configuration up to a translation, the fused map
 /// does too. Tightness: the optimum of the LP (up to clarabel's tolerance and the outward repair).
-/// Errors: no map or maps of different sizes; contradictory maps ([`Error::Invalid`], the message
-/// names the feature pair and axis, see [`find_inconsistency`]); a clarabel failure
+/// Errors: no map or maps of different sizes; contradictory maps ([`Error::MapInconsistent`],
+/// naming the feature pair and axis, see [`find_inconsistency`]); a clarabel failure
 /// ([`Error::Solver`]).
 pub fn fuse_maps(maps: &[BoxMap]) -> Result<Fusion> {
     fuse_maps_with(maps, FusionMethod::Clarabel)
@@ -296,68 +297,6 @@ pub enum FusionMethod {
 
 /// [`fuse_maps`] with the LP solved by `method`.
 pub fn fuse_maps_with(maps: &[BoxMap], method: FusionMethod) -> Result<Fusion> {
-    fuse_or_inconsistency_with(maps, method)?.map_err(|inc| Error::Invalid(inc.to_string()))
-}
-
-/// One axis of a fusion: the closed pair bounds, the features related to the anchor
-/// (`comp[0]` is the anchor) and the scaled LP right-hand sides `lb[j c + k] = L_jk / scale`.
-struct AxisProblem {
-    bounds: PairBounds,
-    comp: Vec<usize>,
-    scale: f64,
-    lb: Vec<f64>,
-}
-
-impl AxisProblem {
-    fn new(bounds: PairBounds, comp: Vec<usize>) -> Self {
-        let c = comp.len();
-        let mut scale = 0.0f64;
-        for &j in &comp {
-            for &k in &comp {
-                scale = scale.max(bounds.get(j, k).abs());
-            }
-        }
-        if scale == 0.0 || !scale.is_finite() {
-            scale = 1.0;
-        }
-        let lb = (0..c * c)
-            .map(|jk| {
-                let (j, k) = (jk / c, jk % c);
-                if j == k {
-                    0.0
-                } else {
-                    -bounds.get(comp[k], comp[j]) / scale
-                }
-            })
-            .collect();
-        AxisProblem {
-            bounds,
-            comp,
-            scale,
-            lb,
-        }
-    }
-
-    /// `L_jk` (local indices, unscaled, rounded outward as stored).
-    fn lower(&self, j: usize, k: usize) -> f64 {
-        -self.bounds.get(self.comp[k], self.comp[j])
-    }
-}
-
-/// [`fuse_maps`] with the contradiction returned as data: `Ok(Err(inconsistency))` when the
-/// maps contradict each other (the first contradictory pair found, x axis first), `Err` for
-/// invalid input or a solver failure.
-pub fn fuse_or_inconsistency(
-    maps: &[BoxMap],
-) -> Result<std::result::Result<Fusion, Inconsistency>> {
-    fuse_or_inconsistency_with(maps, FusionMethod::Clarabel)
-}
-
-/// [`fuse_or_inconsistency`] with the LP solved by `method`.
-pub fn fuse_or_inconsistency_with(
-    maps: &[BoxMap],
-    method: FusionMethod,
-) -> Result<std::result::Result<Fusion, Inconsistency>> {
     validate(maps)?;
     let n = maps[0].len();
     let mut anchors = [None, None];
@@ -365,11 +304,11 @@ pub fn fuse_or_inconsistency_with(
     for axis in 0..2 {
         let mut b = PairBounds::from_maps(maps, axis);
         if let Some(inc) = b.worst_pair(axis, true) {
-            return Ok(Err(inc));
+            return Err(inc.into());
         }
         b.close();
         if let Some(inc) = b.worst_pair(axis, false) {
-            return Ok(Err(inc));
+            return Err(inc.into());
         }
         let anchor = (0..n).find(|&j| {
             maps.iter()
@@ -418,11 +357,56 @@ pub fn fuse_or_inconsistency_with(
     }
     let fused = BoxMap::new(lower, upper)?;
     let stats = fusion_statistics(maps, &fused);
-    Ok(Ok(Fusion {
+    Ok(Fusion {
         map: fused,
         anchors,
         stats,
-    }))
+    })
+}
+
+/// One axis of a fusion: the closed pair bounds, the features related to the anchor
+/// (`comp[0]` is the anchor) and the scaled LP right-hand sides `lb[j c + k] = L_jk / scale`.
+struct AxisProblem {
+    bounds: PairBounds,
+    comp: Vec<usize>,
+    scale: f64,
+    lb: Vec<f64>,
+}
+
+impl AxisProblem {
+    fn new(bounds: PairBounds, comp: Vec<usize>) -> Self {
+        let c = comp.len();
+        let mut scale = 0.0f64;
+        for &j in &comp {
+            for &k in &comp {
+                scale = scale.max(bounds.get(j, k).abs());
+            }
+        }
+        if scale == 0.0 || !scale.is_finite() {
+            scale = 1.0;
+        }
+        let lb = (0..c * c)
+            .map(|jk| {
+                let (j, k) = (jk / c, jk % c);
+                if j == k {
+                    0.0
+                } else {
+                    -bounds.get(comp[k], comp[j]) / scale
+                }
+            })
+            .collect();
+        AxisProblem {
+            bounds,
+            comp,
+            scale,
+            lb,
+        }
+    }
+
+    /// `L_jk` (local indices, unscaled, rounded outward as stored).
+    fn lower(&self, j: usize, k: usize) -> f64 {
+        -self.bounds.get(self.comp[k], self.comp[j])
+    }
 }
 
 /// Unscale an LP point `[m, M]` and repair it: `m_j <= min(M_j, min_k (L_jk + M_k))`, each

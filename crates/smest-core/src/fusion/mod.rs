@@ -17,9 +17,8 @@ mod team;
 
 pub use containment::{contains_up_to_translation, translation_to};
 pub use lp_fusion::{
-    find_inconsistency, fuse_maps, fuse_maps_with, fuse_or_inconsistency,
-    fuse_or_inconsistency_with, fusion_statistics, reduction_pct, Fusion, FusionMethod,
-    FusionStats, Inconsistency,
+    find_inconsistency, fuse_maps, fuse_maps_with, fusion_statistics, reduction_pct, Fusion,
+    FusionMethod, FusionStats, Inconsistency,
 };
 pub use map::BoxMap;
 pub use team::{self_centered_map, RangeBearing, Target, TeamOutlier, TeamOutlierStage, TeamSlam};
