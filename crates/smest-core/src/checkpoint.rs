@@ -40,3 +40,101 @@ where
         })
     }
 }
+
+/// The planar parallelogram as a dynamic-dimension parallelotope: the same center, generators
+/// and carried strip form (exact; later kernels give the same results on both).
+impl From<&crate::Parallelogram> for Parallelotope {
+    fn from(p: &crate::Parallelogram) -> Self {
+        Parallelotope {
+            center: nalgebra::DVector::from_column_slice(p.center.as_slice()),
+            generators: nalgebra::DMatrix::from_column_slice(2, 2, p.generators.as_slice()),
+            strips: p
+                .strips
+                .map(|s| nalgebra::DMatrix::from_column_slice(2, 2, s.as_slice())),
+        }
+    }
+}
+
+impl From<crate::Parallelogram> for Parallelotope {
+    fn from(p: crate::Parallelogram) -> Self {
+        Parallelotope::from(&p)
+    }
+}
+
+impl TryFrom<&Parallelotope> for crate::Parallelogram {
+    type Error = crate::Error;
+
+    /// The planar fast-path form of a 2-D parallelotope (exact, strip form included).
+    /// Errors: a dimension other than 2 ([`crate::Error::Dimension`]).
+    fn try_from(p: &Parallelotope) -> Result<Self> {
+        crate::check::length(p.dim(), 2, "parallelogram dimension")?;
+        Ok(crate::Parallelogram {
+            center: nalgebra::Vector2::new(p.center[0], p.center[1]),
+            generators: nalgebra::Matrix2::from_column_slice(p.generators.as_slice()),
+            strips: p
+                .strips
+                .as_ref()
+                .map(|s| nalgebra::Matrix2::from_column_slice(s.as_slice())),
+        })
+    }
+}
+
+/// The planar box as a dynamic-dimension box (exact).
+impl From<&crate::Box2> for crate::IntervalBox {
+    fn from(b: &crate::Box2) -> Self {
+        crate::IntervalBox::from_parts(
+            nalgebra::DVector::from_column_slice(b.center().as_slice()),
+            nalgebra::DVector::from_column_slice(b.half_widths().as_slice()),
+        )
+    }
+}
+
+impl TryFrom<&crate::IntervalBox> for crate::Box2 {
+    type Error = crate::Error;
+
+    /// The planar form of a 2-D box (exact). Errors: a dimension other than 2.
+    fn try_from(b: &crate::IntervalBox) -> Result<Self> {
+        crate::check::length(b.dim(), 2, "box dimension")?;
+        let (c, h) = (b.center(), b.half_widths());
+        Ok(crate::Box2::from_parts(
+            nalgebra::Vector2::new(c[0], c[1]),
+            nalgebra::Vector2::new(h[0], h[1]),
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{DVector, Matrix2, Vector2};
+
+    use crate::{Box2, IntervalBox, Parallelogram, Parallelotope, Strip};
+
+    #[test]
+    fn planar_conversions_are_exact_round_trips() {
+        let mut p =
+            Parallelogram::new(Vector2::new(0.3, -1.0), Matrix2::new(1.0, 0.2, -0.1, 0.7)).unwrap();
+        // Carry a strip form computed by a kernel, so that it must survive the conversion.
+        let s = Strip::new(Vector2::new(1.0, 1.0), -0.5, 0.4).unwrap();
+        p = p.intersect_strip(&s).unwrap();
+        let d = Parallelotope::from(&p);
+        assert_eq!(d.dim(), 2);
+        assert_eq!(d.center().as_slice(), p.center().as_slice());
+        assert_eq!(d.generators().as_slice(), p.generators().as_slice());
+        assert_eq!(
+            d.carried_strip_form().map(|m| m.as_slice().to_vec()),
+            p.carried_strip_form().map(|m| m.as_slice().to_vec())
+        );
+        let back = Parallelogram::try_from(&d).unwrap();
+        assert_eq!(back, p);
+        assert_eq!(back.carried_strip_form(), p.carried_strip_form());
+        let three = Parallelotope::from_box(
+            &IntervalBox::from_center(DVector::zeros(3), DVector::from_element(3, 1.0)).unwrap(),
+        );
+        assert!(Parallelogram::try_from(&three).is_err());
+
+        let b = Box2::from_center(Vector2::new(1.0, 2.0), Vector2::new(0.5, 0.0)).unwrap();
+        let db = IntervalBox::from(&b);
+        assert_eq!(Box2::try_from(&db).unwrap(), b);
+        assert!(Box2::try_from(&IntervalBox::point(DVector::zeros(3)).unwrap()).is_err());
+    }
+}

@@ -12,7 +12,10 @@ use rand::{Rng, SeedableRng};
 use smest_core::ttc::chi2::{chi2_quantile, unit_ball_volume};
 use smest_core::ttc::image::{measure_edges, ApproachScene, EdgeSearch, GrayImage};
 use smest_core::ttc::kalman::{matched_variances, CovarianceMatching, KalmanTracker};
-use smest_core::ttc::tracker::default_initial_center;
+use smest_core::ttc::tracker::{
+    default_initial_center, default_initial_half_widths, DEFAULT_LINEAR_HALF_WIDTH,
+    DEFAULT_TRANSLATION_HALF_WIDTH,
+};
 use smest_core::ttc::{ContourTracker, MotionModel, ShapeSpace, StateLayout, TrackerConfig};
 use smest_core::Shape;
 use ttc_common::scene;
@@ -493,4 +496,29 @@ fn hostile_inputs() {
     }
     .render(0.0, 0)
     .is_err());
+}
+
+#[test]
+fn default_half_widths_follow_the_template_radius() {
+    // A circle of radius 10 about (5, -3): translation rates +-5 per second.
+    let (x, y): (Vec<f64>, Vec<f64>) = (0..M)
+        .map(|i| {
+            let th = std::f64::consts::TAU * i as f64 / M as f64;
+            (5.0 + 10.0 * th.cos(), -3.0 + 10.0 * th.sin())
+        })
+        .unzip();
+    let space = ShapeSpace::new(&x, &y, 3).unwrap();
+    let (cx, cy) = space.reference();
+    let radius = x
+        .iter()
+        .zip(&y)
+        .map(|(a, b)| (a - cx).hypot(b - cy))
+        .fold(0.0, f64::max);
+    assert!(radius > 9.0 && radius < 11.0, "{radius}");
+    let (t, l) = (DEFAULT_TRANSLATION_HALF_WIDTH, DEFAULT_LINEAR_HALF_WIDTH);
+    let full = default_initial_half_widths(&space, &x, &y, StateLayout::Full12);
+    let r = radius / 2.0;
+    assert_eq!(full, vec![t, t, l, l, l, l, r, r, l, l, l, l]);
+    let reduced = default_initial_half_widths(&space, &x, &y, StateLayout::Reduced8);
+    assert_eq!(reduced, vec![l; 8]);
 }

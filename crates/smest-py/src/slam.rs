@@ -5,7 +5,7 @@ use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
-use smest_core::nalgebra::{DMatrix, DVector, Matrix2, Vector2};
+use smest_core::nalgebra::{Matrix2, Vector2};
 use smest_core::slam::{
     odometry, Displacements, RangeBearingScan, SlamCheckpoint, SlamLog, SlamOutlier,
     SlamOutlierStage, SlamSet,
@@ -24,17 +24,8 @@ trait PySet: SlamSet {
     fn from_py(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Self>;
 }
 
-fn dvec(v: &Vector2<f64>) -> DVector<f64> {
-    DVector::from_column_slice(v.as_slice())
-}
-
 fn par_to_core(p: &Parallelogram) -> smest_core::Result<CoreParallelotope> {
-    CoreParallelotope::from_checkpoint(
-        dvec(p.center()),
-        DMatrix::from_column_slice(2, 2, p.generators().as_slice()),
-        p.carried_strip_form()
-            .map(|s| DMatrix::from_column_slice(2, 2, s.as_slice())),
-    )
+    Ok(CoreParallelotope::from(p))
 }
 
 fn planar(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Parallelogram> {

@@ -9,7 +9,7 @@ use smest_core::ttc::image::{
     measure_edges, ApproachScene, EdgeMeasurement, EdgeSearch, GrayImage,
 };
 use smest_core::ttc::kalman::{CovarianceMatching, KalmanTracker};
-use smest_core::ttc::tracker::default_initial_center;
+use smest_core::ttc::tracker::{default_initial_center, default_initial_half_widths};
 use smest_core::ttc::{
     chi2, tau_bounds as core_tau_bounds, ContourTracker, MotionModel, ShapeSpace, StateLayout,
     TrackerConfig, TtcEstimate,
@@ -331,22 +331,7 @@ fn setup(
     };
     let initial_half_widths = match initial_half_widths {
         Some(o) if !o.is_none() => per_component(o, "initial_half_widths", n)?,
-        _ => {
-            // Translation +-2 (image units), linear part +-0.05; rates: translation +-(template
-            // radius / 2 per second), linear part +-0.05 per second.
-            let radius = x
-                .iter()
-                .zip(&y)
-                .map(|(a, b)| {
-                    let (cx, cy) = space.reference();
-                    (a - cx).hypot(b - cy)
-                })
-                .fold(0.0, f64::max);
-            let qw = [2.0, 2.0, 0.05, 0.05, 0.05, 0.05];
-            let rw = [radius / 2.0, radius / 2.0, 0.05, 0.05, 0.05, 0.05];
-            let o = layout.offset();
-            qw[o..].iter().chain(rw[o..].iter()).cloned().collect()
-        }
+        _ => default_initial_half_widths(&space, &x, &y, layout),
     };
     let cfg = TrackerConfig {
         layout,

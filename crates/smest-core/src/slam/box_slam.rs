@@ -7,11 +7,10 @@
 //! Every operation is exact for boxes (sums and intersections of boxes are boxes, and
 //! Proposition 4.2 is the exact minimum box of the sector), up to outward rounding.
 
-use nalgebra::Vector2;
+use nalgebra::{Matrix2, Vector2};
 
 use super::set::SlamSet;
-use crate::Shape;
-use crate::{AnnularSector, Box2, Error, Parallelogram, Result};
+use crate::{AnnularSector, Box2, Error, Parallelogram, Result, Shape};
 
 /// IntervalBox SM-SLAM (Table 4.1).
 pub type BoxSlam = super::Slam<Box2>;
@@ -86,6 +85,10 @@ impl SlamSet for Box2 {
 
     fn center(&self) -> Vector2<f64> {
         *self.center()
+    }
+
+    fn generators(&self) -> Matrix2<f64> {
+        Matrix2::from_diagonal(self.half_widths())
     }
 
     fn contains_point(&self, p: &Vector2<f64>) -> bool {

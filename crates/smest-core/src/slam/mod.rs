@@ -20,6 +20,7 @@
 mod box_slam;
 mod checkpoint;
 mod engine;
+mod growth;
 mod map;
 pub mod odometry;
 mod outlier;
@@ -29,6 +30,7 @@ mod set;
 pub use box_slam::BoxSlam;
 pub use checkpoint::SlamCheckpoint;
 pub use engine::{Displacements, RangeBearingScan, Slam, SlamLog, SlamOptions};
+pub use growth::SetSummary;
 pub use map::LandmarkMap;
 pub use outlier::{SlamOutlier, SlamOutlierStage};
 pub use parallelotope_slam::ParallelotopeSlam;

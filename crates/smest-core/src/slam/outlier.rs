@@ -60,3 +60,56 @@ pub struct SlamOutlier {
     /// Which set it would have emptied.
     pub stage: SlamOutlierStage,
 }
+
+impl SlamOutlier {
+    /// The record `[step, measurement, landmark, stage code]` (checkpoints, bindings).
+    pub fn to_record(&self) -> [usize; 4] {
+        [
+            self.step,
+            self.measurement,
+            self.landmark,
+            self.stage.code() as usize,
+        ]
+    }
+
+    /// The outlier saved by [`SlamOutlier::to_record`]. Errors: a bad stage code
+    /// ([`crate::Error::Invalid`]).
+    pub fn from_record(r: [usize; 4]) -> crate::Result<Self> {
+        let stage = u8::try_from(r[3])
+            .ok()
+            .and_then(SlamOutlierStage::from_code)
+            .ok_or_else(|| {
+                crate::Error::Invalid(format!("outlier record: bad stage code {}", r[3]))
+            })?;
+        Ok(SlamOutlier {
+            step: r[0],
+            measurement: r[1],
+            landmark: r[2],
+            stage,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn records_round_trip() {
+        for stage in [
+            SlamOutlierStage::Robot,
+            SlamOutlierStage::Landmark,
+            SlamOutlierStage::Range,
+        ] {
+            let o = SlamOutlier {
+                step: 7,
+                measurement: 2,
+                landmark: 11,
+                stage,
+            };
+            assert_eq!(SlamOutlier::from_record(o.to_record()).unwrap(), o);
+        }
+        assert!(SlamOutlier::from_record([0, 0, 0, 3]).is_err());
+        assert!(SlamOutlier::from_record([0, 0, 0, 300]).is_err());
+    }
+}

@@ -18,8 +18,7 @@ use nalgebra::{Matrix2, Vector2};
 use super::set::SlamSet;
 use crate::rounding::gamma;
 use crate::sector::SectorSupport;
-use crate::Shape;
-use crate::{AnnularSector, Box2, Error, Parallelogram, Result};
+use crate::{AnnularSector, Box2, Error, Parallelogram, Result, Shape};
 
 /// Parallelotope SM-SLAM (Table 4.2).
 pub type ParallelotopeSlam = super::Slam<Parallelogram>;
@@ -263,6 +262,10 @@ impl SlamSet for Parallelogram {
 
     fn center(&self) -> Vector2<f64> {
         *self.center()
+    }
+
+    fn generators(&self) -> Matrix2<f64> {
+        *Parallelogram::generators(self)
     }
 
     fn contains_point(&self, p: &Vector2<f64>) -> bool {

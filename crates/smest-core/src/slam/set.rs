@@ -1,7 +1,7 @@
 //! The planar set classes SM-SLAM runs on, behind one trait: boxes (Table 4.1) and
 //! parallelograms (Table 4.2). Every operation is on the stack (no allocation).
 
-use nalgebra::Vector2;
+use nalgebra::{Matrix2, Vector2};
 
 use crate::{AnnularSector, Box2, Parallelogram, Result, Shape};
 
@@ -67,6 +67,9 @@ pub trait SlamSet:
     fn bounding_box(&self) -> Box2;
     /// The center (the nominal estimate).
     fn center(&self) -> Vector2<f64>;
+    /// The generator matrix: the set is `center + generators [-1, 1]^2` (`diag(b)` for a box,
+    /// `T` for a parallelogram).
+    fn generators(&self) -> Matrix2<f64>;
     /// Whether `p` belongs to the set (up to a few ulps).
     fn contains_point(&self, p: &Vector2<f64>) -> bool;
     /// The set as [`SlamSet::STRIDE`] floats (checkpointing; restores bit for bit).

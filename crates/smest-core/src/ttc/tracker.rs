@@ -308,6 +308,36 @@ pub fn default_initial_center(layout: StateLayout, model: MotionModel) -> Vec<f6
     q0[o..].iter().chain(qd0[o..].iter()).cloned().collect()
 }
 
+/// Default prior half-width of the translation `Q1, Q2` (image units).
+pub const DEFAULT_TRANSLATION_HALF_WIDTH: f64 = 2.0;
+/// Default prior half-width of the linear part `Q3..Q6` and of its rates (per second).
+pub const DEFAULT_LINEAR_HALF_WIDTH: f64 = 0.05;
+
+/// The default prior half-widths of a layout (length 2p), beside [`default_initial_center`]:
+/// translation `+-DEFAULT_TRANSLATION_HALF_WIDTH`, linear part `+-DEFAULT_LINEAR_HALF_WIDTH`;
+/// rates: translation `+-(radius / 2)` per second, with `radius` the largest distance of the
+/// template control points `(x, y)` to the reference point of `space`, linear part
+/// `+-DEFAULT_LINEAR_HALF_WIDTH` per second. A modelling default, not a guarantee: the
+/// tracker's sets contain the truth only if this prior does.
+pub fn default_initial_half_widths(
+    space: &ShapeSpace,
+    x: &[f64],
+    y: &[f64],
+    layout: StateLayout,
+) -> Vec<f64> {
+    let (cx, cy) = space.reference();
+    let radius = x
+        .iter()
+        .zip(y)
+        .map(|(a, b)| (a - cx).hypot(b - cy))
+        .fold(0.0, f64::max);
+    let (t, l) = (DEFAULT_TRANSLATION_HALF_WIDTH, DEFAULT_LINEAR_HALF_WIDTH);
+    let qw = [t, t, l, l, l, l];
+    let rw = [radius / 2.0, radius / 2.0, l, l, l, l];
+    let o = layout.offset();
+    qw[o..].iter().chain(rw[o..].iter()).cloned().collect()
+}
+
 /// One scalar measurement |row . Q - y| <= e (row over the full Q).
 pub(crate) type Measurement = ([f64; SHAPE_DIM], f64, f64);
 
