@@ -44,41 +44,37 @@
 // Index loops mirror the SPEC's formulas (sums over i, j); keep them readable.
 #![allow(clippy::needless_range_loop, clippy::type_complexity)]
 
-mod boxset;
 mod check;
-mod checkpoint;
 mod error;
 pub mod filter;
 pub mod fusion;
+mod linalg;
 pub mod localization;
 pub mod lp;
-mod parallelotope;
-mod planar;
 pub mod rounding;
 pub mod sector;
+mod sets;
 mod shape;
 pub mod slam;
-mod strip;
 pub mod ttc;
-mod zonotope;
 
-pub use boxset::{Box2, IntervalBox, MAX_VERTEX_DIM};
 pub use error::{Error, Result};
 pub use filter::{LinearModel, LinearSetFilter, StateSet};
 pub use fusion::{
     contains_up_to_translation, fuse_maps, BoxMap, Fusion, RangeBearing, Target, TeamSlam,
 };
+pub use linalg::MAX_VERTEX_DIM;
 pub use localization::{
     box_ring_update, parallelogram_ring_update, AngleInterval, PoseEstimator, Ring,
     VisualAngleLocalizer,
 };
-pub use parallelotope::{Parallelogram, Parallelotope};
-pub use planar::sum_parallelograms;
 pub use sector::{wrap_angle, AnnularSector};
+pub use sets::interval_box::{Box2, IntervalBox};
+pub use sets::parallelotope::{sum_parallelograms, Parallelogram, Parallelotope};
+pub use sets::strip::Strip;
+pub use sets::zonotope::{Zonotope, MAX_VOLUME_SUBSETS};
 pub use shape::Shape;
 pub use slam::{BoxSlam, ParallelotopeSlam, Slam, SlamOptions};
-pub use strip::Strip;
 pub use ttc::{tau_bounds, ContourTracker, ShapeSpace, TauBounds};
-pub use zonotope::Zonotope;
 
 pub use nalgebra;

@@ -125,7 +125,7 @@ proptest! {
         }
     }
 
-    /// IntervalBox ∩ box and box + box.
+    /// Box ∩ box and box + box.
     #[test]
     fn box_intersect_and_sum(seed in any::<u64>(), n in 1usize..=5) {
         let mut g = Gen::new(seed);

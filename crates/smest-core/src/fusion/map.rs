@@ -1,4 +1,4 @@
-//! IntervalBox maps: N features (robots first, then landmarks), each an axis-aligned box in one frame.
+//! Box maps: N features (robots first, then landmarks), each an axis-aligned box in one frame.
 
 use nalgebra::Vector2;
 

@@ -13,7 +13,7 @@
 //! - step 3: `R_pi(k|k) = R^_pi ∩ A3,i`, over the other robots' measurements of i (their `R^`);
 //! - step 4: `R_lh(k|k) = R_lh(k-1|k-1) ∩ A4`, over the robots that see h (their `R(k|k)`).
 //!
-//! IntervalBox ∩ box and box + box are exact, so each step's result is the minimum box of the SPEC's
+//! Box ∩ box and box + box are exact, so each step's result is the minimum box of the SPEC's
 //! intersection, rounded outward. Guarantee: if the initial sets contain the truth (in a common
 //! frame) and every bound holds, every set contains the truth at every step.
 //! Unknown sets (`None`) are unbounded: an unknown landmark takes `R_pj + B{M_L}` at its first

@@ -1,4 +1,4 @@
-//! IntervalBox update B{B ∩ C} (Lemma 3.2 / Theorem 3.2): exact, from the candidate points E1-E4.
+//! Box update B{B ∩ C} (Lemma 3.2 / Theorem 3.2): exact, from the candidate points E1-E4.
 
 use nalgebra::{Matrix2, Vector2};
 

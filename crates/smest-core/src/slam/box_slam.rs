@@ -1,4 +1,4 @@
-//! IntervalBox SM-SLAM (SPEC 5.1, Table 4.1): the set operations on [`Box2`].
+//! Box SM-SLAM (SPEC 5.1, Table 4.1): the set operations on [`Box2`].
 //!
 //! 1. `B_p(k|k-1) = B_p(k-1|k-1) + u + B(0, |G| eps_w)` (Proposition 2.1).
 //! 2. `B_CRi = B_li + B{M_R^i}` (Propositions 4.1, 4.2); `B_p(k|k) = B_p(k|k-1) ∩ (∩_i B_CRi)`.
@@ -12,7 +12,7 @@ use nalgebra::{Matrix2, Vector2};
 use super::set::SlamSet;
 use crate::{AnnularSector, Box2, Error, Parallelogram, Result, Shape};
 
-/// IntervalBox SM-SLAM (Table 4.1).
+/// Box SM-SLAM (Table 4.1).
 pub type BoxSlam = super::Slam<Box2>;
 
 impl SlamSet for Box2 {

@@ -47,7 +47,7 @@ fn strip_directions(p: &Parallelogram) -> [Vector2<f64>; 2] {
 /// strip-form inversion). The x-space rounding bound (the theorem's own and the center sum's)
 /// is absorbed exactly as every kernel does.
 fn planar_sum(a: &Parallelogram, b: &Parallelogram) -> Result<Parallelogram> {
-    let (generators, e) = crate::planar::sum_generators(&a.generators, &b.generators);
+    let (generators, e) = crate::sets::planar::sum_generators(&a.generators, &b.generators);
     let center = a.center + b.center;
     let err = Vector2::new(
         e[0] + gamma(2) * (a.center.x.abs() + b.center.x.abs()),
@@ -58,7 +58,7 @@ fn planar_sum(a: &Parallelogram, b: &Parallelogram) -> Result<Parallelogram> {
             what: "parallelogram sum",
         });
     }
-    let strips = crate::parallelotope::invert(&generators);
+    let strips = crate::linalg::invert(&generators);
     Parallelogram {
         center,
         generators,

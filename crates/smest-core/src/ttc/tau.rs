@@ -21,8 +21,8 @@
 
 use nalgebra::DMatrix;
 
-use crate::boxset::MAX_VERTEX_DIM;
 use crate::rounding::{gamma, UNIT_ROUNDOFF};
+use crate::MAX_VERTEX_DIM;
 use crate::{Error, IntervalBox, Result};
 
 /// Incremental updates between two direct evaluations (bounds the error growth).

@@ -5,6 +5,7 @@ use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OVector};
 
 use crate::check::{finite_scalar, finite_vector, nonnegative};
+use crate::linalg::dot_with_magnitude;
 use crate::rounding::{gamma, UNIT_ROUNDOFF};
 use crate::{Error, Result};
 
@@ -74,21 +75,6 @@ where
     }
 }
 
-/// `(a . b, |a| . |b|)`.
-#[inline]
-pub(crate) fn dot_with_magnitude<D: Dim>(a: &OVector<f64, D>, b: &OVector<f64, D>) -> (f64, f64)
-where
-    DefaultAllocator: Allocator<D>,
-{
-    let mut s = 0.0;
-    let mut m = 0.0;
-    for (x, y) in a.iter().zip(b.iter()) {
-        s += x * y;
-        m += (x * y).abs();
-    }
-    (s, m)
-}
-
 /// Result of tightening the generator coordinates `a` of a set `{ c + T a : |a|_inf <= 1 }` by
 /// a strip, written `|g . a + delta| <= e` in those coordinates (Theorem 2.6).
 #[derive(Debug, Clone)]
@@ -100,21 +86,6 @@ where
     pub mid: OVector<f64, D>,
     /// Half-widths of the tightened coordinate intervals.
     pub half: OVector<f64, D>,
-}
-
-/// Run `f` on a zeroed scratch slice of `len` doubles: on the stack for the sizes of the
-/// real-time kernels (no heap allocation per call), on the heap beyond them.
-#[inline]
-pub(crate) fn with_scratch<R>(len: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
-    if len <= 16 {
-        f(&mut [0.0f64; 16][..len])
-    } else if len <= 128 {
-        f(&mut [0.0f64; 128][..len])
-    } else if len <= 512 {
-        f(&mut [0.0f64; 512][..len])
-    } else {
-        f(&mut vec![0.0f64; len])
-    }
 }
 
 /// Theorem 2.6, in generator coordinates: the exact coordinate intervals of

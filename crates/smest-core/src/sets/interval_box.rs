@@ -4,12 +4,10 @@ use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector};
 
 use crate::check::{finite_vector, length, nonnegative_all};
+use crate::linalg::{dot_with_magnitude, enumerate_vertices};
 use crate::rounding::{containment_tolerance, gamma, UNIT_ROUNDOFF};
-use crate::strip::{tighten_coordinates, Strip};
-use crate::{Error, Parallelotope, Result};
-
-/// Largest dimension for which [`IntervalBox::vertices`] and `Parallelotope::vertices` enumerate.
-pub const MAX_VERTEX_DIM: usize = 16;
+use crate::sets::strip::{tighten_coordinates, Strip};
+use crate::{Error, Result};
 
 /// A box (orthotope) B(c, b): center `c`, half-widths `b >= 0` (zero widths are legal).
 #[derive(Debug, Clone, PartialEq)]
@@ -146,12 +144,7 @@ where
     /// The 2^n vertices (n <= [`MAX_VERTEX_DIM`]), in Gray-code order.
     pub fn vertices(&self) -> Result<Vec<OVector<f64, D>>> {
         let t = OMatrix::<f64, D, D>::from_diagonal(&self.half);
-        crate::parallelotope::enumerate_vertices(&self.center, &t)
-    }
-
-    /// This box as the parallelotope P(diag(b), c).
-    pub fn to_parallelotope(&self) -> Parallelotope<D> {
-        Parallelotope::from_box(self)
+        enumerate_vertices(&self.center, &t)
     }
 
     /// Proposition 2.1 (box time update): the smallest box containing
@@ -273,7 +266,7 @@ where
     pub(crate) fn intersect_slab(&mut self, d: &OVector<f64, D>, y: f64, e: f64) -> Result<()> {
         let n = self.dim();
         let g = d.component_mul(&self.half);
-        let (dc, mag_c) = crate::strip::dot_with_magnitude(d, &self.center);
+        let (dc, mag_c) = dot_with_magnitude(d, &self.center);
         let delta = dc - y;
         let mag_g: f64 = g.iter().map(|x| x.abs()).sum();
         let data_err = gamma(n + 2) * (mag_c + y.abs() + mag_g);
@@ -310,13 +303,28 @@ where
         }
         Self::check_finite(center, half, "box sum")
     }
+}
 
-    /// The image `A B + drift` (exact: a parallelotope P(A diag b, A c + drift)).
-    pub fn linear_map(
-        &self,
-        a: &OMatrix<f64, D, D>,
-        drift: &OVector<f64, D>,
-    ) -> Result<Parallelotope<D>> {
-        self.to_parallelotope().linear_map(a, drift)
+/// The planar box as a dynamic-dimension box (exact).
+impl From<&crate::Box2> for crate::IntervalBox {
+    fn from(b: &crate::Box2) -> Self {
+        crate::IntervalBox::from_parts(
+            nalgebra::DVector::from_column_slice(b.center().as_slice()),
+            nalgebra::DVector::from_column_slice(b.half_widths().as_slice()),
+        )
+    }
+}
+
+impl TryFrom<&crate::IntervalBox> for crate::Box2 {
+    type Error = crate::Error;
+
+    /// The planar form of a 2-D box (exact). Errors: a dimension other than 2.
+    fn try_from(b: &crate::IntervalBox) -> Result<Self> {
+        crate::check::length(b.dim(), 2, "box dimension")?;
+        let (c, h) = (b.center(), b.half_widths());
+        Ok(crate::Box2::from_parts(
+            nalgebra::Vector2::new(c[0], c[1]),
+            nalgebra::Vector2::new(h[0], h[1]),
+        ))
     }
 }

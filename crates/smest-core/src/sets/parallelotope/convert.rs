@@ -4,8 +4,9 @@
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OMatrix, OVector};
 
+use super::Parallelotope;
 use crate::check::{finite_vector, shape};
-use crate::{Parallelotope, Result};
+use crate::Result;
 
 impl<D: Dim> Parallelotope<D>
 where
@@ -76,30 +77,6 @@ impl TryFrom<&Parallelotope> for crate::Parallelogram {
                 .as_ref()
                 .map(|s| nalgebra::Matrix2::from_column_slice(s.as_slice())),
         })
-    }
-}
-
-/// The planar box as a dynamic-dimension box (exact).
-impl From<&crate::Box2> for crate::IntervalBox {
-    fn from(b: &crate::Box2) -> Self {
-        crate::IntervalBox::from_parts(
-            nalgebra::DVector::from_column_slice(b.center().as_slice()),
-            nalgebra::DVector::from_column_slice(b.half_widths().as_slice()),
-        )
-    }
-}
-
-impl TryFrom<&crate::IntervalBox> for crate::Box2 {
-    type Error = crate::Error;
-
-    /// The planar form of a 2-D box (exact). Errors: a dimension other than 2.
-    fn try_from(b: &crate::IntervalBox) -> Result<Self> {
-        crate::check::length(b.dim(), 2, "box dimension")?;
-        let (c, h) = (b.center(), b.half_widths());
-        Ok(crate::Box2::from_parts(
-            nalgebra::Vector2::new(c[0], c[1]),
-            nalgebra::Vector2::new(h[0], h[1]),
-        ))
     }
 }
 

@@ -1,10 +1,11 @@
-//! Theorem 3.1: the minimum-area parallelogram containing the sum of two parallelograms.
+//! Theorem 3.1 (SPEC 1.3): the minimum-area parallelogram containing the sum of two
+//! parallelograms, on generator matrices (the set-level entry point is
+//! [`crate::sum_parallelograms`]).
 
 use nalgebra::allocator::Allocator;
 use nalgebra::{DefaultAllocator, Dim, OMatrix};
 
 use crate::rounding::gamma;
-use crate::{Error, Parallelotope, Result};
 
 fn det2(a: [f64; 2], b: [f64; 2]) -> f64 {
     a[0] * b[1] - a[1] * b[0]
@@ -95,23 +96,4 @@ where
         *e = gamma(24) * (out[(r, 0)].abs() + out[(r, 1)].abs());
     }
     (out, err)
-}
-
-/// Theorem 3.1: P{P(T1, c1) + P(T2, c2)}, the exact minimum-area parallelogram containing the
-/// sum (never worse than two Theorem 2.5 steps). Both sets must be 2-D. Cost O(1).
-pub fn sum_parallelograms<D: Dim>(
-    p1: &Parallelotope<D>,
-    p2: &Parallelotope<D>,
-) -> Result<Parallelotope<D>>
-where
-    DefaultAllocator: nalgebra::allocator::Allocator<D> + Allocator<D, D>,
-{
-    if p1.dim() != 2 || p2.dim() != 2 {
-        return Err(Error::Dimension {
-            what: "parallelograms (Theorem 3.1)",
-            expected: "dimension 2".into(),
-            got: format!("dimensions {} and {}", p1.dim(), p2.dim()),
-        });
-    }
-    p1.minkowski_sum(p2)
 }

@@ -1,0 +1,454 @@
+//! Theorem 2.5 (SPEC 1.2): a parallelotope absorbing a segment (the minimum-volume choice among
+//! the n+1 generator subsets), the time update (2.20) and the Minkowski sum built from it, and
+//! the absorption of each kernel's rounding error into the generators (see [`crate::rounding`]).
+
+use nalgebra::allocator::Allocator;
+use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OMatrix, OVector};
+
+use crate::check::{finite_vector, length};
+use crate::linalg::{invert, robust_svd, with_scratch};
+use crate::rounding::{gamma, UNIT_ROUNDOFF};
+use crate::{Error, Result};
+
+use super::{MappedParallelotope, Parallelotope};
+
+impl<D: Dim> Parallelotope<D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    /// Time update (2.20): P{A P + B u + W B_inf}, W = G diag(eps_w) (n x q). The image
+    /// P(A T, A c + B u) absorbs the columns of W one at a time by Theorem 2.5 (O(n^2) each,
+    /// plus one O(n^3) inversion); for n = 2 with q <= 2 the optimal Theorem 3.1 is used.
+    /// Always contains the exact sum (outward rounding included).
+    pub fn time_update<P: Dim, Q: Dim>(
+        &self,
+        a: &OMatrix<f64, D, D>,
+        b: &OMatrix<f64, D, P>,
+        u: &OVector<f64, P>,
+        w: &OMatrix<f64, D, Q>,
+    ) -> Result<Self>
+    where
+        DefaultAllocator: Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
+    {
+        crate::check::time_update_args(self.dim(), a, b, u, w)?;
+        self.time_update_validated(a, b, u, w)
+    }
+
+    /// [`Self::time_update`] on arguments already validated (shapes and finite matrices; the
+    /// filter validates its model once, and each input as it comes).
+    pub(crate) fn time_update_validated<P: Dim, Q: Dim>(
+        &self,
+        a: &OMatrix<f64, D, D>,
+        b: &OMatrix<f64, D, P>,
+        u: &OVector<f64, P>,
+        w: &OMatrix<f64, D, Q>,
+    ) -> Result<Self>
+    where
+        DefaultAllocator: Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
+    {
+        let n = self.dim();
+        let bu = b * u;
+        let mut bu_mag = self.center.map(|_| 0.0f64);
+        for i in 0..n {
+            bu_mag[i] =
+                (0..u.len()).map(|j| (b[(i, j)] * u[j]).abs()).sum::<f64>() * gamma(u.len() + 1);
+        }
+        let MappedParallelotope {
+            set: mut out,
+            mut err,
+        } = self.mapped(a, &bu, Some(&bu_mag));
+        if n == 2 && w.ncols() <= 2 {
+            let mut w2 = self.generators.map(|_| 0.0f64);
+            for j in 0..w.ncols() {
+                for i in 0..2 {
+                    w2[(i, j)] = w[(i, j)];
+                }
+            }
+            let (t, e) = crate::sets::planar::sum_generators(&out.generators, &w2);
+            out.generators = t;
+            for i in 0..2 {
+                err[i] += e[i];
+            }
+            out.strips = invert(&out.generators);
+        } else {
+            out.strips = invert(&out.generators);
+            let e = err.as_mut_slice();
+            for col in w.as_slice().chunks_exact(n) {
+                out.absorb_column_slice(col, e);
+            }
+        }
+        out.finish(err)
+    }
+
+    /// Theorem 2.5 for one segment: the minimum-volume parallelotope, among those built from
+    /// n of the n+1 generator directions, containing P(T, c) + seg(t). Cost O(n^2) with a
+    /// strip form; degenerate T is handled by filling a zero column or freeing a dependent one.
+    pub fn absorb(&self, t: &OVector<f64, D>) -> Result<Self> {
+        length(t.len(), self.dim(), "segment")?;
+        finite_vector(t, "segment")?;
+        let mut out = self.clone();
+        let mut err = self.center.map(|_| 0.0f64);
+        out.absorb_column(t, &mut err);
+        out.finish(err)
+    }
+
+    fn absorb_column(&mut self, t: &OVector<f64, D>, err: &mut OVector<f64, D>) {
+        self.absorb_column_slice(t.as_slice(), err.as_mut_slice());
+    }
+
+    /// Theorem 2.5 for the segment `t` (a slice of length n), accumulating the rounding bound
+    /// into `err`. Allocation-free on the strip-form path for n <= 128.
+    pub(super) fn absorb_column_slice(&mut self, t: &[f64], err: &mut [f64]) {
+        let n = self.dim();
+        if t.iter().all(|x| *x == 0.0) {
+            return;
+        }
+        if self.strips.is_some() {
+            let done = with_scratch(4 * n, |buf| {
+                let (h, buf) = buf.split_at_mut(n);
+                let (th, buf) = buf.split_at_mut(n);
+                let (mag, size) = buf.split_at_mut(n);
+                let p = self.strips.as_ref().expect("checked above");
+                // h = T^-1 t (same summation order as nalgebra's gemv).
+                for (j, (col, tj)) in p.as_slice().chunks_exact(n).zip(t).enumerate() {
+                    if j == 0 {
+                        for (hi, pv) in h.iter_mut().zip(col) {
+                            *hi = pv * tj;
+                        }
+                    } else {
+                        for (hi, pv) in h.iter_mut().zip(col) {
+                            *hi += pv * tj;
+                        }
+                    }
+                }
+                // One pass down the columns of T: T h, |T| |h| and the row sums of |T|.
+                for ((mi, si), tv) in mag.iter_mut().zip(size.iter_mut()).zip(t) {
+                    *mi = tv.abs();
+                    *si = tv.abs();
+                }
+                for (col, hj) in self.generators.as_slice().chunks_exact(n).zip(h.iter()) {
+                    for (((tv, thi), mi), si) in col
+                        .iter()
+                        .zip(th.iter_mut())
+                        .zip(mag.iter_mut())
+                        .zip(size.iter_mut())
+                    {
+                        let v = tv * hj;
+                        *thi += v;
+                        *mi += v.abs();
+                        *si += tv.abs();
+                    }
+                }
+                let mut reliable = true;
+                for i in 0..n {
+                    let r = (t[i] - th[i]).abs();
+                    th[i] = r + gamma(n + 2) * mag[i];
+                    // The coordinates h must be accurate relative to the size of the data: for
+                    // a T that is nearly singular across t (|T| |h| >> |t| + |T|), the rounding
+                    // of T h alone would dwarf the set, and the Sherman-Morrison update of the
+                    // strip form would cancel catastrophically; the SVD path handles that case.
+                    // (A residual below that is absorbed exactly with the rest of `err`,
+                    // however small t is against T: a segment far below the set's ulp must not
+                    // send a nonsingular T down the degenerate path.)
+                    if r > 1e-8 * size[i] || gamma(n + 2) * mag[i] > 1e-8 * size[i] {
+                        reliable = false;
+                    }
+                }
+                if reliable {
+                    for (ei, ri) in err.iter_mut().zip(th.iter()) {
+                        *ei += ri;
+                    }
+                    self.apply_theorem_2_5(h, t, err, size);
+                }
+                reliable
+            });
+            if done {
+                return;
+            }
+        }
+        let tv = OVector::<f64, D>::from_column_slice_generic(
+            self.center.shape_generic().0,
+            nalgebra::U1,
+            t,
+        );
+        let mut e = OVector::<f64, D>::from_column_slice_generic(
+            self.center.shape_generic().0,
+            nalgebra::U1,
+            err,
+        );
+        self.absorb_degenerate(&tv, &mut e);
+        err.copy_from_slice(e.as_slice());
+    }
+
+    /// Theorem 2.5 with the coordinates h of t in the basis T (t = T h up to the residual
+    /// already accounted in `err`). `work` is scratch of length n.
+    fn apply_theorem_2_5(&mut self, h: &[f64], t: &[f64], err: &mut [f64], work: &mut [f64]) {
+        let n = self.dim();
+        let mut star = None;
+        let mut best = 1.0;
+        for i in 0..n {
+            if h[i].abs() > best {
+                best = h[i].abs();
+                star = Some(i);
+            }
+        }
+        // Column factors r_j (Theorem 2.5) and, for the strip form, the row update
+        // p_j <- (p_j - f_j p_k) / r_j (Sherman-Morrison on the replaced column k).
+        let (hs, k) = match star {
+            Some(k) => (h[k].abs(), k),
+            None => (1.0, n),
+        };
+        let inv_r = work;
+        for (j, col) in self
+            .generators
+            .as_mut_slice()
+            .chunks_exact_mut(n)
+            .enumerate()
+        {
+            let rj = 1.0 + h[j].abs() / hs;
+            inv_r[j] = 1.0 / rj;
+            if j == k {
+                let rk = 1.0 + 1.0 / hs;
+                for (cv, tv) in col.iter_mut().zip(t.iter()) {
+                    *cv = rk * tv;
+                }
+            } else {
+                for cv in col.iter_mut() {
+                    *cv *= rj;
+                }
+            }
+        }
+        if let Some(p) = self.strips.as_mut() {
+            if k < n {
+                let hk = h[k];
+                let rk = 1.0 + 1.0 / hs;
+                for col in p.as_mut_slice().chunks_exact_mut(n) {
+                    let pk = col[k];
+                    for ((pv, hj), ir) in col.iter_mut().zip(h.iter()).zip(inv_r.iter()) {
+                        *pv = (*pv - (hj / hk) * pk) * ir;
+                    }
+                    col[k] = pk / (hk * rk);
+                }
+            } else {
+                for col in p.as_mut_slice().chunks_exact_mut(n) {
+                    for (pv, ir) in col.iter_mut().zip(inv_r.iter()) {
+                        *pv *= ir;
+                    }
+                }
+            }
+        }
+        let g4 = gamma(4);
+        for col in self.generators.as_slice().chunks_exact(n) {
+            for (ei, cv) in err.iter_mut().zip(col) {
+                *ei += g4 * cv.abs();
+            }
+        }
+    }
+
+    /// Theorem 2.5 when T is singular or too ill-conditioned for its strip form.
+    fn absorb_degenerate(&mut self, t: &OVector<f64, D>, err: &mut OVector<f64, D>) {
+        let n = self.dim();
+        if let Some(k) = (0..n).find(|&k| (0..n).all(|i| self.generators[(i, k)] == 0.0)) {
+            // An empty slot: P + seg(t) is exactly the parallelotope with t in that slot.
+            for i in 0..n {
+                self.generators[(i, k)] = t[i];
+            }
+            self.strips = invert(&self.generators);
+            return;
+        }
+        let tm = DMatrix::from_iterator(n, n, self.generators.iter().cloned());
+        let tv = DVector::from_iterator(n, t.iter().cloned());
+        let Some(svd) = robust_svd(&tm) else {
+            self.enclose_in_bounding_box(t);
+            return;
+        };
+        let smax = svd.singular_values.max();
+        let tol = 1e-12 * smax * n as f64;
+        let in_range = svd
+            .solve(&tv, tol)
+            .ok()
+            .filter(|h| (&tv - &tm * h).amax() <= 1e-10 * (tv.amax() + smax * h.amax()));
+        if let Some(hd) = in_range {
+            let mut h = self.center.map(|_| 0.0f64);
+            for i in 0..n {
+                h[i] = hd[i];
+            }
+            let res = &tv - &tm * &hd;
+            for i in 0..n {
+                err[i] += res[i].abs() + gamma(n + 2) * (tv[i].abs() + smax * hd.amax());
+            }
+            self.strips = None;
+            let mut work = h.clone();
+            self.apply_theorem_2_5(
+                h.as_slice(),
+                t.as_slice(),
+                err.as_mut_slice(),
+                work.as_mut_slice(),
+            );
+            self.strips = invert(&self.generators);
+            return;
+        }
+        // t leaves the span of T: free the slot of a dependent column (T z = 0), enclosing
+        // its segment in the others (factors 1 + |z_j|), and put t there.
+        let (imin, _) =
+            svd.singular_values
+                .iter()
+                .enumerate()
+                .fold(
+                    (0, f64::INFINITY),
+                    |acc, (i, s)| if *s < acc.1 { (i, *s) } else { acc },
+                );
+        let Some(vt) = svd.v_t.as_ref() else {
+            self.enclose_in_bounding_box(t);
+            return;
+        };
+        if svd.singular_values[imin] > 1e-10 * smax {
+            // T is not singular after all (t was merely out of scale with it): no column is
+            // dependent, so enclose the sum in its bounding box instead (sound, rare).
+            self.enclose_in_bounding_box(t);
+            return;
+        }
+        let mut z: Vec<f64> = (0..n).map(|j| vt[(imin, j)]).collect();
+        let (k, zk) = z.iter().enumerate().fold((0, 0.0f64), |acc, (i, v)| {
+            if v.abs() > acc.1.abs() {
+                (i, *v)
+            } else {
+                acc
+            }
+        });
+        for v in z.iter_mut() {
+            *v /= zk;
+        }
+        for i in 0..n {
+            let resid: f64 = (0..n).map(|j| self.generators[(i, j)] * z[j]).sum::<f64>();
+            err[i] += resid.abs()
+                + gamma(n + 2)
+                    * (0..n)
+                        .map(|j| (self.generators[(i, j)] * z[j]).abs())
+                        .sum::<f64>();
+        }
+        for j in 0..n {
+            if j != k {
+                self.generators.column_mut(j).scale_mut(1.0 + z[j].abs());
+            }
+        }
+        for i in 0..n {
+            self.generators[(i, k)] = t[i];
+        }
+        self.strips = invert(&self.generators);
+    }
+
+    /// Fallback of Theorem 2.5 when no reliable decomposition of T exists (extreme
+    /// magnitudes): P + seg(t) is inside its bounding box B(c, d + |t|) (Lemma 6.1), taken
+    /// as the parallelotope P(diag(d + |t|), c). Sound; non-finite widths are reported as
+    /// an overflow by `finish`.
+    fn enclose_in_bounding_box(&mut self, t: &OVector<f64, D>) {
+        let n = self.dim();
+        let mut d = self.center.map(|_| 0.0f64);
+        for i in 0..n {
+            let s: f64 = (0..n).map(|j| self.generators[(i, j)].abs()).sum::<f64>() + t[i].abs();
+            d[i] = s * (1.0 + gamma(n + 2));
+        }
+        self.generators = OMatrix::<f64, D, D>::from_diagonal(&d);
+        self.strips = invert(&self.generators);
+    }
+
+    pub(crate) fn finish(mut self, err: OVector<f64, D>) -> Result<Self> {
+        self.absorb_rounding(&err)?;
+        Ok(self)
+    }
+
+    /// Absorb the x-space rounding bound `err` (a box B(0, err)) exactly into the generators
+    /// through the strip form, and check the result is finite.
+    pub(super) fn absorb_rounding(&mut self, err: &OVector<f64, D>) -> Result<()> {
+        let n = self.dim();
+        if self.strips.is_none() {
+            // No carried strip form (the set was degenerate when the kernel started): the
+            // relative margin first, then the strip form of the result, if it has one, absorbs
+            // the x-space bound as for any nondegenerate set. `contains` recomputes exactly
+            // this inverse from exactly these generators, so the two always agree on whether
+            // the set is degenerate (the x-space bound would otherwise be dropped for a set
+            // that `contains` then tests to a few ulps).
+            self.generators.scale_mut(1.0 + gamma(4 * n + 4));
+            self.strips = invert(&self.generators);
+            if self.strips.is_none() {
+                return if self
+                    .center
+                    .iter()
+                    .chain(self.generators.iter())
+                    .all(|v| v.is_finite())
+                {
+                    Ok(())
+                } else {
+                    Err(Error::Overflow {
+                        what: "parallelotope",
+                    })
+                };
+            }
+        }
+        let mut scale = self.center.map(|_| 1.0 + 4.0 * UNIT_ROUNDOFF);
+        match self.strips.as_ref() {
+            Some(p) => {
+                // scale_i = 1 + 2 (|T^-1| err)_i: B(0, err) ⊂ P(T diag(scale - 1), 0).
+                for (col, ej) in p.as_slice().chunks_exact(n).zip(err.iter()) {
+                    for (si, pv) in scale.iter_mut().zip(col) {
+                        *si += 2.0 * (pv * ej).abs();
+                    }
+                }
+            }
+            None => scale.fill(1.0 + gamma(4 * n + 4)),
+        }
+        self.scale_columns(scale.as_mut_slice())
+    }
+
+    /// The column scaling T diag(scale) of the rounding absorption, the strip form following
+    /// it; checks that the result is finite.
+    pub(super) fn scale_columns(&mut self, scale: &[f64]) -> Result<()> {
+        let n = self.dim();
+        // The strip form follows the column scaling (rows divided by scale_i). A relative change
+        // of about 1e-15 could be skipped, but the factors are large whenever the rounding
+        // bound is large against the set (a tiny set far from the origin, a thin set): leaving
+        // the rows unscaled there breaks P T = I and with it `contains` and later margins.
+        if let Some(p) = self.strips.as_mut() {
+            if scale.iter().any(|s| *s > 1.0 + 1e-12) {
+                for col in p.as_mut_slice().chunks_exact_mut(n) {
+                    for (pv, s) in col.iter_mut().zip(scale.iter()) {
+                        *pv /= s;
+                    }
+                }
+            }
+        }
+        let mut finite = self.center.iter().all(|v| v.is_finite());
+        for (col, s) in self
+            .generators
+            .as_mut_slice()
+            .chunks_exact_mut(n)
+            .zip(scale.iter())
+        {
+            for v in col.iter_mut() {
+                *v *= s;
+                finite &= v.is_finite();
+            }
+        }
+        if finite {
+            Ok(())
+        } else {
+            Err(Error::Overflow {
+                what: "parallelotope",
+            })
+        }
+    }
+
+    /// Minkowski sum P + Q: Theorem 3.1 (optimal) in the plane, otherwise Q's generators
+    /// absorbed one at a time by Theorem 2.5. Contains the exact sum.
+    pub fn minkowski_sum(&self, other: &Self) -> Result<Self> {
+        let n = self.dim();
+        length(other.dim(), n, "other parallelotope")?;
+        let id = OMatrix::<f64, D, D>::identity_generic(
+            self.center.shape_generic().0,
+            self.center.shape_generic().0,
+        );
+        let u = other.center.clone_owned();
+        self.time_update(&id, &id, &u, &other.generators)
+    }
+}

@@ -1,0 +1,241 @@
+//! Theorem 2.6 (SPEC 1.4): a parallelotope intersected with a strip (the minimum-volume choice
+//! among the n+1 strip subsets), and parallelotope ∩ parallelotope through the enclosing strips.
+
+use nalgebra::allocator::Allocator;
+use nalgebra::{DMatrix, DefaultAllocator, Dim, OVector};
+
+use crate::check::length;
+use crate::linalg::{dot_with_magnitude, robust_svd, with_scratch};
+use crate::rounding::{gamma, UNIT_ROUNDOFF};
+use crate::sets::strip::{tighten_into, Strip};
+use crate::Result;
+
+use super::Parallelotope;
+
+impl<D: Dim> Parallelotope<D>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D, D>,
+{
+    /// Theorem 2.6: the minimum-volume parallelotope, among the n+1 made of n of the strips of
+    /// P and the new strip (all tightened to P ∩ S), containing P ∩ S. Empty gives
+    /// [`Error::Empty`]. Works in generator coordinates, so degenerate P and zero-width
+    /// strips are handled. Cost O(n^2).
+    pub fn intersect_strip(&self, strip: &Strip<D>) -> Result<Self> {
+        let mut out = self.clone();
+        out.intersect_strip_mut(strip)?;
+        Ok(out)
+    }
+
+    /// In-place [`Parallelotope::intersect_strip`]; on [`Error::Empty`] the set is unchanged.
+    pub fn intersect_strip_mut(&mut self, strip: &Strip<D>) -> Result<()> {
+        length(strip.dim(), self.dim(), "strip normal")?;
+        self.intersect_slab(strip.normal(), strip.value(), strip.half_width())
+    }
+
+    /// Theorem 2.6 with the strip `|d . x - y| <= e` given by parts (validated by the caller).
+    ///
+    /// Allocation-free for n <= 64 (stack scratch); four passes over n x n data: g = d'T, the
+    /// center, the new generators, and the strip-form update fused with the rounding
+    /// absorption's |T^-1| err (then the column scaling of T).
+    pub(crate) fn intersect_slab(&mut self, d: &OVector<f64, D>, y: f64, e: f64) -> Result<()> {
+        let n = self.dim();
+        with_scratch(8 * n, |buf| self.intersect_slab_in(d.as_slice(), y, e, buf))
+    }
+
+    fn intersect_slab_in(&mut self, d: &[f64], y: f64, e: f64, buf: &mut [f64]) -> Result<()> {
+        let n = self.dim();
+        let (g, buf) = buf.split_at_mut(n);
+        let (err, buf) = buf.split_at_mut(n);
+        let (mag, buf) = buf.split_at_mut(n);
+        let (row_scale, buf) = buf.split_at_mut(n);
+        let (tk, buf) = buf.split_at_mut(n);
+        let (mid, buf) = buf.split_at_mut(n);
+        let (half, scale) = buf.split_at_mut(n);
+        // g = d' T (in generator coordinates), with the magnitude of its terms.
+        let mut mag_g = 0.0;
+        for (gj, col) in g.iter_mut().zip(self.generators.as_slice().chunks_exact(n)) {
+            let (mut s, mut m) = (0.0, 0.0);
+            for (dv, tv) in d.iter().zip(col) {
+                let v = dv * tv;
+                s += v;
+                m += v.abs();
+            }
+            *gj = s;
+            mag_g += m;
+        }
+        let (mut dc, mut mag_c) = (0.0, 0.0);
+        for (x, c) in d.iter().zip(self.center.iter()) {
+            dc += x * c;
+            mag_c += (x * c).abs();
+        }
+        let delta = dc - y;
+        let data_err = gamma(n + 2) * (mag_c + y.abs() + mag_g);
+        let (h_mid, h_half) = tighten_into(g, delta, e, data_err, mid, half)?;
+
+        let mut star = None;
+        let mut best = h_half;
+        for i in 0..n {
+            let sc = g[i].abs() * half[i];
+            if sc > best {
+                best = sc;
+                star = Some(i);
+            }
+        }
+        // err accumulates the x-space rounding bound (see crate::rounding).
+        if let Some(k) = star {
+            let gk = g[k];
+            let (mut sum, mut m) = (h_mid, h_mid.abs());
+            for j in 0..n {
+                if j != k {
+                    sum -= g[j] * mid[j];
+                    m += (g[j] * mid[j]).abs();
+                }
+            }
+            mid[k] = sum / gk;
+            let rel = gamma(n + 3) * m / gk.abs();
+            let col = &self.generators.as_slice()[k * n..(k + 1) * n];
+            for ((ei, ti), tki) in err.iter_mut().zip(col).zip(tk.iter_mut()) {
+                *ei += ti.abs() * rel;
+                *tki = *ti;
+            }
+        }
+        // Center c' = c + T a0.
+        {
+            let c = self.center.as_mut_slice();
+            for (mi, ci) in mag.iter_mut().zip(c.iter()) {
+                *mi = ci.abs();
+            }
+            for (col, aj) in self.generators.as_slice().chunks_exact(n).zip(mid.iter()) {
+                for ((ci, mi), ti) in c.iter_mut().zip(mag.iter_mut()).zip(col) {
+                    let v = ti * aj;
+                    *ci += v;
+                    *mi += v.abs();
+                }
+            }
+            for (ei, mi) in err.iter_mut().zip(mag.iter()) {
+                *ei += gamma(n + 2) * mi;
+            }
+        }
+        // New generators, and the row factors of the strip form (row k: the new strip).
+        for (r, w) in row_scale.iter_mut().zip(half.iter()) {
+            *r = 1.0 / w;
+        }
+        let g4 = gamma(4);
+        let t = self.generators.as_mut_slice();
+        match star {
+            Some(k) => {
+                let gk = g[k];
+                for (j, col) in t.chunks_exact_mut(n).enumerate() {
+                    if j == k {
+                        let fk = h_half / gk;
+                        for ((ci, tv), ei) in col.iter_mut().zip(tk.iter()).zip(err.iter_mut()) {
+                            *ci = fk * tv;
+                            *ei += g4 * ci.abs();
+                        }
+                    } else {
+                        let f = g[j] / gk;
+                        let w = half[j];
+                        for ((ci, tv), ei) in col.iter_mut().zip(tk.iter()).zip(err.iter_mut()) {
+                            let ft = f * tv;
+                            *ei += g4 * w * (ci.abs() + ft.abs());
+                            *ci = w * (*ci - ft);
+                        }
+                    }
+                }
+                row_scale[k] = 1.0 / h_half;
+            }
+            None => {
+                for (col, w) in t.chunks_exact_mut(n).zip(half.iter()) {
+                    for (ci, ei) in col.iter_mut().zip(err.iter_mut()) {
+                        *ci *= w;
+                        *ei += UNIT_ROUNDOFF * ci.abs();
+                    }
+                }
+            }
+        }
+        // Strip form: rows scaled by 1/w_j, row k replaced by d / h_half (exact update), in the
+        // same pass as scale_i = 1 + 2 (|T^-1| err)_i of the rounding absorption.
+        if !row_scale.iter().all(|r| r.is_finite()) {
+            self.strips = None;
+        }
+        let Some(p) = self.strips.as_mut() else {
+            let err = OVector::<f64, D>::from_column_slice_generic(
+                self.center.shape_generic().0,
+                nalgebra::U1,
+                err,
+            );
+            return self.absorb_rounding(&err);
+        };
+        scale.fill(1.0 + 4.0 * UNIT_ROUNDOFF);
+        for ((col, dl), el) in p.as_mut_slice().chunks_exact_mut(n).zip(d).zip(err.iter()) {
+            for (pv, r) in col.iter_mut().zip(row_scale.iter()) {
+                *pv *= r;
+            }
+            if let Some(k) = star {
+                col[k] = dl * row_scale[k];
+            }
+            for (si, pv) in scale.iter_mut().zip(col.iter()) {
+                *si += 2.0 * (pv * el).abs();
+            }
+        }
+        self.scale_columns(scale)
+    }
+
+    /// The strips of another parallelotope that contain it: the rows of its T^-1 when it is
+    /// nonsingular (exactly its faces), or its left singular directions when it is degenerate
+    /// (zero width across its collapsed directions). Widths are computed from the directions
+    /// used, so the strips contain the set whatever the rounding of the inverse.
+    pub fn enclosing_strips(&self) -> Vec<Strip<D>> {
+        let n = self.dim();
+        let dirs: Vec<OVector<f64, D>> = match self.strip_matrix() {
+            Some(p) => (0..n).map(|i| p.row(i).transpose().clone_owned()).collect(),
+            None => {
+                let tm = DMatrix::from_iterator(n, n, self.generators.iter().cloned());
+                match robust_svd(&tm).and_then(|svd| svd.u) {
+                    Some(u) => (0..n)
+                        .map(|k| {
+                            let mut v = self.center.map(|_| 0.0f64);
+                            for i in 0..n {
+                                v[i] = u[(i, k)];
+                            }
+                            v
+                        })
+                        .collect(),
+                    // No decomposition: the axis directions (the bounding box) are sound.
+                    None => (0..n)
+                        .map(|k| {
+                            let mut v = self.center.map(|_| 0.0f64);
+                            v[k] = 1.0;
+                            v
+                        })
+                        .collect(),
+                }
+            }
+        };
+        dirs.into_iter()
+            .filter_map(|p| {
+                let mut width = 0.0;
+                for j in 0..n {
+                    let (v, m) = dot_with_magnitude(&p, &self.generators.column(j).clone_owned());
+                    width += v.abs() + gamma(n + 1) * m;
+                }
+                let (value, mag) = dot_with_magnitude(&p, &self.center);
+                let width = width * (1.0 + gamma(n + 2)) + gamma(n + 2) * mag;
+                Strip::new(p, value, width).ok()
+            })
+            .collect()
+    }
+
+    /// Parallelotope ∩ parallelotope: intersect with the other's n strips, one at a time, by
+    /// Theorem 2.6 (contains the intersection; O(n^3)). Empty gives [`Error::Empty`] with the
+    /// index of the strip that emptied it.
+    pub fn intersect(&self, other: &Self) -> Result<Self> {
+        length(other.dim(), self.dim(), "other parallelotope")?;
+        let mut out = self.clone();
+        for (i, s) in other.enclosing_strips().iter().enumerate() {
+            out.intersect_strip_mut(s)
+                .map_err(|e| e.at_measurement(i))?;
+        }
+        Ok(out)
+    }
+}
