@@ -42,6 +42,7 @@
 //! Floating point: see [`rounding`] for the outward-rounding policy.
 
 // Index loops mirror the SPEC's formulas (sums over i, j); keep them readable.
+#![deny(missing_docs)]
 #![allow(clippy::needless_range_loop, clippy::type_complexity)]
 
 mod check;
