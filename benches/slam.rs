@@ -14,30 +14,12 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::Vector2;
-use smest_core::slam::{RangeBearingScan, SlamSet};
+use smest_core::slam::{RangeBearingBatch, SlamSet};
 use smest_core::{Box2, Parallelogram, Slam, SlamOptions};
 
 const SCANS: usize = 4;
 
-struct Scan {
-    ids: Vec<usize>,
-    ranges: Vec<f64>,
-    bearings: Vec<f64>,
-    eps_range: Vec<f64>,
-    eps_bearing: Vec<f64>,
-}
-
-impl Scan {
-    fn view(&self) -> RangeBearingScan<'_> {
-        RangeBearingScan {
-            ids: &self.ids,
-            ranges: &self.ranges,
-            bearings: &self.bearings,
-            eps_range: &self.eps_range,
-            eps_bearing: &self.eps_bearing,
-        }
-    }
-}
+type Scan = RangeBearingBatch;
 
 fn scans(m: usize, seen: Option<usize>, seed: u64) -> Vec<Scan> {
     let mut rng = StdRng::seed_from_u64(seed);

@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use smest_core::nalgebra::{Matrix2, Vector2};
 use smest_core::slam::{
-    odometry, Displacements, RangeBearingScan, SlamCheckpoint, SlamLog, SlamOutlier,
+    odometry, Displacements, RangeBearingBatch, SlamCheckpoint, SlamLog, SlamOutlier,
     SlamOutlierStage, SlamSet,
 };
 use smest_core::{
@@ -225,41 +225,23 @@ fn generators3(obj: &Bound<'_, PyAny>, what: &str, k: usize) -> PyResult<Vec<Mat
         .collect())
 }
 
-struct Meas {
-    ids: Vec<usize>,
-    ranges: Vec<f64>,
-    bearings: Vec<f64>,
-    eps_range: Vec<f64>,
-    eps_bearing: Vec<f64>,
-}
-
-impl Meas {
-    fn parse(
-        ids: &Bound<'_, PyAny>,
-        ranges: &Bound<'_, PyAny>,
-        bearings: &Bound<'_, PyAny>,
-        eps_range: &Bound<'_, PyAny>,
-        eps_bearing: &Bound<'_, PyAny>,
-    ) -> PyResult<Self> {
-        let ids = ids_arg(ids, "ids")?;
-        let k = ids.len();
-        Ok(Meas {
-            ranges: per_item(ranges, "ranges", k)?,
-            bearings: per_item(bearings, "bearings", k)?,
-            eps_range: per_item(eps_range, "eps_range", k)?,
-            eps_bearing: per_item(eps_bearing, "eps_bearing", k)?,
-            ids,
-        })
-    }
-    fn view(&self) -> RangeBearingScan<'_> {
-        RangeBearingScan {
-            ids: &self.ids,
-            ranges: &self.ranges,
-            bearings: &self.bearings,
-            eps_range: &self.eps_range,
-            eps_bearing: &self.eps_bearing,
-        }
-    }
+/// The measurement arrays of one call as the core's owned batch.
+fn parse_meas(
+    ids: &Bound<'_, PyAny>,
+    ranges: &Bound<'_, PyAny>,
+    bearings: &Bound<'_, PyAny>,
+    eps_range: &Bound<'_, PyAny>,
+    eps_bearing: &Bound<'_, PyAny>,
+) -> PyResult<RangeBearingBatch> {
+    let ids = ids_arg(ids, "ids")?;
+    let k = ids.len();
+    Ok(RangeBearingBatch {
+        ranges: per_item(ranges, "ranges", k)?,
+        bearings: per_item(bearings, "bearings", k)?,
+        eps_range: per_item(eps_range, "eps_range", k)?,
+        eps_bearing: per_item(eps_bearing, "eps_bearing", k)?,
+        ids,
+    })
 }
 
 fn outlier_dict<'py>(py: Python<'py>, o: &SlamOutlier) -> PyResult<Bound<'py, PyDict>> {
@@ -515,7 +497,7 @@ impl PySlam {
         eps_range: &Bound<'_, PyAny>,
         eps_bearing: &Bound<'_, PyAny>,
     ) -> PyResult<usize> {
-        let z = Meas::parse(ids, ranges, bearings, eps_range, eps_bearing)?;
+        let z = parse_meas(ids, ranges, bearings, eps_range, eps_bearing)?;
         self.grow_for(py, &z.ids)?;
         dispatch!(&mut self.inner, s => detached(py, || s.update(&z.view())))
     }
@@ -578,7 +560,7 @@ impl PySlam {
             Some(e) => points2(e, "eps_u", k_steps, true)?,
             None => Vec::new(),
         };
-        let z = Meas::parse(ids, ranges, bearings, eps_range, eps_bearing)?;
+        let z = parse_meas(ids, ranges, bearings, eps_range, eps_bearing)?;
         let step_of = ids_arg(steps, "steps")?;
         if step_of.len() != z.ids.len() {
             return Err(shape_error(

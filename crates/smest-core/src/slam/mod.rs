@@ -17,6 +17,7 @@
 //! body-frame odometry and a heading interval into a world-frame displacement set;
 //! [`SlamCheckpoint`] saves and restores a state exactly.
 
+mod batch;
 mod box_slam;
 mod checkpoint;
 mod engine;
@@ -27,6 +28,7 @@ mod outlier;
 mod parallelotope_slam;
 mod set;
 
+pub use batch::RangeBearingBatch;
 pub use box_slam::BoxSlam;
 pub use checkpoint::SlamCheckpoint;
 pub use engine::{Displacements, RangeBearingScan, Slam, SlamLog, SlamOptions};

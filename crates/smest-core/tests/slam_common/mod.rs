@@ -5,7 +5,7 @@
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::Vector2;
-use smest_core::slam::{RangeBearingScan, SlamSet};
+use smest_core::slam::SlamSet;
 use smest_core::{Box2, Slam};
 
 /// Noise `eps * a` with `|a| <= 1 - 1e-9` (a third at the bounds): the f64 truth then
@@ -25,26 +25,7 @@ pub fn noise(rng: &mut StdRng, eps: f64) -> f64 {
 }
 
 /// One step's measurements (owned).
-#[derive(Debug, Clone, Default)]
-pub struct Scan {
-    pub ids: Vec<usize>,
-    pub ranges: Vec<f64>,
-    pub bearings: Vec<f64>,
-    pub eps_range: Vec<f64>,
-    pub eps_bearing: Vec<f64>,
-}
-
-impl Scan {
-    pub fn view(&self) -> RangeBearingScan<'_> {
-        RangeBearingScan {
-            ids: &self.ids,
-            ranges: &self.ranges,
-            bearings: &self.bearings,
-            eps_range: &self.eps_range,
-            eps_bearing: &self.eps_bearing,
-        }
-    }
-}
+pub type Scan = smest_core::slam::RangeBearingBatch;
 
 /// A simulated world and log.
 #[derive(Debug, Clone)]
