@@ -17,10 +17,12 @@
 //! body-frame odometry and a heading interval into a world-frame displacement set;
 //! [`SlamCheckpoint`] saves and restores a state exactly.
 
+mod batch;
 mod box_slam;
 mod checkpoint;
 pub mod contract;
 mod engine;
+mod growth;
 pub mod heading;
 mod map;
 pub mod odometry;
@@ -33,9 +35,11 @@ mod pose_update;
 mod relaxed;
 mod set;
 
+pub use batch::RangeBearingBatch;
 pub use box_slam::BoxSlam;
 pub use checkpoint::SlamCheckpoint;
 pub use engine::{Displacements, RangeBearingScan, Slam, SlamLog, SlamOptions};
+pub use growth::SetSummary;
 pub use heading::HeadingInterval;
 pub use map::LandmarkMap;
 pub use outlier::{SlamOutlier, SlamOutlierStage};
