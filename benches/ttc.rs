@@ -6,8 +6,10 @@
 //! errors within 0.5 px. Each iteration processes frame 6 (t = 3 s) from a clone of the tracker
 //! after frames 0..5 (the clone is made outside the timed part).
 //!
-//! - `frame_points/12`, `frame_points/8`: one frame = prediction (2.20) + 32 strips (2.21) +
+//! - `frame_points/12`, `frame_points/8`: one frame in the guaranteed mode (issue 13) =
+//!   remainder bound (a rate walk over 256 vertices) + prediction (2.20) + 32 strips (2.21) +
 //!   Theorem 6.1 on B{P} (Lemma 6.1); the target is <= 100 us for the 12-state.
+//!   `frame_points/12/plain`, `frame_points/8/plain`: the same with the plain model (6.13).
 //!   `frame_points/12/8points`: the same with 8 points (16 strips) per frame.
 //! - `tau_bounds/12`: Theorem 6.1 alone on the bounding box of the set (256 vertices).
 //! - `measure_edges/640x480`: the edge search along 32 normals (windows 15 px) on a 640 x 480 frame.
@@ -24,7 +26,8 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use smest_core::ttc::image::{measure_edges, ApproachScene, EdgeSearch};
 use smest_core::ttc::tracker::default_initial_center;
 use smest_core::ttc::{
-    ContourTracker, MotionModel, ShapeSpace, StateLayout, TauEvaluator, TrackerConfig,
+    ApproachBounds, ContourTracker, ModelError, MotionModel, ShapeSpace, StateLayout,
+    TauEvaluator, TrackerConfig,
 };
 use smest_core::SetShape;
 use ttc_common::scene;
@@ -32,7 +35,7 @@ use ttc_common::scene;
 const M: usize = 8;
 const WARM: usize = 6;
 
-fn tracker(sp: &ShapeSpace, layout: StateLayout) -> ContourTracker {
+fn tracker(sp: &ShapeSpace, layout: StateLayout, model_error: ModelError) -> ContourTracker {
     let model = MotionModel::UniformApproach { tau0_guess: 12.5 };
     let o = layout.offset();
     let qw = [2.0, 2.0, 0.05, 0.05, 0.05, 0.05];
@@ -40,6 +43,7 @@ fn tracker(sp: &ShapeSpace, layout: StateLayout) -> ContourTracker {
     let cfg = TrackerConfig {
         layout,
         model,
+        model_error,
         delta: 0.5,
         eps_w: vec![1e-3; layout.shape_dim()],
         eps_v: 0.5,
@@ -68,14 +72,18 @@ fn bench_points(c: &mut Criterion) {
     let (tx, ty) = sc.contour_control_points(0.0).unwrap();
     let sp = ShapeSpace::new(&tx, &ty, 3).unwrap();
     let mut g = c.benchmark_group("ttc");
-    for (name, layout, l) in [
-        ("12", StateLayout::Full12, 16),
-        ("8", StateLayout::Reduced8, 16),
-        ("12/8points", StateLayout::Full12, 8),
+    let plain = ModelError::None;
+    let bounded = ModelError::Bounded(ApproachBounds::approaching(0.5));
+    for (name, layout, l, me) in [
+        ("12", StateLayout::Full12, 16, bounded),
+        ("12/plain", StateLayout::Full12, 16, plain),
+        ("8", StateLayout::Reduced8, 16, bounded),
+        ("8/plain", StateLayout::Reduced8, 16, plain),
+        ("12/8points", StateLayout::Full12, 8, bounded),
     ] {
         let u: Vec<f64> = (0..l).map(|k| k as f64 * M as f64 / l as f64).collect();
         let frames: Vec<_> = (0..=WARM).map(|k| frame_points(&sc, &sp, k, &u)).collect();
-        let mut tr = tracker(&sp, layout);
+        let mut tr = tracker(&sp, layout, me);
         for f in &frames[..WARM] {
             assert!(tr.step_points(&f.0, &f.1, &u).unwrap().consistent);
         }
@@ -118,7 +126,8 @@ fn bench_images(c: &mut Criterion) {
         .map(|k| sc.render(0.5 * k as f64, k as u64).unwrap())
         .collect();
     let opts = EdgeSearch::default();
-    let mut tr = tracker(&sp, StateLayout::Full12);
+    let bounded = ModelError::Bounded(ApproachBounds::approaching(0.5));
+    let mut tr = tracker(&sp, StateLayout::Full12, bounded);
     for img in &imgs[..WARM] {
         assert!(tr.step_frame(img, &u, &opts).unwrap().0.consistent);
     }

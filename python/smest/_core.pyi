@@ -601,6 +601,9 @@ class ContourTracker:
         shape: str = "parallelotope",
         initial_center: _ArrayLike | None = None,
         initial_half_widths: _ArrayLike | None = None,
+        model_error: str = "bounded",
+        tau0_range: tuple[float, float] = ...,
+        min_tau: float | None = None,
     ) -> ContourTracker: ...
     def step(self, points: _ArrayLike, params: _ArrayLike | None = None) -> _Estimate: ...
     def step_frame(

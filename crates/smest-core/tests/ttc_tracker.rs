@@ -13,7 +13,9 @@ use smest_core::ttc::chi2::{chi2_quantile, unit_ball_volume};
 use smest_core::ttc::image::{measure_edges, ApproachScene, EdgeSearch, GrayImage};
 use smest_core::ttc::kalman::{matched_variances, CovarianceMatching, KalmanTracker};
 use smest_core::ttc::tracker::default_initial_center;
-use smest_core::ttc::{ContourTracker, MotionModel, ShapeSpace, StateLayout, TrackerConfig};
+use smest_core::ttc::{
+    ContourTracker, ModelError, MotionModel, ShapeSpace, StateLayout, TrackerConfig,
+};
 use smest_core::SetShape;
 use ttc_common::scene;
 
@@ -47,6 +49,7 @@ fn config_for(
     TrackerConfig {
         layout,
         model,
+        model_error: ModelError::None,
         delta: 0.5,
         eps_w: vec![eps_w; layout.shape_dim()],
         eps_v,

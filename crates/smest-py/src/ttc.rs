@@ -11,8 +11,8 @@ use smest_core::ttc::image::{
 use smest_core::ttc::kalman::{CovarianceMatching, KalmanTracker};
 use smest_core::ttc::tracker::default_initial_center;
 use smest_core::ttc::{
-    chi2, tau_bounds as core_tau_bounds, ContourTracker, MotionModel, ShapeSpace, StateLayout,
-    TrackerConfig, TtcEstimate,
+    chi2, tau_bounds as core_tau_bounds, ApproachBounds, ContourTracker, ModelError, MotionModel,
+    ShapeSpace, StateLayout, TrackerConfig, TtcEstimate,
 };
 use smest_core::SetShape;
 
@@ -351,6 +351,7 @@ fn setup(
     let cfg = TrackerConfig {
         layout,
         model,
+        model_error: ModelError::None,
         delta: number(delta, "delta")?,
         eps_w: per_component(eps_w, "eps_w", p)?,
         eps_v: number(eps_v, "eps_v")?,
@@ -371,7 +372,7 @@ pub struct PyContourTracker {
 #[pymethods]
 impl PyContourTracker {
     #[new]
-    #[pyo3(signature = (template_control_points, degree=3, model="uniform", tau0_guess=None, *, delta, eps_w, eps_v, state="12", shape="parallelotope", initial_center=None, initial_half_widths=None))]
+    #[pyo3(signature = (template_control_points, degree=3, model="uniform", tau0_guess=None, *, delta, eps_w, eps_v, state="12", shape="parallelotope", initial_center=None, initial_half_widths=None, model_error="bounded", tau0_range=(0.0, f64::INFINITY), min_tau=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -386,8 +387,11 @@ impl PyContourTracker {
         shape: &str,
         initial_center: Option<&Bound<'_, PyAny>>,
         initial_half_widths: Option<&Bound<'_, PyAny>>,
+        model_error: &str,
+        tau0_range: (f64, f64),
+        min_tau: Option<f64>,
     ) -> PyResult<Self> {
-        let s = setup(
+        let mut s = setup(
             py,
             template_control_points,
             degree,
@@ -401,6 +405,20 @@ impl PyContourTracker {
             initial_center,
             initial_half_widths,
         )?;
+        s.cfg.model_error = match model_error {
+            "bounded" => ModelError::Bounded(ApproachBounds {
+                tau0_range,
+                min_tau: min_tau.unwrap_or(2.0 * s.cfg.delta),
+            }),
+            "none" => ModelError::None,
+            o => {
+                return Err(raise(
+                    py,
+                    "InvalidInputError",
+                    format!("model_error: expected 'bounded' or 'none', got {o:?}"),
+                ))
+            }
+        };
         let inner = guarded(py, || ContourTracker::new(s.space, s.cfg))?;
         Ok(PyContourTracker {
             inner,

@@ -142,6 +142,18 @@ class ContourTracker(_TrackerBase):
     the template, rates ``1 / tau0_guess`` on the scale components; widths 2 image units for the
     translation, 0.05 for the linear part, half the template radius per second for the
     translation rate and 0.05 / s for the other rates).
+
+    ``model_error`` (uniform model only): ``"bounded"`` (the default, the guaranteed mode) bounds
+    the remainder of the linearized model over the current set at every step and adds it to the
+    process noise, so the tau bounds hold whenever the stated physical bounds hold: the object
+    is planar and approached at constant speed (its linear shape part scales with one image
+    scale), up to an extra acceleration ``eps_w`` per shape component (0: an exact uniform
+    approach); the time to contact at frame 0 lies in ``tau0_range`` (s); and it stays at least
+    ``min_tau`` (s, > delta; default ``2 delta``) at every frame. Data that contradict these
+    empty the set (``consistent`` False, :attr:`invalidated_at`). The guess ``tau0_guess`` then
+    only sets the prior. ``"none"``: the plain linearized model (6.13) of the method, where
+    ``eps_w`` must also cover the linearization error, which nothing bounds (a wrong guess can
+    give a confident, wrong interval for a frame or two before the set empties).
     """
 
     def __init__(
@@ -158,6 +170,9 @@ class ContourTracker(_TrackerBase):
         shape: str = "parallelotope",
         initial_center: ArrayLike | None = None,
         initial_half_widths: ArrayLike | None = None,
+        model_error: str = "bounded",
+        tau0_range: tuple[float, float] = (0.0, float("inf")),
+        min_tau: float | None = None,
     ) -> None:
         self._inner = _ContourTracker(
             template_control_points,
@@ -171,6 +186,9 @@ class ContourTracker(_TrackerBase):
             shape=shape,
             initial_center=initial_center,
             initial_half_widths=initial_half_widths,
+            model_error=model_error,
+            tau0_range=(float(tau0_range[0]), float(tau0_range[1])),
+            min_tau=None if min_tau is None else float(min_tau),
         )
 
     @property

@@ -478,10 +478,12 @@ impl ContourTracker {
         params: &[f64],
         opts: &EdgeSearch,
     ) -> Result<(TtcEstimate, Vec<EdgeMeasurement>)> {
+        if self.invalidated_at().is_none() {
+            self.begin_frame()?;
+        }
         if self.invalidated_at().is_some() {
             return Ok((self.step_normals(&[], &[], &[], &[], &[], &[])?, Vec::new()));
         }
-        self.begin_frame()?;
         let (q, _) = self.center_shape();
         let layout = self.config().layout;
         let (edges, cols) = search_edges(

@@ -4,6 +4,8 @@
 //! - [`shape_space`]: the affine shape space W, its H-weighted pseudo-inverse M, the area and
 //!   area rate (6.17)-(6.21).
 //! - [`model`]: the random walk (6.12) and the uniform-approach model (6.13), discretized.
+//! - [`remainder`]: the guaranteed mode of (6.13), its linearization remainder bounded over the
+//!   current set under stated physical bounds.
 //! - [`tracker`]: the guaranteed tracker (box / parallelotope filter, contour-point or normal
 //!   measurements, model invalidation).
 //! - [`tau`]: Theorem 6.1 bounds on tau = 2 A / A_dot over B{P} (Lemma 6.1), Gray-code vertices.
@@ -13,14 +15,17 @@
 pub mod bspline;
 pub mod chi2;
 pub mod image;
+mod interval;
 pub mod kalman;
 pub mod model;
+pub mod remainder;
 pub mod shape_space;
 pub mod tau;
 pub mod tracker;
 
 pub use bspline::ClosedBSpline;
 pub use model::{MotionModel, StateLayout};
+pub use remainder::{ApproachBounds, ModelError};
 pub use shape_space::ShapeSpace;
 pub use tau::{tau_bounds, TauBounds, TauEvaluator};
 pub use tracker::{ContourTracker, TrackerConfig, TtcEstimate};

@@ -12,8 +12,10 @@
 //!   current estimate: the coefficient a(r) = (2 / tau_hat0) s(r) over the period, with
 //!   s(r) = s_hat + s_hat' r + s_hat'' r^2 / 2 the scale predicted from the current centre
 //!   estimate (s_hat, s_hat' from [`super::ShapeSpace::scale_and_rate`], and the model's own
-//!   s_hat'' = (2 / tau_hat0) s_hat s_hat'). The linearization error (the scale's estimation
-//!   error, the Taylor remainder) is not bounded by the method: `eps_w` must cover it. The resulting linear time-varying system is
+//!   s_hat'' = (2 / tau_hat0) s_hat s_hat'). In this plain form the linearization error (the
+//!   scale's estimation error, the Taylor remainder, a wrong guess) is not bounded: `eps_w`
+//!   must cover it; the guaranteed mode ([`super::remainder`]) bounds it instead. The
+//!   resulting linear time-varying system is
 //!   discretized exactly for that coefficient (Gauss-Legendre quadrature of the fundamental
 //!   solution exp(integral a)): q+ = q + beta q', q'+ = alpha q', G = [gamma; eta].
 //!

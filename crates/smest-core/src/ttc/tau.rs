@@ -43,6 +43,15 @@ pub struct TauBounds {
     pub vertices: usize,
 }
 
+/// Enclosures over a box of the relative area rate rho = A_dot / (2 A) and of the area A.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RateBounds {
+    /// [rho_lo, rho_hi].
+    pub rate: (f64, f64),
+    /// [A_lo, A_hi], A_lo > 0.
+    pub area: (f64, f64),
+}
+
 /// Precomputed data of Theorem 6.1 for one area form K, with the scratch space of the vertex
 /// enumeration (no allocation per evaluation).
 #[derive(Debug, Clone, PartialEq)]
@@ -168,19 +177,11 @@ impl TauEvaluator {
         Ok(self.bounds_unchecked(c, h))
     }
 
-    /// [`Self::bounds`] on a validated box (a `Box`'s own centre and half-widths).
-    pub(crate) fn bounds_unchecked(&mut self, c: &[f64], h: &[f64]) -> TauBounds {
+    /// The vertex walk: A and A_dot at the 2^r vertices of B(c, h) into `self.values`, and the
+    /// a-priori error bounds (ea, ed) of each computed value. `None` when the magnitudes are
+    /// beyond double precision.
+    fn walk(&mut self, c: &[f64], h: &[f64]) -> Option<(f64, f64, usize)> {
         let p = self.p;
-        // Nominal: tau at the centre.
-        let a_c = Self::form(p, &c[..p], &c[..p], &self.kf);
-        let d_c = Self::form(p, &c[..p], &c[p..], &self.jf);
-        let nominal = 2.0 * a_c / d_c;
-        let nominal = if nominal.is_nan() {
-            f64::INFINITY
-        } else {
-            nominal
-        };
-
         // Magnitudes for the a-priori error bound.
         let mag = |i: usize| c[i].abs() + h[i];
         let (mut ma, mut md) = (0.0, 0.0);
@@ -198,14 +199,7 @@ impl TauEvaluator {
         let g = gamma(2 * REFRESH + 4 * p + 8) * growth;
         let (ea, ed) = (g * ma, g * md);
         if !(ea.is_finite() && ed.is_finite()) {
-            // Magnitudes beyond double precision: nothing reliable can be said.
-            return TauBounds {
-                min: f64::NEG_INFINITY,
-                nominal,
-                max: f64::INFINITY,
-                rate_can_vanish: true,
-                vertices: 0,
-            };
+            return None;
         }
 
         // Gray-code walk over the relevant coordinates, starting at their lower ends.
@@ -252,6 +246,69 @@ impl TauEvaluator {
             }
             self.values[step] = (a, d);
         }
+        Some((ea, ed, n_flips))
+    }
+
+    /// Guaranteed bounds on the relative area rate rho = A_dot / (2 A) (= 1 / tau) over the box
+    /// B(c, h) (a validated box of dimension 2p): `Some(((rho_lo, rho_hi), (a_lo, a_hi)))` when
+    /// A > 0 on B (then rho is a ratio of multilinear functions with a non-vanishing
+    /// denominator, so its extremes are at vertices, as in Theorem 6.1; A is multilinear, its
+    /// extremes are at vertices too; all rounded outward), `None` when A can vanish on B.
+    pub fn rate_bounds(&mut self, c: &[f64], h: &[f64]) -> Option<RateBounds> {
+        let (ea, ed, n_flips) = self.walk(c, h)?;
+        let vals = &self.values[..=n_flips];
+        let a_lo = vals.iter().map(|v| v.0).fold(f64::INFINITY, f64::min);
+        let a_hi = vals.iter().map(|v| v.0).fold(f64::NEG_INFINITY, f64::max);
+        if !(a_lo - ea > 0.0) {
+            return None;
+        }
+        // |D/2A - d/2a| <= (ed + |d/2a| 2 ea) / (2 (a - ea)) at each vertex.
+        let (mut lo, mut hi, mut r_abs) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
+        for &(a, d) in vals {
+            let r = d / (2.0 * a);
+            lo = lo.min(r);
+            hi = hi.max(r);
+            r_abs = r_abs.max(r.abs());
+        }
+        let slack = (ed + 2.0 * r_abs * ea) / (2.0 * (a_lo - ea));
+        Some(RateBounds {
+            rate: (down(down(lo) - slack), up(up(hi) + slack)),
+            area: (down(a_lo - ea), up(a_hi + ea)),
+        })
+    }
+
+    /// J = K + K' (p x p, row-major; symmetric) of the area rate A_dot = Q' J Q_dot.
+    pub fn rate_form(&self) -> &[f64] {
+        &self.jf
+    }
+
+    /// K (p x p, row-major) of the area A = Q' K Q.
+    pub fn area_form(&self) -> &[f64] {
+        &self.kf
+    }
+
+    /// [`Self::bounds`] on a validated box (a `Box`'s own centre and half-widths).
+    pub(crate) fn bounds_unchecked(&mut self, c: &[f64], h: &[f64]) -> TauBounds {
+        let p = self.p;
+        // Nominal: tau at the centre.
+        let a_c = Self::form(p, &c[..p], &c[..p], &self.kf);
+        let d_c = Self::form(p, &c[..p], &c[p..], &self.jf);
+        let nominal = 2.0 * a_c / d_c;
+        let nominal = if nominal.is_nan() {
+            f64::INFINITY
+        } else {
+            nominal
+        };
+        let Some((ea, ed, n_flips)) = self.walk(c, h) else {
+            // Magnitudes beyond double precision: nothing reliable can be said.
+            return TauBounds {
+                min: f64::NEG_INFINITY,
+                nominal,
+                max: f64::INFINITY,
+                rate_can_vanish: true,
+                vertices: 0,
+            };
+        };
         let vals = &self.values[..=n_flips];
 
         let (mut d_lo, mut d_hi, mut a_lo) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY);

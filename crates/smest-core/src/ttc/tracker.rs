@@ -11,6 +11,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::model::{scalar_transition, state_matrices, MotionModel, StateLayout};
+use super::remainder::{approach_step, ModelError};
 use super::shape_space::{ShapeSpace, SHAPE_DIM};
 use super::tau::{TauBounds, TauEvaluator};
 use crate::check::{finite_scalar, nonnegative};
@@ -23,9 +24,16 @@ pub struct TrackerConfig {
     pub layout: StateLayout,
     /// Random walk or uniform approach.
     pub model: MotionModel,
+    /// How the linearization error of the uniform-approach model is accounted for: bounded at
+    /// every step under stated physical bounds (the guaranteed mode, the default) or left to
+    /// `eps_w` (the plain model). The random walk (6.12) is exact: no remainder either way.
+    pub model_error: ModelError,
     /// Sampling period (s), > 0.
     pub delta: f64,
-    /// Bounds on the acceleration noise of each shape component (length p).
+    /// Bounds on the acceleration noise of each shape component (length p). In the guaranteed
+    /// mode: the bounded deviation from a uniform approach per period (0 for an exact uniform
+    /// approach; see [`super::remainder`]); in the plain model it must also cover the
+    /// linearization error.
     pub eps_w: Vec<f64>,
     /// Bound on each coordinate of a measured contour point (image units).
     pub eps_v: f64,
@@ -60,6 +68,9 @@ pub struct ContourTracker {
     predicted: bool,
     invalidated_at: Option<usize>,
     evaluator: TauEvaluator,
+    /// Guaranteed mode: the enclosure of the true tau at the current frame implied by the stated
+    /// bounds and every earlier frame (tau(k) = tau(k-1) - delta in the model class).
+    tau_known: Option<(f64, f64)>,
 }
 
 /// The area form of a layout (the 8-state drops the translation rows and columns).
@@ -88,6 +99,9 @@ pub(crate) fn validate_config(cfg: &TrackerConfig) -> Result<()> {
     }
     finite_scalar(cfg.eps_v, "eps_v")?;
     nonnegative(cfg.eps_v, "eps_v")?;
+    if let ModelError::Bounded(b) = &cfg.model_error {
+        b.validate(cfg.delta)?;
+    }
     Ok(())
 }
 
@@ -101,6 +115,12 @@ impl ContourTracker {
         )?;
         let set = StateSet::Box(prior).into_shape(cfg.shape);
         let evaluator = TauEvaluator::new(&layout_area_form(&space, cfg.layout))?;
+        let tau_known = match (cfg.model, &cfg.model_error) {
+            (MotionModel::UniformApproach { .. }, ModelError::Bounded(b)) => {
+                Some((b.tau0_range.0.max(b.min_tau), b.tau0_range.1))
+            }
+            _ => None,
+        };
         Ok(ContourTracker {
             space,
             cfg,
@@ -109,6 +129,7 @@ impl ContourTracker {
             predicted: false,
             invalidated_at: None,
             evaluator,
+            tau_known,
         })
     }
 
@@ -149,6 +170,48 @@ impl ContourTracker {
         transition_about(&self.cfg, self.set.center().as_slice())
     }
 
+    /// The linear prediction model (A, drift, W) of the next period from the current set: in the
+    /// guaranteed mode of the uniform approach [`approach_step`] (A at the set's rate estimate,
+    /// W with the bounded remainder; `None` when the set contradicts the stated bounds),
+    /// otherwise the plain linearization about the centre with W = G diag(eps_w).
+    #[allow(clippy::type_complexity)]
+    pub fn prediction_model(
+        &mut self,
+    ) -> Result<Option<(DMatrix<f64>, DVector<f64>, DMatrix<f64>)>> {
+        if let (Some((lo, hi)), ModelError::Bounded(b)) = (self.tau_known, &self.cfg.model_error) {
+            // rho = 1 / tau with tau in [max(lo, min_tau), hi], rounded outward.
+            let t_lo = lo.max(b.min_tau);
+            let known = (
+                if hi.is_infinite() {
+                    0.0
+                } else {
+                    (1.0 / hi) * (1.0 - 4.0 * f64::EPSILON)
+                },
+                (1.0 / t_lo) * (1.0 + 4.0 * f64::EPSILON),
+            );
+            let bb = self.set.bounding_box();
+            let step = approach_step(
+                self.cfg.layout,
+                self.cfg.delta,
+                &self.cfg.eps_w,
+                known,
+                &mut self.evaluator,
+                bb.center().as_slice(),
+                bb.half_widths().as_slice(),
+            )?;
+            let d = self.cfg.delta;
+            self.tau_known = Some((lo - d, hi - d));
+            return Ok(step.map(|s| (s.a, s.drift, s.w)));
+        }
+        let (a, g) = self.transition()?;
+        let mut w = g;
+        for (j, e) in self.cfg.eps_w.iter().enumerate() {
+            w.column_mut(j).scale_mut(*e);
+        }
+        let n = a.nrows();
+        Ok(Some((a, DVector::zeros(n), w)))
+    }
+
     /// Start a frame: the prediction (2.20) over delta, except at frame 0. Idempotent until the
     /// next update. No-op once invalidated.
     pub fn begin_frame(&mut self) -> Result<()> {
@@ -156,13 +219,17 @@ impl ContourTracker {
             return Ok(());
         }
         if self.frame > 0 {
-            let (a, g) = self.transition()?;
-            let mut w = g;
-            for (j, e) in self.cfg.eps_w.iter().enumerate() {
-                w.column_mut(j).scale_mut(*e);
-            }
+            let Some((a, drift, w)) = self.prediction_model()? else {
+                // The set's rate range misses the stated one: the data contradict the model
+                // class or the stated bounds (an explicit inconsistency).
+                self.invalidated_at = Some(self.frame);
+                return Ok(());
+            };
             let n = a.nrows();
-            let (b0, u0) = (DMatrix::zeros(n, 0), DVector::zeros(0));
+            let (b0, u0) = (
+                DMatrix::from_column_slice(n, 1, drift.as_slice()),
+                DVector::from_element(1, 1.0),
+            );
             self.set = match &self.set {
                 StateSet::Box(b) => StateSet::Box(b.time_update(&a, &b0, &u0, &w)?),
                 StateSet::Parallelotope(p) => {
@@ -200,11 +267,14 @@ impl ContourTracker {
 
     /// Predict (if not yet done) and intersect with the strips |row . Q - y| <= e.
     fn step_strips(&mut self, strips: &[Measurement]) -> Result<TtcEstimate> {
+        if self.invalidated_at.is_none() {
+            self.begin_frame()?;
+        }
         if self.invalidated_at.is_some() {
+            self.predicted = false;
             self.frame += 1;
             return Ok(self.invalid_estimate());
         }
-        self.begin_frame()?;
         let layout = self.cfg.layout;
         let (p, o) = (layout.shape_dim(), layout.offset());
         let n = layout.state_dim();
@@ -228,7 +298,23 @@ impl ContourTracker {
         match outcome {
             Ok(()) => {
                 self.set = work;
-                let est = self.estimate();
+                let mut est = self.estimate();
+                if let (Some(tb), Some(known)) = (est.tau.as_mut(), self.tau_known) {
+                    // Guaranteed mode: tau also lies in what the earlier frames imply; an empty
+                    // intersection contradicts the model class or the stated bounds.
+                    let floor = match &self.cfg.model_error {
+                        ModelError::Bounded(b) => b.min_tau,
+                        ModelError::None => f64::NEG_INFINITY,
+                    };
+                    let (lo, hi) = (tb.min.max(known.0).max(floor), tb.max.min(known.1));
+                    if !(lo <= hi) {
+                        self.invalidated_at = Some(self.frame);
+                        self.frame += 1;
+                        return Ok(self.invalid_estimate());
+                    }
+                    self.tau_known = Some((lo, hi));
+                    (tb.min, tb.max) = (lo, hi);
+                }
                 self.frame += 1;
                 Ok(est)
             }
@@ -250,7 +336,9 @@ impl ContourTracker {
         }
     }
 
-    /// Theorem 6.1 on the bounding box of the current set (frame index: the current frame).
+    /// Theorem 6.1 on the bounding box of the current set (frame index: the current frame); in
+    /// the guaranteed mode intersected with the enclosure of tau the earlier frames and the
+    /// stated bounds imply (sound in the model class: tau decreases by delta per period).
     pub fn estimate(&mut self) -> TtcEstimate {
         if self.invalidated_at.is_some() {
             return TtcEstimate {
@@ -261,9 +349,13 @@ impl ContourTracker {
             };
         }
         let bb = self.set.bounding_box();
-        let tau = self
+        let mut tau = self
             .evaluator
             .bounds_unchecked(bb.center().as_slice(), bb.half_widths().as_slice());
+        if let Some((lo, hi)) = self.tau_known {
+            tau.min = tau.min.max(lo);
+            tau.max = tau.max.min(hi);
+        }
         TtcEstimate {
             frame: self.frame,
             tau: Some(tau),
