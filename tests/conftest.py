@@ -23,6 +23,7 @@ import itertools
 import os
 from collections.abc import Sequence
 from fractions import Fraction
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -362,3 +363,62 @@ def simulate(rng, a, b, g, c, eps_w, eps_v, x0, steps, u=None):
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20240613)
+
+
+# --------------------------------------------------------------------------------------------
+# real data
+# --------------------------------------------------------------------------------------------
+
+
+def mrclam_data() -> Path:
+    """The MRCLAM folder of the real-data tests (read in place, never copied): ``$SMEST_MRCLAM``
+    if set, else ``shared/data/mrclam6`` beside the repository (CI: a clean clone with a copy of
+    ``shared/`` beside it) or, in a git worktree, beside its main checkout. The tests that need
+    it skip when it is not a folder."""
+    env = os.environ.get("SMEST_MRCLAM")
+    if env:
+        return Path(env)
+    root = Path(__file__).resolve().parents[1]
+    beside = root.parent / "shared" / "data" / "mrclam6"
+    git = root / ".git"
+    if not beside.is_dir() and git.is_file():
+        # A worktree's .git file names <main>/.git/worktrees/<name>.
+        gitdir = Path(git.read_text().partition("gitdir:")[2].strip())
+        main = gitdir.parents[2] if len(gitdir.parents) > 2 else root
+        return main.parent / "shared" / "data" / "mrclam6"
+    return beside
+
+
+MRCLAM_HEADER = (
+    "# UTIAS Multi-Robot Cooperative Localization and Mapping Dataset (test copy)\n# fmt\n"
+)
+
+
+def write_mrclam_files(
+    root: Path,
+    barcodes: dict[int, int],
+    landmarks: dict[int, tuple[float, float]],
+    robots: dict[int, tuple[np.ndarray, np.ndarray, list[str]]],
+) -> None:
+    """Write a data set in the MRCLAM format: ``barcodes`` (subject -> barcode), ``landmarks``
+    (subject -> position) and per robot number its commands (t, v, omega), ground truth
+    (t, x, y, theta) and measurement lines."""
+    root.mkdir(parents=True, exist_ok=True)
+    (root / "Barcodes.dat").write_text(
+        MRCLAM_HEADER + "".join(f"  {s} \t {b}\n" for s, b in barcodes.items())
+    )
+    (root / "Landmark_Groundtruth.dat").write_text(
+        MRCLAM_HEADER
+        + "".join(
+            f"  {s} \t {x:.8f} \t {y:.8f} \t 0.0001 \t 0.0002\n" for s, (x, y) in landmarks.items()
+        )
+    )
+    for n, (odo, gt, rows) in robots.items():
+        (root / f"Robot{n}_Odometry.dat").write_text(
+            MRCLAM_HEADER + "".join(f"{a:.3f} \t {b:.3f} \t {c:.3f}\n" for a, b, c in odo)
+        )
+        (root / f"Robot{n}_Groundtruth.dat").write_text(
+            MRCLAM_HEADER
+            + "".join(f"{a:.3f} \t {b:.8f} \t {c:.8f} \t {d:.8f}\n" for a, b, c, d in gt)
+        )
+        (root / f"Robot{n}_Measurement.dat").write_text(MRCLAM_HEADER + "".join(rows))

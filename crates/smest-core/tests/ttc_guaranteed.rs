@@ -19,7 +19,7 @@ use smest_core::ttc::{
     ApproachBounds, ContourTracker, ModelError, MotionModel, ShapeSpace, StateLayout, TauEvaluator,
     TrackerConfig,
 };
-use smest_core::SetShape;
+use smest_core::Shape;
 use ttc_common::scene;
 
 const M: usize = 8;
@@ -38,7 +38,7 @@ fn tracker(
     sp: &ShapeSpace,
     guess: f64,
     layout: StateLayout,
-    shape: SetShape,
+    shape: Shape,
     eps_w: f64,
     model_error: ModelError,
 ) -> ContourTracker {
@@ -120,7 +120,7 @@ fn e9_run(
     target: (f64, f64),
     guess: f64,
     layout: StateLayout,
-    shape: SetShape,
+    shape: Shape,
     me: ModelError,
     seed: u64,
 ) -> Run {
@@ -152,7 +152,7 @@ proptest! {
         let guess = [12.5, 9.5, 15.5][g];
         let target = if off { OFF_CENTRE } else { (0.0, 0.0) };
         let layout = if full || off { StateLayout::Full12 } else { StateLayout::Reduced8 };
-        let shape = if par { SetShape::Parallelotope } else { SetShape::Box };
+        let shape = if par { Shape::Parallelotope } else { Shape::Box };
         let run = e9_run(target, guess, layout, shape, bounded(), seed);
         let wrong = wrong_frames(&run);
         prop_assert!(wrong.is_empty(), "guess {guess}, {target:?}: wrong at frames {wrong:?}: {run:?}");
@@ -176,7 +176,7 @@ fn plain_model_gives_wrong_intervals_on_wrong_guesses() {
                 (0.0, 0.0),
                 guess,
                 StateLayout::Full12,
-                SetShape::Parallelotope,
+                Shape::Parallelotope,
                 ModelError::None,
                 seed,
             );
@@ -223,7 +223,7 @@ fn accelerating_camera_is_an_explicit_inconsistency() {
             &sp,
             12.5,
             StateLayout::Full12,
-            SetShape::Parallelotope,
+            Shape::Parallelotope,
             0.0,
             bounded(),
         );
@@ -252,7 +252,7 @@ fn guaranteed_from_frames() {
             &sp,
             guess,
             StateLayout::Full12,
-            SetShape::Parallelotope,
+            Shape::Parallelotope,
             0.0,
             bounded(),
         );
@@ -285,7 +285,7 @@ fn hostile_bounds() {
         delta: 0.5,
         eps_w: vec![0.0; 6],
         eps_v: 0.5,
-        shape: SetShape::Parallelotope,
+        shape: Shape::Parallelotope,
         initial_center: default_initial_center(layout, model),
         initial_half_widths: vec![0.1; 12],
     };

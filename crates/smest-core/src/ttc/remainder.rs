@@ -126,7 +126,7 @@ pub struct BoundedStep {
 /// intersected with `known_rate`): A = [[1, beta(rho_hat)], [0, alpha(rho_hat)]] per component.
 /// The neglected terms, for a state xi of X with the true rate rho in [rho_lo, rho_hi], are
 ///     r_q  = q'_i (beta(rho) - beta_hat),  r_q' = q'_i (alpha(rho) - alpha_hat).
-/// With q'_i = v_i + dv_i (v_i the centre of B{X}, |dv_i| <= h_i) and the slopes b1 = beta'(rho_hat),
+/// With q'_i = v_i + dv_i (v_i the center of B{X}, |dv_i| <= h_i) and the slopes b1 = beta'(rho_hat),
 /// a1 = alpha'(rho_hat) (beta' = delta^2 alpha, alpha' = 2 delta / (1 - rho delta)^3):
 ///     r_q = v_i b1 (rho - rho_hat) + v_i e_beta(rho) + dv_i (beta(rho) - beta_hat),
 /// with |e_beta| = |beta(rho) - beta_hat - b1 (rho - rho_hat)| <= max |beta'(zeta) - b1| |rho - rho_hat|
@@ -147,7 +147,7 @@ pub fn approach_step(
 ) -> Result<Option<BoundedStep>> {
     let p = layout.shape_dim();
     crate::check::length(eps_w.len(), p, "eps_w")?;
-    crate::check::length(c.len(), 2 * p, "box centre")?;
+    crate::check::length(c.len(), 2 * p, "box center")?;
     crate::check::length(h.len(), 2 * p, "box half-widths")?;
     crate::check::length(evaluator.state_dim(), 2 * p, "area rate evaluator")?;
     if !(known_rate.0 >= 0.0 && known_rate.1 * delta < 1.0 && delta > 0.0) {

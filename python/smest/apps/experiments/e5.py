@@ -18,7 +18,8 @@ import time
 
 import numpy as np
 
-from .._core import Box, PoseEstimator
+from smest import Box, PoseEstimator
+
 from . import _loc_common as C
 from ._runner import Context, Result, experiment
 
@@ -66,7 +67,7 @@ def run_realization(item: tuple[int, int]) -> dict:
         area.append(pos.volume)
         err.append(float(np.linalg.norm(np.asarray(pos.center) - p)))
         hw.append(math.degrees(h.width))
-        he.append(math.degrees(abs(float(C.wrap(h.centre - th)))))
+        he.append(math.degrees(abs(float(C.wrap(h.center - th)))))
         inside = inside and bool(pos.contains(p)) and h.contains(th)
     return {"area": area, "err": err, "hw": hw, "he": he, "inside": inside, "dt": dt / (STEPS + 1)}
 
@@ -99,7 +100,7 @@ def run(ctx: Context) -> Result:
     ]
     figures = []
     if ctx.plot:
-        from ..plot.localization import localization_figure, series_figure
+        from smest.plot.localization import localization_figure, series_figure
 
         steps = list(range(STEPS + 1))
         fig = series_figure(
