@@ -124,13 +124,15 @@ def test_chi2_quantile_matches_scipy(dof, prob):
     assert ttc.chi2_quantile(dof, prob) == pytest.approx(scipy_stats.chi2.ppf(prob, dof), rel=1e-9)
 
 
-def approach(guess, state="12", steps=21, seed=0, eps_v=0.5, kind="sm", **kw):
+def approach(
+    guess, state="12", steps=21, seed=0, eps_v=0.5, kind="sm", target=(0.0, 0.0), eps_w=1e-3, **kw
+):
     """E9-like run from points: returns (tracker, estimates)."""
-    sc = ttc.ApproachScene(ttc.ellipse_outline(8, 0.6, 0.42), tau0=TAU0)
+    sc = ttc.ApproachScene(ttc.ellipse_outline(8, 0.6, 0.42), tau0=TAU0, target=target)
     tmpl = sc.contour_control_points(0.0)
     sp = ttc.ShapeSpace(tmpl)
     cls = ttc.ContourTracker if kind == "sm" else ttc.KalmanTracker
-    tr = cls(tmpl, 3, "uniform", guess, delta=DELTA, eps_w=1e-3, eps_v=eps_v, state=state, **kw)
+    tr = cls(tmpl, 3, "uniform", guess, delta=DELTA, eps_w=eps_w, eps_v=eps_v, state=state, **kw)
     rng = np.random.default_rng(seed)
     u = np.arange(16) / 2.0
     out = []
@@ -143,7 +145,8 @@ def approach(guess, state="12", steps=21, seed=0, eps_v=0.5, kind="sm", **kw):
 
 @pytest.mark.parametrize("state", ["12", "8"])
 def test_right_guess_contains_true_tau(state):
-    tr, est = approach(12.5, state)
+    """The plain model (6.13) with the right guess (its eps_w covers the linearization here)."""
+    tr, est = approach(12.5, state, model_error="none")
     assert tr.invalidated_at is None
     for k, e in enumerate(est):
         assert isinstance(e, ttc.TtcEstimate)
@@ -155,12 +158,48 @@ def test_right_guess_contains_true_tau(state):
 
 @pytest.mark.parametrize("guess", [9.5, 15.5])
 def test_wrong_guess_invalidates(guess):
-    tr, est = approach(guess)
+    """The plain model's invalidation on a wrong guess (it may give wrong intervals before)."""
+    tr, est = approach(guess, model_error="none")
     k = tr.invalidated_at
     assert k is not None
     assert all(e.consistent for e in est[:k])
     for e in est[k:]:
         assert not e.consistent and e.volume == 0.0 and math.isnan(e.tau_min)
+
+
+@settings(max_examples=max(10, filter_examples() // 4), deadline=None)
+@given(
+    st.integers(0, 2**31 - 1),
+    st.sampled_from([12.5, 9.5, 15.5]),
+    st.sampled_from([(0.0, 0.0), (0.63, 0.05)]),
+    st.sampled_from(["box", "parallelotope"]),
+)
+def test_guaranteed_mode_never_a_wrong_interval(seed, guess, target, shape):
+    """The default guaranteed mode (issue 13) on the E9 approach with right and wrong guesses:
+    at every frame the true tau is inside the bounds or the set is empty (reported)."""
+    tr, est = approach(guess, seed=seed, target=target, eps_w=0.0, shape=shape)
+    for k, e in enumerate(est):
+        if e.consistent:
+            assert e.tau_min <= TAU0 - DELTA * k <= e.tau_max, (k, e)
+            assert math.isfinite(e.tau_max) and e.tau_min >= 2 * DELTA
+        else:
+            assert tr.invalidated_at is not None and k >= tr.invalidated_at
+
+
+def test_model_error_option():
+    tmpl = ttc.ellipse_outline(8, 30, 21)
+    common = dict(delta=DELTA, eps_w=0.0, eps_v=0.5)
+    for bad in (
+        dict(model_error="exact"),
+        dict(min_tau=DELTA),
+        dict(min_tau=float("nan")),
+        dict(tau0_range=(5.0, 4.0)),
+        dict(tau0_range=(-1.0, 4.0)),
+    ):
+        with pytest.raises(smest.InvalidInputError):
+            ttc.ContourTracker(tmpl, 3, "uniform", 12.5, **common, **bad)
+    ttc.ContourTracker(tmpl, 3, "uniform", 12.5, **common, model_error="none")
+    ttc.ContourTracker(tmpl, 3, "uniform", 12.5, **common, tau0_range=(5.0, 20.0), min_tau=1.0)
 
 
 def test_exact_model_soundness_random_walk():
@@ -321,7 +360,9 @@ def test_e9_cli_tiny(tmp_path):
         "invalidated_at_step",
         "invalidated_at_time",
         "truth_inside",
+        "wrong_frames",
         "time_per_frame_us",
+        "plain",
         "kalman",
     }
     for run in data["runs"]:
@@ -333,9 +374,11 @@ def test_e9_cli_tiny(tmp_path):
             "equal_volume_999",
         }
         assert len(run["tau_min"]) == 21
+        assert run["wrong_frames"] == 0
         if run["tau_guess"] == 12.5:
             assert run["invalidated_at_step"] is None and run["truth_inside"] == 1.0
         else:
-            assert run["invalidated_at_step"] is not None
+            assert run["plain"]["invalidated_at_step"] is not None
+    assert data["summary_totals"]["wrong_frames"] == 0
     for name in ("E9_series.csv", "E9_summary.csv", "E9_volume.png"):
         assert (out / name).is_file()

@@ -12,6 +12,14 @@ with the guesses tau_hat0 in {12.5, 9.5, 15.5}, on contour points with i.u.d. er
 equal-volume ellipsoids) and its bounds at 99% and 99.9%. ``--runs N``: N noise realizations per
 configuration (run 0 is the one plotted).
 
+The set-membership tracker runs in its guaranteed mode (``model_error="bounded"``, issue 13): the
+remainder of the linearized model is bounded over the set at every step, under the stated
+physical bounds (a uniform approach, eps_w = 0; tau >= 2 delta at every frame; tau(0) anything
+positive) — no hand-picked eps_w. The plain model (``model_error="none"``, eps_w = 1e-3, the
+former E9 setting) runs on the same data for comparison: with wrong guesses it returns confident
+intervals that miss the true tau a frame or two before its set empties. The key that must be 0:
+``summary_totals.wrong_frames`` (frames whose true tau is outside a non-empty guaranteed bound).
+
 JSON (``E9.json``):
 - ``config``: the parameters above;
 - ``runs``: one entry per (approach, input, tau_guess, realization) with ``approach``, ``input``,
@@ -21,12 +29,18 @@ JSON (``E9.json``):
   ``invalidated_at_step`` (frame index at which the feasible set became empty, or null),
   ``invalidated_at_time`` (s, or null), ``truth_inside`` (fraction of consistent frames whose
   true tau is within the bounds), ``time_per_frame_us`` (mean wall time of a tracker step),
-  and ``kalman``: a dict keyed ``inner_99``, ``inner_999``, ``equal_volume_99``,
+  ``wrong_frames`` (frames whose true tau is outside a non-empty bound: must be 0),
+  ``plain``: the plain model's ``tau_min``, ``tau_max``, ``consistent``, ``invalidated_at_step``
+  and ``wrong_frames`` on the same data, and ``kalman``: a dict keyed ``inner_99``, ``inner_999``, ``equal_volume_99``,
   ``equal_volume_999``, each with ``tau_min``, ``tau_nominal``, ``tau_max``, ``consistent``
   (innovation gate) and ``truth_inside``;
 - ``summary``: one row per (approach, input, tau_guess): mean invalidation step over the
   realizations (null if never), how many realizations were invalidated, mean truth_inside of the
-  set-membership and of each Kalman variant.
+  set-membership and of each Kalman variant, ``sm_wrong_frames`` and ``plain_wrong_frames``
+  (sums over the realizations), the mean width of the guaranteed bound over the frames where it
+  is finite (``sm_mean_width``) and the last frame's bound of realization 0;
+- ``summary_totals``: ``wrong_frames`` (guaranteed mode, all runs: must be 0),
+  ``plain_wrong_frames`` (the plain model on the same data) and ``frames`` (consistent frames).
 CSV: ``E9_series.csv`` (one row per run and frame) and ``E9_summary.csv``. PNG: bounds vs time per
 (approach, input), volumes, Kalman comparison.
 """
@@ -47,7 +61,8 @@ FRAMES = 21
 GUESSES = (12.5, 9.5, 15.5)
 APPROACHES = ("centred", "off_centre")
 INPUTS = ("points", "frames")
-EPS_W = 1e-3
+EPS_W = 1e-3  # the plain model's (and the Kalman baseline's) hand-picked acceleration bound
+EPS_W_BOUNDED = 0.0  # guaranteed mode: no deviation from a uniform approach (the scene's class)
 EPS_V = 0.5
 POINTS = 16
 NORMALS = 32
@@ -65,6 +80,9 @@ CONFIG: dict[str, Any] = {
     "state": "12",
     "set": "parallelotope",
     "model": "uniform",
+    "model_error": "bounded",
+    "eps_w_bounded": EPS_W_BOUNDED,
+    "min_tau": 2 * DELTA,
     "eps_w": EPS_W,
     "eps_v_px": EPS_V,
     "points_per_frame": POINTS,
@@ -94,12 +112,22 @@ def _tracker(kind: str, template: np.ndarray, guess: float, **kw: Any) -> Any:
 
     common: dict[str, Any] = dict(delta=DELTA, eps_w=EPS_W, eps_v=EPS_V, state="12")
     if kind == "sm":
-        return ttc.ContourTracker(template, 3, "uniform", guess, **common)
+        common["eps_w"] = EPS_W_BOUNDED
+        return ttc.ContourTracker(template, 3, "uniform", guess, model_error="bounded", **common)
+    if kind == "plain":
+        return ttc.ContourTracker(template, 3, "uniform", guess, model_error="none", **common)
     return ttc.KalmanTracker(template, 3, "uniform", guess, **common, **kw)
 
 
 def _inside(lo: float, hi: float, truth: float) -> bool:
     return bool(lo <= truth <= hi)
+
+
+def _wrong(lo: list[float], hi: list[float], truth: list[float], ok: list[bool]) -> int:
+    """Frames whose true tau is outside a non-empty (consistent) bound."""
+    return sum(
+        1 for a, b, t, c in zip(lo, hi, truth, ok, strict=True) if c and not _inside(a, b, t)
+    )
 
 
 def run_one(item: dict[str, Any]) -> dict[str, Any]:
@@ -151,6 +179,17 @@ def run_one(item: dict[str, Any]) -> dict[str, Any]:
         if c
     ]
     inv = sm.invalidated_at
+    plain_tr = _tracker("plain", template, guess)
+    plain: dict[str, Any] = {k: [] for k in ("tau_min", "tau_max", "consistent")}
+    for frame in data:
+        e = feed(plain_tr, frame)
+        plain["tau_min"].append(e.tau_min)
+        plain["tau_max"].append(e.tau_max)
+        plain["consistent"].append(bool(e.consistent))
+    plain["invalidated_at_step"] = plain_tr.invalidated_at
+    plain["wrong_frames"] = _wrong(
+        plain["tau_min"], plain["tau_max"], tau_true, plain["consistent"]
+    )
     kalman: dict[str, Any] = {}
     for matching, level in KALMAN:
         kf = _tracker("kf", template, guess, matching=matching, confidence=level)
@@ -180,13 +219,33 @@ def run_one(item: dict[str, Any]) -> dict[str, Any]:
         "invalidated_at_step": inv,
         "invalidated_at_time": None if inv is None else float(ts[inv]),
         "truth_inside": float(np.mean(ok)) if ok else None,
+        "wrong_frames": _wrong(
+            series["tau_min"], series["tau_max"], tau_true, series["consistent"]
+        ),
         "time_per_frame_us": 1e6 * elapsed / FRAMES,
+        "plain": plain,
         "kalman": kalman,
     }
 
 
 def _clean(x: float) -> float | None:
     return None if math.isnan(x) else x
+
+
+def _mean_width(runs: list[dict[str, Any]]) -> float | None:
+    """Mean width of the guaranteed bound over the frames where it is finite and consistent."""
+    w = [
+        hi - lo
+        for r in runs
+        for lo, hi, c in zip(r["tau_min"], r["tau_max"], r["consistent"], strict=True)
+        if c and lo is not None and hi is not None and math.isfinite(hi) and math.isfinite(lo)
+    ]
+    return float(np.mean(w)) if w else None
+
+
+def _last_bound(r: dict[str, Any]) -> list[float | None]:
+    """[tau_min, tau_true, tau_max] at the last frame (None after invalidation)."""
+    return [r["tau_min"][-1], r["tau_true"][-1], r["tau_max"][-1]]
 
 
 @experiment("E9", "Guaranteed time to contact from a tracked contour", full_runs=5)
@@ -212,6 +271,8 @@ def run(ctx: Context) -> Result:
             r[key] = [_clean(v) for v in r[key]]
             for kv in r["kalman"].values():
                 kv[key] = [_clean(v) for v in kv[key]]
+            if key in r["plain"]:
+                r["plain"][key] = [_clean(v) for v in r["plain"][key]]
 
     series_rows = []
     for r in runs:
@@ -259,6 +320,13 @@ def run(ctx: Context) -> Result:
                     "invalidated": len(inv),
                     "mean_invalidated_at_step": float(np.mean(inv)) if inv else None,
                     "sm_truth_inside": float(np.mean(inside)) if inside else None,
+                    "sm_wrong_frames": int(sum(r["wrong_frames"] for r in sel)),
+                    "plain_wrong_frames": int(sum(r["plain"]["wrong_frames"] for r in sel)),
+                    "plain_invalidated": sum(
+                        1 for r in sel if r["plain"]["invalidated_at_step"] is not None
+                    ),
+                    "sm_mean_width": _mean_width(sel),
+                    "sm_last_bound": _last_bound(sel[0]),
                     "time_per_frame_us": float(np.mean([r["time_per_frame_us"] for r in sel])),
                 }
                 for name in sel[0]["kalman"]:
@@ -269,7 +337,8 @@ def run(ctx: Context) -> Result:
                 lines.append(
                     f"{approach:10s} {source:6s} tau_hat0={guess:4.1f}: invalidated "
                     f"{len(inv)}/{len(sel)} (mean frame {srow['mean_invalidated_at_step']}), "
-                    f"truth inside {srow['sm_truth_inside']}, "
+                    f"truth inside {srow['sm_truth_inside']}, wrong frames "
+                    f"{srow['sm_wrong_frames']} (plain model: {srow['plain_wrong_frames']}), "
                     f"{srow['time_per_frame_us']:.0f} us/frame"
                 )
 
@@ -291,7 +360,16 @@ def run(ctx: Context) -> Result:
         figures.append(ctx.save_figure(plot_ttc.volume_figure(first), "E9_volume"))
 
     return Result(
-        summary={"config": CONFIG, "runs": runs, "summary": summary_rows},
+        summary={
+            "config": CONFIG,
+            "runs": runs,
+            "summary": summary_rows,
+            "summary_totals": {
+                "wrong_frames": int(sum(r["wrong_frames"] for r in runs)),
+                "plain_wrong_frames": int(sum(r["plain"]["wrong_frames"] for r in runs)),
+                "frames": int(sum(sum(r["consistent"]) for r in runs)),
+            },
+        },
         tables={"E9_series": series_rows, "E9_summary": summary_rows},
         figures=figures,
         lines=lines,
