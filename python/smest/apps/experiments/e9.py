@@ -31,8 +31,8 @@ JSON (``E9.json``):
   true tau is within the bounds), ``time_per_frame_us`` (mean wall time of a tracker step),
   ``wrong_frames`` (frames whose true tau is outside a non-empty bound: must be 0),
   ``plain``: the plain model's ``tau_min``, ``tau_max``, ``consistent``, ``invalidated_at_step``
-  and ``wrong_frames`` on the same data, and ``kalman``: a dict keyed ``inner_99``, ``inner_999``, ``equal_volume_99``,
-  ``equal_volume_999``, each with ``tau_min``, ``tau_nominal``, ``tau_max``, ``consistent``
+  and ``wrong_frames`` on the same data, and ``kalman``: a dict keyed ``inner_99``,
+  ``inner_999``, ``equal_volume_99``, ``equal_volume_999``, each with ``tau_min``, ``tau_nominal``, ``tau_max``, ``consistent``
   (innovation gate) and ``truth_inside``;
 - ``summary``: one row per (approach, input, tau_guess): mean invalidation step over the
   realizations (null if never), how many realizations were invalidated, mean truth_inside of the
