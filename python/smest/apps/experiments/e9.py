@@ -32,8 +32,8 @@ JSON (``E9.json``):
   ``wrong_frames`` (frames whose true tau is outside a non-empty bound: must be 0),
   ``plain``: the plain model's ``tau_min``, ``tau_max``, ``consistent``, ``invalidated_at_step``
   and ``wrong_frames`` on the same data, and ``kalman``: a dict keyed ``inner_99``,
-  ``inner_999``, ``equal_volume_99``, ``equal_volume_999``, each with ``tau_min``, ``tau_nominal``, ``tau_max``, ``consistent``
-  (innovation gate) and ``truth_inside``;
+  ``inner_999``, ``equal_volume_99``, ``equal_volume_999``, each with ``tau_min``,
+  ``tau_nominal``, ``tau_max``, ``consistent`` (innovation gate) and ``truth_inside``;
 - ``summary``: one row per (approach, input, tau_guess): mean invalidation step over the
   realizations (null if never), how many realizations were invalidated, mean truth_inside of the
   set-membership and of each Kalman variant, ``sm_wrong_frames`` and ``plain_wrong_frames``
