@@ -26,8 +26,8 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use smest_core::ttc::image::{measure_edges, ApproachScene, EdgeSearch};
 use smest_core::ttc::tracker::default_initial_center;
 use smest_core::ttc::{
-    ApproachBounds, ContourTracker, ModelError, MotionModel, ShapeSpace, StateLayout,
-    TauEvaluator, TrackerConfig,
+    ApproachBounds, ContourTracker, ModelError, MotionModel, ShapeSpace, StateLayout, TauEvaluator,
+    TrackerConfig,
 };
 use smest_core::Shape;
 use ttc_common::scene;

@@ -60,11 +60,11 @@ proptest! {
         let mut q = q_true;
         q[0] += rng.random_range(-3.0..3.0);
         q[1] += rng.random_range(-3.0..3.0);
-        for i in 2..4 {
-            q[i] *= 1.0 + rng.random_range(-0.03..0.03);
+        for v in &mut q[2..4] {
+            *v *= 1.0 + rng.random_range(-0.03..0.03);
         }
-        for i in 4..6 {
-            q[i] += rng.random_range(-0.01..0.01);
+        for v in &mut q[4..6] {
+            *v += rng.random_range(-0.01..0.01);
         }
         let u: Vec<f64> = (0..32).map(|k| k as f64 * M as f64 / 32.0).collect();
         let opts = EdgeSearch::default();

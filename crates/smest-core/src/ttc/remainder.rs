@@ -159,7 +159,7 @@ pub fn approach_step(
         Some(rb) => (rb.rate.0.max(known_rate.0), rb.rate.1.min(known_rate.1)),
         None => known_rate,
     };
-    if !(lo <= hi) {
+    if lo.is_nan() || hi.is_nan() || lo > hi {
         return Ok(None);
     }
     let rate = Iv::new(lo, hi);

@@ -259,7 +259,8 @@ impl TauEvaluator {
         let vals = &self.values[..=n_flips];
         let a_lo = vals.iter().map(|v| v.0).fold(f64::INFINITY, f64::min);
         let a_hi = vals.iter().map(|v| v.0).fold(f64::NEG_INFINITY, f64::max);
-        if !(a_lo - ea > 0.0) {
+        let margin = a_lo - ea;
+        if margin.is_nan() || margin <= 0.0 {
             return None;
         }
         // |D/2A - d/2a| <= (ed + |d/2a| 2 ea) / (2 (a - ea)) at each vertex.

@@ -307,7 +307,7 @@ impl ContourTracker {
                         ModelError::None => f64::NEG_INFINITY,
                     };
                     let (lo, hi) = (tb.min.max(known.0).max(floor), tb.max.min(known.1));
-                    if !(lo <= hi) {
+                    if lo.is_nan() || hi.is_nan() || lo > hi {
                         self.invalidated_at = Some(self.frame);
                         self.frame += 1;
                         return Ok(self.invalid_estimate());
