@@ -5,9 +5,9 @@ use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
-use smest_core::nalgebra::{DMatrix, DVector, Matrix2, Vector2};
+use smest_core::nalgebra::{Matrix2, Vector2};
 use smest_core::slam::{
-    odometry, Displacements, RangeBearingScan, SlamCheckpoint, SlamLog, SlamOutlier,
+    odometry, Displacements, RangeBearingBatch, SlamCheckpoint, SlamLog, SlamOutlier,
     SlamOutlierStage, SlamSet,
 };
 use smest_core::{
@@ -24,17 +24,8 @@ trait PySet: SlamSet {
     fn from_py(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Self>;
 }
 
-fn dvec(v: &Vector2<f64>) -> DVector<f64> {
-    DVector::from_column_slice(v.as_slice())
-}
-
 fn par_to_core(p: &Parallelogram) -> smest_core::Result<CoreParallelotope> {
-    CoreParallelotope::from_checkpoint(
-        dvec(p.center()),
-        DMatrix::from_column_slice(2, 2, p.generators().as_slice()),
-        p.carried_strip_form()
-            .map(|s| DMatrix::from_column_slice(2, 2, s.as_slice())),
-    )
+    Ok(CoreParallelotope::from(p))
 }
 
 fn planar(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Parallelogram> {
@@ -234,41 +225,23 @@ fn generators3(obj: &Bound<'_, PyAny>, what: &str, k: usize) -> PyResult<Vec<Mat
         .collect())
 }
 
-struct Meas {
-    ids: Vec<usize>,
-    ranges: Vec<f64>,
-    bearings: Vec<f64>,
-    eps_range: Vec<f64>,
-    eps_bearing: Vec<f64>,
-}
-
-impl Meas {
-    fn parse(
-        ids: &Bound<'_, PyAny>,
-        ranges: &Bound<'_, PyAny>,
-        bearings: &Bound<'_, PyAny>,
-        eps_range: &Bound<'_, PyAny>,
-        eps_bearing: &Bound<'_, PyAny>,
-    ) -> PyResult<Self> {
-        let ids = ids_arg(ids, "ids")?;
-        let k = ids.len();
-        Ok(Meas {
-            ranges: per_item(ranges, "ranges", k)?,
-            bearings: per_item(bearings, "bearings", k)?,
-            eps_range: per_item(eps_range, "eps_range", k)?,
-            eps_bearing: per_item(eps_bearing, "eps_bearing", k)?,
-            ids,
-        })
-    }
-    fn view(&self) -> RangeBearingScan<'_> {
-        RangeBearingScan {
-            ids: &self.ids,
-            ranges: &self.ranges,
-            bearings: &self.bearings,
-            eps_range: &self.eps_range,
-            eps_bearing: &self.eps_bearing,
-        }
-    }
+/// The measurement arrays of one call as the core's owned batch.
+fn parse_meas(
+    ids: &Bound<'_, PyAny>,
+    ranges: &Bound<'_, PyAny>,
+    bearings: &Bound<'_, PyAny>,
+    eps_range: &Bound<'_, PyAny>,
+    eps_bearing: &Bound<'_, PyAny>,
+) -> PyResult<RangeBearingBatch> {
+    let ids = ids_arg(ids, "ids")?;
+    let k = ids.len();
+    Ok(RangeBearingBatch {
+        ranges: per_item(ranges, "ranges", k)?,
+        bearings: per_item(bearings, "bearings", k)?,
+        eps_range: per_item(eps_range, "eps_range", k)?,
+        eps_bearing: per_item(eps_bearing, "eps_bearing", k)?,
+        ids,
+    })
 }
 
 fn outlier_dict<'py>(py: Python<'py>, o: &SlamOutlier) -> PyResult<Bound<'py, PyDict>> {
@@ -524,7 +497,7 @@ impl PySlam {
         eps_range: &Bound<'_, PyAny>,
         eps_bearing: &Bound<'_, PyAny>,
     ) -> PyResult<usize> {
-        let z = Meas::parse(ids, ranges, bearings, eps_range, eps_bearing)?;
+        let z = parse_meas(ids, ranges, bearings, eps_range, eps_bearing)?;
         self.grow_for(py, &z.ids)?;
         dispatch!(&mut self.inner, s => detached(py, || s.update(&z.view())))
     }
@@ -587,7 +560,7 @@ impl PySlam {
             Some(e) => points2(e, "eps_u", k_steps, true)?,
             None => Vec::new(),
         };
-        let z = Meas::parse(ids, ranges, bearings, eps_range, eps_bearing)?;
+        let z = parse_meas(ids, ranges, bearings, eps_range, eps_bearing)?;
         let step_of = ids_arg(steps, "steps")?;
         if step_of.len() != z.ids.len() {
             return Err(shape_error(
