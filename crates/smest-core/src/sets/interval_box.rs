@@ -141,7 +141,7 @@ where
         })
     }
 
-    /// The 2^n vertices (n <= [`MAX_VERTEX_DIM`]), in Gray-code order.
+    /// The 2^n vertices (n <= [`crate::MAX_VERTEX_DIM`]), in Gray-code order.
     pub fn vertices(&self) -> Result<Vec<OVector<f64, D>>> {
         let t = OMatrix::<f64, D, D>::from_diagonal(&self.half);
         enumerate_vertices(&self.center, &t)

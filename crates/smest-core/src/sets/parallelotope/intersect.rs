@@ -18,7 +18,7 @@ where
 {
     /// Theorem 2.6: the minimum-volume parallelotope, among the n+1 made of n of the strips of
     /// P and the new strip (all tightened to P ∩ S), containing P ∩ S. Empty gives
-    /// [`Error::Empty`]. Works in generator coordinates, so degenerate P and zero-width
+    /// [`crate::Error::Empty`]. Works in generator coordinates, so degenerate P and zero-width
     /// strips are handled. Cost O(n^2).
     pub fn intersect_strip(&self, strip: &Strip<D>) -> Result<Self> {
         let mut out = self.clone();
@@ -26,7 +26,7 @@ where
         Ok(out)
     }
 
-    /// In-place [`Parallelotope::intersect_strip`]; on [`Error::Empty`] the set is unchanged.
+    /// In-place [`Parallelotope::intersect_strip`]; on [`crate::Error::Empty`] the set is unchanged.
     pub fn intersect_strip_mut(&mut self, strip: &Strip<D>) -> Result<()> {
         length(strip.dim(), self.dim(), "strip normal")?;
         self.intersect_slab(strip.normal(), strip.value(), strip.half_width())
@@ -227,7 +227,7 @@ where
     }
 
     /// Parallelotope ∩ parallelotope: intersect with the other's n strips, one at a time, by
-    /// Theorem 2.6 (contains the intersection; O(n^3)). Empty gives [`Error::Empty`] with the
+    /// Theorem 2.6 (contains the intersection; O(n^3)). Empty gives [`crate::Error::Empty`] with the
     /// index of the strip that emptied it.
     pub fn intersect(&self, other: &Self) -> Result<Self> {
         length(other.dim(), self.dim(), "other parallelotope")?;
