@@ -339,7 +339,9 @@ def run_ekf(log: Log, gate: float = 0.999) -> tuple[dict[str, Any], EkfSlam, dic
 
 
 def _register(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--data", type=Path, required=True, help="the MRCLAM folder (never copied)")
+    from .mrclam_cli import add_subcommands, filter_args
+
+    p.add_argument("--data", type=Path, default=None, help="the MRCLAM folder (never copied)")
     p.add_argument("--robot", type=int, default=None, help="robot number (1-5); not with --team")
     p.add_argument(
         "--team",
@@ -353,7 +355,11 @@ def _register(p: argparse.ArgumentParser) -> None:
     p.add_argument("--shape", choices=["box", "parallelotope"], default="box")
     p.add_argument("--seed", type=int, default=0, help="seed of the simulated compass noise")
     p.add_argument(
-        "--compass-deg", type=float, default=2.0, help="simulated compass bound (default 2 deg)"
+        "--compass-deg",
+        type=float,
+        default=None,
+        help="compass mode: simulated compass of this bound (deg; --team: default 2); without "
+        "it the one-shot form is blind (calibrate on the other robots, estimate, score)",
     )
     p.add_argument("--quantile", type=float, default=0.99, help="measurement-bound quantile")
     p.add_argument("--odo-quantile", type=float, default=1.0, help="odometry-bound quantile")
@@ -362,6 +368,9 @@ def _register(p: argparse.ArgumentParser) -> None:
     from .mrclam_team import add_arguments
 
     add_arguments(p)
+    g = p.add_argument_group("blind one-shot form (no --compass-deg)")
+    filter_args(g, common=False)  # type: ignore[arg-type]
+    add_subcommands(p)
 
 
 def _fmt(r: dict[str, Any]) -> list[str]:
@@ -377,12 +386,21 @@ def _fmt(r: dict[str, Any]) -> list[str]:
 
 @command(
     "mrclam",
-    "Compass-mode SM-SLAM on a real MRCLAM robot (simulated compass) beside EKF-SLAM; "
-    "--team: all robots in the team filter vs each alone.",
+    "SM-SLAM on a real MRCLAM robot: calibrate | estimate (blind, no compass) | score "
+    "sub-commands, the blind one-shot form --robot N, compass mode --compass-deg, "
+    "--team: all robots in the team filter vs each alone (compass mode).",
     _register,
 )
 def run_mrclam(args: argparse.Namespace) -> int:
+    from .mrclam_cli import run_blind, run_subcommand
+
+    if args.action is not None:
+        return run_subcommand(args)
+    if args.data is None:
+        raise SystemExit("smest mrclam: --data DIR is required")
     if args.team:
+        if args.compass_deg is None:
+            args.compass_deg = 2.0
         if args.robot is not None:
             raise SystemExit("smest mrclam: --team runs every robot; drop --robot")
         from .mrclam_team import run_team_command
@@ -392,6 +410,8 @@ def run_mrclam(args: argparse.Namespace) -> int:
         raise SystemExit("smest mrclam: give --robot N (or --team)")
     if args.steps is not None and args.steps < 1:
         raise SystemExit("smest mrclam: --steps must be at least 1")
+    if args.compass_deg is None:
+        return run_blind(args)
     if not 0.5 <= args.quantile <= 1.0 or not 0.5 <= args.odo_quantile <= 1.0:
         raise SystemExit("smest mrclam: quantiles must be in [0.5, 1]")
     try:

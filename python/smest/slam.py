@@ -7,7 +7,8 @@ friends turn body-frame odometry and a compass interval into world-frame displac
 :func:`e6_scenario` simulates the E6 world: a robot driving three rough circles (about 100 m)
 in a 20 m square with 10 random landmarks, a SLAM step every metre, every landmark seen at
 every step, compass and odometry; bearing bound ``eps_theta``, range bound
-``eps_d = kappa_d d^2``; odometry that over-reads (per axis, the error lies in ``[0, eps_w]``
+``eps_d = kappa_d d^2`` (the filter receives the range interval computed from the *measured*
+range, never the true distance); odometry that over-reads (per axis, the error lies in ``[0, eps_w]``
 along the motion, ``eps_w = rho |u|``). :func:`run_scenario` runs a filter on it and scores it.
 """
 
@@ -26,6 +27,7 @@ from ._core import (
     world_displacement,
     world_displacements,
 )
+from .fusion import quadratic_range_interval
 
 __all__ = [
     "Slam",
@@ -131,9 +133,15 @@ def e6_scenario(
     ids = np.tile(np.arange(m), n)
     q = landmarks[ids] - path[steps + 1]
     d = np.hypot(q[:, 0], q[:, 1])
-    eps_range = kappa_d * d**2
-    eps_bearing = np.full(d.shape, float(eps_theta))
-    ranges = d + _uniform_within(rng, eps_range)
+    # The sensor's error bound kappa_d d^2 depends on the true distance d, which the filter does
+    # not know: it gets the guaranteed interval of d computed from the measured range alone
+    # (quadratic_range_interval, as E7 and E8). Measurements beyond the interval's reach
+    # (4 kappa_d D >= 1: no finite bound) are dropped.
+    measured = d + _uniform_within(rng, kappa_d * d**2)
+    reach = 4.0 * kappa_d * measured < 1.0
+    steps, ids, q, measured = steps[reach], ids[reach], q[reach], measured[reach]
+    ranges, eps_range = quadratic_range_interval(measured, kappa_d)
+    eps_bearing = np.full(ranges.shape, float(eps_theta))
     bearings = np.arctan2(q[:, 1], q[:, 0]) + _uniform_within(rng, eps_bearing)
     return SlamScenario(
         landmarks=landmarks,

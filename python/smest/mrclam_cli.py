@@ -1,0 +1,211 @@
+"""The sub-commands ``smest mrclam calibrate | estimate | score`` and the blind one-shot form.
+
+- ``calibrate --data DIR [--robots N ...] --out cal.json``: READS GROUND TRUTH
+  (:mod:`smest.mrclam_calibrate`).
+- ``estimate --data DIR --robot N --calibration cal.json --out est.npz [--shape ...]``: never
+  opens a ground-truth file (:mod:`smest.mrclam_estimate`).
+- ``score --data DIR --estimates est.npz [--json report.json] [--figure F.png]``: READS GROUND
+  TRUTH (:mod:`smest.mrclam_score`).
+- ``smest mrclam --data DIR --robot N`` (no sub-command, no ``--compass-deg``): the three in a
+  row, calibrated on the other robots of the folder (leave-one-out); files in ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from .mrclam_calibrate import DEFAULT_QUANTILES, Calibration, calibrate, describe
+from .mrclam_estimate import FilterOptions, estimate, prepare, save
+from .mrclam_score import figure, score_file
+
+__all__ = ["filter_args", "add_subcommands", "run_subcommand", "run_blind"]
+
+
+def filter_args(p: argparse.ArgumentParser, common: bool = True) -> None:
+    """The PoseSlam options (``common``: also ``--shape`` and ``--steps``)."""
+    d = FilterOptions()
+    if common:
+        p.add_argument("--shape", choices=["box", "parallelotope"], default=d.shape)
+        p.add_argument("--steps", type=int, default=None, help="only the first K steps")
+    p.add_argument("--q", type=float, default=d.q, help=f"q-relaxed share (default {d.q:g})")
+    p.add_argument("--passes", type=int, default=d.passes, help="contraction passes per step")
+    p.add_argument("--outlier-mode", choices=["strict", "reject"], default=d.outliers)
+    p.add_argument("--no-recovery", action="store_true", help="fail instead of recovering")
+    p.add_argument("--recovery-inflation", type=float, default=d.recovery_inflation)
+
+
+def _options(args: argparse.Namespace) -> FilterOptions:
+    if not 0.0 <= args.q < 1.0:
+        raise SystemExit("smest mrclam: --q must be in [0, 1)")
+    if args.passes < 1:
+        raise SystemExit("smest mrclam: --passes must be at least 1")
+    if args.steps is not None and args.steps < 1:
+        raise SystemExit("smest mrclam: --steps must be at least 1")
+    return FilterOptions(
+        shape=args.shape,
+        outliers=args.outlier_mode,
+        q=args.q,
+        passes=args.passes,
+        recovery=not args.no_recovery,
+        recovery_inflation=args.recovery_inflation,
+    )
+
+
+def add_subcommands(p: argparse.ArgumentParser) -> None:
+    """Add ``calibrate``, ``estimate`` and ``score`` under ``smest mrclam``."""
+    sub = p.add_subparsers(dest="action", metavar="[calibrate|estimate|score]")
+    c = sub.add_parser("calibrate", help="fit the bounds on ground truth (READS GROUND TRUTH)")
+    c.add_argument("--data", type=Path, required=True)
+    c.add_argument("--robots", type=int, nargs="+", default=None, help="default: all")
+    c.add_argument("--out", type=Path, required=True, help="calibration JSON to write")
+    for k, v in DEFAULT_QUANTILES.items():
+        c.add_argument(f"--{k}-quantile", type=float, default=v, help=f"default {v:g}")
+    e = sub.add_parser("estimate", help="heading-state SM-SLAM on one robot, no ground truth")
+    e.add_argument("--data", type=Path, required=True)
+    e.add_argument("--robot", type=int, required=True)
+    e.add_argument("--calibration", type=Path, required=True)
+    e.add_argument("--out", type=Path, required=True, help="estimates (.npz) to write")
+    filter_args(e)
+    s = sub.add_parser("score", help="score estimates, beside SE(2) EKF-SLAM (READS GROUND TRUTH)")
+    s.add_argument("--data", type=Path, required=True)
+    s.add_argument("--estimates", type=Path, required=True)
+    s.add_argument("--json", type=Path, default=None, help="write the report here")
+    s.add_argument("--figure", type=Path, default=None, help="figure path (default: beside npz)")
+    s.add_argument("--no-plot", action="store_true")
+
+
+def _calibrate(args: argparse.Namespace) -> int:
+    from .datasets import mrclam as loader
+
+    try:
+        ds = loader.load(args.data, robots=args.robots)
+        q = {k: getattr(args, f"{k}_quantile") for k in DEFAULT_QUANTILES}
+        cal = calibrate(ds, args.robots or sorted(ds.robots), q)
+    except (FileNotFoundError, ValueError) as e:
+        raise SystemExit(f"smest mrclam calibrate: {e}") from None
+    cal.to_json(args.out)
+    print("smest mrclam calibrate: READS GROUND TRUTH")
+    print(describe(cal))
+    print(f"calibration: {args.out}")
+    return 0
+
+
+def _estimate_into(data: Path, robot: int, cal: Calibration, opts: FilterOptions, out: Path, steps):
+    try:
+        x = prepare(data, robot, cal, steps)
+    except (FileNotFoundError, ValueError) as e:
+        raise SystemExit(f"smest mrclam estimate: {e}") from None
+    res = estimate(x, cal, opts)
+    save(out, res)
+    k = len(res["t"])
+    print(
+        f"smest mrclam estimate: robot {robot}, {k} steps, {len(x.ids)} landmark measurements, "
+        f"{opts.shape} heading-state SM-SLAM; no ground truth read, no compass"
+    )
+    print(
+        f"  {float(res['seconds']):.3f} s ({1e6 * float(res['seconds']) / k:.0f} us/step); "
+        f"outliers {int(res['outliers'])}, recoveries {int(res['recoveries'])}"
+    )
+    print(f"estimates: {out}")
+    return res
+
+
+def _estimate(args: argparse.Namespace) -> int:
+    opts = _options(args)
+    try:
+        cal = Calibration.from_json(args.calibration)
+    except (OSError, ValueError) as e:
+        raise SystemExit(f"smest mrclam estimate: {e}") from None
+    _estimate_into(args.data, args.robot, cal, opts, args.out, args.steps)
+    return 0
+
+
+def _print_report(rep: dict[str, Any]) -> None:
+    ek = rep["ekf"]
+    print(
+        f"smest mrclam score: robot {rep['robot']}, {rep['steps']} steps, calibrated on "
+        f"{rep['calibrated_on']}; READS GROUND TRUTH (the estimate did not)"
+    )
+    names = ["position in", "heading in", "landmarks in", "robot m2", "landmark m2", "heading rad"]
+    names += ["outliers"]
+
+    def cells(r: dict[str, Any]) -> list[str]:
+        return [
+            f"{100 * r['position_inside']:.1f} %",
+            f"{100 * r['heading_inside']:.1f} %",
+            f"{100 * r['landmarks_inside']:.1f} %",
+            f"{r['mean_robot_area_m2']:.4g}",
+            f"{r['mean_landmark_area_m2']:.4g}",
+            f"{r['mean_heading_width_rad']:.4g}",
+            f"{r['outliers']}",
+        ]
+
+    rows = [("SM-SLAM", cells(rep)), ("EKF (99%)", cells(ek))]
+    w = [max(len(n), *(len(r[1][i]) for r in rows)) for i, n in enumerate(names)]
+    print("  " + " " * 10 + " | " + " | ".join(n.rjust(x) for n, x in zip(names, w, strict=True)))
+    for label, vals in rows:
+        print(f"  {label:>10} | " + " | ".join(v.rjust(x) for v, x in zip(vals, w, strict=True)))
+    print(
+        f"  area ratio SM / EKF 99%: robot {rep['area_ratio_robot']:.3g}, landmarks "
+        f"{rep['area_ratio_landmarks']:.3g}; recoveries {rep['recoveries']}"
+    )
+
+
+def _score(
+    data: Path, estimates: Path, json_path: Path | None, fig: Path | None, plot: bool
+) -> dict[str, Any]:
+    try:
+        rep, est, arrays = score_file(data, estimates)
+    except (FileNotFoundError, ValueError) as e:
+        raise SystemExit(f"smest mrclam score: {e}") from None
+    _print_report(rep)
+    if json_path is not None:
+        json_path.parent.mkdir(parents=True, exist_ok=True)
+        json_path.write_text(json.dumps(rep, indent=2) + "\n")
+        print(f"report: {json_path}")
+    if plot:
+        path = fig if fig is not None else estimates.with_suffix(".png")
+        print(f"figure: {figure(est, arrays, rep, path)}")
+    return rep
+
+
+def run_subcommand(args: argparse.Namespace) -> int:
+    """Dispatch ``args.action``."""
+    if args.action == "calibrate":
+        return _calibrate(args)
+    if args.action == "estimate":
+        return _estimate(args)
+    _score(args.data, args.estimates, args.json, args.figure, not args.no_plot)
+    return 0
+
+
+def run_blind(args: argparse.Namespace) -> int:
+    """The one-shot form: calibrate on the other robots, estimate blind, score."""
+    from .datasets import mrclam as loader
+
+    opts = _options(args)
+    try:
+        ds = loader.load(args.data)
+    except (FileNotFoundError, ValueError) as e:
+        raise SystemExit(f"smest mrclam: {e}") from None
+    if args.robot not in ds.robots:
+        raise SystemExit(f"smest mrclam: no robot {args.robot} in {args.data}")
+    others = [n for n in ds.robots if n != args.robot]
+    if not others:
+        raise SystemExit("smest mrclam: calibration needs another robot in the folder")
+    try:
+        cal = calibrate(ds, others)
+    except ValueError as e:
+        raise SystemExit(f"smest mrclam: {e}") from None
+    out: Path = args.out
+    cal_path = out / f"mrclam_robot{args.robot}_calibration.json"
+    est_path = out / f"mrclam_robot{args.robot}_estimates.npz"
+    cal.to_json(cal_path)
+    print(f"smest mrclam calibrate (robots {cal.robots}): READS GROUND TRUTH -> {cal_path}")
+    print(describe(cal))
+    _estimate_into(args.data, args.robot, cal, opts, est_path, args.steps)
+    _score(args.data, est_path, args.json, out / f"mrclam_robot{args.robot}.png", not args.no_plot)
+    return 0
