@@ -158,6 +158,8 @@ def test_cli_on_written_files(tmp_path):
         str(tmp_path / "r.json"),
         "--out",
         str(out),
+        "--compass-deg",
+        "2",
     )
     assert r.returncode == 0, r.stderr
     assert "SIMULATED compass" in r.stdout and "calibrated on the ground truth" in r.stdout
@@ -174,7 +176,7 @@ def test_cli_rejects_bad_arguments(tmp_path):
     assert r.returncode != 0 and "no robot 7" in r.stderr
     r = run_cli("--data", str(tmp_path / "nope"), "--robot", "1", "--no-plot")
     assert r.returncode != 0 and "not found" in r.stderr
-    r = run_cli("--data", str(tmp_path), "--robot", "1", "--steps", "0", "--no-plot")
+    r = run_cli("--data", str(tmp_path), "--robot", "1", "--steps", "0", "--compass-deg", "2")
     assert r.returncode != 0 and "--steps" in r.stderr
 
 
@@ -191,6 +193,8 @@ def test_real_data_short_run(tmp_path):
         "--json",
         str(tmp_path / "r.json"),
         "--no-plot",
+        "--compass-deg",
+        "2",
     )
     assert r.returncode == 0, r.stderr
     rep = check_report(tmp_path / "r.json")

@@ -48,3 +48,26 @@ def test_e6_tiny_run(tmp_path):
         assert (out / f"{name}.csv").is_file()
     for name in ("e6_typical", "e6_kappa", "e6_rho"):
         assert (out / f"{name}.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_e6_range_bounds_come_from_the_measured_range():
+    """Issue 10, item 5: the filter's range interval is the quadratic-bound interval of the
+    measured range (it holds the true distance), not kappa_d d^2 of the true distance."""
+    import numpy as np
+
+    from smest.fusion import quadratic_range_interval
+    from smest.slam import e6_scenario
+
+    kappa = 0.005
+    sc = e6_scenario(np.random.default_rng(4), kappa_d=kappa)
+    q = sc.landmarks[sc.ids] - sc.path[sc.steps + 1]
+    d = np.hypot(q[:, 0], q[:, 1])
+    assert np.all(np.abs(sc.ranges - d) <= sc.eps_range)
+    assert not np.allclose(sc.eps_range, kappa * d**2)
+    # Centre and half-width are the interval of one measured value D: d_min = c - e solves
+    # d_min + kappa d_min^2 = D and d_max = c + e solves d_max - kappa d_max^2 = D.
+    lo, hi = sc.ranges - sc.eps_range, sc.ranges + sc.eps_range
+    measured = lo + kappa * lo**2
+    assert np.allclose(hi - kappa * hi**2, measured, rtol=1e-9, atol=1e-9)
+    c, e = quadratic_range_interval(measured, kappa)
+    assert np.allclose(c, sc.ranges) and np.allclose(e, sc.eps_range)

@@ -210,15 +210,18 @@ def calibrate(
     # 1. delay
     rms = []
     for d in DELAYS:
-        e = [
+        turn_err = [
             _wrap(CommandPath(ds.robots[n].odometry, d).steps(st.times)[1:, 2] - tr[1:, 2])
             for n, (st, tr) in grids.items()
         ]
-        rms.append(float(np.sqrt(np.mean(np.concatenate(e) ** 2))))
+        rms.append(float(np.sqrt(np.mean(np.concatenate(turn_err) ** 2))))
     delay = float(DELAYS[int(np.argmin(rms))])
     # 3. odometry
-    cmd, err = [], []
-    r_all, er_all, eb_all = [], [], []
+    cmd: list[np.ndarray] = []
+    err: list[np.ndarray] = []
+    r_all: list[np.ndarray] = []
+    er_all: list[np.ndarray] = []
+    eb_all: list[np.ndarray] = []
     for n, (st, tr) in grids.items():
         c = CommandPath(ds.robots[n].odometry, delay).steps(st.times)[1:]
         t = tr[1:]
@@ -232,11 +235,11 @@ def calibrate(
         r_all.append(st.range)
         er_all.append(np.abs(st.range - dist))
         eb_all.append(np.abs(_wrap(st.bearing - (np.arctan2(v[:, 1], v[:, 0]) - pose[:, 2]))))
-    c, e = np.concatenate(cmd), np.concatenate(err)
-    length = np.hypot(c[:, 0], c[:, 1])
+    cm, e = np.concatenate(cmd), np.concatenate(err)
+    length = np.hypot(cm[:, 0], cm[:, 1])
     odo = {}
     for i, (name, x) in enumerate(
-        (("forward", length), ("lateral", length), ("turn", np.abs(c[:, 2])))
+        (("forward", length), ("lateral", length), ("turn", np.abs(cm[:, 2])))
     ):
         a, b = _least_mean_bound(e[:, i], x, q["odometry"])
         odo[name] = {"a": a, "b": b}
@@ -251,7 +254,7 @@ def calibrate(
         range={"r0": r0, "r1": r1},
         bearing_rad=float(np.quantile(eb, q["bearing"])),
         quantiles=q,
-        steps=int(c.shape[0]),
+        steps=int(cm.shape[0]),
         measurements=int(rr.shape[0]),
     )
 

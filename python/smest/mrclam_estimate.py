@@ -83,9 +83,7 @@ def prepare(
     return EstimateInputs(robot, st, odometry_bounds(cal, st.motion), ids, subjects, eps_r, eps_b)
 
 
-def estimate(
-    x: EstimateInputs, cal: Calibration, opts: FilterOptions
-) -> dict[str, Any]:
+def estimate(x: EstimateInputs, cal: Calibration, opts: FilterOptions) -> dict[str, Any]:
     """Run :class:`smest.PoseSlam` on ``x``; the npz content (module documentation)."""
     from . import PoseSlam
 
@@ -134,7 +132,7 @@ def estimate(
 
 
 def _count(v: Any) -> int:
-    return int(v) if np.isscalar(v) else len(v)
+    return len(v) if hasattr(v, "__len__") else int(v)
 
 
 def save(path: str | Path, res: dict[str, Any]) -> None:

@@ -104,7 +104,7 @@ def score(
     p_in = _in_box(est["robot_lower"], est["robot_upper"], pos)
     h_in = _in_interval_mod(est["heading_lower"], est["heading_upper"], head)
     l_in = _in_box(est["landmark_lower"], est["landmark_upper"], lm)
-    sm = {
+    sm: dict[str, Any] = {
         "position_inside": float(np.mean(p_in)),
         "heading_inside": float(np.mean(h_in)),
         "landmarks_inside": float(np.mean(l_in)) if len(l_in) else float("nan"),
@@ -138,7 +138,7 @@ def score(
         if ekf.bounded[i]:
             e_lin.append(EkfSe2Slam.inside(ekf.landmark_mean(i), ekf.landmark_cov(i), lm[j], PROB))
             e_la.append(EkfSe2Slam.ellipse_area(ekf.landmark_cov(i), PROB))
-    ek = {
+    ek: dict[str, Any] = {
         "position_inside": float(np.mean(e_pin)),
         "heading_inside": float(np.mean(e_hin)),
         "landmarks_inside": float(np.mean(e_lin)) if e_lin else float("nan"),

@@ -8,8 +8,9 @@ friends turn body-frame odometry and a compass interval into world-frame displac
 in a 20 m square with 10 random landmarks, a SLAM step every metre, every landmark seen at
 every step, compass and odometry; bearing bound ``eps_theta``, range bound
 ``eps_d = kappa_d d^2`` (the filter receives the range interval computed from the *measured*
-range, never the true distance); odometry that over-reads (per axis, the error lies in ``[0, eps_w]``
-along the motion, ``eps_w = rho |u|``). :func:`run_scenario` runs a filter on it and scores it.
+range, never the true distance); odometry that over-reads (per axis, the error lies in
+``[0, eps_w]`` along the motion, ``eps_w = rho |u|``). :func:`run_scenario` runs a filter on it
+and scores it.
 """
 
 from __future__ import annotations

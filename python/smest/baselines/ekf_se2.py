@@ -141,9 +141,7 @@ class EkfSe2Slam:
         for k in range(k_steps):
             self.predict(motion[k], eps_motion[k])
             for n in order[bounds[k] : bounds[k + 1]]:
-                self.update(
-                    int(ids[n]), ranges[n], bearings[n], eps_range[n], eps_bearing[n]
-                )
+                self.update(int(ids[n]), ranges[n], bearings[n], eps_range[n], eps_bearing[n])
             mean[k] = self.x[:3]
             cov[k] = self.P[:2, :2]
             hvar[k] = self.P[2, 2]
