@@ -1,5 +1,10 @@
-"""``smest mrclam``: compass-mode set-membership SLAM on a real robot of the UTIAS MRCLAM data,
-beside EKF-SLAM on the same inputs.
+"""``smest mrclam``: set-membership SLAM on a real robot of the UTIAS MRCLAM data.
+
+Without ``--compass-deg``, and through the sub-commands ``calibrate | estimate | score``
+(:mod:`smest.mrclam_cli`), the run is blind: heading-state SLAM with no compass and no ground
+truth at run time (:mod:`smest.mrclam_estimate`). This module is the older compass mode
+(``--compass-deg X``), kept as a comparison, and the ``--team`` entry point:
+compass-mode set-membership SLAM beside EKF-SLAM on the same inputs.
 
 What is real and what is not (stated in the output too):
 
