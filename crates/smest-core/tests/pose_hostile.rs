@@ -5,7 +5,7 @@
 
 use smest_core::nalgebra::Vector2;
 use smest_core::slam::{
-    OutlierPolicy, PoseOutlierKind, PoseSlam, PoseSlamOptions, RangeBearing, RecoveryReason,
+    OutlierPolicy, PoseOutlierStage, PoseSlam, PoseSlamOptions, RangeBearingScan, RecoveryReason,
     SlamSet,
 };
 use smest_core::{Box2, Error, Parallelogram};
@@ -20,8 +20,8 @@ struct Meas {
 }
 
 impl Meas {
-    fn view(&self) -> RangeBearing<'_> {
-        RangeBearing {
+    fn view(&self) -> RangeBearingScan<'_> {
+        RangeBearingScan {
             ids: &self.ids,
             ranges: &self.r,
             bearings: &self.b,
@@ -144,7 +144,7 @@ fn bad_input_changes_nothing() {
         eb: vec![0.1],
     };
     assert!(matches!(s.update(&m.view()), Err(Error::Invalid(_))));
-    let short = RangeBearing {
+    let short = RangeBearingScan {
         ids: &[0, 1],
         ranges: &[1.0],
         bearings: &[0.0, 0.0],
@@ -193,7 +193,7 @@ fn impossible_range_is_flagged_or_an_error() {
     let mut s = PoseSlam::<Box2>::new(PoseSlamOptions::default()).unwrap();
     let r = s.update(&m.view()).unwrap();
     assert_eq!(r.outliers, 1);
-    assert_eq!(s.outliers()[0].kind, PoseOutlierKind::Range);
+    assert_eq!(s.outliers()[0].stage, PoseOutlierStage::Range);
     assert!(s.landmark(0).is_none());
 }
 
@@ -211,7 +211,10 @@ fn recovery_after_a_violated_odometry_bound() {
     let r = s.update(&m.view()).unwrap();
     assert!(r.recovered && !r.clean());
     let rec = s.recoveries()[0];
-    assert_eq!((rec.step, rec.reason, rec.resolved), (1, RecoveryReason::Majority, true));
+    assert_eq!(
+        (rec.step, rec.reason, rec.resolved),
+        (1, RecoveryReason::Majority, true)
+    );
     assert!(rec.inflation >= 2.5, "{rec:?}");
     assert!(s.position().contains(&truth), "{:?}", s.position());
     assert!(s.position().volume() < 1.0);
@@ -242,7 +245,7 @@ fn recovery_after_a_violated_odometry_bound() {
     assert!(s
         .outliers()
         .iter()
-        .all(|o| o.kind == PoseOutlierKind::Unresolved));
+        .all(|o| o.stage == PoseOutlierStage::Unresolved));
     assert_eq!(s.position(), &before);
 }
 

@@ -96,7 +96,7 @@ impl PoseSlamOptions {
 
 /// Why a measurement was flagged and skipped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum PoseOutlierKind {
+pub enum PoseOutlierStage {
     /// `range + eps_range < 0`: impossible by itself.
     Range,
     /// Its heading interval misses the heading set.
@@ -109,15 +109,15 @@ pub enum PoseOutlierKind {
     Unresolved,
 }
 
-impl PoseOutlierKind {
+impl PoseOutlierStage {
     /// `"range"`, `"heading"`, `"robot"`, `"landmark"` or `"unresolved"`.
     pub fn name(self) -> &'static str {
         match self {
-            PoseOutlierKind::Range => "range",
-            PoseOutlierKind::Heading => "heading",
-            PoseOutlierKind::Robot => "robot",
-            PoseOutlierKind::Landmark => "landmark",
-            PoseOutlierKind::Unresolved => "unresolved",
+            PoseOutlierStage::Range => "range",
+            PoseOutlierStage::Heading => "heading",
+            PoseOutlierStage::Robot => "robot",
+            PoseOutlierStage::Landmark => "landmark",
+            PoseOutlierStage::Unresolved => "unresolved",
         }
     }
 
@@ -126,14 +126,14 @@ impl PoseOutlierKind {
         self as u8
     }
 
-    /// The kind of a checkpoint code.
+    /// The stage of a checkpoint code.
     pub fn from_code(c: u8) -> Option<Self> {
         [
-            PoseOutlierKind::Range,
-            PoseOutlierKind::Heading,
-            PoseOutlierKind::Robot,
-            PoseOutlierKind::Landmark,
-            PoseOutlierKind::Unresolved,
+            PoseOutlierStage::Range,
+            PoseOutlierStage::Heading,
+            PoseOutlierStage::Robot,
+            PoseOutlierStage::Landmark,
+            PoseOutlierStage::Unresolved,
         ]
         .get(c as usize)
         .copied()
@@ -150,7 +150,7 @@ pub struct PoseOutlier {
     /// The landmark it names.
     pub landmark: usize,
     /// Why.
-    pub kind: PoseOutlierKind,
+    pub stage: PoseOutlierStage,
 }
 
 /// What proved a step's position set inconsistent.

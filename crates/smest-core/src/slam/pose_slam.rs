@@ -25,14 +25,15 @@
 use nalgebra::Vector2;
 
 use super::contract::contract_pair;
-use super::engine::RangeBearing;
+use super::engine::RangeBearingScan;
 use super::heading::{rotated_box_hull, HeadingInterval};
 use super::map::LandmarkMap;
 use super::pose_records::{
-    OutlierPolicy, PoseOutlier, PoseOutlierKind, PoseSlamOptions, PoseUpdate, Recovery,
+    OutlierPolicy, PoseOutlier, PoseOutlierStage, PoseSlamOptions, PoseUpdate, Recovery,
 };
-use super::set::{SlamSet, SlamShape};
+use super::set::SlamSet;
 use crate::check::{finite_scalar, nonnegative};
+use crate::Shape;
 use crate::{Box2, Error, Parallelogram, Result};
 
 /// Relative shrink of the sum of the widths below which no further pass is made.
@@ -83,18 +84,18 @@ pub struct PoseLog<'a> {
     /// `K + 1` non-decreasing offsets from 0 to the number of measurements.
     pub starts: &'a [usize],
     /// Every measurement, grouped by step (robot-frame bearings).
-    pub measurements: RangeBearing<'a>,
+    pub measurements: RangeBearingScan<'a>,
 }
 
 /// Per-step working memory (grown once, then reused).
 #[derive(Debug, Clone)]
 pub(super) struct Scratch<S> {
     /// Flags fixed for the step (range outliers, landmark outliers found so far).
-    pub sticky: Vec<Option<PoseOutlierKind>>,
+    pub sticky: Vec<Option<PoseOutlierStage>>,
     /// Flags fixed for the current attempt (sticky ones and its landmark outliers).
-    pub restart_flags: Vec<Option<PoseOutlierKind>>,
+    pub restart_flags: Vec<Option<PoseOutlierStage>>,
     /// Flags of the current attempt.
-    pub flags: Vec<Option<PoseOutlierKind>>,
+    pub flags: Vec<Option<PoseOutlierStage>>,
     /// Per measurement: index into `work`.
     pub widx: Vec<u32>,
     /// Working landmark sets of the step and their ids.
@@ -311,7 +312,7 @@ impl<S: PoseSet> PoseSlam<S> {
         )?;
         let world = rotated_box_hull(&d, &self.heading);
         let mut robot = self.robot.add_box(&world)?;
-        if S::SHAPE == SlamShape::Parallelotope {
+        if S::SHAPE == Shape::Parallelotope {
             let rect = super::odometry::world_displacement(
                 d.center(),
                 d.half_widths(),
@@ -335,7 +336,7 @@ impl<S: PoseSet> PoseSlam<S> {
     /// and whether a recovery ran. Validation first: a bad argument changes nothing; in the
     /// strict policy an inconsistency gives [`Error::Empty`] (measurement and step named) and
     /// changes nothing either.
-    pub fn update(&mut self, z: &RangeBearing<'_>) -> Result<PoseUpdate> {
+    pub fn update(&mut self, z: &RangeBearingScan<'_>) -> Result<PoseUpdate> {
         validate(z)?;
         let need = z.ids.iter().map(|&i| i + 1).max().unwrap_or(0);
         self.grow(need)?;
@@ -399,7 +400,7 @@ impl<S: PoseSet> PoseSlam<S> {
 }
 
 /// Lengths, finiteness, signs and the id limit of one batch of measurements.
-fn validate(z: &RangeBearing<'_>) -> Result<()> {
+fn validate(z: &RangeBearingScan<'_>) -> Result<()> {
     let k = z.ids.len();
     for (len, what) in [
         (z.ranges.len(), "ranges"),
@@ -438,7 +439,7 @@ pub(super) fn contract_into<S: PoseSet>(
 ) -> Result<()> {
     let (pb, lb) = contract_pair(&robot.bounding_box(), &landmark.bounding_box(), sector)?;
     let mut t = target.clone();
-    if S::SHAPE == SlamShape::Parallelotope {
+    if S::SHAPE == Shape::Parallelotope {
         let base = if robot_side { landmark } else { robot };
         t.intersect_sum(base, &S::prepare(sector), robot_side)?;
     }

@@ -35,12 +35,12 @@
 use nalgebra::Vector2;
 
 use super::contract::{box_from_bounds, contract_pair, difference_box};
-use super::engine::RangeBearing;
+use super::engine::RangeBearingScan;
 use super::heading::{bearing_heading, HeadingInterval};
-use super::pose_records::{PoseOutlier, PoseOutlierKind, PoseUpdate, Recovery, RecoveryReason};
+use super::pose_records::{PoseOutlier, PoseOutlierStage, PoseUpdate, Recovery, RecoveryReason};
 use super::pose_slam::{contract_into, PoseSet, PoseSlam, RECOVERY_ATTEMPTS, SHRINK};
 use super::relaxed::{relaxed_hull, Relaxed};
-use super::set::SlamShape;
+use crate::Shape;
 use crate::{AnnularSector, Box2, Error, Result};
 
 const NO_SLOT: u32 = u32::MAX;
@@ -84,7 +84,7 @@ fn size<S: PoseSet>(p: &S, h: &HeadingInterval, work: &[Option<S>]) -> f64 {
 }
 
 impl<S: PoseSet> PoseSlam<S> {
-    pub(super) fn update_validated(&mut self, z: &RangeBearing<'_>) -> Result<PoseUpdate> {
+    pub(super) fn update_validated(&mut self, z: &RangeBearingScan<'_>) -> Result<PoseUpdate> {
         let k = z.len();
         let step = self.step;
         self.prepare_scratch(z)?;
@@ -158,7 +158,7 @@ impl<S: PoseSet> PoseSlam<S> {
     }
 
     /// Sizes the scratch, flags impossible ranges, maps ids to working slots.
-    fn prepare_scratch(&mut self, z: &RangeBearing<'_>) -> Result<()> {
+    fn prepare_scratch(&mut self, z: &RangeBearingScan<'_>) -> Result<()> {
         let k = z.len();
         let strict = self.strict();
         let sc = &mut self.scratch;
@@ -177,7 +177,8 @@ impl<S: PoseSet> PoseSlam<S> {
                     step: None,
                 });
             }
-            sc.sticky.push(impossible.then_some(PoseOutlierKind::Range));
+            sc.sticky
+                .push(impossible.then_some(PoseOutlierStage::Range));
             let id = z.ids[j];
             if sc.slot[id] == NO_SLOT {
                 sc.slot[id] = sc.work.len() as u32;
@@ -206,20 +207,20 @@ impl<S: PoseSet> PoseSlam<S> {
 
     /// The majority rule (q = 0, reject policy): `Some` when at least 2 and more than half of
     /// the measurements of landmarks bounded before the step were rejected on heading/robot.
-    fn majority(&self, z: &RangeBearing<'_>) -> Option<RecoveryReason> {
+    fn majority(&self, z: &RangeBearingScan<'_>) -> Option<RecoveryReason> {
         if self.strict() || self.options.tolerated(z.len()) > 0 {
             return None;
         }
         let sc = &self.scratch;
         let (mut n, mut r) = (0usize, 0usize);
         for j in 0..z.len() {
-            if sc.sticky[j] == Some(PoseOutlierKind::Range) || self.map.get(z.ids[j]).is_none() {
+            if sc.sticky[j] == Some(PoseOutlierStage::Range) || self.map.get(z.ids[j]).is_none() {
                 continue;
             }
             n += 1;
             if matches!(
                 sc.flags[j],
-                Some(PoseOutlierKind::Heading | PoseOutlierKind::Robot)
+                Some(PoseOutlierStage::Heading | PoseOutlierStage::Robot)
             ) {
                 r += 1;
             }
@@ -231,7 +232,7 @@ impl<S: PoseSet> PoseSlam<S> {
     /// landmark updates on working copies (restarted when a landmark outlier is found).
     fn attempt(
         &mut self,
-        z: &RangeBearing<'_>,
+        z: &RangeBearingScan<'_>,
         p0: &S,
         h0: HeadingInterval,
         qk: usize,
@@ -258,7 +259,7 @@ impl<S: PoseSet> PoseSlam<S> {
                 h = self.heading_phase(z, &p, h, qk)?;
                 p = self.robot_phase(z, p, &h, qk)?;
                 if let Some(j) = self.landmark_phase(z, &p, &h, qk)? {
-                    self.scratch.restart_flags[j] = Some(PoseOutlierKind::Landmark);
+                    self.scratch.restart_flags[j] = Some(PoseOutlierStage::Landmark);
                     continue 'restart;
                 }
                 let after = size(&p, &h, &self.scratch.work);
@@ -277,7 +278,7 @@ impl<S: PoseSet> PoseSlam<S> {
 
     fn heading_phase(
         &mut self,
-        z: &RangeBearing<'_>,
+        z: &RangeBearingScan<'_>,
         p: &S,
         mut h: HeadingInterval,
         qk: usize,
@@ -297,7 +298,7 @@ impl<S: PoseSet> PoseSlam<S> {
                 continue;
             };
             let mut pts = [Vector2::zeros(); 16];
-            let npts = if S::SHAPE == SlamShape::Box {
+            let npts = if S::SHAPE == Shape::Box {
                 let d = difference_box(&pbox, &l.bounding_box());
                 pts[..4].copy_from_slice(&PoseSet::corners(&d));
                 4
@@ -326,7 +327,7 @@ impl<S: PoseSet> PoseSlam<S> {
                     None if strict => {
                         return Err(Stop::Inconsistent(RecoveryReason::Heading, Some(j)))
                     }
-                    None => sc.flags[j] = Some(PoseOutlierKind::Heading),
+                    None => sc.flags[j] = Some(PoseOutlierStage::Heading),
                 }
             } else {
                 n += 1;
@@ -357,7 +358,7 @@ impl<S: PoseSet> PoseSlam<S> {
                 let keep =
                     sc.heading_cand[j].is_some_and(|(a, b)| b >= h.lower() && a <= h.upper());
                 if !keep {
-                    sc.flags[j] = Some(PoseOutlierKind::Heading);
+                    sc.flags[j] = Some(PoseOutlierStage::Heading);
                 }
             }
         }
@@ -366,7 +367,7 @@ impl<S: PoseSet> PoseSlam<S> {
 
     fn robot_phase(
         &mut self,
-        z: &RangeBearing<'_>,
+        z: &RangeBearingScan<'_>,
         mut p: S,
         h: &HeadingInterval,
         qk: usize,
@@ -398,7 +399,7 @@ impl<S: PoseSet> PoseSlam<S> {
                     Err(e) if is_empty(&e) && strict => {
                         return Err(Stop::Inconsistent(RecoveryReason::Position, Some(j)))
                     }
-                    Err(e) if is_empty(&e) => sc.flags[j] = Some(PoseOutlierKind::Robot),
+                    Err(e) if is_empty(&e) => sc.flags[j] = Some(PoseOutlierStage::Robot),
                     Err(e) => return Err(Stop::Fatal(e)),
                 }
             } else {
@@ -448,7 +449,7 @@ impl<S: PoseSet> PoseSlam<S> {
                     .as_ref()
                     .is_some_and(|b| b.intersect(&pb).is_ok());
                 if !keep {
-                    sc.flags[j] = Some(PoseOutlierKind::Robot);
+                    sc.flags[j] = Some(PoseOutlierStage::Robot);
                 }
             }
         }
@@ -459,7 +460,7 @@ impl<S: PoseSet> PoseSlam<S> {
     /// empties its landmark's set (reject policy, or q > 0).
     fn landmark_phase(
         &mut self,
-        z: &RangeBearing<'_>,
+        z: &RangeBearingScan<'_>,
         p: &S,
         h: &HeadingInterval,
         qk: usize,
@@ -504,7 +505,7 @@ impl<S: PoseSet> PoseSlam<S> {
     /// Commit the working state and record the flags (and the recovery).
     fn commit(
         &mut self,
-        z: &RangeBearing<'_>,
+        z: &RangeBearingScan<'_>,
         p: S,
         h: HeadingInterval,
         recovery: Option<Recovery>,
@@ -519,13 +520,13 @@ impl<S: PoseSet> PoseSlam<S> {
         }
         let mut count = 0;
         for j in 0..z.len() {
-            if let Some(kind) = sc.flags[j] {
+            if let Some(stage) = sc.flags[j] {
                 count += 1;
                 self.outliers.push(PoseOutlier {
                     step: self.step,
                     measurement: j,
                     landmark: z.ids[j],
-                    kind,
+                    stage,
                 });
             }
         }
@@ -543,7 +544,7 @@ impl<S: PoseSet> PoseSlam<S> {
     /// Keep `(p, h)`, use no measurement of the step (all flagged `Unresolved`).
     fn unresolved(
         &mut self,
-        z: &RangeBearing<'_>,
+        z: &RangeBearingScan<'_>,
         p: S,
         h: HeadingInterval,
         recovery: Option<Recovery>,
@@ -553,7 +554,7 @@ impl<S: PoseSet> PoseSlam<S> {
             *w = None;
         }
         for j in 0..z.len() {
-            sc.flags[j] = Some(sc.sticky[j].unwrap_or(PoseOutlierKind::Unresolved));
+            sc.flags[j] = Some(sc.sticky[j].unwrap_or(PoseOutlierStage::Unresolved));
         }
         self.commit(z, p, h, recovery)
     }

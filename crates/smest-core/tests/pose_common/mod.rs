@@ -5,7 +5,7 @@
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::Vector2;
-use smest_core::slam::{PoseSet, PoseSlam, RangeBearing};
+use smest_core::slam::{PoseSet, PoseSlam, RangeBearingScan};
 
 /// Noise `eps * a`, `|a| <= 1 - 1e-9` (a third at the bounds).
 pub fn noise(rng: &mut StdRng, eps: f64) -> f64 {
@@ -32,8 +32,8 @@ pub struct Scan {
 }
 
 impl Scan {
-    pub fn view(&self) -> RangeBearing<'_> {
-        RangeBearing {
+    pub fn view(&self) -> RangeBearingScan<'_> {
+        RangeBearingScan {
             ids: &self.ids,
             ranges: &self.ranges,
             bearings: &self.bearings,
