@@ -2,7 +2,7 @@
 ground-truth-free inputs, the SE(2) EKF baseline, estimation on a folder holding no ground truth,
 the score keys and the command-line arguments. Real-data tests use a few hundred steps of the
 MRCLAM folder (``shared/data/mrclam6`` beside the repository, or ``$SMEST_MRCLAM``; read in
-place, never copied into the repository) and skip when it is absent."""
+place, never copied into the repository; ``conftest.mrclam_data``) and skip when it is absent."""
 
 from __future__ import annotations
 
@@ -18,16 +18,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import mrclam_data
+from smest.apps.mrclam.common import integrate_commands
+from smest.apps.mrclam.pose_calibration import Calibration, calibrate, odometry_bounds
+from smest.apps.mrclam.pose_inputs import CommandPath, step_grid
 from smest.baselines.ekf_se2 import EkfSe2Slam, normal_quantile
 from smest.datasets import mrclam as loader
-from smest.mrclam import integrate_commands
-from smest.mrclam_calibrate import Calibration, calibrate, odometry_bounds
-from smest.mrclam_steps import CommandPath, read_inputs, step_grid
+from smest.datasets.mrclam import read_inputs
 
-REPO = Path(__file__).resolve().parents[1]
-REAL = Path(os.environ.get("SMEST_MRCLAM", REPO.parent / "shared" / "data" / "mrclam6"))
-if not REAL.is_dir():  # the main checkout and the worktrees sit at different depths
-    REAL = Path(os.environ.get("SMEST_MRCLAM", "/work/shared/data/mrclam6"))
+REAL = mrclam_data()
 real = pytest.mark.skipif(not REAL.is_dir(), reason="the MRCLAM data folder is not present")
 
 try:
@@ -249,7 +248,7 @@ def test_estimate_blind_then_score(tmp_path):
     )  # fmt: skip
     assert r.returncode == 0, r.stderr
     rep = json.loads(rep_path.read_text())
-    from smest.mrclam_score import SCORE_KEYS
+    from smest.apps.mrclam.score import SCORE_KEYS
 
     for d in (rep, rep["ekf"]):
         assert set(SCORE_KEYS) <= set(d)

@@ -4,9 +4,8 @@ Shared by ``smest mrclam calibrate`` (which fits bounds to them), ``estimate`` (
 filter on them) and ``score`` (which runs the EKF baseline on them), so all three see exactly
 the same steps, odometry and measurements.
 
-- :func:`read_inputs` opens only ``Barcodes.dat``, ``RobotN_Odometry.dat`` and
-  ``RobotN_Measurement.dat``: never a ``*Groundtruth*`` file. Which subjects are landmarks is
-  the data set's convention (subjects 1-5 are robots, every other subject a landmark).
+- :func:`smest.datasets.mrclam.read_inputs` (the reader) opens only ``Barcodes.dat``,
+  ``RobotN_Odometry.dat`` and ``RobotN_Measurement.dat``: never a ``*Groundtruth*`` file.
 - :class:`CommandPath` integrates the commanded (v, omega) exactly as piecewise-constant
   unicycle arcs, delayed by the calibrated command delay.
 - :func:`step_grid` makes the SLAM steps: measurement times closer than ``merge`` seconds form
@@ -19,47 +18,12 @@ the same steps, odometry and measurements.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from .datasets.mrclam import ROBOT_SUBJECTS, _sorted, _table
+from smest.datasets.mrclam import Inputs
 
-__all__ = ["Inputs", "CommandPath", "Steps", "read_inputs", "step_grid", "build_steps"]
-
-
-@dataclass
-class Inputs:
-    """One robot's logs without ground truth: ``odometry`` (n, 3) t, v, omega (commands);
-    ``measurements`` (n, 4) t, subject, range, bearing (robot frame) of landmarks only
-    (barcodes mapped to subjects; unknown barcodes and robot sightings dropped, counted)."""
-
-    robot: int
-    odometry: np.ndarray
-    measurements: np.ndarray
-    unknown_barcodes: int
-    robot_sightings: int
-
-
-def read_inputs(path: str | Path, robot: int) -> Inputs:
-    """Read robot ``robot``'s odometry and landmark measurements from an MRCLAM folder. Opens
-    ``Barcodes.dat``, ``Robot{robot}_Odometry.dat`` and ``Robot{robot}_Measurement.dat`` only."""
-    root = Path(path)
-    if not root.is_dir():
-        raise FileNotFoundError(f"MRCLAM folder not found: {root}")
-    bc = _table(root / "Barcodes.dat", 2).astype(int)
-    barcodes = {int(b): int(s) for s, b in bc}
-    odo = _sorted(_table(root / f"Robot{robot}_Odometry.dat", 3))
-    meas = _sorted(_table(root / f"Robot{robot}_Measurement.dat", 4))
-    if odo.shape[0] < 1:
-        raise ValueError(f"Robot{robot}_Odometry.dat: no command")
-    subj = np.array([barcodes.get(int(b), -1) for b in meas[:, 1]], dtype=np.int64)
-    known = subj >= 0
-    is_robot = np.isin(subj, list(ROBOT_SUBJECTS))
-    keep = known & ~is_robot
-    out = meas[keep].copy()
-    out[:, 1] = subj[keep]
-    return Inputs(robot, odo, out, int((~known).sum()), int((known & is_robot).sum()))
+__all__ = ["CommandPath", "Steps", "step_grid", "build_steps"]
 
 
 class CommandPath:

@@ -27,10 +27,11 @@ from typing import Any
 
 import numpy as np
 
-from .baselines.ekf_se2 import EkfSe2Slam, normal_quantile
-from .datasets import mrclam as loader
-from .mrclam_calibrate import Calibration
-from .mrclam_estimate import EstimateInputs, load_estimates, prepare
+from smest.baselines.ekf_se2 import EkfSe2Slam, normal_quantile
+from smest.datasets import mrclam as loader
+
+from .estimate import EstimateInputs, load_estimates, prepare
+from .pose_calibration import Calibration
 
 __all__ = ["score", "run_ekf", "truth_in_start_frame", "figure", "SCORE_KEYS"]
 

@@ -8,7 +8,7 @@ The fit (all against the motion-capture truth, interpolated at the step times):
 
 1. Command delay: the delay d in {0, 0.02, ..., 0.5} s minimising the RMS turn error per step of
    the commands integrated with that delay (the turn is the component the delay affects most).
-2. Steps (:mod:`smest.mrclam_steps`): measurement times within ``merge`` s form one step, gaps
+2. Steps (:mod:`.pose_inputs`): measurement times within ``merge`` s form one step, gaps
    are filled every ``max_step`` s (given, not fitted: 0.05 s and 1 s; the calibration records
    them and ``estimate`` must use the same).
 3. Odometry: per step, the commanded body-frame motion (forward f, lateral l, turn w) against
@@ -37,8 +37,10 @@ from typing import Any
 
 import numpy as np
 
-from .datasets import mrclam as loader
-from .mrclam_steps import CommandPath, Inputs, build_steps
+from smest.datasets import mrclam as loader
+from smest.datasets.mrclam import Inputs
+
+from .pose_inputs import CommandPath, build_steps
 
 __all__ = [
     "Calibration",

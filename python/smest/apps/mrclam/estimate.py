@@ -1,7 +1,7 @@
 """``smest mrclam estimate``: heading-state set-membership SLAM on one MRCLAM robot, blind.
 
 Reads only ``Barcodes.dat``, ``RobotN_Odometry.dat``, ``RobotN_Measurement.dat``
-(:func:`smest.mrclam_steps.read_inputs`) and a calibration file (``smest mrclam calibrate``): it
+(:func:`smest.datasets.mrclam.read_inputs`) and a calibration file (``smest mrclam calibrate``): it
 never opens a ground-truth file, and runs on a folder that holds none. No compass, no true start,
 no true speed: the frame is the robot's own start pose (origin at its position at ``t[0]``, x
 along its heading at ``t[0]``), known exactly by definition, and everything else comes from the
@@ -26,8 +26,10 @@ from typing import Any
 
 import numpy as np
 
-from .mrclam_calibrate import Calibration, measurement_bounds, odometry_bounds
-from .mrclam_steps import Steps, build_steps, read_inputs
+from smest.datasets.mrclam import read_inputs
+
+from .pose_calibration import Calibration, measurement_bounds, odometry_bounds
+from .pose_inputs import Steps, build_steps
 
 __all__ = ["FilterOptions", "EstimateInputs", "prepare", "estimate", "save", "NPZ_KEYS"]
 
@@ -85,7 +87,7 @@ def prepare(
 
 def estimate(x: EstimateInputs, cal: Calibration, opts: FilterOptions) -> dict[str, Any]:
     """Run :class:`smest.PoseSlam` on ``x``; the npz content (module documentation)."""
-    from . import PoseSlam
+    from smest import PoseSlam
 
     slam = PoseSlam(
         shape=opts.shape,

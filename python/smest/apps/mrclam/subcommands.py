@@ -1,11 +1,11 @@
 """The sub-commands ``smest mrclam calibrate | estimate | score`` and the blind one-shot form.
 
 - ``calibrate --data DIR [--robots N ...] --out cal.json``: READS GROUND TRUTH
-  (:mod:`smest.mrclam_calibrate`).
+  (:mod:`smest.apps.mrclam.pose_calibration`).
 - ``estimate --data DIR --robot N --calibration cal.json --out est.npz [--shape ...]``: never
-  opens a ground-truth file (:mod:`smest.mrclam_estimate`).
+  opens a ground-truth file (:mod:`smest.apps.mrclam.estimate`).
 - ``score --data DIR --estimates est.npz [--json report.json] [--figure F.png]``: READS GROUND
-  TRUTH (:mod:`smest.mrclam_score`).
+  TRUTH (:mod:`smest.apps.mrclam.score`).
 - ``smest mrclam --data DIR --robot N`` (no sub-command, no ``--compass-deg``): the three in a
   row, calibrated on the other robots of the folder (leave-one-out); files in ``--out``.
 """
@@ -17,15 +17,16 @@ import json
 from pathlib import Path
 from typing import Any
 
-from .mrclam_calibrate import DEFAULT_QUANTILES, Calibration, calibrate, describe
-from .mrclam_estimate import FilterOptions, estimate, prepare, save
-from .mrclam_score import figure, score_file
+from .estimate import FilterOptions, estimate, prepare, save
+from .pose_calibration import DEFAULT_QUANTILES, Calibration, calibrate, describe
+from .score import figure, score_file
 
 __all__ = ["filter_args", "add_subcommands", "run_subcommand", "run_blind"]
 
 
-def filter_args(p: argparse.ArgumentParser, common: bool = True) -> None:
-    """The PoseSlam options (``common``: also ``--shape`` and ``--steps``)."""
+def filter_args(p: Any, common: bool = True) -> None:
+    """Add the PoseSlam options to the parser or group ``p`` (``common``: also ``--shape`` and
+    ``--steps``)."""
     d = FilterOptions()
     if common:
         p.add_argument("--shape", choices=["box", "parallelotope"], default=d.shape)
@@ -78,7 +79,7 @@ def add_subcommands(p: argparse.ArgumentParser) -> None:
 
 
 def _calibrate(args: argparse.Namespace) -> int:
-    from .datasets import mrclam as loader
+    from smest.datasets import mrclam as loader
 
     try:
         ds = loader.load(args.data, robots=args.robots)
@@ -184,7 +185,7 @@ def run_subcommand(args: argparse.Namespace) -> int:
 
 def run_blind(args: argparse.Namespace) -> int:
     """The one-shot form: calibrate on the other robots, estimate blind, score."""
-    from .datasets import mrclam as loader
+    from smest.datasets import mrclam as loader
 
     opts = _options(args)
     try:
