@@ -20,7 +20,12 @@ import pytest
 
 from conftest import mrclam_data
 from smest.apps.mrclam.common import integrate_commands
-from smest.apps.mrclam.pose_calibration import Calibration, calibrate, odometry_bounds
+from smest.apps.mrclam.pose_calibration import (
+    Calibration,
+    calibrate,
+    measurement_bounds,
+    odometry_bounds,
+)
 from smest.apps.mrclam.pose_inputs import CommandPath, step_grid
 from smest.baselines.ekf_se2 import EkfSe2Slam, normal_quantile
 from smest.datasets import mrclam as loader
@@ -66,12 +71,13 @@ def _cal() -> Calibration:
         delay_s=0.2,
         merge_s=0.05,
         max_step_s=1.0,
+        window_steps=16,
         odometry={
             "forward": {"a": 0.01, "b": 0.2},
             "lateral": {"a": 0.002, "b": 0.05},
             "turn": {"a": 0.02, "b": 0.3},
         },
-        range={"r0": 0.05, "r1": 0.08},
+        range={"lower_a": 0.05, "lower_b": 0.1, "upper_a": 0.02, "upper_b": 0.04},
         bearing_rad=0.03,
         quantiles={"odometry": 0.95, "range": 0.95, "bearing": 0.95},
         steps=10,
@@ -91,6 +97,13 @@ def test_calibration_file_rejects_bad_content(tmp_path):
     p.write_text(json.dumps({"robots": [1]}))
     with pytest.raises(ValueError, match="not a smest MRCLAM calibration"):
         Calibration.from_json(p)
+
+
+def test_range_interval_is_the_calibrated_one():
+    r, e, b = measurement_bounds(_cal(), np.array([0.0, 2.0]))
+    # measured - true in [-(0.05 + 0.1 r), 0.02 + 0.04 r]: true in [r - 0.02 - 0.04 r, r + 0.05 + 0.1 r]
+    assert np.allclose(r - e, [-0.02, 2.0 - 0.1]) and np.allclose(r + e, [0.05, 2.0 + 0.25])
+    assert np.all(b == 0.03)
 
 
 def test_odometry_bounds_follow_the_model():
@@ -162,7 +175,10 @@ def test_calibration_round_trip_on_real_data(tmp_path):
     back = Calibration.from_json(p)
     assert back == cal
     assert 0.0 <= cal.delay_s <= 0.5 and cal.robots == [2, 4]
-    assert cal.bearing_rad > 0 and cal.range["r0"] + cal.range["r1"] > 0
+    assert cal.bearing_rad > 0 and cal.window_steps == 16
+    # The range interval [lo, hi] holds most true ranges (skewed: measured often too short).
+    r, e, _ = measurement_bounds(cal, np.array([1.0, 3.0, 6.0]))
+    assert np.all(e > 0) and np.all(r > np.array([1.0, 3.0, 6.0]))
     assert all(v["a"] >= 0 and v["b"] >= 0 for v in cal.odometry.values())
     # A higher quantile never gives a smaller bound at the data's median motion.
     hi = calibrate(ds, [2, 4], {"odometry": 0.99, "range": 0.99, "bearing": 0.99})

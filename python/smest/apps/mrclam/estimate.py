@@ -62,13 +62,15 @@ class FilterOptions:
 
 @dataclass
 class EstimateInputs:
-    """The filter inputs of one robot: steps, bounds, landmark indices and their subjects."""
+    """The filter inputs of one robot: steps, bounds, landmark indices and their subjects, the
+    ranges given to the filter (centres of the calibrated intervals) and their bounds."""
 
     robot: int
     steps: Steps
     eps_motion: np.ndarray
     ids: np.ndarray
     subjects: np.ndarray
+    ranges: np.ndarray
     eps_range: np.ndarray
     eps_bearing: np.ndarray
 
@@ -81,8 +83,10 @@ def prepare(
     st = build_steps(inp, cal.delay_s, cal.merge_s, cal.max_step_s, steps)
     subjects = np.unique(st.subject)
     ids = np.searchsorted(subjects, st.subject).astype(np.int64)
-    eps_r, eps_b = measurement_bounds(cal, st.range)
-    return EstimateInputs(robot, st, odometry_bounds(cal, st.motion), ids, subjects, eps_r, eps_b)
+    ranges, eps_r, eps_b = measurement_bounds(cal, st.range)
+    return EstimateInputs(
+        robot, st, odometry_bounds(cal, st.motion), ids, subjects, ranges, eps_r, eps_b
+    )
 
 
 def estimate(x: EstimateInputs, cal: Calibration, opts: FilterOptions) -> dict[str, Any]:
@@ -104,7 +108,7 @@ def estimate(x: EstimateInputs, cal: Calibration, opts: FilterOptions) -> dict[s
         x.eps_motion,
         st.step,
         x.ids,
-        st.range,
+        x.ranges,
         st.bearing,
         x.eps_range,
         x.eps_bearing,

@@ -14,13 +14,24 @@ The fit (all against the motion-capture truth, interpolated at the step times):
 3. Odometry: per step, the commanded body-frame motion (forward f, lateral l, turn w) against
    the true one (the truth's displacement rotated into the truth's heading at the step's start,
    and its heading change). Bounds ``eps_f = a_f + b_f |d|``, ``eps_l = a_l + b_l |d|`` (|d| the
-   commanded step length), ``eps_w = a_w + b_w |w|``: for every b on a grid (0 to 1.5 by 0.01)
-   the smallest a covering the ``odometry_quantile`` share of the steps, and the (a, b) pair
-   with the least mean bound.
-4. Range: ``eps_r = r0 + r1 r`` (r the measured range), the same least-mean-bound fit at
-   ``range_quantile``; bearing: the ``bearing_quantile`` quantile of the wrapped bearing error.
-   The errors are taken against the truth *at the step time* the measurement is assigned to,
-   as the filter uses them.
+   commanded step length), ``eps_w = a_w + b_w |w|``, fitted on runs of ``window`` consecutive
+   steps (default 16, about 4 s): for every b on a grid (0 to 1.5 by 0.01) the smallest a such
+   that the summed bound of a run covers the absolute summed error of the run for the
+   ``odometry_quantile`` share of the runs, and the (a, b) pair with the least mean bound. The
+   filter adds the bounds step after step, so what must hold is the summed bound over the
+   steps between corrections; per step (``window = 1``) the fit would also cover the step-to-step
+   jitter of the timing and of the motion capture, which cancels over a run (measured: the turn
+   bound per step at the 95% quantile is 0.016 rad fitted per step, 0.005 rad fitted on runs of
+   16 steps).
+4. Range, two-sided because the errors are skewed (measured ranges are more often too short):
+   the error ``e = r - d`` (r measured, d true) lies in ``[-(a_lo + b_lo r), a_hi + b_hi r]``,
+   each side fitted as in 3 at the ``(1 + range_quantile) / 2`` quantile of its side (so that
+   the interval covers the ``range_quantile`` share); the filter gets the interval's centre
+   ``r - (a_hi + b_hi r - a_lo - b_lo r) / 2`` and half-width as range and bound.
+5. Bearing: the ``bearing_quantile`` quantile of the wrapped bearing error.
+
+Measurement errors are taken against the truth *at the step time* the measurement is assigned
+to, as the filter uses them.
 
 The quantiles are below 1 on purpose: the robust filter (q-relaxed intersection, outlier
 rejection, recovery) must absorb the steps and measurements beyond them. The defaults are the
@@ -60,19 +71,24 @@ GROUND_TRUTH_NOTE = (
 DEFAULT_QUANTILES = {"odometry": 0.95, "range": 0.95, "bearing": 0.95}
 MERGE_S = 0.05
 MAX_STEP_S = 1.0
+#: Odometry bounds are fitted on runs of this many steps (see the module documentation).
+WINDOW = 16
 DELAYS = np.round(np.arange(0.0, 0.5001, 0.02), 2)
+RANGE_KEYS = ("lower_a", "lower_b", "upper_a", "upper_b")
 SLOPES = np.round(np.arange(0.0, 1.5001, 0.01), 2)
 
 
 @dataclass
 class Calibration:
     """The fitted bounds (module documentation). ``odometry`` maps "forward", "lateral",
-    "turn" to ``{"a": ..., "b": ...}``; ``range`` is ``{"r0": ..., "r1": ...}``."""
+    "turn" to ``{"a": ..., "b": ...}``; ``range`` has ``lower_a, lower_b, upper_a, upper_b``
+    (measured minus true range in ``[-(lower_a + lower_b r), upper_a + upper_b r]``)."""
 
     robots: list[int]
     delay_s: float
     merge_s: float
     max_step_s: float
+    window_steps: int
     odometry: dict[str, dict[str, float]]
     range: dict[str, float]
     bearing_rad: float
@@ -85,7 +101,9 @@ class Calibration:
             "forward": "a + b * |commanded step length| (m)",
             "lateral": "a + b * |commanded step length| (m)",
             "turn": "a + b * |commanded turn| (rad)",
-            "range": "r0 + r1 * measured range (m)",
+            "odometry_fit": "summed over window_steps consecutive steps, the bounds cover the "
+            "summed error at the odometry quantile",
+            "range": "measured - true in [-(lower_a + lower_b r), upper_a + upper_b r] (m)",
             "bearing": "constant (rad)",
             "delay": "commands act delay_s after their time stamps",
             "steps": "measurement times within merge_s form one step; gaps filled every max_step_s",
@@ -104,11 +122,12 @@ class Calibration:
                 delay_s=float(d["delay_s"]),
                 merge_s=float(d["merge_s"]),
                 max_step_s=float(d["max_step_s"]),
+                window_steps=int(d["window_steps"]),
                 odometry={
                     k: {"a": float(d["odometry"][k]["a"]), "b": float(d["odometry"][k]["b"])}
                     for k in ("forward", "lateral", "turn")
                 },
-                range={"r0": float(d["range"]["r0"]), "r1": float(d["range"]["r1"])},
+                range={k: float(d["range"][k]) for k in RANGE_KEYS},
                 bearing_rad=float(d["bearing_rad"]),
                 quantiles={k: float(v) for k, v in d["quantiles"].items()},
                 steps=int(d["steps"]),
@@ -116,10 +135,12 @@ class Calibration:
             )
         except (KeyError, TypeError, ValueError) as e:
             raise ValueError(f"not a smest MRCLAM calibration: {e!r}") from None
-        vals = [cal.delay_s, cal.bearing_rad, cal.range["r0"], cal.range["r1"]]
+        vals = [cal.delay_s, cal.bearing_rad, cal.range["lower_b"], cal.range["upper_b"]]
         vals += [v for o in cal.odometry.values() for v in o.values()]
         if not all(np.isfinite(v) and v >= 0 for v in vals) or cal.max_step_s <= 0:
             raise ValueError("calibration: bounds must be finite and non-negative")
+        if not all(np.isfinite(v) for v in cal.range.values()) or cal.window_steps < 1:
+            raise ValueError("calibration: range bounds must be finite, window_steps >= 1")
         return cal
 
     @classmethod
@@ -144,10 +165,17 @@ def odometry_bounds(cal: Calibration, motion: np.ndarray) -> np.ndarray:
     return out
 
 
-def measurement_bounds(cal: Calibration, ranges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Range and bearing bounds (N,), (N,) of measured ``ranges``."""
-    eps_r = cal.range["r0"] + cal.range["r1"] * np.asarray(ranges)
-    return eps_r, np.full(np.shape(ranges), cal.bearing_rad)
+def measurement_bounds(
+    cal: Calibration, ranges: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The filter's range (the centre of the calibrated interval of the true range), its bound
+    and the bearing bound, (N,) each, of measured ``ranges``."""
+    r = np.asarray(ranges, dtype=np.float64)
+    g = cal.range
+    lo = r - (g["upper_a"] + g["upper_b"] * r)  # smallest true range
+    hi = r + (g["lower_a"] + g["lower_b"] * r)  # largest true range
+    hi = np.maximum(hi, lo)
+    return 0.5 * (lo + hi), 0.5 * (hi - lo), np.full(r.shape, cal.bearing_rad)
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
@@ -156,10 +184,43 @@ def _wrap(a: np.ndarray) -> np.ndarray:
 
 def _least_mean_bound(err: np.ndarray, x: np.ndarray, q: float) -> tuple[float, float]:
     """(a, b) with ``a + b x`` covering the ``q`` share of ``err`` and the least mean bound."""
+    return _least_mean_window_bound([err], [x], q, 1)
+
+
+def _least_mean_side_bound(err: np.ndarray, x: np.ndarray, q: float) -> tuple[float, float]:
+    """(a, b) with ``err <= a + b x`` for the ``q`` share and the least mean ``a + b x``
+    (signed ``err``; ``a`` may be negative, ``b >= 0``)."""
+    best = None
+    xm = float(np.mean(x))
+    for b in SLOPES:
+        a = float(np.quantile(err - b * x, q))
+        if best is None or a + b * xm < best[0] - 1e-15:
+            best = (a + b * xm, a, float(b))
+    assert best is not None
+    return best[1], best[2]
+
+
+def _least_mean_window_bound(
+    err: list[np.ndarray], x: list[np.ndarray], q: float, window: int
+) -> tuple[float, float]:
+    """(a, b) such that over every run of ``window`` consecutive steps of one log, the summed
+    bound ``sum(a + b x)`` covers ``|sum(err)|`` for the ``q`` share of the runs, with the least
+    mean bound (``err`` signed per step; for ``window = 1`` the plain per-step fit)."""
+    ones = np.ones(window)
+    runs = [
+        (np.abs(np.convolve(e, ones, "valid")), np.convolve(v, ones, "valid"))
+        for e, v in zip(err, x, strict=True)
+        if len(e) >= window
+    ]
+    if not runs:
+        raise ValueError(f"calibration: no log has {window} steps")
+    se = np.concatenate([r[0] for r in runs])
+    sx = np.concatenate([r[1] for r in runs])
+    xm = float(np.mean(np.concatenate(x)))
     best = None
     for b in SLOPES:
-        a = float(np.quantile(np.maximum(0.0, err - b * x), q))
-        mean = float(np.mean(a + b * x))
+        a = float(np.quantile(np.maximum(0.0, se - b * sx), q)) / window
+        mean = a + b * xm
         if best is None or mean < best[0] - 1e-15:
             best = (mean, a, float(b))
     assert best is not None
@@ -191,12 +252,15 @@ def calibrate(
     quantiles: dict[str, float] | None = None,
     merge: float = MERGE_S,
     max_step: float = MAX_STEP_S,
+    window: int = WINDOW,
 ) -> Calibration:
     """Fit the bounds on the ground truth of ``robots`` (module documentation). READS GROUND
     TRUTH."""
     q = {**DEFAULT_QUANTILES, **(quantiles or {})}
     if not all(0.5 <= v <= 1.0 for v in q.values()):
         raise ValueError("quantiles must be in [0.5, 1]")
+    if window < 1:
+        raise ValueError("window must be at least 1")
     use = [n for n in robots if n in ds.robots]
     if not use:
         raise ValueError(f"calibration: none of robots {robots} in the data")
@@ -228,50 +292,52 @@ def calibrate(
         c = CommandPath(ds.robots[n].odometry, delay).steps(st.times)[1:]
         t = tr[1:]
         cmd.append(c)
-        err.append(np.abs(np.column_stack([t[:, :2] - c[:, :2], _wrap(t[:, 2] - c[:, 2])])))
+        err.append(np.column_stack([t[:, :2] - c[:, :2], _wrap(t[:, 2] - c[:, 2])]))
         # 4. measurements against the truth at their step times
         pose = ds.robots[n].pose_at(st.times[st.step])
         lm = np.array([ds.landmarks[int(s)] for s in st.subject]).reshape(-1, 2)
         v = lm - pose[:, :2]
         dist = np.hypot(v[:, 0], v[:, 1])
         r_all.append(st.range)
-        er_all.append(np.abs(st.range - dist))
+        er_all.append(st.range - dist)
         eb_all.append(np.abs(_wrap(st.bearing - (np.arctan2(v[:, 1], v[:, 0]) - pose[:, 2]))))
-    cm, e = np.concatenate(cmd), np.concatenate(err)
-    length = np.hypot(cm[:, 0], cm[:, 1])
     odo = {}
-    for i, (name, x) in enumerate(
-        (("forward", length), ("lateral", length), ("turn", np.abs(cm[:, 2])))
-    ):
-        a, b = _least_mean_bound(e[:, i], x, q["odometry"])
+    for i, name in enumerate(("forward", "lateral", "turn")):
+        xs = [np.hypot(c[:, 0], c[:, 1]) if i < 2 else np.abs(c[:, 2]) for c in cmd]
+        a, b = _least_mean_window_bound([e[:, i] for e in err], xs, q["odometry"], window)
         odo[name] = {"a": a, "b": b}
     rr, er, eb = np.concatenate(r_all), np.concatenate(er_all), np.concatenate(eb_all)
-    r0, r1 = _least_mean_bound(er, rr, q["range"])
+    side = (1.0 + q["range"]) / 2.0
+    upper_a, upper_b = _least_mean_side_bound(er, rr, side)
+    lower_a, lower_b = _least_mean_side_bound(-er, rr, side)
     return Calibration(
         robots=sorted(grids),
         delay_s=delay,
         merge_s=float(merge),
         max_step_s=float(max_step),
+        window_steps=int(window),
         odometry=odo,
-        range={"r0": r0, "r1": r1},
+        range={"lower_a": lower_a, "lower_b": lower_b, "upper_a": upper_a, "upper_b": upper_b},
         bearing_rad=float(np.quantile(eb, q["bearing"])),
         quantiles=q,
-        steps=int(cm.shape[0]),
+        steps=int(sum(len(c) for c in cmd)),
         measurements=int(rr.shape[0]),
     )
 
 
 def describe(cal: Calibration) -> str:
     """A few lines for the command's output."""
-    o = cal.odometry
+    o, g = cal.odometry, cal.range
     return (
         f"  {cal.note}\n"
         f"  robots {cal.robots}: {cal.steps} steps, {cal.measurements} measurements; "
         f"quantiles {cal.quantiles}\n"
-        f"  delay {cal.delay_s:g} s; steps: merge {cal.merge_s:g} s, max {cal.max_step_s:g} s\n"
+        f"  delay {cal.delay_s:g} s; steps: merge {cal.merge_s:g} s, max {cal.max_step_s:g} s; "
+        f"odometry fitted on runs of {cal.window_steps} steps\n"
         f"  forward {o['forward']['a']:.4g} + {o['forward']['b']:g}|d| m, lateral "
         f"{o['lateral']['a']:.4g} + {o['lateral']['b']:g}|d| m, turn {o['turn']['a']:.4g} + "
         f"{o['turn']['b']:g}|w| rad\n"
-        f"  range {cal.range['r0']:.4g} + {cal.range['r1']:.4g} r m, bearing "
+        f"  range: measured - true in [-({g['lower_a']:.4g} + {g['lower_b']:g} r), "
+        f"{g['upper_a']:.4g} + {g['upper_b']:g} r] m, bearing "
         f"{cal.bearing_rad:.4g} rad"
     )

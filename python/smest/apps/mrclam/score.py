@@ -86,7 +86,7 @@ def run_ekf(x: EstimateInputs, gate: float = 0.999) -> tuple[dict[str, Any], Ekf
     st = x.steps
     t0 = time.perf_counter()
     out = ekf.run(
-        st.motion, x.eps_motion, st.step, x.ids, st.range, st.bearing, x.eps_range, x.eps_bearing
+        st.motion, x.eps_motion, st.step, x.ids, x.ranges, st.bearing, x.eps_range, x.eps_bearing
     )
     out["seconds"] = time.perf_counter() - t0
     return out, ekf
