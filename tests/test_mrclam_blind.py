@@ -101,7 +101,8 @@ def test_calibration_file_rejects_bad_content(tmp_path):
 
 def test_range_interval_is_the_calibrated_one():
     r, e, b = measurement_bounds(_cal(), np.array([0.0, 2.0]))
-    # measured - true in [-(0.05 + 0.1 r), 0.02 + 0.04 r]: true in [r - 0.02 - 0.04 r, r + 0.05 + 0.1 r]
+    # measured - true in [-(0.05 + 0.1 r), 0.02 + 0.04 r]:
+    # true in [r - 0.02 - 0.04 r, r + 0.05 + 0.1 r]
     assert np.allclose(r - e, [-0.02, 2.0 - 0.1]) and np.allclose(r + e, [0.05, 2.0 + 0.25])
     assert np.all(b == 0.03)
 
