@@ -23,6 +23,7 @@ import numpy as np
 
 from ._core import (
     Parallelotope,
+    PoseSlam,
     Slam,
     velocity_displacement,
     world_displacement,
@@ -32,6 +33,7 @@ from .fusion import quadratic_range_interval
 
 __all__ = [
     "Slam",
+    "PoseSlam",
     "world_displacement",
     "world_displacements",
     "velocity_displacement",
