@@ -123,7 +123,9 @@ def test_run_matches_step_by_step_and_releases_arrays() -> None:
     assert out["heading_lower"][-1] == b.heading.lower
     assert (out["heading_lower"] <= w["theta"][1:] + 1e-12).all()
     assert (out["heading_upper"] >= w["theta"][1:] - 1e-12).all()
-    inside = (out["robot_lower"] <= w["path"][1:] + 1e-12) & (w["path"][1:] <= out["robot_upper"] + 1e-12)
+    inside = (out["robot_lower"] <= w["path"][1:] + 1e-12) & (
+        w["path"][1:] <= out["robot_upper"] + 1e-12
+    )
     assert inside.all()
     assert list(out["landmark_ids"]) == sorted(b.landmarks)
     assert out["outliers"] == 0 and out["recoveries"] == 0
@@ -165,7 +167,9 @@ def test_outliers_and_recoveries_are_reported() -> None:
     truth = np.array([3.0, 0.5])  # kidnapped: the odometry says it stood still
     q = lm - truth
     s.predict(0.0, 0.0, 0.0, 0.01, 0.01, 0.01)
-    ok = s.update(np.arange(4) + 10, np.hypot(q[:, 0], q[:, 1]), np.arctan2(q[:, 1], q[:, 0]), 0.05, 0.01)
+    ok = s.update(
+        np.arange(4) + 10, np.hypot(q[:, 0], q[:, 1]), np.arctan2(q[:, 1], q[:, 0]), 0.05, 0.01
+    )
     assert ok is False
     (rec,) = s.recoveries
     assert {"step", "reason", "inflation"} <= rec.keys() and rec["resolved"]

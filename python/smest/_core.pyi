@@ -418,6 +418,7 @@ def _restore_slam(
     outliers: Sequence[Sequence[int]],
     default_prior: Sequence[float] | None,
 ) -> Slam: ...
+
 @final
 class PoseSlam:
     def __new__(

@@ -58,6 +58,7 @@ class FilterOptions:
     passes: int = 3
     recovery: bool = True
     recovery_inflation: float = 0.5
+    recovery_heading_inflation: float = 0.2
 
 
 @dataclass
@@ -100,6 +101,7 @@ def estimate(x: EstimateInputs, cal: Calibration, opts: FilterOptions) -> dict[s
         passes=opts.passes,
         recovery=opts.recovery,
         recovery_inflation=opts.recovery_inflation,
+        recovery_heading_inflation=opts.recovery_heading_inflation,
     )
     st = x.steps
     t0 = time.perf_counter()

@@ -17,6 +17,8 @@ import json
 from pathlib import Path
 from typing import Any
 
+import smest
+
 from .estimate import FilterOptions, estimate, prepare, save
 from .pose_calibration import DEFAULT_QUANTILES, Calibration, calibrate, describe
 from .score import figure, score_file
@@ -35,7 +37,13 @@ def filter_args(p: Any, common: bool = True) -> None:
     p.add_argument("--passes", type=int, default=d.passes, help="contraction passes per step")
     p.add_argument("--outlier-mode", choices=["strict", "reject"], default=d.outliers)
     p.add_argument("--no-recovery", action="store_true", help="fail instead of recovering")
-    p.add_argument("--recovery-inflation", type=float, default=d.recovery_inflation)
+    p.add_argument("--recovery-inflation", type=float, default=d.recovery_inflation, help="metres")
+    p.add_argument(
+        "--recovery-heading-inflation",
+        type=float,
+        default=d.recovery_heading_inflation,
+        help="radians",
+    )
 
 
 def _options(args: argparse.Namespace) -> FilterOptions:
@@ -52,6 +60,7 @@ def _options(args: argparse.Namespace) -> FilterOptions:
         passes=args.passes,
         recovery=not args.no_recovery,
         recovery_inflation=args.recovery_inflation,
+        recovery_heading_inflation=args.recovery_heading_inflation,
     )
 
 
@@ -99,7 +108,10 @@ def _estimate_into(data: Path, robot: int, cal: Calibration, opts: FilterOptions
         x = prepare(data, robot, cal, steps)
     except (FileNotFoundError, ValueError) as e:
         raise SystemExit(f"smest mrclam estimate: {e}") from None
-    res = estimate(x, cal, opts)
+    try:
+        res = estimate(x, cal, opts)
+    except (ValueError, ArithmeticError, smest.SmestError) as e:
+        raise SystemExit(f"smest mrclam estimate: {type(e).__name__}: {e}") from None
     save(out, res)
     k = len(res["t"])
     print(
