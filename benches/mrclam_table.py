@@ -19,10 +19,9 @@ import sys
 import time
 from pathlib import Path
 
-from smest.mrclam_calibrate import DEFAULT_QUANTILES, calibrate
-from smest.mrclam_estimate import FilterOptions, estimate, prepare
-from smest.mrclam_score import score
-
+from smest.apps.mrclam.estimate import FilterOptions, estimate, prepare
+from smest.apps.mrclam.pose_calibration import DEFAULT_QUANTILES, calibrate
+from smest.apps.mrclam.score import score
 from smest.datasets import mrclam as loader
 
 REPO = Path(__file__).resolve().parents[1]

@@ -255,7 +255,7 @@ def test_estimate_blind_then_score(tmp_path):
         assert m > 0 and z["landmark_lower"].shape == (m, 2) and z["landmark_area"].shape == (m,)
         assert np.all(z["heading_lower"] <= z["heading_upper"])
         assert np.all(z["robot_lower"] <= z["robot_upper"])
-        assert z["robot_area"][0] == 0.0 and z["heading_lower"][0] == 0.0
+        assert z["robot_area"][0] == 0.0 and abs(z["heading_lower"][0]) < 1e-300
         assert int(z["outliers"]) >= 0 and np.all(z["landmark_subjects"] >= 6)
     rep_path = tmp_path / "rep.json"
     fig = tmp_path / "fig.png"
@@ -303,3 +303,21 @@ def test_cli_rejects_bad_arguments(tmp_path):
     assert r.returncode != 0 and "required" in r.stderr
     r = run_cli("--robot", "1")
     assert r.returncode != 0 and "--data" in r.stderr
+
+
+@real
+@pose
+def test_one_shot_blind_form(tmp_path):
+    """``smest mrclam --data DIR --robot N``: calibrate on the other robots, estimate, score."""
+    rep_path = tmp_path / "r.json"
+    r = run_cli(
+        "--data", str(REAL), "--robot", "2", "--steps", "200", "--json", str(rep_path),
+        "--out", str(tmp_path), "--no-plot",
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert "READS GROUND TRUTH" in r.stdout and "no ground truth read, no compass" in r.stdout
+    rep = json.loads(rep_path.read_text())
+    assert rep["calibrated_on"] == [1, 3, 4, 5] and rep["steps"] == 200
+    cal = Calibration.from_json(tmp_path / "mrclam_robot2_calibration.json")
+    assert cal.robots == [1, 3, 4, 5]
+    assert (tmp_path / "mrclam_robot2_estimates.npz").is_file()

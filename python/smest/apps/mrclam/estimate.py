@@ -54,7 +54,7 @@ class FilterOptions:
 
     shape: str = "box"
     outliers: str = "reject"
-    q: float = 0.34
+    q: float = 0.0
     passes: int = 3
     recovery: bool = True
     recovery_inflation: float = 0.5
