@@ -68,7 +68,7 @@ GROUND_TRUTH_NOTE = (
     "measurements"
 )
 #: Leave-one-out choice (README): odometry, range, bearing quantiles.
-DEFAULT_QUANTILES = {"odometry": 0.99, "range": 0.95, "bearing": 0.95}
+DEFAULT_QUANTILES = {"odometry": 0.99, "range": 0.99, "bearing": 0.99}
 MERGE_S = 0.05
 MAX_STEP_S = 1.0
 #: Odometry bounds are fitted on runs of this many steps (see the module documentation).
