@@ -162,8 +162,8 @@ def test_pickle_and_copy_continue_identically() -> None:
 def test_outliers_and_recoveries_are_reported() -> None:
     lm = np.array([[5.0, 0.0], [0.0, 6.0], [-4.0, -3.0], [3.0, -5.0]])
     s = PoseSlam()
-    for i, l in enumerate(lm):
-        s.set_landmark(int(i) + 10, Box(l, l))
+    for i, point in enumerate(lm):
+        s.set_landmark(int(i) + 10, Box(point, point))
     truth = np.array([3.0, 0.5])  # kidnapped: the odometry says it stood still
     q = lm - truth
     s.predict(0.0, 0.0, 0.0, 0.01, 0.01, 0.01)

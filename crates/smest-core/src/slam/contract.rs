@@ -27,6 +27,19 @@ pub(crate) fn box_from_bounds(lo: Vector2<f64>, hi: Vector2<f64>) -> Box2 {
     Box2::from_parts(c, h + pad)
 }
 
+/// `|q|` by a square root when the squares neither overflow nor underflow (a few ulps, covered
+/// by the tolerances of the callers), `hypot` otherwise (glibc's `hypot` is several times
+/// slower).
+#[inline]
+pub(crate) fn norm(x: f64, y: f64) -> f64 {
+    let s = x * x + y * y;
+    if s.is_finite() && s > 1e-290 {
+        s.sqrt()
+    } else {
+        x.hypot(y)
+    }
+}
+
 /// `x` rounded down by a few ulps (and at least the smallest normal), for outward rounding.
 #[inline]
 pub(crate) fn down(x: f64) -> f64 {
@@ -66,18 +79,30 @@ pub fn sector_box_hull(s: &AnnularSector, b: &Box2) -> Option<Box2> {
     let in_box = |q: &Vector2<f64>| {
         q.x >= blo.x - tol && q.x <= bhi.x + tol && q.y >= blo.y - tol && q.y <= bhi.y + tol
     };
+    // Angular membership without atan2: with u the bearing direction, the angle between q
+    // and u is at most a iff (a <= pi/2) q.u >= 0 and |u x q| <= |q| sin a, or (a > pi/2)
+    // q.u >= 0 or |u x q| >= |q| sin a; tested with an outward slack of `atol` in angle.
+    let (su, cu) = t.sin_cos();
+    let sa = a.sin();
     let in_angle = |q: &Vector2<f64>| {
         if full {
             return true;
         }
-        let r = q.x.hypot(q.y);
+        let r = norm(q.x, q.y);
         if r <= tol {
             return true;
         }
-        wrap_angle(q.y.atan2(q.x) - t).abs() <= a + atol + tol / r
+        let dot = cu * q.x + su * q.y;
+        let cross = (cu * q.y - su * q.x).abs();
+        let slack = r * (atol + gamma(8)) + tol;
+        if a <= FRAC_PI_2 {
+            dot >= -slack && cross <= r * sa + slack
+        } else {
+            dot >= 0.0 || cross >= r * sa - slack
+        }
     };
     let in_sector = |q: &Vector2<f64>| {
-        let r = q.x.hypot(q.y);
+        let r = norm(q.x, q.y);
         r >= r0 - tol && r <= r1 + tol && in_angle(q)
     };
     let mut lo = Vector2::repeat(f64::INFINITY);
