@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Dataset", "Robot", "load", "ROBOT_SUBJECTS"]
+__all__ = ["Dataset", "Robot", "Inputs", "load", "read_inputs", "ROBOT_SUBJECTS"]
 
 #: Subjects that are robots (the others are landmarks).
 ROBOT_SUBJECTS = range(1, 6)
@@ -133,3 +133,37 @@ def load(path: str | Path, robots: list[int] | None = None) -> Dataset:
             raise ValueError(f"Robot{n}_Groundtruth.dat: at least two poses are needed")
         ds.robots[n] = Robot(n, gt, odo, meas, unknown_barcodes=int((~known).sum()))
     return ds
+
+
+@dataclass
+class Inputs:
+    """One robot's logs without ground truth: ``odometry`` (n, 3) t, v, omega (commands);
+    ``measurements`` (n, 4) t, subject, range, bearing (robot frame) of landmarks only
+    (barcodes mapped to subjects; unknown barcodes and robot sightings dropped, counted)."""
+
+    robot: int
+    odometry: np.ndarray
+    measurements: np.ndarray
+    unknown_barcodes: int
+    robot_sightings: int
+
+
+def read_inputs(path: str | Path, robot: int) -> Inputs:
+    """Read robot ``robot``'s odometry and landmark measurements from an MRCLAM folder. Opens
+    ``Barcodes.dat``, ``Robot{robot}_Odometry.dat`` and ``Robot{robot}_Measurement.dat`` only."""
+    root = Path(path)
+    if not root.is_dir():
+        raise FileNotFoundError(f"MRCLAM folder not found: {root}")
+    bc = _table(root / "Barcodes.dat", 2).astype(int)
+    barcodes = {int(b): int(s) for s, b in bc}
+    odo = _sorted(_table(root / f"Robot{robot}_Odometry.dat", 3))
+    meas = _sorted(_table(root / f"Robot{robot}_Measurement.dat", 4))
+    if odo.shape[0] < 1:
+        raise ValueError(f"Robot{robot}_Odometry.dat: no command")
+    subj = np.array([barcodes.get(int(b), -1) for b in meas[:, 1]], dtype=np.int64)
+    known = subj >= 0
+    is_robot = np.isin(subj, list(ROBOT_SUBJECTS))
+    keep = known & ~is_robot
+    out = meas[keep].copy()
+    out[:, 1] = subj[keep]
+    return Inputs(robot, odo, out, int((~known).sum()), int((known & is_robot).sum()))

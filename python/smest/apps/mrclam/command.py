@@ -1,5 +1,11 @@
-"""``smest mrclam``: the command (arguments, checks, printed table, JSON report, figure) over
-:mod:`.single` (``--robot N``) and :mod:`.team` (``--team``)."""
+"""``smest mrclam``: the command (arguments, checks, printed table, JSON report, figure).
+
+- ``smest mrclam calibrate | estimate | score``: the blind heading-state SLAM pipeline
+  (:mod:`.subcommands`).
+- ``smest mrclam --robot N``: blind one-shot form (calibrate on the other robots, estimate,
+  score; :func:`.subcommands.run_blind`); with ``--compass-deg X`` the compass mode of
+  :mod:`.single` instead.
+- ``smest mrclam --team``: :mod:`.team` (compass mode; ``--compass-deg`` default 2)."""
 
 from __future__ import annotations
 
@@ -12,13 +18,15 @@ import numpy as np
 from .calibration import calibrate
 from .common import check_arguments, load_dataset, save_figure, write_report
 from .single import build_log, run_ekf, run_slam
+from .subcommands import add_subcommands, filter_args, run_blind, run_subcommand
 from .team import compare, run_alone, run_team
 from .team_log import build_team_log
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    """The options of ``smest mrclam`` (both modes, then the ``--team`` group)."""
-    p.add_argument("--data", type=Path, required=True, help="the MRCLAM folder (never copied)")
+    """The options of ``smest mrclam`` (the one-shot forms, the ``--team`` group, the blind
+    filter options) and its sub-commands."""
+    p.add_argument("--data", type=Path, default=None, help="the MRCLAM folder (never copied)")
     p.add_argument("--robot", type=int, default=None, help="robot number (1-5); not with --team")
     p.add_argument(
         "--team",
@@ -32,7 +40,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--shape", choices=["box", "parallelotope"], default="box")
     p.add_argument("--seed", type=int, default=0, help="seed of the simulated compass noise")
     p.add_argument(
-        "--compass-deg", type=float, default=2.0, help="simulated compass bound (default 2 deg)"
+        "--compass-deg",
+        type=float,
+        default=None,
+        help="compass mode: simulated compass of this bound in deg (--team: default 2); "
+        "without it --robot N is blind (calibrate on the other robots, estimate, score)",
     )
     p.add_argument("--quantile", type=float, default=0.99, help="measurement-bound quantile")
     p.add_argument("--odo-quantile", type=float, default=1.0, help="odometry-bound quantile")
@@ -52,16 +64,29 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--series-every", type=int, default=1, help="write every K-th step to the JSON series"
     )
+    blind = p.add_argument_group("blind form (--robot N without --compass-deg)")
+    filter_args(blind, common=False)
+    add_subcommands(p)
 
 
 def run(args: argparse.Namespace) -> int:
-    """``smest mrclam``: one robot (``--robot N``) or the whole team (``--team``)."""
+    """``smest mrclam``: a sub-command, one robot (``--robot N``) or the whole team
+    (``--team``)."""
+    if args.action is not None:
+        return run_subcommand(args)
+    if args.data is None:
+        raise SystemExit("smest mrclam: --data DIR is required")
     if args.team:
         if args.robot is not None:
             raise SystemExit("smest mrclam: --team runs every robot; drop --robot")
+        if args.compass_deg is None:
+            args.compass_deg = 2.0
         return run_team_command(args)
     if args.robot is None:
         raise SystemExit("smest mrclam: give --robot N (or --team)")
+    if args.compass_deg is None:
+        check_arguments(args)
+        return run_blind(args)
     return run_single_command(args)
 
 
