@@ -9,7 +9,8 @@
 //!   [`Zonotope::to_parallelotope`]), Theorem 3.1 ([`sum_parallelograms`]), Theorem 2.6
 //!   ([`Parallelotope::intersect_strip`], [`Box::intersect_strip`]), Lemma 6.1
 //!   ([`Parallelotope::bounding_box`]), Proposition 3.1 ([`Parallelotope::tighten`]).
-//! - The recursive filter (2.20)-(2.21): [`LinearSetFilter`].
+//! - The recursive filter (2.20)-(2.21): [`LinearSetFilter`]; its exact batch reference, the
+//!   certified interval hull of the feasible set by LP over the whole history: [`batch_hull`].
 //! - Time to contact (SPEC 7): [`ttc`] — closed B-splines and the shape space, the contour
 //!   models, the guaranteed [`ContourTracker`], Theorem 6.1 ([`tau_bounds`]), the Kalman
 //!   baseline, synthetic frames and the edge search.
@@ -27,6 +28,7 @@
 // Index loops mirror the SPEC's formulas (sums over i, j); keep them readable.
 #![allow(clippy::needless_range_loop, clippy::type_complexity)]
 
+pub mod batch_hull;
 mod boxset;
 mod check;
 mod checkpoint;
@@ -44,6 +46,7 @@ mod strip;
 pub mod ttc;
 mod zonotope;
 
+pub use batch_hull::{batch_hull, BatchHull};
 pub use boxset::{Box, Box2, MAX_VERTEX_DIM};
 pub use error::{Error, Result};
 pub use filter::{LinearModel, LinearSetFilter, SetShape, StateSet};

@@ -1,0 +1,404 @@
+//! The exact batch reference: the interval hull of the feasible state set given the whole
+//! history, by LP (issue 11; the exact counterpart of the recursive filter of SPEC 2).
+//!
+//! System (SPEC 2, constant matrices): `x(k+1) = A x(k) + B u(k) + G w(k)`,
+//! `y(k) = C x(k+1) + v(k)` for row `k` of the data, `|w_i| <= eps_w_i`, `|v_i| <= eps_v_i`,
+//! `x(0)` in the initial box or parallelotope. The step convention is
+//! [`LinearSetFilter::run`]'s: step `s` (0-based row of `U` and `Y`) is the prediction with
+//! `u(s)` followed by the correction with `y(s)`, so the hull at step `s` bounds `x(s+1)` given
+//! `u(0..=s)`, `y(0..=s)` — the set the filter holds after step `s`.
+//!
+//! For each requested step the LP over the history (variables: the initial generator
+//! coordinates `a`, the states `x_0..x_H` and the noises `w_0..w_{H-1}`, `H = s + 1`; equality
+//! rows `x_0 - T a = c` and the dynamics, box rows `|a| <= 1`, `|w| <= eps_w` and the
+//! measurement strips) is built once, sparse, and minimised / maximised for each coordinate of
+//! `x_H` (2n solves sharing clarabel's symbolic factorisation).
+//!
+//! Guarantee (certified, outer): `lower <= min x_H,i` and `upper >= max x_H,i` over the exact
+//! feasible set, under floating point. Each bound is a Neumaier–Shcherbina safe bound
+//! ([`crate::lp::certificate`]): weak duality from the solver's dual point evaluated with
+//! directed rounding, the rounded data `B u` enclosed in intervals, the strips' right-hand
+//! sides rounded outward; the a-priori variable bounds it needs come from the box filter
+//! (Proposition 2.1 / Theorem 2.6, sound), which also clips the result (so a solve without a
+//! usable certificate falls back to the box filter's bound, counted in
+//! [`BatchHull::fallbacks`]). `inner_lower` / `inner_upper` are the solver's primal values
+//! (feasible up to its tolerance, not certified): the exact hull lies between the inner and
+//! the outer bounds up to that tolerance, so `upper - inner_upper` shows what the certificate
+//! costs. Infeasible data: [`Error::Empty`] (found by the box filter, or by the LP with a
+//! Farkas certificate).
+//!
+//! Cost per requested step `s`: 2n interior-point solves of an LP with
+//! `(s + 2) n + (s + 1) q` variables and about `(s + 1)(n + 2q + 2m)` rows (block-banded,
+//! O(s) per factorisation); all K steps cost O(K^2).
+
+use clarabel::algebra::CscMatrix;
+use nalgebra::{DMatrix, DVector};
+
+use crate::check::{finite_vector, shape};
+use crate::filter::{LinearModel, LinearSetFilter, SetShape, StateSet};
+use crate::lp::{next_down, next_up, CertifiedLp, SparseLp};
+use crate::rounding::gamma;
+use crate::{Box, Error, Result};
+
+/// The result of [`batch_hull`]: one row per requested step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BatchHull {
+    /// The requested steps (0-based rows of the data), in the order given.
+    pub steps: Vec<usize>,
+    /// Certified lower bounds (len(steps) x n): below the exact hull.
+    pub lower: DMatrix<f64>,
+    /// Certified upper bounds (len(steps) x n): above the exact hull.
+    pub upper: DMatrix<f64>,
+    /// The solver's primal minima (inside `[lower, upper]`; not certified).
+    pub inner_lower: DMatrix<f64>,
+    /// The solver's primal maxima (inside `[lower, upper]`; not certified).
+    pub inner_upper: DMatrix<f64>,
+    /// How many of the `2 n len(steps)` bounds had no finite certificate and are the box
+    /// filter's bound instead (normally 0).
+    pub fallbacks: usize,
+}
+
+/// The interval hull of the feasible set after each requested step (see the module doc):
+/// `inputs` K x p (row k = u(k)), `outputs` K x m (row k = y(k)), `steps` 0-based rows
+/// (`None`: all K). Errors: dimension mismatch, non-finite data, a step `>= K`
+/// ([`Error::Invalid`]), [`Error::Empty`] for data inconsistent with the bounds (with the
+/// filter's step counter, `s + 1`), [`Error::Solver`] when clarabel claims infeasibility
+/// without a proof.
+pub fn batch_hull(
+    model: &LinearModel,
+    initial: &StateSet,
+    inputs: &DMatrix<f64>,
+    outputs: &DMatrix<f64>,
+    steps: Option<&[usize]>,
+) -> Result<BatchHull> {
+    let n = model.state_dim();
+    let k_total = inputs.nrows();
+    if initial.dim() != n {
+        return Err(Error::Dimension {
+            what: "initial set",
+            expected: format!("dimension {n}"),
+            got: format!("dimension {}", initial.dim()),
+        });
+    }
+    shape(inputs, k_total, model.input_dim(), "inputs")?;
+    shape(outputs, k_total, model.output_dim(), "outputs")?;
+    finite_vector(inputs, "inputs")?;
+    finite_vector(outputs, "outputs")?;
+    let steps: Vec<usize> = match steps {
+        Some(s) => s.to_vec(),
+        None => (0..k_total).collect(),
+    };
+    if let Some(&bad) = steps.iter().find(|&&s| s >= k_total) {
+        return Err(Error::Invalid(format!(
+            "steps: step {bad} is out of range (the data have {k_total} steps)"
+        )));
+    }
+    let mut out = BatchHull {
+        lower: DMatrix::zeros(steps.len(), n),
+        upper: DMatrix::zeros(steps.len(), n),
+        inner_lower: DMatrix::zeros(steps.len(), n),
+        inner_upper: DMatrix::zeros(steps.len(), n),
+        steps,
+        fallbacks: 0,
+    };
+    let Some(&last) = out.steps.iter().max() else {
+        return Ok(out);
+    };
+    let (t, c) = generator_form(initial);
+    let boxes = filter_boxes(model, initial, inputs, outputs, last)?;
+    for (row, &s) in out.steps.clone().iter().enumerate() {
+        let layout = Layout::new(model, s + 1);
+        let lp = history_lp(model, &layout, &t, &c, &boxes, inputs, outputs);
+        let mut solver = CertifiedLp::with_settings(lp, settings()?)?;
+        let repair = |q: &[f64], z: &mut Vec<f64>| layout.repair_duals(model, q, z);
+        let x_h = n + (s + 1) * n; // offset of x_H in the variables
+        let nvar = solver.problem().a.n;
+        let (f_lo, f_hi) = &boxes[s + 1];
+        for i in 0..n {
+            let mut q = vec![0.0; nvar];
+            q[x_h + i] = 1.0;
+            let lo = solver
+                .minimize_with(&q, repair)
+                .map_err(|e| at_step(e, s))?;
+            q[x_h + i] = -1.0;
+            let hi = solver
+                .minimize_with(&q, repair)
+                .map_err(|e| at_step(e, s))?;
+            let (cert_lo, cert_hi) = (lo.lower, -hi.lower);
+            out.fallbacks += usize::from(!cert_lo.is_finite()) + usize::from(!cert_hi.is_finite());
+            let l = if cert_lo > f_lo[i] { cert_lo } else { f_lo[i] };
+            let u = if cert_hi < f_hi[i] { cert_hi } else { f_hi[i] };
+            if l > u {
+                // Only possible when the solver's dual point proves the set empty.
+                return Err(Error::empty().at_step(s + 1));
+            }
+            out.lower[(row, i)] = l;
+            out.upper[(row, i)] = u;
+            out.inner_lower[(row, i)] = lo.primal.clamp(l, u);
+            out.inner_upper[(row, i)] = (-hi.primal).clamp(l, u);
+        }
+    }
+    Ok(out)
+}
+
+/// The solver settings of the history LPs: the defaults without iterative refinement (it
+/// doubles the cost of every iteration; the certificate does not need the accuracy it buys,
+/// the bounds move by about 1e-8 of the widths).
+fn settings() -> Result<clarabel::solver::DefaultSettings<f64>> {
+    let mut st = crate::lp::default_settings()?;
+    st.iterative_refinement_enable = false;
+    Ok(st)
+}
+
+/// An LP error of step `s` with the filter's step counter attached.
+fn at_step(e: Error, s: usize) -> Error {
+    match e {
+        Error::Empty { .. } => Error::empty().at_step(s + 1),
+        other => other,
+    }
+}
+
+/// `(T, c)` with `initial = { c + T a : |a|_inf <= 1 }` (T = diag(b) for a box), exactly.
+fn generator_form(initial: &StateSet) -> (DMatrix<f64>, DVector<f64>) {
+    match initial {
+        StateSet::Box(b) => (DMatrix::from_diagonal(b.half_widths()), b.center().clone()),
+        StateSet::Parallelotope(p) => (p.generators().clone(), p.center().clone()),
+    }
+}
+
+/// Outward-rounded corners of a box, widened by a few ulps of its magnitudes.
+fn corners(b: &Box) -> (DVector<f64>, DVector<f64>) {
+    let (c, h) = (b.center(), b.half_widths());
+    let pad = |i: usize| gamma(4) * (c[i].abs() + h[i]);
+    let lo = DVector::from_fn(c.len(), |i, _| next_down(c[i] - h[i] - pad(i)));
+    let hi = DVector::from_fn(c.len(), |i, _| next_up(c[i] + h[i] + pad(i)));
+    (lo, hi)
+}
+
+/// Sound bounds of every feasible `x_k`, k = 0..=last+1: the box filter's sets (R(0|0) is
+/// the bounding box of the initial set). The filter's empty set is the data's inconsistency.
+fn filter_boxes(
+    model: &LinearModel,
+    initial: &StateSet,
+    inputs: &DMatrix<f64>,
+    outputs: &DMatrix<f64>,
+    last: usize,
+) -> Result<Vec<(DVector<f64>, DVector<f64>)>> {
+    let mut f = LinearSetFilter::new(model.clone(), initial.clone(), SetShape::Box, 1)?;
+    let mut boxes = Vec::with_capacity(last + 2);
+    boxes.push(corners(&f.set().bounding_box()));
+    let (u_rows, y_rows) = (inputs.rows(0, last + 1), outputs.rows(0, last + 1));
+    f.run_with(&u_rows.into_owned(), &y_rows.into_owned(), |_, s| {
+        boxes.push(corners(&s.bounding_box()));
+    })?;
+    Ok(boxes)
+}
+
+/// Triplets of a sparse matrix under construction (exact zeros skipped; no duplicates).
+#[derive(Default)]
+struct Triplets {
+    rows: Vec<usize>,
+    cols: Vec<usize>,
+    vals: Vec<f64>,
+    b: Vec<f64>,
+    b_radius: Vec<f64>,
+    m: usize,
+}
+
+impl Triplets {
+    fn row(&mut self, entries: impl IntoIterator<Item = (usize, f64)>, b: f64, radius: f64) {
+        for (j, v) in entries {
+            if v != 0.0 {
+                self.rows.push(self.m);
+                self.cols.push(j);
+                self.vals.push(v);
+            }
+        }
+        self.b.push(b);
+        self.b_radius.push(radius);
+        self.m += 1;
+    }
+}
+
+/// Where the variables and rows of the history LP of `h` steps live.
+/// Variables: `a` (n), `x_0..x_h` (n each), `w_0..w_{h-1}` (the noise inputs with
+/// `eps_w > 0`). Equality rows: `x_0 - T a = c` (n); per step the dynamics (n) and the
+/// zero-width measurements. Inequality rows: `|a| <= 1` (2n); per step `|w| <= eps_w` (two
+/// rows per noise input) and the strips (two rows per measurement of positive width).
+struct Layout {
+    n: usize,
+    h: usize,
+    /// Noise inputs kept (eps_w > 0).
+    noise: Vec<usize>,
+    /// Measurements of zero width (equality rows) and of positive width (two inequalities).
+    eq_meas: Vec<usize>,
+    ineq_meas: Vec<usize>,
+}
+
+impl Layout {
+    fn new(model: &LinearModel, h: usize) -> Self {
+        let (eps_w, eps_v) = (model.eps_w(), model.eps_v());
+        Layout {
+            n: model.state_dim(),
+            h,
+            noise: (0..eps_w.len()).filter(|&l| eps_w[l] > 0.0).collect(),
+            eq_meas: (0..eps_v.len()).filter(|&r| eps_v[r] == 0.0).collect(),
+            ineq_meas: (0..eps_v.len()).filter(|&r| eps_v[r] > 0.0).collect(),
+        }
+    }
+    fn x(&self, k: usize, i: usize) -> usize {
+        self.n + k * self.n + i
+    }
+    fn w(&self, k: usize, l: usize) -> usize {
+        self.n + (self.h + 1) * self.n + k * self.noise.len() + l
+    }
+    fn vars(&self) -> usize {
+        self.w(self.h, 0)
+    }
+    /// First equality row of step k (its n dynamics rows, then its zero-width measurements).
+    fn dyn_row(&self, k: usize) -> usize {
+        self.n + k * (self.n + self.eq_meas.len())
+    }
+    fn equalities(&self) -> usize {
+        self.dyn_row(self.h)
+    }
+    /// First inequality row of step k (noise rows, then strip rows).
+    fn ineq_row(&self, k: usize) -> usize {
+        self.equalities() + 2 * self.n + k * 2 * (self.noise.len() + self.ineq_meas.len())
+    }
+
+    /// The dual repair of the certificate: keep the strips' duals (projected on `>= 0`),
+    /// drop the duals of the box rows `|a| <= 1`, `|w| <= eps_w` (the certificate minimises
+    /// over those boxes exactly), and recompute the equality duals backwards (the adjoint
+    /// recursion `lambda_{k-1} = -q_{x_k} + A' lambda_k - C' mu_{k-1}`) so that the dual
+    /// residual vanishes on every state variable. The certificate is then the exact dual
+    /// function of the LP at the strips' duals (up to rounding, which it encloses).
+    fn repair_duals(&self, model: &LinearModel, q: &[f64], z: &mut Vec<f64>) {
+        let (n, h) = (self.n, self.h);
+        let (a, c) = (model.a(), model.c());
+        if q.len() != self.vars() || z.len() < self.ineq_row(h) {
+            return;
+        }
+        let e = self.equalities();
+        for v in &mut z[e..e + 2 * n] {
+            *v = 0.0;
+        }
+        // zeta_k = C' mu_k (net strip duals of step k, which measures x_{k+1}).
+        let mut zeta = vec![DVector::<f64>::zeros(n); h];
+        for k in 0..h {
+            let base = self.ineq_row(k);
+            let nq = self.noise.len();
+            for v in &mut z[base..base + 2 * nq] {
+                *v = 0.0;
+            }
+            let mut mu = DVector::<f64>::zeros(c.nrows());
+            for (idx, &r) in self.ineq_meas.iter().enumerate() {
+                let row = base + 2 * nq + 2 * idx;
+                z[row] = z[row].max(0.0);
+                z[row + 1] = z[row + 1].max(0.0);
+                mu[r] = z[row] - z[row + 1];
+            }
+            for (idx, &r) in self.eq_meas.iter().enumerate() {
+                mu[r] = z[self.dyn_row(k) + n + idx];
+            }
+            zeta[k] = c.tr_mul(&mu);
+        }
+        let qx = |k: usize| DVector::from_fn(n, |i, _| q[self.x(k, i)]);
+        let mut lambda = -qx(h) - &zeta[h - 1];
+        for k in (1..h).rev() {
+            z[self.dyn_row(k)..self.dyn_row(k) + n].copy_from_slice(lambda.as_slice());
+            lambda = -qx(k) + a.tr_mul(&lambda) - &zeta[k - 1];
+        }
+        z[self.dyn_row(0)..self.dyn_row(0) + n].copy_from_slice(lambda.as_slice());
+        let nu = -qx(0) + a.tr_mul(&lambda);
+        z[..n].copy_from_slice(nu.as_slice());
+    }
+}
+
+/// The LP over the history of `layout.h` steps (see [`Layout`]).
+fn history_lp(
+    model: &LinearModel,
+    layout: &Layout,
+    t: &DMatrix<f64>,
+    c: &DVector<f64>,
+    boxes: &[(DVector<f64>, DVector<f64>)],
+    inputs: &DMatrix<f64>,
+    outputs: &DMatrix<f64>,
+) -> SparseLp {
+    let (n, h) = (layout.n, layout.h);
+    let (a_mat, b_mat, g_mat, c_mat) = (model.a(), model.b(), model.g(), model.c());
+    let (eps_w, eps_v) = (model.eps_w(), model.eps_v());
+    let noise = &layout.noise;
+    let x = |k: usize, i: usize| layout.x(k, i);
+    let w = |k: usize, l: usize| layout.w(k, l);
+    let nvar = layout.vars();
+    let mut tr = Triplets::default();
+    // Equalities: x_0 - T a = c; dynamics; zero-width measurements.
+    for i in 0..n {
+        let e = std::iter::once((x(0, i), 1.0)).chain((0..n).map(|j| (j, -t[(i, j)])));
+        tr.row(e, c[i], 0.0);
+    }
+    for k in 0..h {
+        let u = inputs.row(k);
+        for i in 0..n {
+            // (B u)_i enclosed: value and a bound on its rounding error.
+            let (mut s, mut mag) = (0.0, 0.0);
+            for j in 0..b_mat.ncols() {
+                let p = b_mat[(i, j)] * u[j];
+                s += p;
+                mag += p.abs();
+            }
+            let rad = next_up(gamma(b_mat.ncols() + 2) * mag);
+            let e = std::iter::once((x(k + 1, i), 1.0))
+                .chain((0..n).map(|j| (x(k, j), -a_mat[(i, j)])))
+                .chain(
+                    noise
+                        .iter()
+                        .enumerate()
+                        .map(|(l, &g)| (w(k, l), -g_mat[(i, g)])),
+                );
+            tr.row(e, s, rad);
+        }
+        for r in 0..c_mat.nrows() {
+            if eps_v[r] == 0.0 {
+                let e = (0..n).map(|j| (x(k + 1, j), c_mat[(r, j)]));
+                tr.row(e, outputs[(k, r)], 0.0);
+            }
+        }
+    }
+    let equalities = tr.m;
+    // Inequalities: |a| <= 1, |w| <= eps_w, the strips |y - C x| <= eps_v (rounded outward).
+    for j in 0..n {
+        tr.row([(j, 1.0)], 1.0, 0.0);
+        tr.row([(j, -1.0)], 1.0, 0.0);
+    }
+    for k in 0..h {
+        for (l, &g) in noise.iter().enumerate() {
+            tr.row([(w(k, l), 1.0)], eps_w[g], 0.0);
+            tr.row([(w(k, l), -1.0)], eps_w[g], 0.0);
+        }
+        for r in 0..c_mat.nrows() {
+            let (y, e) = (outputs[(k, r)], eps_v[r]);
+            if e > 0.0 {
+                let row = |sign: f64| (0..n).map(move |j| (x(k + 1, j), sign * c_mat[(r, j)]));
+                tr.row(row(1.0), next_up(y + e), 0.0);
+                tr.row(row(-1.0), next_up(e - y), 0.0);
+            }
+        }
+    }
+    let mut bounds = vec![(-1.0, 1.0); n];
+    for (lo, hi) in boxes.iter().take(h + 1) {
+        bounds.extend((0..n).map(|i| (lo[i], hi[i])));
+    }
+    for _ in 0..h {
+        bounds.extend(noise.iter().map(|&g| (-eps_w[g], eps_w[g])));
+    }
+    let a = CscMatrix::new_from_triplets(tr.m, nvar, tr.rows, tr.cols, tr.vals);
+    SparseLp {
+        a,
+        b: tr.b,
+        b_radius: tr.b_radius,
+        equalities,
+        bounds,
+    }
+}
