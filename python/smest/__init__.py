@@ -5,7 +5,8 @@ state whenever the noise respects its bounds. The sets and kernels live in a Rus
 (``smest._core``); this package is its public Python face.
 
 Sets: :class:`Box`, :class:`Parallelotope`, :class:`Zonotope`, :class:`Strip`.
-Estimation: :class:`LinearSetFilter` (SPEC 2: prediction (2.20), correction (2.21)).
+Estimation: :class:`LinearSetFilter` (SPEC 2: prediction (2.20), correction (2.21)) and its
+exact batch reference :func:`batch_hull` (the certified interval hull of the feasible set, by LP).
 SLAM: :class:`Slam` (SPEC 5, boxes and parallelograms) and the odometry helpers
 :func:`world_displacement`, :func:`world_displacements`, :func:`velocity_displacement`.
 Localization (SPEC 3-4): :class:`VisualAngleLocalizer` (visual angles), :class:`PoseEstimator`
@@ -17,12 +18,14 @@ Errors: :class:`SmestError` and its subclasses (see :mod:`smest._errors`).
 """
 
 from ._core import (
+    BatchHull,
     Box,
     LinearSetFilter,
     Parallelotope,
     Strip,
     Zonotope,
     __version__,
+    batch_hull,
     sum_parallelograms,
 )
 from ._errors import (
@@ -54,6 +57,9 @@ __all__ = [
     "Strip",
     "LinearSetFilter",
     "sum_parallelograms",
+    # -- batch reference (issue 11) --
+    "batch_hull",
+    "BatchHull",
     # -- localization (issue 3) --
     "VisualAngleLocalizer",
     "PoseEstimator",

@@ -7,6 +7,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "BatchHull",
     "Box",
     "LinearSetFilter",
     "Parallelotope",
@@ -16,6 +17,7 @@ __all__ = [
     "_restore_box",
     "_restore_filter",
     "_restore_parallelotope",
+    "batch_hull",
     "sum_parallelograms",
     # -- localization (issue 3) --
     "HeadingInterval",
@@ -164,6 +166,34 @@ class Strip:
     def __reduce__(self) -> tuple[Any, tuple[_FloatArray, float, float]]: ...
     def __eq__(self, value: object, /) -> bool: ...
     def __ne__(self, value: object, /) -> bool: ...
+
+@final
+class BatchHull:
+    @property
+    def steps(self) -> npt.NDArray[np.int64]: ...
+    @property
+    def lower(self) -> _FloatArray: ...
+    @property
+    def upper(self) -> _FloatArray: ...
+    @property
+    def inner_lower(self) -> _FloatArray: ...
+    @property
+    def inner_upper(self) -> _FloatArray: ...
+    @property
+    def fallbacks(self) -> int: ...
+
+def batch_hull(
+    A: _ArrayLike,
+    B: _ArrayLike | None,
+    G: _ArrayLike,
+    C: _ArrayLike,
+    eps_w: _ArrayLike,
+    eps_v: _ArrayLike,
+    initial: Box | Parallelotope,
+    U: _ArrayLike | None,
+    Y: _ArrayLike,
+    steps: Sequence[int] | npt.NDArray[np.integer[Any]] | None = None,
+) -> BatchHull: ...
 
 @final
 class LinearSetFilter:

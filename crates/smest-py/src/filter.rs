@@ -18,7 +18,7 @@ pub fn set_to_py(py: Python<'_>, s: &StateSet) -> PyResult<Py<PyAny>> {
     })
 }
 
-fn set_from_py(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<StateSet> {
+pub(crate) fn set_from_py(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<StateSet> {
     if let Ok(b) = obj.cast::<PyBox>() {
         return Ok(StateSet::Box(b.get().inner.clone()));
     }
@@ -50,7 +50,7 @@ fn shape_name(s: SetShape) -> &'static str {
 }
 
 /// Optional B: None means no input (n x 0).
-fn b_arg(b: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<DMatrix<f64>> {
+pub(crate) fn b_arg(b: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<DMatrix<f64>> {
     match b {
         Some(b) if !b.is_none() => matrix(b, "B", Some(n), None),
         _ => Ok(DMatrix::zeros(n, 0)),

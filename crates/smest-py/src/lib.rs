@@ -7,6 +7,7 @@
 
 use pyo3::prelude::*;
 
+mod batch;
 mod convert;
 mod errors;
 mod filter;
@@ -28,6 +29,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sets::_restore_box, m)?)?;
     m.add_function(wrap_pyfunction!(sets::_restore_parallelotope, m)?)?;
     m.add_function(wrap_pyfunction!(filter::_restore_filter, m)?)?;
+    batch::register(m)?;
     localization::register(m)?;
     slam::register(m)?;
     fusion::register(m)?;

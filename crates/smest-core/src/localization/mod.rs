@@ -21,5 +21,5 @@ pub use box_update::box_ring_update;
 pub use localizer::{LocalizerSet, Outlier, PairMeasurement, VisualAngleLocalizer};
 pub use parallelotope_update::parallelogram_ring_update;
 pub use pose::{heading_interval, PoseEstimator};
-pub use refine::{refine_lp, refine_sequential, RefineMode, RefineParams, Wedge};
+pub use refine::{refine_lp, refine_lp_with, refine_sequential, RefineMode, RefineParams, Wedge};
 pub use ring::{relative_interval, visual_angle, AngleInterval, Ring};

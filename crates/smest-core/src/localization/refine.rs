@@ -8,8 +8,10 @@
 
 use nalgebra::Vector2;
 
+use clarabel::algebra::CscMatrix;
+
 use super::box_update::clip_to_box;
-use crate::lp::DenseLp;
+use crate::lp::{next_down, next_up, CertifiedLp, SparseLp};
 use crate::rounding::gamma;
 use crate::{Box2, Error, Result};
 
@@ -55,7 +57,8 @@ impl Wedge {
 pub enum RefineMode {
     /// No refinement.
     None,
-    /// The exact LP (3.36)-(3.37) solved by clarabel (4 LPs of 2m + 4 constraints).
+    /// The exact LP (3.36)-(3.37) solved by clarabel (4 LPs of 2m + 4 constraints), each
+    /// bound certified by weak duality.
     Lp,
     /// One wedge at a time, each an exact clip of the box (O(m) per iteration).
     Sequential,
@@ -164,45 +167,87 @@ pub fn refine_sequential(b: &Box2, wedges: &[Wedge]) -> Result<Box2> {
 }
 
 /// The exact LP (3.36)-(3.37): min and max of x and y over B ∩ all wedges (4 LPs, 2m + 4
-/// constraints, clarabel). The optima are padded by the solver tolerance (1e-7 of the scale),
-/// and the result is clipped to `b` (never larger). [`Error::Empty`] when infeasible.
+/// constraints, clarabel), each bound certified by weak duality (a Neumaier–Shcherbina safe
+/// bound from the solver's dual point, directed rounding, see [`crate::lp::certificate`]):
+/// the result contains B{B ∩ wedges} whatever the solver's status. A bound without a finite
+/// certificate, or a solver failure, leaves that side of `b` unrefined; the result is clipped
+/// to `b` (never larger). [`Error::Empty`] only when infeasibility is proved (a Farkas
+/// certificate). Cost: 4 interior-point solves sharing one symbolic factorisation.
 pub fn refine_lp(b: &Box2, wedges: &[Wedge]) -> Result<Box2> {
+    refine_lp_with(b, wedges, crate::lp::default_settings()?)
+}
+
+/// [`refine_lp`] with explicit clarabel settings (e.g. a tiny iteration limit: the bounds stay
+/// valid, only less tight).
+pub fn refine_lp_with(
+    b: &Box2,
+    wedges: &[Wedge],
+    settings: clarabel::solver::DefaultSettings<f64>,
+) -> Result<Box2> {
     if wedges.is_empty() {
         return Ok(b.clone());
     }
-    let (lo, hi) = (b.lower(), b.upper());
-    // Work in coordinates centred on the box for conditioning.
+    // Variables d = p - c (coordinates centred on the box, for conditioning): the box is
+    // exactly |d| <= h, which also bounds every feasible point for the certificate.
     let c = *b.center();
-    let scale = 1.0 + b.half_widths().max();
-    let mut lp = DenseLp::new(2);
-    lp.inequalities.push((vec![1.0, 0.0], hi.x - c.x));
-    lp.inequalities.push((vec![-1.0, 0.0], c.x - lo.x));
-    lp.inequalities.push((vec![0.0, 1.0], hi.y - c.y));
-    lp.inequalities.push((vec![0.0, -1.0], c.y - lo.y));
+    let h = *b.half_widths();
+    let mut rows: Vec<([f64; 2], f64)> = vec![
+        ([1.0, 0.0], h.x),
+        ([-1.0, 0.0], h.x),
+        ([0.0, 1.0], h.y),
+        ([0.0, -1.0], h.y),
+    ];
     for w in wedges {
         for n in &w.normals {
+            // n . d <= n . apex - n . c, rounded up (a relaxation of the exact wedge).
             let rhs = half_plane(n, &w.apex) - n.dot(&c)
                 + gamma(8) * (n.x.abs() * c.x.abs() + n.y.abs() * c.y.abs());
-            lp.inequalities.push((vec![n.x, n.y], rhs));
+            rows.push(([n.x, n.y], next_up(rhs)));
         }
     }
-    let mut ext = [0.0f64; 4];
-    for (k, (obj, sign)) in [
-        ([1.0, 0.0], 1.0),
-        ([-1.0, 0.0], -1.0),
-        ([0.0, 1.0], 1.0),
-        ([0.0, -1.0], -1.0),
-    ]
-    .iter()
-    .enumerate()
-    {
-        lp.objective = obj.to_vec();
-        let sol = lp.solve()?;
-        ext[k] = sign * sol.objective;
+    let (mut ri, mut vals) = (Vec::new(), Vec::new());
+    let mut colptr = vec![0];
+    for j in 0..2 {
+        for (i, (a, _)) in rows.iter().enumerate() {
+            if a[j] != 0.0 {
+                ri.push(i);
+                vals.push(a[j]);
+            }
+        }
+        colptr.push(ri.len());
     }
-    // ext = [min x, max x, min y, max y] (relative to c).
-    let pad = 1e-7 * scale;
-    let l = Vector2::new(ext[0] - pad, ext[2] - pad) + c;
-    let u = Vector2::new(ext[1] + pad, ext[3] + pad) + c;
+    let lp = SparseLp {
+        a: CscMatrix::new(rows.len(), 2, colptr, ri, vals),
+        b: rows.iter().map(|r| r.1).collect(),
+        b_radius: Vec::new(),
+        equalities: 0,
+        bounds: vec![(-h.x, h.x), (-h.y, h.y)],
+    };
+    let mut solver = CertifiedLp::with_settings(lp, settings)?;
+    // ext = [min x, max x, min y, max y] (relative to c), each certified or infinite.
+    let mut ext = [
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+    ];
+    for (k, obj) in [[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]]
+        .iter()
+        .enumerate()
+    {
+        match solver.minimize(obj) {
+            Ok(r) => ext[k] = if k % 2 == 0 { r.lower } else { -r.lower },
+            Err(Error::Empty { .. }) => return Err(Error::empty()),
+            // No certificate: this side stays unrefined (the box bound is sound).
+            Err(_) => {}
+        }
+    }
+    // c + ext rounded outward.
+    let l = Vector2::new(next_down(c.x + ext[0]), next_down(c.y + ext[2]));
+    let u = Vector2::new(next_up(c.x + ext[1]), next_up(c.y + ext[3]));
+    if l.x > u.x || l.y > u.y {
+        // Crossed certified bounds prove B ∩ wedges empty.
+        return Err(Error::empty());
+    }
     clip_to_box(b, l, u)
 }

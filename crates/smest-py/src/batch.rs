@@ -1,0 +1,167 @@
+//! Python face of the exact batch reference `batch_hull` (issue 11).
+
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use smest_core::nalgebra::DMatrix;
+use smest_core::{BatchHull, LinearModel};
+
+use crate::convert::{mat_out, matrix, vector};
+use crate::errors::{detached, guarded, raise, shape_error};
+use crate::filter::{b_arg, set_from_py};
+
+/// The result of `batch_hull`: for each requested step (`steps`, 0-based rows of U and Y),
+/// `lower` / `upper` (len(steps), n) — certified bounds that contain the exact interval hull
+/// of the feasible set — and `inner_lower` / `inner_upper`, the LP solver's primal values
+/// (feasible up to its tolerance, not certified; `upper - inner_upper` is what the certificate
+/// costs). `fallbacks`: bounds without a finite certificate, replaced by the box filter's
+/// (normally 0).
+#[pyclass(module = "smest._core", name = "BatchHull", frozen)]
+pub struct PyBatchHull {
+    inner: BatchHull,
+}
+
+#[pymethods]
+impl PyBatchHull {
+    #[getter]
+    fn steps<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        PyArray1::from_vec(py, self.inner.steps.iter().map(|&s| s as i64).collect())
+    }
+    #[getter]
+    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat_out(py, &self.inner.lower)
+    }
+    #[getter]
+    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat_out(py, &self.inner.upper)
+    }
+    #[getter]
+    fn inner_lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat_out(py, &self.inner.inner_lower)
+    }
+    #[getter]
+    fn inner_upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        mat_out(py, &self.inner.inner_upper)
+    }
+    #[getter]
+    fn fallbacks(&self) -> usize {
+        self.inner.fallbacks
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "BatchHull(steps={}, n={}, fallbacks={})",
+            self.inner.steps.len(),
+            self.inner.lower.ncols(),
+            self.inner.fallbacks
+        )
+    }
+}
+
+/// Step indices: None (all) or a sequence of non-negative integers.
+fn steps_arg(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Vec<usize>>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(None);
+    };
+    if obj.extract::<i64>().is_ok() {
+        return Err(shape_error(
+            py,
+            "steps: expected a sequence of step indices, got a single integer".into(),
+        ));
+    }
+    let values: Vec<i64> = obj.extract().map_err(|_| {
+        shape_error(
+            py,
+            "steps: expected a sequence of integer step indices".into(),
+        )
+    })?;
+    values
+        .into_iter()
+        .map(|s| {
+            usize::try_from(s).map_err(|_| {
+                raise(
+                    py,
+                    "InvalidInputError",
+                    format!("steps: step indices must be non-negative, got {s}"),
+                )
+            })
+        })
+        .collect::<PyResult<Vec<usize>>>()
+        .map(Some)
+}
+
+/// batch_hull(A, B, G, C, eps_w, eps_v, initial, U, Y, steps=None) -> BatchHull
+///
+/// The exact batch reference of the recursive filter (SPEC 2): for x(k+1) = A x + B u + G w,
+/// y = C x + v with |w_i| <= eps_w[i], |v_i| <= eps_v[i] and x(0) in `initial` (a Box or a
+/// Parallelotope), the interval hull of the feasible set of x after step s given all the data
+/// up to step s (U (K, p), Y (K, m); step s = prediction with U[s], then correction with Y[s],
+/// as LinearSetFilter.run), for the requested steps (default all K), by LP over the whole
+/// history (clarabel, sparse, 2n LPs per step). The bounds are certified (Neumaier–Shcherbina
+/// safe bounds from the solver's dual point with directed rounding): they contain the exact
+/// hull under floating point. Raises EmptySetError when the data are inconsistent with the
+/// bounds, ShapeError / NonFiniteError / NegativeBoundError / InvalidInputError for bad
+/// arguments, SolverError when the solver fails without a proof. Cost O(s) per LP; all K
+/// steps cost O(K^2). The interpreter is released.
+#[pyfunction]
+#[pyo3(signature = (A, B, G, C, eps_w, eps_v, initial, U, Y, steps=None))]
+#[allow(clippy::too_many_arguments, non_snake_case)]
+pub fn batch_hull(
+    py: Python<'_>,
+    A: &Bound<'_, PyAny>,
+    B: Option<&Bound<'_, PyAny>>,
+    G: &Bound<'_, PyAny>,
+    C: &Bound<'_, PyAny>,
+    eps_w: &Bound<'_, PyAny>,
+    eps_v: &Bound<'_, PyAny>,
+    initial: &Bound<'_, PyAny>,
+    U: Option<&Bound<'_, PyAny>>,
+    Y: &Bound<'_, PyAny>,
+    steps: Option<&Bound<'_, PyAny>>,
+) -> PyResult<PyBatchHull> {
+    let a = matrix(A, "A", None, None)?;
+    let n = a.nrows();
+    if n == 0 || a.ncols() != n {
+        return Err(shape_error(
+            py,
+            format!(
+                "A: expected a non-empty square matrix, got ({}, {})",
+                a.nrows(),
+                a.ncols()
+            ),
+        ));
+    }
+    let b = b_arg(B, n)?;
+    let g = matrix(G, "G", Some(n), None)?;
+    let c = matrix(C, "C", None, Some(n))?;
+    let eps_w = vector(eps_w, "eps_w", Some(g.ncols()))?;
+    let eps_v = vector(eps_v, "eps_v", Some(c.nrows()))?;
+    let initial = set_from_py(py, initial)?;
+    if initial.dim() != n {
+        return Err(shape_error(
+            py,
+            format!("initial: expected dimension {n}, got {}", initial.dim()),
+        ));
+    }
+    let ys = matrix(Y, "Y", None, Some(c.nrows()))?;
+    let us = match U {
+        Some(u) if !u.is_none() => matrix(u, "U", Some(ys.nrows()), Some(b.ncols()))?,
+        _ if b.ncols() == 0 => DMatrix::zeros(ys.nrows(), 0),
+        _ => {
+            return Err(shape_error(
+                py,
+                format!("U: the model has {} inputs; pass U", b.ncols()),
+            ))
+        }
+    };
+    let steps = steps_arg(py, steps)?;
+    let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
+    let inner = detached(py, || {
+        smest_core::batch_hull(&model, &initial, &us, &ys, steps.as_deref())
+    })?;
+    Ok(PyBatchHull { inner })
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyBatchHull>()?;
+    m.add_function(wrap_pyfunction!(batch_hull, m)?)?;
+    Ok(())
+}
