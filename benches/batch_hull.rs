@@ -12,7 +12,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::{DMatrix, DVector};
-use smest_core::{batch_hull, Box as SBox, LinearModel, StateSet};
+use smest_core::{batch_hull, IntervalBox as SBox, LinearModel, StateSet};
 
 struct Data {
     model: LinearModel,
@@ -25,8 +25,9 @@ fn data(steps: usize) -> Data {
     let (n, m) = (6, 4);
     let mut rng = StdRng::seed_from_u64(11);
     let mut unit = || rng.random_range(-1.0..1.0);
-    let a = DMatrix::identity(n, n) + DMatrix::from_fn(n, n, |_, _| 0.1 * unit());
-    let a = &a * (0.98 / a.clone().singular_values().max());
+    let a: DMatrix<f64> = DMatrix::identity(n, n) + DMatrix::from_fn(n, n, |_, _| 0.1 * unit());
+    let norm = a.clone().singular_values().max();
+    let a = a * (0.98 / norm);
     let b = DMatrix::from_fn(n, 1, |_, _| unit());
     let c = DMatrix::from_fn(m, n, |_, _| unit());
     let (eps_w, eps_v) = (DVector::repeat(n, 0.05), DVector::repeat(m, 0.1));

@@ -33,13 +33,13 @@ def simulate(seed: int, n: int, q: int, m: int, k: int, parallelotope: bool = Fa
     eps_v = rng.uniform(0.05, 0.5, m)
     x = rng.uniform(-1, 1, n)
     half = rng.uniform(0.3, 2.0, n)
-    centre = x + 0.8 * half * rng.uniform(-1, 1, n)
+    center = x + 0.8 * half * rng.uniform(-1, 1, n)
     if parallelotope:
         t = np.diag(half) + 0.3 * rng.uniform(-1, 1, (n, n)) * (1 - np.eye(n))
-        x = centre + t @ rng.uniform(-0.8, 0.8, n)
-        initial: Box | Parallelotope = Parallelotope(centre, t)
+        x = center + t @ rng.uniform(-0.8, 0.8, n)
+        initial: Box | Parallelotope = Parallelotope(center, t)
     else:
-        initial = Box.from_center(centre, half)
+        initial = Box.from_center(center, half)
 
     def bounded(eps):
         e = rng.uniform(-1, 1, eps.shape) * eps

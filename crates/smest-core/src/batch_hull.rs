@@ -35,10 +35,10 @@ use clarabel::algebra::CscMatrix;
 use nalgebra::{DMatrix, DVector};
 
 use crate::check::{finite_vector, shape};
-use crate::filter::{LinearModel, LinearSetFilter, SetShape, StateSet};
+use crate::filter::{LinearModel, LinearSetFilter, StateSet};
 use crate::lp::{next_down, next_up, CertifiedLp, SparseLp};
 use crate::rounding::gamma;
-use crate::{Box, Error, Result};
+use crate::{Error, IntervalBox, Result, Shape};
 
 /// The result of [`batch_hull`]: one row per requested step.
 #[derive(Debug, Clone, PartialEq)]
@@ -167,7 +167,7 @@ fn generator_form(initial: &StateSet) -> (DMatrix<f64>, DVector<f64>) {
 }
 
 /// Outward-rounded corners of a box, widened by a few ulps of its magnitudes.
-fn corners(b: &Box) -> (DVector<f64>, DVector<f64>) {
+fn corners(b: &IntervalBox) -> (DVector<f64>, DVector<f64>) {
     let (c, h) = (b.center(), b.half_widths());
     let pad = |i: usize| gamma(4) * (c[i].abs() + h[i]);
     let lo = DVector::from_fn(c.len(), |i, _| next_down(c[i] - h[i] - pad(i)));
@@ -184,7 +184,7 @@ fn filter_boxes(
     outputs: &DMatrix<f64>,
     last: usize,
 ) -> Result<Vec<(DVector<f64>, DVector<f64>)>> {
-    let mut f = LinearSetFilter::new(model.clone(), initial.clone(), SetShape::Box, 1)?;
+    let mut f = LinearSetFilter::new(model.clone(), initial.clone(), Shape::Box, 1)?;
     let mut boxes = Vec::with_capacity(last + 2);
     boxes.push(corners(&f.set().bounding_box()));
     let (u_rows, y_rows) = (inputs.rows(0, last + 1), outputs.rows(0, last + 1));

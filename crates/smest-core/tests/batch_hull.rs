@@ -15,7 +15,8 @@ use common::gen::Gen;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use smest_core::{
-    batch_hull, Box as SBox, Error, LinearModel, LinearSetFilter, Parallelotope, SetShape, StateSet,
+    batch_hull, Error, IntervalBox as SBox, LinearModel, LinearSetFilter, Parallelotope, Shape,
+    StateSet,
 };
 
 /// A random system, its data and simulated truth (exact model trajectory rounded once per
@@ -87,15 +88,15 @@ fn case(gen: &mut Gen, n: usize, q: usize, m: usize, k: usize, parallelotope: bo
             gen.range(0.3, 2.0)
         }
     });
-    let centre = DVector::from_fn(n, |i, _| x[i] + 0.8 * half[i] * gen.unit());
+    let center = DVector::from_fn(n, |i, _| x[i] + 0.8 * half[i] * gen.unit());
     let initial = if parallelotope {
-        // A sheared box around the truth: x = centre + T a with a chosen inside the cube.
+        // A sheared box around the truth: x = center + T a with a chosen inside the cube.
         let t = DMatrix::from_fn(n, n, |i, j| if i == j { half[i] } else { 0.3 * gen.unit() });
         let a0 = DVector::from_fn(n, |_, _| 0.8 * gen.unit());
-        x = acc_rows(&[(&t, &a0)], n) + &centre;
-        StateSet::Parallelotope(Parallelotope::new(centre, t).unwrap())
+        x = acc_rows(&[(&t, &a0)], n) + &center;
+        StateSet::Parallelotope(Parallelotope::new(center, t).unwrap())
     } else {
-        StateSet::Box(SBox::from_center(centre, half).unwrap())
+        StateSet::Box(SBox::from_center(center, half).unwrap())
     };
     let mut u = DMatrix::zeros(k, 1);
     let mut y = DMatrix::zeros(k, m);
@@ -141,7 +142,7 @@ proptest! {
         prop_assert_eq!(h.steps.clone(), (0..k).collect::<Vec<_>>());
         prop_assert_eq!(h.fallbacks, 0);
         let mut boxes = Vec::new();
-        for shape in [SetShape::Box, SetShape::Parallelotope] {
+        for shape in [Shape::Box, Shape::Parallelotope] {
             let mut f = LinearSetFilter::new(cs.model.clone(), cs.initial.clone(), shape, 1).unwrap();
             boxes.push(f.run(&cs.u, &cs.y).unwrap());
         }
@@ -175,7 +176,7 @@ proptest! {
         let k = 1 + gen.index(8);
         let cs = case(&mut gen, 1, 1, 1, k, false);
         let h = batch_hull(&cs.model, &cs.initial, &cs.u, &cs.y, None).unwrap();
-        let mut f = LinearSetFilter::new(cs.model.clone(), cs.initial.clone(), SetShape::Box, 1).unwrap();
+        let mut f = LinearSetFilter::new(cs.model.clone(), cs.initial.clone(), Shape::Box, 1).unwrap();
         let sets = f.run(&cs.u, &cs.y).unwrap();
         for s in 0..k {
             let bb = sets[s].bounding_box();
@@ -364,7 +365,7 @@ fn inconsistent_data_is_an_empty_set() {
         Err(Error::Empty { .. })
     ));
     let y = DMatrix::from_row_slice(2, 1, &[0.0, 0.55]);
-    let mut f = LinearSetFilter::new(model.clone(), unit_box(), SetShape::Box, 1).unwrap();
+    let mut f = LinearSetFilter::new(model.clone(), unit_box(), Shape::Box, 1).unwrap();
     assert!(f.run(&u, &y).is_ok(), "the box filter should not see it");
     match batch_hull(&model, &unit_box(), &u, &y, Some(&[1])) {
         Err(Error::Empty { step, .. }) => assert_eq!(step, Some(2)),

@@ -187,7 +187,7 @@ pub fn refine_lp_with(
     if wedges.is_empty() {
         return Ok(b.clone());
     }
-    // Variables d = p - c (coordinates centred on the box, for conditioning): the box is
+    // Variables d = p - c (coordinates centered on the box, for conditioning): the box is
     // exactly |d| <= h, which also bounds every feasible point for the certificate.
     let c = *b.center();
     let h = *b.half_widths();
