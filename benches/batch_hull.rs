@@ -1,4 +1,4 @@
-//! Criterion bench of the exact batch reference `batch_hull` (issue 11).
+//! Criterion bench of the exact batch reference `batch_hull`.
 //!
 //! n = 6 states, one input, G = I (6 noise inputs), 4 outputs, 350 steps of a random stable
 //! system with simulated data; the hull at the last step (12 certified LPs over the whole

@@ -138,23 +138,28 @@ def test_requested_steps_and_no_input():
 
 
 def test_inconsistent_data_raise_empty_set_error():
-    # x1 + x2 near 0 at step 0 and near 0.55 at step 1, no process noise: the box filter sees
-    # nothing wrong, the LP proves the data inconsistent.
+    # No process noise, strips in three directions at two steps: both filters stay non-empty
+    # (they over-approximate the hexagon of step 0), the six strips together miss by 0.02; the
+    # LP proves it (a Farkas certificate).
     args = dict(
         A=np.eye(2),
         B=None,
         G=np.eye(2),
-        C=np.array([[1.0, 1.0]]),
+        C=np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]]),
         eps_w=np.zeros(2),
-        eps_v=np.array([0.01]),
+        eps_v=np.array([0.3, 0.3, 0.05]),
         initial=Box([-1.0, -1.0], [1.0, 1.0]),
         U=None,
     )
+    y = np.array([[0.16, 0.83, 0.40], [-0.07, 0.52, 0.54]])
+    model = {k: v for k, v in args.items() if k != "U"}
+    for shape in ("box", "parallelotope"):
+        LinearSetFilter(**model, shape=shape).run(np.zeros((2, 0)), y)
     with pytest.raises(smest.EmptySetError):
-        smest.batch_hull(**args, Y=np.array([[0.0], [0.55]]))
+        smest.batch_hull(**args, Y=y)
     with pytest.raises(smest.EmptySetError):
-        smest.batch_hull(**args, Y=np.array([[5.0], [5.0]]))
-    smest.batch_hull(**args, Y=np.array([[0.0], [0.55]]), steps=[0])
+        smest.batch_hull(**args, Y=np.full((2, 3), 5.0))
+    smest.batch_hull(**args, Y=y, steps=[0])
 
 
 # ---- hostile input, one per bad argument ------------------------------------------------------

@@ -57,7 +57,7 @@ __all__ = [
     "Strip",
     "LinearSetFilter",
     "sum_parallelograms",
-    # -- batch reference (issue 11) --
+    # -- batch reference --
     "batch_hull",
     "BatchHull",
     # -- localization (issue 3) --

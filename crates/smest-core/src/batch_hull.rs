@@ -1,5 +1,5 @@
 //! The exact batch reference: the interval hull of the feasible state set given the whole
-//! history, by LP (issue 11; the exact counterpart of the recursive filter of SPEC 2).
+//! history, by LP (the exact counterpart of the recursive filter of SPEC 2).
 //!
 //! System (SPEC 2, constant matrices): `x(k+1) = A x(k) + B u(k) + G w(k)`,
 //! `y(k) = C x(k+1) + v(k)` for row `k` of the data, `|w_i| <= eps_w_i`, `|v_i| <= eps_v_i`,
@@ -18,9 +18,9 @@
 //! feasible set, under floating point. Each bound is a Neumaier–Shcherbina safe bound
 //! ([`crate::lp::certificate`]): weak duality from the solver's dual point evaluated with
 //! directed rounding, the rounded data `B u` enclosed in intervals, the strips' right-hand
-//! sides rounded outward; the a-priori variable bounds it needs come from the box filter
-//! (Proposition 2.1 / Theorem 2.6, sound), which also clips the result (so a solve without a
-//! usable certificate falls back to the box filter's bound, counted in
+//! sides rounded outward; the a-priori variable bounds it needs come from the box and
+//! parallelotope filters (SPEC 2, sound). The box filter also clips the result, so a solve
+//! without a usable certificate falls back to the box filter's bound (counted in
 //! [`BatchHull::fallbacks`]). `inner_lower` / `inner_upper` are the solver's primal values
 //! (feasible up to its tolerance, not certified): the exact hull lies between the inner and
 //! the outer bounds up to that tolerance, so `upper - inner_upper` shows what the certificate
@@ -105,10 +105,11 @@ pub fn batch_hull(
         return Ok(out);
     };
     let (t, c) = generator_form(initial);
-    let boxes = filter_boxes(model, initial, inputs, outputs, last)?;
+    let boxes = filter_boxes(model, initial, inputs, outputs, last, Shape::Box)?;
+    let bounds = certificate_boxes(model, initial, inputs, outputs, &boxes)?;
     for (row, &s) in out.steps.clone().iter().enumerate() {
         let layout = Layout::new(model, s + 1);
-        let lp = history_lp(model, &layout, &t, &c, &boxes, inputs, outputs);
+        let lp = history_lp(model, &layout, &t, &c, &bounds, inputs, outputs);
         let mut solver = CertifiedLp::with_settings(lp, settings()?)?;
         let repair = |q: &[f64], z: &mut Vec<f64>| layout.repair_duals(model, q, z);
         let x_h = n + (s + 1) * n; // offset of x_H in the variables
@@ -175,16 +176,18 @@ fn corners(b: &IntervalBox) -> (DVector<f64>, DVector<f64>) {
     (lo, hi)
 }
 
-/// Sound bounds of every feasible `x_k`, k = 0..=last+1: the box filter's sets (R(0|0) is
-/// the bounding box of the initial set). The filter's empty set is the data's inconsistency.
+/// Sound bounds of every feasible `x_k`, k = 0..=last+1, from the filter of class `shape`
+/// (R(0|0) is the bounding box of the initial set). The filter's empty set is the data's
+/// inconsistency (the filter is sound).
 fn filter_boxes(
     model: &LinearModel,
     initial: &StateSet,
     inputs: &DMatrix<f64>,
     outputs: &DMatrix<f64>,
     last: usize,
+    shape: Shape,
 ) -> Result<Vec<(DVector<f64>, DVector<f64>)>> {
-    let mut f = LinearSetFilter::new(model.clone(), initial.clone(), Shape::Box, 1)?;
+    let mut f = LinearSetFilter::new(model.clone(), initial.clone(), shape, 1)?;
     let mut boxes = Vec::with_capacity(last + 2);
     boxes.push(corners(&f.set().bounding_box()));
     let (u_rows, y_rows) = (inputs.rows(0, last + 1), outputs.rows(0, last + 1));
@@ -192,6 +195,38 @@ fn filter_boxes(
         boxes.push(corners(&s.bounding_box()));
     })?;
     Ok(boxes)
+}
+
+/// The a-priori bounds of the certificate: the box filter's boxes intersected with the
+/// parallelotope filter's bounding boxes (both sound; the intersection keeps the certificate
+/// strong when the box filter's sets grow large). A parallelotope run that fails for another
+/// reason than an empty set is not used.
+fn certificate_boxes(
+    model: &LinearModel,
+    initial: &StateSet,
+    inputs: &DMatrix<f64>,
+    outputs: &DMatrix<f64>,
+    boxes: &[(DVector<f64>, DVector<f64>)],
+) -> Result<Vec<(DVector<f64>, DVector<f64>)>> {
+    let last = boxes.len() - 2;
+    let par = match filter_boxes(model, initial, inputs, outputs, last, Shape::Parallelotope) {
+        Ok(p) => p,
+        Err(e @ Error::Empty { .. }) => return Err(e),
+        Err(_) => return Ok(boxes.to_vec()),
+    };
+    Ok(boxes
+        .iter()
+        .zip(&par)
+        .map(|((bl, bu), (pl, pu))| {
+            let lo = bl.sup(pl);
+            let hi = bu.inf(pu);
+            if lo.iter().zip(hi.iter()).all(|(l, h)| l <= h) {
+                (lo, hi)
+            } else {
+                (bl.clone(), bu.clone())
+            }
+        })
+        .collect())
 }
 
 /// Triplets of a sparse matrix under construction (exact zeros skipped; no duplicates).

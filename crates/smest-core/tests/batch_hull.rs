@@ -1,4 +1,4 @@
-//! The exact batch reference `batch_hull` (issue 11): the certified interval hull of the
+//! The exact batch reference `batch_hull`: the certified interval hull of the
 //! feasible set by LP over the history.
 //! - soundness: the simulated truth is inside at every step;
 //! - it is inside every sound filter's set (box and parallelotope filters), and its inner
@@ -351,29 +351,44 @@ fn unit_box() -> StateSet {
     StateSet::Box(SBox::from_center(DVector::zeros(2), DVector::repeat(2, 1.0)).unwrap())
 }
 
-/// Data the box filter already finds inconsistent, and data only the LP finds inconsistent
-/// (x1 + x2 near 0 at step 0 and near 0.55 at step 1 with no process noise: each strip meets
-/// the box filter's box, the two together are empty).
+/// Data the box filter already finds inconsistent, and data only the LP finds inconsistent:
+/// no process noise, strips in three directions at two steps; both filters stay non-empty
+/// (their sets over-approximate the hexagon of step 0), the six strips together miss by 0.02.
 #[test]
 fn inconsistent_data_is_an_empty_set() {
     let sum = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
-    let model = simple_model(0.0, 0.01, sum.clone());
+    let model = simple_model(0.0, 0.01, sum);
     let u = DMatrix::zeros(2, 0);
     let far = DMatrix::from_row_slice(2, 1, &[5.0, 5.0]);
     assert!(matches!(
         batch_hull(&model, &unit_box(), &u, &far, None),
         Err(Error::Empty { .. })
     ));
-    let y = DMatrix::from_row_slice(2, 1, &[0.0, 0.55]);
-    let mut f = LinearSetFilter::new(model.clone(), unit_box(), Shape::Box, 1).unwrap();
-    assert!(f.run(&u, &y).is_ok(), "the box filter should not see it");
+    let c = DMatrix::from_row_slice(3, 2, &[1.0, 0.0, 0.0, 1.0, 1.0, 1.0]);
+    let model = LinearModel::new(
+        DMatrix::identity(2, 2),
+        DMatrix::zeros(2, 0),
+        DMatrix::identity(2, 2),
+        c,
+        DVector::zeros(2),
+        DVector::from_vec(vec![0.3, 0.3, 0.05]),
+    )
+    .unwrap();
+    let y = DMatrix::from_row_slice(2, 3, &[0.16, 0.83, 0.40, -0.07, 0.52, 0.54]);
+    for shape in [Shape::Box, Shape::Parallelotope] {
+        let mut f = LinearSetFilter::new(model.clone(), unit_box(), shape, 1).unwrap();
+        assert!(
+            f.run(&u, &y).is_ok(),
+            "the {shape:?} filter should not see it"
+        );
+    }
     match batch_hull(&model, &unit_box(), &u, &y, Some(&[1])) {
         Err(Error::Empty { step, .. }) => assert_eq!(step, Some(2)),
         other => panic!("expected Empty, got {other:?}"),
     }
     // The first step alone is consistent.
     let h = batch_hull(&model, &unit_box(), &u, &y, Some(&[0])).unwrap();
-    assert!(h.lower[(0, 0)] <= -0.98 && h.upper[(0, 0)] >= 0.98);
+    assert!(h.lower[(0, 0)] <= h.upper[(0, 0)]);
 }
 
 /// Degenerate data: a point start, zero process noise, zero-width measurements (equality

@@ -1,4 +1,4 @@
-//! Certified LP bounds (issue 13, item 2): a bound taken from an LP is valid whatever the
+//! Certified LP bounds: a bound taken from an LP is valid whatever the
 //! solver's status. The solver is fed problems it cannot finish (an iteration limit of 1-6,
 //! loose tolerances), and the certified bounds are checked against exact references: vertex
 //! enumeration of small LPs, and the exact polygon B ∩ wedges of the pose refinement

@@ -1,4 +1,4 @@
-//! Python face of the exact batch reference `batch_hull` (issue 11).
+//! Python face of the exact batch reference `batch_hull`.
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;

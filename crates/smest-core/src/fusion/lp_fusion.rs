@@ -28,7 +28,14 @@
 //! [`crate::fusion::contains_up_to_translation`] for every configuration satisfying the pair
 //! bounds). The LP solution is checked and repaired so that every constraint holds exactly in
 //! floating point (lower bounds moved down, rounded outward); a repair larger than `1e-6` of the
-//! problem's scale, or a clarabel status other than solved, is an [`Error::Solver`].
+//! problem's scale, or a clarabel status other than solved or almost solved, is an
+//! [`Error::Solver`].
+//! No certificate is needed here: the fused map is the repaired point itself, which
+//! satisfies every constraint `m_j - M_k <= L_jk`, `m_j <= M_j` exactly for the stored doubles
+//! (each cap `L_jk + M_k` rounded down, `L_jk` itself rounded outward), so soundness does not
+//! depend on the solver's accuracy; the LP's objective value is never used as a bound (the
+//! total uncertainty is recomputed from the repaired map). The solver's accuracy only affects
+//! tightness.
 //! Cost per axis: O(k N^2) for the bounds, O(N^3) for the closure, and an LP with 2N variables
 //! and N^2 + 1 sparse rows (2 non-zeros each), built directly in CSC form.
 

@@ -15,7 +15,12 @@ so no true distance leaks into the bounds.
 
 JSON keys (stable): ``reduction_vs_average_pct`` and ``reduction_vs_best_pct`` (mapping "n" ->
 "m" -> mean percentage), ``truth_inside_share`` (share of experiments whose fused map contains
-the truth up to a translation; must be 1.0). CSV: ``E7_reduction.csv`` (one row per cell, with
+the truth up to a translation; must be 1.0), ``center_error_mean_m`` and ``center_error_max_m``
+("n" -> "m" -> the mean over the experiments of the mean distance, and the largest distance, of
+a feature's fused-box center to its true position; scoring against ground truth, after the
+translation the containment check uses — ``FusionResult.translation_to``, the midpoint of the
+feasible translations — so it is the error of the map's shape, which is all the fusion
+estimates). CSV: ``E7_reduction.csv`` (one row per cell, with
 standard deviations, mean uncertainties and the fusion time), ``E7_config.csv``. Figures:
 ``E7_tables.png`` (both tables), ``E7_example.png`` (one fusion, Fig. 7.16).
 """
@@ -57,10 +62,26 @@ def one_experiment(
     return maps, fuse_maps(maps), truth
 
 
+def center_errors(r: Any, truth: np.ndarray) -> np.ndarray:
+    """Distances of the fused boxes' centers to the truth (scoring: reads the ground truth).
+
+    The translation is the containment check's (``translation_to``); if the truth is not inside
+    (then ``truth_inside_share`` < 1 reports it) the mean offset of the centers is used instead.
+    Features the fusion cannot place are skipped.
+    """
+    center = 0.5 * (r.lower + r.upper)
+    known = np.asarray(r.known) & np.all(np.isfinite(center), axis=1)
+    t = r.translation_to(truth)
+    if t is None:
+        t = np.mean(center[known] - truth[known], axis=0)
+    return np.hypot(*(center[known] - truth[known] - t).T)
+
+
 def run_cell(item: tuple[int, int, int, int]) -> dict[str, Any]:
     """All experiments of one (n, m) cell (module-level: runs in a worker process)."""
     seed, n, m, runs = item
     avg, best, inside, fused, mean_in, best_in, ms = [], [], [], [], [], [], []
+    err_mean, err_max = [], []
     for e in range(runs):
         rng = np.random.default_rng([seed, 7, n, m, e])
         t0 = time.perf_counter()
@@ -72,6 +93,9 @@ def run_cell(item: tuple[int, int, int, int]) -> dict[str, Any]:
         fused.append(r.fused_uncertainty)
         mean_in.append(r.average_input_uncertainty)
         best_in.append(r.best_input_uncertainty)
+        err = center_errors(r, truth)
+        err_mean.append(float(np.mean(err)))
+        err_max.append(float(np.max(err)))
     return {
         "n_robots": n,
         "n_landmarks": m,
@@ -84,6 +108,8 @@ def run_cell(item: tuple[int, int, int, int]) -> dict[str, Any]:
         "mean_input_uncertainty_m2": float(np.mean(mean_in)),
         "mean_best_input_uncertainty_m2": float(np.mean(best_in)),
         "mean_fused_uncertainty_m2": float(np.mean(fused)),
+        "center_error_mean_m": float(np.mean(err_mean)),
+        "center_error_max_m": float(np.max(err_max)),
         "ms_per_experiment": float(np.mean(ms)),
     }
 
@@ -94,15 +120,22 @@ def run(ctx: Context) -> Result:
     rows = ctx.map(run_cell, items, label="E7 cells")
     vs_avg: dict[str, dict[str, float]] = {str(n): {} for n in ROBOTS}
     vs_best: dict[str, dict[str, float]] = {str(n): {} for n in ROBOTS}
+    err_mean: dict[str, dict[str, float]] = {str(n): {} for n in ROBOTS}
+    err_max: dict[str, dict[str, float]] = {str(n): {} for n in ROBOTS}
     for r in rows:
-        vs_avg[str(r["n_robots"])][str(r["n_landmarks"])] = r["reduction_vs_average_pct"]
-        vs_best[str(r["n_robots"])][str(r["n_landmarks"])] = r["reduction_vs_best_pct"]
+        n_key, m_key = str(r["n_robots"]), str(r["n_landmarks"])
+        vs_avg[n_key][m_key] = r["reduction_vs_average_pct"]
+        vs_best[n_key][m_key] = r["reduction_vs_best_pct"]
+        err_mean[n_key][m_key] = r["center_error_mean_m"]
+        err_max[n_key][m_key] = r["center_error_max_m"]
     total = sum(r["experiments"] for r in rows)
     share = sum(r["truth_inside"] for r in rows) / total
     summary = {
         "reduction_vs_average_pct": vs_avg,
         "reduction_vs_best_pct": vs_best,
         "truth_inside_share": share,
+        "center_error_mean_m": err_mean,
+        "center_error_max_m": err_max,
     }
     config: list[dict[str, Any]] = [
         {"parameter": "side_m", "value": SIDE},
@@ -133,13 +166,23 @@ def run(ctx: Context) -> Result:
         )
         figures.append(ctx.save_figure(fusion_example(maps, r, truth, 4, title), "E7_example"))
     lines = ["E7 reduction of the total uncertainty vs the average input map (%), rows n, cols m:"]
-    for table, name in ((vs_avg, "average"), (vs_best, "best")):
-        if name == "best":
-            lines.append("E7 reduction vs the best input map (%):")
+    titles = {
+        "best": "E7 reduction vs the best input map (%):",
+        "mean": "E7 mean distance of the fused centers to the truth (m, up to the translation):",
+        "max": "E7 largest distance of a fused center to the truth (m):",
+    }
+    for table, name, fmt in (
+        (vs_avg, "average", "6.1f"),
+        (vs_best, "best", "6.1f"),
+        (err_mean, "mean", "6.3f"),
+        (err_max, "max", "6.3f"),
+    ):
+        if name in titles:
+            lines.append(titles[name])
         lines.append("  n\\m " + " ".join(f"{m:>6d}" for m in LANDMARKS))
         for n in ROBOTS:
             lines.append(
-                f"  {n:>3d} " + " ".join(f"{table[str(n)][str(m)]:6.1f}" for m in LANDMARKS)
+                f"  {n:>3d} " + " ".join(f"{table[str(n)][str(m)]:{fmt}}" for m in LANDMARKS)
             )
     lines.append(f"E7 truth inside the fused map (up to a translation): {share:.3f} of {total}")
     return Result(

@@ -22,7 +22,15 @@ their own-filter robot areas); ``alone_robot_uncertainty_per_robot_m2`` and
 the alone sum, last step), ``final_landmark_reduction_vs_best_alone_pct``;
 ``truth_inside_share`` ({"team", "alone"}: share of runs whose sets contained the truth at every
 step — the team up to one translation, fixed by the fusion); ``outliers`` (must be 0);
-``us_per_team_step``. CSV ``E8_uncertainty.csv``; figures ``E8_uncertainty.png``, ``E8_map.png``.
+``us_per_team_step``; errors of the center estimate (scoring against ground truth, distances of
+the box centers to the true positions, mean over the runs): ``team_robot_center_error_m``,
+``team_landmark_center_error_m``, ``alone_robot_center_error_m``,
+``alone_landmark_center_error_m`` (per step, mean over the features) and ``center_error``
+({"team_robot", "team_landmark", "alone_robot", "alone_landmark"} -> {"mean", "max"} over every
+step, feature and run). The team map is compared after the one translation of its containment
+check (the midpoint of the translations feasible at every step); each robot alone in its own
+start frame (its start is its origin, as in its containment check). CSV ``E8_uncertainty.csv``
+(also the per-step center errors); figures ``E8_uncertainty.png``, ``E8_map.png``.
 """
 
 from __future__ import annotations
@@ -45,6 +53,7 @@ RADII = (12.0, 18.0, 24.0, 30.0)
 RHO = 0.10
 KAPPA_D = 0.002
 EPS_THETA = np.radians(3.0)
+CENTER_ERRORS = ("team_robot", "team_landmark", "alone_robot", "alone_landmark")
 
 
 def world(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
@@ -100,6 +109,13 @@ def _areas(bounds: np.ndarray) -> np.ndarray:
     return np.where(np.isnan(w).any(axis=1), np.inf, w[:, 0] * w[:, 1])
 
 
+def _center_distances(bounds: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Distances of the box centers to the points ``x`` (NaN for an unbounded box)."""
+    c = 0.5 * (bounds[:, :, 0] + bounds[:, :, 1])
+    d = np.hypot(*(c - x).T)
+    return np.where(np.isfinite(d), d, np.nan)
+
+
 def run_one(item: tuple[int, int]) -> dict[str, Any]:
     """One configuration (module-level: runs in a worker process)."""
     seed, run = item
@@ -132,6 +148,10 @@ def run_one(item: tuple[int, int]) -> dict[str, Any]:
 
     alone_update(z, None, None)
     rows = np.empty((STEPS + 1, 2 + 2 * n))
+    # Team centers and truths per step (the errors need the final translation); the alone
+    # errors per step: (robots, landmarks) distances of every robot's own filter.
+    team_centers, team_truths = [], []
+    alone_err = np.full((STEPS + 1, 2, n, max(1, m)), np.nan)
     lo_t, hi_t = np.full(2, -np.inf), np.full(2, np.inf)
     team_ok, alone_ok = True, True
     us = 0.0
@@ -161,6 +181,8 @@ def run_one(item: tuple[int, int]) -> dict[str, Any]:
         lo_t = np.maximum(lo_t, np.max(both[:, :, 0] - x, axis=0))
         hi_t = np.minimum(hi_t, np.min(both[:, :, 1] - x, axis=0))
         team_ok &= bool(np.all(lo_t <= hi_t + 1e-9 * (1 + np.abs(lo_t))))
+        team_centers.append(0.5 * (both[:, :, 0] + both[:, :, 1]))
+        team_truths.append(x)
         rows[k, 0] = _areas(team.robots).sum()
         rows[k, 1] = _areas(team.landmarks).sum()
         for i in range(n):
@@ -169,6 +191,15 @@ def run_one(item: tuple[int, int]) -> dict[str, Any]:
             alone_ok &= _boxes_contain(a.landmarks, landmarks - start[i])
             rows[k, 2 + i] = _areas(a.robots).sum()
             rows[k, 2 + n + i] = _areas(a.landmarks).sum()
+            alone_err[k, 0, i, 0] = _center_distances(a.robots, (truth[i] - start[i])[None, :])[0]
+            alone_err[k, 1, i, :m] = _center_distances(a.landmarks, landmarks - start[i])
+    # The team's translation: the containment check's (midpoint of the feasible ones), or the
+    # mean offset when the truth was not inside (team_ok then reports it).
+    tc, tx = np.array(team_centers), np.array(team_truths)
+    finite = np.isfinite(tc).all(axis=2)
+    t = 0.5 * (lo_t + hi_t) if team_ok else np.mean((tc - tx)[finite], axis=0)
+    d = np.hypot(*np.moveaxis(tc - tx - t, 2, 0))
+    team_err = np.where(finite, d, np.nan)
     outliers = len(team.outliers) + sum(len(a.outliers) for a in alone)
     return {
         "rows": rows,
@@ -180,6 +211,10 @@ def run_one(item: tuple[int, int]) -> dict[str, Any]:
         "way": way,
         "team_map": np.vstack([team.robots, team.landmarks]),
         "truth": truth,
+        "team_robot_err": team_err[:, :n],
+        "team_landmark_err": team_err[:, n:],
+        "alone_robot_err": alone_err[:, 0, :, 0],
+        "alone_landmark_err": alone_err[:, 1, :, :m],
     }
 
 
@@ -197,6 +232,17 @@ def run(ctx: Context) -> Result:
     share_alone = float(np.mean([r["alone_ok"] for r in res]))
     fin_r = 100 * (1 - team_r[-1] / alone_sum[-1])
     fin_l = 100 * (1 - team_l[-1] / alone_l[-1].min())
+    err: dict[str, np.ndarray] = {
+        key: np.array([r[f"{key}_err"] for r in res]) for key in CENTER_ERRORS
+    }
+    # Per step: mean over runs and features (the last axes); overall mean and max.
+    err_curve = {
+        key: np.nanmean(v.reshape(v.shape[0], v.shape[1], -1), axis=(0, 2))
+        for key, v in err.items()
+    }
+    err_stats = {
+        key: {"mean": float(np.nanmean(v)), "max": float(np.nanmax(v))} for key, v in err.items()
+    }
     summary = {
         "steps": steps,
         "team_robot_uncertainty_m2": team_r,
@@ -209,6 +255,8 @@ def run(ctx: Context) -> Result:
         "truth_inside_share": {"team": share_team, "alone": share_alone},
         "outliers": int(sum(r["outliers"] for r in res)),
         "us_per_team_step": float(np.mean([r["us_per_step"] for r in res])),
+        **{f"{key}_center_error_m": err_curve[key] for key in CENTER_ERRORS},
+        "center_error": err_stats,
     }
     table = []
     for k in steps:
@@ -218,6 +266,8 @@ def run(ctx: Context) -> Result:
             "team_landmark_m2": team_l[k],
             "alone_robot_sum_m2": alone_sum[k],
         }
+        for key in CENTER_ERRORS:
+            row[f"{key}_center_error_m"] = err_curve[key][k]
         for i in range(n):
             row[f"alone_robot{i}_robot_m2"] = alone_r[k, i]
             row[f"alone_robot{i}_landmark_m2"] = alone_l[k, i]
@@ -250,5 +300,10 @@ def run(ctx: Context) -> Result:
         f"{alone_l[-1].min():.3g} m^2 ({fin_l:.1f}% less)",
         f"E8 truth inside at every step: team {share_team:.3f}, alone {share_alone:.3f}; "
         f"outliers {summary['outliers']}; {summary['us_per_team_step']:.1f} us per team step",
+        "E8 center error (m), mean / max over steps, features and runs: "
+        + ", ".join(
+            f"{key.replace('_', ' ')} {err_stats[key]['mean']:.3f} / {err_stats[key]['max']:.3f}"
+            for key in CENTER_ERRORS
+        ),
     ]
     return Result(summary=summary, tables={"E8_uncertainty": table}, figures=figures, lines=lines)
