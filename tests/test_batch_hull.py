@@ -106,17 +106,26 @@ def test_two_dimensions_against_a_dense_grid():
     init = model["initial"]
     t = np.diag(init.half_widths)
     c0 = init.center
-    a1, a2, w = np.meshgrid(np.linspace(-1, 1, 121), np.linspace(-1, 1, 121), np.linspace(-1, 1, 41))
+    a1, a2, w = np.meshgrid(
+        np.linspace(-1, 1, 121), np.linspace(-1, 1, 121), np.linspace(-1, 1, 41)
+    )
     pts = np.stack([a1.ravel(), a2.ravel()])
     x0 = c0[:, None] + t @ pts
-    x1 = model["A"] @ x0 + model["B"] @ u[0][:, None] + model["G"] @ (model["eps_w"][:, None] * w.ravel()[None, :])
+    x1 = (
+        model["A"] @ x0
+        + model["B"] @ u[0][:, None]
+        + model["G"] @ (model["eps_w"][:, None] * w.ravel()[None, :])
+    )
     ok = np.abs(y[0][:, None] - model["C"] @ x1) <= model["eps_v"][:, None]
     ok = ok.all(axis=0)
     assert ok.sum() > 100
     feas = x1[:, ok]
     assert np.all(feas.min(axis=1) >= h.lower[0] - 1e-9)
     assert np.all(feas.max(axis=1) <= h.upper[0] + 1e-9)
-    spacing = np.abs(model["A"] @ t).sum(axis=1) / 60 + np.abs(model["G"]).sum(axis=1) * model["eps_w"] / 20
+    spacing = (
+        np.abs(model["A"] @ t).sum(axis=1) / 60
+        + np.abs(model["G"]).sum(axis=1) * model["eps_w"] / 20
+    )
     spacing += 0.05 * (h.upper[0] - h.lower[0])  # the strip's cut of the grid
     assert np.all(feas.min(axis=1) <= h.lower[0] + spacing)
     assert np.all(feas.max(axis=1) >= h.upper[0] - spacing)
@@ -202,7 +211,9 @@ BAD = [
 ]
 
 
-@pytest.mark.parametrize(("name", "value", "error"), BAD, ids=[f"{b[0]}-{i}" for i, b in enumerate(BAD)])
+@pytest.mark.parametrize(
+    ("name", "value", "error"), BAD, ids=[f"{b[0]}-{i}" for i, b in enumerate(BAD)]
+)
 def test_hostile_input(name, value, error):
     with pytest.raises(error, match=name):
         smest.batch_hull(**dict(GOOD, **{name: value}))

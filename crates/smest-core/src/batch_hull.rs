@@ -111,7 +111,7 @@ pub fn batch_hull(
         let layout = Layout::new(model, s + 1);
         let lp = history_lp(model, &layout, &t, &c, &bounds, inputs, outputs);
         let mut solver = CertifiedLp::with_settings(lp, settings()?)?;
-        let repair = |q: &[f64], z: &mut Vec<f64>| layout.repair_duals(model, q, z);
+        let repair = |q: &[f64], z: &mut [f64]| layout.repair_duals(model, q, z);
         let x_h = n + (s + 1) * n; // offset of x_H in the variables
         let nvar = solver.problem().a.n;
         let (f_lo, f_hi) = &boxes[s + 1];
@@ -308,7 +308,7 @@ impl Layout {
     /// recursion `lambda_{k-1} = -q_{x_k} + A' lambda_k - C' mu_{k-1}`) so that the dual
     /// residual vanishes on every state variable. The certificate is then the exact dual
     /// function of the LP at the strips' duals (up to rounding, which it encloses).
-    fn repair_duals(&self, model: &LinearModel, q: &[f64], z: &mut Vec<f64>) {
+    fn repair_duals(&self, model: &LinearModel, q: &[f64], z: &mut [f64]) {
         let (n, h) = (self.n, self.h);
         let (a, c) = (model.a(), model.c());
         if q.len() != self.vars() || z.len() < self.ineq_row(h) {

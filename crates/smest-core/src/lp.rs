@@ -147,7 +147,7 @@ impl CertifiedLp {
     pub fn minimize_with(
         &mut self,
         q: &[f64],
-        repair: impl Fn(&[f64], &mut Vec<f64>),
+        repair: impl Fn(&[f64], &mut [f64]),
     ) -> Result<LpBound> {
         let n = self.lp.a.n;
         if q.len() != n || q.iter().any(|v| !v.is_finite()) {

@@ -178,8 +178,8 @@ proptest! {
         let h = batch_hull(&cs.model, &cs.initial, &cs.u, &cs.y, None).unwrap();
         let mut f = LinearSetFilter::new(cs.model.clone(), cs.initial.clone(), Shape::Box, 1).unwrap();
         let sets = f.run(&cs.u, &cs.y).unwrap();
-        for s in 0..k {
-            let bb = sets[s].bounding_box();
+        for (s, set) in sets.iter().enumerate() {
+            let bb = set.bounding_box();
             let tol = 1e-6 * (1.0 + bb.half_widths()[0]);
             prop_assert!((h.lower[(s, 0)] - bb.lower()[0]).abs() <= tol
                 && (h.upper[(s, 0)] - bb.upper()[0]).abs() <= tol,
