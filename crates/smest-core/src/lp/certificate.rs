@@ -9,9 +9,10 @@
 //! `q'x >= -b'z + (q + A'z)'x >= -b'z + sum_j min over x_j in [l_j, u_j] of r_j x_j`,
 //!
 //! with `r = q + A'z` and `[l, u]` any box known to contain every feasible point (the
-//! variables' a-priori bounds). The right-hand side is evaluated with directed rounding (each
-//! operation moved one ulp outward, which brackets the exact result under round-to-nearest, so
-//! the bound holds for the exact LP), and the right-hand sides may be intervals (data that were
+//! variables' a-priori bounds). The right-hand side is evaluated with directed rounding (a
+//! rounded operation is moved one ulp outward when its exact error term — TwoSum, fused
+//! multiply-add — shows it rounded inward, which brackets the exact result under
+//! round-to-nearest, so the bound holds for the exact LP), and the right-hand sides may be intervals (data that were
 //! rounded when the LP was built). No assumption on the quality of `z`: a poor dual point gives
 //! a poor bound, never a wrong one. With `q = 0`, a bound `> 0` proves the LP infeasible (a
 //! Farkas certificate).
@@ -41,14 +42,25 @@ pub fn next_down(x: f64) -> f64 {
     -next_up(-x)
 }
 
-/// A lower bound of the exact `a + b` (for floats `a`, `b`).
+/// A lower bound of the exact `a + b` (for floats `a`, `b`): the rounded sum, moved one ulp
+/// down only when it rounded up (the sign of the TwoSum error term, exact under
+/// round-to-nearest); an overflow to `+inf` gives `f64::MAX`.
 #[inline]
 fn add_down(a: f64, b: f64) -> f64 {
     let s = a + b;
-    if s.is_infinite() {
-        s
-    } else {
+    if !s.is_finite() {
+        return if s == f64::INFINITY && a.is_finite() && b.is_finite() {
+            f64::MAX
+        } else {
+            s
+        };
+    }
+    let bb = s - a;
+    let err = (a - (s - bb)) + (b - bb);
+    if err < 0.0 {
         next_down(s)
+    } else {
+        s
     }
 }
 
@@ -58,17 +70,29 @@ fn add_up(a: f64, b: f64) -> f64 {
     -add_down(-a, -b)
 }
 
-/// A lower bound of the exact `a b`; exact 0 when a factor is 0 (also against infinity).
+/// A lower bound of the exact `a b`; exact 0 when a factor is 0 (also against infinity). The
+/// rounded product, moved one ulp down only when it rounded up (the sign of the fused
+/// multiply-add error; near underflow, where that error may not be representable, always).
 #[inline]
 fn mul_down(a: f64, b: f64) -> f64 {
     if a == 0.0 || b == 0.0 {
         return 0.0;
     }
     let p = a * b;
-    if p.is_infinite() {
-        p
-    } else {
+    if !p.is_finite() {
+        return if p == f64::INFINITY && a.is_finite() && b.is_finite() {
+            f64::MAX
+        } else {
+            p
+        };
+    }
+    if p.abs() < 1e-290 {
+        return next_down(p);
+    }
+    if a.mul_add(b, -p) < 0.0 {
         next_down(p)
+    } else {
+        p
     }
 }
 
@@ -224,6 +248,38 @@ mod tests {
         };
         assert!(proves_infeasible(&rows, &[1.0, 1.0]));
         assert!(!proves_infeasible(&rows, &[1.0, 0.0]));
+    }
+
+    /// The directed operations bracket the exact result (checked in exact rational terms by
+    /// the error-free transformations themselves) and are exact when the operation is.
+    #[test]
+    fn directed_operations_bracket() {
+        let vals = [0.1, -0.3, 1.0 / 3.0, 1e300, -1e300, 7.0, 1e-300, 2.5e-320];
+        for &a in &vals {
+            for &b in &vals {
+                assert!(add_down(a, b) <= a + b && a + b <= add_up(a, b));
+                assert!(mul_down(a, b) <= mul_up(a, b));
+                // Exact error terms: the true sum is s + err.
+                let s = a + b;
+                let bb = s - a;
+                let err = (a - (s - bb)) + (b - bb);
+                if err > 0.0 {
+                    assert!(add_up(a, b) > s);
+                } else if err < 0.0 {
+                    assert!(add_down(a, b) < s);
+                } else {
+                    assert_eq!(add_down(a, b), s);
+                }
+            }
+        }
+        assert_eq!(add_down(1.0, 2.0), 3.0);
+        assert_eq!(mul_down(3.0, -2.0), -6.0);
+        assert_eq!(mul_up(0.5, 0.5), 0.25);
+        assert!(mul_down(0.1, 0.1) <= 0.1 * 0.1 && 0.1 * 0.1 <= mul_up(0.1, 0.1));
+        assert!(mul_down(0.1, 0.1) < mul_up(0.1, 0.1));
+        assert_eq!(add_down(f64::MAX, f64::MAX), f64::MAX);
+        assert_eq!(add_up(f64::MAX, f64::MAX), f64::INFINITY);
+        assert_eq!(mul_down(1e200, 1e200), f64::MAX);
     }
 
     /// A right-hand side known only to lie in an interval: the bound covers every value.
