@@ -5,8 +5,22 @@ from typing import Any, Literal, TypeAlias, final
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import disjoint_base
 
 __all__ = [
+    # -- exceptions --
+    "EmptySetError",
+    "InternalError",
+    "InvalidInputError",
+    "MapInconsistencyError",
+    "NegativeBoundError",
+    "NonFiniteError",
+    "NumericalOverflowError",
+    "ShapeError",
+    "SingularMatrixError",
+    "SmestError",
+    "SolverError",
+    # -- sets and the filter --
     "Box",
     "LinearSetFilter",
     "Parallelotope",
@@ -48,6 +62,82 @@ __version__: str
 
 _ArrayLike: TypeAlias = npt.ArrayLike
 _FloatArray: TypeAlias = npt.NDArray[np.float64]
+
+@disjoint_base
+class SmestError(Exception):
+    """Base class of every error raised by smest."""
+
+    def __new__(cls, *_args: object) -> SmestError: ...
+
+class InvalidInputError(SmestError, ValueError):
+    """An argument is invalid; the message names the argument."""
+
+class ShapeError(InvalidInputError):
+    """An argument has the wrong shape, length or dimension, is not numeric, or is not one of
+    the accepted options (e.g. an unknown ``shape`` string)."""
+
+class NonFiniteError(InvalidInputError):
+    """An argument holds NaN or an infinite value."""
+
+class NegativeBoundError(InvalidInputError):
+    """A bound or half-width is negative (or a lower bound exceeds an upper bound)."""
+
+class SingularMatrixError(InvalidInputError):
+    """A matrix that must be nonsingular is singular (e.g. a degenerate shape to tighten)."""
+
+@disjoint_base
+class EmptySetError(SmestError):
+    """The intersection is empty: the data contradict the noise bounds or the model.
+
+    Attributes:
+        measurement: index of the scalar measurement (strip) that emptied the set, or None.
+        step: index of the filter step at which it happened, or None.
+    """
+
+    measurement: int | None
+    step: int | None
+    def __new__(
+        cls, message: object, measurement: int | None = None, step: int | None = None
+    ) -> EmptySetError: ...
+    def __init__(
+        self, message: object, measurement: int | None = None, step: int | None = None
+    ) -> None: ...
+    def __reduce__(self) -> tuple[type[EmptySetError], tuple[str, int | None, int | None]]: ...
+
+@disjoint_base
+class MapInconsistencyError(EmptySetError):
+    """Two maps (or a chain of maps) cannot both contain the truth up to a translation.
+
+    Attributes:
+        features: the feature pair ``(j, k)``, ``j < k``, whose offset bounds contradict.
+        axis: 0 (x) or 1 (y).
+        gap: by how much the offset bounds contradict (map units, > 0).
+    """
+
+    @property
+    def features(self) -> tuple[int, int]: ...
+    @property
+    def axis(self) -> int: ...
+    @property
+    def gap(self) -> float: ...
+    def __new__(
+        cls, message: object, features: tuple[int, int], axis: int, gap: float
+    ) -> MapInconsistencyError: ...
+    def __init__(
+        self, message: object, features: tuple[int, int], axis: int, gap: float
+    ) -> None: ...
+    def __reduce__(  # type: ignore[override]
+        self,
+    ) -> tuple[type[MapInconsistencyError], tuple[str, tuple[int, int], int, float]]: ...
+
+class NumericalOverflowError(SmestError, ArithmeticError):
+    """A result would overflow double precision (inputs of extreme magnitude)."""
+
+class SolverError(SmestError):
+    """An LP solver returned a status other than solved."""
+
+class InternalError(SmestError):
+    """A bug in smest (a Rust panic caught at the boundary). Please report it."""
 
 @final
 class Box:

@@ -34,7 +34,7 @@ from ._core import (
     fuse_map_bounds,
     self_centred_map,
 )
-from ._errors import EmptySetError, ShapeError
+from ._errors import MapInconsistencyError, ShapeError
 
 __all__ = [
     "FusionResult",
@@ -46,29 +46,6 @@ __all__ = [
     "quadratic_range_interval",
     "self_centred_map",
 ]
-
-
-class MapInconsistencyError(EmptySetError):
-    """Two maps (or a chain of maps) cannot both contain the truth up to a translation.
-
-    Attributes:
-        features: the feature pair ``(j, k)``, ``j < k``, whose offset bounds contradict.
-        axis: 0 (x) or 1 (y).
-        gap: by how much the offset bounds contradict (map units, > 0).
-    """
-
-    features: tuple[int, int]
-    axis: int
-    gap: float
-
-    def __init__(self, message: str, features: tuple[int, int], axis: int, gap: float):
-        super().__init__(message)
-        self.features = (int(features[0]), int(features[1]))
-        self.axis = int(axis)
-        self.gap = float(gap)
-
-    def __reduce__(self):  # keep the attributes through pickling (multiprocessing)
-        return (type(self), (str(self), self.features, self.axis, self.gap))
 
 
 def map_bounds(m: Any) -> np.ndarray:

@@ -8,7 +8,7 @@ use pyo3::sync::PyOnceLock;
 use pyo3::types::PyDict;
 use smest_core::nalgebra::{DMatrix, DVector};
 
-use crate::errors::{raise, shape_error};
+use crate::exceptions::{InvalidInputError, NonFiniteError, ShapeError};
 
 static ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
 
@@ -19,7 +19,7 @@ fn as_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyA
     }
     let py = obj.py();
     if obj.is_none() {
-        return Err(shape_error(
+        return Err(ShapeError::new_err(
             py,
             format!("{what}: expected an array of numbers, got None"),
         ));
@@ -29,19 +29,18 @@ fn as_array<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyA
     kwargs.set_item("dtype", "float64")?;
     let converted = asarray
         .call((obj,), Some(&kwargs))
-        .map_err(|_| shape_error(py, format!("{what}: expected an array of numbers")))?;
+        .map_err(|_| ShapeError::new_err(py, format!("{what}: expected an array of numbers")))?;
     converted
         .cast_into::<PyArrayDyn<f64>>()
-        .map_err(|_| shape_error(py, format!("{what}: expected an array of numbers")))
+        .map_err(|_| ShapeError::new_err(py, format!("{what}: expected an array of numbers")))
 }
 
 fn check_finite(py: Python<'_>, values: &[f64], what: &str) -> PyResult<()> {
     if values.iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
-        Err(raise(
+        Err(NonFiniteError::new_err(
             py,
-            "NonFiniteError",
             format!("{what} contains NaN or infinity"),
         ))
     }
@@ -59,7 +58,7 @@ pub fn vector(obj: &Bound<'_, PyAny>, what: &str, len: Option<usize>) -> PyResul
     let v = match a.ndim() {
         0 | 1 => values(&a)?,
         d => {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
                 format!("{what}: expected a 1-D array, got {d}-D"),
             ))
@@ -67,7 +66,7 @@ pub fn vector(obj: &Bound<'_, PyAny>, what: &str, len: Option<usize>) -> PyResul
     };
     if let Some(n) = len {
         if v.len() != n {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
                 format!("{what}: expected length {n}, got {}", v.len()),
             ));
@@ -87,7 +86,7 @@ pub fn matrix(
     let py = obj.py();
     let a = as_array(obj, what)?;
     if a.ndim() != 2 {
-        return Err(shape_error(
+        return Err(ShapeError::new_err(
             py,
             format!("{what}: expected a 2-D array, got {}-D", a.ndim()),
         ));
@@ -97,7 +96,7 @@ pub fn matrix(
     let ok_c = cols.is_none_or(|x| x == c);
     if !(ok_r && ok_c) {
         let fmt = |x: Option<usize>| x.map_or("any".to_string(), |v| v.to_string());
-        return Err(shape_error(
+        return Err(ShapeError::new_err(
             py,
             format!(
                 "{what}: expected shape ({}, {}), got ({r}, {c})",
@@ -125,7 +124,7 @@ pub fn points(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<(Vec<DVe
                 false,
             ))
         }
-        d => Err(shape_error(
+        d => Err(ShapeError::new_err(
             py,
             format!("{what}: expected a point (n,) or points (k, n), got {d}-D"),
         )),
@@ -153,18 +152,17 @@ pub fn rows_out<'py>(py: Python<'py>, pts: &[DVector<f64>], n: usize) -> Bound<'
 pub fn number(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<f64> {
     let py = obj.py();
     if obj.is_instance_of::<pyo3::types::PyBool>() {
-        return Err(shape_error(
+        return Err(ShapeError::new_err(
             py,
             format!("{what}: expected a number, got a bool"),
         ));
     }
     let v: f64 = obj
         .extract()
-        .map_err(|_| shape_error(py, format!("{what}: expected a number")))?;
+        .map_err(|_| ShapeError::new_err(py, format!("{what}: expected a number")))?;
     if !v.is_finite() {
-        return Err(raise(
+        return Err(NonFiniteError::new_err(
             py,
-            "NonFiniteError",
             format!("{what} contains NaN or infinity"),
         ));
     }
@@ -179,7 +177,7 @@ pub fn flag(obj: Option<&Bound<'_, PyAny>>, what: &str, default: bool) -> PyResu
         Some(o) => o
             .cast::<pyo3::types::PyBool>()
             .map(|b| b.is_true())
-            .map_err(|_| shape_error(o.py(), format!("{what}: expected True or False"))),
+            .map_err(|_| ShapeError::new_err(o.py(), format!("{what}: expected True or False"))),
     }
 }
 
@@ -195,18 +193,17 @@ pub fn positive_count(
         Some(o) => {
             let py = o.py();
             if o.is_instance_of::<pyo3::types::PyBool>() {
-                return Err(shape_error(
+                return Err(ShapeError::new_err(
                     py,
                     format!("{what}: expected a positive integer"),
                 ));
             }
-            let v: i64 = o
-                .extract()
-                .map_err(|_| shape_error(py, format!("{what}: expected a positive integer")))?;
+            let v: i64 = o.extract().map_err(|_| {
+                ShapeError::new_err(py, format!("{what}: expected a positive integer"))
+            })?;
             if v < 1 {
-                return Err(raise(
+                return Err(InvalidInputError::new_err(
                     py,
-                    "InvalidInputError",
                     format!("{what} must be at least 1, got {v}"),
                 ));
             }
@@ -222,6 +219,6 @@ pub fn text(obj: Option<&Bound<'_, PyAny>>, what: &str, default: &str) -> PyResu
         Some(o) if o.is_none() => Ok(default.to_string()),
         Some(o) => o
             .extract::<String>()
-            .map_err(|_| shape_error(o.py(), format!("{what}: expected a string"))),
+            .map_err(|_| ShapeError::new_err(o.py(), format!("{what}: expected a string"))),
     }
 }

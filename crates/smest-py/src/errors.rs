@@ -1,65 +1,36 @@
-//! Mapping of core errors (and caught panics) to the exception classes of `smest._errors`.
+//! Mapping of core errors (and caught panics) to the exception classes of [`crate::exceptions`].
 
 use pyo3::prelude::*;
-use pyo3::sync::PyOnceLock;
-use pyo3::types::PyType;
 use smest_core::Error;
 
-macro_rules! exception_cells {
-    ($($cell:ident => $name:literal),* $(,)?) => {
-        $(static $cell: PyOnceLock<Py<PyType>> = PyOnceLock::new();)*
-
-        fn class<'py>(py: Python<'py>, name: &str) -> PyResult<&'py Bound<'py, PyType>> {
-            match name {
-                $($name => $cell.import(py, "smest._errors", $name),)*
-                _ => INTERNAL.import(py, "smest._errors", "InternalError"),
-            }
-        }
-    };
-}
-
-exception_cells! {
-    SHAPE => "ShapeError",
-    NON_FINITE => "NonFiniteError",
-    NEGATIVE => "NegativeBoundError",
-    SINGULAR => "SingularMatrixError",
-    INVALID => "InvalidInputError",
-    EMPTY => "EmptySetError",
-    OVERFLOW => "NumericalOverflowError",
-    SOLVER => "SolverError",
-    INTERNAL => "InternalError",
-}
-
-/// An exception of class `name` (from `smest._errors`) with `message`.
-pub fn raise(py: Python<'_>, name: &str, message: String) -> PyErr {
-    match class(py, name).and_then(|c| c.call1((message,))) {
-        Ok(obj) => PyErr::from_value(obj),
-        Err(e) => e,
-    }
-}
-
-/// Bad input of the bindings' own checks (shape, type).
-pub fn shape_error(py: Python<'_>, message: String) -> PyErr {
-    raise(py, "ShapeError", message)
-}
+use crate::exceptions::{
+    EmptySetError, InternalError, InvalidInputError, NegativeBoundError, NonFiniteError,
+    NumericalOverflowError, ShapeError, SingularMatrixError, SolverError,
+};
 
 /// The Python exception for a core error.
 pub fn to_py(py: Python<'_>, e: Error) -> PyErr {
     let msg = e.to_string();
     match e {
-        Error::Dimension { .. } => raise(py, "ShapeError", msg),
-        Error::NonFinite { .. } => raise(py, "NonFiniteError", msg),
-        Error::Negative { .. } => raise(py, "NegativeBoundError", msg),
-        Error::Singular { .. } => raise(py, "SingularMatrixError", msg),
-        Error::Invalid(_) => raise(py, "InvalidInputError", msg),
-        Error::Overflow { .. } => raise(py, "NumericalOverflowError", msg),
-        Error::Solver(_) => raise(py, "SolverError", msg),
-        Error::Empty { measurement, step } => {
-            match class(py, "EmptySetError").and_then(|c| c.call1((msg, measurement, step))) {
-                Ok(obj) => PyErr::from_value(obj),
-                Err(err) => err,
-            }
-        }
+        Error::Dimension { .. } => ShapeError::new_err(py, msg),
+        Error::NonFinite { .. } => NonFiniteError::new_err(py, msg),
+        Error::Negative { .. } => NegativeBoundError::new_err(py, msg),
+        Error::Singular { .. } => SingularMatrixError::new_err(py, msg),
+        Error::Invalid(_) => InvalidInputError::new_err(py, msg),
+        Error::Overflow { .. } => NumericalOverflowError::new_err(py, msg),
+        Error::Solver(_) => SolverError::new_err(py, msg),
+        Error::Empty { measurement, step } => EmptySetError::new_err(msg, measurement, step),
+    }
+}
+
+/// The same exception class as `e` with the message prefixed by `what: ` (an error of one
+/// element of an argument, e.g. `maps[3]`).
+pub fn prefixed(py: Python<'_>, e: PyErr, what: &str) -> PyErr {
+    let value = e.value(py);
+    let msg = format!("{what}: {value}");
+    match value.get_type().call1((msg,)) {
+        Ok(obj) => PyErr::from_value(obj),
+        Err(_) => e,
     }
 }
 
@@ -77,10 +48,9 @@ fn settle<T>(py: Python<'_>, r: std::thread::Result<smest_core::Result<T>>) -> P
     match r {
         Ok(Ok(v)) => Ok(v),
         Ok(Err(e)) => Err(to_py(py, e)),
-        Err(_) => Err(raise(
+        Err(_) => Err(InternalError::new_err(
             py,
-            "InternalError",
-            "internal error (a Rust panic was caught); please report it".into(),
+            "internal error (a Rust panic was caught); please report it",
         )),
     }
 }

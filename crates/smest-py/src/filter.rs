@@ -8,7 +8,8 @@ use smest_core::nalgebra::{DMatrix, DVector};
 use smest_core::{Error, LinearModel, LinearSetFilter, SetShape, StateSet};
 
 use crate::convert::{flag, mat_out, matrix, positive_count, text, vec_out, vector};
-use crate::errors::{detached, guarded, shape_error, to_py};
+use crate::errors::{detached, guarded, to_py};
+use crate::exceptions::ShapeError;
 use crate::sets::{PyBox, PyParallelotope};
 
 pub fn set_to_py(py: Python<'_>, s: &StateSet) -> PyResult<Py<PyAny>> {
@@ -25,9 +26,9 @@ fn set_from_py(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<StateSet> {
     if let Ok(p) = obj.cast::<PyParallelotope>() {
         return Ok(StateSet::Parallelotope(p.get().inner.clone()));
     }
-    Err(shape_error(
+    Err(ShapeError::new_err(
         py,
-        "initial: expected a Box or a Parallelotope".into(),
+        "initial: expected a Box or a Parallelotope",
     ))
 }
 
@@ -35,7 +36,7 @@ fn parse_shape(py: Python<'_>, shape: &str) -> PyResult<SetShape> {
     match shape {
         "box" => Ok(SetShape::Box),
         "parallelotope" => Ok(SetShape::Parallelotope),
-        other => Err(shape_error(
+        other => Err(ShapeError::new_err(
             py,
             format!("shape: expected 'box' or 'parallelotope', got {other:?}"),
         )),
@@ -130,7 +131,7 @@ impl PyLinearSetFilter {
         match u {
             Some(u) if !u.is_none() => vector(u, "u", Some(p)),
             _ if p == 0 => Ok(DVector::zeros(0)),
-            _ => Err(shape_error(
+            _ => Err(ShapeError::new_err(
                 py,
                 format!("u: the model has {p} inputs; pass u"),
             )),
@@ -175,7 +176,7 @@ impl PyLinearSetFilter {
         let a = matrix(A, "A", None, None)?;
         let n = a.nrows();
         if n == 0 || a.ncols() != n {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
                 format!(
                     "A: expected a non-empty square matrix, got ({}, {})",
@@ -191,7 +192,7 @@ impl PyLinearSetFilter {
         let eps_v = vector(eps_v, "eps_v", Some(c.nrows()))?;
         let initial = set_from_py(py, initial)?;
         if initial.dim() != n {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
                 format!("initial: expected dimension {n}, got {}", initial.dim()),
             ));
@@ -224,7 +225,7 @@ impl PyLinearSetFilter {
             Some(u) if !u.is_none() => vector(u, "u", Some(p))?,
             _ if p == 0 => DVector::zeros(0),
             _ => {
-                return Err(shape_error(
+                return Err(ShapeError::new_err(
                     py,
                     format!("u: the model has {p} inputs; pass u"),
                 ))
@@ -295,7 +296,7 @@ impl PyLinearSetFilter {
             Some(u) if !u.is_none() => matrix(u, "U", Some(ys.nrows()), Some(m.input_dim()))?,
             _ if m.input_dim() == 0 => DMatrix::zeros(ys.nrows(), 0),
             _ => {
-                return Err(shape_error(
+                return Err(ShapeError::new_err(
                     py,
                     format!("U: the model has {} inputs; pass U", m.input_dim()),
                 ))
@@ -325,7 +326,7 @@ impl PyLinearSetFilter {
             Some(u) if !u.is_none() => matrix(u, "U", Some(ys.nrows()), Some(m.input_dim()))?,
             _ if m.input_dim() == 0 => DMatrix::zeros(ys.nrows(), 0),
             _ => {
-                return Err(shape_error(
+                return Err(ShapeError::new_err(
                     py,
                     format!("U: the model has {} inputs; pass U", m.input_dim()),
                 ))
@@ -439,7 +440,7 @@ impl PyLinearSetFilter {
         &self,
         py: Python<'py>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let f = py.import("smest._core")?.getattr("_restore_filter")?;
+        let f = crate::module_attr(py, "_restore_filter")?;
         let m = self.inner.model();
         let args = PyTuple::new(
             py,

@@ -8,7 +8,7 @@ use numpy::ndarray::{Array2, Array3};
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyDict, PyTuple, PyType};
+use pyo3::types::{PyDict, PyTuple};
 use smest_core::fusion::{
     fuse_or_inconsistency, fuse_or_inconsistency_with, translation_to, BoxMap, Fusion,
     FusionMethod, OutlierStage, RangeBearing, Target, TeamSlam,
@@ -17,17 +17,22 @@ use smest_core::nalgebra::Vector2;
 use smest_core::Box2;
 
 use crate::convert::{flag, matrix, text};
-use crate::errors::{detached, guarded, raise, shape_error};
+use crate::errors::{detached, guarded, prefixed};
+use crate::exceptions::{InvalidInputError, MapInconsistencyError, NonFiniteError, ShapeError};
 use crate::sets::PyBox;
 
 static ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
-static INCONSISTENT: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+
+/// The Python exception of the core's map inconsistency (SPEC 6.2).
+fn inconsistency(inc: smest_core::fusion::Inconsistency) -> PyErr {
+    MapInconsistencyError::new_err(inc.to_string(), inc.features, inc.axis, inc.gap)
+}
 
 /// `obj` as a float64 array of `ndim` dimensions and its row-major values.
 fn array_nd(obj: &Bound<'_, PyAny>, what: &str, ndim: usize) -> PyResult<(Vec<usize>, Vec<f64>)> {
     let py = obj.py();
     if obj.is_none() {
-        return Err(shape_error(
+        return Err(ShapeError::new_err(
             py,
             format!("{what}: expected an array, got None"),
         ));
@@ -37,11 +42,11 @@ fn array_nd(obj: &Bound<'_, PyAny>, what: &str, ndim: usize) -> PyResult<(Vec<us
     kwargs.set_item("dtype", "float64")?;
     let a = asarray
         .call((obj,), Some(&kwargs))
-        .map_err(|_| shape_error(py, format!("{what}: expected an array of numbers")))?
+        .map_err(|_| ShapeError::new_err(py, format!("{what}: expected an array of numbers")))?
         .cast_into::<PyArrayDyn<f64>>()
-        .map_err(|_| shape_error(py, format!("{what}: expected an array of numbers")))?;
+        .map_err(|_| ShapeError::new_err(py, format!("{what}: expected an array of numbers")))?;
     if a.ndim() != ndim {
-        return Err(shape_error(
+        return Err(ShapeError::new_err(
             py,
             format!("{what}: expected a {ndim}-D array, got {}-D", a.ndim()),
         ));
@@ -61,21 +66,13 @@ fn map_from_values(py: Python<'_>, v: &[f64], n: usize, what: &str) -> PyResult<
         lo.push([fix(b[0], f64::NEG_INFINITY), fix(b[2], f64::NEG_INFINITY)]);
         hi.push([fix(b[1], f64::INFINITY), fix(b[3], f64::INFINITY)]);
     }
-    guarded(py, || BoxMap::new(lo, hi)).map_err(|e| {
-        let msg = format!("{what}: {}", e.value(py));
-        PyErr::from_value(
-            e.value(py)
-                .get_type()
-                .call1((msg,))
-                .unwrap_or_else(|x| x.value(py).clone().into_any()),
-        )
-    })
+    guarded(py, || BoxMap::new(lo, hi)).map_err(|e| prefixed(py, e, what))
 }
 
 fn check_map_shape(py: Python<'_>, shape: &[usize], what: &str) -> PyResult<()> {
     let tail = &shape[shape.len() - 2..];
     if tail != [2, 2] {
-        return Err(shape_error(
+        return Err(ShapeError::new_err(
             py,
             format!(
                 "{what}: expected shape (..., N, 2, 2) (feature, axis, lower/upper), got {shape:?}"
@@ -135,9 +132,8 @@ pub fn fuse_map_bounds(
         "clarabel" => FusionMethod::Clarabel,
         "assignment" => FusionMethod::Assignment,
         other => {
-            return Err(raise(
+            return Err(InvalidInputError::new_err(
                 py,
-                "InvalidInputError",
                 format!("method: expected 'clarabel' or 'assignment', got {other:?}"),
             ))
         }
@@ -149,14 +145,8 @@ pub fn fuse_map_bounds(
         .map(|i| map_from_values(py, &v[4 * n * i..4 * n * (i + 1)], n, &format!("maps[{i}]")))
         .collect::<PyResult<Vec<_>>>()?;
     let r = detached(py, || fuse_or_inconsistency_with(&maps, method))?;
-    match r {
-        Ok(f) => Ok(PyFusionResult { inner: f }),
-        Err(inc) => {
-            let cls = INCONSISTENT.import(py, "smest.fusion", "MapInconsistencyError")?;
-            let obj = cls.call1((inc.to_string(), inc.features, inc.axis, inc.gap))?;
-            Err(PyErr::from_value(obj))
-        }
-    }
+    r.map(|inner| PyFusionResult { inner })
+        .map_err(inconsistency)
 }
 
 /// contains_up_to_translation(bounds, truth): whether the map (N, 2, 2) contains the
@@ -302,7 +292,7 @@ fn per_measurement(obj: &Bound<'_, PyAny>, what: &str, len: usize) -> PyResult<V
     };
     let v = if shape.is_empty() { vec![v[0]; len] } else { v };
     if v.len() != len {
-        return Err(shape_error(
+        return Err(ShapeError::new_err(
             py,
             format!(
                 "{what}: expected {len} values (one per measurement), got {}",
@@ -311,9 +301,8 @@ fn per_measurement(obj: &Bound<'_, PyAny>, what: &str, len: usize) -> PyResult<V
         ));
     }
     if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-        return Err(raise(
+        return Err(NonFiniteError::new_err(
             py,
-            "NonFiniteError",
             format!("{what} contains a non-finite value ({x})"),
         ));
     }
@@ -333,9 +322,8 @@ fn indices(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<usize>> {
             if x.is_finite() && x >= 0.0 && x.fract() == 0.0 && x < 1e15 {
                 Ok(x as usize)
             } else {
-                Err(raise(
+                Err(InvalidInputError::new_err(
                     py,
-                    "InvalidInputError",
                     format!("{what}: expected non-negative integer indices, got {x}"),
                 ))
             }
@@ -361,7 +349,7 @@ fn measurements(
         (Some(o), _) => {
             let o = indices(o, "observers")?;
             if o.len() != len {
-                return Err(shape_error(
+                return Err(ShapeError::new_err(
                     py,
                     format!("observers: expected {len} values, got {}", o.len()),
                 ));
@@ -379,9 +367,8 @@ fn measurements(
     (0..len)
         .map(|i| {
             if t[i] >= n + m {
-                return Err(raise(
+                return Err(InvalidInputError::new_err(
                     py,
-                    "InvalidInputError",
                     format!(
                         "targets[{i}] = {} out of range: features are robots 0..{n} then \
                          landmarks {n}..{}",
@@ -415,16 +402,15 @@ fn per_robot(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<Vecto
             .map(|i| Vector2::new(v[2 * i], v[2 * i + 1]))
             .collect(),
         s => {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
                 format!("{what}: expected shape ({n}, 2), (2,) or a scalar, got {s:?}"),
             ))
         }
     };
     if out.iter().any(|p| !(p.x.is_finite() && p.y.is_finite())) {
-        return Err(raise(
+        return Err(NonFiniteError::new_err(
             py,
-            "NonFiniteError",
             format!("{what} contains NaN or infinity"),
         ));
     }
@@ -443,7 +429,7 @@ fn initial_sets(
     let py = obj.py();
     let (shape, v) = array_nd(obj, what, 3)?;
     if shape != [k, 2, 2] {
-        return Err(shape_error(
+        return Err(ShapeError::new_err(
             py,
             format!("{what}: expected shape ({k}, 2, 2), got {shape:?}"),
         ));
@@ -476,7 +462,7 @@ fn sets_from_state(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Option<Bo
     let py = obj.py();
     let (shape, v) = array_nd(obj, what, 3)?;
     if shape.len() != 3 || shape[1..] != [2, 2] {
-        return Err(shape_error(
+        return Err(ShapeError::new_err(
             py,
             format!("{what}: expected shape (k, 2, 2), got {shape:?}"),
         ));
@@ -500,9 +486,8 @@ fn stage_from_name(py: Python<'_>, s: &str) -> PyResult<OutlierStage> {
         "target_robot" => OutlierStage::TargetRobot,
         "landmark" => OutlierStage::Landmark,
         other => {
-            return Err(raise(
+            return Err(InvalidInputError::new_err(
                 py,
-                "InvalidInputError",
                 format!("unknown outlier stage {other:?}"),
             ))
         }
@@ -777,14 +762,7 @@ impl PyTeamSlam {
                 .collect::<smest_core::Result<Vec<_>>>()
         })?;
         let r = detached(py, || fuse_or_inconsistency(&maps))?;
-        let f = match r {
-            Ok(f) => f,
-            Err(inc) => {
-                let cls = INCONSISTENT.import(py, "smest.fusion", "MapInconsistencyError")?;
-                let obj = cls.call1((inc.to_string(), inc.features, inc.axis, inc.gap))?;
-                return Err(PyErr::from_value(obj));
-            }
-        };
+        let f = r.map_err(inconsistency)?;
         for i in 0..n {
             guarded(py, || self.inner.set_robot(i, f.map.feature(i)))?;
         }
@@ -800,7 +778,7 @@ impl PyTeamSlam {
         &self,
         py: Python<'py>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let f = py.import("smest._core")?.getattr("_restore_team")?;
+        let f = crate::module_attr(py, "_restore_team")?;
         let args = (
             sets_state(py, self.inner.robots()),
             sets_state(py, self.inner.landmarks()),
@@ -828,9 +806,8 @@ fn check_index(py: Python<'_>, i: usize, n: usize, what: &str) -> PyResult<()> {
     if i < n {
         Ok(())
     } else {
-        Err(raise(
+        Err(InvalidInputError::new_err(
             py,
-            "InvalidInputError",
             format!("{what} index {i} out of range (0..{n})"),
         ))
     }

@@ -11,7 +11,8 @@ use smest_core::{
 };
 
 use crate::convert::{flag, matrix, number, positive_count, text, vector};
-use crate::errors::{detached, guarded, raise, shape_error, to_py};
+use crate::errors::{detached, guarded, to_py};
+use crate::exceptions::{EmptySetError, InvalidInputError, ShapeError};
 use crate::sets::{PyBox, PyParallelotope};
 
 /// Adds this module's classes and functions to `smest._core`.
@@ -36,10 +37,10 @@ fn landmarks_out<'py>(py: Python<'py>, l: &[Vector2<f64>]) -> Bound<'py, numpy::
 fn box2_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Box2> {
     let b = obj
         .cast::<PyBox>()
-        .map_err(|_| shape_error(py, format!("{what}: expected a smest.Box")))?;
+        .map_err(|_| ShapeError::new_err(py, format!("{what}: expected a smest.Box")))?;
     let inner = &b.get().inner;
     if inner.dim() != 2 {
-        return Err(shape_error(
+        return Err(ShapeError::new_err(
             py,
             format!("{what}: expected a 2-D box, got dimension {}", inner.dim()),
         ));
@@ -75,7 +76,7 @@ fn broadcast(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<f64>>
     } else if v.len() == n {
         Ok(v.as_slice().to_vec())
     } else {
-        Err(shape_error(
+        Err(ShapeError::new_err(
             obj.py(),
             format!(
                 "{what}: expected a scalar or length {n}, got length {}",
@@ -92,7 +93,7 @@ fn indices(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<i64>> {
             if x.fract() == 0.0 && x.abs() < 1e15 {
                 Ok(*x as i64)
             } else {
-                Err(shape_error(
+                Err(ShapeError::new_err(
                     obj.py(),
                     format!("{what}: expected integer landmark indices"),
                 ))
@@ -117,14 +118,7 @@ fn empty_error(py: Python<'_>, e: Error, describe: impl Fn(usize) -> String) -> 
                 describe(k),
                 step.unwrap_or(0)
             );
-            let r = py
-                .import("smest._errors")
-                .and_then(|m| m.getattr("EmptySetError"))
-                .and_then(|c| c.call1((msg, Some(k), step)));
-            match r {
-                Ok(obj) => PyErr::from_value(obj),
-                Err(err) => err,
-            }
+            EmptySetError::new_err(msg, Some(k), step)
         }
         e => to_py(py, e),
     }
@@ -177,7 +171,7 @@ impl PyVisualAngleLocalizer {
             "box" => SetShape::Box,
             "parallelotope" | "parallelogram" => SetShape::Parallelotope,
             other => {
-                return Err(shape_error(
+                return Err(ShapeError::new_err(
                     py,
                     format!("shape: expected 'box' or 'parallelotope', got {other:?}"),
                 ))
@@ -226,7 +220,7 @@ impl PyVisualAngleLocalizer {
         let ii = indices(i, "i")?;
         let jj = indices(j, "j")?;
         if ii.len() != n || jj.len() != n {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
                 format!(
                     "i, j: expected {n} indices each (one per angle), got {} and {}",
@@ -240,9 +234,8 @@ impl PyVisualAngleLocalizer {
         let mut meas = Vec::with_capacity(n);
         for k in 0..n {
             if ii[k] < 0 || jj[k] < 0 || ii[k] >= m || jj[k] >= m {
-                return Err(raise(
+                return Err(InvalidInputError::new_err(
                     py,
-                    "InvalidInputError",
                     format!(
                         "landmark index out of range: pair ({}, {}) with {m} landmarks",
                         ii[k], jj[k]
@@ -507,7 +500,7 @@ impl PyPoseEstimator {
             Some("sequential") => RefineMode::Sequential,
             Some("lp") => RefineMode::Lp,
             Some(other) => {
-                return Err(shape_error(
+                return Err(ShapeError::new_err(
                     py,
                     format!("refine: expected 'lp', 'sequential' or None, got {other:?}"),
                 ))

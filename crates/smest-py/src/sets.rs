@@ -9,7 +9,8 @@ use smest_core::{
 };
 
 use crate::convert::{flag, mat_out, matrix, number, points, rows_out, vec_out, vector};
-use crate::errors::{detached, guarded, or_none, raise, shape_error};
+use crate::errors::{detached, guarded, or_none};
+use crate::exceptions::{NegativeBoundError, ShapeError};
 
 /// `contains` for one point (bool) or k points (bool array).
 fn contains_any(
@@ -59,9 +60,9 @@ impl PyBox {
         let lo = vector(lower, "lower", None)?;
         let up = vector(upper, "upper", Some(lo.len()))?;
         if lo.is_empty() {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
-                "lower: a box needs at least one dimension".into(),
+                "lower: a box needs at least one dimension",
             ));
         }
         guarded(py, || CoreBox::new(lo, up)).map(|inner| PyBox { inner })
@@ -77,9 +78,9 @@ impl PyBox {
         let c = vector(center, "center", None)?;
         let b = vector(half_widths, "half_widths", Some(c.len()))?;
         if c.is_empty() {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
-                "center: a box needs at least one dimension".into(),
+                "center: a box needs at least one dimension",
             ));
         }
         guarded(py, || CoreBox::from_center(c, b)).map(|inner| PyBox { inner })
@@ -231,7 +232,7 @@ impl PyBox {
         Bound<'py, PyAny>,
         (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>),
     )> {
-        let f = py.import("smest._core")?.getattr("_restore_box")?;
+        let f = crate::module_attr(py, "_restore_box")?;
         Ok((
             f,
             (
@@ -245,20 +246,20 @@ impl PyBox {
 fn strip_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<PyStrip> {
     obj.cast::<PyStrip>()
         .map(|s| s.get().clone())
-        .map_err(|_| shape_error(py, "strip: expected a Strip".into()))
+        .map_err(|_| ShapeError::new_err(py, "strip: expected a Strip"))
 }
 
 fn box_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<PyBox> {
     obj.cast::<PyBox>()
         .map(|b| b.get().clone())
-        .map_err(|_| shape_error(py, format!("{what}: expected a Box")))
+        .map_err(|_| ShapeError::new_err(py, format!("{what}: expected a Box")))
 }
 
 pub fn check_dim(py: Python<'_>, got: usize, expected: usize, what: &str) -> PyResult<()> {
     if got == expected {
         Ok(())
     } else {
-        Err(shape_error(
+        Err(ShapeError::new_err(
             py,
             format!("{what}: expected dimension {expected}, got {got}"),
         ))
@@ -288,9 +289,9 @@ impl PyParallelotope {
     ) -> PyResult<Self> {
         let c = vector(center, "center", None)?;
         if c.is_empty() {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
-                "center: a parallelotope needs at least one dimension".into(),
+                "center: a parallelotope needs at least one dimension",
             ));
         }
         let t = matrix(generators, "generators", Some(c.len()), Some(c.len()))?;
@@ -495,9 +496,7 @@ impl PyParallelotope {
             Option<Bound<'py, numpy::PyArray2<f64>>>,
         ),
     )> {
-        let f = py
-            .import("smest._core")?
-            .getattr("_restore_parallelotope")?;
+        let f = crate::module_attr(py, "_restore_parallelotope")?;
         let strips = self.inner.carried_strip_form().map(|p| mat_out(py, p));
         Ok((
             f,
@@ -522,7 +521,7 @@ pub fn as_parallelotope(
     if let Ok(b) = obj.cast::<PyBox>() {
         return Ok(b.get().inner.to_parallelotope());
     }
-    Err(shape_error(
+    Err(ShapeError::new_err(
         py,
         format!("{what}: expected a Parallelotope or a Box"),
     ))
@@ -546,9 +545,9 @@ impl PyZonotope {
     ) -> PyResult<Self> {
         let c = vector(center, "center", None)?;
         if c.is_empty() {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
-                "center: a zonotope needs at least one dimension".into(),
+                "center: a zonotope needs at least one dimension",
             ));
         }
         let g = matrix(generators, "generators", Some(c.len()), None)?;
@@ -618,7 +617,7 @@ impl PyZonotope {
         Bound<'py, PyAny>,
         (Bound<'py, PyArray1<f64>>, Bound<'py, numpy::PyArray2<f64>>),
     )> {
-        let f = py.import("smest._core")?.getattr("Zonotope")?;
+        let f = py.get_type::<PyZonotope>().into_any();
         Ok((
             f,
             (
@@ -655,9 +654,9 @@ impl PyStrip {
             _ => 1.0,
         };
         if p.is_empty() {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
-                "normal: a strip needs at least one dimension".into(),
+                "normal: a strip needs at least one dimension",
             ));
         }
         guarded(py, || CoreStrip::new(p, value, half_width)).map(|inner| PyStrip { inner })
@@ -672,19 +671,15 @@ impl PyStrip {
     ) -> PyResult<Self> {
         let c = vector(c, "c", None)?;
         if c.is_empty() {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
-                "c: a strip needs at least one dimension".into(),
+                "c: a strip needs at least one dimension",
             ));
         }
         let y = number(y, "y")?;
         let eps = number(eps, "eps")?;
         if eps < 0.0 {
-            return Err(raise(
-                py,
-                "NegativeBoundError",
-                "eps must be non-negative".into(),
-            ));
+            return Err(NegativeBoundError::new_err(py, "eps must be non-negative"));
         }
         guarded(py, || CoreStrip::from_measurement(c, y, eps)).map(|inner| PyStrip { inner })
     }
@@ -724,7 +719,7 @@ impl PyStrip {
         &self,
         py: Python<'py>,
     ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyArray1<f64>>, f64, f64))> {
-        let f = py.import("smest._core")?.getattr("Strip")?;
+        let f = py.get_type::<PyStrip>().into_any();
         Ok((
             f,
             (

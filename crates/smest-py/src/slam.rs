@@ -13,7 +13,8 @@ use smest_core::slam::{
 use smest_core::{Box2, Parallelogram, Parallelotope as CoreParallelotope, Slam, SlamOptions};
 
 use crate::convert::{flag, number, text, vector};
-use crate::errors::{detached, guarded, raise, shape_error};
+use crate::errors::{detached, guarded};
+use crate::exceptions::{InternalError, InvalidInputError, NegativeBoundError, ShapeError};
 use crate::sets::{PyBox, PyParallelotope};
 
 /// Conversion of the planar SLAM sets to and from the Python set classes.
@@ -121,7 +122,7 @@ fn shape_of(py: Python<'_>, s: &str) -> PyResult<SlamShape> {
     match s {
         "box" => Ok(SlamShape::Box),
         "parallelotope" => Ok(SlamShape::Parallelotope),
-        other => Err(shape_error(
+        other => Err(ShapeError::new_err(
             py,
             format!("shape: expected 'box' or 'parallelotope', got {other:?}"),
         )),
@@ -144,9 +145,8 @@ fn ids_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<usize>> {
         .enumerate()
         .map(|(j, x)| {
             if *x < 0.0 || x.fract() != 0.0 || *x > u32::MAX as f64 {
-                Err(raise(
+                Err(InvalidInputError::new_err(
                     py,
-                    "InvalidInputError",
                     format!("{what}[{j}] = {x}: expected a non-negative integer"),
                 ))
             } else {
@@ -165,7 +165,7 @@ fn per_item(obj: &Bound<'_, PyAny>, what: &str, k: usize) -> PyResult<Vec<f64>> 
     } else if v.len() == k {
         Ok(v.as_slice().to_vec())
     } else {
-        Err(shape_error(
+        Err(ShapeError::new_err(
             obj.py(),
             format!(
                 "{what}: expected a scalar or length {k}, got length {}",
@@ -203,7 +203,7 @@ fn points2(
         if nd == 2 {
             e
         } else {
-            shape_error(py, format!("{what}: expected shape ({k}, 2)"))
+            ShapeError::new_err(py, format!("{what}: expected shape ({k}, 2)"))
         }
     })?;
     Ok((0..k).map(|i| Vector2::new(m[(i, 0)], m[(i, 1)])).collect())
@@ -215,10 +215,10 @@ fn generators3(obj: &Bound<'_, PyAny>, what: &str, k: usize) -> PyResult<Vec<Mat
     let np = py.import("numpy")?;
     let a = np
         .call_method1("asarray", (obj, "float64"))
-        .map_err(|_| shape_error(py, format!("{what}: expected an array of numbers")))?;
+        .map_err(|_| ShapeError::new_err(py, format!("{what}: expected an array of numbers")))?;
     let shape: Vec<usize> = a.getattr("shape")?.extract()?;
     if shape != [k, 2, 2] {
-        return Err(shape_error(
+        return Err(ShapeError::new_err(
             py,
             format!("{what}: expected shape ({k}, 2, 2), got {shape:?}"),
         ));
@@ -420,15 +420,14 @@ impl PySlam {
         let n_given = match n_landmarks {
             Some(o) if !o.is_none() => {
                 if o.is_instance_of::<pyo3::types::PyBool>() {
-                    return Err(shape_error(py, "n_landmarks: expected an integer".into()));
+                    return Err(ShapeError::new_err(py, "n_landmarks: expected an integer"));
                 }
                 let v: i64 = o
                     .extract()
-                    .map_err(|_| shape_error(py, "n_landmarks: expected an integer".into()))?;
+                    .map_err(|_| ShapeError::new_err(py, "n_landmarks: expected an integer"))?;
                 if v < 0 {
-                    return Err(raise(
+                    return Err(NegativeBoundError::new_err(
                         py,
-                        "NegativeBoundError",
                         format!("n_landmarks must be non-negative, got {v}"),
                     ));
                 }
@@ -446,10 +445,10 @@ impl PySlam {
                 let items: Vec<Bound<'_, PyAny>> = p
                     .try_iter()
                     .map_err(|_| {
-                        shape_error(
+                        ShapeError::new_err(
                             py,
                             "landmark_priors: expected a Box, a Parallelotope or a sequence of them (or None)"
-                                .into(),
+                                ,
                         )
                     })?
                     .collect::<PyResult<_>>()?;
@@ -462,7 +461,7 @@ impl PySlam {
                 }
                 if let Some(n) = n_given {
                     if n != per.len() {
-                        return Err(shape_error(
+                        return Err(ShapeError::new_err(
                             py,
                             format!(
                                 "landmark_priors: expected {n} entries (n_landmarks), got {}",
@@ -553,7 +552,7 @@ impl PySlam {
     ) -> PyResult<Bound<'py, PyDict>> {
         let nd = numpy_ndim(u)?;
         if nd != 2 {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
                 format!("u: expected shape (K, 2), got {nd}-D"),
             ));
@@ -573,10 +572,9 @@ impl PySlam {
             }
             (None, Some(_)) => None,
             _ => {
-                return Err(raise(
+                return Err(InvalidInputError::new_err(
                     py,
-                    "InvalidInputError",
-                    "run: give exactly one of eps_u and generators".into(),
+                    "run: give exactly one of eps_u and generators",
                 ))
             }
         };
@@ -587,7 +585,7 @@ impl PySlam {
         let z = Meas::parse(ids, ranges, bearings, eps_range, eps_bearing)?;
         let step_of = ids_arg(steps, "steps")?;
         if step_of.len() != z.ids.len() {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
                 format!(
                     "steps: expected length {}, got {}",
@@ -599,9 +597,8 @@ impl PySlam {
         let mut starts = vec![0usize; k_steps + 1];
         for (j, &k) in step_of.iter().enumerate() {
             if k >= k_steps || (j > 0 && k < step_of[j - 1]) {
-                return Err(raise(
+                return Err(InvalidInputError::new_err(
                     py,
-                    "InvalidInputError",
                     format!(
                         "steps[{j}] = {k}: expected non-decreasing step indices below {k_steps}"
                     ),
@@ -635,7 +632,7 @@ impl PySlam {
         }))?;
         let k = trace.area.len();
         let d = PyDict::new(py);
-        let shape_err = |e: numpy::ndarray::ShapeError| raise(py, "InternalError", e.to_string());
+        let shape_err = |e: numpy::ndarray::ShapeError| InternalError::new_err(py, e.to_string());
         let arr2 = |v: Vec<f64>| Array2::from_shape_vec((k, 2), v).map_err(shape_err);
         d.set_item(
             "center",
@@ -666,9 +663,8 @@ impl PySlam {
         let i = ids_arg(i, "i")?;
         let m = dispatch!(&self.inner, s => s.n_landmarks());
         if i.len() != 1 || i[0] >= m {
-            return Err(raise(
+            return Err(InvalidInputError::new_err(
                 py,
-                "InvalidInputError",
                 format!("i: expected one landmark id below {m}"),
             ));
         }
@@ -751,12 +747,12 @@ impl PySlam {
         &self,
         py: Python<'py>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let f = py.import("smest._core")?.getattr("_restore_slam")?;
+        let f = crate::module_attr(py, "_restore_slam")?;
         let c: SlamCheckpoint = dispatch!(&self.inner, s => s.checkpoint());
         let stride = c.robot.len();
         let m = c.bounded.len();
         let lm = Array2::from_shape_vec((m, stride), c.landmarks)
-            .map_err(|e| raise(py, "InternalError", e.to_string()))?;
+            .map_err(|e| InternalError::new_err(py, e.to_string()))?;
         let out = Array2::from_shape_fn((c.outliers.len(), 4), |(i, j)| {
             let o = &c.outliers[i];
             [o.step, o.measurement, o.landmark, o.kind.code() as usize][j] as i64
@@ -810,7 +806,7 @@ pub fn _restore_slam(
         let kind = (o.len() == 4 && o.iter().all(|v| *v >= 0))
             .then(|| OutlierKind::from_code(o[3] as u8))
             .flatten()
-            .ok_or_else(|| raise(py, "InvalidInputError", "outliers: bad record".into()))?;
+            .ok_or_else(|| InvalidInputError::new_err(py, "outliers: bad record"))?;
         outs.push(Outlier {
             step: o[0] as usize,
             measurement: o[1] as usize,

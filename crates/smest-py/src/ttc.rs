@@ -17,7 +17,8 @@ use smest_core::ttc::{
 use smest_core::SetShape;
 
 use crate::convert::{mat_out, matrix, number, vec_out, vector};
-use crate::errors::{detached, guarded, raise, shape_error};
+use crate::errors::{detached, guarded};
+use crate::exceptions::{InternalError, InvalidInputError, ShapeError};
 use crate::filter::set_to_py;
 use crate::sets::PyBox;
 
@@ -252,7 +253,7 @@ fn per_component(obj: &Bound<'_, PyAny>, what: &str, p: usize) -> PyResult<Vec<f
     match v.len() {
         1 => Ok(vec![v[0]; p]),
         n if n == p => Ok(v.iter().cloned().collect()),
-        n => Err(shape_error(
+        n => Err(ShapeError::new_err(
             obj.py(),
             format!("{what}: expected a scalar or length {p}, got length {n}"),
         )),
@@ -280,9 +281,8 @@ fn setup(
         "12" => StateLayout::Full12,
         "8" => StateLayout::Reduced8,
         o => {
-            return Err(raise(
+            return Err(InvalidInputError::new_err(
                 py,
-                "InvalidInputError",
                 format!("state: expected '12' or '8', got {o:?}"),
             ))
         }
@@ -294,17 +294,15 @@ fn setup(
     let model = match (model, guess) {
         ("uniform", Some(g)) => MotionModel::UniformApproach { tau0_guess: g },
         ("uniform", None) => {
-            return Err(raise(
+            return Err(InvalidInputError::new_err(
                 py,
-                "InvalidInputError",
-                "model='uniform' needs tau0_guess".into(),
+                "model='uniform' needs tau0_guess",
             ))
         }
         ("random_walk", _) => MotionModel::RandomWalk,
         (o, _) => {
-            return Err(raise(
+            return Err(InvalidInputError::new_err(
                 py,
-                "InvalidInputError",
                 format!("model: expected 'uniform' or 'random_walk', got {o:?}"),
             ))
         }
@@ -313,9 +311,8 @@ fn setup(
         "parallelotope" => SetShape::Parallelotope,
         "box" => SetShape::Box,
         o => {
-            return Err(raise(
+            return Err(InvalidInputError::new_err(
                 py,
-                "InvalidInputError",
                 format!("shape: expected 'box' or 'parallelotope', got {o:?}"),
             ))
         }
@@ -526,9 +523,8 @@ impl PyKalmanTracker {
             "inner" => CovarianceMatching::Inner,
             "equal_volume" => CovarianceMatching::EqualVolume,
             o => {
-                return Err(raise(
+                return Err(InvalidInputError::new_err(
                     py,
-                    "InvalidInputError",
                     format!("matching: expected 'inner' or 'equal_volume', got {o:?}"),
                 ))
             }
@@ -615,7 +611,7 @@ fn tau_bounds(
 ) -> PyResult<(f64, f64, f64, bool)> {
     let b = b
         .cast::<PyBox>()
-        .map_err(|_| shape_error(py, "box: expected a smest.Box".into()))?
+        .map_err(|_| ShapeError::new_err(py, "box: expected a smest.Box"))?
         .get()
         .inner
         .clone();
@@ -680,7 +676,7 @@ impl PyApproachScene {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let img = detached(py, || self.inner.render(t, seed))?;
         let a = Array2::from_shape_vec((img.height, img.width), img.data)
-            .map_err(|e| raise(py, "InternalError", e.to_string()))?;
+            .map_err(|e| InternalError::new_err(py, e.to_string()))?;
         Ok(PyArray2::from_owned_array(py, a))
     }
     /// Image control points (m, 2) of the contour at time t.
