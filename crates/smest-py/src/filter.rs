@@ -7,7 +7,8 @@ use pyo3::types::PyTuple;
 use smest_core::nalgebra::{DMatrix, DVector};
 use smest_core::{Error, LinearModel, LinearSetFilter, SetShape, StateSet};
 
-use crate::convert::{flag, mat_out, matrix, positive_count, text, vec_out, vector};
+use crate::args::{flag, positive_count, shape_name, Matrix, ShapeArg, Vector};
+use crate::convert::{mat_out, vec_out};
 use crate::errors::{detached, guarded, to_py};
 use crate::exceptions::ShapeError;
 use crate::sets::{PyBox, PyParallelotope};
@@ -32,29 +33,35 @@ fn set_from_py(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<StateSet> {
     ))
 }
 
-fn parse_shape(py: Python<'_>, shape: &str) -> PyResult<SetShape> {
-    match shape {
-        "box" => Ok(SetShape::Box),
-        "parallelotope" => Ok(SetShape::Parallelotope),
-        other => Err(ShapeError::new_err(
+/// Optional B: None means no input (n x 0).
+fn b_arg(b: Option<&Matrix<'_>>, n: usize) -> PyResult<DMatrix<f64>> {
+    match b {
+        Some(b) => b.get("B", Some(n), None),
+        None => Ok(DMatrix::zeros(n, 0)),
+    }
+}
+
+/// The input u (None: only if the model has no input).
+fn input_arg(py: Python<'_>, u: Option<Vector<'_>>, p: usize) -> PyResult<DVector<f64>> {
+    match u {
+        Some(u) => u.get("u", Some(p)),
+        None if p == 0 => Ok(DVector::zeros(0)),
+        None => Err(ShapeError::new_err(
             py,
-            format!("shape: expected 'box' or 'parallelotope', got {other:?}"),
+            format!("u: the model has {p} inputs; pass u"),
         )),
     }
 }
 
-fn shape_name(s: SetShape) -> &'static str {
-    match s {
-        SetShape::Box => "box",
-        SetShape::Parallelotope => "parallelotope",
-    }
-}
-
-/// Optional B: None means no input (n x 0).
-fn b_arg(b: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<DMatrix<f64>> {
-    match b {
-        Some(b) if !b.is_none() => matrix(b, "B", Some(n), None),
-        _ => Ok(DMatrix::zeros(n, 0)),
+/// The inputs U of a run of `k` steps (None: only if the model has no input).
+fn inputs_arg(py: Python<'_>, u: Option<Matrix<'_>>, k: usize, p: usize) -> PyResult<DMatrix<f64>> {
+    match u {
+        Some(u) => u.get("U", Some(k), Some(p)),
+        None if p == 0 => Ok(DMatrix::zeros(k, 0)),
+        None => Err(ShapeError::new_err(
+            py,
+            format!("U: the model has {p} inputs; pass U"),
+        )),
     }
 }
 
@@ -80,12 +87,12 @@ impl PyLinearSetFilter {
     fn replaced(
         &self,
         py: Python<'_>,
-        a: Option<&Bound<'_, PyAny>>,
-        b: Option<&Bound<'_, PyAny>>,
-        g: Option<&Bound<'_, PyAny>>,
-        eps_w: Option<&Bound<'_, PyAny>>,
-        c: Option<&Bound<'_, PyAny>>,
-        eps_v: Option<&Bound<'_, PyAny>>,
+        a: Option<Matrix<'_>>,
+        b: Option<Matrix<'_>>,
+        g: Option<Matrix<'_>>,
+        eps_w: Option<Vector<'_>>,
+        c: Option<Matrix<'_>>,
+        eps_v: Option<Vector<'_>>,
     ) -> PyResult<Option<LinearModel>> {
         if a.is_none()
             && b.is_none()
@@ -99,43 +106,31 @@ impl PyLinearSetFilter {
         let m = self.inner.model();
         let n = m.state_dim();
         let a = a
-            .map(|x| matrix(x, "A", Some(n), Some(n)))
+            .map(|x| x.get("A", Some(n), Some(n)))
             .transpose()?
             .unwrap_or_else(|| m.a().clone());
         let b = match b {
-            Some(x) => b_arg(Some(x), n)?,
+            Some(x) => b_arg(Some(&x), n)?,
             None => m.b().clone(),
         };
         let g = g
-            .map(|x| matrix(x, "G", Some(n), None))
+            .map(|x| x.get("G", Some(n), None))
             .transpose()?
             .unwrap_or_else(|| m.g().clone());
         let eps_w = eps_w
-            .map(|x| vector(x, "eps_w", Some(g.ncols())))
+            .map(|x| x.get("eps_w", Some(g.ncols())))
             .transpose()?
             .unwrap_or_else(|| m.eps_w().clone());
         let c = c
-            .map(|x| matrix(x, "C", None, Some(n)))
+            .map(|x| x.get("C", None, Some(n)))
             .transpose()?
             .unwrap_or_else(|| m.c().clone());
         let eps_v = eps_v
-            .map(|x| vector(x, "eps_v", Some(c.nrows())))
+            .map(|x| x.get("eps_v", Some(c.nrows())))
             .transpose()?
             .unwrap_or_else(|| m.eps_v().clone());
         let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
         Ok(Some(model))
-    }
-
-    fn input(&self, py: Python<'_>, u: Option<&Bound<'_, PyAny>>) -> PyResult<DVector<f64>> {
-        let p = self.inner.model().input_dim();
-        match u {
-            Some(u) if !u.is_none() => vector(u, "u", Some(p)),
-            _ if p == 0 => Ok(DVector::zeros(0)),
-            _ => Err(ShapeError::new_err(
-                py,
-                format!("u: the model has {p} inputs; pass u"),
-            )),
-        }
     }
 
     /// Run `f` on the filter; an empty set becomes `False` unless `raise_on_empty`.
@@ -161,19 +156,19 @@ impl PyLinearSetFilter {
     #[allow(clippy::too_many_arguments, non_snake_case)]
     fn new(
         py: Python<'_>,
-        A: &Bound<'_, PyAny>,
-        B: Option<&Bound<'_, PyAny>>,
-        G: &Bound<'_, PyAny>,
-        C: &Bound<'_, PyAny>,
-        eps_w: &Bound<'_, PyAny>,
-        eps_v: &Bound<'_, PyAny>,
+        A: Matrix<'_>,
+        B: Option<Matrix<'_>>,
+        G: Matrix<'_>,
+        C: Matrix<'_>,
+        eps_w: Vector<'_>,
+        eps_v: Vector<'_>,
         initial: &Bound<'_, PyAny>,
-        shape: Option<&Bound<'_, PyAny>>,
+        shape: Option<ShapeArg>,
         passes: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let shape = text(shape, "shape", "parallelotope")?;
+        let shape = shape.map_or(SetShape::Parallelotope, |s| s.0);
         let passes = positive_count(passes, "passes", 1)?;
-        let a = matrix(A, "A", None, None)?;
+        let a = A.get("A", None, None)?;
         let n = a.nrows();
         if n == 0 || a.ncols() != n {
             return Err(ShapeError::new_err(
@@ -185,11 +180,11 @@ impl PyLinearSetFilter {
                 ),
             ));
         }
-        let b = b_arg(B, n)?;
-        let g = matrix(G, "G", Some(n), None)?;
-        let c = matrix(C, "C", None, Some(n))?;
-        let eps_w = vector(eps_w, "eps_w", Some(g.ncols()))?;
-        let eps_v = vector(eps_v, "eps_v", Some(c.nrows()))?;
+        let b = b_arg(B.as_ref(), n)?;
+        let g = G.get("G", Some(n), None)?;
+        let c = C.get("C", None, Some(n))?;
+        let eps_w = eps_w.get("eps_w", Some(g.ncols()))?;
+        let eps_v = eps_v.get("eps_v", Some(c.nrows()))?;
         let initial = set_from_py(py, initial)?;
         if initial.dim() != n {
             return Err(ShapeError::new_err(
@@ -197,7 +192,6 @@ impl PyLinearSetFilter {
                 format!("initial: expected dimension {n}, got {}", initial.dim()),
             ));
         }
-        let shape = parse_shape(py, &shape)?;
         let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
         let inner = guarded(py, || LinearSetFilter::new(model, initial, shape, passes))?;
         Ok(PyLinearSetFilter { inner })
@@ -210,27 +204,18 @@ impl PyLinearSetFilter {
     fn predict(
         &mut self,
         py: Python<'_>,
-        u: Option<&Bound<'_, PyAny>>,
-        A: Option<&Bound<'_, PyAny>>,
-        B: Option<&Bound<'_, PyAny>>,
-        G: Option<&Bound<'_, PyAny>>,
-        eps_w: Option<&Bound<'_, PyAny>>,
+        u: Option<Vector<'_>>,
+        A: Option<Matrix<'_>>,
+        B: Option<Matrix<'_>>,
+        G: Option<Matrix<'_>>,
+        eps_w: Option<Vector<'_>>,
     ) -> PyResult<()> {
         // Validate everything before changing the model: a failed call changes nothing.
         let model = self.replaced(py, A, B, G, eps_w, None, None)?;
         let p = model
             .as_ref()
             .map_or(self.inner.model().input_dim(), |m| m.input_dim());
-        let u = match u {
-            Some(u) if !u.is_none() => vector(u, "u", Some(p))?,
-            _ if p == 0 => DVector::zeros(0),
-            _ => {
-                return Err(ShapeError::new_err(
-                    py,
-                    format!("u: the model has {p} inputs; pass u"),
-                ))
-            }
-        };
+        let u = input_arg(py, u, p)?;
         if let Some(m) = model {
             guarded(py, || self.inner.set_model(m))?;
         }
@@ -246,9 +231,9 @@ impl PyLinearSetFilter {
     fn update(
         &mut self,
         py: Python<'_>,
-        y: &Bound<'_, PyAny>,
-        C: Option<&Bound<'_, PyAny>>,
-        eps_v: Option<&Bound<'_, PyAny>>,
+        y: Vector<'_>,
+        C: Option<Matrix<'_>>,
+        eps_v: Option<Vector<'_>>,
         raise_on_empty: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<bool> {
         let raise_on_empty = flag(raise_on_empty, "raise_on_empty", true)?;
@@ -256,7 +241,7 @@ impl PyLinearSetFilter {
         let m_out = model
             .as_ref()
             .map_or(self.inner.model().output_dim(), |m| m.output_dim());
-        let y = vector(y, "y", Some(m_out))?;
+        let y = y.get("y", Some(m_out))?;
         if let Some(m) = model {
             guarded(py, || self.inner.set_model(m))?;
         }
@@ -268,13 +253,13 @@ impl PyLinearSetFilter {
     fn step(
         &mut self,
         py: Python<'_>,
-        u: Option<&Bound<'_, PyAny>>,
-        y: &Bound<'_, PyAny>,
+        u: Option<Vector<'_>>,
+        y: Vector<'_>,
         raise_on_empty: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<bool> {
         let raise_on_empty = flag(raise_on_empty, "raise_on_empty", true)?;
-        let u = self.input(py, u)?;
-        let y = vector(y, "y", Some(self.inner.model().output_dim()))?;
+        let u = input_arg(py, u, self.inner.model().input_dim())?;
+        let y = y.get("y", Some(self.inner.model().output_dim()))?;
         self.inner.predict(&u).map_err(|e| to_py(py, e))?;
         self.apply(py, raise_on_empty, move |f| f.update(&y))
     }
@@ -287,21 +272,12 @@ impl PyLinearSetFilter {
     fn run(
         &mut self,
         py: Python<'_>,
-        U: Option<&Bound<'_, PyAny>>,
-        Y: &Bound<'_, PyAny>,
+        U: Option<Matrix<'_>>,
+        Y: Matrix<'_>,
     ) -> PyResult<Vec<Py<PyAny>>> {
         let m = self.inner.model();
-        let ys = matrix(Y, "Y", None, Some(m.output_dim()))?;
-        let us = match U {
-            Some(u) if !u.is_none() => matrix(u, "U", Some(ys.nrows()), Some(m.input_dim()))?,
-            _ if m.input_dim() == 0 => DMatrix::zeros(ys.nrows(), 0),
-            _ => {
-                return Err(ShapeError::new_err(
-                    py,
-                    format!("U: the model has {} inputs; pass U", m.input_dim()),
-                ))
-            }
-        };
+        let ys = Y.get("Y", None, Some(m.output_dim()))?;
+        let us = inputs_arg(py, U, ys.nrows(), m.input_dim())?;
         let inner = &mut self.inner;
         let sets = detached(py, || inner.run(&us, &ys))?;
         sets.iter().map(|s| set_to_py(py, s)).collect()
@@ -316,22 +292,13 @@ impl PyLinearSetFilter {
     fn run_arrays<'py>(
         &mut self,
         py: Python<'py>,
-        U: Option<&Bound<'py, PyAny>>,
-        Y: &Bound<'py, PyAny>,
+        U: Option<Matrix<'py>>,
+        Y: Matrix<'py>,
     ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray3<f64>>)> {
         let m = self.inner.model();
         let n = m.state_dim();
-        let ys = matrix(Y, "Y", None, Some(m.output_dim()))?;
-        let us = match U {
-            Some(u) if !u.is_none() => matrix(u, "U", Some(ys.nrows()), Some(m.input_dim()))?,
-            _ if m.input_dim() == 0 => DMatrix::zeros(ys.nrows(), 0),
-            _ => {
-                return Err(ShapeError::new_err(
-                    py,
-                    format!("U: the model has {} inputs; pass U", m.input_dim()),
-                ))
-            }
-        };
+        let ys = Y.get("Y", None, Some(m.output_dim()))?;
+        let us = inputs_arg(py, U, ys.nrows(), m.input_dim())?;
         let k = ys.nrows();
         let mut centers = Array2::<f64>::zeros((k, n));
         let mut gens = Array3::<f64>::zeros((k, n, n));
@@ -465,23 +432,23 @@ impl PyLinearSetFilter {
 #[allow(clippy::too_many_arguments, non_snake_case)]
 pub fn _restore_filter(
     py: Python<'_>,
-    A: &Bound<'_, PyAny>,
-    B: &Bound<'_, PyAny>,
-    G: &Bound<'_, PyAny>,
-    C: &Bound<'_, PyAny>,
-    eps_w: &Bound<'_, PyAny>,
-    eps_v: &Bound<'_, PyAny>,
+    A: Matrix<'_>,
+    B: Matrix<'_>,
+    G: Matrix<'_>,
+    C: Matrix<'_>,
+    eps_w: Vector<'_>,
+    eps_v: Vector<'_>,
     set: &Bound<'_, PyAny>,
     passes: usize,
     step: usize,
 ) -> PyResult<PyLinearSetFilter> {
-    let a = matrix(A, "A", None, None)?;
+    let a = A.get("A", None, None)?;
     let n = a.nrows();
-    let b = matrix(B, "B", Some(n), None)?;
-    let g = matrix(G, "G", Some(n), None)?;
-    let c = matrix(C, "C", None, Some(n))?;
-    let eps_w = vector(eps_w, "eps_w", Some(g.ncols()))?;
-    let eps_v = vector(eps_v, "eps_v", Some(c.nrows()))?;
+    let b = B.get("B", Some(n), None)?;
+    let g = G.get("G", Some(n), None)?;
+    let c = C.get("C", None, Some(n))?;
+    let eps_w = eps_w.get("eps_w", Some(g.ncols()))?;
+    let eps_v = eps_v.get("eps_v", Some(c.nrows()))?;
     let set = set_from_py(py, set)?;
     let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
     let inner = guarded(py, || LinearSetFilter::from_parts(model, set, passes, step))?;

@@ -5,10 +5,9 @@
 //! all four bounds NaN (or -inf/+inf). Features are numbered robots first, then landmarks.
 
 use numpy::ndarray::{Array2, Array3};
-use numpy::{PyArray1, PyArray2, PyArray3, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
-use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::PyTuple;
 use smest_core::fusion::{
     fuse_or_inconsistency, fuse_or_inconsistency_with, translation_to, BoxMap, Fusion,
     FusionMethod, OutlierStage, RangeBearing, Target, TeamSlam,
@@ -16,44 +15,14 @@ use smest_core::fusion::{
 use smest_core::nalgebra::Vector2;
 use smest_core::Box2;
 
-use crate::convert::{flag, matrix, text};
+use crate::args::{flag, Array, FusionMethodArg, Ids, PerItem, PerItemPair, PointList};
 use crate::errors::{detached, guarded, prefixed};
-use crate::exceptions::{InvalidInputError, MapInconsistencyError, NonFiniteError, ShapeError};
+use crate::exceptions::{InvalidInputError, MapInconsistencyError, ShapeError};
 use crate::sets::PyBox;
-
-static ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
 
 /// The Python exception of the core's map inconsistency (SPEC 6.2).
 fn inconsistency(inc: smest_core::fusion::Inconsistency) -> PyErr {
     MapInconsistencyError::new_err(inc.to_string(), inc.features, inc.axis, inc.gap)
-}
-
-/// `obj` as a float64 array of `ndim` dimensions and its row-major values.
-fn array_nd(obj: &Bound<'_, PyAny>, what: &str, ndim: usize) -> PyResult<(Vec<usize>, Vec<f64>)> {
-    let py = obj.py();
-    if obj.is_none() {
-        return Err(ShapeError::new_err(
-            py,
-            format!("{what}: expected an array, got None"),
-        ));
-    }
-    let asarray = ASARRAY.import(py, "numpy", "asarray")?;
-    let kwargs = PyDict::new(py);
-    kwargs.set_item("dtype", "float64")?;
-    let a = asarray
-        .call((obj,), Some(&kwargs))
-        .map_err(|_| ShapeError::new_err(py, format!("{what}: expected an array of numbers")))?
-        .cast_into::<PyArrayDyn<f64>>()
-        .map_err(|_| ShapeError::new_err(py, format!("{what}: expected an array of numbers")))?;
-    if a.ndim() != ndim {
-        return Err(ShapeError::new_err(
-            py,
-            format!("{what}: expected a {ndim}-D array, got {}-D", a.ndim()),
-        ));
-    }
-    let shape = a.shape().to_vec();
-    let v = a.readonly().as_array().iter().cloned().collect();
-    Ok((shape, v))
 }
 
 /// One map from `N x 2 x 2` row-major values (NaN bounds: no information).
@@ -109,9 +78,8 @@ fn box_out(py: Python<'_>, b: Option<&Box2>) -> PyResult<Option<Py<PyBox>>> {
         .transpose()
 }
 
-fn truth_arg(truth: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Vector2<f64>>> {
-    let t = matrix(truth, "truth", Some(n), Some(2))?;
-    Ok((0..n).map(|j| Vector2::new(t[(j, 0)], t[(j, 1)])).collect())
+fn truth_arg(truth: &PointList<'_>, n: usize) -> PyResult<Vec<Vector2<f64>>> {
+    truth.get("truth", Some(n))
 }
 
 /// fuse_map_bounds(maps, method="clarabel"): SPEC 6.2 fusion of a stack of box maps, shape
@@ -125,20 +93,11 @@ fn truth_arg(truth: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Vector2<f64>>> 
 #[pyo3(signature = (maps, method=None))]
 pub fn fuse_map_bounds(
     py: Python<'_>,
-    maps: &Bound<'_, PyAny>,
-    method: Option<&Bound<'_, PyAny>>,
+    maps: Array<'_>,
+    method: Option<FusionMethodArg>,
 ) -> PyResult<PyFusionResult> {
-    let method = match text(method, "method", "clarabel")?.as_str() {
-        "clarabel" => FusionMethod::Clarabel,
-        "assignment" => FusionMethod::Assignment,
-        other => {
-            return Err(InvalidInputError::new_err(
-                py,
-                format!("method: expected 'clarabel' or 'assignment', got {other:?}"),
-            ))
-        }
-    };
-    let (shape, v) = array_nd(maps, "maps", 4)?;
+    let method = method.map_or(FusionMethod::Clarabel, |m| m.0);
+    let (shape, v) = maps.get("maps", 4)?;
     check_map_shape(py, &shape, "maps")?;
     let (k, n) = (shape[0], shape[1]);
     let maps = (0..k)
@@ -155,21 +114,21 @@ pub fn fuse_map_bounds(
 #[pyfunction]
 pub fn contains_up_to_translation(
     py: Python<'_>,
-    bounds: &Bound<'_, PyAny>,
-    truth: &Bound<'_, PyAny>,
+    bounds: Array<'_>,
+    truth: PointList<'_>,
 ) -> PyResult<bool> {
     Ok(translation(py, bounds, truth)?.is_some())
 }
 
 fn translation(
     py: Python<'_>,
-    bounds: &Bound<'_, PyAny>,
-    truth: &Bound<'_, PyAny>,
+    bounds: Array<'_>,
+    truth: PointList<'_>,
 ) -> PyResult<Option<Vector2<f64>>> {
-    let (shape, v) = array_nd(bounds, "bounds", 3)?;
+    let (shape, v) = bounds.get("bounds", 3)?;
     check_map_shape(py, &shape, "bounds")?;
     let m = map_from_values(py, &v, shape[0], "bounds")?;
-    let x = truth_arg(truth, m.len())?;
+    let x = truth_arg(&truth, m.len())?;
     guarded(py, || translation_to(&m, &x))
 }
 
@@ -255,7 +214,7 @@ impl PyFusionResult {
     }
     /// contains(truth): whether the fused map contains the configuration truth (N, 2) up to a
     /// translation.
-    fn contains(&self, py: Python<'_>, truth: &Bound<'_, PyAny>) -> PyResult<bool> {
+    fn contains(&self, py: Python<'_>, truth: PointList<'_>) -> PyResult<bool> {
         Ok(self.translation_to(py, truth)?.is_some())
     }
     /// translation_to(truth): a translation t (2,) with truth[j] + t in feature j's box for every
@@ -263,9 +222,9 @@ impl PyFusionResult {
     fn translation_to<'py>(
         &self,
         py: Python<'py>,
-        truth: &Bound<'_, PyAny>,
+        truth: PointList<'_>,
     ) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
-        let x = truth_arg(truth, self.inner.map.len())?;
+        let x = truth_arg(&truth, self.inner.map.len())?;
         let t = guarded(py, || translation_to(&self.inner.map, &x))?;
         Ok(t.map(|t| PyArray1::from_slice(py, t.as_slice())))
     }
@@ -283,71 +242,23 @@ impl PyFusionResult {
     }
 }
 
-/// A per-measurement value: a scalar (broadcast) or an array of length `len`.
-fn per_measurement(obj: &Bound<'_, PyAny>, what: &str, len: usize) -> PyResult<Vec<f64>> {
-    let py = obj.py();
-    let (shape, v) = match array_nd(obj, what, 0) {
-        Ok(x) => x,
-        Err(_) => array_nd(obj, what, 1)?,
-    };
-    let v = if shape.is_empty() { vec![v[0]; len] } else { v };
-    if v.len() != len {
-        return Err(ShapeError::new_err(
-            py,
-            format!(
-                "{what}: expected {len} values (one per measurement), got {}",
-                v.len()
-            ),
-        ));
-    }
-    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-        return Err(NonFiniteError::new_err(
-            py,
-            format!("{what} contains a non-finite value ({x})"),
-        ));
-    }
-    Ok(v)
-}
-
-/// Integer indices (one per measurement) given as any integer-valued array.
-fn indices(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<usize>> {
-    let py = obj.py();
-    let (shape, v) = match array_nd(obj, what, 0) {
-        Ok(x) => x,
-        Err(_) => array_nd(obj, what, 1)?,
-    };
-    let _ = shape;
-    v.iter()
-        .map(|&x| {
-            if x.is_finite() && x >= 0.0 && x.fract() == 0.0 && x < 1e15 {
-                Ok(x as usize)
-            } else {
-                Err(InvalidInputError::new_err(
-                    py,
-                    format!("{what}: expected non-negative integer indices, got {x}"),
-                ))
-            }
-        })
-        .collect()
-}
-
 #[allow(clippy::too_many_arguments)]
 fn measurements(
     team: &TeamSlam,
-    observers: Option<&Bound<'_, PyAny>>,
+    observers: Option<&Ids<'_>>,
     observer: Option<usize>,
-    targets: &Bound<'_, PyAny>,
-    ranges: &Bound<'_, PyAny>,
-    bearings: &Bound<'_, PyAny>,
-    eps_range: &Bound<'_, PyAny>,
-    eps_bearing: &Bound<'_, PyAny>,
+    targets: &Ids<'_>,
+    ranges: &PerItem<'_>,
+    bearings: &PerItem<'_>,
+    eps_range: &PerItem<'_>,
+    eps_bearing: &PerItem<'_>,
 ) -> PyResult<Vec<RangeBearing>> {
     let py = targets.py();
-    let t = indices(targets, "targets")?;
+    let t = targets.get("targets")?;
     let len = t.len();
     let obs = match (observers, observer) {
         (Some(o), _) => {
-            let o = indices(o, "observers")?;
+            let o = o.get("observers")?;
             if o.len() != len {
                 return Err(ShapeError::new_err(
                     py,
@@ -359,10 +270,10 @@ fn measurements(
         (None, Some(j)) => vec![j; len],
         (None, None) => unreachable!(),
     };
-    let r = per_measurement(ranges, "ranges", len)?;
-    let b = per_measurement(bearings, "bearings", len)?;
-    let er = per_measurement(eps_range, "eps_range", len)?;
-    let eb = per_measurement(eps_bearing, "eps_bearing", len)?;
+    let r = ranges.get("ranges", len)?;
+    let b = bearings.get("bearings", len)?;
+    let er = eps_range.get("eps_range", len)?;
+    let eb = eps_bearing.get("eps_bearing", len)?;
     let (n, m) = (team.n_robots(), team.n_landmarks());
     (0..len)
         .map(|i| {
@@ -389,45 +300,17 @@ fn measurements(
         .collect()
 }
 
-/// Per-robot 2-vectors: (n, 2), or (2,) / a scalar broadcast to every robot.
-fn per_robot(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<Vector2<f64>>> {
-    let py = obj.py();
-    let (shape, v) = array_nd(obj, what, 2)
-        .or_else(|_| array_nd(obj, what, 1))
-        .or_else(|_| array_nd(obj, what, 0))?;
-    let out: Vec<Vector2<f64>> = match shape.as_slice() {
-        [] => vec![Vector2::repeat(v[0]); n],
-        [2] => vec![Vector2::new(v[0], v[1]); n],
-        [r, 2] if *r == n => (0..n)
-            .map(|i| Vector2::new(v[2 * i], v[2 * i + 1]))
-            .collect(),
-        s => {
-            return Err(ShapeError::new_err(
-                py,
-                format!("{what}: expected shape ({n}, 2), (2,) or a scalar, got {s:?}"),
-            ))
-        }
-    };
-    if out.iter().any(|p| !(p.x.is_finite() && p.y.is_finite())) {
-        return Err(NonFiniteError::new_err(
-            py,
-            format!("{what} contains NaN or infinity"),
-        ));
-    }
-    Ok(out)
-}
-
 /// Initial sets (k, 2, 2), NaN (all four) = unknown.
 fn initial_sets(
-    obj: Option<&Bound<'_, PyAny>>,
+    obj: Option<Array<'_>>,
     what: &str,
     k: usize,
 ) -> PyResult<Option<Vec<Option<Box2>>>> {
-    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+    let Some(obj) = obj else {
         return Ok(None);
     };
     let py = obj.py();
-    let (shape, v) = array_nd(obj, what, 3)?;
+    let (shape, v) = obj.get(what, 3)?;
     if shape != [k, 2, 2] {
         return Err(ShapeError::new_err(
             py,
@@ -458,9 +341,9 @@ fn sets_state<'py>(py: Python<'py>, sets: &[Option<Box2>]) -> Bound<'py, PyArray
     PyArray3::from_owned_array(py, a)
 }
 
-fn sets_from_state(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Option<Box2>>> {
+fn sets_from_state(obj: &Array<'_>, what: &str) -> PyResult<Vec<Option<Box2>>> {
     let py = obj.py();
-    let (shape, v) = array_nd(obj, what, 3)?;
+    let (shape, v) = obj.get(what, 3)?;
     if shape.len() != 3 || shape[1..] != [2, 2] {
         return Err(ShapeError::new_err(
             py,
@@ -498,14 +381,14 @@ fn stage_from_name(py: Python<'_>, s: &str) -> PyResult<OutlierStage> {
 #[pyfunction]
 pub fn _restore_team(
     py: Python<'_>,
-    robots: &Bound<'_, PyAny>,
-    landmarks: &Bound<'_, PyAny>,
+    robots: Array<'_>,
+    landmarks: Array<'_>,
     robust: bool,
     updates: usize,
     outliers: Vec<(usize, usize, usize, usize, String)>,
 ) -> PyResult<PyTeamSlam> {
-    let r = sets_from_state(robots, "robots")?;
-    let l = sets_from_state(landmarks, "landmarks")?;
+    let r = sets_from_state(&robots, "robots")?;
+    let l = sets_from_state(&landmarks, "landmarks")?;
     let n = r.len();
     let o = outliers
         .into_iter()
@@ -557,8 +440,8 @@ impl PyTeamSlam {
         py: Python<'_>,
         n_robots: usize,
         n_landmarks: usize,
-        robots: Option<&Bound<'_, PyAny>>,
-        landmarks: Option<&Bound<'_, PyAny>>,
+        robots: Option<Array<'_>>,
+        landmarks: Option<Array<'_>>,
         robust: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let robust = flag(robust, "robust", false)?;
@@ -660,11 +543,11 @@ impl PyTeamSlam {
         &mut self,
         py: Python<'_>,
         robot: usize,
-        u: &Bound<'_, PyAny>,
-        eps_u: &Bound<'_, PyAny>,
+        u: PerItemPair<'_>,
+        eps_u: PerItemPair<'_>,
     ) -> PyResult<()> {
-        let u = per_robot(u, "u", 1)?[0];
-        let e = per_robot(eps_u, "eps_u", 1)?[0];
+        let u = u.get("u", 1)?[0];
+        let e = eps_u.get("eps_u", 1)?[0];
         guarded(py, || self.inner.predict(robot, u, e))
     }
 
@@ -677,21 +560,21 @@ impl PyTeamSlam {
         &mut self,
         py: Python<'_>,
         robot: usize,
-        targets: &Bound<'_, PyAny>,
-        ranges: &Bound<'_, PyAny>,
-        bearings: &Bound<'_, PyAny>,
-        eps_range: &Bound<'_, PyAny>,
-        eps_bearing: &Bound<'_, PyAny>,
+        targets: Ids<'_>,
+        ranges: PerItem<'_>,
+        bearings: PerItem<'_>,
+        eps_range: PerItem<'_>,
+        eps_bearing: PerItem<'_>,
     ) -> PyResult<usize> {
         let z = measurements(
             &self.inner,
             None,
             Some(robot),
-            targets,
-            ranges,
-            bearings,
-            eps_range,
-            eps_bearing,
+            &targets,
+            &ranges,
+            &bearings,
+            &eps_range,
+            &eps_bearing,
         )?;
         guarded(py, || self.inner.update(&z))
     }
@@ -704,27 +587,27 @@ impl PyTeamSlam {
     fn step(
         &mut self,
         py: Python<'_>,
-        u: &Bound<'_, PyAny>,
-        eps_u: &Bound<'_, PyAny>,
-        observers: &Bound<'_, PyAny>,
-        targets: &Bound<'_, PyAny>,
-        ranges: &Bound<'_, PyAny>,
-        bearings: &Bound<'_, PyAny>,
-        eps_range: &Bound<'_, PyAny>,
-        eps_bearing: &Bound<'_, PyAny>,
+        u: PerItemPair<'_>,
+        eps_u: PerItemPair<'_>,
+        observers: Ids<'_>,
+        targets: Ids<'_>,
+        ranges: PerItem<'_>,
+        bearings: PerItem<'_>,
+        eps_range: PerItem<'_>,
+        eps_bearing: PerItem<'_>,
     ) -> PyResult<usize> {
         let n = self.inner.n_robots();
-        let u = per_robot(u, "u", n)?;
-        let e = per_robot(eps_u, "eps_u", n)?;
+        let u = u.get("u", n)?;
+        let e = eps_u.get("eps_u", n)?;
         let z = measurements(
             &self.inner,
-            Some(observers),
+            Some(&observers),
             None,
-            targets,
-            ranges,
-            bearings,
-            eps_range,
-            eps_bearing,
+            &targets,
+            &ranges,
+            &bearings,
+            &eps_range,
+            &eps_bearing,
         )?;
         guarded(py, || self.inner.step(&u, &e, &z))
     }
@@ -738,22 +621,22 @@ impl PyTeamSlam {
     fn initialize(
         &mut self,
         py: Python<'_>,
-        observers: &Bound<'_, PyAny>,
-        targets: &Bound<'_, PyAny>,
-        ranges: &Bound<'_, PyAny>,
-        bearings: &Bound<'_, PyAny>,
-        eps_range: &Bound<'_, PyAny>,
-        eps_bearing: &Bound<'_, PyAny>,
+        observers: Ids<'_>,
+        targets: Ids<'_>,
+        ranges: PerItem<'_>,
+        bearings: PerItem<'_>,
+        eps_range: PerItem<'_>,
+        eps_bearing: PerItem<'_>,
     ) -> PyResult<PyFusionResult> {
         let z = measurements(
             &self.inner,
-            Some(observers),
+            Some(&observers),
             None,
-            targets,
-            ranges,
-            bearings,
-            eps_range,
-            eps_bearing,
+            &targets,
+            &ranges,
+            &bearings,
+            &eps_range,
+            &eps_bearing,
         )?;
         let (n, m) = (self.inner.n_robots(), self.inner.n_landmarks());
         let maps = guarded(py, || {
@@ -823,22 +706,22 @@ pub fn self_centred_map<'py>(
     n_robots: usize,
     n_landmarks: usize,
     observer: usize,
-    targets: &Bound<'_, PyAny>,
-    ranges: &Bound<'_, PyAny>,
-    bearings: &Bound<'_, PyAny>,
-    eps_range: &Bound<'_, PyAny>,
-    eps_bearing: &Bound<'_, PyAny>,
+    targets: Ids<'_>,
+    ranges: PerItem<'_>,
+    bearings: PerItem<'_>,
+    eps_range: PerItem<'_>,
+    eps_bearing: PerItem<'_>,
 ) -> PyResult<Bound<'py, PyArray3<f64>>> {
     let team = guarded(py, || TeamSlam::new(n_robots, n_landmarks, false))?;
     let z = measurements(
         &team,
         None,
         Some(observer),
-        targets,
-        ranges,
-        bearings,
-        eps_range,
-        eps_bearing,
+        &targets,
+        &ranges,
+        &bearings,
+        &eps_range,
+        &eps_bearing,
     )?;
     let m = guarded(py, || {
         smest_core::fusion::self_centred_map(n_robots, n_landmarks, observer, &z)

@@ -9,6 +9,7 @@
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 
+mod args;
 mod convert;
 mod errors;
 mod exceptions;

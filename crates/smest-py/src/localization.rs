@@ -10,7 +10,9 @@ use smest_core::{
     Box2, Error, Parallelotope as CoreParallelotope, PoseEstimator, SetShape, VisualAngleLocalizer,
 };
 
-use crate::convert::{flag, matrix, number, positive_count, text, vector};
+use crate::args::{
+    flag, number, positive_count, Ids, PerItem, PointList, RefineArg, ShapeArg, Vector,
+};
 use crate::errors::{detached, guarded, to_py};
 use crate::exceptions::{EmptySetError, InvalidInputError, ShapeError};
 use crate::sets::{PyBox, PyParallelotope};
@@ -23,11 +25,8 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
-fn landmarks_arg(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Vector2<f64>>> {
-    let m = matrix(obj, "landmarks", None, Some(2))?;
-    Ok((0..m.nrows())
-        .map(|i| Vector2::new(m[(i, 0)], m[(i, 1)]))
-        .collect())
+fn landmarks_arg(obj: &PointList<'_>) -> PyResult<Vec<Vector2<f64>>> {
+    obj.get("landmarks", None)
 }
 
 fn landmarks_out<'py>(py: Python<'py>, l: &[Vector2<f64>]) -> Bound<'py, numpy::PyArray2<f64>> {
@@ -66,40 +65,6 @@ fn set_out(py: Python<'_>, s: &LocalizerSet) -> PyResult<Py<PyAny>> {
             Py::new(py, PyParallelotope { inner })?.into_any()
         }
     })
-}
-
-/// A scalar or a length-`n` vector, as a vector of length `n`.
-fn broadcast(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<f64>> {
-    let v = vector(obj, what, None)?;
-    if v.len() == 1 {
-        Ok(vec![v[0]; n])
-    } else if v.len() == n {
-        Ok(v.as_slice().to_vec())
-    } else {
-        Err(ShapeError::new_err(
-            obj.py(),
-            format!(
-                "{what}: expected a scalar or length {n}, got length {}",
-                v.len()
-            ),
-        ))
-    }
-}
-
-fn indices(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<i64>> {
-    let v = vector(obj, what, None)?;
-    v.iter()
-        .map(|x| {
-            if x.fract() == 0.0 && x.abs() < 1e15 {
-                Ok(*x as i64)
-            } else {
-                Err(ShapeError::new_err(
-                    obj.py(),
-                    format!("{what}: expected integer landmark indices"),
-                ))
-            }
-        })
-        .collect()
 }
 
 fn outliers_out(o: &[Outlier]) -> Vec<(usize, usize, Option<usize>)> {
@@ -159,24 +124,15 @@ impl PyVisualAngleLocalizer {
     #[pyo3(signature = (landmarks, prior, shape=None, robust=None, passes=None))]
     fn new(
         py: Python<'_>,
-        landmarks: &Bound<'_, PyAny>,
+        landmarks: PointList<'_>,
         prior: &Bound<'_, PyAny>,
-        shape: Option<&Bound<'_, PyAny>>,
+        shape: Option<ShapeArg>,
         robust: Option<&Bound<'_, PyAny>>,
         passes: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let lm = landmarks_arg(landmarks)?;
+        let lm = landmarks_arg(&landmarks)?;
         let prior = box2_arg(py, prior, "prior")?;
-        let shape = match text(shape, "shape", "box")?.as_str() {
-            "box" => SetShape::Box,
-            "parallelotope" | "parallelogram" => SetShape::Parallelotope,
-            other => {
-                return Err(ShapeError::new_err(
-                    py,
-                    format!("shape: expected 'box' or 'parallelotope', got {other:?}"),
-                ))
-            }
-        };
+        let shape = shape.map_or(SetShape::Box, |s| s.0);
         let robust = flag(robust, "robust", false)?;
         let passes = positive_count(passes, "passes", 1)?;
         let inner = guarded(py, || {
@@ -186,14 +142,9 @@ impl PyVisualAngleLocalizer {
     }
 
     /// predict(u, eps_w): motion (3.1) p <- p + u + w, |w_i| <= eps_w (scalar or length 2).
-    fn predict(
-        &mut self,
-        py: Python<'_>,
-        u: &Bound<'_, PyAny>,
-        eps_w: &Bound<'_, PyAny>,
-    ) -> PyResult<()> {
-        let u = vector(u, "u", Some(2))?;
-        let e = broadcast(eps_w, "eps_w", 2)?;
+    fn predict(&mut self, py: Python<'_>, u: Vector<'_>, eps_w: PerItem<'_>) -> PyResult<()> {
+        let u = u.get("u", Some(2))?;
+        let e = eps_w.get("eps_w", 2)?;
         let inner = &mut self.inner;
         guarded(py, || {
             inner.predict(Vector2::new(u[0], u[1]), Vector2::new(e[0], e[1]))
@@ -208,17 +159,17 @@ impl PyVisualAngleLocalizer {
     fn update(
         &mut self,
         py: Python<'_>,
-        i: &Bound<'_, PyAny>,
-        j: &Bound<'_, PyAny>,
-        angles: &Bound<'_, PyAny>,
-        eps: &Bound<'_, PyAny>,
+        i: Ids<'_>,
+        j: Ids<'_>,
+        angles: Vector<'_>,
+        eps: PerItem<'_>,
         relative: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let relative = flag(relative, "relative", false)?;
-        let a = vector(angles, "angles", None)?;
+        let a = angles.get("angles", None)?;
         let n = a.len();
-        let ii = indices(i, "i")?;
-        let jj = indices(j, "j")?;
+        let ii = i.get("i")?;
+        let jj = j.get("j")?;
         if ii.len() != n || jj.len() != n {
             return Err(ShapeError::new_err(
                 py,
@@ -229,11 +180,11 @@ impl PyVisualAngleLocalizer {
                 ),
             ));
         }
-        let e = broadcast(eps, "eps", n)?;
-        let m = self.inner.landmarks().len() as i64;
+        let e = eps.get("eps", n)?;
+        let m = self.inner.landmarks().len();
         let mut meas = Vec::with_capacity(n);
         for k in 0..n {
-            if ii[k] < 0 || jj[k] < 0 || ii[k] >= m || jj[k] >= m {
+            if ii[k] >= m || jj[k] >= m {
                 return Err(InvalidInputError::new_err(
                     py,
                     format!(
@@ -243,8 +194,8 @@ impl PyVisualAngleLocalizer {
                 ));
             }
             meas.push(PairMeasurement {
-                i: ii[k] as usize,
-                j: jj[k] as usize,
+                i: ii[k],
+                j: jj[k],
                 angle: a[k],
                 bound: e[k],
             });
@@ -265,12 +216,12 @@ impl PyVisualAngleLocalizer {
     fn update_bearings(
         &mut self,
         py: Python<'_>,
-        bearings: &Bound<'_, PyAny>,
-        eps: &Bound<'_, PyAny>,
+        bearings: Vector<'_>,
+        eps: PerItem<'_>,
     ) -> PyResult<()> {
         let m = self.inner.landmarks().len();
-        let b = vector(bearings, "bearings", Some(m))?;
-        let e = broadcast(eps, "eps", m)?;
+        let b = bearings.get("bearings", Some(m))?;
+        let e = eps.get("eps", m)?;
         let inner = &mut self.inner;
         let r = detached_empty(py, || inner.update_bearings(b.as_slice(), &e))?;
         r.map_err(|err| empty_error(py, err, |k| pair_name(m, k)))
@@ -418,7 +369,7 @@ fn heading_arg(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Angle
             if let Ok(h) = o.cast::<PyHeadingInterval>() {
                 return Ok(h.get().inner);
             }
-            let v = vector(o, "prior_heading", Some(2))?;
+            let v = o.extract::<Vector<'_>>()?.get("prior_heading", Some(2))?;
             heading_from_bounds(py, v[0], v[1])
         }
     }
@@ -447,12 +398,12 @@ impl PyPoseEstimator {
     #[pyo3(signature = (landmarks, prior_position, prior_heading=None, robust=None))]
     fn new(
         py: Python<'_>,
-        landmarks: &Bound<'_, PyAny>,
+        landmarks: PointList<'_>,
         prior_position: &Bound<'_, PyAny>,
         prior_heading: Option<&Bound<'_, PyAny>>,
         robust: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let lm = landmarks_arg(landmarks)?;
+        let lm = landmarks_arg(&landmarks)?;
         let pos = box2_arg(py, prior_position, "prior_position")?;
         let heading = heading_arg(py, prior_heading)?;
         let robust = flag(robust, "robust", false)?;
@@ -462,14 +413,9 @@ impl PyPoseEstimator {
 
     /// predict(u, eps): time update (3.11) of the pose box: world-frame increment
     /// u = [dx, dy, dtheta] with bounds eps = [ex, ey, etheta] (scalar or length 3).
-    fn predict(
-        &mut self,
-        py: Python<'_>,
-        u: &Bound<'_, PyAny>,
-        eps: &Bound<'_, PyAny>,
-    ) -> PyResult<()> {
-        let u = vector(u, "u", Some(3))?;
-        let e = broadcast(eps, "eps", 3)?;
+    fn predict(&mut self, py: Python<'_>, u: Vector<'_>, eps: PerItem<'_>) -> PyResult<()> {
+        let u = u.get("u", Some(3))?;
+        let e = eps.get("eps", 3)?;
         let inner = &mut self.inner;
         guarded(py, || inner.predict([u[0], u[1], u[2]], [e[0], e[1], e[2]]))
     }
@@ -480,32 +426,22 @@ impl PyPoseEstimator {
     /// time, O(m)) or None; it stops when an iteration reduces the area by less than
     /// `min_gain` (relative) or after `max_iter` iterations.
     #[pyo3(
-        signature = (bearings, eps, refine=Some("sequential"), max_iter=None, min_gain=None),
+        signature = (bearings, eps, refine=Some(RefineArg(RefineMode::Sequential)), max_iter=None, min_gain=None),
         text_signature = "($self, bearings, eps, refine='sequential', max_iter=None, min_gain=None)"
     )]
     fn update(
         &mut self,
         py: Python<'_>,
-        bearings: &Bound<'_, PyAny>,
-        eps: &Bound<'_, PyAny>,
-        refine: Option<&str>,
+        bearings: Vector<'_>,
+        eps: PerItem<'_>,
+        refine: Option<RefineArg>,
         max_iter: Option<&Bound<'_, PyAny>>,
         min_gain: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let m = self.inner.landmarks().len();
-        let b = vector(bearings, "bearings", Some(m))?;
-        let e = broadcast(eps, "eps", m)?;
-        let mode = match refine {
-            None => RefineMode::None,
-            Some("sequential") => RefineMode::Sequential,
-            Some("lp") => RefineMode::Lp,
-            Some(other) => {
-                return Err(ShapeError::new_err(
-                    py,
-                    format!("refine: expected 'lp', 'sequential' or None, got {other:?}"),
-                ))
-            }
-        };
+        let b = bearings.get("bearings", Some(m))?;
+        let e = eps.get("eps", m)?;
+        let mode = refine.map_or(RefineMode::None, |r| r.0);
         let max_iter = positive_count(max_iter, "max_iter", 10)?;
         let min_gain = match min_gain {
             Some(g) if !g.is_none() => number(g, "min_gain")?,

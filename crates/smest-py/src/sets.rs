@@ -8,18 +8,19 @@ use smest_core::{
     Zonotope as CoreZonotope,
 };
 
-use crate::convert::{flag, mat_out, matrix, number, points, rows_out, vec_out, vector};
+use crate::args::{flag, number, Matrix, Points, Vector};
+use crate::convert::{mat_out, rows_out, vec_out};
 use crate::errors::{detached, guarded, or_none};
 use crate::exceptions::{NegativeBoundError, ShapeError};
 
 /// `contains` for one point (bool) or k points (bool array).
 fn contains_any(
     py: Python<'_>,
-    x: &Bound<'_, PyAny>,
+    x: &Points<'_>,
     n: usize,
     f: impl Fn(&DVector<f64>) -> bool + Sync,
 ) -> PyResult<Py<PyAny>> {
-    let (pts, single) = points(x, "points", n)?;
+    let (pts, single) = x.get("points", n)?;
     let inside: Vec<bool> = detached(py, || Ok(pts.iter().map(&f).collect()))?;
     if single {
         Ok(inside[0].into_pyobject(py)?.to_owned().into_any().unbind())
@@ -28,16 +29,16 @@ fn contains_any(
     }
 }
 
-fn drift_arg(drift: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<DVector<f64>> {
+fn drift_arg(drift: Option<Vector<'_>>, n: usize) -> PyResult<DVector<f64>> {
     match drift {
-        Some(d) => vector(d, "drift", Some(n)),
+        Some(d) => d.get("drift", Some(n)),
         None => Ok(DVector::zeros(n)),
     }
 }
 
-fn noise_arg(noise: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<DMatrix<f64>> {
+fn noise_arg(noise: Option<Matrix<'_>>, n: usize) -> PyResult<DMatrix<f64>> {
     match noise {
-        Some(w) => matrix(w, "noise", Some(n), None),
+        Some(w) => w.get("noise", Some(n), None),
         None => Ok(DMatrix::zeros(n, 0)),
     }
 }
@@ -56,9 +57,9 @@ pub struct PyBox {
 #[pymethods]
 impl PyBox {
     #[new]
-    fn new(py: Python<'_>, lower: &Bound<'_, PyAny>, upper: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let lo = vector(lower, "lower", None)?;
-        let up = vector(upper, "upper", Some(lo.len()))?;
+    fn new(py: Python<'_>, lower: Vector<'_>, upper: Vector<'_>) -> PyResult<Self> {
+        let lo = lower.get("lower", None)?;
+        let up = upper.get("upper", Some(lo.len()))?;
         if lo.is_empty() {
             return Err(ShapeError::new_err(
                 py,
@@ -70,13 +71,9 @@ impl PyBox {
 
     /// Box.from_center(center, half_widths): B(center, half_widths), half_widths >= 0.
     #[staticmethod]
-    fn from_center(
-        py: Python<'_>,
-        center: &Bound<'_, PyAny>,
-        half_widths: &Bound<'_, PyAny>,
-    ) -> PyResult<Self> {
-        let c = vector(center, "center", None)?;
-        let b = vector(half_widths, "half_widths", Some(c.len()))?;
+    fn from_center(py: Python<'_>, center: Vector<'_>, half_widths: Vector<'_>) -> PyResult<Self> {
+        let c = center.get("center", None)?;
+        let b = half_widths.get("half_widths", Some(c.len()))?;
         if c.is_empty() {
             return Err(ShapeError::new_err(
                 py,
@@ -119,8 +116,8 @@ impl PyBox {
 
     /// contains(points): whether a point (n,) is in the box, or which of k points (k, n) are;
     /// up to a few ulps. O(k n).
-    fn contains(&self, py: Python<'_>, points: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        contains_any(py, points, self.inner.dim(), |x| self.inner.contains(x))
+    fn contains(&self, py: Python<'_>, points: Points<'_>) -> PyResult<Py<PyAny>> {
+        contains_any(py, &points, self.inner.dim(), |x| self.inner.contains(x))
     }
 
     /// The box itself (the minimum box containing it).
@@ -148,12 +145,12 @@ impl PyBox {
     fn time_update(
         &self,
         py: Python<'_>,
-        A: &Bound<'_, PyAny>,
-        drift: Option<&Bound<'_, PyAny>>,
-        noise: Option<&Bound<'_, PyAny>>,
+        A: Matrix<'_>,
+        drift: Option<Vector<'_>>,
+        noise: Option<Matrix<'_>>,
     ) -> PyResult<Self> {
         let n = self.inner.dim();
-        let a = matrix(A, "A", Some(n), Some(n))?;
+        let a = A.get("A", Some(n), Some(n))?;
         let d = drift_arg(drift, n)?;
         let w = noise_arg(noise, n)?;
         let id = DMatrix::identity(n, n);
@@ -208,11 +205,11 @@ impl PyBox {
     fn linear_map(
         &self,
         py: Python<'_>,
-        A: &Bound<'_, PyAny>,
-        drift: Option<&Bound<'_, PyAny>>,
+        A: Matrix<'_>,
+        drift: Option<Vector<'_>>,
     ) -> PyResult<PyParallelotope> {
         let n = self.inner.dim();
-        let a = matrix(A, "A", Some(n), Some(n))?;
+        let a = A.get("A", Some(n), Some(n))?;
         let d = drift_arg(drift, n)?;
         guarded(py, || self.inner.linear_map(&a, &d)).map(|inner| PyParallelotope { inner })
     }
@@ -282,19 +279,15 @@ pub struct PyParallelotope {
 #[pymethods]
 impl PyParallelotope {
     #[new]
-    fn new(
-        py: Python<'_>,
-        center: &Bound<'_, PyAny>,
-        generators: &Bound<'_, PyAny>,
-    ) -> PyResult<Self> {
-        let c = vector(center, "center", None)?;
+    fn new(py: Python<'_>, center: Vector<'_>, generators: Matrix<'_>) -> PyResult<Self> {
+        let c = center.get("center", None)?;
         if c.is_empty() {
             return Err(ShapeError::new_err(
                 py,
                 "center: a parallelotope needs at least one dimension",
             ));
         }
-        let t = matrix(generators, "generators", Some(c.len()), Some(c.len()))?;
+        let t = generators.get("generators", Some(c.len()), Some(c.len()))?;
         guarded(py, || CoreParallelotope::new(c, t)).map(|inner| PyParallelotope { inner })
     }
 
@@ -366,8 +359,8 @@ impl PyParallelotope {
 
     /// contains(points): whether a point (n,) is in the set, or which of k points (k, n) are;
     /// up to a few ulps. O(k n^2) (an LP per point for degenerate sets).
-    fn contains(&self, py: Python<'_>, points: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        contains_any(py, points, self.inner.dim(), |x| self.inner.contains(x))
+    fn contains(&self, py: Python<'_>, points: Points<'_>) -> PyResult<Py<PyAny>> {
+        contains_any(py, &points, self.inner.dim(), |x| self.inner.contains(x))
     }
 
     /// bounding_box(): Lemma 6.1, the minimum box containing the set (exact).
@@ -391,12 +384,12 @@ impl PyParallelotope {
     fn time_update(
         &self,
         py: Python<'_>,
-        A: &Bound<'_, PyAny>,
-        drift: Option<&Bound<'_, PyAny>>,
-        noise: Option<&Bound<'_, PyAny>>,
+        A: Matrix<'_>,
+        drift: Option<Vector<'_>>,
+        noise: Option<Matrix<'_>>,
     ) -> PyResult<Self> {
         let n = self.inner.dim();
-        let a = matrix(A, "A", Some(n), Some(n))?;
+        let a = A.get("A", Some(n), Some(n))?;
         let d = drift_arg(drift, n)?;
         let w = noise_arg(noise, n)?;
         let id = DMatrix::identity(n, n);
@@ -406,8 +399,8 @@ impl PyParallelotope {
 
     /// absorb(segment): Theorem 2.5, the minimum-volume parallelotope among the n + 1 built
     /// from n of the n + 1 directions, containing P + seg(t). O(n^2).
-    fn absorb(&self, py: Python<'_>, segment: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let t = vector(segment, "segment", Some(self.inner.dim()))?;
+    fn absorb(&self, py: Python<'_>, segment: Vector<'_>) -> PyResult<Self> {
+        let t = segment.get("segment", Some(self.inner.dim()))?;
         guarded(py, || self.inner.absorb(&t)).map(|inner| PyParallelotope { inner })
     }
 
@@ -448,8 +441,8 @@ impl PyParallelotope {
 
     /// tighten(points): Proposition 3.1, the fixed-shape tightening P_T{X} (3.22): the smallest
     /// parallelotope with P's strip directions containing the points X (k, n).
-    fn tighten(&self, py: Python<'_>, points: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let (pts, _) = crate::convert::points(points, "points", self.inner.dim())?;
+    fn tighten(&self, py: Python<'_>, points: Points<'_>) -> PyResult<Self> {
+        let (pts, _) = points.get("points", self.inner.dim())?;
         guarded(py, || self.inner.tighten(&pts)).map(|inner| PyParallelotope { inner })
     }
 
@@ -467,11 +460,11 @@ impl PyParallelotope {
     fn linear_map(
         &self,
         py: Python<'_>,
-        A: &Bound<'_, PyAny>,
-        drift: Option<&Bound<'_, PyAny>>,
+        A: Matrix<'_>,
+        drift: Option<Vector<'_>>,
     ) -> PyResult<Self> {
         let n = self.inner.dim();
-        let a = matrix(A, "A", Some(n), Some(n))?;
+        let a = A.get("A", Some(n), Some(n))?;
         let d = drift_arg(drift, n)?;
         guarded(py, || self.inner.linear_map(&a, &d)).map(|inner| PyParallelotope { inner })
     }
@@ -538,19 +531,15 @@ pub struct PyZonotope {
 #[pymethods]
 impl PyZonotope {
     #[new]
-    fn new(
-        py: Python<'_>,
-        center: &Bound<'_, PyAny>,
-        generators: &Bound<'_, PyAny>,
-    ) -> PyResult<Self> {
-        let c = vector(center, "center", None)?;
+    fn new(py: Python<'_>, center: Vector<'_>, generators: Matrix<'_>) -> PyResult<Self> {
+        let c = center.get("center", None)?;
         if c.is_empty() {
             return Err(ShapeError::new_err(
                 py,
                 "center: a zonotope needs at least one dimension",
             ));
         }
-        let g = matrix(generators, "generators", Some(c.len()), None)?;
+        let g = generators.get("generators", Some(c.len()), None)?;
         guarded(py, || CoreZonotope::new(c, g)).map(|inner| PyZonotope { inner })
     }
     /// Dimension n.
@@ -584,8 +573,8 @@ impl PyZonotope {
         detached(py, || self.inner.volume())
     }
     /// contains(points): membership of a point (n,) or of k points (k, n); an LP per point.
-    fn contains(&self, py: Python<'_>, points: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        contains_any(py, points, self.inner.dim(), |x| self.inner.contains(x))
+    fn contains(&self, py: Python<'_>, points: Points<'_>) -> PyResult<Py<PyAny>> {
+        contains_any(py, &points, self.inner.dim(), |x| self.inner.contains(x))
     }
     /// bounding_box(): the minimum box containing Z (exact).
     fn bounding_box(&self) -> PyBox {
@@ -643,11 +632,11 @@ impl PyStrip {
     #[pyo3(signature = (normal, value, half_width=None))]
     fn new(
         py: Python<'_>,
-        normal: &Bound<'_, PyAny>,
+        normal: Vector<'_>,
         value: &Bound<'_, PyAny>,
         half_width: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let p = vector(normal, "normal", None)?;
+        let p = normal.get("normal", None)?;
         let value = number(value, "value")?;
         let half_width = match half_width {
             Some(h) if !h.is_none() => number(h, "half_width")?,
@@ -665,11 +654,11 @@ impl PyStrip {
     #[staticmethod]
     fn from_measurement(
         py: Python<'_>,
-        c: &Bound<'_, PyAny>,
+        c: Vector<'_>,
         y: &Bound<'_, PyAny>,
         eps: &Bound<'_, PyAny>,
     ) -> PyResult<Self> {
-        let c = vector(c, "c", None)?;
+        let c = c.get("c", None)?;
         if c.is_empty() {
             return Err(ShapeError::new_err(
                 py,
@@ -704,8 +693,8 @@ impl PyStrip {
         self.inner.dim()
     }
     /// contains(points): whether a point (n,) (or each of k points (k, n)) satisfies the strip.
-    fn contains(&self, py: Python<'_>, points: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        contains_any(py, points, self.inner.dim(), |x| self.inner.contains(x))
+    fn contains(&self, py: Python<'_>, points: Points<'_>) -> PyResult<Py<PyAny>> {
+        contains_any(py, &points, self.inner.dim(), |x| self.inner.contains(x))
     }
     fn __repr__(&self) -> String {
         format!(
@@ -750,8 +739,8 @@ pub fn sum_parallelograms(
 #[pyfunction]
 pub fn _restore_box(
     py: Python<'_>,
-    center: &Bound<'_, PyAny>,
-    half_widths: &Bound<'_, PyAny>,
+    center: Vector<'_>,
+    half_widths: Vector<'_>,
 ) -> PyResult<PyBox> {
     PyBox::from_center(py, center, half_widths)
 }
@@ -761,15 +750,15 @@ pub fn _restore_box(
 #[pyo3(signature = (center, generators, strips=None))]
 pub fn _restore_parallelotope(
     py: Python<'_>,
-    center: &Bound<'_, PyAny>,
-    generators: &Bound<'_, PyAny>,
-    strips: Option<&Bound<'_, PyAny>>,
+    center: Vector<'_>,
+    generators: Matrix<'_>,
+    strips: Option<Matrix<'_>>,
 ) -> PyResult<PyParallelotope> {
-    let c = vector(center, "center", None)?;
+    let c = center.get("center", None)?;
     let n = c.len();
-    let t = matrix(generators, "generators", Some(n), Some(n))?;
+    let t = generators.get("generators", Some(n), Some(n))?;
     let p = strips
-        .map(|s| matrix(s, "strips", Some(n), Some(n)))
+        .map(|s| s.get("strips", Some(n), Some(n)))
         .transpose()?;
     guarded(py, || CoreParallelotope::from_checkpoint(c, t, p))
         .map(|inner| PyParallelotope { inner })

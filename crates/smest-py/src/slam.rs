@@ -10,11 +10,17 @@ use smest_core::slam::{
     odometry, Displacements, Outlier, OutlierKind, RangeBearing, SlamCheckpoint, SlamLog, SlamSet,
     SlamShape,
 };
-use smest_core::{Box2, Parallelogram, Parallelotope as CoreParallelotope, Slam, SlamOptions};
+use smest_core::{
+    Box2, Parallelogram, Parallelotope as CoreParallelotope, SetShape, Slam, SlamOptions,
+};
 
-use crate::convert::{flag, number, text, vector};
+use crate::args::{
+    flag, number, positive_count, Array, Ids, PerItem, PerItemPair, PointList, ShapeArg, Vector,
+};
 use crate::errors::{detached, guarded};
-use crate::exceptions::{InternalError, InvalidInputError, NegativeBoundError, ShapeError};
+use crate::exceptions::{
+    InternalError, InvalidInputError, NegativeBoundError, NonFiniteError, ShapeError,
+};
 use crate::sets::{PyBox, PyParallelotope};
 
 /// Conversion of the planar SLAM sets to and from the Python set classes.
@@ -118,14 +124,11 @@ pub struct PySlam {
     default_prior: Option<Parallelogram>,
 }
 
-fn shape_of(py: Python<'_>, s: &str) -> PyResult<SlamShape> {
-    match s {
-        "box" => Ok(SlamShape::Box),
-        "parallelotope" => Ok(SlamShape::Parallelotope),
-        other => Err(ShapeError::new_err(
-            py,
-            format!("shape: expected 'box' or 'parallelotope', got {other:?}"),
-        )),
+/// The SLAM shape of a `shape` argument (default "box").
+fn slam_shape(shape: Option<ShapeArg>) -> SlamShape {
+    match shape.map_or(SetShape::Box, |s| s.0) {
+        SetShape::Box => SlamShape::Box,
+        SetShape::Parallelotope => SlamShape::Parallelotope,
     }
 }
 
@@ -133,102 +136,28 @@ fn nearest_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
     match obj {
         None => Ok(None),
         Some(o) if o.is_none() => Ok(None),
-        Some(o) => crate::convert::positive_count(Some(o), "nearest", 1).map(Some),
+        Some(o) => positive_count(Some(o), "nearest", 1).map(Some),
     }
-}
-
-/// Non-negative integer ids (given as any numeric array; each must be an exact integer).
-fn ids_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<usize>> {
-    let py = obj.py();
-    let v = vector(obj, what, None)?;
-    v.iter()
-        .enumerate()
-        .map(|(j, x)| {
-            if *x < 0.0 || x.fract() != 0.0 || *x > u32::MAX as f64 {
-                Err(InvalidInputError::new_err(
-                    py,
-                    format!("{what}[{j}] = {x}: expected a non-negative integer"),
-                ))
-            } else {
-                Ok(*x as usize)
-            }
-        })
-        .collect()
-}
-
-/// A per-measurement array: a scalar is broadcast to `k` values.
-fn per_item(obj: &Bound<'_, PyAny>, what: &str, k: usize) -> PyResult<Vec<f64>> {
-    let v = vector(obj, what, None)?;
-    let scalar = numpy_ndim(obj)? == 0;
-    if scalar {
-        Ok(vec![v[0]; k])
-    } else if v.len() == k {
-        Ok(v.as_slice().to_vec())
-    } else {
-        Err(ShapeError::new_err(
-            obj.py(),
-            format!(
-                "{what}: expected a scalar or length {k}, got length {}",
-                v.len()
-            ),
-        ))
-    }
-}
-
-fn numpy_ndim(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
-    let np = obj.py().import("numpy")?;
-    np.call_method1("ndim", (obj,))?.extract()
-}
-
-/// A (k, 2) array (a (2,) array is broadcast when `broadcast`).
-fn points2(
-    obj: &Bound<'_, PyAny>,
-    what: &str,
-    k: usize,
-    broadcast: bool,
-) -> PyResult<Vec<Vector2<f64>>> {
-    let py = obj.py();
-    let nd = numpy_ndim(obj)?;
-    if broadcast && nd <= 1 {
-        let v = if nd == 0 {
-            let x = vector(obj, what, Some(1))?[0];
-            Vector2::new(x, x)
-        } else {
-            let v = vector(obj, what, Some(2))?;
-            Vector2::new(v[0], v[1])
-        };
-        return Ok(vec![v; k]);
-    }
-    let m = crate::convert::matrix(obj, what, Some(k), Some(2)).map_err(|e| {
-        if nd == 2 {
-            e
-        } else {
-            ShapeError::new_err(py, format!("{what}: expected shape ({k}, 2)"))
-        }
-    })?;
-    Ok((0..k).map(|i| Vector2::new(m[(i, 0)], m[(i, 1)])).collect())
 }
 
 /// A (k, 2, 2) array of generator matrices.
-fn generators3(obj: &Bound<'_, PyAny>, what: &str, k: usize) -> PyResult<Vec<Matrix2<f64>>> {
-    let py = obj.py();
-    let np = py.import("numpy")?;
-    let a = np
-        .call_method1("asarray", (obj, "float64"))
-        .map_err(|_| ShapeError::new_err(py, format!("{what}: expected an array of numbers")))?;
-    let shape: Vec<usize> = a.getattr("shape")?.extract()?;
+fn generators3(obj: &Array<'_>, what: &str, k: usize) -> PyResult<Vec<Matrix2<f64>>> {
+    let (shape, flat) = obj.get(what, 3)?;
     if shape != [k, 2, 2] {
         return Err(ShapeError::new_err(
-            py,
+            obj.py(),
             format!("{what}: expected shape ({k}, 2, 2), got {shape:?}"),
         ));
     }
-    let flat = vector(&a.call_method1("reshape", (-1,))?, what, Some(4 * k))?;
-    Ok((0..k)
-        .map(|i| {
-            let f = &flat.as_slice()[4 * i..4 * i + 4];
-            Matrix2::new(f[0], f[1], f[2], f[3]) // row-major (k, 2, 2)
-        })
+    if flat.iter().any(|v| !v.is_finite()) {
+        return Err(NonFiniteError::new_err(
+            obj.py(),
+            format!("{what} contains NaN or infinity"),
+        ));
+    }
+    Ok(flat
+        .chunks_exact(4)
+        .map(|f| Matrix2::new(f[0], f[1], f[2], f[3])) // row-major (k, 2, 2)
         .collect())
 }
 
@@ -242,19 +171,19 @@ struct Meas {
 
 impl Meas {
     fn parse(
-        ids: &Bound<'_, PyAny>,
-        ranges: &Bound<'_, PyAny>,
-        bearings: &Bound<'_, PyAny>,
-        eps_range: &Bound<'_, PyAny>,
-        eps_bearing: &Bound<'_, PyAny>,
+        ids: &Ids<'_>,
+        ranges: &PerItem<'_>,
+        bearings: &PerItem<'_>,
+        eps_range: &PerItem<'_>,
+        eps_bearing: &PerItem<'_>,
     ) -> PyResult<Self> {
-        let ids = ids_arg(ids, "ids")?;
+        let ids = ids.get("ids")?;
         let k = ids.len();
         Ok(Meas {
-            ranges: per_item(ranges, "ranges", k)?,
-            bearings: per_item(bearings, "bearings", k)?,
-            eps_range: per_item(eps_range, "eps_range", k)?,
-            eps_bearing: per_item(eps_bearing, "eps_bearing", k)?,
+            ranges: ranges.get("ranges", k)?,
+            bearings: bearings.get("bearings", k)?,
+            eps_range: eps_range.get("eps_range", k)?,
+            eps_bearing: eps_bearing.get("eps_bearing", k)?,
             ids,
         })
     }
@@ -406,14 +335,14 @@ impl PySlam {
     #[pyo3(signature = (shape=None, n_landmarks=None, landmark_priors=None, robust=None, nearest=None, start=None))]
     fn new(
         py: Python<'_>,
-        shape: Option<&Bound<'_, PyAny>>,
+        shape: Option<ShapeArg>,
         n_landmarks: Option<&Bound<'_, PyAny>>,
         landmark_priors: Option<&Bound<'_, PyAny>>,
         robust: Option<&Bound<'_, PyAny>>,
         nearest: Option<&Bound<'_, PyAny>>,
         start: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let shape = shape_of(py, &text(shape, "shape", "box")?)?;
+        let shape = slam_shape(shape);
         let robust = flag(robust, "robust", false)?;
         let nearest = nearest_arg(nearest)?;
         let options = SlamOptions { robust, nearest };
@@ -488,14 +417,9 @@ impl PySlam {
 
     /// predict(u, eps_u): step 1 of Tables 4.1 / 4.2, p <- p + u + w with |w_i| <= eps_u[i]
     /// (u in the world frame; eps_u a scalar or a pair).
-    fn predict(
-        &mut self,
-        py: Python<'_>,
-        u: &Bound<'_, PyAny>,
-        eps_u: &Bound<'_, PyAny>,
-    ) -> PyResult<()> {
-        let u = vector(u, "u", Some(2))?;
-        let e = points2(eps_u, "eps_u", 1, true)?[0];
+    fn predict(&mut self, py: Python<'_>, u: Vector<'_>, eps_u: PerItemPair<'_>) -> PyResult<()> {
+        let u = u.get("u", Some(2))?;
+        let e = eps_u.get("eps_u", 1)?[0];
         let u = Vector2::new(u[0], u[1]);
         dispatch!(&mut self.inner, s => guarded(py, || s.predict(&u, &e)))
     }
@@ -514,13 +438,13 @@ impl PySlam {
     fn update(
         &mut self,
         py: Python<'_>,
-        ids: &Bound<'_, PyAny>,
-        ranges: &Bound<'_, PyAny>,
-        bearings: &Bound<'_, PyAny>,
-        eps_range: &Bound<'_, PyAny>,
-        eps_bearing: &Bound<'_, PyAny>,
+        ids: Ids<'_>,
+        ranges: PerItem<'_>,
+        bearings: PerItem<'_>,
+        eps_range: PerItem<'_>,
+        eps_bearing: PerItem<'_>,
     ) -> PyResult<usize> {
-        let z = Meas::parse(ids, ranges, bearings, eps_range, eps_bearing)?;
+        let z = Meas::parse(&ids, &ranges, &bearings, &eps_range, &eps_bearing)?;
         self.grow_for(py, &z.ids)?;
         dispatch!(&mut self.inner, s => detached(py, || s.update(&z.view())))
     }
@@ -540,28 +464,19 @@ impl PySlam {
     fn run<'py>(
         &mut self,
         py: Python<'py>,
-        u: &Bound<'py, PyAny>,
-        eps_u: Option<&Bound<'py, PyAny>>,
-        steps: &Bound<'py, PyAny>,
-        ids: &Bound<'py, PyAny>,
-        ranges: &Bound<'py, PyAny>,
-        bearings: &Bound<'py, PyAny>,
-        eps_range: &Bound<'py, PyAny>,
-        eps_bearing: &Bound<'py, PyAny>,
-        generators: Option<&Bound<'py, PyAny>>,
+        u: PointList<'py>,
+        eps_u: Option<PerItemPair<'py>>,
+        steps: Ids<'py>,
+        ids: Ids<'py>,
+        ranges: PerItem<'py>,
+        bearings: PerItem<'py>,
+        eps_range: PerItem<'py>,
+        eps_bearing: PerItem<'py>,
+        generators: Option<Array<'py>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let nd = numpy_ndim(u)?;
-        if nd != 2 {
-            return Err(ShapeError::new_err(
-                py,
-                format!("u: expected shape (K, 2), got {nd}-D"),
-            ));
-        }
-        let k_steps = vector(&u.call_method1("reshape", (-1,))?, "u", None)?.len() / 2;
-        let us = points2(u, "u", k_steps, false)?;
-        let generators = generators.filter(|g| !g.is_none());
-        let eps_u = eps_u.filter(|e| !e.is_none());
-        let sets: Option<Vec<Parallelogram>> = match (generators, eps_u) {
+        let us = u.get("u", None)?;
+        let k_steps = us.len();
+        let sets: Option<Vec<Parallelogram>> = match (&generators, &eps_u) {
             (Some(g), None) => {
                 let gs = generators3(g, "generators", k_steps)?;
                 let mut out = Vec::with_capacity(k_steps);
@@ -578,12 +493,12 @@ impl PySlam {
                 ))
             }
         };
-        let eps = match eps_u {
-            Some(e) => points2(e, "eps_u", k_steps, true)?,
+        let eps = match &eps_u {
+            Some(e) => e.get("eps_u", k_steps)?,
             None => Vec::new(),
         };
-        let z = Meas::parse(ids, ranges, bearings, eps_range, eps_bearing)?;
-        let step_of = ids_arg(steps, "steps")?;
+        let z = Meas::parse(&ids, &ranges, &bearings, &eps_range, &eps_bearing)?;
+        let step_of = steps.get("steps")?;
         if step_of.len() != z.ids.len() {
             return Err(ShapeError::new_err(
                 py,
@@ -659,8 +574,8 @@ impl PySlam {
     }
 
     /// landmark(i): the set of landmark i, or None while it is unbounded.
-    fn landmark(&self, py: Python<'_>, i: &Bound<'_, PyAny>) -> PyResult<Option<Py<PyAny>>> {
-        let i = ids_arg(i, "i")?;
+    fn landmark(&self, py: Python<'_>, i: Ids<'_>) -> PyResult<Option<Py<PyAny>>> {
+        let i = i.get("i")?;
         let m = dispatch!(&self.inner, s => s.n_landmarks());
         if i.len() != 1 || i[0] >= m {
             return Err(InvalidInputError::new_err(
@@ -789,7 +704,7 @@ impl PySlam {
 #[allow(clippy::too_many_arguments)]
 pub fn _restore_slam(
     py: Python<'_>,
-    shape: &str,
+    shape: ShapeArg,
     step: usize,
     robust: bool,
     nearest: Option<usize>,
@@ -800,7 +715,7 @@ pub fn _restore_slam(
     outliers: Vec<Vec<i64>>,
     default_prior: Option<Vec<f64>>,
 ) -> PyResult<PySlam> {
-    let shape = shape_of(py, shape)?;
+    let shape = slam_shape(Some(shape));
     let mut outs = Vec::with_capacity(outliers.len());
     for o in &outliers {
         let kind = (o.len() == 4 && o.iter().all(|v| *v >= 0))
@@ -845,13 +760,13 @@ pub fn _restore_slam(
 #[pyfunction]
 pub fn world_displacement(
     py: Python<'_>,
-    body: &Bound<'_, PyAny>,
-    eps_body: &Bound<'_, PyAny>,
+    body: Vector<'_>,
+    eps_body: PerItemPair<'_>,
     heading: &Bound<'_, PyAny>,
     eps_heading: &Bound<'_, PyAny>,
 ) -> PyResult<PyParallelotope> {
-    let b = vector(body, "body", Some(2))?;
-    let e = points2(eps_body, "eps_body", 1, true)?[0];
+    let b = body.get("body", Some(2))?;
+    let e = eps_body.get("eps_body", 1)?[0];
     let h = number(heading, "heading")?;
     let eh = number(eps_heading, "eps_heading")?;
     let p = guarded(py, || {
@@ -869,16 +784,16 @@ pub fn world_displacement(
 #[pyfunction]
 pub fn world_displacements<'py>(
     py: Python<'py>,
-    body: &Bound<'py, PyAny>,
-    eps_body: &Bound<'py, PyAny>,
-    heading: &Bound<'py, PyAny>,
-    eps_heading: &Bound<'py, PyAny>,
+    body: PointList<'py>,
+    eps_body: PerItemPair<'py>,
+    heading: Vector<'py>,
+    eps_heading: PerItem<'py>,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray3<f64>>)> {
-    let h = vector(heading, "heading", None)?;
+    let h = heading.get("heading", None)?;
     let k = h.len();
-    let b = points2(body, "body", k, false)?;
-    let e = points2(eps_body, "eps_body", k, true)?;
-    let eh = per_item(eps_heading, "eps_heading", k)?;
+    let b = body.get("body", Some(k))?;
+    let e = eps_body.get("eps_body", k)?;
+    let eh = eps_heading.get("eps_heading", k)?;
     let sets = detached(py, || {
         (0..k)
             .map(|i| odometry::world_displacement(&b[i], &e[i], h[i], eh[i]))

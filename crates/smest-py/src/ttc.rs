@@ -16,7 +16,10 @@ use smest_core::ttc::{
 };
 use smest_core::SetShape;
 
-use crate::convert::{mat_out, matrix, number, vec_out, vector};
+use crate::args::{
+    number, LayoutArg, MatchingArg, Matrix, Motion, MotionArg, PerItem, PointList, ShapeArg, Vector,
+};
+use crate::convert::{mat_out, vec_out};
 use crate::errors::{detached, guarded};
 use crate::exceptions::{InternalError, InvalidInputError, ShapeError};
 use crate::filter::set_to_py;
@@ -31,21 +34,13 @@ fn estimate_tuple(e: &TtcEstimate) -> Estimate {
     }
 }
 
-/// (m, 2) points as two coordinate vectors.
-fn xy(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f64>, Vec<f64>)> {
-    let m = matrix(obj, what, None, Some(2))?;
-    Ok((
-        m.column(0).iter().cloned().collect(),
-        m.column(1).iter().cloned().collect(),
-    ))
-}
-
 fn xy_out<'py>(py: Python<'py>, x: &[f64], y: &[f64]) -> Bound<'py, PyArray2<f64>> {
     let a = Array2::from_shape_fn((x.len(), 2), |(i, j)| if j == 0 { x[i] } else { y[i] });
     PyArray2::from_owned_array(py, a)
 }
 
 fn image_arg(obj: &Bound<'_, PyAny>) -> PyResult<GrayImage> {
+    let py = obj.py();
     // Fast path: a float64 2-D array (one copy, no per-element conversion).
     if let Ok(a) = obj.cast::<PyArray2<f64>>() {
         let ro = a.readonly();
@@ -54,25 +49,21 @@ fn image_arg(obj: &Bound<'_, PyAny>) -> PyResult<GrayImage> {
             Ok(s) => s.to_vec(),
             Err(_) => ro.as_array().iter().cloned().collect(),
         };
-        return guarded(obj.py(), || GrayImage::new(w, h, data));
+        return guarded(py, || GrayImage::new(w, h, data));
     }
-    let m = matrix(obj, "image", None, None)?;
+    let m = obj.extract::<Matrix<'_>>()?.get("image", None, None)?;
     let (h, w) = (m.nrows(), m.ncols());
     let data: Vec<f64> = (0..h)
         .flat_map(|i| (0..w).map(move |j| (i, j)))
         .map(|(i, j)| m[(i, j)])
         .collect();
-    guarded(obj.py(), || GrayImage::new(w, h, data))
+    guarded(py, || GrayImage::new(w, h, data))
 }
 
-fn params_arg(
-    obj: Option<&Bound<'_, PyAny>>,
-    default_count: usize,
-    m: usize,
-) -> PyResult<Vec<f64>> {
+fn params_arg(obj: Option<Vector<'_>>, default_count: usize, m: usize) -> PyResult<Vec<f64>> {
     match obj {
-        Some(o) if !o.is_none() => Ok(vector(o, "params", None)?.iter().cloned().collect()),
-        _ => Ok((0..default_count)
+        Some(o) => Ok(o.get("params", None)?.iter().cloned().collect()),
+        None => Ok((0..default_count)
             .map(|k| k as f64 * m as f64 / default_count as f64)
             .collect()),
     }
@@ -88,9 +79,8 @@ fn edges_out<'py>(py: Python<'py>, e: &[EdgeMeasurement]) -> Bound<'py, PyArray2
     PyArray2::from_owned_array(py, a)
 }
 
-fn shape_q(py: Python<'_>, q: &Bound<'_, PyAny>) -> PyResult<[f64; 6]> {
-    let v = vector(q, "Q", Some(6))?;
-    let _ = py;
+fn shape_q(q: &Vector<'_>, what: &str) -> PyResult<[f64; 6]> {
+    let v = q.get(what, Some(6))?;
     Ok([v[0], v[1], v[2], v[3], v[4], v[5]])
 }
 
@@ -108,10 +98,10 @@ impl PyShapeSpace {
     #[pyo3(signature = (template_control_points, degree=3))]
     fn new(
         py: Python<'_>,
-        template_control_points: &Bound<'_, PyAny>,
+        template_control_points: PointList<'_>,
         degree: usize,
     ) -> PyResult<Self> {
-        let (x, y) = xy(template_control_points, "template_control_points")?;
+        let (x, y) = template_control_points.xy("template_control_points")?;
         let inner = guarded(py, || ShapeSpace::new(&x, &y, degree))?;
         Ok(PyShapeSpace { inner })
     }
@@ -159,9 +149,9 @@ impl PyShapeSpace {
     fn control_points<'py>(
         &self,
         py: Python<'py>,
-        Q: &Bound<'_, PyAny>,
+        Q: Vector<'_>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = shape_q(py, Q)?;
+        let q = shape_q(&Q, "Q")?;
         let (x, y) = self.inner.control_points(&q);
         Ok(xy_out(py, &x, &y))
     }
@@ -169,37 +159,34 @@ impl PyShapeSpace {
     fn shape_of<'py>(
         &self,
         py: Python<'py>,
-        points: &Bound<'_, PyAny>,
+        points: PointList<'_>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (x, y) = xy(points, "points")?;
+        let (x, y) = points.xy("points")?;
         let q = guarded(py, || self.inner.shape_of(&x, &y))?;
         Ok(PyArray1::from_slice(py, &q))
     }
     /// A(Q) (6.20).
     #[allow(non_snake_case)]
-    fn area(&self, py: Python<'_>, Q: &Bound<'_, PyAny>) -> PyResult<f64> {
-        Ok(self.inner.area(&shape_q(py, Q)?))
+    fn area(&self, Q: Vector<'_>) -> PyResult<f64> {
+        Ok(self.inner.area(&shape_q(&Q, "Q")?))
     }
     /// dA/dt (6.21).
     #[allow(non_snake_case)]
-    fn area_rate(
-        &self,
-        py: Python<'_>,
-        Q: &Bound<'_, PyAny>,
-        Q_dot: &Bound<'_, PyAny>,
-    ) -> PyResult<f64> {
-        Ok(self.inner.area_rate(&shape_q(py, Q)?, &shape_q(py, Q_dot)?))
+    fn area_rate(&self, Q: Vector<'_>, Q_dot: Vector<'_>) -> PyResult<f64> {
+        Ok(self
+            .inner
+            .area_rate(&shape_q(&Q, "Q")?, &shape_q(&Q_dot, "Q_dot")?))
     }
     /// Curve points (k, 2) of shape Q at the parameters u.
     #[allow(non_snake_case)]
     fn evaluate<'py>(
         &self,
         py: Python<'py>,
-        Q: &Bound<'_, PyAny>,
-        u: &Bound<'_, PyAny>,
+        Q: Vector<'_>,
+        u: Vector<'_>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = shape_q(py, Q)?;
-        let u = vector(u, "u", None)?;
+        let q = shape_q(&Q, "Q")?;
+        let u = u.get("u", None)?;
         let (x, y) = self.inner.control_points(&q);
         let pts = guarded(py, || {
             u.iter()
@@ -216,17 +203,18 @@ impl PyShapeSpace {
         &self,
         py: Python<'py>,
         image: &Bound<'_, PyAny>,
-        Q: &Bound<'_, PyAny>,
-        params: &Bound<'_, PyAny>,
-        windows: &Bound<'_, PyAny>,
+        Q: Vector<'_>,
+        params: Vector<'_>,
+        windows: Vector<'_>,
         edge_bound: f64,
         max_window: f64,
         min_contrast: f64,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let img = image_arg(image)?;
-        let q = shape_q(py, Q)?;
-        let params: Vec<f64> = vector(params, "params", None)?.iter().cloned().collect();
-        let windows: Vec<f64> = vector(windows, "windows", Some(params.len()))?
+        let q = shape_q(&Q, "Q")?;
+        let params: Vec<f64> = params.get("params", None)?.iter().cloned().collect();
+        let windows: Vec<f64> = windows
+            .get("windows", Some(params.len()))?
             .iter()
             .cloned()
             .collect();
@@ -248,87 +236,48 @@ struct Setup {
     cfg: TrackerConfig,
 }
 
-fn per_component(obj: &Bound<'_, PyAny>, what: &str, p: usize) -> PyResult<Vec<f64>> {
-    let v = vector(obj, what, None)?;
-    match v.len() {
-        1 => Ok(vec![v[0]; p]),
-        n if n == p => Ok(v.iter().cloned().collect()),
-        n => Err(ShapeError::new_err(
-            obj.py(),
-            format!("{what}: expected a scalar or length {p}, got length {n}"),
-        )),
-    }
-}
-
 #[allow(clippy::too_many_arguments)]
 fn setup(
     py: Python<'_>,
-    template: &Bound<'_, PyAny>,
+    template: PointList<'_>,
     degree: usize,
-    model: &str,
+    model: MotionArg,
     tau0_guess: Option<&Bound<'_, PyAny>>,
     delta: &Bound<'_, PyAny>,
-    eps_w: &Bound<'_, PyAny>,
+    eps_w: PerItem<'_>,
     eps_v: &Bound<'_, PyAny>,
-    state: &str,
-    shape: &str,
-    initial_center: Option<&Bound<'_, PyAny>>,
-    initial_half_widths: Option<&Bound<'_, PyAny>>,
+    state: LayoutArg,
+    shape: ShapeArg,
+    initial_center: Option<Vector<'_>>,
+    initial_half_widths: Option<PerItem<'_>>,
 ) -> PyResult<Setup> {
-    let (x, y) = xy(template, "template_control_points")?;
+    let (x, y) = template.xy("template_control_points")?;
     let space = guarded(py, || ShapeSpace::new(&x, &y, degree))?;
-    let layout = match state {
-        "12" => StateLayout::Full12,
-        "8" => StateLayout::Reduced8,
-        o => {
-            return Err(InvalidInputError::new_err(
-                py,
-                format!("state: expected '12' or '8', got {o:?}"),
-            ))
-        }
-    };
+    let layout = state.0;
     let guess = tau0_guess
         .filter(|o| !o.is_none())
         .map(|o| number(o, "tau0_guess"))
         .transpose()?;
-    let model = match (model, guess) {
-        ("uniform", Some(g)) => MotionModel::UniformApproach { tau0_guess: g },
-        ("uniform", None) => {
+    let model = match (model.0, guess) {
+        (Motion::Uniform, Some(g)) => MotionModel::UniformApproach { tau0_guess: g },
+        (Motion::Uniform, None) => {
             return Err(InvalidInputError::new_err(
                 py,
                 "model='uniform' needs tau0_guess",
             ))
         }
-        ("random_walk", _) => MotionModel::RandomWalk,
-        (o, _) => {
-            return Err(InvalidInputError::new_err(
-                py,
-                format!("model: expected 'uniform' or 'random_walk', got {o:?}"),
-            ))
-        }
+        (Motion::RandomWalk, _) => MotionModel::RandomWalk,
     };
-    let shape = match shape {
-        "parallelotope" => SetShape::Parallelotope,
-        "box" => SetShape::Box,
-        o => {
-            return Err(InvalidInputError::new_err(
-                py,
-                format!("shape: expected 'box' or 'parallelotope', got {o:?}"),
-            ))
-        }
-    };
+    let shape = shape.0;
     let p = layout.shape_dim();
     let n = layout.state_dim();
     let initial_center = match initial_center {
-        Some(o) if !o.is_none() => vector(o, "initial_center", Some(n))?
-            .iter()
-            .cloned()
-            .collect(),
-        _ => default_initial_center(layout, model),
+        Some(o) => o.get("initial_center", Some(n))?.iter().cloned().collect(),
+        None => default_initial_center(layout, model),
     };
     let initial_half_widths = match initial_half_widths {
-        Some(o) if !o.is_none() => per_component(o, "initial_half_widths", n)?,
-        _ => {
+        Some(o) => o.get("initial_half_widths", n)?,
+        None => {
             // Translation +-2 (image units), linear part +-0.05; rates: translation +-(template
             // radius / 2 per second), linear part +-0.05 per second.
             let radius = x
@@ -349,7 +298,7 @@ fn setup(
         layout,
         model,
         delta: number(delta, "delta")?,
-        eps_w: per_component(eps_w, "eps_w", p)?,
+        eps_w: eps_w.get("eps_w", p)?,
         eps_v: number(eps_v, "eps_v")?,
         shape,
         initial_center,
@@ -368,21 +317,24 @@ pub struct PyContourTracker {
 #[pymethods]
 impl PyContourTracker {
     #[new]
-    #[pyo3(signature = (template_control_points, degree=3, model="uniform", tau0_guess=None, *, delta, eps_w, eps_v, state="12", shape="parallelotope", initial_center=None, initial_half_widths=None))]
+    #[pyo3(
+        signature = (template_control_points, degree=3, model=MotionArg(Motion::Uniform), tau0_guess=None, *, delta, eps_w, eps_v, state=LayoutArg(StateLayout::Full12), shape=ShapeArg(SetShape::Parallelotope), initial_center=None, initial_half_widths=None),
+        text_signature = "(template_control_points, degree=3, model='uniform', tau0_guess=None, *, delta, eps_w, eps_v, state='12', shape='parallelotope', initial_center=None, initial_half_widths=None)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
-        template_control_points: &Bound<'_, PyAny>,
+        template_control_points: PointList<'_>,
         degree: usize,
-        model: &str,
+        model: MotionArg,
         tau0_guess: Option<&Bound<'_, PyAny>>,
         delta: &Bound<'_, PyAny>,
-        eps_w: &Bound<'_, PyAny>,
+        eps_w: PerItem<'_>,
         eps_v: &Bound<'_, PyAny>,
-        state: &str,
-        shape: &str,
-        initial_center: Option<&Bound<'_, PyAny>>,
-        initial_half_widths: Option<&Bound<'_, PyAny>>,
+        state: LayoutArg,
+        shape: ShapeArg,
+        initial_center: Option<Vector<'_>>,
+        initial_half_widths: Option<PerItem<'_>>,
     ) -> PyResult<Self> {
         let s = setup(
             py,
@@ -410,10 +362,10 @@ impl PyContourTracker {
     fn step(
         &mut self,
         py: Python<'_>,
-        points: &Bound<'_, PyAny>,
-        params: Option<&Bound<'_, PyAny>>,
+        points: PointList<'_>,
+        params: Option<Vector<'_>>,
     ) -> PyResult<Estimate> {
-        let (x, y) = xy(points, "points")?;
+        let (x, y) = points.xy("points")?;
         let params = params_arg(params, x.len(), self.inner.shape_space().count())?;
         let inner = &mut self.inner;
         let e = detached(py, || inner.step_points(&x, &y, &params))?;
@@ -426,7 +378,7 @@ impl PyContourTracker {
         &mut self,
         py: Python<'_>,
         image: &Bound<'_, PyAny>,
-        params: Option<&Bound<'_, PyAny>>,
+        params: Option<Vector<'_>>,
         edge_bound: f64,
         max_window: f64,
         min_contrast: f64,
@@ -488,22 +440,25 @@ pub struct PyKalmanTracker {
 #[pymethods]
 impl PyKalmanTracker {
     #[new]
-    #[pyo3(signature = (template_control_points, degree=3, model="uniform", tau0_guess=None, *, delta, eps_w, eps_v, state="12", matching="inner", confidence=0.99, initial_center=None, initial_half_widths=None))]
+    #[pyo3(
+        signature = (template_control_points, degree=3, model=MotionArg(Motion::Uniform), tau0_guess=None, *, delta, eps_w, eps_v, state=LayoutArg(StateLayout::Full12), matching=MatchingArg(CovarianceMatching::Inner), confidence=0.99, initial_center=None, initial_half_widths=None),
+        text_signature = "(template_control_points, degree=3, model='uniform', tau0_guess=None, *, delta, eps_w, eps_v, state='12', matching='inner', confidence=0.99, initial_center=None, initial_half_widths=None)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
-        template_control_points: &Bound<'_, PyAny>,
+        template_control_points: PointList<'_>,
         degree: usize,
-        model: &str,
+        model: MotionArg,
         tau0_guess: Option<&Bound<'_, PyAny>>,
         delta: &Bound<'_, PyAny>,
-        eps_w: &Bound<'_, PyAny>,
+        eps_w: PerItem<'_>,
         eps_v: &Bound<'_, PyAny>,
-        state: &str,
-        matching: &str,
+        state: LayoutArg,
+        matching: MatchingArg,
         confidence: f64,
-        initial_center: Option<&Bound<'_, PyAny>>,
-        initial_half_widths: Option<&Bound<'_, PyAny>>,
+        initial_center: Option<Vector<'_>>,
+        initial_half_widths: Option<PerItem<'_>>,
     ) -> PyResult<Self> {
         let s = setup(
             py,
@@ -515,20 +470,11 @@ impl PyKalmanTracker {
             eps_w,
             eps_v,
             state,
-            "box",
+            ShapeArg(SetShape::Box),
             initial_center,
             initial_half_widths,
         )?;
-        let matching = match matching {
-            "inner" => CovarianceMatching::Inner,
-            "equal_volume" => CovarianceMatching::EqualVolume,
-            o => {
-                return Err(InvalidInputError::new_err(
-                    py,
-                    format!("matching: expected 'inner' or 'equal_volume', got {o:?}"),
-                ))
-            }
-        };
+        let matching = matching.0;
         let inner = guarded(py, || {
             KalmanTracker::new(s.space, s.cfg, matching, confidence)
         })?;
@@ -542,10 +488,10 @@ impl PyKalmanTracker {
     fn step(
         &mut self,
         py: Python<'_>,
-        points: &Bound<'_, PyAny>,
-        params: Option<&Bound<'_, PyAny>>,
+        points: PointList<'_>,
+        params: Option<Vector<'_>>,
     ) -> PyResult<Estimate> {
-        let (x, y) = xy(points, "points")?;
+        let (x, y) = points.xy("points")?;
         let params = params_arg(params, x.len(), self.inner.shape_space().count())?;
         let inner = &mut self.inner;
         let e = detached(py, || inner.step_points(&x, &y, &params))?;
@@ -557,7 +503,7 @@ impl PyKalmanTracker {
         &mut self,
         py: Python<'_>,
         image: &Bound<'_, PyAny>,
-        params: Option<&Bound<'_, PyAny>>,
+        params: Option<Vector<'_>>,
         edge_bound: f64,
         max_window: f64,
         min_contrast: f64,
@@ -607,7 +553,7 @@ impl PyKalmanTracker {
 fn tau_bounds(
     py: Python<'_>,
     b: &Bound<'_, PyAny>,
-    area_form: &Bound<'_, PyAny>,
+    area_form: Matrix<'_>,
 ) -> PyResult<(f64, f64, f64, bool)> {
     let b = b
         .cast::<PyBox>()
@@ -615,7 +561,7 @@ fn tau_bounds(
         .get()
         .inner
         .clone();
-    let k: DMatrix<f64> = matrix(area_form, "area_form", None, None)?;
+    let k: DMatrix<f64> = area_form.get("area_form", None, None)?;
     let t = guarded(py, || core_tau_bounds(&b, &k))?;
     Ok((t.min, t.nominal, t.max, t.rate_can_vanish))
 }
@@ -639,7 +585,7 @@ impl PyApproachScene {
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
-        outline: &Bound<'_, PyAny>,
+        outline: PointList<'_>,
         width: usize,
         height: usize,
         focal: f64,
@@ -649,7 +595,7 @@ impl PyApproachScene {
         target: (f64, f64),
         noise: f64,
     ) -> PyResult<Self> {
-        let (x, y) = xy(outline, "outline")?;
+        let (x, y) = outline.xy("outline")?;
         let inner = ApproachScene {
             width,
             height,
