@@ -21,7 +21,7 @@ use smest_core::localization::RefineMode;
 use smest_core::nalgebra::{DMatrix, DVector, Vector2};
 use smest_core::ttc::kalman::CovarianceMatching;
 use smest_core::ttc::StateLayout;
-use smest_core::SetShape;
+use smest_core::Shape;
 
 use crate::exceptions::{InvalidInputError, NonFiniteError, ShapeError};
 
@@ -418,11 +418,12 @@ macro_rules! option_arg {
 }
 
 option_arg!(
-    /// `shape`: "box" or "parallelotope" ("parallelogram" is accepted as its planar name).
-    ShapeArg(SetShape), "shape", "'box' or 'parallelotope'", {
-        "box" => SetShape::Box,
-        "parallelotope" => SetShape::Parallelotope,
-        "parallelogram" => SetShape::Parallelotope,
+    /// `shape`: "box" or "parallelotope" ("parallelogram" is accepted as its planar name; the
+    /// bindings' methods keep no zonotopes, so "zonotope" is refused here).
+    ShapeArg(Shape), "shape", "'box' or 'parallelotope'", {
+        "box" => Shape::Box,
+        "parallelotope" => Shape::Parallelotope,
+        "parallelogram" => Shape::Parallelotope,
     }
 );
 option_arg!(
@@ -472,9 +473,6 @@ option_arg!(
 );
 
 /// The name of a set shape, as `shape` accepts it.
-pub fn shape_name(s: SetShape) -> &'static str {
-    match s {
-        SetShape::Box => "box",
-        SetShape::Parallelotope => "parallelotope",
-    }
+pub fn shape_name(s: Shape) -> &'static str {
+    s.name()
 }

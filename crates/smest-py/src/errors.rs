@@ -4,8 +4,8 @@ use pyo3::prelude::*;
 use smest_core::Error;
 
 use crate::exceptions::{
-    EmptySetError, InternalError, InvalidInputError, NegativeBoundError, NonFiniteError,
-    NumericalOverflowError, ShapeError, SingularMatrixError, SolverError,
+    EmptySetError, InternalError, InvalidInputError, MapInconsistencyError, NegativeBoundError,
+    NonFiniteError, NumericalOverflowError, ShapeError, SingularMatrixError, SolverError,
 };
 
 /// The Python exception for a core error.
@@ -20,6 +20,13 @@ pub fn to_py(py: Python<'_>, e: Error) -> PyErr {
         Error::Overflow { .. } => NumericalOverflowError::new_err(py, msg),
         Error::Solver(_) => SolverError::new_err(py, msg),
         Error::Empty { measurement, step } => EmptySetError::new_err(msg, measurement, step),
+        Error::MapInconsistent {
+            axis,
+            feature_a,
+            feature_b,
+            gap,
+            ..
+        } => MapInconsistencyError::new_err(msg, (feature_a, feature_b), axis, gap),
     }
 }
 

@@ -5,7 +5,7 @@ use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use smest_core::nalgebra::{DMatrix, DVector};
-use smest_core::{Error, LinearModel, LinearSetFilter, SetShape, StateSet};
+use smest_core::{Error, LinearModel, LinearSetFilter, Shape, StateSet};
 
 use crate::args::{flag, positive_count, shape_name, Matrix, ShapeArg, Vector};
 use crate::convert::{mat_out, vec_out};
@@ -166,7 +166,7 @@ impl PyLinearSetFilter {
         shape: Option<ShapeArg>,
         passes: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let shape = shape.map_or(SetShape::Parallelotope, |s| s.0);
+        let shape = shape.map_or(Shape::Parallelotope, |s| s.0);
         let passes = positive_count(passes, "passes", 1)?;
         let a = A.get("A", None, None)?;
         let n = a.nrows();

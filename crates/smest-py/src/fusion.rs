@@ -9,21 +9,16 @@ use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use smest_core::fusion::{
-    fuse_or_inconsistency, fuse_or_inconsistency_with, translation_to, BoxMap, Fusion,
-    FusionMethod, OutlierStage, RangeBearing, Target, TeamSlam,
+    fuse_maps_with, translation_to, BoxMap, Fusion, FusionMethod, RangeBearing, Target,
+    TeamOutlierStage, TeamSlam,
 };
 use smest_core::nalgebra::Vector2;
 use smest_core::Box2;
 
 use crate::args::{flag, Array, FusionMethodArg, Ids, PerItem, PerItemPair, PointList};
 use crate::errors::{detached, guarded, prefixed};
-use crate::exceptions::{InvalidInputError, MapInconsistencyError, ShapeError};
+use crate::exceptions::{InvalidInputError, ShapeError};
 use crate::sets::PyBox;
-
-/// The Python exception of the core's map inconsistency (SPEC 6.2).
-fn inconsistency(inc: smest_core::fusion::Inconsistency) -> PyErr {
-    MapInconsistencyError::new_err(inc.to_string(), inc.features, inc.axis, inc.gap)
-}
 
 /// One map from `N x 2 x 2` row-major values (NaN bounds: no information).
 fn map_from_values(py: Python<'_>, v: &[f64], n: usize, what: &str) -> PyResult<BoxMap> {
@@ -103,9 +98,8 @@ pub fn fuse_map_bounds(
     let maps = (0..k)
         .map(|i| map_from_values(py, &v[4 * n * i..4 * n * (i + 1)], n, &format!("maps[{i}]")))
         .collect::<PyResult<Vec<_>>>()?;
-    let r = detached(py, || fuse_or_inconsistency_with(&maps, method))?;
-    r.map(|inner| PyFusionResult { inner })
-        .map_err(inconsistency)
+    let f = detached(py, || fuse_maps_with(&maps, method))?;
+    Ok(PyFusionResult { inner: f })
 }
 
 /// contains_up_to_translation(bounds, truth): whether the map (N, 2, 2) contains the
@@ -362,12 +356,12 @@ fn sets_from_state(obj: &Array<'_>, what: &str) -> PyResult<Vec<Option<Box2>>> {
         .collect()
 }
 
-fn stage_from_name(py: Python<'_>, s: &str) -> PyResult<OutlierStage> {
+fn stage_from_name(py: Python<'_>, s: &str) -> PyResult<TeamOutlierStage> {
     Ok(match s {
-        "measurement" => OutlierStage::Measurement,
-        "observer" => OutlierStage::Observer,
-        "target_robot" => OutlierStage::TargetRobot,
-        "landmark" => OutlierStage::Landmark,
+        "measurement" => TeamOutlierStage::Measurement,
+        "observer" => TeamOutlierStage::Observer,
+        "target_robot" => TeamOutlierStage::TargetRobot,
+        "landmark" => TeamOutlierStage::Landmark,
         other => {
             return Err(InvalidInputError::new_err(
                 py,
@@ -392,10 +386,10 @@ pub fn _restore_team(
     let n = r.len();
     let o = outliers
         .into_iter()
-        .map(|(update, index, observer, target, stage)| {
-            Ok(smest_core::fusion::Outlier {
-                update,
-                index,
+        .map(|(step, measurement, observer, target, stage)| {
+            Ok(smest_core::fusion::TeamOutlier {
+                step,
+                measurement,
                 observer,
                 target: Target::from_feature(target, n),
                 stage: stage_from_name(py, &stage)?,
@@ -405,12 +399,12 @@ pub fn _restore_team(
     guarded(py, || TeamSlam::restore(r, l, robust, updates, o)).map(|inner| PyTeamSlam { inner })
 }
 
-fn stage_name(s: OutlierStage) -> &'static str {
+fn stage_name(s: TeamOutlierStage) -> &'static str {
     match s {
-        OutlierStage::Measurement => "measurement",
-        OutlierStage::Observer => "observer",
-        OutlierStage::TargetRobot => "target_robot",
-        OutlierStage::Landmark => "landmark",
+        TeamOutlierStage::Measurement => "measurement",
+        TeamOutlierStage::Observer => "observer",
+        TeamOutlierStage::TargetRobot => "target_robot",
+        TeamOutlierStage::Landmark => "landmark",
     }
 }
 
@@ -502,8 +496,8 @@ impl PyTeamSlam {
             .iter()
             .map(|o| {
                 (
-                    o.update,
-                    o.index,
+                    o.step,
+                    o.measurement,
                     o.observer,
                     o.target.feature(n),
                     stage_name(o.stage),
@@ -638,20 +632,8 @@ impl PyTeamSlam {
             &eps_range,
             &eps_bearing,
         )?;
-        let (n, m) = (self.inner.n_robots(), self.inner.n_landmarks());
-        let maps = guarded(py, || {
-            (0..n)
-                .map(|j| smest_core::fusion::self_centred_map(n, m, j, &z))
-                .collect::<smest_core::Result<Vec<_>>>()
-        })?;
-        let r = detached(py, || fuse_or_inconsistency(&maps))?;
-        let f = r.map_err(inconsistency)?;
-        for i in 0..n {
-            guarded(py, || self.inner.set_robot(i, f.map.feature(i)))?;
-        }
-        for h in 0..m {
-            guarded(py, || self.inner.set_landmark(h, f.map.feature(n + h)))?;
-        }
+        let team = &mut self.inner;
+        let f = detached(py, || team.initialize_by_fusion(&z))?;
         Ok(PyFusionResult { inner: f })
     }
 
@@ -724,7 +706,7 @@ pub fn self_centred_map<'py>(
         &eps_bearing,
     )?;
     let m = guarded(py, || {
-        smest_core::fusion::self_centred_map(n_robots, n_landmarks, observer, &z)
+        smest_core::fusion::self_centered_map(n_robots, n_landmarks, observer, &z)
     })?;
     Ok(bounds_out(py, &m))
 }

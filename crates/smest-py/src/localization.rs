@@ -3,11 +3,11 @@
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use smest_core::localization::{
-    AngleInterval, LocalizerSet, Outlier, PairMeasurement, RefineMode, RefineParams,
+    AngleInterval, AngleOutlier, LocalizerSet, PairMeasurement, RefineMode, RefineParams,
 };
 use smest_core::nalgebra::{DMatrix, DVector, Vector2};
 use smest_core::{
-    Box2, Error, Parallelotope as CoreParallelotope, PoseEstimator, SetShape, VisualAngleLocalizer,
+    Box2, Error, Parallelotope as CoreParallelotope, PoseEstimator, Shape, VisualAngleLocalizer,
 };
 
 use crate::args::{
@@ -67,7 +67,7 @@ fn set_out(py: Python<'_>, s: &LocalizerSet) -> PyResult<Py<PyAny>> {
     })
 }
 
-fn outliers_out(o: &[Outlier]) -> Vec<(usize, usize, Option<usize>)> {
+fn outliers_out(o: &[AngleOutlier]) -> Vec<(usize, usize, Option<usize>)> {
     o.iter().map(|x| (x.step, x.i, x.j)).collect()
 }
 
@@ -132,7 +132,7 @@ impl PyVisualAngleLocalizer {
     ) -> PyResult<Self> {
         let lm = landmarks_arg(&landmarks)?;
         let prior = box2_arg(py, prior, "prior")?;
-        let shape = shape.map_or(SetShape::Box, |s| s.0);
+        let shape = shape.map_or(Shape::Box, |s| s.0);
         let robust = flag(robust, "robust", false)?;
         let passes = positive_count(passes, "passes", 1)?;
         let inner = guarded(py, || {
@@ -290,7 +290,7 @@ impl PyVisualAngleLocalizer {
 
 /// HeadingInterval(lower, upper): a closed interval on the circle, from `lower`
 /// counter-clockwise to `upper` (radians; it may cross ±pi). `upper - lower >= 2 pi` is the
-/// whole circle. Attributes are wrap-aware: `lower`, `upper`, `centre` in (-pi, pi], `width`
+/// whole circle. Attributes are wrap-aware: `lower`, `upper`, `center` in (-pi, pi], `width`
 /// in [0, 2 pi].
 #[pyclass(module = "smest._core", name = "HeadingInterval", frozen, eq)]
 #[derive(Clone, PartialEq)]
@@ -332,10 +332,21 @@ impl PyHeadingInterval {
     fn upper(&self) -> f64 {
         self.inner.upper()
     }
-    /// Centre (lower + width / 2), wrapped to (-pi, pi]: the nominal heading.
+    /// Center (lower + width / 2), wrapped to (-pi, pi]: the nominal heading.
     #[getter]
-    fn centre(&self) -> f64 {
-        self.inner.centre()
+    fn center(&self) -> f64 {
+        self.inner.center()
+    }
+    /// Deprecated alias of `center` (emits a DeprecationWarning).
+    #[getter]
+    fn centre(&self, py: Python<'_>) -> PyResult<f64> {
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyDeprecationWarning>(),
+            c"HeadingInterval.centre is deprecated; use HeadingInterval.center",
+            1,
+        )?;
+        Ok(self.inner.center())
     }
     /// Width in [0, 2 pi].
     #[getter]
@@ -473,7 +484,7 @@ impl PyPoseEstimator {
     #[getter]
     fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         let c = self.inner.position().center();
-        PyArray1::from_slice(py, &[c.x, c.y, self.inner.heading().centre()])
+        PyArray1::from_slice(py, &[c.x, c.y, self.inner.heading().center()])
     }
     /// Refinement iterations run by the last update.
     #[getter]
@@ -508,7 +519,7 @@ impl PyPoseEstimator {
             self.inner.landmarks().len(),
             c.x,
             c.y,
-            self.inner.heading().centre()
+            self.inner.heading().center()
         )
     }
 }

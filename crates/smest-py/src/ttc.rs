@@ -14,7 +14,7 @@ use smest_core::ttc::{
     chi2, tau_bounds as core_tau_bounds, ContourTracker, MotionModel, ShapeSpace, StateLayout,
     TrackerConfig, TtcEstimate,
 };
-use smest_core::SetShape;
+use smest_core::Shape;
 
 use crate::args::{
     number, LayoutArg, MatchingArg, Matrix, Motion, MotionArg, PerItem, PointList, ShapeArg, Vector,
@@ -318,7 +318,7 @@ pub struct PyContourTracker {
 impl PyContourTracker {
     #[new]
     #[pyo3(
-        signature = (template_control_points, degree=3, model=MotionArg(Motion::Uniform), tau0_guess=None, *, delta, eps_w, eps_v, state=LayoutArg(StateLayout::Full12), shape=ShapeArg(SetShape::Parallelotope), initial_center=None, initial_half_widths=None),
+        signature = (template_control_points, degree=3, model=MotionArg(Motion::Uniform), tau0_guess=None, *, delta, eps_w, eps_v, state=LayoutArg(StateLayout::Full12), shape=ShapeArg(Shape::Parallelotope), initial_center=None, initial_half_widths=None),
         text_signature = "(template_control_points, degree=3, model='uniform', tau0_guess=None, *, delta, eps_w, eps_v, state='12', shape='parallelotope', initial_center=None, initial_half_widths=None)"
     )]
     #[allow(clippy::too_many_arguments)]
@@ -470,7 +470,7 @@ impl PyKalmanTracker {
             eps_w,
             eps_v,
             state,
-            ShapeArg(SetShape::Box),
+            ShapeArg(Shape::Box),
             initial_center,
             initial_half_widths,
         )?;

@@ -6,7 +6,7 @@
 //!   assignment problem: [`fuse_maps_with`], [`FusionMethod`]); [`find_inconsistency`] names the
 //!   contradictory feature pair; [`fusion_statistics`] the total uncertainty and reductions.
 //! - [`contains_up_to_translation`] / [`translation_to`]: the soundness criterion of a map.
-//! - [`TeamSlam`]: the team filter (steps 1-4) with boxes; [`self_centred_map`] builds the
+//! - [`TeamSlam`]: the team filter (steps 1-4) with boxes; [`self_centered_map`] builds the
 //!   single-robot maps the team is initialized from.
 
 mod assignment;
@@ -17,9 +17,8 @@ mod team;
 
 pub use containment::{contains_up_to_translation, translation_to};
 pub use lp_fusion::{
-    find_inconsistency, fuse_maps, fuse_maps_with, fuse_or_inconsistency,
-    fuse_or_inconsistency_with, fusion_statistics, reduction_pct, Fusion, FusionMethod,
-    FusionStats, Inconsistency,
+    find_inconsistency, fuse_maps, fuse_maps_with, fusion_statistics, reduction_pct, Fusion,
+    FusionMethod, FusionStats, Inconsistency,
 };
 pub use map::BoxMap;
-pub use team::{self_centred_map, Outlier, OutlierStage, RangeBearing, Target, TeamSlam};
+pub use team::{self_centered_map, RangeBearing, Target, TeamOutlier, TeamOutlierStage, TeamSlam};
