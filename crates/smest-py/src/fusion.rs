@@ -69,8 +69,7 @@ fn sets_out<'py>(py: Python<'py>, sets: &[Option<Box2>]) -> Bound<'py, PyArray3<
 }
 
 fn box_out(py: Python<'_>, b: Option<&Box2>) -> PyResult<Option<Py<PyBox>>> {
-    b.map(|b| Py::new(py, crate::sets::box2_out(py, b)?))
-        .transpose()
+    b.map(|b| Py::new(py, crate::sets::box2_out(b))).transpose()
 }
 
 fn truth_arg(truth: &PointList<'_>, n: usize) -> PyResult<Vec<Vector2<f64>>> {

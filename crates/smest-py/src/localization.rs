@@ -5,7 +5,7 @@ use pyo3::prelude::*;
 use smest_core::localization::{
     AngleInterval, AngleOutlier, LocalizerSet, PairMeasurement, RefineMode, RefineParams,
 };
-use smest_core::nalgebra::{DMatrix, DVector, Vector2};
+use smest_core::nalgebra::{DMatrix, Vector2};
 use smest_core::{
     Box2, Error, Parallelotope as CoreParallelotope, PoseEstimator, Shape, VisualAngleLocalizer,
 };
@@ -44,26 +44,23 @@ fn box2_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Box2
             format!("{what}: expected a 2-D box, got dimension {}", inner.dim()),
         ));
     }
-    let c = inner.center();
-    let h = inner.half_widths();
-    guarded(py, || {
-        Box2::from_center(Vector2::new(c[0], c[1]), Vector2::new(h[0], h[1]))
-    })
+    guarded(py, || Box2::try_from(inner))
 }
 
-fn box_out(py: Python<'_>, b: &Box2) -> PyResult<PyBox> {
-    crate::sets::box2_out(py, b)
+fn box_out(b: &Box2) -> PyBox {
+    crate::sets::box2_out(b)
 }
 
 fn set_out(py: Python<'_>, s: &LocalizerSet) -> PyResult<Py<PyAny>> {
     Ok(match s {
-        LocalizerSet::Box(b) => Py::new(py, box_out(py, b)?)?.into_any(),
-        LocalizerSet::Parallelogram(p) => {
-            let c = DVector::from_column_slice(p.center().as_slice());
-            let t = DMatrix::from_column_slice(2, 2, p.generators().as_slice());
-            let inner = CoreParallelotope::new(c, t).map_err(|e| to_py(py, e))?;
-            Py::new(py, PyParallelotope { inner })?.into_any()
-        }
+        LocalizerSet::Box(b) => Py::new(py, box_out(b))?.into_any(),
+        LocalizerSet::Parallelogram(p) => Py::new(
+            py,
+            PyParallelotope {
+                inner: CoreParallelotope::from(p),
+            },
+        )?
+        .into_any(),
     })
 }
 
@@ -244,8 +241,8 @@ impl PyVisualAngleLocalizer {
         self.inner.set().area()
     }
     /// The minimum box containing the set.
-    fn bounding_box(&self, py: Python<'_>) -> PyResult<PyBox> {
-        box_out(py, &self.inner.set().bounding_box())
+    fn bounding_box(&self) -> PyBox {
+        box_out(&self.inner.set().bounding_box())
     }
     /// The landmarks, shape (m, 2).
     #[getter]
@@ -470,8 +467,8 @@ impl PyPoseEstimator {
 
     /// The position box R_l.
     #[getter]
-    fn position(&self, py: Python<'_>) -> PyResult<PyBox> {
-        box_out(py, self.inner.position())
+    fn position(&self) -> PyBox {
+        box_out(self.inner.position())
     }
     /// The heading interval R_o (wrap-aware).
     #[getter]

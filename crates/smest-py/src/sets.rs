@@ -764,9 +764,9 @@ pub fn _restore_parallelotope(
         .map(|inner| PyParallelotope { inner })
 }
 
-/// A planar core box (`Box2`) as a Python `Box` (the conversion never fails for a valid box).
-pub(crate) fn box2_out(py: Python<'_>, b: &smest_core::Box2) -> PyResult<PyBox> {
-    let c = DVector::from_column_slice(b.center().as_slice());
-    let h = DVector::from_column_slice(b.half_widths().as_slice());
-    guarded(py, || CoreBox::from_center(c, h)).map(|inner| PyBox { inner })
+/// A planar core box (`Box2`) as a Python `Box` (exact).
+pub(crate) fn box2_out(b: &smest_core::Box2) -> PyBox {
+    PyBox {
+        inner: CoreBox::from(b),
+    }
 }

@@ -7,8 +7,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use smest_core::nalgebra::{Matrix2, Vector2};
 use smest_core::slam::{
-    odometry, Displacements, RangeBearingScan, SlamCheckpoint, SlamLog, SlamOutlier,
-    SlamOutlierStage, SlamSet,
+    odometry, Displacements, RangeBearingScan, SetSummary, SlamCheckpoint, SlamLog, SlamOutlier,
+    SlamSet,
 };
 use smest_core::{
     Box2, Parallelogram, Parallelotope as CoreParallelotope, Shape, Slam, SlamOptions,
@@ -29,33 +29,22 @@ trait PySet: SlamSet {
     fn from_py(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Self>;
 }
 
-fn par_to_core(p: &Parallelogram) -> smest_core::Result<CoreParallelotope> {
-    Ok(CoreParallelotope::from(p))
-}
-
+/// A planar Parallelotope or Box argument as a parallelogram (exact, strip form kept).
 fn planar(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Parallelogram> {
     let p = crate::sets::as_parallelotope(py, obj, what)?;
     crate::sets::check_dim(py, p.dim(), 2, what)?;
-    let c = Vector2::new(p.center()[0], p.center()[1]);
-    let t = Matrix2::from_column_slice(p.generators().as_slice());
-    let s = p
-        .carried_strip_form()
-        .map(|s| Matrix2::from_column_slice(s.as_slice()));
-    guarded(py, || Parallelogram::from_checkpoint(c, t, s))
+    guarded(py, || Parallelogram::try_from(&p))
 }
 
 impl PySet for Box2 {
     fn to_py(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        Ok(Py::new(py, crate::sets::box2_out(py, self)?)?.into_any())
+        Ok(Py::new(py, crate::sets::box2_out(self))?.into_any())
     }
     fn from_py(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Self> {
         if let Ok(b) = obj.cast::<PyBox>() {
             let b = &b.get().inner;
             crate::sets::check_dim(py, b.dim(), 2, what)?;
-            let (c, h) = (b.center(), b.half_widths());
-            return guarded(py, || {
-                Box2::from_center(Vector2::new(c[0], c[1]), Vector2::new(h[0], h[1]))
-            });
+            return guarded(py, || Box2::try_from(b));
         }
         Ok(planar(py, obj, what)?.bounding_box())
     }
@@ -63,7 +52,7 @@ impl PySet for Box2 {
 
 impl PySet for Parallelogram {
     fn to_py(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let inner = guarded(py, || par_to_core(self))?;
+        let inner = CoreParallelotope::from(self);
         Ok(Py::new(py, PyParallelotope { inner })?.into_any())
     }
     fn from_py(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Self> {
@@ -201,45 +190,30 @@ struct Trace {
     outliers: Vec<i64>,
 }
 
+/// Row-major entries of a 2 x 2 matrix.
+fn row_major(g: &Matrix2<f64>) -> [f64; 4] {
+    [g[(0, 0)], g[(0, 1)], g[(1, 0)], g[(1, 1)]]
+}
+
 fn record<S: SlamSet>(t: &mut Trace, s: &Slam<S>, before: usize) {
-    let r = s.robot();
-    let c = r.center();
-    let b = r.bounding_box();
-    let (lo, hi) = (b.lower(), b.upper());
-    t.center.extend_from_slice(&[c.x, c.y]);
-    t.lower.extend_from_slice(&[lo.x, lo.y]);
-    t.upper.extend_from_slice(&[hi.x, hi.y]);
-    t.area.push(r.area());
-    let mut row = [0.0; 11];
-    r.write_row(&mut row);
-    let g = if S::STRIDE == 4 {
-        [row[2], 0.0, 0.0, row[3]]
-    } else {
-        [row[2], row[4], row[3], row[5]] // column-major T -> row-major
-    };
-    t.generators.extend_from_slice(&g);
+    let r = SetSummary::of(s.robot());
+    t.center.extend_from_slice(r.center.as_slice());
+    t.lower.extend_from_slice(r.lower.as_slice());
+    t.upper.extend_from_slice(r.upper.as_slice());
+    t.area.push(r.area);
+    t.generators.extend_from_slice(&row_major(&r.generators));
     t.outliers.push((s.outliers().len() - before) as i64);
 }
 
 impl PySlam {
-    fn grow_for(&mut self, py: Python<'_>, ids: &[usize]) -> PyResult<()> {
-        let need = ids.iter().map(|i| i + 1).max().unwrap_or(0);
-        let have = dispatch!(&self.inner, s => s.n_landmarks());
-        if need <= have || !self.growable {
-            return Ok(());
+    /// Grow a map built without `n_landmarks` for the ids of a scan (SPEC 5.3, in the core).
+    fn grow_for(&mut self, ids: &[usize]) {
+        if self.growable {
+            let prior = self.default_prior.as_ref();
+            dispatch!(&mut self.inner, s => {
+                s.grow_for(ids, prior.map(SlamSet::from_parallelogram).as_ref());
+            });
         }
-        let prior = self.default_prior.clone();
-        dispatch!(&mut self.inner, s => {
-            let mut t = s.clone();
-            t.grow_landmarks(need);
-            if let Some(p) = &prior {
-                for i in have..need {
-                    guarded(py, || t.set_prior(i, SlamSet::from_parallelogram(p)))?;
-                }
-            }
-            *s = t;
-        });
-        Ok(())
     }
 
     fn landmarks_dict<'py, S: PySet>(py: Python<'py>, s: &Slam<S>) -> PyResult<Bound<'py, PyDict>> {
@@ -254,23 +228,15 @@ impl PySlam {
             let set = s.landmark(i);
             bounded.push(set.is_some());
             if let Some(l) = set {
-                let c = l.center();
-                let b = l.bounding_box();
-                let mut row = [0.0; 11];
-                l.write_row(&mut row);
-                let g = if S::STRIDE == 4 {
-                    [row[2], 0.0, 0.0, row[3]]
-                } else {
-                    [row[2], row[4], row[3], row[5]]
-                };
+                let l = SetSummary::of(l);
                 for j in 0..2 {
-                    center[(i, j)] = c[j];
-                    lower[(i, j)] = b.lower()[j];
-                    upper[(i, j)] = b.upper()[j];
-                    gens[(i, j, 0)] = g[2 * j];
-                    gens[(i, j, 1)] = g[2 * j + 1];
+                    center[(i, j)] = l.center[j];
+                    lower[(i, j)] = l.lower[j];
+                    upper[(i, j)] = l.upper[j];
+                    gens[(i, j, 0)] = l.generators[(j, 0)];
+                    gens[(i, j, 1)] = l.generators[(j, 1)];
                 }
-                area[i] = l.area();
+                area[i] = l.area;
             }
         }
         let d = PyDict::new(py);
@@ -298,16 +264,12 @@ impl PySlam {
             }
             _ => guarded(py, || Slam::new(n, options))?,
         };
-        for i in 0..n {
-            let p = priors
-                .get(i)
-                .cloned()
-                .flatten()
-                .or_else(|| default_prior.clone());
-            if let Some(p) = p {
-                guarded(py, || s.set_prior(i, S::from_parallelogram(&p)))?;
-            }
-        }
+        let priors: Vec<Option<S>> = priors
+            .iter()
+            .map(|p| p.as_ref().map(S::from_parallelogram))
+            .collect();
+        let default = default_prior.as_ref().map(S::from_parallelogram);
+        guarded(py, || s.set_priors(&priors, default.as_ref()))?;
         Ok(s)
     }
 }
@@ -429,7 +391,7 @@ impl PySlam {
         eps_bearing: PerItem<'_>,
     ) -> PyResult<usize> {
         let z = Meas::parse(&ids, &ranges, &bearings, &eps_range, &eps_bearing)?;
-        self.grow_for(py, &z.ids)?;
+        self.grow_for(&z.ids);
         dispatch!(&mut self.inner, s => detached(py, || s.update(&z.view())))
     }
 
@@ -493,22 +455,8 @@ impl PySlam {
                 ),
             ));
         }
-        let mut starts = vec![0usize; k_steps + 1];
-        for (j, &k) in step_of.iter().enumerate() {
-            if k >= k_steps || (j > 0 && k < step_of[j - 1]) {
-                return Err(InvalidInputError::new_err(
-                    py,
-                    format!(
-                        "steps[{j}] = {k}: expected non-decreasing step indices below {k_steps}"
-                    ),
-                ));
-            }
-            starts[k + 1] += 1;
-        }
-        for k in 0..k_steps {
-            starts[k + 1] += starts[k];
-        }
-        self.grow_for(py, &z.ids)?;
+        let starts = guarded(py, || SlamLog::starts_from_steps(&step_of, k_steps))?;
+        self.grow_for(&z.ids);
         let log = SlamLog {
             displacements: match &sets {
                 Some(s) => Displacements::Sets(s),
@@ -653,8 +601,7 @@ impl PySlam {
         let lm = Array2::from_shape_vec((m, stride), c.landmarks)
             .map_err(|e| InternalError::new_err(py, e.to_string()))?;
         let out = Array2::from_shape_fn((c.outliers.len(), 4), |(i, j)| {
-            let o = &c.outliers[i];
-            [o.step, o.measurement, o.landmark, o.stage.code() as usize][j] as i64
+            c.outliers[i].to_record()[j] as i64
         });
         let prior = match &self.default_prior {
             Some(p) => {
@@ -702,16 +649,15 @@ pub fn _restore_slam(
     let shape = shape.0;
     let mut outs = Vec::with_capacity(outliers.len());
     for o in &outliers {
-        let stage = (o.len() == 4 && o.iter().all(|v| *v >= 0))
-            .then(|| SlamOutlierStage::from_code(o[3] as u8))
-            .flatten()
+        let record: [i64; 4] = o
+            .as_slice()
+            .try_into()
+            .ok()
+            .filter(|r: &[i64; 4]| r.iter().all(|v| *v >= 0))
             .ok_or_else(|| InvalidInputError::new_err(py, "outliers: bad record"))?;
-        outs.push(SlamOutlier {
-            step: o[0] as usize,
-            measurement: o[1] as usize,
-            landmark: o[2] as usize,
-            stage,
-        });
+        outs.push(guarded(py, || {
+            SlamOutlier::from_record(record.map(|v| v as usize))
+        })?);
     }
     let c = SlamCheckpoint {
         shape,
@@ -758,7 +704,7 @@ pub fn world_displacement(
         odometry::world_displacement(&Vector2::new(b[0], b[1]), &e, h, eh)
     })?;
     Ok(PyParallelotope {
-        inner: guarded(py, || par_to_core(&p))?,
+        inner: CoreParallelotope::from(p),
     })
 }
 
@@ -823,7 +769,7 @@ pub fn velocity_displacement(
         )
     })?;
     Ok(PyParallelotope {
-        inner: guarded(py, || par_to_core(&p))?,
+        inner: CoreParallelotope::from(p),
     })
 }
 
