@@ -5,6 +5,7 @@
 
 // pyo3 return types (tuples of bound numpy arrays for `__reduce__`) read best spelled out.
 #![allow(clippy::type_complexity)]
+#![deny(missing_docs)]
 
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;

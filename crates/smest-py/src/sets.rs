@@ -29,6 +29,100 @@ fn contains_any(
     }
 }
 
+/// The core sets behind the Python set classes: what the shared methods need.
+trait CoreSet: Sync {
+    fn dim(&self) -> usize;
+    fn contains(&self, x: &DVector<f64>) -> bool;
+}
+
+/// The core sets with a center and a bounding box.
+trait CoreBounded: CoreSet {
+    fn center(&self) -> &DVector<f64>;
+    /// The minimum box containing the set (Lemma 6.1 for a parallelotope; exact).
+    fn hull(&self) -> CoreBox;
+}
+
+macro_rules! core_set {
+    ($t:ty) => {
+        impl CoreSet for $t {
+            fn dim(&self) -> usize {
+                <$t>::dim(self)
+            }
+            fn contains(&self, x: &DVector<f64>) -> bool {
+                <$t>::contains(self, x)
+            }
+        }
+    };
+    ($t:ty, hull = |$s:ident| $hull:expr) => {
+        core_set!($t);
+        impl CoreBounded for $t {
+            fn center(&self) -> &DVector<f64> {
+                <$t>::center(self)
+            }
+            fn hull(&self) -> CoreBox {
+                let $s = self;
+                $hull
+            }
+        }
+    };
+}
+
+core_set!(CoreBox, hull = |b| b.clone());
+core_set!(CoreParallelotope, hull = |p| p.bounding_box());
+core_set!(CoreZonotope, hull = |z| z.bounding_box());
+core_set!(CoreStrip);
+
+/// The `#[pymethods]` block of a set class: the methods every set shares (`membership`:
+/// `dim`, `contains`; `set`: also `center`, `lower`, `upper`, `bounding_box`), then the
+/// class's own methods.
+macro_rules! set_class {
+    (membership $class:ident; $($own:tt)*) => {
+        #[pymethods]
+        impl $class {
+            /// Dimension n.
+            #[getter]
+            fn dim(&self) -> usize {
+                CoreSet::dim(&self.inner)
+            }
+            /// contains(points): whether a point (n,) is in the set, or which of k points
+            /// (k, n) are (a bool array); up to a few ulps. Cost: see the class.
+            fn contains(&self, py: Python<'_>, points: Points<'_>) -> PyResult<Py<PyAny>> {
+                contains_any(py, &points, CoreSet::dim(&self.inner), |x| {
+                    CoreSet::contains(&self.inner, x)
+                })
+            }
+            $($own)*
+        }
+    };
+    (set $class:ident; $($own:tt)*) => {
+        set_class! {
+            membership $class;
+            /// Center c (the nominal estimate), shape (n,).
+            #[getter]
+            fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                vec_out(py, CoreBounded::center(&self.inner))
+            }
+            /// Lower corner of the bounding box (Lemma 6.1), shape (n,).
+            #[getter]
+            fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                vec_out(py, &self.inner.hull().lower())
+            }
+            /// Upper corner of the bounding box (Lemma 6.1), shape (n,).
+            #[getter]
+            fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                vec_out(py, &self.inner.hull().upper())
+            }
+            /// bounding_box(): the minimum box containing the set (Lemma 6.1; exact).
+            fn bounding_box(&self) -> PyBox {
+                PyBox {
+                    inner: self.inner.hull(),
+                }
+            }
+            $($own)*
+        }
+    };
+}
+
 fn drift_arg(drift: Option<Vector<'_>>, n: usize) -> PyResult<DVector<f64>> {
     match drift {
         Some(d) => d.get("drift", Some(n)),
@@ -54,8 +148,8 @@ pub struct PyBox {
     pub inner: CoreBox,
 }
 
-#[pymethods]
-impl PyBox {
+set_class! {
+    set PyBox;
     #[new]
     fn new(py: Python<'_>, lower: Vector<'_>, upper: Vector<'_>) -> PyResult<Self> {
         let lo = lower.get("lower", None)?;
@@ -83,30 +177,10 @@ impl PyBox {
         guarded(py, || CoreBox::from_center(c, b)).map(|inner| PyBox { inner })
     }
 
-    /// Dimension n.
-    #[getter]
-    fn dim(&self) -> usize {
-        self.inner.dim()
-    }
-    /// Centre c (the nominal estimate), shape (n,).
-    #[getter]
-    fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.inner.center())
-    }
     /// Half-widths b, shape (n,).
     #[getter]
     fn half_widths<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vec_out(py, self.inner.half_widths())
-    }
-    /// Lower corner c - b.
-    #[getter]
-    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, &self.inner.lower())
-    }
-    /// Upper corner c + b.
-    #[getter]
-    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, &self.inner.upper())
     }
     /// Volume 2^n prod(b).
     #[getter]
@@ -114,16 +188,7 @@ impl PyBox {
         self.inner.volume()
     }
 
-    /// contains(points): whether a point (n,) is in the box, or which of k points (k, n) are;
-    /// up to a few ulps. O(k n).
-    fn contains(&self, py: Python<'_>, points: Points<'_>) -> PyResult<Py<PyAny>> {
-        contains_any(py, &points, self.inner.dim(), |x| self.inner.contains(x))
-    }
 
-    /// The box itself (the minimum box containing it).
-    fn bounding_box(&self) -> Self {
-        self.clone()
-    }
 
     /// vertices(): the 2^n corners, shape (2^n, n), Gray-code order (n <= 16).
     fn vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
@@ -276,8 +341,8 @@ pub struct PyParallelotope {
     pub inner: CoreParallelotope,
 }
 
-#[pymethods]
-impl PyParallelotope {
+set_class! {
+    set PyParallelotope;
     #[new]
     fn new(py: Python<'_>, center: Vector<'_>, generators: Matrix<'_>) -> PyResult<Self> {
         let c = center.get("center", None)?;
@@ -300,30 +365,10 @@ impl PyParallelotope {
         })
     }
 
-    /// Dimension n.
-    #[getter]
-    fn dim(&self) -> usize {
-        self.inner.dim()
-    }
-    /// Centre c (the nominal estimate), shape (n,).
-    #[getter]
-    fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.inner.center())
-    }
     /// Generator matrix T, shape (n, n), columns are generators.
     #[getter]
     fn generators<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
         mat_out(py, self.inner.generators())
-    }
-    /// Lower corner of the bounding box (Lemma 6.1).
-    #[getter]
-    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, &self.inner.bounding_box().lower())
-    }
-    /// Upper corner of the bounding box (Lemma 6.1).
-    #[getter]
-    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, &self.inner.bounding_box().upper())
     }
     /// Volume 2^n |det T|.
     #[getter]
@@ -357,18 +402,7 @@ impl PyParallelotope {
             .collect()
     }
 
-    /// contains(points): whether a point (n,) is in the set, or which of k points (k, n) are;
-    /// up to a few ulps. O(k n^2) (an LP per point for degenerate sets).
-    fn contains(&self, py: Python<'_>, points: Points<'_>) -> PyResult<Py<PyAny>> {
-        contains_any(py, &points, self.inner.dim(), |x| self.inner.contains(x))
-    }
 
-    /// bounding_box(): Lemma 6.1, the minimum box containing the set (exact).
-    fn bounding_box(&self) -> PyBox {
-        PyBox {
-            inner: self.inner.bounding_box(),
-        }
-    }
 
     /// vertices(): the 2^n vertices c + T s, shape (2^n, n) (n <= 16).
     fn vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
@@ -528,8 +562,8 @@ pub struct PyZonotope {
     pub inner: CoreZonotope,
 }
 
-#[pymethods]
-impl PyZonotope {
+set_class! {
+    set PyZonotope;
     #[new]
     fn new(py: Python<'_>, center: Vector<'_>, generators: Matrix<'_>) -> PyResult<Self> {
         let c = center.get("center", None)?;
@@ -542,45 +576,15 @@ impl PyZonotope {
         let g = generators.get("generators", Some(c.len()), None)?;
         guarded(py, || CoreZonotope::new(c, g)).map(|inner| PyZonotope { inner })
     }
-    /// Dimension n.
-    #[getter]
-    fn dim(&self) -> usize {
-        self.inner.dim()
-    }
-    /// Centre c, shape (n,).
-    #[getter]
-    fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.inner.center())
-    }
     /// Generators G, shape (n, m).
     #[getter]
     fn generators<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
         mat_out(py, self.inner.generators())
     }
-    /// Lower corner of the bounding box.
-    #[getter]
-    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, &self.inner.bounding_box().lower())
-    }
-    /// Upper corner of the bounding box.
-    #[getter]
-    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, &self.inner.bounding_box().upper())
-    }
     /// Volume, 2^n times the sum over n-subsets S of |det G_S| (exact; limited to 10^6 subsets).
     #[getter]
     fn volume(&self, py: Python<'_>) -> PyResult<f64> {
         detached(py, || self.inner.volume())
-    }
-    /// contains(points): membership of a point (n,) or of k points (k, n); an LP per point.
-    fn contains(&self, py: Python<'_>, points: Points<'_>) -> PyResult<Py<PyAny>> {
-        contains_any(py, &points, self.inner.dim(), |x| self.inner.contains(x))
-    }
-    /// bounding_box(): the minimum box containing Z (exact).
-    fn bounding_box(&self) -> PyBox {
-        PyBox {
-            inner: self.inner.bounding_box(),
-        }
     }
     /// vertices(): the polygon's vertices counter-clockwise, shape (k, 2) (plane only).
     fn vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
@@ -626,8 +630,8 @@ pub struct PyStrip {
     pub inner: CoreStrip,
 }
 
-#[pymethods]
-impl PyStrip {
+set_class! {
+    membership PyStrip;
     #[new]
     #[pyo3(signature = (normal, value, half_width=None))]
     fn new(
@@ -686,15 +690,6 @@ impl PyStrip {
     #[getter]
     fn half_width(&self) -> f64 {
         self.inner.half_width()
-    }
-    /// Dimension n.
-    #[getter]
-    fn dim(&self) -> usize {
-        self.inner.dim()
-    }
-    /// contains(points): whether a point (n,) (or each of k points (k, n)) satisfies the strip.
-    fn contains(&self, py: Python<'_>, points: Points<'_>) -> PyResult<Py<PyAny>> {
-        contains_any(py, &points, self.inner.dim(), |x| self.inner.contains(x))
     }
     fn __repr__(&self) -> String {
         format!(
