@@ -472,6 +472,24 @@ option_arg!(
     }
 );
 
+/// The model-error treatment named by `model_error` of the contour tracker (its parameters
+/// come separately).
+#[derive(Clone, Copy)]
+pub enum ModelErrorKind {
+    /// "bounded": the uniform-approach model error is bounded and added (SPEC 7).
+    Bounded,
+    /// "none": no model error term.
+    None,
+}
+
+option_arg!(
+    /// `model_error` of the contour tracker: "bounded" or "none".
+    ModelErrorArg(ModelErrorKind), "model_error", "'bounded' or 'none'", {
+        "bounded" => ModelErrorKind::Bounded,
+        "none" => ModelErrorKind::None,
+    }
+);
+
 /// The name of a set shape, as `shape` accepts it.
 pub fn shape_name(s: Shape) -> &'static str {
     s.name()

@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use smest_core::nalgebra::{Matrix2, Vector2};
 use smest_core::slam::{
-    odometry, Displacements, RangeBearingScan, SetSummary, SlamCheckpoint, SlamLog, SlamOutlier,
+    odometry, Displacements, RangeBearingBatch, SetSummary, SlamCheckpoint, SlamLog, SlamOutlier,
     SlamSet,
 };
 use smest_core::{
@@ -133,41 +133,23 @@ fn generators3(obj: &Array<'_>, what: &str, k: usize) -> PyResult<Vec<Matrix2<f6
         .collect())
 }
 
-struct Meas {
-    ids: Vec<usize>,
-    ranges: Vec<f64>,
-    bearings: Vec<f64>,
-    eps_range: Vec<f64>,
-    eps_bearing: Vec<f64>,
-}
-
-impl Meas {
-    fn parse(
-        ids: &Ids<'_>,
-        ranges: &PerItem<'_>,
-        bearings: &PerItem<'_>,
-        eps_range: &PerItem<'_>,
-        eps_bearing: &PerItem<'_>,
-    ) -> PyResult<Self> {
-        let ids = ids.get("ids")?;
-        let k = ids.len();
-        Ok(Meas {
-            ranges: ranges.get("ranges", k)?,
-            bearings: bearings.get("bearings", k)?,
-            eps_range: eps_range.get("eps_range", k)?,
-            eps_bearing: eps_bearing.get("eps_bearing", k)?,
-            ids,
-        })
-    }
-    fn view(&self) -> RangeBearingScan<'_> {
-        RangeBearingScan {
-            ids: &self.ids,
-            ranges: &self.ranges,
-            bearings: &self.bearings,
-            eps_range: &self.eps_range,
-            eps_bearing: &self.eps_bearing,
-        }
-    }
+/// The measurement arrays of one call as the core's owned batch.
+fn parse_meas(
+    ids: &Ids<'_>,
+    ranges: &PerItem<'_>,
+    bearings: &PerItem<'_>,
+    eps_range: &PerItem<'_>,
+    eps_bearing: &PerItem<'_>,
+) -> PyResult<RangeBearingBatch> {
+    let ids = ids.get("ids")?;
+    let k = ids.len();
+    Ok(RangeBearingBatch {
+        ranges: ranges.get("ranges", k)?,
+        bearings: bearings.get("bearings", k)?,
+        eps_range: eps_range.get("eps_range", k)?,
+        eps_bearing: eps_bearing.get("eps_bearing", k)?,
+        ids,
+    })
 }
 
 fn outlier_dict<'py>(py: Python<'py>, o: &SlamOutlier) -> PyResult<Bound<'py, PyDict>> {
@@ -390,7 +372,7 @@ impl PySlam {
         eps_range: PerItem<'_>,
         eps_bearing: PerItem<'_>,
     ) -> PyResult<usize> {
-        let z = Meas::parse(&ids, &ranges, &bearings, &eps_range, &eps_bearing)?;
+        let z = parse_meas(&ids, &ranges, &bearings, &eps_range, &eps_bearing)?;
         self.grow_for(&z.ids);
         dispatch!(&mut self.inner, s => detached(py, || s.update(&z.view())))
     }
@@ -443,7 +425,7 @@ impl PySlam {
             Some(e) => e.get("eps_u", k_steps)?,
             None => Vec::new(),
         };
-        let z = Meas::parse(&ids, &ranges, &bearings, &eps_range, &eps_bearing)?;
+        let z = parse_meas(&ids, &ranges, &bearings, &eps_range, &eps_bearing)?;
         let step_of = steps.get("steps")?;
         if step_of.len() != z.ids.len() {
             return Err(ShapeError::new_err(

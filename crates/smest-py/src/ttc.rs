@@ -11,13 +11,14 @@ use smest_core::ttc::image::{
 use smest_core::ttc::kalman::{CovarianceMatching, KalmanTracker};
 use smest_core::ttc::tracker::{default_initial_center, default_initial_half_widths};
 use smest_core::ttc::{
-    chi2, tau_bounds as core_tau_bounds, ContourTracker, MotionModel, ShapeSpace, StateLayout,
-    TrackerConfig, TtcEstimate,
+    chi2, tau_bounds as core_tau_bounds, ApproachBounds, ContourTracker, ModelError, MotionModel,
+    ShapeSpace, StateLayout, TrackerConfig, TtcEstimate,
 };
 use smest_core::Shape;
 
 use crate::args::{
-    number, LayoutArg, MatchingArg, Matrix, Motion, MotionArg, PerItem, PointList, ShapeArg, Vector,
+    number, LayoutArg, MatchingArg, Matrix, ModelErrorArg, ModelErrorKind, Motion, MotionArg,
+    PerItem, PointList, ShapeArg, Vector,
 };
 use crate::convert::{mat_out, vec_out};
 use crate::errors::{detached, guarded};
@@ -282,6 +283,7 @@ fn setup(
     let cfg = TrackerConfig {
         layout,
         model,
+        model_error: ModelError::None,
         delta: number(delta, "delta")?,
         eps_w: eps_w.get("eps_w", p)?,
         eps_v: number(eps_v, "eps_v")?,
@@ -303,8 +305,8 @@ pub struct PyContourTracker {
 impl PyContourTracker {
     #[new]
     #[pyo3(
-        signature = (template_control_points, degree=3, model=MotionArg(Motion::Uniform), tau0_guess=None, *, delta, eps_w, eps_v, state=LayoutArg(StateLayout::Full12), shape=ShapeArg(Shape::Parallelotope), initial_center=None, initial_half_widths=None),
-        text_signature = "(template_control_points, degree=3, model='uniform', tau0_guess=None, *, delta, eps_w, eps_v, state='12', shape='parallelotope', initial_center=None, initial_half_widths=None)"
+        signature = (template_control_points, degree=3, model=MotionArg(Motion::Uniform), tau0_guess=None, *, delta, eps_w, eps_v, state=LayoutArg(StateLayout::Full12), shape=ShapeArg(Shape::Parallelotope), initial_center=None, initial_half_widths=None, model_error=ModelErrorArg(ModelErrorKind::Bounded), tau0_range=(0.0, f64::INFINITY), min_tau=None),
+        text_signature = "(template_control_points, degree=3, model='uniform', tau0_guess=None, *, delta, eps_w, eps_v, state='12', shape='parallelotope', initial_center=None, initial_half_widths=None, model_error='bounded', tau0_range=(0.0, inf), min_tau=None)"
     )]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -320,8 +322,11 @@ impl PyContourTracker {
         shape: ShapeArg,
         initial_center: Option<Vector<'_>>,
         initial_half_widths: Option<PerItem<'_>>,
+        model_error: ModelErrorArg,
+        tau0_range: (f64, f64),
+        min_tau: Option<f64>,
     ) -> PyResult<Self> {
-        let s = setup(
+        let mut s = setup(
             py,
             template_control_points,
             degree,
@@ -335,6 +340,13 @@ impl PyContourTracker {
             initial_center,
             initial_half_widths,
         )?;
+        s.cfg.model_error = match model_error.0 {
+            ModelErrorKind::Bounded => ModelError::Bounded(ApproachBounds {
+                tau0_range,
+                min_tau: min_tau.unwrap_or(2.0 * s.cfg.delta),
+            }),
+            ModelErrorKind::None => ModelError::None,
+        };
         let inner = guarded(py, || ContourTracker::new(s.space, s.cfg))?;
         Ok(PyContourTracker {
             inner,
