@@ -7,15 +7,20 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use smest_core::nalgebra::{Matrix2, Vector2};
 use smest_core::slam::{
-    odometry, Displacements, RangeBearingBatch, SlamCheckpoint, SlamLog, SlamOutlier,
-    SlamOutlierStage, SlamSet,
+    odometry, Displacements, RangeBearingBatch, SetSummary, SlamCheckpoint, SlamLog, SlamOutlier,
+    SlamSet,
 };
 use smest_core::{
     Box2, Parallelogram, Parallelotope as CoreParallelotope, Shape, Slam, SlamOptions,
 };
 
-use crate::convert::{flag, number, text, vector};
-use crate::errors::{detached, guarded, raise, shape_error, to_py};
+use crate::args::{
+    flag, number, positive_count, Array, Ids, PerItem, PerItemPair, PointList, ShapeArg, Vector,
+};
+use crate::errors::{detached, guarded, to_py};
+use crate::exceptions::{
+    InternalError, InvalidInputError, NegativeBoundError, NonFiniteError, ShapeError,
+};
 use crate::sets::{PyBox, PyParallelotope};
 
 /// Conversion of the planar SLAM sets to and from the Python set classes.
@@ -24,33 +29,22 @@ pub(crate) trait PySet: SlamSet {
     fn from_py(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Self>;
 }
 
-fn par_to_core(p: &Parallelogram) -> smest_core::Result<CoreParallelotope> {
-    Ok(CoreParallelotope::from(p))
-}
-
+/// A planar Parallelotope or Box argument as a parallelogram (exact, strip form kept).
 fn planar(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Parallelogram> {
     let p = crate::sets::as_parallelotope(py, obj, what)?;
     crate::sets::check_dim(py, p.dim(), 2, what)?;
-    let c = Vector2::new(p.center()[0], p.center()[1]);
-    let t = Matrix2::from_column_slice(p.generators().as_slice());
-    let s = p
-        .carried_strip_form()
-        .map(|s| Matrix2::from_column_slice(s.as_slice()));
-    guarded(py, || Parallelogram::from_checkpoint(c, t, s))
+    guarded(py, || Parallelogram::try_from(&p))
 }
 
 impl PySet for Box2 {
     fn to_py(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        Ok(Py::new(py, crate::sets::box2_out(py, self)?)?.into_any())
+        Ok(Py::new(py, crate::sets::box2_out(self))?.into_any())
     }
     fn from_py(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Self> {
         if let Ok(b) = obj.cast::<PyBox>() {
             let b = &b.get().inner;
             crate::sets::check_dim(py, b.dim(), 2, what)?;
-            let (c, h) = (b.center(), b.half_widths());
-            return guarded(py, || {
-                Box2::from_center(Vector2::new(c[0], c[1]), Vector2::new(h[0], h[1]))
-            });
+            return guarded(py, || Box2::try_from(b));
         }
         Ok(planar(py, obj, what)?.bounding_box())
     }
@@ -58,7 +52,7 @@ impl PySet for Box2 {
 
 impl PySet for Parallelogram {
     fn to_py(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let inner = guarded(py, || par_to_core(self))?;
+        let inner = CoreParallelotope::from(self);
         Ok(Py::new(py, PyParallelotope { inner })?.into_any())
     }
     fn from_py(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Self> {
@@ -110,136 +104,50 @@ pub struct PySlam {
     default_prior: Option<Parallelogram>,
 }
 
-fn shape_of(py: Python<'_>, s: &str) -> PyResult<Shape> {
-    match s {
-        "box" => Ok(Shape::Box),
-        "parallelotope" => Ok(Shape::Parallelotope),
-        other => Err(shape_error(
-            py,
-            format!("shape: expected 'box' or 'parallelotope', got {other:?}"),
-        )),
-    }
-}
-
 fn nearest_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
     match obj {
         None => Ok(None),
         Some(o) if o.is_none() => Ok(None),
-        Some(o) => crate::convert::positive_count(Some(o), "nearest", 1).map(Some),
+        Some(o) => positive_count(Some(o), "nearest", 1).map(Some),
     }
-}
-
-/// Non-negative integer ids (given as any numeric array; each must be an exact integer).
-fn ids_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<usize>> {
-    let py = obj.py();
-    let v = vector(obj, what, None)?;
-    v.iter()
-        .enumerate()
-        .map(|(j, x)| {
-            if *x < 0.0 || x.fract() != 0.0 || *x > u32::MAX as f64 {
-                Err(raise(
-                    py,
-                    "InvalidInputError",
-                    format!("{what}[{j}] = {x}: expected a non-negative integer"),
-                ))
-            } else {
-                Ok(*x as usize)
-            }
-        })
-        .collect()
-}
-
-/// A per-measurement array: a scalar is broadcast to `k` values.
-fn per_item(obj: &Bound<'_, PyAny>, what: &str, k: usize) -> PyResult<Vec<f64>> {
-    let v = vector(obj, what, None)?;
-    let scalar = numpy_ndim(obj)? == 0;
-    if scalar {
-        Ok(vec![v[0]; k])
-    } else if v.len() == k {
-        Ok(v.as_slice().to_vec())
-    } else {
-        Err(shape_error(
-            obj.py(),
-            format!(
-                "{what}: expected a scalar or length {k}, got length {}",
-                v.len()
-            ),
-        ))
-    }
-}
-
-fn numpy_ndim(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
-    let np = obj.py().import("numpy")?;
-    np.call_method1("ndim", (obj,))?.extract()
-}
-
-/// A (k, 2) array (a (2,) array is broadcast when `broadcast`).
-fn points2(
-    obj: &Bound<'_, PyAny>,
-    what: &str,
-    k: usize,
-    broadcast: bool,
-) -> PyResult<Vec<Vector2<f64>>> {
-    let py = obj.py();
-    let nd = numpy_ndim(obj)?;
-    if broadcast && nd <= 1 {
-        let v = if nd == 0 {
-            let x = vector(obj, what, Some(1))?[0];
-            Vector2::new(x, x)
-        } else {
-            let v = vector(obj, what, Some(2))?;
-            Vector2::new(v[0], v[1])
-        };
-        return Ok(vec![v; k]);
-    }
-    let m = crate::convert::matrix(obj, what, Some(k), Some(2)).map_err(|e| {
-        if nd == 2 {
-            e
-        } else {
-            shape_error(py, format!("{what}: expected shape ({k}, 2)"))
-        }
-    })?;
-    Ok((0..k).map(|i| Vector2::new(m[(i, 0)], m[(i, 1)])).collect())
 }
 
 /// A (k, 2, 2) array of generator matrices.
-fn generators3(obj: &Bound<'_, PyAny>, what: &str, k: usize) -> PyResult<Vec<Matrix2<f64>>> {
-    let py = obj.py();
-    let np = py.import("numpy")?;
-    let a = np
-        .call_method1("asarray", (obj, "float64"))
-        .map_err(|_| shape_error(py, format!("{what}: expected an array of numbers")))?;
-    let shape: Vec<usize> = a.getattr("shape")?.extract()?;
+fn generators3(obj: &Array<'_>, what: &str, k: usize) -> PyResult<Vec<Matrix2<f64>>> {
+    let (shape, flat) = obj.get(what, 3)?;
     if shape != [k, 2, 2] {
-        return Err(shape_error(
-            py,
+        return Err(ShapeError::new_err(
+            obj.py(),
             format!("{what}: expected shape ({k}, 2, 2), got {shape:?}"),
         ));
     }
-    let flat = vector(&a.call_method1("reshape", (-1,))?, what, Some(4 * k))?;
-    Ok((0..k)
-        .map(|i| {
-            let f = &flat.as_slice()[4 * i..4 * i + 4];
-            Matrix2::new(f[0], f[1], f[2], f[3]) // row-major (k, 2, 2)
-        })
+    if flat.iter().any(|v| !v.is_finite()) {
+        return Err(NonFiniteError::new_err(
+            obj.py(),
+            format!("{what} contains NaN or infinity"),
+        ));
+    }
+    Ok(flat
+        .chunks_exact(4)
+        .map(|f| Matrix2::new(f[0], f[1], f[2], f[3])) // row-major (k, 2, 2)
         .collect())
 }
 
 /// The measurement arrays of one call as the core's owned batch.
 fn parse_meas(
-    ids: &Bound<'_, PyAny>,
-    ranges: &Bound<'_, PyAny>,
-    bearings: &Bound<'_, PyAny>,
-    eps_range: &Bound<'_, PyAny>,
-    eps_bearing: &Bound<'_, PyAny>,
+    ids: &Ids<'_>,
+    ranges: &PerItem<'_>,
+    bearings: &PerItem<'_>,
+    eps_range: &PerItem<'_>,
+    eps_bearing: &PerItem<'_>,
 ) -> PyResult<RangeBearingBatch> {
-    let ids = ids_arg(ids, "ids")?;
+    let ids = ids.get("ids")?;
     let k = ids.len();
     Ok(RangeBearingBatch {
-        ranges: per_item(ranges, "ranges", k)?,
-        bearings: per_item(bearings, "bearings", k)?,
-        eps_range: per_item(eps_range, "eps_range", k)?,
-        eps_bearing: per_item(eps_bearing, "eps_bearing", k)?,
+        ranges: ranges.get("ranges", k)?,
+        bearings: bearings.get("bearings", k)?,
+        eps_range: eps_range.get("eps_range", k)?,
+        eps_bearing: eps_bearing.get("eps_bearing", k)?,
         ids,
     })
 }
@@ -264,45 +172,30 @@ struct Trace {
     outliers: Vec<i64>,
 }
 
+/// Row-major entries of a 2 x 2 matrix.
+fn row_major(g: &Matrix2<f64>) -> [f64; 4] {
+    [g[(0, 0)], g[(0, 1)], g[(1, 0)], g[(1, 1)]]
+}
+
 fn record<S: SlamSet>(t: &mut Trace, s: &Slam<S>, before: usize) {
-    let r = s.robot();
-    let c = r.center();
-    let b = r.bounding_box();
-    let (lo, hi) = (b.lower(), b.upper());
-    t.center.extend_from_slice(&[c.x, c.y]);
-    t.lower.extend_from_slice(&[lo.x, lo.y]);
-    t.upper.extend_from_slice(&[hi.x, hi.y]);
-    t.area.push(r.area());
-    let mut row = [0.0; 11];
-    r.write_row(&mut row);
-    let g = if S::STRIDE == 4 {
-        [row[2], 0.0, 0.0, row[3]]
-    } else {
-        [row[2], row[4], row[3], row[5]] // column-major T -> row-major
-    };
-    t.generators.extend_from_slice(&g);
+    let r = SetSummary::of(s.robot());
+    t.center.extend_from_slice(r.center.as_slice());
+    t.lower.extend_from_slice(r.lower.as_slice());
+    t.upper.extend_from_slice(r.upper.as_slice());
+    t.area.push(r.area);
+    t.generators.extend_from_slice(&row_major(&r.generators));
     t.outliers.push((s.outliers().len() - before) as i64);
 }
 
 impl PySlam {
-    fn grow_for(&mut self, py: Python<'_>, ids: &[usize]) -> PyResult<()> {
-        let need = ids.iter().map(|i| i + 1).max().unwrap_or(0);
-        let have = dispatch!(&self.inner, s => s.n_landmarks());
-        if need <= have || !self.growable {
-            return Ok(());
+    /// Grow a map built without `n_landmarks` for the ids of a scan (SPEC 5.3, in the core).
+    fn grow_for(&mut self, ids: &[usize]) {
+        if self.growable {
+            let prior = self.default_prior.as_ref();
+            dispatch!(&mut self.inner, s => {
+                s.grow_for(ids, prior.map(SlamSet::from_parallelogram).as_ref());
+            });
         }
-        let prior = self.default_prior.clone();
-        dispatch!(&mut self.inner, s => {
-            let mut t = s.clone();
-            t.grow_landmarks(need);
-            if let Some(p) = &prior {
-                for i in have..need {
-                    guarded(py, || t.set_prior(i, SlamSet::from_parallelogram(p)))?;
-                }
-            }
-            *s = t;
-        });
-        Ok(())
     }
 
     fn landmarks_dict<'py, S: PySet>(py: Python<'py>, s: &Slam<S>) -> PyResult<Bound<'py, PyDict>> {
@@ -317,23 +210,15 @@ impl PySlam {
             let set = s.landmark(i);
             bounded.push(set.is_some());
             if let Some(l) = set {
-                let c = l.center();
-                let b = l.bounding_box();
-                let mut row = [0.0; 11];
-                l.write_row(&mut row);
-                let g = if S::STRIDE == 4 {
-                    [row[2], 0.0, 0.0, row[3]]
-                } else {
-                    [row[2], row[4], row[3], row[5]]
-                };
+                let l = SetSummary::of(l);
                 for j in 0..2 {
-                    center[(i, j)] = c[j];
-                    lower[(i, j)] = b.lower()[j];
-                    upper[(i, j)] = b.upper()[j];
-                    gens[(i, j, 0)] = g[2 * j];
-                    gens[(i, j, 1)] = g[2 * j + 1];
+                    center[(i, j)] = l.center[j];
+                    lower[(i, j)] = l.lower[j];
+                    upper[(i, j)] = l.upper[j];
+                    gens[(i, j, 0)] = l.generators[(j, 0)];
+                    gens[(i, j, 1)] = l.generators[(j, 1)];
                 }
-                area[i] = l.area();
+                area[i] = l.area;
             }
         }
         let d = PyDict::new(py);
@@ -361,16 +246,12 @@ impl PySlam {
             }
             _ => guarded(py, || Slam::new(n, options))?,
         };
-        for i in 0..n {
-            let p = priors
-                .get(i)
-                .cloned()
-                .flatten()
-                .or_else(|| default_prior.clone());
-            if let Some(p) = p {
-                guarded(py, || s.set_prior(i, S::from_parallelogram(&p)))?;
-            }
-        }
+        let priors: Vec<Option<S>> = priors
+            .iter()
+            .map(|p| p.as_ref().map(S::from_parallelogram))
+            .collect();
+        let default = default_prior.as_ref().map(S::from_parallelogram);
+        guarded(py, || s.set_priors(&priors, default.as_ref()))?;
         Ok(s)
     }
 }
@@ -381,14 +262,14 @@ impl PySlam {
     #[pyo3(signature = (shape=None, n_landmarks=None, landmark_priors=None, robust=None, nearest=None, start=None))]
     fn new(
         py: Python<'_>,
-        shape: Option<&Bound<'_, PyAny>>,
+        shape: Option<ShapeArg>,
         n_landmarks: Option<&Bound<'_, PyAny>>,
         landmark_priors: Option<&Bound<'_, PyAny>>,
         robust: Option<&Bound<'_, PyAny>>,
         nearest: Option<&Bound<'_, PyAny>>,
         start: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let shape = shape_of(py, &text(shape, "shape", "box")?)?;
+        let shape = shape.map_or(Shape::Box, |s| s.0);
         let robust = flag(robust, "robust", false)?;
         let nearest = nearest_arg(nearest)?;
         let options = SlamOptions {
@@ -399,15 +280,14 @@ impl PySlam {
         let n_given = match n_landmarks {
             Some(o) if !o.is_none() => {
                 if o.is_instance_of::<pyo3::types::PyBool>() {
-                    return Err(shape_error(py, "n_landmarks: expected an integer".into()));
+                    return Err(ShapeError::new_err(py, "n_landmarks: expected an integer"));
                 }
                 let v: i64 = o
                     .extract()
-                    .map_err(|_| shape_error(py, "n_landmarks: expected an integer".into()))?;
+                    .map_err(|_| ShapeError::new_err(py, "n_landmarks: expected an integer"))?;
                 if v < 0 {
-                    return Err(raise(
+                    return Err(NegativeBoundError::new_err(
                         py,
-                        "NegativeBoundError",
                         format!("n_landmarks must be non-negative, got {v}"),
                     ));
                 }
@@ -425,10 +305,10 @@ impl PySlam {
                 let items: Vec<Bound<'_, PyAny>> = p
                     .try_iter()
                     .map_err(|_| {
-                        shape_error(
+                        ShapeError::new_err(
                             py,
                             "landmark_priors: expected a Box, a Parallelotope or a sequence of them (or None)"
-                                .into(),
+                                ,
                         )
                     })?
                     .collect::<PyResult<_>>()?;
@@ -441,7 +321,7 @@ impl PySlam {
                 }
                 if let Some(n) = n_given {
                     if n != per.len() {
-                        return Err(shape_error(
+                        return Err(ShapeError::new_err(
                             py,
                             format!(
                                 "landmark_priors: expected {n} entries (n_landmarks), got {}",
@@ -469,14 +349,9 @@ impl PySlam {
 
     /// predict(u, eps_u): step 1 of Tables 4.1 / 4.2, p <- p + u + w with |w_i| <= eps_u[i]
     /// (u in the world frame; eps_u a scalar or a pair).
-    fn predict(
-        &mut self,
-        py: Python<'_>,
-        u: &Bound<'_, PyAny>,
-        eps_u: &Bound<'_, PyAny>,
-    ) -> PyResult<()> {
-        let u = vector(u, "u", Some(2))?;
-        let e = points2(eps_u, "eps_u", 1, true)?[0];
+    fn predict(&mut self, py: Python<'_>, u: Vector<'_>, eps_u: PerItemPair<'_>) -> PyResult<()> {
+        let u = u.get("u", Some(2))?;
+        let e = eps_u.get("eps_u", 1)?[0];
         let u = Vector2::new(u[0], u[1]);
         dispatch!(&mut self.inner, s => guarded(py, || s.predict(&u, &e)))
     }
@@ -495,14 +370,14 @@ impl PySlam {
     fn update(
         &mut self,
         py: Python<'_>,
-        ids: &Bound<'_, PyAny>,
-        ranges: &Bound<'_, PyAny>,
-        bearings: &Bound<'_, PyAny>,
-        eps_range: &Bound<'_, PyAny>,
-        eps_bearing: &Bound<'_, PyAny>,
+        ids: Ids<'_>,
+        ranges: PerItem<'_>,
+        bearings: PerItem<'_>,
+        eps_range: PerItem<'_>,
+        eps_bearing: PerItem<'_>,
     ) -> PyResult<usize> {
-        let z = parse_meas(ids, ranges, bearings, eps_range, eps_bearing)?;
-        self.grow_for(py, &z.ids)?;
+        let z = parse_meas(&ids, &ranges, &bearings, &eps_range, &eps_bearing)?;
+        self.grow_for(&z.ids);
         dispatch!(&mut self.inner, s => detached(py, || s.update(&z.view())))
     }
 
@@ -521,28 +396,19 @@ impl PySlam {
     fn run<'py>(
         &mut self,
         py: Python<'py>,
-        u: &Bound<'py, PyAny>,
-        eps_u: Option<&Bound<'py, PyAny>>,
-        steps: &Bound<'py, PyAny>,
-        ids: &Bound<'py, PyAny>,
-        ranges: &Bound<'py, PyAny>,
-        bearings: &Bound<'py, PyAny>,
-        eps_range: &Bound<'py, PyAny>,
-        eps_bearing: &Bound<'py, PyAny>,
-        generators: Option<&Bound<'py, PyAny>>,
+        u: PointList<'py>,
+        eps_u: Option<PerItemPair<'py>>,
+        steps: Ids<'py>,
+        ids: Ids<'py>,
+        ranges: PerItem<'py>,
+        bearings: PerItem<'py>,
+        eps_range: PerItem<'py>,
+        eps_bearing: PerItem<'py>,
+        generators: Option<Array<'py>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let nd = numpy_ndim(u)?;
-        if nd != 2 {
-            return Err(shape_error(
-                py,
-                format!("u: expected shape (K, 2), got {nd}-D"),
-            ));
-        }
-        let k_steps = vector(&u.call_method1("reshape", (-1,))?, "u", None)?.len() / 2;
-        let us = points2(u, "u", k_steps, false)?;
-        let generators = generators.filter(|g| !g.is_none());
-        let eps_u = eps_u.filter(|e| !e.is_none());
-        let sets: Option<Vec<Parallelogram>> = match (generators, eps_u) {
+        let us = u.get("u", None)?;
+        let k_steps = us.len();
+        let sets: Option<Vec<Parallelogram>> = match (&generators, &eps_u) {
             (Some(g), None) => {
                 let gs = generators3(g, "generators", k_steps)?;
                 let mut out = Vec::with_capacity(k_steps);
@@ -553,21 +419,20 @@ impl PySlam {
             }
             (None, Some(_)) => None,
             _ => {
-                return Err(raise(
+                return Err(InvalidInputError::new_err(
                     py,
-                    "InvalidInputError",
-                    "run: give exactly one of eps_u and generators".into(),
+                    "run: give exactly one of eps_u and generators",
                 ))
             }
         };
-        let eps = match eps_u {
-            Some(e) => points2(e, "eps_u", k_steps, true)?,
+        let eps = match &eps_u {
+            Some(e) => e.get("eps_u", k_steps)?,
             None => Vec::new(),
         };
-        let z = parse_meas(ids, ranges, bearings, eps_range, eps_bearing)?;
-        let step_of = ids_arg(steps, "steps")?;
+        let z = parse_meas(&ids, &ranges, &bearings, &eps_range, &eps_bearing)?;
+        let step_of = steps.get("steps")?;
         if step_of.len() != z.ids.len() {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
                 format!(
                     "steps: expected length {}, got {}",
@@ -576,23 +441,8 @@ impl PySlam {
                 ),
             ));
         }
-        let mut starts = vec![0usize; k_steps + 1];
-        for (j, &k) in step_of.iter().enumerate() {
-            if k >= k_steps || (j > 0 && k < step_of[j - 1]) {
-                return Err(raise(
-                    py,
-                    "InvalidInputError",
-                    format!(
-                        "steps[{j}] = {k}: expected non-decreasing step indices below {k_steps}"
-                    ),
-                ));
-            }
-            starts[k + 1] += 1;
-        }
-        for k in 0..k_steps {
-            starts[k + 1] += starts[k];
-        }
-        self.grow_for(py, &z.ids)?;
+        let starts = guarded(py, || SlamLog::starts_from_steps(&step_of, k_steps))?;
+        self.grow_for(&z.ids);
         let log = SlamLog {
             displacements: match &sets {
                 Some(s) => Displacements::Sets(s),
@@ -615,7 +465,7 @@ impl PySlam {
         }))?;
         let k = trace.area.len();
         let d = PyDict::new(py);
-        let shape_err = |e: numpy::ndarray::ShapeError| raise(py, "InternalError", e.to_string());
+        let shape_err = |e: numpy::ndarray::ShapeError| InternalError::new_err(py, e.to_string());
         let arr2 = |v: Vec<f64>| Array2::from_shape_vec((k, 2), v).map_err(shape_err);
         d.set_item(
             "center",
@@ -642,13 +492,12 @@ impl PySlam {
     }
 
     /// landmark(i): the set of landmark i, or None while it is unbounded.
-    fn landmark(&self, py: Python<'_>, i: &Bound<'_, PyAny>) -> PyResult<Option<Py<PyAny>>> {
-        let i = ids_arg(i, "i")?;
+    fn landmark(&self, py: Python<'_>, i: Ids<'_>) -> PyResult<Option<Py<PyAny>>> {
+        let i = i.get("i")?;
         let m = dispatch!(&self.inner, s => s.n_landmarks());
         if i.len() != 1 || i[0] >= m {
-            return Err(raise(
+            return Err(InvalidInputError::new_err(
                 py,
-                "InvalidInputError",
                 format!("i: expected one landmark id below {m}"),
             ));
         }
@@ -731,15 +580,14 @@ impl PySlam {
         &self,
         py: Python<'py>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let f = py.import("smest._core")?.getattr("_restore_slam")?;
+        let f = crate::module_attr(py, "_restore_slam")?;
         let c: SlamCheckpoint = dispatch!(&self.inner, s => s.checkpoint());
         let stride = c.robot.len();
         let m = c.bounded.len();
         let lm = Array2::from_shape_vec((m, stride), c.landmarks)
-            .map_err(|e| raise(py, "InternalError", e.to_string()))?;
+            .map_err(|e| InternalError::new_err(py, e.to_string()))?;
         let out = Array2::from_shape_fn((c.outliers.len(), 4), |(i, j)| {
-            let o = &c.outliers[i];
-            [o.step, o.measurement, o.landmark, o.stage.code() as usize][j] as i64
+            c.outliers[i].to_record()[j] as i64
         });
         let prior = match &self.default_prior {
             Some(p) => {
@@ -773,7 +621,7 @@ impl PySlam {
 #[allow(clippy::too_many_arguments)]
 pub fn _restore_slam(
     py: Python<'_>,
-    shape: &str,
+    shape: ShapeArg,
     step: usize,
     robust: bool,
     nearest: Option<usize>,
@@ -784,19 +632,18 @@ pub fn _restore_slam(
     outliers: Vec<Vec<i64>>,
     default_prior: Option<Vec<f64>>,
 ) -> PyResult<PySlam> {
-    let shape = shape_of(py, shape)?;
+    let shape = shape.0;
     let mut outs = Vec::with_capacity(outliers.len());
     for o in &outliers {
-        let stage = (o.len() == 4 && o.iter().all(|v| *v >= 0))
-            .then(|| SlamOutlierStage::from_code(o[3] as u8))
-            .flatten()
-            .ok_or_else(|| raise(py, "InvalidInputError", "outliers: bad record".into()))?;
-        outs.push(SlamOutlier {
-            step: o[0] as usize,
-            measurement: o[1] as usize,
-            landmark: o[2] as usize,
-            stage,
-        });
+        let record: [i64; 4] = o
+            .as_slice()
+            .try_into()
+            .ok()
+            .filter(|r: &[i64; 4]| r.iter().all(|v| *v >= 0))
+            .ok_or_else(|| InvalidInputError::new_err(py, "outliers: bad record"))?;
+        outs.push(guarded(py, || {
+            SlamOutlier::from_record(record.map(|v| v as usize))
+        })?);
     }
     let c = SlamCheckpoint {
         shape,
@@ -834,20 +681,20 @@ pub fn _restore_slam(
 #[pyfunction]
 pub fn world_displacement(
     py: Python<'_>,
-    body: &Bound<'_, PyAny>,
-    eps_body: &Bound<'_, PyAny>,
+    body: Vector<'_>,
+    eps_body: PerItemPair<'_>,
     heading: &Bound<'_, PyAny>,
     eps_heading: &Bound<'_, PyAny>,
 ) -> PyResult<PyParallelotope> {
-    let b = vector(body, "body", Some(2))?;
-    let e = points2(eps_body, "eps_body", 1, true)?[0];
+    let b = body.get("body", Some(2))?;
+    let e = eps_body.get("eps_body", 1)?[0];
     let h = number(heading, "heading")?;
     let eh = number(eps_heading, "eps_heading")?;
     let p = guarded(py, || {
         odometry::world_displacement(&Vector2::new(b[0], b[1]), &e, h, eh)
     })?;
     Ok(PyParallelotope {
-        inner: guarded(py, || par_to_core(&p))?,
+        inner: CoreParallelotope::from(p),
     })
 }
 
@@ -858,16 +705,16 @@ pub fn world_displacement(
 #[pyfunction]
 pub fn world_displacements<'py>(
     py: Python<'py>,
-    body: &Bound<'py, PyAny>,
-    eps_body: &Bound<'py, PyAny>,
-    heading: &Bound<'py, PyAny>,
-    eps_heading: &Bound<'py, PyAny>,
+    body: PointList<'py>,
+    eps_body: PerItemPair<'py>,
+    heading: Vector<'py>,
+    eps_heading: PerItem<'py>,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray3<f64>>)> {
-    let h = vector(heading, "heading", None)?;
+    let h = heading.get("heading", None)?;
     let k = h.len();
-    let b = points2(body, "body", k, false)?;
-    let e = points2(eps_body, "eps_body", k, true)?;
-    let eh = per_item(eps_heading, "eps_heading", k)?;
+    let b = body.get("body", Some(k))?;
+    let e = eps_body.get("eps_body", k)?;
+    let eh = eps_heading.get("eps_heading", k)?;
     let sets = detached(py, || {
         (0..k)
             .map(|i| odometry::world_displacement(&b[i], &e[i], h[i], eh[i]))
@@ -912,7 +759,7 @@ pub fn velocity_displacement(
         )
     })?;
     Ok(PyParallelotope {
-        inner: guarded(py, || par_to_core(&p))?,
+        inner: CoreParallelotope::from(p),
     })
 }
 
