@@ -5,11 +5,14 @@
 //! - [`box_ring_update`]: Lemma 3.2 / Theorem 3.2, the exact B{B ∩ C}.
 //! - [`parallelogram_ring_update`]: Lemma 3.3 / Proposition 3.1 fixed-shape tightening and the
 //!   reshaping strip (3.24) combined by Theorem 2.6.
+//! - [`exact_region`]: certified outer and inner boxes of the exact feasible set (the E1
+//!   reference) by interval evaluation of the visual angle on quadtree cells.
 //! - [`VisualAngleLocalizer`]: motion (3.1), all pairs per step (3.12), strict or robust
 //!   (outlier-skipping) mode.
 //! - [`PoseEstimator`]: SPEC 4, pose box, heading interval (3.32), refinement (3.34)-(3.37).
 
 mod box_update;
+pub mod exact_region;
 mod extent;
 mod localizer;
 mod parallelotope_update;
@@ -18,6 +21,7 @@ mod refine;
 pub mod ring;
 
 pub use box_update::box_ring_update;
+pub use exact_region::{classify_cell, exact_region, Cell, CellVerdict, ExactRegion, RegionOptions};
 pub use localizer::{AngleOutlier, LocalizerSet, PairMeasurement, VisualAngleLocalizer};
 pub use parallelotope_update::parallelogram_ring_update;
 pub use pose::{heading_interval, PoseEstimator};
