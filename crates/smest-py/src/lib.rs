@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 
 mod convert;
 mod errors;
+mod exact_region;
 mod filter;
 mod fusion;
 mod localization;
@@ -29,6 +30,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sets::_restore_parallelotope, m)?)?;
     m.add_function(wrap_pyfunction!(filter::_restore_filter, m)?)?;
     localization::register(m)?;
+    exact_region::register(m)?;
     slam::register(m)?;
     fusion::register(m)?;
     ttc::register(m)?;

@@ -22,7 +22,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
-fn landmarks_arg(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Vector2<f64>>> {
+pub(crate) fn landmarks_arg(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Vector2<f64>>> {
     let m = matrix(obj, "landmarks", None, Some(2))?;
     Ok((0..m.nrows())
         .map(|i| Vector2::new(m[(i, 0)], m[(i, 1)]))
@@ -33,7 +33,7 @@ fn landmarks_out<'py>(py: Python<'py>, l: &[Vector2<f64>]) -> Bound<'py, numpy::
     crate::convert::mat_out(py, &DMatrix::from_fn(l.len(), 2, |i, k| l[i][k]))
 }
 
-fn box2_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Box2> {
+pub(crate) fn box2_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Box2> {
     let b = obj
         .cast::<PyBox>()
         .map_err(|_| shape_error(py, format!("{what}: expected a smest.Box")))?;
@@ -51,7 +51,7 @@ fn box2_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Box2
     })
 }
 
-fn box_out(py: Python<'_>, b: &Box2) -> PyResult<PyBox> {
+pub(crate) fn box_out(py: Python<'_>, b: &Box2) -> PyResult<PyBox> {
     crate::sets::box2_out(py, b)
 }
 
@@ -68,7 +68,7 @@ fn set_out(py: Python<'_>, s: &LocalizerSet) -> PyResult<Py<PyAny>> {
 }
 
 /// A scalar or a length-`n` vector, as a vector of length `n`.
-fn broadcast(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<f64>> {
+pub(crate) fn broadcast(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<f64>> {
     let v = vector(obj, what, None)?;
     if v.len() == 1 {
         Ok(vec![v[0]; n])
@@ -85,7 +85,7 @@ fn broadcast(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<f64>>
     }
 }
 
-fn indices(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<i64>> {
+pub(crate) fn indices(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<i64>> {
     let v = vector(obj, what, None)?;
     v.iter()
         .map(|x| {

@@ -40,12 +40,16 @@
 use nalgebra::Vector2;
 use std::f64::consts::TAU;
 
+use super::localizer::PairMeasurement;
 use super::ring::{AngleInterval, Ring};
 use crate::check::finite_scalar;
 use crate::{Box2, Error, Result};
 
 /// Outward padding of every cell enclosure of a visual angle (rad); see the module docs.
 pub const ANGLE_PAD: f64 = 1e-12;
+
+/// The deepest refinement accepted (2^-60 of the prior: below double precision).
+pub const MAX_DEPTH: usize = 60;
 
 /// What the rings decide about one cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -101,10 +105,26 @@ impl Cell {
         let c = self.center();
         let (xm, ym) = (c.x.clamp(self.x0, self.x1), c.y.clamp(self.y0, self.y1));
         [
-            Cell { x1: xm, y1: ym, ..*self },
-            Cell { x0: xm, y1: ym, ..*self },
-            Cell { x1: xm, y0: ym, ..*self },
-            Cell { x0: xm, y0: ym, ..*self },
+            Cell {
+                x1: xm,
+                y1: ym,
+                ..*self
+            },
+            Cell {
+                x0: xm,
+                y1: ym,
+                ..*self
+            },
+            Cell {
+                x1: xm,
+                y0: ym,
+                ..*self
+            },
+            Cell {
+                x0: xm,
+                y0: ym,
+                ..*self
+            },
         ]
     }
 
@@ -118,7 +138,10 @@ impl Cell {
 /// direction possible).
 pub fn direction_arc(l: &Vector2<f64>, cell: &Cell) -> Option<(f64, f64)> {
     let size = (cell.x1 - cell.x0) + (cell.y1 - cell.y0);
-    let mag = l.x.abs().max(l.y.abs()).max(cell.x0.abs().max(cell.x1.abs()));
+    let mag =
+        l.x.abs()
+            .max(l.y.abs())
+            .max(cell.x0.abs().max(cell.x1.abs()));
     let mag = mag.max(cell.y0.abs().max(cell.y1.abs()));
     let margin = 1e-9 * size + 1e-12 * mag + f64::MIN_POSITIVE;
     if l.x >= cell.x0 - margin
@@ -344,8 +367,14 @@ impl Bounds {
 /// Guarantee: every point of the prior that satisfies every ring exactly (in real arithmetic,
 /// up to [`ANGLE_PAD`]) lies in `outer`; `inner` is spanned by points proven to satisfy every
 /// ring, so it lies inside the minimum box of the exact set. `outer` is `None` only when the
-/// exact set is proven empty. Cost: at most `depth * max_cells` cell verdicts of O(m + pairs).
+/// exact set is proven empty. Errors on `depth` > [`MAX_DEPTH`]. Cost: at most `depth * max_cells` cell verdicts of O(m + pairs).
 pub fn exact_region(rings: &[Ring], prior: &Box2, options: RegionOptions) -> Result<ExactRegion> {
+    if options.depth > MAX_DEPTH {
+        return Err(Error::Invalid(format!(
+            "depth {} is beyond {MAX_DEPTH} (cells below the double-precision spacing)",
+            options.depth
+        )));
+    }
     let lower = prior.lower();
     let upper = prior.upper();
     let root = Cell::new(lower.x, upper.x, lower.y, upper.y)?;
@@ -404,6 +433,51 @@ pub fn exact_region(rings: &[Ring], prior: &Box2, options: RegionOptions) -> Res
     Ok(result)
 }
 
+/// [`exact_region`] of pair measurements (the rings [`VisualAngleLocalizer::update`] would
+/// build: absolute bounds eps, or relative bounds rho when `relative`). A relative measurement
+/// beyond (1 + rho) pi has no feasible angle: the exact set is then empty (`outer` = `None`).
+/// Errors on a landmark index out of range or a pair of one landmark.
+///
+/// [`VisualAngleLocalizer::update`]: super::VisualAngleLocalizer::update
+pub fn exact_region_of_pairs(
+    landmarks: &[Vector2<f64>],
+    meas: &[PairMeasurement],
+    relative: bool,
+    prior: &Box2,
+    options: RegionOptions,
+) -> Result<ExactRegion> {
+    let m = landmarks.len();
+    let mut rings = Vec::with_capacity(meas.len());
+    for k in meas {
+        if k.i >= m || k.j >= m || k.i == k.j {
+            return Err(Error::Invalid(format!(
+                "invalid landmark pair ({}, {}) with {m} landmarks",
+                k.i, k.j
+            )));
+        }
+        let (li, lj) = (landmarks[k.i], landmarks[k.j]);
+        if relative {
+            match Ring::relative(li, lj, k.angle, k.bound) {
+                Ok(r) => rings.push(r),
+                Err(Error::Empty { .. }) => {
+                    return Ok(ExactRegion {
+                        outer: None,
+                        inner: None,
+                        cells_inside: 0,
+                        cells_undecided: 0,
+                        cells_examined: 0,
+                        depth_reached: 0,
+                    })
+                }
+                Err(e) => return Err(e),
+            }
+        } else {
+            rings.push(Ring::absolute(li, lj, k.angle, k.bound)?);
+        }
+    }
+    exact_region(&rings, prior, options)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -449,7 +523,10 @@ mod tests {
                         cell.x0 + (cell.x1 - cell.x0) * a as f64 / 20.0,
                         cell.y0 + (cell.y1 - cell.y0) * b as f64 / 20.0,
                     );
-                    assert!(enc.contains(visual_angle(&li, &lj, &p), 0.0), "{cell:?} {p:?}");
+                    assert!(
+                        enc.contains(visual_angle(&li, &lj, &p), 0.0),
+                        "{cell:?} {p:?}"
+                    );
                 }
             }
         }

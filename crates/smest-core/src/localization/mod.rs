@@ -21,7 +21,10 @@ mod refine;
 pub mod ring;
 
 pub use box_update::box_ring_update;
-pub use exact_region::{classify_cell, exact_region, Cell, CellVerdict, ExactRegion, RegionOptions};
+pub use exact_region::{
+    classify_cell, exact_region, exact_region_of_pairs, Cell, CellVerdict, ExactRegion,
+    RegionOptions,
+};
 pub use localizer::{AngleOutlier, LocalizerSet, PairMeasurement, VisualAngleLocalizer};
 pub use parallelotope_update::parallelogram_ring_update;
 pub use pose::{heading_interval, PoseEstimator};

@@ -1,0 +1,150 @@
+//! Bindings of the certified reference of the exact visual-angle feasible set (SPEC 3, E1).
+
+use pyo3::prelude::*;
+use smest_core::localization::{
+    exact_region_of_pairs, ExactRegion, PairMeasurement, RegionOptions,
+};
+
+use crate::convert::{flag, positive_count, vector};
+use crate::errors::{detached, raise, shape_error};
+use crate::localization::{box2_arg, box_out, broadcast, indices, landmarks_arg};
+use crate::sets::PyBox;
+
+/// Adds this module's class and function to `smest._core`.
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyExactRegion>()?;
+    m.add_function(wrap_pyfunction!(exact_region, m)?)?;
+    Ok(())
+}
+
+/// Certified outer and inner boxes of the exact feasible set of visual angles (SPEC 3), the
+/// result of `exact_region`.
+///
+/// `outer`: a Box containing every point of the prior that satisfies every measurement (None:
+/// that set is proven empty). `inner`: a Box spanned by proven members, so inside the minimum
+/// box of the exact set (None when no member was proven at this depth). `cells_inside`,
+/// `cells_undecided` (at the last level), `cells_examined`, `depth_reached`.
+#[pyclass(module = "smest._core", name = "ExactRegion", frozen)]
+pub struct PyExactRegion {
+    inner: ExactRegion,
+}
+
+#[pymethods]
+impl PyExactRegion {
+    /// A Box containing the exact feasible set, or None when it is proven empty.
+    #[getter]
+    fn outer(&self, py: Python<'_>) -> PyResult<Option<PyBox>> {
+        self.inner
+            .outer
+            .as_ref()
+            .map(|b| box_out(py, b))
+            .transpose()
+    }
+    /// A Box inside the minimum box of the exact feasible set, or None.
+    #[getter]
+    fn inner(&self, py: Python<'_>) -> PyResult<Option<PyBox>> {
+        self.inner
+            .inner
+            .as_ref()
+            .map(|b| box_out(py, b))
+            .transpose()
+    }
+    #[getter]
+    fn cells_inside(&self) -> usize {
+        self.inner.cells_inside
+    }
+    #[getter]
+    fn cells_undecided(&self) -> usize {
+        self.inner.cells_undecided
+    }
+    #[getter]
+    fn cells_examined(&self) -> usize {
+        self.inner.cells_examined
+    }
+    #[getter]
+    fn depth_reached(&self) -> usize {
+        self.inner.depth_reached
+    }
+    fn __repr__(&self) -> String {
+        let r = &self.inner;
+        format!(
+            "ExactRegion(outer={:?}, inner={:?}, cells_inside={}, cells_undecided={}, depth_reached={})",
+            r.outer.as_ref().map(|b| (b.lower().as_slice().to_vec(), b.upper().as_slice().to_vec())),
+            r.inner.as_ref().map(|b| (b.lower().as_slice().to_vec(), b.upper().as_slice().to_vec())),
+            r.cells_inside,
+            r.cells_undecided,
+            r.depth_reached
+        )
+    }
+}
+
+/// exact_region(landmarks, i, j, angles, eps, prior, relative=False, depth=16,
+/// max_cells=200000)
+///
+/// Certified outer and inner boxes of { p in prior : theta_ij(p) feasible for every
+/// measurement } (SPEC 3 rings, absolute bound eps or relative bound rho = eps with
+/// relative=True), by a quadtree of `depth` levels over `prior` whose cells are decided by a
+/// sound, outward-rounded enclosure of the visual angle on each cell (at most `max_cells` cells
+/// per level). Arguments as VisualAngleLocalizer.update.
+#[pyfunction]
+#[pyo3(signature = (landmarks, i, j, angles, eps, prior, relative=None, depth=None, max_cells=None))]
+#[allow(clippy::too_many_arguments)]
+fn exact_region(
+    py: Python<'_>,
+    landmarks: &Bound<'_, PyAny>,
+    i: &Bound<'_, PyAny>,
+    j: &Bound<'_, PyAny>,
+    angles: &Bound<'_, PyAny>,
+    eps: &Bound<'_, PyAny>,
+    prior: &Bound<'_, PyAny>,
+    relative: Option<&Bound<'_, PyAny>>,
+    depth: Option<&Bound<'_, PyAny>>,
+    max_cells: Option<&Bound<'_, PyAny>>,
+) -> PyResult<PyExactRegion> {
+    let lm = landmarks_arg(landmarks)?;
+    let prior = box2_arg(py, prior, "prior")?;
+    let relative = flag(relative, "relative", false)?;
+    let options = RegionOptions {
+        depth: positive_count(depth, "depth", RegionOptions::default().depth)?,
+        max_cells: positive_count(max_cells, "max_cells", RegionOptions::default().max_cells)?,
+    };
+    let a = vector(angles, "angles", None)?;
+    let n = a.len();
+    let ii = indices(i, "i")?;
+    let jj = indices(j, "j")?;
+    if ii.len() != n || jj.len() != n {
+        return Err(shape_error(
+            py,
+            format!(
+                "i, j: expected {n} indices each (one per angle), got {} and {}",
+                ii.len(),
+                jj.len()
+            ),
+        ));
+    }
+    let e = broadcast(eps, "eps", n)?;
+    let m = lm.len() as i64;
+    let mut meas = Vec::with_capacity(n);
+    for k in 0..n {
+        if ii[k] < 0 || jj[k] < 0 || ii[k] >= m || jj[k] >= m {
+            return Err(raise(
+                py,
+                "InvalidInputError",
+                format!(
+                    "landmark index out of range: pair ({}, {}) with {m} landmarks",
+                    ii[k], jj[k]
+                ),
+            ));
+        }
+        meas.push(PairMeasurement {
+            i: ii[k] as usize,
+            j: jj[k] as usize,
+            angle: a[k],
+            bound: e[k],
+        });
+    }
+    let inner = detached(py, || {
+        exact_region_of_pairs(&lm, &meas, relative, &prior, options)
+    })?;
+    Ok(PyExactRegion { inner })
+}
