@@ -309,6 +309,33 @@ class HeadingInterval:
     def contains(self, angle: float) -> bool: ...
 
 @final
+class ExactRegion:
+    @property
+    def outer(self) -> Box | None: ...
+    @property
+    def inner(self) -> Box | None: ...
+    @property
+    def cells_inside(self) -> int: ...
+    @property
+    def cells_undecided(self) -> int: ...
+    @property
+    def cells_examined(self) -> int: ...
+    @property
+    def depth_reached(self) -> int: ...
+
+def exact_region(
+    landmarks: _ArrayLike,
+    i: _ArrayLike,
+    j: _ArrayLike,
+    angles: _ArrayLike,
+    eps: _ArrayLike | float,
+    prior: Box,
+    relative: bool | None = None,
+    depth: int | None = None,
+    max_cells: int | None = None,
+) -> ExactRegion: ...
+
+@final
 class PoseEstimator:
     def __new__(
         cls,

@@ -238,10 +238,15 @@ fn parallelogram_update_is_close_to_the_exact_set() {
         pr.iter().chain(&pl).all(|&x| x >= 1.0 - 1e-6),
         "smaller than the exact set"
     );
-    assert!(mpr <= 1.6, "parallelogram robot update: median ratio {mpr}");
+    // The promises of the module docs (measured 1.112 / 1.081, former path 1.132 / 1.106).
+    assert!(mpr <= 1.25, "parallelogram robot update: median ratio {mpr}");
     assert!(
-        mpl <= 1.6,
+        mpl <= 1.25,
         "parallelogram landmark update: median ratio {mpl}"
+    );
+    assert!(
+        mpr <= mfr && mpl <= mfl,
+        "looser than the former Table 4.2 path: {mpr} > {mfr} or {mpl} > {mfl}"
     );
     assert!(mpr <= mbr && mpl <= mbl, "parallelograms looser than boxes");
 }

@@ -1,5 +1,5 @@
 """Shared helpers of the localization experiments E1-E5 (SPEC 8): configurations, noisy
-measurements, exact-set boxes by gridding, summaries. Bounds in degrees are formatted as
+measurements, summaries. Bounds in degrees are formatted as
 JSON keys with one decimal ("0.5", "1.0", ..., "2.5")."""
 
 from __future__ import annotations
@@ -46,33 +46,6 @@ def visual_angles(lm: np.ndarray, p: np.ndarray) -> np.ndarray:
     i, j = pairs(len(lm))
     b = np.arctan2(lm[:, 1] - p[1], lm[:, 0] - p[0])
     return wrap(b[j] - b[i])
-
-
-def grid_exact_box(
-    lm: np.ndarray,
-    meas: np.ndarray,
-    lo: np.ndarray,
-    hi: np.ndarray,
-    eps: float,
-    n: int = 80,
-) -> tuple[np.ndarray, np.ndarray] | None:
-    """Bounding box of the grid points (n x n over [lo, hi]) of the exact feasible set of
-    absolute-bound visual angles: |wrap(theta_ij(p) - meas_ij)| <= eps for every pair (triu
-    order). The pairs filter the points one after the other. None when no point is feasible."""
-    xs = np.linspace(lo[0], hi[0], n)
-    ys = np.linspace(lo[1], hi[1], n)
-    x, y = np.meshgrid(xs, ys)
-    pts = np.stack([x.ravel(), y.ravel()], axis=1)
-    b = np.arctan2(lm[:, 1][:, None] - pts[:, 1][None, :], lm[:, 0][:, None] - pts[:, 0][None, :])
-    i, j = pairs(len(lm))
-    idx = np.arange(len(pts))
-    for k in range(len(i)):
-        d = wrap(b[j[k], idx] - b[i[k], idx] - meas[k])
-        idx = idx[np.abs(d) <= eps]
-        if idx.size == 0:
-            return None
-    inside = pts[idx]
-    return inside.min(axis=0), inside.max(axis=0)
 
 
 def mean(xs: Sequence[float]) -> float:

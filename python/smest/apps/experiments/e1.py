@@ -3,12 +3,24 @@
 Square room of side 20 m, robot at the centre, prior = the room; 5 and 10 landmarks uniform in
 the room; every pair measured with absolute bound eps in {0.5, 1, ..., 5} degrees (noise i.u.d.);
 `runs` landmark configurations (1000). Boxes, parallelograms and the minimum box of the exact
-feasible set (gridding 80 x 80 inside the box estimate, which contains it): mean position error
-of the centre and mean area versus eps.
+feasible set: mean position error of the centre and mean area versus eps.
+
+The exact set's minimum box is bracketed, not sampled: `smest.localization.exact_region` (a
+quadtree over the room, `DEPTH` levels, cells decided by a sound enclosure of the visual angles)
+gives an outer box that provably contains the exact feasible set (``exact_outer``: the truth is
+always inside) and an inner box spanned by proven members (``exact_inner``: inside the exact
+set's minimum box; empty when no member was proven at this depth, e.g. a set thinner than the
+cells). The true ratio of the mean areas (method / exact minimum box) therefore lies in
+[``exact_area_ratio_lower``, ``exact_area_ratio_upper``] = [mean area / mean outer area,
+mean area / mean inner area] (the upper one None when no inner box was found).
 
 JSON: ``E1.json[m][eps][method]`` with m in ("5", "10"), eps as "0.5" ... "5.0" and method in
-("box", "parallelotope", "exact_box"), each holding ``position_error_m``, ``area_m2`` (means)
-and ``truth_inside_share``; plus ``time_us`` per localization step.
+("box", "parallelotope", "exact_outer", "exact_inner"), each holding ``position_error_m``
+(mean over the configurations where the set exists), ``area_m2`` (means; an empty inner box
+counts 0) and ``truth_inside_share``; "box" and "parallelotope" also ``time_us`` per
+localization step and ``exact_area_ratio_lower`` / ``exact_area_ratio_upper``;
+"exact_outer" its ``time_us`` and ``cells_examined`` (means); "exact_inner"
+``found_share`` (share of configurations with a proven member).
 """
 
 from __future__ import annotations
@@ -19,13 +31,24 @@ import time
 import numpy as np
 
 from smest import Box, VisualAngleLocalizer
+from smest.localization import exact_region
 
 from . import _loc_common as C
 from ._runner import Context, Result, experiment
 
 EPS_DEG = [0.5 * k for k in range(1, 11)]
 SIZES = (5, 10)
-METHODS = ("box", "parallelotope", "exact_box")
+METHODS = ("box", "parallelotope", "exact_outer", "exact_inner")
+# Quadtree depth of the exact-set reference: cells of 20 m / 2^DEPTH.
+DEPTH = 14
+
+
+def _scored(b, truth: np.ndarray, dt: float) -> tuple:
+    """(error of the centre, area, truth inside, time) of a Box, or of no box (None)."""
+    if b is None:
+        return (float("nan"), 0.0, False, dt)
+    lo, hi = np.asarray(b.lower), np.asarray(b.upper)
+    return (float(np.linalg.norm(0.5 * (lo + hi) - truth)), b.volume, bool(b.contains(truth)), dt)
 
 
 def run_config(item: tuple[int, int, int]) -> dict:
@@ -52,22 +75,11 @@ def run_config(item: tuple[int, int, int]) -> dict:
                 bool(loc.set.contains(truth)),
                 dt,
             )
-            if shape == "box":
-                box = loc.set
-        g = C.grid_exact_box(
-            lm,
-            meas,
-            np.asarray(box.lower),
-            np.asarray(box.upper),
-            eps,
-        )
-        if g is None:  # thinner than the grid: the box estimate is the best bound known
-            lo, hi = np.asarray(box.lower), np.asarray(box.upper)
-        else:
-            lo, hi = g
-        c = 0.5 * (lo + hi)
-        inside = bool(np.all(lo - 1e-9 <= truth) and np.all(truth <= hi + 1e-9))
-        row["exact_box"] = (float(np.linalg.norm(c - truth)), float(np.prod(hi - lo)), inside, 0.0)
+        t0 = time.perf_counter()
+        reg = exact_region(lm, i, j, meas, eps, room, depth=DEPTH)
+        dt = time.perf_counter() - t0
+        row["exact_outer"] = (*_scored(reg.outer, truth, dt), reg.cells_examined)
+        row["exact_inner"] = _scored(reg.inner, truth, 0.0)
         out[C.key(eps_deg)] = row
     return out
 
@@ -114,12 +126,22 @@ def run(ctx: Context) -> Result:
             for meth in METHODS:
                 vals = [r[ek][meth] for r in res]
                 se[meth] = {
-                    "position_error_m": C.mean([v[0] for v in vals]),
+                    "position_error_m": C.mean([v[0] for v in vals if not math.isnan(v[0])]),
                     "area_m2": C.mean([v[1] for v in vals]),
                     "truth_inside_share": C.mean([float(v[2]) for v in vals]),
                 }
-                if meth != "exact_box":
+                if meth != "exact_inner":
                     se[meth]["time_us"] = 1e6 * C.mean([v[3] for v in vals])
+            se["exact_outer"]["cells_examined"] = C.mean([r[ek]["exact_outer"][4] for r in res])
+            se["exact_inner"]["found_share"] = C.mean(
+                [float(not math.isnan(r[ek]["exact_inner"][0])) for r in res]
+            )
+            for meth in ("box", "parallelotope"):
+                a = se[meth]["area_m2"]
+                inner = se["exact_inner"]["area_m2"]
+                se[meth]["exact_area_ratio_lower"] = a / se["exact_outer"]["area_m2"]
+                se[meth]["exact_area_ratio_upper"] = a / inner if inner > 0 else None
+            for meth in METHODS:
                 rows.append({"landmarks": m, "eps_deg": eps_deg, "method": meth, **se[meth]})
             sm[ek] = se
         summary[str(m)] = sm
