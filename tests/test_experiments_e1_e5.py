@@ -54,11 +54,15 @@ def test_e1(tmp_path):
     for m in ("5", "10"):
         assert set(d[m]) == {f"{0.5 * k:.1f}" for k in range(1, 11)}
         for row in d[m].values():
-            for meth in ("box", "parallelotope", "exact_box"):
+            for meth in ("box", "parallelotope", "exact_outer"):
                 assert row[meth]["truth_inside_share"] == 1.0
                 assert row[meth]["area_m2"] >= 0 and row[meth]["position_error_m"] >= 0
-            # The exact set's box is inside the box estimate.
-            assert row["exact_box"]["area_m2"] <= row["box"]["area_m2"] + 1e-12
+            # The proven members span a box inside the outer bound and the box estimate.
+            inner = row["exact_inner"]["area_m2"]
+            assert inner <= row["exact_outer"]["area_m2"] and inner <= row["box"]["area_m2"]
+            assert row["box"]["exact_area_ratio_lower"] <= (
+                row["box"]["exact_area_ratio_upper"] or float("inf")
+            )
 
 
 def test_e2(tmp_path):

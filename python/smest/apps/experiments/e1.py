@@ -40,7 +40,7 @@ EPS_DEG = [0.5 * k for k in range(1, 11)]
 SIZES = (5, 10)
 METHODS = ("box", "parallelotope", "exact_outer", "exact_inner")
 # Quadtree depth of the exact-set reference: cells of 20 m / 2^DEPTH.
-DEPTH = 14
+DEPTH = 20
 
 
 def _scored(b, truth: np.ndarray, dt: float) -> tuple:
