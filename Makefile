@@ -8,7 +8,7 @@ OUT    ?= out
 export SMEST_CASES ?=
 export SMEST_HYPOTHESIS_EXAMPLES ?=
 
-.PHONY: demo test venv install dev rust-checks python-checks benches bench clean
+.PHONY: demo test deep venv install dev rust-checks python-checks benches bench clean
 
 $(VENV)/.created:
 	$(PYTHON) -m venv $(VENV)
@@ -32,7 +32,7 @@ demo: install
 rust-checks:
 	cargo fmt --all --check
 	cargo clippy --workspace --all-targets -- -D warnings
-	cargo test --workspace
+	cargo test --workspace --release
 	cargo bench --workspace --no-run
 
 python-checks: dev
@@ -43,6 +43,11 @@ python-checks: dev
 	$(PY) -m pytest -q
 
 test: rust-checks python-checks
+
+# The deep property run (not part of the gate): 10^6 base cases, costly properties at full size
+# (hours on two cores; see README "Tests and property-test depth").
+deep:
+	SMEST_CASES=1000000 cargo test -p smest-core --release -- --test-threads=1
 
 # Full criterion run and the Python-level benchmark (not part of the gate).
 bench: install

@@ -65,7 +65,7 @@ fn in_ring_exactly(r: &Ring, p: &Vector2<f64>) -> bool {
 /// landmarks and across the rays behind them.
 #[test]
 fn cell_verdicts_are_sound_against_dense_sampling() {
-    let n = common::cases_for(1);
+    let n = common::soundness_cases(1);
     let mut seen = [0usize; 3];
     for seed in 0..n as u64 {
         let mut rng = StdRng::seed_from_u64(7_000_000 + seed);
@@ -122,7 +122,7 @@ fn cell_verdicts_are_sound_against_dense_sampling() {
 /// the box localizer's estimate (which contains the exact set).
 #[test]
 fn truth_is_never_excluded_and_bounds_nest() {
-    let n = common::cases_for(2);
+    let n = common::soundness_cases(2);
     let room = Box2::new(Vector2::new(-10.0, -10.0), Vector2::new(10.0, 10.0)).unwrap();
     let options = RegionOptions {
         depth: 9,

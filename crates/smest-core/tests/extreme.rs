@@ -5,8 +5,8 @@
 mod common;
 
 use common::check::{box_finite, par_finite};
-use common::config;
 use common::gen::Gen;
+use common::soundness_config;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use smest_core::{
@@ -30,7 +30,7 @@ fn acceptable<T>(
 }
 
 proptest! {
-    #![proptest_config(config(4))]
+    #![proptest_config(soundness_config(4))]
 
     /// Magnitudes 1e±150 .. 1e±308 in every argument: Ok without NaN/inf, or Overflow/Empty.
     /// At tiny magnitudes the sets must still contain their (rounded) reference points.

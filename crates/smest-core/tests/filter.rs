@@ -6,7 +6,7 @@ mod common;
 
 use common::exact::Acc;
 use common::gen::Gen;
-use common::{cases_for, config};
+use common::{cases_for, sized, soundness_config};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use smest_core::{
@@ -196,29 +196,29 @@ fn run_both_c(
 }
 
 proptest! {
-    #![proptest_config(config(100))]
-    /// n = 2, 1000 steps, boxes and parallelotopes.
+    #![proptest_config(soundness_config(100))]
+    /// n = 2, boxes and parallelotopes: 100 steps by default, 1000 in the deep run.
     #[test]
     fn truth_inside_n2(seed in any::<u64>()) {
-        run_both(seed, 2, 1000)?;
+        run_both(seed, 2, sized(100, 1000))?;
     }
 }
 
 proptest! {
-    #![proptest_config(config(250))]
-    /// n = 4, 1000 steps.
+    #![proptest_config(soundness_config(250))]
+    /// n = 4: 50 steps by default, 1000 in the deep run.
     #[test]
     fn truth_inside_n4(seed in any::<u64>()) {
-        run_both(seed, 4, 1000)?;
+        run_both(seed, 4, sized(50, 1000))?;
     }
 }
 
 proptest! {
-    #![proptest_config(config(1000))]
-    /// n = 12, 1000 steps.
+    #![proptest_config(soundness_config(1000))]
+    /// n = 12: 20 steps by default, 1000 in the deep run (1000 cases of 1000 steps).
     #[test]
     fn truth_inside_n12(seed in any::<u64>()) {
-        run_both(seed, 12, 1000)?;
+        run_both(seed, 12, sized(20, 1000))?;
     }
 }
 
@@ -264,7 +264,7 @@ fn parallelotope_vs_box_volume() {
 }
 
 proptest! {
-    #![proptest_config(config(20))]
+    #![proptest_config(soundness_config(20))]
 
     /// Degenerate start: the initial set is a point (box with zero widths, P with T = 0),
     /// some measurements exact (eps_v = 0): no NaN, the truth stays inside.

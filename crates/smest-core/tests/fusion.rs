@@ -4,8 +4,8 @@
 
 mod common;
 
-use common::config;
 use common::gen::Gen;
+use common::soundness_config;
 use nalgebra::Vector2;
 use proptest::prelude::*;
 use smest_core::fusion::{
@@ -94,7 +94,7 @@ fn sensor_map(g: &mut Gen, x: &[Vector2<f64>], observer: usize) -> BoxMap {
 }
 
 proptest! {
-    #![proptest_config(config(8))]
+    #![proptest_config(soundness_config(8))]
 
     /// SPEC 9: the fused map contains the truth up to a translation in every trial, and its
     /// LP objective is no larger than any input's (each input is feasible).

@@ -48,7 +48,7 @@ fn shape_of(k: u64) -> Shape {
 
 #[test]
 fn static_absolute_bound_is_sound() {
-    let n = common::cases_for(2);
+    let n = common::soundness_cases(2);
     for seed in 0..n as u64 {
         let mut rng = StdRng::seed_from_u64(seed);
         let m = rng.random_range(2..8);
@@ -83,7 +83,7 @@ fn static_absolute_bound_is_sound() {
 
 #[test]
 fn static_relative_bound_is_sound() {
-    let n = common::cases_for(2);
+    let n = common::soundness_cases(2);
     for seed in 0..n as u64 {
         let mut rng = StdRng::seed_from_u64(1_000_000 + seed);
         let m = rng.random_range(2..7);
@@ -117,7 +117,7 @@ fn static_relative_bound_is_sound() {
 
 #[test]
 fn dynamic_localization_is_sound() {
-    let n = common::cases_for(20);
+    let n = common::soundness_cases(20);
     for seed in 0..n as u64 {
         let mut rng = StdRng::seed_from_u64(2_000_000 + seed);
         let m = rng.random_range(3..7);
@@ -178,7 +178,7 @@ fn pose_case(seed: u64) -> PoseCase {
 
 #[test]
 fn pose_estimation_is_sound_with_and_without_refinement() {
-    let n = common::cases_for(4);
+    let n = common::soundness_cases(4);
     for seed in 0..n as u64 {
         let (lm, truth, heading, bearings, eps) = pose_case(seed);
         for mode in [RefineMode::None, RefineMode::Sequential, RefineMode::Lp] {
@@ -210,7 +210,7 @@ fn pose_estimation_is_sound_with_and_without_refinement() {
 
 #[test]
 fn dynamic_pose_is_sound() {
-    let n = common::cases_for(40);
+    let n = common::soundness_cases(40);
     for seed in 0..n as u64 {
         let mut rng = StdRng::seed_from_u64(4_000_000 + seed);
         let m = 5;
@@ -265,7 +265,7 @@ fn dynamic_pose_is_sound() {
 #[test]
 fn hostile_configurations_are_sound() {
     use smest_core::{box_ring_update, parallelogram_ring_update, Parallelogram, Ring};
-    let n = common::cases_for(1);
+    let n = common::soundness_cases(1);
     for seed in 0..n as u64 {
         let mut rng = StdRng::seed_from_u64(5_000_000 + seed);
         let m = rng.random_range(2..6);

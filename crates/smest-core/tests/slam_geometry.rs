@@ -12,7 +12,7 @@ use smest_core::nalgebra::{Matrix2, Vector2};
 use smest_core::slam::odometry::{velocity_displacement, world_displacement};
 use smest_core::{AnnularSector, Box2};
 
-use common::config;
+use common::soundness_config;
 
 /// Dense samples of the sector (its boundary included).
 fn sector_samples(d: f64, ed: f64, t: f64, et: f64, k: usize) -> Vec<Vector2<f64>> {
@@ -64,7 +64,7 @@ fn sector_params(seed: u64) -> (f64, f64, f64, f64) {
 }
 
 proptest! {
-    #![proptest_config(config(10))]
+    #![proptest_config(soundness_config(10))]
 
     /// Proposition 4.2: the box contains every sample and no face is farther than the
     /// sampling resolution from the samples' extent (exact), for M_L and M_R = -M_L.

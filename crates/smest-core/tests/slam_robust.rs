@@ -12,7 +12,7 @@ use slam_common::{assert_truth_inside, world, Params, World};
 use smest_core::slam::{SlamOutlierStage, SlamSet};
 use smest_core::{Box2, Error, Parallelogram, Slam, SlamOptions};
 
-use common::config;
+use common::soundness_config;
 
 /// Gross outliers (range + 3..6 m + 4 eps_range, or bearing + pi ± 0.5) after step `first` (when every
 /// landmark is bounded). Returns (step, index) pairs.
@@ -115,7 +115,7 @@ fn robust_run<S: SlamSet>(seed: u64) {
 }
 
 proptest! {
-    #![proptest_config(config(40))]
+    #![proptest_config(soundness_config(40))]
 
     #[test]
     fn robust_flags_exactly_the_injected(seed in any::<u64>()) {

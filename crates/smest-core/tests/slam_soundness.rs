@@ -13,7 +13,7 @@ use slam_common::{assert_truth_inside, prior_box, world, Params, World};
 use smest_core::slam::SlamSet;
 use smest_core::{Box2, BoxSlam, Parallelogram, ParallelotopeSlam, Slam, SlamOptions};
 
-use common::config;
+use common::soundness_config;
 
 fn run<S: SlamSet>(w: &World, priors: Option<u64>, options: SlamOptions) -> Slam<S> {
     let mut s = Slam::<S>::new(w.landmarks.len(), options).unwrap();
@@ -48,7 +48,7 @@ fn both(w: &World, priors: Option<u64>, options: SlamOptions) {
 }
 
 proptest! {
-    #![proptest_config(config(4))]
+    #![proptest_config(soundness_config(4))]
 
     /// All landmarks seen at every step, unbounded at the start (E6's setting).
     #[test]

@@ -239,7 +239,10 @@ fn parallelogram_update_is_close_to_the_exact_set() {
         "smaller than the exact set"
     );
     // The promises of the module docs (measured 1.112 / 1.081, former path 1.132 / 1.106).
-    assert!(mpr <= 1.25, "parallelogram robot update: median ratio {mpr}");
+    assert!(
+        mpr <= 1.25,
+        "parallelogram robot update: median ratio {mpr}"
+    );
     assert!(
         mpl <= 1.25,
         "parallelogram landmark update: median ratio {mpl}"

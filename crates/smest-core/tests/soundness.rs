@@ -13,7 +13,7 @@ use common::check::{
 };
 use common::exact::{affine, ExactZono};
 use common::gen::Gen;
-use common::{config, oracle};
+use common::{oracle, soundness_config};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use smest_core::{sum_parallelograms, Error, Parallelotope, Strip, Zonotope};
@@ -36,7 +36,7 @@ fn strip_for(g: &mut Gen, c: &DVector<f64>, t: &DMatrix<f64>) -> Strip {
 }
 
 proptest! {
-    #![proptest_config(config(1))]
+    #![proptest_config(soundness_config(1))]
 
     /// Prop 2.1: A B(c, b) + B u + W B_inf is inside the box time update.
     #[test]
@@ -168,7 +168,7 @@ proptest! {
 
 // Properties whose degenerate cases need the LP membership test (slow in debug builds).
 proptest! {
-    #![proptest_config(config(2))]
+    #![proptest_config(soundness_config(2))]
 
     /// Theorem 2.5 (absorb): P + seg(t) is inside the result, including degenerate P and
     /// segments in or out of the span of a degenerate T.
@@ -267,7 +267,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(config(40))]
+    #![proptest_config(soundness_config(40))]
 
     /// Prop 2.1 up to n = 24 (complete check through the axis extremes).
     #[test]
@@ -370,7 +370,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(config(4))]
+    #![proptest_config(soundness_config(4))]
 
     /// Zonotope::contains (an LP) accepts the exact vertices of Z.
     #[test]

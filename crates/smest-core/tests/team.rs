@@ -4,8 +4,8 @@
 
 mod common;
 
-use common::config;
 use common::gen::Gen;
+use common::soundness_config;
 use nalgebra::Vector2;
 use proptest::prelude::*;
 use smest_core::fusion::{RangeBearing, Target, TeamOutlierStage, TeamSlam};
@@ -98,7 +98,7 @@ fn inside(set: Option<&Box2>, x: Vector2<f64>, shift: Vector2<f64>) -> bool {
 }
 
 proptest! {
-    #![proptest_config(config(40))]
+    #![proptest_config(soundness_config(40))]
 
     /// Soundness in robot 0's frame: every known set contains the truth at every step.
     #[test]

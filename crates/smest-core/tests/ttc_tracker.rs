@@ -5,7 +5,7 @@
 mod common;
 mod ttc_common;
 
-use common::config;
+use common::soundness_config;
 use proptest::prelude::*;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -156,7 +156,7 @@ fn exact_model_run(
 }
 
 proptest! {
-    #![proptest_config(config(100))]
+    #![proptest_config(soundness_config(100))]
     #[test]
     fn sound_when_model_exact(seed in any::<u64>(), full in any::<bool>(), uniform in any::<bool>(), par in any::<bool>()) {
         let layout = if full { StateLayout::Full12 } else { StateLayout::Reduced8 };

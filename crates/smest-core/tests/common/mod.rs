@@ -13,11 +13,14 @@
 //! Every property runs `cases_for(cost)` = `SMEST_CASES / cost` cases (at least 1), where
 //! `SMEST_CASES` is an environment variable (default [`DEFAULT_CASES`] = 2000) and `cost` is
 //! the relative cost of one case of that property (1 for cheap kernels, more for vertex
-//! enumeration in high dimension, LPs and 1000-step filter runs). The default keeps the whole
-//! `cargo test --workspace` (debug, 2 cores) well under two minutes: the smest-core tests take
-//! about 35 s once built.
+//! enumeration in high dimension, LPs and long filter runs). A soundness property runs
+//! `soundness_cases(cost)`: the same, but at least [`MIN_SOUNDNESS_CASES`] = 1000 (or
+//! `SMEST_CASES` when that is smaller), and a costly one runs at a smaller size by default
+//! (`sized(default, deep)`: e.g. 40 filter steps instead of 1000) and at its full size in the
+//! deep run. The gate runs the tests in release (`cargo test --workspace --release`).
 //!
-//! The deep run is `SMEST_CASES=1000000 cargo test -p smest-core --release`.
+//! The deep run is `make deep`: `SMEST_CASES=1000000 cargo test -p smest-core --release`
+//! ([`deep`] is true from [`DEEP_CASES`] cases on).
 //!
 //! The proptest RNG seed is fixed (`SMEST_SEED`, default [`DEFAULT_SEED`]), so every run is
 //! reproducible; set `SMEST_SEED` to explore other cases.
@@ -35,6 +38,11 @@ pub const DEFAULT_CASES: u32 = 2000;
 /// Default proptest seed.
 pub const DEFAULT_SEED: u64 = 0x5e7_e571;
 
+/// Least default number of cases of a soundness property (SPEC 9: thousands of cases).
+pub const MIN_SOUNDNESS_CASES: u32 = 1000;
+/// From this `SMEST_CASES` on, costly properties run at their full size ([`sized`]).
+pub const DEEP_CASES: u32 = 100_000;
+
 /// The base number of cases: `SMEST_CASES` or [`DEFAULT_CASES`].
 pub fn cases() -> u32 {
     std::env::var("SMEST_CASES")
@@ -48,10 +56,39 @@ pub fn cases_for(cost: u32) -> u32 {
     (cases() / cost.max(1)).max(1)
 }
 
+/// Number of cases of a soundness property of relative cost `cost`: [`cases_for`], but at
+/// least [`MIN_SOUNDNESS_CASES`] (or `SMEST_CASES`, when that is smaller).
+pub fn soundness_cases(cost: u32) -> u32 {
+    cases_for(cost).max(cases().min(MIN_SOUNDNESS_CASES))
+}
+
+/// Whether this is a deep run (`SMEST_CASES` >= [`DEEP_CASES`]).
+pub fn deep() -> bool {
+    cases() >= DEEP_CASES
+}
+
+/// The size of a costly case: `default` normally, `full` in the deep run.
+pub fn sized(default: usize, full: usize) -> usize {
+    if deep() {
+        full
+    } else {
+        default
+    }
+}
+
 /// The proptest configuration of a property of relative cost `cost` (seeded, no
 /// failure-persistence files in the source tree).
 pub fn config(cost: u32) -> ProptestConfig {
-    let mut c = ProptestConfig::with_cases(cases_for(cost));
+    with_cases(cases_for(cost))
+}
+
+/// [`config`] of a soundness property: [`soundness_cases`] cases.
+pub fn soundness_config(cost: u32) -> ProptestConfig {
+    with_cases(soundness_cases(cost))
+}
+
+fn with_cases(cases: u32) -> ProptestConfig {
+    let mut c = ProptestConfig::with_cases(cases);
     let seed = std::env::var("SMEST_SEED")
         .ok()
         .and_then(|s| s.trim().parse::<u64>().ok())
