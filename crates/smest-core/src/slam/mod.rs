@@ -17,18 +17,22 @@
 //! body-frame odometry and a heading interval into a world-frame displacement set;
 //! [`SlamCheckpoint`] saves and restores a state exactly.
 
+mod batch;
 mod box_slam;
 mod checkpoint;
 mod engine;
+mod growth;
 mod map;
 pub mod odometry;
 mod outlier;
 mod parallelotope_slam;
 mod set;
 
+pub use batch::RangeBearingBatch;
 pub use box_slam::BoxSlam;
 pub use checkpoint::SlamCheckpoint;
 pub use engine::{Displacements, RangeBearingScan, Slam, SlamLog, SlamOptions};
+pub use growth::SetSummary;
 pub use map::LandmarkMap;
 pub use outlier::{SlamOutlier, SlamOutlierStage};
 pub use parallelotope_slam::ParallelotopeSlam;

@@ -18,8 +18,7 @@ use nalgebra::{Matrix2, Vector2};
 use super::set::SlamSet;
 use crate::rounding::gamma;
 use crate::sector::SectorSupport;
-use crate::Shape;
-use crate::{AnnularSector, Box2, Error, Parallelogram, Result};
+use crate::{AnnularSector, Box2, Error, Parallelogram, Result, Shape};
 
 /// Parallelotope SM-SLAM (Table 4.2).
 pub type ParallelotopeSlam = super::Slam<Parallelogram>;
@@ -48,7 +47,7 @@ fn strip_directions(p: &Parallelogram) -> [Vector2<f64>; 2] {
 /// strip-form inversion). The x-space rounding bound (the theorem's own and the center sum's)
 /// is absorbed exactly as every kernel does.
 fn planar_sum(a: &Parallelogram, b: &Parallelogram) -> Result<Parallelogram> {
-    let (generators, e) = crate::planar::sum_generators(&a.generators, &b.generators);
+    let (generators, e) = crate::sets::planar::sum_generators(&a.generators, &b.generators);
     let center = a.center + b.center;
     let err = Vector2::new(
         e[0] + gamma(2) * (a.center.x.abs() + b.center.x.abs()),
@@ -59,7 +58,7 @@ fn planar_sum(a: &Parallelogram, b: &Parallelogram) -> Result<Parallelogram> {
             what: "parallelogram sum",
         });
     }
-    let strips = crate::parallelotope::invert(&generators);
+    let strips = crate::linalg::invert(&generators);
     Parallelogram {
         center,
         generators,
@@ -263,6 +262,10 @@ impl SlamSet for Parallelogram {
 
     fn center(&self) -> Vector2<f64> {
         *self.center()
+    }
+
+    fn generators(&self) -> Matrix2<f64> {
+        *Parallelogram::generators(self)
     }
 
     fn contains_point(&self, p: &Vector2<f64>) -> bool {
