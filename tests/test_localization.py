@@ -223,3 +223,38 @@ def test_plot_helpers(tmp_path):
     fig2 = series_figure([1, 2], {"a": [1.0, 2.0]}, "x", "y", logy=True)
     fig2.savefig(tmp_path / "s.png")
     assert (tmp_path / "loc.png").stat().st_size > 0
+
+
+@given(
+    seed=st.integers(0, 2**31),
+    m=st.integers(3, 7),
+    relative=st.booleans(),
+    eps_deg=st.sampled_from([0.5, 2.0, 5.0]),
+)
+def test_exact_region_holds_the_truth(seed, m, relative, eps_deg):
+    rng, lm, p = config(seed, m)
+    i, j = np.triu_indices(m, 1)
+    b = np.arctan2(lm[:, 1] - p[1], lm[:, 0] - p[0])
+    theta = wrap(b[j] - b[i])
+    if relative:
+        bound = 0.2
+        angles = theta * (1 + rng.uniform(-bound, bound, len(i)))
+    else:
+        bound = math.radians(eps_deg)
+        angles = wrap(theta + rng.uniform(-bound, bound, len(i)))
+    r = smest.localization.exact_region(lm, i, j, angles, bound, ROOM, relative=relative, depth=8)
+    assert r.outer is not None and r.outer.contains(p)
+    if r.inner is not None:
+        assert np.all(np.asarray(r.outer.lower) <= np.asarray(r.inner.lower))
+        assert np.all(np.asarray(r.inner.upper) <= np.asarray(r.outer.upper))
+    assert r.depth_reached <= 8 and r.cells_examined >= 1
+
+
+def test_exact_region_bad_input():
+    lm = np.array([[-8.0, 5.0], [7.0, 6.0], [2.0, -9.0]])
+    with pytest.raises(smest.InvalidInputError):
+        smest.localization.exact_region(lm, [0], [3], [0.5], 0.01, ROOM)
+    with pytest.raises(smest.NonFiniteError):
+        smest.localization.exact_region(lm, [0], [1], [math.nan], 0.01, ROOM)
+    with pytest.raises(smest.InvalidInputError):
+        smest.localization.exact_region(lm, [0], [1], [0.5], 0.01, ROOM, depth=61)

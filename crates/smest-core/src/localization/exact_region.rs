@@ -65,9 +65,13 @@ pub enum CellVerdict {
 /// A closed axis-aligned cell `[x0, x1] x [y0, y1]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Cell {
+    /// Lower x bound.
     pub x0: f64,
+    /// Upper x bound.
     pub x1: f64,
+    /// Lower y bound.
     pub y0: f64,
+    /// Upper y bound.
     pub y1: f64,
 }
 
