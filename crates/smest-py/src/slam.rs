@@ -19,7 +19,7 @@ use crate::errors::{detached, guarded, raise, shape_error, to_py};
 use crate::sets::{PyBox, PyParallelotope};
 
 /// Conversion of the planar SLAM sets to and from the Python set classes.
-trait PySet: SlamSet {
+pub(crate) trait PySet: SlamSet {
     fn to_py(&self, py: Python<'_>) -> PyResult<Py<PyAny>>;
     fn from_py(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Self>;
 }
@@ -391,7 +391,11 @@ impl PySlam {
         let shape = shape_of(py, &text(shape, "shape", "box")?)?;
         let robust = flag(robust, "robust", false)?;
         let nearest = nearest_arg(nearest)?;
-        let options = SlamOptions { robust, nearest };
+        let options = SlamOptions {
+            robust,
+            nearest,
+            contract: false,
+        };
         let n_given = match n_landmarks {
             Some(o) if !o.is_none() => {
                 if o.is_instance_of::<pyo3::types::PyBool>() {
@@ -797,7 +801,11 @@ pub fn _restore_slam(
     let c = SlamCheckpoint {
         shape,
         step,
-        options: SlamOptions { robust, nearest },
+        options: SlamOptions {
+            robust,
+            nearest,
+            contract: false,
+        },
         robot,
         bounded,
         landmarks: landmarks.concat(),

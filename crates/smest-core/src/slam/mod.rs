@@ -20,12 +20,19 @@
 mod batch;
 mod box_slam;
 mod checkpoint;
+pub mod contract;
 mod engine;
 mod growth;
+pub mod heading;
 mod map;
 pub mod odometry;
 mod outlier;
 mod parallelotope_slam;
+mod pose_checkpoint;
+mod pose_records;
+mod pose_slam;
+mod pose_update;
+mod relaxed;
 mod set;
 
 pub use batch::RangeBearingBatch;
@@ -33,7 +40,14 @@ pub use box_slam::BoxSlam;
 pub use checkpoint::SlamCheckpoint;
 pub use engine::{Displacements, RangeBearingScan, Slam, SlamLog, SlamOptions};
 pub use growth::SetSummary;
+pub use heading::HeadingInterval;
 pub use map::LandmarkMap;
 pub use outlier::{SlamOutlier, SlamOutlierStage};
 pub use parallelotope_slam::ParallelotopeSlam;
+pub use pose_checkpoint::PoseCheckpoint;
+pub use pose_records::{
+    OutlierPolicy, PoseOutlier, PoseOutlierStage, PoseSlamOptions, PoseUpdate, Recovery,
+    RecoveryReason,
+};
+pub use pose_slam::{PoseLog, PoseSet, PoseSlam, MAX_LANDMARKS, RECOVERY_ATTEMPTS, SHRINK};
 pub use set::SlamSet;
