@@ -15,6 +15,7 @@ mod batch_hull;
 mod convert;
 mod errors;
 mod exceptions;
+mod exact_region;
 mod filter;
 mod fusion;
 mod localization;
@@ -53,6 +54,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(filter::_restore_filter, m)?)?;
     batch_hull::register(m)?;
     localization::register(m)?;
+    exact_region::register(m)?;
     slam::register(m)?;
     pose_slam::register(m)?;
     fusion::register(m)?;

@@ -25,7 +25,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
-fn landmarks_arg(obj: &PointList<'_>) -> PyResult<Vec<Vector2<f64>>> {
+pub(crate) fn landmarks_arg(obj: &PointList<'_>) -> PyResult<Vec<Vector2<f64>>> {
     obj.get("landmarks", None)
 }
 
@@ -33,7 +33,7 @@ fn landmarks_out<'py>(py: Python<'py>, l: &[Vector2<f64>]) -> Bound<'py, numpy::
     crate::convert::mat_out(py, &DMatrix::from_fn(l.len(), 2, |i, k| l[i][k]))
 }
 
-fn box2_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Box2> {
+pub(crate) fn box2_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Box2> {
     let b = obj
         .cast::<PyBox>()
         .map_err(|_| ShapeError::new_err(py, format!("{what}: expected a smest.Box")))?;
@@ -47,7 +47,7 @@ fn box2_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Box2
     guarded(py, || Box2::try_from(inner))
 }
 
-fn box_out(b: &Box2) -> PyBox {
+pub(crate) fn box_out(b: &Box2) -> PyBox {
     crate::sets::box2_out(b)
 }
 
