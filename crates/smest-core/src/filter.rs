@@ -4,7 +4,8 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::check::{finite_vector, length, nonnegative_all, shape};
-use crate::{Box, Error, Parallelotope, Result};
+use crate::zonotope_filter::{self, ZonoWork};
+use crate::{Box, Error, Parallelotope, Result, Zonotope};
 
 /// The class R of the filter's sets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -13,6 +14,13 @@ pub enum SetShape {
     Box,
     /// Parallelotopes: Theorem 2.5 (Theorem 3.1 in the plane) and Theorem 2.6.
     Parallelotope,
+    /// Zonotopes with at most `order * n` generators (`order >= 1`): exact image plus noise
+    /// generators and Girard's reduction for (2.20), the width-optimal gain of the Alamo
+    /// family for each strip of (2.21) (see [`crate::zonotope_filter`]).
+    Zonotope {
+        /// Generators per dimension (default [`zonotope_filter::DEFAULT_ORDER`]).
+        order: usize,
+    },
 }
 
 /// A set held by the filter.
@@ -22,6 +30,8 @@ pub enum StateSet {
     Box(Box),
     /// A parallelotope.
     Parallelotope(Parallelotope),
+    /// A zonotope.
+    Zonotope(Zonotope),
 }
 
 impl StateSet {
@@ -30,6 +40,7 @@ impl StateSet {
         match self {
             StateSet::Box(b) => b.dim(),
             StateSet::Parallelotope(p) => p.dim(),
+            StateSet::Zonotope(z) => z.dim(),
         }
     }
 
@@ -38,14 +49,18 @@ impl StateSet {
         match self {
             StateSet::Box(b) => b.center(),
             StateSet::Parallelotope(p) => p.center(),
+            StateSet::Zonotope(z) => z.center(),
         }
     }
 
-    /// Volume.
+    /// Volume. For a zonotope the exact sum over generator subsets ([`Zonotope::volume`],
+    /// cost C(m, n)); +infinity when it has more than
+    /// `smest_core::zonotope::MAX_VOLUME_SUBSETS` (10^6) subsets.
     pub fn volume(&self) -> f64 {
         match self {
             StateSet::Box(b) => b.volume(),
             StateSet::Parallelotope(p) => p.volume(),
+            StateSet::Zonotope(z) => z.volume().unwrap_or(f64::INFINITY),
         }
     }
 
@@ -54,6 +69,7 @@ impl StateSet {
         match self {
             StateSet::Box(b) => b.clone(),
             StateSet::Parallelotope(p) => p.bounding_box(),
+            StateSet::Zonotope(z) => z.bounding_box(),
         }
     }
 
@@ -62,27 +78,51 @@ impl StateSet {
         match self {
             StateSet::Box(b) => b.contains(x),
             StateSet::Parallelotope(p) => p.contains(x),
+            StateSet::Zonotope(z) => z.contains(x),
         }
     }
 
-    /// The shape class.
+    /// The shape class (for a zonotope with m generators in R^n, the smallest order
+    /// holding them, ceil(m / n) >= 1).
     pub fn shape(&self) -> SetShape {
         match self {
             StateSet::Box(_) => SetShape::Box,
             StateSet::Parallelotope(_) => SetShape::Parallelotope,
+            StateSet::Zonotope(z) => SetShape::Zonotope {
+                order: z.generators().ncols().div_ceil(z.dim().max(1)).max(1),
+            },
         }
     }
 
-    /// This set as a member of `shape`: a box becomes P(diag b, c) (exact); a parallelotope
-    /// becomes its bounding box (Lemma 6.1, the minimum box containing it).
-    pub fn into_shape(self, shape: SetShape) -> StateSet {
-        match (self, shape) {
+    /// This set as a member of `shape`, containing it: a box becomes P(diag b, c) or
+    /// Z(diag b, c) (exact); a parallelotope P(T, c) becomes its bounding box (Lemma 6.1, the
+    /// minimum box containing it) or Z(T, c) (exact); a zonotope becomes its bounding box,
+    /// the parallelotope of Theorem 2.5 applied to its generators in turn, or its Girard
+    /// reduction to `order * n` generators. Errors on `order == 0` and on overflow.
+    pub fn into_shape(self, shape: SetShape) -> Result<StateSet> {
+        Ok(match (self, shape) {
             (StateSet::Box(b), SetShape::Parallelotope) => {
                 StateSet::Parallelotope(b.to_parallelotope())
             }
             (StateSet::Parallelotope(p), SetShape::Box) => StateSet::Box(p.bounding_box()),
+            (StateSet::Zonotope(z), SetShape::Box) => StateSet::Box(z.bounding_box()),
+            (StateSet::Zonotope(z), SetShape::Parallelotope) => {
+                StateSet::Parallelotope(z.to_parallelotope()?)
+            }
+            (s, SetShape::Zonotope { order }) => {
+                let z = match s {
+                    StateSet::Box(b) => {
+                        Zonotope::new(b.center().clone(), DMatrix::from_diagonal(b.half_widths()))?
+                    }
+                    StateSet::Parallelotope(p) => {
+                        Zonotope::new(p.center().clone(), p.generators().clone())?
+                    }
+                    StateSet::Zonotope(z) => z,
+                };
+                StateSet::Zonotope(zonotope_filter::reduced(z, order)?)
+            }
             (s, _) => s,
-        }
+        })
     }
 }
 
@@ -193,8 +233,11 @@ impl LinearModel {
 pub struct LinearSetFilter {
     model: LinearModel,
     set: StateSet,
+    shape: SetShape,
     passes: usize,
     step: usize,
+    /// Work buffers of the zonotope kernels (not part of the filter's state).
+    zwork: ZonoWork,
     /// Scratch copy of the set before an update (restored when the update fails), kept so
     /// that an update does not allocate. Not part of the filter's state.
     backup: Option<StateSet>,
@@ -204,6 +247,7 @@ impl PartialEq for LinearSetFilter {
     fn eq(&self, other: &Self) -> bool {
         self.model == other.model
             && self.set == other.set
+            && self.shape == other.shape
             && self.passes == other.passes
             && self.step == other.step
     }
@@ -236,9 +280,11 @@ impl LinearSetFilter {
         }
         Ok(LinearSetFilter {
             model,
-            set: initial.into_shape(shape),
+            set: initial.into_shape(shape)?,
+            shape,
             passes,
             step: 0,
+            zwork: ZonoWork::default(),
             backup: None,
         })
     }
@@ -253,6 +299,11 @@ impl LinearSetFilter {
         &self.model
     }
 
+    /// The shape class of the filter's sets (with the zonotope order).
+    pub fn shape(&self) -> SetShape {
+        self.shape
+    }
+
     /// Number of measurement passes per update.
     pub fn passes(&self) -> usize {
         self.passes
@@ -263,14 +314,15 @@ impl LinearSetFilter {
         self.step
     }
 
-    /// Restore a filter exactly (checkpointing): the model, the set, passes and step counter.
+    /// Restore a filter exactly (checkpointing): the model, the set (already of class
+    /// `shape`, e.g. a zonotope with at most `order * n` generators), passes and step counter.
     pub fn from_parts(
         model: LinearModel,
         set: StateSet,
+        shape: SetShape,
         passes: usize,
         step: usize,
     ) -> Result<Self> {
-        let shape = set.shape();
         let mut f = Self::new(model, set, shape, passes)?;
         f.step = step;
         Ok(f)
@@ -290,11 +342,21 @@ impl LinearSetFilter {
     /// Prediction (2.20): R(k|k-1) = R{A R + B u + G diag(eps_w) B_inf}.
     pub fn predict(&mut self, u: &DVector<f64>) -> Result<()> {
         length(u.len(), self.model.input_dim(), "u")?;
+        finite_vector(u, "u")?;
         let m = &self.model;
-        self.set = match &self.set {
+        self.set = match &mut self.set {
             StateSet::Box(b) => StateSet::Box(b.time_update(&m.a, &m.b, u, &m.w)?),
             StateSet::Parallelotope(p) => {
                 StateSet::Parallelotope(p.time_update(&m.a, &m.b, u, &m.w)?)
+            }
+            StateSet::Zonotope(z) => {
+                // In place: `z` changes only when the whole update succeeded.
+                let order = zonotope_order(self.shape);
+                self.zwork.load(z);
+                zonotope_filter::time_update(&mut self.zwork, order, &m.a, &m.b, u, &m.w)?;
+                self.zwork.store(z)?;
+                self.step += 1;
+                return Ok(());
             }
         };
         self.step += 1;
@@ -307,6 +369,15 @@ impl LinearSetFilter {
     pub fn update(&mut self, y: &DVector<f64>) -> Result<()> {
         length(y.len(), self.model.output_dim(), "y")?;
         finite_vector(y, "y")?;
+        if let StateSet::Zonotope(z) = &mut self.set {
+            // Transactional by construction: `z` is written only after every strip succeeded.
+            let cap = zonotope_order(self.shape) * z.dim();
+            let (rows, eps_v, step) = (&self.model.rows, &self.model.eps_v, self.step);
+            self.zwork.load(z);
+            zonotope_filter::sweep(&mut self.zwork, cap, self.passes, rows, y, eps_v)
+                .map_err(|e| e.at_step(step))?;
+            return self.zwork.store(z);
+        }
         copy_set(&mut self.backup, &self.set);
         let result = self.sweep(y);
         if result.is_err() {
@@ -327,6 +398,9 @@ impl LinearSetFilter {
                 let r = match &mut *work {
                     StateSet::Box(b) => b.intersect_slab(row, yi, ei),
                     StateSet::Parallelotope(p) => p.intersect_slab(row, yi, ei),
+                    StateSet::Zonotope(_) => Err(Error::Invalid(
+                        "zonotope sets are updated by zonotope_filter::sweep".into(),
+                    )),
                 };
                 r.map_err(|e| e.at_measurement(i).at_step(self.step))?;
             }
@@ -374,5 +448,13 @@ impl LinearSetFilter {
             visit(s, &self.set);
         }
         Ok(())
+    }
+}
+
+/// The order of a zonotope shape (1 for the others, never used there).
+fn zonotope_order(shape: SetShape) -> usize {
+    match shape {
+        SetShape::Zonotope { order } => order,
+        _ => 1,
     }
 }

@@ -43,6 +43,7 @@ pub mod slam;
 mod strip;
 pub mod ttc;
 mod zonotope;
+pub mod zonotope_filter;
 
 pub use boxset::{Box, Box2, MAX_VERTEX_DIM};
 pub use error::{Error, Result};
@@ -61,5 +62,6 @@ pub use slam::{BoxSlam, ParallelotopeSlam, Slam, SlamOptions};
 pub use strip::Strip;
 pub use ttc::{tau_bounds, ContourTracker, ShapeSpace, TauBounds};
 pub use zonotope::Zonotope;
+pub use zonotope_filter::{zonotope_intersect_strip, zonotope_time_update, DEFAULT_ORDER};
 
 pub use nalgebra;

@@ -216,6 +216,11 @@ where
         self.strip_matrix().is_none()
     }
 
+    /// The carried strip form T^-1, if any (no copy).
+    pub(crate) fn strips_ref(&self) -> Option<&OMatrix<f64, D, D>> {
+        self.strips.as_ref()
+    }
+
     fn strip_matrix(&self) -> Option<OMatrix<f64, D, D>> {
         self.strips.clone().or_else(|| invert(&self.generators))
     }
@@ -432,7 +437,7 @@ where
 
     /// Theorem 2.5 for the segment `t` (a slice of length n), accumulating the rounding bound
     /// into `err`. Allocation-free on the strip-form path for n <= 128.
-    fn absorb_column_slice(&mut self, t: &[f64], err: &mut [f64]) {
+    pub(crate) fn absorb_column_slice(&mut self, t: &[f64], err: &mut [f64]) {
         let n = self.dim();
         if t.iter().all(|x| *x == 0.0) {
             return;

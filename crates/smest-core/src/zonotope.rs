@@ -201,6 +201,19 @@ where
     }
 }
 
+impl Zonotope<Dyn> {
+    /// Overwrite with centre `c` and the n x r generators `g` (column-major), reusing the
+    /// buffers when the shape is unchanged. The caller guarantees finite values.
+    pub(crate) fn assign(&mut self, c: &[f64], g: &[f64], r: usize) {
+        self.center.copy_from_slice(c);
+        if self.generators.ncols() == r {
+            self.generators.copy_from_slice(g);
+        } else {
+            self.generators = DMatrix::from_column_slice(c.len(), r, g);
+        }
+    }
+}
+
 /// Whether `d = G a + r` for some |a|_inf <= 1 and |r|_inf <= tol (G is n x m).
 ///
 /// The interior-point LP alone is not accurate enough for a tolerance of 1e-9 (it stops a

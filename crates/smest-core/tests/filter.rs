@@ -139,6 +139,7 @@ fn no_nan(s: &StateSet) -> bool {
     match s {
         StateSet::Box(b) => common::check::box_finite(b),
         StateSet::Parallelotope(p) => common::check::par_finite(p),
+        StateSet::Zonotope(z) => common::all_finite(z.generators().iter().chain(z.center())),
     }
 }
 

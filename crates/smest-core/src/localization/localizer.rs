@@ -122,6 +122,11 @@ impl VisualAngleLocalizer {
         let set = match shape {
             SetShape::Box => LocalizerSet::Box(prior),
             SetShape::Parallelotope => LocalizerSet::Parallelogram(Parallelogram::from_box(&prior)),
+            SetShape::Zonotope { .. } => {
+                return Err(Error::Invalid(
+                    "the visual-angle localizer supports box and parallelotope sets".into(),
+                ))
+            }
         };
         Ok(VisualAngleLocalizer {
             landmarks,

@@ -388,8 +388,8 @@ pub fn measure_edges(
 }
 
 /// Half-length of the range of n . curve(u) over a set of states (the window of the search):
-/// the half-width of the linear functional `row` over the set, exact for boxes and
-/// parallelotopes.
+/// the half-width of the linear functional `row` over the set, exact for boxes,
+/// parallelotopes and zonotopes.
 pub fn functional_half_width(set: &StateSet, row: &[f64]) -> f64 {
     match set {
         StateSet::Box(b) => b
@@ -400,6 +400,17 @@ pub fn functional_half_width(set: &StateSet, row: &[f64]) -> f64 {
             .sum(),
         StateSet::Parallelotope(p) => {
             let t = p.generators();
+            (0..t.ncols())
+                .map(|j| {
+                    (0..t.nrows())
+                        .map(|i| row[i] * t[(i, j)])
+                        .sum::<f64>()
+                        .abs()
+                })
+                .sum()
+        }
+        StateSet::Zonotope(z) => {
+            let t = z.generators();
             (0..t.ncols())
                 .map(|j| {
                     (0..t.nrows())

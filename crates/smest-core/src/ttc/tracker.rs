@@ -99,7 +99,7 @@ impl ContourTracker {
             DVector::from_vec(cfg.initial_center.clone()),
             DVector::from_vec(cfg.initial_half_widths.clone()),
         )?;
-        let set = StateSet::Box(prior).into_shape(cfg.shape);
+        let set = StateSet::Box(prior).into_shape(cfg.shape)?;
         let evaluator = TauEvaluator::new(&layout_area_form(&space, cfg.layout))?;
         Ok(ContourTracker {
             space,
@@ -168,6 +168,14 @@ impl ContourTracker {
                 StateSet::Parallelotope(p) => {
                     StateSet::Parallelotope(p.time_update(&a, &b0, &u0, &w)?)
                 }
+                StateSet::Zonotope(z) => StateSet::Zonotope(crate::zonotope_time_update(
+                    z,
+                    zonotope_order(self.cfg.shape),
+                    &a,
+                    &b0,
+                    &u0,
+                    &w,
+                )?),
             };
         }
         self.predicted = true;
@@ -218,6 +226,13 @@ impl ContourTracker {
             let r = match &mut work {
                 StateSet::Box(b) => b.intersect_slab(&d, *y, *e),
                 StateSet::Parallelotope(q) => q.intersect_slab(&d, *y, *e),
+                StateSet::Zonotope(z) => crate::zonotope_intersect_strip(
+                    z,
+                    zonotope_order(self.cfg.shape),
+                    &d,
+                    *y,
+                    *e,
+                ),
             };
             if let Err(err) = r {
                 outcome = Err(err.at_measurement(idx).at_step(self.frame));
@@ -376,4 +391,12 @@ pub(crate) fn normal_strips(
         strips.push((row, y, bounds[k]));
     }
     Ok(strips)
+}
+
+/// The order of a zonotope shape (unused by the other shapes).
+fn zonotope_order(shape: SetShape) -> usize {
+    match shape {
+        SetShape::Zonotope { order } => order,
+        _ => crate::DEFAULT_ORDER,
+    }
 }

@@ -26,6 +26,7 @@
 pub mod check;
 pub mod exact;
 pub mod gen;
+pub mod linsys;
 pub mod oracle;
 
 use proptest::test_runner::{Config as ProptestConfig, RngSeed};

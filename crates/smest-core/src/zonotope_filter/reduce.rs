@@ -1,0 +1,101 @@
+//! Order reduction into a parallelotope part: the first n generators T of the zonotope are a
+//! parallelotope P(T, 0) that absorbs, by Theorem 2.5 (one generator at a time, the
+//! minimum-volume choice among its candidates), the generators that do not fit, and the
+//! pending rounding bound (the x-space absorption of [`crate::rounding`]).
+//!
+//! This is the reduction of Girard ("Reachability of uncertain linear systems using
+//! zonotopes", HSCC 2005: keep the largest generators, enclose the others in a parallelotope)
+//! with the box replaced by an adapted parallelotope, as in the parallelotope-based methods
+//! compared by Kopetzki, Schürmann and Althoff ("Methods for order reduction of zonotopes",
+//! CDC 2017): the parallelotope follows the dynamics like the parallelotope filter's set,
+//! where an axis-aligned box would suffer the wrapping effect (measured: the box filter
+//! diverges on marginally stable systems with generic outputs).
+
+use nalgebra::{DMatrix, DVector};
+
+use super::ZonoWork;
+use crate::Parallelotope;
+
+impl ZonoWork {
+    /// Reduce `Z(c, G) ⊕ B(0, err)` to at most `cap` generators (`cap >= n`), containing it.
+    ///
+    /// Method: the free generators (all but the first n) are ranked by `|T^-1 g|_1`, their
+    /// size in the frame of the parallelotope part (Girard's `|g|_1 - |g|_inf` when T is
+    /// singular); the `cap - n` largest are kept, the others and `B(0, err)` are absorbed
+    /// into P(T, 0) by Theorem 2.5. Each absorption contains its input, so the result contains
+    /// the set. Cost O(n^2 r) plus one O(n^3) inversion.
+    pub(crate) fn reduce(&mut self, cap: usize) -> crate::Result<()> {
+        let n = self.n;
+        debug_assert!(cap >= n && self.r >= n);
+        let r = self.r;
+        let free = r - n;
+        let keep = cap - n;
+        if free <= keep && self.err.iter().all(|e| *e == 0.0) {
+            return Ok(());
+        }
+        let t = DMatrix::from_column_slice(n, n, &self.g[..n * n]);
+        let mut p = Parallelotope::new(DVector::zeros(n), t)?;
+        self.score.clear();
+        {
+            let inv = p.strips_ref();
+            for j in 0..free {
+                let col = &self.g[(n + j) * n..(n + j + 1) * n];
+                let s = match inv {
+                    Some(m) => {
+                        let mut s = 0.0;
+                        for i in 0..n {
+                            let mut v = 0.0;
+                            for k in 0..n {
+                                v += m[(i, k)] * col[k];
+                            }
+                            s += v.abs();
+                        }
+                        s
+                    }
+                    None => {
+                        let (mut l1, mut linf) = (0.0f64, 0.0f64);
+                        for x in col {
+                            l1 += x.abs();
+                            linf = linf.max(x.abs());
+                        }
+                        l1 - linf
+                    }
+                };
+                self.score.push((s, j));
+            }
+        }
+        let mut is_kept = vec![true; free];
+        if free > keep {
+            let by_score =
+                |x: &(f64, usize), y: &(f64, usize)| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1));
+            if keep > 0 {
+                self.score.select_nth_unstable_by(keep - 1, by_score);
+            }
+            for &(_, j) in &self.score[keep..] {
+                is_kept[j] = false;
+            }
+        }
+        let mut err = std::mem::take(&mut self.err);
+        for j in 0..free {
+            if !is_kept[j] {
+                p.absorb_column_slice(&self.g[(n + j) * n..(n + j + 1) * n], &mut err);
+            }
+        }
+        let p = p.finish(DVector::from_column_slice(&err))?;
+        err.iter_mut().for_each(|e| *e = 0.0);
+        self.err = err;
+        let mut out = std::mem::take(&mut self.tmp);
+        out.clear();
+        out.extend_from_slice(p.generators().as_slice());
+        let mut count = n;
+        for j in 0..free {
+            if is_kept[j] {
+                out.extend_from_slice(&self.g[(n + j) * n..(n + j + 1) * n]);
+                count += 1;
+            }
+        }
+        self.tmp = std::mem::replace(&mut self.g, out);
+        self.r = count;
+        Ok(())
+    }
+}

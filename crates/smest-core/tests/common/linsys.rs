@@ -1,0 +1,203 @@
+//! Random linear systems for the zonotope-filter tests: stable and marginally stable A,
+//! a simulated truth with noise often at its bounds, and the exact interval hull of the
+//! feasible set by LP over the whole history (the tightness oracle).
+
+use nalgebra::{DMatrix, DVector};
+use smest_core::lp::DenseLp;
+use smest_core::LinearModel;
+
+use super::exact::Acc;
+use super::gen::Gen;
+
+/// A system, its initial box and a simulated run (truth and data).
+pub struct Run {
+    pub a: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+    pub g: DMatrix<f64>,
+    pub c: DMatrix<f64>,
+    pub eps_w: DVector<f64>,
+    pub eps_v: DVector<f64>,
+    pub c0: DVector<f64>,
+    pub h0: DVector<f64>,
+    /// Row k: the input of step k (K x p).
+    pub inputs: DMatrix<f64>,
+    /// Row k: the measurement of x(k+1) (K x m).
+    pub outputs: DMatrix<f64>,
+    /// truth[k] = x(k); truth[0] is in the initial box.
+    pub truth: Vec<DVector<f64>>,
+}
+
+impl Run {
+    pub fn model(&self) -> LinearModel {
+        LinearModel::new(
+            self.a.clone(),
+            self.b.clone(),
+            self.g.clone(),
+            self.c.clone(),
+            self.eps_w.clone(),
+            self.eps_v.clone(),
+        )
+        .unwrap()
+    }
+}
+
+/// A noise sample in [-eps, eps], often at a bound (the worst case for soundness).
+pub fn noise(gen: &mut Gen, eps: &DVector<f64>) -> DVector<f64> {
+    DVector::from_fn(eps.len(), |i, _| match gen.index(5) {
+        0 => eps[i],
+        1 => -eps[i],
+        _ => eps[i] * gen.unit(),
+    })
+}
+
+/// Accurate sum of matrix-vector products (the truth is the exact trajectory rounded once).
+pub fn acc_sum(n: usize, parts: &[(&DMatrix<f64>, &DVector<f64>)]) -> DVector<f64> {
+    DVector::from_fn(n, |i, _| {
+        let mut acc = Acc::default();
+        for (m, v) in parts {
+            for j in 0..v.len() {
+                acc.add_prod(m[(i, j)], v[j]);
+            }
+        }
+        acc.value()
+    })
+}
+
+/// A = Q R Q^-1 with R block-diagonal rotations of radius `radius` (1: marginally stable)
+/// and Q random with condition number <= 10; odd n gets a real eigenvalue `radius`.
+pub fn dynamics(gen: &mut Gen, n: usize, radius: f64) -> DMatrix<f64> {
+    let mut r = DMatrix::zeros(n, n);
+    let mut i = 0;
+    while i + 1 < n {
+        let th = gen.range(0.05, 0.6);
+        let rho = if radius >= 1.0 { 1.0 } else { gen.range(radius * 0.8, radius) };
+        r[(i, i)] = rho * th.cos();
+        r[(i, i + 1)] = -rho * th.sin();
+        r[(i + 1, i)] = rho * th.sin();
+        r[(i + 1, i + 1)] = rho * th.cos();
+        i += 2;
+    }
+    if i < n {
+        r[(i, i)] = radius.min(1.0);
+    }
+    let q = gen.conditioned(n, 10.0);
+    let qi = q.clone().try_inverse().unwrap();
+    &q * r * qi
+}
+
+/// A random system: n states, m outputs (random rows), q = n noise inputs with G random,
+/// one input; `radius` as in [`dynamics`]; `steps` simulated steps.
+pub fn random_run(gen: &mut Gen, n: usize, m: usize, radius: f64, steps: usize) -> Run {
+    let a = dynamics(gen, n, radius);
+    let b = gen.generic_mat(n, 1);
+    let g = DMatrix::identity(n, n) + gen.generic_mat(n, n) * 0.3;
+    let c = gen.generic_mat(m, n);
+    let eps_w = DVector::from_fn(n, |_, _| gen.range(0.02, 0.1));
+    let eps_v = DVector::from_fn(m, |_, _| gen.range(0.05, 0.3));
+    let h0 = DVector::from_fn(n, |_, _| gen.range(0.5, 2.0));
+    simulate(gen, a, b, g, c, eps_w, eps_v, h0, steps)
+}
+
+/// Simulate from a truth drawn in B(c0, h0) (c0 random near the truth).
+#[allow(clippy::too_many_arguments)]
+pub fn simulate(
+    gen: &mut Gen,
+    a: DMatrix<f64>,
+    b: DMatrix<f64>,
+    g: DMatrix<f64>,
+    c: DMatrix<f64>,
+    eps_w: DVector<f64>,
+    eps_v: DVector<f64>,
+    h0: DVector<f64>,
+    steps: usize,
+) -> Run {
+    let n = a.nrows();
+    let mut x = gen.generic_vec(n) * 3.0;
+    let c0 = DVector::from_fn(n, |i, _| x[i] + 0.9 * h0[i] * gen.unit());
+    let (p, m) = (b.ncols(), c.nrows());
+    let mut inputs = DMatrix::zeros(steps, p);
+    let mut outputs = DMatrix::zeros(steps, m);
+    let mut truth = vec![x.clone()];
+    let id = DMatrix::identity(m, m);
+    for k in 0..steps {
+        let u = DVector::from_fn(p, |_, _| gen.unit());
+        let w = noise(gen, &eps_w);
+        x = acc_sum(n, &[(&a, &x), (&b, &u), (&g, &w)]);
+        let v = noise(gen, &eps_v);
+        let y = acc_sum(m, &[(&c, &x), (&id, &v)]);
+        inputs.set_row(k, &u.transpose());
+        outputs.set_row(k, &y.transpose());
+        truth.push(x.clone());
+    }
+    Run {
+        a,
+        b,
+        g,
+        c,
+        eps_w,
+        eps_v,
+        c0,
+        h0,
+        inputs,
+        outputs,
+        truth,
+    }
+}
+
+/// The exact interval hull of the feasible set of x(K) given all data of the run's first
+/// `k_last` steps: 2n LPs over (x0, w_0..w_{K-1}). Returns (lower, upper). The LP is solved by
+/// an interior-point method (about 1e-8 accuracy): a reference for ratios, not a bound.
+pub fn exact_hull(run: &Run, k_last: usize) -> (DVector<f64>, DVector<f64>) {
+    let n = run.a.nrows();
+    let q = run.g.ncols();
+    let nv = n + q * k_last;
+    // x_k = M z + o with z = (x0, w_0, .., w_{k-1}).
+    let mut mk = DMatrix::zeros(n, nv);
+    mk.view_mut((0, 0), (n, n)).copy_from(&DMatrix::identity(n, n));
+    let mut ok = DVector::zeros(n);
+    let mut lp = DenseLp::new(nv);
+    for k in 0..k_last {
+        mk = &run.a * &mk;
+        mk.view_mut((0, n + q * k), (n, q)).copy_from(&run.g);
+        let u = run.inputs.row(k).transpose();
+        ok = &run.a * &ok + &run.b * u;
+        let cm = &run.c * &mk;
+        let co = &run.c * &ok;
+        for i in 0..run.c.nrows() {
+            let y = run.outputs[(k, i)];
+            let row: Vec<f64> = cm.row(i).iter().cloned().collect();
+            let neg: Vec<f64> = row.iter().map(|v| -v).collect();
+            lp.inequalities.push((row, y + run.eps_v[i] - co[i]));
+            lp.inequalities.push((neg, -(y - run.eps_v[i] - co[i])));
+        }
+    }
+    for j in 0..nv {
+        let (lo, hi) = if j < n {
+            (run.c0[j] - run.h0[j], run.c0[j] + run.h0[j])
+        } else {
+            let e = run.eps_w[(j - n) % q];
+            (-e, e)
+        };
+        let mut r = vec![0.0; nv];
+        r[j] = 1.0;
+        lp.inequalities.push((r.clone(), hi));
+        r[j] = -1.0;
+        lp.inequalities.push((r, -lo));
+    }
+    let mut lower = DVector::zeros(n);
+    let mut upper = DVector::zeros(n);
+    for i in 0..n {
+        for sign in [1.0, -1.0] {
+            let mut l = lp.clone();
+            l.objective = mk.row(i).iter().map(|v| sign * v).collect();
+            let sol = l.solve().expect("the true trajectory is feasible");
+            let val = sign * sol.objective + ok[i];
+            if sign > 0.0 {
+                lower[i] = val;
+            } else {
+                upper[i] = val;
+            }
+        }
+    }
+    (lower, upper)
+}
