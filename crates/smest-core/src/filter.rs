@@ -5,29 +5,13 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::check::{finite_vector, length, nonnegative_all, shape};
 use crate::zonotope_filter::{self, ZonoWork};
-use crate::{Box, Error, Parallelotope, Result, Zonotope};
-
-/// The class R of the filter's sets.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SetShape {
-    /// Boxes: Proposition 2.1 and the box variant of Theorem 2.6 (exact per operation).
-    Box,
-    /// Parallelotopes: Theorem 2.5 (Theorem 3.1 in the plane) and Theorem 2.6.
-    Parallelotope,
-    /// Zonotopes with at most `order * n` generators (`order >= 1`): exact image plus noise
-    /// generators and Girard's reduction for (2.20), the width-optimal gain of the Alamo
-    /// family for each strip of (2.21) (see [`crate::zonotope_filter`]).
-    Zonotope {
-        /// Generators per dimension (default [`zonotope_filter::DEFAULT_ORDER`]).
-        order: usize,
-    },
-}
+use crate::{Error, IntervalBox, Parallelotope, Result, Shape, Zonotope};
 
 /// A set held by the filter.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StateSet {
     /// A box.
-    Box(Box),
+    Box(IntervalBox),
     /// A parallelotope.
     Parallelotope(Parallelotope),
     /// A zonotope.
@@ -44,7 +28,7 @@ impl StateSet {
         }
     }
 
-    /// Centre (the nominal estimate).
+    /// Center (the nominal estimate).
     pub fn center(&self) -> &DVector<f64> {
         match self {
             StateSet::Box(b) => b.center(),
@@ -65,7 +49,7 @@ impl StateSet {
     }
 
     /// The minimum box containing the set (Lemma 6.1 for parallelotopes).
-    pub fn bounding_box(&self) -> Box {
+    pub fn bounding_box(&self) -> IntervalBox {
         match self {
             StateSet::Box(b) => b.clone(),
             StateSet::Parallelotope(p) => p.bounding_box(),
@@ -82,34 +66,31 @@ impl StateSet {
         }
     }
 
-    /// The shape class (for a zonotope with m generators in R^n, the smallest order
-    /// holding them, ceil(m / n) >= 1).
-    pub fn shape(&self) -> SetShape {
+    /// The shape class.
+    pub fn shape(&self) -> Shape {
         match self {
-            StateSet::Box(_) => SetShape::Box,
-            StateSet::Parallelotope(_) => SetShape::Parallelotope,
-            StateSet::Zonotope(z) => SetShape::Zonotope {
-                order: z.generators().ncols().div_ceil(z.dim().max(1)).max(1),
-            },
+            StateSet::Box(_) => Shape::Box,
+            StateSet::Parallelotope(_) => Shape::Parallelotope,
+            StateSet::Zonotope(_) => Shape::Zonotope,
         }
     }
 
     /// This set as a member of `shape`, containing it: a box becomes P(diag b, c) or
     /// Z(diag b, c) (exact); a parallelotope P(T, c) becomes its bounding box (Lemma 6.1, the
     /// minimum box containing it) or Z(T, c) (exact); a zonotope becomes its bounding box,
-    /// the parallelotope of Theorem 2.5 applied to its generators in turn, or its Girard
-    /// reduction to `order * n` generators. Errors on `order == 0` and on overflow.
-    pub fn into_shape(self, shape: SetShape) -> Result<StateSet> {
+    /// the parallelotope of Theorem 2.5 applied to its generators in turn, or itself (the
+    /// filter then reduces it to its order). Errors on overflow.
+    pub fn into_shape(self, shape: Shape) -> Result<StateSet> {
         Ok(match (self, shape) {
-            (StateSet::Box(b), SetShape::Parallelotope) => {
+            (StateSet::Box(b), Shape::Parallelotope) => {
                 StateSet::Parallelotope(b.to_parallelotope())
             }
-            (StateSet::Parallelotope(p), SetShape::Box) => StateSet::Box(p.bounding_box()),
-            (StateSet::Zonotope(z), SetShape::Box) => StateSet::Box(z.bounding_box()),
-            (StateSet::Zonotope(z), SetShape::Parallelotope) => {
+            (StateSet::Parallelotope(p), Shape::Box) => StateSet::Box(p.bounding_box()),
+            (StateSet::Zonotope(z), Shape::Box) => StateSet::Box(z.bounding_box()),
+            (StateSet::Zonotope(z), Shape::Parallelotope) => {
                 StateSet::Parallelotope(z.to_parallelotope()?)
             }
-            (s, SetShape::Zonotope { order }) => {
+            (s, Shape::Zonotope) => {
                 let z = match s {
                     StateSet::Box(b) => {
                         Zonotope::new(b.center().clone(), DMatrix::from_diagonal(b.half_widths()))?
@@ -119,7 +100,7 @@ impl StateSet {
                     }
                     StateSet::Zonotope(z) => z,
                 };
-                StateSet::Zonotope(zonotope_filter::reduced(z, order)?)
+                StateSet::Zonotope(z)
             }
             (s, _) => s,
         })
@@ -233,7 +214,9 @@ impl LinearModel {
 pub struct LinearSetFilter {
     model: LinearModel,
     set: StateSet,
-    shape: SetShape,
+    shape: Shape,
+    /// Zonotope order: at most `order * n` generators (zonotope shape only).
+    order: usize,
     passes: usize,
     step: usize,
     /// Work buffers of the zonotope kernels (not part of the filter's state).
@@ -248,6 +231,7 @@ impl PartialEq for LinearSetFilter {
         self.model == other.model
             && self.set == other.set
             && self.shape == other.shape
+            && self.order == other.order
             && self.passes == other.passes
             && self.step == other.step
     }
@@ -267,26 +251,44 @@ fn copy_set(dst: &mut Option<StateSet>, src: &StateSet) {
 impl LinearSetFilter {
     /// A filter with sets of class `shape`, starting from R{initial} (the initial set converted
     /// to the class, see [`StateSet::into_shape`]). `passes >= 1` sweeps of the measurement
-    /// strips per update (further passes may tighten parallelotopes).
-    pub fn new(
-        model: LinearModel,
-        initial: StateSet,
-        shape: SetShape,
-        passes: usize,
-    ) -> Result<Self> {
+    /// strips per update (further passes may tighten parallelotopes and zonotopes). Zonotopes
+    /// have at most [`zonotope_filter::DEFAULT_ORDER`] `* n` generators; see
+    /// [`Self::with_order`].
+    pub fn new(model: LinearModel, initial: StateSet, shape: Shape, passes: usize) -> Result<Self> {
         length(initial.dim(), model.state_dim(), "initial set")?;
         if passes == 0 {
             return Err(Error::Invalid("passes must be at least 1".into()));
         }
-        Ok(LinearSetFilter {
+        LinearSetFilter {
             model,
             set: initial.into_shape(shape)?,
             shape,
+            order: zonotope_filter::DEFAULT_ORDER,
             passes,
             step: 0,
             zwork: ZonoWork::default(),
             backup: None,
-        })
+        }
+        .with_order(zonotope_filter::DEFAULT_ORDER)
+    }
+
+    /// The zonotope order (`order >= 1`): the filter's zonotopes keep at most `order * n`
+    /// generators; a zonotope set with more is reduced now (containing it). The order is kept,
+    /// and ignored, by the other shapes.
+    pub fn with_order(mut self, order: usize) -> Result<Self> {
+        if order == 0 {
+            return Err(Error::Invalid("zonotope order must be at least 1".into()));
+        }
+        self.order = order;
+        if let StateSet::Zonotope(z) = &self.set {
+            self.set = StateSet::Zonotope(zonotope_filter::reduced(z.clone(), order)?);
+        }
+        Ok(self)
+    }
+
+    /// The zonotope order (generators per dimension).
+    pub fn order(&self) -> usize {
+        self.order
     }
 
     /// The current guaranteed set.
@@ -299,8 +301,8 @@ impl LinearSetFilter {
         &self.model
     }
 
-    /// The shape class of the filter's sets (with the zonotope order).
-    pub fn shape(&self) -> SetShape {
+    /// The shape class of the filter's sets.
+    pub fn shape(&self) -> Shape {
         self.shape
     }
 
@@ -314,15 +316,15 @@ impl LinearSetFilter {
         self.step
     }
 
-    /// Restore a filter exactly (checkpointing): the model, the set (already of class
-    /// `shape`, e.g. a zonotope with at most `order * n` generators), passes and step counter.
+    /// Restore a filter exactly (checkpointing): the model, the set, passes and step counter
+    /// (and, for zonotopes, [`Self::with_order`] with the saved order).
     pub fn from_parts(
         model: LinearModel,
         set: StateSet,
-        shape: SetShape,
         passes: usize,
         step: usize,
     ) -> Result<Self> {
+        let shape = set.shape();
         let mut f = Self::new(model, set, shape, passes)?;
         f.step = step;
         Ok(f)
@@ -351,7 +353,7 @@ impl LinearSetFilter {
             }
             StateSet::Zonotope(z) => {
                 // In place: `z` changes only when the whole update succeeded.
-                let order = zonotope_order(self.shape);
+                let order = self.order;
                 self.zwork.load(z);
                 zonotope_filter::time_update(&mut self.zwork, order, &m.a, &m.b, u, &m.w)?;
                 self.zwork.store(z)?;
@@ -371,7 +373,7 @@ impl LinearSetFilter {
         finite_vector(y, "y")?;
         if let StateSet::Zonotope(z) = &mut self.set {
             // Transactional by construction: `z` is written only after every strip succeeded.
-            let cap = zonotope_order(self.shape) * z.dim();
+            let cap = self.order * z.dim();
             let (rows, eps_v, step) = (&self.model.rows, &self.model.eps_v, self.step);
             self.zwork.load(z);
             zonotope_filter::sweep(&mut self.zwork, cap, self.passes, rows, y, eps_v)
@@ -426,7 +428,7 @@ impl LinearSetFilter {
     }
 
     /// [`LinearSetFilter::run`] without collecting the sets: `visit(k, R(k|k))` is called after
-    /// step k (e.g. to copy centres and generators into preallocated arrays). Stops at the
+    /// step k (e.g. to copy centers and generators into preallocated arrays). Stops at the
     /// first error (reported with its step); the steps before it have been visited.
     pub fn run_with(
         &mut self,
@@ -448,13 +450,5 @@ impl LinearSetFilter {
             visit(s, &self.set);
         }
         Ok(())
-    }
-}
-
-/// The order of a zonotope shape (1 for the others, never used there).
-fn zonotope_order(shape: SetShape) -> usize {
-    match shape {
-        SetShape::Zonotope { order } => order,
-        _ => 1,
     }
 }

@@ -13,8 +13,8 @@ use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use smest_core::zonotope_filter::reduced;
 use smest_core::{
-    zonotope_intersect_strip, zonotope_time_update, Box as SBox, Error, LinearSetFilter,
-    SetShape, StateSet, Zonotope,
+    zonotope_intersect_strip, zonotope_time_update, IntervalBox as SBox, Error,
+    LinearSetFilter, Shape, StateSet, Zonotope,
 };
 
 /// Support function h_Z(v) = v'c + sum_j |v'g_j| (accurate enough for a relative test).
@@ -33,8 +33,9 @@ fn random_zonotope(gen: &mut Gen, n: usize, m: usize) -> Zonotope {
     Zonotope::new(gen.vec(n) * s, g).unwrap()
 }
 
-fn shape(order: usize) -> SetShape {
-    SetShape::Zonotope { order }
+/// The zonotope filter of `order` on `run`'s model from its initial box.
+fn zfilter(run: &Run, order: usize, passes: usize) -> smest_core::Result<LinearSetFilter> {
+    LinearSetFilter::new(run.model(), init_set(run), Shape::Zonotope, passes)?.with_order(order)
 }
 
 fn init_set(run: &Run) -> StateSet {
@@ -44,7 +45,7 @@ fn init_set(run: &Run) -> StateSet {
 /// Run the zonotope filter on `run`, asserting the truth inside R(k|k-1) and R(k|k) (the
 /// bounding box at every step, the full membership test every `full`-th step and at the end).
 fn check_run(run: &Run, order: usize, passes: usize, full: usize) -> Result<(), TestCaseError> {
-    let mut f = LinearSetFilter::new(run.model(), init_set(run), shape(order), passes).unwrap();
+    let mut f = zfilter(run, order, passes).unwrap();
     let n = run.a.nrows();
     let steps = run.inputs.nrows();
     for k in 0..steps {
@@ -226,7 +227,7 @@ fn time_update_contains_image() {
 fn empty_update_leaves_filter_unchanged() {
     let mut gen = Gen::new(11);
     let run = random_run(&mut gen, 3, 2, 0.9, 5);
-    let mut f = LinearSetFilter::new(run.model(), init_set(&run), shape(3), 1).unwrap();
+    let mut f = zfilter(&run, 3, 1).unwrap();
     for k in 0..3 {
         let u = run.inputs.row(k).transpose();
         let y = run.outputs.row(k).transpose();
@@ -247,7 +248,7 @@ fn empty_update_leaves_filter_unchanged() {
     );
     assert_eq!(f, predicted);
     assert_ne!(f, before);
-    assert!(LinearSetFilter::new(run.model(), init_set(&run), shape(0), 1).is_err());
+    assert!(zfilter(&run, 0, 1).is_err());
 }
 
 /// Tightness against the exact hull (LP over the history) at the last step, on stable and
@@ -263,16 +264,17 @@ fn tightness_against_exact_hull() {
             let steps = 25;
             let run = random_run(&mut gen, n, m, radius, steps);
             let (lo, hi) = exact_hull(&run, steps);
-            let ratios = |sh: SetShape| -> Vec<f64> {
-                let mut f = LinearSetFilter::new(run.model(), init_set(&run), sh, 1).unwrap();
+            let ratios = |sh: Shape| -> Vec<f64> {
+                let f = LinearSetFilter::new(run.model(), init_set(&run), sh, 1).unwrap();
+                let mut f = f.with_order(3).unwrap();
                 f.run_with(&run.inputs, &run.outputs, |_, _| {}).unwrap();
                 let bb = f.set().bounding_box();
                 (0..n)
                     .map(|i| 2.0 * bb.half_widths()[i] / (hi[i] - lo[i]))
                     .collect()
             };
-            let rz = ratios(shape(3));
-            let rp = ratios(SetShape::Parallelotope);
+            let rz = ratios(Shape::Zonotope);
+            let rp = ratios(Shape::Parallelotope);
             for v in rz.iter() {
                 assert!(*v >= 1.0 - 1e-6, "zonotope tighter than the exact hull: {v}");
             }

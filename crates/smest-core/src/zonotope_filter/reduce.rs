@@ -14,7 +14,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::ZonoWork;
-use crate::Parallelotope;
+use crate::{Error, Parallelotope};
 
 impl ZonoWork {
     /// Reduce `Z(c, G) ⊕ B(0, err)` to at most `cap` generators (`cap >= n`), containing it.
@@ -32,6 +32,10 @@ impl ZonoWork {
         let keep = cap - n;
         if free <= keep && self.err.iter().all(|e| *e == 0.0) {
             return Ok(());
+        }
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if !finite(&self.g[..n * r]) || !finite(&self.c) || !finite(&self.err) {
+            return Err(Error::Overflow { what: "zonotope" });
         }
         let t = DMatrix::from_column_slice(n, n, &self.g[..n * n]);
         let mut p = Parallelotope::new(DVector::zeros(n), t)?;
@@ -81,7 +85,9 @@ impl ZonoWork {
                 p.absorb_column_slice(&self.g[(n + j) * n..(n + j + 1) * n], &mut err);
             }
         }
-        let p = p.finish(DVector::from_column_slice(&err))?;
+        let p = p.finish(DVector::from_column_slice(&err)).map_err(|_| Error::Overflow {
+            what: "zonotope",
+        })?;
         err.iter_mut().for_each(|e| *e = 0.0);
         self.err = err;
         let mut out = std::mem::take(&mut self.tmp);

@@ -22,7 +22,8 @@ from typing import Literal
 
 import numpy as np
 
-from .._core import Box, PoseEstimator
+from smest import Box, PoseEstimator
+
 from . import _loc_common as C
 from ._runner import Context, Result, experiment
 
@@ -69,7 +70,7 @@ def run_config(item: tuple[int, int, int]) -> dict:
             row[name] = (
                 float(np.linalg.norm(np.asarray(pos.center) - truth)),
                 pos.volume,
-                math.degrees(abs(float(C.wrap(h.centre - heading)))),
+                math.degrees(abs(float(C.wrap(h.center - heading)))),
                 math.degrees(h.width),
                 float(bool(pos.contains(truth)) and h.contains(heading)),
                 est.iterations,
@@ -117,7 +118,7 @@ def run(ctx: Context) -> Result:
     ]
     figures = []
     if ctx.plot:
-        from ..plot.localization import series_figure
+        from smest.plot.localization import series_figure
 
         for m in SIZES:
             for q, label in (
