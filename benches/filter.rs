@@ -10,6 +10,8 @@
 //!
 //! Benches: one `step` (predict + update) per iteration; `predict` and `update` alone (from a
 //! clone of a filter after `WARM` steps); `run` over `RUN` steps (throughput in steps).
+//! `zonotope_step`: one zonotope-filter step (default order 3) at n = 6 with 4 dense strips
+//! (q = 6) and at n = 12 with the dense 12-strip system above.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -253,6 +255,74 @@ fn bench_run(c: &mut Criterion) {
     g.finish();
 }
 
+/// A random (n, m) system with a dense orthonormal-row C, simulated for `steps` steps.
+fn zonotope_scenario(n: usize, m: usize, seed: u64, steps: usize) -> Scenario {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let a = stable_matrix(n, &mut rng);
+    let b = DMatrix::from_fn(n, P, |_, _| 0.1 * rng.random_range(-1.0..1.0));
+    let g = DMatrix::identity(n, n);
+    let c = random_orthogonal(n, &mut rng).rows(0, m).into_owned();
+    let model = LinearModel::new(
+        a.clone(),
+        b.clone(),
+        g.clone(),
+        c.clone(),
+        DVector::from_element(n, EPS_W),
+        DVector::from_element(m, EPS_V),
+    )
+    .expect("valid model");
+    let mut x = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
+    let c0 = x.map(|v| v + 0.5 * rng.random_range(-1.0..1.0));
+    let initial = StateSet::Box(
+        IntervalBox::from_center(c0, DVector::from_element(n, 1.0)).expect("valid box"),
+    );
+    let (mut inputs, mut outputs) = (Vec::new(), Vec::new());
+    for k in 0..steps {
+        let t = k as f64;
+        let u = DVector::from_fn(P, |j, _| (0.01 * (j + 1) as f64 * t + j as f64).sin());
+        let w = DVector::from_fn(n, |_, _| uniform(&mut rng, EPS_W));
+        x = &a * &x + &b * &u + &g * w;
+        let v = DVector::from_fn(m, |_, _| uniform(&mut rng, EPS_V));
+        outputs.push(&c * &x + v);
+        inputs.push(u);
+    }
+    Scenario {
+        model,
+        initial,
+        inputs,
+        outputs,
+    }
+}
+
+fn bench_zonotope(c: &mut Criterion) {
+    let mut g = c.benchmark_group("zonotope_step");
+    for (n, m, seed) in [(6usize, 4usize, 2030u64), (N, N, 2021)] {
+        let sc = if n == N {
+            scenario(Sensor::Dense)
+        } else {
+            zonotope_scenario(n, m, seed, STEPS)
+        };
+        sc.filter_after(Shape::Zonotope, STEPS);
+        g.bench_function(
+            BenchmarkId::new("zonotope_order3", format!("n{n}_m{m}")),
+            |b| {
+                let mut f = sc.filter(Shape::Zonotope);
+                let mut k = 0;
+                b.iter(|| {
+                    if k == STEPS {
+                        f = sc.filter(Shape::Zonotope);
+                        k = 0;
+                    }
+                    f.step(black_box(&sc.inputs[k]), black_box(&sc.outputs[k]))
+                        .expect("consistent data");
+                    k += 1;
+                })
+            },
+        );
+    }
+    g.finish();
+}
+
 fn config() -> Criterion {
     Criterion::default()
         .warm_up_time(Duration::from_secs(1))
@@ -262,6 +332,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = filter;
     config = config();
-    targets = bench_step, bench_parts, bench_run
+    targets = bench_step, bench_parts, bench_run, bench_zonotope
 }
 criterion_main!(filter);

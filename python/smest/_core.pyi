@@ -205,9 +205,10 @@ class LinearSetFilter:
         C: _ArrayLike,
         eps_w: _ArrayLike,
         eps_v: _ArrayLike,
-        initial: Box | Parallelotope,
-        shape: Literal["box", "parallelotope"] | None = None,
+        initial: Box | Parallelotope | Zonotope,
+        shape: Literal["box", "parallelotope", "zonotope"] | None = None,
         passes: int | None = None,
+        order: int | None = None,
     ) -> LinearSetFilter: ...
     def predict(
         self,
@@ -229,16 +230,20 @@ class LinearSetFilter:
     def step(
         self, u: _ArrayLike | None, y: _ArrayLike, raise_on_empty: bool | None = None
     ) -> bool: ...
-    def run(self, U: _ArrayLike | None, Y: _ArrayLike) -> list[Box | Parallelotope]: ...
+    def run(
+        self, U: _ArrayLike | None, Y: _ArrayLike
+    ) -> list[Box | Parallelotope | Zonotope]: ...
     def run_arrays(
         self, U: _ArrayLike | None, Y: _ArrayLike
     ) -> tuple[_FloatArray, _FloatArray]: ...
     @property
-    def set(self) -> Box | Parallelotope: ...
+    def set(self) -> Box | Parallelotope | Zonotope: ...
     @property
     def center(self) -> _FloatArray: ...
     @property
-    def shape(self) -> Literal["box", "parallelotope"]: ...
+    def shape(self) -> Literal["box", "parallelotope", "zonotope"]: ...
+    @property
+    def order(self) -> int: ...
     @property
     def passes(self) -> int: ...
     @property
@@ -271,9 +276,10 @@ def _restore_filter(
     C: _ArrayLike,
     eps_w: _ArrayLike,
     eps_v: _ArrayLike,
-    set: Box | Parallelotope,
+    set: Box | Parallelotope | Zonotope,
     passes: int,
     step: int,
+    order: int,
 ) -> LinearSetFilter: ...
 
 # -- localization (issue 3) --

@@ -104,7 +104,7 @@ pub fn batch_hull(
     let Some(&last) = out.steps.iter().max() else {
         return Ok(out);
     };
-    let (t, c) = generator_form(initial);
+    let (t, c) = generator_form(initial)?;
     let boxes = filter_boxes(model, initial, inputs, outputs, last, Shape::Box)?;
     let bounds = certificate_boxes(model, initial, inputs, outputs, &boxes)?;
     for (row, &s) in out.steps.clone().iter().enumerate() {
@@ -160,10 +160,12 @@ fn at_step(e: Error, s: usize) -> Error {
 }
 
 /// `(T, c)` with `initial = { c + T a : |a|_inf <= 1 }` (T = diag(b) for a box), exactly.
-fn generator_form(initial: &StateSet) -> (DMatrix<f64>, DVector<f64>) {
+/// A zonotope initial set is not supported ([`Error::Invalid`]).
+fn generator_form(initial: &StateSet) -> Result<(DMatrix<f64>, DVector<f64>)> {
     match initial {
-        StateSet::Box(b) => (DMatrix::from_diagonal(b.half_widths()), b.center().clone()),
-        StateSet::Parallelotope(p) => (p.generators().clone(), p.center().clone()),
+        StateSet::Box(b) => Ok((DMatrix::from_diagonal(b.half_widths()), b.center().clone())),
+        StateSet::Parallelotope(p) => Ok((p.generators().clone(), p.center().clone())),
+        StateSet::Zonotope(_) => Err(Shape::Zonotope.unsupported("batch_hull (initial set)")),
     }
 }
 

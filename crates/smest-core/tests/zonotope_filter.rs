@@ -1,4 +1,4 @@
-//! The zonotope filter (issue 11): the truth is inside at every step of random runs
+//! The zonotope filter: the truth is inside at every step of random runs
 //! (stable and marginally stable, n up to 12, degenerate noise, zero-width strips); the
 //! reduction contains its input (support functions in random directions, 2-D vertices);
 //! strip intersection contains Z ∩ S (its extreme points); tightness against the exact hull
@@ -13,14 +13,17 @@ use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use smest_core::zonotope_filter::reduced;
 use smest_core::{
-    zonotope_intersect_strip, zonotope_time_update, IntervalBox as SBox, Error,
-    LinearSetFilter, Shape, StateSet, Zonotope,
+    zonotope_intersect_strip, zonotope_time_update, Error, IntervalBox as SBox, LinearSetFilter,
+    Shape, StateSet, Zonotope,
 };
 
 /// Support function h_Z(v) = v'c + sum_j |v'g_j| (accurate enough for a relative test).
 fn support(z: &Zonotope, v: &DVector<f64>) -> f64 {
     let g = z.generators();
-    v.dot(z.center()) + (0..g.ncols()).map(|j| v.dot(&g.column(j)).abs()).sum::<f64>()
+    v.dot(z.center())
+        + (0..g.ncols())
+            .map(|j| v.dot(&g.column(j)).abs())
+            .sum::<f64>()
 }
 
 fn random_zonotope(gen: &mut Gen, n: usize, m: usize) -> Zonotope {
@@ -276,7 +279,10 @@ fn tightness_against_exact_hull() {
             let rz = ratios(Shape::Zonotope);
             let rp = ratios(Shape::Parallelotope);
             for v in rz.iter() {
-                assert!(*v >= 1.0 - 1e-6, "zonotope tighter than the exact hull: {v}");
+                assert!(
+                    *v >= 1.0 - 1e-6,
+                    "zonotope tighter than the exact hull: {v}"
+                );
             }
             zsum += rz.iter().sum::<f64>() / n as f64;
             psum += rp.iter().sum::<f64>() / n as f64;
@@ -290,5 +296,8 @@ fn tightness_against_exact_hull() {
     // parallelotope, n >= 4 the zonotope: see the table).
     assert!(zmean <= 2.5, "zonotope mean ratio {zmean}");
     assert!(zworst <= 5.0, "zonotope worst ratio {zworst}");
-    assert!(zmean <= pmean * 1.2, "zonotope {zmean} vs parallelotope {pmean}");
+    assert!(
+        zmean <= pmean * 1.2,
+        "zonotope {zmean} vs parallelotope {pmean}"
+    );
 }

@@ -9,12 +9,13 @@ use smest_core::{Error, LinearModel, LinearSetFilter, Shape, StateSet};
 
 use crate::convert::{flag, mat_out, matrix, positive_count, text, vec_out, vector};
 use crate::errors::{detached, guarded, shape_error, to_py};
-use crate::sets::{PyBox, PyParallelotope};
+use crate::sets::{PyBox, PyParallelotope, PyZonotope};
 
 pub fn set_to_py(py: Python<'_>, s: &StateSet) -> PyResult<Py<PyAny>> {
     Ok(match s {
         StateSet::Box(b) => Py::new(py, PyBox { inner: b.clone() })?.into_any(),
         StateSet::Parallelotope(p) => Py::new(py, PyParallelotope { inner: p.clone() })?.into_any(),
+        StateSet::Zonotope(z) => Py::new(py, PyZonotope { inner: z.clone() })?.into_any(),
     })
 }
 
@@ -25,9 +26,12 @@ pub(crate) fn set_from_py(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<St
     if let Ok(p) = obj.cast::<PyParallelotope>() {
         return Ok(StateSet::Parallelotope(p.get().inner.clone()));
     }
+    if let Ok(z) = obj.cast::<PyZonotope>() {
+        return Ok(StateSet::Zonotope(z.get().inner.clone()));
+    }
     Err(shape_error(
         py,
-        "initial: expected a Box or a Parallelotope".into(),
+        "initial: expected a Box, a Parallelotope or a Zonotope".into(),
     ))
 }
 
@@ -35,9 +39,10 @@ fn parse_shape(py: Python<'_>, shape: &str) -> PyResult<Shape> {
     match shape {
         "box" => Ok(Shape::Box),
         "parallelotope" => Ok(Shape::Parallelotope),
+        "zonotope" => Ok(Shape::Zonotope),
         other => Err(shape_error(
             py,
-            format!("shape: expected 'box' or 'parallelotope', got {other:?}"),
+            format!("shape: expected 'box', 'parallelotope' or 'zonotope', got {other:?}"),
         )),
     }
 }
@@ -54,12 +59,15 @@ pub(crate) fn b_arg(b: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<DMatrix<
     }
 }
 
-/// LinearSetFilter(A, B, G, C, eps_w, eps_v, initial, shape="parallelotope", passes=1)
+/// LinearSetFilter(A, B, G, C, eps_w, eps_v, initial, shape="parallelotope", passes=1, order=3)
 ///
 /// The recursive set-membership estimator of SPEC 2 for x(k+1) = A x + B u + G w,
 /// y = C x + v, |w_i| <= eps_w[i], |v_i| <= eps_v[i]: prediction (2.20) and correction (2.21)
-/// with boxes (Proposition 2.1, Theorem 2.6 box variant) or parallelotopes (Theorem 2.5 /
-/// Theorem 3.1, Theorem 2.6).
+/// with boxes (Proposition 2.1, Theorem 2.6 box variant), parallelotopes (Theorem 2.5 /
+/// Theorem 3.1, Theorem 2.6) or zonotopes with at most `order * n` generators (exact image
+/// plus noise generators, reduction into a parallelotope part by Theorem 2.5; each strip by
+/// Theorem 2.6 generalised to zonotopes: see smest_core::zonotope_filter). `order` (default 3)
+/// is used by the zonotope shape only.
 ///
 /// Guarantee: if the initial state is in `initial` and every noise sample respects its bound,
 /// the true state is in `.set` after every call. B may be None (no input). Matrices may change
@@ -153,7 +161,7 @@ impl PyLinearSetFilter {
 #[pymethods]
 impl PyLinearSetFilter {
     #[new]
-    #[pyo3(signature = (A, B, G, C, eps_w, eps_v, initial, shape=None, passes=None))]
+    #[pyo3(signature = (A, B, G, C, eps_w, eps_v, initial, shape=None, passes=None, order=None))]
     #[allow(clippy::too_many_arguments, non_snake_case)]
     fn new(
         py: Python<'_>,
@@ -166,9 +174,11 @@ impl PyLinearSetFilter {
         initial: &Bound<'_, PyAny>,
         shape: Option<&Bound<'_, PyAny>>,
         passes: Option<&Bound<'_, PyAny>>,
+        order: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let shape = text(shape, "shape", "parallelotope")?;
         let passes = positive_count(passes, "passes", 1)?;
+        let order = positive_count(order, "order", smest_core::DEFAULT_ORDER)?;
         let a = matrix(A, "A", None, None)?;
         let n = a.nrows();
         if n == 0 || a.ncols() != n {
@@ -195,7 +205,9 @@ impl PyLinearSetFilter {
         }
         let shape = parse_shape(py, &shape)?;
         let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
-        let inner = guarded(py, || LinearSetFilter::new(model, initial, shape, passes))?;
+        let inner = guarded(py, || {
+            LinearSetFilter::new(model, initial, shape, passes)?.with_order(order)
+        })?;
         Ok(PyLinearSetFilter { inner })
     }
 
@@ -305,8 +317,9 @@ impl PyLinearSetFilter {
 
     /// run_arrays(U, Y) -> (centers, generators): as `run`, but the K sets come back as two
     /// arrays instead of K Python objects: centers (K, n) and generators (K, n, n) (for boxes
-    /// diag(half-widths), the exact parallelotope P(diag b, c)). Step k's set is
-    /// P(generators[k], centers[k]). Raises EmptySetError at the first inconsistent step.
+    /// diag(half-widths), the exact parallelotope P(diag b, c)), or (K, n, order * n) for
+    /// zonotopes (unused columns zero). Step k's set is P(generators[k], centers[k]) (Z(...)
+    /// for zonotopes). Raises EmptySetError at the first inconsistent step.
     #[pyo3(signature = (U, Y))]
     #[allow(non_snake_case)]
     fn run_arrays<'py>(
@@ -330,7 +343,11 @@ impl PyLinearSetFilter {
         };
         let k = ys.nrows();
         let mut centers = Array2::<f64>::zeros((k, n));
-        let mut gens = Array3::<f64>::zeros((k, n, n));
+        let width = match self.inner.shape() {
+            Shape::Zonotope => self.inner.order() * n,
+            _ => n,
+        };
+        let mut gens = Array3::<f64>::zeros((k, n, width));
         let inner = &mut self.inner;
         detached(py, || {
             inner.run_with(&us, &ys, |s, set| {
@@ -352,6 +369,14 @@ impl PyLinearSetFilter {
                             }
                         }
                     }
+                    StateSet::Zonotope(z) => {
+                        let t = z.generators();
+                        for j in 0..t.ncols().min(width) {
+                            for i in 0..n {
+                                gens[(s, i, j)] = t[(i, j)];
+                            }
+                        }
+                    }
                 }
             })
         })?;
@@ -361,7 +386,7 @@ impl PyLinearSetFilter {
         ))
     }
 
-    /// The current guaranteed set (Box or Parallelotope).
+    /// The current guaranteed set (Box, Parallelotope or Zonotope).
     #[getter]
     fn set(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         set_to_py(py, self.inner.set())
@@ -371,10 +396,15 @@ impl PyLinearSetFilter {
     fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vec_out(py, self.inner.set().center())
     }
-    /// "box" or "parallelotope".
+    /// "box", "parallelotope" or "zonotope".
     #[getter]
     fn shape(&self) -> &'static str {
         shape_name(self.inner.set().shape())
+    }
+    /// Zonotope order: at most order * n generators (zonotope shape; kept by the others).
+    #[getter]
+    fn order(&self) -> usize {
+        self.inner.order()
     }
     /// Measurement passes per update.
     #[getter]
@@ -423,13 +453,23 @@ impl PyLinearSetFilter {
     }
 
     fn __repr__(&self) -> String {
-        format!(
-            "LinearSetFilter(dim={}, shape={:?}, steps={}, volume={:e})",
+        let (n, shape, steps) = (
             self.inner.model().state_dim(),
             shape_name(self.inner.set().shape()),
             self.inner.step_count(),
-            self.inner.set().volume()
-        )
+        );
+        match self.inner.set() {
+            // The exact zonotope volume costs C(m, n) determinants: show the size instead.
+            StateSet::Zonotope(z) => format!(
+                "LinearSetFilter(dim={n}, shape={shape:?}, order={}, steps={steps}, generators={})",
+                self.inner.order(),
+                z.generators().ncols()
+            ),
+            set => format!(
+                "LinearSetFilter(dim={n}, shape={shape:?}, steps={steps}, volume={:e})",
+                set.volume()
+            ),
+        }
     }
 
     fn __reduce__<'py>(
@@ -450,6 +490,7 @@ impl PyLinearSetFilter {
                 set_to_py(py, self.inner.set())?.into_bound(py),
                 self.inner.passes().into_pyobject(py)?.into_any(),
                 self.inner.step_count().into_pyobject(py)?.into_any(),
+                self.inner.order().into_pyobject(py)?.into_any(),
             ],
         )?;
         Ok((f, args))
@@ -470,6 +511,7 @@ pub fn _restore_filter(
     set: &Bound<'_, PyAny>,
     passes: usize,
     step: usize,
+    order: usize,
 ) -> PyResult<PyLinearSetFilter> {
     let a = matrix(A, "A", None, None)?;
     let n = a.nrows();
@@ -480,6 +522,8 @@ pub fn _restore_filter(
     let eps_v = vector(eps_v, "eps_v", Some(c.nrows()))?;
     let set = set_from_py(py, set)?;
     let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
-    let inner = guarded(py, || LinearSetFilter::from_parts(model, set, passes, step))?;
+    let inner = guarded(py, || {
+        LinearSetFilter::from_parts(model, set, passes, step)?.with_order(order)
+    })?;
     Ok(PyLinearSetFilter { inner })
 }

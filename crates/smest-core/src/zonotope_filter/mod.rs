@@ -1,4 +1,4 @@
-//! The bounded-order zonotope kernels of the set filter (issue 11): the set class
+//! The bounded-order zonotope kernels of the set filter: the set class
 //! Z(G, c) with at most `order * n` generators, for (2.20) and (2.21).
 //!
 //! - Time update (2.20): the exact image A Z + B u plus the noise generators W = G diag(eps_w),
@@ -73,7 +73,12 @@ impl ZonoWork {
     pub(crate) fn store(&self, into: &mut Zonotope) -> Result<()> {
         debug_assert!(self.err.iter().all(|e| *e == 0.0));
         let n = self.n;
-        if !self.c.iter().chain(&self.g[..n * self.r]).all(|v| v.is_finite()) {
+        if !self
+            .c
+            .iter()
+            .chain(&self.g[..n * self.r])
+            .all(|v| v.is_finite())
+        {
             return Err(Error::Overflow { what: "zonotope" });
         }
         into.assign(&self.c, &self.g[..n * self.r], self.r);

@@ -85,9 +85,9 @@ impl ZonoWork {
                 p.absorb_column_slice(&self.g[(n + j) * n..(n + j + 1) * n], &mut err);
             }
         }
-        let p = p.finish(DVector::from_column_slice(&err)).map_err(|_| Error::Overflow {
-            what: "zonotope",
-        })?;
+        let p = p
+            .finish(DVector::from_column_slice(&err))
+            .map_err(|_| Error::Overflow { what: "zonotope" })?;
         err.iter_mut().for_each(|e| *e = 0.0);
         self.err = err;
         let mut out = std::mem::take(&mut self.tmp);

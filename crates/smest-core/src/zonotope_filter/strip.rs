@@ -16,7 +16,7 @@
 //!    Raimondo, Marseglia, Braatz, Automatica 69, 2016) after their interval rescaling.
 //!    For a parallelotope (order 1) the result is the parallelotope of Theorem 2.6.
 //!
-//! Measured (issue 11, benches/README.md): on random systems this choice was tighter than the
+//! Measured (benches/README.md, E10): on random systems this choice was tighter than the
 //! F-radius gain (Alamo et al.), the gain minimising every interval-hull width (a weighted
 //! median per coordinate), the F-radius gain constrained to d'λ = 1 and an elimination
 //! restricted to the parallelotope part.

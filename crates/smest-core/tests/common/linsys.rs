@@ -70,7 +70,11 @@ pub fn dynamics(gen: &mut Gen, n: usize, radius: f64) -> DMatrix<f64> {
     let mut i = 0;
     while i + 1 < n {
         let th = gen.range(0.05, 0.6);
-        let rho = if radius >= 1.0 { 1.0 } else { gen.range(radius * 0.8, radius) };
+        let rho = if radius >= 1.0 {
+            1.0
+        } else {
+            gen.range(radius * 0.8, radius)
+        };
         r[(i, i)] = rho * th.cos();
         r[(i, i + 1)] = -rho * th.sin();
         r[(i + 1, i)] = rho * th.sin();
@@ -153,7 +157,8 @@ pub fn exact_hull(run: &Run, k_last: usize) -> (DVector<f64>, DVector<f64>) {
     let nv = n + q * k_last;
     // x_k = M z + o with z = (x0, w_0, .., w_{k-1}).
     let mut mk = DMatrix::zeros(n, nv);
-    mk.view_mut((0, 0), (n, n)).copy_from(&DMatrix::identity(n, n));
+    mk.view_mut((0, 0), (n, n))
+        .copy_from(&DMatrix::identity(n, n));
     let mut ok = DVector::zeros(n);
     let mut lp = DenseLp::new(nv);
     for k in 0..k_last {
