@@ -52,7 +52,7 @@ def simulate(rng, sys, steps: int):
         us.append(u)
         ys.append(sys["C"] @ x + v)
         xs.append(x.copy())
-    return Box(c0, h0), np.array(us), np.array(ys), xs
+    return Box.from_center(c0, h0), np.array(us), np.array(ys), xs
 
 
 @pytest.mark.parametrize("seed", range(max(1, CASES // 4)))

@@ -255,6 +255,23 @@ impl LinearSetFilter {
     /// have at most [`zonotope_filter::DEFAULT_ORDER`] `* n` generators; see
     /// [`Self::with_order`].
     pub fn new(model: LinearModel, initial: StateSet, shape: Shape, passes: usize) -> Result<Self> {
+        Self::build(
+            model,
+            initial,
+            shape,
+            zonotope_filter::DEFAULT_ORDER,
+            passes,
+        )
+    }
+
+    /// [`Self::new`] with the zonotope order given (a zonotope reduced to it once).
+    fn build(
+        model: LinearModel,
+        initial: StateSet,
+        shape: Shape,
+        order: usize,
+        passes: usize,
+    ) -> Result<Self> {
         length(initial.dim(), model.state_dim(), "initial set")?;
         if passes == 0 {
             return Err(Error::Invalid("passes must be at least 1".into()));
@@ -269,7 +286,7 @@ impl LinearSetFilter {
             zwork: ZonoWork::default(),
             backup: None,
         }
-        .with_order(zonotope_filter::DEFAULT_ORDER)
+        .with_order(order)
     }
 
     /// The zonotope order (`order >= 1`): the filter's zonotopes keep at most `order * n`
@@ -316,16 +333,17 @@ impl LinearSetFilter {
         self.step
     }
 
-    /// Restore a filter exactly (checkpointing): the model, the set, passes and step counter
-    /// (and, for zonotopes, [`Self::with_order`] with the saved order).
+    /// Restore a filter exactly (checkpointing): the model, the set, the zonotope order,
+    /// passes and step counter.
     pub fn from_parts(
         model: LinearModel,
         set: StateSet,
+        order: usize,
         passes: usize,
         step: usize,
     ) -> Result<Self> {
         let shape = set.shape();
-        let mut f = Self::new(model, set, shape, passes)?;
+        let mut f = Self::build(model, set, shape, order, passes)?;
         f.step = step;
         Ok(f)
     }

@@ -523,7 +523,7 @@ pub fn _restore_filter(
     let set = set_from_py(py, set)?;
     let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
     let inner = guarded(py, || {
-        LinearSetFilter::from_parts(model, set, passes, step)?.with_order(order)
+        LinearSetFilter::from_parts(model, set, order, passes, step)
     })?;
     Ok(PyLinearSetFilter { inner })
 }

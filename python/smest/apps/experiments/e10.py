@@ -20,6 +20,7 @@ call_us, batch_us) averaged over the systems (ratio_worst: the largest over them
 from __future__ import annotations
 
 import time
+from typing import Literal
 
 import numpy as np
 
@@ -28,7 +29,8 @@ from smest import Box, LinearSetFilter, batch_hull
 from ._runner import Context, Result, experiment
 
 STEPS = 30
-SHAPES: tuple[tuple[str, str, int], ...] = (
+_Shape = Literal["box", "parallelotope", "zonotope"]
+SHAPES: tuple[tuple[str, _Shape, int], ...] = (
     ("box", "box", 1),
     ("parallelotope", "parallelotope", 1),
     ("zonotope-3", "zonotope", 3),
@@ -74,7 +76,7 @@ def simulate(rng: np.random.Generator, sys: dict[str, np.ndarray]):
         w = sys["eps_w"] * rng.choice([-1.0, 1.0, 0.0, 0.5], n)
         x = sys["A"] @ x + sys["B"] @ us[k] + w
         ys[k] = sys["C"] @ x + sys["eps_v"] * rng.uniform(-1, 1, m)
-    return Box(c0, h0), us, ys
+    return Box.from_center(c0, h0), us, ys
 
 
 def run_system(item: tuple[int, int, int, bool]) -> list[dict]:
@@ -88,8 +90,9 @@ def run_system(item: tuple[int, int, int, bool]) -> list[dict]:
     rows = []
     for label, shape, order in SHAPES:
 
-        def make(shape: str = shape, order: int = order) -> LinearSetFilter:
-            return LinearSetFilter(**sys, initial=init, shape=shape, order=order)
+        def make(shape: _Shape = shape, order: int = order) -> LinearSetFilter:
+            a, b, g, c, ew, ev = (sys[k] for k in ("A", "B", "G", "C", "eps_w", "eps_v"))
+            return LinearSetFilter(a, b, g, c, ew, ev, init, shape=shape, order=order)
 
         f = make()
         t0 = time.perf_counter()
@@ -152,8 +155,10 @@ def run(ctx: Context) -> Result:
         "configs": configs,
         "shapes": {r["shape"]: r for r in small},
     }
-    lines = [f"{'n':>3} {'m':>3} {'system':<9} {'shape':<14} {'mean':>7} {'worst':>7} "
-             f"{'call us':>8} {'batch us':>9}"]
+    lines = [
+        f"{'n':>3} {'m':>3} {'system':<9} {'shape':<14} {'mean':>7} {'worst':>7} "
+        f"{'call us':>8} {'batch us':>9}"
+    ]
     for r in configs:
         lines.append(
             f"{r['n']:>3} {r['m']:>3} {r['stability']:<9} {r['shape']:<14} "
