@@ -39,7 +39,7 @@ impl StateSet {
 
     /// Volume. For a zonotope the exact sum over generator subsets ([`Zonotope::volume`],
     /// cost C(m, n)); +infinity when it has more than
-    /// `smest_core::zonotope::MAX_VOLUME_SUBSETS` (10^6) subsets.
+    /// [`crate::MAX_VOLUME_SUBSETS`] subsets.
     pub fn volume(&self) -> f64 {
         match self {
             StateSet::Box(b) => b.volume(),

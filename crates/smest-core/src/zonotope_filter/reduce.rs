@@ -41,7 +41,7 @@ impl ZonoWork {
         let mut p = Parallelotope::new(DVector::zeros(n), t)?;
         self.score.clear();
         {
-            let inv = p.strips_ref();
+            let inv = p.strips.as_ref();
             for j in 0..free {
                 let col = &self.g[(n + j) * n..(n + j + 1) * n];
                 let s = match inv {

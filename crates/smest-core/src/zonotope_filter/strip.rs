@@ -67,7 +67,8 @@ impl ZonoWork {
         mid.resize(r + 1, 0.0);
         half.clear();
         half.resize(r + 1, 1.0);
-        let out = crate::strip::tighten_into(&self.a, dc - y, e, data_err, &mut mid, &mut half);
+        let out =
+            crate::sets::strip::tighten_into(&self.a, dc - y, e, data_err, &mut mid, &mut half);
         if out.is_ok() {
             let g2 = gamma(r + 3);
             for i in 0..n {
