@@ -67,8 +67,21 @@ fn check_run(run: &Run, order: usize, passes: usize, full: usize) -> Result<(), 
             );
             let bb = z.bounding_box();
             prop_assert!(bb.contains(x), "{phase} {k}: truth outside the hull");
-            if k % full == 0 || k + 1 == steps {
+            if n <= 6 && (k % full == 0 || k + 1 == steps) {
                 prop_assert!(z.contains(x), "{phase} {k}: truth {x:?} outside {z:?}");
+            }
+            // Support functions: the rows of C and pseudo-random directions (all n).
+            let scale = z.center().amax() + z.generators().amax() + x.amax();
+            let mut dirs: Vec<DVector<f64>> =
+                (0..run.c.nrows()).map(|i| run.c.row(i).transpose()).collect();
+            for t in 0..40 {
+                dirs.push(DVector::from_fn(n, |i, _| ((t * 31 + i * 17) as f64).sin()));
+            }
+            for v in &dirs {
+                prop_assert!(
+                    v.dot(x) <= support(z, v) + 1e-12 * scale * v.amax() * n as f64,
+                    "{phase} {k}: truth beyond the support in {v:?}"
+                );
             }
         }
     }

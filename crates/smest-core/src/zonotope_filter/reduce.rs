@@ -85,6 +85,21 @@ impl ZonoWork {
                 p.absorb_column_slice(&self.g[(n + j) * n..(n + j + 1) * n], &mut err);
             }
         }
+        if p.strips.is_none() {
+            // Degenerate T: the x-space absorption of `finish` would miss the collapsed
+            // directions, so the rounding box joins as n axis segments (Theorem 2.5 fills the
+            // collapsed columns), leaving only their own, second-order, rounding to `finish`.
+            let mut rest = vec![0.0; n];
+            let mut axis = vec![0.0; n];
+            for i in 0..n {
+                if err[i] > 0.0 {
+                    axis.fill(0.0);
+                    axis[i] = err[i];
+                    p.absorb_column_slice(&axis, &mut rest);
+                }
+            }
+            err.copy_from_slice(&rest);
+        }
         let p = p
             .finish(DVector::from_column_slice(&err))
             .map_err(|_| Error::Overflow { what: "zonotope" })?;
