@@ -16,7 +16,9 @@ use smest_core::ttc::tracker::{
     default_initial_center, default_initial_half_widths, DEFAULT_LINEAR_HALF_WIDTH,
     DEFAULT_TRANSLATION_HALF_WIDTH,
 };
-use smest_core::ttc::{ContourTracker, MotionModel, ShapeSpace, StateLayout, TrackerConfig};
+use smest_core::ttc::{
+    ContourTracker, ModelError, MotionModel, ShapeSpace, StateLayout, TrackerConfig,
+};
 use smest_core::Shape;
 use ttc_common::scene;
 
@@ -50,6 +52,7 @@ fn config_for(
     TrackerConfig {
         layout,
         model,
+        model_error: ModelError::None,
         delta: 0.5,
         eps_w: vec![eps_w; layout.shape_dim()],
         eps_v,
