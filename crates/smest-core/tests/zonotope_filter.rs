@@ -72,8 +72,9 @@ fn check_run(run: &Run, order: usize, passes: usize, full: usize) -> Result<(), 
             }
             // Support functions: the rows of C and pseudo-random directions (all n).
             let scale = z.center().amax() + z.generators().amax() + x.amax();
-            let mut dirs: Vec<DVector<f64>> =
-                (0..run.c.nrows()).map(|i| run.c.row(i).transpose()).collect();
+            let mut dirs: Vec<DVector<f64>> = (0..run.c.nrows())
+                .map(|i| run.c.row(i).transpose())
+                .collect();
             for t in 0..40 {
                 dirs.push(DVector::from_fn(n, |i, _| ((t * 31 + i * 17) as f64).sin()));
             }
