@@ -13,6 +13,7 @@ mod errors;
 mod filter;
 mod fusion;
 mod localization;
+mod pose_slam;
 mod sets;
 mod slam;
 mod ttc;
@@ -32,6 +33,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     batch::register(m)?;
     localization::register(m)?;
     slam::register(m)?;
+    pose_slam::register(m)?;
     fusion::register(m)?;
     ttc::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
