@@ -4,7 +4,8 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::check::{finite_vector, length, nonnegative_all, shape};
-use crate::{Error, IntervalBox, Parallelotope, Result, Shape};
+use crate::zonotope_filter::{self, ZonoWork};
+use crate::{Error, IntervalBox, Parallelotope, Result, Shape, Zonotope};
 
 /// A set held by the filter.
 #[derive(Debug, Clone, PartialEq)]
@@ -13,6 +14,8 @@ pub enum StateSet {
     Box(IntervalBox),
     /// A parallelotope.
     Parallelotope(Parallelotope),
+    /// A zonotope.
+    Zonotope(Zonotope),
 }
 
 impl StateSet {
@@ -21,6 +24,7 @@ impl StateSet {
         match self {
             StateSet::Box(b) => b.dim(),
             StateSet::Parallelotope(p) => p.dim(),
+            StateSet::Zonotope(z) => z.dim(),
         }
     }
 
@@ -29,14 +33,18 @@ impl StateSet {
         match self {
             StateSet::Box(b) => b.center(),
             StateSet::Parallelotope(p) => p.center(),
+            StateSet::Zonotope(z) => z.center(),
         }
     }
 
-    /// Volume.
+    /// Volume. For a zonotope the exact sum over generator subsets ([`Zonotope::volume`],
+    /// cost C(m, n)); +infinity when it has more than
+    /// [`crate::MAX_VOLUME_SUBSETS`] subsets.
     pub fn volume(&self) -> f64 {
         match self {
             StateSet::Box(b) => b.volume(),
             StateSet::Parallelotope(p) => p.volume(),
+            StateSet::Zonotope(z) => z.volume().unwrap_or(f64::INFINITY),
         }
     }
 
@@ -45,6 +53,7 @@ impl StateSet {
         match self {
             StateSet::Box(b) => b.clone(),
             StateSet::Parallelotope(p) => p.bounding_box(),
+            StateSet::Zonotope(z) => z.bounding_box(),
         }
     }
 
@@ -53,6 +62,7 @@ impl StateSet {
         match self {
             StateSet::Box(b) => b.contains(x),
             StateSet::Parallelotope(p) => p.contains(x),
+            StateSet::Zonotope(z) => z.contains(x),
         }
     }
 
@@ -61,19 +71,37 @@ impl StateSet {
         match self {
             StateSet::Box(_) => Shape::Box,
             StateSet::Parallelotope(_) => Shape::Parallelotope,
+            StateSet::Zonotope(_) => Shape::Zonotope,
         }
     }
 
-    /// This set as a member of `shape`: a box becomes P(diag b, c) (exact); a parallelotope
-    /// becomes its bounding box (Lemma 6.1, the minimum box containing it). The filter keeps
-    /// no zonotopes: [`Shape::Zonotope`] is [`Error::Invalid`].
+    /// This set as a member of `shape`, containing it: a box becomes P(diag b, c) or
+    /// Z(diag b, c) (exact); a parallelotope P(T, c) becomes its bounding box (Lemma 6.1, the
+    /// minimum box containing it) or Z(T, c) (exact); a zonotope becomes its bounding box,
+    /// the parallelotope of Theorem 2.5 applied to its generators in turn, or itself (the
+    /// filter then reduces it to its order). Errors on overflow.
     pub fn into_shape(self, shape: Shape) -> Result<StateSet> {
         Ok(match (self, shape) {
-            (_, Shape::Zonotope) => return Err(shape.unsupported("the set-membership filter")),
             (StateSet::Box(b), Shape::Parallelotope) => {
                 StateSet::Parallelotope(b.to_parallelotope())
             }
             (StateSet::Parallelotope(p), Shape::Box) => StateSet::Box(p.bounding_box()),
+            (StateSet::Zonotope(z), Shape::Box) => StateSet::Box(z.bounding_box()),
+            (StateSet::Zonotope(z), Shape::Parallelotope) => {
+                StateSet::Parallelotope(z.to_parallelotope()?)
+            }
+            (s, Shape::Zonotope) => {
+                let z = match s {
+                    StateSet::Box(b) => {
+                        Zonotope::new(b.center().clone(), DMatrix::from_diagonal(b.half_widths()))?
+                    }
+                    StateSet::Parallelotope(p) => {
+                        Zonotope::new(p.center().clone(), p.generators().clone())?
+                    }
+                    StateSet::Zonotope(z) => z,
+                };
+                StateSet::Zonotope(z)
+            }
             (s, _) => s,
         })
     }
@@ -186,8 +214,13 @@ impl LinearModel {
 pub struct LinearSetFilter {
     model: LinearModel,
     set: StateSet,
+    shape: Shape,
+    /// Zonotope order: at most `order * n` generators (zonotope shape only).
+    order: usize,
     passes: usize,
     step: usize,
+    /// Work buffers of the zonotope kernels (not part of the filter's state).
+    zwork: ZonoWork,
     /// Scratch copy of the set before an update (restored when the update fails), kept so
     /// that an update does not allocate. Not part of the filter's state.
     backup: Option<StateSet>,
@@ -197,6 +230,8 @@ impl PartialEq for LinearSetFilter {
     fn eq(&self, other: &Self) -> bool {
         self.model == other.model
             && self.set == other.set
+            && self.shape == other.shape
+            && self.order == other.order
             && self.passes == other.passes
             && self.step == other.step
     }
@@ -216,19 +251,61 @@ fn copy_set(dst: &mut Option<StateSet>, src: &StateSet) {
 impl LinearSetFilter {
     /// A filter with sets of class `shape`, starting from R{initial} (the initial set converted
     /// to the class, see [`StateSet::into_shape`]). `passes >= 1` sweeps of the measurement
-    /// strips per update (further passes may tighten parallelotopes).
+    /// strips per update (further passes may tighten parallelotopes and zonotopes). Zonotopes
+    /// have at most [`zonotope_filter::DEFAULT_ORDER`] `* n` generators; see
+    /// [`Self::with_order`].
     pub fn new(model: LinearModel, initial: StateSet, shape: Shape, passes: usize) -> Result<Self> {
+        Self::build(
+            model,
+            initial,
+            shape,
+            zonotope_filter::DEFAULT_ORDER,
+            passes,
+        )
+    }
+
+    /// [`Self::new`] with the zonotope order given (a zonotope reduced to it once).
+    fn build(
+        model: LinearModel,
+        initial: StateSet,
+        shape: Shape,
+        order: usize,
+        passes: usize,
+    ) -> Result<Self> {
         length(initial.dim(), model.state_dim(), "initial set")?;
         if passes == 0 {
             return Err(Error::Invalid("passes must be at least 1".into()));
         }
-        Ok(LinearSetFilter {
+        LinearSetFilter {
             model,
             set: initial.into_shape(shape)?,
+            shape,
+            order: zonotope_filter::DEFAULT_ORDER,
             passes,
             step: 0,
+            zwork: ZonoWork::default(),
             backup: None,
-        })
+        }
+        .with_order(order)
+    }
+
+    /// The zonotope order (`order >= 1`): the filter's zonotopes keep at most `order * n`
+    /// generators; a zonotope set with more is reduced now (containing it). The order is kept,
+    /// and ignored, by the other shapes.
+    pub fn with_order(mut self, order: usize) -> Result<Self> {
+        if order == 0 {
+            return Err(Error::Invalid("zonotope order must be at least 1".into()));
+        }
+        self.order = order;
+        if let StateSet::Zonotope(z) = &self.set {
+            self.set = StateSet::Zonotope(zonotope_filter::reduced(z.clone(), order)?);
+        }
+        Ok(self)
+    }
+
+    /// The zonotope order (generators per dimension).
+    pub fn order(&self) -> usize {
+        self.order
     }
 
     /// The current guaranteed set.
@@ -241,6 +318,11 @@ impl LinearSetFilter {
         &self.model
     }
 
+    /// The shape class of the filter's sets.
+    pub fn shape(&self) -> Shape {
+        self.shape
+    }
+
     /// Number of measurement passes per update.
     pub fn passes(&self) -> usize {
         self.passes
@@ -251,15 +333,17 @@ impl LinearSetFilter {
         self.step
     }
 
-    /// Restore a filter exactly (checkpointing): the model, the set, passes and step counter.
+    /// Restore a filter exactly (checkpointing): the model, the set, the zonotope order,
+    /// passes and step counter.
     pub fn from_parts(
         model: LinearModel,
         set: StateSet,
+        order: usize,
         passes: usize,
         step: usize,
     ) -> Result<Self> {
         let shape = set.shape();
-        let mut f = Self::new(model, set, shape, passes)?;
+        let mut f = Self::build(model, set, shape, order, passes)?;
         f.step = step;
         Ok(f)
     }
@@ -278,11 +362,21 @@ impl LinearSetFilter {
     /// Prediction (2.20): R(k|k-1) = R{A R + B u + G diag(eps_w) B_inf}.
     pub fn predict(&mut self, u: &DVector<f64>) -> Result<()> {
         length(u.len(), self.model.input_dim(), "u")?;
+        finite_vector(u, "u")?;
         let m = &self.model;
-        self.set = match &self.set {
+        self.set = match &mut self.set {
             StateSet::Box(b) => StateSet::Box(b.time_update(&m.a, &m.b, u, &m.w)?),
             StateSet::Parallelotope(p) => {
                 StateSet::Parallelotope(p.time_update(&m.a, &m.b, u, &m.w)?)
+            }
+            StateSet::Zonotope(z) => {
+                // In place: `z` changes only when the whole update succeeded.
+                let order = self.order;
+                self.zwork.load(z);
+                zonotope_filter::time_update(&mut self.zwork, order, &m.a, &m.b, u, &m.w)?;
+                self.zwork.store(z)?;
+                self.step += 1;
+                return Ok(());
             }
         };
         self.step += 1;
@@ -295,6 +389,15 @@ impl LinearSetFilter {
     pub fn update(&mut self, y: &DVector<f64>) -> Result<()> {
         length(y.len(), self.model.output_dim(), "y")?;
         finite_vector(y, "y")?;
+        if let StateSet::Zonotope(z) = &mut self.set {
+            // Transactional by construction: `z` is written only after every strip succeeded.
+            let cap = self.order * z.dim();
+            let (rows, eps_v, step) = (&self.model.rows, &self.model.eps_v, self.step);
+            self.zwork.load(z);
+            zonotope_filter::sweep(&mut self.zwork, cap, self.passes, rows, y, eps_v)
+                .map_err(|e| e.at_step(step))?;
+            return self.zwork.store(z);
+        }
         copy_set(&mut self.backup, &self.set);
         let result = self.sweep(y);
         if result.is_err() {
@@ -315,6 +418,9 @@ impl LinearSetFilter {
                 let r = match &mut *work {
                     StateSet::Box(b) => b.intersect_slab(row, yi, ei),
                     StateSet::Parallelotope(p) => p.intersect_slab(row, yi, ei),
+                    StateSet::Zonotope(_) => Err(Error::Invalid(
+                        "zonotope sets are updated by zonotope_filter::sweep".into(),
+                    )),
                 };
                 r.map_err(|e| e.at_measurement(i).at_step(self.step))?;
             }

@@ -60,6 +60,7 @@ mod sets;
 mod shape;
 pub mod slam;
 pub mod ttc;
+pub mod zonotope_filter;
 
 pub use batch_hull::{batch_hull, BatchHull};
 pub use error::{Error, Result};
@@ -80,5 +81,6 @@ pub use sets::zonotope::{Zonotope, MAX_VOLUME_SUBSETS};
 pub use shape::Shape;
 pub use slam::{BoxSlam, ParallelotopeSlam, Slam, SlamOptions};
 pub use ttc::{tau_bounds, ContourTracker, ShapeSpace, TauBounds};
+pub use zonotope_filter::{zonotope_intersect_strip, zonotope_time_update, DEFAULT_ORDER};
 
 pub use nalgebra;

@@ -102,7 +102,7 @@ proptest! {
         let Ok(init) = SBox::from_center(g.vec(n) * s, g.nonneg(n) * s) else {
             return Ok(());
         };
-        for shape in [Shape::Box, Shape::Parallelotope] {
+        for shape in [Shape::Box, Shape::Parallelotope, Shape::Zonotope] {
             let mut f = LinearSetFilter::new(model.clone(), StateSet::Box(init.clone()), shape, 2).unwrap();
             for _ in 0..5 {
                 let r = f.step(&(g.vec(1) * s), &(g.vec(n) * s));
@@ -114,6 +114,7 @@ proptest! {
                 let ok = match f.set() {
                     StateSet::Box(b) => box_finite(b),
                     StateSet::Parallelotope(p) => par_finite(p),
+                    StateSet::Zonotope(z) => common::all_finite(z.generators().iter().chain(z.center())),
                 };
                 prop_assert!(ok, "non-finite set {:?}", f.set());
             }

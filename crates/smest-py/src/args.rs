@@ -427,6 +427,15 @@ option_arg!(
     }
 );
 option_arg!(
+    /// `shape` of `LinearSetFilter`: "box", "parallelotope" or "zonotope".
+    FilterShapeArg(Shape), "shape", "'box', 'parallelotope' or 'zonotope'", {
+        "box" => Shape::Box,
+        "parallelotope" => Shape::Parallelotope,
+        "parallelogram" => Shape::Parallelotope,
+        "zonotope" => Shape::Zonotope,
+    }
+);
+option_arg!(
     /// `refine` of `PoseEstimator.update`: "lp" or "sequential" (None: no refinement).
     RefineArg(RefineMode), "refine", "'lp', 'sequential' or None", {
         "lp" => RefineMode::Lp,

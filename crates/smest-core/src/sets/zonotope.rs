@@ -200,3 +200,16 @@ where
         start.time_update(&id, &id, &zero, &rest)
     }
 }
+
+impl Zonotope<Dyn> {
+    /// Overwrite with centre `c` and the n x r generators `g` (column-major), reusing the
+    /// buffers when the shape is unchanged. The caller guarantees finite values.
+    pub(crate) fn assign(&mut self, c: &[f64], g: &[f64], r: usize) {
+        self.center.copy_from_slice(c);
+        if self.generators.ncols() == r {
+            self.generators.copy_from_slice(g);
+        } else {
+            self.generators = DMatrix::from_column_slice(c.len(), r, g);
+        }
+    }
+}
