@@ -2,12 +2,13 @@
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use smest_core::nalgebra::DMatrix;
 use smest_core::{BatchHull, LinearModel};
 
-use crate::convert::{mat_out, matrix, vector};
-use crate::errors::{detached, guarded, raise, shape_error};
-use crate::filter::{b_arg, set_from_py};
+use crate::args::{Matrix, Vector};
+use crate::convert::mat_out;
+use crate::errors::{detached, guarded};
+use crate::exceptions::{InvalidInputError, ShapeError};
+use crate::filter::{b_arg, inputs_arg, set_from_py};
 
 /// The result of `batch_hull`: for each requested step (`steps`, 0-based rows of U and Y),
 /// `lower` / `upper` (len(steps), n) — certified bounds that contain the exact interval hull
@@ -62,24 +63,20 @@ fn steps_arg(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<
         return Ok(None);
     };
     if obj.extract::<i64>().is_ok() {
-        return Err(shape_error(
+        return Err(ShapeError::new_err(
             py,
-            "steps: expected a sequence of step indices, got a single integer".into(),
+            "steps: expected a sequence of step indices, got a single integer",
         ));
     }
     let values: Vec<i64> = obj.extract().map_err(|_| {
-        shape_error(
-            py,
-            "steps: expected a sequence of integer step indices".into(),
-        )
+        ShapeError::new_err(py, "steps: expected a sequence of integer step indices")
     })?;
     values
         .into_iter()
         .map(|s| {
             usize::try_from(s).map_err(|_| {
-                raise(
+                InvalidInputError::new_err(
                     py,
-                    "InvalidInputError",
                     format!("steps: step indices must be non-negative, got {s}"),
                 )
             })
@@ -106,21 +103,21 @@ fn steps_arg(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<
 #[allow(clippy::too_many_arguments, non_snake_case)]
 pub fn batch_hull(
     py: Python<'_>,
-    A: &Bound<'_, PyAny>,
-    B: Option<&Bound<'_, PyAny>>,
-    G: &Bound<'_, PyAny>,
-    C: &Bound<'_, PyAny>,
-    eps_w: &Bound<'_, PyAny>,
-    eps_v: &Bound<'_, PyAny>,
+    A: Matrix<'_>,
+    B: Option<Matrix<'_>>,
+    G: Matrix<'_>,
+    C: Matrix<'_>,
+    eps_w: Vector<'_>,
+    eps_v: Vector<'_>,
     initial: &Bound<'_, PyAny>,
-    U: Option<&Bound<'_, PyAny>>,
-    Y: &Bound<'_, PyAny>,
+    U: Option<Matrix<'_>>,
+    Y: Matrix<'_>,
     steps: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyBatchHull> {
-    let a = matrix(A, "A", None, None)?;
+    let a = A.get("A", None, None)?;
     let n = a.nrows();
     if n == 0 || a.ncols() != n {
-        return Err(shape_error(
+        return Err(ShapeError::new_err(
             py,
             format!(
                 "A: expected a non-empty square matrix, got ({}, {})",
@@ -129,29 +126,20 @@ pub fn batch_hull(
             ),
         ));
     }
-    let b = b_arg(B, n)?;
-    let g = matrix(G, "G", Some(n), None)?;
-    let c = matrix(C, "C", None, Some(n))?;
-    let eps_w = vector(eps_w, "eps_w", Some(g.ncols()))?;
-    let eps_v = vector(eps_v, "eps_v", Some(c.nrows()))?;
+    let b = b_arg(B.as_ref(), n)?;
+    let g = G.get("G", Some(n), None)?;
+    let c = C.get("C", None, Some(n))?;
+    let eps_w = eps_w.get("eps_w", Some(g.ncols()))?;
+    let eps_v = eps_v.get("eps_v", Some(c.nrows()))?;
     let initial = set_from_py(py, initial)?;
     if initial.dim() != n {
-        return Err(shape_error(
+        return Err(ShapeError::new_err(
             py,
             format!("initial: expected dimension {n}, got {}", initial.dim()),
         ));
     }
-    let ys = matrix(Y, "Y", None, Some(c.nrows()))?;
-    let us = match U {
-        Some(u) if !u.is_none() => matrix(u, "U", Some(ys.nrows()), Some(b.ncols()))?,
-        _ if b.ncols() == 0 => DMatrix::zeros(ys.nrows(), 0),
-        _ => {
-            return Err(shape_error(
-                py,
-                format!("U: the model has {} inputs; pass U", b.ncols()),
-            ))
-        }
-    };
+    let ys = Y.get("Y", None, Some(c.nrows()))?;
+    let us = inputs_arg(py, U, ys.nrows(), b.ncols())?;
     let steps = steps_arg(py, steps)?;
     let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
     let inner = detached(py, || {

@@ -14,7 +14,7 @@ use crate::args::{
     flag, number, positive_count, Ids, PerItem, PointList, RefineArg, ShapeArg, Vector,
 };
 use crate::errors::{detached, guarded, to_py};
-use crate::exceptions::{EmptySetError, InvalidInputError, ShapeError};
+use crate::exceptions::{EmptySetError, InvalidInputError, NonFiniteError, ShapeError};
 use crate::sets::{PyBox, PyParallelotope};
 
 /// Adds this module's classes and functions to `smest._core`.
@@ -303,16 +303,14 @@ impl PyHeadingInterval {
     /// The unwrapped interval `[lower, upper]` (`lower <= upper`, finite).
     pub(crate) fn unwrapped_from(py: Python<'_>, lower: f64, upper: f64) -> PyResult<Self> {
         if !(lower.is_finite() && upper.is_finite()) {
-            return Err(raise(
+            return Err(NonFiniteError::new_err(
                 py,
-                "NonFiniteError",
-                "heading bounds contain NaN or infinity".into(),
+                "heading bounds contain NaN or infinity",
             ));
         }
         if lower > upper {
-            return Err(raise(
+            return Err(InvalidInputError::new_err(
                 py,
-                "InvalidInputError",
                 format!("heading: lower ({lower}) must not exceed upper ({upper})"),
             ));
         }
