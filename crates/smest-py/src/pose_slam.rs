@@ -15,8 +15,9 @@ use smest_core::slam::{
 };
 use smest_core::{Box2, Parallelogram, Shape};
 
-use crate::convert::{flag, matrix, number, positive_count, text, vector};
-use crate::errors::{detached, guarded, raise, shape_error};
+use crate::args::{flag, number, positive_count, Matrix, PerItem, ShapeArg, Vector};
+use crate::errors::{detached, guarded, to_py};
+use crate::exceptions::{InternalError, InvalidInputError, ShapeError};
 use crate::localization::PyHeadingInterval;
 use crate::slam::PySet;
 
@@ -66,11 +67,25 @@ fn policy_of(py: Python<'_>, s: &str) -> PyResult<OutlierPolicy> {
     match s {
         "strict" => Ok(OutlierPolicy::Strict),
         "reject" => Ok(OutlierPolicy::Reject),
-        other => Err(raise(
+        other => Err(InvalidInputError::new_err(
             py,
-            "InvalidInputError",
             format!("outliers: expected 'strict' or 'reject', got {other:?}"),
         )),
+    }
+}
+
+/// `outliers`: "strict" or "reject" (an unknown string is an [`InvalidInputError`], a
+/// non-string a [`ShapeError`]).
+struct PolicyArg(OutlierPolicy);
+
+impl<'a, 'py> FromPyObject<'a, 'py> for PolicyArg {
+    type Error = PyErr;
+    fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        let py = obj.py();
+        let s: String = obj
+            .extract()
+            .map_err(|_| ShapeError::new_err(py, "outliers: expected a string"))?;
+        policy_of(py, &s).map(PolicyArg)
     }
 }
 
@@ -81,18 +96,17 @@ fn float_or(obj: Option<&Bound<'_, PyAny>>, what: &str, default: f64) -> PyResul
     }
 }
 
-/// Integer ids (any integers representable exactly).
-fn ids_arg(obj: &Bound<'_, PyAny>) -> PyResult<Vec<i64>> {
-    let py = obj.py();
-    let v = vector(obj, "ids", None)?;
+/// Integer ids, any sign (any integers representable exactly; `Ids` takes non-negative ids
+/// only).
+fn ids_arg(obj: &Vector<'_>, what: &str) -> PyResult<Vec<i64>> {
+    let v = obj.get(what, None)?;
     v.iter()
         .enumerate()
         .map(|(j, x)| {
             if x.fract() != 0.0 || x.abs() > 9.0e15 {
-                Err(raise(
-                    py,
-                    "InvalidInputError",
-                    format!("ids[{j}] = {x}: expected an integer"),
+                Err(InvalidInputError::new_err(
+                    obj.py(),
+                    format!("{what}[{j}] = {x}: expected an integer"),
                 ))
             } else {
                 Ok(*x as i64)
@@ -101,26 +115,14 @@ fn ids_arg(obj: &Bound<'_, PyAny>) -> PyResult<Vec<i64>> {
         .collect()
 }
 
-/// A scalar broadcast to `k` values, or a length-`k` array.
-fn per_item(obj: &Bound<'_, PyAny>, what: &str, k: usize) -> PyResult<Vec<f64>> {
-    let v = vector(obj, what, None)?;
-    let nd: usize = obj
-        .py()
-        .import("numpy")?
-        .call_method1("ndim", (obj,))?
-        .extract()?;
-    if nd == 0 {
-        Ok(vec![v[0]; k])
-    } else if v.len() == k {
-        Ok(v.as_slice().to_vec())
-    } else {
-        Err(shape_error(
+/// Exactly one integer id.
+fn one_id(obj: &Vector<'_>, what: &str) -> PyResult<i64> {
+    match ids_arg(obj, what)?.as_slice() {
+        [id] => Ok(*id),
+        _ => Err(ShapeError::new_err(
             obj.py(),
-            format!(
-                "{what}: expected a scalar or length {k}, got length {}",
-                v.len()
-            ),
-        ))
+            format!("{what}: expected one integer"),
+        )),
     }
 }
 
@@ -198,30 +200,21 @@ impl PyPoseSlam {
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
-        shape: Option<&Bound<'_, PyAny>>,
+        shape: Option<ShapeArg>,
         landmark_prior: Option<&Bound<'_, PyAny>>,
-        outliers: Option<&Bound<'_, PyAny>>,
+        outliers: Option<PolicyArg>,
         q: Option<&Bound<'_, PyAny>>,
         passes: Option<&Bound<'_, PyAny>>,
         recovery: Option<&Bound<'_, PyAny>>,
         recovery_inflation: Option<&Bound<'_, PyAny>>,
         recovery_heading_inflation: Option<&Bound<'_, PyAny>>,
         start: Option<&Bound<'_, PyAny>>,
-        start_heading: Option<&Bound<'_, PyAny>>,
+        start_heading: Option<Vector<'_>>,
     ) -> PyResult<Self> {
-        let shape = match text(shape, "shape", "box")?.as_str() {
-            "box" => Shape::Box,
-            "parallelotope" => Shape::Parallelotope,
-            other => {
-                return Err(shape_error(
-                    py,
-                    format!("shape: expected 'box' or 'parallelotope', got {other:?}"),
-                ))
-            }
-        };
+        let shape = shape.map_or(Shape::Box, |s| s.0);
         let d = PoseSlamOptions::default();
         let options = PoseSlamOptions {
-            outliers: policy_of(py, &text(outliers, "outliers", "reject")?)?,
+            outliers: outliers.map_or(OutlierPolicy::Reject, |o| o.0),
             q: float_or(q, "q", d.q)?,
             passes: positive_count(passes, "passes", d.passes)?,
             recovery: flag(recovery, "recovery", d.recovery)?,
@@ -237,15 +230,18 @@ impl PyPoseSlam {
             )?,
         };
         let heading = match start_heading {
-            Some(h) if !h.is_none() => {
-                let v = vector(h, "start_heading", Some(2))?;
+            Some(h) => {
+                let v = h.get("start_heading", Some(2))?;
                 guarded(py, || HeadingInterval::new(v[0], v[1]))?
             }
-            _ => guarded(py, || HeadingInterval::point(0.0))?,
+            None => guarded(py, || HeadingInterval::point(0.0))?,
         };
         let inner = match shape {
             Shape::Box => Inner::Box(Self::build(py, options, landmark_prior, start, heading)?),
-            _ => Inner::Par(Self::build(py, options, landmark_prior, start, heading)?),
+            Shape::Parallelotope => {
+                Inner::Par(Self::build(py, options, landmark_prior, start, heading)?)
+            }
+            Shape::Zonotope => return Err(to_py(py, shape.unsupported("PoseSlam"))),
         };
         Ok(PyPoseSlam {
             inner,
@@ -286,18 +282,18 @@ impl PyPoseSlam {
     fn update(
         &mut self,
         py: Python<'_>,
-        ids: &Bound<'_, PyAny>,
-        ranges: &Bound<'_, PyAny>,
-        bearings: &Bound<'_, PyAny>,
-        eps_range: &Bound<'_, PyAny>,
-        eps_bearing: &Bound<'_, PyAny>,
+        ids: Vector<'_>,
+        ranges: Vector<'_>,
+        bearings: Vector<'_>,
+        eps_range: PerItem<'_>,
+        eps_bearing: PerItem<'_>,
     ) -> PyResult<bool> {
-        let raw = ids_arg(ids)?;
+        let raw = ids_arg(&ids, "ids")?;
         let k = raw.len();
-        let r = vector(ranges, "ranges", Some(k))?;
-        let b = vector(bearings, "bearings", Some(k))?;
-        let er = per_item(eps_range, "eps_range", k)?;
-        let eb = per_item(eps_bearing, "eps_bearing", k)?;
+        let r = ranges.get("ranges", Some(k))?;
+        let b = bearings.get("bearings", Some(k))?;
+        let er = eps_range.get("eps_range", k)?;
+        let eb = eps_bearing.get("eps_bearing", k)?;
         let (n_ids, n_index) = (self.ids.len(), self.index.clone());
         let dense = self.dense(&raw);
         let z = RangeBearingScan {
@@ -321,13 +317,10 @@ impl PyPoseSlam {
     fn set_landmark(
         &mut self,
         py: Python<'_>,
-        id: &Bound<'_, PyAny>,
+        id: Vector<'_>,
         set: &Bound<'_, PyAny>,
     ) -> PyResult<()> {
-        let raw = ids_arg(id)?;
-        if raw.len() != 1 {
-            return Err(shape_error(py, "id: expected one integer".into()));
-        }
+        let raw = [one_id(&id, "id")?];
         enum Given {
             Box(Box2),
             Par(Parallelogram),
@@ -340,7 +333,7 @@ impl PyPoseSlam {
         match (&mut self.inner, given) {
             (Inner::Box(s), Given::Box(b)) => guarded(py, || s.set_landmark(i, b)),
             (Inner::Par(s), Given::Par(p)) => guarded(py, || s.set_landmark(i, p)),
-            _ => Err(raise(py, "InternalError", "set class mismatch".into())),
+            _ => Err(InternalError::new_err(py, "set class mismatch")),
         }
     }
 
@@ -358,12 +351,9 @@ impl PyPoseSlam {
     }
 
     /// landmark(id): the set of landmark `id`, or None (never seen / unbounded).
-    fn landmark(&self, py: Python<'_>, id: &Bound<'_, PyAny>) -> PyResult<Option<Py<PyAny>>> {
-        let raw = ids_arg(id)?;
-        if raw.len() != 1 {
-            return Err(shape_error(py, "id: expected one integer".into()));
-        }
-        match self.index.get(&raw[0]) {
+    fn landmark(&self, py: Python<'_>, id: Vector<'_>) -> PyResult<Option<Py<PyAny>>> {
+        let id = one_id(&id, "id")?;
+        match self.index.get(&id) {
             None => Ok(None),
             Some(&i) => dispatch!(&self.inner, s => Self::landmark_set(py, s, i)),
         }
@@ -447,46 +437,44 @@ impl PyPoseSlam {
     fn run<'py>(
         &mut self,
         py: Python<'py>,
-        odometry: &Bound<'py, PyAny>,
-        odometry_bounds: &Bound<'py, PyAny>,
-        meas_step: &Bound<'py, PyAny>,
-        meas_id: &Bound<'py, PyAny>,
-        meas_range: &Bound<'py, PyAny>,
-        meas_bearing: &Bound<'py, PyAny>,
-        eps_range: &Bound<'py, PyAny>,
-        eps_bearing: &Bound<'py, PyAny>,
+        odometry: Matrix<'py>,
+        odometry_bounds: Matrix<'py>,
+        meas_step: Vector<'py>,
+        meas_id: Vector<'py>,
+        meas_range: Vector<'py>,
+        meas_bearing: Vector<'py>,
+        eps_range: Vector<'py>,
+        eps_bearing: Vector<'py>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let odo = matrix(odometry, "odometry", None, Some(3))?;
+        let odo = odometry.get("odometry", None, Some(3))?;
         let k = odo.nrows();
-        let bnd = matrix(odometry_bounds, "odometry_bounds", Some(k), Some(3))?;
-        let steps = vector(meas_step, "meas_step", None)?;
+        let bnd = odometry_bounds.get("odometry_bounds", Some(k), Some(3))?;
+        let steps = meas_step.get("meas_step", None)?;
         let n = steps.len();
-        let raw = ids_arg(meas_id)?;
+        let raw = ids_arg(&meas_id, "meas_id")?;
         if raw.len() != n {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
                 format!("meas_id: expected length {n}, got {}", raw.len()),
             ));
         }
-        let r = vector(meas_range, "meas_range", Some(n))?;
-        let b = vector(meas_bearing, "meas_bearing", Some(n))?;
-        let er = vector(eps_range, "eps_range", Some(n))?;
-        let eb = vector(eps_bearing, "eps_bearing", Some(n))?;
+        let r = meas_range.get("meas_range", Some(n))?;
+        let b = meas_bearing.get("meas_bearing", Some(n))?;
+        let er = eps_range.get("eps_range", Some(n))?;
+        let eb = eps_bearing.get("eps_bearing", Some(n))?;
         let mut starts = vec![0usize; k + 1];
         let mut prev = 0usize;
         for (j, s) in steps.iter().enumerate() {
             if s.fract() != 0.0 || *s < 0.0 || *s >= k as f64 {
-                return Err(raise(
+                return Err(InvalidInputError::new_err(
                     py,
-                    "InvalidInputError",
                     format!("meas_step[{j}] = {s}: expected an integer step in [0, {k})"),
                 ));
             }
             let s = *s as usize;
             if s < prev {
-                return Err(raise(
+                return Err(InvalidInputError::new_err(
                     py,
-                    "InvalidInputError",
                     format!(
                         "meas_step: expected non-decreasing steps (meas_step[{j}] = {s} < {prev})"
                     ),
@@ -603,7 +591,7 @@ impl PyPoseSlam {
         &self,
         py: Python<'py>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let f = py.import("smest._core")?.getattr("_restore_pose_slam")?;
+        let f = crate::module_attr(py, "_restore_pose_slam")?;
         let c: PoseCheckpoint = dispatch!(&self.inner, s => s.checkpoint());
         let o = c.options;
         let opts = (
@@ -669,13 +657,7 @@ pub fn _restore_pose_slam(
     recoveries: Vec<(usize, u8, f64, f64, bool)>,
     ids: Vec<i64>,
 ) -> PyResult<PyPoseSlam> {
-    let bad = |what: &str| {
-        raise(
-            py,
-            "InvalidInputError",
-            format!("pickled PoseSlam: bad {what}"),
-        )
-    };
+    let bad = |what: &str| InvalidInputError::new_err(py, format!("pickled PoseSlam: bad {what}"));
     let shape = match shape {
         "box" => Shape::Box,
         "parallelotope" => Shape::Parallelotope,
