@@ -58,7 +58,12 @@ fn input_arg(py: Python<'_>, u: Option<Vector<'_>>, p: usize) -> PyResult<DVecto
 }
 
 /// The inputs U of a run of `k` steps (None: only if the model has no input).
-pub(crate) fn inputs_arg(py: Python<'_>, u: Option<Matrix<'_>>, k: usize, p: usize) -> PyResult<DMatrix<f64>> {
+pub(crate) fn inputs_arg(
+    py: Python<'_>,
+    u: Option<Matrix<'_>>,
+    k: usize,
+    p: usize,
+) -> PyResult<DMatrix<f64>> {
     match u {
         Some(u) => u.get("U", Some(k), Some(p)),
         None if p == 0 => Ok(DMatrix::zeros(k, 0)),
