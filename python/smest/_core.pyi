@@ -37,6 +37,8 @@ __all__ = [
     "HeadingInterval",
     "PoseEstimator",
     "VisualAngleLocalizer",
+    "ExactRegion",
+    "exact_region",
     # -- slam (issue 4) --
     "Slam",
     "_restore_slam",
