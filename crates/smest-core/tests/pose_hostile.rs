@@ -295,3 +295,22 @@ fn unknown_heading_is_found_from_the_map() {
     assert!(s.heading().width() < 0.5, "{:?}", s.heading());
     assert!(s.position().contains(&p));
 }
+
+/// Regression (MRCLAM robot 1, first update): an exact start pose, a zero-bound prediction,
+/// then one range-and-bearing sighting of a new landmark must not overflow.
+#[test]
+fn exact_start_then_first_sighting_parallelotope() {
+    let mut s = PoseSlam::<Parallelogram>::new(PoseSlamOptions::default()).unwrap();
+    s.predict(0.0, 0.0, 0.0, 0.0, 0.0, 0.0).unwrap();
+    let m = Meas {
+        ids: vec![9],
+        r: vec![6.76],
+        b: vec![-0.005],
+        er: vec![0.5],
+        eb: vec![0.025],
+    };
+    let r = s.update(&m.view()).unwrap();
+    assert!(r.clean());
+    let h = s.heading();
+    assert!(h.width() == 0.0 || h.width() >= f64::MIN_POSITIVE);
+}

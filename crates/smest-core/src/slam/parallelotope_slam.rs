@@ -23,12 +23,23 @@ use crate::{AnnularSector, Box2, Error, Parallelogram, Result, Shape};
 /// Parallelotope SM-SLAM (Table 4.2).
 pub type ParallelotopeSlam = super::Slam<Parallelogram>;
 
-/// Two strip directions enclosing `p`: the rows of its strip form (its faces) when it carries
-/// one, otherwise (a segment or a point) the normal and the direction of its longest
-/// generator, or the axes. Sound whatever the directions: the widths are computed from them.
+/// `v / |v|`, or `None` when `v` is zero or not finite.
+fn unit(v: Vector2<f64>) -> Option<Vector2<f64>> {
+    let n = v.norm();
+    (n > 0.0 && n.is_finite()).then(|| v / n)
+}
+
+/// Two unit strip directions enclosing `p`: the directions of the rows of its strip form (its
+/// faces) when it carries one, otherwise (a segment or a point) the normal and the direction
+/// of its longest generator, or the axes. Sound whatever the directions: the widths are
+/// computed from them. The rows are normalized: for a tiny set (an exact start pose, widths
+/// near the smallest normal) they are about `1 / width`, and the strips of `base + M` in such
+/// a direction would overflow although the set itself is perfectly representable.
 fn strip_directions(p: &Parallelogram) -> [Vector2<f64>; 2] {
     if let Some(s) = p.carried_strip_form() {
-        return [s.row(0).transpose(), s.row(1).transpose()];
+        if let (Some(a), Some(b)) = (unit(s.row(0).transpose()), unit(s.row(1).transpose())) {
+            return [a, b];
+        }
     }
     let t = p.generators();
     let (c0, c1) = (t.column(0).into_owned(), t.column(1).into_owned());
