@@ -15,6 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from smest._errors import EmptySetError, NumericalOverflowError
+
 from .calibration import calibrate
 from .common import check_arguments, load_dataset, save_figure, write_report
 from .single import build_log, run_ekf, run_slam
@@ -103,7 +105,13 @@ def run_single_command(args: argparse.Namespace) -> int:
     compass = float(np.deg2rad(args.compass_deg))
     rng = np.random.default_rng(args.seed)
     log = build_log(ds, args.robot, cal, steps=args.steps, compass=compass, rng=rng)
-    sm, slam, trace = run_slam(log, args.shape)
+    try:
+        sm, slam, trace = run_slam(log, args.shape)
+    except (EmptySetError, NumericalOverflowError) as e:
+        raise SystemExit(
+            f"smest mrclam: robot {args.robot}, {args.shape} SM-SLAM stopped: {e} "
+            "(the data contradict the calibrated bounds; try a higher --quantile)"
+        ) from None
     ek, _, ekf_out = run_ekf(log)
     print(
         f"smest mrclam: robot {args.robot}, {len(log.times)} steps, "
