@@ -5,8 +5,23 @@ from typing import Any, Literal, TypeAlias, final
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import disjoint_base
 
 __all__ = [
+    # -- exceptions --
+    "EmptySetError",
+    "InternalError",
+    "InvalidInputError",
+    "MapInconsistencyError",
+    "NegativeBoundError",
+    "NonFiniteError",
+    "NumericalOverflowError",
+    "ShapeError",
+    "SingularMatrixError",
+    "SmestError",
+    "SolverError",
+    # -- sets and the filter --
+    "BatchHull",
     "Box",
     "LinearSetFilter",
     "Parallelotope",
@@ -16,6 +31,7 @@ __all__ = [
     "_restore_box",
     "_restore_filter",
     "_restore_parallelotope",
+    "batch_hull",
     "sum_parallelograms",
     # -- localization (issue 3) --
     "HeadingInterval",
@@ -50,6 +66,82 @@ __version__: str
 
 _ArrayLike: TypeAlias = npt.ArrayLike
 _FloatArray: TypeAlias = npt.NDArray[np.float64]
+
+@disjoint_base
+class SmestError(Exception):
+    """Base class of every error raised by smest."""
+
+    def __new__(cls, *_args: object) -> SmestError: ...
+
+class InvalidInputError(SmestError, ValueError):
+    """An argument is invalid; the message names the argument."""
+
+class ShapeError(InvalidInputError):
+    """An argument has the wrong shape, length or dimension, is not numeric, or is not one of
+    the accepted options (e.g. an unknown ``shape`` string)."""
+
+class NonFiniteError(InvalidInputError):
+    """An argument holds NaN or an infinite value."""
+
+class NegativeBoundError(InvalidInputError):
+    """A bound or half-width is negative (or a lower bound exceeds an upper bound)."""
+
+class SingularMatrixError(InvalidInputError):
+    """A matrix that must be nonsingular is singular (e.g. a degenerate shape to tighten)."""
+
+@disjoint_base
+class EmptySetError(SmestError):
+    """The intersection is empty: the data contradict the noise bounds or the model.
+
+    Attributes:
+        measurement: index of the scalar measurement (strip) that emptied the set, or None.
+        step: index of the filter step at which it happened, or None.
+    """
+
+    measurement: int | None
+    step: int | None
+    def __new__(
+        cls, message: object, measurement: int | None = None, step: int | None = None
+    ) -> EmptySetError: ...
+    def __init__(
+        self, message: object, measurement: int | None = None, step: int | None = None
+    ) -> None: ...
+    def __reduce__(self) -> tuple[type[EmptySetError], tuple[str, int | None, int | None]]: ...
+
+@disjoint_base
+class MapInconsistencyError(EmptySetError):
+    """Two maps (or a chain of maps) cannot both contain the truth up to a translation.
+
+    Attributes:
+        features: the feature pair ``(j, k)``, ``j < k``, whose offset bounds contradict.
+        axis: 0 (x) or 1 (y).
+        gap: by how much the offset bounds contradict (map units, > 0).
+    """
+
+    @property
+    def features(self) -> tuple[int, int]: ...
+    @property
+    def axis(self) -> int: ...
+    @property
+    def gap(self) -> float: ...
+    def __new__(
+        cls, message: object, features: tuple[int, int], axis: int, gap: float
+    ) -> MapInconsistencyError: ...
+    def __init__(
+        self, message: object, features: tuple[int, int], axis: int, gap: float
+    ) -> None: ...
+    def __reduce__(  # type: ignore[override]
+        self,
+    ) -> tuple[type[MapInconsistencyError], tuple[str, tuple[int, int], int, float]]: ...
+
+class NumericalOverflowError(SmestError, ArithmeticError):
+    """A result would overflow double precision (inputs of extreme magnitude)."""
+
+class SolverError(SmestError):
+    """An LP solver returned a status other than solved."""
+
+class InternalError(SmestError):
+    """A bug in smest (a Rust panic caught at the boundary). Please report it."""
 
 @final
 class Box:
@@ -168,6 +260,34 @@ class Strip:
     def __ne__(self, value: object, /) -> bool: ...
 
 @final
+class BatchHull:
+    @property
+    def steps(self) -> npt.NDArray[np.int64]: ...
+    @property
+    def lower(self) -> _FloatArray: ...
+    @property
+    def upper(self) -> _FloatArray: ...
+    @property
+    def inner_lower(self) -> _FloatArray: ...
+    @property
+    def inner_upper(self) -> _FloatArray: ...
+    @property
+    def fallbacks(self) -> int: ...
+
+def batch_hull(
+    A: _ArrayLike,
+    B: _ArrayLike | None,
+    G: _ArrayLike,
+    C: _ArrayLike,
+    eps_w: _ArrayLike,
+    eps_v: _ArrayLike,
+    initial: Box | Parallelotope,
+    U: _ArrayLike | None,
+    Y: _ArrayLike,
+    steps: Sequence[int] | npt.NDArray[np.integer[Any]] | None = None,
+) -> BatchHull: ...
+
+@final
 class LinearSetFilter:
     def __new__(
         cls,
@@ -177,9 +297,10 @@ class LinearSetFilter:
         C: _ArrayLike,
         eps_w: _ArrayLike,
         eps_v: _ArrayLike,
-        initial: Box | Parallelotope,
-        shape: Literal["box", "parallelotope"] | None = None,
+        initial: Box | Parallelotope | Zonotope,
+        shape: Literal["box", "parallelotope", "zonotope"] | None = None,
         passes: int | None = None,
+        order: int | None = None,
     ) -> LinearSetFilter: ...
     def predict(
         self,
@@ -201,16 +322,18 @@ class LinearSetFilter:
     def step(
         self, u: _ArrayLike | None, y: _ArrayLike, raise_on_empty: bool | None = None
     ) -> bool: ...
-    def run(self, U: _ArrayLike | None, Y: _ArrayLike) -> list[Box | Parallelotope]: ...
+    def run(self, U: _ArrayLike | None, Y: _ArrayLike) -> list[Box | Parallelotope | Zonotope]: ...
     def run_arrays(
         self, U: _ArrayLike | None, Y: _ArrayLike
     ) -> tuple[_FloatArray, _FloatArray]: ...
     @property
-    def set(self) -> Box | Parallelotope: ...
+    def set(self) -> Box | Parallelotope | Zonotope: ...
     @property
     def center(self) -> _FloatArray: ...
     @property
-    def shape(self) -> Literal["box", "parallelotope"]: ...
+    def shape(self) -> Literal["box", "parallelotope", "zonotope"]: ...
+    @property
+    def order(self) -> int: ...
     @property
     def passes(self) -> int: ...
     @property
@@ -243,9 +366,10 @@ def _restore_filter(
     C: _ArrayLike,
     eps_w: _ArrayLike,
     eps_v: _ArrayLike,
-    set: Box | Parallelotope,
+    set: Box | Parallelotope | Zonotope,
     passes: int,
     step: int,
+    order: int,
 ) -> LinearSetFilter: ...
 
 # -- localization (issue 3) --
@@ -313,6 +437,33 @@ class HeadingInterval:
     @property
     def is_full(self) -> bool: ...
     def contains(self, angle: float) -> bool: ...
+
+@final
+class ExactRegion:
+    @property
+    def outer(self) -> Box | None: ...
+    @property
+    def inner(self) -> Box | None: ...
+    @property
+    def cells_inside(self) -> int: ...
+    @property
+    def cells_undecided(self) -> int: ...
+    @property
+    def cells_examined(self) -> int: ...
+    @property
+    def depth_reached(self) -> int: ...
+
+def exact_region(
+    landmarks: _ArrayLike,
+    i: _ArrayLike,
+    j: _ArrayLike,
+    angles: _ArrayLike,
+    eps: _ArrayLike | float,
+    prior: Box,
+    relative: bool | None = None,
+    depth: int | None = None,
+    max_cells: int | None = None,
+) -> ExactRegion: ...
 
 @final
 class PoseEstimator:

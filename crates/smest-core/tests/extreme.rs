@@ -5,8 +5,8 @@
 mod common;
 
 use common::check::{box_finite, par_finite};
-use common::config;
 use common::gen::Gen;
+use common::soundness_config;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use smest_core::{
@@ -30,7 +30,7 @@ fn acceptable<T>(
 }
 
 proptest! {
-    #![proptest_config(config(4))]
+    #![proptest_config(soundness_config(4))]
 
     /// Magnitudes 1e±150 .. 1e±308 in every argument: Ok without NaN/inf, or Overflow/Empty.
     /// At tiny magnitudes the sets must still contain their (rounded) reference points.
@@ -102,7 +102,7 @@ proptest! {
         let Ok(init) = SBox::from_center(g.vec(n) * s, g.nonneg(n) * s) else {
             return Ok(());
         };
-        for shape in [Shape::Box, Shape::Parallelotope] {
+        for shape in [Shape::Box, Shape::Parallelotope, Shape::Zonotope] {
             let mut f = LinearSetFilter::new(model.clone(), StateSet::Box(init.clone()), shape, 2).unwrap();
             for _ in 0..5 {
                 let r = f.step(&(g.vec(1) * s), &(g.vec(n) * s));
@@ -114,6 +114,7 @@ proptest! {
                 let ok = match f.set() {
                     StateSet::Box(b) => box_finite(b),
                     StateSet::Parallelotope(p) => par_finite(p),
+                    StateSet::Zonotope(z) => common::all_finite(z.generators().iter().chain(z.center())),
                 };
                 prop_assert!(ok, "non-finite set {:?}", f.set());
             }

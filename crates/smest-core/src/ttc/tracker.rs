@@ -113,6 +113,9 @@ impl ContourTracker {
             DVector::from_vec(cfg.initial_center.clone()),
             DVector::from_vec(cfg.initial_half_widths.clone()),
         )?;
+        if cfg.shape == Shape::Zonotope {
+            return Err(Shape::Zonotope.unsupported("ContourTracker"));
+        }
         let set = StateSet::Box(prior).into_shape(cfg.shape)?;
         let evaluator = TauEvaluator::new(&layout_area_form(&space, cfg.layout))?;
         let tau_known = match (cfg.model, &cfg.model_error) {
@@ -235,6 +238,7 @@ impl ContourTracker {
                 StateSet::Parallelotope(p) => {
                     StateSet::Parallelotope(p.time_update(&a, &b0, &u0, &w)?)
                 }
+                StateSet::Zonotope(_) => return Err(Shape::Zonotope.unsupported("ContourTracker")),
             };
         }
         self.predicted = true;
@@ -288,6 +292,7 @@ impl ContourTracker {
             let r = match &mut work {
                 StateSet::Box(b) => b.intersect_slab(&d, *y, *e),
                 StateSet::Parallelotope(q) => q.intersect_slab(&d, *y, *e),
+                StateSet::Zonotope(_) => Err(Shape::Zonotope.unsupported("ContourTracker")),
             };
             if let Err(err) = r {
                 outcome = Err(err.at_measurement(idx).at_step(self.frame));

@@ -98,7 +98,7 @@ where
 
     /// Theorem 2.5 for the segment `t` (a slice of length n), accumulating the rounding bound
     /// into `err`. Allocation-free on the strip-form path for n <= 128.
-    pub(super) fn absorb_column_slice(&mut self, t: &[f64], err: &mut [f64]) {
+    pub(crate) fn absorb_column_slice(&mut self, t: &[f64], err: &mut [f64]) {
         let n = self.dim();
         if t.iter().all(|x| *x == 0.0) {
             return;
