@@ -75,7 +75,7 @@ pub use sets::parallelotope::{sum_parallelograms, Parallelogram, Parallelotope};
 pub use sets::strip::Strip;
 pub use sets::zonotope::{Zonotope, MAX_VOLUME_SUBSETS};
 pub use shape::Shape;
-pub use slam::{BoxSlam, ParallelotopeSlam, Slam, SlamOptions};
+pub use slam::{BoxSlam, ParallelotopeSlam, Slam, SlamMethod, SlamOptions};
 pub use ttc::{tau_bounds, ContourTracker, ShapeSpace, TauBounds};
 
 pub use nalgebra;

@@ -46,10 +46,12 @@ fn slam_steps_do_not_allocate() {
         SlamOptions {
             robust: true,
             nearest: None,
+            ..Default::default()
         },
         SlamOptions {
             robust: false,
             nearest: Some(5),
+            ..Default::default()
         },
     ] {
         assert_eq!(

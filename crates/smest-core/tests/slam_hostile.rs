@@ -140,7 +140,8 @@ fn zero_nearest() {
             1,
             SlamOptions {
                 robust: false,
-                nearest: Some(0)
+                nearest: Some(0),
+                ..Default::default()
             }
         ),
         Err(Error::Invalid(_))

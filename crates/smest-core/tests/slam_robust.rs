@@ -90,6 +90,7 @@ fn robust_run<S: SlamSet>(seed: u64) {
         SlamOptions {
             robust: true,
             nearest: None,
+            ..Default::default()
         },
     )
     .unwrap();
@@ -144,6 +145,7 @@ fn round_trip<S: SlamSet>(seed: u64) {
     let opts = SlamOptions {
         robust: true,
         nearest: Some(4),
+        ..Default::default()
     };
     let mut a = Slam::<S>::new(7, opts).unwrap();
     for k in 0..20 {

@@ -76,7 +76,7 @@ proptest! {
     #[test]
     fn nearest_and_robust(seed in any::<u64>(), m in 1usize..=12, steps in 1usize..=25, m_bar in 1usize..=4) {
         let w = world(seed, Params { m, steps, visibility: 0.8, zero_bounds: false });
-        both(&w, None, SlamOptions { robust: true, nearest: Some(m_bar) });
+        both(&w, None, SlamOptions { robust: true, nearest: Some(m_bar), ..Default::default() });
     }
 }
 

@@ -11,7 +11,7 @@ use smest_core::slam::{
     SlamOutlierStage, SlamSet,
 };
 use smest_core::{
-    Box2, Parallelogram, Parallelotope as CoreParallelotope, Shape, Slam, SlamOptions,
+    Box2, Parallelogram, Parallelotope as CoreParallelotope, Shape, Slam, SlamMethod, SlamOptions,
 };
 
 use crate::convert::{flag, number, text, vector};
@@ -83,7 +83,7 @@ macro_rules! dispatch {
 }
 
 /// Slam(shape="box", n_landmarks=None, landmark_priors=None, robust=False, nearest=None,
-/// start=None)
+/// start=None, method="tight")
 ///
 /// Set-membership SLAM with a compass (SPEC 5): the robot position and each landmark are
 /// kept as planar sets, boxes (Table 4.1) or parallelograms (Table 4.2). The frame is the
@@ -96,6 +96,9 @@ macro_rules! dispatch {
 /// `robust=True` flags and skips a measurement that would empty the robot's or its
 /// landmark's set (see `.outliers`); otherwise such data raise EmptySetError and change
 /// nothing. `nearest=m_bar` uses only the m_bar measurements of smallest range per update.
+/// `method` (parallelotopes only): "tight" (the default: exact-support strips, tighter than
+/// the source's table) or "table-4.2" (Table 4.2 literally: Proposition 4.3 rectangles,
+/// Theorem 3.1 sums, two-strip Theorem 2.6 intersections).
 ///
 /// Guarantee: if the start is in the start set, every displacement error and every
 /// measurement used respects its bound and every prior contains its landmark, the true robot
@@ -118,6 +121,27 @@ fn shape_of(py: Python<'_>, s: &str) -> PyResult<Shape> {
             py,
             format!("shape: expected 'box' or 'parallelotope', got {other:?}"),
         )),
+    }
+}
+
+/// The parallelogram method (SPEC 5.2): "tight" (the default) or "table-4.2" (Table 4.2
+/// literally).
+fn method_of(py: Python<'_>, s: &str) -> PyResult<SlamMethod> {
+    match s {
+        "tight" => Ok(SlamMethod::Tight),
+        "table-4.2" => Ok(SlamMethod::Table42),
+        other => Err(raise(
+            py,
+            "InvalidInputError",
+            format!("method: expected 'tight' or 'table-4.2', got {other:?}"),
+        )),
+    }
+}
+
+fn method_name(m: SlamMethod) -> &'static str {
+    match m {
+        SlamMethod::Tight => "tight",
+        SlamMethod::Table42 => "table-4.2",
     }
 }
 
@@ -378,7 +402,7 @@ impl PySlam {
 #[pymethods]
 impl PySlam {
     #[new]
-    #[pyo3(signature = (shape=None, n_landmarks=None, landmark_priors=None, robust=None, nearest=None, start=None))]
+    #[pyo3(signature = (shape=None, n_landmarks=None, landmark_priors=None, robust=None, nearest=None, start=None, method=None))]
     fn new(
         py: Python<'_>,
         shape: Option<&Bound<'_, PyAny>>,
@@ -387,11 +411,17 @@ impl PySlam {
         robust: Option<&Bound<'_, PyAny>>,
         nearest: Option<&Bound<'_, PyAny>>,
         start: Option<&Bound<'_, PyAny>>,
+        method: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let shape = shape_of(py, &text(shape, "shape", "box")?)?;
+        let method = method_of(py, &text(method, "method", "tight")?)?;
         let robust = flag(robust, "robust", false)?;
         let nearest = nearest_arg(nearest)?;
-        let options = SlamOptions { robust, nearest };
+        let options = SlamOptions {
+            robust,
+            nearest,
+            method,
+        };
         let n_given = match n_landmarks {
             Some(o) if !o.is_none() => {
                 if o.is_instance_of::<pyo3::types::PyBool>() {
@@ -699,6 +729,12 @@ impl PySlam {
         dispatch!(&self.inner, s => s.options().robust)
     }
 
+    /// The parallelogram method: "tight" (default) or "table-4.2" (Table 4.2 literally).
+    #[getter]
+    fn method(&self) -> &'static str {
+        dispatch!(&self.inner, s => method_name(s.options().method))
+    }
+
     /// m_bar (None: every measurement is used).
     #[getter]
     fn nearest(&self) -> Option<usize> {
@@ -758,6 +794,7 @@ impl PySlam {
                 PyArray2::from_owned_array(py, lm).into_any(),
                 PyArray2::from_owned_array(py, out).into_any(),
                 prior,
+                method_name(c.options.method).into_pyobject(py)?.into_any(),
             ],
         )?;
         Ok((f, args))
@@ -779,8 +816,10 @@ pub fn _restore_slam(
     landmarks: Vec<Vec<f64>>,
     outliers: Vec<Vec<i64>>,
     default_prior: Option<Vec<f64>>,
+    method: &str,
 ) -> PyResult<PySlam> {
     let shape = shape_of(py, shape)?;
+    let method = method_of(py, method)?;
     let mut outs = Vec::with_capacity(outliers.len());
     for o in &outliers {
         let stage = (o.len() == 4 && o.iter().all(|v| *v >= 0))
@@ -797,7 +836,11 @@ pub fn _restore_slam(
     let c = SlamCheckpoint {
         shape,
         step,
-        options: SlamOptions { robust, nearest },
+        options: SlamOptions {
+            robust,
+            nearest,
+            method,
+        },
         robot,
         bounded,
         landmarks: landmarks.concat(),

@@ -49,6 +49,10 @@ impl SlamSet for Box2 {
         s.landmark_offset_box()
     }
 
+    fn offset_set(offset: &Box2) -> Self {
+        offset.clone()
+    }
+
     fn reflected(&self) -> Self {
         Box2::from_parts(-self.center(), *self.half_widths())
     }

@@ -5,6 +5,7 @@ use nalgebra::Vector2;
 use super::map::LandmarkMap;
 use super::outlier::{SlamOutlier, SlamOutlierStage};
 use super::set::SlamSet;
+use super::table42;
 use crate::check::{finite_scalar, nonnegative};
 use crate::{AnnularSector, Box2, Error, Parallelogram, Result};
 
@@ -18,6 +19,25 @@ pub struct SlamOptions {
     /// Use only the `m_bar` measurements of smallest range at each update (SPEC 5.3: constant
     /// time per step). `None`: every measurement.
     pub nearest: Option<usize>,
+    /// Which parallelogram SM-SLAM runs ([`SlamMethod`]); boxes accept only the default.
+    pub method: SlamMethod,
+}
+
+/// The parallelogram SM-SLAM variant (SPEC 5.2). Both contain the truth under the same
+/// hypotheses; they differ in tightness. Boxes (Table 4.1) have one method, [`SlamMethod::Tight`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SlamMethod {
+    /// The default: each intersection with `P_l + M` uses strips that contain the exact sum
+    /// (support of the parallelogram plus the exact support of the annular sector) in six
+    /// directions, and keeps the smaller of that and the box step (see `parallelotope_slam`).
+    /// Tighter than Table 4.2.
+    #[default]
+    Tight,
+    /// Table 4.2 literally: `P_CRi = P{P_li + P{M_R^i}}` (Proposition 4.3 rectangle, then
+    /// Theorem 3.1), `P_CR = P{P_CR ∩ P_CRi}` for i = 2..m and `P_p(k|k) = P{P_p(k|k-1) ∩ P_CR}`
+    /// (two strips each, Theorem 2.6); `P_Cli = P{P_p(k|k) + P{M_L^i}}`, `P_li(k|k) =
+    /// P{P_li(k|k-1) ∩ P_Cli}`. The comparison the source's experiment (E6) makes.
+    Table42,
 }
 
 /// One update's range-and-bearing measurements (4.4)-(4.5) of the robot to landmarks (the batch
@@ -192,6 +212,11 @@ impl<S: SlamSet> Slam<S> {
         if options.nearest == Some(0) {
             return Err(Error::Invalid("nearest (m_bar) must be at least 1".into()));
         }
+        if S::SHAPE == crate::Shape::Box && options.method != SlamMethod::Tight {
+            return Err(Error::Invalid(
+                "method: Table 4.2 is the parallelotope method (boxes run Table 4.1)".into(),
+            ));
+        }
         Ok(Slam {
             robot: start,
             map: LandmarkMap::unbounded(n_landmarks),
@@ -338,7 +363,40 @@ impl<S: SlamSet> Slam<S> {
         let robot = loop {
             // Step 2: R_p(k|k) = R_p(k|k-1) ∩ (∩_i R{R_li + R{M_R^i}}).
             let mut robot = self.robot.clone();
-            for &j in &sc.order {
+            if self.options.method == SlamMethod::Table42 {
+                // Literally: P_CR accumulated over the landmarks, then one intersection. The
+                // robot set is recomputed after each accepted P_CRi so that the measurement
+                // that empties it is the one flagged (the final value is that of the table).
+                let mut cr: Option<S> = None;
+                for &j in &sc.order {
+                    if sc.flags[j].is_some() {
+                        continue;
+                    }
+                    let Some(l) = self.map.get(z.ids[j]) else {
+                        continue;
+                    };
+                    let r = table42::robot_constraint(l, &sc.offsets[j]).and_then(|cri| {
+                        let acc = match &cr {
+                            None => cri,
+                            Some(c) => table42::intersect(c, &cri)?,
+                        };
+                        let p = table42::intersect(&self.robot, &acc)?;
+                        Ok((acc, p))
+                    });
+                    match r {
+                        Ok((acc, p)) => {
+                            cr = Some(acc);
+                            robot = p;
+                        }
+                        Err(Error::Empty { .. }) if robust => {
+                            sc.flags[j] = Some(SlamOutlierStage::Robot)
+                        }
+                        Err(e) => return Err(fail(e, j)),
+                    }
+                }
+            }
+            let tight = self.options.method == SlamMethod::Tight;
+            for &j in sc.order.iter().filter(|_| tight) {
                 if sc.flags[j].is_some() {
                     continue;
                 }
@@ -368,26 +426,27 @@ impl<S: SlamSet> Slam<S> {
                     p => sc.pending[p as usize].clone(),
                 };
                 let offset = &sc.offsets[j];
-                let new = match prev {
-                    None => match S::enclose_sum(&robot, offset) {
-                        Ok(c) => c,
-                        Err(e) => {
-                            Self::reset_slots(sc, z);
-                            return Err(fail(e, j));
-                        }
-                    },
-                    Some(mut l) => match l.intersect_sum(&robot, offset, false) {
-                        Ok(()) => l,
-                        Err(Error::Empty { .. }) if robust => {
-                            sc.flags[j] = Some(SlamOutlierStage::Landmark);
-                            flagged = true;
-                            continue;
-                        }
-                        Err(e) => {
-                            Self::reset_slots(sc, z);
-                            return Err(fail(e, j));
-                        }
-                    },
+                let first = prev.is_none();
+                let res = match (self.options.method, prev) {
+                    (SlamMethod::Tight, None) => S::enclose_sum(&robot, offset),
+                    (SlamMethod::Tight, Some(mut l)) => {
+                        l.intersect_sum(&robot, offset, false).map(|()| l)
+                    }
+                    (SlamMethod::Table42, prev) => {
+                        table42::landmark_update(prev.as_ref(), &robot, offset)
+                    }
+                };
+                let new = match res {
+                    Ok(c) => c,
+                    Err(Error::Empty { .. }) if robust && !first => {
+                        sc.flags[j] = Some(SlamOutlierStage::Landmark);
+                        flagged = true;
+                        continue;
+                    }
+                    Err(e) => {
+                        Self::reset_slots(sc, z);
+                        return Err(fail(e, j));
+                    }
                 };
                 sc.pending[j] = Some(new);
                 sc.slot[id] = j as u32;

@@ -8,7 +8,8 @@
 //!
 //! - [`BoxSlam`]: boxes, Table 4.1 (every operation exact for boxes);
 //! - [`ParallelotopeSlam`]: parallelograms, Table 4.2 (Theorem 3.1 sums, Theorem 2.6
-//!   intersections, Proposition 4.3 sectors).
+//!   intersections, Proposition 4.3 sectors), tighter than the table by default, the table
+//!   itself with [`SlamMethod::Table42`].
 //!
 //! Both are [`Slam<S>`] over the [`SlamSet`] trait. The frame is the robot's start (SPEC 5.3):
 //! the robot set starts as the point 0; a landmark with no prior is unbounded until its first
@@ -27,11 +28,12 @@ pub mod odometry;
 mod outlier;
 mod parallelotope_slam;
 mod set;
+mod table42;
 
 pub use batch::RangeBearingBatch;
 pub use box_slam::BoxSlam;
 pub use checkpoint::SlamCheckpoint;
-pub use engine::{Displacements, RangeBearingScan, Slam, SlamLog, SlamOptions};
+pub use engine::{Displacements, RangeBearingScan, Slam, SlamLog, SlamMethod, SlamOptions};
 pub use growth::SetSummary;
 pub use map::LandmarkMap;
 pub use outlier::{SlamOutlier, SlamOutlierStage};

@@ -1,4 +1,7 @@
 //! Parallelotope SM-SLAM (SPEC 5.2, Table 4.2): the set operations on [`Parallelogram`].
+//! This file is the default, tighter method ([`super::SlamMethod::Tight`]); the table taken
+//! literally is [`super::SlamMethod::Table42`] (`table42.rs`, from `sum` and
+//! `intersect_in_place` below).
 //!
 //! 1. `P_p(k|k-1) = P{P_p + u + G diag(eps_w) B_inf}` by Theorem 3.1.
 //! 2. `P_p(k|k) = P{P_p(k|k-1) ∩ (P_li + M_R^i)}` for each seen landmark in turn.
@@ -207,6 +210,10 @@ impl SlamSet for Parallelogram {
 
     fn landmark_offset(s: &AnnularSector) -> Self {
         s.landmark_offset_parallelogram()
+    }
+
+    fn offset_set(offset: &SectorSupport) -> Self {
+        offset.sector().landmark_offset_parallelogram()
     }
 
     fn reflected(&self) -> Self {

@@ -43,6 +43,9 @@ pub trait SlamSet:
     fn add_parallelogram(&self, p: &Parallelogram) -> Result<Self>;
     /// `R{M_L}`: Proposition 4.2 (boxes, exact) or Proposition 4.3 (parallelograms).
     fn landmark_offset(s: &AnnularSector) -> Self;
+    /// `R{M_L}` from the prepared data of `M_L` (the same set as [`SlamSet::landmark_offset`]
+    /// of its sector; used by Table 4.2 taken literally).
+    fn offset_set(offset: &Self::Offset) -> Self;
     /// `-self` (exact: `M_R = -M_L`, (4.20)).
     fn reflected(&self) -> Self;
     /// `R{self + other}`: exact for boxes, Theorem 3.1 for parallelograms.
