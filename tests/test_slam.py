@@ -309,3 +309,20 @@ def test_world_displacements_batch_matches_single():
     s = Slam(shape="parallelotope", n_landmarks=0)
     trace = s.run(c, None, [], [], [], [], [], [], generators=g)
     assert trace["area"].shape == (3,)
+
+
+def test_table42_method_is_sound_wider_and_pickled():
+    """``method="table-4.2"`` (Table 4.2 literally) keeps the truth inside, is never tighter on
+    average than the default here, survives pickling, and is refused for boxes."""
+    sc = e6_scenario(np.random.default_rng(42))
+    lit = run_scenario(sc, "parallelotope", method="table-4.2")
+    tight = run_scenario(sc, "parallelotope")
+    assert lit.all_inside and tight.all_inside
+    assert np.mean(tight.robot_area) < np.mean(lit.robot_area)
+    s = Slam(shape="parallelotope", n_landmarks=3, method="table-4.2")
+    assert s.method == "table-4.2" and Slam(shape="parallelotope").method == "tight"
+    assert pickle.loads(pickle.dumps(s)).method == "table-4.2"
+    with pytest.raises(smest.InvalidInputError):
+        Slam(shape="box", method="table-4.2")
+    with pytest.raises(smest.InvalidInputError):
+        Slam(shape="parallelotope", method="literal")

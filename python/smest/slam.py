@@ -183,13 +183,20 @@ def _inside(center: np.ndarray, gens: np.ndarray, x: np.ndarray) -> bool:
 
 
 def run_scenario(
-    sc: SlamScenario, shape: str, *, per_step: bool = True, robust: bool = False
+    sc: SlamScenario,
+    shape: str,
+    *,
+    per_step: bool = True,
+    robust: bool = False,
+    method: str = "tight",
 ) -> ScenarioRun:
-    """Run ``Slam(shape)`` on ``sc``. With ``per_step`` the landmark sets are scored after every
-    step (one Python call per step); otherwise the log goes through one batched ``run`` and the
-    landmarks are scored at the end only (their arrays then hold the final value only)."""
+    """Run ``Slam(shape, method=method)`` on ``sc`` (``method="table-4.2"``: the source's Table
+    4.2 taken literally, parallelotopes only). With ``per_step`` the landmark sets are scored
+    after every step (one Python call per step); otherwise the log goes through one batched
+    ``run`` and the landmarks are scored at the end only (their arrays then hold the final value
+    only)."""
     m = sc.landmarks.shape[0]
-    slam = Slam(shape=shape, n_landmarks=m, robust=robust)
+    slam = Slam(shape=shape, n_landmarks=m, robust=robust, method=method)
     k_steps = sc.n_steps
     t0 = time.perf_counter()
     trace = slam.run(
@@ -209,7 +216,7 @@ def run_scenario(
         [_inside(trace["center"][k], trace["generators"][k], truth[k]) for k in range(k_steps)]
     )
     if per_step:
-        slam_ps = Slam(shape=shape, n_landmarks=m, robust=robust)
+        slam_ps = Slam(shape=shape, n_landmarks=m, robust=robust, method=method)
         lm_area = np.empty(k_steps)
         lm_err = np.empty(k_steps)
         lm_in = True

@@ -4,7 +4,11 @@ A robot drives three rough circles (about 100 m) in a 20 m square with 10 random
 SLAM step every metre, every landmark seen at every step; compass and odometry; bearing bound
 ``eps_theta``, range bound ``eps_d = kappa_d d^2``; the odometry over-reads (per axis an error in
 ``[0, rho |u|]`` along the motion). Landmarks start unbounded. Boxes (Table 4.1) against
-parallelograms (Table 4.2).
+parallelograms in two methods: ``parallelotope`` is the default, tighter method (each
+intersection with ``P_l + M`` by strips containing the exact sum, in six directions, the smaller
+of that and the box step kept); ``parallelotope_table42`` is the source's Table 4.2 taken
+literally (Proposition 4.3 rectangles, Theorem 3.1 sums, two-strip Theorem 2.6 intersections,
+``Slam(method="table-4.2")``), the comparison the source's figures make.
 
 - Typical run: rho = 5 %, eps_theta = 3 deg, kappa_d = 0.002: mean landmark area, robot area
   and robot error versus time (``e6_typical.csv``, ``e6_typical.png``).
@@ -19,7 +23,8 @@ robot error, and whether the truth stayed inside every set (it must).
 
 JSON keys (``E6.json``):
 
-- ``typical``: ``params`` and, per shape (``box``, ``parallelotope``):
+- ``typical``: ``params`` and, per method (``box``, ``parallelotope``,
+  ``parallelotope_table42``; "per shape" below means per one of these three):
   ``final_mean_landmark_area_m2``, ``mean_robot_area_m2``, ``mean_robot_error_m``,
   ``final_mean_landmark_error_m``, ``truth_inside`` (bool), ``us_per_step``.
 - ``kappa_sweep``: ``eps_theta_deg``, ``rho``, ``kappa_d`` (list) and per shape the lists
@@ -42,7 +47,13 @@ from smest.slam import e6_scenario, run_scenario
 
 from ._runner import Context, Result, experiment
 
-SHAPES = ("box", "parallelotope")
+#: Result key -> (Slam shape, Slam method).
+METHODS = {
+    "box": ("box", "tight"),
+    "parallelotope": ("parallelotope", "tight"),
+    "parallelotope_table42": ("parallelotope", "table-4.2"),
+}
+SHAPES = tuple(METHODS)
 KAPPAS = [0.0002, 0.0005, 0.001, 0.002, 0.005, 0.01]
 RHOS = [0.02, 0.04, 0.06, 0.08, 0.1]
 RHO_KAPPAS = [0.0002, 0.002]
@@ -57,9 +68,9 @@ def _one(item: tuple[str, float, float, float, int]) -> dict[str, Any]:
         np.random.default_rng(seed), rho=rho, kappa_d=kappa, eps_theta=np.deg2rad(eps_deg)
     )
     out: dict[str, Any] = {"sweep": sweep, "kappa_d": kappa, "rho": rho}
-    for shape in SHAPES:
-        r = run_scenario(sc, shape, per_step=False)
-        out[shape] = {
+    for key, (shape, method) in METHODS.items():
+        r = run_scenario(sc, shape, per_step=False, method=method)
+        out[key] = {
             "final_mean_landmark_area_m2": float(r.landmark_area[-1]),
             "mean_robot_area_m2": float(np.mean(r.robot_area)),
             "mean_robot_error_m": float(np.mean(r.robot_error)),
@@ -77,7 +88,10 @@ def _means(rows: list[dict[str, Any]], shape: str) -> dict[str, float]:
 def run(ctx: Context) -> Result:
     # Typical run (step by step, to score the landmark sets after every step).
     sc = e6_scenario(ctx.rng(6, 0))
-    typ = {shape: run_scenario(sc, shape, per_step=True) for shape in SHAPES}
+    typ = {
+        key: run_scenario(sc, shape, per_step=True, method=method)
+        for key, (shape, method) in METHODS.items()
+    }
     typical_rows = [
         {
             "step": k + 1,
@@ -172,7 +186,7 @@ def run(ctx: Context) -> Result:
             f" mean robot error {summary['typical'][s]['mean_robot_error_m']:.3f} m"
             for s in SHAPES
         ),
-        f"E6 sweeps: {len(rows)} configurations x 2 shapes, truth always inside: "
+        f"E6 sweeps: {len(rows)} configurations x {len(SHAPES)} methods, truth always inside: "
         f"{'yes' if summary['truth_always_inside'] else 'NO'}",
     ]
     return Result(
@@ -193,7 +207,7 @@ def _figures(ctx: Context, typ: dict, kappa: dict, rho: dict) -> list:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    styles = {"box": ("C1", "--"), "parallelotope": ("C0", "-")}
+    styles = {"box": ("C1", "--"), "parallelotope": ("C0", "-"), "parallelotope_table42": ("C2", ":")}
     figs = []
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
     for s, r in typ.items():
@@ -215,7 +229,7 @@ def _figures(ctx: Context, typ: dict, kappa: dict, rho: dict) -> list:
     figs.append(ctx.save_figure(fig, "e6_typical"))
 
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
-    for s in ("box", "parallelotope"):
+    for s in SHAPES:
         col, ls = styles[s]
         for ax, k in zip(axes, METRICS, strict=True):
             ax.loglog(kappa["kappa_d"], kappa[s][k], ls + "o", color=col, label=s)
@@ -228,7 +242,7 @@ def _figures(ctx: Context, typ: dict, kappa: dict, rho: dict) -> list:
     figs.append(ctx.save_figure(fig, "e6_kappa"))
 
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
-    for s in ("box", "parallelotope"):
+    for s in SHAPES:
         col, ls = styles[s]
         for kd, mk in zip(rho["kappa_d"], ("o", "s"), strict=True):
             for ax, k in zip(axes, METRICS, strict=True):
