@@ -402,6 +402,7 @@ impl PySlam {
 #[pymethods]
 impl PySlam {
     #[new]
+    #[allow(clippy::too_many_arguments)]
     #[pyo3(signature = (shape=None, n_landmarks=None, landmark_priors=None, robust=None, nearest=None, start=None, method=None))]
     fn new(
         py: Python<'_>,
