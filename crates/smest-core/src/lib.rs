@@ -9,7 +9,8 @@
 //!   [`Zonotope::to_parallelotope`]), Theorem 3.1 ([`sum_parallelograms`]), Theorem 2.6
 //!   ([`Parallelotope::intersect_strip`], [`IntervalBox::intersect_strip`]), Lemma 6.1
 //!   ([`Parallelotope::bounding_box`]), Proposition 3.1 ([`Parallelotope::tighten`]).
-//! - The recursive filter (2.20)-(2.21): [`LinearSetFilter`].
+//! - The recursive filter (2.20)-(2.21): [`LinearSetFilter`]; its exact batch reference, the
+//!   certified interval hull of the feasible set by LP over the whole history: [`batch_hull`].
 //! - Time to contact (SPEC 7): [`ttc`] — closed B-splines and the shape space, the contour
 //!   models, the guaranteed [`ContourTracker`], Theorem 6.1 ([`tau_bounds`]), the Kalman
 //!   baseline, synthetic frames and the edge search.
@@ -45,6 +46,7 @@
 #![deny(missing_docs)]
 #![allow(clippy::needless_range_loop, clippy::type_complexity)]
 
+pub mod batch_hull;
 mod check;
 mod error;
 pub mod filter;
@@ -58,7 +60,9 @@ mod sets;
 mod shape;
 pub mod slam;
 pub mod ttc;
+pub mod zonotope_filter;
 
+pub use batch_hull::{batch_hull, BatchHull};
 pub use error::{Error, Result};
 pub use filter::{LinearModel, LinearSetFilter, StateSet};
 pub use fusion::{
@@ -77,5 +81,6 @@ pub use sets::zonotope::{Zonotope, MAX_VOLUME_SUBSETS};
 pub use shape::Shape;
 pub use slam::{BoxSlam, ParallelotopeSlam, Slam, SlamMethod, SlamOptions};
 pub use ttc::{tau_bounds, ContourTracker, ShapeSpace, TauBounds};
+pub use zonotope_filter::{zonotope_intersect_strip, zonotope_time_update, DEFAULT_ORDER};
 
 pub use nalgebra;

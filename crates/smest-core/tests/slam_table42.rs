@@ -23,6 +23,7 @@ fn table42(robust: bool, nearest: Option<usize>) -> SlamOptions {
         robust,
         nearest,
         method: SlamMethod::Table42,
+        ..Default::default()
     }
 }
 

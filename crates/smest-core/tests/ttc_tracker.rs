@@ -5,7 +5,7 @@
 mod common;
 mod ttc_common;
 
-use common::config;
+use common::soundness_config;
 use proptest::prelude::*;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -16,7 +16,9 @@ use smest_core::ttc::tracker::{
     default_initial_center, default_initial_half_widths, DEFAULT_LINEAR_HALF_WIDTH,
     DEFAULT_TRANSLATION_HALF_WIDTH,
 };
-use smest_core::ttc::{ContourTracker, MotionModel, ShapeSpace, StateLayout, TrackerConfig};
+use smest_core::ttc::{
+    ContourTracker, ModelError, MotionModel, ShapeSpace, StateLayout, TrackerConfig,
+};
 use smest_core::Shape;
 use ttc_common::scene;
 
@@ -50,6 +52,7 @@ fn config_for(
     TrackerConfig {
         layout,
         model,
+        model_error: ModelError::None,
         delta: 0.5,
         eps_w: vec![eps_w; layout.shape_dim()],
         eps_v,
@@ -159,7 +162,7 @@ fn exact_model_run(
 }
 
 proptest! {
-    #![proptest_config(config(100))]
+    #![proptest_config(soundness_config(100))]
     #[test]
     fn sound_when_model_exact(seed in any::<u64>(), full in any::<bool>(), uniform in any::<bool>(), par in any::<bool>()) {
         let layout = if full { StateLayout::Full12 } else { StateLayout::Reduced8 };

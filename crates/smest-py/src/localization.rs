@@ -5,13 +5,16 @@ use pyo3::prelude::*;
 use smest_core::localization::{
     AngleInterval, AngleOutlier, LocalizerSet, PairMeasurement, RefineMode, RefineParams,
 };
-use smest_core::nalgebra::{DMatrix, DVector, Vector2};
+use smest_core::nalgebra::{DMatrix, Vector2};
 use smest_core::{
     Box2, Error, Parallelotope as CoreParallelotope, PoseEstimator, Shape, VisualAngleLocalizer,
 };
 
-use crate::convert::{flag, matrix, number, positive_count, text, vector};
-use crate::errors::{detached, guarded, raise, shape_error, to_py};
+use crate::args::{
+    flag, number, positive_count, Ids, PerItem, PointList, RefineArg, ShapeArg, Vector,
+};
+use crate::errors::{detached, guarded, to_py};
+use crate::exceptions::{EmptySetError, InvalidInputError, NonFiniteError, ShapeError};
 use crate::sets::{PyBox, PyParallelotope};
 
 /// Adds this module's classes and functions to `smest._core`.
@@ -22,83 +25,43 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
-fn landmarks_arg(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Vector2<f64>>> {
-    let m = matrix(obj, "landmarks", None, Some(2))?;
-    Ok((0..m.nrows())
-        .map(|i| Vector2::new(m[(i, 0)], m[(i, 1)]))
-        .collect())
+pub(crate) fn landmarks_arg(obj: &PointList<'_>) -> PyResult<Vec<Vector2<f64>>> {
+    obj.get("landmarks", None)
 }
 
 fn landmarks_out<'py>(py: Python<'py>, l: &[Vector2<f64>]) -> Bound<'py, numpy::PyArray2<f64>> {
     crate::convert::mat_out(py, &DMatrix::from_fn(l.len(), 2, |i, k| l[i][k]))
 }
 
-fn box2_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Box2> {
+pub(crate) fn box2_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Box2> {
     let b = obj
         .cast::<PyBox>()
-        .map_err(|_| shape_error(py, format!("{what}: expected a smest.Box")))?;
+        .map_err(|_| ShapeError::new_err(py, format!("{what}: expected a smest.Box")))?;
     let inner = &b.get().inner;
     if inner.dim() != 2 {
-        return Err(shape_error(
+        return Err(ShapeError::new_err(
             py,
             format!("{what}: expected a 2-D box, got dimension {}", inner.dim()),
         ));
     }
-    let c = inner.center();
-    let h = inner.half_widths();
-    guarded(py, || {
-        Box2::from_center(Vector2::new(c[0], c[1]), Vector2::new(h[0], h[1]))
-    })
+    guarded(py, || Box2::try_from(inner))
 }
 
-fn box_out(py: Python<'_>, b: &Box2) -> PyResult<PyBox> {
-    crate::sets::box2_out(py, b)
+pub(crate) fn box_out(b: &Box2) -> PyBox {
+    crate::sets::box2_out(b)
 }
 
 fn set_out(py: Python<'_>, s: &LocalizerSet) -> PyResult<Py<PyAny>> {
     Ok(match s {
-        LocalizerSet::Box(b) => Py::new(py, box_out(py, b)?)?.into_any(),
-        LocalizerSet::Parallelogram(p) => {
-            let c = DVector::from_column_slice(p.center().as_slice());
-            let t = DMatrix::from_column_slice(2, 2, p.generators().as_slice());
-            let inner = CoreParallelotope::new(c, t).map_err(|e| to_py(py, e))?;
-            Py::new(py, PyParallelotope { inner })?.into_any()
-        }
+        LocalizerSet::Box(b) => Py::new(py, box_out(b))?.into_any(),
+        LocalizerSet::Parallelogram(p) => Py::new(
+            py,
+            PyParallelotope {
+                inner: CoreParallelotope::from(p),
+            },
+        )?
+        .into_any(),
     })
-}
-
-/// A scalar or a length-`n` vector, as a vector of length `n`.
-fn broadcast(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<Vec<f64>> {
-    let v = vector(obj, what, None)?;
-    if v.len() == 1 {
-        Ok(vec![v[0]; n])
-    } else if v.len() == n {
-        Ok(v.as_slice().to_vec())
-    } else {
-        Err(shape_error(
-            obj.py(),
-            format!(
-                "{what}: expected a scalar or length {n}, got length {}",
-                v.len()
-            ),
-        ))
-    }
-}
-
-fn indices(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<i64>> {
-    let v = vector(obj, what, None)?;
-    v.iter()
-        .map(|x| {
-            if x.fract() == 0.0 && x.abs() < 1e15 {
-                Ok(*x as i64)
-            } else {
-                Err(shape_error(
-                    obj.py(),
-                    format!("{what}: expected integer landmark indices"),
-                ))
-            }
-        })
-        .collect()
 }
 
 fn outliers_out(o: &[AngleOutlier]) -> Vec<(usize, usize, Option<usize>)> {
@@ -117,14 +80,7 @@ fn empty_error(py: Python<'_>, e: Error, describe: impl Fn(usize) -> String) -> 
                 describe(k),
                 step.unwrap_or(0)
             );
-            let r = py
-                .import("smest._errors")
-                .and_then(|m| m.getattr("EmptySetError"))
-                .and_then(|c| c.call1((msg, Some(k), step)));
-            match r {
-                Ok(obj) => PyErr::from_value(obj),
-                Err(err) => err,
-            }
+            EmptySetError::new_err(msg, Some(k), step)
         }
         e => to_py(py, e),
     }
@@ -165,24 +121,15 @@ impl PyVisualAngleLocalizer {
     #[pyo3(signature = (landmarks, prior, shape=None, robust=None, passes=None))]
     fn new(
         py: Python<'_>,
-        landmarks: &Bound<'_, PyAny>,
+        landmarks: PointList<'_>,
         prior: &Bound<'_, PyAny>,
-        shape: Option<&Bound<'_, PyAny>>,
+        shape: Option<ShapeArg>,
         robust: Option<&Bound<'_, PyAny>>,
         passes: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let lm = landmarks_arg(landmarks)?;
+        let lm = landmarks_arg(&landmarks)?;
         let prior = box2_arg(py, prior, "prior")?;
-        let shape = match text(shape, "shape", "box")?.as_str() {
-            "box" => Shape::Box,
-            "parallelotope" | "parallelogram" => Shape::Parallelotope,
-            other => {
-                return Err(shape_error(
-                    py,
-                    format!("shape: expected 'box' or 'parallelotope', got {other:?}"),
-                ))
-            }
-        };
+        let shape = shape.map_or(Shape::Box, |s| s.0);
         let robust = flag(robust, "robust", false)?;
         let passes = positive_count(passes, "passes", 1)?;
         let inner = guarded(py, || {
@@ -192,14 +139,9 @@ impl PyVisualAngleLocalizer {
     }
 
     /// predict(u, eps_w): motion (3.1) p <- p + u + w, |w_i| <= eps_w (scalar or length 2).
-    fn predict(
-        &mut self,
-        py: Python<'_>,
-        u: &Bound<'_, PyAny>,
-        eps_w: &Bound<'_, PyAny>,
-    ) -> PyResult<()> {
-        let u = vector(u, "u", Some(2))?;
-        let e = broadcast(eps_w, "eps_w", 2)?;
+    fn predict(&mut self, py: Python<'_>, u: Vector<'_>, eps_w: PerItem<'_>) -> PyResult<()> {
+        let u = u.get("u", Some(2))?;
+        let e = eps_w.get("eps_w", 2)?;
         let inner = &mut self.inner;
         guarded(py, || {
             inner.predict(Vector2::new(u[0], u[1]), Vector2::new(e[0], e[1]))
@@ -214,19 +156,19 @@ impl PyVisualAngleLocalizer {
     fn update(
         &mut self,
         py: Python<'_>,
-        i: &Bound<'_, PyAny>,
-        j: &Bound<'_, PyAny>,
-        angles: &Bound<'_, PyAny>,
-        eps: &Bound<'_, PyAny>,
+        i: Ids<'_>,
+        j: Ids<'_>,
+        angles: Vector<'_>,
+        eps: PerItem<'_>,
         relative: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let relative = flag(relative, "relative", false)?;
-        let a = vector(angles, "angles", None)?;
+        let a = angles.get("angles", None)?;
         let n = a.len();
-        let ii = indices(i, "i")?;
-        let jj = indices(j, "j")?;
+        let ii = i.get("i")?;
+        let jj = j.get("j")?;
         if ii.len() != n || jj.len() != n {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
                 format!(
                     "i, j: expected {n} indices each (one per angle), got {} and {}",
@@ -235,14 +177,13 @@ impl PyVisualAngleLocalizer {
                 ),
             ));
         }
-        let e = broadcast(eps, "eps", n)?;
-        let m = self.inner.landmarks().len() as i64;
+        let e = eps.get("eps", n)?;
+        let m = self.inner.landmarks().len();
         let mut meas = Vec::with_capacity(n);
         for k in 0..n {
-            if ii[k] < 0 || jj[k] < 0 || ii[k] >= m || jj[k] >= m {
-                return Err(raise(
+            if ii[k] >= m || jj[k] >= m {
+                return Err(InvalidInputError::new_err(
                     py,
-                    "InvalidInputError",
                     format!(
                         "landmark index out of range: pair ({}, {}) with {m} landmarks",
                         ii[k], jj[k]
@@ -250,8 +191,8 @@ impl PyVisualAngleLocalizer {
                 ));
             }
             meas.push(PairMeasurement {
-                i: ii[k] as usize,
-                j: jj[k] as usize,
+                i: ii[k],
+                j: jj[k],
                 angle: a[k],
                 bound: e[k],
             });
@@ -272,12 +213,12 @@ impl PyVisualAngleLocalizer {
     fn update_bearings(
         &mut self,
         py: Python<'_>,
-        bearings: &Bound<'_, PyAny>,
-        eps: &Bound<'_, PyAny>,
+        bearings: Vector<'_>,
+        eps: PerItem<'_>,
     ) -> PyResult<()> {
         let m = self.inner.landmarks().len();
-        let b = vector(bearings, "bearings", Some(m))?;
-        let e = broadcast(eps, "eps", m)?;
+        let b = bearings.get("bearings", Some(m))?;
+        let e = eps.get("eps", m)?;
         let inner = &mut self.inner;
         let r = detached_empty(py, || inner.update_bearings(b.as_slice(), &e))?;
         r.map_err(|err| empty_error(py, err, |k| pair_name(m, k)))
@@ -300,8 +241,8 @@ impl PyVisualAngleLocalizer {
         self.inner.set().area()
     }
     /// The minimum box containing the set.
-    fn bounding_box(&self, py: Python<'_>) -> PyResult<PyBox> {
-        box_out(py, &self.inner.set().bounding_box())
+    fn bounding_box(&self) -> PyBox {
+        box_out(&self.inner.set().bounding_box())
     }
     /// The landmarks, shape (m, 2).
     #[getter]
@@ -346,12 +287,38 @@ impl PyVisualAngleLocalizer {
 
 /// HeadingInterval(lower, upper): a closed interval on the circle, from `lower`
 /// counter-clockwise to `upper` (radians; it may cross ±pi). `upper - lower >= 2 pi` is the
-/// whole circle. Attributes are wrap-aware: `lower`, `upper`, `centre` in (-pi, pi], `width`
-/// in [0, 2 pi].
+/// whole circle. Attributes are wrap-aware: `lower`, `upper`, `center` in (-pi, pi], `width`
+/// in [0, 2 pi]. `HeadingInterval.unwrapped(lower, upper)` (e.g. `PoseSlam.heading`) is an
+/// interval on the real line instead: `lower <= upper` kept as given (not wrapped, accumulated
+/// turns included), `width = upper - lower`, `contains` tests on the line.
 #[pyclass(module = "smest._core", name = "HeadingInterval", frozen, eq)]
 #[derive(Clone, PartialEq)]
 pub struct PyHeadingInterval {
     inner: AngleInterval,
+    /// The unwrapped ends, for an interval on the line.
+    line: Option<(f64, f64)>,
+}
+
+impl PyHeadingInterval {
+    /// The unwrapped interval `[lower, upper]` (`lower <= upper`, finite).
+    pub(crate) fn unwrapped_from(py: Python<'_>, lower: f64, upper: f64) -> PyResult<Self> {
+        if !(lower.is_finite() && upper.is_finite()) {
+            return Err(NonFiniteError::new_err(
+                py,
+                "heading bounds contain NaN or infinity",
+            ));
+        }
+        if lower > upper {
+            return Err(InvalidInputError::new_err(
+                py,
+                format!("heading: lower ({lower}) must not exceed upper ({upper})"),
+            ));
+        }
+        Ok(PyHeadingInterval {
+            inner: heading_from_bounds(py, lower, upper)?,
+            line: Some((lower, upper)),
+        })
+    }
 }
 
 fn heading_from_bounds(py: Python<'_>, lower: f64, upper: f64) -> PyResult<AngleInterval> {
@@ -369,29 +336,48 @@ impl PyHeadingInterval {
         let up = number(upper, "upper")?;
         Ok(PyHeadingInterval {
             inner: heading_from_bounds(py, lo, up)?,
+            line: None,
         })
+    }
+    /// HeadingInterval.unwrapped(lower, upper): the interval [lower, upper] on the real line
+    /// (not wrapped; lower <= upper).
+    #[staticmethod]
+    fn unwrapped(
+        py: Python<'_>,
+        lower: &Bound<'_, PyAny>,
+        upper: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        Self::unwrapped_from(py, number(lower, "lower")?, number(upper, "upper")?)
     }
     /// HeadingInterval.full(): the whole circle (heading unknown).
     #[staticmethod]
     fn full() -> Self {
         PyHeadingInterval {
             inner: AngleInterval::FULL,
+            line: None,
         }
     }
-    /// Lower end, in (-pi, pi].
+    /// Lower end, in (-pi, pi] (unwrapped: as given).
     #[getter]
     fn lower(&self) -> f64 {
-        self.inner.lower()
+        self.line.map_or(self.inner.lower(), |l| l.0)
     }
-    /// Upper end (lower + width), wrapped to (-pi, pi].
+    /// Upper end (lower + width), wrapped to (-pi, pi] (unwrapped: as given).
     #[getter]
     fn upper(&self) -> f64 {
-        self.inner.upper()
+        self.line.map_or(self.inner.upper(), |l| l.1)
     }
-    /// Center (lower + width / 2), wrapped to (-pi, pi]: the nominal heading.
+    /// Center (lower + width / 2), wrapped to (-pi, pi] (unwrapped: the midpoint on the line):
+    /// the nominal heading.
     #[getter]
     fn center(&self) -> f64 {
-        self.inner.center()
+        self.line
+            .map_or(self.inner.center(), |l| 0.5 * l.0 + 0.5 * l.1)
+    }
+    /// Whether this is an interval on the line (`HeadingInterval.unwrapped`).
+    #[getter]
+    fn is_unwrapped(&self) -> bool {
+        self.line.is_some()
     }
     /// Deprecated alias of `center` (emits a DeprecationWarning).
     #[getter]
@@ -404,21 +390,33 @@ impl PyHeadingInterval {
         )?;
         Ok(self.inner.center())
     }
-    /// Width in [0, 2 pi].
+    /// Width in [0, 2 pi] (unwrapped: upper - lower, any size).
     #[getter]
     fn width(&self) -> f64 {
-        self.inner.width()
+        self.line.map_or(self.inner.width(), |l| l.1 - l.0)
     }
     /// Whether the interval is the whole circle.
     #[getter]
     fn is_full(&self) -> bool {
-        self.inner.is_full()
+        self.line
+            .map_or(self.inner.is_full(), |l| l.1 - l.0 >= std::f64::consts::TAU)
     }
-    /// contains(angle): whether `angle` (any real, taken mod 2 pi) is in the interval (1e-12).
+    /// contains(angle): whether `angle` (any real, taken mod 2 pi) is in the interval (1e-12);
+    /// unwrapped: whether `angle` is in [lower, upper] on the line (1e-12 relative).
     fn contains(&self, angle: &Bound<'_, PyAny>) -> PyResult<bool> {
-        Ok(self.inner.contains(number(angle, "angle")?, 1e-12))
+        let a = number(angle, "angle")?;
+        Ok(match self.line {
+            Some((lo, hi)) => {
+                let tol = 1e-12 * (1.0 + a.abs());
+                a >= lo - tol && a <= hi + tol
+            }
+            None => self.inner.contains(a, 1e-12),
+        })
     }
     fn __repr__(&self) -> String {
+        if let Some((lo, hi)) = self.line {
+            return format!("HeadingInterval.unwrapped(lower={lo}, upper={hi})");
+        }
         format!(
             "HeadingInterval(lower={}, upper={}, width={})",
             self.inner.lower(),
@@ -436,7 +434,7 @@ fn heading_arg(py: Python<'_>, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Angle
             if let Ok(h) = o.cast::<PyHeadingInterval>() {
                 return Ok(h.get().inner);
             }
-            let v = vector(o, "prior_heading", Some(2))?;
+            let v = o.extract::<Vector<'_>>()?.get("prior_heading", Some(2))?;
             heading_from_bounds(py, v[0], v[1])
         }
     }
@@ -465,12 +463,12 @@ impl PyPoseEstimator {
     #[pyo3(signature = (landmarks, prior_position, prior_heading=None, robust=None))]
     fn new(
         py: Python<'_>,
-        landmarks: &Bound<'_, PyAny>,
+        landmarks: PointList<'_>,
         prior_position: &Bound<'_, PyAny>,
         prior_heading: Option<&Bound<'_, PyAny>>,
         robust: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let lm = landmarks_arg(landmarks)?;
+        let lm = landmarks_arg(&landmarks)?;
         let pos = box2_arg(py, prior_position, "prior_position")?;
         let heading = heading_arg(py, prior_heading)?;
         let robust = flag(robust, "robust", false)?;
@@ -480,14 +478,9 @@ impl PyPoseEstimator {
 
     /// predict(u, eps): time update (3.11) of the pose box: world-frame increment
     /// u = [dx, dy, dtheta] with bounds eps = [ex, ey, etheta] (scalar or length 3).
-    fn predict(
-        &mut self,
-        py: Python<'_>,
-        u: &Bound<'_, PyAny>,
-        eps: &Bound<'_, PyAny>,
-    ) -> PyResult<()> {
-        let u = vector(u, "u", Some(3))?;
-        let e = broadcast(eps, "eps", 3)?;
+    fn predict(&mut self, py: Python<'_>, u: Vector<'_>, eps: PerItem<'_>) -> PyResult<()> {
+        let u = u.get("u", Some(3))?;
+        let e = eps.get("eps", 3)?;
         let inner = &mut self.inner;
         guarded(py, || inner.predict([u[0], u[1], u[2]], [e[0], e[1], e[2]]))
     }
@@ -498,32 +491,22 @@ impl PyPoseEstimator {
     /// time, O(m)) or None; it stops when an iteration reduces the area by less than
     /// `min_gain` (relative) or after `max_iter` iterations.
     #[pyo3(
-        signature = (bearings, eps, refine=Some("sequential"), max_iter=None, min_gain=None),
+        signature = (bearings, eps, refine=Some(RefineArg(RefineMode::Sequential)), max_iter=None, min_gain=None),
         text_signature = "($self, bearings, eps, refine='sequential', max_iter=None, min_gain=None)"
     )]
     fn update(
         &mut self,
         py: Python<'_>,
-        bearings: &Bound<'_, PyAny>,
-        eps: &Bound<'_, PyAny>,
-        refine: Option<&str>,
+        bearings: Vector<'_>,
+        eps: PerItem<'_>,
+        refine: Option<RefineArg>,
         max_iter: Option<&Bound<'_, PyAny>>,
         min_gain: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let m = self.inner.landmarks().len();
-        let b = vector(bearings, "bearings", Some(m))?;
-        let e = broadcast(eps, "eps", m)?;
-        let mode = match refine {
-            None => RefineMode::None,
-            Some("sequential") => RefineMode::Sequential,
-            Some("lp") => RefineMode::Lp,
-            Some(other) => {
-                return Err(shape_error(
-                    py,
-                    format!("refine: expected 'lp', 'sequential' or None, got {other:?}"),
-                ))
-            }
-        };
+        let b = bearings.get("bearings", Some(m))?;
+        let e = eps.get("eps", m)?;
+        let mode = refine.map_or(RefineMode::None, |r| r.0);
         let max_iter = positive_count(max_iter, "max_iter", 10)?;
         let min_gain = match min_gain {
             Some(g) if !g.is_none() => number(g, "min_gain")?,
@@ -541,14 +524,15 @@ impl PyPoseEstimator {
 
     /// The position box R_l.
     #[getter]
-    fn position(&self, py: Python<'_>) -> PyResult<PyBox> {
-        box_out(py, self.inner.position())
+    fn position(&self) -> PyBox {
+        box_out(self.inner.position())
     }
     /// The heading interval R_o (wrap-aware).
     #[getter]
     fn heading(&self) -> PyHeadingInterval {
         PyHeadingInterval {
             inner: self.inner.heading(),
+            line: None,
         }
     }
     /// Nominal pose [x, y, heading]: the box centre and the interval centre.

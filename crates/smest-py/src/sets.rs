@@ -8,17 +8,19 @@ use smest_core::{
     Zonotope as CoreZonotope,
 };
 
-use crate::convert::{flag, mat_out, matrix, number, points, rows_out, vec_out, vector};
-use crate::errors::{detached, guarded, or_none, raise, shape_error};
+use crate::args::{flag, number, Matrix, Points, Vector};
+use crate::convert::{mat_out, rows_out, vec_out};
+use crate::errors::{detached, guarded, or_none};
+use crate::exceptions::{NegativeBoundError, ShapeError};
 
 /// `contains` for one point (bool) or k points (bool array).
 fn contains_any(
     py: Python<'_>,
-    x: &Bound<'_, PyAny>,
+    x: &Points<'_>,
     n: usize,
     f: impl Fn(&DVector<f64>) -> bool + Sync,
 ) -> PyResult<Py<PyAny>> {
-    let (pts, single) = points(x, "points", n)?;
+    let (pts, single) = x.get("points", n)?;
     let inside: Vec<bool> = detached(py, || Ok(pts.iter().map(&f).collect()))?;
     if single {
         Ok(inside[0].into_pyobject(py)?.to_owned().into_any().unbind())
@@ -27,16 +29,110 @@ fn contains_any(
     }
 }
 
-fn drift_arg(drift: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<DVector<f64>> {
+/// The core sets behind the Python set classes: what the shared methods need.
+trait CoreSet: Sync {
+    fn dim(&self) -> usize;
+    fn contains(&self, x: &DVector<f64>) -> bool;
+}
+
+/// The core sets with a center and a bounding box.
+trait CoreBounded: CoreSet {
+    fn center(&self) -> &DVector<f64>;
+    /// The minimum box containing the set (Lemma 6.1 for a parallelotope; exact).
+    fn hull(&self) -> CoreBox;
+}
+
+macro_rules! core_set {
+    ($t:ty) => {
+        impl CoreSet for $t {
+            fn dim(&self) -> usize {
+                <$t>::dim(self)
+            }
+            fn contains(&self, x: &DVector<f64>) -> bool {
+                <$t>::contains(self, x)
+            }
+        }
+    };
+    ($t:ty, hull = |$s:ident| $hull:expr) => {
+        core_set!($t);
+        impl CoreBounded for $t {
+            fn center(&self) -> &DVector<f64> {
+                <$t>::center(self)
+            }
+            fn hull(&self) -> CoreBox {
+                let $s = self;
+                $hull
+            }
+        }
+    };
+}
+
+core_set!(CoreBox, hull = |b| b.clone());
+core_set!(CoreParallelotope, hull = |p| p.bounding_box());
+core_set!(CoreZonotope, hull = |z| z.bounding_box());
+core_set!(CoreStrip);
+
+/// The `#[pymethods]` block of a set class: the methods every set shares (`membership`:
+/// `dim`, `contains`; `set`: also `center`, `lower`, `upper`, `bounding_box`), then the
+/// class's own methods.
+macro_rules! set_class {
+    (membership $class:ident; $($own:tt)*) => {
+        #[pymethods]
+        impl $class {
+            /// Dimension n.
+            #[getter]
+            fn dim(&self) -> usize {
+                CoreSet::dim(&self.inner)
+            }
+            /// contains(points): whether a point (n,) is in the set, or which of k points
+            /// (k, n) are (a bool array); up to a few ulps. Cost: see the class.
+            fn contains(&self, py: Python<'_>, points: Points<'_>) -> PyResult<Py<PyAny>> {
+                contains_any(py, &points, CoreSet::dim(&self.inner), |x| {
+                    CoreSet::contains(&self.inner, x)
+                })
+            }
+            $($own)*
+        }
+    };
+    (set $class:ident; $($own:tt)*) => {
+        set_class! {
+            membership $class;
+            /// Center c (the nominal estimate), shape (n,).
+            #[getter]
+            fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                vec_out(py, CoreBounded::center(&self.inner))
+            }
+            /// Lower corner of the bounding box (Lemma 6.1), shape (n,).
+            #[getter]
+            fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                vec_out(py, &self.inner.hull().lower())
+            }
+            /// Upper corner of the bounding box (Lemma 6.1), shape (n,).
+            #[getter]
+            fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                vec_out(py, &self.inner.hull().upper())
+            }
+            /// bounding_box(): the minimum box containing the set (Lemma 6.1; exact).
+            fn bounding_box(&self) -> PyBox {
+                PyBox {
+                    inner: self.inner.hull(),
+                }
+            }
+            $($own)*
+        }
+    };
+}
+
+fn drift_arg(drift: Option<Vector<'_>>, n: usize) -> PyResult<DVector<f64>> {
     match drift {
-        Some(d) => vector(d, "drift", Some(n)),
+        Some(d) => d.get("drift", Some(n)),
         None => Ok(DVector::zeros(n)),
     }
 }
 
-fn noise_arg(noise: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<DMatrix<f64>> {
+fn noise_arg(noise: Option<Matrix<'_>>, n: usize) -> PyResult<DMatrix<f64>> {
     match noise {
-        Some(w) => matrix(w, "noise", Some(n), None),
+        Some(w) => w.get("noise", Some(n), None),
         None => Ok(DMatrix::zeros(n, 0)),
     }
 }
@@ -52,16 +148,16 @@ pub struct PyBox {
     pub inner: CoreBox,
 }
 
-#[pymethods]
-impl PyBox {
+set_class! {
+    set PyBox;
     #[new]
-    fn new(py: Python<'_>, lower: &Bound<'_, PyAny>, upper: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let lo = vector(lower, "lower", None)?;
-        let up = vector(upper, "upper", Some(lo.len()))?;
+    fn new(py: Python<'_>, lower: Vector<'_>, upper: Vector<'_>) -> PyResult<Self> {
+        let lo = lower.get("lower", None)?;
+        let up = upper.get("upper", Some(lo.len()))?;
         if lo.is_empty() {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
-                "lower: a box needs at least one dimension".into(),
+                "lower: a box needs at least one dimension",
             ));
         }
         guarded(py, || CoreBox::new(lo, up)).map(|inner| PyBox { inner })
@@ -69,46 +165,22 @@ impl PyBox {
 
     /// Box.from_center(center, half_widths): B(center, half_widths), half_widths >= 0.
     #[staticmethod]
-    fn from_center(
-        py: Python<'_>,
-        center: &Bound<'_, PyAny>,
-        half_widths: &Bound<'_, PyAny>,
-    ) -> PyResult<Self> {
-        let c = vector(center, "center", None)?;
-        let b = vector(half_widths, "half_widths", Some(c.len()))?;
+    fn from_center(py: Python<'_>, center: Vector<'_>, half_widths: Vector<'_>) -> PyResult<Self> {
+        let c = center.get("center", None)?;
+        let b = half_widths.get("half_widths", Some(c.len()))?;
         if c.is_empty() {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
-                "center: a box needs at least one dimension".into(),
+                "center: a box needs at least one dimension",
             ));
         }
         guarded(py, || CoreBox::from_center(c, b)).map(|inner| PyBox { inner })
     }
 
-    /// Dimension n.
-    #[getter]
-    fn dim(&self) -> usize {
-        self.inner.dim()
-    }
-    /// Centre c (the nominal estimate), shape (n,).
-    #[getter]
-    fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.inner.center())
-    }
     /// Half-widths b, shape (n,).
     #[getter]
     fn half_widths<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vec_out(py, self.inner.half_widths())
-    }
-    /// Lower corner c - b.
-    #[getter]
-    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, &self.inner.lower())
-    }
-    /// Upper corner c + b.
-    #[getter]
-    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, &self.inner.upper())
     }
     /// Volume 2^n prod(b).
     #[getter]
@@ -116,16 +188,7 @@ impl PyBox {
         self.inner.volume()
     }
 
-    /// contains(points): whether a point (n,) is in the box, or which of k points (k, n) are;
-    /// up to a few ulps. O(k n).
-    fn contains(&self, py: Python<'_>, points: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        contains_any(py, points, self.inner.dim(), |x| self.inner.contains(x))
-    }
 
-    /// The box itself (the minimum box containing it).
-    fn bounding_box(&self) -> Self {
-        self.clone()
-    }
 
     /// vertices(): the 2^n corners, shape (2^n, n), Gray-code order (n <= 16).
     fn vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
@@ -147,12 +210,12 @@ impl PyBox {
     fn time_update(
         &self,
         py: Python<'_>,
-        A: &Bound<'_, PyAny>,
-        drift: Option<&Bound<'_, PyAny>>,
-        noise: Option<&Bound<'_, PyAny>>,
+        A: Matrix<'_>,
+        drift: Option<Vector<'_>>,
+        noise: Option<Matrix<'_>>,
     ) -> PyResult<Self> {
         let n = self.inner.dim();
-        let a = matrix(A, "A", Some(n), Some(n))?;
+        let a = A.get("A", Some(n), Some(n))?;
         let d = drift_arg(drift, n)?;
         let w = noise_arg(noise, n)?;
         let id = DMatrix::identity(n, n);
@@ -207,11 +270,11 @@ impl PyBox {
     fn linear_map(
         &self,
         py: Python<'_>,
-        A: &Bound<'_, PyAny>,
-        drift: Option<&Bound<'_, PyAny>>,
+        A: Matrix<'_>,
+        drift: Option<Vector<'_>>,
     ) -> PyResult<PyParallelotope> {
         let n = self.inner.dim();
-        let a = matrix(A, "A", Some(n), Some(n))?;
+        let a = A.get("A", Some(n), Some(n))?;
         let d = drift_arg(drift, n)?;
         guarded(py, || self.inner.linear_map(&a, &d)).map(|inner| PyParallelotope { inner })
     }
@@ -231,7 +294,7 @@ impl PyBox {
         Bound<'py, PyAny>,
         (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>),
     )> {
-        let f = py.import("smest._core")?.getattr("_restore_box")?;
+        let f = crate::module_attr(py, "_restore_box")?;
         Ok((
             f,
             (
@@ -245,20 +308,20 @@ impl PyBox {
 fn strip_arg(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<PyStrip> {
     obj.cast::<PyStrip>()
         .map(|s| s.get().clone())
-        .map_err(|_| shape_error(py, "strip: expected a Strip".into()))
+        .map_err(|_| ShapeError::new_err(py, "strip: expected a Strip"))
 }
 
 fn box_arg(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<PyBox> {
     obj.cast::<PyBox>()
         .map(|b| b.get().clone())
-        .map_err(|_| shape_error(py, format!("{what}: expected a Box")))
+        .map_err(|_| ShapeError::new_err(py, format!("{what}: expected a Box")))
 }
 
 pub fn check_dim(py: Python<'_>, got: usize, expected: usize, what: &str) -> PyResult<()> {
     if got == expected {
         Ok(())
     } else {
-        Err(shape_error(
+        Err(ShapeError::new_err(
             py,
             format!("{what}: expected dimension {expected}, got {got}"),
         ))
@@ -278,22 +341,18 @@ pub struct PyParallelotope {
     pub inner: CoreParallelotope,
 }
 
-#[pymethods]
-impl PyParallelotope {
+set_class! {
+    set PyParallelotope;
     #[new]
-    fn new(
-        py: Python<'_>,
-        center: &Bound<'_, PyAny>,
-        generators: &Bound<'_, PyAny>,
-    ) -> PyResult<Self> {
-        let c = vector(center, "center", None)?;
+    fn new(py: Python<'_>, center: Vector<'_>, generators: Matrix<'_>) -> PyResult<Self> {
+        let c = center.get("center", None)?;
         if c.is_empty() {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
-                "center: a parallelotope needs at least one dimension".into(),
+                "center: a parallelotope needs at least one dimension",
             ));
         }
-        let t = matrix(generators, "generators", Some(c.len()), Some(c.len()))?;
+        let t = generators.get("generators", Some(c.len()), Some(c.len()))?;
         guarded(py, || CoreParallelotope::new(c, t)).map(|inner| PyParallelotope { inner })
     }
 
@@ -306,30 +365,10 @@ impl PyParallelotope {
         })
     }
 
-    /// Dimension n.
-    #[getter]
-    fn dim(&self) -> usize {
-        self.inner.dim()
-    }
-    /// Centre c (the nominal estimate), shape (n,).
-    #[getter]
-    fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.inner.center())
-    }
     /// Generator matrix T, shape (n, n), columns are generators.
     #[getter]
     fn generators<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
         mat_out(py, self.inner.generators())
-    }
-    /// Lower corner of the bounding box (Lemma 6.1).
-    #[getter]
-    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, &self.inner.bounding_box().lower())
-    }
-    /// Upper corner of the bounding box (Lemma 6.1).
-    #[getter]
-    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, &self.inner.bounding_box().upper())
     }
     /// Volume 2^n |det T|.
     #[getter]
@@ -363,18 +402,7 @@ impl PyParallelotope {
             .collect()
     }
 
-    /// contains(points): whether a point (n,) is in the set, or which of k points (k, n) are;
-    /// up to a few ulps. O(k n^2) (an LP per point for degenerate sets).
-    fn contains(&self, py: Python<'_>, points: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        contains_any(py, points, self.inner.dim(), |x| self.inner.contains(x))
-    }
 
-    /// bounding_box(): Lemma 6.1, the minimum box containing the set (exact).
-    fn bounding_box(&self) -> PyBox {
-        PyBox {
-            inner: self.inner.bounding_box(),
-        }
-    }
 
     /// vertices(): the 2^n vertices c + T s, shape (2^n, n) (n <= 16).
     fn vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
@@ -390,12 +418,12 @@ impl PyParallelotope {
     fn time_update(
         &self,
         py: Python<'_>,
-        A: &Bound<'_, PyAny>,
-        drift: Option<&Bound<'_, PyAny>>,
-        noise: Option<&Bound<'_, PyAny>>,
+        A: Matrix<'_>,
+        drift: Option<Vector<'_>>,
+        noise: Option<Matrix<'_>>,
     ) -> PyResult<Self> {
         let n = self.inner.dim();
-        let a = matrix(A, "A", Some(n), Some(n))?;
+        let a = A.get("A", Some(n), Some(n))?;
         let d = drift_arg(drift, n)?;
         let w = noise_arg(noise, n)?;
         let id = DMatrix::identity(n, n);
@@ -405,8 +433,8 @@ impl PyParallelotope {
 
     /// absorb(segment): Theorem 2.5, the minimum-volume parallelotope among the n + 1 built
     /// from n of the n + 1 directions, containing P + seg(t). O(n^2).
-    fn absorb(&self, py: Python<'_>, segment: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let t = vector(segment, "segment", Some(self.inner.dim()))?;
+    fn absorb(&self, py: Python<'_>, segment: Vector<'_>) -> PyResult<Self> {
+        let t = segment.get("segment", Some(self.inner.dim()))?;
         guarded(py, || self.inner.absorb(&t)).map(|inner| PyParallelotope { inner })
     }
 
@@ -447,8 +475,8 @@ impl PyParallelotope {
 
     /// tighten(points): Proposition 3.1, the fixed-shape tightening P_T{X} (3.22): the smallest
     /// parallelotope with P's strip directions containing the points X (k, n).
-    fn tighten(&self, py: Python<'_>, points: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let (pts, _) = crate::convert::points(points, "points", self.inner.dim())?;
+    fn tighten(&self, py: Python<'_>, points: Points<'_>) -> PyResult<Self> {
+        let (pts, _) = points.get("points", self.inner.dim())?;
         guarded(py, || self.inner.tighten(&pts)).map(|inner| PyParallelotope { inner })
     }
 
@@ -466,11 +494,11 @@ impl PyParallelotope {
     fn linear_map(
         &self,
         py: Python<'_>,
-        A: &Bound<'_, PyAny>,
-        drift: Option<&Bound<'_, PyAny>>,
+        A: Matrix<'_>,
+        drift: Option<Vector<'_>>,
     ) -> PyResult<Self> {
         let n = self.inner.dim();
-        let a = matrix(A, "A", Some(n), Some(n))?;
+        let a = A.get("A", Some(n), Some(n))?;
         let d = drift_arg(drift, n)?;
         guarded(py, || self.inner.linear_map(&a, &d)).map(|inner| PyParallelotope { inner })
     }
@@ -495,9 +523,7 @@ impl PyParallelotope {
             Option<Bound<'py, numpy::PyArray2<f64>>>,
         ),
     )> {
-        let f = py
-            .import("smest._core")?
-            .getattr("_restore_parallelotope")?;
+        let f = crate::module_attr(py, "_restore_parallelotope")?;
         let strips = self.inner.carried_strip_form().map(|p| mat_out(py, p));
         Ok((
             f,
@@ -522,7 +548,7 @@ pub fn as_parallelotope(
     if let Ok(b) = obj.cast::<PyBox>() {
         return Ok(b.get().inner.to_parallelotope());
     }
-    Err(shape_error(
+    Err(ShapeError::new_err(
         py,
         format!("{what}: expected a Parallelotope or a Box"),
     ))
@@ -536,63 +562,29 @@ pub struct PyZonotope {
     pub inner: CoreZonotope,
 }
 
-#[pymethods]
-impl PyZonotope {
+set_class! {
+    set PyZonotope;
     #[new]
-    fn new(
-        py: Python<'_>,
-        center: &Bound<'_, PyAny>,
-        generators: &Bound<'_, PyAny>,
-    ) -> PyResult<Self> {
-        let c = vector(center, "center", None)?;
+    fn new(py: Python<'_>, center: Vector<'_>, generators: Matrix<'_>) -> PyResult<Self> {
+        let c = center.get("center", None)?;
         if c.is_empty() {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
-                "center: a zonotope needs at least one dimension".into(),
+                "center: a zonotope needs at least one dimension",
             ));
         }
-        let g = matrix(generators, "generators", Some(c.len()), None)?;
+        let g = generators.get("generators", Some(c.len()), None)?;
         guarded(py, || CoreZonotope::new(c, g)).map(|inner| PyZonotope { inner })
-    }
-    /// Dimension n.
-    #[getter]
-    fn dim(&self) -> usize {
-        self.inner.dim()
-    }
-    /// Centre c, shape (n,).
-    #[getter]
-    fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.inner.center())
     }
     /// Generators G, shape (n, m).
     #[getter]
     fn generators<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
         mat_out(py, self.inner.generators())
     }
-    /// Lower corner of the bounding box.
-    #[getter]
-    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, &self.inner.bounding_box().lower())
-    }
-    /// Upper corner of the bounding box.
-    #[getter]
-    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, &self.inner.bounding_box().upper())
-    }
     /// Volume, 2^n times the sum over n-subsets S of |det G_S| (exact; limited to 10^6 subsets).
     #[getter]
     fn volume(&self, py: Python<'_>) -> PyResult<f64> {
         detached(py, || self.inner.volume())
-    }
-    /// contains(points): membership of a point (n,) or of k points (k, n); an LP per point.
-    fn contains(&self, py: Python<'_>, points: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        contains_any(py, points, self.inner.dim(), |x| self.inner.contains(x))
-    }
-    /// bounding_box(): the minimum box containing Z (exact).
-    fn bounding_box(&self) -> PyBox {
-        PyBox {
-            inner: self.inner.bounding_box(),
-        }
     }
     /// vertices(): the polygon's vertices counter-clockwise, shape (k, 2) (plane only).
     fn vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
@@ -618,7 +610,7 @@ impl PyZonotope {
         Bound<'py, PyAny>,
         (Bound<'py, PyArray1<f64>>, Bound<'py, numpy::PyArray2<f64>>),
     )> {
-        let f = py.import("smest._core")?.getattr("Zonotope")?;
+        let f = py.get_type::<PyZonotope>().into_any();
         Ok((
             f,
             (
@@ -638,26 +630,26 @@ pub struct PyStrip {
     pub inner: CoreStrip,
 }
 
-#[pymethods]
-impl PyStrip {
+set_class! {
+    membership PyStrip;
     #[new]
     #[pyo3(signature = (normal, value, half_width=None))]
     fn new(
         py: Python<'_>,
-        normal: &Bound<'_, PyAny>,
+        normal: Vector<'_>,
         value: &Bound<'_, PyAny>,
         half_width: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let p = vector(normal, "normal", None)?;
+        let p = normal.get("normal", None)?;
         let value = number(value, "value")?;
         let half_width = match half_width {
             Some(h) if !h.is_none() => number(h, "half_width")?,
             _ => 1.0,
         };
         if p.is_empty() {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
-                "normal: a strip needs at least one dimension".into(),
+                "normal: a strip needs at least one dimension",
             ));
         }
         guarded(py, || CoreStrip::new(p, value, half_width)).map(|inner| PyStrip { inner })
@@ -666,25 +658,21 @@ impl PyStrip {
     #[staticmethod]
     fn from_measurement(
         py: Python<'_>,
-        c: &Bound<'_, PyAny>,
+        c: Vector<'_>,
         y: &Bound<'_, PyAny>,
         eps: &Bound<'_, PyAny>,
     ) -> PyResult<Self> {
-        let c = vector(c, "c", None)?;
+        let c = c.get("c", None)?;
         if c.is_empty() {
-            return Err(shape_error(
+            return Err(ShapeError::new_err(
                 py,
-                "c: a strip needs at least one dimension".into(),
+                "c: a strip needs at least one dimension",
             ));
         }
         let y = number(y, "y")?;
         let eps = number(eps, "eps")?;
         if eps < 0.0 {
-            return Err(raise(
-                py,
-                "NegativeBoundError",
-                "eps must be non-negative".into(),
-            ));
+            return Err(NegativeBoundError::new_err(py, "eps must be non-negative"));
         }
         guarded(py, || CoreStrip::from_measurement(c, y, eps)).map(|inner| PyStrip { inner })
     }
@@ -703,15 +691,6 @@ impl PyStrip {
     fn half_width(&self) -> f64 {
         self.inner.half_width()
     }
-    /// Dimension n.
-    #[getter]
-    fn dim(&self) -> usize {
-        self.inner.dim()
-    }
-    /// contains(points): whether a point (n,) (or each of k points (k, n)) satisfies the strip.
-    fn contains(&self, py: Python<'_>, points: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
-        contains_any(py, points, self.inner.dim(), |x| self.inner.contains(x))
-    }
     fn __repr__(&self) -> String {
         format!(
             "Strip(normal={:?}, value={}, half_width={})",
@@ -724,7 +703,7 @@ impl PyStrip {
         &self,
         py: Python<'py>,
     ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyArray1<f64>>, f64, f64))> {
-        let f = py.import("smest._core")?.getattr("Strip")?;
+        let f = py.get_type::<PyStrip>().into_any();
         Ok((
             f,
             (
@@ -755,8 +734,8 @@ pub fn sum_parallelograms(
 #[pyfunction]
 pub fn _restore_box(
     py: Python<'_>,
-    center: &Bound<'_, PyAny>,
-    half_widths: &Bound<'_, PyAny>,
+    center: Vector<'_>,
+    half_widths: Vector<'_>,
 ) -> PyResult<PyBox> {
     PyBox::from_center(py, center, half_widths)
 }
@@ -766,23 +745,23 @@ pub fn _restore_box(
 #[pyo3(signature = (center, generators, strips=None))]
 pub fn _restore_parallelotope(
     py: Python<'_>,
-    center: &Bound<'_, PyAny>,
-    generators: &Bound<'_, PyAny>,
-    strips: Option<&Bound<'_, PyAny>>,
+    center: Vector<'_>,
+    generators: Matrix<'_>,
+    strips: Option<Matrix<'_>>,
 ) -> PyResult<PyParallelotope> {
-    let c = vector(center, "center", None)?;
+    let c = center.get("center", None)?;
     let n = c.len();
-    let t = matrix(generators, "generators", Some(n), Some(n))?;
+    let t = generators.get("generators", Some(n), Some(n))?;
     let p = strips
-        .map(|s| matrix(s, "strips", Some(n), Some(n)))
+        .map(|s| s.get("strips", Some(n), Some(n)))
         .transpose()?;
     guarded(py, || CoreParallelotope::from_checkpoint(c, t, p))
         .map(|inner| PyParallelotope { inner })
 }
 
-/// A planar core box (`Box2`) as a Python `Box` (the conversion never fails for a valid box).
-pub(crate) fn box2_out(py: Python<'_>, b: &smest_core::Box2) -> PyResult<PyBox> {
-    let c = DVector::from_column_slice(b.center().as_slice());
-    let h = DVector::from_column_slice(b.half_widths().as_slice());
-    guarded(py, || CoreBox::from_center(c, h)).map(|inner| PyBox { inner })
+/// A planar core box (`Box2`) as a Python `Box` (exact).
+pub(crate) fn box2_out(b: &smest_core::Box2) -> PyBox {
+    PyBox {
+        inner: CoreBox::from(b),
+    }
 }

@@ -11,13 +11,18 @@ use smest_core::ttc::image::{
 use smest_core::ttc::kalman::{CovarianceMatching, KalmanTracker};
 use smest_core::ttc::tracker::{default_initial_center, default_initial_half_widths};
 use smest_core::ttc::{
-    chi2, tau_bounds as core_tau_bounds, ContourTracker, MotionModel, ShapeSpace, StateLayout,
-    TrackerConfig, TtcEstimate,
+    chi2, tau_bounds as core_tau_bounds, ApproachBounds, ContourTracker, ModelError, MotionModel,
+    ShapeSpace, StateLayout, TrackerConfig, TtcEstimate,
 };
 use smest_core::Shape;
 
-use crate::convert::{mat_out, matrix, number, vec_out, vector};
-use crate::errors::{detached, guarded, raise, shape_error};
+use crate::args::{
+    number, LayoutArg, MatchingArg, Matrix, ModelErrorArg, ModelErrorKind, Motion, MotionArg,
+    PerItem, PointList, ShapeArg, Vector,
+};
+use crate::convert::{mat_out, vec_out};
+use crate::errors::{detached, guarded};
+use crate::exceptions::{InternalError, InvalidInputError, ShapeError};
 use crate::filter::set_to_py;
 use crate::sets::PyBox;
 
@@ -30,21 +35,13 @@ fn estimate_tuple(e: &TtcEstimate) -> Estimate {
     }
 }
 
-/// (m, 2) points as two coordinate vectors.
-fn xy(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f64>, Vec<f64>)> {
-    let m = matrix(obj, what, None, Some(2))?;
-    Ok((
-        m.column(0).iter().cloned().collect(),
-        m.column(1).iter().cloned().collect(),
-    ))
-}
-
 fn xy_out<'py>(py: Python<'py>, x: &[f64], y: &[f64]) -> Bound<'py, PyArray2<f64>> {
     let a = Array2::from_shape_fn((x.len(), 2), |(i, j)| if j == 0 { x[i] } else { y[i] });
     PyArray2::from_owned_array(py, a)
 }
 
 fn image_arg(obj: &Bound<'_, PyAny>) -> PyResult<GrayImage> {
+    let py = obj.py();
     // Fast path: a float64 2-D array (one copy, no per-element conversion).
     if let Ok(a) = obj.cast::<PyArray2<f64>>() {
         let ro = a.readonly();
@@ -53,25 +50,21 @@ fn image_arg(obj: &Bound<'_, PyAny>) -> PyResult<GrayImage> {
             Ok(s) => s.to_vec(),
             Err(_) => ro.as_array().iter().cloned().collect(),
         };
-        return guarded(obj.py(), || GrayImage::new(w, h, data));
+        return guarded(py, || GrayImage::new(w, h, data));
     }
-    let m = matrix(obj, "image", None, None)?;
+    let m = obj.extract::<Matrix<'_>>()?.get("image", None, None)?;
     let (h, w) = (m.nrows(), m.ncols());
     let data: Vec<f64> = (0..h)
         .flat_map(|i| (0..w).map(move |j| (i, j)))
         .map(|(i, j)| m[(i, j)])
         .collect();
-    guarded(obj.py(), || GrayImage::new(w, h, data))
+    guarded(py, || GrayImage::new(w, h, data))
 }
 
-fn params_arg(
-    obj: Option<&Bound<'_, PyAny>>,
-    default_count: usize,
-    m: usize,
-) -> PyResult<Vec<f64>> {
+fn params_arg(obj: Option<Vector<'_>>, default_count: usize, m: usize) -> PyResult<Vec<f64>> {
     match obj {
-        Some(o) if !o.is_none() => Ok(vector(o, "params", None)?.iter().cloned().collect()),
-        _ => Ok((0..default_count)
+        Some(o) => Ok(o.get("params", None)?.iter().cloned().collect()),
+        None => Ok((0..default_count)
             .map(|k| k as f64 * m as f64 / default_count as f64)
             .collect()),
     }
@@ -87,9 +80,8 @@ fn edges_out<'py>(py: Python<'py>, e: &[EdgeMeasurement]) -> Bound<'py, PyArray2
     PyArray2::from_owned_array(py, a)
 }
 
-fn shape_q(py: Python<'_>, q: &Bound<'_, PyAny>) -> PyResult<[f64; 6]> {
-    let v = vector(q, "Q", Some(6))?;
-    let _ = py;
+fn shape_q(q: &Vector<'_>, what: &str) -> PyResult<[f64; 6]> {
+    let v = q.get(what, Some(6))?;
     Ok([v[0], v[1], v[2], v[3], v[4], v[5]])
 }
 
@@ -107,10 +99,10 @@ impl PyShapeSpace {
     #[pyo3(signature = (template_control_points, degree=3))]
     fn new(
         py: Python<'_>,
-        template_control_points: &Bound<'_, PyAny>,
+        template_control_points: PointList<'_>,
         degree: usize,
     ) -> PyResult<Self> {
-        let (x, y) = xy(template_control_points, "template_control_points")?;
+        let (x, y) = template_control_points.xy("template_control_points")?;
         let inner = guarded(py, || ShapeSpace::new(&x, &y, degree))?;
         Ok(PyShapeSpace { inner })
     }
@@ -158,9 +150,9 @@ impl PyShapeSpace {
     fn control_points<'py>(
         &self,
         py: Python<'py>,
-        Q: &Bound<'_, PyAny>,
+        Q: Vector<'_>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = shape_q(py, Q)?;
+        let q = shape_q(&Q, "Q")?;
         let (x, y) = self.inner.control_points(&q);
         Ok(xy_out(py, &x, &y))
     }
@@ -168,37 +160,34 @@ impl PyShapeSpace {
     fn shape_of<'py>(
         &self,
         py: Python<'py>,
-        points: &Bound<'_, PyAny>,
+        points: PointList<'_>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (x, y) = xy(points, "points")?;
+        let (x, y) = points.xy("points")?;
         let q = guarded(py, || self.inner.shape_of(&x, &y))?;
         Ok(PyArray1::from_slice(py, &q))
     }
     /// A(Q) (6.20).
     #[allow(non_snake_case)]
-    fn area(&self, py: Python<'_>, Q: &Bound<'_, PyAny>) -> PyResult<f64> {
-        Ok(self.inner.area(&shape_q(py, Q)?))
+    fn area(&self, Q: Vector<'_>) -> PyResult<f64> {
+        Ok(self.inner.area(&shape_q(&Q, "Q")?))
     }
     /// dA/dt (6.21).
     #[allow(non_snake_case)]
-    fn area_rate(
-        &self,
-        py: Python<'_>,
-        Q: &Bound<'_, PyAny>,
-        Q_dot: &Bound<'_, PyAny>,
-    ) -> PyResult<f64> {
-        Ok(self.inner.area_rate(&shape_q(py, Q)?, &shape_q(py, Q_dot)?))
+    fn area_rate(&self, Q: Vector<'_>, Q_dot: Vector<'_>) -> PyResult<f64> {
+        Ok(self
+            .inner
+            .area_rate(&shape_q(&Q, "Q")?, &shape_q(&Q_dot, "Q_dot")?))
     }
     /// Curve points (k, 2) of shape Q at the parameters u.
     #[allow(non_snake_case)]
     fn evaluate<'py>(
         &self,
         py: Python<'py>,
-        Q: &Bound<'_, PyAny>,
-        u: &Bound<'_, PyAny>,
+        Q: Vector<'_>,
+        u: Vector<'_>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let q = shape_q(py, Q)?;
-        let u = vector(u, "u", None)?;
+        let q = shape_q(&Q, "Q")?;
+        let u = u.get("u", None)?;
         let (x, y) = self.inner.control_points(&q);
         let pts = guarded(py, || {
             u.iter()
@@ -215,17 +204,18 @@ impl PyShapeSpace {
         &self,
         py: Python<'py>,
         image: &Bound<'_, PyAny>,
-        Q: &Bound<'_, PyAny>,
-        params: &Bound<'_, PyAny>,
-        windows: &Bound<'_, PyAny>,
+        Q: Vector<'_>,
+        params: Vector<'_>,
+        windows: Vector<'_>,
         edge_bound: f64,
         max_window: f64,
         min_contrast: f64,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let img = image_arg(image)?;
-        let q = shape_q(py, Q)?;
-        let params: Vec<f64> = vector(params, "params", None)?.iter().cloned().collect();
-        let windows: Vec<f64> = vector(windows, "windows", Some(params.len()))?
+        let q = shape_q(&Q, "Q")?;
+        let params: Vec<f64> = params.get("params", None)?.iter().cloned().collect();
+        let windows: Vec<f64> = windows
+            .get("windows", Some(params.len()))?
             .iter()
             .cloned()
             .collect();
@@ -247,97 +237,55 @@ struct Setup {
     cfg: TrackerConfig,
 }
 
-fn per_component(obj: &Bound<'_, PyAny>, what: &str, p: usize) -> PyResult<Vec<f64>> {
-    let v = vector(obj, what, None)?;
-    match v.len() {
-        1 => Ok(vec![v[0]; p]),
-        n if n == p => Ok(v.iter().cloned().collect()),
-        n => Err(shape_error(
-            obj.py(),
-            format!("{what}: expected a scalar or length {p}, got length {n}"),
-        )),
-    }
-}
-
 #[allow(clippy::too_many_arguments)]
 fn setup(
     py: Python<'_>,
-    template: &Bound<'_, PyAny>,
+    template: PointList<'_>,
     degree: usize,
-    model: &str,
+    model: MotionArg,
     tau0_guess: Option<&Bound<'_, PyAny>>,
     delta: &Bound<'_, PyAny>,
-    eps_w: &Bound<'_, PyAny>,
+    eps_w: PerItem<'_>,
     eps_v: &Bound<'_, PyAny>,
-    state: &str,
-    shape: &str,
-    initial_center: Option<&Bound<'_, PyAny>>,
-    initial_half_widths: Option<&Bound<'_, PyAny>>,
+    state: LayoutArg,
+    shape: ShapeArg,
+    initial_center: Option<Vector<'_>>,
+    initial_half_widths: Option<PerItem<'_>>,
 ) -> PyResult<Setup> {
-    let (x, y) = xy(template, "template_control_points")?;
+    let (x, y) = template.xy("template_control_points")?;
     let space = guarded(py, || ShapeSpace::new(&x, &y, degree))?;
-    let layout = match state {
-        "12" => StateLayout::Full12,
-        "8" => StateLayout::Reduced8,
-        o => {
-            return Err(raise(
-                py,
-                "InvalidInputError",
-                format!("state: expected '12' or '8', got {o:?}"),
-            ))
-        }
-    };
+    let layout = state.0;
     let guess = tau0_guess
         .filter(|o| !o.is_none())
         .map(|o| number(o, "tau0_guess"))
         .transpose()?;
-    let model = match (model, guess) {
-        ("uniform", Some(g)) => MotionModel::UniformApproach { tau0_guess: g },
-        ("uniform", None) => {
-            return Err(raise(
+    let model = match (model.0, guess) {
+        (Motion::Uniform, Some(g)) => MotionModel::UniformApproach { tau0_guess: g },
+        (Motion::Uniform, None) => {
+            return Err(InvalidInputError::new_err(
                 py,
-                "InvalidInputError",
-                "model='uniform' needs tau0_guess".into(),
+                "model='uniform' needs tau0_guess",
             ))
         }
-        ("random_walk", _) => MotionModel::RandomWalk,
-        (o, _) => {
-            return Err(raise(
-                py,
-                "InvalidInputError",
-                format!("model: expected 'uniform' or 'random_walk', got {o:?}"),
-            ))
-        }
+        (Motion::RandomWalk, _) => MotionModel::RandomWalk,
     };
-    let shape = match shape {
-        "parallelotope" => Shape::Parallelotope,
-        "box" => Shape::Box,
-        o => {
-            return Err(raise(
-                py,
-                "InvalidInputError",
-                format!("shape: expected 'box' or 'parallelotope', got {o:?}"),
-            ))
-        }
-    };
+    let shape = shape.0;
     let p = layout.shape_dim();
     let n = layout.state_dim();
     let initial_center = match initial_center {
-        Some(o) if !o.is_none() => vector(o, "initial_center", Some(n))?
-            .iter()
-            .cloned()
-            .collect(),
-        _ => default_initial_center(layout, model),
+        Some(o) => o.get("initial_center", Some(n))?.iter().cloned().collect(),
+        None => default_initial_center(layout, model),
     };
     let initial_half_widths = match initial_half_widths {
-        Some(o) if !o.is_none() => per_component(o, "initial_half_widths", n)?,
-        _ => default_initial_half_widths(&space, &x, &y, layout),
+        Some(o) => o.get("initial_half_widths", n)?,
+        None => default_initial_half_widths(&space, &x, &y, layout),
     };
     let cfg = TrackerConfig {
         layout,
         model,
+        model_error: ModelError::None,
         delta: number(delta, "delta")?,
-        eps_w: per_component(eps_w, "eps_w", p)?,
+        eps_w: eps_w.get("eps_w", p)?,
         eps_v: number(eps_v, "eps_v")?,
         shape,
         initial_center,
@@ -356,23 +304,29 @@ pub struct PyContourTracker {
 #[pymethods]
 impl PyContourTracker {
     #[new]
-    #[pyo3(signature = (template_control_points, degree=3, model="uniform", tau0_guess=None, *, delta, eps_w, eps_v, state="12", shape="parallelotope", initial_center=None, initial_half_widths=None))]
+    #[pyo3(
+        signature = (template_control_points, degree=3, model=MotionArg(Motion::Uniform), tau0_guess=None, *, delta, eps_w, eps_v, state=LayoutArg(StateLayout::Full12), shape=ShapeArg(Shape::Parallelotope), initial_center=None, initial_half_widths=None, model_error=ModelErrorArg(ModelErrorKind::Bounded), tau0_range=(0.0, f64::INFINITY), min_tau=None),
+        text_signature = "(template_control_points, degree=3, model='uniform', tau0_guess=None, *, delta, eps_w, eps_v, state='12', shape='parallelotope', initial_center=None, initial_half_widths=None, model_error='bounded', tau0_range=(0.0, inf), min_tau=None)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
-        template_control_points: &Bound<'_, PyAny>,
+        template_control_points: PointList<'_>,
         degree: usize,
-        model: &str,
+        model: MotionArg,
         tau0_guess: Option<&Bound<'_, PyAny>>,
         delta: &Bound<'_, PyAny>,
-        eps_w: &Bound<'_, PyAny>,
+        eps_w: PerItem<'_>,
         eps_v: &Bound<'_, PyAny>,
-        state: &str,
-        shape: &str,
-        initial_center: Option<&Bound<'_, PyAny>>,
-        initial_half_widths: Option<&Bound<'_, PyAny>>,
+        state: LayoutArg,
+        shape: ShapeArg,
+        initial_center: Option<Vector<'_>>,
+        initial_half_widths: Option<PerItem<'_>>,
+        model_error: ModelErrorArg,
+        tau0_range: (f64, f64),
+        min_tau: Option<f64>,
     ) -> PyResult<Self> {
-        let s = setup(
+        let mut s = setup(
             py,
             template_control_points,
             degree,
@@ -386,6 +340,13 @@ impl PyContourTracker {
             initial_center,
             initial_half_widths,
         )?;
+        s.cfg.model_error = match model_error.0 {
+            ModelErrorKind::Bounded => ModelError::Bounded(ApproachBounds {
+                tau0_range,
+                min_tau: min_tau.unwrap_or(2.0 * s.cfg.delta),
+            }),
+            ModelErrorKind::None => ModelError::None,
+        };
         let inner = guarded(py, || ContourTracker::new(s.space, s.cfg))?;
         Ok(PyContourTracker {
             inner,
@@ -398,10 +359,10 @@ impl PyContourTracker {
     fn step(
         &mut self,
         py: Python<'_>,
-        points: &Bound<'_, PyAny>,
-        params: Option<&Bound<'_, PyAny>>,
+        points: PointList<'_>,
+        params: Option<Vector<'_>>,
     ) -> PyResult<Estimate> {
-        let (x, y) = xy(points, "points")?;
+        let (x, y) = points.xy("points")?;
         let params = params_arg(params, x.len(), self.inner.shape_space().count())?;
         let inner = &mut self.inner;
         let e = detached(py, || inner.step_points(&x, &y, &params))?;
@@ -414,7 +375,7 @@ impl PyContourTracker {
         &mut self,
         py: Python<'_>,
         image: &Bound<'_, PyAny>,
-        params: Option<&Bound<'_, PyAny>>,
+        params: Option<Vector<'_>>,
         edge_bound: f64,
         max_window: f64,
         min_contrast: f64,
@@ -476,22 +437,25 @@ pub struct PyKalmanTracker {
 #[pymethods]
 impl PyKalmanTracker {
     #[new]
-    #[pyo3(signature = (template_control_points, degree=3, model="uniform", tau0_guess=None, *, delta, eps_w, eps_v, state="12", matching="inner", confidence=0.99, initial_center=None, initial_half_widths=None))]
+    #[pyo3(
+        signature = (template_control_points, degree=3, model=MotionArg(Motion::Uniform), tau0_guess=None, *, delta, eps_w, eps_v, state=LayoutArg(StateLayout::Full12), matching=MatchingArg(CovarianceMatching::Inner), confidence=0.99, initial_center=None, initial_half_widths=None),
+        text_signature = "(template_control_points, degree=3, model='uniform', tau0_guess=None, *, delta, eps_w, eps_v, state='12', matching='inner', confidence=0.99, initial_center=None, initial_half_widths=None)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
-        template_control_points: &Bound<'_, PyAny>,
+        template_control_points: PointList<'_>,
         degree: usize,
-        model: &str,
+        model: MotionArg,
         tau0_guess: Option<&Bound<'_, PyAny>>,
         delta: &Bound<'_, PyAny>,
-        eps_w: &Bound<'_, PyAny>,
+        eps_w: PerItem<'_>,
         eps_v: &Bound<'_, PyAny>,
-        state: &str,
-        matching: &str,
+        state: LayoutArg,
+        matching: MatchingArg,
         confidence: f64,
-        initial_center: Option<&Bound<'_, PyAny>>,
-        initial_half_widths: Option<&Bound<'_, PyAny>>,
+        initial_center: Option<Vector<'_>>,
+        initial_half_widths: Option<PerItem<'_>>,
     ) -> PyResult<Self> {
         let s = setup(
             py,
@@ -503,21 +467,11 @@ impl PyKalmanTracker {
             eps_w,
             eps_v,
             state,
-            "box",
+            ShapeArg(Shape::Box),
             initial_center,
             initial_half_widths,
         )?;
-        let matching = match matching {
-            "inner" => CovarianceMatching::Inner,
-            "equal_volume" => CovarianceMatching::EqualVolume,
-            o => {
-                return Err(raise(
-                    py,
-                    "InvalidInputError",
-                    format!("matching: expected 'inner' or 'equal_volume', got {o:?}"),
-                ))
-            }
-        };
+        let matching = matching.0;
         let inner = guarded(py, || {
             KalmanTracker::new(s.space, s.cfg, matching, confidence)
         })?;
@@ -531,10 +485,10 @@ impl PyKalmanTracker {
     fn step(
         &mut self,
         py: Python<'_>,
-        points: &Bound<'_, PyAny>,
-        params: Option<&Bound<'_, PyAny>>,
+        points: PointList<'_>,
+        params: Option<Vector<'_>>,
     ) -> PyResult<Estimate> {
-        let (x, y) = xy(points, "points")?;
+        let (x, y) = points.xy("points")?;
         let params = params_arg(params, x.len(), self.inner.shape_space().count())?;
         let inner = &mut self.inner;
         let e = detached(py, || inner.step_points(&x, &y, &params))?;
@@ -546,7 +500,7 @@ impl PyKalmanTracker {
         &mut self,
         py: Python<'_>,
         image: &Bound<'_, PyAny>,
-        params: Option<&Bound<'_, PyAny>>,
+        params: Option<Vector<'_>>,
         edge_bound: f64,
         max_window: f64,
         min_contrast: f64,
@@ -596,15 +550,15 @@ impl PyKalmanTracker {
 fn tau_bounds(
     py: Python<'_>,
     b: &Bound<'_, PyAny>,
-    area_form: &Bound<'_, PyAny>,
+    area_form: Matrix<'_>,
 ) -> PyResult<(f64, f64, f64, bool)> {
     let b = b
         .cast::<PyBox>()
-        .map_err(|_| shape_error(py, "box: expected a smest.Box".into()))?
+        .map_err(|_| ShapeError::new_err(py, "box: expected a smest.Box"))?
         .get()
         .inner
         .clone();
-    let k: DMatrix<f64> = matrix(area_form, "area_form", None, None)?;
+    let k: DMatrix<f64> = area_form.get("area_form", None, None)?;
     let t = guarded(py, || core_tau_bounds(&b, &k))?;
     Ok((t.min, t.nominal, t.max, t.rate_can_vanish))
 }
@@ -628,7 +582,7 @@ impl PyApproachScene {
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
-        outline: &Bound<'_, PyAny>,
+        outline: PointList<'_>,
         width: usize,
         height: usize,
         focal: f64,
@@ -638,7 +592,7 @@ impl PyApproachScene {
         target: (f64, f64),
         noise: f64,
     ) -> PyResult<Self> {
-        let (x, y) = xy(outline, "outline")?;
+        let (x, y) = outline.xy("outline")?;
         let inner = ApproachScene {
             width,
             height,
@@ -665,7 +619,7 @@ impl PyApproachScene {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let img = detached(py, || self.inner.render(t, seed))?;
         let a = Array2::from_shape_vec((img.height, img.width), img.data)
-            .map_err(|e| raise(py, "InternalError", e.to_string()))?;
+            .map_err(|e| InternalError::new_err(py, e.to_string()))?;
         Ok(PyArray2::from_owned_array(py, a))
     }
     /// Image control points (m, 2) of the contour at time t.

@@ -34,8 +34,8 @@ COMMANDS: dict[str, Command] = {
     ),
     "mrclam": Command(
         "smest.apps.mrclam.command",
-        "Compass-mode SM-SLAM on a real MRCLAM robot (simulated compass) beside EKF-SLAM; "
-        "--team: all robots in the team filter vs each alone.",
+        "SM-SLAM on real MRCLAM robots: calibrate | estimate (blind: no compass, no ground "
+        "truth) | score; --robot N (blind one-shot; --compass-deg X: compass mode); --team.",
     ),
 }
 

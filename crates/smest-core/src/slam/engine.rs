@@ -19,6 +19,11 @@ pub struct SlamOptions {
     /// Use only the `m_bar` measurements of smallest range at each update (SPEC 5.3: constant
     /// time per step). `None`: every measurement.
     pub nearest: Option<usize>,
+    /// Exact contraction (issue 10): after each Table 4.1 / 4.2 intersection, the robot and
+    /// landmark sets are also intersected with the exact bounding boxes of their feasible
+    /// parts ([`super::contract::contract_pair`]), which are never larger than the Table 4.1
+    /// boxes. Off by default: Tables 4.1 and 4.2 exactly as specified.
+    pub contract: bool,
     /// Which parallelogram SM-SLAM runs ([`SlamMethod`]); boxes accept only the default.
     pub method: SlamMethod,
 }
@@ -154,6 +159,8 @@ const PLACEHOLDER: AnnularSector = AnnularSector::POINT;
 struct Scratch<S: SlamSet> {
     /// [`SlamSet::prepare`] of `M_L^j` per measurement.
     offsets: Vec<S::Offset>,
+    /// The sectors `M_L^j` (for the exact contraction).
+    sectors: Vec<AnnularSector>,
     /// The measurements processed this step (all, or the `m_bar` nearest).
     order: Vec<usize>,
     /// SlamOutlier flag per measurement.
@@ -169,6 +176,7 @@ impl<S: SlamSet> Scratch<S> {
         let cap = m.clamp(16, 1 << 20);
         Scratch {
             offsets: Vec::with_capacity(cap),
+            sectors: Vec::with_capacity(cap),
             order: Vec::with_capacity(cap),
             flags: Vec::with_capacity(cap),
             pending: Vec::with_capacity(cap),
@@ -333,17 +341,20 @@ impl<S: SlamSet> Slam<S> {
         let fail = |e: Error, j: usize| e.at_measurement(j).at_step(step);
         let sc = &mut self.scratch;
         sc.offsets.clear();
+        sc.sectors.clear();
         sc.flags.clear();
         sc.order.clear();
         for j in 0..k {
             match AnnularSector::new(z.ranges[j], z.eps_range[j], z.bearings[j], z.eps_bearing[j]) {
                 Ok(s) => {
                     sc.offsets.push(S::prepare(&s));
+                    sc.sectors.push(s);
                     sc.flags.push(None);
                 }
                 Err(Error::Empty { .. }) if robust => {
                     // Never read (flagged): any valid sector.
                     sc.offsets.push(S::prepare(&PLACEHOLDER));
+                    sc.sectors.push(PLACEHOLDER);
                     sc.flags.push(Some(SlamOutlierStage::Range));
                 }
                 Err(e) => return Err(fail(e, j)),
@@ -403,8 +414,17 @@ impl<S: SlamSet> Slam<S> {
                 let Some(l) = self.map.get(z.ids[j]) else {
                     continue; // unbounded landmark: no constraint on the robot
                 };
-                match robot.intersect_sum(l, &sc.offsets[j], true) {
-                    Ok(()) => {}
+                let contract = self.options.contract;
+                let mut next = robot.clone();
+                let r = next.intersect_sum(l, &sc.offsets[j], true).and_then(|_| {
+                    if contract {
+                        contract_robot(&mut next, l, &sc.sectors[j])
+                    } else {
+                        Ok(())
+                    }
+                });
+                match r {
+                    Ok(()) => robot = next,
                     Err(Error::Empty { .. }) if robust => {
                         sc.flags[j] = Some(SlamOutlierStage::Robot)
                     }
@@ -435,7 +455,13 @@ impl<S: SlamSet> Slam<S> {
                     (SlamMethod::Table42, prev) => {
                         table42::landmark_update(prev.as_ref(), &robot, offset)
                     }
-                };
+                }
+                .and_then(|mut l| {
+                    if self.options.contract && !first {
+                        contract_landmark(&mut l, &robot, &sc.sectors[j])?;
+                    }
+                    Ok(l)
+                });
                 let new = match res {
                     Ok(c) => c,
                     Err(Error::Empty { .. }) if robust && !first => {
@@ -525,6 +551,18 @@ impl<S: SlamSet> Slam<S> {
         }
         Ok(())
     }
+}
+
+/// `robot <- R{robot ∩ (P ∩ (L - hull(Q)))}` (the exact contraction on bounding boxes).
+fn contract_robot<S: SlamSet>(robot: &mut S, l: &S, s: &AnnularSector) -> Result<()> {
+    let (pb, _) = super::contract::contract_pair(&robot.bounding_box(), &l.bounding_box(), s)?;
+    robot.intersect_in_place(&S::from_box(&pb))
+}
+
+/// `l <- R{l ∩ (L ∩ (P + hull(Q)))}`.
+fn contract_landmark<S: SlamSet>(l: &mut S, robot: &S, s: &AnnularSector) -> Result<()> {
+    let (_, lb) = super::contract::contract_pair(&robot.bounding_box(), &l.bounding_box(), s)?;
+    l.intersect_in_place(&S::from_box(&lb))
 }
 
 /// The box `B(u, eps_u)` of a displacement and its per-axis bounds (validated).

@@ -1,6 +1,18 @@
-"""``smest mrclam``: set-membership SLAM on the real robots of the UTIAS MRCLAM data, one robot
-beside EKF-SLAM (``--robot N``) or the whole team in the team filter beside each robot alone
-(``--team``).
+"""``smest mrclam``: set-membership SLAM on the real robots of the UTIAS MRCLAM data: the blind
+heading-state SLAM of one robot (``calibrate | estimate | score``, or ``--robot N``), the
+compass mode of one robot beside EKF-SLAM (``--robot N --compass-deg X``) or the whole team in
+the team filter beside each robot alone (``--team``, compass mode).
+
+Blind (no compass, no ground truth at run time, issue 10):
+
+- :mod:`.pose_inputs`: steps, exact command integration with the calibrated delay.
+- :mod:`.pose_calibration`: every bound fitted on the ground truth of given robots (READS
+  GROUND TRUTH), written to / read from a JSON file.
+- :mod:`.estimate`: :class:`smest.PoseSlam` on one robot's odometry and measurements only.
+- :mod:`.score`: truth-inside shares and areas beside SE(2) EKF-SLAM (READS GROUND TRUTH).
+- :mod:`.subcommands`: their command line.
+
+Compass mode:
 
 What is real and what is not (stated in the output too):
 
