@@ -207,7 +207,11 @@ def _figures(ctx: Context, typ: dict, kappa: dict, rho: dict) -> list:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    styles = {"box": ("C1", "--"), "parallelotope": ("C0", "-"), "parallelotope_table42": ("C2", ":")}
+    styles = {
+        "box": ("C1", "--"),
+        "parallelotope": ("C0", "-"),
+        "parallelotope_table42": ("C2", ":"),
+    }
     figs = []
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
     for s, r in typ.items():
