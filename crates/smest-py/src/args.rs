@@ -443,6 +443,13 @@ option_arg!(
     }
 );
 option_arg!(
+    /// `method` of `Slam` (SPEC 5.2): "tight" (default) or "table-4.2" (Table 4.2 literally).
+    SlamMethodArg(smest_core::SlamMethod), "method", "'tight' or 'table-4.2'", {
+        "tight" => smest_core::SlamMethod::Tight,
+        "table-4.2" => smest_core::SlamMethod::Table42,
+    }
+);
+option_arg!(
     /// `method` of the map fusion: "clarabel" or "assignment".
     FusionMethodArg(FusionMethod), "method", "'clarabel' or 'assignment'", {
         "clarabel" => FusionMethod::Clarabel,

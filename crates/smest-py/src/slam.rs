@@ -11,11 +11,12 @@ use smest_core::slam::{
     SlamSet,
 };
 use smest_core::{
-    Box2, Parallelogram, Parallelotope as CoreParallelotope, Shape, Slam, SlamOptions,
+    Box2, Parallelogram, Parallelotope as CoreParallelotope, Shape, Slam, SlamMethod, SlamOptions,
 };
 
 use crate::args::{
-    flag, number, positive_count, Array, Ids, PerItem, PerItemPair, PointList, ShapeArg, Vector,
+    flag, number, positive_count, Array, Ids, PerItem, PerItemPair, PointList, ShapeArg,
+    SlamMethodArg, Vector,
 };
 use crate::errors::{detached, guarded, to_py};
 use crate::exceptions::{
@@ -77,7 +78,7 @@ macro_rules! dispatch {
 }
 
 /// Slam(shape="box", n_landmarks=None, landmark_priors=None, robust=False, nearest=None,
-/// start=None)
+/// start=None, method="tight")
 ///
 /// Set-membership SLAM with a compass (SPEC 5): the robot position and each landmark are
 /// kept as planar sets, boxes (Table 4.1) or parallelograms (Table 4.2). The frame is the
@@ -90,6 +91,9 @@ macro_rules! dispatch {
 /// `robust=True` flags and skips a measurement that would empty the robot's or its
 /// landmark's set (see `.outliers`); otherwise such data raise EmptySetError and change
 /// nothing. `nearest=m_bar` uses only the m_bar measurements of smallest range per update.
+/// `method` (parallelotopes only): "tight" (the default: exact-support strips, tighter than
+/// the source's table) or "table-4.2" (Table 4.2 literally: Proposition 4.3 rectangles,
+/// Theorem 3.1 sums, two-strip Theorem 2.6 intersections).
 ///
 /// Guarantee: if the start is in the start set, every displacement error and every
 /// measurement used respects its bound and every prior contains its landmark, the true robot
@@ -102,6 +106,13 @@ pub struct PySlam {
     growable: bool,
     /// The prior given to every landmark (also to those added by growing the map).
     default_prior: Option<Parallelogram>,
+}
+
+fn method_name(m: SlamMethod) -> &'static str {
+    match m {
+        SlamMethod::Tight => "tight",
+        SlamMethod::Table42 => "table-4.2",
+    }
 }
 
 fn nearest_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
@@ -259,7 +270,8 @@ impl PySlam {
 #[pymethods]
 impl PySlam {
     #[new]
-    #[pyo3(signature = (shape=None, n_landmarks=None, landmark_priors=None, robust=None, nearest=None, start=None))]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (shape=None, n_landmarks=None, landmark_priors=None, robust=None, nearest=None, start=None, method=None))]
     fn new(
         py: Python<'_>,
         shape: Option<ShapeArg>,
@@ -268,13 +280,16 @@ impl PySlam {
         robust: Option<&Bound<'_, PyAny>>,
         nearest: Option<&Bound<'_, PyAny>>,
         start: Option<&Bound<'_, PyAny>>,
+        method: Option<SlamMethodArg>,
     ) -> PyResult<Self> {
         let shape = shape.map_or(Shape::Box, |s| s.0);
+        let method = method.map_or(SlamMethod::Tight, |m| m.0);
         let robust = flag(robust, "robust", false)?;
         let nearest = nearest_arg(nearest)?;
         let options = SlamOptions {
             robust,
             nearest,
+            method,
             contract: false,
         };
         let n_given = match n_landmarks {
@@ -552,6 +567,12 @@ impl PySlam {
         dispatch!(&self.inner, s => s.options().robust)
     }
 
+    /// The parallelogram method: "tight" (default) or "table-4.2" (Table 4.2 literally).
+    #[getter]
+    fn method(&self) -> &'static str {
+        dispatch!(&self.inner, s => method_name(s.options().method))
+    }
+
     /// m_bar (None: every measurement is used).
     #[getter]
     fn nearest(&self) -> Option<usize> {
@@ -610,6 +631,7 @@ impl PySlam {
                 PyArray2::from_owned_array(py, lm).into_any(),
                 PyArray2::from_owned_array(py, out).into_any(),
                 prior,
+                method_name(c.options.method).into_pyobject(py)?.into_any(),
             ],
         )?;
         Ok((f, args))
@@ -631,8 +653,10 @@ pub fn _restore_slam(
     landmarks: Vec<Vec<f64>>,
     outliers: Vec<Vec<i64>>,
     default_prior: Option<Vec<f64>>,
+    method: SlamMethodArg,
 ) -> PyResult<PySlam> {
     let shape = shape.0;
+    let method = method.0;
     let mut outs = Vec::with_capacity(outliers.len());
     for o in &outliers {
         let record: [i64; 4] = o
@@ -651,6 +675,7 @@ pub fn _restore_slam(
         options: SlamOptions {
             robust,
             nearest,
+            method,
             contract: false,
         },
         robot,

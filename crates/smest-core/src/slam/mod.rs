@@ -8,7 +8,8 @@
 //!
 //! - [`BoxSlam`]: boxes, Table 4.1 (every operation exact for boxes);
 //! - [`ParallelotopeSlam`]: parallelograms, Table 4.2 (Theorem 3.1 sums, Theorem 2.6
-//!   intersections, Proposition 4.3 sectors).
+//!   intersections, Proposition 4.3 sectors), tighter than the table by default, the table
+//!   itself with [`SlamMethod::Table42`].
 //!
 //! Both are [`Slam<S>`] over the [`SlamSet`] trait. The frame is the robot's start (SPEC 5.3):
 //! the robot set starts as the point 0; a landmark with no prior is unbounded until its first
@@ -34,11 +35,12 @@ mod pose_slam;
 mod pose_update;
 mod relaxed;
 mod set;
+mod table42;
 
 pub use batch::RangeBearingBatch;
 pub use box_slam::BoxSlam;
 pub use checkpoint::SlamCheckpoint;
-pub use engine::{Displacements, RangeBearingScan, Slam, SlamLog, SlamOptions};
+pub use engine::{Displacements, RangeBearingScan, Slam, SlamLog, SlamMethod, SlamOptions};
 pub use growth::SetSummary;
 pub use heading::HeadingInterval;
 pub use map::LandmarkMap;
