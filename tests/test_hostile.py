@@ -510,7 +510,9 @@ OBJECT_ARGS = [
     pytest.param(lambda: smest.sum_parallelograms(par(), None), "q", id="sum_parallelograms.q"),
     pytest.param(lambda: Parallelotope.from_box(par()), "b", id="Parallelotope.from_box=Par"),
     pytest.param(
-        lambda: LinearSetFilter(**filter_args(initial=strip())), "initial", id="Filter.initial=Strip"
+        lambda: LinearSetFilter(**filter_args(initial=strip())),
+        "initial",
+        id="Filter.initial=Strip",
     ),
     pytest.param(
         lambda: LinearSetFilter(**filter_args(initial=None)), "initial", id="Filter.initial=None"
