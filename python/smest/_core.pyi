@@ -573,7 +573,7 @@ def _restore_slam(
     landmarks: Sequence[Sequence[float]],
     outliers: Sequence[Sequence[int]],
     default_prior: Sequence[float] | None,
-    method: str,
+    method: str | None = None,
 ) -> Slam: ...
 
 @final

@@ -55,7 +55,8 @@ proptest! {
         let u = g.vec(1) * sc;
         let Ok(p) = Parallelotope::new(c.clone(), t.clone()) else { return Ok(()); };
         let half = t.column(0).abs();
-        let b = SBox::from_center(c.clone(), half).unwrap();
+        // Corners c ± b beyond f64 are refused at construction (Overflow), as for `p` above.
+        let Ok(b) = SBox::from_center(c.clone(), half) else { return Ok(()); };
         let strip = Strip::new(g.vec(n) * sa, g.unit() * sc.max(sa), g.range(0.0, 1.0) * st.max(sa)).unwrap();
         acceptable(&b.time_update(&a, &bm, &u, &w), box_finite, "IntervalBox::time_update")?;
         acceptable(&p.time_update(&a, &bm, &u, &w), par_finite, "Parallelotope::time_update")?;

@@ -638,8 +638,9 @@ impl PySlam {
     }
 }
 
-/// Restore a pickled Slam exactly.
+/// Restore a pickled Slam exactly (`method` absent in pickles made before it existed: "tight").
 #[pyfunction]
+#[pyo3(signature = (shape, step, robust, nearest, growable, robot, bounded, landmarks, outliers, default_prior, method=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn _restore_slam(
     py: Python<'_>,
@@ -653,10 +654,10 @@ pub fn _restore_slam(
     landmarks: Vec<Vec<f64>>,
     outliers: Vec<Vec<i64>>,
     default_prior: Option<Vec<f64>>,
-    method: SlamMethodArg,
+    method: Option<SlamMethodArg>,
 ) -> PyResult<PySlam> {
     let shape = shape.0;
-    let method = method.0;
+    let method = method.map_or(SlamMethod::Tight, |m| m.0);
     let mut outs = Vec::with_capacity(outliers.len());
     for o in &outliers {
         let record: [i64; 4] = o

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from smest._errors import EmptySetError, NumericalOverflowError
+from smest import EmptySetError, NumericalOverflowError
 
 from .calibration import calibrate
 from .common import check_arguments, load_dataset, save_figure, write_report
