@@ -53,6 +53,12 @@ settings.register_profile(
 settings.load_profile("smest")
 
 
+def examples(at_default: int) -> int:
+    """A property's example count: ``at_default`` at the default depth, scaled with
+    ``SMEST_HYPOTHESIS_EXAMPLES`` (so a deep run deepens every property)."""
+    return max(1, round(at_default * EXAMPLES / 300))
+
+
 def filter_examples() -> int:
     """Examples for the properties whose single example is a long filter run."""
     return max(5, EXAMPLES // 3)

@@ -7,7 +7,6 @@ records of outliers and recoveries, and one test per bad argument.
 from __future__ import annotations
 
 import copy
-import os
 import pickle
 
 import numpy as np
@@ -16,6 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import smest
+from conftest import examples
 from smest import (
     Box,
     EmptySetError,
@@ -29,7 +29,7 @@ from smest import (
     SmestError,
 )
 
-EXAMPLES = int(os.environ.get("SMEST_HYPOTHESIS_EXAMPLES", "25"))
+EXAMPLES = examples(25)
 
 
 def simulate(seed: int, m: int = 6, steps: int = 20, eps_b: float = 0.03, eps_r: float = 0.1):

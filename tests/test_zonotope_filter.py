@@ -4,16 +4,16 @@ batch_hull, and one test per hostile input."""
 
 from __future__ import annotations
 
-import os
 import pickle
 
 import numpy as np
 import pytest
 
 import smest
+from conftest import examples
 from smest import Box, LinearSetFilter, Zonotope
 
-CASES = int(os.environ.get("SMEST_HYPOTHESIS_EXAMPLES", "40"))
+CASES = examples(40)
 
 
 def system(rng: np.random.Generator, n: int, m: int, radius: float = 1.0):
