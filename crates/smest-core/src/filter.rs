@@ -4,7 +4,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::check::{finite_vector, length, nonnegative_all, shape};
-use crate::zonotope_filter::{self, ZonoWork};
+use crate::sets::zonotope::filter::{self as zonotope_filter, ZonoWork};
 use crate::{Error, IntervalBox, Parallelotope, Result, Shape, Zonotope};
 
 /// A set held by the filter.
@@ -298,7 +298,7 @@ impl LinearSetFilter {
         }
         self.order = order;
         if let StateSet::Zonotope(z) = &self.set {
-            self.set = StateSet::Zonotope(zonotope_filter::reduced(z.clone(), order)?);
+            self.set = StateSet::Zonotope(zonotope_filter::zonotope_reduce(z.clone(), order)?);
         }
         Ok(self)
     }

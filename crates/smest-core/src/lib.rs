@@ -60,7 +60,6 @@ mod sets;
 mod shape;
 pub mod slam;
 pub mod ttc;
-pub mod zonotope_filter;
 
 pub use batch_hull::{batch_hull, BatchHull};
 pub use error::{Error, Result};
@@ -77,10 +76,12 @@ pub use sector::{wrap_angle, AnnularSector};
 pub use sets::interval_box::{Box2, IntervalBox};
 pub use sets::parallelotope::{sum_parallelograms, Parallelogram, Parallelotope};
 pub use sets::strip::Strip;
+pub use sets::zonotope::filter::{
+    zonotope_intersect_strip, zonotope_reduce, zonotope_time_update, DEFAULT_ORDER,
+};
 pub use sets::zonotope::{Zonotope, MAX_VOLUME_SUBSETS};
 pub use shape::Shape;
 pub use slam::{BoxSlam, ParallelotopeSlam, Slam, SlamMethod, SlamOptions};
 pub use ttc::{tau_bounds, ContourTracker, ShapeSpace, TauBounds};
-pub use zonotope_filter::{zonotope_intersect_strip, zonotope_time_update, DEFAULT_ORDER};
 
 pub use nalgebra;

@@ -11,10 +11,10 @@ use common::linsys::{exact_hull, random_run, simulate, Run};
 use common::{cases_for, config};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
-use smest_core::zonotope_filter::reduced;
+
 use smest_core::{
-    zonotope_intersect_strip, zonotope_time_update, Error, IntervalBox as SBox, LinearSetFilter,
-    Shape, StateSet, Zonotope,
+    zonotope_intersect_strip, zonotope_reduce, zonotope_time_update, Error, IntervalBox as SBox,
+    LinearSetFilter, Shape, StateSet, Zonotope,
 };
 
 /// Support function h_Z(v) = v'c + sum_j |v'g_j| (accurate enough for a relative test).
@@ -46,7 +46,8 @@ fn init_set(run: &Run) -> StateSet {
 }
 
 /// Run the zonotope filter on `run`, asserting the truth inside R(k|k-1) and R(k|k) (the
-/// bounding box at every step, the full membership test every `full`-th step and at the end).
+/// bounding box at every step, the full (certified) membership test every `full`-th step and
+/// at the end, for every n).
 fn check_run(run: &Run, order: usize, passes: usize, full: usize) -> Result<(), TestCaseError> {
     let mut f = zfilter(run, order, passes).unwrap();
     let n = run.a.nrows();
@@ -67,7 +68,7 @@ fn check_run(run: &Run, order: usize, passes: usize, full: usize) -> Result<(), 
             );
             let bb = z.bounding_box();
             prop_assert!(bb.contains(x), "{phase} {k}: truth outside the hull");
-            if n <= 6 && (k % full == 0 || k + 1 == steps) {
+            if k % full == 0 || k + 1 == steps {
                 prop_assert!(z.contains(x), "{phase} {k}: truth {x:?} outside {z:?}");
             }
             // Support functions: the rows of C and pseudo-random directions (all n).
@@ -147,7 +148,7 @@ proptest! {
                           order in 1usize..=3) {
         let mut gen = Gen::new(seed);
         let z = random_zonotope(&mut gen, n, order * n + extra);
-        let r = reduced(z.clone(), order).unwrap();
+        let r = zonotope_reduce(z.clone(), order).unwrap();
         prop_assert!(r.generators().ncols() <= order * n);
         let scale = z.center().amax() + z.generators().amax();
         let mut dirs: Vec<DVector<f64>> = (0..n)
@@ -173,7 +174,7 @@ proptest! {
     fn reduction_contains_vertices(seed in any::<u64>(), m in 2usize..14) {
         let mut gen = Gen::new(seed);
         let z = random_zonotope(&mut gen, 2, m);
-        let r = reduced(z.clone(), 1 + gen.index(3)).unwrap();
+        let r = zonotope_reduce(z.clone(), 1 + gen.index(3)).unwrap();
         for v in z.vertices().unwrap() {
             prop_assert!(r.contains(&v), "vertex {v:?} of {z:?} outside {r:?}");
         }
@@ -213,6 +214,40 @@ proptest! {
         let r = zonotope_intersect_strip(&mut same, 4, &d, far + e + 1.0, e);
         prop_assert!(matches!(r, Err(Error::Empty { .. })), "{r:?}");
         prop_assert_eq!(same, z);
+    }
+}
+
+proptest! {
+    #![proptest_config(config(4))]
+    /// `Zonotope::contains` is certified both ways (n up to 12, up to 4n generators, some
+    /// parallel or zero): boundary points c + G ξ (ξ with entries ±1 and some inside) are
+    /// accepted, points 1e-6 (relative) beyond the support in a random direction are rejected.
+    #[test]
+    fn contains_is_certified(seed in any::<u64>(), n in 1usize..=12, k in 1usize..=4) {
+        let mut gen = Gen::new(seed);
+        let m = k * n;
+        let mut z = random_zonotope(&mut gen, n, m);
+        if gen.bool(0.2) {
+            let mut g = z.generators().clone();
+            g.set_column(m - 1, &DVector::zeros(n));
+            z = Zonotope::new(z.center().clone(), g).unwrap();
+        }
+        let g = z.generators();
+        let scale = z.center().amax() + g.amax();
+        for _ in 0..4 {
+            let xi = DVector::from_fn(m, |_, _| match gen.index(3) {
+                0 => 1.0,
+                1 => -1.0,
+                _ => gen.unit(),
+            });
+            let x = z.center() + g * &xi;
+            prop_assert!(z.contains(&x), "boundary point {x:?} of {z:?} rejected");
+            let u = gen.generic_vec(n);
+            let u = &u / u.norm();
+            let top = z.center() + g * DVector::from_fn(m, |j, _| g.column(j).dot(&u).signum());
+            let out = &top + &u * (1e-6 * scale);
+            prop_assert!(!z.contains(&out), "point {out:?} beyond the support accepted");
+        }
     }
 }
 

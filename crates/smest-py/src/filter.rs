@@ -81,7 +81,7 @@ pub(crate) fn inputs_arg(
 /// with boxes (Proposition 2.1, Theorem 2.6 box variant), parallelotopes (Theorem 2.5 /
 /// Theorem 3.1, Theorem 2.6) or zonotopes with at most `order * n` generators (exact image
 /// plus noise generators, reduction into a parallelotope part by Theorem 2.5; each strip by
-/// Theorem 2.6 generalised to zonotopes: see smest_core::zonotope_filter). `order` (default 3)
+/// Theorem 2.6 generalised to zonotopes: see smest_core::sets::zonotope::filter). `order` (default 3)
 /// is used by the zonotope shape only.
 ///
 /// Guarantee: if the initial state is in `initial` and every noise sample respects its bound,

@@ -198,7 +198,7 @@ pub(crate) fn sweep(
 
 /// `z` with at most `order * n` generators (Girard's reduction, containing `z`; unchanged when
 /// it has no more). Errors on `order == 0` and on overflow.
-pub fn reduced(z: Zonotope, order: usize) -> Result<Zonotope> {
+pub fn zonotope_reduce(z: Zonotope, order: usize) -> Result<Zonotope> {
     if order == 0 {
         return Err(Error::Invalid("zonotope order must be at least 1".into()));
     }

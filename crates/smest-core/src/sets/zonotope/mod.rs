@@ -1,4 +1,11 @@
 //! Parpolygons / zonotopes Z(G, c) = { c + G a : |a|_inf <= 1 }, G is n x m.
+//!
+//! Kernels beside the type: [`membership`] (the certified membership test behind
+//! [`Zonotope::contains`]) and [`filter`] (the bounded-order zonotope filter kernels of SPEC 2,
+//! (2.20)-(2.21)).
+
+pub(crate) mod filter;
+mod membership;
 
 use nalgebra::allocator::Allocator;
 use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, Dyn, OMatrix, OVector};
@@ -110,8 +117,13 @@ where
         }
     }
 
-    /// Whether `x` is in Z: some |a|_inf <= 1 has |x - c - G a|_inf <= 1e-9 (1 + |x - c| + |G| + |c|)
-    /// (least squares, else an LP polished to a certificate).
+    /// Whether `x` is in Z up to the tolerance `tol = 1e-9 (|x - c| + |G| + |c|)` (max
+    /// norms): decided by the certified test of [`membership`] — `true` when coefficients
+    /// `|a|_inf <= 1` with `|x - c - G a|_inf <= tol` are found, `false` when a direction
+    /// proves the distance larger than `tol`; both are checked with rounding bounds, so no
+    /// point of Z is rejected and no point farther than `tol` accepted. In the (unobserved)
+    /// case where neither certificate holds, the interior-point test of the crate's linear
+    /// algebra decides. Cost: one small dense simplex, O((n + m)^2 n) per iteration.
     pub fn contains(&self, x: &OVector<f64, D>) -> bool {
         let (n, m) = (self.dim(), self.generators.ncols());
         if x.len() != n || x.iter().any(|v| !v.is_finite()) {
@@ -127,7 +139,11 @@ where
         let scale = d.amax() + self.generators.amax() + self.center.amax();
         let g = DMatrix::from_iterator(n, m, self.generators.iter().cloned());
         let dv = DVector::from_iterator(n, d.iter().cloned());
-        in_zonotope(&g, &dv, 1e-9 * scale)
+        match membership::decide(&g, &dv, 1e-9 * scale) {
+            membership::Membership::Inside => true,
+            membership::Membership::Outside => false,
+            membership::Membership::Undecided => in_zonotope(&g, &dv, 1e-9 * scale),
+        }
     }
 
     /// Vertices of a 2-D zonotope (a convex polygon with at most 2m vertices), counter-clockwise.
