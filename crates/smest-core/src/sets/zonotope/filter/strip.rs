@@ -25,6 +25,18 @@ use super::ZonoWork;
 use crate::rounding::{gamma, UNIT_ROUNDOFF};
 use crate::{Error, Result};
 
+/// `d'` applied to the set (see [`ZonoWork::project`]); `a = G'd` is left in `ZonoWork::a`.
+struct Projection {
+    /// sum_jk |d_k g_kj| (the magnitude of the terms of `a`).
+    mag_a: f64,
+    /// d'c.
+    dc: f64,
+    /// sum_k |d_k c_k|.
+    mag_c: f64,
+    /// |d|' err (the pending rounding bound seen along d).
+    de: f64,
+}
+
 impl ZonoWork {
     /// `Z ⊕ B(0, err) <- an enclosure of (Z ⊕ B(0, err)) ∩ { |d'x - y| <= e }` (module
     /// doc; the generator count is unchanged). [`Error::Empty`] when the intersection is
@@ -34,11 +46,9 @@ impl ZonoWork {
         self.eliminate(d, y, e)
     }
 
-    /// Theorem 2.6 in generator coordinates: the coefficient of each generator ranges over
-    /// the exact interval [lo_k, hi_k] of { |ξ|_inf <= 1, |a'ξ + d'c - y| <= e }; the zonotope
-    /// with generators g_k (hi_k - lo_k)/2 and centre c + sum_k g_k (hi_k + lo_k)/2 contains
-    /// Z ∩ S and is contained in Z (so its intersection with S is Z ∩ S).
-    fn tighten_generators(&mut self, d: &[f64], y: f64, e: f64) -> Result<()> {
+    /// The strip normal seen from the set: `a = G'd` into `self.a`, `d'c`, `|d|'err` and the
+    /// magnitudes of their terms (for the rounding bounds). Cost O(n r).
+    fn project(&mut self, d: &[f64]) -> Projection {
         let (n, r) = (self.n, self.r);
         self.a.clear();
         let mut mag_a = 0.0f64;
@@ -58,6 +68,26 @@ impl ZonoWork {
             mag_c += (dv * cv).abs();
             de += dv.abs() * ev;
         }
+        Projection {
+            mag_a,
+            dc,
+            mag_c,
+            de,
+        }
+    }
+
+    /// Theorem 2.6 in generator coordinates: the coefficient of each generator ranges over
+    /// the exact interval [lo_k, hi_k] of { |ξ|_inf <= 1, |a'ξ + d'c - y| <= e }; the zonotope
+    /// with generators g_k (hi_k - lo_k)/2 and centre c + sum_k g_k (hi_k + lo_k)/2 contains
+    /// Z ∩ S and is contained in Z (so its intersection with S is Z ∩ S).
+    fn tighten_generators(&mut self, d: &[f64], y: f64, e: f64) -> Result<()> {
+        let (n, r) = (self.n, self.r);
+        let Projection {
+            mag_a,
+            dc,
+            mag_c,
+            de,
+        } = self.project(d);
         // The pending bound B(0, err) enters as one more coefficient (left untightened).
         self.a.push(de * (1.0 + gamma(n + 2)));
         let data_err = gamma(n + r + 4) * (mag_c + mag_a + y.abs());
@@ -92,27 +122,13 @@ impl ZonoWork {
     /// Step 2 of the module doc: the eliminating gain of the tightened strip, in place.
     fn eliminate(&mut self, d: &[f64], y: f64, e: f64) -> Result<()> {
         let (n, r) = (self.n, self.r);
-        let g = &self.g[..n * r];
-        // a = G'd, with the magnitudes of its terms.
-        self.a.clear();
-        let mut mag_a = 0.0f64;
-        for col in g.chunks_exact(n) {
-            let (mut s, mut m) = (0.0, 0.0);
-            for (dv, x) in d.iter().zip(col) {
-                let v = dv * x;
-                s += v;
-                m += v.abs();
-            }
-            self.a.push(s);
-            mag_a += m;
-        }
+        let Projection {
+            mag_a,
+            dc,
+            mag_c,
+            mut de,
+        } = self.project(d);
         let sum_abs_a: f64 = self.a.iter().map(|v| v.abs()).sum();
-        let (mut dc, mut mag_c, mut de) = (0.0f64, 0.0f64, 0.0f64);
-        for ((dv, cv), ev) in d.iter().zip(&self.c).zip(&self.err) {
-            dc += dv * cv;
-            mag_c += (dv * cv).abs();
-            de += dv.abs() * ev;
-        }
         de *= 1.0 + gamma(n + 2);
         // The range of d'x over Z ⊕ B(0, err), widened by the rounding of dc and of sum |a_j|.
         let data_err = gamma(n + r + 4) * (mag_c + mag_a + de);
