@@ -20,7 +20,10 @@ tolerance, stated at each use, because the library rounds outward on purpose.
 from __future__ import annotations
 
 import itertools
+import json
 import os
+import subprocess
+import sys
 from collections.abc import Sequence
 from fractions import Fraction
 from pathlib import Path
@@ -138,6 +141,19 @@ def parallelotopes(
     else:
         t = draw(well_conditioned(n))
     return smest.Parallelotope(c, t)
+
+
+def point_in(draw, s) -> np.ndarray:
+    """A point of the box or parallelotope ``s``: its centre plus its generators times
+    coordinates in [-1, 1]^n (often a vertex). ``draw`` is a composite's ``draw`` or
+    ``data.draw``."""
+    return s.center + generator_matrix(s) @ draw(unit_box_point(s.dim))
+
+
+def meeting_box(draw, b: smest.Box) -> smest.Box:
+    """A second box meeting ``b``: its centre a point of ``b``, random half-widths (zero
+    allowed)."""
+    return smest.Box.from_center(point_in(draw, b), draw(vectors(b.dim, widths)))
 
 
 # --------------------------------------------------------------------------------------------
@@ -262,6 +278,19 @@ def exact_intersection_vertices(p: smest.Parallelotope, qc, qt) -> np.ndarray:
     return np.array(sorted(out)).reshape(-1, n)
 
 
+def time_update_case(draw, s) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Arguments of ``s.time_update(A, d, W)`` for the box or parallelotope ``s`` (A n x n, d,
+    W with 0 to 3 columns) and the points A s + d + W [-1, 1]^q whose hull is the exact result:
+    the vertices of the Minkowski sum (and more), in extended precision, rounded once."""
+    n = s.dim
+    a = draw(matrices(n, n))
+    drift = draw(vectors(n))
+    w = draw(matrices(n, draw(st.integers(0, 3))))
+    a_ld = np.asarray(a, LD)
+    c = a_ld @ np.asarray(s.center, LD)
+    return a, drift, w, zonotope_points([c, drift], [a_ld @ generator_matrix(s), w])
+
+
 # --------------------------------------------------------------------------------------------
 # assertions
 # --------------------------------------------------------------------------------------------
@@ -369,6 +398,40 @@ def simulate(rng, a, b, g, c, eps_w, eps_v, x0, steps, u=None):
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20240613)
+
+
+# --------------------------------------------------------------------------------------------
+# the command line, in a subprocess
+# --------------------------------------------------------------------------------------------
+
+
+def run_command(
+    *args: str, cwd: Path | None = None, timeout: float = 300
+) -> subprocess.CompletedProcess:
+    """Run the command ``args`` with headless matplotlib (``MPLBACKEND=Agg``), its output
+    captured as text; a failing exit status is returned, not raised."""
+    env = dict(os.environ, MPLBACKEND="Agg")
+    return subprocess.run(
+        list(args), capture_output=True, text=True, timeout=timeout, cwd=cwd, env=env, check=False
+    )
+
+
+def run_smest(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+    """``python -m smest ARGS`` with the interpreter running the tests (as :func:`run_command`)."""
+    return run_command(sys.executable, "-m", "smest", *args, timeout=timeout)
+
+
+def run_reproduce(name: str, out: Path, runs: int = 2, jobs: int = 1, timeout: float = 300) -> dict:
+    """``smest reproduce NAME --runs RUNS --out OUT --quiet --jobs JOBS``: asserts that it
+    succeeded and returns the JSON it wrote (``OUT/NAME.json``)."""
+    r = run_smest(
+        "reproduce",
+        name,
+        *("--runs", str(runs), "--out", str(out), "--quiet", "--jobs", str(jobs)),
+        timeout=timeout,
+    )
+    assert r.returncode == 0, r.stderr
+    return json.loads((out / f"{name}.json").read_text())
 
 
 # --------------------------------------------------------------------------------------------

@@ -2,22 +2,14 @@
 
 from __future__ import annotations
 
-import os
 import shutil
-import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
 import smest
-
-
-def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
-    env = dict(os.environ, MPLBACKEND="Agg")
-    return subprocess.run(
-        list(args), capture_output=True, text=True, timeout=300, cwd=cwd, env=env, check=False
-    )
+from conftest import run_command, run_smest
 
 
 def smest_script() -> str:
@@ -31,7 +23,7 @@ def smest_script() -> str:
 def test_demo_writes_table_and_figure(tmp_path):
     """The main job: SM-SLAM on the E6 scenario, boxes and parallelograms side by side."""
     out = tmp_path / "out"
-    r = run(sys.executable, "-m", "smest", "demo", "--steps", "12", "--out", str(out))
+    r = run_smest("demo", "--steps", "12", "--out", str(out))
     assert r.returncode == 0, r.stderr
     assert "set-membership SLAM" in r.stdout
     assert "truth inside every set: yes" in r.stdout
@@ -57,10 +49,7 @@ def test_demo_writes_table_and_figure(tmp_path):
 
 
 def test_demo_no_plot(tmp_path):
-    r = run(
-        sys.executable,
-        "-m",
-        "smest",
+    r = run_smest(
         "demo",
         "--steps",
         "3",
@@ -74,42 +63,42 @@ def test_demo_no_plot(tmp_path):
 
 
 def test_demo_rejects_zero_steps(tmp_path):
-    r = run(sys.executable, "-m", "smest", "demo", "--steps", "0", "--out", str(tmp_path))
+    r = run_smest("demo", "--steps", "0", "--out", str(tmp_path))
     assert r.returncode != 0
     assert "--steps" in r.stderr
 
 
 def test_console_script_help():
-    r = run(smest_script(), "--help")
+    r = run_command(smest_script(), "--help")
     assert r.returncode == 0, r.stderr
     assert "usage: smest" in r.stdout
     assert "demo" in r.stdout
 
 
 def test_help_and_version_via_module():
-    r = run(sys.executable, "-m", "smest", "--help")
+    r = run_smest("--help")
     assert r.returncode == 0 and "demo" in r.stdout
-    r = run(sys.executable, "-m", "smest", "demo", "--help")
+    r = run_smest("demo", "--help")
     assert r.returncode == 0 and "--steps" in r.stdout
-    r = run(sys.executable, "-m", "smest", "--version")
+    r = run_smest("--version")
     assert r.returncode == 0 and smest.__version__ in r.stdout
 
 
 def test_no_command_prints_help_and_fails():
-    r = run(sys.executable, "-m", "smest")
+    r = run_smest()
     assert r.returncode == 2
     assert "usage: smest" in r.stdout
 
 
 def test_unknown_command_fails():
-    r = run(sys.executable, "-m", "smest", "frobnicate")
+    r = run_smest("frobnicate")
     assert r.returncode == 2
     assert "invalid choice" in r.stderr
 
 
 def test_reproduce_help_lists_every_experiment():
     """The titles reach the help as written (a "%" in a title is not a format directive)."""
-    r = run(sys.executable, "-m", "smest", "reproduce", "--help")
+    r = run_smest("reproduce", "--help")
     assert r.returncode == 0, r.stderr
     text = " ".join(r.stdout.split())
     assert "20% relative bound" in text and "'prog'" not in text

@@ -2,41 +2,22 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
 from smest.baselines import EkfSlam
-from smest.baselines.ekf_slam import _wrap
 from smest.slam import e6_scenario
 
 
 class DenseEkf(EkfSlam):
     """The former dense formulation, kept as the reference: P <- P - K (P H^T)^T in full after
-    every measurement (O(n^2) memory traffic per measurement)."""
+    every measurement (O(n^2) memory traffic per measurement), P H^T from P itself."""
 
-    def _correct(self, i: int, r: float, b: float, R: np.ndarray) -> bool:
-        li = 2 + 2 * i
-        idx = np.array([0, 1, li, li + 1])
-        q = self.x[li : li + 2] - self.x[:2]
-        d2 = float(q @ q)
-        d = math.sqrt(d2)
-        if d < 1e-9:
-            return True
-        z_hat = np.array([d, math.atan2(q[1], q[0])])
-        Hl = np.array([[q[0] / d, q[1] / d], [-q[1] / d2, q[0] / d2]])
-        H = np.hstack([-Hl, Hl])
-        PHt = self.P[:, idx] @ H.T
-        S = H @ PHt[idx] + R
-        nu = np.array([r - z_hat[0], float(_wrap(b - z_hat[1]))])
-        Sinv = np.linalg.inv(S)
-        if self.gate is not None and float(nu @ Sinv @ nu) > self.gate:
-            return False
-        K = PHt @ Sinv
-        self.x += K @ nu
+    def _columns(self, idx: np.ndarray) -> np.ndarray:
+        return self.P[:, idx]
+
+    def _downdate(self, K: np.ndarray, PHt: np.ndarray) -> None:
         self.P -= K @ PHt.T
-        return True
 
 
 def _scan_world(m: int, seed: int):

@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import json
-import os
-import subprocess
-import sys
-
 import pytest
+
+from conftest import run_reproduce
 
 E4_QUANTITIES = {
     "position_error_m",
@@ -19,30 +16,7 @@ E4_QUANTITIES = {
 
 
 def reproduce(name: str, out, runs: int = 2) -> dict:
-    env = dict(os.environ, MPLBACKEND="Agg")
-    r = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "smest",
-            "reproduce",
-            name,
-            "--runs",
-            str(runs),
-            "--out",
-            str(out),
-            "--quiet",
-            "--jobs",
-            "1",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        env=env,
-        check=False,
-    )
-    assert r.returncode == 0, r.stderr
-    data = json.loads((out / f"{name}.json").read_text())
+    data = run_reproduce(name, out, runs)
     assert data["meta"]["runs"] == runs
     for fig in data["meta"]["figures"]:
         assert (out / fig).stat().st_size > 0

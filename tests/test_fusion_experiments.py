@@ -2,17 +2,15 @@
 
 from __future__ import annotations
 
-import json
 import math
-import subprocess
-import sys
+from pathlib import Path
+
+from conftest import run_reproduce
 
 
-def reproduce(name: str, tmp_path) -> dict:
+def reproduce(name: str, tmp_path) -> tuple[dict, Path]:
     out = tmp_path / name
-    cmd = [sys.executable, "-m", "smest", "reproduce", name, "--runs", "2", "--out", str(out)]
-    subprocess.run([*cmd, "--quiet", "--jobs", "1"], check=True, capture_output=True)
-    return json.loads((out / f"{name}.json").read_text()), out
+    return run_reproduce(name, out), out
 
 
 def test_e7_json_contract(tmp_path):

@@ -47,16 +47,14 @@ def strip() -> Strip:
     return Strip([1.0, 0.0], 0.5, 1.0)
 
 
-def filt(shape: str = "parallelotope", **kw) -> LinearSetFilter:
-    args: dict[str, Any] = dict(A=A2, B=B2, G=G2, C=C2, eps_w=EW, eps_v=EV, initial=box())
-    args.update(kw)
-    return LinearSetFilter(**args, shape=shape)
-
-
 def filter_args(**over):
     args: dict[str, Any] = dict(A=A2, B=B2, G=G2, C=C2, eps_w=EW, eps_v=EV, initial=box())
     args.update(over)
     return args
+
+
+def filt(shape: str = "parallelotope", **kw) -> LinearSetFilter:
+    return LinearSetFilter(**filter_args(**kw), shape=shape)
 
 
 def names_argument(message: str, name: str) -> bool:
@@ -97,6 +95,49 @@ def _f(method: str, *args, shape="parallelotope", **kw):
     return getattr(filt(shape), method)(*args, **kw)
 
 
+def _filter_arg(name: str, good: Any, wrong: list[Any], none_ok: bool = False) -> Arg:
+    """The constructor argument ``name`` of LinearSetFilter (valid values elsewhere)."""
+
+    def call(v: Any) -> LinearSetFilter:
+        return LinearSetFilter(**filter_args(**{name: v}))
+
+    return Arg(f"LinearSetFilter.{name}", name, good, call, wrong, none_ok=none_ok)
+
+
+def _method_arg(method: str, first: Any, name: str, good: Any, wrong: list[Any]) -> Arg:
+    """The optional keyword argument ``name`` of ``LinearSetFilter.method(first, ...)``."""
+
+    def call(v: Any) -> Any:
+        return _f(method, first, **{name: v})
+
+    return Arg(f"LinearSetFilter.{method}.{name}", name, good, call, wrong, none_ok=True)
+
+
+def _last(make: Callable[[], Any], method: str, *before: Any) -> Callable[[Any], Any]:
+    """``value -> make().method(*before, value)``."""
+    return lambda v: getattr(make(), method)(*before, v)
+
+
+def _time_update_args(owner: str, make: Callable[[], Any], **wrong: list[Any]) -> list[Arg]:
+    """The arguments A, drift and noise of ``make().time_update(A, drift, noise)``, with the
+    wrong shapes ``wrong[name]``."""
+    o, tu = f"{owner}.time_update", "time_update"
+    return [
+        Arg(f"{o}.A", "A", A2, _last(make, tu), wrong["A"]),
+        Arg(f"{o}.drift", "drift", [0.0, 0.0], _last(make, tu, A2), wrong["drift"], none_ok=True),
+        Arg(f"{o}.noise", "noise", G2, _last(make, tu, A2, None), wrong["noise"], none_ok=True),
+    ]
+
+
+def _linear_map_args(owner: str, make: Callable[[], Any], **wrong: list[Any]) -> list[Arg]:
+    """The arguments A and drift of ``make().linear_map(A, drift)``."""
+    o, lm = f"{owner}.linear_map", "linear_map"
+    return [
+        Arg(f"{o}.A", "A", A2, _last(make, lm), wrong["A"]),
+        Arg(f"{o}.drift", "drift", [0.0, 0.0], _last(make, lm, A2), wrong["drift"], none_ok=True),
+    ]
+
+
 ARGS: list[Arg] = [
     # Box
     Arg("Box.lower", "lower", [0.0, 0.0], lambda v: Box(v, [1.0, 1.0]), [[[0.0, 0.0]]]),
@@ -122,38 +163,14 @@ ARGS: list[Arg] = [
         lambda v: box().contains(v),
         [[0.0], [0.0, 0.0, 0.0], np.zeros((3, 3)), np.zeros((2, 2, 2))],
     ),
-    Arg(
-        "Box.time_update.A",
-        "A",
-        A2,
-        lambda v: box().time_update(v),
-        [np.eye(3), np.ones(2), np.ones((2, 3))],
+    *_time_update_args(
+        "Box",
+        box,
+        A=[np.eye(3), np.ones(2), np.ones((2, 3))],
+        drift=[[0.0], [0.0, 0.0, 0.0], np.zeros((2, 2))],
+        noise=[np.ones((3, 2)), np.ones(2)],
     ),
-    Arg(
-        "Box.time_update.drift",
-        "drift",
-        [0.0, 0.0],
-        lambda v: box().time_update(A2, v),
-        [[0.0], [0.0, 0.0, 0.0], np.zeros((2, 2))],
-        none_ok=True,
-    ),
-    Arg(
-        "Box.time_update.noise",
-        "noise",
-        G2,
-        lambda v: box().time_update(A2, None, v),
-        [np.ones((3, 2)), np.ones(2)],
-        none_ok=True,
-    ),
-    Arg("Box.linear_map.A", "A", A2, lambda v: box().linear_map(v), [np.eye(3), np.ones((2, 1))]),
-    Arg(
-        "Box.linear_map.drift",
-        "drift",
-        [0.0, 0.0],
-        lambda v: box().linear_map(A2, v),
-        [[0.0], [0.0, 0.0, 0.0]],
-        none_ok=True,
-    ),
+    *_linear_map_args("Box", box, A=[np.eye(3), np.ones((2, 1))], drift=[[0.0], [0.0, 0.0, 0.0]]),
     # Parallelotope
     Arg(
         "Parallelotope.center",
@@ -176,28 +193,12 @@ ARGS: list[Arg] = [
         lambda v: par().contains(v),
         [[0.0], np.zeros((3, 3))],
     ),
-    Arg(
-        "Parallelotope.time_update.A",
-        "A",
-        A2,
-        lambda v: par().time_update(v),
-        [np.eye(3), np.ones(2)],
-    ),
-    Arg(
-        "Parallelotope.time_update.drift",
-        "drift",
-        [0.0, 0.0],
-        lambda v: par().time_update(A2, v),
-        [[0.0], [0.0, 0.0, 0.0]],
-        none_ok=True,
-    ),
-    Arg(
-        "Parallelotope.time_update.noise",
-        "noise",
-        G2,
-        lambda v: par().time_update(A2, None, v),
-        [np.ones((3, 2)), np.ones(2)],
-        none_ok=True,
+    *_time_update_args(
+        "Parallelotope",
+        par,
+        A=[np.eye(3), np.ones(2)],
+        drift=[[0.0], [0.0, 0.0, 0.0]],
+        noise=[np.ones((3, 2)), np.ones(2)],
     ),
     Arg(
         "Parallelotope.absorb.segment",
@@ -213,15 +214,7 @@ ARGS: list[Arg] = [
         lambda v: par().tighten(v),
         [np.zeros((2, 3)), [0.0], np.zeros((2, 2, 2))],
     ),
-    Arg("Parallelotope.linear_map.A", "A", A2, lambda v: par().linear_map(v), [np.eye(3)]),
-    Arg(
-        "Parallelotope.linear_map.drift",
-        "drift",
-        [0.0, 0.0],
-        lambda v: par().linear_map(A2, v),
-        [[0.0]],
-        none_ok=True,
-    ),
+    *_linear_map_args("Parallelotope", par, A=[np.eye(3)], drift=[[0.0]]),
     # Zonotope
     Arg(
         "Zonotope.center",
@@ -289,49 +282,12 @@ ARGS: list[Arg] = [
         [[0.0], np.zeros((3, 3))],
     ),
     # LinearSetFilter constructor
-    Arg(
-        "LinearSetFilter.A",
-        "A",
-        A2,
-        lambda v: LinearSetFilter(**filter_args(A=v)),
-        [np.ones((2, 3)), np.ones(2)],
-    ),
-    Arg(
-        "LinearSetFilter.B",
-        "B",
-        B2,
-        lambda v: LinearSetFilter(**filter_args(B=v)),
-        [np.ones((3, 1)), np.ones(2)],
-        none_ok=True,
-    ),
-    Arg(
-        "LinearSetFilter.G",
-        "G",
-        G2,
-        lambda v: LinearSetFilter(**filter_args(G=v)),
-        [np.ones((3, 2)), np.ones(2)],
-    ),
-    Arg(
-        "LinearSetFilter.C",
-        "C",
-        C2,
-        lambda v: LinearSetFilter(**filter_args(C=v)),
-        [np.ones((2, 3)), np.ones(2)],
-    ),
-    Arg(
-        "LinearSetFilter.eps_w",
-        "eps_w",
-        EW,
-        lambda v: LinearSetFilter(**filter_args(eps_w=v)),
-        [[0.1], [0.1, 0.1, 0.1], np.ones((2, 2))],
-    ),
-    Arg(
-        "LinearSetFilter.eps_v",
-        "eps_v",
-        EV,
-        lambda v: LinearSetFilter(**filter_args(eps_v=v)),
-        [[0.1], [0.1, 0.1, 0.1], np.ones((2, 2))],
-    ),
+    _filter_arg("A", A2, [np.ones((2, 3)), np.ones(2)]),
+    _filter_arg("B", B2, [np.ones((3, 1)), np.ones(2)], none_ok=True),
+    _filter_arg("G", G2, [np.ones((3, 2)), np.ones(2)]),
+    _filter_arg("C", C2, [np.ones((2, 3)), np.ones(2)]),
+    _filter_arg("eps_w", EW, [[0.1], [0.1, 0.1, 0.1], np.ones((2, 2))]),
+    _filter_arg("eps_v", EV, [[0.1], [0.1, 0.1, 0.1], np.ones((2, 2))]),
     # LinearSetFilter methods
     Arg(
         "LinearSetFilter.predict.u",
@@ -340,38 +296,10 @@ ARGS: list[Arg] = [
         lambda v: _f("predict", v),
         [[0.5, 0.5], np.ones((1, 1))],
     ),
-    Arg(
-        "LinearSetFilter.predict.A",
-        "A",
-        A2,
-        lambda v: _f("predict", [0.5], A=v),
-        [np.eye(3), np.ones(2)],
-        none_ok=True,
-    ),
-    Arg(
-        "LinearSetFilter.predict.B",
-        "B",
-        B2,
-        lambda v: _f("predict", [0.5], B=v),
-        [np.ones((3, 1))],
-        none_ok=True,
-    ),
-    Arg(
-        "LinearSetFilter.predict.G",
-        "G",
-        G2,
-        lambda v: _f("predict", [0.5], G=v),
-        [np.ones((3, 2)), np.ones(2)],
-        none_ok=True,
-    ),
-    Arg(
-        "LinearSetFilter.predict.eps_w",
-        "eps_w",
-        EW,
-        lambda v: _f("predict", [0.5], eps_w=v),
-        [[0.1], [0.1, 0.1, 0.1]],
-        none_ok=True,
-    ),
+    _method_arg("predict", [0.5], "A", A2, [np.eye(3), np.ones(2)]),
+    _method_arg("predict", [0.5], "B", B2, [np.ones((3, 1))]),
+    _method_arg("predict", [0.5], "G", G2, [np.ones((3, 2)), np.ones(2)]),
+    _method_arg("predict", [0.5], "eps_w", EW, [[0.1], [0.1, 0.1, 0.1]]),
     Arg(
         "LinearSetFilter.update.y",
         "y",
@@ -379,22 +307,8 @@ ARGS: list[Arg] = [
         lambda v: _f("update", v),
         [[0.0], [0.0, 0.0, 0.0], np.zeros((2, 2))],
     ),
-    Arg(
-        "LinearSetFilter.update.C",
-        "C",
-        C2,
-        lambda v: _f("update", [0.0, 0.0], C=v),
-        [np.ones((2, 3)), np.ones(2)],
-        none_ok=True,
-    ),
-    Arg(
-        "LinearSetFilter.update.eps_v",
-        "eps_v",
-        EV,
-        lambda v: _f("update", [0.0, 0.0], eps_v=v),
-        [[0.1], [0.1, 0.1, 0.1]],
-        none_ok=True,
-    ),
+    _method_arg("update", [0.0, 0.0], "C", C2, [np.ones((2, 3)), np.ones(2)]),
+    _method_arg("update", [0.0, 0.0], "eps_v", EV, [[0.1], [0.1, 0.1, 0.1]]),
     Arg("LinearSetFilter.step.u", "u", [0.5], lambda v: _f("step", v, [0.0, 0.0]), [[0.5, 0.5]]),
     Arg(
         "LinearSetFilter.step.y",

@@ -6,16 +6,15 @@ tests (the real data are never copied), plus a short run on the real data when t
 from __future__ import annotations
 
 import json
-import os
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from conftest import MRCLAM_HEADER as HEADER
-from conftest import mrclam_data, write_mrclam_files
+from conftest import mrclam_data, run_smest, write_mrclam_files
+from smest.apps.mrclam.single import REPORT_KEYS
 from smest.datasets import mrclam
 
 BARCODES = {1: 5, 2: 14, 6: 63, 7: 81, 8: 7, 9: 70}  # subject -> barcode
@@ -104,25 +103,10 @@ def test_integrate_commands_is_the_unicycle_arc():
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess:
-    env = dict(os.environ, MPLBACKEND="Agg")
-    return subprocess.run(
-        [sys.executable, "-m", "smest", "mrclam", *args],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        env=env,
-        check=False,
-    )
+    return run_smest("mrclam", *args)
 
 
-KEYS = {
-    "robot_inside_share",
-    "landmarks_inside_share",
-    "outliers",
-    "mean_robot_area_m2",
-    "mean_landmark_area_m2",
-    "us_per_step",
-}
+KEYS = set(REPORT_KEYS)  # the report keys single.py declares (its JSON contract)
 
 
 def check_report(path: Path) -> dict:

@@ -8,17 +8,15 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import pathlib
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from conftest import mrclam_data
+from conftest import mrclam_data, run_smest
 from smest.apps.mrclam.common import integrate_commands
 from smest.apps.mrclam.pose_calibration import (
     Calibration,
@@ -199,15 +197,7 @@ def _blind_copy(dst: Path, robot: int) -> Path:
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess:
-    env = dict(os.environ, MPLBACKEND="Agg")
-    return subprocess.run(
-        [sys.executable, "-m", "smest", "mrclam", *args],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        env=env,
-        check=False,
-    )
+    return run_smest("mrclam", *args)
 
 
 @real

@@ -6,9 +6,7 @@ real data when ``shared/data/mrclam6`` beside the repository (or $SMEST_MRCLAM, 
 from __future__ import annotations
 
 import json
-import os
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +14,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import mrclam_data, write_mrclam_files
+from conftest import mrclam_data, run_smest, write_mrclam_files
 from smest.apps.mrclam.team import run_alone, run_team
 from smest.apps.mrclam.team_log import build_team_log, widen_for_lag
 from smest.datasets import mrclam
@@ -75,15 +73,7 @@ def write_team_dataset(root: Path, seed: int = 0, duration: float = 30.0, outlie
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess:
-    env = dict(os.environ, MPLBACKEND="Agg")
-    return subprocess.run(
-        [sys.executable, "-m", "smest", "mrclam", "--team", *args],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        env=env,
-        check=False,
-    )
+    return run_smest("mrclam", "--team", *args)
 
 
 TOP_KEYS = {
@@ -134,6 +124,14 @@ def check_report(path: Path, robots: list[int]) -> dict:
     return rep
 
 
+def team_report(data: Path, report: Path, *extra: str, robots=(1, 2, 3)) -> dict:
+    """``smest mrclam --team --data DATA --json REPORT --no-plot EXTRA``: it succeeds, and
+    its report (checked by :func:`check_report` for ``robots``)."""
+    r = run_cli("--data", str(data), "--json", str(report), "--no-plot", *extra)
+    assert r.returncode == 0, r.stderr
+    return check_report(report, list(robots))
+
+
 def test_team_cli_on_written_files(tmp_path):
     write_team_dataset(tmp_path / "data")
     out = tmp_path / "out"
@@ -156,17 +154,7 @@ def test_team_cli_on_written_files(tmp_path):
 
 def test_team_links_init_and_outlier(tmp_path):
     write_team_dataset(tmp_path / "data", outlier=True)
-    r = run_cli(
-        "--data",
-        str(tmp_path / "data"),
-        "--init",
-        "links",
-        "--json",
-        str(tmp_path / "r.json"),
-        "--no-plot",
-    )
-    assert r.returncode == 0, r.stderr
-    rep = check_report(tmp_path / "r.json", [1, 2, 3])
+    rep = team_report(tmp_path / "data", tmp_path / "r.json", "--init", "links")
     assert rep["init"] == "links"
     known = rep["team"]["robot_known_steps"]
     assert known["1"] == rep["steps"] and 0 < known["2"] and 0 < known["3"]
@@ -179,17 +167,7 @@ def test_team_links_init_and_outlier(tmp_path):
 def test_team_single_step(tmp_path):
     """One grid step: no motion, every set from the first scans; no division by zero."""
     write_team_dataset(tmp_path / "data", duration=8.0)
-    r = run_cli(
-        "--data",
-        str(tmp_path / "data"),
-        "--steps",
-        "1",
-        "--json",
-        str(tmp_path / "r.json"),
-        "--no-plot",
-    )
-    assert r.returncode == 0, r.stderr
-    rep = check_report(tmp_path / "r.json", [1, 2, 3])
+    rep = team_report(tmp_path / "data", tmp_path / "r.json", "--steps", "1")
     assert rep["steps"] == 1 and rep["period_s"] is None
     assert rep["robot_uncertainty_reduction_pct"] is None  # both totals are 0 (points)
     assert all(v == 1.0 for v in rep["team"]["robot_inside_share"].values())
@@ -251,11 +229,7 @@ def test_team_cli_rejects_bad_arguments(tmp_path, extra, message):
 @pytest.mark.skipif(not REAL.is_dir(), reason="the MRCLAM data folder is not present")
 def test_team_real_data_short_run(tmp_path):
     """The first 150 grid steps (about 37 s) of the five real robots (read in place)."""
-    r = run_cli(
-        "--data", str(REAL), "--steps", "150", "--json", str(tmp_path / "r.json"), "--no-plot"
-    )
-    assert r.returncode == 0, r.stderr
-    rep = check_report(tmp_path / "r.json", [1, 2, 3, 4, 5])
+    rep = team_report(REAL, tmp_path / "r.json", "--steps", "150", robots=[1, 2, 3, 4, 5])
     assert rep["steps"] == 150
     assert min(rep["team"]["robot_inside_share"].values()) > 0.9
 

@@ -74,6 +74,23 @@ def simulate(seed: int, m: int = 6, steps: int = 20, eps_b: float = 0.03, eps_r:
     }
 
 
+RUN_KEYS = (
+    "odometry",
+    "bounds",
+    "meas_step",
+    "meas_id",
+    "meas_range",
+    "meas_bearing",
+    "eps_range",
+    "eps_bearing",
+)
+
+
+def run_arguments(w: dict) -> list[np.ndarray]:
+    """The arguments of ``PoseSlam.run`` for the simulated world ``w``, in order."""
+    return [w[k] for k in RUN_KEYS]
+
+
 def step_by_step(s: PoseSlam, w: dict, check: bool = True) -> None:
     for k in range(len(w["odometry"])):
         o, b = w["odometry"][k], w["bounds"][k]
@@ -105,16 +122,7 @@ def test_truth_inside_every_step(seed: int, shape: str) -> None:
 def test_run_matches_step_by_step_and_releases_arrays() -> None:
     w = simulate(3, steps=30)
     a = PoseSlam()
-    out = a.run(
-        w["odometry"],
-        w["bounds"],
-        w["meas_step"],
-        w["meas_id"],
-        w["meas_range"],
-        w["meas_bearing"],
-        w["eps_range"],
-        w["eps_bearing"],
-    )
+    out = a.run(*run_arguments(w))
     b = PoseSlam()
     step_by_step(b, w, check=False)
     k = len(w["odometry"])
@@ -266,16 +274,7 @@ def test_bad_update_argument(args: tuple, error: type) -> None:
 
 def test_bad_run_arguments() -> None:
     w = simulate(1, steps=5)
-    good = [
-        w["odometry"],
-        w["bounds"],
-        w["meas_step"],
-        w["meas_id"],
-        w["meas_range"],
-        w["meas_bearing"],
-        w["eps_range"],
-        w["eps_bearing"],
-    ]
+    good = run_arguments(w)
     bad_cases = [
         (0, w["odometry"][:, :2], ShapeError),
         (1, w["bounds"][:-1], ShapeError),

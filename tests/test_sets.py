@@ -21,11 +21,15 @@ from conftest import (
     coords,
     entries,
     exact_intersection_vertices,
+    generator_matrix,
     matrices,
+    meeting_box,
     parallelotope_strip_vertices,
     parallelotopes,
+    point_in,
     pos_widths,
     sign_matrix,
+    time_update_case,
     unit_box_point,
     vectors,
     widths,
@@ -45,16 +49,19 @@ def strip_through(draw, s, inside: bool = True):
     n = s.dim
     normal = draw(vectors(n, entries))
     assume(np.any(normal != 0.0))
-    a = draw(unit_box_point(n))
-    gens = np.diag(s.half_widths) if isinstance(s, Box) else s.generators
-    x = s.center + gens @ a
+    x = point_in(draw, s)
     hw = draw(st.one_of(st.just(0.0), pos_widths))
     offset = draw(st.floats(-1.0, 1.0)) * hw if inside else 0.0
     return Strip(normal, float(normal @ x) + offset, hw)
 
 
-def noise_matrix(n: int):
-    return st.integers(0, 3).flatmap(lambda q: matrices(n, q))
+def assert_time_update_sound(data, s, what: str) -> None:
+    """``s.time_update(A, d, W)`` (drawn) has no NaN and holds every exact point of
+    A s + d + W B_inf."""
+    a, d, w, pts = time_update_case(data.draw, s)
+    r = s.time_update(a, d, w)
+    assert_no_nan(r)
+    assert_contains(r, pts, what)
 
 
 # --------------------------------------------------------------------------------------------
@@ -72,16 +79,7 @@ def test_box_constructors_agree_and_contain_corners(b):
 
 @given(st.data())
 def test_box_time_update_sound(data):
-    b = data.draw(boxes(max_dim=4))
-    n = b.dim
-    a = data.draw(matrices(n, n))
-    drift = data.draw(vectors(n))
-    w = data.draw(noise_matrix(n))
-    r = b.time_update(a, drift, w)
-    assert_no_nan(r)
-    a_ld = np.asarray(a, LD)
-    pts = zonotope_points([a_ld @ np.asarray(b.center, LD), drift], [a_ld * b.half_widths, w])
-    assert_contains(r, pts, "vertex of A B + drift + W B_inf")
+    assert_time_update_sound(data, data.draw(boxes(max_dim=4)), "vertex of A B + drift + W B_inf")
 
 
 @given(st.data())
@@ -104,9 +102,7 @@ def test_box_intersect_strip_sound(data):
 def test_box_intersect_box_sound(data):
     b = data.draw(boxes())
     n = b.dim
-    # A second box meeting the first: its centre is a point of b.
-    x = b.center + data.draw(unit_box_point(n)) * b.half_widths
-    other = Box.from_center(x, data.draw(vectors(n, widths)))
+    other = meeting_box(data.draw, b)
     r = b.intersect(other)
     assert r is not None
     ilo = np.maximum(b.lower, other.lower)
@@ -205,15 +201,7 @@ def test_strip_contains(data):
 @given(st.data())
 def test_parallelotope_time_update_sound(data):
     p = data.draw(parallelotopes(degenerate=data.draw(st.booleans())))
-    n = p.dim
-    a = data.draw(matrices(n, n))
-    d = data.draw(vectors(n))
-    w = data.draw(noise_matrix(n))
-    r = p.time_update(a, d, w)
-    assert_no_nan(r)
-    a_ld = np.asarray(a, LD)
-    pts = zonotope_points([a_ld @ np.asarray(p.center, LD), d], [a_ld @ p.generators, w])
-    assert_contains(r, pts, "vertex of A P + d + W B_inf")
+    assert_time_update_sound(data, p, "vertex of A P + d + W B_inf")
 
 
 @given(st.data())
@@ -231,7 +219,7 @@ def test_parallelotope_minkowski_sum_sound(data):
     p = data.draw(parallelotopes(n, degenerate=data.draw(st.booleans())))
     q = data.draw(st.one_of(parallelotopes(n, degenerate=True), boxes(n)))
     r = p.minkowski_sum(q)
-    qg = np.diag(q.half_widths) if isinstance(q, Box) else q.generators
+    qg = generator_matrix(q)
     assert_contains(r, zonotope_points([p.center, q.center], [p.generators, qg]), "vertex of P+Q")
 
 
@@ -241,8 +229,8 @@ def test_sum_parallelograms_sound(data):
     q = data.draw(st.one_of(parallelotopes(2, degenerate=True), boxes(2)))
     r = smest.sum_parallelograms(p, q)
     assert_no_nan(r)
-    pg = np.diag(p.half_widths) if isinstance(p, Box) else p.generators
-    qg = np.diag(q.half_widths) if isinstance(q, Box) else q.generators
+    pg = generator_matrix(p)
+    qg = generator_matrix(q)
     assert_contains(r, zonotope_points([p.center, q.center], [pg, qg]), "vertex of P+Q")
 
 

@@ -2,28 +2,14 @@
 
 from __future__ import annotations
 
-import json
-import os
-import subprocess
-import sys
+from conftest import run_reproduce
 
 METRICS = {"final_mean_landmark_area_m2", "mean_robot_area_m2", "mean_robot_error_m"}
 
 
 def test_e6_tiny_run(tmp_path):
     out = tmp_path / "tmp"
-    env = dict(os.environ, MPLBACKEND="Agg")
-    r = subprocess.run(
-        [sys.executable, "-m", "smest", "reproduce", "E6", "--runs", "2", "--out", str(out)]
-        + ["--quiet", "--jobs", "1"],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        env=env,
-        check=False,
-    )
-    assert r.returncode == 0, r.stderr
-    rep = json.loads((out / "E6.json").read_text())
+    rep = run_reproduce("E6", out)
     assert set(rep) == {
         "typical",
         "kappa_sweep",

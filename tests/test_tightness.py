@@ -17,15 +17,18 @@ from scipy.spatial import ConvexHull
 
 import smest
 from conftest import (
-    LD,
     box_strip_vertices,
     boxes,
     coords,
     coords_box_strip_vertices,
     entries,
+    generator_matrix,
     matrices,
+    meeting_box,
     parallelotopes,
+    point_in,
     pos_widths,
+    time_update_case,
     unit_box_point,
     vectors,
     well_conditioned,
@@ -64,14 +67,8 @@ def volume_rtol(result, *magnitudes: float) -> float:
 @given(st.data())
 def test_box_time_update_is_bounding_box_of_vertices(data):
     b = data.draw(boxes(max_dim=4))
-    n = b.dim
-    a = data.draw(matrices(n, n))
-    drift = data.draw(vectors(n))
-    q = data.draw(st.integers(0, 3))
-    w = data.draw(matrices(n, q))
+    a, drift, w, pts = time_update_case(data.draw, b)
     r = b.time_update(a, drift, w)
-    a_ld = np.asarray(a, LD)
-    pts = zonotope_points([a_ld @ np.asarray(b.center, LD), drift], [a_ld * b.half_widths, w])
     mag = np.abs(a) @ (np.abs(b.center) + b.half_widths) + np.abs(drift) + np.abs(w).sum(axis=1)
     assert close(r.lower, pts.min(axis=0), mag), (r.lower, pts.min(axis=0))
     assert close(r.upper, pts.max(axis=0), mag), (r.upper, pts.max(axis=0))
@@ -84,9 +81,7 @@ def test_box_time_update_is_bounding_box_of_vertices(data):
 @given(st.data())
 def test_box_intersect_and_sum_exact(data):
     b = data.draw(boxes())
-    n = b.dim
-    x = b.center + data.draw(unit_box_point(n)) * b.half_widths
-    o = Box.from_center(x, data.draw(vectors(n, widths)))
+    o = meeting_box(data.draw, b)
     lo = np.maximum(b.lower, o.lower)
     hi = np.minimum(b.upper, o.upper)
     assume(np.all(lo <= hi))
@@ -107,10 +102,9 @@ lp_normals = st.one_of(st.just(0.0), st.floats(0.1, 10.0), st.floats(-10.0, -0.1
 @st.composite
 def box_and_meeting_strip(draw, normals=entries):
     b = draw(boxes(max_dim=4))
-    n = b.dim
-    normal = draw(vectors(n, normals))
+    normal = draw(vectors(b.dim, normals))
     assume(np.any(normal != 0))
-    x = b.center + draw(unit_box_point(n)) * b.half_widths
+    x = point_in(draw, b)
     hw = draw(st.one_of(st.just(0.0), pos_widths))
     value = float(normal @ x) + draw(st.floats(-1.0, 1.0)) * hw
     return b, Strip(normal, value, hw)
@@ -212,27 +206,24 @@ def parallelograms(draw):
     )
 
 
-def gens(s):
-    return np.diag(s.half_widths) if isinstance(s, Box) else s.generators
-
-
 @given(parallelograms(), parallelograms())
 def test_sum_parallelograms_is_best_pair_and_beats_two_absorbs(p, q):
     r = smest.sum_parallelograms(p, q)
-    pts = zonotope_points([p.center, q.center], [gens(p), gens(q)])
+    pg, qg = generator_matrix(p), generator_matrix(q)
+    pts = zonotope_points([p.center, q.center], [pg, qg])
     c = p.center + q.center
-    dirs4 = np.hstack([gens(p), gens(q)])
+    dirs4 = np.hstack([pg, qg])
     best = best_pair_area(pts, c, dirs4)
     assume(np.isfinite(best))
     rtol = volume_rtol(r)
     assert r.volume == pytest.approx(best, rel=rtol), (r.volume, best)
     pp = p if isinstance(p, Parallelotope) else p.to_parallelotope()
     for order in ([0, 1], [1, 0]):
-        two = pp.absorb(gens(q)[:, order[0]]).absorb(gens(q)[:, order[1]])
+        two = pp.absorb(qg[:, order[0]]).absorb(qg[:, order[1]])
         assert r.volume <= two.volume * (1 + rtol), (r.volume, two.volume)
     # The same optimum through minkowski_sum and time_update (n = 2, q <= 2).
     assert pp.minkowski_sum(q).volume == pytest.approx(r.volume, rel=rtol)
-    tu = pp.time_update(np.eye(2), q.center, gens(q))
+    tu = pp.time_update(np.eye(2), q.center, qg)
     assert tu.volume == pytest.approx(r.volume, rel=rtol)
 
 
@@ -241,12 +232,20 @@ def test_sum_parallelograms_is_best_pair_and_beats_two_absorbs(p, q):
 # --------------------------------------------------------------------------------------------
 
 
-@given(st.data())
-def test_absorb_is_best_of_candidates(data):
+def parallelotope_and_direction(data) -> tuple[Parallelotope, np.ndarray]:
+    """A parallelotope of dimension 1 to 4 and a nonzero vector of that dimension (a segment
+    to absorb, a strip normal)."""
     n = data.draw(st.integers(1, 4))
     p = data.draw(parallelotopes(n))
-    t = data.draw(vectors(n, entries))
-    assume(np.any(t != 0))
+    v = data.draw(vectors(n, entries))
+    assume(np.any(v != 0))
+    return p, v
+
+
+@given(st.data())
+def test_absorb_is_best_of_candidates(data):
+    p, t = parallelotope_and_direction(data)
+    n = p.dim
     r = p.absorb(t)
     pts = zonotope_points([p.center], [p.generators, t])
     cols = np.hstack([p.generators, t[:, None]])
@@ -267,11 +266,9 @@ def test_absorb_is_best_of_candidates(data):
 
 @given(st.data())
 def test_intersect_strip_is_best_of_candidates(data):
-    n = data.draw(st.integers(1, 4))
-    p = data.draw(parallelotopes(n))
-    normal = data.draw(vectors(n, entries))
-    assume(np.any(normal != 0))
-    x = p.center + p.generators @ data.draw(unit_box_point(n))
+    p, normal = parallelotope_and_direction(data)
+    n = p.dim
+    x = point_in(data.draw, p)
     hw = data.draw(pos_widths)
     s = Strip(normal, float(normal @ x) + data.draw(st.floats(-1.0, 1.0)) * hw, hw)
     r = p.intersect_strip(s)

@@ -18,6 +18,7 @@ Map fusion and cooperative mapping (SPEC 6): :func:`fuse_maps`, :class:`TeamSlam
 Errors: :class:`SmestError` and its subclasses (see :mod:`smest._errors`).
 """
 
+from . import _errors
 from ._core import (
     BatchHull,
     Box,
@@ -29,21 +30,9 @@ from ._core import (
     batch_hull,
     sum_parallelograms,
 )
-from ._errors import (
-    EmptySetError,
-    InternalError,
-    InvalidInputError,
-    NegativeBoundError,
-    NonFiniteError,
-    NumericalOverflowError,
-    ShapeError,
-    SingularMatrixError,
-    SmestError,
-    SolverError,
-)
+from ._errors import *  # noqa: F403  (the exception classes, named in _errors.__all__)
 from .fusion import (
     FusionResult,
-    MapInconsistencyError,
     TeamSlam,
     contains_up_to_translation,
     fuse_maps,
@@ -74,19 +63,9 @@ __all__ = [
     # -- fusion (issue 5) --
     "fuse_maps",
     "FusionResult",
-    "MapInconsistencyError",
     "TeamSlam",
     "contains_up_to_translation",
     # -- end of feature names --
-    "SmestError",
-    "InvalidInputError",
-    "ShapeError",
-    "NonFiniteError",
-    "NegativeBoundError",
-    "SingularMatrixError",
-    "EmptySetError",
-    "NumericalOverflowError",
-    "SolverError",
-    "InternalError",
     "__version__",
 ]
+__all__ += _errors.__all__

@@ -16,6 +16,7 @@ and scores it.
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -68,6 +69,20 @@ class SlamScenario:
     @property
     def n_steps(self) -> int:
         return int(self.u.shape[0])
+
+    def run_arguments(self) -> tuple[np.ndarray, ...]:
+        """The whole log in the order of ``Slam.run``: u, eps_u, steps, ids, ranges, bearings,
+        eps_range, eps_bearing."""
+        return (
+            self.u,
+            self.eps_u,
+            self.steps,
+            self.ids,
+            self.ranges,
+            self.bearings,
+            self.eps_range,
+            self.eps_bearing,
+        )
 
     def scan(self, k: int) -> tuple[np.ndarray, ...]:
         """Measurements of step k: ids, ranges, bearings, eps_range, eps_bearing."""
@@ -193,6 +208,18 @@ def _inside(center: np.ndarray, gens: np.ndarray, x: np.ndarray) -> bool:
     return bool(Parallelotope(center, gens).contains(x))
 
 
+def _landmark_scores(lm: Mapping[str, np.ndarray], truth: np.ndarray) -> tuple[float, float, bool]:
+    """Mean area and mean centre error of the bounded landmark sets of ``lm`` (NaN when none is
+    bounded), and whether every one of them holds its true landmark (a row of ``truth``)."""
+    b = lm["bounded"]
+    if not b.any():
+        return np.nan, np.nan, True
+    area = float(np.mean(lm["area"][b]))
+    error = float(np.mean(np.hypot(*(lm["center"][b] - truth[b]).T)))
+    inside = all(_inside(lm["center"][i], lm["generators"][i], truth[i]) for i in np.flatnonzero(b))
+    return area, error, inside
+
+
 def run_scenario(
     sc: SlamScenario,
     shape: str,
@@ -210,16 +237,7 @@ def run_scenario(
     slam = Slam(shape=shape, n_landmarks=m, robust=robust, method=method)
     k_steps = sc.n_steps
     t0 = time.perf_counter()
-    trace = slam.run(
-        sc.u,
-        sc.eps_u,
-        sc.steps,
-        sc.ids,
-        sc.ranges,
-        sc.bearings,
-        sc.eps_range,
-        sc.eps_bearing,
-    )
+    trace = slam.run(*sc.run_arguments())
     us = (time.perf_counter() - t0) / max(1, k_steps) * 1e6
     truth = sc.path[1:]
     err = np.hypot(*(trace["center"] - truth).T)
@@ -234,27 +252,13 @@ def run_scenario(
         for k in range(k_steps):
             slam_ps.predict(sc.u[k], sc.eps_u[k])
             slam_ps.update(*sc.scan(k))
-            lm = slam_ps.landmarks
-            b = lm["bounded"]
-            lm_area[k] = float(np.mean(lm["area"][b])) if b.any() else np.nan
-            lm_err[k] = (
-                float(np.mean(np.hypot(*(lm["center"][b] - sc.landmarks[b]).T)))
-                if b.any()
-                else np.nan
-            )
-            for i in np.flatnonzero(b):
-                lm_in &= _inside(lm["center"][i], lm["generators"][i], sc.landmarks[i])
+            lm_area[k], lm_err[k], inside_k = _landmark_scores(slam_ps.landmarks, sc.landmarks)
+            lm_in &= inside_k
     else:
         lm = slam.landmarks
-        b = lm["bounded"]
-        lm_area = np.array([float(np.mean(lm["area"][b])) if b.any() else np.nan])
-        lm_err = np.array(
-            [float(np.mean(np.hypot(*(lm["center"][b] - sc.landmarks[b]).T))) if b.any() else 0]
-        )
-        lm_in = all(
-            _inside(lm["center"][i], lm["generators"][i], sc.landmarks[i])
-            for i in np.flatnonzero(b)
-        )
+        area, error, lm_in = _landmark_scores(lm, sc.landmarks)
+        lm_area = np.array([area])
+        lm_err = np.array([error if lm["bounded"].any() else 0.0])
     return ScenarioRun(
         shape=shape,
         robot_area=np.asarray(trace["area"]),

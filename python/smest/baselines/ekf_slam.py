@@ -186,17 +186,21 @@ class EkfSlam:
             return False
         K = PHt @ Sinv
         self.x += K @ nu
+        self._downdate(K, PHt)
+        return True
+
+    def _downdate(self, K: np.ndarray, PHt: np.ndarray) -> None:
+        """P <- P - K PHt^T: directly below ``LAZY_MIN_N`` state entries, else delayed (the
+        factors are stored and applied by :meth:`_flush`)."""
         if self.P.shape[0] < self.LAZY_MIN_N:
             self.P -= K @ PHt.T  # small P: the direct update is cheaper than the bookkeeping
-            return True
-        # P <- P - K PHt^T, delayed (applied by _flush).
+            return
         c = self._c
         self._u[:, c : c + 2] = K
         self._v[:, c : c + 2] = PHt
         self._c = c + 2
         if self._c == self._u.shape[1]:
             self._flush()
-        return True
 
     # ------------------------------------------------------------------ readout
 

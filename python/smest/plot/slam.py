@@ -54,6 +54,33 @@ def draw_path(
         ax.plot(truth[:, 0], truth[:, 1], "--", color="0.4", linewidth=1, label="true path")
 
 
+def _truth_and_labels(
+    ax: Any,
+    landmarks_truth: np.ndarray,
+    path_truth: np.ndarray,
+    title: str,
+    path_label: str,
+    path_width: float,
+) -> None:
+    """The true landmarks (stars) and path (dashed) on a map axis, equal scale, axis labels in
+    the start frame, ``title`` and the legend."""
+    ax.plot(landmarks_truth[:, 0], landmarks_truth[:, 1], "k*", markersize=7, label="landmarks")
+    ax.plot(
+        path_truth[:, 0],
+        path_truth[:, 1],
+        "--",
+        color="0.4",
+        linewidth=path_width,
+        label=path_label,
+    )
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.autoscale_view()
+    ax.set_xlabel("x (m, start frame)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(title)
+    ax.legend(loc="best", fontsize=8)
+
+
 def slam_figure(
     runs: Sequence[Any],
     landmarks_truth: np.ndarray,
@@ -73,14 +100,14 @@ def slam_figure(
         col = colors.get(r.shape, "C2")
         draw_map(ax, r.slam.landmarks, edgecolor=col, linewidth=1.2)
         draw_path(ax, r.trace, every=10, color=col, label=r.shape)
-    ax.plot(landmarks_truth[:, 0], landmarks_truth[:, 1], "k*", markersize=7, label="landmarks")
-    ax.plot(path_truth[:, 0], path_truth[:, 1], "--", color="0.4", linewidth=1, label="true path")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.autoscale_view()
-    ax.set_xlabel("x (m, start frame)")
-    ax.set_ylabel("y (m)")
-    ax.set_title(f"{title}: final landmark sets, robot path and sets every 10 steps")
-    ax.legend(loc="best", fontsize=8)
+    _truth_and_labels(
+        ax,
+        landmarks_truth,
+        path_truth,
+        f"{title}: final landmark sets, robot path and sets every 10 steps",
+        path_label="true path",
+        path_width=1,
+    )
     for r in runs:
         col = colors.get(r.shape, "C2")
         ks = np.arange(1, len(r.robot_area) + 1)
@@ -116,13 +143,6 @@ def map_figure(
     draw_path(ax, trace, every=max(1, len(trace["center"]) // 30), color="C0", label="SM-SLAM")
     if ekf_path is not None:
         ax.plot(ekf_path[:, 0], ekf_path[:, 1], "-", color="C3", linewidth=0.8, label="EKF")
-    ax.plot(landmarks_truth[:, 0], landmarks_truth[:, 1], "k*", markersize=7, label="landmarks")
-    ax.plot(path_truth[:, 0], path_truth[:, 1], "--", color="0.4", linewidth=0.8, label="truth")
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.autoscale_view()
-    ax.set_xlabel("x (m, start frame)")
-    ax.set_ylabel("y (m)")
-    ax.set_title(title)
-    ax.legend(loc="best", fontsize=8)
+    _truth_and_labels(ax, landmarks_truth, path_truth, title, path_label="truth", path_width=0.8)
     fig.tight_layout()
     return fig

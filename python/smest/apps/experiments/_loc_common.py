@@ -5,7 +5,8 @@ JSON keys with one decimal ("0.5", "1.0", ..., "2.5")."""
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Collection, Container, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -50,3 +51,33 @@ def visual_angles(lm: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 def mean(xs: Sequence[float]) -> float:
     return float(np.mean(xs)) if len(xs) else float("nan")
+
+
+def sweep_figures(
+    ctx: Any,
+    table: Mapping[str, Any],
+    bounds: Sequence[float],
+    *,
+    bound_key: Callable[[float], str],
+    curves: Collection[str],
+    metrics: Sequence[tuple[str, str]],
+    xlabel: str,
+    title: str,
+    stem: str,
+    log_metrics: Container[str] = (),
+    sizes: Sequence[int],
+) -> list[Any]:
+    """One figure per landmark count m of ``sizes`` and metric ``(name, ylabel)``: a curve per
+    entry of ``curves``, ``table[str(m)][bound_key(e)][curve][name]`` versus the bound e of
+    ``bounds``, titled ``"{title}: {m} landmarks"``, saved as ``{stem}_{name}_{m}`` through
+    ``ctx.save_figure``; the paths written, in order."""
+    from smest.plot.localization import series_figure
+
+    paths = []
+    for m in sizes:
+        for metric, ylabel in metrics:
+            series = {c: [table[str(m)][bound_key(e)][c][metric] for e in bounds] for c in curves}
+            t = f"{title}: {m} landmarks"
+            fig = series_figure(bounds, series, xlabel, ylabel, t, logy=metric in log_metrics)
+            paths.append(ctx.save_figure(fig, f"{stem}_{metric}_{m}"))
+    return paths

@@ -147,26 +147,22 @@ def run(ctx: Context) -> Result:
         summary[str(m)] = sm
     figures = []
     if ctx.plot:
-        from smest.plot.localization import series_figure
-
-        for m in SIZES:
-            for metric, label in (
+        figures += C.sweep_figures(
+            ctx,
+            summary,
+            EPS_DEG,
+            bound_key=C.key,
+            curves=METHODS,
+            metrics=[
                 ("position_error_m", "mean position error (m)"),
                 ("area_m2", "mean area (m²)"),
-            ):
-                series = {
-                    meth: [summary[str(m)][C.key(e)][meth][metric] for e in EPS_DEG]
-                    for meth in METHODS
-                }
-                fig = series_figure(
-                    EPS_DEG,
-                    series,
-                    "bound eps (degrees)",
-                    label,
-                    f"E1: {m} landmarks",
-                    logy=metric == "area_m2",
-                )
-                figures.append(ctx.save_figure(fig, f"E1_{metric}_{m}"))
+            ],
+            xlabel="bound eps (degrees)",
+            title="E1",
+            stem="E1",
+            log_metrics={"area_m2"},
+            sizes=SIZES,
+        )
     if ctx.plot:
         figures.append(ctx.save_figure(example_figure(ctx.seed), "E1_example"))
         figures.append(ctx.save_figure(example_figure(ctx.seed, zoom=True), "E1_example_zoom"))

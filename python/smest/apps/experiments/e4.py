@@ -118,27 +118,23 @@ def run(ctx: Context) -> Result:
     ]
     figures = []
     if ctx.plot:
-        from smest.plot.localization import series_figure
-
-        for m in SIZES:
-            for q, label in (
+        figures += C.sweep_figures(
+            ctx,
+            refinement,
+            FIG_EPS,
+            bound_key=fig_key,
+            curves=MODES,
+            metrics=[
                 ("position_error_m", "mean position error (m)"),
                 ("box_area_m2", "mean box area (m²)"),
                 ("heading_error_deg", "mean heading error (deg)"),
                 ("heading_width_deg", "mean heading width (deg)"),
-            ):
-                series = {
-                    name: [refinement[str(m)][fig_key(e)][name][q] for e in FIG_EPS]
-                    for name in MODES
-                }
-                fig = series_figure(
-                    FIG_EPS,
-                    series,
-                    "bearing bound eps (degrees)",
-                    label,
-                    f"E4 refinement gain: {m} landmarks",
-                )
-                figures.append(ctx.save_figure(fig, f"E4_refinement_{q}_{m}"))
+            ],
+            xlabel="bearing bound eps (degrees)",
+            title="E4 refinement gain",
+            stem="E4_refinement",
+            sizes=SIZES,
+        )
     lines = [
         f"E4 m={m} eps={C.key(e)}: err {summary[str(m)][C.key(e)]['position_error_m']:.3f} m, "
         f"area {summary[str(m)][C.key(e)]['box_area_m2']:.4f} m2, heading err "

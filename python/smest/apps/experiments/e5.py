@@ -103,30 +103,24 @@ def run(ctx: Context) -> Result:
         from smest.plot.localization import localization_figure, series_figure
 
         steps = list(range(STEPS + 1))
-        fig = series_figure(
-            steps,
-            {
-                "box area (m²)": summary["box_area_m2"],
-                "position error (m)": summary["position_error_m"],
-            },
-            "step",
-            "mean over realizations",
-            "E5: position",
-            logy=True,
-        )
-        figures.append(ctx.save_figure(fig, "E5_position"))
-        fig = series_figure(
-            steps,
-            {
-                "heading width (deg)": summary["heading_width_deg"],
-                "heading error (deg)": summary["heading_error_deg"],
-            },
-            "step",
-            "mean over realizations",
-            "E5: heading",
-            logy=True,
-        )
-        figures.append(ctx.save_figure(fig, "E5_heading"))
+        for name, curves in (
+            (
+                "position",
+                {"box area (m²)": "box_area_m2", "position error (m)": "position_error_m"},
+            ),
+            (
+                "heading",
+                {
+                    "heading width (deg)": "heading_width_deg",
+                    "heading error (deg)": "heading_error_deg",
+                },
+            ),
+        ):
+            series = {label: summary[key] for label, key in curves.items()}
+            fig = series_figure(
+                steps, series, "step", "mean over realizations", f"E5: {name}", logy=True
+            )
+            figures.append(ctx.save_figure(fig, f"E5_{name}"))
         p0, _, moves = square()
         fig = localization_figure(
             landmarks(ctx.seed),

@@ -213,6 +213,19 @@ def _figures(ctx: Context, typ: dict, kappa: dict, rho: dict) -> list:
         "parallelotope_table42": ("C2", ":"),
     }
     figs = []
+
+    def finish(
+        fig: Any, axes: Any, xlabel: str, titles: Any, suptitle: str, name: str, **leg: Any
+    ) -> None:
+        """Label the three panels, title the figure and save it as ``name``."""
+        for ax, t in zip(axes, titles, strict=True):
+            ax.set_xlabel(xlabel)
+            ax.set_title(t)
+            ax.legend(**leg)
+        fig.suptitle(suptitle)
+        fig.tight_layout()
+        figs.append(ctx.save_figure(fig, name))
+
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
     for s, r in typ.items():
         col, ls = styles[s]
@@ -220,30 +233,17 @@ def _figures(ctx: Context, typ: dict, kappa: dict, rho: dict) -> list:
         axes[0].semilogy(ks, r.landmark_area, ls, color=col, label=s)
         axes[1].semilogy(ks, r.robot_area, ls, color=col, label=s)
         axes[2].plot(ks, r.robot_error, ls, color=col, label=s)
-    for ax, t in zip(
-        axes,
-        ["mean landmark area (m$^2$)", "robot area (m$^2$)", "robot centre error (m)"],
-        strict=True,
-    ):
-        ax.set_xlabel("step k")
-        ax.set_title(t)
-        ax.legend()
-    fig.suptitle("E6 typical run: rho 5%, eps_theta 3 deg, kappa_d 0.002")
-    fig.tight_layout()
-    figs.append(ctx.save_figure(fig, "e6_typical"))
+    titles = ["mean landmark area (m$^2$)", "robot area (m$^2$)", "robot centre error (m)"]
+    suptitle = "E6 typical run: rho 5%, eps_theta 3 deg, kappa_d 0.002"
+    finish(fig, axes, "step k", titles, suptitle, "e6_typical")
 
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
     for s in SHAPES:
         col, ls = styles[s]
         for ax, k in zip(axes, METRICS, strict=True):
             ax.loglog(kappa["kappa_d"], kappa[s][k], ls + "o", color=col, label=s)
-    for ax, k in zip(axes, METRICS, strict=True):
-        ax.set_xlabel("kappa_d")
-        ax.set_title(k)
-        ax.legend()
-    fig.suptitle("E6 sweep over kappa_d (eps_theta 4 deg, rho 10%)")
-    fig.tight_layout()
-    figs.append(ctx.save_figure(fig, "e6_kappa"))
+    suptitle = "E6 sweep over kappa_d (eps_theta 4 deg, rho 10%)"
+    finish(fig, axes, "kappa_d", METRICS, suptitle, "e6_kappa")
 
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
     for s in SHAPES:
@@ -253,11 +253,6 @@ def _figures(ctx: Context, typ: dict, kappa: dict, rho: dict) -> list:
                 ax.semilogy(
                     rho["rho"], rho[s][f"kappa_d={kd}"][k], ls + mk, color=col, label=f"{s}, {kd}"
                 )
-    for ax, k in zip(axes, METRICS, strict=True):
-        ax.set_xlabel("rho")
-        ax.set_title(k)
-        ax.legend(fontsize=8)
-    fig.suptitle("E6 sweep over the odometry bound rho (eps_theta 4 deg)")
-    fig.tight_layout()
-    figs.append(ctx.save_figure(fig, "e6_rho"))
+    suptitle = "E6 sweep over the odometry bound rho (eps_theta 4 deg)"
+    finish(fig, axes, "rho", METRICS, suptitle, "e6_rho", fontsize=8)
     return figs

@@ -157,20 +157,24 @@ def run_one(item: dict[str, Any]) -> dict[str, Any]:
         return tr.step_frame(frame, edge_bound=EDGE_BOUND)
 
     tau_true = [TAU0 - float(t) for t in ts]
+
+    def track(tr: Any, fields: dict[str, str]) -> tuple[dict[str, Any], float]:
+        """Feed every frame to ``tr``: the series ``key: [estimate.attribute per frame]`` of
+        ``fields`` (key -> attribute) and the seconds spent in the tracker's steps."""
+        out: dict[str, Any] = {k: [] for k in fields}
+        spent = 0.0
+        for frame in data:
+            t0 = time.perf_counter()
+            e = feed(tr, frame)
+            spent += time.perf_counter() - t0
+            for k, attr in fields.items():
+                v = getattr(e, attr)
+                out[k].append(bool(v) if attr == "consistent" else v)
+        return out, spent
+
+    tau = {"tau_min": "tau_min", "tau_nominal": "tau_nominal", "tau_max": "tau_max"}
     sm = _tracker("sm", template, guess)
-    series: dict[str, list[Any]] = {
-        k: [] for k in ("tau_min", "tau_nominal", "tau_max", "volumes", "consistent")
-    }
-    elapsed = 0.0
-    for frame in data:
-        t0 = time.perf_counter()
-        e = feed(sm, frame)
-        elapsed += time.perf_counter() - t0
-        series["tau_min"].append(e.tau_min)
-        series["tau_nominal"].append(e.tau_nominal)
-        series["tau_max"].append(e.tau_max)
-        series["volumes"].append(e.volume)
-        series["consistent"].append(bool(e.consistent))
+    series, elapsed = track(sm, {**tau, "volumes": "volume", "consistent": "consistent"})
     ok = [
         _inside(lo, hi, tt)
         for lo, hi, tt, c in zip(
@@ -180,12 +184,9 @@ def run_one(item: dict[str, Any]) -> dict[str, Any]:
     ]
     inv = sm.invalidated_at
     plain_tr = _tracker("plain", template, guess)
-    plain: dict[str, Any] = {k: [] for k in ("tau_min", "tau_max", "consistent")}
-    for frame in data:
-        e = feed(plain_tr, frame)
-        plain["tau_min"].append(e.tau_min)
-        plain["tau_max"].append(e.tau_max)
-        plain["consistent"].append(bool(e.consistent))
+    plain, _ = track(
+        plain_tr, {"tau_min": "tau_min", "tau_max": "tau_max", "consistent": "consistent"}
+    )
     plain["invalidated_at_step"] = plain_tr.invalidated_at
     plain["wrong_frames"] = _wrong(
         plain["tau_min"], plain["tau_max"], tau_true, plain["consistent"]
@@ -193,20 +194,12 @@ def run_one(item: dict[str, Any]) -> dict[str, Any]:
     kalman: dict[str, Any] = {}
     for matching, level in KALMAN:
         kf = _tracker("kf", template, guess, matching=matching, confidence=level)
-        ks: dict[str, list[Any]] = {
-            k: [] for k in ("tau_min", "tau_nominal", "tau_max", "consistent")
-        }
-        for frame in data:
-            e = feed(kf, frame)
-            ks["tau_min"].append(e.tau_min)
-            ks["tau_nominal"].append(e.tau_nominal)
-            ks["tau_max"].append(e.tau_max)
-            ks["consistent"].append(bool(e.consistent))
+        ks, _ = track(kf, {**tau, "consistent": "consistent"})
         inside = [
             _inside(lo, hi, tt)
             for lo, hi, tt in zip(ks["tau_min"], ks["tau_max"], tau_true, strict=True)
         ]
-        ks["truth_inside"] = float(np.mean(inside))  # type: ignore[assignment]
+        ks["truth_inside"] = float(np.mean(inside))
         kalman[f"{matching}_{'99' if level == 0.99 else '999'}"] = ks
     return {
         "approach": approach,

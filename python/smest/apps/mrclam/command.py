@@ -11,18 +11,27 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from smest import EmptySetError, NumericalOverflowError
 
 from .calibration import calibrate
-from .common import check_arguments, load_dataset, save_figure, write_report
+from .common import check_arguments, load_dataset, print_table, save_figure, write_report
 from .single import build_log, run_ekf, run_slam
 from .subcommands import add_subcommands, filter_args, run_blind, run_subcommand
 from .team import compare, run_alone, run_team
 from .team_log import build_team_log
+
+#: The columns of the compass-mode table (:func:`.common.print_table`).
+SINGLE_COLUMNS = (
+    ("robot inside", "robot_inside_share", "%"),
+    ("landmarks inside", "landmarks_inside_share", "%"),
+    ("outliers", "outliers", ""),
+    ("robot area m2", "mean_robot_area_m2", ".4g"),
+    ("lm area m2", "mean_landmark_area_m2", ".4g"),
+    ("us/step", "us_per_step", ".1f"),
+)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -128,18 +137,7 @@ def run_single_command(args: argparse.Namespace) -> int:
         f"{cal.range_r0_m:g} + {cal.range_r1:.3f} r; bearing {cal.bearing_rad:.4f} rad "
         f"(+ compass); quantile {cal.quantile:g}, odometry quantile {cal.odo_quantile:g}"
     )
-    names = ["robot inside", "landmarks inside", "outliers", "robot area m2", "lm area m2"]
-    names.append("us/step")
-    rows = [("SM-SLAM", _cells(sm)), ("EKF (99%)", _cells(ek))]
-    widths = [max(len(n), *(len(r[1][i]) for r in rows)) for i, n in enumerate(names)]
-
-    def line(label: str, cells: list[str]) -> str:
-        padded = (c.rjust(w) for c, w in zip(cells, widths, strict=True))
-        return f"  {label:>10} | " + " | ".join(padded)
-
-    print(line("", names))
-    for label, vals in rows:
-        print(line(label, vals))
+    print_table(SINGLE_COLUMNS, [("SM-SLAM", sm), ("EKF (99%)", ek)])
     print("  (EKF: truth inside the 99% ellipse; areas of 99% ellipses; outliers = gated at 99.9%)")
     write_report(args.json, {**sm, "ekf": ek}, indent=2)
     if not args.no_plot:
@@ -155,17 +153,6 @@ def run_single_command(args: argparse.Namespace) -> int:
         )
         save_figure(fig, args.out, f"mrclam_robot{args.robot}.png")
     return 0
-
-
-def _cells(r: dict[str, Any]) -> list[str]:
-    return [
-        f"{100 * r['robot_inside_share']:.1f} %",
-        f"{100 * r['landmarks_inside_share']:.1f} %",
-        f"{r['outliers']}",
-        f"{r['mean_robot_area_m2']:.4g}",
-        f"{r['mean_landmark_area_m2']:.4g}",
-        f"{r['us_per_step']:.1f}",
-    ]
 
 
 def run_team_command(args: argparse.Namespace) -> int:

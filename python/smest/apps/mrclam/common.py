@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import argparse
 import json
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -92,12 +94,39 @@ def check_arguments(args: argparse.Namespace) -> None:
         raise SystemExit("smest mrclam: quantiles must be in [0.5, 1]")
 
 
+@contextmanager
+def exit_on(prefix: str, *errors: type[Exception], name: bool = False) -> Iterator[None]:
+    """Turn the ``errors`` raised inside into ``SystemExit("PREFIX: message")`` (with ``name``:
+    ``"PREFIX: ClassName: message"``)."""
+    try:
+        yield
+    except errors as e:
+        why = f"{type(e).__name__}: {e}" if name else str(e)
+        raise SystemExit(f"{prefix}: {why}") from None
+
+
 def load_dataset(path: Path) -> loader.Dataset:
     """The data set in ``path`` (read in place), or SystemExit saying why not."""
-    try:
-        return loader.load(path)
-    except (FileNotFoundError, ValueError) as e:
-        raise SystemExit(f"smest mrclam: {e}") from None
+    with exit_on("smest mrclam", FileNotFoundError, ValueError):
+        ds = loader.load(path)
+    return ds
+
+
+def print_table(
+    columns: Sequence[tuple[str, str, str]], rows: Sequence[tuple[str, Mapping[str, Any]]]
+) -> None:
+    """Print ``label | cell | ...`` under a header, each column right-aligned to its widest
+    entry. ``columns``: (header, key, format) with format a format spec, or ``"%"`` for a share
+    printed as a percentage with one decimal; ``rows``: (label, report)."""
+    cells = [
+        [f"{100 * r[k]:.1f} %" if spec == "%" else format(r[k], spec) for _, k, spec in columns]
+        for _, r in rows
+    ]
+    names = [c[0] for c in columns]
+    widths = [max(len(n), *(len(c[i]) for c in cells)) for i, n in enumerate(names)]
+    for label, vals in [("", names), *zip((label for label, _ in rows), cells, strict=True)]:
+        padded = (v.rjust(w) for v, w in zip(vals, widths, strict=True))
+        print(f"  {label:>10} | " + " | ".join(padded))
 
 
 def write_report(path: Path | None, report: dict[str, Any], indent: int) -> None:

@@ -13,17 +13,29 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 from typing import Any
 
 import smest
 
+from .common import exit_on, load_dataset, print_table, write_report
 from .estimate import FilterOptions, estimate, prepare, save
 from .pose_calibration import DEFAULT_QUANTILES, Calibration, calibrate, describe
 from .score import figure, score_file
 
 __all__ = ["filter_args", "add_subcommands", "run_subcommand", "run_blind"]
+
+
+#: The columns of the score table (:func:`.common.print_table`).
+SCORE_COLUMNS = (
+    ("position in", "position_inside", "%"),
+    ("heading in", "heading_inside", "%"),
+    ("landmarks in", "landmarks_inside", "%"),
+    ("robot m2", "mean_robot_area_m2", ".4g"),
+    ("landmark m2", "mean_landmark_area_m2", ".4g"),
+    ("heading rad", "mean_heading_width_rad", ".4g"),
+    ("outliers", "outliers", ""),
+)
 
 
 def filter_args(p: Any, common: bool = True) -> None:
@@ -90,12 +102,10 @@ def add_subcommands(p: argparse.ArgumentParser) -> None:
 def _calibrate(args: argparse.Namespace) -> int:
     from smest.datasets import mrclam as loader
 
-    try:
+    with exit_on("smest mrclam calibrate", FileNotFoundError, ValueError):
         ds = loader.load(args.data, robots=args.robots)
         q = {k: getattr(args, f"{k}_quantile") for k in DEFAULT_QUANTILES}
         cal = calibrate(ds, args.robots or sorted(ds.robots), q)
-    except (FileNotFoundError, ValueError) as e:
-        raise SystemExit(f"smest mrclam calibrate: {e}") from None
     cal.to_json(args.out)
     print("smest mrclam calibrate: READS GROUND TRUTH")
     print(describe(cal))
@@ -104,14 +114,10 @@ def _calibrate(args: argparse.Namespace) -> int:
 
 
 def _estimate_into(data: Path, robot: int, cal: Calibration, opts: FilterOptions, out: Path, steps):
-    try:
+    with exit_on("smest mrclam estimate", FileNotFoundError, ValueError):
         x = prepare(data, robot, cal, steps)
-    except (FileNotFoundError, ValueError) as e:
-        raise SystemExit(f"smest mrclam estimate: {e}") from None
-    try:
+    with exit_on("smest mrclam estimate", ValueError, ArithmeticError, smest.SmestError, name=True):
         res = estimate(x, cal, opts)
-    except (ValueError, ArithmeticError, smest.SmestError) as e:
-        raise SystemExit(f"smest mrclam estimate: {type(e).__name__}: {e}") from None
     save(out, res)
     k = len(res["t"])
     print(
@@ -128,10 +134,8 @@ def _estimate_into(data: Path, robot: int, cal: Calibration, opts: FilterOptions
 
 def _estimate(args: argparse.Namespace) -> int:
     opts = _options(args)
-    try:
+    with exit_on("smest mrclam estimate", OSError, ValueError):
         cal = Calibration.from_json(args.calibration)
-    except (OSError, ValueError) as e:
-        raise SystemExit(f"smest mrclam estimate: {e}") from None
     _estimate_into(args.data, args.robot, cal, opts, args.out, args.steps)
     return 0
 
@@ -142,25 +146,7 @@ def _print_report(rep: dict[str, Any]) -> None:
         f"smest mrclam score: robot {rep['robot']}, {rep['steps']} steps, calibrated on "
         f"{rep['calibrated_on']}; READS GROUND TRUTH (the estimate did not)"
     )
-    names = ["position in", "heading in", "landmarks in", "robot m2", "landmark m2", "heading rad"]
-    names += ["outliers"]
-
-    def cells(r: dict[str, Any]) -> list[str]:
-        return [
-            f"{100 * r['position_inside']:.1f} %",
-            f"{100 * r['heading_inside']:.1f} %",
-            f"{100 * r['landmarks_inside']:.1f} %",
-            f"{r['mean_robot_area_m2']:.4g}",
-            f"{r['mean_landmark_area_m2']:.4g}",
-            f"{r['mean_heading_width_rad']:.4g}",
-            f"{r['outliers']}",
-        ]
-
-    rows = [("SM-SLAM", cells(rep)), ("EKF (99%)", cells(ek))]
-    w = [max(len(n), *(len(r[1][i]) for r in rows)) for i, n in enumerate(names)]
-    print("  " + " " * 10 + " | " + " | ".join(n.rjust(x) for n, x in zip(names, w, strict=True)))
-    for label, vals in rows:
-        print(f"  {label:>10} | " + " | ".join(v.rjust(x) for v, x in zip(vals, w, strict=True)))
+    print_table(SCORE_COLUMNS, [("SM-SLAM", rep), ("EKF (99%)", ek)])
     print(
         f"  area ratio SM / EKF 99%: robot {rep['area_ratio_robot']:.3g}, landmarks "
         f"{rep['area_ratio_landmarks']:.3g}; recoveries {rep['recoveries']}"
@@ -170,15 +156,10 @@ def _print_report(rep: dict[str, Any]) -> None:
 def _score(
     data: Path, estimates: Path, json_path: Path | None, fig: Path | None, plot: bool
 ) -> dict[str, Any]:
-    try:
+    with exit_on("smest mrclam score", FileNotFoundError, ValueError):
         rep, est, arrays = score_file(data, estimates)
-    except (FileNotFoundError, ValueError) as e:
-        raise SystemExit(f"smest mrclam score: {e}") from None
     _print_report(rep)
-    if json_path is not None:
-        json_path.parent.mkdir(parents=True, exist_ok=True)
-        json_path.write_text(json.dumps(rep, indent=2) + "\n")
-        print(f"report: {json_path}")
+    write_report(json_path, rep, indent=2)
     if plot:
         path = fig if fig is not None else estimates.with_suffix(".png")
         print(f"figure: {figure(est, arrays, rep, path)}")
@@ -197,22 +178,15 @@ def run_subcommand(args: argparse.Namespace) -> int:
 
 def run_blind(args: argparse.Namespace) -> int:
     """The one-shot form: calibrate on the other robots, estimate blind, score."""
-    from smest.datasets import mrclam as loader
-
     opts = _options(args)
-    try:
-        ds = loader.load(args.data)
-    except (FileNotFoundError, ValueError) as e:
-        raise SystemExit(f"smest mrclam: {e}") from None
+    ds = load_dataset(args.data)
     if args.robot not in ds.robots:
         raise SystemExit(f"smest mrclam: no robot {args.robot} in {args.data}")
     others = [n for n in ds.robots if n != args.robot]
     if not others:
         raise SystemExit("smest mrclam: calibration needs another robot in the folder")
-    try:
+    with exit_on("smest mrclam", ValueError):
         cal = calibrate(ds, others)
-    except ValueError as e:
-        raise SystemExit(f"smest mrclam: {e}") from None
     out: Path = args.out
     cal_path = out / f"mrclam_robot{args.robot}_calibration.json"
     est_path = out / f"mrclam_robot{args.robot}_estimates.npz"

@@ -62,6 +62,7 @@ Report (``--json FILE``), keys (uncertainties = sums of box areas, m^2):
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -87,6 +88,28 @@ def _slices(step: np.ndarray, k_steps: int) -> np.ndarray:
     return np.searchsorted(step, np.arange(k_steps + 1))
 
 
+def _run_on_grid(
+    slices: np.ndarray,
+    step: Callable[[int, int, int], None],
+    record: Callable[[], tuple[np.ndarray, float, int]],
+    shape: tuple[int, ...],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """Run ``step(k, a, b)`` for every grid step k (its measurements are ``a:b``; only these
+    calls are timed), then ``record()``: the robot bounds (of ``shape``), the total area and the
+    count of the bounded landmarks. Returns their histories and the microseconds per step."""
+    k_steps = len(slices) - 1
+    hist = np.empty((k_steps, *shape))
+    lm_total = np.empty(k_steps)
+    lm_count = np.empty(k_steps, dtype=np.int64)
+    spent = 0.0
+    for k in range(k_steps):
+        t0 = time.perf_counter()
+        step(k, int(slices[k]), int(slices[k + 1]))
+        spent += time.perf_counter() - t0
+        hist[k], lm_total[k], lm_count[k] = record()
+    return hist, lm_total, lm_count, spent / k_steps * 1e6
+
+
 def run_team(log: TeamLog, init: str = "starts", robust: bool = True) -> dict[str, Any]:
     """The team filter on the log: per-step robot bounds (K, n, 2, 2), landmark totals, timing."""
     n, k_steps, m = len(log.numbers), len(log.times), log.landmarks.shape[0]
@@ -101,13 +124,8 @@ def run_team(log: TeamLog, init: str = "starts", robust: bool = True) -> dict[st
         raise ValueError(f"unknown init {init!r} (starts or links)")
     team = TeamSlam(n, m, robots=robots, robust=robust)
     sl = _slices(log.step, k_steps)
-    hist = np.empty((k_steps, n, 2, 2))
-    lm_total = np.empty(k_steps)
-    lm_count = np.empty(k_steps, dtype=np.int64)
-    spent = 0.0
-    for k in range(k_steps):
-        a, b = sl[k], sl[k + 1]
-        t0 = time.perf_counter()
+
+    def step(k: int, a: int, b: int) -> None:
         team.step(
             log.u[:, k],
             log.eps[:, k],
@@ -118,11 +136,12 @@ def run_team(log: TeamLog, init: str = "starts", robust: bool = True) -> dict[st
             log.eps_range[a:b],
             log.eps_bearing[a:b],
         )
-        spent += time.perf_counter() - t0
-        hist[k] = team.robots
+
+    def record() -> tuple[np.ndarray, float, int]:
         la = _areas(team.landmarks)
-        lm_total[k] = np.nansum(la)
-        lm_count[k] = int(np.isfinite(la).sum())
+        return team.robots, float(np.nansum(la)), int(np.isfinite(la).sum())
+
+    hist, lm_total, lm_count, us = _run_on_grid(sl, step, record, (n, 2, 2))
     truth = np.transpose(log.path - origin, (1, 0, 2))  # (K, n, 2)
     known: np.ndarray = np.all(np.isfinite(hist), axis=(2, 3))
     inside = np.stack([_inside(hist[:, i], truth[:, i]) for i in range(n)], axis=1)
@@ -167,7 +186,7 @@ def run_team(log: TeamLog, init: str = "starts", robust: bool = True) -> dict[st
             "outliers": len(team.outliers),
             "outliers_by_stage": stages,
             "outlier_list": flagged,
-            "us_per_step": spent / k_steps * 1e6,
+            "us_per_step": us,
             "mean_robot_uncertainty_m2": _nanmean(robot_total),
             "final_robot_uncertainty_m2": _finite_or_none(robot_total[-1]),
             "final_landmark_uncertainty_m2": float(lm_total[-1]),
@@ -184,23 +203,20 @@ def run_alone(log: TeamLog, i: int, robust: bool = True) -> dict[str, Any]:
     r, b, er, eb = log.ranges[sel], log.bearings[sel], log.eps_range[sel], log.eps_bearing[sel]
     sl = _slices(step, k_steps)
     slam = Slam(shape="box", n_landmarks=m, robust=robust)
-    hist = np.empty((k_steps, 2, 2))
-    lm_total = np.empty(k_steps)
-    lm_count = np.empty(k_steps, dtype=np.int64)
-    spent = 0.0
-    for k in range(k_steps):
-        a, c = sl[k], sl[k + 1]
-        t0 = time.perf_counter()
+
+    def advance(k: int, a: int, c: int) -> None:
         slam.predict(log.u[i, k], log.eps[i, k])
         if c > a:
             slam.update(ids[a:c], r[a:c], b[a:c], er[a:c], eb[a:c])
-        spent += time.perf_counter() - t0
+
+    def record() -> tuple[np.ndarray, float, int]:
         rob = slam.robot
-        hist[k, :, 0], hist[k, :, 1] = rob.lower, rob.upper
         lmk = slam.landmarks
         bd = np.asarray(lmk["bounded"], dtype=bool)
-        lm_total[k] = float(np.sum(np.asarray(lmk["area"])[bd]))
-        lm_count[k] = int(bd.sum())
+        bounds = np.stack([rob.lower, rob.upper], axis=1)
+        return bounds, float(np.sum(np.asarray(lmk["area"])[bd])), int(bd.sum())
+
+    hist, lm_total, lm_count, us = _run_on_grid(sl, advance, record, (2, 2))
     origin = log.path[i, 0]
     inside = _inside(hist, log.path[i] - origin)
     lmk = slam.landmarks
@@ -221,7 +237,7 @@ def run_alone(log: TeamLog, i: int, robust: bool = True) -> dict[str, Any]:
             "landmarks_inside_share": float(np.mean(lm_in)) if lm_in else None,
             "landmarks_bounded": len(bd),
             "outliers": len(slam.outliers),
-            "us_per_step": spent / k_steps * 1e6,
+            "us_per_step": us,
             "mean_robot_uncertainty_m2": _nanmean(area),
             "final_robot_uncertainty_m2": float(area[-1]),
             "final_landmark_uncertainty_m2": float(lm_total[-1]),
