@@ -8,7 +8,7 @@ message must name the offending argument; a result is either valid (no NaN) or a
 from __future__ import annotations
 
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Container
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -113,6 +113,37 @@ def _method_arg(method: str, first: Any, name: str, good: Any, wrong: list[Any])
     return Arg(f"LinearSetFilter.{method}.{name}", name, good, call, wrong, none_ok=True)
 
 
+def _each(
+    where: str,
+    f: Callable[..., Any],
+    valid: dict[str, Any],
+    none_ok: Container[str] = (),
+    **wrong: list[Any],
+) -> list[Arg]:
+    """One entry per argument named in ``wrong`` (its wrong shapes): that positional argument
+    of ``f(*valid.values())`` (``valid``: every argument, in order), the others valid."""
+    names = list(valid)
+
+    def with_value(name: str) -> Callable[[Any], Any]:
+        def call(v: Any) -> Any:
+            return f(*(v if n == name else valid[n] for n in names))
+
+        return call
+
+    return [
+        Arg(
+            f"{where}.{name}",
+            name,
+            valid[name],
+            with_value(name),
+            shapes,
+            none_ok=name in none_ok,
+            scalar=np.ndim(valid[name]) == 0,
+        )
+        for name, shapes in wrong.items()
+    ]
+
+
 def _last(make: Callable[[], Any], method: str, *before: Any) -> Callable[[Any], Any]:
     """``value -> make().method(*before, value)``."""
     return lambda v: getattr(make(), method)(*before, v)
@@ -140,28 +171,25 @@ def _linear_map_args(owner: str, make: Callable[[], Any], **wrong: list[Any]) ->
 
 ARGS: list[Arg] = [
     # Box
-    Arg("Box.lower", "lower", [0.0, 0.0], lambda v: Box(v, [1.0, 1.0]), [[[0.0, 0.0]]]),
-    Arg("Box.upper", "upper", [1.0, 1.0], lambda v: Box([0.0, 0.0], v), [[1.0, 1.0, 1.0], [[1.0]]]),
-    Arg(
-        "Box.from_center.center",
-        "center",
-        [0.0, 0.0],
-        lambda v: Box.from_center(v, [1.0, 1.0]),
-        [np.zeros((2, 2))],
+    *_each(
+        "Box",
+        Box,
+        {"lower": [0.0, 0.0], "upper": [1.0, 1.0]},
+        lower=[[[0.0, 0.0]]],
+        upper=[[1.0, 1.0, 1.0], [[1.0]]],
     ),
-    Arg(
-        "Box.from_center.half_widths",
-        "half_widths",
-        [1.0, 1.0],
-        lambda v: Box.from_center([0.0, 0.0], v),
-        [[1.0], [1.0, 1.0, 1.0], [[1.0, 1.0]]],
+    *_each(
+        "Box.from_center",
+        Box.from_center,
+        {"center": [0.0, 0.0], "half_widths": [1.0, 1.0]},
+        center=[np.zeros((2, 2))],
+        half_widths=[[1.0], [1.0, 1.0, 1.0], [[1.0, 1.0]]],
     ),
-    Arg(
-        "Box.contains.points",
-        "points",
-        [0.0, 0.0],
-        lambda v: box().contains(v),
-        [[0.0], [0.0, 0.0, 0.0], np.zeros((3, 3)), np.zeros((2, 2, 2))],
+    *_each(
+        "Box.contains",
+        lambda points: box().contains(points),
+        {"points": [0.0, 0.0]},
+        points=[[0.0], [0.0, 0.0, 0.0], np.zeros((3, 3)), np.zeros((2, 2, 2))],
     ),
     *_time_update_args(
         "Box",
@@ -172,26 +200,18 @@ ARGS: list[Arg] = [
     ),
     *_linear_map_args("Box", box, A=[np.eye(3), np.ones((2, 1))], drift=[[0.0], [0.0, 0.0, 0.0]]),
     # Parallelotope
-    Arg(
-        "Parallelotope.center",
-        "center",
-        [0.0, 0.0],
-        lambda v: Parallelotope(v, np.eye(2)),
-        [np.zeros((2, 2))],
+    *_each(
+        "Parallelotope",
+        Parallelotope,
+        {"center": [0.0, 0.0], "generators": np.eye(2)},
+        center=[np.zeros((2, 2))],
+        generators=[np.eye(3), np.ones((2, 3)), np.ones(2), np.ones((2, 2, 2))],
     ),
-    Arg(
-        "Parallelotope.generators",
-        "generators",
-        np.eye(2),
-        lambda v: Parallelotope([0.0, 0.0], v),
-        [np.eye(3), np.ones((2, 3)), np.ones(2), np.ones((2, 2, 2))],
-    ),
-    Arg(
-        "Parallelotope.contains.points",
-        "points",
-        [0.0, 0.0],
-        lambda v: par().contains(v),
-        [[0.0], np.zeros((3, 3))],
+    *_each(
+        "Parallelotope.contains",
+        lambda points: par().contains(points),
+        {"points": [0.0, 0.0]},
+        points=[[0.0], np.zeros((3, 3))],
     ),
     *_time_update_args(
         "Parallelotope",
@@ -200,86 +220,56 @@ ARGS: list[Arg] = [
         drift=[[0.0], [0.0, 0.0, 0.0]],
         noise=[np.ones((3, 2)), np.ones(2)],
     ),
-    Arg(
-        "Parallelotope.absorb.segment",
-        "segment",
-        [1.0, 1.0],
-        lambda v: par().absorb(v),
-        [[1.0], [1.0, 1.0, 1.0], np.ones((2, 2))],
+    *_each(
+        "Parallelotope.absorb",
+        lambda segment: par().absorb(segment),
+        {"segment": [1.0, 1.0]},
+        segment=[[1.0], [1.0, 1.0, 1.0], np.ones((2, 2))],
     ),
-    Arg(
-        "Parallelotope.tighten.points",
-        "points",
-        [[0.0, 0.0], [1.0, 1.0]],
-        lambda v: par().tighten(v),
-        [np.zeros((2, 3)), [0.0], np.zeros((2, 2, 2))],
+    *_each(
+        "Parallelotope.tighten",
+        lambda points: par().tighten(points),
+        {"points": [[0.0, 0.0], [1.0, 1.0]]},
+        points=[np.zeros((2, 3)), [0.0], np.zeros((2, 2, 2))],
     ),
     *_linear_map_args("Parallelotope", par, A=[np.eye(3)], drift=[[0.0]]),
     # Zonotope
-    Arg(
-        "Zonotope.center",
-        "center",
-        [0.0, 0.0],
-        lambda v: Zonotope(v, np.ones((2, 3))),
-        [np.zeros((2, 2))],
+    *_each(
+        "Zonotope",
+        Zonotope,
+        {"center": [0.0, 0.0], "generators": np.ones((2, 3))},
+        center=[np.zeros((2, 2))],
+        generators=[np.ones((3, 3)), np.ones(2)],
     ),
-    Arg(
-        "Zonotope.generators",
-        "generators",
-        np.ones((2, 3)),
-        lambda v: Zonotope([0.0, 0.0], v),
-        [np.ones((3, 3)), np.ones(2)],
+    *_each(
+        "Zonotope.contains",
+        lambda points: zon().contains(points),
+        {"points": [0.0, 0.0]},
+        points=[[0.0], np.zeros((3, 3))],
     ),
-    Arg(
-        "Zonotope.contains.points",
-        "points",
-        [0.0, 0.0],
-        lambda v: zon().contains(v),
-        [[0.0], np.zeros((3, 3))],
+    # Strip (an optional half_width: None means its default, 1.0)
+    *_each(
+        "Strip",
+        Strip,
+        {"normal": [1.0, 0.0], "value": 0.0, "half_width": 1.0},
+        none_ok={"half_width"},
+        normal=[np.eye(2)],
+        value=[[0.0, 1.0]],
+        half_width=[[1.0, 1.0]],
     ),
-    # Strip
-    Arg("Strip.normal", "normal", [1.0, 0.0], lambda v: Strip(v, 0.0, 1.0), [np.eye(2)]),
-    Arg(
-        "Strip.value", "value", 0.0, lambda v: Strip([1.0, 0.0], v, 1.0), [[0.0, 1.0]], scalar=True
+    *_each(
+        "Strip.from_measurement",
+        Strip.from_measurement,
+        {"c": [1.0, 0.0], "y": 0.0, "eps": 1.0},
+        c=[np.eye(2)],
+        y=[[0.0, 1.0]],
+        eps=[[1.0, 1.0]],
     ),
-    Arg(
-        "Strip.half_width",
-        "half_width",
-        1.0,
-        lambda v: Strip([1.0, 0.0], 0.0, v),
-        [[1.0, 1.0]],
-        scalar=True,
-        none_ok=True,  # an optional argument: None means its default (1.0)
-    ),
-    Arg(
-        "Strip.from_measurement.c",
-        "c",
-        [1.0, 0.0],
-        lambda v: Strip.from_measurement(v, 0.0, 1.0),
-        [np.eye(2)],
-    ),
-    Arg(
-        "Strip.from_measurement.y",
-        "y",
-        0.0,
-        lambda v: Strip.from_measurement([1.0, 0.0], v, 1.0),
-        [[0.0, 1.0]],
-        scalar=True,
-    ),
-    Arg(
-        "Strip.from_measurement.eps",
-        "eps",
-        1.0,
-        lambda v: Strip.from_measurement([1.0, 0.0], 0.0, v),
-        [[1.0, 1.0]],
-        scalar=True,
-    ),
-    Arg(
-        "Strip.contains.points",
-        "points",
-        [0.0, 0.0],
-        lambda v: strip().contains(v),
-        [[0.0], np.zeros((3, 3))],
+    *_each(
+        "Strip.contains",
+        lambda points: strip().contains(points),
+        {"points": [0.0, 0.0]},
+        points=[[0.0], np.zeros((3, 3))],
     ),
     # LinearSetFilter constructor
     _filter_arg("A", A2, [np.ones((2, 3)), np.ones(2)]),

@@ -24,15 +24,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """``smest reproduce E<k>``: run it, print its lines and the files written."""
     try:
-        result, path = run_experiment(
-            args.experiment,
-            runs=args.runs,
-            seed=args.seed,
-            out=args.out,
-            plot=not args.no_plot,
-            quiet=args.quiet,
-            jobs=args.jobs,
-        )
+        # The options passed on under their own names (and --no-plot as plot).
+        passed = {k: getattr(args, k) for k in ("runs", "seed", "out", "quiet", "jobs")}
+        result, path = run_experiment(args.experiment, plot=not args.no_plot, **passed)
     except (KeyError, ValueError) as e:
         raise SystemExit(f"smest reproduce: {e.args[0]}") from None
     for line in result.lines:
