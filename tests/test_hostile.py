@@ -149,6 +149,11 @@ def _last(make: Callable[[], Any], method: str, *before: Any) -> Callable[[Any],
     return lambda v: getattr(make(), method)(*before, v)
 
 
+def _contains(owner: str, make: Callable[[], Any], wrong: list[Any]) -> Arg:
+    """The points of ``make().contains(points)``."""
+    return Arg(f"{owner}.contains.points", "points", [0.0, 0.0], _last(make, "contains"), wrong)
+
+
 def _time_update_args(owner: str, make: Callable[[], Any], **wrong: list[Any]) -> list[Arg]:
     """The arguments A, drift and noise of ``make().time_update(A, drift, noise)``, with the
     wrong shapes ``wrong[name]``."""
@@ -185,12 +190,7 @@ ARGS: list[Arg] = [
         center=[np.zeros((2, 2))],
         half_widths=[[1.0], [1.0, 1.0, 1.0], [[1.0, 1.0]]],
     ),
-    *_each(
-        "Box.contains",
-        lambda points: box().contains(points),
-        {"points": [0.0, 0.0]},
-        points=[[0.0], [0.0, 0.0, 0.0], np.zeros((3, 3)), np.zeros((2, 2, 2))],
-    ),
+    _contains("Box", box, [[0.0], [0.0, 0.0, 0.0], np.zeros((3, 3)), np.zeros((2, 2, 2))]),
     *_time_update_args(
         "Box",
         box,
@@ -207,12 +207,7 @@ ARGS: list[Arg] = [
         center=[np.zeros((2, 2))],
         generators=[np.eye(3), np.ones((2, 3)), np.ones(2), np.ones((2, 2, 2))],
     ),
-    *_each(
-        "Parallelotope.contains",
-        lambda points: par().contains(points),
-        {"points": [0.0, 0.0]},
-        points=[[0.0], np.zeros((3, 3))],
-    ),
+    _contains("Parallelotope", par, [[0.0], np.zeros((3, 3))]),
     *_time_update_args(
         "Parallelotope",
         par,
@@ -220,17 +215,19 @@ ARGS: list[Arg] = [
         drift=[[0.0], [0.0, 0.0, 0.0]],
         noise=[np.ones((3, 2)), np.ones(2)],
     ),
-    *_each(
-        "Parallelotope.absorb",
-        lambda segment: par().absorb(segment),
-        {"segment": [1.0, 1.0]},
-        segment=[[1.0], [1.0, 1.0, 1.0], np.ones((2, 2))],
+    Arg(
+        "Parallelotope.absorb.segment",
+        "segment",
+        [1.0, 1.0],
+        _last(par, "absorb"),
+        [[1.0], [1.0, 1.0, 1.0], np.ones((2, 2))],
     ),
-    *_each(
-        "Parallelotope.tighten",
-        lambda points: par().tighten(points),
-        {"points": [[0.0, 0.0], [1.0, 1.0]]},
-        points=[np.zeros((2, 3)), [0.0], np.zeros((2, 2, 2))],
+    Arg(
+        "Parallelotope.tighten.points",
+        "points",
+        [[0.0, 0.0], [1.0, 1.0]],
+        _last(par, "tighten"),
+        [np.zeros((2, 3)), [0.0], np.zeros((2, 2, 2))],
     ),
     *_linear_map_args("Parallelotope", par, A=[np.eye(3)], drift=[[0.0]]),
     # Zonotope
@@ -241,12 +238,7 @@ ARGS: list[Arg] = [
         center=[np.zeros((2, 2))],
         generators=[np.ones((3, 3)), np.ones(2)],
     ),
-    *_each(
-        "Zonotope.contains",
-        lambda points: zon().contains(points),
-        {"points": [0.0, 0.0]},
-        points=[[0.0], np.zeros((3, 3))],
-    ),
+    _contains("Zonotope", zon, [[0.0], np.zeros((3, 3))]),
     # Strip (an optional half_width: None means its default, 1.0)
     *_each(
         "Strip",
@@ -265,12 +257,7 @@ ARGS: list[Arg] = [
         y=[[0.0, 1.0]],
         eps=[[1.0, 1.0]],
     ),
-    *_each(
-        "Strip.contains",
-        lambda points: strip().contains(points),
-        {"points": [0.0, 0.0]},
-        points=[[0.0], np.zeros((3, 3))],
-    ),
+    _contains("Strip", strip, [[0.0], np.zeros((3, 3))]),
     # LinearSetFilter constructor
     _filter_arg("A", A2, [np.ones((2, 3)), np.ones(2)]),
     _filter_arg("B", B2, [np.ones((3, 1)), np.ones(2)], none_ok=True),
