@@ -106,7 +106,12 @@ def run_cli(*args: str) -> subprocess.CompletedProcess:
     return run_smest("mrclam", *args)
 
 
-KEYS = set(REPORT_KEYS)  # the report keys single.py declares (its JSON contract)
+# The JSON contract, pinned here (not read from single.py, so a rename there fails this test).
+KEYS = set("robot_inside_share landmarks_inside_share outliers mean_robot_area_m2 mean_landmark_area_m2 us_per_step".split())  # noqa: E501
+
+
+def test_report_keys_are_the_contract():
+    assert set(REPORT_KEYS) == KEYS
 
 
 def check_report(path: Path) -> dict:
