@@ -107,7 +107,8 @@ def run_cli(*args: str) -> subprocess.CompletedProcess:
 
 
 # The JSON contract, pinned here (not read from single.py, so a rename there fails this test).
-KEYS = set("robot_inside_share landmarks_inside_share outliers mean_robot_area_m2 mean_landmark_area_m2 us_per_step".split())  # noqa: E501
+_CONTRACT = "robot_inside_share landmarks_inside_share outliers"
+KEYS = set(f"{_CONTRACT} mean_robot_area_m2 mean_landmark_area_m2 us_per_step".split())
 
 
 def test_report_keys_are_the_contract():
