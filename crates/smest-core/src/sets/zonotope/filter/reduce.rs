@@ -17,6 +17,57 @@ use super::ZonoWork;
 use crate::{Error, Parallelotope};
 
 impl ZonoWork {
+    /// Move into the first n slots the generators of a well-conditioned frame: greedy
+    /// column-pivoted Gram-Schmidt (the generator with the largest component orthogonal to
+    /// those already chosen, n times). A permutation of the generators: the set is unchanged.
+    ///
+    /// Why: the strip step shears every generator into the hyperplane d'x = 0 but one, so the
+    /// first n generators (the previous frame) can become (nearly) dependent, and absorbing
+    /// the others into that flat parallelotope by Theorem 2.5 made the interval hull jump by
+    /// 100x for one step (measured on E10, n = 2, m = 1). Cost O(n^2 r).
+    fn choose_frame(&mut self) {
+        let (n, r) = (self.n, self.r);
+        let mut resid = self.g[..n * r].to_vec();
+        let mut norms: Vec<f64> = resid
+            .chunks_exact(n)
+            .map(|c| c.iter().map(|v| v * v).sum())
+            .collect();
+        let mut order: Vec<usize> = (0..r).collect();
+        for k in 0..n {
+            let best = (k..r)
+                .max_by(|&i, &j| norms[order[i]].total_cmp(&norms[order[j]]).then(j.cmp(&i)))
+                .unwrap_or(k);
+            order.swap(k, best);
+            let p = order[k];
+            let nrm = norms[p].sqrt();
+            if nrm == 0.0 || !nrm.is_finite() {
+                break;
+            }
+            let q: Vec<f64> = resid[p * n..(p + 1) * n].iter().map(|v| v / nrm).collect();
+            for &j in &order[k + 1..] {
+                let col = &mut resid[j * n..(j + 1) * n];
+                let dot: f64 = col.iter().zip(&q).map(|(a, b)| a * b).sum();
+                col.iter_mut().zip(&q).for_each(|(a, b)| *a -= dot * b);
+                norms[j] = col.iter().map(|v| v * v).sum();
+            }
+        }
+        if order[..n].iter().enumerate().all(|(k, &p)| k == p) {
+            return;
+        }
+        // Chosen frame first, the others after it in their previous order.
+        let mut chosen = vec![false; r];
+        order[..n].iter().for_each(|&p| chosen[p] = true);
+        let mut out = std::mem::take(&mut self.tmp);
+        out.clear();
+        for &p in &order[..n] {
+            out.extend_from_slice(&self.g[p * n..(p + 1) * n]);
+        }
+        for p in (0..r).filter(|&p| !chosen[p]) {
+            out.extend_from_slice(&self.g[p * n..(p + 1) * n]);
+        }
+        self.tmp = std::mem::replace(&mut self.g, out);
+    }
+
     /// Reduce `Z(c, G) ⊕ B(0, err)` to at most `cap` generators (`cap >= n`), containing it.
     ///
     /// Method: the free generators (all but the first n) are ranked by `|T^-1 g|_1`, their
@@ -37,6 +88,7 @@ impl ZonoWork {
         if !finite(&self.g[..n * r]) || !finite(&self.c) || !finite(&self.err) {
             return Err(Error::Overflow { what: "zonotope" });
         }
+        self.choose_frame();
         let t = DMatrix::from_column_slice(n, n, &self.g[..n * n]);
         let mut p = Parallelotope::new(DVector::zeros(n), t)?;
         self.score.clear();
