@@ -341,10 +341,10 @@ fn tightness_against_exact_hull() {
     }
     let (zmean, pmean) = (zsum / count, psum / count);
     eprintln!("zonotope mean {zmean:.3} worst {zworst:.3}; parallelotope mean {pmean:.3}");
-    // Measured: zonotope mean 2.22, worst 4.39; parallelotope mean 2.03 (n = 2 favours the
-    // parallelotope, n >= 4 the zonotope: see the table).
+    // Measured: zonotope mean 2.26, worst 3.67; parallelotope mean 2.03 (n = 2 favours the
+    // parallelotope, n >= 4 the zonotope: see the table in benches/README.md).
     assert!(zmean <= 2.5, "zonotope mean ratio {zmean}");
-    assert!(zworst <= 5.0, "zonotope worst ratio {zworst}");
+    assert!(zworst <= 4.5, "zonotope worst ratio {zworst}");
     assert!(
         zmean <= pmean * 1.2,
         "zonotope {zmean} vs parallelotope {pmean}"

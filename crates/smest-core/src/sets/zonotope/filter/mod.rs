@@ -9,6 +9,15 @@
 //!   generator taking its slot (the generator count does not grow); then the reduction, which
 //!   only absorbs the rounding bound.
 //!
+//! Decision, on measurements (benches/README.md, "Zonotope filter"; the exact hull by LP over
+//! the history as the reference, 30 steps, n <= 6): the loss is in the strip intersection, not
+//! in the reduction — without any reduction (order 40 > the 31 n generators of 30 steps) the
+//! mean width ratio is 4.3, at order 3 it is 2.8; the reduction's parallelotope part is
+//! re-chosen before each reduction ([`reduce`]), which removed one-step hull spikes of 100x.
+//! No enclosure of Z ∩ S by one zonotope tried here (this gain, the F-radius gain of Alamo et
+//! al., the width-optimal gain) reaches the 1.15 / 1.3 targets; an exact intersection needs
+//! constrained zonotopes (Scott, Raimondo, Marseglia, Braatz, Automatica 69, 2016), not built.
+//!
 //! Floating point (see [`crate::rounding`]): a set under update is `Z(c, G) ⊕ B(0, err)`; every
 //! kernel adds the a-priori bound of its own rounding to `err`, the strip kernel carries `err`
 //! through the gain exactly (|(I - λ d') e| <= err + |λ| |d|'err) and the reduction absorbs it

@@ -1,7 +1,10 @@
 //! Order reduction into a parallelotope part: the first n generators T of the zonotope are a
 //! parallelotope P(T, 0) that absorbs, by Theorem 2.5 (one generator at a time, the
 //! minimum-volume choice among its candidates), the generators that do not fit, and the
-//! pending rounding bound (the x-space absorption of [`crate::rounding`]).
+//! pending rounding bound (the x-space absorption of [`crate::rounding`]). Before each
+//! reduction the first n generators are re-chosen as a well-conditioned frame (pivoted
+//! Gram-Schmidt: a permutation, the set is unchanged), as the PCA/Scott-type reductions pick
+//! their parallelotope from the set rather than keeping a fixed one.
 //!
 //! This is the reduction of Girard ("Reachability of uncertain linear systems using
 //! zonotopes", HSCC 2005: keep the largest generators, enclose the others in a parallelotope)
