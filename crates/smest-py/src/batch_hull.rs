@@ -2,13 +2,13 @@
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use smest_core::{BatchHull, LinearModel};
+use smest_core::BatchHull;
 
 use crate::args::{Matrix, Vector};
 use crate::convert::mat_out;
-use crate::errors::{detached, guarded};
+use crate::errors::detached;
 use crate::exceptions::{InvalidInputError, ShapeError};
-use crate::filter::{b_arg, inputs_arg, set_from_py};
+use crate::filter::{inputs_arg, ModelArgs};
 
 /// The result of `batch_hull`: for each requested step (`steps`, 0-based rows of U and Y),
 /// `lower` / `upper` (len(steps), n) — certified bounds that contain the exact interval hull
@@ -114,34 +114,11 @@ pub fn batch_hull(
     Y: Matrix<'_>,
     steps: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyBatchHull> {
-    let a = A.get("A", None, None)?;
-    let n = a.nrows();
-    if n == 0 || a.ncols() != n {
-        return Err(ShapeError::new_err(
-            py,
-            format!(
-                "A: expected a non-empty square matrix, got ({}, {})",
-                a.nrows(),
-                a.ncols()
-            ),
-        ));
-    }
-    let b = b_arg(B.as_ref(), n)?;
-    let g = G.get("G", Some(n), None)?;
-    let c = C.get("C", None, Some(n))?;
-    let eps_w = eps_w.get("eps_w", Some(g.ncols()))?;
-    let eps_v = eps_v.get("eps_v", Some(c.nrows()))?;
-    let initial = set_from_py(py, initial)?;
-    if initial.dim() != n {
-        return Err(ShapeError::new_err(
-            py,
-            format!("initial: expected dimension {n}, got {}", initial.dim()),
-        ));
-    }
-    let ys = Y.get("Y", None, Some(c.nrows()))?;
-    let us = inputs_arg(py, U, ys.nrows(), b.ncols())?;
+    let (model, initial) = ModelArgs::parse(py, (A, B, G, C, eps_w, eps_v), initial)?;
+    let ys = Y.get("Y", None, Some(model.outputs()))?;
+    let us = inputs_arg(py, U, ys.nrows(), model.inputs())?;
     let steps = steps_arg(py, steps)?;
-    let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
+    let model = model.build(py)?;
     let inner = detached(py, || {
         smest_core::batch_hull(&model, &initial, &us, &ys, steps.as_deref())
     })?;

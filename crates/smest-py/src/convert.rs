@@ -21,3 +21,17 @@ pub fn rows_out<'py>(py: Python<'py>, pts: &[DVector<f64>], n: usize) -> Bound<'
     let a = Array2::from_shape_fn((pts.len(), n), |(i, j)| pts[i][j]);
     PyArray2::from_owned_array(py, a)
 }
+
+/// A float numpy array going out, 1-D.
+pub type Array1Out<'py> = Bound<'py, PyArray1<f64>>;
+
+/// A float numpy array going out, 2-D.
+pub type Array2Out<'py> = Bound<'py, PyArray2<f64>>;
+
+/// What `__reduce__` returns: the function that restores the object, and its arguments.
+pub type Reduced<'py, Args> = PyResult<(Bound<'py, PyAny>, Args)>;
+
+/// `__reduce__` by the restore function `restore` of `smest._core` (a `_restore_*`).
+pub fn reduce_by<'py, Args>(py: Python<'py>, restore: &str, args: Args) -> Reduced<'py, Args> {
+    Ok((crate::module_attr(py, restore)?, args))
+}

@@ -1,14 +1,11 @@
 //! Bindings of the certified reference of the exact visual-angle feasible set (SPEC 3, E1).
 
 use pyo3::prelude::*;
-use smest_core::localization::{
-    exact_region_of_pairs, ExactRegion, PairMeasurement, RegionOptions,
-};
+use smest_core::localization::{exact_region_of_pairs, ExactRegion, RegionOptions};
 
 use crate::args::{flag, positive_count, Ids, PerItem, PointList, Vector};
 use crate::errors::detached;
-use crate::exceptions::{InvalidInputError, ShapeError};
-use crate::localization::{box2_arg, box_out, landmarks_arg};
+use crate::localization::{box2_arg, box_out, landmarks_arg, pair_measurements};
 use crate::sets::PyBox;
 
 /// Adds this module's class and function to `smest._core`.
@@ -101,40 +98,7 @@ fn exact_region(
         depth: positive_count(depth, "depth", RegionOptions::default().depth)?,
         max_cells: positive_count(max_cells, "max_cells", RegionOptions::default().max_cells)?,
     };
-    let a = angles.get("angles", None)?;
-    let n = a.len();
-    let ii = i.get("i")?;
-    let jj = j.get("j")?;
-    if ii.len() != n || jj.len() != n {
-        return Err(ShapeError::new_err(
-            py,
-            format!(
-                "i, j: expected {n} indices each (one per angle), got {} and {}",
-                ii.len(),
-                jj.len()
-            ),
-        ));
-    }
-    let e = eps.get("eps", n)?;
-    let m = lm.len();
-    let mut meas = Vec::with_capacity(n);
-    for k in 0..n {
-        if ii[k] >= m || jj[k] >= m {
-            return Err(InvalidInputError::new_err(
-                py,
-                format!(
-                    "landmark index out of range: pair ({}, {}) with {m} landmarks",
-                    ii[k], jj[k]
-                ),
-            ));
-        }
-        meas.push(PairMeasurement {
-            i: ii[k],
-            j: jj[k],
-            angle: a[k],
-            bound: e[k],
-        });
-    }
+    let meas = pair_measurements(&i, &j, &angles, &eps, lm.len())?;
     let inner = detached(py, || {
         exact_region_of_pairs(&lm, &meas, relative, &prior, options)
     })?;

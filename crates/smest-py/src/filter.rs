@@ -8,7 +8,7 @@ use smest_core::nalgebra::{DMatrix, DVector};
 use smest_core::{Error, LinearModel, LinearSetFilter, Shape, StateSet};
 
 use crate::args::{flag, positive_count, shape_name, FilterShapeArg, Matrix, Vector};
-use crate::convert::{mat_out, vec_out};
+use crate::convert::{mat_out, reduce_by, vec_out, Reduced};
 use crate::errors::{detached, guarded, to_py};
 use crate::exceptions::ShapeError;
 use crate::sets::{PyBox, PyParallelotope, PyZonotope};
@@ -38,10 +38,99 @@ pub(crate) fn set_from_py(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<St
 }
 
 /// Optional B: None means no input (n x 0).
-pub(crate) fn b_arg(b: Option<&Matrix<'_>>, n: usize) -> PyResult<DMatrix<f64>> {
+fn b_arg(b: Option<&Matrix<'_>>, n: usize) -> PyResult<DMatrix<f64>> {
     match b {
         Some(b) => b.get("B", Some(n), None),
         None => Ok(DMatrix::zeros(n, 0)),
+    }
+}
+
+/// The model arguments as given: A, B (None: no input), G, C, eps_w, eps_v.
+pub(crate) type RawModel<'py> = (
+    Matrix<'py>,
+    Option<Matrix<'py>>,
+    Matrix<'py>,
+    Matrix<'py>,
+    Vector<'py>,
+    Vector<'py>,
+);
+
+/// The model arrays of the constructor, checked against each other (A square and
+/// non-empty, B n x p or None, G n x q, C m x n, eps_w (q,), eps_v (m,)); `build` makes the
+/// core model (which checks the bounds).
+pub(crate) struct ModelArgs {
+    a: DMatrix<f64>,
+    b: DMatrix<f64>,
+    g: DMatrix<f64>,
+    c: DMatrix<f64>,
+    eps_w: DVector<f64>,
+    eps_v: DVector<f64>,
+}
+
+impl ModelArgs {
+    /// The model arrays (A, B, G, C, eps_w, eps_v), then the initial set (of dimension n), in
+    /// this order.
+    pub(crate) fn parse(
+        py: Python<'_>,
+        (a, b, g, c, eps_w, eps_v): RawModel<'_>,
+        initial: &Bound<'_, PyAny>,
+    ) -> PyResult<(Self, StateSet)> {
+        let a = a.get("A", None, None)?;
+        let n = a.nrows();
+        if n == 0 || a.ncols() != n {
+            return Err(ShapeError::new_err(
+                py,
+                format!(
+                    "A: expected a non-empty square matrix, got ({}, {})",
+                    a.nrows(),
+                    a.ncols()
+                ),
+            ));
+        }
+        let b = b_arg(b.as_ref(), n)?;
+        let g = g.get("G", Some(n), None)?;
+        let c = c.get("C", None, Some(n))?;
+        let eps_w = eps_w.get("eps_w", Some(g.ncols()))?;
+        let eps_v = eps_v.get("eps_v", Some(c.nrows()))?;
+        let initial = set_from_py(py, initial)?;
+        if initial.dim() != n {
+            return Err(ShapeError::new_err(
+                py,
+                format!("initial: expected dimension {n}, got {}", initial.dim()),
+            ));
+        }
+        let model = ModelArgs {
+            a,
+            b,
+            g,
+            c,
+            eps_w,
+            eps_v,
+        };
+        Ok((model, initial))
+    }
+
+    /// The number of outputs m.
+    pub(crate) fn outputs(&self) -> usize {
+        self.c.nrows()
+    }
+
+    /// The number of inputs p.
+    pub(crate) fn inputs(&self) -> usize {
+        self.b.ncols()
+    }
+
+    /// The core model.
+    pub(crate) fn build(self, py: Python<'_>) -> PyResult<LinearModel> {
+        let ModelArgs {
+            a,
+            b,
+            g,
+            c,
+            eps_w,
+            eps_v,
+        } = self;
+        guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))
     }
 }
 
@@ -182,31 +271,8 @@ impl PyLinearSetFilter {
         let shape = shape.map_or(Shape::Parallelotope, |s| s.0);
         let passes = positive_count(passes, "passes", 1)?;
         let order = positive_count(order, "order", smest_core::DEFAULT_ORDER)?;
-        let a = A.get("A", None, None)?;
-        let n = a.nrows();
-        if n == 0 || a.ncols() != n {
-            return Err(ShapeError::new_err(
-                py,
-                format!(
-                    "A: expected a non-empty square matrix, got ({}, {})",
-                    a.nrows(),
-                    a.ncols()
-                ),
-            ));
-        }
-        let b = b_arg(B.as_ref(), n)?;
-        let g = G.get("G", Some(n), None)?;
-        let c = C.get("C", None, Some(n))?;
-        let eps_w = eps_w.get("eps_w", Some(g.ncols()))?;
-        let eps_v = eps_v.get("eps_v", Some(c.nrows()))?;
-        let initial = set_from_py(py, initial)?;
-        if initial.dim() != n {
-            return Err(ShapeError::new_err(
-                py,
-                format!("initial: expected dimension {n}, got {}", initial.dim()),
-            ));
-        }
-        let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
+        let (model, initial) = ModelArgs::parse(py, (A, B, G, C, eps_w, eps_v), initial)?;
+        let model = model.build(py)?;
         let inner = guarded(py, || {
             LinearSetFilter::new(model, initial, shape, passes)?.with_order(order)
         })?;
@@ -447,11 +513,7 @@ impl PyLinearSetFilter {
         }
     }
 
-    fn __reduce__<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let f = crate::module_attr(py, "_restore_filter")?;
+    fn __reduce__<'py>(&self, py: Python<'py>) -> Reduced<'py, Bound<'py, PyTuple>> {
         let m = self.inner.model();
         let args = PyTuple::new(
             py,
@@ -468,7 +530,7 @@ impl PyLinearSetFilter {
                 self.inner.order().into_pyobject(py)?.into_any(),
             ],
         )?;
-        Ok((f, args))
+        reduce_by(py, "_restore_filter", args)
     }
 }
 
@@ -488,15 +550,8 @@ pub fn _restore_filter(
     step: usize,
     order: usize,
 ) -> PyResult<PyLinearSetFilter> {
-    let a = A.get("A", None, None)?;
-    let n = a.nrows();
-    let b = B.get("B", Some(n), None)?;
-    let g = G.get("G", Some(n), None)?;
-    let c = C.get("C", None, Some(n))?;
-    let eps_w = eps_w.get("eps_w", Some(g.ncols()))?;
-    let eps_v = eps_v.get("eps_v", Some(c.nrows()))?;
-    let set = set_from_py(py, set)?;
-    let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
+    let (model, set) = ModelArgs::parse(py, (A, Some(B), G, C, eps_w, eps_v), set)?;
+    let model = model.build(py)?;
     let inner = guarded(py, || {
         LinearSetFilter::from_parts(model, set, order, passes, step)
     })?;

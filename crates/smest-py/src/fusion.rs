@@ -16,6 +16,7 @@ use smest_core::nalgebra::Vector2;
 use smest_core::Box2;
 
 use crate::args::{flag, Array, FusionMethodArg, Ids, PerItem, PerItemPair, PointList};
+use crate::convert::{reduce_by, Reduced};
 use crate::errors::{detached, guarded, prefixed};
 use crate::exceptions::{InvalidInputError, ShapeError};
 use crate::sets::PyBox;
@@ -638,11 +639,7 @@ impl PyTeamSlam {
 
     /// Pickling (exact): the sets as centres and half-widths, the mode, the update count and
     /// the outliers.
-    fn __reduce__<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let f = crate::module_attr(py, "_restore_team")?;
+    fn __reduce__<'py>(&self, py: Python<'py>) -> Reduced<'py, Bound<'py, PyTuple>> {
         let args = (
             sets_state(py, self.inner.robots()),
             sets_state(py, self.inner.landmarks()),
@@ -651,7 +648,7 @@ impl PyTeamSlam {
             self.outliers(),
         )
             .into_pyobject(py)?;
-        Ok((f, args))
+        reduce_by(py, "_restore_team", args)
     }
 
     fn __repr__(&self) -> String {

@@ -19,6 +19,7 @@ mod exceptions;
 mod filter;
 mod fusion;
 mod localization;
+mod planar;
 mod pose_slam;
 mod sets;
 mod slam;

@@ -6,16 +6,14 @@ use smest_core::localization::{
     AngleInterval, AngleOutlier, LocalizerSet, PairMeasurement, RefineMode, RefineParams,
 };
 use smest_core::nalgebra::{DMatrix, Vector2};
-use smest_core::{
-    Box2, Error, Parallelotope as CoreParallelotope, PoseEstimator, Shape, VisualAngleLocalizer,
-};
+use smest_core::{Box2, Error, PoseEstimator, Shape, VisualAngleLocalizer};
 
 use crate::args::{
     flag, number, positive_count, Ids, PerItem, PointList, RefineArg, ShapeArg, Vector,
 };
 use crate::errors::{detached, guarded, to_py};
 use crate::exceptions::{EmptySetError, InvalidInputError, NonFiniteError, ShapeError};
-use crate::sets::{PyBox, PyParallelotope};
+use crate::sets::{parallelogram_out, PyBox};
 
 /// Adds this module's classes and functions to `smest._core`.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -54,18 +52,44 @@ pub(crate) fn box_out(b: &Box2) -> PyBox {
 fn set_out(py: Python<'_>, s: &LocalizerSet) -> PyResult<Py<PyAny>> {
     Ok(match s {
         LocalizerSet::Box(b) => Py::new(py, box_out(b))?.into_any(),
-        LocalizerSet::Parallelogram(p) => Py::new(
-            py,
-            PyParallelotope {
-                inner: CoreParallelotope::from(p),
-            },
-        )?
-        .into_any(),
+        LocalizerSet::Parallelogram(p) => Py::new(py, parallelogram_out(p))?.into_any(),
     })
 }
 
 fn outliers_out(o: &[AngleOutlier]) -> Vec<(usize, usize, Option<usize>)> {
     o.iter().map(|x| (x.step, x.i, x.j)).collect()
+}
+
+/// The `#[pymethods]` block of a localization class: the getters both classes share
+/// (`landmarks`, `robust`, `steps`, and `outliers` documented by the caller), then the
+/// class's own methods.
+macro_rules! estimator_class {
+    ($class:ident; $(#[$outliers:meta])* outliers; $($own:tt)*) => {
+        #[pymethods]
+        impl $class {
+            /// The landmarks, shape (m, 2).
+            #[getter]
+            fn landmarks<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+                landmarks_out(py, self.inner.landmarks())
+            }
+            /// Whether inconsistent measurements are skipped and recorded (robust mode).
+            #[getter]
+            fn robust(&self) -> bool {
+                self.inner.robust()
+            }
+            /// Number of predictions made so far.
+            #[getter]
+            fn steps(&self) -> usize {
+                self.inner.step()
+            }
+            $(#[$outliers])*
+            #[getter]
+            fn outliers(&self) -> Vec<(usize, usize, Option<usize>)> {
+                outliers_out(self.inner.outliers())
+            }
+            $($own)*
+        }
+    };
 }
 
 /// An EmptySetError whose message names the inconsistent measurement.
@@ -99,6 +123,52 @@ fn pair_name(m: usize, k: usize) -> String {
     format!("the bearing of landmark {} (heading / wedge)", k - idx)
 }
 
+/// The visual-angle measurements (landmarks i[k], j[k], angle angles[k], bound eps[k]; eps a
+/// scalar or one per angle) of a map of `m` landmarks.
+pub(crate) fn pair_measurements(
+    i: &Ids<'_>,
+    j: &Ids<'_>,
+    angles: &Vector<'_>,
+    eps: &PerItem<'_>,
+    m: usize,
+) -> PyResult<Vec<PairMeasurement>> {
+    let py = angles.py();
+    let a = angles.get("angles", None)?;
+    let n = a.len();
+    let ii = i.get("i")?;
+    let jj = j.get("j")?;
+    if ii.len() != n || jj.len() != n {
+        return Err(ShapeError::new_err(
+            py,
+            format!(
+                "i, j: expected {n} indices each (one per angle), got {} and {}",
+                ii.len(),
+                jj.len()
+            ),
+        ));
+    }
+    let e = eps.get("eps", n)?;
+    (0..n)
+        .map(|k| {
+            if ii[k] >= m || jj[k] >= m {
+                return Err(InvalidInputError::new_err(
+                    py,
+                    format!(
+                        "landmark index out of range: pair ({}, {}) with {m} landmarks",
+                        ii[k], jj[k]
+                    ),
+                ));
+            }
+            Ok(PairMeasurement {
+                i: ii[k],
+                j: jj[k],
+                angle: a[k],
+                bound: e[k],
+            })
+        })
+        .collect()
+}
+
 /// VisualAngleLocalizer(landmarks, prior, shape="box", robust=False, passes=1)
 ///
 /// Set-membership localization in a known map from visual angles (SPEC 3). `landmarks` is
@@ -115,8 +185,10 @@ pub struct PyVisualAngleLocalizer {
     inner: VisualAngleLocalizer,
 }
 
-#[pymethods]
-impl PyVisualAngleLocalizer {
+estimator_class! {
+    PyVisualAngleLocalizer;
+    /// Skipped inconsistent measurements (robust mode): list of (step, i, j).
+    outliers;
     #[new]
     #[pyo3(signature = (landmarks, prior, shape=None, robust=None, passes=None))]
     fn new(
@@ -163,40 +235,7 @@ impl PyVisualAngleLocalizer {
         relative: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let relative = flag(relative, "relative", false)?;
-        let a = angles.get("angles", None)?;
-        let n = a.len();
-        let ii = i.get("i")?;
-        let jj = j.get("j")?;
-        if ii.len() != n || jj.len() != n {
-            return Err(ShapeError::new_err(
-                py,
-                format!(
-                    "i, j: expected {n} indices each (one per angle), got {} and {}",
-                    ii.len(),
-                    jj.len()
-                ),
-            ));
-        }
-        let e = eps.get("eps", n)?;
-        let m = self.inner.landmarks().len();
-        let mut meas = Vec::with_capacity(n);
-        for k in 0..n {
-            if ii[k] >= m || jj[k] >= m {
-                return Err(InvalidInputError::new_err(
-                    py,
-                    format!(
-                        "landmark index out of range: pair ({}, {}) with {m} landmarks",
-                        ii[k], jj[k]
-                    ),
-                ));
-            }
-            meas.push(PairMeasurement {
-                i: ii[k],
-                j: jj[k],
-                angle: a[k],
-                bound: e[k],
-            });
-        }
+        let meas = pair_measurements(&i, &j, &angles, &eps, self.inner.landmarks().len())?;
         let inner = &mut self.inner;
         let r = detached_empty(py, || inner.update(&meas, relative))?;
         r.map_err(|e| {
@@ -244,33 +283,13 @@ impl PyVisualAngleLocalizer {
     fn bounding_box(&self) -> PyBox {
         box_out(&self.inner.set().bounding_box())
     }
-    /// The landmarks, shape (m, 2).
-    #[getter]
-    fn landmarks<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
-        landmarks_out(py, self.inner.landmarks())
-    }
-    /// "box" or "parallelotope".
+
     #[getter]
     fn shape(&self) -> &'static str {
         match self.inner.set() {
             LocalizerSet::Box(_) => "box",
             LocalizerSet::Parallelogram(_) => "parallelotope",
         }
-    }
-    /// Whether inconsistent measurements are skipped and recorded (robust mode).
-    #[getter]
-    fn robust(&self) -> bool {
-        self.inner.robust()
-    }
-    /// Number of predictions made so far.
-    #[getter]
-    fn steps(&self) -> usize {
-        self.inner.step()
-    }
-    /// Skipped inconsistent measurements (robust mode): list of (step, i, j).
-    #[getter]
-    fn outliers(&self) -> Vec<(usize, usize, Option<usize>)> {
-        outliers_out(self.inner.outliers())
     }
     fn __repr__(&self) -> String {
         let c = self.inner.center();
@@ -457,8 +476,11 @@ pub struct PyPoseEstimator {
     inner: PoseEstimator,
 }
 
-#[pymethods]
-impl PyPoseEstimator {
+estimator_class! {
+    PyPoseEstimator;
+    /// Skipped inconsistent measurements (robust mode): (step, i, j) for a pair,
+    /// (step, i, None) for a single bearing.
+    outliers;
     #[new]
     #[pyo3(signature = (landmarks, prior_position, prior_heading=None, robust=None))]
     fn new(
@@ -545,27 +567,6 @@ impl PyPoseEstimator {
     #[getter]
     fn iterations(&self) -> usize {
         self.inner.last_iterations()
-    }
-    /// The landmarks, shape (m, 2).
-    #[getter]
-    fn landmarks<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
-        landmarks_out(py, self.inner.landmarks())
-    }
-    /// Whether inconsistent measurements are skipped and recorded (robust mode).
-    #[getter]
-    fn robust(&self) -> bool {
-        self.inner.robust()
-    }
-    /// Number of predictions made so far.
-    #[getter]
-    fn steps(&self) -> usize {
-        self.inner.step()
-    }
-    /// Skipped inconsistent measurements (robust mode): (step, i, j) for a pair,
-    /// (step, i, None) for a single bearing.
-    #[getter]
-    fn outliers(&self) -> Vec<(usize, usize, Option<usize>)> {
-        outliers_out(self.inner.outliers())
     }
     fn __repr__(&self) -> String {
         let c = self.inner.position().center();

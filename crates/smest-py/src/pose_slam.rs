@@ -16,25 +16,14 @@ use smest_core::slam::{
 use smest_core::{Box2, Parallelogram, Shape};
 
 use crate::args::{flag, number, positive_count, Matrix, PerItem, ShapeArg, Vector};
-use crate::errors::{detached, guarded, to_py};
+use crate::convert::{reduce_by, Reduced};
+use crate::errors::{detached, guarded};
 use crate::exceptions::{InternalError, InvalidInputError, ShapeError};
 use crate::localization::PyHeadingInterval;
-use crate::slam::PySet;
+use crate::planar::{by_shape, dispatch, ByShape, PySet};
 
-#[derive(Clone)]
-enum Inner {
-    Box(PoseSlam<Box2>),
-    Par(PoseSlam<Parallelogram>),
-}
-
-macro_rules! dispatch {
-    ($inner:expr, $s:ident => $body:expr) => {
-        match $inner {
-            Inner::Box($s) => $body,
-            Inner::Par($s) => $body,
-        }
-    };
-}
+/// The filter of either shape.
+type Inner = ByShape<PoseSlam<Box2>, PoseSlam<Parallelogram>>;
 
 /// PoseSlam(shape="box", landmark_prior=None, outliers="reject", q=0.0, passes=3,
 /// recovery=True, recovery_inflation=0.5, recovery_heading_inflation=0.2, start=None,
@@ -236,13 +225,9 @@ impl PyPoseSlam {
             }
             None => guarded(py, || HeadingInterval::point(0.0))?,
         };
-        let inner = match shape {
-            Shape::Box => Inner::Box(Self::build(py, options, landmark_prior, start, heading)?),
-            Shape::Parallelotope => {
-                Inner::Par(Self::build(py, options, landmark_prior, start, heading)?)
-            }
-            Shape::Zonotope => return Err(to_py(py, shape.unsupported("PoseSlam"))),
-        };
+        let inner = by_shape!(py, shape, "PoseSlam", S => {
+            Self::build::<S>(py, options, landmark_prior, start, heading)?
+        });
         Ok(PyPoseSlam {
             inner,
             ids: Vec::new(),
@@ -321,18 +306,14 @@ impl PyPoseSlam {
         set: &Bound<'_, PyAny>,
     ) -> PyResult<()> {
         let raw = [one_id(&id, "id")?];
-        enum Given {
-            Box(Box2),
-            Par(Parallelogram),
-        }
         let given = match &self.inner {
-            Inner::Box(_) => Given::Box(<Box2 as PySet>::from_py(py, set, "set")?),
-            Inner::Par(_) => Given::Par(<Parallelogram as PySet>::from_py(py, set, "set")?),
+            ByShape::Box(_) => ByShape::Box(<Box2 as PySet>::from_py(py, set, "set")?),
+            ByShape::Par(_) => ByShape::Par(<Parallelogram as PySet>::from_py(py, set, "set")?),
         };
         let i = self.dense(&raw)[0];
         match (&mut self.inner, given) {
-            (Inner::Box(s), Given::Box(b)) => guarded(py, || s.set_landmark(i, b)),
-            (Inner::Par(s), Given::Par(p)) => guarded(py, || s.set_landmark(i, p)),
+            (ByShape::Box(s), ByShape::Box(b)) => guarded(py, || s.set_landmark(i, b)),
+            (ByShape::Par(s), ByShape::Par(p)) => guarded(py, || s.set_landmark(i, p)),
             _ => Err(InternalError::new_err(py, "set class mismatch")),
         }
     }
@@ -407,10 +388,7 @@ impl PyPoseSlam {
     /// "box" or "parallelotope".
     #[getter]
     fn shape(&self) -> &'static str {
-        match self.inner {
-            Inner::Box(_) => "box",
-            Inner::Par(_) => "parallelotope",
-        }
+        self.inner.shape()
     }
 
     /// The options, as a dict.
@@ -587,11 +565,7 @@ impl PyPoseSlam {
         )
     }
 
-    fn __reduce__<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let f = crate::module_attr(py, "_restore_pose_slam")?;
+    fn __reduce__<'py>(&self, py: Python<'py>) -> Reduced<'py, Bound<'py, PyTuple>> {
         let c: PoseCheckpoint = dispatch!(&self.inner, s => s.checkpoint());
         let o = c.options;
         let opts = (
@@ -636,7 +610,7 @@ impl PyPoseSlam {
                 self.ids.clone().into_pyobject(py)?.into_any(),
             ],
         )?;
-        Ok((f, args))
+        reduce_by(py, "_restore_pose_slam", args)
     }
 }
 
@@ -709,10 +683,7 @@ pub fn _restore_pose_slam(
     if ids.len() > c.bounded.len() {
         return Err(bad("ids"));
     }
-    let inner = match shape {
-        Shape::Box => Inner::Box(guarded(py, || PoseSlam::restore(&c))?),
-        _ => Inner::Par(guarded(py, || PoseSlam::restore(&c))?),
-    };
+    let inner = by_shape!(py, shape, "PoseSlam", S => guarded(py, || PoseSlam::<S>::restore(&c))?);
     let index = ids.iter().cloned().zip(0..).collect();
     Ok(PyPoseSlam { inner, ids, index })
 }

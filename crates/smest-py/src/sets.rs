@@ -9,7 +9,7 @@ use smest_core::{
 };
 
 use crate::args::{flag, number, Matrix, Points, Vector};
-use crate::convert::{mat_out, rows_out, vec_out};
+use crate::convert::{mat_out, reduce_by, rows_out, vec_out, Array1Out, Array2Out, Reduced};
 use crate::errors::{detached, guarded, or_none};
 use crate::exceptions::{NegativeBoundError, ShapeError};
 
@@ -121,19 +121,90 @@ macro_rules! set_class {
             $($own)*
         }
     };
+    (closed $class:ident;
+     $(#[$vertices:meta])* vertices;
+     $(#[$time_update:meta])* time_update;
+     $(#[$intersect_strip:meta])* intersect_strip;
+     $(#[$linear_map:meta])* linear_map;
+     $($own:tt)*) => {
+        set_class! {
+            set $class;
+            $(#[$vertices])*
+            fn vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+                let v = detached(py, || self.inner.vertices())?;
+                Ok(rows_out(py, &v, self.inner.dim()))
+            }
+            $(#[$time_update])*
+            #[pyo3(signature = (A, drift=None, noise=None))]
+            #[allow(non_snake_case)]
+            fn time_update(
+                &self,
+                py: Python<'_>,
+                A: Matrix<'_>,
+                drift: Option<Vector<'_>>,
+                noise: Option<Matrix<'_>>,
+            ) -> PyResult<Self> {
+                let n = self.inner.dim();
+                let a = A.get("A", Some(n), Some(n))?;
+                let d = drift_arg(drift, n)?;
+                let w = match noise {
+                    Some(w) => w.get("noise", Some(n), None)?,
+                    None => DMatrix::zeros(n, 0),
+                };
+                let id = DMatrix::identity(n, n);
+                guarded(py, || self.inner.time_update(&a, &id, &d, &w)).map(|inner| Self { inner })
+            }
+            $(#[$intersect_strip])*
+            #[pyo3(signature = (strip, raise_on_empty=None))]
+            fn intersect_strip(
+                &self,
+                py: Python<'_>,
+                strip: &Bound<'_, PyAny>,
+                raise_on_empty: Option<&Bound<'_, PyAny>>,
+            ) -> PyResult<Option<Self>> {
+                let strip = strip_arg(py, strip)?;
+                let raise_on_empty = flag(raise_on_empty, "raise_on_empty", true)?;
+                check_dim(py, strip.inner.dim(), self.inner.dim(), "strip")?;
+                Ok(or_none(py, raise_on_empty, || {
+                    self.inner.intersect_strip(&strip.inner)
+                })?
+                .map(|inner| Self { inner }))
+            }
+            $(#[$linear_map])*
+            #[pyo3(signature = (A, drift=None))]
+            #[allow(non_snake_case)]
+            fn linear_map(
+                &self,
+                py: Python<'_>,
+                A: Matrix<'_>,
+                drift: Option<Vector<'_>>,
+            ) -> PyResult<PyParallelotope> {
+                let n = self.inner.dim();
+                let a = A.get("A", Some(n), Some(n))?;
+                let d = drift_arg(drift, n)?;
+                guarded(py, || self.inner.linear_map(&a, &d)).map(|inner| PyParallelotope { inner })
+            }
+            $($own)*
+        }
+    };
+}
+
+/// A set needs at least one dimension: `what` is the argument that gives it.
+fn check_nonempty(py: Python<'_>, v: &DVector<f64>, what: &str, set: &str) -> PyResult<()> {
+    if v.is_empty() {
+        Err(ShapeError::new_err(
+            py,
+            format!("{what}: a {set} needs at least one dimension"),
+        ))
+    } else {
+        Ok(())
+    }
 }
 
 fn drift_arg(drift: Option<Vector<'_>>, n: usize) -> PyResult<DVector<f64>> {
     match drift {
         Some(d) => d.get("drift", Some(n)),
         None => Ok(DVector::zeros(n)),
-    }
-}
-
-fn noise_arg(noise: Option<Matrix<'_>>, n: usize) -> PyResult<DMatrix<f64>> {
-    match noise {
-        Some(w) => w.get("noise", Some(n), None),
-        None => Ok(DMatrix::zeros(n, 0)),
     }
 }
 
@@ -149,17 +220,23 @@ pub struct PyBox {
 }
 
 set_class! {
-    set PyBox;
+    closed PyBox;
+    /// vertices(): the 2^n corners, shape (2^n, n), Gray-code order (n <= 16).
+    vertices;
+    /// time_update(A, drift=None, noise=None): Proposition 2.1, the minimum box containing
+    /// A X + drift + W B_inf with W = noise (n x q, e.g. G diag(eps_w)). Exact. O(n (n + q)).
+    time_update;
+    /// intersect_strip(strip, raise_on_empty=True): Theorem 2.6 (box variant), the minimum box
+    /// containing B ∩ S (exact). Empty: EmptySetError, or None if raise_on_empty is False.
+    intersect_strip;
+    /// linear_map(A, drift=None): the parallelotope A X + drift (exact).
+    linear_map;
+
     #[new]
     fn new(py: Python<'_>, lower: Vector<'_>, upper: Vector<'_>) -> PyResult<Self> {
         let lo = lower.get("lower", None)?;
         let up = upper.get("upper", Some(lo.len()))?;
-        if lo.is_empty() {
-            return Err(ShapeError::new_err(
-                py,
-                "lower: a box needs at least one dimension",
-            ));
-        }
+        check_nonempty(py, &lo, "lower", "box")?;
         guarded(py, || CoreBox::new(lo, up)).map(|inner| PyBox { inner })
     }
 
@@ -168,12 +245,7 @@ set_class! {
     fn from_center(py: Python<'_>, center: Vector<'_>, half_widths: Vector<'_>) -> PyResult<Self> {
         let c = center.get("center", None)?;
         let b = half_widths.get("half_widths", Some(c.len()))?;
-        if c.is_empty() {
-            return Err(ShapeError::new_err(
-                py,
-                "center: a box needs at least one dimension",
-            ));
-        }
+        check_nonempty(py, &c, "center", "box")?;
         guarded(py, || CoreBox::from_center(c, b)).map(|inner| PyBox { inner })
     }
 
@@ -188,56 +260,11 @@ set_class! {
         self.inner.volume()
     }
 
-
-
-    /// vertices(): the 2^n corners, shape (2^n, n), Gray-code order (n <= 16).
-    fn vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
-        let v = detached(py, || self.inner.vertices())?;
-        Ok(rows_out(py, &v, self.inner.dim()))
-    }
-
     /// This box as the parallelotope P(diag(b), c) (exact).
     fn to_parallelotope(&self) -> PyParallelotope {
         PyParallelotope {
             inner: self.inner.to_parallelotope(),
         }
-    }
-
-    /// time_update(A, drift=None, noise=None): Proposition 2.1, the minimum box containing
-    /// A X + drift + W B_inf with W = noise (n x q, e.g. G diag(eps_w)). Exact. O(n (n + q)).
-    #[pyo3(signature = (A, drift=None, noise=None))]
-    #[allow(non_snake_case)]
-    fn time_update(
-        &self,
-        py: Python<'_>,
-        A: Matrix<'_>,
-        drift: Option<Vector<'_>>,
-        noise: Option<Matrix<'_>>,
-    ) -> PyResult<Self> {
-        let n = self.inner.dim();
-        let a = A.get("A", Some(n), Some(n))?;
-        let d = drift_arg(drift, n)?;
-        let w = noise_arg(noise, n)?;
-        let id = DMatrix::identity(n, n);
-        guarded(py, || self.inner.time_update(&a, &id, &d, &w)).map(|inner| PyBox { inner })
-    }
-
-    /// intersect_strip(strip, raise_on_empty=True): Theorem 2.6 (box variant), the minimum box
-    /// containing B ∩ S (exact). Empty: EmptySetError, or None if raise_on_empty is False.
-    #[pyo3(signature = (strip, raise_on_empty=None))]
-    fn intersect_strip(
-        &self,
-        py: Python<'_>,
-        strip: &Bound<'_, PyAny>,
-        raise_on_empty: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Option<Self>> {
-        let strip = strip_arg(py, strip)?;
-        let raise_on_empty = flag(raise_on_empty, "raise_on_empty", true)?;
-        check_dim(py, strip.inner.dim(), self.inner.dim(), "strip")?;
-        Ok(or_none(py, raise_on_empty, || {
-            self.inner.intersect_strip(&strip.inner)
-        })?
-        .map(|inner| PyBox { inner }))
     }
 
     /// intersect(other, raise_on_empty=True): the exact intersection with another box.
@@ -264,21 +291,6 @@ set_class! {
         guarded(py, || self.inner.minkowski_sum(&other.inner)).map(|inner| PyBox { inner })
     }
 
-    /// linear_map(A, drift=None): the parallelotope A X + drift (exact).
-    #[pyo3(signature = (A, drift=None))]
-    #[allow(non_snake_case)]
-    fn linear_map(
-        &self,
-        py: Python<'_>,
-        A: Matrix<'_>,
-        drift: Option<Vector<'_>>,
-    ) -> PyResult<PyParallelotope> {
-        let n = self.inner.dim();
-        let a = A.get("A", Some(n), Some(n))?;
-        let d = drift_arg(drift, n)?;
-        guarded(py, || self.inner.linear_map(&a, &d)).map(|inner| PyParallelotope { inner })
-    }
-
     fn __repr__(&self) -> String {
         format!(
             "Box(lower={:?}, upper={:?})",
@@ -287,21 +299,9 @@ set_class! {
         )
     }
 
-    fn __reduce__<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(
-        Bound<'py, PyAny>,
-        (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>),
-    )> {
-        let f = crate::module_attr(py, "_restore_box")?;
-        Ok((
-            f,
-            (
-                vec_out(py, self.inner.center()),
-                vec_out(py, self.inner.half_widths()),
-            ),
-        ))
+    fn __reduce__<'py>(&self, py: Python<'py>) -> Reduced<'py, (Array1Out<'py>, Array1Out<'py>)> {
+        let b = &self.inner;
+        reduce_by(py, "_restore_box", (vec_out(py, b.center()), vec_out(py, b.half_widths())))
     }
 }
 
@@ -342,16 +342,24 @@ pub struct PyParallelotope {
 }
 
 set_class! {
-    set PyParallelotope;
+    closed PyParallelotope;
+    /// vertices(): the 2^n vertices c + T s, shape (2^n, n) (n <= 16).
+    vertices;
+    /// time_update(A, drift=None, noise=None): (2.20), a parallelotope containing
+    /// A P + drift + W B_inf (W = noise, n x q): Theorem 2.5 absorption of each column of W,
+    /// or the optimal Theorem 3.1 in the plane with q <= 2. O(n^3 + q n^2).
+    time_update;
+    /// intersect_strip(strip, raise_on_empty=True): Theorem 2.6, the minimum-volume
+    /// parallelotope among n + 1 candidates containing P ∩ S. O(n^2).
+    /// Empty: EmptySetError, or None if raise_on_empty is False.
+    intersect_strip;
+    /// linear_map(A, drift=None): A P + drift = P(A T, A c + drift) (exact).
+    linear_map;
+
     #[new]
     fn new(py: Python<'_>, center: Vector<'_>, generators: Matrix<'_>) -> PyResult<Self> {
         let c = center.get("center", None)?;
-        if c.is_empty() {
-            return Err(ShapeError::new_err(
-                py,
-                "center: a parallelotope needs at least one dimension",
-            ));
-        }
+        check_nonempty(py, &c, "center", "parallelotope")?;
         let t = generators.get("generators", Some(c.len()), Some(c.len()))?;
         guarded(py, || CoreParallelotope::new(c, t)).map(|inner| PyParallelotope { inner })
     }
@@ -402,59 +410,11 @@ set_class! {
             .collect()
     }
 
-
-
-    /// vertices(): the 2^n vertices c + T s, shape (2^n, n) (n <= 16).
-    fn vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
-        let v = detached(py, || self.inner.vertices())?;
-        Ok(rows_out(py, &v, self.inner.dim()))
-    }
-
-    /// time_update(A, drift=None, noise=None): (2.20), a parallelotope containing
-    /// A P + drift + W B_inf (W = noise, n x q): Theorem 2.5 absorption of each column of W,
-    /// or the optimal Theorem 3.1 in the plane with q <= 2. O(n^3 + q n^2).
-    #[pyo3(signature = (A, drift=None, noise=None))]
-    #[allow(non_snake_case)]
-    fn time_update(
-        &self,
-        py: Python<'_>,
-        A: Matrix<'_>,
-        drift: Option<Vector<'_>>,
-        noise: Option<Matrix<'_>>,
-    ) -> PyResult<Self> {
-        let n = self.inner.dim();
-        let a = A.get("A", Some(n), Some(n))?;
-        let d = drift_arg(drift, n)?;
-        let w = noise_arg(noise, n)?;
-        let id = DMatrix::identity(n, n);
-        guarded(py, || self.inner.time_update(&a, &id, &d, &w))
-            .map(|inner| PyParallelotope { inner })
-    }
-
     /// absorb(segment): Theorem 2.5, the minimum-volume parallelotope among the n + 1 built
     /// from n of the n + 1 directions, containing P + seg(t). O(n^2).
     fn absorb(&self, py: Python<'_>, segment: Vector<'_>) -> PyResult<Self> {
         let t = segment.get("segment", Some(self.inner.dim()))?;
         guarded(py, || self.inner.absorb(&t)).map(|inner| PyParallelotope { inner })
-    }
-
-    /// intersect_strip(strip, raise_on_empty=True): Theorem 2.6, the minimum-volume
-    /// parallelotope among n + 1 candidates containing P ∩ S. O(n^2).
-    /// Empty: EmptySetError, or None if raise_on_empty is False.
-    #[pyo3(signature = (strip, raise_on_empty=None))]
-    fn intersect_strip(
-        &self,
-        py: Python<'_>,
-        strip: &Bound<'_, PyAny>,
-        raise_on_empty: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Option<Self>> {
-        let strip = strip_arg(py, strip)?;
-        let raise_on_empty = flag(raise_on_empty, "raise_on_empty", true)?;
-        check_dim(py, strip.inner.dim(), self.inner.dim(), "strip")?;
-        Ok(or_none(py, raise_on_empty, || {
-            self.inner.intersect_strip(&strip.inner)
-        })?
-        .map(|inner| PyParallelotope { inner }))
     }
 
     /// intersect(other, raise_on_empty=True): a parallelotope containing P ∩ Q (Q a
@@ -488,21 +448,6 @@ set_class! {
         guarded(py, || self.inner.minkowski_sum(&q)).map(|inner| PyParallelotope { inner })
     }
 
-    /// linear_map(A, drift=None): A P + drift = P(A T, A c + drift) (exact).
-    #[pyo3(signature = (A, drift=None))]
-    #[allow(non_snake_case)]
-    fn linear_map(
-        &self,
-        py: Python<'_>,
-        A: Matrix<'_>,
-        drift: Option<Vector<'_>>,
-    ) -> PyResult<Self> {
-        let n = self.inner.dim();
-        let a = A.get("A", Some(n), Some(n))?;
-        let d = drift_arg(drift, n)?;
-        guarded(py, || self.inner.linear_map(&a, &d)).map(|inner| PyParallelotope { inner })
-    }
-
     fn __repr__(&self) -> String {
         format!(
             "Parallelotope(center={:?}, dim={}, volume={:e})",
@@ -515,24 +460,11 @@ set_class! {
     fn __reduce__<'py>(
         &self,
         py: Python<'py>,
-    ) -> PyResult<(
-        Bound<'py, PyAny>,
-        (
-            Bound<'py, PyArray1<f64>>,
-            Bound<'py, numpy::PyArray2<f64>>,
-            Option<Bound<'py, numpy::PyArray2<f64>>>,
-        ),
-    )> {
-        let f = crate::module_attr(py, "_restore_parallelotope")?;
-        let strips = self.inner.carried_strip_form().map(|p| mat_out(py, p));
-        Ok((
-            f,
-            (
-                vec_out(py, self.inner.center()),
-                mat_out(py, self.inner.generators()),
-                strips,
-            ),
-        ))
+    ) -> Reduced<'py, (Array1Out<'py>, Array2Out<'py>, Option<Array2Out<'py>>)> {
+        let p = &self.inner;
+        let strips = p.carried_strip_form().map(|t| mat_out(py, t));
+        let args = (vec_out(py, p.center()), mat_out(py, p.generators()), strips);
+        reduce_by(py, "_restore_parallelotope", args)
     }
 }
 
@@ -567,12 +499,7 @@ set_class! {
     #[new]
     fn new(py: Python<'_>, center: Vector<'_>, generators: Matrix<'_>) -> PyResult<Self> {
         let c = center.get("center", None)?;
-        if c.is_empty() {
-            return Err(ShapeError::new_err(
-                py,
-                "center: a zonotope needs at least one dimension",
-            ));
-        }
+        check_nonempty(py, &c, "center", "zonotope")?;
         let g = generators.get("generators", Some(c.len()), None)?;
         guarded(py, || CoreZonotope::new(c, g)).map(|inner| PyZonotope { inner })
     }
@@ -603,21 +530,10 @@ set_class! {
             self.inner.generators().ncols()
         )
     }
-    fn __reduce__<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(
-        Bound<'py, PyAny>,
-        (Bound<'py, PyArray1<f64>>, Bound<'py, numpy::PyArray2<f64>>),
-    )> {
-        let f = py.get_type::<PyZonotope>().into_any();
-        Ok((
-            f,
-            (
-                vec_out(py, self.inner.center()),
-                mat_out(py, self.inner.generators()),
-            ),
-        ))
+    fn __reduce__<'py>(&self, py: Python<'py>) -> Reduced<'py, (Array1Out<'py>, Array2Out<'py>)> {
+        let z = &self.inner;
+        let args = (vec_out(py, z.center()), mat_out(py, z.generators()));
+        Ok((py.get_type::<PyZonotope>().into_any(), args))
     }
 }
 
@@ -646,12 +562,7 @@ set_class! {
             Some(h) if !h.is_none() => number(h, "half_width")?,
             _ => 1.0,
         };
-        if p.is_empty() {
-            return Err(ShapeError::new_err(
-                py,
-                "normal: a strip needs at least one dimension",
-            ));
-        }
+        check_nonempty(py, &p, "normal", "strip")?;
         guarded(py, || CoreStrip::new(p, value, half_width)).map(|inner| PyStrip { inner })
     }
     /// Strip.from_measurement(c, y, eps): the strip |y - c . x| <= eps of a scalar measurement.
@@ -663,12 +574,7 @@ set_class! {
         eps: &Bound<'_, PyAny>,
     ) -> PyResult<Self> {
         let c = c.get("c", None)?;
-        if c.is_empty() {
-            return Err(ShapeError::new_err(
-                py,
-                "c: a strip needs at least one dimension",
-            ));
-        }
+        check_nonempty(py, &c, "c", "strip")?;
         let y = number(y, "y")?;
         let eps = number(eps, "eps")?;
         if eps < 0.0 {
@@ -699,19 +605,10 @@ set_class! {
             self.inner.half_width()
         )
     }
-    fn __reduce__<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyArray1<f64>>, f64, f64))> {
-        let f = py.get_type::<PyStrip>().into_any();
-        Ok((
-            f,
-            (
-                vec_out(py, self.inner.normal()),
-                self.inner.value(),
-                self.inner.half_width(),
-            ),
-        ))
+    fn __reduce__<'py>(&self, py: Python<'py>) -> Reduced<'py, (Array1Out<'py>, f64, f64)> {
+        let s = &self.inner;
+        let args = (vec_out(py, s.normal()), s.value(), s.half_width());
+        Ok((py.get_type::<PyStrip>().into_any(), args))
     }
 }
 
@@ -757,6 +654,13 @@ pub fn _restore_parallelotope(
         .transpose()?;
     guarded(py, || CoreParallelotope::from_checkpoint(c, t, p))
         .map(|inner| PyParallelotope { inner })
+}
+
+/// A core parallelogram as a Python `Parallelotope` (exact).
+pub(crate) fn parallelogram_out(p: &smest_core::Parallelogram) -> PyParallelotope {
+    PyParallelotope {
+        inner: CoreParallelotope::from(p),
+    }
 }
 
 /// A planar core box (`Box2`) as a Python `Box` (exact).

@@ -10,72 +10,22 @@ use smest_core::slam::{
     odometry, Displacements, RangeBearingBatch, SetSummary, SlamCheckpoint, SlamLog, SlamOutlier,
     SlamSet,
 };
-use smest_core::{
-    Box2, Parallelogram, Parallelotope as CoreParallelotope, Shape, Slam, SlamMethod, SlamOptions,
-};
+use smest_core::{Box2, Parallelogram, Shape, Slam, SlamMethod, SlamOptions};
 
 use crate::args::{
     flag, number, positive_count, Array, Ids, PerItem, PerItemPair, PointList, ShapeArg,
     SlamMethodArg, Vector,
 };
-use crate::errors::{detached, guarded, to_py};
+use crate::convert::{reduce_by, Reduced};
+use crate::errors::{detached, guarded};
 use crate::exceptions::{
     InternalError, InvalidInputError, NegativeBoundError, NonFiniteError, ShapeError,
 };
-use crate::sets::{PyBox, PyParallelotope};
+use crate::planar::{by_shape, dispatch, planar, ByShape, PySet};
+use crate::sets::{parallelogram_out, PyBox, PyParallelotope};
 
-/// Conversion of the planar SLAM sets to and from the Python set classes.
-pub(crate) trait PySet: SlamSet {
-    fn to_py(&self, py: Python<'_>) -> PyResult<Py<PyAny>>;
-    fn from_py(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Self>;
-}
-
-/// A planar Parallelotope or Box argument as a parallelogram (exact, strip form kept).
-fn planar(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Parallelogram> {
-    let p = crate::sets::as_parallelotope(py, obj, what)?;
-    crate::sets::check_dim(py, p.dim(), 2, what)?;
-    guarded(py, || Parallelogram::try_from(&p))
-}
-
-impl PySet for Box2 {
-    fn to_py(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        Ok(Py::new(py, crate::sets::box2_out(self))?.into_any())
-    }
-    fn from_py(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Self> {
-        if let Ok(b) = obj.cast::<PyBox>() {
-            let b = &b.get().inner;
-            crate::sets::check_dim(py, b.dim(), 2, what)?;
-            return guarded(py, || Box2::try_from(b));
-        }
-        Ok(planar(py, obj, what)?.bounding_box())
-    }
-}
-
-impl PySet for Parallelogram {
-    fn to_py(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let inner = CoreParallelotope::from(self);
-        Ok(Py::new(py, PyParallelotope { inner })?.into_any())
-    }
-    fn from_py(py: Python<'_>, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Self> {
-        planar(py, obj, what)
-    }
-}
-
-/// The filter of either class.
-#[derive(Clone)]
-enum Inner {
-    Box(Slam<Box2>),
-    Par(Slam<Parallelogram>),
-}
-
-macro_rules! dispatch {
-    ($inner:expr, $s:ident => $body:expr) => {
-        match $inner {
-            Inner::Box($s) => $body,
-            Inner::Par($s) => $body,
-        }
-    };
-}
+/// The filter of either shape.
+type Inner = ByShape<Slam<Box2>, Slam<Parallelogram>>;
 
 /// Slam(shape="box", n_landmarks=None, landmark_priors=None, robust=False, nearest=None,
 /// start=None, method="tight")
@@ -348,13 +298,9 @@ impl PySlam {
             }
         }
         let n = n_given.unwrap_or(per.len());
-        let inner = match shape {
-            Shape::Box => Inner::Box(Self::build(py, n, options, start, &per, &default_prior)?),
-            Shape::Parallelotope => {
-                Inner::Par(Self::build(py, n, options, start, &per, &default_prior)?)
-            }
-            Shape::Zonotope => return Err(to_py(py, shape.unsupported("Slam"))),
-        };
+        let inner = by_shape!(py, shape, "Slam", S => {
+            Self::build::<S>(py, n, options, start, &per, &default_prior)?
+        });
         Ok(PySlam {
             inner,
             growable: n_given.is_none(),
@@ -543,10 +489,7 @@ impl PySlam {
     /// "box" or "parallelotope".
     #[getter]
     fn shape(&self) -> &'static str {
-        match self.inner {
-            Inner::Box(_) => "box",
-            Inner::Par(_) => "parallelotope",
-        }
+        self.inner.shape()
     }
 
     /// Number of landmarks in the map.
@@ -597,11 +540,7 @@ impl PySlam {
         )
     }
 
-    fn __reduce__<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let f = crate::module_attr(py, "_restore_slam")?;
+    fn __reduce__<'py>(&self, py: Python<'py>) -> Reduced<'py, Bound<'py, PyTuple>> {
         let c: SlamCheckpoint = dispatch!(&self.inner, s => s.checkpoint());
         let stride = c.robot.len();
         let m = c.bounded.len();
@@ -634,7 +573,7 @@ impl PySlam {
                 method_name(c.options.method).into_pyobject(py)?.into_any(),
             ],
         )?;
-        Ok((f, args))
+        reduce_by(py, "_restore_slam", args)
     }
 }
 
@@ -687,11 +626,7 @@ pub fn _restore_slam(
     let default_prior = default_prior
         .map(|r| guarded(py, || <Parallelogram as SlamSet>::read_row(&r)))
         .transpose()?;
-    let inner = match shape {
-        Shape::Box => Inner::Box(guarded(py, || Slam::restore(&c))?),
-        Shape::Parallelotope => Inner::Par(guarded(py, || Slam::restore(&c))?),
-        Shape::Zonotope => return Err(to_py(py, shape.unsupported("Slam"))),
-    };
+    let inner = by_shape!(py, shape, "Slam", S => guarded(py, || Slam::<S>::restore(&c))?);
     Ok(PySlam {
         inner,
         growable,
@@ -719,9 +654,7 @@ pub fn world_displacement(
     let p = guarded(py, || {
         odometry::world_displacement(&Vector2::new(b[0], b[1]), &e, h, eh)
     })?;
-    Ok(PyParallelotope {
-        inner: CoreParallelotope::from(p),
-    })
+    Ok(parallelogram_out(&p))
 }
 
 /// world_displacements(body, eps_body, heading, eps_heading) -> (centers, generators): the
@@ -784,9 +717,7 @@ pub fn velocity_displacement(
             args[0], args[1], args[2], args[3], args[4], args[5], args[6],
         )
     })?;
-    Ok(PyParallelotope {
-        inner: CoreParallelotope::from(p),
-    })
+    Ok(parallelogram_out(&p))
 }
 
 /// Adds this module's classes and functions to `smest._core`.
