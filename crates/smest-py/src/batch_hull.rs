@@ -1,14 +1,15 @@
 //! Python face of the exact batch reference `batch_hull`.
 
-use numpy::{PyArray1, PyArray2};
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use smest_core::BatchHull;
 
 use crate::args::{Matrix, Vector};
-use crate::convert::mat_out;
+use crate::convert::{mat_out, Array2Out};
 use crate::errors::detached;
 use crate::exceptions::{InvalidInputError, ShapeError};
 use crate::filter::{inputs_arg, ModelArgs};
+use crate::getters::pymethods_with_getters;
 
 /// The result of `batch_hull`: for each requested step (`steps`, 0-based rows of U and Y),
 /// `lower` / `upper` (len(steps), n) — certified bounds that contain the exact interval hull
@@ -21,32 +22,19 @@ pub struct PyBatchHull {
     inner: BatchHull,
 }
 
-#[pymethods]
-impl PyBatchHull {
-    #[getter]
-    fn steps<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
-        PyArray1::from_vec(py, self.inner.steps.iter().map(|&s| s as i64).collect())
+pymethods_with_getters! {
+    PyBatchHull;
+    getters {
+        steps(s, py: 'py) -> Bound<'py, PyArray1<i64>> {
+            PyArray1::from_vec(py, s.inner.steps.iter().map(|&k| k as i64).collect())
+        }
+        lower(s, py: 'py) -> Array2Out<'py> { mat_out(py, &s.inner.lower) }
+        upper(s, py: 'py) -> Array2Out<'py> { mat_out(py, &s.inner.upper) }
+        inner_lower(s, py: 'py) -> Array2Out<'py> { mat_out(py, &s.inner.inner_lower) }
+        inner_upper(s, py: 'py) -> Array2Out<'py> { mat_out(py, &s.inner.inner_upper) }
+        fallbacks(s) -> usize { s.inner.fallbacks }
     }
-    #[getter]
-    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat_out(py, &self.inner.lower)
-    }
-    #[getter]
-    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat_out(py, &self.inner.upper)
-    }
-    #[getter]
-    fn inner_lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat_out(py, &self.inner.inner_lower)
-    }
-    #[getter]
-    fn inner_upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat_out(py, &self.inner.inner_upper)
-    }
-    #[getter]
-    fn fallbacks(&self) -> usize {
-        self.inner.fallbacks
-    }
+
     fn __repr__(&self) -> String {
         format!(
             "BatchHull(steps={}, n={}, fallbacks={})",

@@ -5,6 +5,7 @@ use smest_core::localization::{exact_region_of_pairs, ExactRegion, RegionOptions
 
 use crate::args::{flag, positive_count, Ids, PerItem, PointList, Vector};
 use crate::errors::detached;
+use crate::getters::pymethods_with_getters;
 use crate::localization::{box2_arg, box_out, landmarks_arg, pair_measurements};
 use crate::sets::PyBox;
 
@@ -27,34 +28,19 @@ pub struct PyExactRegion {
     inner: ExactRegion,
 }
 
-#[pymethods]
-impl PyExactRegion {
-    /// A Box containing the exact feasible set, or None when it is proven empty.
-    #[getter]
-    fn outer(&self) -> Option<PyBox> {
-        self.inner.outer.as_ref().map(box_out)
+pymethods_with_getters! {
+    PyExactRegion;
+    getters {
+        /// A Box containing the exact feasible set, or None when it is proven empty.
+        outer(s) -> Option<PyBox> { s.inner.outer.as_ref().map(box_out) }
+        /// A Box inside the minimum box of the exact feasible set, or None.
+        inner(s) -> Option<PyBox> { s.inner.inner.as_ref().map(box_out) }
+        cells_inside(s) -> usize { s.inner.cells_inside }
+        cells_undecided(s) -> usize { s.inner.cells_undecided }
+        cells_examined(s) -> usize { s.inner.cells_examined }
+        depth_reached(s) -> usize { s.inner.depth_reached }
     }
-    /// A Box inside the minimum box of the exact feasible set, or None.
-    #[getter]
-    fn inner(&self) -> Option<PyBox> {
-        self.inner.inner.as_ref().map(box_out)
-    }
-    #[getter]
-    fn cells_inside(&self) -> usize {
-        self.inner.cells_inside
-    }
-    #[getter]
-    fn cells_undecided(&self) -> usize {
-        self.inner.cells_undecided
-    }
-    #[getter]
-    fn cells_examined(&self) -> usize {
-        self.inner.cells_examined
-    }
-    #[getter]
-    fn depth_reached(&self) -> usize {
-        self.inner.depth_reached
-    }
+
     fn __repr__(&self) -> String {
         let r = &self.inner;
         format!(

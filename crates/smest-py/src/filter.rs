@@ -1,16 +1,17 @@
 //! Python class for the recursive set-membership filter.
 
 use numpy::ndarray::{Array2, Array3};
-use numpy::{PyArray1, PyArray2, PyArray3};
+use numpy::{PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use smest_core::nalgebra::{DMatrix, DVector};
 use smest_core::{Error, LinearModel, LinearSetFilter, Shape, StateSet};
 
 use crate::args::{flag, positive_count, shape_name, FilterShapeArg, Matrix, Vector};
-use crate::convert::{mat_out, reduce_by, vec_out, Reduced};
+use crate::convert::{mat_out, reduce_by, vec_out, Array1Out, Array2Out, Reduced};
 use crate::errors::{detached, guarded, to_py};
 use crate::exceptions::ShapeError;
+use crate::getters::pymethods_with_getters;
 use crate::sets::{PyBox, PyParallelotope, PyZonotope};
 
 pub fn set_to_py(py: Python<'_>, s: &StateSet) -> PyResult<Py<PyAny>> {
@@ -250,8 +251,37 @@ impl PyLinearSetFilter {
     }
 }
 
-#[pymethods]
-impl PyLinearSetFilter {
+pymethods_with_getters! {
+    PyLinearSetFilter;
+    getters {
+        /// The current guaranteed set (Box, Parallelotope or Zonotope).
+        set(s, py: 'py) -> PyResult<Py<PyAny>> { set_to_py(py, s.inner.set()) }
+        /// Centre of the current set (the nominal estimate), shape (n,).
+        center(s, py: 'py) -> Array1Out<'py> { vec_out(py, s.inner.set().center()) }
+        /// "box", "parallelotope" or "zonotope".
+        shape(s) -> &'static str { shape_name(s.inner.set().shape()) }
+        /// Zonotope order: at most order * n generators (zonotope shape; kept by the others).
+        order(s) -> usize { s.inner.order() }
+        /// Measurement passes per update.
+        passes(s) -> usize { s.inner.passes() }
+        /// Number of predictions made so far.
+        steps(s) -> usize { s.inner.step_count() }
+        /// State dimension n.
+        dim(s) -> usize { s.inner.model().state_dim() }
+        /// The current A.
+        a_matrix as A(s, py: 'py) -> Array2Out<'py> { mat_out(py, s.inner.model().a()) }
+        /// The current B (n x p).
+        b_matrix as B(s, py: 'py) -> Array2Out<'py> { mat_out(py, s.inner.model().b()) }
+        /// The current G (n x q).
+        g_matrix as G(s, py: 'py) -> Array2Out<'py> { mat_out(py, s.inner.model().g()) }
+        /// The current C (m x n).
+        c_matrix as C(s, py: 'py) -> Array2Out<'py> { mat_out(py, s.inner.model().c()) }
+        /// The current process-noise bounds eps_w.
+        eps_w(s, py: 'py) -> Array1Out<'py> { vec_out(py, s.inner.model().eps_w()) }
+        /// The current measurement-noise bounds eps_v.
+        eps_v(s, py: 'py) -> Array1Out<'py> { vec_out(py, s.inner.model().eps_v()) }
+    }
+
     #[new]
     #[pyo3(signature = (A, B, G, C, eps_w, eps_v, initial, shape=None, passes=None, order=None))]
     #[allow(clippy::too_many_arguments, non_snake_case)]
@@ -425,72 +455,6 @@ impl PyLinearSetFilter {
             PyArray2::from_owned_array(py, centers),
             PyArray3::from_owned_array(py, gens),
         ))
-    }
-
-    /// The current guaranteed set (Box, Parallelotope or Zonotope).
-    #[getter]
-    fn set(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        set_to_py(py, self.inner.set())
-    }
-    /// Centre of the current set (the nominal estimate), shape (n,).
-    #[getter]
-    fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.inner.set().center())
-    }
-    /// "box", "parallelotope" or "zonotope".
-    #[getter]
-    fn shape(&self) -> &'static str {
-        shape_name(self.inner.set().shape())
-    }
-    /// Zonotope order: at most order * n generators (zonotope shape; kept by the others).
-    #[getter]
-    fn order(&self) -> usize {
-        self.inner.order()
-    }
-    /// Measurement passes per update.
-    #[getter]
-    fn passes(&self) -> usize {
-        self.inner.passes()
-    }
-    /// Number of predictions made so far.
-    #[getter]
-    fn steps(&self) -> usize {
-        self.inner.step_count()
-    }
-    /// State dimension n.
-    #[getter]
-    fn dim(&self) -> usize {
-        self.inner.model().state_dim()
-    }
-    /// The current A.
-    #[getter(A)]
-    fn a_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat_out(py, self.inner.model().a())
-    }
-    /// The current B (n x p).
-    #[getter(B)]
-    fn b_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat_out(py, self.inner.model().b())
-    }
-    /// The current G (n x q).
-    #[getter(G)]
-    fn g_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat_out(py, self.inner.model().g())
-    }
-    /// The current C (m x n).
-    #[getter(C)]
-    fn c_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat_out(py, self.inner.model().c())
-    }
-    /// The current process-noise bounds eps_w.
-    #[getter]
-    fn eps_w<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.inner.model().eps_w())
-    }
-    /// The current measurement-noise bounds eps_v.
-    #[getter]
-    fn eps_v<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.inner.model().eps_v())
     }
 
     fn __repr__(&self) -> String {

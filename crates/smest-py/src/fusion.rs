@@ -10,15 +10,16 @@ use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use smest_core::fusion::{
     fuse_maps_with, translation_to, BoxMap, Fusion, FusionMethod, RangeBearing, Target,
-    TeamOutlierStage, TeamSlam,
+    TeamOutlier, TeamOutlierStage, TeamSlam,
 };
 use smest_core::nalgebra::Vector2;
 use smest_core::Box2;
 
 use crate::args::{flag, Array, FusionMethodArg, Ids, PerItem, PerItemPair, PointList};
-use crate::convert::{reduce_by, Reduced};
+use crate::convert::{reduce_by, Array1Out, Array2Out, Reduced};
 use crate::errors::{detached, guarded, prefixed};
 use crate::exceptions::{InvalidInputError, ShapeError};
+use crate::getters::pymethods_with_getters;
 use crate::sets::PyBox;
 
 /// One map from `N x 2 x 2` row-major values (NaN bounds: no information).
@@ -57,6 +58,16 @@ fn bounds_out<'py>(py: Python<'py>, m: &BoxMap) -> Bound<'py, PyArray3<f64>> {
         }
     });
     PyArray3::from_owned_array(py, a)
+}
+
+/// `(N, 2)` lower or upper corners of a map's feature boxes.
+fn corners_out<'py>(
+    py: Python<'py>,
+    m: &BoxMap,
+    corners: fn(&BoxMap) -> &[[f64; 2]],
+) -> Array2Out<'py> {
+    let c = corners(m);
+    PyArray2::from_owned_array(py, Array2::from_shape_fn((m.len(), 2), |(j, a)| c[j][a]))
 }
 
 /// `(n, 2, 2)` bounds of a list of sets, NaN for unknown sets.
@@ -138,70 +149,32 @@ pub struct PyFusionResult {
     inner: Fusion,
 }
 
-#[pymethods]
-impl PyFusionResult {
-    #[getter]
-    fn bounds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        bounds_out(py, &self.inner.map)
+pymethods_with_getters! {
+    PyFusionResult;
+    getters {
+        bounds(s, py: 'py) -> Bound<'py, PyArray3<f64>> { bounds_out(py, &s.inner.map) }
+        lower(s, py: 'py) -> Array2Out<'py> { corners_out(py, &s.inner.map, BoxMap::lower) }
+        upper(s, py: 'py) -> Array2Out<'py> { corners_out(py, &s.inner.map, BoxMap::upper) }
+        known(s, py: 'py) -> Bound<'py, PyArray1<bool>> {
+            let m = &s.inner.map;
+            PyArray1::from_vec(py, (0..m.len()).map(|j| m.is_bounded(j)).collect())
+        }
+        areas(s, py: 'py) -> Array1Out<'py> {
+            let m = &s.inner.map;
+            PyArray1::from_vec(py, (0..m.len()).map(|j| m.area(j)).collect())
+        }
+        n_features(s) -> usize { s.inner.map.len() }
+        anchors(s) -> (Option<usize>, Option<usize>) { (s.inner.anchors[0], s.inner.anchors[1]) }
+        input_uncertainty(s, py: 'py) -> Array1Out<'py> {
+            PyArray1::from_slice(py, &s.inner.stats.inputs)
+        }
+        fused_uncertainty(s) -> f64 { s.inner.stats.fused }
+        average_input_uncertainty(s) -> f64 { s.inner.stats.average }
+        best_input_uncertainty(s) -> f64 { s.inner.stats.best }
+        reduction_vs_average_pct(s) -> f64 { s.inner.stats.reduction_vs_average_pct }
+        reduction_vs_best_pct(s) -> f64 { s.inner.stats.reduction_vs_best_pct }
     }
-    #[getter]
-    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let m = &self.inner.map;
-        PyArray2::from_owned_array(
-            py,
-            Array2::from_shape_fn((m.len(), 2), |(j, a)| m.lower()[j][a]),
-        )
-    }
-    #[getter]
-    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let m = &self.inner.map;
-        PyArray2::from_owned_array(
-            py,
-            Array2::from_shape_fn((m.len(), 2), |(j, a)| m.upper()[j][a]),
-        )
-    }
-    #[getter]
-    fn known<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
-        let m = &self.inner.map;
-        PyArray1::from_vec(py, (0..m.len()).map(|j| m.is_bounded(j)).collect())
-    }
-    #[getter]
-    fn areas<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let m = &self.inner.map;
-        PyArray1::from_vec(py, (0..m.len()).map(|j| m.area(j)).collect())
-    }
-    #[getter]
-    fn n_features(&self) -> usize {
-        self.inner.map.len()
-    }
-    #[getter]
-    fn anchors(&self) -> (Option<usize>, Option<usize>) {
-        (self.inner.anchors[0], self.inner.anchors[1])
-    }
-    #[getter]
-    fn input_uncertainty<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.stats.inputs)
-    }
-    #[getter]
-    fn fused_uncertainty(&self) -> f64 {
-        self.inner.stats.fused
-    }
-    #[getter]
-    fn average_input_uncertainty(&self) -> f64 {
-        self.inner.stats.average
-    }
-    #[getter]
-    fn best_input_uncertainty(&self) -> f64 {
-        self.inner.stats.best
-    }
-    #[getter]
-    fn reduction_vs_average_pct(&self) -> f64 {
-        self.inner.stats.reduction_vs_average_pct
-    }
-    #[getter]
-    fn reduction_vs_best_pct(&self) -> f64 {
-        self.inner.stats.reduction_vs_best_pct
-    }
+
     /// feature(j): feature j's fused box (a 2-D Box), or None if the fusion cannot place it.
     fn feature(&self, py: Python<'_>, j: usize) -> PyResult<Option<Py<PyBox>>> {
         box_out(py, self.inner.map.feature(j).as_ref())
@@ -387,7 +360,7 @@ pub fn _restore_team(
     let o = outliers
         .into_iter()
         .map(|(step, measurement, observer, target, stage)| {
-            Ok(smest_core::fusion::TeamOutlier {
+            Ok(TeamOutlier {
                 step,
                 measurement,
                 observer,
@@ -426,8 +399,34 @@ pub struct PyTeamSlam {
     inner: TeamSlam,
 }
 
-#[pymethods]
-impl PyTeamSlam {
+pymethods_with_getters! {
+    PyTeamSlam;
+    getters {
+        /// Number of robots n.
+        n_robots(s) -> usize { s.inner.n_robots() }
+        /// Number of landmarks m.
+        n_landmarks(s) -> usize { s.inner.n_landmarks() }
+        /// Number of successful updates (batches) so far.
+        updates(s) -> usize { s.inner.updates() }
+        /// Robot sets, (n, 2, 2) bounds (NaN: unknown).
+        robots(s, py: 'py) -> Bound<'py, PyArray3<f64>> { sets_out(py, s.inner.robots()) }
+        /// Landmark sets, (m, 2, 2) bounds (NaN: not seen yet).
+        landmarks(s, py: 'py) -> Bound<'py, PyArray3<f64>> { sets_out(py, s.inner.landmarks()) }
+        /// Flagged measurements: (update, index in batch, observer, target feature, stage) tuples.
+        outliers(s) -> Vec<(usize, usize, usize, usize, &'static str)> {
+            let n = s.inner.n_robots();
+            let outlier = |o: &TeamOutlier| {
+                let stage = stage_name(o.stage);
+                (o.step, o.measurement, o.observer, o.target.feature(n), stage)
+            };
+            s.inner.outliers().iter().map(outlier).collect()
+        }
+        /// Sum of the robot box areas (inf if a robot is unknown).
+        robot_uncertainty(s) -> f64 { s.inner.robot_uncertainty() }
+        /// Sum of the landmark box areas (inf if a landmark is unknown).
+        landmark_uncertainty(s) -> f64 { s.inner.landmark_uncertainty() }
+    }
+
     #[new]
     #[pyo3(signature = (n_robots, n_landmarks, robots=None, landmarks=None, robust=None))]
     fn new(
@@ -453,16 +452,6 @@ impl PyTeamSlam {
         Ok(PyTeamSlam { inner })
     }
 
-    /// Number of robots n.
-    #[getter]
-    fn n_robots(&self) -> usize {
-        self.inner.n_robots()
-    }
-    /// Number of landmarks m.
-    #[getter]
-    fn n_landmarks(&self) -> usize {
-        self.inner.n_landmarks()
-    }
     /// Whether inconsistent measurements are flagged and skipped.
     #[getter]
     fn get_robust(&self) -> bool {
@@ -471,49 +460,6 @@ impl PyTeamSlam {
     #[setter]
     fn set_robust(&mut self, value: bool) {
         self.inner.set_robust(value)
-    }
-    /// Number of successful updates (batches) so far.
-    #[getter]
-    fn updates(&self) -> usize {
-        self.inner.updates()
-    }
-    /// Robot sets, (n, 2, 2) bounds (NaN: unknown).
-    #[getter]
-    fn robots<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        sets_out(py, self.inner.robots())
-    }
-    /// Landmark sets, (m, 2, 2) bounds (NaN: not seen yet).
-    #[getter]
-    fn landmarks<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f64>> {
-        sets_out(py, self.inner.landmarks())
-    }
-    /// Flagged measurements: (update, index in batch, observer, target feature, stage) tuples.
-    #[getter]
-    fn outliers(&self) -> Vec<(usize, usize, usize, usize, &'static str)> {
-        let n = self.inner.n_robots();
-        self.inner
-            .outliers()
-            .iter()
-            .map(|o| {
-                (
-                    o.step,
-                    o.measurement,
-                    o.observer,
-                    o.target.feature(n),
-                    stage_name(o.stage),
-                )
-            })
-            .collect()
-    }
-    /// Sum of the robot box areas (inf if a robot is unknown).
-    #[getter]
-    fn robot_uncertainty(&self) -> f64 {
-        self.inner.robot_uncertainty()
-    }
-    /// Sum of the landmark box areas (inf if a landmark is unknown).
-    #[getter]
-    fn landmark_uncertainty(&self) -> f64 {
-        self.inner.landmark_uncertainty()
     }
     /// robot(i): robot i's set (a 2-D Box) or None if unknown.
     fn robot(&self, py: Python<'_>, i: usize) -> PyResult<Option<Py<PyBox>>> {

@@ -18,6 +18,7 @@ mod exact_region;
 mod exceptions;
 mod filter;
 mod fusion;
+mod getters;
 mod localization;
 mod planar;
 mod pose_slam;

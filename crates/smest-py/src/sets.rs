@@ -12,6 +12,7 @@ use crate::args::{flag, number, Matrix, Points, Vector};
 use crate::convert::{mat_out, reduce_by, rows_out, vec_out, Array1Out, Array2Out, Reduced};
 use crate::errors::{detached, guarded, or_none};
 use crate::exceptions::{NegativeBoundError, ShapeError};
+use crate::getters::pymethods_with_getters;
 
 /// `contains` for one point (bool) or k points (bool array).
 fn contains_any(
@@ -73,16 +74,17 @@ core_set!(CoreZonotope, hull = |z| z.bounding_box());
 core_set!(CoreStrip);
 
 /// The `#[pymethods]` block of a set class: the methods every set shares (`membership`:
-/// `dim`, `contains`; `set`: also `center`, `lower`, `upper`, `bounding_box`), then the
-/// class's own methods.
+/// `dim`, `contains`; `set`: also `center`, `lower`, `upper`, `bounding_box`; `closed`: also
+/// `vertices`, `time_update`, `intersect_strip` and `linear_map`, documented by the class),
+/// then the class's own getters (as in [`pymethods_with_getters`]) and methods.
 macro_rules! set_class {
-    (membership $class:ident; $($own:tt)*) => {
-        #[pymethods]
-        impl $class {
-            /// Dimension n.
-            #[getter]
-            fn dim(&self) -> usize {
-                CoreSet::dim(&self.inner)
+    (membership $class:ident; getters { $($getters:tt)* } $($own:tt)*) => {
+        pymethods_with_getters! {
+            $class;
+            getters {
+                /// Dimension n.
+                dim(s) -> usize { CoreSet::dim(&s.inner) }
+                $($getters)*
             }
             /// contains(points): whether a point (n,) is in the set, or which of k points
             /// (k, n) are (a bool array); up to a few ulps. Cost: see the class.
@@ -94,23 +96,17 @@ macro_rules! set_class {
             $($own)*
         }
     };
-    (set $class:ident; $($own:tt)*) => {
+    (set $class:ident; getters { $($getters:tt)* } $($own:tt)*) => {
         set_class! {
             membership $class;
-            /// Center c (the nominal estimate), shape (n,).
-            #[getter]
-            fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-                vec_out(py, CoreBounded::center(&self.inner))
-            }
-            /// Lower corner of the bounding box (Lemma 6.1), shape (n,).
-            #[getter]
-            fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-                vec_out(py, &self.inner.hull().lower())
-            }
-            /// Upper corner of the bounding box (Lemma 6.1), shape (n,).
-            #[getter]
-            fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-                vec_out(py, &self.inner.hull().upper())
+            getters {
+                /// Center c (the nominal estimate), shape (n,).
+                center(s, py: 'py) -> Array1Out<'py> { vec_out(py, CoreBounded::center(&s.inner)) }
+                /// Lower corner of the bounding box (Lemma 6.1), shape (n,).
+                lower(s, py: 'py) -> Array1Out<'py> { vec_out(py, &s.inner.hull().lower()) }
+                /// Upper corner of the bounding box (Lemma 6.1), shape (n,).
+                upper(s, py: 'py) -> Array1Out<'py> { vec_out(py, &s.inner.hull().upper()) }
+                $($getters)*
             }
             /// bounding_box(): the minimum box containing the set (Lemma 6.1; exact).
             fn bounding_box(&self) -> PyBox {
@@ -126,9 +122,11 @@ macro_rules! set_class {
      $(#[$time_update:meta])* time_update;
      $(#[$intersect_strip:meta])* intersect_strip;
      $(#[$linear_map:meta])* linear_map;
+     getters { $($getters:tt)* }
      $($own:tt)*) => {
         set_class! {
             set $class;
+            getters { $($getters)* }
             $(#[$vertices])*
             fn vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
                 let v = detached(py, || self.inner.vertices())?;
@@ -231,6 +229,12 @@ set_class! {
     intersect_strip;
     /// linear_map(A, drift=None): the parallelotope A X + drift (exact).
     linear_map;
+    getters {
+        /// Half-widths b, shape (n,).
+        half_widths(s, py: 'py) -> Array1Out<'py> { vec_out(py, s.inner.half_widths()) }
+        /// Volume 2^n prod(b).
+        volume(s) -> f64 { s.inner.volume() }
+    }
 
     #[new]
     fn new(py: Python<'_>, lower: Vector<'_>, upper: Vector<'_>) -> PyResult<Self> {
@@ -249,16 +253,6 @@ set_class! {
         guarded(py, || CoreBox::from_center(c, b)).map(|inner| PyBox { inner })
     }
 
-    /// Half-widths b, shape (n,).
-    #[getter]
-    fn half_widths<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.inner.half_widths())
-    }
-    /// Volume 2^n prod(b).
-    #[getter]
-    fn volume(&self) -> f64 {
-        self.inner.volume()
-    }
 
     /// This box as the parallelotope P(diag(b), c) (exact).
     fn to_parallelotope(&self) -> PyParallelotope {
@@ -355,6 +349,14 @@ set_class! {
     intersect_strip;
     /// linear_map(A, drift=None): A P + drift = P(A T, A c + drift) (exact).
     linear_map;
+    getters {
+        /// Generator matrix T, shape (n, n), columns are generators.
+        generators(s, py: 'py) -> Array2Out<'py> { mat_out(py, s.inner.generators()) }
+        /// Volume 2^n |det T|.
+        volume(s) -> f64 { s.inner.volume() }
+        /// Whether T is singular (zero volume, no strip form).
+        is_degenerate(s) -> bool { s.inner.is_degenerate() }
+    }
 
     #[new]
     fn new(py: Python<'_>, center: Vector<'_>, generators: Matrix<'_>) -> PyResult<Self> {
@@ -373,21 +375,6 @@ set_class! {
         })
     }
 
-    /// Generator matrix T, shape (n, n), columns are generators.
-    #[getter]
-    fn generators<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
-        mat_out(py, self.inner.generators())
-    }
-    /// Volume 2^n |det T|.
-    #[getter]
-    fn volume(&self) -> f64 {
-        self.inner.volume()
-    }
-    /// Whether T is singular (zero volume, no strip form).
-    #[getter]
-    fn is_degenerate(&self) -> bool {
-        self.inner.is_degenerate()
-    }
 
     /// strip_form(): (P, s) with P = T^-1 (rows p_i) and s = P c, so that the set is
     /// { x : |p_i x - s_i| <= 1 } (2.16); None for a degenerate set.
@@ -496,22 +483,18 @@ pub struct PyZonotope {
 
 set_class! {
     set PyZonotope;
+    getters {
+        /// Generators G, shape (n, m).
+        generators(s, py: 'py) -> Array2Out<'py> { mat_out(py, s.inner.generators()) }
+        /// Volume, 2^n times the sum over n-subsets S of |det G_S| (exact; limited to 10^6 subsets).
+        volume(s, py: 'py) -> PyResult<f64> { detached(py, || s.inner.volume()) }
+    }
     #[new]
     fn new(py: Python<'_>, center: Vector<'_>, generators: Matrix<'_>) -> PyResult<Self> {
         let c = center.get("center", None)?;
         check_nonempty(py, &c, "center", "zonotope")?;
         let g = generators.get("generators", Some(c.len()), None)?;
         guarded(py, || CoreZonotope::new(c, g)).map(|inner| PyZonotope { inner })
-    }
-    /// Generators G, shape (n, m).
-    #[getter]
-    fn generators<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
-        mat_out(py, self.inner.generators())
-    }
-    /// Volume, 2^n times the sum over n-subsets S of |det G_S| (exact; limited to 10^6 subsets).
-    #[getter]
-    fn volume(&self, py: Python<'_>) -> PyResult<f64> {
-        detached(py, || self.inner.volume())
     }
     /// vertices(): the polygon's vertices counter-clockwise, shape (k, 2) (plane only).
     fn vertices<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
@@ -548,6 +531,14 @@ pub struct PyStrip {
 
 set_class! {
     membership PyStrip;
+    getters {
+        /// Normal vector, shape (n,).
+        normal(s, py: 'py) -> Array1Out<'py> { vec_out(py, s.inner.normal()) }
+        /// Value at the centre line.
+        value(s) -> f64 { s.inner.value() }
+        /// Half-width.
+        half_width(s) -> f64 { s.inner.half_width() }
+    }
     #[new]
     #[pyo3(signature = (normal, value, half_width=None))]
     fn new(
@@ -581,21 +572,6 @@ set_class! {
             return Err(NegativeBoundError::new_err(py, "eps must be non-negative"));
         }
         guarded(py, || CoreStrip::from_measurement(c, y, eps)).map(|inner| PyStrip { inner })
-    }
-    /// Normal vector, shape (n,).
-    #[getter]
-    fn normal<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.inner.normal())
-    }
-    /// Value at the centre line.
-    #[getter]
-    fn value(&self) -> f64 {
-        self.inner.value()
-    }
-    /// Half-width.
-    #[getter]
-    fn half_width(&self) -> f64 {
-        self.inner.half_width()
     }
     fn __repr__(&self) -> String {
         format!(
