@@ -209,22 +209,35 @@ pymethods_with_getters! {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// Who made the measurements of a call.
+enum Observers<'a, 'py> {
+    /// One robot made them all.
+    One(usize),
+    /// `observers[k]` made measurement k.
+    Each(&'a Ids<'py>),
+}
+
+/// The measurement arguments of a call as given: targets, ranges, bearings, eps_range,
+/// eps_bearing (the bounds scalars or one per measurement).
+type Scan<'py> = (
+    Ids<'py>,
+    PerItem<'py>,
+    PerItem<'py>,
+    PerItem<'py>,
+    PerItem<'py>,
+);
+
+/// The range-bearing measurements of a call, targets checked against the team's features.
 fn measurements(
     team: &TeamSlam,
-    observers: Option<&Ids<'_>>,
-    observer: Option<usize>,
-    targets: &Ids<'_>,
-    ranges: &PerItem<'_>,
-    bearings: &PerItem<'_>,
-    eps_range: &PerItem<'_>,
-    eps_bearing: &PerItem<'_>,
+    observers: Observers<'_, '_>,
+    (targets, ranges, bearings, eps_range, eps_bearing): Scan<'_>,
 ) -> PyResult<Vec<RangeBearing>> {
     let py = targets.py();
     let t = targets.get("targets")?;
     let len = t.len();
-    let obs = match (observers, observer) {
-        (Some(o), _) => {
+    let obs = match observers {
+        Observers::Each(o) => {
             let o = o.get("observers")?;
             if o.len() != len {
                 return Err(ShapeError::new_err(
@@ -234,8 +247,7 @@ fn measurements(
             }
             o
         }
-        (None, Some(j)) => vec![j; len],
-        (None, None) => unreachable!(),
+        Observers::One(j) => vec![j; len],
     };
     let r = ranges.get("ranges", len)?;
     let b = bearings.get("bearings", len)?;
@@ -508,13 +520,8 @@ pymethods_with_getters! {
     ) -> PyResult<usize> {
         let z = measurements(
             &self.inner,
-            None,
-            Some(robot),
-            &targets,
-            &ranges,
-            &bearings,
-            &eps_range,
-            &eps_bearing,
+            Observers::One(robot),
+            (targets, ranges, bearings, eps_range, eps_bearing),
         )?;
         guarded(py, || self.inner.update(&z))
     }
@@ -541,13 +548,8 @@ pymethods_with_getters! {
         let e = eps_u.get("eps_u", n)?;
         let z = measurements(
             &self.inner,
-            Some(&observers),
-            None,
-            &targets,
-            &ranges,
-            &bearings,
-            &eps_range,
-            &eps_bearing,
+            Observers::Each(&observers),
+            (targets, ranges, bearings, eps_range, eps_bearing),
         )?;
         guarded(py, || self.inner.step(&u, &e, &z))
     }
@@ -570,13 +572,8 @@ pymethods_with_getters! {
     ) -> PyResult<PyFusionResult> {
         let z = measurements(
             &self.inner,
-            Some(&observers),
-            None,
-            &targets,
-            &ranges,
-            &bearings,
-            &eps_range,
-            &eps_bearing,
+            Observers::Each(&observers),
+            (targets, ranges, bearings, eps_range, eps_bearing),
         )?;
         let team = &mut self.inner;
         let f = detached(py, || team.initialize_by_fusion(&z))?;
@@ -639,13 +636,8 @@ pub fn self_centred_map<'py>(
     let team = guarded(py, || TeamSlam::new(n_robots, n_landmarks, false))?;
     let z = measurements(
         &team,
-        None,
-        Some(observer),
-        &targets,
-        &ranges,
-        &bearings,
-        &eps_range,
-        &eps_bearing,
+        Observers::One(observer),
+        (targets, ranges, bearings, eps_range, eps_bearing),
     )?;
     let m = guarded(py, || {
         smest_core::fusion::self_centered_map(n_robots, n_landmarks, observer, &z)
