@@ -355,28 +355,21 @@ impl PyPoseSlam {
     /// Every flagged measurement: dicts with keys step, id, kind (also stage, measurement).
     #[getter]
     fn outliers<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        let l = PyList::empty(py);
-        let outs: Vec<PoseOutlier> = dispatch!(&self.inner, s => s.outliers().to_vec());
-        for o in &outs {
-            l.append(outlier_dict(
-                py,
-                o,
-                self.ids.get(o.landmark).copied().unwrap_or(-1),
-            )?)?;
-        }
-        Ok(l)
+        let id = |o: &PoseOutlier| self.ids.get(o.landmark).copied().unwrap_or(-1);
+        let outs = dispatch!(&self.inner, s => s.outliers().iter()
+            .map(|o| outlier_dict(py, o, id(o)))
+            .collect::<PyResult<Vec<_>>>())?;
+        PyList::new(py, outs)
     }
 
     /// Every recovery: dicts with keys step, reason, inflation (also heading_inflation,
     /// resolved).
     #[getter]
     fn recoveries<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        let l = PyList::empty(py);
-        let recs: Vec<Recovery> = dispatch!(&self.inner, s => s.recoveries().to_vec());
-        for r in &recs {
-            l.append(recovery_dict(py, r)?)?;
-        }
-        Ok(l)
+        let recs = dispatch!(&self.inner, s => s.recoveries().iter()
+            .map(|r| recovery_dict(py, r))
+            .collect::<PyResult<Vec<_>>>())?;
+        PyList::new(py, recs)
     }
 
     /// Number of predictions made.
