@@ -60,13 +60,18 @@ pub(crate) type RawModel<'py> = (
 /// non-empty, B n x p or None, G n x q, C m x n, eps_w (q,), eps_v (m,)); `build` makes the
 /// core model (which checks the bounds).
 pub(crate) struct ModelArgs {
-    a: DMatrix<f64>,
-    b: DMatrix<f64>,
-    g: DMatrix<f64>,
-    c: DMatrix<f64>,
-    eps_w: DVector<f64>,
-    eps_v: DVector<f64>,
+    /// A, B, G, C, eps_w, eps_v.
+    parts: ModelParts,
 }
+
+type ModelParts = (
+    DMatrix<f64>,
+    DMatrix<f64>,
+    DMatrix<f64>,
+    DMatrix<f64>,
+    DVector<f64>,
+    DVector<f64>,
+);
 
 impl ModelArgs {
     /// The model arrays (A, B, G, C, eps_w, eps_v), then the initial set (of dimension n), in
@@ -100,37 +105,23 @@ impl ModelArgs {
                 format!("initial: expected dimension {n}, got {}", initial.dim()),
             ));
         }
-        let model = ModelArgs {
-            a,
-            b,
-            g,
-            c,
-            eps_w,
-            eps_v,
-        };
-        Ok((model, initial))
+        let parts = (a, b, g, c, eps_w, eps_v);
+        Ok((ModelArgs { parts }, initial))
     }
 
     /// The number of outputs m.
     pub(crate) fn outputs(&self) -> usize {
-        self.c.nrows()
+        self.parts.3.nrows()
     }
 
     /// The number of inputs p.
     pub(crate) fn inputs(&self) -> usize {
-        self.b.ncols()
+        self.parts.1.ncols()
     }
 
     /// The core model.
     pub(crate) fn build(self, py: Python<'_>) -> PyResult<LinearModel> {
-        let ModelArgs {
-            a,
-            b,
-            g,
-            c,
-            eps_w,
-            eps_v,
-        } = self;
+        let (a, b, g, c, eps_w, eps_v) = self.parts;
         guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))
     }
 }
