@@ -126,6 +126,11 @@ impl ModelArgs {
     }
 }
 
+/// The converted argument if it was given, else the model's current value.
+fn given<T: Clone>(arg: Option<PyResult<T>>, current: &T) -> PyResult<T> {
+    arg.unwrap_or_else(|| Ok(current.clone()))
+}
+
 /// The input u (None: only if the model has no input).
 fn input_arg(py: Python<'_>, u: Option<Vector<'_>>, p: usize) -> PyResult<DVector<f64>> {
     match u {
@@ -175,55 +180,50 @@ pub struct PyLinearSetFilter {
 }
 
 impl PyLinearSetFilter {
-    /// A model with the given replacements applied.
-    #[allow(clippy::too_many_arguments)]
-    fn replaced(
+    /// The model with A, B, G and eps_w replaced where given (None: none is given).
+    fn with_dynamics(
         &self,
         py: Python<'_>,
-        a: Option<Matrix<'_>>,
-        b: Option<Matrix<'_>>,
-        g: Option<Matrix<'_>>,
-        eps_w: Option<Vector<'_>>,
-        c: Option<Matrix<'_>>,
-        eps_v: Option<Vector<'_>>,
+        (a, b, g, eps_w): (
+            Option<Matrix<'_>>,
+            Option<Matrix<'_>>,
+            Option<Matrix<'_>>,
+            Option<Vector<'_>>,
+        ),
     ) -> PyResult<Option<LinearModel>> {
-        if a.is_none()
-            && b.is_none()
-            && g.is_none()
-            && eps_w.is_none()
-            && c.is_none()
-            && eps_v.is_none()
-        {
+        if a.is_none() && b.is_none() && g.is_none() && eps_w.is_none() {
             return Ok(None);
         }
         let m = self.inner.model();
         let n = m.state_dim();
-        let a = a
-            .map(|x| x.get("A", Some(n), Some(n)))
-            .transpose()?
-            .unwrap_or_else(|| m.a().clone());
-        let b = match b {
-            Some(x) => b_arg(Some(&x), n)?,
-            None => m.b().clone(),
-        };
-        let g = g
-            .map(|x| x.get("G", Some(n), None))
-            .transpose()?
-            .unwrap_or_else(|| m.g().clone());
-        let eps_w = eps_w
-            .map(|x| x.get("eps_w", Some(g.ncols())))
-            .transpose()?
-            .unwrap_or_else(|| m.eps_w().clone());
-        let c = c
-            .map(|x| x.get("C", None, Some(n)))
-            .transpose()?
-            .unwrap_or_else(|| m.c().clone());
-        let eps_v = eps_v
-            .map(|x| x.get("eps_v", Some(c.nrows())))
-            .transpose()?
-            .unwrap_or_else(|| m.eps_v().clone());
-        let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
-        Ok(Some(model))
+        let a = given(a.map(|x| x.get("A", Some(n), Some(n))), m.a())?;
+        let b = given(b.map(|x| b_arg(Some(&x), n)), m.b())?;
+        let g = given(g.map(|x| x.get("G", Some(n), None)), m.g())?;
+        let eps_w = given(eps_w.map(|x| x.get("eps_w", Some(g.ncols()))), m.eps_w())?;
+        let (c, eps_v) = (m.c().clone(), m.eps_v().clone());
+        guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v)).map(Some)
+    }
+
+    /// The model with C and eps_v replaced where given (None: none is given).
+    fn with_output(
+        &self,
+        py: Python<'_>,
+        c: Option<Matrix<'_>>,
+        eps_v: Option<Vector<'_>>,
+    ) -> PyResult<Option<LinearModel>> {
+        if c.is_none() && eps_v.is_none() {
+            return Ok(None);
+        }
+        let m = self.inner.model();
+        let c = given(c.map(|x| x.get("C", None, Some(m.state_dim()))), m.c())?;
+        let eps_v = given(eps_v.map(|x| x.get("eps_v", Some(c.nrows()))), m.eps_v())?;
+        let (a, b, g, eps_w) = (
+            m.a().clone(),
+            m.b().clone(),
+            m.g().clone(),
+            m.eps_w().clone(),
+        );
+        guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v)).map(Some)
     }
 
     /// Run `f` on the filter; an empty set becomes `False` unless `raise_on_empty`.
@@ -314,7 +314,7 @@ pymethods_with_getters! {
         eps_w: Option<Vector<'_>>,
     ) -> PyResult<()> {
         // Validate everything before changing the model: a failed call changes nothing.
-        let model = self.replaced(py, A, B, G, eps_w, None, None)?;
+        let model = self.with_dynamics(py, (A, B, G, eps_w))?;
         let p = model
             .as_ref()
             .map_or(self.inner.model().input_dim(), |m| m.input_dim());
@@ -340,7 +340,7 @@ pymethods_with_getters! {
         raise_on_empty: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<bool> {
         let raise_on_empty = flag(raise_on_empty, "raise_on_empty", true)?;
-        let model = self.replaced(py, None, None, None, None, C, eps_v)?;
+        let model = self.with_output(py, C, eps_v)?;
         let m_out = model
             .as_ref()
             .map_or(self.inner.model().output_dim(), |m| m.output_dim());
