@@ -25,18 +25,6 @@ use super::ZonoWork;
 use crate::rounding::{gamma, UNIT_ROUNDOFF};
 use crate::{Error, Result};
 
-/// `d'` applied to the set (see [`ZonoWork::project`]); `a = G'd` is left in `ZonoWork::a`.
-struct Projection {
-    /// sum_jk |d_k g_kj| (the magnitude of the terms of `a`).
-    mag_a: f64,
-    /// d'c.
-    dc: f64,
-    /// sum_k |d_k c_k|.
-    mag_c: f64,
-    /// |d|' err (the pending rounding bound seen along d).
-    de: f64,
-}
-
 impl ZonoWork {
     /// `Z ⊕ B(0, err) <- an enclosure of (Z ⊕ B(0, err)) ∩ { |d'x - y| <= e }` (module
     /// doc; the generator count is unchanged). [`Error::Empty`] when the intersection is
@@ -47,8 +35,9 @@ impl ZonoWork {
     }
 
     /// The strip normal seen from the set: `a = G'd` into `self.a`, `d'c`, `|d|'err` and the
-    /// magnitudes of their terms (for the rounding bounds). Cost O(n r).
-    fn project(&mut self, d: &[f64]) -> Projection {
+    /// magnitudes of their terms (for the rounding bounds): returns `(sum_jk |d_k g_kj|, d'c,
+    /// sum_k |d_k c_k|, |d|'err)`. Cost O(n r).
+    fn project(&mut self, d: &[f64]) -> (f64, f64, f64, f64) {
         let (n, r) = (self.n, self.r);
         self.a.clear();
         let mut mag_a = 0.0f64;
@@ -68,12 +57,7 @@ impl ZonoWork {
             mag_c += (dv * cv).abs();
             de += dv.abs() * ev;
         }
-        Projection {
-            mag_a,
-            dc,
-            mag_c,
-            de,
-        }
+        (mag_a, dc, mag_c, de)
     }
 
     /// Theorem 2.6 in generator coordinates: the coefficient of each generator ranges over
@@ -82,12 +66,7 @@ impl ZonoWork {
     /// Z ∩ S and is contained in Z (so its intersection with S is Z ∩ S).
     fn tighten_generators(&mut self, d: &[f64], y: f64, e: f64) -> Result<()> {
         let (n, r) = (self.n, self.r);
-        let Projection {
-            mag_a,
-            dc,
-            mag_c,
-            de,
-        } = self.project(d);
+        let (mag_a, dc, mag_c, de) = self.project(d);
         // The pending bound B(0, err) enters as one more coefficient (left untightened).
         self.a.push(de * (1.0 + gamma(n + 2)));
         let data_err = gamma(n + r + 4) * (mag_c + mag_a + y.abs());
@@ -122,12 +101,7 @@ impl ZonoWork {
     /// Step 2 of the module doc: the eliminating gain of the tightened strip, in place.
     fn eliminate(&mut self, d: &[f64], y: f64, e: f64) -> Result<()> {
         let (n, r) = (self.n, self.r);
-        let Projection {
-            mag_a,
-            dc,
-            mag_c,
-            mut de,
-        } = self.project(d);
+        let (mag_a, dc, mag_c, mut de) = self.project(d);
         let sum_abs_a: f64 = self.a.iter().map(|v| v.abs()).sum();
         de *= 1.0 + gamma(n + 2);
         // The range of d'x over Z ⊕ B(0, err), widened by the rounding of dc and of sum |a_j|.
