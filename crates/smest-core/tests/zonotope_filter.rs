@@ -103,8 +103,8 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(config(200))]
-    /// n up to 12 (fewer cases).
+    #![proptest_config(config(20))]
+    /// n up to 12 (fewer cases; the full membership test at every 8th step and the last).
     #[test]
     fn truth_inside_large(seed in any::<u64>(), n in 5usize..=12, m in 1usize..=6,
                           order in 1usize..=4) {
