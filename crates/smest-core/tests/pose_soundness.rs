@@ -58,6 +58,18 @@ proptest! {
         run::<Parallelogram>(&w, o, "parallelogram");
     }
 
+    /// The cell phase (joint position-heading contraction) keeps the truth too, in both
+    /// policies and shapes; the heading is checked as a direction (mod 2 pi).
+    #[test]
+    fn truth_inside_with_cells(seed in any::<u64>(), m in 1usize..=8, steps in 1usize..=25, vis in 0.3f64..=1.0) {
+        let w = pose_world(seed, PoseParams { m, steps, visibility: vis });
+        for outliers in [OutlierPolicy::Strict, OutlierPolicy::Reject] {
+            let o = PoseSlamOptions { outliers, cells: true, ..Default::default() };
+            run::<Box2>(&w, o, "box, cells");
+            run::<Parallelogram>(&w, o, "parallelogram, cells");
+        }
+    }
+
     /// q-relaxed intersection with up to q gross outliers per step: the position and the
     /// heading keep the truth (the landmarks touched by an outlier are not checked).
     #[test]

@@ -228,6 +228,7 @@ impl PyPoseSlam {
                 "recovery_heading_inflation",
                 d.recovery_heading_inflation,
             )?,
+            cells: d.cells,
         };
         let heading = match start_heading {
             Some(h) => {
@@ -670,6 +671,7 @@ pub fn _restore_pose_slam(
         recovery: options.3,
         recovery_inflation: options.4,
         recovery_heading_inflation: options.5,
+        cells: PoseSlamOptions::default().cells,
     };
     let outliers = outliers
         .into_iter()

@@ -138,6 +138,69 @@ impl HeadingInterval {
         })
     }
 
+    /// Whether the direction `theta` (taken mod 2 pi) is inside: some `theta + 2 pi k` is in
+    /// the interval, up to a few ulps. The guarantee of [`super::PoseSlam::heading`].
+    pub fn contains_direction(&self, theta: f64) -> bool {
+        if self.width() >= TAU {
+            return true;
+        }
+        let k = ((self.center() - theta) / TAU).round();
+        [k - 1.0, k, k + 1.0]
+            .iter()
+            .any(|&kk| self.contains(theta + TAU * kk))
+    }
+
+    /// The smallest interval holding every direction of `self` (mod 2 pi) that lies in the
+    /// circular interval `[lo, hi]` (`lo <= hi`, mod 2 pi), as one interval on the line, or
+    /// `None` when there is none: the heading correction once the number of turns is
+    /// irrelevant (direction semantics, [`HeadingInterval::contains_direction`]).
+    ///
+    /// - `self` of width `2 pi` or more holds every direction: the result is `[lo, hi]` itself,
+    ///   shifted by the multiple of `2 pi` that brings it nearest `self`'s centre. This is how
+    ///   a lost heading is recovered.
+    /// - Otherwise the pieces of `self` meeting a shift of `[lo, hi]` are at most two; with
+    ///   two, `[lower, b1]` and `[a2, upper]`, the directions they hold are covered either by
+    ///   their hull (the [`HeadingInterval::intersect_circular`] result) or by the arc from
+    ///   `a2` to `b1 + 2 pi` across the gap `(upper, lower + 2 pi)` of directions not in
+    ///   `self`; the shorter is returned. Rounded outward.
+    pub(crate) fn intersect_direction(&self, lo: f64, hi: f64) -> Option<Self> {
+        if hi - lo >= TAU {
+            return Some(*self);
+        }
+        if self.width() >= TAU {
+            let k = ((self.center() - (0.5 * lo + 0.5 * hi)) / TAU).round();
+            let s = TAU * k;
+            let e = gamma(4) * s.abs();
+            return Some(HeadingInterval {
+                lower: down(lo + s) - e,
+                upper: up(hi + s) + e,
+            });
+        }
+        let hull = self.intersect_circular(lo, hi)?;
+        // Two pieces: the shift of [lo, hi] holding `self.lower` and the next one.
+        let k = ((self.lower - lo) / TAU).floor();
+        for kk in [k - 1.0, k, k + 1.0] {
+            let s = TAU * kk;
+            let e = gamma(4) * s.abs();
+            let (a1, b1) = (down(lo + s) - e, up(hi + s) + e);
+            let s2 = TAU * (kk + 1.0);
+            let e2 = gamma(4) * s2.abs();
+            let a2 = down(lo + s2) - e2;
+            if a1 <= self.lower && b1 >= self.lower && a2 <= self.upper && b1 < a2 {
+                // pieces [lower, b1] and [a2, upper]; the arc [a2, b1 + 2 pi]
+                let arc_hi = up(b1 + TAU) + gamma(4) * (b1.abs() + TAU);
+                if arc_hi - a2 < hull.width() {
+                    return Some(HeadingInterval {
+                        lower: a2,
+                        upper: arc_hi,
+                    });
+                }
+                break;
+            }
+        }
+        Some(hull)
+    }
+
     /// The intersection with another interval on the line, `None` when empty.
     pub(crate) fn intersect(&self, other: &Self) -> Option<Self> {
         let lo = self.lower.max(other.lower);

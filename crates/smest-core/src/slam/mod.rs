@@ -29,6 +29,7 @@ mod map;
 pub mod odometry;
 mod outlier;
 mod parallelotope_slam;
+mod pose_cells;
 mod pose_checkpoint;
 mod pose_records;
 mod pose_slam;

@@ -43,6 +43,11 @@ pub struct PoseSlamOptions {
     pub recovery_inflation: f64,
     /// First inflation of the heading interval in a recovery, radians (default 0.2).
     pub recovery_heading_inflation: f64,
+    /// The joint position-heading contraction on a grid of cells after each pass (q = 0
+    /// only; see `pose_cells`). Default off: sound under the stated bounds, but sharper, so an
+    /// undetected out-of-bound measurement prunes the true cell more often (measured on
+    /// MRCLAM-6, README).
+    pub cells: bool,
 }
 
 impl Default for PoseSlamOptions {
@@ -54,6 +59,7 @@ impl Default for PoseSlamOptions {
             recovery: true,
             recovery_inflation: 0.5,
             recovery_heading_inflation: 0.2,
+            cells: false,
         }
     }
 }

@@ -110,6 +110,8 @@ pub(super) struct Scratch<S> {
     pub informative: Vec<bool>,
     /// Sweep events of the relaxed intersection.
     pub events: Vec<(f64, i8)>,
+    /// Working memory of the cell phase.
+    pub cells: super::pose_cells::CellScratch,
 }
 
 impl<S> Default for Scratch<S> {
@@ -126,6 +128,7 @@ impl<S> Default for Scratch<S> {
             box_cand: Vec::new(),
             informative: Vec::new(),
             events: Vec::new(),
+            cells: Default::default(),
         }
     }
 }

@@ -41,6 +41,7 @@ use nalgebra::Vector2;
 use super::contract::{box_from_bounds, contract_pair, difference_box};
 use super::engine::RangeBearingScan;
 use super::heading::{bearing_heading, HeadingInterval};
+use super::pose_cells::CellOutcome;
 use super::pose_records::{PoseOutlier, PoseOutlierStage, PoseUpdate, Recovery, RecoveryReason};
 use super::pose_slam::{contract_into, PoseSet, PoseSlam, RECOVERY_ATTEMPTS, SHRINK};
 use super::relaxed::{relaxed_hull, Relaxed};
@@ -69,7 +70,7 @@ fn is_empty(e: &Error) -> bool {
 
 /// The sector of a robot-frame bearing seen with heading interval `h`: absolute bearing
 /// `b + center(h)`, half-angle `eps_b + half_width(h)` (rounded up).
-fn absolute_sector(h: &HeadingInterval, r: f64, er: f64, b: f64, eb: f64) -> Result<AnnularSector> {
+pub(super) fn absolute_sector(h: &HeadingInterval, r: f64, er: f64, b: f64, eb: f64) -> Result<AnnularSector> {
     let half = super::contract::up(eb + h.half_width());
     let center = h.center() + b;
     // The rounding of `center` is covered by a few ulps more of half-angle.
@@ -266,6 +267,22 @@ impl<S: PoseSet> PoseSlam<S> {
                     self.scratch.restart_flags[j] = Some(PoseOutlierStage::Landmark);
                     continue 'restart;
                 }
+                if qk == 0 && self.options.cells {
+                    match self.cell_phase(z, &p, &h)? {
+                        CellOutcome::Skipped => {}
+                        CellOutcome::Inconsistent => {
+                            return Err(Stop::Inconsistent(RecoveryReason::Position, None))
+                        }
+                        CellOutcome::Contracted(b, hc) => {
+                            match p.intersect_in_place(&S::from_box(&b)) {
+                                Ok(()) => {}
+                                Err(e) if is_empty(&e) => {}
+                                Err(e) => return Err(Stop::Fatal(e)),
+                            }
+                            h = hc;
+                        }
+                    }
+                }
                 let after = size(&p, &h, &self.scratch.work);
                 // (finite sizes: a NaN cannot arise from validated input)
                 if after >= before * (1.0 - SHRINK) {
@@ -332,7 +349,7 @@ impl<S: PoseSet> PoseSlam<S> {
                 continue;
             };
             if qk == 0 {
-                match h.intersect_circular(lo, hi) {
+                match h.intersect_direction(lo, hi) {
                     Some(h2) => h = h2,
                     None if strict => {
                         return Err(Stop::Inconsistent(RecoveryReason::Heading, Some(j)))

@@ -146,7 +146,7 @@ pub fn assert_pose_inside<S: PoseSet>(s: &PoseSlam<S>, w: &PoseWorld, k: usize, 
         s.position()
     );
     assert!(
-        s.heading().contains(w.theta[k]),
+        s.heading().contains_direction(w.theta[k]),
         "{what}: step {k}: heading {} outside {:?}",
         w.theta[k],
         s.heading()

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -28,7 +28,7 @@ import numpy as np
 
 from smest.datasets.mrclam import read_inputs
 
-from .pose_calibration import Calibration, measurement_bounds, odometry_bounds
+from .pose_calibration import Calibration, measurement_bounds, odometry_bounds, scaled_commands
 from .pose_inputs import Steps, build_steps
 
 __all__ = ["FilterOptions", "EstimateInputs", "prepare", "estimate", "save", "NPZ_KEYS"]
@@ -81,6 +81,7 @@ def prepare(
 ) -> EstimateInputs:
     """The inputs of robot ``robot`` (no ground truth read), first ``steps`` steps if given."""
     inp = read_inputs(data, robot)
+    inp = replace(inp, odometry=scaled_commands(cal, inp.odometry))
     st = build_steps(inp, cal.delay_s, cal.merge_s, cal.max_step_s, steps)
     subjects = np.unique(st.subject)
     ids = np.searchsorted(subjects, st.subject).astype(np.int64)

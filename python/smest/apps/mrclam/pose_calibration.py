@@ -11,18 +11,25 @@ The fit (all against the motion-capture truth, interpolated at the step times):
 2. Steps (:mod:`.pose_inputs`): measurement times within ``merge`` s form one step, gaps
    are filled every ``max_step`` s (given, not fitted: 0.05 s and 1 s; the calibration records
    them and ``estimate`` must use the same).
-3. Odometry: per step, the commanded body-frame motion (forward f, lateral l, turn w) against
-   the true one (the truth's displacement rotated into the truth's heading at the step's start,
-   and its heading change). Bounds ``eps_f = a_f + b_f |d|``, ``eps_l = a_l + b_l |d|`` (|d| the
-   commanded step length), ``eps_w = a_w + b_w |w|``, fitted on runs of ``window`` consecutive
-   steps (default 16, about 4 s): for every b on a grid (0 to 1.5 by 0.01) the smallest a such
-   that the summed bound of a run covers the absolute summed error of the run for the
-   ``odometry_quantile`` share of the runs, and the (a, b) pair with the least mean bound. The
-   filter adds the bounds step after step, so what must hold is the summed bound over the
-   steps between corrections; per step (``window = 1``) the fit would also cover the step-to-step
-   jitter of the timing and of the motion capture, which cancels over a run (measured: the turn
-   bound per step at the 95% quantile is 0.016 rad fitted per step, 0.005 rad fitted on runs of
-   16 steps).
+3. Command scale: the true motion is a fixed fraction of the commanded one (measured on MRCLAM-6:
+   the robots turn about 8% less than commanded, true / commanded turn 0.92 by least squares).
+   ``scale["forward"]`` and ``scale["turn"]`` are the least-squares factors (true ~ scale x
+   commanded, over the steps that move or turn); the commands (v, omega) are multiplied by them
+   before integration, here and in ``estimate`` (:func:`scaled_commands`).
+   Odometry: per step, the scaled commanded body-frame motion (forward f, lateral l, turn w)
+   against the true one (the truth's displacement rotated into the truth's heading at the step's
+   start, and its heading change). Bounds ``eps_f = a_f + b_f |d|``, ``eps_l = a_l + b_l |d|``
+   (|d| the commanded step length), ``eps_w = a_w + b_w |w|``, fitted on runs of ``window``
+   consecutive steps (default 16, about 8 s): for every b on a grid (0 to 1.5 by 0.01) the
+   smallest a such that the summed bound of a run covers the absolute summed error of the run
+   for the ``odometry_quantile`` share of the runs, and the (a, b) pair with the least mean
+   bound. The filter adds the bounds step after step, so what must hold is the summed bound over
+   the steps between corrections; per step (``window = 1``) the fit would also cover the
+   step-to-step jitter of the timing and of the motion capture, which cancels over a run
+   (measured: the turn bound per step at the 95% quantile is 0.016 rad fitted per step, 0.005
+   rad fitted on runs of 16 steps). A rate model ``a dt + b |w|`` was measured and not kept:
+   its bound on the short steps (0.2 s) is too small for the timing jitter, and the truth
+   left the heading interval at the first step of robots 3 and 5.
 4. Range, two-sided because the errors are skewed (measured ranges are more often too short):
    the error ``e = r - d`` (r measured, d true) lies in ``[-(a_lo + b_lo r), a_hi + b_hi r]``,
    each side fitted as in 3 at the ``(1 + range_quantile) / 2`` quantile of its side (so that
@@ -57,6 +64,7 @@ __all__ = [
     "Calibration",
     "calibrate",
     "odometry_bounds",
+    "scaled_commands",
     "measurement_bounds",
     "GROUND_TRUTH_NOTE",
     "DEFAULT_QUANTILES",
@@ -95,12 +103,14 @@ class Calibration:
     quantiles: dict[str, float]
     steps: int
     measurements: int
+    scale: dict[str, float] = field(default_factory=lambda: {"forward": 1.0, "turn": 1.0})
     note: str = GROUND_TRUTH_NOTE
     model: dict[str, str] = field(
         default_factory=lambda: {
             "forward": "a + b * |commanded step length| (m)",
             "lateral": "a + b * |commanded step length| (m)",
             "turn": "a + b * |commanded turn| (rad)",
+            "scale": "commands (v, omega) multiplied by scale forward / turn before integration",
             "odometry_fit": "summed over window_steps consecutive steps, the bounds cover the "
             "summed error at the odometry quantile",
             "range": "measured - true in [-(lower_a + lower_b r), upper_a + upper_b r] (m)",
@@ -132,11 +142,13 @@ class Calibration:
                 quantiles={k: float(v) for k, v in d["quantiles"].items()},
                 steps=int(d["steps"]),
                 measurements=int(d["measurements"]),
+                scale={k: float(d["scale"][k]) for k in ("forward", "turn")},
             )
         except (KeyError, TypeError, ValueError) as e:
             raise ValueError(f"not a smest MRCLAM calibration: {e!r}") from None
         vals = [cal.delay_s, cal.bearing_rad, cal.range["lower_b"], cal.range["upper_b"]]
         vals += [v for o in cal.odometry.values() for v in o.values()]
+        vals += list(cal.scale.values())
         if not all(np.isfinite(v) and v >= 0 for v in vals) or cal.max_step_s <= 0:
             raise ValueError("calibration: bounds must be finite and non-negative")
         if not all(np.isfinite(v) for v in cal.range.values()) or cal.window_steps < 1:
@@ -148,9 +160,17 @@ class Calibration:
         return cls.from_dict(json.loads(Path(path).read_text()))
 
 
+def scaled_commands(cal: Calibration, odometry: np.ndarray) -> np.ndarray:
+    """The odometry log ``(t, v, omega)`` with v and omega multiplied by the calibrated scales."""
+    out = np.array(odometry, dtype=np.float64, copy=True)
+    out[:, 1] *= cal.scale["forward"]
+    out[:, 2] *= cal.scale["turn"]
+    return out
+
+
 def odometry_bounds(cal: Calibration, motion: np.ndarray) -> np.ndarray:
-    """Per-step bounds (K, 3) of the commanded (forward, lateral, turn) ``motion`` (row 0, the
-    start, gets zero bounds: the start pose is the frame)."""
+    """Per-step bounds (K, 3) of the commanded (forward, lateral, turn) ``motion`` (scaled
+    commands; row 0, the start, gets zero bounds: the start pose is the frame)."""
     d = np.hypot(motion[:, 0], motion[:, 1])
     o = cal.odometry
     out = np.stack(
@@ -180,11 +200,6 @@ def measurement_bounds(
 
 def _wrap(a: np.ndarray) -> np.ndarray:
     return (a + np.pi) % (2 * np.pi) - np.pi
-
-
-def _least_mean_bound(err: np.ndarray, x: np.ndarray, q: float) -> tuple[float, float]:
-    """(a, b) with ``a + b x`` covering the ``q`` share of ``err`` and the least mean bound."""
-    return _least_mean_window_bound([err], [x], q, 1)
 
 
 def _least_mean_side_bound(err: np.ndarray, x: np.ndarray, q: float) -> tuple[float, float]:
@@ -282,14 +297,29 @@ def calibrate(
         ]
         rms.append(float(np.sqrt(np.mean(np.concatenate(turn_err) ** 2))))
     delay = float(DELAYS[int(np.argmin(rms))])
-    # 3. odometry
+    # 3. command scale, then odometry
+    c_all = np.concatenate(
+        [CommandPath(ds.robots[n].odometry, delay).steps(st.times)[1:] for n, (st, _) in grids.items()]
+    )
+    t_all = np.concatenate([tr[1:] for _, tr in grids.values()])
+    scale = {}
+    for name, col, floor in (("forward", 0, 1e-3), ("turn", 2, 0.02)):
+        m = np.abs(c_all[:, col]) > floor
+        den = float(np.sum(c_all[m, col] ** 2))
+        scale[name] = float(np.sum(t_all[m, col] * c_all[m, col]) / den) if den > 0 else 1.0
+        if not np.isfinite(scale[name]) or scale[name] <= 0:
+            scale[name] = 1.0
+    sc = {"forward": scale["forward"], "turn": scale["turn"]}
     cmd: list[np.ndarray] = []
     err: list[np.ndarray] = []
     r_all: list[np.ndarray] = []
     er_all: list[np.ndarray] = []
     eb_all: list[np.ndarray] = []
     for n, (st, tr) in grids.items():
-        c = CommandPath(ds.robots[n].odometry, delay).steps(st.times)[1:]
+        odo = ds.robots[n].odometry.copy()
+        odo[:, 1] *= sc["forward"]
+        odo[:, 2] *= sc["turn"]
+        c = CommandPath(odo, delay).steps(st.times)[1:]
         t = tr[1:]
         cmd.append(c)
         err.append(np.column_stack([t[:, :2] - c[:, :2], _wrap(t[:, 2] - c[:, 2])]))
@@ -322,6 +352,7 @@ def calibrate(
         quantiles=q,
         steps=int(sum(len(c) for c in cmd)),
         measurements=int(rr.shape[0]),
+        scale=sc,
     )
 
 
@@ -334,6 +365,8 @@ def describe(cal: Calibration) -> str:
         f"quantiles {cal.quantiles}\n"
         f"  delay {cal.delay_s:g} s; steps: merge {cal.merge_s:g} s, max {cal.max_step_s:g} s; "
         f"odometry fitted on runs of {cal.window_steps} steps\n"
+        f"  commands scaled by {cal.scale['forward']:.4g} (forward), {cal.scale['turn']:.4g} "
+        f"(turn)\n"
         f"  forward {o['forward']['a']:.4g} + {o['forward']['b']:g}|d| m, lateral "
         f"{o['lateral']['a']:.4g} + {o['lateral']['b']:g}|d| m, turn {o['turn']['a']:.4g} + "
         f"{o['turn']['b']:g}|w| rad\n"
