@@ -590,6 +590,7 @@ class PoseSlam:
         recovery_heading_inflation: float | None = None,
         start: Box | Parallelotope | None = None,
         start_heading: _ArrayLike | None = None,
+        cells: bool | None = None,
     ) -> PoseSlam: ...
     def predict(
         self,
@@ -643,7 +644,7 @@ class PoseSlam:
 
 def _restore_pose_slam(
     shape: str,
-    options: tuple[str, float, int, bool, float, float],
+    options: tuple[str, float, int, bool, float, float, bool],
     step: int,
     robot: Sequence[float],
     heading: tuple[float, float],

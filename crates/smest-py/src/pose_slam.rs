@@ -38,7 +38,7 @@ macro_rules! dispatch {
 
 /// PoseSlam(shape="box", landmark_prior=None, outliers="reject", q=0.0, passes=3,
 /// recovery=True, recovery_inflation=0.5, recovery_heading_inflation=0.2, start=None,
-/// start_heading=None)
+/// start_heading=None, cells=False)
 ///
 /// SE(2) set-membership SLAM without a compass: the robot's position set (a box or a
 /// parallelogram) and heading interval, and one set per landmark, in the frame of the robot's
@@ -196,7 +196,7 @@ impl PyPoseSlam {
 #[pymethods]
 impl PyPoseSlam {
     #[new]
-    #[pyo3(signature = (shape=None, landmark_prior=None, outliers=None, q=None, passes=None, recovery=None, recovery_inflation=None, recovery_heading_inflation=None, start=None, start_heading=None))]
+    #[pyo3(signature = (shape=None, landmark_prior=None, outliers=None, q=None, passes=None, recovery=None, recovery_inflation=None, recovery_heading_inflation=None, start=None, start_heading=None, cells=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -210,6 +210,7 @@ impl PyPoseSlam {
         recovery_heading_inflation: Option<&Bound<'_, PyAny>>,
         start: Option<&Bound<'_, PyAny>>,
         start_heading: Option<Vector<'_>>,
+        cells: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let shape = shape.map_or(Shape::Box, |s| s.0);
         let d = PoseSlamOptions::default();
@@ -228,7 +229,7 @@ impl PyPoseSlam {
                 "recovery_heading_inflation",
                 d.recovery_heading_inflation,
             )?,
-            cells: d.cells,
+            cells: flag(cells, "cells", d.cells)?,
         };
         let heading = match start_heading {
             Some(h) => {
@@ -425,6 +426,7 @@ impl PyPoseSlam {
         d.set_item("recovery", o.recovery)?;
         d.set_item("recovery_inflation", o.recovery_inflation)?;
         d.set_item("recovery_heading_inflation", o.recovery_heading_inflation)?;
+        d.set_item("cells", o.cells)?;
         Ok(d)
     }
 
@@ -602,6 +604,7 @@ impl PyPoseSlam {
             o.recovery,
             o.recovery_inflation,
             o.recovery_heading_inflation,
+            o.cells,
         );
         let outs: Vec<(usize, usize, usize, u8)> = c
             .outliers
@@ -647,7 +650,7 @@ impl PyPoseSlam {
 pub fn _restore_pose_slam(
     py: Python<'_>,
     shape: &str,
-    options: (String, f64, usize, bool, f64, f64),
+    options: (String, f64, usize, bool, f64, f64, bool),
     step: usize,
     robot: Vec<f64>,
     heading: (f64, f64),
@@ -671,7 +674,7 @@ pub fn _restore_pose_slam(
         recovery: options.3,
         recovery_inflation: options.4,
         recovery_heading_inflation: options.5,
-        cells: PoseSlamOptions::default().cells,
+        cells: options.6,
     };
     let outliers = outliers
         .into_iter()

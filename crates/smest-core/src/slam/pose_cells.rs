@@ -4,21 +4,23 @@
 //! other sets) loses the coupling of position and heading: the heading allowed by a bearing
 //! is that of *some* position of the set, and the position allowed by a range-bearing
 //! measurement that of *some* heading of the interval. The cell phase splits the bounding box
-//! of the position set into `CELLS x CELLS` cells `C` and, per cell, intersects the heading
-//! constraints of every bearing computed from `C` alone (SPEC 4 (3.32) with the landmark a
-//! set, [`bearing_heading`]) into `h_C`, then contracts `C` by every measurement with the
-//! absolute bearing `b + h_C ± eps_b` ([`contract_pair`]), then recomputes `h_C` from the
-//! contracted cell. A cell that becomes empty cannot hold the robot. The new position set is
-//! `P ∩ hull(surviving cells)`, the new heading the circular hull of their `h_C`, and each
-//! landmark seen gets `L ∩ hull over the cells of L ∩ (C + hull(Q_C))` (the landmark box of
-//! the contraction in the cell). Sound: the true pose `(p, theta)` lies in one cell `C` with
-//! `theta` in `h_C` (every constraint is a superset of the feasible set given `C`), so that
-//! cell survives with the true values inside. No cell surviving proves the step inconsistent
-//! (as an empty relaxed intersection does). Cost: O(CELLS^2 k) per call for k measurements.
+//! of the position set into `CELLS x CELLS` cells `C` and, per cell: the heading `h_C` allowed
+//! by all but [`TOLERATED`] of the bearings, each computed from `C` alone (SPEC 4 (3.32) with
+//! the landmark a set, [`bearing_heading`]; q-relaxed, [`relaxed_hull`]); the box of `C`
+//! allowed by all but [`TOLERATED`] of the measurements with the absolute bearing
+//! `b + h_C ± eps_b` ([`contract_pair`], per axis); `h_C` again from the contracted cell. A
+//! cell left empty cannot hold the robot. The new position set is `P ∩ hull(surviving
+//! cells)`, the new heading `h ∩ hull(h_C)`.
 //!
-//! Heading semantics: the direction (mod 2 pi) of the true heading is in the interval
-//! ([`HeadingInterval::contains_direction`]); the circular hull picks the representative
-//! nearest the first surviving cell's.
+//! Sound whenever at most [`TOLERATED`] measurements of the step break their bounds: the true
+//! pose `(p, theta)` lies in one cell `C`, every constraint of a measurement within its bounds
+//! holds the truth given `C`, so the cell survives with the truth inside. No cell surviving
+//! proves the step inconsistent (as an empty relaxed intersection does). Only measurements of
+//! landmarks bounded before the step take part (a first sighting constrains nothing), and
+//! only steps with at least 2 of them (with one, the tolerance leaves nothing); the landmark
+//! sets are not contracted here (a tolerated outlier could be any of the step's
+//! measurements), they gain from the smaller robot set and heading in the next pass.
+//! Cost: O(CELLS^2 k log k) per call for k measurements.
 
 use nalgebra::Vector2;
 
@@ -26,12 +28,16 @@ use super::contract::{box_from_bounds, contract_pair, difference_box};
 use super::engine::RangeBearingScan;
 use super::heading::{bearing_heading, HeadingInterval};
 use super::pose_slam::{PoseSet, PoseSlam};
+use super::relaxed::{relaxed_hull, Relaxed};
 use crate::{Box2, Error, Result};
 
-use std::f64::consts::{PI, TAU};
 
 /// Cells per axis of the grid.
 pub const CELLS: usize = 8;
+
+/// Measurements per step that may break their bounds without losing the truth: each cell
+/// keeps what all but this many of the measurements allow (q-relaxed, [`relaxed_hull`]).
+pub const TOLERATED: usize = 1;
 
 /// The outcome of [`PoseSlam::cell_phase`].
 pub(super) enum CellOutcome {
@@ -48,22 +54,20 @@ pub(super) enum CellOutcome {
 pub(super) struct CellScratch {
     /// Per measurement: its landmark's bounding box (`None`: not used).
     pub lbox: Vec<Option<Box2>>,
-    /// Per measurement: the landmark box of the contraction in the current cell.
-    pub cell_lb: Vec<Option<Box2>>,
-    /// Per working landmark: hull over the surviving cells of its box, `(lo, hi)`.
-    pub hull: Vec<Option<(Vector2<f64>, Vector2<f64>)>>,
-    /// Per working landmark: its box in the current cell (intersection over its measurements).
-    pub in_cell: Vec<Option<Box2>>,
 }
 
-/// The heading of cell `c`: `h` intersected (direction semantics) with every bearing's
-/// constraint from `c`; `None` when empty.
-fn cell_heading(
+/// The heading of cell `c` allowed by all but `q` of the bearings (q-relaxed intersection of
+/// their constraints from `c`, [`relaxed_hull`]), within `h`; `None` when empty.
+fn cell_heading_relaxed(
     z: &RangeBearingScan<'_>,
     lbox: &[Option<Box2>],
     c: &Box2,
-    mut h: HeadingInterval,
+    h: HeadingInterval,
+    q: usize,
+    cand: &mut Vec<Option<(f64, f64)>>,
+    events: &mut Vec<(f64, i8)>,
 ) -> Option<HeadingInterval> {
+    cand.clear();
     for (j, l) in lbox.iter().enumerate() {
         let Some(l) = l else { continue };
         let d = difference_box(c, l);
@@ -72,28 +76,25 @@ fn cell_heading(
             + c.upper().abs().max()
             + l.lower().abs().max()
             + l.upper().abs().max();
-        if let Some((lo, hi)) = bearing_heading(&pts, mag, z.bearings[j], z.eps_bearing[j]) {
-            h = h.intersect_direction(lo, hi)?;
-        }
+        cand.push(
+            match bearing_heading(&pts, mag, z.bearings[j], z.eps_bearing[j]) {
+                Some((lo, hi)) => h.intersect_circular(lo, hi).map(|r| (r.lower(), r.upper())),
+                None => Some((h.lower(), h.upper())),
+            },
+        );
     }
-    Some(h)
-}
-
-/// `(lo, hi)` of `h` shifted by the multiple of 2 pi bringing its centre within pi of `r`.
-fn near(h: &HeadingInterval, r: f64) -> (f64, f64) {
-    let k = ((r - h.center()) / TAU).round();
-    let s = TAU * k;
-    let e = crate::rounding::gamma(4) * s.abs();
-    (
-        super::contract::down(h.lower() + s) - e,
-        super::contract::up(h.upper() + s) + e,
-    )
+    let n = cand.len();
+    match relaxed_hull(cand.iter().flatten().copied(), n, q, events) {
+        Relaxed::Unconstrained => Some(h),
+        Relaxed::Empty => None,
+        Relaxed::Hull(lo, hi) => h.intersect(&HeadingInterval::from_bounds_unchecked(lo, hi)),
+    }
 }
 
 impl<S: PoseSet> PoseSlam<S> {
     /// The cell phase (module documentation) on the position set `p` and heading `h`, with
-    /// the measurements not flagged and their working landmark sets; landmark contractions
-    /// are written into the working sets.
+    /// the measurements not flagged of landmarks bounded before the step. Skipped with fewer
+    /// than 2 such measurements.
     pub(super) fn cell_phase(
         &mut self,
         z: &RangeBearingScan<'_>,
@@ -101,18 +102,13 @@ impl<S: PoseSet> PoseSlam<S> {
         h: &HeadingInterval,
     ) -> Result<CellOutcome> {
         let k = z.len();
+        let map = &self.map;
         let sc = &mut self.scratch;
         let cs = &mut sc.cells;
         cs.lbox.clear();
-        cs.cell_lb.clear();
-        cs.cell_lb.resize(k, None);
-        cs.hull.clear();
-        cs.hull.resize(sc.work.len(), None);
-        cs.in_cell.clear();
-        cs.in_cell.resize(sc.work.len(), None);
         let mut used = 0usize;
         for j in 0..k {
-            let l = if sc.flags[j].is_none() {
+            let l = if sc.flags[j].is_none() && map.get(z.ids[j]).is_some() {
                 sc.work[sc.widx[j] as usize].as_ref()
             } else {
                 None
@@ -122,7 +118,7 @@ impl<S: PoseSet> PoseSlam<S> {
             cs.lbox.push(b);
         }
         let pbox = p.bounding_box();
-        if used == 0 || pbox.half_widths() == &Vector2::zeros() {
+        if used < 2 || pbox.half_widths() == &Vector2::zeros() {
             return Ok(CellOutcome::Skipped);
         }
         let (plo, phi) = (pbox.lower(), pbox.upper());
@@ -137,7 +133,6 @@ impl<S: PoseSet> PoseSlam<S> {
         };
         let mut box_lo = Vector2::repeat(f64::INFINITY);
         let mut box_hi = Vector2::repeat(f64::NEG_INFINITY);
-        let mut reference: Option<f64> = None;
         let (mut h_lo, mut h_hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for ix in 0..CELLS {
             'cell: for iy in 0..CELLS {
@@ -145,9 +140,18 @@ impl<S: PoseSet> PoseSlam<S> {
                     Vector2::new(edge(ix, 0), edge(iy, 1)),
                     Vector2::new(edge(ix + 1, 0), edge(iy + 1, 1)),
                 );
-                let Some(mut hc) = cell_heading(z, &cs.lbox, &c, *h) else {
+                let Some(hc) = cell_heading_relaxed(
+                    z,
+                    &cs.lbox,
+                    &c,
+                    *h,
+                    TOLERATED,
+                    &mut sc.heading_cand,
+                    &mut sc.events,
+                ) else {
                     continue;
                 };
+                sc.box_cand.clear();
                 for j in 0..k {
                     let Some(l) = &cs.lbox[j] else { continue };
                     let s = super::pose_update::absolute_sector(
@@ -157,74 +161,56 @@ impl<S: PoseSet> PoseSlam<S> {
                         z.bearings[j],
                         z.eps_bearing[j],
                     )?;
-                    match contract_pair(&c, l, &s) {
-                        Ok((pc, lc)) => {
-                            c = pc;
-                            cs.cell_lb[j] = Some(lc);
-                        }
-                        Err(Error::Empty { .. }) => continue 'cell,
+                    sc.box_cand.push(match contract_pair(&c, l, &s) {
+                        Ok((pc, _)) => Some(pc),
+                        Err(Error::Empty { .. }) => None,
                         Err(e) => return Err(e),
+                    });
+                }
+                let n = sc.box_cand.len();
+                let (mut lo, mut hi) = (c.lower(), c.upper());
+                for axis in 0..2 {
+                    let cand = sc
+                        .box_cand
+                        .iter()
+                        .flatten()
+                        .map(|b| (b.lower()[axis], b.upper()[axis]));
+                    match relaxed_hull(cand, n, TOLERATED, &mut sc.events) {
+                        Relaxed::Unconstrained => {}
+                        Relaxed::Empty => continue 'cell,
+                        Relaxed::Hull(a, b) => {
+                            lo[axis] = lo[axis].max(a);
+                            hi[axis] = hi[axis].min(b);
+                            if lo[axis] > hi[axis] {
+                                continue 'cell;
+                            }
+                        }
                     }
                 }
-                let Some(h2) = cell_heading(z, &cs.lbox, &c, hc) else {
+                c = box_from_bounds(lo, hi);
+                let Some(hc) = cell_heading_relaxed(
+                    z,
+                    &cs.lbox,
+                    &c,
+                    hc,
+                    TOLERATED,
+                    &mut sc.heading_cand,
+                    &mut sc.events,
+                ) else {
                     continue;
                 };
-                hc = h2;
-                // The landmark boxes of the cell: per landmark, the intersection over its
-                // measurements (each holds the landmark whenever the robot is in the cell).
-                for w in cs.in_cell.iter_mut() {
-                    *w = None;
-                }
-                for j in 0..k {
-                    let Some(lc) = cs.cell_lb[j].clone() else { continue };
-                    let w = sc.widx[j] as usize;
-                    cs.in_cell[w] = match cs.in_cell[w].take() {
-                        None => Some(lc),
-                        Some(prev) => match prev.intersect(&lc) {
-                            Ok(b) => Some(b),
-                            Err(Error::Empty { .. }) => continue 'cell,
-                            Err(e) => return Err(e),
-                        },
-                    };
-                }
-                for (w, b) in cs.in_cell.iter().enumerate() {
-                    if let Some(b) = b {
-                        let (lo, hi) = (b.lower(), b.upper());
-                        cs.hull[w] = Some(match cs.hull[w] {
-                            None => (lo, hi),
-                            Some((a, bb)) => (a.inf(&lo), bb.sup(&hi)),
-                        });
-                    }
-                }
                 box_lo = box_lo.inf(&c.lower());
                 box_hi = box_hi.sup(&c.upper());
-                if hc.width() >= TAU {
-                    h_lo = f64::NEG_INFINITY;
-                } else {
-                    let r = *reference.get_or_insert(hc.center());
-                    let (a, b) = near(&hc, r);
-                    h_lo = h_lo.min(a);
-                    h_hi = h_hi.max(b);
-                }
+                h_lo = h_lo.min(hc.lower());
+                h_hi = h_hi.max(hc.upper());
             }
         }
         if box_lo.x > box_hi.x {
             return Ok(CellOutcome::Inconsistent);
         }
-        for (w, hull) in cs.hull.iter().enumerate() {
-            let (Some((lo, hi)), Some(l)) = (hull, sc.work[w].as_mut()) else {
-                continue;
-            };
-            match l.intersect_in_place(&S::from_box(&box_from_bounds(*lo, *hi))) {
-                Ok(()) | Err(Error::Empty { .. }) => {}
-                Err(e) => return Err(e),
-            }
-        }
-        let heading = if h_lo.is_finite() && h_hi - h_lo < h.width().min(TAU - PI * 1e-9) {
-            HeadingInterval::from_bounds_unchecked(h_lo, h_hi)
-        } else {
-            *h
-        };
+        let heading = h
+            .intersect(&HeadingInterval::from_bounds_unchecked(h_lo, h_hi))
+            .unwrap_or(*h);
         Ok(CellOutcome::Contracted(
             box_from_bounds(box_lo, box_hi),
             heading,

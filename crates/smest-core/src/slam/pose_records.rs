@@ -44,9 +44,7 @@ pub struct PoseSlamOptions {
     /// First inflation of the heading interval in a recovery, radians (default 0.2).
     pub recovery_heading_inflation: f64,
     /// The joint position-heading contraction on a grid of cells after each pass (q = 0
-    /// only; see `pose_cells`). Default off: sound under the stated bounds, but sharper, so an
-    /// undetected out-of-bound measurement prunes the true cell more often (measured on
-    /// MRCLAM-6, README).
+    /// only; see `pose_cells`, which tolerates one out-of-bound measurement per step).
     pub cells: bool,
 }
 

@@ -59,6 +59,7 @@ class FilterOptions:
     recovery: bool = True
     recovery_inflation: float = 0.5
     recovery_heading_inflation: float = 0.2
+    cells: bool = False
 
 
 @dataclass
@@ -103,6 +104,7 @@ def estimate(x: EstimateInputs, cal: Calibration, opts: FilterOptions) -> dict[s
         recovery=opts.recovery,
         recovery_inflation=opts.recovery_inflation,
         recovery_heading_inflation=opts.recovery_heading_inflation,
+        cells=opts.cells,
     )
     st = x.steps
     t0 = time.perf_counter()
