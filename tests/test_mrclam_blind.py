@@ -177,6 +177,8 @@ def test_calibration_round_trip_on_real_data(tmp_path):
     assert back == cal
     assert 0.0 <= cal.delay_s <= 0.5 and cal.robots == [2, 4]
     assert cal.bearing_rad > 0 and cal.window_steps == 16
+    # The commands are scaled to the true motion (the robots turn less than commanded).
+    assert 0.5 < cal.scale["forward"] < 1.5 and 0.5 < cal.scale["turn"] < 1.5
     # The range interval [lo, hi] holds most true ranges (skewed: measured often too short).
     r, e, _ = measurement_bounds(cal, np.array([1.0, 3.0, 6.0]))
     assert np.all(e > 0) and np.all(r > np.array([1.0, 3.0, 6.0]))

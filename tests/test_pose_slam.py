@@ -94,10 +94,15 @@ def step_by_step(s: PoseSlam, w: dict, check: bool = True) -> None:
 
 
 @settings(max_examples=EXAMPLES, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), shape=st.sampled_from(["box", "parallelotope"]))
-def test_truth_inside_every_step(seed: int, shape: str) -> None:
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    shape=st.sampled_from(["box", "parallelotope"]),
+    cells=st.booleans(),
+)
+def test_truth_inside_every_step(seed: int, shape: str, cells: bool) -> None:
     w = simulate(seed)
-    s = PoseSlam(shape=shape, outliers="strict")
+    s = PoseSlam(shape=shape, outliers="strict", cells=cells)
+    assert s.options["cells"] is cells
     step_by_step(s, w)
     assert s.step_count == len(w["odometry"])
 
@@ -147,6 +152,7 @@ def test_pickle_and_copy_continue_identically() -> None:
     w = simulate(5)
     s = PoseSlam(shape="parallelotope", q=0.2, landmark_prior=Box([-30, -30], [30, 30]))
     step_by_step(s, w, check=False)
+    assert pickle.loads(pickle.dumps(PoseSlam(cells=True))).options["cells"] is True
     t = pickle.loads(pickle.dumps(s))
     c = copy.deepcopy(s)
     for x in (s, t, c):
@@ -157,6 +163,28 @@ def test_pickle_and_copy_continue_identically() -> None:
     assert t.landmarks.keys() == s.landmarks.keys()
     assert t.options == s.options and t.step_count == s.step_count
     assert t.outliers == s.outliers and t.recoveries == s.recoveries
+
+
+def test_cells_tolerate_one_gross_outlier_per_step() -> None:
+    """The cell phase keeps what all but one measurement allow: one gross outlier per step
+    among measurements of known landmarks never loses the truth (positions and headings)."""
+    w = simulate(11, m=6, steps=20)
+    rng = np.random.default_rng(11)
+    s = PoseSlam(outliers="reject", cells=True)
+    for i, p in enumerate(w["landmarks"]):
+        s.set_landmark(i, Box(p, p))
+    for k in range(len(w["odometry"])):
+        s.predict(*w["odometry"][k], *w["bounds"][k])
+        sel = np.flatnonzero(w["meas_step"] == k)
+        r, b = w["meas_range"][sel].copy(), w["meas_bearing"][sel].copy()
+        if len(sel) >= 3:
+            j = rng.integers(len(sel))
+            r[j] += 3.0
+            b[j] += 1.5
+        s.update(w["meas_id"][sel], r, b, w["eps_range"][sel], w["eps_bearing"][sel])
+        h = s.heading
+        assert s.position.contains(w["path"][k + 1])
+        assert (w["theta"][k + 1] - h.lower) % (2 * np.pi) <= h.upper - h.lower + 1e-9
 
 
 def test_outliers_and_recoveries_are_reported() -> None:

@@ -31,7 +31,6 @@ use super::pose_slam::{PoseSet, PoseSlam};
 use super::relaxed::{relaxed_hull, Relaxed};
 use crate::{Box2, Error, Result};
 
-
 /// Cells per axis of the grid.
 pub const CELLS: usize = 8;
 

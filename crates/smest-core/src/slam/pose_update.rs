@@ -70,7 +70,13 @@ fn is_empty(e: &Error) -> bool {
 
 /// The sector of a robot-frame bearing seen with heading interval `h`: absolute bearing
 /// `b + center(h)`, half-angle `eps_b + half_width(h)` (rounded up).
-pub(super) fn absolute_sector(h: &HeadingInterval, r: f64, er: f64, b: f64, eb: f64) -> Result<AnnularSector> {
+pub(super) fn absolute_sector(
+    h: &HeadingInterval,
+    r: f64,
+    er: f64,
+    b: f64,
+    eb: f64,
+) -> Result<AnnularSector> {
     let half = super::contract::up(eb + h.half_width());
     let center = h.center() + b;
     // The rounding of `center` is covered by a few ulps more of half-angle.

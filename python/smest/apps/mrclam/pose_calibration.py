@@ -299,7 +299,10 @@ def calibrate(
     delay = float(DELAYS[int(np.argmin(rms))])
     # 3. command scale, then odometry
     c_all = np.concatenate(
-        [CommandPath(ds.robots[n].odometry, delay).steps(st.times)[1:] for n, (st, _) in grids.items()]
+        [
+            CommandPath(ds.robots[n].odometry, delay).steps(st.times)[1:]
+            for n, (st, _) in grids.items()
+        ]
     )
     t_all = np.concatenate([tr[1:] for _, tr in grids.values()])
     scale = {}
