@@ -305,24 +305,22 @@ def calibrate(
         ]
     )
     t_all = np.concatenate([tr[1:] for _, tr in grids.values()])
-    scale = {}
+    sc: dict[str, float] = {}
     for name, col, floor in (("forward", 0, 1e-3), ("turn", 2, 0.02)):
         m = np.abs(c_all[:, col]) > floor
         den = float(np.sum(c_all[m, col] ** 2))
-        scale[name] = float(np.sum(t_all[m, col] * c_all[m, col]) / den) if den > 0 else 1.0
-        if not np.isfinite(scale[name]) or scale[name] <= 0:
-            scale[name] = 1.0
-    sc = {"forward": scale["forward"], "turn": scale["turn"]}
+        k = float(np.sum(t_all[m, col] * c_all[m, col]) / den) if den > 0 else 1.0
+        sc[name] = k if np.isfinite(k) and k > 0 else 1.0
     cmd: list[np.ndarray] = []
     err: list[np.ndarray] = []
     r_all: list[np.ndarray] = []
     er_all: list[np.ndarray] = []
     eb_all: list[np.ndarray] = []
     for n, (st, tr) in grids.items():
-        odo = ds.robots[n].odometry.copy()
-        odo[:, 1] *= sc["forward"]
-        odo[:, 2] *= sc["turn"]
-        c = CommandPath(odo, delay).steps(st.times)[1:]
+        scaled = ds.robots[n].odometry.copy()
+        scaled[:, 1] *= sc["forward"]
+        scaled[:, 2] *= sc["turn"]
+        c = CommandPath(scaled, delay).steps(st.times)[1:]
         t = tr[1:]
         cmd.append(c)
         err.append(np.column_stack([t[:, :2] - c[:, :2], _wrap(t[:, 2] - c[:, 2])]))
