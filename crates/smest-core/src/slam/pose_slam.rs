@@ -137,9 +137,12 @@ impl<S> Default for Scratch<S> {
 ///
 /// Guarantee (strict policy, q = 0): if every odometry error and every measurement respects
 /// its bound and every prior contains its landmark, the true position is in
-/// [`PoseSlam::position`], the true heading (relative to the start, accumulated turns
-/// included) in [`PoseSlam::heading`] and every bounded landmark in its set, after every
-/// call. With q > 0 the position and heading guarantee needs only that at most q of each
+/// [`PoseSlam::position`], the direction of the true heading (relative to the start) in
+/// [`PoseSlam::heading`] ([`HeadingInterval::contains_direction`]: up to a multiple of
+/// 2 pi, since the q = 0 heading correction keeps directions, not turn counts, which lets a
+/// heading of width 2 pi or more be recovered) and every bounded landmark in its set, after
+/// every call (with `cells` too: the cell phase is sound even with one out-of-bound
+/// measurement per step, `pose_cells`). With q > 0 the position and heading guarantee needs only that at most q of each
 /// step's measurements break their bounds; with the reject policy it holds for the
 /// measurements not flagged (see `pose_update`). Cost per step O(k) for k measurements
 /// (O(k log k) with q > 0), independent of the map size; no allocation except when a step
@@ -241,7 +244,8 @@ impl<S: PoseSet> PoseSlam<S> {
         &self.robot
     }
 
-    /// The heading interval (relative to the start heading, not wrapped).
+    /// The heading interval (relative to the start heading, `lower <= upper`; it holds the
+    /// true heading's direction, [`HeadingInterval::contains_direction`]).
     pub fn heading(&self) -> HeadingInterval {
         self.heading
     }
