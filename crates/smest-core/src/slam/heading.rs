@@ -385,4 +385,31 @@ mod tests {
             .unwrap();
         assert!(r.contains(-39.45) && r.width() < 0.11);
     }
+
+    #[test]
+    fn direction_intersection_recovers_and_keeps_directions() {
+        // Wider than 2 pi: the constraint itself, next to the centre.
+        let h = HeadingInterval::new(-1.0, 9.0).unwrap();
+        let r = h.intersect_direction(0.5, 0.7).unwrap();
+        assert!(r.width() < 0.21 && r.contains_direction(0.6) && r.contains_direction(0.6 + TAU));
+        assert!(!r.contains_direction(2.0));
+        // Two pieces [0, 0.5] and [2 pi - 0.5, 6]: the arc across 2 pi, not the hull [0, 6].
+        let h = HeadingInterval::new(0.0, 6.0).unwrap();
+        let r = h.intersect_direction(-0.5, 0.5).unwrap();
+        assert!(r.width() < 1.01, "{r:?}");
+        for t in [0.0, 0.25, 0.5, TAU - 0.5, 6.0] {
+            assert!(r.contains_direction(t), "{t} not in {r:?}");
+        }
+        assert!(!r.contains_direction(3.0));
+        // One piece: the hull, inside the interval.
+        let r = HeadingInterval::new(1.0, 2.0)
+            .unwrap()
+            .intersect_direction(1.5, 4.0)
+            .unwrap();
+        assert!(r.lower() >= 1.5 - 1e-12 && r.upper() <= 2.0);
+        assert!(HeadingInterval::new(1.0, 2.0)
+            .unwrap()
+            .intersect_direction(3.0, 4.0)
+            .is_none());
+    }
 }
