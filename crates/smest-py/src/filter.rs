@@ -1,16 +1,17 @@
 //! Python class for the recursive set-membership filter.
 
 use numpy::ndarray::{Array2, Array3};
-use numpy::{PyArray1, PyArray2, PyArray3};
+use numpy::{PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use smest_core::nalgebra::{DMatrix, DVector};
 use smest_core::{Error, LinearModel, LinearSetFilter, Shape, StateSet};
 
 use crate::args::{flag, positive_count, shape_name, FilterShapeArg, Matrix, Vector};
-use crate::convert::{mat_out, vec_out};
+use crate::convert::{mat_out, reduce_by, vec_out, Array1Out, Array2Out, Reduced};
 use crate::errors::{detached, guarded, to_py};
 use crate::exceptions::ShapeError;
+use crate::getters::pymethods_with_getters;
 use crate::sets::{PyBox, PyParallelotope, PyZonotope};
 
 pub fn set_to_py(py: Python<'_>, s: &StateSet) -> PyResult<Py<PyAny>> {
@@ -38,11 +39,96 @@ pub(crate) fn set_from_py(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<St
 }
 
 /// Optional B: None means no input (n x 0).
-pub(crate) fn b_arg(b: Option<&Matrix<'_>>, n: usize) -> PyResult<DMatrix<f64>> {
+fn b_arg(b: Option<&Matrix<'_>>, n: usize) -> PyResult<DMatrix<f64>> {
     match b {
         Some(b) => b.get("B", Some(n), None),
         None => Ok(DMatrix::zeros(n, 0)),
     }
+}
+
+/// The model arguments as given: A, B (None: no input), G, C, eps_w, eps_v.
+pub(crate) type RawModel<'py> = (
+    Matrix<'py>,
+    Option<Matrix<'py>>,
+    Matrix<'py>,
+    Matrix<'py>,
+    Vector<'py>,
+    Vector<'py>,
+);
+
+/// The model arrays of the constructor, checked against each other (A square and
+/// non-empty, B n x p or None, G n x q, C m x n, eps_w (q,), eps_v (m,)); `build` makes the
+/// core model (which checks the bounds).
+pub(crate) struct ModelArgs {
+    /// A, B, G, C, eps_w, eps_v.
+    parts: ModelParts,
+}
+
+type ModelParts = (
+    DMatrix<f64>,
+    DMatrix<f64>,
+    DMatrix<f64>,
+    DMatrix<f64>,
+    DVector<f64>,
+    DVector<f64>,
+);
+
+impl ModelArgs {
+    /// The model arrays (A, B, G, C, eps_w, eps_v), then the initial set (of dimension n), in
+    /// this order.
+    pub(crate) fn parse(
+        py: Python<'_>,
+        (a, b, g, c, eps_w, eps_v): RawModel<'_>,
+        initial: &Bound<'_, PyAny>,
+    ) -> PyResult<(Self, StateSet)> {
+        let a = a.get("A", None, None)?;
+        let n = a.nrows();
+        if n == 0 || a.ncols() != n {
+            return Err(ShapeError::new_err(
+                py,
+                format!(
+                    "A: expected a non-empty square matrix, got ({}, {})",
+                    a.nrows(),
+                    a.ncols()
+                ),
+            ));
+        }
+        let b = b_arg(b.as_ref(), n)?;
+        let g = g.get("G", Some(n), None)?;
+        let c = c.get("C", None, Some(n))?;
+        let eps_w = eps_w.get("eps_w", Some(g.ncols()))?;
+        let eps_v = eps_v.get("eps_v", Some(c.nrows()))?;
+        let initial = set_from_py(py, initial)?;
+        if initial.dim() != n {
+            return Err(ShapeError::new_err(
+                py,
+                format!("initial: expected dimension {n}, got {}", initial.dim()),
+            ));
+        }
+        let parts = (a, b, g, c, eps_w, eps_v);
+        Ok((ModelArgs { parts }, initial))
+    }
+
+    /// The number of outputs m.
+    pub(crate) fn outputs(&self) -> usize {
+        self.parts.3.nrows()
+    }
+
+    /// The number of inputs p.
+    pub(crate) fn inputs(&self) -> usize {
+        self.parts.1.ncols()
+    }
+
+    /// The core model.
+    pub(crate) fn build(self, py: Python<'_>) -> PyResult<LinearModel> {
+        let (a, b, g, c, eps_w, eps_v) = self.parts;
+        guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))
+    }
+}
+
+/// The converted argument if it was given, else the model's current value.
+fn given<T: Clone>(arg: Option<PyResult<T>>, current: &T) -> PyResult<T> {
+    arg.unwrap_or_else(|| Ok(current.clone()))
 }
 
 /// The input u (None: only if the model has no input).
@@ -94,55 +180,50 @@ pub struct PyLinearSetFilter {
 }
 
 impl PyLinearSetFilter {
-    /// A model with the given replacements applied.
-    #[allow(clippy::too_many_arguments)]
-    fn replaced(
+    /// The model with A, B, G and eps_w replaced where given (None: none is given).
+    fn with_dynamics(
         &self,
         py: Python<'_>,
-        a: Option<Matrix<'_>>,
-        b: Option<Matrix<'_>>,
-        g: Option<Matrix<'_>>,
-        eps_w: Option<Vector<'_>>,
-        c: Option<Matrix<'_>>,
-        eps_v: Option<Vector<'_>>,
+        (a, b, g, eps_w): (
+            Option<Matrix<'_>>,
+            Option<Matrix<'_>>,
+            Option<Matrix<'_>>,
+            Option<Vector<'_>>,
+        ),
     ) -> PyResult<Option<LinearModel>> {
-        if a.is_none()
-            && b.is_none()
-            && g.is_none()
-            && eps_w.is_none()
-            && c.is_none()
-            && eps_v.is_none()
-        {
+        if a.is_none() && b.is_none() && g.is_none() && eps_w.is_none() {
             return Ok(None);
         }
         let m = self.inner.model();
         let n = m.state_dim();
-        let a = a
-            .map(|x| x.get("A", Some(n), Some(n)))
-            .transpose()?
-            .unwrap_or_else(|| m.a().clone());
-        let b = match b {
-            Some(x) => b_arg(Some(&x), n)?,
-            None => m.b().clone(),
-        };
-        let g = g
-            .map(|x| x.get("G", Some(n), None))
-            .transpose()?
-            .unwrap_or_else(|| m.g().clone());
-        let eps_w = eps_w
-            .map(|x| x.get("eps_w", Some(g.ncols())))
-            .transpose()?
-            .unwrap_or_else(|| m.eps_w().clone());
-        let c = c
-            .map(|x| x.get("C", None, Some(n)))
-            .transpose()?
-            .unwrap_or_else(|| m.c().clone());
-        let eps_v = eps_v
-            .map(|x| x.get("eps_v", Some(c.nrows())))
-            .transpose()?
-            .unwrap_or_else(|| m.eps_v().clone());
-        let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
-        Ok(Some(model))
+        let a = given(a.map(|x| x.get("A", Some(n), Some(n))), m.a())?;
+        let b = given(b.map(|x| b_arg(Some(&x), n)), m.b())?;
+        let g = given(g.map(|x| x.get("G", Some(n), None)), m.g())?;
+        let eps_w = given(eps_w.map(|x| x.get("eps_w", Some(g.ncols()))), m.eps_w())?;
+        let (c, eps_v) = (m.c().clone(), m.eps_v().clone());
+        guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v)).map(Some)
+    }
+
+    /// The model with C and eps_v replaced where given (None: none is given).
+    fn with_output(
+        &self,
+        py: Python<'_>,
+        c: Option<Matrix<'_>>,
+        eps_v: Option<Vector<'_>>,
+    ) -> PyResult<Option<LinearModel>> {
+        if c.is_none() && eps_v.is_none() {
+            return Ok(None);
+        }
+        let m = self.inner.model();
+        let c = given(c.map(|x| x.get("C", None, Some(m.state_dim()))), m.c())?;
+        let eps_v = given(eps_v.map(|x| x.get("eps_v", Some(c.nrows()))), m.eps_v())?;
+        let (a, b, g, eps_w) = (
+            m.a().clone(),
+            m.b().clone(),
+            m.g().clone(),
+            m.eps_w().clone(),
+        );
+        guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v)).map(Some)
     }
 
     /// Run `f` on the filter; an empty set becomes `False` unless `raise_on_empty`.
@@ -161,8 +242,37 @@ impl PyLinearSetFilter {
     }
 }
 
-#[pymethods]
-impl PyLinearSetFilter {
+pymethods_with_getters! {
+    PyLinearSetFilter;
+    getters {
+        /// The current guaranteed set (Box, Parallelotope or Zonotope).
+        set(s, py: 'py) -> PyResult<Py<PyAny>> { set_to_py(py, s.inner.set()) }
+        /// Centre of the current set (the nominal estimate), shape (n,).
+        center(s, py: 'py) -> Array1Out<'py> { vec_out(py, s.inner.set().center()) }
+        /// "box", "parallelotope" or "zonotope".
+        shape(s) -> &'static str { shape_name(s.inner.set().shape()) }
+        /// Zonotope order: at most order * n generators (zonotope shape; kept by the others).
+        order(s) -> usize { s.inner.order() }
+        /// Measurement passes per update.
+        passes(s) -> usize { s.inner.passes() }
+        /// Number of predictions made so far.
+        steps(s) -> usize { s.inner.step_count() }
+        /// State dimension n.
+        dim(s) -> usize { s.inner.model().state_dim() }
+        /// The current A.
+        a_matrix as A(s, py: 'py) -> Array2Out<'py> { mat_out(py, s.inner.model().a()) }
+        /// The current B (n x p).
+        b_matrix as B(s, py: 'py) -> Array2Out<'py> { mat_out(py, s.inner.model().b()) }
+        /// The current G (n x q).
+        g_matrix as G(s, py: 'py) -> Array2Out<'py> { mat_out(py, s.inner.model().g()) }
+        /// The current C (m x n).
+        c_matrix as C(s, py: 'py) -> Array2Out<'py> { mat_out(py, s.inner.model().c()) }
+        /// The current process-noise bounds eps_w.
+        eps_w(s, py: 'py) -> Array1Out<'py> { vec_out(py, s.inner.model().eps_w()) }
+        /// The current measurement-noise bounds eps_v.
+        eps_v(s, py: 'py) -> Array1Out<'py> { vec_out(py, s.inner.model().eps_v()) }
+    }
+
     #[new]
     #[pyo3(signature = (A, B, G, C, eps_w, eps_v, initial, shape=None, passes=None, order=None))]
     #[allow(clippy::too_many_arguments, non_snake_case)]
@@ -182,31 +292,8 @@ impl PyLinearSetFilter {
         let shape = shape.map_or(Shape::Parallelotope, |s| s.0);
         let passes = positive_count(passes, "passes", 1)?;
         let order = positive_count(order, "order", smest_core::DEFAULT_ORDER)?;
-        let a = A.get("A", None, None)?;
-        let n = a.nrows();
-        if n == 0 || a.ncols() != n {
-            return Err(ShapeError::new_err(
-                py,
-                format!(
-                    "A: expected a non-empty square matrix, got ({}, {})",
-                    a.nrows(),
-                    a.ncols()
-                ),
-            ));
-        }
-        let b = b_arg(B.as_ref(), n)?;
-        let g = G.get("G", Some(n), None)?;
-        let c = C.get("C", None, Some(n))?;
-        let eps_w = eps_w.get("eps_w", Some(g.ncols()))?;
-        let eps_v = eps_v.get("eps_v", Some(c.nrows()))?;
-        let initial = set_from_py(py, initial)?;
-        if initial.dim() != n {
-            return Err(ShapeError::new_err(
-                py,
-                format!("initial: expected dimension {n}, got {}", initial.dim()),
-            ));
-        }
-        let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
+        let (model, initial) = ModelArgs::parse(py, (A, B, G, C, eps_w, eps_v), initial)?;
+        let model = model.build(py)?;
         let inner = guarded(py, || {
             LinearSetFilter::new(model, initial, shape, passes)?.with_order(order)
         })?;
@@ -227,7 +314,7 @@ impl PyLinearSetFilter {
         eps_w: Option<Vector<'_>>,
     ) -> PyResult<()> {
         // Validate everything before changing the model: a failed call changes nothing.
-        let model = self.replaced(py, A, B, G, eps_w, None, None)?;
+        let model = self.with_dynamics(py, (A, B, G, eps_w))?;
         let p = model
             .as_ref()
             .map_or(self.inner.model().input_dim(), |m| m.input_dim());
@@ -253,7 +340,7 @@ impl PyLinearSetFilter {
         raise_on_empty: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<bool> {
         let raise_on_empty = flag(raise_on_empty, "raise_on_empty", true)?;
-        let model = self.replaced(py, None, None, None, None, C, eps_v)?;
+        let model = self.with_output(py, C, eps_v)?;
         let m_out = model
             .as_ref()
             .map_or(self.inner.model().output_dim(), |m| m.output_dim());
@@ -361,72 +448,6 @@ impl PyLinearSetFilter {
         ))
     }
 
-    /// The current guaranteed set (Box, Parallelotope or Zonotope).
-    #[getter]
-    fn set(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        set_to_py(py, self.inner.set())
-    }
-    /// Centre of the current set (the nominal estimate), shape (n,).
-    #[getter]
-    fn center<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.inner.set().center())
-    }
-    /// "box", "parallelotope" or "zonotope".
-    #[getter]
-    fn shape(&self) -> &'static str {
-        shape_name(self.inner.set().shape())
-    }
-    /// Zonotope order: at most order * n generators (zonotope shape; kept by the others).
-    #[getter]
-    fn order(&self) -> usize {
-        self.inner.order()
-    }
-    /// Measurement passes per update.
-    #[getter]
-    fn passes(&self) -> usize {
-        self.inner.passes()
-    }
-    /// Number of predictions made so far.
-    #[getter]
-    fn steps(&self) -> usize {
-        self.inner.step_count()
-    }
-    /// State dimension n.
-    #[getter]
-    fn dim(&self) -> usize {
-        self.inner.model().state_dim()
-    }
-    /// The current A.
-    #[getter(A)]
-    fn a_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat_out(py, self.inner.model().a())
-    }
-    /// The current B (n x p).
-    #[getter(B)]
-    fn b_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat_out(py, self.inner.model().b())
-    }
-    /// The current G (n x q).
-    #[getter(G)]
-    fn g_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat_out(py, self.inner.model().g())
-    }
-    /// The current C (m x n).
-    #[getter(C)]
-    fn c_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat_out(py, self.inner.model().c())
-    }
-    /// The current process-noise bounds eps_w.
-    #[getter]
-    fn eps_w<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.inner.model().eps_w())
-    }
-    /// The current measurement-noise bounds eps_v.
-    #[getter]
-    fn eps_v<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vec_out(py, self.inner.model().eps_v())
-    }
-
     fn __repr__(&self) -> String {
         let (n, shape, steps) = (
             self.inner.model().state_dim(),
@@ -447,11 +468,7 @@ impl PyLinearSetFilter {
         }
     }
 
-    fn __reduce__<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let f = crate::module_attr(py, "_restore_filter")?;
+    fn __reduce__<'py>(&self, py: Python<'py>) -> Reduced<'py, Bound<'py, PyTuple>> {
         let m = self.inner.model();
         let args = PyTuple::new(
             py,
@@ -468,7 +485,7 @@ impl PyLinearSetFilter {
                 self.inner.order().into_pyobject(py)?.into_any(),
             ],
         )?;
-        Ok((f, args))
+        reduce_by(py, "_restore_filter", args)
     }
 }
 
@@ -488,15 +505,8 @@ pub fn _restore_filter(
     step: usize,
     order: usize,
 ) -> PyResult<PyLinearSetFilter> {
-    let a = A.get("A", None, None)?;
-    let n = a.nrows();
-    let b = B.get("B", Some(n), None)?;
-    let g = G.get("G", Some(n), None)?;
-    let c = C.get("C", None, Some(n))?;
-    let eps_w = eps_w.get("eps_w", Some(g.ncols()))?;
-    let eps_v = eps_v.get("eps_v", Some(c.nrows()))?;
-    let set = set_from_py(py, set)?;
-    let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
+    let (model, set) = ModelArgs::parse(py, (A, Some(B), G, C, eps_w, eps_v), set)?;
+    let model = model.build(py)?;
     let inner = guarded(py, || {
         LinearSetFilter::from_parts(model, set, order, passes, step)
     })?;
