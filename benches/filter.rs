@@ -13,13 +13,15 @@
 //! `zonotope_step`: one zonotope-filter step (default order 3) at n = 6 with 4 dense strips
 //! (q = 6) and at n = 12 with the dense 12-strip system above.
 
+mod common;
+
 use std::hint::black_box;
-use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::{DMatrix, DVector};
+use common::{config, random_orthogonal, stable_matrix};
 use smest_core::{IntervalBox, LinearModel, LinearSetFilter, Shape, StateSet};
 
 const N: usize = 12;
@@ -32,32 +34,6 @@ const EPS_V: f64 = 0.1;
 
 fn uniform(rng: &mut StdRng, eps: f64) -> f64 {
     rng.random_range(-eps..=eps)
-}
-
-fn random_orthogonal(n: usize, rng: &mut StdRng) -> DMatrix<f64> {
-    DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0))
-        .qr()
-        .q()
-}
-
-/// Rotation-like 2 x 2 blocks scaled by 0.98, expressed in a random orthonormal basis.
-fn stable_matrix(n: usize, rng: &mut StdRng) -> DMatrix<f64> {
-    let mut a = DMatrix::zeros(n, n);
-    let mut i = 0;
-    while i + 1 < n {
-        let th: f64 = rng.random_range(0.05..0.5);
-        let (s, c) = th.sin_cos();
-        a[(i, i)] = 0.98 * c;
-        a[(i, i + 1)] = -0.98 * s;
-        a[(i + 1, i)] = 0.98 * s;
-        a[(i + 1, i + 1)] = 0.98 * c;
-        i += 2;
-    }
-    if i < n {
-        a[(i, i)] = 0.98;
-    }
-    let q = random_orthogonal(n, rng);
-    &q * a * q.transpose()
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -84,42 +60,43 @@ struct Scenario {
 }
 
 impl Scenario {
-    fn new(sensor: Sensor, seed: u64) -> Self {
+    /// An (n, m) system with C = I (n = m) or the first m rows of a random orthonormal
+    /// matrix, simulated for `steps` steps from a truth inside the initial box.
+    fn simulate(n: usize, m: usize, sensor: Sensor, seed: u64, steps: usize) -> Self {
         let mut rng = StdRng::seed_from_u64(seed);
-        let a = stable_matrix(N, &mut rng);
-        let b = DMatrix::from_fn(N, P, |_, _| 0.1 * rng.random_range(-1.0..1.0));
-        let g = DMatrix::identity(N, N);
+        let a = stable_matrix(n, &mut rng);
+        let b = DMatrix::from_fn(n, P, |_, _| 0.1 * rng.random_range(-1.0..1.0));
         let c = match sensor {
-            Sensor::Identity => DMatrix::identity(N, N),
-            Sensor::Dense => random_orthogonal(N, &mut rng),
+            Sensor::Identity => DMatrix::identity(n, n),
+            Sensor::Dense => random_orthogonal(n, &mut rng).rows(0, m).into_owned(),
         };
         let model = LinearModel::new(
-            a.clone(),
-            b.clone(),
-            g.clone(),
-            c.clone(),
-            DVector::from_element(N, EPS_W),
-            DVector::from_element(N, EPS_V),
+            a,
+            b,
+            DMatrix::identity(n, n),
+            c,
+            DVector::from_element(n, EPS_W),
+            DVector::from_element(m, EPS_V),
         )
         .expect("valid model");
 
-        let x0 = DVector::from_fn(N, |_, _| rng.random_range(-1.0..1.0));
+        let x0 = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
         // The initial box contains x0 (offset center, half-width 1).
         let c0 = x0.map(|v| v + 0.5 * rng.random_range(-1.0..1.0));
         let initial = StateSet::Box(
-            IntervalBox::from_center(c0, DVector::from_element(N, 1.0)).expect("valid box"),
+            IntervalBox::from_center(c0, DVector::from_element(n, 1.0)).expect("valid box"),
         );
 
         let mut x = x0;
-        let mut inputs = Vec::with_capacity(STEPS);
-        let mut outputs = Vec::with_capacity(STEPS);
-        for k in 0..STEPS {
+        let mut inputs = Vec::with_capacity(steps);
+        let mut outputs = Vec::with_capacity(steps);
+        for k in 0..steps {
             let t = k as f64;
             let u = DVector::from_fn(P, |j, _| (0.01 * (j + 1) as f64 * t + j as f64).sin());
-            let w = DVector::from_fn(N, |_, _| uniform(&mut rng, EPS_W));
-            x = &a * &x + &b * &u + &g * w;
-            let v = DVector::from_fn(N, |_, _| uniform(&mut rng, EPS_V));
-            let y = &c * &x + v;
+            let w = DVector::from_fn(n, |_, _| uniform(&mut rng, EPS_W));
+            x = model.a() * &x + model.b() * &u + model.g() * w;
+            let v = DVector::from_fn(m, |_, _| uniform(&mut rng, EPS_V));
+            let y = model.c() * &x + v;
             inputs.push(u);
             outputs.push(y);
         }
@@ -167,8 +144,8 @@ fn case_id(shape: &str, sensor: Sensor) -> BenchmarkId {
 
 fn scenario(sensor: Sensor) -> Scenario {
     match sensor {
-        Sensor::Identity => Scenario::new(sensor, 2020),
-        Sensor::Dense => Scenario::new(sensor, 2021),
+        Sensor::Identity => Scenario::simulate(N, N, sensor, 2020, STEPS),
+        Sensor::Dense => Scenario::simulate(N, N, sensor, 2021, STEPS),
     }
 }
 
@@ -255,52 +232,13 @@ fn bench_run(c: &mut Criterion) {
     g.finish();
 }
 
-/// A random (n, m) system with a dense orthonormal-row C, simulated for `steps` steps.
-fn zonotope_scenario(n: usize, m: usize, seed: u64, steps: usize) -> Scenario {
-    let mut rng = StdRng::seed_from_u64(seed);
-    let a = stable_matrix(n, &mut rng);
-    let b = DMatrix::from_fn(n, P, |_, _| 0.1 * rng.random_range(-1.0..1.0));
-    let g = DMatrix::identity(n, n);
-    let c = random_orthogonal(n, &mut rng).rows(0, m).into_owned();
-    let model = LinearModel::new(
-        a.clone(),
-        b.clone(),
-        g.clone(),
-        c.clone(),
-        DVector::from_element(n, EPS_W),
-        DVector::from_element(m, EPS_V),
-    )
-    .expect("valid model");
-    let mut x = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
-    let c0 = x.map(|v| v + 0.5 * rng.random_range(-1.0..1.0));
-    let initial = StateSet::Box(
-        IntervalBox::from_center(c0, DVector::from_element(n, 1.0)).expect("valid box"),
-    );
-    let (mut inputs, mut outputs) = (Vec::new(), Vec::new());
-    for k in 0..steps {
-        let t = k as f64;
-        let u = DVector::from_fn(P, |j, _| (0.01 * (j + 1) as f64 * t + j as f64).sin());
-        let w = DVector::from_fn(n, |_, _| uniform(&mut rng, EPS_W));
-        x = &a * &x + &b * &u + &g * w;
-        let v = DVector::from_fn(m, |_, _| uniform(&mut rng, EPS_V));
-        outputs.push(&c * &x + v);
-        inputs.push(u);
-    }
-    Scenario {
-        model,
-        initial,
-        inputs,
-        outputs,
-    }
-}
-
 fn bench_zonotope(c: &mut Criterion) {
     let mut g = c.benchmark_group("zonotope_step");
     for (n, m, seed) in [(6usize, 4usize, 2030u64), (N, N, 2021)] {
         let sc = if n == N {
             scenario(Sensor::Dense)
         } else {
-            zonotope_scenario(n, m, seed, STEPS)
+            Scenario::simulate(n, m, Sensor::Dense, seed, STEPS)
         };
         sc.filter_after(Shape::Zonotope, STEPS);
         g.bench_function(
@@ -321,12 +259,6 @@ fn bench_zonotope(c: &mut Criterion) {
         );
     }
     g.finish();
-}
-
-fn config() -> Criterion {
-    Criterion::default()
-        .warm_up_time(Duration::from_secs(1))
-        .measurement_time(Duration::from_secs(2))
 }
 
 criterion_group! {

@@ -12,13 +12,18 @@
 //! same prepared set (made outside the timed region by `iter_batched_ref`), which keeps the
 //! strip consistent with the set and the work per iteration identical.
 
-use std::hint::black_box;
-use std::time::Duration;
+mod common;
 
-use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion};
+use std::hint::black_box;
+
+use criterion::measurement::WallTime;
+use criterion::{
+    criterion_group, criterion_main, BatchSize, BenchmarkGroup, BenchmarkId, Criterion,
+};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::{DMatrix, DVector, Matrix2, Vector2, U2};
+use common::{config, stable_matrix};
 use smest_core::{sum_parallelograms, Box2, IntervalBox, Parallelogram, Parallelotope, Strip};
 
 const DIMS: [usize; 5] = [2, 4, 8, 12, 24];
@@ -97,26 +102,51 @@ fn to_u2_box(b: &IntervalBox) -> Box2 {
     Box2::from_center(to_u2_vector(b.center()), to_u2_vector(b.half_widths())).expect("valid box")
 }
 
-/// A stable, dense n x n system matrix (spectral radius <= 0.98 in the rotation blocks).
-fn stable_matrix(n: usize, rng: &mut StdRng) -> DMatrix<f64> {
-    let mut a = DMatrix::zeros(n, n);
-    let mut i = 0;
-    while i + 1 < n {
-        let th: f64 = rng.random_range(0.05..0.5);
-        let (s, c) = th.sin_cos();
-        a[(i, i)] = 0.98 * c;
-        a[(i, i + 1)] = -0.98 * s;
-        a[(i + 1, i)] = 0.98 * s;
-        a[(i + 1, i + 1)] = 0.98 * c;
-        i += 2;
+/// A set with an in-place Theorem 2.6 kernel (the benchmarked call).
+trait CutByStrip: Clone {
+    type Strip;
+    fn cut(&mut self, s: &Self::Strip) -> smest_core::Result<()>;
+}
+
+impl CutByStrip for Parallelotope {
+    type Strip = Strip;
+    fn cut(&mut self, s: &Strip) -> smest_core::Result<()> {
+        self.intersect_strip_mut(s)
     }
-    if i < n {
-        a[(i, i)] = 0.98;
+}
+
+impl CutByStrip for Parallelogram {
+    type Strip = Strip<U2>;
+    fn cut(&mut self, s: &Strip<U2>) -> smest_core::Result<()> {
+        self.intersect_strip_mut(s)
     }
-    let q = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0))
-        .qr()
-        .q();
-    &q * a * q.transpose()
+}
+
+impl CutByStrip for IntervalBox {
+    type Strip = Strip;
+    fn cut(&mut self, s: &Strip) -> smest_core::Result<()> {
+        self.intersect_strip_mut(s)
+    }
+}
+
+impl CutByStrip for Box2 {
+    type Strip = Strip<U2>;
+    fn cut(&mut self, s: &Strip<U2>) -> smest_core::Result<()> {
+        self.intersect_strip_mut(s)
+    }
+}
+
+/// `id` at `n`: the in-place cut of a clone of `set` by `s` per iteration (the strip is
+/// checked to give a non-empty intersection first).
+fn bench_cut<S: CutByStrip>(g: &mut BenchmarkGroup<WallTime>, id: &str, n: usize, set: &S, s: &S::Strip) {
+    assert!(set.clone().cut(s).is_ok());
+    g.bench_function(BenchmarkId::new(id, n), |b| {
+        b.iter_batched_ref(
+            || set.clone(),
+            |q| q.cut(black_box(s)),
+            BatchSize::SmallInput,
+        )
+    });
 }
 
 fn bench_strip_parallelotope(c: &mut Criterion) {
@@ -125,25 +155,9 @@ fn bench_strip_parallelotope(c: &mut Criterion) {
         let mut r = rng(26 + n as u64);
         let p = random_parallelotope(n, &mut r);
         let s = strip_for_parallelotope(&p, &mut r);
-        assert!(p.intersect_strip(&s).is_ok());
-        g.bench_with_input(BenchmarkId::new("dyn", n), &n, |b, _| {
-            b.iter_batched_ref(
-                || p.clone(),
-                |q| q.intersect_strip_mut(black_box(&s)),
-                BatchSize::SmallInput,
-            )
-        });
+        bench_cut(&mut g, "dyn", n, &p, &s);
         if n == 2 {
-            let p2 = to_u2_parallelogram(&p);
-            let s2 = to_u2_strip(&s);
-            assert!(p2.intersect_strip(&s2).is_ok());
-            g.bench_function(BenchmarkId::new("stack_U2", n), |b| {
-                b.iter_batched_ref(
-                    || p2.clone(),
-                    |q| q.intersect_strip_mut(black_box(&s2)),
-                    BatchSize::SmallInput,
-                )
-            });
+            bench_cut(&mut g, "stack_U2", n, &to_u2_parallelogram(&p), &to_u2_strip(&s));
         }
     }
     g.finish();
@@ -155,25 +169,9 @@ fn bench_strip_box(c: &mut Criterion) {
         let mut r = rng(126 + n as u64);
         let bx = random_box(n, &mut r);
         let s = strip_for_box(&bx, &mut r);
-        assert!(bx.intersect_strip(&s).is_ok());
-        g.bench_with_input(BenchmarkId::new("dyn", n), &n, |b, _| {
-            b.iter_batched_ref(
-                || bx.clone(),
-                |q| q.intersect_strip_mut(black_box(&s)),
-                BatchSize::SmallInput,
-            )
-        });
+        bench_cut(&mut g, "dyn", n, &bx, &s);
         if n == 2 {
-            let b2 = to_u2_box(&bx);
-            let s2 = to_u2_strip(&s);
-            assert!(b2.intersect_strip(&s2).is_ok());
-            g.bench_function(BenchmarkId::new("stack_U2", n), |b| {
-                b.iter_batched_ref(
-                    || b2.clone(),
-                    |q| q.intersect_strip_mut(black_box(&s2)),
-                    BatchSize::SmallInput,
-                )
-            });
+            bench_cut(&mut g, "stack_U2", n, &to_u2_box(&bx), &to_u2_strip(&s));
         }
     }
     g.finish();
@@ -244,12 +242,6 @@ fn bench_bounding_box(c: &mut Criterion) {
         b.iter(|| black_box(&p).bounding_box())
     });
     g.finish();
-}
-
-fn config() -> Criterion {
-    Criterion::default()
-        .warm_up_time(Duration::from_secs(1))
-        .measurement_time(Duration::from_secs(2))
 }
 
 criterion_group! {

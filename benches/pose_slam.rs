@@ -13,6 +13,8 @@
 //!   resulting box area is printed once per N (the comparison with Codac:
 //!   `benches/codac_compare.py`).
 
+mod common;
+
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -21,68 +23,15 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::Vector2;
 use smest_core::slam::{
-    HeadingInterval, OutlierPolicy, PoseSet, PoseSlam, PoseSlamOptions, RangeBearingScan,
+    HeadingInterval, OutlierPolicy, PoseSet, PoseSlam, PoseSlamOptions, RangeBearingBatch,
 };
 use smest_core::{Box2, Parallelogram};
 
-struct Scan {
-    ids: Vec<usize>,
-    ranges: Vec<f64>,
-    bearings: Vec<f64>,
-    eps_range: Vec<f64>,
-    eps_bearing: Vec<f64>,
-}
-
-impl Scan {
-    fn view(&self) -> RangeBearingScan<'_> {
-        RangeBearingScan {
-            ids: &self.ids,
-            ranges: &self.ranges,
-            bearings: &self.bearings,
-            eps_range: &self.eps_range,
-            eps_bearing: &self.eps_bearing,
-        }
-    }
-}
-
-fn scan(
-    rng: &mut StdRng,
-    lms: &[Vector2<f64>],
-    ids: Vec<usize>,
-    truth: Vector2<f64>,
-    heading: f64,
-    er: impl Fn(f64) -> f64,
-    eb: f64,
-) -> Scan {
-    let mut s = Scan {
-        ids: ids.clone(),
-        ranges: vec![],
-        bearings: vec![],
-        eps_range: vec![],
-        eps_bearing: vec![],
-    };
-    for &i in &ids {
-        let q = lms[i] - truth;
-        let d = q.norm();
-        let e = er(d);
-        s.ranges.push(d + rng.random_range(-e..e) * 0.999);
-        s.bearings
-            .push(q.y.atan2(q.x) - heading + rng.random_range(-eb..eb) * 0.999);
-        s.eps_range.push(e);
-        s.eps_bearing.push(eb);
-    }
-    s
-}
+type Scan = RangeBearingBatch;
 
 fn bench_step<S: PoseSet>(c: &mut Criterion, name: &str) {
     let mut rng = StdRng::seed_from_u64(7);
-    let lms: Vec<Vector2<f64>> = (0..40)
-        .map(|_| {
-            let r = 30.0 * rng.random::<f64>().sqrt() + 1.0;
-            let a: f64 = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
-            Vector2::new(r * a.cos(), r * a.sin())
-        })
-        .collect();
+    let lms = common::disc_landmarks(&mut rng, 40, 30.0, 1.0);
     let truth = Vector2::new(0.01, -0.02);
     let scans: Vec<Scan> = (0..6)
         .map(|_| {
@@ -92,7 +41,7 @@ fn bench_step<S: PoseSet>(c: &mut Criterion, name: &str) {
                 ids.swap(i, j);
             }
             ids.truncate(15);
-            scan(&mut rng, &lms, ids, truth, 0.3, |d| 0.05 + 0.002 * d, 0.02)
+            common::scan(&mut rng, &lms, &ids, truth, 0.3, |d| 0.05 + 0.002 * d, 0.02)
         })
         .collect();
     let mut s = PoseSlam::<S>::with_start(
@@ -135,7 +84,8 @@ fn localization_setup(n: usize, seed: u64) -> (PoseSlam<Box2>, Scan, Vector2<f64
         .map(|_| Vector2::new(rng.random_range(-20.0..20.0), rng.random_range(-20.0..20.0)))
         .collect();
     let truth = Vector2::new(rng.random_range(-15.0..15.0), rng.random_range(-15.0..15.0));
-    let sc = scan(&mut rng, &lms, (0..n).collect(), truth, 0.0, |_| 0.1, 0.02);
+    let ids: Vec<usize> = (0..n).collect();
+    let sc = common::scan(&mut rng, &lms, &ids, truth, 0.0, |_| 0.1, 0.02);
     let mut s = PoseSlam::<Box2>::with_start(
         Box2::from_center(Vector2::zeros(), Vector2::repeat(20.0)).unwrap(),
         HeadingInterval::point(0.0).unwrap(),

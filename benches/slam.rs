@@ -7,6 +7,8 @@
 //! uniform within the bounds. `SCANS` scans are generated per configuration; the filter is
 //! warmed up on all of them (every landmark bounded) before timing.
 
+mod common;
+
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -23,13 +25,7 @@ type Scan = RangeBearingBatch;
 
 fn scans(m: usize, seen: Option<usize>, seed: u64) -> Vec<Scan> {
     let mut rng = StdRng::seed_from_u64(seed);
-    let lms: Vec<Vector2<f64>> = (0..m)
-        .map(|_| {
-            let r = 50.0 * rng.random::<f64>().sqrt() + 0.5;
-            let a: f64 = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
-            Vector2::new(r * a.cos(), r * a.sin())
-        })
-        .collect();
+    let lms = common::disc_landmarks(&mut rng, m, 50.0, 0.5);
     let truth = Vector2::new(0.013, -0.021);
     (0..SCANS)
         .map(|_| {
@@ -37,24 +33,7 @@ fn scans(m: usize, seen: Option<usize>, seed: u64) -> Vec<Scan> {
                 None => (0..m).collect(),
                 Some(k) => (0..k).map(|_| rng.random_range(0..m)).collect(),
             };
-            let mut s = Scan {
-                ids: ids.clone(),
-                ranges: vec![],
-                bearings: vec![],
-                eps_range: vec![],
-                eps_bearing: vec![],
-            };
-            for &i in &ids {
-                let q = lms[i] - truth;
-                let d = q.norm();
-                let ed = 0.01 + 0.001 * d * d;
-                s.ranges.push(d + rng.random_range(-ed..ed) * 0.999);
-                s.bearings
-                    .push(q.y.atan2(q.x) + rng.random_range(-0.02..0.02) * 0.999);
-                s.eps_range.push(ed);
-                s.eps_bearing.push(0.02);
-            }
-            s
+            common::scan(&mut rng, &lms, &ids, truth, 0.0, |d| 0.01 + 0.001 * d * d, 0.02)
         })
         .collect()
 }

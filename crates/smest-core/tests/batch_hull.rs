@@ -10,8 +10,9 @@
 mod common;
 
 use common::config;
-use common::exact::Acc;
 use common::gen::Gen;
+use common::linsys::{acc_sum, trajectory};
+use common::oracle::next_combination;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use smest_core::{
@@ -29,26 +30,6 @@ struct Case {
     truth: Vec<DVector<f64>>,
 }
 
-fn noise(gen: &mut Gen, eps: &DVector<f64>) -> DVector<f64> {
-    DVector::from_fn(eps.len(), |i, _| match gen.index(4) {
-        0 => eps[i],
-        1 => -eps[i],
-        _ => eps[i] * gen.unit(),
-    })
-}
-
-fn acc_rows(parts: &[(&DMatrix<f64>, &DVector<f64>)], n: usize) -> DVector<f64> {
-    DVector::from_fn(n, |i, _| {
-        let mut acc = Acc::default();
-        for (m, v) in parts {
-            for j in 0..v.len() {
-                acc.add_prod(m[(i, j)], v[j]);
-            }
-        }
-        acc.value()
-    })
-}
-
 /// `q` noise inputs, `m` outputs; zero bounds appear now and then.
 fn case(gen: &mut Gen, n: usize, q: usize, m: usize, k: usize, parallelotope: bool) -> Case {
     let a = DMatrix::identity(n, n) + DMatrix::from_fn(n, n, |_, _| 0.3 * gen.unit());
@@ -57,61 +38,23 @@ fn case(gen: &mut Gen, n: usize, q: usize, m: usize, k: usize, parallelotope: bo
     let b = DMatrix::from_fn(n, 1, |_, _| gen.unit());
     let g = DMatrix::from_fn(n, q, |_, _| gen.unit());
     let c = DMatrix::from_fn(m, n, |_, _| gen.unit());
-    let eps_w = DVector::from_fn(q, |_, _| {
-        if gen.bool(0.1) {
-            0.0
-        } else {
-            gen.range(0.02, 0.3)
-        }
-    });
-    let eps_v = DVector::from_fn(m, |_, _| {
-        if gen.bool(0.1) {
-            0.0
-        } else {
-            gen.range(0.05, 0.5)
-        }
-    });
-    let model = LinearModel::new(
-        a.clone(),
-        b.clone(),
-        g.clone(),
-        c.clone(),
-        eps_w.clone(),
-        eps_v.clone(),
-    )
-    .unwrap();
+    let eps_w = gen.bounds_or_zero(q, 0.1, 0.02, 0.3);
+    let eps_v = gen.bounds_or_zero(m, 0.1, 0.05, 0.5);
+    let model = LinearModel::new(a, b, g, c, eps_w, eps_v).unwrap();
     let mut x = DVector::from_fn(n, |_, _| gen.unit());
-    let half = DVector::from_fn(n, |_, _| {
-        if gen.bool(0.1) {
-            0.0
-        } else {
-            gen.range(0.3, 2.0)
-        }
-    });
+    let half = gen.bounds_or_zero(n, 0.1, 0.3, 2.0);
     let center = DVector::from_fn(n, |i, _| x[i] + 0.8 * half[i] * gen.unit());
     let initial = if parallelotope {
         // A sheared box around the truth: x = center + T a with a chosen inside the cube.
         let t = DMatrix::from_fn(n, n, |i, j| if i == j { half[i] } else { 0.3 * gen.unit() });
         let a0 = DVector::from_fn(n, |_, _| 0.8 * gen.unit());
-        x = acc_rows(&[(&t, &a0)], n) + &center;
+        x = acc_sum(n, &[(&t, &a0)]) + &center;
         StateSet::Parallelotope(Parallelotope::new(center, t).unwrap())
     } else {
         StateSet::Box(SBox::from_center(center, half).unwrap())
     };
-    let mut u = DMatrix::zeros(k, 1);
-    let mut y = DMatrix::zeros(k, m);
-    let mut truth = Vec::with_capacity(k);
-    let id = DMatrix::identity(m, m);
-    for s in 0..k {
-        let us = DVector::from_element(1, gen.unit());
-        u[(s, 0)] = us[0];
-        let w = noise(gen, &eps_w);
-        x = acc_rows(&[(&a, &x), (&b, &us), (&g, &w)], n);
-        let v = noise(gen, &eps_v);
-        let ys = acc_rows(&[(&c, &x), (&id, &v)], m);
-        y.row_mut(s).copy_from(&ys.transpose());
-        truth.push(x.clone());
-    }
+    let (u, y, mut truth) = trajectory(gen, &model, x, k, 4);
+    truth.remove(0);
     Case {
         model,
         initial,
@@ -253,21 +196,8 @@ fn vertex_hull(cs: &Case, hsteps: usize) -> (DVector<f64>, DVector<f64>) {
                 hi = hi.sup(&x);
             }
         }
-        // Next combination of d rows out of rows.len().
-        let total = rows.len();
-        let mut i = d;
-        loop {
-            if i == 0 {
-                return (lo, hi);
-            }
-            i -= 1;
-            if idx[i] < total - d + i {
-                break;
-            }
-        }
-        idx[i] += 1;
-        for j in i + 1..d {
-            idx[j] = idx[j - 1] + 1;
+        if !next_combination(&mut idx, rows.len()) {
+            return (lo, hi);
         }
     }
 }

@@ -4,8 +4,8 @@
 
 mod common;
 
-use common::exact::Acc;
 use common::gen::Gen;
+use common::linsys;
 use common::{cases_for, sized, soundness_config};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
@@ -16,36 +16,7 @@ use smest_core::{
 /// A random system with bounded noise and its simulated truth.
 struct Sim {
     model: LinearModel,
-    a: DMatrix<f64>,
-    b: DMatrix<f64>,
-    g: DMatrix<f64>,
-    c: DMatrix<f64>,
-    eps_w: DVector<f64>,
-    eps_v: DVector<f64>,
     x: DVector<f64>,
-}
-
-/// `m` times `v`, plus the further products, accurately (the truth is the exact model
-/// trajectory rounded once per step).
-fn acc_sum(n: usize, parts: &[(&DMatrix<f64>, &DVector<f64>)]) -> DVector<f64> {
-    DVector::from_fn(n, |i, _| {
-        let mut acc = Acc::default();
-        for (m, v) in parts {
-            for j in 0..v.len() {
-                acc.add_prod(m[(i, j)], v[j]);
-            }
-        }
-        acc.value()
-    })
-}
-
-/// A noise sample in [-eps, eps], often at a bound (the worst case for soundness).
-fn noise(gen: &mut Gen, eps: &DVector<f64>) -> DVector<f64> {
-    DVector::from_fn(eps.len(), |i, _| match gen.index(5) {
-        0 => eps[i],
-        1 => -eps[i],
-        _ => eps[i] * gen.unit(),
-    })
 }
 
 impl Sim {
@@ -80,33 +51,10 @@ impl Sim {
             c = gen.generic_mat(m, n);
         }
         let eps_w = DVector::from_fn(nq, |_, _| gen.range(0.01, 0.2));
-        let eps_v = DVector::from_fn(m, |_, _| {
-            if gen.bool(0.05) {
-                0.0
-            } else {
-                gen.range(0.05, 0.5)
-            }
-        });
-        let model = LinearModel::new(
-            a.clone(),
-            b.clone(),
-            g.clone(),
-            c.clone(),
-            eps_w.clone(),
-            eps_v.clone(),
-        )
-        .unwrap();
+        let eps_v = gen.bounds_or_zero(m, 0.05, 0.05, 0.5);
+        let model = LinearModel::new(a, b, g, c, eps_w, eps_v).unwrap();
         let x = gen.generic_vec(n) * 5.0;
-        Sim {
-            model,
-            a,
-            b,
-            g,
-            c,
-            eps_w,
-            eps_v,
-            x,
-        }
+        Sim { model, x }
     }
 
     fn n(&self) -> usize {
@@ -115,15 +63,12 @@ impl Sim {
 
     /// Advance the truth with input u; returns the measurement of the new state.
     fn advance(&mut self, gen: &mut Gen, u: &DVector<f64>) -> DVector<f64> {
-        let w = noise(gen, &self.eps_w);
-        self.x = acc_sum(self.n(), &[(&self.a, &self.x), (&self.b, u), (&self.g, &w)]);
+        self.x = linsys::advance(gen, &self.model, &self.x, u, 5);
         self.measure(gen)
     }
 
     fn measure(&self, gen: &mut Gen) -> DVector<f64> {
-        let v = noise(gen, &self.eps_v);
-        let id = DMatrix::identity(v.len(), v.len());
-        acc_sum(v.len(), &[(&self.c, &self.x), (&id, &v)])
+        linsys::measure(gen, &self.model, &self.x, 5)
     }
 
     /// An initial box containing the truth (off-center).
@@ -161,7 +106,7 @@ fn run_both_c(
     let init = StateSet::Box(sim.initial(&mut gen));
     let mut fb = LinearSetFilter::new(sim.model.clone(), init.clone(), Shape::Box, 1).unwrap();
     let mut fp = LinearSetFilter::new(sim.model.clone(), init, Shape::Parallelotope, 1).unwrap();
-    let p = sim.b.ncols();
+    let p = sim.model.input_dim();
     let mut worse = 0;
     let mut log_ratio = Vec::with_capacity(steps);
     for k in 0..steps {
@@ -284,7 +229,7 @@ proptest! {
         let y0 = sim.measure(&mut gen);
         f.update(&y0).unwrap();
         prop_assert!(no_nan(f.set()) && f.set().contains(&sim.x));
-        let p = sim.b.ncols();
+        let p = sim.model.input_dim();
         for k in 0..20 {
             let u = DVector::from_fn(p, |_, _| gen.unit());
             let y = sim.advance(&mut gen, &u);
@@ -301,7 +246,7 @@ proptest! {
         let mut sim = Sim::new(&mut gen, n);
         let init = StateSet::Box(sim.initial(&mut gen));
         let mut f = LinearSetFilter::new(sim.model.clone(), init, Shape::Parallelotope, 3).unwrap();
-        let p = sim.b.ncols();
+        let p = sim.model.input_dim();
         for k in 0..50 {
             let u = DVector::from_fn(p, |_, _| gen.unit());
             let y = sim.advance(&mut gen, &u);

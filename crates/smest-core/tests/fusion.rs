@@ -93,6 +93,17 @@ fn sensor_map(g: &mut Gen, x: &[Vector2<f64>], observer: usize) -> BoxMap {
     BoxMap::new(lo, hi).unwrap()
 }
 
+/// Up to `max_n` true landmarks and 1 to 6 random maps of them, each missing a landmark
+/// with probability 0 or `p_missing` (half the cases each): (n, truth, maps).
+fn random_maps(g: &mut Gen, max_n: usize, p_missing: f64) -> (usize, Vec<Vector2<f64>>, Vec<BoxMap>) {
+    let n = 1 + g.index(max_n);
+    let k = 1 + g.index(6);
+    let x = truth(g, n, 20.0);
+    let p_missing = if g.bool(0.5) { 0.0 } else { p_missing };
+    let maps = (0..k).map(|_| random_map(g, &x, p_missing)).collect();
+    (n, x, maps)
+}
+
 proptest! {
     #![proptest_config(soundness_config(8))]
 
@@ -101,11 +112,7 @@ proptest! {
     #[test]
     fn fused_maps_contain_the_truth(seed in any::<u64>()) {
         let mut g = Gen::new(seed);
-        let n = 1 + g.index(12);
-        let k = 1 + g.index(6);
-        let x = truth(&mut g, n, 20.0);
-        let p_missing = if g.bool(0.5) { 0.0 } else { 0.3 };
-        let maps: Vec<BoxMap> = (0..k).map(|_| random_map(&mut g, &x, p_missing)).collect();
+        let (n, x, maps) = random_maps(&mut g, 12, 0.3);
         let f = fuse_maps(&maps).unwrap();
         prop_assert!(contains_up_to_translation(&f.map, &x).unwrap(), "{:?}", f.map);
         for axis in 0..2 {
@@ -127,11 +134,7 @@ proptest! {
     #[test]
     fn clarabel_and_assignment_agree(seed in any::<u64>()) {
         let mut g = Gen::new(seed);
-        let n = 1 + g.index(15);
-        let k = 1 + g.index(6);
-        let x = truth(&mut g, n, 20.0);
-        let p_missing = if g.bool(0.5) { 0.0 } else { 0.2 };
-        let maps: Vec<BoxMap> = (0..k).map(|_| random_map(&mut g, &x, p_missing)).collect();
+        let (n, x, maps) = random_maps(&mut g, 15, 0.2);
         let a = fuse_maps_with(&maps, FusionMethod::Clarabel).unwrap();
         let b = fuse_maps_with(&maps, FusionMethod::Assignment).unwrap();
         prop_assert!(contains_up_to_translation(&b.map, &x).unwrap());

@@ -230,49 +230,27 @@ fn kernels_reject_bad_arguments() {
     let u = v(&[1.0, -1.0]);
     let w = DMatrix::from_element(n, 4, 0.1);
     let drift = v(&[0.1, 0.2, 0.3]);
+    type TimeUpdate<'a> =
+        &'a dyn Fn(&DMatrix<f64>, &DMatrix<f64>, &DVector<f64>, &DMatrix<f64>) -> smest_core::Result<()>;
+    let box_update = |a: &DMatrix<f64>, bm: &DMatrix<f64>, u: &DVector<f64>, w: &DMatrix<f64>| {
+        b0.time_update(a, bm, u, w).map(|_| ())
+    };
+    let par_update = |a: &DMatrix<f64>, bm: &DMatrix<f64>, u: &DVector<f64>, w: &DMatrix<f64>| {
+        p0.time_update(a, bm, u, w).map(|_| ())
+    };
     for bad in BAD {
         for k in 0..12 {
+            for update in [&box_update as TimeUpdate, &par_update] {
+                for (name, r) in [
+                    ("A", update(&poison_m(&a, k, bad), &bm, &u, &w)),
+                    ("B", update(&a, &poison_m(&bm, k, bad), &u, &w)),
+                    ("u", update(&a, &bm, &poison_v(&u, k, bad), &w)),
+                    ("W", update(&a, &bm, &u, &poison_m(&w, k, bad))),
+                ] {
+                    non_finite(r, name);
+                }
+            }
             for (name, r) in [
-                (
-                    "A",
-                    b0.time_update(&poison_m(&a, k, bad), &bm, &u, &w)
-                        .map(|_| ()),
-                ),
-                (
-                    "B",
-                    b0.time_update(&a, &poison_m(&bm, k, bad), &u, &w)
-                        .map(|_| ()),
-                ),
-                (
-                    "u",
-                    b0.time_update(&a, &bm, &poison_v(&u, k, bad), &w)
-                        .map(|_| ()),
-                ),
-                (
-                    "W",
-                    b0.time_update(&a, &bm, &u, &poison_m(&w, k, bad))
-                        .map(|_| ()),
-                ),
-                (
-                    "A",
-                    p0.time_update(&poison_m(&a, k, bad), &bm, &u, &w)
-                        .map(|_| ()),
-                ),
-                (
-                    "B",
-                    p0.time_update(&a, &poison_m(&bm, k, bad), &u, &w)
-                        .map(|_| ()),
-                ),
-                (
-                    "u",
-                    p0.time_update(&a, &bm, &poison_v(&u, k, bad), &w)
-                        .map(|_| ()),
-                ),
-                (
-                    "W",
-                    p0.time_update(&a, &bm, &u, &poison_m(&w, k, bad))
-                        .map(|_| ()),
-                ),
                 (
                     "A",
                     p0.linear_map(&poison_m(&a, k, bad), &drift).map(|_| ()),
@@ -297,14 +275,12 @@ fn kernels_reject_bad_arguments() {
         }
     }
     let a2 = DMatrix::<f64>::identity(2, 2);
-    dimension(b0.time_update(&a2, &bm, &u, &w), "A");
-    dimension(b0.time_update(&a, &DMatrix::zeros(2, 2), &u, &w), "B");
-    dimension(b0.time_update(&a, &bm, &v(&[1.0]), &w), "B");
-    dimension(b0.time_update(&a, &bm, &u, &DMatrix::zeros(2, 4)), "W");
-    dimension(p0.time_update(&a2, &bm, &u, &w), "A");
-    dimension(p0.time_update(&a, &DMatrix::zeros(2, 2), &u, &w), "B");
-    dimension(p0.time_update(&a, &bm, &v(&[1.0]), &w), "B");
-    dimension(p0.time_update(&a, &bm, &u, &DMatrix::zeros(2, 4)), "W");
+    for update in [&box_update as TimeUpdate, &par_update] {
+        dimension(update(&a2, &bm, &u, &w), "A");
+        dimension(update(&a, &DMatrix::zeros(2, 2), &u, &w), "B");
+        dimension(update(&a, &bm, &v(&[1.0]), &w), "B");
+        dimension(update(&a, &bm, &u, &DMatrix::zeros(2, 4)), "W");
+    }
     dimension(p0.linear_map(&a2, &drift), "A");
     dimension(p0.linear_map(&a, &v(&[1.0])), "drift");
     dimension(p0.absorb(&v(&[1.0])), "segment");

@@ -46,6 +46,50 @@ fn shape_of(k: u64) -> Shape {
     }
 }
 
+/// One measurement per landmark pair i < j (in that order): `angle(t)` of the true visual
+/// angle t at `truth`, with the given bound.
+fn pair_measurements(
+    lm: &[Vector2<f64>],
+    truth: &Vector2<f64>,
+    bound: f64,
+    mut angle: impl FnMut(f64) -> f64,
+) -> Vec<PairMeasurement> {
+    let mut meas = Vec::new();
+    for i in 0..lm.len() {
+        for j in i + 1..lm.len() {
+            let t = visual_angle(&lm[i], &lm[j], truth);
+            meas.push(PairMeasurement {
+                i,
+                j,
+                angle: angle(t),
+                bound,
+            });
+        }
+    }
+    meas
+}
+
+/// Static localization in the room from `meas` (bounds relative or absolute, `passes`) by the
+/// shape of `seed`: no error, and the truth inside.
+fn assert_localized(
+    seed: u64,
+    lm: &[Vector2<f64>],
+    meas: &[PairMeasurement],
+    (relative, passes): (bool, usize),
+    truth: &Vector2<f64>,
+    what: &str,
+) {
+    let mut loc =
+        VisualAngleLocalizer::new(lm.to_vec(), room(10.0), shape_of(seed), false, passes).unwrap();
+    loc.update(meas, relative)
+        .unwrap_or_else(|e| panic!("seed {seed}: {e} {lm:?} {truth:?} {what}"));
+    assert!(
+        loc.set().contains(truth),
+        "seed {seed}: truth {truth:?} outside {:?} ({what}, lm {lm:?})",
+        loc.set()
+    );
+}
+
 #[test]
 fn static_absolute_bound_is_sound() {
     let n = common::soundness_cases(2);
@@ -55,29 +99,9 @@ fn static_absolute_bound_is_sound() {
         let lm = landmarks(&mut rng, m, 10.0);
         let truth = Vector2::new(rng.random_range(-10.0..10.0), rng.random_range(-10.0..10.0));
         let eps = [0.0, 1e-6, 0.01, 0.05, 0.3, 1.5, 3.5][rng.random_range(0..7)];
-        let mut meas = Vec::new();
-        for i in 0..m {
-            for j in i + 1..m {
-                let t = visual_angle(&lm[i], &lm[j], &truth);
-                meas.push(PairMeasurement {
-                    i,
-                    j,
-                    angle: wrap_angle(noisy(&mut rng, t, eps)),
-                    bound: eps,
-                });
-            }
-        }
+        let meas = pair_measurements(&lm, &truth, eps, |t| wrap_angle(noisy(&mut rng, t, eps)));
         let passes = 1 + (seed % 3) as usize;
-        let mut loc =
-            VisualAngleLocalizer::new(lm.clone(), room(10.0), shape_of(seed), false, passes)
-                .unwrap();
-        loc.update(&meas, false)
-            .unwrap_or_else(|e| panic!("seed {seed}: {e} {lm:?} {truth:?} eps {eps}"));
-        assert!(
-            loc.set().contains(&truth),
-            "seed {seed}: truth {truth:?} outside {:?} (eps {eps}, lm {lm:?})",
-            loc.set()
-        );
+        assert_localized(seed, &lm, &meas, (false, passes), &truth, &format!("eps {eps}"));
     }
 }
 
@@ -90,28 +114,8 @@ fn static_relative_bound_is_sound() {
         let lm = landmarks(&mut rng, m, 10.0);
         let truth = Vector2::new(rng.random_range(-10.0..10.0), rng.random_range(-10.0..10.0));
         let rho = [0.0, 0.01, 0.2, 0.5, 0.9][rng.random_range(0..5)];
-        let mut meas = Vec::new();
-        for i in 0..m {
-            for j in i + 1..m {
-                let t = visual_angle(&lm[i], &lm[j], &truth);
-                let nu = noisy(&mut rng, 0.0, rho);
-                meas.push(PairMeasurement {
-                    i,
-                    j,
-                    angle: t * (1.0 + nu),
-                    bound: rho,
-                });
-            }
-        }
-        let mut loc =
-            VisualAngleLocalizer::new(lm.clone(), room(10.0), shape_of(seed), false, 1).unwrap();
-        loc.update(&meas, true)
-            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
-        assert!(
-            loc.set().contains(&truth),
-            "seed {seed}: truth {truth:?} outside {:?}",
-            loc.set()
-        );
+        let meas = pair_measurements(&lm, &truth, rho, |t| t * (1.0 + noisy(&mut rng, 0.0, rho)));
+        assert_localized(seed, &lm, &meas, (true, 1), &truth, &format!("rho {rho}"));
     }
 }
 

@@ -9,6 +9,7 @@ mod common;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, SolverStatus};
 use common::gen::Gen;
+use common::oracle::next_combination;
 use nalgebra::{DMatrix, DVector, Vector2};
 use smest_core::localization::{refine_lp, refine_lp_with, Wedge};
 use smest_core::lp::{default_settings, CertifiedLp, SparseLp};
@@ -81,19 +82,8 @@ fn vertex_min(rows: &[(DVector<f64>, f64)], q: &DVector<f64>) -> f64 {
                 best = best.min(q.dot(&x));
             }
         }
-        let mut i = d;
-        loop {
-            if i == 0 {
-                return best;
-            }
-            i -= 1;
-            if idx[i] < total - d + i {
-                break;
-            }
-        }
-        idx[i] += 1;
-        for j in i + 1..d {
-            idx[j] = idx[j - 1] + 1;
+        if !next_combination(&mut idx, total) {
+            return best;
         }
     }
 }

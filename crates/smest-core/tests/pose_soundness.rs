@@ -4,10 +4,10 @@
 //! q-relaxed policies, and (with injected gross outliers) the q-relaxed guarantee.
 
 mod common;
-mod pose_common;
+mod slam_common;
 
 use common::config;
-use pose_common::{assert_pose_inside, pose_world, PoseParams, PoseWorld};
+use slam_common::pose::{assert_pose_inside, pose_world, PoseParams, PoseWorld};
 use proptest::prelude::*;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};

@@ -16,7 +16,7 @@ use common::gen::Gen;
 use common::{oracle, soundness_config};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
-use smest_core::{sum_parallelograms, Error, Parallelotope, Strip, Zonotope};
+use smest_core::{sum_parallelograms, Error, IntervalBox, Parallelotope, Strip, Zonotope};
 
 /// A strip for Theorem 2.6: usually through P, sometimes nearly tangent or disjoint.
 fn strip_for(g: &mut Gen, c: &DVector<f64>, t: &DMatrix<f64>) -> Strip {
@@ -35,6 +35,64 @@ fn strip_for(g: &mut Gen, c: &DVector<f64>, t: &DMatrix<f64>) -> Strip {
     s
 }
 
+/// The time-update matrices (A, B, u, W) of (2.20) / Prop 2.1.
+type TimeUpdate<'a> = (&'a DMatrix<f64>, &'a DMatrix<f64>, &'a DVector<f64>, &'a DMatrix<f64>);
+
+/// The exact set A P + B u + W B_inf of a time update of P(T, c).
+fn time_update_zono(c: &DVector<f64>, t: &DMatrix<f64>, (a, bm, u, w): TimeUpdate) -> ExactZono {
+    ExactZono::new(c.len())
+        .with_fixed(Some(a), c)
+        .with_fixed(Some(bm), u)
+        .with_block(Some(a), t)
+        .with_block(None, w)
+}
+
+/// Prop 2.1: the exact image of the box `b0` is inside its box time update; returns the
+/// exact set and the result.
+fn box_time_update_sound(
+    what: &str,
+    b0: &IntervalBox,
+    tu: TimeUpdate,
+) -> Result<(ExactZono, IntervalBox), TestCaseError> {
+    let r = b0.time_update(tu.0, tu.1, tu.2, tu.3).unwrap();
+    let z = time_update_zono(b0.center(), &DMatrix::from_diagonal(b0.half_widths()), tu);
+    zono_in_box(what, &z, &r)?;
+    Ok((z, r))
+}
+
+/// (2.20): the exact image of `p0` is inside its parallelotope time update.
+fn par_time_update_sound(
+    what: &str,
+    p0: &Parallelotope,
+    tu: TimeUpdate,
+    g: &mut Gen,
+) -> Result<(), TestCaseError> {
+    let r = p0.time_update(tu.0, tu.1, tu.2, tu.3).unwrap();
+    let z = time_update_zono(p0.center(), p0.generators(), tu);
+    let (a, w) = (tu.0, tu.3);
+    zono_in_par(&format!("{what}, P = {p0:?}, A = {a:?}, W = {w:?}"), &z, &r, g)
+}
+
+/// Theorem 2.6 on `p` and a [`strip_for`] strip: P ∩ S is inside the result; Empty only
+/// when the intersection is empty.
+fn thm26_sound(p: &Parallelotope, g: &mut Gen) -> Result<(), TestCaseError> {
+    let s = strip_for(g, p.center(), p.generators());
+    match p.intersect_strip(&s) {
+        Ok(r) => {
+            let dirs = check_directions(&r, g);
+            for x in par_strip_points(p.center(), p.generators(), &s, &dirs, g) {
+                prop_assert!(r.contains(&x), "point {x:?} of P ∩ S outside {r:?}\nP = {p:?}\nS = {s:?}");
+            }
+        }
+        Err(Error::Empty { .. }) => {
+            let w = par_strip_nonempty(p.center(), p.generators(), &s);
+            prop_assert!(w.is_none(), "Empty, but {w:?} is in P ∩ S\nP = {p:?}\nS = {s:?}");
+        }
+        Err(e) => prop_assert!(false, "unexpected error {e:?}"),
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(soundness_config(1))]
 
@@ -47,13 +105,7 @@ proptest! {
         let bm = g.mat(n, p);
         let u = g.vec(p) * g.scale();
         let w = g.mat(n, q) * g.scale();
-        let r = b0.time_update(&a, &bm, &u, &w).unwrap();
-        let z = ExactZono::new(n)
-            .with_fixed(Some(&a), b0.center())
-            .with_fixed(Some(&bm), &u)
-            .with_block(Some(&a), &DMatrix::from_diagonal(b0.half_widths()))
-            .with_block(None, &w);
-        zono_in_box("Prop 2.1", &z, &r)?;
+        let (z, r) = box_time_update_sound("Prop 2.1", &b0, (&a, &bm, &u, &w))?;
         for v in z.all_vertices() {
             prop_assert!(r.contains(&v), "vertex {v:?} outside {r:?}");
         }
@@ -206,13 +258,7 @@ proptest! {
         let bm = g.mat(n, p);
         let u = g.vec(p) * g.scale();
         let w = g.mat(n, q) * g.scale();
-        let r = p0.time_update(&a, &bm, &u, &w).unwrap();
-        let z = ExactZono::new(n)
-            .with_fixed(Some(&a), p0.center())
-            .with_fixed(Some(&bm), &u)
-            .with_block(Some(&a), p0.generators())
-            .with_block(None, &w);
-        zono_in_par(&format!("time update (2.20), P = {p0:?}, A = {a:?}, W = {w:?}"), &z, &r, &mut g)?;
+        par_time_update_sound("time update (2.20)", &p0, (&a, &bm, &u, &w), &mut g)?;
     }
 
     /// The linear image A P + drift.
@@ -249,20 +295,7 @@ proptest! {
     fn thm26_intersect_strip(seed in any::<u64>(), n in 1usize..=5) {
         let mut g = Gen::new(seed);
         let p = g.parallelotope(n);
-        let s = strip_for(&mut g, p.center(), p.generators());
-        match p.intersect_strip(&s) {
-            Ok(r) => {
-                let dirs = check_directions(&r, &mut g);
-                for x in par_strip_points(p.center(), p.generators(), &s, &dirs, &mut g) {
-                    prop_assert!(r.contains(&x), "point {x:?} of P ∩ S outside {r:?}\nP = {p:?}\nS = {s:?}");
-                }
-            }
-            Err(Error::Empty { .. }) => {
-                let w = par_strip_nonempty(p.center(), p.generators(), &s);
-                prop_assert!(w.is_none(), "Empty, but {w:?} is in P ∩ S\nP = {p:?}\nS = {s:?}");
-            }
-            Err(e) => prop_assert!(false, "unexpected error {e:?}"),
-        }
+        thm26_sound(&p, &mut g)?;
     }
 }
 
@@ -278,13 +311,7 @@ proptest! {
         let bm = g.mat(n, 2);
         let u = g.vec(2);
         let w = g.mat(n, q) * g.scale();
-        let r = b0.time_update(&a, &bm, &u, &w).unwrap();
-        let z = ExactZono::new(n)
-            .with_fixed(Some(&a), b0.center())
-            .with_fixed(Some(&bm), &u)
-            .with_block(Some(&a), &DMatrix::from_diagonal(b0.half_widths()))
-            .with_block(None, &w);
-        zono_in_box("Prop 2.1 (large n)", &z, &r)?;
+        box_time_update_sound("Prop 2.1 (large n)", &b0, (&a, &bm, &u, &w))?;
     }
 
     /// Time update (2.20) up to n = 24 (extreme vertices in the result's face directions).
@@ -296,13 +323,7 @@ proptest! {
         let bm = g.mat(n, 2);
         let u = g.vec(2);
         let w = g.mat(n, q) * g.scale();
-        let r = p0.time_update(&a, &bm, &u, &w).unwrap();
-        let z = ExactZono::new(n)
-            .with_fixed(Some(&a), p0.center())
-            .with_fixed(Some(&bm), &u)
-            .with_block(Some(&a), p0.generators())
-            .with_block(None, &w);
-        zono_in_par("time update (2.20, large n)", &z, &r, &mut g)?;
+        par_time_update_sound("time update (2.20, large n)", &p0, (&a, &bm, &u, &w), &mut g)?;
     }
 
     /// Theorem 2.6 up to n = 24.
@@ -310,17 +331,7 @@ proptest! {
     fn thm26_intersect_strip_large(seed in any::<u64>(), n in 5usize..=24) {
         let mut g = Gen::new(seed);
         let p = g.parallelotope(n);
-        let s = strip_for(&mut g, p.center(), p.generators());
-        match p.intersect_strip(&s) {
-            Ok(r) => {
-                let dirs = check_directions(&r, &mut g);
-                for x in par_strip_points(p.center(), p.generators(), &s, &dirs, &mut g) {
-                    prop_assert!(r.contains(&x), "point {x:?} of P ∩ S outside the result");
-                }
-            }
-            Err(Error::Empty { .. }) => prop_assert!(par_strip_nonempty(p.center(), p.generators(), &s).is_none()),
-            Err(e) => prop_assert!(false, "unexpected error {e:?}"),
-        }
+        thm26_sound(&p, &mut g)?;
     }
 
     /// Theorem 2.5 up to n = 24.

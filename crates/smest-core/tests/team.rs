@@ -187,26 +187,25 @@ proptest! {
     }
 }
 
+/// The measurement by `observer` of `target`: [range, absolute bearing, range bound,
+/// bearing bound].
+fn measurement(observer: usize, target: Target, [range, bearing, eps_range, eps_bearing]: [f64; 4]) -> RangeBearing {
+    RangeBearing {
+        observer,
+        target,
+        range,
+        bearing,
+        eps_range,
+        eps_bearing,
+    }
+}
+
 #[test]
 fn strict_mode_reports_and_leaves_the_filter_unchanged() {
     let mut team = TeamSlam::new(2, 1, false).unwrap();
     let z = [
-        RangeBearing {
-            observer: 0,
-            target: Target::Landmark(0),
-            range: 10.0,
-            bearing: 0.0,
-            eps_range: 0.1,
-            eps_bearing: 0.01,
-        },
-        RangeBearing {
-            observer: 0,
-            target: Target::Robot(1),
-            range: 5.0,
-            bearing: 1.0,
-            eps_range: 0.1,
-            eps_bearing: 0.01,
-        },
+        measurement(0, Target::Landmark(0), [10.0, 0.0, 0.1, 0.01]),
+        measurement(0, Target::Robot(1), [5.0, 1.0, 0.1, 0.01]),
     ];
     team.update(&z).unwrap();
     let before = (team.robots().to_vec(), team.landmarks().to_vec());
@@ -238,14 +237,7 @@ fn strict_mode_reports_and_leaves_the_filter_unchanged() {
 fn one_robot_is_box_slam() {
     // Table 4.1 by hand: landmark = robot + B{M_L}, robot ∩ landmark + B{M_R}.
     let mut team = TeamSlam::new(1, 1, false).unwrap();
-    let z = RangeBearing {
-        observer: 0,
-        target: Target::Landmark(0),
-        range: 10.0,
-        bearing: 0.5,
-        eps_range: 0.5,
-        eps_bearing: 0.05,
-    };
+    let z = measurement(0, Target::Landmark(0), [10.0, 0.5, 0.5, 0.05]);
     team.update(&[z]).unwrap();
     let off = z.sector().unwrap().landmark_offset_box();
     let l = team.landmark(0).unwrap().clone();
@@ -262,14 +254,7 @@ fn one_robot_is_box_slam() {
 fn unknown_robots_are_initialized_when_seen() {
     let mut team = TeamSlam::new(3, 0, false).unwrap();
     assert!(team.robot(1).is_none() && team.robot_uncertainty().is_infinite());
-    let z = [RangeBearing {
-        observer: 0,
-        target: Target::Robot(2),
-        range: 3.0,
-        bearing: 0.0,
-        eps_range: 0.1,
-        eps_bearing: 0.1,
-    }];
+    let z = [measurement(0, Target::Robot(2), [3.0, 0.0, 0.1, 0.1])];
     team.update(&z).unwrap();
     assert!(team.robot(2).is_some() && team.robot(1).is_none());
     // Robot 1 sees robot 2: it becomes known too.
@@ -286,14 +271,7 @@ fn unknown_robots_are_initialized_when_seen() {
 fn hostile_inputs_are_errors() {
     assert!(TeamSlam::new(0, 3, false).is_err());
     let mut team = TeamSlam::new(2, 2, false).unwrap();
-    let ok = RangeBearing {
-        observer: 0,
-        target: Target::Landmark(1),
-        range: 3.0,
-        bearing: 0.0,
-        eps_range: 0.1,
-        eps_bearing: 0.1,
-    };
+    let ok = measurement(0, Target::Landmark(1), [3.0, 0.0, 0.1, 0.1]);
     let cases = [
         RangeBearing { observer: 2, ..ok },
         RangeBearing {

@@ -52,6 +52,19 @@ fn scale_of(b: &SBox) -> f64 {
     b.center().amax() + b.half_widths().amax()
 }
 
+/// The bounds of `r` equal `(lo, hi)` (the `what` reference) up to `rel` of `scale`.
+fn box_matches(
+    what: &str,
+    r: &SBox,
+    (lo, hi): &(DVector<f64>, DVector<f64>),
+    rel: f64,
+    scale: f64,
+) -> Result<(), TestCaseError> {
+    prop_assert!(oracle::close_vec(&r.lower(), lo, rel, scale), "lower {:?} vs {what} {lo:?}", r.lower());
+    prop_assert!(oracle::close_vec(&r.upper(), hi, rel, scale), "upper {:?} vs {what} {hi:?}", r.upper());
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(config(2))]
 
@@ -69,10 +82,7 @@ proptest! {
             .with_fixed(Some(&a), b0.center()).with_fixed(Some(&bm), &u)
             .with_block(Some(&a), &DMatrix::from_diagonal(b0.half_widths()))
             .with_block(None, &w);
-        let (lo, hi) = oracle::bbox(&z.axis_extremes());
-        let sc = scale_of(&r);
-        prop_assert!(oracle::close_vec(&r.lower(), &lo, REL, sc), "lower {:?} vs exact {:?}", r.lower(), lo);
-        prop_assert!(oracle::close_vec(&r.upper(), &hi, REL, sc), "upper {:?} vs exact {:?}", r.upper(), hi);
+        box_matches("exact", &r, &oracle::bbox(&z.axis_extremes()), REL, scale_of(&r))?;
     }
 
     /// Lemma 6.1 is exact: the bounding box of P is the bounding box of its vertices.
@@ -82,10 +92,7 @@ proptest! {
         let p = g.good_parallelotope(n);
         let r = p.bounding_box();
         let z = ExactZono::new(n).with_fixed(None, p.center()).with_block(None, p.generators());
-        let (lo, hi) = oracle::bbox(&z.all_vertices());
-        let sc = scale_of(&r);
-        prop_assert!(oracle::close_vec(&r.lower(), &lo, REL, sc));
-        prop_assert!(oracle::close_vec(&r.upper(), &hi, REL, sc));
+        box_matches("exact", &r, &oracle::bbox(&z.all_vertices()), REL, scale_of(&r))?;
     }
 
     /// Theorem 3.1 is optimal: the area equals the minimum over the 6 pairs of generator
@@ -117,10 +124,7 @@ proptest! {
         let t = DMatrix::from_diagonal(b.half_widths());
         let s = cutting_strip(&mut g, b.center(), &t);
         let r = b.intersect_strip(&s).unwrap();
-        let (lo, hi) = exact_axis_bounds(b.center(), &t, &s);
-        let sc = scale_of(&b);
-        prop_assert!(oracle::close_vec(&r.lower(), &lo, REL, sc), "lower {:?} vs exact {:?}", r.lower(), lo);
-        prop_assert!(oracle::close_vec(&r.upper(), &hi, REL, sc), "upper {:?} vs exact {:?}", r.upper(), hi);
+        box_matches("exact", &r, &exact_axis_bounds(b.center(), &t, &s), REL, scale_of(&b))?;
     }
 
     /// Theorem 2.5 is optimal among its n+1 candidates (each drops one of the n+1
@@ -224,10 +228,7 @@ proptest! {
         let t = DMatrix::from_diagonal(b.half_widths());
         let s = cutting_strip(&mut g, b.center(), &t);
         let r = b.intersect_strip(&s).unwrap();
-        let (lo, hi) = oracle::lp_box_strip_bounds(&b, &s).unwrap();
-        let sc = scale_of(&b);
-        prop_assert!(oracle::close_vec(&r.lower(), &lo, 1e-6, sc), "lower {:?} vs LP {:?}", r.lower(), lo);
-        prop_assert!(oracle::close_vec(&r.upper(), &hi, 1e-6, sc), "upper {:?} vs LP {:?}", r.upper(), hi);
+        box_matches("LP", &r, &oracle::lp_box_strip_bounds(&b, &s).unwrap(), 1e-6, scale_of(&b))?;
     }
 }
 

@@ -13,8 +13,8 @@ use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use smest_core::zonotope_filter::reduced;
 use smest_core::{
-    zonotope_intersect_strip, zonotope_time_update, Error, IntervalBox as SBox, LinearSetFilter,
-    Shape, StateSet, Zonotope,
+    zonotope_intersect_strip, zonotope_time_update, Error, IntervalBox as SBox, LinearModel,
+    LinearSetFilter, Shape, StateSet, Zonotope,
 };
 
 /// Support function h_Z(v) = v'c + sum_j |v'g_j| (accurate enough for a relative test).
@@ -38,7 +38,7 @@ fn random_zonotope(gen: &mut Gen, n: usize, m: usize) -> Zonotope {
 
 /// The zonotope filter of `order` on `run`'s model from its initial box.
 fn zfilter(run: &Run, order: usize, passes: usize) -> smest_core::Result<LinearSetFilter> {
-    LinearSetFilter::new(run.model(), init_set(run), Shape::Zonotope, passes)?.with_order(order)
+    LinearSetFilter::new(run.model.clone(), init_set(run), Shape::Zonotope, passes)?.with_order(order)
 }
 
 fn init_set(run: &Run) -> StateSet {
@@ -49,7 +49,7 @@ fn init_set(run: &Run) -> StateSet {
 /// bounding box at every step, the full membership test every `full`-th step and at the end).
 fn check_run(run: &Run, order: usize, passes: usize, full: usize) -> Result<(), TestCaseError> {
     let mut f = zfilter(run, order, passes).unwrap();
-    let n = run.a.nrows();
+    let n = run.model.state_dim();
     let steps = run.inputs.nrows();
     for k in 0..steps {
         let u = run.inputs.row(k).transpose();
@@ -72,8 +72,8 @@ fn check_run(run: &Run, order: usize, passes: usize, full: usize) -> Result<(), 
             }
             // Support functions: the rows of C and pseudo-random directions (all n).
             let scale = z.center().amax() + z.generators().amax() + x.amax();
-            let mut dirs: Vec<DVector<f64>> = (0..run.c.nrows())
-                .map(|i| run.c.row(i).transpose())
+            let mut dirs: Vec<DVector<f64>> = (0..run.model.output_dim())
+                .map(|i| run.model.c().row(i).transpose())
                 .collect();
             for t in 0..40 {
                 dirs.push(DVector::from_fn(n, |i, _| ((t * 31 + i * 17) as f64).sin()));
@@ -134,7 +134,8 @@ proptest! {
         let g = DMatrix::identity(n, n);
         let b = gen.generic_mat(n, 1);
         let c = gen.generic_mat(m, n);
-        let run = simulate(&mut gen, a, b, g, c, eps_w, eps_v, h0, 10);
+        let model = LinearModel::new(a, b, g, c, eps_w, eps_v).unwrap();
+        let run = simulate(&mut gen, model, h0, 10);
         check_run(&run, 2, 1, 1)?;
     }
 }
@@ -282,7 +283,7 @@ fn tightness_against_exact_hull() {
             let run = random_run(&mut gen, n, m, radius, steps);
             let (lo, hi) = exact_hull(&run, steps);
             let ratios = |sh: Shape| -> Vec<f64> {
-                let f = LinearSetFilter::new(run.model(), init_set(&run), sh, 1).unwrap();
+                let f = LinearSetFilter::new(run.model.clone(), init_set(&run), sh, 1).unwrap();
                 let mut f = f.with_order(3).unwrap();
                 f.run_with(&run.inputs, &run.outputs, |_, _| {}).unwrap();
                 let bb = f.set().bounding_box();

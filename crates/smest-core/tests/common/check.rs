@@ -20,12 +20,7 @@ pub fn check_directions(r: &Parallelotope, g: &mut Gen) -> Vec<DVector<f64>> {
             dirs.push(d);
         }
     }
-    for i in 0..n {
-        let mut e = DVector::zeros(n);
-        e[i] = 1.0;
-        dirs.push(-&e);
-        dirs.push(e);
-    }
+    dirs.extend(axis_directions(n));
     for _ in 0..4 {
         dirs.push(g.generic_vec(n));
     }
@@ -121,15 +116,21 @@ pub fn par_strip_nonempty(c: &DVector<f64>, t: &DMatrix<f64>, s: &Strip) -> Opti
 
 /// Directions for a box result: ± axes (complete) and a few random ones.
 pub fn box_directions(n: usize, g: &mut Gen) -> Vec<DVector<f64>> {
+    let mut dirs = axis_directions(n);
+    for _ in 0..2 {
+        dirs.push(g.generic_vec(n));
+    }
+    dirs
+}
+
+/// -e_i and e_i for every axis i.
+fn axis_directions(n: usize) -> Vec<DVector<f64>> {
     let mut dirs = Vec::new();
     for i in 0..n {
         let mut e = DVector::zeros(n);
         e[i] = 1.0;
         dirs.push(-&e);
         dirs.push(e);
-    }
-    for _ in 0..2 {
-        dirs.push(g.generic_vec(n));
     }
     dirs
 }

@@ -8,15 +8,11 @@ use smest_core::LinearModel;
 
 use super::exact::Acc;
 use super::gen::Gen;
+use super::oracle::{push_bound, push_interval};
 
 /// A system, its initial box and a simulated run (truth and data).
 pub struct Run {
-    pub a: DMatrix<f64>,
-    pub b: DMatrix<f64>,
-    pub g: DMatrix<f64>,
-    pub c: DMatrix<f64>,
-    pub eps_w: DVector<f64>,
-    pub eps_v: DVector<f64>,
+    pub model: LinearModel,
     pub c0: DVector<f64>,
     pub h0: DVector<f64>,
     /// Row k: the input of step k (K x p).
@@ -27,27 +23,39 @@ pub struct Run {
     pub truth: Vec<DVector<f64>>,
 }
 
-impl Run {
-    pub fn model(&self) -> LinearModel {
-        LinearModel::new(
-            self.a.clone(),
-            self.b.clone(),
-            self.g.clone(),
-            self.c.clone(),
-            self.eps_w.clone(),
-            self.eps_v.clone(),
-        )
-        .unwrap()
-    }
-}
-
 /// A noise sample in [-eps, eps], often at a bound (the worst case for soundness).
 pub fn noise(gen: &mut Gen, eps: &DVector<f64>) -> DVector<f64> {
-    DVector::from_fn(eps.len(), |i, _| match gen.index(5) {
+    noise_at_bounds(gen, eps, 5)
+}
+
+/// A noise sample in [-eps, eps]: each entry at +eps_i or -eps_i with probability `1/spread`
+/// each, uniform inside otherwise.
+pub fn noise_at_bounds(gen: &mut Gen, eps: &DVector<f64>, spread: usize) -> DVector<f64> {
+    DVector::from_fn(eps.len(), |i, _| match gen.index(spread) {
         0 => eps[i],
         1 => -eps[i],
         _ => eps[i] * gen.unit(),
     })
+}
+
+/// The true next state A x + B u + G w with w by [`noise_at_bounds`] (`spread`), the exact
+/// value rounded once.
+pub fn advance(
+    gen: &mut Gen,
+    model: &LinearModel,
+    x: &DVector<f64>,
+    u: &DVector<f64>,
+    spread: usize,
+) -> DVector<f64> {
+    let w = noise_at_bounds(gen, model.eps_w(), spread);
+    acc_sum(x.len(), &[(model.a(), x), (model.b(), u), (model.g(), &w)])
+}
+
+/// A measurement C x + v of `x` with v by [`noise_at_bounds`] (`spread`), rounded once.
+pub fn measure(gen: &mut Gen, model: &LinearModel, x: &DVector<f64>, spread: usize) -> DVector<f64> {
+    let v = noise_at_bounds(gen, model.eps_v(), spread);
+    let id = DMatrix::identity(v.len(), v.len());
+    acc_sum(v.len(), &[(model.c(), x), (&id, &v)])
 }
 
 /// Accurate sum of matrix-vector products (the truth is the exact trajectory rounded once).
@@ -99,47 +107,19 @@ pub fn random_run(gen: &mut Gen, n: usize, m: usize, radius: f64, steps: usize) 
     let eps_w = DVector::from_fn(n, |_, _| gen.range(0.02, 0.1));
     let eps_v = DVector::from_fn(m, |_, _| gen.range(0.05, 0.3));
     let h0 = DVector::from_fn(n, |_, _| gen.range(0.5, 2.0));
-    simulate(gen, a, b, g, c, eps_w, eps_v, h0, steps)
+    let model = LinearModel::new(a, b, g, c, eps_w, eps_v).unwrap();
+    simulate(gen, model, h0, steps)
 }
 
-/// Simulate from a truth drawn in B(c0, h0) (c0 random near the truth).
-#[allow(clippy::too_many_arguments)]
-pub fn simulate(
-    gen: &mut Gen,
-    a: DMatrix<f64>,
-    b: DMatrix<f64>,
-    g: DMatrix<f64>,
-    c: DMatrix<f64>,
-    eps_w: DVector<f64>,
-    eps_v: DVector<f64>,
-    h0: DVector<f64>,
-    steps: usize,
-) -> Run {
-    let n = a.nrows();
-    let mut x = gen.generic_vec(n) * 3.0;
+/// Simulate from a truth drawn in B(c0, h0) (c0 random near the truth): inputs uniform in
+/// [-1, 1], noise by [`noise`].
+pub fn simulate(gen: &mut Gen, model: LinearModel, h0: DVector<f64>, steps: usize) -> Run {
+    let n = model.state_dim();
+    let x = gen.generic_vec(n) * 3.0;
     let c0 = DVector::from_fn(n, |i, _| x[i] + 0.9 * h0[i] * gen.unit());
-    let (p, m) = (b.ncols(), c.nrows());
-    let mut inputs = DMatrix::zeros(steps, p);
-    let mut outputs = DMatrix::zeros(steps, m);
-    let mut truth = vec![x.clone()];
-    let id = DMatrix::identity(m, m);
-    for k in 0..steps {
-        let u = DVector::from_fn(p, |_, _| gen.unit());
-        let w = noise(gen, &eps_w);
-        x = acc_sum(n, &[(&a, &x), (&b, &u), (&g, &w)]);
-        let v = noise(gen, &eps_v);
-        let y = acc_sum(m, &[(&c, &x), (&id, &v)]);
-        inputs.set_row(k, &u.transpose());
-        outputs.set_row(k, &y.transpose());
-        truth.push(x.clone());
-    }
+    let (inputs, outputs, truth) = trajectory(gen, &model, x, steps, 5);
     Run {
-        a,
-        b,
-        g,
-        c,
-        eps_w,
-        eps_v,
+        model,
         c0,
         h0,
         inputs,
@@ -148,12 +128,37 @@ pub fn simulate(
     }
 }
 
+/// `steps` steps of the model from `x0` with inputs uniform in [-1, 1] and noise by
+/// [`noise_at_bounds`] (`spread`): (inputs K x p, measurements K x m, truth x(0..=K)).
+pub fn trajectory(
+    gen: &mut Gen,
+    model: &LinearModel,
+    x0: DVector<f64>,
+    steps: usize,
+    spread: usize,
+) -> (DMatrix<f64>, DMatrix<f64>, Vec<DVector<f64>>) {
+    let (p, m) = (model.input_dim(), model.output_dim());
+    let mut inputs = DMatrix::zeros(steps, p);
+    let mut outputs = DMatrix::zeros(steps, m);
+    let mut truth = vec![x0];
+    for k in 0..steps {
+        let u = DVector::from_fn(p, |_, _| gen.unit());
+        let x = advance(gen, model, &truth[k], &u, spread);
+        let y = measure(gen, model, &x, spread);
+        inputs.set_row(k, &u.transpose());
+        outputs.set_row(k, &y.transpose());
+        truth.push(x);
+    }
+    (inputs, outputs, truth)
+}
+
 /// The exact interval hull of the feasible set of x(K) given all data of the run's first
 /// `k_last` steps: 2n LPs over (x0, w_0..w_{K-1}). Returns (lower, upper). The LP is solved by
 /// an interior-point method (about 1e-8 accuracy): a reference for ratios, not a bound.
 pub fn exact_hull(run: &Run, k_last: usize) -> (DVector<f64>, DVector<f64>) {
-    let n = run.a.nrows();
-    let q = run.g.ncols();
+    let model = &run.model;
+    let n = model.state_dim();
+    let q = model.g().ncols();
     let nv = n + q * k_last;
     // x_k = M z + o with z = (x0, w_0, .., w_{k-1}).
     let mut mk = DMatrix::zeros(n, nv);
@@ -162,32 +167,27 @@ pub fn exact_hull(run: &Run, k_last: usize) -> (DVector<f64>, DVector<f64>) {
     let mut ok = DVector::zeros(n);
     let mut lp = DenseLp::new(nv);
     for k in 0..k_last {
-        mk = &run.a * &mk;
-        mk.view_mut((0, n + q * k), (n, q)).copy_from(&run.g);
+        mk = model.a() * &mk;
+        mk.view_mut((0, n + q * k), (n, q)).copy_from(model.g());
         let u = run.inputs.row(k).transpose();
-        ok = &run.a * &ok + &run.b * u;
-        let cm = &run.c * &mk;
-        let co = &run.c * &ok;
-        for i in 0..run.c.nrows() {
+        ok = model.a() * &ok + model.b() * u;
+        let cm = model.c() * &mk;
+        let co = model.c() * &ok;
+        for i in 0..model.output_dim() {
             let y = run.outputs[(k, i)];
             let row: Vec<f64> = cm.row(i).iter().cloned().collect();
-            let neg: Vec<f64> = row.iter().map(|v| -v).collect();
-            lp.inequalities.push((row, y + run.eps_v[i] - co[i]));
-            lp.inequalities.push((neg, -(y - run.eps_v[i] - co[i])));
+            let e = model.eps_v()[i];
+            push_interval(&mut lp, row, y - e - co[i], y + e - co[i]);
         }
     }
     for j in 0..nv {
         let (lo, hi) = if j < n {
             (run.c0[j] - run.h0[j], run.c0[j] + run.h0[j])
         } else {
-            let e = run.eps_w[(j - n) % q];
+            let e = model.eps_w()[(j - n) % q];
             (-e, e)
         };
-        let mut r = vec![0.0; nv];
-        r[j] = 1.0;
-        lp.inequalities.push((r.clone(), hi));
-        r[j] = -1.0;
-        lp.inequalities.push((r, -lo));
+        push_bound(&mut lp, j, lo, hi);
     }
     let mut lower = DVector::zeros(n);
     let mut upper = DVector::zeros(n);

@@ -153,11 +153,7 @@ pub fn lp_box_strip_bounds(b: &SBox, s: &Strip) -> Option<(DVector<f64>, DVector
     let (c, h) = (b.center(), b.half_widths());
     let mut lp = DenseLp::new(n);
     for i in 0..n {
-        let mut r = vec![0.0; n];
-        r[i] = 1.0;
-        lp.inequalities.push((r.clone(), 1.0));
-        r[i] = -1.0;
-        lp.inequalities.push((r, 1.0));
+        push_bound(&mut lp, i, -1.0, 1.0);
     }
     // |g . a + delta| <= e with g = d o b, delta = d . c - v; divided by |g|_1.
     let g: Vec<f64> = (0..n).map(|i| s.normal()[i] * h[i]).collect();
@@ -168,12 +164,12 @@ pub fn lp_box_strip_bounds(b: &SBox, s: &Strip) -> Option<(DVector<f64>, DVector
         .max(f64::MIN_POSITIVE);
     let delta = s.normal().dot(c) - s.value();
     let gn: Vec<f64> = g.iter().map(|x| x / norm).collect();
-    lp.inequalities
-        .push((gn.clone(), (s.half_width() - delta) / norm));
-    lp.inequalities.push((
-        gn.iter().map(|x| -x).collect(),
-        (s.half_width() + delta) / norm,
-    ));
+    push_interval(
+        &mut lp,
+        gn,
+        -((s.half_width() + delta) / norm),
+        (s.half_width() - delta) / norm,
+    );
     let mut out_lo = DVector::zeros(n);
     let mut out_hi = DVector::zeros(n);
     for i in 0..n {
@@ -207,17 +203,46 @@ pub fn lp_argmax_par_par(
     let off = q_rows * p.center() - q_s;
     let mut lp = DenseLp::new(n);
     for i in 0..n {
-        let mut r = vec![0.0; n];
-        r[i] = 1.0;
-        lp.inequalities.push((r.clone(), 1.0));
-        r[i] = -1.0;
-        lp.inequalities.push((r, 1.0));
+        push_bound(&mut lp, i, -1.0, 1.0);
         let row: Vec<f64> = (0..n).map(|j| m[(i, j)]).collect();
-        lp.inequalities.push((row.clone(), 1.0 - off[i]));
-        lp.inequalities
-            .push((row.iter().map(|x| -x).collect(), 1.0 + off[i]));
+        push_interval(&mut lp, row, -(1.0 + off[i]), 1.0 - off[i]);
     }
     let ft = t.transpose() * f;
     lp.objective = ft.iter().map(|x| -x).collect();
     lp.solve().ok().map(|s| DVector::from_vec(s.x))
+}
+
+/// Add `lo <= row . z <= hi` to `lp`: the rows `row . z <= hi` and `-row . z <= -lo`.
+pub fn push_interval(lp: &mut DenseLp, row: Vec<f64>, lo: f64, hi: f64) {
+    let neg = row.iter().map(|v| -v).collect();
+    lp.inequalities.push((row, hi));
+    lp.inequalities.push((neg, -lo));
+}
+
+/// Add `lo <= z_j <= hi` to `lp` (by [`push_interval`]).
+pub fn push_bound(lp: &mut DenseLp, j: usize, lo: f64, hi: f64) {
+    let mut row = vec![0.0; lp.objective.len()];
+    row[j] = 1.0;
+    push_interval(lp, row, lo, hi);
+}
+
+/// Step `idx` (strictly increasing indices below `total`) to the next combination in
+/// lexicographic order; false after the last one (then `idx` is unspecified).
+pub fn next_combination(idx: &mut [usize], total: usize) -> bool {
+    let d = idx.len();
+    let mut i = d;
+    loop {
+        if i == 0 {
+            return false;
+        }
+        i -= 1;
+        if idx[i] < total - d + i {
+            break;
+        }
+    }
+    idx[i] += 1;
+    for j in i + 1..d {
+        idx[j] = idx[j - 1] + 1;
+    }
+    true
 }

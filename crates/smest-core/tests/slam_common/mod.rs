@@ -1,6 +1,9 @@
 //! Random SLAM worlds for the SLAM tests: landmarks, a path with bounded displacement noise,
-//! range-and-bearing measurements with bounded noise (a share at the bounds), as in SPEC 8 E6.
+//! range-and-bearing measurements with bounded noise (a share at the bounds), as in SPEC 8 E6;
+//! [`pose`]: the same for SE(2) SLAM (heading as a state).
 #![allow(dead_code)]
+
+pub mod pose;
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -52,14 +55,7 @@ pub struct Params {
 pub fn world(seed: u64, p: Params) -> World {
     let mut rng = StdRng::seed_from_u64(seed);
     let half = rng.random_range(2.0..20.0);
-    let mut landmarks: Vec<Vector2<f64>> = (0..p.m)
-        .map(|_| {
-            Vector2::new(
-                rng.random_range(-half..=half),
-                rng.random_range(-half..=half),
-            )
-        })
-        .collect();
+    let mut landmarks = square_landmarks(&mut rng, p.m, half);
     if p.m > 0 && rng.random_bool(0.1) {
         landmarks[0] = Vector2::zeros(); // a landmark on the robot's start
     }
@@ -101,21 +97,7 @@ pub fn world(seed: u64, p: Params) -> World {
         u.push(uk);
         eps_u.push(e);
         let pk = *path.last().unwrap();
-        let mut scan = Scan::default();
-        for (i, l) in landmarks.iter().enumerate() {
-            if !rng.random_bool(p.visibility) {
-                continue;
-            }
-            let q = l - pk;
-            let d = q.norm();
-            let ed = eps_d0 + kappa * d * d;
-            let et = eps_theta;
-            scan.ids.push(i);
-            scan.ranges.push(d + noise(&mut rng, ed));
-            scan.bearings.push(q.y.atan2(q.x) + noise(&mut rng, et));
-            scan.eps_range.push(ed);
-            scan.eps_bearing.push(et);
-        }
+        let scan = measure(&mut rng, &landmarks, pk, 0.0, p.visibility, (eps_d0, kappa), eps_theta);
         scans.push(scan);
     }
     World {
@@ -129,20 +111,70 @@ pub fn world(seed: u64, p: Params) -> World {
 
 /// Panics unless the truth is inside the robot set and every bounded landmark set.
 pub fn assert_truth_inside<S: SlamSet>(s: &Slam<S>, w: &World, k: usize, what: &str) {
-    let p = w.path[k];
+    assert_map_inside(s.robot(), &w.path[k], |i| s.landmark(i), &w.landmarks, k, what);
+}
+
+/// Panics unless the robot's true position `p` is in `robot` and every landmark that
+/// `landmark` bounds is inside its set (`k`, `what`: the step and case in the message).
+pub fn assert_map_inside<'a, S: SlamSet + 'a>(
+    robot: &S,
+    p: &Vector2<f64>,
+    landmark: impl Fn(usize) -> Option<&'a S>,
+    landmarks: &[Vector2<f64>],
+    k: usize,
+    what: &str,
+) {
     assert!(
-        s.robot().contains_point(&p),
-        "{what}: step {k}: robot {p:?} outside {:?}",
-        s.robot()
+        robot.contains_point(p),
+        "{what}: step {k}: robot {p:?} outside {robot:?}"
     );
-    for (i, l) in w.landmarks.iter().enumerate() {
-        if let Some(set) = s.landmark(i) {
+    for (i, l) in landmarks.iter().enumerate() {
+        if let Some(set) = landmark(i) {
             assert!(
                 set.contains_point(l),
                 "{what}: step {k}: landmark {i} {l:?} outside {set:?}"
             );
         }
     }
+}
+
+/// `m` landmarks uniform in the square [-half, half]^2.
+pub fn square_landmarks(rng: &mut StdRng, m: usize, half: f64) -> Vec<Vector2<f64>> {
+    (0..m)
+        .map(|_| {
+            Vector2::new(
+                rng.random_range(-half..=half),
+                rng.random_range(-half..=half),
+            )
+        })
+        .collect()
+}
+
+/// The scan from `pk` at heading `heading` of each landmark seen (probability `visibility`):
+/// range bound `eps_r0 + kappa d^2` at range d, bearing bound `eps_b`, bearings relative to
+/// `heading` (0: absolute), noise by [`noise`].
+pub fn measure(
+    rng: &mut StdRng,
+    landmarks: &[Vector2<f64>],
+    pk: Vector2<f64>,
+    heading: f64,
+    visibility: f64,
+    (eps_r0, kappa): (f64, f64),
+    eps_b: f64,
+) -> Scan {
+    let mut scan = Scan::default();
+    for (i, l) in landmarks.iter().enumerate() {
+        if !rng.random_bool(visibility) {
+            continue;
+        }
+        let q = l - pk;
+        let d = q.norm();
+        let er = eps_r0 + kappa * d * d;
+        let range = d + noise(rng, er);
+        let bearing = q.y.atan2(q.x) - heading + noise(rng, eps_b);
+        scan.push(i, range, bearing, er, eps_b);
+    }
+    scan
 }
 
 /// A prior box around each landmark (the truth inside, off-center).

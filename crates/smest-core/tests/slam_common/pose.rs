@@ -1,47 +1,12 @@
 //! Random SE(2) SLAM worlds: a robot starting at the origin with heading 0, body-frame
 //! odometry with bounded noise, robot-frame range and bearing with bounded noise.
-#![allow(dead_code)]
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::Vector2;
-use smest_core::slam::{PoseSet, PoseSlam, RangeBearingScan};
+use smest_core::slam::{PoseSet, PoseSlam};
 
-/// Noise `eps * a`, `|a| <= 1 - 1e-9` (a third at the bounds).
-pub fn noise(rng: &mut StdRng, eps: f64) -> f64 {
-    let a: f64 = match rng.random_range(0..3) {
-        0 => {
-            if rng.random_bool(0.5) {
-                1.0
-            } else {
-                -1.0
-            }
-        }
-        _ => rng.random_range(-1.0..=1.0),
-    };
-    eps * a * (1.0 - 1e-9)
-}
-
-#[derive(Debug, Clone, Default)]
-pub struct Scan {
-    pub ids: Vec<usize>,
-    pub ranges: Vec<f64>,
-    pub bearings: Vec<f64>,
-    pub eps_range: Vec<f64>,
-    pub eps_bearing: Vec<f64>,
-}
-
-impl Scan {
-    pub fn view(&self) -> RangeBearingScan<'_> {
-        RangeBearingScan {
-            ids: &self.ids,
-            ranges: &self.ranges,
-            bearings: &self.bearings,
-            eps_range: &self.eps_range,
-            eps_bearing: &self.eps_bearing,
-        }
-    }
-}
+use super::{assert_map_inside, measure, noise, square_landmarks, Scan};
 
 #[derive(Debug, Clone)]
 pub struct PoseWorld {
@@ -65,14 +30,7 @@ pub struct PoseParams {
 pub fn pose_world(seed: u64, p: PoseParams) -> PoseWorld {
     let mut rng = StdRng::seed_from_u64(seed);
     let half = rng.random_range(3.0..20.0);
-    let landmarks: Vec<Vector2<f64>> = (0..p.m)
-        .map(|_| {
-            Vector2::new(
-                rng.random_range(-half..=half),
-                rng.random_range(-half..=half),
-            )
-        })
-        .collect();
+    let landmarks = square_landmarks(&mut rng, p.m, half);
     let eps_b = match rng.random_range(0..5) {
         0 => 0.0,
         1 => rng.random_range(0.3..2.0),
@@ -110,21 +68,7 @@ pub fn pose_world(seed: u64, p: PoseParams) -> PoseWorld {
         odo.push([f, l, t]);
         bounds.push([bf, bl, bt]);
         let (pk, thk) = (*path.last().unwrap(), *theta.last().unwrap());
-        let mut scan = Scan::default();
-        for (i, lm) in landmarks.iter().enumerate() {
-            if !rng.random_bool(p.visibility) {
-                continue;
-            }
-            let q = lm - pk;
-            let d = q.norm();
-            let er = eps_r0 + kappa * d * d;
-            scan.ids.push(i);
-            scan.ranges.push(d + noise(&mut rng, er));
-            scan.bearings
-                .push(q.y.atan2(q.x) - thk + noise(&mut rng, eps_b));
-            scan.eps_range.push(er);
-            scan.eps_bearing.push(eps_b);
-        }
+        let scan = measure(&mut rng, &landmarks, pk, thk, p.visibility, (eps_r0, kappa), eps_b);
         scans.push(scan);
     }
     PoseWorld {
@@ -139,24 +83,11 @@ pub fn pose_world(seed: u64, p: PoseParams) -> PoseWorld {
 
 /// Panics unless the true position, heading and every bounded landmark are inside.
 pub fn assert_pose_inside<S: PoseSet>(s: &PoseSlam<S>, w: &PoseWorld, k: usize, what: &str) {
-    let p = w.path[k];
-    assert!(
-        s.position().contains_point(&p),
-        "{what}: step {k}: robot {p:?} outside {:?}",
-        s.position()
-    );
+    assert_map_inside(s.position(), &w.path[k], |i| s.landmark(i), &w.landmarks, k, what);
     assert!(
         s.heading().contains(w.theta[k]),
         "{what}: step {k}: heading {} outside {:?}",
         w.theta[k],
         s.heading()
     );
-    for (i, l) in w.landmarks.iter().enumerate() {
-        if let Some(set) = s.landmark(i) {
-            assert!(
-                set.contains_point(l),
-                "{what}: step {k}: landmark {i} {l:?} outside {set:?}"
-            );
-        }
-    }
 }
