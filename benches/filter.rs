@@ -17,11 +17,11 @@ mod common;
 
 use std::hint::black_box;
 
+use common::{config, random_orthogonal, stable_matrix};
 use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::{DMatrix, DVector};
-use common::{config, random_orthogonal, stable_matrix};
 use smest_core::{IntervalBox, LinearModel, LinearSetFilter, Shape, StateSet};
 
 const N: usize = 12;

@@ -16,6 +16,7 @@ mod common;
 
 use std::hint::black_box;
 
+use common::{config, stable_matrix};
 use criterion::measurement::WallTime;
 use criterion::{
     criterion_group, criterion_main, BatchSize, BenchmarkGroup, BenchmarkId, Criterion,
@@ -23,7 +24,6 @@ use criterion::{
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::{DMatrix, DVector, Matrix2, Vector2, U2};
-use common::{config, stable_matrix};
 use smest_core::{sum_parallelograms, Box2, IntervalBox, Parallelogram, Parallelotope, Strip};
 
 const DIMS: [usize; 5] = [2, 4, 8, 12, 24];
@@ -138,7 +138,13 @@ impl CutByStrip for Box2 {
 
 /// `id` at `n`: the in-place cut of a clone of `set` by `s` per iteration (the strip is
 /// checked to give a non-empty intersection first).
-fn bench_cut<S: CutByStrip>(g: &mut BenchmarkGroup<WallTime>, id: &str, n: usize, set: &S, s: &S::Strip) {
+fn bench_cut<S: CutByStrip>(
+    g: &mut BenchmarkGroup<WallTime>,
+    id: &str,
+    n: usize,
+    set: &S,
+    s: &S::Strip,
+) {
     assert!(set.clone().cut(s).is_ok());
     g.bench_function(BenchmarkId::new(id, n), |b| {
         b.iter_batched_ref(
@@ -157,7 +163,13 @@ fn bench_strip_parallelotope(c: &mut Criterion) {
         let s = strip_for_parallelotope(&p, &mut r);
         bench_cut(&mut g, "dyn", n, &p, &s);
         if n == 2 {
-            bench_cut(&mut g, "stack_U2", n, &to_u2_parallelogram(&p), &to_u2_strip(&s));
+            bench_cut(
+                &mut g,
+                "stack_U2",
+                n,
+                &to_u2_parallelogram(&p),
+                &to_u2_strip(&s),
+            );
         }
     }
     g.finish();

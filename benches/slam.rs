@@ -33,7 +33,15 @@ fn scans(m: usize, seen: Option<usize>, seed: u64) -> Vec<Scan> {
                 None => (0..m).collect(),
                 Some(k) => (0..k).map(|_| rng.random_range(0..m)).collect(),
             };
-            common::scan(&mut rng, &lms, &ids, truth, 0.0, |d| 0.01 + 0.001 * d * d, 0.02)
+            common::scan(
+                &mut rng,
+                &lms,
+                &ids,
+                truth,
+                0.0,
+                |d| 0.01 + 0.001 * d * d,
+                0.02,
+            )
         })
         .collect()
 }

@@ -95,7 +95,11 @@ fn sensor_map(g: &mut Gen, x: &[Vector2<f64>], observer: usize) -> BoxMap {
 
 /// Up to `max_n` true landmarks and 1 to 6 random maps of them, each missing a landmark
 /// with probability 0 or `p_missing` (half the cases each): (n, truth, maps).
-fn random_maps(g: &mut Gen, max_n: usize, p_missing: f64) -> (usize, Vec<Vector2<f64>>, Vec<BoxMap>) {
+fn random_maps(
+    g: &mut Gen,
+    max_n: usize,
+    p_missing: f64,
+) -> (usize, Vec<Vector2<f64>>, Vec<BoxMap>) {
     let n = 1 + g.index(max_n);
     let k = 1 + g.index(6);
     let x = truth(g, n, 20.0);

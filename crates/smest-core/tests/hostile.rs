@@ -230,8 +230,12 @@ fn kernels_reject_bad_arguments() {
     let u = v(&[1.0, -1.0]);
     let w = DMatrix::from_element(n, 4, 0.1);
     let drift = v(&[0.1, 0.2, 0.3]);
-    type TimeUpdate<'a> =
-        &'a dyn Fn(&DMatrix<f64>, &DMatrix<f64>, &DVector<f64>, &DMatrix<f64>) -> smest_core::Result<()>;
+    type TimeUpdate<'a> = &'a dyn Fn(
+        &DMatrix<f64>,
+        &DMatrix<f64>,
+        &DVector<f64>,
+        &DMatrix<f64>,
+    ) -> smest_core::Result<()>;
     let box_update = |a: &DMatrix<f64>, bm: &DMatrix<f64>, u: &DVector<f64>, w: &DMatrix<f64>| {
         b0.time_update(a, bm, u, w).map(|_| ())
     };

@@ -101,7 +101,14 @@ fn static_absolute_bound_is_sound() {
         let eps = [0.0, 1e-6, 0.01, 0.05, 0.3, 1.5, 3.5][rng.random_range(0..7)];
         let meas = pair_measurements(&lm, &truth, eps, |t| wrap_angle(noisy(&mut rng, t, eps)));
         let passes = 1 + (seed % 3) as usize;
-        assert_localized(seed, &lm, &meas, (false, passes), &truth, &format!("eps {eps}"));
+        assert_localized(
+            seed,
+            &lm,
+            &meas,
+            (false, passes),
+            &truth,
+            &format!("eps {eps}"),
+        );
     }
 }
 

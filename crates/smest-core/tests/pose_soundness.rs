@@ -7,10 +7,10 @@ mod common;
 mod slam_common;
 
 use common::config;
-use slam_common::pose::{assert_pose_inside, pose_world, PoseParams, PoseWorld};
 use proptest::prelude::*;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+use slam_common::pose::{assert_pose_inside, pose_world, PoseParams, PoseWorld};
 use smest_core::slam::{OutlierPolicy, PoseSet, PoseSlam, PoseSlamOptions};
 use smest_core::{Box2, Parallelogram};
 

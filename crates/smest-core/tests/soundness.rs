@@ -36,7 +36,12 @@ fn strip_for(g: &mut Gen, c: &DVector<f64>, t: &DMatrix<f64>) -> Strip {
 }
 
 /// The time-update matrices (A, B, u, W) of (2.20) / Prop 2.1.
-type TimeUpdate<'a> = (&'a DMatrix<f64>, &'a DMatrix<f64>, &'a DVector<f64>, &'a DMatrix<f64>);
+type TimeUpdate<'a> = (
+    &'a DMatrix<f64>,
+    &'a DMatrix<f64>,
+    &'a DVector<f64>,
+    &'a DMatrix<f64>,
+);
 
 /// The exact set A P + B u + W B_inf of a time update of P(T, c).
 fn time_update_zono(c: &DVector<f64>, t: &DMatrix<f64>, (a, bm, u, w): TimeUpdate) -> ExactZono {
@@ -70,7 +75,12 @@ fn par_time_update_sound(
     let r = p0.time_update(tu.0, tu.1, tu.2, tu.3).unwrap();
     let z = time_update_zono(p0.center(), p0.generators(), tu);
     let (a, w) = (tu.0, tu.3);
-    zono_in_par(&format!("{what}, P = {p0:?}, A = {a:?}, W = {w:?}"), &z, &r, g)
+    zono_in_par(
+        &format!("{what}, P = {p0:?}, A = {a:?}, W = {w:?}"),
+        &z,
+        &r,
+        g,
+    )
 }
 
 /// Theorem 2.6 on `p` and a [`strip_for`] strip: P ∩ S is inside the result; Empty only
@@ -81,12 +91,18 @@ fn thm26_sound(p: &Parallelotope, g: &mut Gen) -> Result<(), TestCaseError> {
         Ok(r) => {
             let dirs = check_directions(&r, g);
             for x in par_strip_points(p.center(), p.generators(), &s, &dirs, g) {
-                prop_assert!(r.contains(&x), "point {x:?} of P ∩ S outside {r:?}\nP = {p:?}\nS = {s:?}");
+                prop_assert!(
+                    r.contains(&x),
+                    "point {x:?} of P ∩ S outside {r:?}\nP = {p:?}\nS = {s:?}"
+                );
             }
         }
         Err(Error::Empty { .. }) => {
             let w = par_strip_nonempty(p.center(), p.generators(), &s);
-            prop_assert!(w.is_none(), "Empty, but {w:?} is in P ∩ S\nP = {p:?}\nS = {s:?}");
+            prop_assert!(
+                w.is_none(),
+                "Empty, but {w:?} is in P ∩ S\nP = {p:?}\nS = {s:?}"
+            );
         }
         Err(e) => prop_assert!(false, "unexpected error {e:?}"),
     }

@@ -189,7 +189,11 @@ proptest! {
 
 /// The measurement by `observer` of `target`: [range, absolute bearing, range bound,
 /// bearing bound].
-fn measurement(observer: usize, target: Target, [range, bearing, eps_range, eps_bearing]: [f64; 4]) -> RangeBearing {
+fn measurement(
+    observer: usize,
+    target: Target,
+    [range, bearing, eps_range, eps_bearing]: [f64; 4],
+) -> RangeBearing {
     RangeBearing {
         observer,
         target,

@@ -60,8 +60,16 @@ fn box_matches(
     rel: f64,
     scale: f64,
 ) -> Result<(), TestCaseError> {
-    prop_assert!(oracle::close_vec(&r.lower(), lo, rel, scale), "lower {:?} vs {what} {lo:?}", r.lower());
-    prop_assert!(oracle::close_vec(&r.upper(), hi, rel, scale), "upper {:?} vs {what} {hi:?}", r.upper());
+    prop_assert!(
+        oracle::close_vec(&r.lower(), lo, rel, scale),
+        "lower {:?} vs {what} {lo:?}",
+        r.lower()
+    );
+    prop_assert!(
+        oracle::close_vec(&r.upper(), hi, rel, scale),
+        "upper {:?} vs {what} {hi:?}",
+        r.upper()
+    );
     Ok(())
 }
 

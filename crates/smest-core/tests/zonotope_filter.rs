@@ -38,7 +38,8 @@ fn random_zonotope(gen: &mut Gen, n: usize, m: usize) -> Zonotope {
 
 /// The zonotope filter of `order` on `run`'s model from its initial box.
 fn zfilter(run: &Run, order: usize, passes: usize) -> smest_core::Result<LinearSetFilter> {
-    LinearSetFilter::new(run.model.clone(), init_set(run), Shape::Zonotope, passes)?.with_order(order)
+    LinearSetFilter::new(run.model.clone(), init_set(run), Shape::Zonotope, passes)?
+        .with_order(order)
 }
 
 fn init_set(run: &Run) -> StateSet {

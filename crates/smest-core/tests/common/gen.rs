@@ -70,7 +70,13 @@ impl Gen {
 
     /// A vector of `n` entries, each 0 with probability `p_zero`, else uniform in [lo, hi].
     pub fn bounds_or_zero(&mut self, n: usize, p_zero: f64, lo: f64, hi: f64) -> DVector<f64> {
-        DVector::from_fn(n, |_, _| if self.bool(p_zero) { 0.0 } else { self.range(lo, hi) })
+        DVector::from_fn(n, |_, _| {
+            if self.bool(p_zero) {
+                0.0
+            } else {
+                self.range(lo, hi)
+            }
+        })
     }
 
     pub fn vec(&mut self, n: usize) -> DVector<f64> {

@@ -52,7 +52,12 @@ pub fn advance(
 }
 
 /// A measurement C x + v of `x` with v by [`noise_at_bounds`] (`spread`), rounded once.
-pub fn measure(gen: &mut Gen, model: &LinearModel, x: &DVector<f64>, spread: usize) -> DVector<f64> {
+pub fn measure(
+    gen: &mut Gen,
+    model: &LinearModel,
+    x: &DVector<f64>,
+    spread: usize,
+) -> DVector<f64> {
     let v = noise_at_bounds(gen, model.eps_v(), spread);
     let id = DMatrix::identity(v.len(), v.len());
     acc_sum(v.len(), &[(model.c(), x), (&id, &v)])

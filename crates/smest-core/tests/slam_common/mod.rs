@@ -97,7 +97,15 @@ pub fn world(seed: u64, p: Params) -> World {
         u.push(uk);
         eps_u.push(e);
         let pk = *path.last().unwrap();
-        let scan = measure(&mut rng, &landmarks, pk, 0.0, p.visibility, (eps_d0, kappa), eps_theta);
+        let scan = measure(
+            &mut rng,
+            &landmarks,
+            pk,
+            0.0,
+            p.visibility,
+            (eps_d0, kappa),
+            eps_theta,
+        );
         scans.push(scan);
     }
     World {
@@ -111,7 +119,14 @@ pub fn world(seed: u64, p: Params) -> World {
 
 /// Panics unless the truth is inside the robot set and every bounded landmark set.
 pub fn assert_truth_inside<S: SlamSet>(s: &Slam<S>, w: &World, k: usize, what: &str) {
-    assert_map_inside(s.robot(), &w.path[k], |i| s.landmark(i), &w.landmarks, k, what);
+    assert_map_inside(
+        s.robot(),
+        &w.path[k],
+        |i| s.landmark(i),
+        &w.landmarks,
+        k,
+        what,
+    );
 }
 
 /// Panics unless the robot's true position `p` is in `robot` and every landmark that

@@ -68,7 +68,15 @@ pub fn pose_world(seed: u64, p: PoseParams) -> PoseWorld {
         odo.push([f, l, t]);
         bounds.push([bf, bl, bt]);
         let (pk, thk) = (*path.last().unwrap(), *theta.last().unwrap());
-        let scan = measure(&mut rng, &landmarks, pk, thk, p.visibility, (eps_r0, kappa), eps_b);
+        let scan = measure(
+            &mut rng,
+            &landmarks,
+            pk,
+            thk,
+            p.visibility,
+            (eps_r0, kappa),
+            eps_b,
+        );
         scans.push(scan);
     }
     PoseWorld {
@@ -83,7 +91,14 @@ pub fn pose_world(seed: u64, p: PoseParams) -> PoseWorld {
 
 /// Panics unless the true position, heading and every bounded landmark are inside.
 pub fn assert_pose_inside<S: PoseSet>(s: &PoseSlam<S>, w: &PoseWorld, k: usize, what: &str) {
-    assert_map_inside(s.position(), &w.path[k], |i| s.landmark(i), &w.landmarks, k, what);
+    assert_map_inside(
+        s.position(),
+        &w.path[k],
+        |i| s.landmark(i),
+        &w.landmarks,
+        k,
+        what,
+    );
     assert!(
         s.heading().contains(w.theta[k]),
         "{what}: step {k}: heading {} outside {:?}",
