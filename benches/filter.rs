@@ -18,7 +18,10 @@ mod common;
 use std::hint::black_box;
 
 use common::{config, random_orthogonal, stable_matrix};
-use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion, Throughput};
+use criterion::measurement::WallTime;
+use criterion::{
+    criterion_group, criterion_main, BatchSize, BenchmarkGroup, BenchmarkId, Criterion, Throughput,
+};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::{DMatrix, DVector};
@@ -172,6 +175,18 @@ fn bench_step(c: &mut Criterion) {
     g.finish();
 }
 
+/// `id`: `op` on a fresh clone of `f` per iteration (the clone is made outside the timing).
+fn bench_on_clone<O>(
+    g: &mut BenchmarkGroup<WallTime>,
+    id: BenchmarkId,
+    f: &LinearSetFilter,
+    op: impl Fn(&mut LinearSetFilter) -> O,
+) {
+    g.bench_function(id, |b| {
+        b.iter_batched_ref(|| f.clone(), &op, BatchSize::SmallInput)
+    });
+}
+
 fn bench_parts(c: &mut Criterion) {
     let mut g = c.benchmark_group("filter_parts");
     for (shape, name, sensor) in CASES {
@@ -181,26 +196,9 @@ fn bench_parts(c: &mut Criterion) {
         let mut predicted = f.clone();
         predicted.predict(u).expect("predict");
         assert!(predicted.clone().update(y).is_ok());
-        g.bench_function(
-            BenchmarkId::new(format!("{name}_predict"), sensor.name()),
-            |b| {
-                b.iter_batched_ref(
-                    || f.clone(),
-                    |q| q.predict(black_box(u)),
-                    BatchSize::SmallInput,
-                )
-            },
-        );
-        g.bench_function(
-            BenchmarkId::new(format!("{name}_update"), sensor.name()),
-            |b| {
-                b.iter_batched_ref(
-                    || predicted.clone(),
-                    |q| q.update(black_box(y)),
-                    BatchSize::SmallInput,
-                )
-            },
-        );
+        let id = |part: &str| BenchmarkId::new(format!("{name}_{part}"), sensor.name());
+        bench_on_clone(&mut g, id("predict"), &f, |q| q.predict(black_box(u)));
+        bench_on_clone(&mut g, id("update"), &predicted, |q| q.update(black_box(y)));
     }
     g.finish();
 }

@@ -108,33 +108,24 @@ trait CutByStrip: Clone {
     fn cut(&mut self, s: &Self::Strip) -> smest_core::Result<()>;
 }
 
-impl CutByStrip for Parallelotope {
-    type Strip = Strip;
-    fn cut(&mut self, s: &Strip) -> smest_core::Result<()> {
-        self.intersect_strip_mut(s)
-    }
+/// `impl CutByStrip` by the set's own `intersect_strip_mut`.
+macro_rules! cut_by_strip {
+    ($($set:ty => $strip:ty),* $(,)?) => {$(
+        impl CutByStrip for $set {
+            type Strip = $strip;
+            fn cut(&mut self, s: &$strip) -> smest_core::Result<()> {
+                self.intersect_strip_mut(s)
+            }
+        }
+    )*};
 }
 
-impl CutByStrip for Parallelogram {
-    type Strip = Strip<U2>;
-    fn cut(&mut self, s: &Strip<U2>) -> smest_core::Result<()> {
-        self.intersect_strip_mut(s)
-    }
-}
-
-impl CutByStrip for IntervalBox {
-    type Strip = Strip;
-    fn cut(&mut self, s: &Strip) -> smest_core::Result<()> {
-        self.intersect_strip_mut(s)
-    }
-}
-
-impl CutByStrip for Box2 {
-    type Strip = Strip<U2>;
-    fn cut(&mut self, s: &Strip<U2>) -> smest_core::Result<()> {
-        self.intersect_strip_mut(s)
-    }
-}
+cut_by_strip!(
+    Parallelotope => Strip,
+    Parallelogram => Strip<U2>,
+    IntervalBox => Strip,
+    Box2 => Strip<U2>,
+);
 
 /// `id` at `n`: the in-place cut of a clone of `set` by `s` per iteration (the strip is
 /// checked to give a non-empty intersection first).

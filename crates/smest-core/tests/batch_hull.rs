@@ -12,7 +12,7 @@ mod common;
 use common::config;
 use common::gen::Gen;
 use common::linsys::{acc_sum, trajectory};
-use common::oracle::next_combination;
+use common::oracle::for_each_active_set;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use smest_core::{
@@ -182,10 +182,7 @@ fn vertex_hull(cs: &Case, hsteps: usize) -> (DVector<f64>, DVector<f64>) {
     }
     let mut lo = DVector::repeat(n, f64::INFINITY);
     let mut hi = DVector::repeat(n, f64::NEG_INFINITY);
-    let mut idx: Vec<usize> = (0..d).collect();
-    loop {
-        let mat = DMatrix::from_fn(d, d, |i, j| rows[idx[i]].0[j]);
-        let rhs = DVector::from_fn(d, |i, _| rows[idx[i]].1);
+    for_each_active_set(&rows, d, |mat, rhs| {
         if let Some(z) = solve(&mat, &rhs) {
             if rows
                 .iter()
@@ -196,10 +193,8 @@ fn vertex_hull(cs: &Case, hsteps: usize) -> (DVector<f64>, DVector<f64>) {
                 hi = hi.sup(&x);
             }
         }
-        if !next_combination(&mut idx, rows.len()) {
-            return (lo, hi);
-        }
-    }
+    });
+    (lo, hi)
 }
 
 /// n = 2, one noise input, one or two steps: the hull equals the vertex-enumeration hull.

@@ -9,7 +9,7 @@ mod common;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, SolverStatus};
 use common::gen::Gen;
-use common::oracle::next_combination;
+use common::oracle::for_each_active_set;
 use nalgebra::{DMatrix, DVector, Vector2};
 use smest_core::localization::{refine_lp, refine_lp_with, Wedge};
 use smest_core::lp::{default_settings, CertifiedLp, SparseLp};
@@ -72,20 +72,14 @@ fn random_lp(gen: &mut Gen, d: usize, k: usize) -> (SparseLp, Vec<(DVector<f64>,
 fn vertex_min(rows: &[(DVector<f64>, f64)], q: &DVector<f64>) -> f64 {
     let d = q.len();
     let mut best = f64::INFINITY;
-    let mut idx: Vec<usize> = (0..d).collect();
-    let total = rows.len();
-    loop {
-        let m = DMatrix::from_fn(d, d, |i, j| rows[idx[i]].0[j]);
-        let rhs = DVector::from_fn(d, |i, _| rows[idx[i]].1);
+    for_each_active_set(rows, d, |m, rhs| {
         if let Some(x) = m.lu().solve(&rhs) {
             if rows.iter().all(|(a, b)| a.dot(&x) <= b + 1e-9) {
                 best = best.min(q.dot(&x));
             }
         }
-        if !next_combination(&mut idx, total) {
-            return best;
-        }
-    }
+    });
+    best
 }
 
 /// Unfinished solves (1-6 iterations, loose tolerances): the certified lower bound never

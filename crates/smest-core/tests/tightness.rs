@@ -28,6 +28,14 @@ fn cutting_strip(g: &mut Gen, c: &DVector<f64>, t: &DMatrix<f64>) -> Strip {
     Strip::new(d.clone(), d.dot(&x), g.range(0.05, 0.9) * sg).unwrap()
 }
 
+/// A box B(c, b) in general position, T = diag(b), and a strip cutting it.
+fn box_and_cutting_strip(g: &mut Gen, n: usize) -> (SBox, DMatrix<f64>, Strip) {
+    let b = g.good_box(n);
+    let t = DMatrix::from_diagonal(b.half_widths());
+    let s = cutting_strip(g, b.center(), &t);
+    (b, t, s)
+}
+
 /// Exact coordinate bounds of P(T, c) ∩ S along the axes (exact LP over cube ∩ slab).
 fn exact_axis_bounds(
     c: &DVector<f64>,
@@ -128,9 +136,7 @@ proptest! {
     #[test]
     fn thm26_box_exact(seed in any::<u64>(), n in 1usize..=6) {
         let mut g = Gen::new(seed);
-        let b = g.good_box(n);
-        let t = DMatrix::from_diagonal(b.half_widths());
-        let s = cutting_strip(&mut g, b.center(), &t);
+        let (b, t, s) = box_and_cutting_strip(&mut g, n);
         let r = b.intersect_strip(&s).unwrap();
         box_matches("exact", &r, &exact_axis_bounds(b.center(), &t, &s), REL, scale_of(&b))?;
     }
@@ -232,9 +238,7 @@ proptest! {
     #[test]
     fn thm26_box_vs_lp(seed in any::<u64>(), n in 1usize..=4) {
         let mut g = Gen::new(seed);
-        let b = g.good_box(n);
-        let t = DMatrix::from_diagonal(b.half_widths());
-        let s = cutting_strip(&mut g, b.center(), &t);
+        let (b, _, s) = box_and_cutting_strip(&mut g, n);
         let r = b.intersect_strip(&s).unwrap();
         box_matches("LP", &r, &oracle::lp_box_strip_bounds(&b, &s).unwrap(), 1e-6, scale_of(&b))?;
     }
@@ -246,9 +250,7 @@ fn exact_lp_agrees_with_clarabel() {
     let mut g = Gen::new(7);
     for _ in 0..cases_for(100) {
         let n = 1 + g.index(4);
-        let b = g.good_box(n);
-        let t = DMatrix::from_diagonal(b.half_widths());
-        let s = cutting_strip(&mut g, b.center(), &t);
+        let (b, t, s) = box_and_cutting_strip(&mut g, n);
         let (lo, hi) = exact_axis_bounds(b.center(), &t, &s);
         let (llo, lhi) = oracle::lp_box_strip_bounds(&b, &s).unwrap();
         let sc = scale_of(&b);

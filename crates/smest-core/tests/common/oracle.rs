@@ -226,9 +226,29 @@ pub fn push_bound(lp: &mut DenseLp, j: usize, lo: f64, hi: f64) {
     push_interval(lp, row, lo, hi);
 }
 
+/// Calls `visit(M, r)` for every choice of `d` of the rows `g . z <= r` (in lexicographic
+/// order of the row indices): M z = r are those rows made active, whose solutions are the
+/// candidate vertices of the polytope.
+pub fn for_each_active_set(
+    rows: &[(DVector<f64>, f64)],
+    d: usize,
+    mut visit: impl FnMut(DMatrix<f64>, DVector<f64>),
+) {
+    let mut idx: Vec<usize> = (0..d).collect();
+    loop {
+        visit(
+            DMatrix::from_fn(d, d, |i, j| rows[idx[i]].0[j]),
+            DVector::from_fn(d, |i, _| rows[idx[i]].1),
+        );
+        if !next_combination(&mut idx, rows.len()) {
+            return;
+        }
+    }
+}
+
 /// Step `idx` (strictly increasing indices below `total`) to the next combination in
 /// lexicographic order; false after the last one (then `idx` is unspecified).
-pub fn next_combination(idx: &mut [usize], total: usize) -> bool {
+fn next_combination(idx: &mut [usize], total: usize) -> bool {
     let d = idx.len();
     let mut i = d;
     loop {
