@@ -146,38 +146,45 @@ fn bench_cut<S: CutByStrip>(
     });
 }
 
-fn bench_strip_parallelotope(c: &mut Criterion) {
-    let mut g = c.benchmark_group("thm2_6_strip_parallelotope");
+/// The Theorem 2.6 group `group`: `dyn` at every n of `DIMS` (set and strip by `make`, seeded
+/// `seed + n`) and `stack_U2` at n = 2 (the same set and strip by `to_u2`).
+fn bench_strip<S: CutByStrip, U: CutByStrip>(
+    c: &mut Criterion,
+    group: &str,
+    seed: u64,
+    make: impl Fn(usize, &mut StdRng) -> (S, S::Strip),
+    to_u2: impl Fn(&S, &S::Strip) -> (U, U::Strip),
+) {
+    let mut g = c.benchmark_group(group);
     for n in DIMS {
-        let mut r = rng(26 + n as u64);
-        let p = random_parallelotope(n, &mut r);
-        let s = strip_for_parallelotope(&p, &mut r);
-        bench_cut(&mut g, "dyn", n, &p, &s);
+        let (set, s) = make(n, &mut rng(seed + n as u64));
+        bench_cut(&mut g, "dyn", n, &set, &s);
         if n == 2 {
-            bench_cut(
-                &mut g,
-                "stack_U2",
-                n,
-                &to_u2_parallelogram(&p),
-                &to_u2_strip(&s),
-            );
+            let (set2, s2) = to_u2(&set, &s);
+            bench_cut(&mut g, "stack_U2", n, &set2, &s2);
         }
     }
     g.finish();
 }
 
+fn bench_strip_parallelotope(c: &mut Criterion) {
+    let make = |n, r: &mut StdRng| {
+        let p = random_parallelotope(n, r);
+        let s = strip_for_parallelotope(&p, r);
+        (p, s)
+    };
+    let to_u2 = |p: &Parallelotope, s: &Strip| (to_u2_parallelogram(p), to_u2_strip(s));
+    bench_strip(c, "thm2_6_strip_parallelotope", 26, make, to_u2);
+}
+
 fn bench_strip_box(c: &mut Criterion) {
-    let mut g = c.benchmark_group("thm2_6_strip_box");
-    for n in DIMS {
-        let mut r = rng(126 + n as u64);
-        let bx = random_box(n, &mut r);
-        let s = strip_for_box(&bx, &mut r);
-        bench_cut(&mut g, "dyn", n, &bx, &s);
-        if n == 2 {
-            bench_cut(&mut g, "stack_U2", n, &to_u2_box(&bx), &to_u2_strip(&s));
-        }
-    }
-    g.finish();
+    let make = |n, r: &mut StdRng| {
+        let b = random_box(n, r);
+        let s = strip_for_box(&b, r);
+        (b, s)
+    };
+    let to_u2 = |b: &IntervalBox, s: &Strip| (to_u2_box(b), to_u2_strip(s));
+    bench_strip(c, "thm2_6_strip_box", 126, make, to_u2);
 }
 
 fn bench_absorb(c: &mut Criterion) {
