@@ -12,10 +12,15 @@
 //! same prepared set (made outside the timed region by `iter_batched_ref`), which keeps the
 //! strip consistent with the set and the work per iteration identical.
 
-use std::hint::black_box;
-use std::time::Duration;
+mod common;
 
-use criterion::{criterion_group, criterion_main, BatchSize, BenchmarkId, Criterion};
+use std::hint::black_box;
+
+use common::{config, stable_matrix};
+use criterion::measurement::WallTime;
+use criterion::{
+    criterion_group, criterion_main, BatchSize, BenchmarkGroup, BenchmarkId, Criterion,
+};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::{DMatrix, DVector, Matrix2, Vector2, U2};
@@ -97,86 +102,89 @@ fn to_u2_box(b: &IntervalBox) -> Box2 {
     Box2::from_center(to_u2_vector(b.center()), to_u2_vector(b.half_widths())).expect("valid box")
 }
 
-/// A stable, dense n x n system matrix (spectral radius <= 0.98 in the rotation blocks).
-fn stable_matrix(n: usize, rng: &mut StdRng) -> DMatrix<f64> {
-    let mut a = DMatrix::zeros(n, n);
-    let mut i = 0;
-    while i + 1 < n {
-        let th: f64 = rng.random_range(0.05..0.5);
-        let (s, c) = th.sin_cos();
-        a[(i, i)] = 0.98 * c;
-        a[(i, i + 1)] = -0.98 * s;
-        a[(i + 1, i)] = 0.98 * s;
-        a[(i + 1, i + 1)] = 0.98 * c;
-        i += 2;
+/// A set with an in-place Theorem 2.6 kernel (the benchmarked call).
+trait CutByStrip: Clone {
+    type Strip;
+    fn cut(&mut self, s: &Self::Strip) -> smest_core::Result<()>;
+}
+
+/// `impl CutByStrip` by the set's own `intersect_strip_mut`.
+macro_rules! cut_by_strip {
+    ($($set:ty => $strip:ty),* $(,)?) => {$(
+        impl CutByStrip for $set {
+            type Strip = $strip;
+            fn cut(&mut self, s: &$strip) -> smest_core::Result<()> {
+                self.intersect_strip_mut(s)
+            }
+        }
+    )*};
+}
+
+cut_by_strip!(
+    Parallelotope => Strip,
+    Parallelogram => Strip<U2>,
+    IntervalBox => Strip,
+    Box2 => Strip<U2>,
+);
+
+/// `id` at `n`: the in-place cut of a clone of `set` by `s` per iteration (the strip is
+/// checked to give a non-empty intersection first).
+fn bench_cut<S: CutByStrip>(
+    g: &mut BenchmarkGroup<WallTime>,
+    id: &str,
+    n: usize,
+    set: &S,
+    s: &S::Strip,
+) {
+    assert!(set.clone().cut(s).is_ok());
+    g.bench_function(BenchmarkId::new(id, n), |b| {
+        b.iter_batched_ref(
+            || set.clone(),
+            |q| q.cut(black_box(s)),
+            BatchSize::SmallInput,
+        )
+    });
+}
+
+/// The Theorem 2.6 group `group`: `dyn` at every n of `DIMS` (set and strip by `make`, seeded
+/// `seed + n`) and `stack_U2` at n = 2 (the same set and strip by `to_u2`).
+fn bench_strip<S: CutByStrip, U: CutByStrip>(
+    c: &mut Criterion,
+    group: &str,
+    seed: u64,
+    make: impl Fn(usize, &mut StdRng) -> (S, S::Strip),
+    to_u2: impl Fn(&S, &S::Strip) -> (U, U::Strip),
+) {
+    let mut g = c.benchmark_group(group);
+    for n in DIMS {
+        let (set, s) = make(n, &mut rng(seed + n as u64));
+        bench_cut(&mut g, "dyn", n, &set, &s);
+        if n == 2 {
+            let (set2, s2) = to_u2(&set, &s);
+            bench_cut(&mut g, "stack_U2", n, &set2, &s2);
+        }
     }
-    if i < n {
-        a[(i, i)] = 0.98;
-    }
-    let q = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0))
-        .qr()
-        .q();
-    &q * a * q.transpose()
+    g.finish();
 }
 
 fn bench_strip_parallelotope(c: &mut Criterion) {
-    let mut g = c.benchmark_group("thm2_6_strip_parallelotope");
-    for n in DIMS {
-        let mut r = rng(26 + n as u64);
-        let p = random_parallelotope(n, &mut r);
-        let s = strip_for_parallelotope(&p, &mut r);
-        assert!(p.intersect_strip(&s).is_ok());
-        g.bench_with_input(BenchmarkId::new("dyn", n), &n, |b, _| {
-            b.iter_batched_ref(
-                || p.clone(),
-                |q| q.intersect_strip_mut(black_box(&s)),
-                BatchSize::SmallInput,
-            )
-        });
-        if n == 2 {
-            let p2 = to_u2_parallelogram(&p);
-            let s2 = to_u2_strip(&s);
-            assert!(p2.intersect_strip(&s2).is_ok());
-            g.bench_function(BenchmarkId::new("stack_U2", n), |b| {
-                b.iter_batched_ref(
-                    || p2.clone(),
-                    |q| q.intersect_strip_mut(black_box(&s2)),
-                    BatchSize::SmallInput,
-                )
-            });
-        }
-    }
-    g.finish();
+    let make = |n, r: &mut StdRng| {
+        let p = random_parallelotope(n, r);
+        let s = strip_for_parallelotope(&p, r);
+        (p, s)
+    };
+    let to_u2 = |p: &Parallelotope, s: &Strip| (to_u2_parallelogram(p), to_u2_strip(s));
+    bench_strip(c, "thm2_6_strip_parallelotope", 26, make, to_u2);
 }
 
 fn bench_strip_box(c: &mut Criterion) {
-    let mut g = c.benchmark_group("thm2_6_strip_box");
-    for n in DIMS {
-        let mut r = rng(126 + n as u64);
-        let bx = random_box(n, &mut r);
-        let s = strip_for_box(&bx, &mut r);
-        assert!(bx.intersect_strip(&s).is_ok());
-        g.bench_with_input(BenchmarkId::new("dyn", n), &n, |b, _| {
-            b.iter_batched_ref(
-                || bx.clone(),
-                |q| q.intersect_strip_mut(black_box(&s)),
-                BatchSize::SmallInput,
-            )
-        });
-        if n == 2 {
-            let b2 = to_u2_box(&bx);
-            let s2 = to_u2_strip(&s);
-            assert!(b2.intersect_strip(&s2).is_ok());
-            g.bench_function(BenchmarkId::new("stack_U2", n), |b| {
-                b.iter_batched_ref(
-                    || b2.clone(),
-                    |q| q.intersect_strip_mut(black_box(&s2)),
-                    BatchSize::SmallInput,
-                )
-            });
-        }
-    }
-    g.finish();
+    let make = |n, r: &mut StdRng| {
+        let b = random_box(n, r);
+        let s = strip_for_box(&b, r);
+        (b, s)
+    };
+    let to_u2 = |b: &IntervalBox, s: &Strip| (to_u2_box(b), to_u2_strip(s));
+    bench_strip(c, "thm2_6_strip_box", 126, make, to_u2);
 }
 
 fn bench_absorb(c: &mut Criterion) {
@@ -244,12 +252,6 @@ fn bench_bounding_box(c: &mut Criterion) {
         b.iter(|| black_box(&p).bounding_box())
     });
     g.finish();
-}
-
-fn config() -> Criterion {
-    Criterion::default()
-        .warm_up_time(Duration::from_secs(1))
-        .measurement_time(Duration::from_secs(2))
 }
 
 criterion_group! {
