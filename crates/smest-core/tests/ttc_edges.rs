@@ -1,81 +1,206 @@
-//! Time to contact, the image measurement stage (SPEC 7.2 "From images", issue 13): the stated
-//! edge bound of [`EdgeSearch`] (1 px by default) is an assumption about the renderer and the
-//! search, not a theorem; this property checks it on rendered frames of the E9 scene — random
-//! times over the whole approach, both sequences and a random target, with and without pixel
-//! noise, predicted contours off by a few pixels and a few percent — for both quantities the
-//! tracker relies on: the distance from every detected edge point z_k to the true contour, and
-//! the normal measurement |n_k . (z_k - c(u_k))| against the true curve point at the same
-//! parameter u_k (this includes the tangential slip of the parameter).
+//! Time to contact, the image measurement stage (SPEC 7.2 "From images", issue 13).
+//!
+//! - `certified_intervals_contain_the_true_crossing` (soundness of the certified edge bound):
+//!   on rendered frames of the E9 scene — random times over the whole approach, both sequences
+//!   and a random target, with and without pixel noise, predicted contours off by a few pixels
+//!   and a few percent, the set a box around the prediction that contains the truth — every
+//!   certified interval contains the crossing of the true contour with the searched normal, and
+//!   the true curve point at the same parameter is inside the interval widened by the slip (the
+//!   measurement the tracker uses). 24 frames at random times are rendered once; each of the
+//!   (at least 1,000) cases draws one, a random prediction and random parameters; at least 20
+//!   of 32 edges are certified. `certified_bound_tightness` reports (`--nocapture`) the
+//!   distribution of the certified half-widths against the errors of the strongest step and
+//!   asserts they are not absurdly loose (median <= 1.5 px, 95th percentile <= 4 px).
+//! - `stated_bound_holds_on_rendered_frames`: the former stated 1 px bound (an explicit option,
+//!   an assumption) on the same frames at full resolution, for both quantities it is used for.
 
 mod common;
 mod ttc_common;
 
-use common::config;
+use common::{config, soundness_config};
 use proptest::prelude::*;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use smest_core::ttc::image::{measure_edges, EdgeSearch};
-use smest_core::ttc::ShapeSpace;
-use ttc_common::scene;
+use smest_core::ttc::image::{measure_edges, search_edges, ApproachScene, EdgeSearch, GrayImage};
+use std::sync::OnceLock;
+use smest_core::ttc::{ShapeSpace, StateLayout};
+use smest_core::{IntervalBox, StateSet};
+use ttc_common::{distance_to_curve, scene};
 
 const M: usize = 8;
+/// Frames rendered for the properties (random times, the three targets, with and without
+/// noise).
+const FRAMES_RENDERED: u64 = 24;
 
-/// Distance from p to the densely sampled curve of control points (cx, cy).
-fn distance_to_curve(sp: &ShapeSpace, cx: &[f64], cy: &[f64], p: (f64, f64)) -> f64 {
-    let n = 4000;
-    let pts: Vec<(f64, f64)> = (0..n)
-        .map(|i| {
-            sp.spline()
-                .point(cx, cy, i as f64 * M as f64 / n as f64)
-                .unwrap()
-        })
-        .collect();
-    let mut best = f64::INFINITY;
-    for i in 0..n {
-        let (a, b) = (pts[i], pts[(i + 1) % n]);
-        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-        let t = (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
-        best = best.min((p.0 - a.0 - t * dx).hypot(p.1 - a.1 - t * dy));
+/// A rendered frame of the E9 scene.
+struct Frame {
+    sc: ApproachScene,
+    t: f64,
+    sp: ShapeSpace,
+    img: GrayImage,
+    q_true: [f64; 6],
+}
+
+/// The frame of `seed`: a random time over the whole approach, target `which` (centered, a
+/// point of the outline, random), with or without pixel noise.
+fn render_frame(seed: u64, which: usize, noisy: bool) -> Frame {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let target = match which {
+        0 => (0.0, 0.0),
+        1 => (0.63, 0.05),
+        _ => (rng.random_range(-0.5..0.5), rng.random_range(-0.3..0.3)),
+    };
+    let sc = scene(target, if noisy { 0.02 } else { 0.0 });
+    let t = rng.random_range(0.0..10.0);
+    let (tx, ty) = sc.contour_control_points(0.0).unwrap();
+    let sp = ShapeSpace::new(&tx, &ty, 3).unwrap();
+    let (cx, cy) = sc.contour_control_points(t).unwrap();
+    let q_true = sp.shape_of(&cx, &cy).unwrap();
+    let img = sc.render(t, seed).unwrap();
+    Frame { sc, t, sp, img, q_true }
+}
+
+/// Frames rendered once and shared by the properties (a case varies the prediction and the
+/// parameters; rendering is the costly part).
+fn frames() -> &'static [Frame] {
+    static FRAMES: OnceLock<Vec<Frame>> = OnceLock::new();
+    FRAMES.get_or_init(|| {
+        (0..FRAMES_RENDERED)
+            .map(|k| render_frame(1000 + k, (k % 3) as usize, k % 2 == 0))
+            .collect()
+    })
+}
+
+/// A predicted shape off the truth by a few pixels and a few percent.
+fn predicted(q_true: &[f64; 6], rng: &mut StdRng) -> [f64; 6] {
+    let mut q = *q_true;
+    q[0] += rng.random_range(-3.0..3.0);
+    q[1] += rng.random_range(-3.0..3.0);
+    for v in &mut q[2..4] {
+        *v *= 1.0 + rng.random_range(-0.03..0.03);
     }
-    best
+    for v in &mut q[4..6] {
+        *v += rng.random_range(-0.01..0.01);
+    }
+    q
+}
+
+/// 32 parameters, evenly spaced from the phase `phase` (in spans).
+fn params(phase: f64) -> Vec<f64> {
+    (0..32).map(|k| (k as f64 + phase) * M as f64 / 32.0).collect()
+}
+
+/// A 12-state box around the predicted q that contains the true q (rates arbitrary).
+fn set_around(q: &[f64; 6], q_true: &[f64; 6]) -> StateSet {
+    let mut c = vec![0.0; 12];
+    let mut h = vec![0.1; 12];
+    for i in 0..6 {
+        c[i] = q[i];
+        let floor = if i < 2 { 0.5 } else { 0.005 };
+        h[i] = (q[i] - q_true[i]).abs() * 1.2 + floor;
+    }
+    StateSet::Box(IntervalBox::from_center(c.into(), h.into()).unwrap())
+}
+
+/// The crossing of the true contour (control points cx, cy) with the line p + r n near the
+/// parameter u: t . (c(xi) - p) = 0 by bisection on [u - 0.3, u + 0.3] (t = rot90(n)); the
+/// offset r.
+fn true_crossing(sp: &ShapeSpace, cx: &[f64], cy: &[f64], u: f64, p: (f64, f64), n: (f64, f64)) -> f64 {
+    let t = (-n.1, n.0);
+    let s = |xi: f64| {
+        let c = sp.spline().point(cx, cy, xi).unwrap();
+        (t.0 * (c.0 - p.0) + t.1 * (c.1 - p.1), n.0 * (c.0 - p.0) + n.1 * (c.1 - p.1))
+    };
+    let (mut a, mut b) = (u - 0.3, u + 0.3);
+    assert!(s(a).0 < 0.0 && s(b).0 > 0.0, "no crossing bracketed at u = {u}");
+    for _ in 0..80 {
+        let m = 0.5 * (a + b);
+        if s(m).0 < 0.0 {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    s(0.5 * (a + b)).1
+}
+
+/// [certified half-width, |strongest step - crossing|, |certified mid - crossing|, interval
+/// half-width, slip] per edge of one frame and prediction, after asserting containment.
+fn check_frame(f: &Frame, seed: u64, phase: f64, min_edges: usize) -> Result<Vec<[f64; 5]>, TestCaseError> {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let q = predicted(&f.q_true, &mut rng);
+    let (cx, cy) = f.sc.contour_control_points(f.t).unwrap();
+    let set = set_around(&q, &f.q_true);
+    let opts = EdgeSearch::certified(f.sc.scene_bounds());
+    let u = params(phase);
+    let edges = search_edges(&f.img, &f.sp, StateLayout::Full12, &q, &set, &u, &opts).unwrap();
+    let t = f.t;
+    prop_assert!(edges.len() >= min_edges, "t = {t}: only {} certified edges", edges.len());
+    let mut out = Vec::new();
+    for e in &edges {
+        let p = (e.point.0 - e.offset * e.normal.0, e.point.1 - e.offset * e.normal.1);
+        let r = true_crossing(&f.sp, &cx, &cy, e.param, p, e.normal);
+        let (lo, hi) = e.interval;
+        prop_assert!(lo <= r && r <= hi, "t = {t}, u = {}: crossing {r} outside [{lo}, {hi}]", e.param);
+        let c = f.sp.spline().point(&cx, &cy, e.param).unwrap();
+        let ((zx, zy), b) = e.normal_measurement();
+        let nd = (e.normal.0 * (c.0 - zx) + e.normal.1 * (c.1 - zy)).abs();
+        prop_assert!(nd <= b, "t = {t}, u = {}: normal error {nd} > {b}", e.param);
+        out.push([b, (e.offset - r).abs(), (0.5 * (lo + hi) - r).abs(), 0.5 * (hi - lo), e.slip]);
+    }
+    Ok(out)
 }
 
 proptest! {
-    #![proptest_config(config(250))]
+    #![proptest_config(soundness_config(1))]
     #[test]
-    fn edges_within_the_stated_bound(seed in any::<u64>(), which in 0usize..3, noisy in any::<bool>()) {
-        let mut rng = StdRng::seed_from_u64(seed);
-        let target = match which {
-            0 => (0.0, 0.0),
-            1 => (0.63, 0.05),
-            _ => (rng.random_range(-0.5..0.5), rng.random_range(-0.3..0.3)),
-        };
-        let sc = scene(target, if noisy { 0.02 } else { 0.0 });
-        let t = rng.random_range(0.0..10.0);
-        let (tx, ty) = sc.contour_control_points(0.0).unwrap();
-        let sp = ShapeSpace::new(&tx, &ty, 3).unwrap();
-        let img = sc.render(t, seed).unwrap();
-        let (cx, cy) = sc.contour_control_points(t).unwrap();
-        let q_true = sp.shape_of(&cx, &cy).unwrap();
-        let mut q = q_true;
-        q[0] += rng.random_range(-3.0..3.0);
-        q[1] += rng.random_range(-3.0..3.0);
-        for v in &mut q[2..4] {
-            *v *= 1.0 + rng.random_range(-0.03..0.03);
-        }
-        for v in &mut q[4..6] {
-            *v += rng.random_range(-0.01..0.01);
-        }
-        let u: Vec<f64> = (0..32).map(|k| k as f64 * M as f64 / 32.0).collect();
+    fn certified_intervals_contain_the_true_crossing(k in 0..FRAMES_RENDERED as usize, seed in any::<u64>(), phase in 0.0..1.0f64) {
+        check_frame(&frames()[k], seed, phase, 20)?;
+    }
+}
+
+fn quantile(v: &mut [f64], q: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * q).round() as usize]
+}
+
+#[test]
+fn certified_bound_tightness() {
+    let mut rows = Vec::new();
+    for (k, f) in frames().iter().enumerate() {
+        rows.extend(check_frame(f, k as u64, 0.0, 24).unwrap());
+    }
+    let col = |k: usize| -> Vec<f64> { rows.iter().map(|r| r[k]).collect() };
+    let qs = [0.05, 0.5, 0.95, 1.0];
+    let line = |mut v: Vec<f64>| qs.map(|q| format!("{:.3}", quantile(&mut v, q))).join(" / ");
+    eprintln!("{} edges, quantiles 5% / 50% / 95% / max (px):", rows.len());
+    eprintln!("  certified half-width (interval + slip): {}", line(col(0)));
+    eprintln!("    of which the interval's half-width:  {}", line(col(3)));
+    eprintln!("    of which the slip:                   {}", line(col(4)));
+    eprintln!("  |strongest step - true crossing|:       {}", line(col(1)));
+    eprintln!("  |certified center - true crossing|:    {}", line(col(2)));
+    let mut b = col(0);
+    assert!(quantile(&mut b, 0.5) <= 1.5 && quantile(&mut b, 0.95) <= 4.0);
+}
+
+proptest! {
+    #![proptest_config(config(10))]
+    #[test]
+    fn stated_bound_holds_on_rendered_frames(k in 0..FRAMES_RENDERED as usize, seed in any::<u64>()) {
+        let f = &frames()[k];
+        let q = predicted(&f.q_true, &mut StdRng::seed_from_u64(seed));
+        let (cx, cy) = f.sc.contour_control_points(f.t).unwrap();
+        let u = params(0.0);
         let opts = EdgeSearch::default();
-        let edges = measure_edges(&img, &sp, &q, &u, &vec![15.0; u.len()], &opts).unwrap();
+        let edges = measure_edges(&f.img, &f.sp, &q, &u, &vec![15.0; u.len()], &opts).unwrap();
+        let t = f.t;
         prop_assert!(edges.len() >= 28, "t = {t}: only {} edges", edges.len());
         for e in &edges {
-            let d = distance_to_curve(&sp, &cx, &cy, e.point);
-            prop_assert!(d <= opts.edge_bound, "t = {t}, u = {}: {d} px from the contour", e.param);
-            let c = sp.spline().point(&cx, &cy, e.param).unwrap();
+            let d = distance_to_curve(&f.sp, &cx, &cy, e.point);
+            prop_assert!(d <= 1.0, "t = {t}, u = {}: {d} px from the contour", e.param);
+            let c = f.sp.spline().point(&cx, &cy, e.param).unwrap();
             let nd = (e.normal.0 * (e.point.0 - c.0) + e.normal.1 * (e.point.1 - c.1)).abs();
-            prop_assert!(nd <= opts.edge_bound, "t = {t}, u = {}: normal error {nd} px", e.param);
+            prop_assert!(nd <= 1.0, "t = {t}, u = {}: normal error {nd} px", e.param);
         }
     }
 }

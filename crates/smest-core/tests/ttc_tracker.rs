@@ -17,7 +17,7 @@ use smest_core::ttc::tracker::{
     DEFAULT_TRANSLATION_HALF_WIDTH,
 };
 use smest_core::ttc::{
-    ContourTracker, ModelError, MotionModel, ShapeSpace, StateLayout, TrackerConfig,
+    ContourTracker, ModelError, MotionModel, NormalColumns, ShapeSpace, StateLayout, TrackerConfig,
 };
 use smest_core::Shape;
 use ttc_common::scene;
@@ -310,64 +310,6 @@ fn kalman_tracks_the_approach() {
     }
 }
 
-/// Distance from p to the densely sampled true contour.
-fn distance_to_curve(sp: &ShapeSpace, cx: &[f64], cy: &[f64], p: (f64, f64)) -> f64 {
-    let n = 4000;
-    let pts: Vec<(f64, f64)> = (0..n)
-        .map(|i| {
-            sp.spline()
-                .point(cx, cy, i as f64 * M as f64 / n as f64)
-                .unwrap()
-        })
-        .collect();
-    let mut best = f64::INFINITY;
-    for i in 0..n {
-        let (a, b) = (pts[i], pts[(i + 1) % n]);
-        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-        let t = (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
-        best = best.min((p.0 - a.0 - t * dx).hypot(p.1 - a.1 - t * dy));
-    }
-    best
-}
-
-#[test]
-fn edge_search_recovers_rendered_contours_within_bound() {
-    let opts = EdgeSearch::default();
-    let mut rng = StdRng::seed_from_u64(11);
-    for (target, noise) in [((0.0, 0.0), 0.0), ((0.0, 0.0), 0.02), ((0.63, 0.05), 0.02)] {
-        let sc = scene(target, noise);
-        let (tx, ty) = sc.contour_control_points(0.0).unwrap();
-        let sp = ShapeSpace::new(&tx, &ty, 3).unwrap();
-        for (k, t) in [0.0, 3.0, 6.0, 9.0].iter().enumerate() {
-            let img = sc.render(*t, k as u64).unwrap();
-            let (cx, cy) = sc.contour_control_points(*t).unwrap();
-            let q_true = sp.shape_of(&cx, &cy).unwrap();
-            // Predicted shape: the truth perturbed (a tracking error of a few pixels).
-            let mut q = q_true;
-            q[0] += rng.random_range(-3.0..3.0);
-            q[1] += rng.random_range(-3.0..3.0);
-            q[2] *= 1.0 + rng.random_range(-0.03..0.03);
-            q[3] *= 1.0 + rng.random_range(-0.03..0.03);
-            let u = params(32);
-            let windows = vec![15.0; u.len()];
-            let edges = measure_edges(&img, &sp, &q, &u, &windows, &opts).unwrap();
-            assert!(
-                edges.len() >= 28,
-                "t = {t}: only {} edges found",
-                edges.len()
-            );
-            for e in &edges {
-                let d = distance_to_curve(&sp, &cx, &cy, e.point);
-                assert!(
-                    d <= opts.edge_bound,
-                    "t = {t}, u = {}: edge {d} px from the contour",
-                    e.param
-                );
-            }
-        }
-    }
-}
-
 #[test]
 fn tracker_end_to_end_from_frames() {
     for target in [(0.0, 0.0), (0.63, 0.05)] {
@@ -453,7 +395,14 @@ fn hostile_inputs() {
         .step_points(&[1.0; 4], &[1.0; 4], &[f64::INFINITY; 4])
         .is_err());
     assert!(tr
-        .step_normals(&[1.0], &[1.0], &[1.0], &[0.0], &[0.0], &[-1.0])
+        .step_normals(&NormalColumns {
+            x: vec![1.0],
+            y: vec![1.0],
+            nx: vec![1.0],
+            ny: vec![0.0],
+            params: vec![0.0],
+            bounds: vec![-1.0],
+        })
         .is_err());
     // No measurements at all: prediction only, still consistent.
     let e = tr.step_points(&[], &[], &[]).unwrap();

@@ -1,30 +1,30 @@
-//! Frames instead of contour points (SPEC 7.2, "From images").
-//!
-//! - [`ApproachScene`]: synthetic grayscale frames of a planar textured object (its outline a
-//!   closed B-spline, a sinusoidal texture fixed on the object) in front of a textured background,
-//!   seen by a pinhole camera that moves at constant speed towards a point of the object plane:
-//!   its center (approach along the optical axis) or any other point (off-center). The plane is
-//!   fronto-parallel, so each frame's contour is exactly the B-spline with the control points
-//!   scaled by s(t) = 1 / (1 - t / tau0) about the image of the target point: the true time to
-//!   contact is tau(t) = tau0 - t. Anti-aliased by exact horizontal coverage on 4 sub-rows.
-//! - [`measure_edges`]: the measurement stage. At each parameter u_k the predicted contour point
-//!   p_k and unit normal n_k are computed; the image is sampled along p_k + r n_k,
-//!   |r| <= window_k, at quarter-pixel steps (bilinear), and the strongest intensity step
-//!   (central difference, refined by a parabola) is the edge z_k. The stated bound `edge_bound`
-//!   is on the distance from z_k to the true contour (the test verifies it on rendered frames);
-//!   the tracker uses the normal component n_k . z_k = n_k . curve(u_k) +- bound, which neglects
-//!   the tangential slip of the parameter (second order in the tracking error: it is covered by
-//!   the bound's margin, not by a theorem). Points whose window leaves the image or whose
-//!   strongest step is below `min_contrast` are dropped.
+//! Frames instead of contour points (SPEC 7.2, "From images"): [`GrayImage`] and the renderer
+//! [`ApproachScene`]: synthetic grayscale frames of a planar textured object (its outline a
+//! closed B-spline, a sinusoidal texture fixed on the object) in front of a textured background,
+//! seen by a pinhole camera that moves at constant speed towards a point of the object plane:
+//! its center (approach along the optical axis) or any other point (off-center). The plane is
+//! fronto-parallel, so each frame's contour is exactly the B-spline with the control points
+//! scaled by s(t) = 1 / (1 - t / tau0) about the image of the target point: the true time to
+//! contact is tau(t) = tau0 - t. Anti-aliased by exact coverage of a dense inscribed polygon on
+//! 4 sub-rows per pixel; the polygon is dense enough that it stays within
+//! [`ApproachScene::CONTOUR_TOLERANCE`] of the B-spline at every parameter, so the renderer
+//! satisfies the scene model of [`super::edge_certificate`] with [`ApproachScene::scene_bounds`].
+//! The edge search is in [`super::edges`] (re-exported here).
 //!
 //! Pixel (row i, column j) has its center at (x, y) = (j, i); y points down.
 
-use super::kalman::KalmanTracker;
-use super::shape_space::ShapeSpace;
-use super::tracker::{ContourTracker, TtcEstimate};
-use super::{ClosedBSpline, StateLayout};
+pub use super::edge_certificate::SceneBounds;
+pub use super::edges::{
+    functional_half_width, measure_edges, search_edges, EdgeBound, EdgeMeasurement, EdgeSearch,
+};
+use super::ClosedBSpline;
 use crate::check::finite_scalar;
-use crate::{Error, Result, StateSet};
+use crate::{Error, Result};
+
+/// Background intensity: BACKGROUND.0 + BACKGROUND.1 sin(x / 23) sin(y / 17).
+const BACKGROUND: (f64, f64) = (0.25, 0.05);
+/// Object intensity: OBJECT.0 + OBJECT.1 sin(2 pi X / lambda) sin(2 pi Y / lambda).
+const OBJECT: (f64, f64) = (0.75, 0.08);
 
 /// A grayscale image, row-major, `data[i * width + j]` = pixel (row i, column j).
 #[derive(Debug, Clone, PartialEq)]
@@ -143,6 +143,23 @@ impl ApproachScene {
         ClosedBSpline::new(self.degree, self.outline_x.len())
     }
 
+    /// Distance (px) between the rendered polygon and the B-spline contour at every parameter
+    /// (the chord bound with 10% left for rounding).
+    pub const CONTOUR_TOLERANCE: f64 = 1e-3;
+
+    /// The scene bounds the renderer satisfies by construction (intensity ranges of the
+    /// background and object textures, the noise bound, the contour tolerance), each widened by
+    /// 1e-12 for rounding: what the certified edge bound of [`super::edges`] is stated under.
+    pub fn scene_bounds(&self) -> SceneBounds {
+        let w = |(c, a): (f64, f64)| (c - a - 1e-12, c + a + 1e-12);
+        SceneBounds {
+            background: w(BACKGROUND),
+            object: w(OBJECT),
+            noise: self.noise * (1.0 + 1e-12) + 1e-12,
+            contour_tolerance: Self::CONTOUR_TOLERANCE,
+        }
+    }
+
     /// Image scale s(t) = 1 / (1 - t / tau0).
     pub fn scale(&self, t: f64) -> f64 {
         1.0 / (1.0 - t / self.tau0)
@@ -190,13 +207,22 @@ impl ApproachScene {
         let spline = self.validate()?;
         let (px, py) = self.contour_control_points(t)?;
         let m = px.len();
-        // Dense polygon of the contour (about 4 vertices per pixel of perimeter, >= 16 per span).
-        let mut perim = 0.0;
-        for i in 0..m {
-            let j = (i + 1) % m;
-            perim += (px[j] - px[i]).hypot(py[j] - py[i]);
+        // Dense inscribed polygon: |P(u) - c(u)| <= (du^2 / 8) max |c''| and |c''| <= max_i
+        // |second difference of the control points| (unit knot spacing), so per_span vertices
+        // per span keep the polygon within 0.9 CONTOUR_TOLERANCE (the rest covers rounding).
+        let k2 = (0..m)
+            .map(|i| {
+                let (a, b, c) = (i, (i + 1) % m, (i + 2) % m);
+                (px[c] - 2.0 * px[b] + px[a]).hypot(py[c] - 2.0 * py[b] + py[a])
+            })
+            .fold(0.0, f64::max);
+        let per_span = (k2 / (8.0 * 0.9 * Self::CONTOUR_TOLERANCE)).sqrt().ceil().max(16.0);
+        if !(per_span <= 65536.0) {
+            return Err(Error::Invalid(format!(
+                "the contour at t = {t} is too large to render within the contour tolerance"
+            )));
         }
-        let per_span = ((4.0 * perim / m as f64).ceil() as usize).clamp(16, 4096);
+        let per_span = per_span as usize;
         let total = per_span * m;
         let poly: Vec<(f64, f64)> = (0..total)
             .map(|k| spline.point(&px, &py, k as f64 / per_span as f64))
@@ -251,14 +277,15 @@ impl ApproachScene {
         let mut data = vec![0.0; w * h];
         for i in 0..h {
             for j in 0..w {
-                let bg = 0.25 + 0.05 * (j as f64 / 23.0).sin() * (i as f64 / 17.0).sin();
+                let bg = BACKGROUND.0
+                    + BACKGROUND.1 * (j as f64 / 23.0).sin() * (i as f64 / 17.0).sin();
                 let c = coverage[i * w + j].min(1.0);
                 let mut v = bg;
                 if c > 0.0 {
                     let ox = (j as f64 - cx) / k + a * self.target.0;
                     let oy = (i as f64 - cy) / k + a * self.target.1;
-                    let obj =
-                        0.75 + 0.08 * (two_pi * ox / lambda).sin() * (two_pi * oy / lambda).sin();
+                    let obj = OBJECT.0
+                        + OBJECT.1 * (two_pi * ox / lambda).sin() * (two_pi * oy / lambda).sin();
                     v = bg + c * (obj - bg);
                 }
                 if self.noise > 0.0 {
@@ -271,262 +298,3 @@ impl ApproachScene {
     }
 }
 
-/// One edge found by [`measure_edges`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EdgeMeasurement {
-    /// Curve parameter u_k.
-    pub param: f64,
-    /// The edge point z_k.
-    pub point: (f64, f64),
-    /// The unit normal n_k of the predicted contour at u_k.
-    pub normal: (f64, f64),
-    /// Signed distance along the normal from the predicted point.
-    pub offset: f64,
-    /// |intensity step| at the edge (per pixel).
-    pub strength: f64,
-}
-
-/// Options of the measurement stage.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EdgeSearch {
-    /// Stated bound on the distance from a found edge to the true contour (pixels).
-    pub edge_bound: f64,
-    /// Largest half-length of a search window (pixels).
-    pub max_window: f64,
-    /// Smallest accepted intensity step per pixel.
-    pub min_contrast: f64,
-}
-
-impl Default for EdgeSearch {
-    fn default() -> Self {
-        EdgeSearch {
-            edge_bound: 1.0,
-            max_window: 40.0,
-            min_contrast: 0.05,
-        }
-    }
-}
-
-/// The edge search along the normals of the contour of shape `q` (full Q) at `params`, each
-/// within its window half-length `windows[k]` (clamped to [1, max_window] pixels).
-pub fn measure_edges(
-    image: &GrayImage,
-    space: &ShapeSpace,
-    q: &[f64; 6],
-    params: &[f64],
-    windows: &[f64],
-    opts: &EdgeSearch,
-) -> Result<Vec<EdgeMeasurement>> {
-    crate::check::length(windows.len(), params.len(), "windows")?;
-    for (v, what) in [
-        (opts.edge_bound, "edge_bound"),
-        (opts.max_window, "max_window"),
-        (opts.min_contrast, "min_contrast"),
-    ] {
-        finite_scalar(v, what)?;
-        crate::check::nonnegative(v, what)?;
-    }
-    if params.iter().chain(windows).any(|v| !v.is_finite()) {
-        return Err(Error::NonFinite {
-            what: "params / windows",
-        });
-    }
-    const STEP: f64 = 0.25;
-    let mut out = Vec::with_capacity(params.len());
-    let mut prof: Vec<f64> = Vec::new();
-    for (u, win) in params.iter().zip(windows) {
-        let Some(((x, y), (nx, ny))) = space.point_and_normal(q, *u) else {
-            continue;
-        };
-        let win = win.clamp(1.0, opts.max_window.max(1.0));
-        let count = (win / STEP).ceil() as usize + 1; // samples on each side, one extra
-        prof.clear();
-        let mut inside = true;
-        for s in 0..=(2 * count) {
-            let r = (s as f64 - count as f64) * STEP;
-            match image.sample(x + r * nx, y + r * ny) {
-                Some(v) => prof.push(v),
-                None => {
-                    inside = false;
-                    break;
-                }
-            }
-        }
-        if !inside {
-            continue;
-        }
-        // Central differences on the interior samples, strongest |step| within the window.
-        let (mut best, mut at) = (0.0, 0usize);
-        for s in 1..prof.len() - 1 {
-            let g = ((prof[s + 1] - prof[s - 1]) / (2.0 * STEP)).abs();
-            if g > best {
-                best = g;
-                at = s;
-            }
-        }
-        if best < opts.min_contrast {
-            continue;
-        }
-        let mut r = (at as f64 - count as f64) * STEP;
-        if at >= 2 && at + 2 < prof.len() {
-            let g = |s: usize| ((prof[s + 1] - prof[s - 1]) / (2.0 * STEP)).abs();
-            let (gm, g0, gp) = (g(at - 1), g(at), g(at + 1));
-            let den = gm - 2.0 * g0 + gp;
-            if den < 0.0 {
-                r += STEP * (0.5 * (gm - gp) / den).clamp(-0.5, 0.5);
-            }
-        }
-        out.push(EdgeMeasurement {
-            param: *u,
-            point: (x + r * nx, y + r * ny),
-            normal: (nx, ny),
-            offset: r,
-            strength: best,
-        });
-    }
-    Ok(out)
-}
-
-/// Half-length of the range of n . curve(u) over a set of states (the window of the search):
-/// the half-width of the linear functional `row` over the set, exact for boxes,
-/// parallelotopes and zonotopes.
-pub fn functional_half_width(set: &StateSet, row: &[f64]) -> f64 {
-    match set {
-        StateSet::Box(b) => b
-            .half_widths()
-            .iter()
-            .zip(row)
-            .map(|(h, r)| h * r.abs())
-            .sum(),
-        StateSet::Parallelotope(p) => {
-            let t = p.generators();
-            (0..t.ncols())
-                .map(|j| {
-                    (0..t.nrows())
-                        .map(|i| row[i] * t[(i, j)])
-                        .sum::<f64>()
-                        .abs()
-                })
-                .sum()
-        }
-        StateSet::Zonotope(z) => {
-            let t = z.generators();
-            (0..t.ncols())
-                .map(|j| {
-                    (0..t.nrows())
-                        .map(|i| row[i] * t[(i, j)])
-                        .sum::<f64>()
-                        .abs()
-                })
-                .sum()
-        }
-    }
-}
-
-/// The state row of the normal functional n . curve(u) (layout of the tracker).
-pub(crate) fn normal_row(
-    space: &ShapeSpace,
-    layout: StateLayout,
-    u: f64,
-    n: (f64, f64),
-) -> Vec<f64> {
-    let (rx, ry) = space.point_rows(u);
-    let (p, o) = (layout.shape_dim(), layout.offset());
-    let mut row = vec![0.0; 2 * p];
-    for i in 0..p {
-        row[i] = n.0 * rx[o + i] + n.1 * ry[o + i];
-    }
-    row
-}
-
-/// The edge search of one frame: windows from the range of the normal functional over `set`
-/// (plus the edge bound) along the normals of the center contour `q`, then the edges found
-/// and their columns (x, y, nx, ny, param, bound) for `step_normals`.
-fn search_edges(
-    image: &GrayImage,
-    space: &ShapeSpace,
-    layout: StateLayout,
-    q: &[f64; 6],
-    set: &StateSet,
-    params: &[f64],
-    opts: &EdgeSearch,
-) -> Result<(Vec<EdgeMeasurement>, [Vec<f64>; 6])> {
-    let mut windows = Vec::with_capacity(params.len());
-    for u in params {
-        if !u.is_finite() {
-            return Err(Error::NonFinite { what: "params" });
-        }
-        let w = match space.point_and_normal(q, *u) {
-            Some((_, n)) => {
-                let row = normal_row(space, layout, *u, n);
-                functional_half_width(set, &row) + opts.edge_bound
-            }
-            None => 0.0,
-        };
-        windows.push(w);
-    }
-    let edges = measure_edges(image, space, q, params, &windows, opts)?;
-    let mut cols: [Vec<f64>; 6] = Default::default();
-    for e in &edges {
-        cols[0].push(e.point.0);
-        cols[1].push(e.point.1);
-        cols[2].push(e.normal.0);
-        cols[3].push(e.normal.1);
-        cols[4].push(e.param);
-        cols[5].push(opts.edge_bound);
-    }
-    Ok((edges, cols))
-}
-
-impl ContourTracker {
-    /// One frame from an image: predict, search the edges along the normals of the predicted
-    /// center contour with windows set by the predicted set (the range of the normal
-    /// functional over it, plus the edge bound), then correct with the normal measurements
-    /// (bound `opts.edge_bound`). Returns the estimate and the edges used.
-    pub fn step_frame(
-        &mut self,
-        image: &GrayImage,
-        params: &[f64],
-        opts: &EdgeSearch,
-    ) -> Result<(TtcEstimate, Vec<EdgeMeasurement>)> {
-        if self.invalidated_at().is_none() {
-            self.begin_frame()?;
-        }
-        if self.invalidated_at().is_some() {
-            return Ok((self.step_normals(&[], &[], &[], &[], &[], &[])?, Vec::new()));
-        }
-        let (q, _) = self.center_shape();
-        let layout = self.config().layout;
-        let (edges, cols) = search_edges(
-            image,
-            self.shape_space(),
-            layout,
-            &q,
-            self.set(),
-            params,
-            opts,
-        )?;
-        let est = self.step_normals(&cols[0], &cols[1], &cols[2], &cols[3], &cols[4], &cols[5])?;
-        Ok((est, edges))
-    }
-}
-
-impl KalmanTracker {
-    /// One frame from an image, as [`ContourTracker::step_frame`], with windows from the box
-    /// around the predicted confidence ellipsoid.
-    pub fn step_frame(
-        &mut self,
-        image: &GrayImage,
-        params: &[f64],
-        opts: &EdgeSearch,
-    ) -> Result<(TtcEstimate, Vec<EdgeMeasurement>)> {
-        self.begin_frame()?;
-        let layout = self.config().layout;
-        let (q, _) = layout.expand(self.mean().as_slice())?;
-        let set = StateSet::Box(self.confidence_box()?);
-        let (edges, cols) =
-            search_edges(image, self.shape_space(), layout, &q, &set, params, opts)?;
-        let est = self.step_normals(&cols[0], &cols[1], &cols[2], &cols[3], &cols[4], &cols[5])?;
-        Ok((est, edges))
-    }
-}

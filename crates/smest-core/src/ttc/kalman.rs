@@ -21,6 +21,7 @@ use super::shape_space::ShapeSpace;
 use super::tau::TauEvaluator;
 use super::tracker::{
     layout_area_form, normal_strips, point_strips, transition_about, validate_config, Measurement,
+    NormalColumns,
     TrackerConfig, TtcEstimate,
 };
 use crate::{Error, Result};
@@ -130,17 +131,8 @@ impl KalmanTracker {
     }
 
     /// One frame of normal measurements (as [`super::ContourTracker::step_normals`]).
-    #[allow(clippy::too_many_arguments)]
-    pub fn step_normals(
-        &mut self,
-        xs: &[f64],
-        ys: &[f64],
-        nx: &[f64],
-        ny: &[f64],
-        params: &[f64],
-        bounds: &[f64],
-    ) -> Result<TtcEstimate> {
-        let m = normal_strips(&self.space, xs, ys, nx, ny, params, bounds)?;
+    pub fn step_normals(&mut self, cols: &NormalColumns) -> Result<TtcEstimate> {
+        let m = normal_strips(&self.space, cols)?;
         self.step(&m)
     }
 

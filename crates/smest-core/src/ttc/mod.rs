@@ -10,10 +10,14 @@
 //!   measurements, model invalidation).
 //! - [`tau`]: Theorem 6.1 bounds on tau = 2 A / A_dot over B{P} (Lemma 6.1), Gray-code vertices.
 //! - [`kalman`]: the Kalman baseline of SPEC 7.4 (two covariance matchings).
-//! - [`image`]: synthetic frames of an approached planar object, and the edge-search stage.
+//! - [`image`]: synthetic frames of an approached planar object.
+//! - [`edges`]: the edge search along the normals and the frame step of both trackers.
+//! - [`edge_certificate`]: the certified edge bound (crossing interval and tangential slip).
 
 pub mod bspline;
 pub mod chi2;
+pub mod edge_certificate;
+pub mod edges;
 pub mod image;
 mod interval;
 pub mod kalman;
@@ -28,4 +32,6 @@ pub use model::{MotionModel, StateLayout};
 pub use remainder::{ApproachBounds, ModelError};
 pub use shape_space::ShapeSpace;
 pub use tau::{tau_bounds, TauBounds, TauEvaluator};
-pub use tracker::{ContourTracker, TrackerConfig, TtcEstimate};
+pub use edge_certificate::SceneBounds;
+pub use edges::{EdgeBound, EdgeSearch};
+pub use tracker::{ContourTracker, NormalColumns, TrackerConfig, TtcEstimate};

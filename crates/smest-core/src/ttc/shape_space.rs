@@ -150,19 +150,11 @@ impl ShapeSpace {
     /// Control points (X, Y) (absolute coordinates) of the shape Q.
     pub fn control_points(&self, q: &[f64; SHAPE_DIM]) -> (Vec<f64>, Vec<f64>) {
         let (cx, cy) = self.reference;
-        let x = self
-            .x_bar
+        self.x_bar
             .iter()
             .zip(&self.y_bar)
-            .map(|(xb, yb)| cx + q[0] + q[2] * xb + q[5] * yb)
-            .collect();
-        let y = self
-            .x_bar
-            .iter()
-            .zip(&self.y_bar)
-            .map(|(xb, yb)| cy + q[1] + q[3] * yb + q[4] * xb)
-            .collect();
-        (x, y)
+            .map(|(xb, yb)| (cx + q[0] + q[2] * xb + q[5] * yb, cy + q[1] + q[3] * yb + q[4] * xb))
+            .unzip()
     }
 
     /// Q = M ([X; Y] - [c_x; c_y]): the shape of the control points (X, Y) (exact for points
@@ -213,7 +205,21 @@ impl ShapeSpace {
     /// Measurement rows of the curve point at parameter u (6.9): the point is
     /// (c_x, c_y) + (rx . Q, ry . Q) with rx = B(u)' Wx, ry = B(u)' Wy.
     pub fn point_rows(&self, u: f64) -> ([f64; SHAPE_DIM], [f64; SHAPE_DIM]) {
-        let (i0, w) = self.spline.basis(u);
+        self.rows_with(self.spline.basis(u))
+    }
+
+    /// Rows of the tangent dc/du at u: dc/du = (rx . Q, ry . Q) with rx = B'(u)' Wx, ry =
+    /// B'(u)' Wy (translation entries 0: the basis derivatives sum to zero).
+    pub fn tangent_rows(&self, u: f64) -> ([f64; SHAPE_DIM], [f64; SHAPE_DIM]) {
+        let (mut rx, mut ry) = self.rows_with(self.spline.basis_derivative(u));
+        (rx[0], ry[1]) = (0.0, 0.0);
+        (rx, ry)
+    }
+
+    fn rows_with(
+        &self,
+        (i0, w): (usize, [f64; super::bspline::MAX_DEGREE + 1]),
+    ) -> ([f64; SHAPE_DIM], [f64; SHAPE_DIM]) {
         let n = self.count();
         let (mut bx, mut by) = (0.0, 0.0);
         for (k, wk) in w.iter().enumerate().take(self.spline.degree() + 1) {

@@ -252,20 +252,9 @@ impl ContourTracker {
         self.step_strips(&strips)
     }
 
-    /// One frame of normal-displacement measurements (the image stage): at parameter `params[k]`
-    /// the edge point `(xs[k], ys[k])` found along the unit normal `(nx[k], ny[k])` satisfies
-    /// |n . (z - curve(u_k))| <= bounds[k].
-    #[allow(clippy::too_many_arguments)]
-    pub fn step_normals(
-        &mut self,
-        xs: &[f64],
-        ys: &[f64],
-        nx: &[f64],
-        ny: &[f64],
-        params: &[f64],
-        bounds: &[f64],
-    ) -> Result<TtcEstimate> {
-        let strips = normal_strips(&self.space, xs, ys, nx, ny, params, bounds)?;
+    /// One frame of normal-displacement measurements (the image stage, [`NormalColumns`]).
+    pub fn step_normals(&mut self, cols: &NormalColumns) -> Result<TtcEstimate> {
+        let strips = normal_strips(&self.space, cols)?;
         self.step_strips(&strips)
     }
 
@@ -464,43 +453,66 @@ pub(crate) fn point_strips(
     Ok(strips)
 }
 
+/// Normal-displacement measurements of one frame: at parameter `params[k]` the point
+/// `(x[k], y[k])` on the line through the predicted point along the unit normal
+/// `(nx[k], ny[k])` satisfies |n . (point - curve(u_k))| <= bounds[k].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct NormalColumns {
+    /// Point x coordinates.
+    pub x: Vec<f64>,
+    /// Point y coordinates.
+    pub y: Vec<f64>,
+    /// Normal x components.
+    pub nx: Vec<f64>,
+    /// Normal y components.
+    pub ny: Vec<f64>,
+    /// Curve parameters.
+    pub params: Vec<f64>,
+    /// Half-widths (>= 0).
+    pub bounds: Vec<f64>,
+}
+
+impl NormalColumns {
+    /// Append one measurement.
+    pub fn push(&mut self, x: f64, y: f64, n: (f64, f64), param: f64, bound: f64) {
+        self.x.push(x);
+        self.y.push(y);
+        self.nx.push(n.0);
+        self.ny.push(n.1);
+        self.params.push(param);
+        self.bounds.push(bound);
+    }
+}
+
 /// The l normal-displacement measurements n_k . z_k = n_k . curve(u_k) +- bounds[k].
-pub(crate) fn normal_strips(
-    space: &ShapeSpace,
-    xs: &[f64],
-    ys: &[f64],
-    nx: &[f64],
-    ny: &[f64],
-    params: &[f64],
-    bounds: &[f64],
-) -> Result<Vec<Measurement>> {
-    let l = params.len();
+pub(crate) fn normal_strips(space: &ShapeSpace, c: &NormalColumns) -> Result<Vec<Measurement>> {
+    let l = c.params.len();
     for (v, what) in [
-        (xs, "x"),
-        (ys, "y"),
-        (nx, "nx"),
-        (ny, "ny"),
-        (bounds, "bounds"),
-        (params, "params"),
+        (&c.x, "x"),
+        (&c.y, "y"),
+        (&c.nx, "nx"),
+        (&c.ny, "ny"),
+        (&c.bounds, "bounds"),
+        (&c.params, "params"),
     ] {
         crate::check::length(v.len(), l, what)?;
         if v.iter().any(|x| !x.is_finite()) {
             return Err(Error::NonFinite { what });
         }
     }
-    if bounds.iter().any(|b| *b < 0.0) {
+    if c.bounds.iter().any(|b| *b < 0.0) {
         return Err(Error::Negative { what: "bounds" });
     }
     let (cx, cy) = space.reference();
     let mut strips = Vec::with_capacity(l);
     for k in 0..l {
-        let (rx, ry) = space.point_rows(params[k]);
+        let (rx, ry) = space.point_rows(c.params[k]);
         let mut row = [0.0; SHAPE_DIM];
         for i in 0..SHAPE_DIM {
-            row[i] = nx[k] * rx[i] + ny[k] * ry[i];
+            row[i] = c.nx[k] * rx[i] + c.ny[k] * ry[i];
         }
-        let y = nx[k] * (xs[k] - cx) + ny[k] * (ys[k] - cy);
-        strips.push((row, y, bounds[k]));
+        let y = c.nx[k] * (c.x[k] - cx) + c.ny[k] * (c.y[k] - cy);
+        strips.push((row, y, c.bounds[k]));
     }
     Ok(strips)
 }

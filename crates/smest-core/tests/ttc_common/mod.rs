@@ -2,6 +2,7 @@
 //! (8-control-point cubic outline) on a 640 x 480 frame, tau(0) = 12.5 s.
 
 use smest_core::ttc::image::ApproachScene;
+use smest_core::ttc::ShapeSpace;
 
 /// Control points of the outline.
 const M: usize = 8;
@@ -27,4 +28,22 @@ pub fn scene(target: (f64, f64), noise: f64) -> ApproachScene {
         target,
         noise,
     }
+}
+
+/// Distance from p to the densely sampled curve of control points (cx, cy).
+#[allow(dead_code)]
+pub fn distance_to_curve(sp: &ShapeSpace, cx: &[f64], cy: &[f64], p: (f64, f64)) -> f64 {
+    let n = 4000;
+    let m = sp.count() as f64;
+    let pts: Vec<(f64, f64)> = (0..n)
+        .map(|i| sp.spline().point(cx, cy, i as f64 * m / n as f64).unwrap())
+        .collect();
+    let mut best = f64::INFINITY;
+    for i in 0..n {
+        let (a, b) = (pts[i], pts[(i + 1) % n]);
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let t = (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+        best = best.min((p.0 - a.0 - t * dx).hypot(p.1 - a.1 - t * dy));
+    }
+    best
 }
