@@ -14,7 +14,9 @@
 //! - `tau_bounds/12`: Theorem 6.1 alone on the bounding box of the set (256 vertices).
 //! - `measure_edges/640x480`: the edge search along 32 normals (windows 15 px) on a 640 x 480 frame.
 //! - `step_frame/640x480`: a whole frame from the image (prediction, windows, search, update,
-//!   bounds).
+//!   bounds) with the stated 1 px edge bound; `step_frame/640x480/certified`: the same with the
+//!   certified edge bound (the certificate of every edge: derivative bounds over the set, the
+//!   exclusion bisection, the pixel classes in a 3 px wide strip along the normal).
 
 #[path = "../crates/smest-core/tests/ttc_common/mod.rs"]
 mod ttc_common;
@@ -24,33 +26,17 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use smest_core::ttc::image::{measure_edges, ApproachScene, EdgeSearch};
-use smest_core::ttc::tracker::default_initial_center;
 use smest_core::ttc::{
-    ApproachBounds, ContourTracker, ModelError, MotionModel, ShapeSpace, StateLayout, TauEvaluator,
-    TrackerConfig,
+    ApproachBounds, ContourTracker, ModelError, ShapeSpace, StateLayout, TauEvaluator,
 };
 use smest_core::Shape;
-use ttc_common::scene;
+use ttc_common::{approach_config, scene_and_space};
 
 const M: usize = 8;
 const WARM: usize = 6;
 
 fn tracker(sp: &ShapeSpace, layout: StateLayout, model_error: ModelError) -> ContourTracker {
-    let model = MotionModel::UniformApproach { tau0_guess: 12.5 };
-    let o = layout.offset();
-    let qw = [2.0, 2.0, 0.05, 0.05, 0.05, 0.05];
-    let rw = [20.0, 20.0, 0.05, 0.05, 0.05, 0.05];
-    let cfg = TrackerConfig {
-        layout,
-        model,
-        model_error,
-        delta: 0.5,
-        eps_w: vec![1e-3; layout.shape_dim()],
-        eps_v: 0.5,
-        shape: Shape::Parallelotope,
-        initial_center: default_initial_center(layout, model),
-        initial_half_widths: qw[o..].iter().chain(rw[o..].iter()).cloned().collect(),
-    };
+    let cfg = approach_config(12.5, layout, Shape::Parallelotope, 1e-3, model_error);
     ContourTracker::new(sp.clone(), cfg).unwrap()
 }
 
@@ -68,9 +54,7 @@ fn frame_points(sc: &ApproachScene, sp: &ShapeSpace, k: usize, u: &[f64]) -> (Ve
 }
 
 fn bench_points(c: &mut Criterion) {
-    let sc = scene((0.0, 0.0), 0.02);
-    let (tx, ty) = sc.contour_control_points(0.0).unwrap();
-    let sp = ShapeSpace::new(&tx, &ty, 3).unwrap();
+    let (sc, sp) = scene_and_space((0.0, 0.0), 0.02);
     let mut g = c.benchmark_group("ttc");
     let plain = ModelError::None;
     let bounded = ModelError::Bounded(ApproachBounds::approaching(0.5));
@@ -116,9 +100,7 @@ fn bench_points(c: &mut Criterion) {
 }
 
 fn bench_images(c: &mut Criterion) {
-    let sc = scene((0.0, 0.0), 0.02);
-    let (tx, ty) = sc.contour_control_points(0.0).unwrap();
-    let sp = ShapeSpace::new(&tx, &ty, 3).unwrap();
+    let (sc, sp) = scene_and_space((0.0, 0.0), 0.02);
     let u: Vec<f64> = (0..4 * M)
         .map(|k| k as f64 * M as f64 / (4 * M) as f64)
         .collect();
@@ -139,13 +121,16 @@ fn bench_images(c: &mut Criterion) {
     g.bench_function("measure_edges/640x480", |b| {
         b.iter(|| measure_edges(black_box(img), &sp, &q, &u, &windows, &opts).unwrap())
     });
-    g.bench_function("step_frame/640x480", |b| {
-        b.iter_batched(
-            || tr.clone(),
-            |mut t| t.step_frame(black_box(img), &u, &opts).unwrap(),
-            BatchSize::SmallInput,
-        )
-    });
+    let certified = EdgeSearch::certified(sc.scene_bounds());
+    for (name, o) in [("step_frame/640x480", &opts), ("step_frame/640x480/certified", &certified)] {
+        g.bench_function(name, |b| {
+            b.iter_batched(
+                || tr.clone(),
+                |mut t| t.step_frame(black_box(img), &u, o).unwrap(),
+                BatchSize::SmallInput,
+            )
+        });
+    }
     g.finish();
 }
 

@@ -250,11 +250,39 @@ def test_end_to_end_from_frames(target):
     for k in range(0, 12):
         img = sc.render(DELTA * k, seed=k)
         assert img.shape == (480, 640) and np.isfinite(img).all()
-        e = tr.step_frame(img)
+        e = tr.step_frame(img, scene=sc.scene_bounds)
         kf.step_frame(img)
         assert e.consistent
         assert e.tau_min <= sc.true_tau(DELTA * k) <= e.tau_max
-        assert tr.last_edges.shape[1] == 7 and len(tr.last_edges) >= 28
+        edges = tr.last_edges
+        assert edges.shape[1] == 10 and len(edges) >= 20
+        # Certified intervals [lo, hi] and non-negative slip bounds.
+        assert (edges[:, 7] <= edges[:, 8]).all() and (edges[:, 9] >= 0).all()
+        assert kf.last_edges.shape[1] == 10
+
+
+def test_edge_bound_arguments():
+    sc = ttc.ApproachScene(ttc.ellipse_outline(8, 0.6, 0.42), noise=0.02)
+    b = sc.scene_bounds
+    assert isinstance(b, ttc.SceneBounds)
+    assert b.background[0] < b.background[1] < b.object[0] < b.object[1]
+    assert b.noise >= 0.02 and b.contour_tolerance > 0
+    tmpl = sc.contour_control_points(0.0)
+    img = sc.render(0.0)
+    tr = ttc.ContourTracker(tmpl, 3, "uniform", 12.5, delta=DELTA, eps_w=0.0, eps_v=0.5)
+    with pytest.raises(smest.InvalidInputError):
+        tr.step_frame(img)  # the guaranteed mode states its scene (or an explicit bound)
+    with pytest.raises(smest.InvalidInputError):
+        tr.step_frame(img, edge_bound=1.0, scene=b)
+    assert tr.step_frame(img, edge_bound=1.0).consistent  # the stated bound, explicitly
+    plain = ttc.ContourTracker(
+        tmpl, 3, "uniform", 12.5, delta=DELTA, eps_w=1e-3, eps_v=0.5, model_error="none"
+    )
+    assert plain.step_frame(img).consistent  # stated 1 px by default outside the guaranteed mode
+    with pytest.raises(smest.InvalidInputError):
+        ttc.SceneBounds((0.3, 0.2), (0.7, 0.8))
+    with pytest.raises(smest.NegativeBoundError):
+        ttc.SceneBounds((0.2, 0.3), (0.7, 0.8), noise=-1.0)
 
 
 def test_hostile_inputs():
@@ -292,9 +320,9 @@ def test_hostile_inputs():
     with pytest.raises(smest.ShapeError):
         tr.step(np.zeros((4, 2)), params=[0.0, 1.0])
     with pytest.raises(smest.ShapeError):
-        tr.step_frame(np.zeros((1, 5)))
+        tr.step_frame(np.zeros((1, 5)), edge_bound=1.0)
     with pytest.raises(smest.NonFiniteError):
-        tr.step_frame(np.full((10, 10), np.inf))
+        tr.step_frame(np.full((10, 10), np.inf), edge_bound=1.0)
     with pytest.raises(smest.InvalidInputError):
         ttc.KalmanTracker(tmpl, 3, "uniform", 12.5, matching="outer", **kw)
     with pytest.raises(smest.InvalidInputError):

@@ -58,6 +58,7 @@ __all__ = [
     "ApproachScene",
     "ContourTracker",
     "KalmanTracker",
+    "SceneBounds",
     "ShapeSpace",
     "chi2_quantile",
     "tau_bounds",
@@ -855,9 +856,10 @@ class ContourTracker:
         self,
         image: _ArrayLike,
         params: _ArrayLike | None = None,
-        edge_bound: float = 1.0,
+        edge_bound: float | None = None,
         max_window: float = 40.0,
         min_contrast: float = 0.05,
+        scene: SceneBounds | None = None,
     ) -> _Estimate: ...
     @property
     def set(self) -> Box | Parallelotope: ...
@@ -894,9 +896,10 @@ class KalmanTracker:
         self,
         image: _ArrayLike,
         params: _ArrayLike | None = None,
-        edge_bound: float = 1.0,
+        edge_bound: float | None = None,
         max_window: float = 40.0,
         min_contrast: float = 0.05,
+        scene: SceneBounds | None = None,
     ) -> _Estimate: ...
     @property
     def mean(self) -> _FloatArray: ...
@@ -927,6 +930,26 @@ class ApproachScene:
     def true_tau(self, t: float) -> float: ...
     @property
     def shape(self) -> tuple[int, int]: ...
+    @property
+    def scene_bounds(self) -> SceneBounds: ...
+
+@final
+class SceneBounds:
+    def __new__(
+        cls,
+        background: tuple[float, float],
+        object: tuple[float, float],
+        noise: float = 0.0,
+        contour_tolerance: float = 0.0,
+    ) -> SceneBounds: ...
+    @property
+    def background(self) -> tuple[float, float]: ...
+    @property
+    def object(self) -> tuple[float, float]: ...
+    @property
+    def noise(self) -> float: ...
+    @property
+    def contour_tolerance(self) -> float: ...
 
 def tau_bounds(b: Box, area_form: _ArrayLike) -> tuple[float, float, float, bool]: ...
 def chi2_quantile(dof: int, prob: float) -> float: ...

@@ -20,7 +20,7 @@ use smest_core::ttc::{
     TrackerConfig,
 };
 use smest_core::Shape;
-use ttc_common::scene;
+use ttc_common::{approach_config, scene_and_space};
 
 const M: usize = 8;
 const FRAMES: usize = 21;
@@ -42,21 +42,7 @@ fn tracker(
     eps_w: f64,
     model_error: ModelError,
 ) -> ContourTracker {
-    let model = MotionModel::UniformApproach { tau0_guess: guess };
-    let o = layout.offset();
-    let qw = [2.0, 2.0, 0.05, 0.05, 0.05, 0.05];
-    let rw = [20.0, 20.0, 0.05, 0.05, 0.05, 0.05];
-    let cfg = TrackerConfig {
-        layout,
-        model,
-        model_error,
-        delta: 0.5,
-        eps_w: vec![eps_w; layout.shape_dim()],
-        eps_v: 0.5,
-        shape,
-        initial_center: default_initial_center(layout, model),
-        initial_half_widths: qw[o..].iter().chain(rw[o..].iter()).cloned().collect(),
-    };
+    let cfg = approach_config(guess, layout, shape, eps_w, model_error);
     ContourTracker::new(sp.clone(), cfg).unwrap()
 }
 
@@ -124,9 +110,7 @@ fn e9_run(
     me: ModelError,
     seed: u64,
 ) -> Run {
-    let sc = scene(target, 0.0);
-    let (tx, ty) = sc.contour_control_points(0.0).unwrap();
-    let sp = ShapeSpace::new(&tx, &ty, 3).unwrap();
+    let (sc, sp) = scene_and_space(target, 0.0);
     let mut tr = tracker(&sp, guess, layout, shape, 0.0, me);
     points_run(
         &sc,
@@ -196,9 +180,7 @@ fn plain_model_gives_wrong_intervals_on_wrong_guesses() {
 /// not yet contradict it) — the limit of any set-membership estimator whose stated bounds fail.
 #[test]
 fn accelerating_camera_is_an_explicit_inconsistency() {
-    let sc = scene((0.0, 0.0), 0.0);
-    let (tx, ty) = sc.contour_control_points(0.0).unwrap();
-    let sp = ShapeSpace::new(&tx, &ty, 3).unwrap();
+    let (sc, sp) = scene_and_space((0.0, 0.0), 0.0);
     // Depth d(t) = d0 (1 - t / 12.5) until 4 s, then twice as fast: the scene's time axis is
     // re-parametrized so that its contour is the one at that depth.
     let time = |k: usize| {
@@ -241,13 +223,12 @@ fn accelerating_camera_is_an_explicit_inconsistency() {
     }
 }
 
-/// End to end from rendered frames (edge search, 32 normals, bound 1 px), guaranteed mode.
+/// End to end from rendered frames (edge search, 32 normals), guaranteed mode with the certified
+/// edge bound under the renderer's scene bounds (no stated pixel bound left).
 #[test]
 fn guaranteed_from_frames() {
     for (target, guess) in [((0.0, 0.0), 9.5), (OFF_CENTRE, 15.5)] {
-        let sc = scene(target, 0.02);
-        let (tx, ty) = sc.contour_control_points(0.0).unwrap();
-        let sp = ShapeSpace::new(&tx, &ty, 3).unwrap();
+        let (sc, sp) = scene_and_space(target, 0.02);
         let mut tr = tracker(
             &sp,
             guess,
@@ -260,7 +241,9 @@ fn guaranteed_from_frames() {
         for k in 0..FRAMES {
             let t = 0.5 * k as f64;
             let img = sc.render(t, k as u64).unwrap();
-            let (e, _) = tr.step_frame(&img, &u, &EdgeSearch::default()).unwrap();
+            let opts = EdgeSearch::certified(sc.scene_bounds());
+            let (e, edges) = tr.step_frame(&img, &u, &opts).unwrap();
+            assert!(edges.len() >= 16 || !e.consistent, "frame {k}: {} edges", edges.len());
             if let Some(tb) = e.tau {
                 assert!(
                     tb.min <= 12.5 - t && 12.5 - t <= tb.max,
@@ -273,9 +256,7 @@ fn guaranteed_from_frames() {
 
 #[test]
 fn hostile_bounds() {
-    let sc = scene((0.0, 0.0), 0.0);
-    let (tx, ty) = sc.contour_control_points(0.0).unwrap();
-    let sp = ShapeSpace::new(&tx, &ty, 3).unwrap();
+    let (sc, sp) = scene_and_space((0.0, 0.0), 0.0);
     let model = MotionModel::UniformApproach { tau0_guess: 12.5 };
     let layout = StateLayout::Full12;
     let good = TrackerConfig {

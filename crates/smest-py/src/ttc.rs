@@ -6,7 +6,7 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use smest_core::nalgebra::DMatrix;
 use smest_core::ttc::image::{
-    measure_edges, ApproachScene, EdgeMeasurement, EdgeSearch, GrayImage,
+    measure_edges, ApproachScene, EdgeBound, EdgeMeasurement, EdgeSearch, GrayImage, SceneBounds,
 };
 use smest_core::ttc::kalman::{CovarianceMatching, KalmanTracker};
 use smest_core::ttc::tracker::{default_initial_center, default_initial_half_widths};
@@ -71,10 +71,19 @@ fn params_arg(obj: Option<Vector<'_>>, default_count: usize, m: usize) -> PyResu
 }
 
 fn edges_out<'py>(py: Python<'py>, e: &[EdgeMeasurement]) -> Bound<'py, PyArray2<f64>> {
-    let a = Array2::from_shape_fn((e.len(), 7), |(i, j)| {
+    let a = Array2::from_shape_fn((e.len(), 10), |(i, j)| {
         let m = &e[i];
         [
-            m.param, m.point.0, m.point.1, m.normal.0, m.normal.1, m.offset, m.strength,
+            m.param,
+            m.point.0,
+            m.point.1,
+            m.normal.0,
+            m.normal.1,
+            m.offset,
+            m.strength,
+            m.interval.0,
+            m.interval.1,
+            m.slip,
         ][j]
     });
     PyArray2::from_owned_array(py, a)
@@ -83,6 +92,113 @@ fn edges_out<'py>(py: Python<'py>, e: &[EdgeMeasurement]) -> Bound<'py, PyArray2
 fn shape_q(q: &Vector<'_>, what: &str) -> PyResult<[f64; 6]> {
     let v = q.get(what, Some(6))?;
     Ok([v[0], v[1], v[2], v[3], v[4], v[5]])
+}
+
+/// The arguments of `step`: x, y and the parameters (default: l evenly spaced).
+fn points_args(
+    points: PointList<'_>,
+    params: Option<Vector<'_>>,
+    m: usize,
+) -> PyResult<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let (x, y) = points.xy("points")?;
+    let params = params_arg(params, x.len(), m)?;
+    Ok((x, y, params))
+}
+
+/// The frame arguments of `step_frame`: the image, the parameters (default 4 m evenly spaced)
+/// and the search options. The bound: `edge_bound` (stated) or `scene` (certified), not both;
+/// neither: the stated 1 px where `stated_default`, else an error (the guaranteed mode needs the
+/// scene bounds).
+#[allow(clippy::too_many_arguments)]
+fn frame_args(
+    py: Python<'_>,
+    image: &Bound<'_, PyAny>,
+    params: Option<Vector<'_>>,
+    m: usize,
+    edge_bound: Option<f64>,
+    max_window: f64,
+    min_contrast: f64,
+    scene: Option<&PySceneBounds>,
+    stated_default: bool,
+) -> PyResult<(GrayImage, Vec<f64>, EdgeSearch)> {
+    let (img, params) = (image_arg(image)?, params_arg(params, 4 * m, m)?);
+    let bound = match (edge_bound, scene) {
+        (Some(_), Some(_)) => {
+            return Err(InvalidInputError::new_err(
+                py,
+                "give edge_bound (a stated bound) or scene (the certified bound), not both",
+            ))
+        }
+        (Some(b), None) => EdgeBound::Stated(b),
+        (None, Some(s)) => EdgeBound::Certified(s.inner),
+        (None, None) if stated_default => EdgeBound::Stated(1.0),
+        (None, None) => {
+            return Err(InvalidInputError::new_err(
+                py,
+                "the guaranteed mode certifies its edges: pass scene=SceneBounds(...) (or an \
+                 explicit edge_bound for the stated, unproven bound)",
+            ))
+        }
+    };
+    let opts = EdgeSearch {
+        bound,
+        max_window,
+        min_contrast,
+    };
+    Ok((img, params, opts))
+}
+
+/// SceneBounds(background, object, noise=0.0, contour_tolerance=0.0)
+///
+/// Stated scene bounds of the certified edge bound (see `smest.ttc.SceneBounds`).
+#[pyclass(module = "smest._core", name = "SceneBounds", frozen)]
+pub struct PySceneBounds {
+    inner: SceneBounds,
+}
+
+#[pymethods]
+impl PySceneBounds {
+    #[new]
+    #[pyo3(signature = (background, object, noise=0.0, contour_tolerance=0.0))]
+    fn new(
+        py: Python<'_>,
+        background: (f64, f64),
+        object: (f64, f64),
+        noise: f64,
+        contour_tolerance: f64,
+    ) -> PyResult<Self> {
+        let inner = SceneBounds {
+            background,
+            object,
+            noise,
+            contour_tolerance,
+        };
+        guarded(py, || inner.validate())?;
+        Ok(PySceneBounds { inner })
+    }
+    #[getter]
+    fn background(&self) -> (f64, f64) {
+        self.inner.background
+    }
+    #[getter]
+    fn object(&self) -> (f64, f64) {
+        self.inner.object
+    }
+    #[getter]
+    fn noise(&self) -> f64 {
+        self.inner.noise
+    }
+    #[getter]
+    fn contour_tolerance(&self) -> f64 {
+        self.inner.contour_tolerance
+    }
+    fn __repr__(&self) -> String {
+        let s = &self.inner;
+        format!(
+            "SceneBounds(background={:?}, object={:?}, noise={}, contour_tolerance={})",
+            s.background, s.object, s.noise, s.contour_tolerance
+        )
+    }
 }
 
 /// ShapeSpace(template_control_points, degree=3)
@@ -220,7 +336,7 @@ impl PyShapeSpace {
             .cloned()
             .collect();
         let opts = EdgeSearch {
-            edge_bound,
+            bound: EdgeBound::Stated(edge_bound),
             max_window,
             min_contrast,
         };
@@ -362,32 +478,37 @@ impl PyContourTracker {
         points: PointList<'_>,
         params: Option<Vector<'_>>,
     ) -> PyResult<Estimate> {
-        let (x, y) = points.xy("points")?;
-        let params = params_arg(params, x.len(), self.inner.shape_space().count())?;
+        let (x, y, u) = points_args(points, params, self.inner.shape_space().count())?;
         let inner = &mut self.inner;
-        let e = detached(py, || inner.step_points(&x, &y, &params))?;
-        Ok(estimate_tuple(&e))
+        Ok(estimate_tuple(&detached(py, || inner.step_points(&x, &y, &u))?))
     }
 
     /// One frame from a grayscale image (H, W).
-    #[pyo3(signature = (image, params=None, edge_bound=1.0, max_window=40.0, min_contrast=0.05))]
+    #[pyo3(signature = (image, params=None, edge_bound=None, max_window=40.0, min_contrast=0.05, scene=None))]
+    #[allow(clippy::too_many_arguments)]
     fn step_frame(
         &mut self,
         py: Python<'_>,
         image: &Bound<'_, PyAny>,
         params: Option<Vector<'_>>,
-        edge_bound: f64,
+        edge_bound: Option<f64>,
         max_window: f64,
         min_contrast: f64,
+        scene: Option<PyRef<'_, PySceneBounds>>,
     ) -> PyResult<Estimate> {
-        let img = image_arg(image)?;
         let m = self.inner.shape_space().count();
-        let params = params_arg(params, 4 * m, m)?;
-        let opts = EdgeSearch {
+        let guaranteed = matches!(self.inner.config().model_error, ModelError::Bounded(_));
+        let (img, params, opts) = frame_args(
+            py,
+            image,
+            params,
+            m,
             edge_bound,
             max_window,
             min_contrast,
-        };
+            scene.as_deref(),
+            !guaranteed,
+        )?;
         let inner = &mut self.inner;
         let (e, edges) = detached(py, || inner.step_frame(&img, &params, &opts))?;
         self.last_edges = edges;
@@ -488,31 +609,35 @@ impl PyKalmanTracker {
         points: PointList<'_>,
         params: Option<Vector<'_>>,
     ) -> PyResult<Estimate> {
-        let (x, y) = points.xy("points")?;
-        let params = params_arg(params, x.len(), self.inner.shape_space().count())?;
+        let (x, y, u) = points_args(points, params, self.inner.shape_space().count())?;
         let inner = &mut self.inner;
-        let e = detached(py, || inner.step_points(&x, &y, &params))?;
-        Ok(estimate_tuple(&e))
+        Ok(estimate_tuple(&detached(py, || inner.step_points(&x, &y, &u))?))
     }
 
-    #[pyo3(signature = (image, params=None, edge_bound=1.0, max_window=40.0, min_contrast=0.05))]
+    #[pyo3(signature = (image, params=None, edge_bound=None, max_window=40.0, min_contrast=0.05, scene=None))]
+    #[allow(clippy::too_many_arguments)]
     fn step_frame(
         &mut self,
         py: Python<'_>,
         image: &Bound<'_, PyAny>,
         params: Option<Vector<'_>>,
-        edge_bound: f64,
+        edge_bound: Option<f64>,
         max_window: f64,
         min_contrast: f64,
+        scene: Option<PyRef<'_, PySceneBounds>>,
     ) -> PyResult<Estimate> {
-        let img = image_arg(image)?;
         let m = self.inner.shape_space().count();
-        let params = params_arg(params, 4 * m, m)?;
-        let opts = EdgeSearch {
+        let (img, params, opts) = frame_args(
+            py,
+            image,
+            params,
+            m,
             edge_bound,
             max_window,
             min_contrast,
-        };
+            scene.as_deref(),
+            true,
+        )?;
         let inner = &mut self.inner;
         let (e, edges) = detached(py, || inner.step_frame(&img, &params, &opts))?;
         self.last_edges = edges;
@@ -639,6 +764,13 @@ impl PyApproachScene {
     fn shape(&self) -> (usize, usize) {
         (self.inner.height, self.inner.width)
     }
+    /// The scene bounds the renderer satisfies (for the certified edge bound).
+    #[getter]
+    fn scene_bounds(&self) -> PySceneBounds {
+        PySceneBounds {
+            inner: self.inner.scene_bounds(),
+        }
+    }
 }
 
 /// Adds this module's classes and functions to `smest._core`.
@@ -647,6 +779,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyContourTracker>()?;
     m.add_class::<PyKalmanTracker>()?;
     m.add_class::<PyApproachScene>()?;
+    m.add_class::<PySceneBounds>()?;
     m.add_function(wrap_pyfunction!(tau_bounds, m)?)?;
     m.add_function(wrap_pyfunction!(chi2_quantile, m)?)?;
     Ok(())

@@ -14,7 +14,10 @@ eventually becomes empty: the tracker reports the frame ("model invalidated at f
   confidence bounds, not guarantees).
 - :func:`tau_bounds`: Theorem 6.1 on any box of states.
 - :class:`ShapeSpace`: S (6.17), H, W, M, area and area rate (6.20)-(6.21), the edge search.
-- :class:`ApproachScene`: synthetic frames of a textured planar object approached by a camera.
+- :class:`ApproachScene`: synthetic frames of a textured planar object approached by a camera;
+  its :attr:`~ApproachScene.scene_bounds` are the :class:`SceneBounds` it satisfies.
+- :class:`SceneBounds`: the stated scene bounds of the certified edge bound (intensity ranges of
+  background and object, pixel noise, contour tolerance).
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ from typing import Any, NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from .._core import ApproachScene, Box, Parallelotope, ShapeSpace
+from .._core import ApproachScene, Box, Parallelotope, SceneBounds, ShapeSpace
 from .._core import ContourTracker as _ContourTracker
 from .._core import KalmanTracker as _KalmanTracker
 from .._core import chi2_quantile as chi2_quantile
@@ -35,6 +38,7 @@ __all__ = [
     "ApproachScene",
     "ContourTracker",
     "KalmanTracker",
+    "SceneBounds",
     "ShapeSpace",
     "TauBounds",
     "TtcEstimate",
@@ -104,16 +108,25 @@ class _TrackerBase:
         self,
         image: ArrayLike,
         params: ArrayLike | None = None,
-        edge_bound: float = 1.0,
+        edge_bound: float | None = None,
         max_window: float = 40.0,
         min_contrast: float = 0.05,
+        scene: SceneBounds | None = None,
     ) -> TtcEstimate:
         """One frame from a grayscale image ``(H, W)``: edges are searched along the normals of
         the predicted contour at ``params`` (default ``4 m`` evenly spaced), in windows set by
-        the predicted set, and used as normal measurements with the bound ``edge_bound``
-        (pixels). The edges used are in :attr:`last_edges`."""
+        the predicted set, and used as normal measurements.
+
+        With ``scene`` (:class:`SceneBounds`) each edge is certified: the search proves, from
+        the pixels, the predicted set and the stated scene bounds, an interval along the normal
+        that contains the true crossing, and bounds the tangential slip of the parameter; edges
+        whose certificate fails are dropped. This is the guaranteed mode's bound (a
+        :class:`ContourTracker` with ``model_error="bounded"`` requires ``scene`` or an explicit
+        ``edge_bound``). ``edge_bound`` (pixels) is the former stated bound, an assumption; the
+        default where no ``scene`` is needed is 1 px. The edges used are in :attr:`last_edges`.
+        """
         return TtcEstimate(
-            *self._inner.step_frame(image, params, edge_bound, max_window, min_contrast)
+            *self._inner.step_frame(image, params, edge_bound, max_window, min_contrast, scene)
         )
 
     def run(self, frames: Sequence[ArrayLike]) -> list[TtcEstimate]:
@@ -122,7 +135,11 @@ class _TrackerBase:
 
     @property
     def last_edges(self) -> np.ndarray:
-        """Edges of the last :meth:`step_frame`: rows ``(u, x, y, nx, ny, offset, strength)``."""
+        """Edges of the last :meth:`step_frame`: rows ``(u, x, y, nx, ny, offset, strength, lo,
+        hi, slip)``: the strongest step ``(x, y)`` at ``offset`` along the normal from the
+        predicted point, and the interval ``[lo, hi]`` of offsets of the true crossing (certified
+        with ``scene``, ``offset +- edge_bound`` otherwise) widened by ``slip`` for the curve
+        point at the same parameter."""
         return self._inner.last_edges
 
     @property

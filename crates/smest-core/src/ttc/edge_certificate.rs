@@ -348,7 +348,7 @@ impl<'a> Certifier<'a> {
         let tt = s_u.0.abs().max(s_u.1.abs());
         let w0 = r_u.0.abs().max(r_u.1.abs());
         let s_use = TANGENT_HALF_LENGTH;
-        if !(g_lo > 0.0) {
+        if g_lo.is_nan() || g_lo <= 0.0 {
             return None;
         }
         // U = [u - delta, u + delta] with delta G >= need, G = min t . c' over U: on U the
@@ -402,7 +402,7 @@ impl<'a> Certifier<'a> {
         }
         let pad = ABS_PAD + PAD * (p.0.abs() + p.1.abs() + r_use);
         let (lo, hi) = (lo - pad, hi + pad);
-        if !(lo <= hi) {
+        if lo.is_nan() || hi.is_nan() || lo > hi {
             return None;
         }
         Some(EdgeCertificate {

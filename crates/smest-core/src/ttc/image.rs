@@ -217,7 +217,7 @@ impl ApproachScene {
             })
             .fold(0.0, f64::max);
         let per_span = (k2 / (8.0 * 0.9 * Self::CONTOUR_TOLERANCE)).sqrt().ceil().max(16.0);
-        if !(per_span <= 65536.0) {
+        if per_span.is_nan() || per_span > 65536.0 {
             return Err(Error::Invalid(format!(
                 "the contour at t = {t} is too large to render within the contour tolerance"
             )));

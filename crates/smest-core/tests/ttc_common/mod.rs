@@ -2,7 +2,9 @@
 //! (8-control-point cubic outline) on a 640 x 480 frame, tau(0) = 12.5 s.
 
 use smest_core::ttc::image::ApproachScene;
-use smest_core::ttc::ShapeSpace;
+use smest_core::ttc::tracker::default_initial_center;
+use smest_core::ttc::{ModelError, MotionModel, ShapeSpace, StateLayout, TrackerConfig};
+use smest_core::Shape;
 
 /// Control points of the outline.
 const M: usize = 8;
@@ -46,4 +48,41 @@ pub fn distance_to_curve(sp: &ShapeSpace, cx: &[f64], cy: &[f64], p: (f64, f64))
         best = best.min((p.0 - a.0 - t * dx).hypot(p.1 - a.1 - t * dy));
     }
     best
+}
+
+/// The scene and the shape space of its contour at t = 0 (the tracker's template).
+#[allow(dead_code)]
+pub fn scene_and_space(target: (f64, f64), noise: f64) -> (ApproachScene, ShapeSpace) {
+    let sc = scene(target, noise);
+    let (tx, ty) = sc.contour_control_points(0.0).unwrap();
+    let sp = ShapeSpace::new(&tx, &ty, 3).unwrap();
+    (sc, sp)
+}
+
+/// The uniform-approach tracker configuration of the E9 tests and benches: delta = 0.5 s,
+/// eps_v = 0.5 px, the default prior center with half-widths 2 px / 0.05 (shape) and 20 px/s /
+/// 0.05 per s (rates).
+#[allow(dead_code)]
+pub fn approach_config(
+    guess: f64,
+    layout: StateLayout,
+    shape: Shape,
+    eps_w: f64,
+    model_error: ModelError,
+) -> TrackerConfig {
+    let model = MotionModel::UniformApproach { tau0_guess: guess };
+    let o = layout.offset();
+    let qw = [2.0, 2.0, 0.05, 0.05, 0.05, 0.05];
+    let rw = [20.0, 20.0, 0.05, 0.05, 0.05, 0.05];
+    TrackerConfig {
+        layout,
+        model,
+        model_error,
+        delta: 0.5,
+        eps_w: vec![eps_w; layout.shape_dim()],
+        eps_v: 0.5,
+        shape,
+        initial_center: default_initial_center(layout, model),
+        initial_half_widths: qw[o..].iter().chain(rw[o..].iter()).cloned().collect(),
+    }
 }

@@ -7,8 +7,11 @@ optical axis towards the outline's centre ("centred") or towards a point of the 
 t = 0 .. 10 s (21 frames). The 12-state parallelotope tracker with the uniform-approach model runs
 with the guesses tau_hat0 in {12.5, 9.5, 15.5}, on contour points with i.u.d. errors
 (|e| <= eps_v = 0.5 px, 16 points per frame: input "points") and end to end on rendered frames
-(pixel noise +-0.02, edge search along the normals, bound 1 px, 32 normals per frame: input
-"frames"). The Kalman baseline runs on the same data with both covariance matchings (inner and
+(pixel noise +-0.02, edge search along the normals, 32 normals per frame: input "frames"; the
+guaranteed tracker certifies every edge under the renderer's stated scene bounds
+``ApproachScene.scene_bounds`` — an interval containing the true crossing plus the tangential
+slip, no stated pixel bound; the plain model and the Kalman baseline use the former stated
+1 px bound). The Kalman baseline runs on the same data with both covariance matchings (inner and
 equal-volume ellipsoids) and its bounds at 99% and 99.9%. ``--runs N``: N noise realizations per
 configuration (run 0 is the one plotted).
 
@@ -89,6 +92,7 @@ CONFIG: dict[str, Any] = {
     "normals_per_frame": NORMALS,
     "pixel_noise": PIXEL_NOISE,
     "edge_bound_px": EDGE_BOUND,
+    "edge_bound_guaranteed": "certified (ApproachScene.scene_bounds)",
     "camera": {"width": 640, "height": 480, "focal_px": 500.0, "distance_m": 10.0},
     "outline": "smest.ttc.ellipse_outline(8, 0.6, 0.42)",
 }
@@ -151,9 +155,13 @@ def run_one(item: dict[str, Any]) -> dict[str, Any]:
         else:
             data.append(scene.render(float(t), int(item["seed"]) * 1000 + k))
 
-    def feed(tr: Any, frame: Any) -> Any:
+    bounds = scene.scene_bounds
+
+    def feed(tr: Any, frame: Any, certified: bool = False) -> Any:
         if source == "points":
             return tr.step(frame, params)
+        if certified:
+            return tr.step_frame(frame, scene=bounds)
         return tr.step_frame(frame, edge_bound=EDGE_BOUND)
 
     tau_true = [TAU0 - float(t) for t in ts]
@@ -164,7 +172,7 @@ def run_one(item: dict[str, Any]) -> dict[str, Any]:
     elapsed = 0.0
     for frame in data:
         t0 = time.perf_counter()
-        e = feed(sm, frame)
+        e = feed(sm, frame, certified=True)
         elapsed += time.perf_counter() - t0
         series["tau_min"].append(e.tau_min)
         series["tau_nominal"].append(e.tau_nominal)
