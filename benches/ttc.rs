@@ -27,7 +27,7 @@ use std::time::Duration;
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use smest_core::ttc::image::{measure_edges, ApproachScene, EdgeSearch};
 use smest_core::ttc::{
-    ApproachBounds, ContourTracker, ModelError, ShapeSpace, StateLayout, TauEvaluator,
+    ApproachBounds, ContourTracker, ModelError, MotionModel, ShapeSpace, StateLayout, TauEvaluator,
 };
 use smest_core::Shape;
 use ttc_common::{approach_config, scene_and_space};
@@ -36,7 +36,8 @@ const M: usize = 8;
 const WARM: usize = 6;
 
 fn tracker(sp: &ShapeSpace, layout: StateLayout, model_error: ModelError) -> ContourTracker {
-    let cfg = approach_config(12.5, layout, Shape::Parallelotope, 1e-3, model_error);
+    let model = MotionModel::UniformApproach { tau0_guess: 12.5 };
+    let cfg = approach_config(model, layout, Shape::Parallelotope, 1e-3, model_error);
     ContourTracker::new(sp.clone(), cfg).unwrap()
 }
 
@@ -122,7 +123,10 @@ fn bench_images(c: &mut Criterion) {
         b.iter(|| measure_edges(black_box(img), &sp, &q, &u, &windows, &opts).unwrap())
     });
     let certified = EdgeSearch::certified(sc.scene_bounds());
-    for (name, o) in [("step_frame/640x480", &opts), ("step_frame/640x480/certified", &certified)] {
+    for (name, o) in [
+        ("step_frame/640x480", &opts),
+        ("step_frame/640x480/certified", &certified),
+    ] {
         g.bench_function(name, |b| {
             b.iter_batched(
                 || tr.clone(),

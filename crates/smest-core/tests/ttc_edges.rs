@@ -22,9 +22,9 @@ use proptest::prelude::*;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::ttc::image::{measure_edges, search_edges, ApproachScene, EdgeSearch, GrayImage};
-use std::sync::OnceLock;
 use smest_core::ttc::{ShapeSpace, StateLayout};
 use smest_core::{IntervalBox, StateSet};
+use std::sync::OnceLock;
 use ttc_common::{distance_to_curve, scene};
 
 const M: usize = 8;
@@ -57,7 +57,13 @@ fn render_frame(seed: u64, which: usize, noisy: bool) -> Frame {
     let (cx, cy) = sc.contour_control_points(t).unwrap();
     let q_true = sp.shape_of(&cx, &cy).unwrap();
     let img = sc.render(t, seed).unwrap();
-    Frame { sc, t, sp, img, q_true }
+    Frame {
+        sc,
+        t,
+        sp,
+        img,
+        q_true,
+    }
 }
 
 /// Frames rendered once and shared by the properties (a case varies the prediction and the
@@ -87,7 +93,9 @@ fn predicted(q_true: &[f64; 6], rng: &mut StdRng) -> [f64; 6] {
 
 /// 32 parameters, evenly spaced from the phase `phase` (in spans).
 fn params(phase: f64) -> Vec<f64> {
-    (0..32).map(|k| (k as f64 + phase) * M as f64 / 32.0).collect()
+    (0..32)
+        .map(|k| (k as f64 + phase) * M as f64 / 32.0)
+        .collect()
 }
 
 /// A 12-state box around the predicted q that contains the true q (rates arbitrary).
@@ -105,14 +113,27 @@ fn set_around(q: &[f64; 6], q_true: &[f64; 6]) -> StateSet {
 /// The crossing of the true contour (control points cx, cy) with the line p + r n near the
 /// parameter u: t . (c(xi) - p) = 0 by bisection on [u - 0.3, u + 0.3] (t = rot90(n)); the
 /// offset r.
-fn true_crossing(sp: &ShapeSpace, cx: &[f64], cy: &[f64], u: f64, p: (f64, f64), n: (f64, f64)) -> f64 {
+fn true_crossing(
+    sp: &ShapeSpace,
+    cx: &[f64],
+    cy: &[f64],
+    u: f64,
+    p: (f64, f64),
+    n: (f64, f64),
+) -> f64 {
     let t = (-n.1, n.0);
     let s = |xi: f64| {
         let c = sp.spline().point(cx, cy, xi).unwrap();
-        (t.0 * (c.0 - p.0) + t.1 * (c.1 - p.1), n.0 * (c.0 - p.0) + n.1 * (c.1 - p.1))
+        (
+            t.0 * (c.0 - p.0) + t.1 * (c.1 - p.1),
+            n.0 * (c.0 - p.0) + n.1 * (c.1 - p.1),
+        )
     };
     let (mut a, mut b) = (u - 0.3, u + 0.3);
-    assert!(s(a).0 < 0.0 && s(b).0 > 0.0, "no crossing bracketed at u = {u}");
+    assert!(
+        s(a).0 < 0.0 && s(b).0 > 0.0,
+        "no crossing bracketed at u = {u}"
+    );
     for _ in 0..80 {
         let m = 0.5 * (a + b);
         if s(m).0 < 0.0 {
@@ -126,7 +147,12 @@ fn true_crossing(sp: &ShapeSpace, cx: &[f64], cy: &[f64], u: f64, p: (f64, f64),
 
 /// [certified half-width, |strongest step - crossing|, |certified mid - crossing|, interval
 /// half-width, slip] per edge of one frame and prediction, after asserting containment.
-fn check_frame(f: &Frame, seed: u64, phase: f64, min_edges: usize) -> Result<Vec<[f64; 5]>, TestCaseError> {
+fn check_frame(
+    f: &Frame,
+    seed: u64,
+    phase: f64,
+    min_edges: usize,
+) -> Result<Vec<[f64; 5]>, TestCaseError> {
     let mut rng = StdRng::seed_from_u64(seed);
     let q = predicted(&f.q_true, &mut rng);
     let (cx, cy) = f.sc.contour_control_points(f.t).unwrap();
@@ -135,18 +161,35 @@ fn check_frame(f: &Frame, seed: u64, phase: f64, min_edges: usize) -> Result<Vec
     let u = params(phase);
     let edges = search_edges(&f.img, &f.sp, StateLayout::Full12, &q, &set, &u, &opts).unwrap();
     let t = f.t;
-    prop_assert!(edges.len() >= min_edges, "t = {t}: only {} certified edges", edges.len());
+    prop_assert!(
+        edges.len() >= min_edges,
+        "t = {t}: only {} certified edges",
+        edges.len()
+    );
     let mut out = Vec::new();
     for e in &edges {
-        let p = (e.point.0 - e.offset * e.normal.0, e.point.1 - e.offset * e.normal.1);
+        let p = (
+            e.point.0 - e.offset * e.normal.0,
+            e.point.1 - e.offset * e.normal.1,
+        );
         let r = true_crossing(&f.sp, &cx, &cy, e.param, p, e.normal);
         let (lo, hi) = e.interval;
-        prop_assert!(lo <= r && r <= hi, "t = {t}, u = {}: crossing {r} outside [{lo}, {hi}]", e.param);
+        prop_assert!(
+            lo <= r && r <= hi,
+            "t = {t}, u = {}: crossing {r} outside [{lo}, {hi}]",
+            e.param
+        );
         let c = f.sp.spline().point(&cx, &cy, e.param).unwrap();
         let ((zx, zy), b) = e.normal_measurement();
         let nd = (e.normal.0 * (c.0 - zx) + e.normal.1 * (c.1 - zy)).abs();
         prop_assert!(nd <= b, "t = {t}, u = {}: normal error {nd} > {b}", e.param);
-        out.push([b, (e.offset - r).abs(), (0.5 * (lo + hi) - r).abs(), 0.5 * (hi - lo), e.slip]);
+        out.push([
+            b,
+            (e.offset - r).abs(),
+            (0.5 * (lo + hi) - r).abs(),
+            0.5 * (hi - lo),
+            e.slip,
+        ]);
     }
     Ok(out)
 }
@@ -172,7 +215,10 @@ fn certified_bound_tightness() {
     }
     let col = |k: usize| -> Vec<f64> { rows.iter().map(|r| r[k]).collect() };
     let qs = [0.05, 0.5, 0.95, 1.0];
-    let line = |mut v: Vec<f64>| qs.map(|q| format!("{:.3}", quantile(&mut v, q))).join(" / ");
+    let line = |mut v: Vec<f64>| {
+        qs.map(|q| format!("{:.3}", quantile(&mut v, q)))
+            .join(" / ")
+    };
     eprintln!("{} edges, quantiles 5% / 50% / 95% / max (px):", rows.len());
     eprintln!("  certified half-width (interval + slip): {}", line(col(0)));
     eprintln!("    of which the interval's half-width:  {}", line(col(3)));

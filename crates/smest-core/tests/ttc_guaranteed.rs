@@ -42,7 +42,8 @@ fn tracker(
     eps_w: f64,
     model_error: ModelError,
 ) -> ContourTracker {
-    let cfg = approach_config(guess, layout, shape, eps_w, model_error);
+    let model = MotionModel::UniformApproach { tau0_guess: guess };
+    let cfg = approach_config(model, layout, shape, eps_w, model_error);
     ContourTracker::new(sp.clone(), cfg).unwrap()
 }
 
@@ -243,7 +244,11 @@ fn guaranteed_from_frames() {
             let img = sc.render(t, k as u64).unwrap();
             let opts = EdgeSearch::certified(sc.scene_bounds());
             let (e, edges) = tr.step_frame(&img, &u, &opts).unwrap();
-            assert!(edges.len() >= 16 || !e.consistent, "frame {k}: {} edges", edges.len());
+            assert!(
+                edges.len() >= 16 || !e.consistent,
+                "frame {k}: {} edges",
+                edges.len()
+            );
             if let Some(tb) = e.tau {
                 assert!(
                     tb.min <= 12.5 - t && 12.5 - t <= tb.max,

@@ -13,14 +13,13 @@ use smest_core::ttc::chi2::{chi2_quantile, unit_ball_volume};
 use smest_core::ttc::image::{measure_edges, ApproachScene, EdgeSearch, GrayImage};
 use smest_core::ttc::kalman::{matched_variances, CovarianceMatching, KalmanTracker};
 use smest_core::ttc::tracker::{
-    default_initial_center, default_initial_half_widths, DEFAULT_LINEAR_HALF_WIDTH,
-    DEFAULT_TRANSLATION_HALF_WIDTH,
+    default_initial_half_widths, DEFAULT_LINEAR_HALF_WIDTH, DEFAULT_TRANSLATION_HALF_WIDTH,
 };
 use smest_core::ttc::{
     ContourTracker, ModelError, MotionModel, NormalColumns, ShapeSpace, StateLayout, TrackerConfig,
 };
 use smest_core::Shape;
-use ttc_common::scene;
+use ttc_common::{approach_config, scene};
 
 const M: usize = 8;
 
@@ -39,6 +38,7 @@ fn space() -> ShapeSpace {
     ShapeSpace::new(&x, &y, 3).unwrap()
 }
 
+/// The shared configuration with the plain model, `eps_v`, translation rates +-15 px/s.
 fn config_for(
     layout: StateLayout,
     model: MotionModel,
@@ -46,20 +46,13 @@ fn config_for(
     eps_w: f64,
     eps_v: f64,
 ) -> TrackerConfig {
-    let o = layout.offset();
-    let qw = [2.0, 2.0, 0.05, 0.05, 0.05, 0.05];
-    let rw = [15.0, 15.0, 0.05, 0.05, 0.05, 0.05];
-    TrackerConfig {
-        layout,
-        model,
-        model_error: ModelError::None,
-        delta: 0.5,
-        eps_w: vec![eps_w; layout.shape_dim()],
-        eps_v,
-        shape,
-        initial_center: default_initial_center(layout, model),
-        initial_half_widths: qw[o..].iter().chain(rw[o..].iter()).cloned().collect(),
+    let mut cfg = approach_config(model, layout, shape, eps_w, ModelError::None);
+    cfg.eps_v = eps_v;
+    if layout.offset() == 0 {
+        let p = layout.shape_dim();
+        (cfg.initial_half_widths[p], cfg.initial_half_widths[p + 1]) = (15.0, 15.0);
     }
+    cfg
 }
 
 fn params(l: usize) -> Vec<f64> {

@@ -480,7 +480,9 @@ impl PyContourTracker {
     ) -> PyResult<Estimate> {
         let (x, y, u) = points_args(points, params, self.inner.shape_space().count())?;
         let inner = &mut self.inner;
-        Ok(estimate_tuple(&detached(py, || inner.step_points(&x, &y, &u))?))
+        Ok(estimate_tuple(&detached(py, || {
+            inner.step_points(&x, &y, &u)
+        })?))
     }
 
     /// One frame from a grayscale image (H, W).
@@ -611,7 +613,9 @@ impl PyKalmanTracker {
     ) -> PyResult<Estimate> {
         let (x, y, u) = points_args(points, params, self.inner.shape_space().count())?;
         let inner = &mut self.inner;
-        Ok(estimate_tuple(&detached(py, || inner.step_points(&x, &y, &u))?))
+        Ok(estimate_tuple(&detached(py, || {
+            inner.step_points(&x, &y, &u)
+        })?))
     }
 
     #[pyo3(signature = (image, params=None, edge_bound=None, max_window=40.0, min_contrast=0.05, scene=None))]

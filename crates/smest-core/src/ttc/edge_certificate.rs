@@ -253,7 +253,10 @@ impl<'a> Certifier<'a> {
     /// i0(j) = j - h (the first index of [`super::bspline::ClosedBSpline::basis`]).
     fn derivative_bound(&self, k: usize, a: f64, b: f64, d: (f64, f64)) -> f64 {
         let rows = if k == 1 { &self.first } else { &self.second };
-        let (m, h) = (self.space.count() as i64, self.space.spline().degree() as i64);
+        let (m, h) = (
+            self.space.count() as i64,
+            self.space.spline().degree() as i64,
+        );
         let (ja, jb) = (a.floor() as i64, b.floor() as i64);
         if jb - ja + 1 >= m {
             return rows
@@ -445,7 +448,8 @@ impl<'a> Certifier<'a> {
                 self.derivative_bound(1, a, b, n),
             );
             let (ds, dr) = (l_s * rad * (1.0 + 1e-12), l_r * rad * (1.0 + 1e-12));
-            let out = s.0 - ds > s_max || s.1 + ds < -s_max || r.0 - dr > r_max || r.1 + dr < -r_max;
+            let out =
+                s.0 - ds > s_max || s.1 + ds < -s_max || r.0 - dr > r_max || r.1 + dr < -r_max;
             if !out {
                 if b - a < 1e-6 {
                     return false;

@@ -17,13 +17,16 @@
 //!   frames by `ttc_edges.rs`).
 
 use super::edge_certificate::{Certifier, SceneBounds};
+use super::image::GrayImage;
 use super::kalman::KalmanTracker;
 use super::shape_space::ShapeSpace;
 use super::tracker::{ContourTracker, NormalColumns, TtcEstimate};
 use super::StateLayout;
-use super::image::GrayImage;
 use crate::check::finite_scalar;
 use crate::{Error, Result, StateSet};
+
+/// Search-and-narrow passes of a frame in the certified mode.
+const CERTIFIED_PASSES: usize = 4;
 
 /// One edge found along a normal.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -146,17 +149,6 @@ pub fn measure_edges(
                 .into(),
         ));
     }
-    strongest_steps(image, space, q, params, windows, opts)
-}
-
-fn strongest_steps(
-    image: &GrayImage,
-    space: &ShapeSpace,
-    q: &[f64; 6],
-    params: &[f64],
-    windows: &[f64],
-    opts: &EdgeSearch,
-) -> Result<Vec<EdgeMeasurement>> {
     crate::check::length(windows.len(), params.len(), "windows")?;
     opts.validate()?;
     if params.iter().chain(windows).any(|v| !v.is_finite()) {
@@ -291,7 +283,11 @@ pub fn search_edges(
             None => 0.0,
         })
         .collect();
-    let mut edges = strongest_steps(image, space, q, params, &windows, opts)?;
+    let stated = EdgeSearch {
+        bound: EdgeBound::Stated(opts.stated()),
+        ..*opts
+    };
+    let mut edges = measure_edges(image, space, q, params, &windows, &stated)?;
     if let EdgeBound::Certified(scene) = opts.bound {
         let cert = Certifier::new(space, layout, set, &scene)?;
         edges.retain_mut(|e| {
@@ -338,18 +334,37 @@ impl ContourTracker {
         if self.invalidated_at().is_some() {
             return Ok((self.step_normals(&NormalColumns::default())?, Vec::new()));
         }
-        let (q, _) = self.center_shape();
-        let layout = self.config().layout;
-        let edges = search_edges(
-            image,
-            self.shape_space(),
-            layout,
-            &q,
-            self.set(),
-            params,
-            opts,
-        )?;
-        Ok((self.step_normals(&columns(&edges))?, edges))
+        // Certified mode: passes of search and narrowing — edges certified against the
+        // predicted set narrow it, so that more certify against the narrowed set (a smaller
+        // tangential range); the update then uses all of them.
+        let passes = match opts.bound {
+            EdgeBound::Stated(_) => 1,
+            EdgeBound::Certified(_) => CERTIFIED_PASSES,
+        };
+        let mut used: Vec<EdgeMeasurement> = Vec::new();
+        let mut open: Vec<f64> = params.to_vec();
+        for pass in 0..passes {
+            let (q, _) = self.center_shape();
+            let layout = self.config().layout;
+            let found = search_edges(
+                image,
+                self.shape_space(),
+                layout,
+                &q,
+                self.set(),
+                &open,
+                opts,
+            )?;
+            if found.is_empty() {
+                break;
+            }
+            open.retain(|u| !found.iter().any(|e| e.param == *u));
+            used.extend(found);
+            if pass + 1 < passes && (open.is_empty() || !self.narrow(&columns(&used))?) {
+                break;
+            }
+        }
+        Ok((self.step_normals(&columns(&used))?, used))
     }
 }
 

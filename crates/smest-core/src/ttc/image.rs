@@ -216,7 +216,10 @@ impl ApproachScene {
                 (px[c] - 2.0 * px[b] + px[a]).hypot(py[c] - 2.0 * py[b] + py[a])
             })
             .fold(0.0, f64::max);
-        let per_span = (k2 / (8.0 * 0.9 * Self::CONTOUR_TOLERANCE)).sqrt().ceil().max(16.0);
+        let per_span = (k2 / (8.0 * 0.9 * Self::CONTOUR_TOLERANCE))
+            .sqrt()
+            .ceil()
+            .max(16.0);
         if per_span.is_nan() || per_span > 65536.0 {
             return Err(Error::Invalid(format!(
                 "the contour at t = {t} is too large to render within the contour tolerance"
@@ -277,8 +280,8 @@ impl ApproachScene {
         let mut data = vec![0.0; w * h];
         for i in 0..h {
             for j in 0..w {
-                let bg = BACKGROUND.0
-                    + BACKGROUND.1 * (j as f64 / 23.0).sin() * (i as f64 / 17.0).sin();
+                let bg =
+                    BACKGROUND.0 + BACKGROUND.1 * (j as f64 / 23.0).sin() * (i as f64 / 17.0).sin();
                 let c = coverage[i * w + j].min(1.0);
                 let mut v = bg;
                 if c > 0.0 {
@@ -297,4 +300,3 @@ impl ApproachScene {
         GrayImage::new(w, h, data)
     }
 }
-

@@ -21,8 +21,7 @@ use super::shape_space::ShapeSpace;
 use super::tau::TauEvaluator;
 use super::tracker::{
     layout_area_form, normal_strips, point_strips, transition_about, validate_config, Measurement,
-    NormalColumns,
-    TrackerConfig, TtcEstimate,
+    NormalColumns, TrackerConfig, TtcEstimate,
 };
 use crate::{Error, Result};
 

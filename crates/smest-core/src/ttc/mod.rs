@@ -28,10 +28,10 @@ pub mod tau;
 pub mod tracker;
 
 pub use bspline::ClosedBSpline;
+pub use edge_certificate::SceneBounds;
+pub use edges::{EdgeBound, EdgeSearch};
 pub use model::{MotionModel, StateLayout};
 pub use remainder::{ApproachBounds, ModelError};
 pub use shape_space::ShapeSpace;
 pub use tau::{tau_bounds, TauBounds, TauEvaluator};
-pub use edge_certificate::SceneBounds;
-pub use edges::{EdgeBound, EdgeSearch};
 pub use tracker::{ContourTracker, NormalColumns, TrackerConfig, TtcEstimate};

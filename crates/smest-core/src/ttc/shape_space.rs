@@ -153,7 +153,12 @@ impl ShapeSpace {
         self.x_bar
             .iter()
             .zip(&self.y_bar)
-            .map(|(xb, yb)| (cx + q[0] + q[2] * xb + q[5] * yb, cy + q[1] + q[3] * yb + q[4] * xb))
+            .map(|(xb, yb)| {
+                (
+                    cx + q[0] + q[2] * xb + q[5] * yb,
+                    cy + q[1] + q[3] * yb + q[4] * xb,
+                )
+            })
             .unzip()
     }
 

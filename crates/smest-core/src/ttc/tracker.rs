@@ -268,29 +268,10 @@ impl ContourTracker {
             self.frame += 1;
             return Ok(self.invalid_estimate());
         }
-        let layout = self.cfg.layout;
-        let (p, o) = (layout.shape_dim(), layout.offset());
-        let n = layout.state_dim();
-        let mut work = self.set.clone();
-        let mut d = DVector::zeros(n);
-        let mut outcome = Ok(());
-        for (idx, (row, y, e)) in strips.iter().enumerate() {
-            for i in 0..p {
-                d[i] = row[o + i];
-            }
-            let r = match &mut work {
-                StateSet::Box(b) => b.intersect_slab(&d, *y, *e),
-                StateSet::Parallelotope(q) => q.intersect_slab(&d, *y, *e),
-                StateSet::Zonotope(_) => Err(Shape::Zonotope.unsupported("ContourTracker")),
-            };
-            if let Err(err) = r {
-                outcome = Err(err.at_measurement(idx).at_step(self.frame));
-                break;
-            }
-        }
+        let outcome = self.intersected(strips);
         self.predicted = false;
         match outcome {
-            Ok(()) => {
+            Ok(work) => {
                 self.set = work;
                 let mut est = self.estimate();
                 if let (Some(tb), Some(known)) = (est.tau.as_mut(), self.tau_known) {
@@ -317,6 +298,44 @@ impl ContourTracker {
                 self.frame += 1;
                 Ok(self.invalid_estimate())
             }
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The current set intersected with the strips |row . Q - y| <= e (errors tagged with the
+    /// measurement index and the frame; an empty intersection is `Error::Empty`).
+    fn intersected(&self, strips: &[Measurement]) -> Result<StateSet> {
+        let layout = self.cfg.layout;
+        let (p, o) = (layout.shape_dim(), layout.offset());
+        let mut work = self.set.clone();
+        let mut d = DVector::zeros(layout.state_dim());
+        for (idx, (row, y, e)) in strips.iter().enumerate() {
+            for i in 0..p {
+                d[i] = row[o + i];
+            }
+            let r = match &mut work {
+                StateSet::Box(b) => b.intersect_slab(&d, *y, *e),
+                StateSet::Parallelotope(q) => q.intersect_slab(&d, *y, *e),
+                StateSet::Zonotope(_) => Err(Shape::Zonotope.unsupported("ContourTracker")),
+            };
+            r.map_err(|err| err.at_measurement(idx).at_step(self.frame))?;
+        }
+        Ok(work)
+    }
+
+    /// Within a frame (after [`Self::begin_frame`]): narrow the predicted set with normal
+    /// measurements before the update (sound: the truth satisfies them). Returns false, leaving
+    /// the set unchanged, when the intersection is empty (the update then reports it).
+    pub fn narrow(&mut self, cols: &NormalColumns) -> Result<bool> {
+        if self.invalidated_at.is_some() || !self.predicted {
+            return Ok(false);
+        }
+        match self.intersected(&normal_strips(&self.space, cols)?) {
+            Ok(set) => {
+                self.set = set;
+                Ok(true)
+            }
+            Err(Error::Empty { .. }) => Ok(false),
             Err(e) => Err(e),
         }
     }

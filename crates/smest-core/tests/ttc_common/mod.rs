@@ -59,18 +59,17 @@ pub fn scene_and_space(target: (f64, f64), noise: f64) -> (ApproachScene, ShapeS
     (sc, sp)
 }
 
-/// The uniform-approach tracker configuration of the E9 tests and benches: delta = 0.5 s,
+/// The tracker configuration of the E9 tests and benches (model `model`): delta = 0.5 s,
 /// eps_v = 0.5 px, the default prior center with half-widths 2 px / 0.05 (shape) and 20 px/s /
 /// 0.05 per s (rates).
 #[allow(dead_code)]
 pub fn approach_config(
-    guess: f64,
+    model: MotionModel,
     layout: StateLayout,
     shape: Shape,
     eps_w: f64,
     model_error: ModelError,
 ) -> TrackerConfig {
-    let model = MotionModel::UniformApproach { tau0_guess: guess };
     let o = layout.offset();
     let qw = [2.0, 2.0, 0.05, 0.05, 0.05, 0.05];
     let rw = [20.0, 20.0, 0.05, 0.05, 0.05, 0.05];
