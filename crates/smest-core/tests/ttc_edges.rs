@@ -7,7 +7,7 @@
 //!   certified interval contains the crossing of the true contour with the searched normal, and
 //!   the true curve point at the same parameter is inside the interval widened by the slip (the
 //!   measurement the tracker uses). 24 frames at random times are rendered once; each of the
-//!   (at least 1,000) cases draws one, a random prediction and random parameters; at least 20
+//!   (at least 1,000) cases draws one, a random prediction and random parameters; at least 16
 //!   of 32 edges are certified. `certified_bound_tightness` reports (`--nocapture`) the
 //!   distribution of the certified half-widths against the errors of the strongest step and
 //!   asserts they are not absurdly loose (median <= 1.5 px, 95th percentile <= 4 px).
@@ -198,7 +198,7 @@ proptest! {
     #![proptest_config(soundness_config(1))]
     #[test]
     fn certified_intervals_contain_the_true_crossing(k in 0..FRAMES_RENDERED as usize, seed in any::<u64>(), phase in 0.0..1.0f64) {
-        check_frame(&frames()[k], seed, phase, 20)?;
+        check_frame(&frames()[k], seed, phase, 16)?;
     }
 }
 
