@@ -1,14 +1,15 @@
 //! Python face of the exact batch reference `batch_hull`.
 
-use numpy::{PyArray1, PyArray2};
+use numpy::PyArray1;
 use pyo3::prelude::*;
-use smest_core::{BatchHull, LinearModel};
+use smest_core::BatchHull;
 
 use crate::args::{Matrix, Vector};
-use crate::convert::mat_out;
-use crate::errors::{detached, guarded};
+use crate::convert::{mat_out, Array2Out};
+use crate::errors::detached;
 use crate::exceptions::{InvalidInputError, ShapeError};
-use crate::filter::{b_arg, inputs_arg, set_from_py};
+use crate::filter::{inputs_arg, ModelArgs};
+use crate::getters::pymethods_with_getters;
 
 /// The result of `batch_hull`: for each requested step (`steps`, 0-based rows of U and Y),
 /// `lower` / `upper` (len(steps), n) — certified bounds that contain the exact interval hull
@@ -21,32 +22,19 @@ pub struct PyBatchHull {
     inner: BatchHull,
 }
 
-#[pymethods]
-impl PyBatchHull {
-    #[getter]
-    fn steps<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
-        PyArray1::from_vec(py, self.inner.steps.iter().map(|&s| s as i64).collect())
+pymethods_with_getters! {
+    PyBatchHull;
+    getters {
+        steps(s, py: 'py) -> Bound<'py, PyArray1<i64>> {
+            PyArray1::from_vec(py, s.inner.steps.iter().map(|&k| k as i64).collect())
+        }
+        lower(s, py: 'py) -> Array2Out<'py> { mat_out(py, &s.inner.lower) }
+        upper(s, py: 'py) -> Array2Out<'py> { mat_out(py, &s.inner.upper) }
+        inner_lower(s, py: 'py) -> Array2Out<'py> { mat_out(py, &s.inner.inner_lower) }
+        inner_upper(s, py: 'py) -> Array2Out<'py> { mat_out(py, &s.inner.inner_upper) }
+        fallbacks(s) -> usize { s.inner.fallbacks }
     }
-    #[getter]
-    fn lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat_out(py, &self.inner.lower)
-    }
-    #[getter]
-    fn upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat_out(py, &self.inner.upper)
-    }
-    #[getter]
-    fn inner_lower<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat_out(py, &self.inner.inner_lower)
-    }
-    #[getter]
-    fn inner_upper<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        mat_out(py, &self.inner.inner_upper)
-    }
-    #[getter]
-    fn fallbacks(&self) -> usize {
-        self.inner.fallbacks
-    }
+
     fn __repr__(&self) -> String {
         format!(
             "BatchHull(steps={}, n={}, fallbacks={})",
@@ -114,34 +102,11 @@ pub fn batch_hull(
     Y: Matrix<'_>,
     steps: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyBatchHull> {
-    let a = A.get("A", None, None)?;
-    let n = a.nrows();
-    if n == 0 || a.ncols() != n {
-        return Err(ShapeError::new_err(
-            py,
-            format!(
-                "A: expected a non-empty square matrix, got ({}, {})",
-                a.nrows(),
-                a.ncols()
-            ),
-        ));
-    }
-    let b = b_arg(B.as_ref(), n)?;
-    let g = G.get("G", Some(n), None)?;
-    let c = C.get("C", None, Some(n))?;
-    let eps_w = eps_w.get("eps_w", Some(g.ncols()))?;
-    let eps_v = eps_v.get("eps_v", Some(c.nrows()))?;
-    let initial = set_from_py(py, initial)?;
-    if initial.dim() != n {
-        return Err(ShapeError::new_err(
-            py,
-            format!("initial: expected dimension {n}, got {}", initial.dim()),
-        ));
-    }
-    let ys = Y.get("Y", None, Some(c.nrows()))?;
-    let us = inputs_arg(py, U, ys.nrows(), b.ncols())?;
+    let (model, initial) = ModelArgs::parse(py, (A, B, G, C, eps_w, eps_v), initial)?;
+    let ys = Y.get("Y", None, Some(model.outputs()))?;
+    let us = inputs_arg(py, U, ys.nrows(), model.inputs())?;
     let steps = steps_arg(py, steps)?;
-    let model = guarded(py, || LinearModel::new(a, b, g, c, eps_w, eps_v))?;
+    let model = model.build(py)?;
     let inner = detached(py, || {
         smest_core::batch_hull(&model, &initial, &us, &ys, steps.as_deref())
     })?;
