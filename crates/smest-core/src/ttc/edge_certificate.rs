@@ -30,11 +30,16 @@
 //! So in R the contour is exactly the graph, R minus the graph has two connected parts, and the
 //! interior is the part on the side rot90(t) . sign(area) (Green: the interior lies to the left
 //! of a positively oriented curve). An object point x in R then lies on the interior side of the
-//! graph: f(0) >= r(x) - sigma |s(x)| (interior below), and a background point the other way. The
-//! crossing f(0) of the normal line is bounded by the best such pixels (squares dilated by the
-//! contour tolerance), intersected with the prior range from the set. The tracker's measurement
-//! is at the same parameter u: n . (c(u) - p) = f(s(u)) with |s(u)| <= T (the tangential range
-//! of c(u) over the set), so it lies in the interval widened by the slip sigma T.
+//! graph: f(0) >= r(x) - |f(s(x)) - f(0)| (interior below), and a background point the other way.
+//! The crossing f(0) of the normal line is bounded by the best such pixels (squares dilated by
+//! the contour tolerance), intersected with the prior range from the set. The tracker's
+//! measurement is at the same parameter u: n . (c(u) - p) = f(s(u)) with |s(u)| <= T (the
+//! tangential range of c(u) over the set), so it lies in the interval widened by the slip
+//! |f(s(u)) - f(0)| <= min(sigma T, |f'(s(u))| T + f2 T^2 / 2) (Taylor about s(u); |f'(s(u))| <=
+//! max |n . c'(u)| / min t . c'(u), f2 >= |f''| = |r'' s' - r' s''| / s'^3 over the shorter piece
+//! of U the slip spans; the pixel terms likewise). Cost per edge: O(m) range evaluations of
+//! linear functionals over the set, the exclusion bisection (at most 4096 evaluations), and the
+//! pixels of a 3 px wide strip along the normal.
 //! Every computed bound carries an a-priori rounding pad (all quantities are sums of at most a
 //! few hundred products of pixel-sized numbers).
 
