@@ -29,6 +29,30 @@ pub fn wrap_angle(a: f64) -> f64 {
     r
 }
 
+/// The directions of the offsets `d`, each given with the magnitude `mag` of the coordinates
+/// it was computed from: `(dmin, dmax, tol)`, the extremes of `wrap(atan2 d - reference)` and
+/// the largest rounding tolerance `gamma(16) (1 + mag / |d|_inf)` of those angles. `None` when
+/// an offset is 0 (it has no direction). Shared by the heading interval (3.32) of
+/// `localization::pose` and the bearing constraint of `slam::heading`; O(number of offsets).
+pub(crate) fn direction_spread(
+    offsets: impl IntoIterator<Item = (Vector2<f64>, f64)>,
+    reference: f64,
+) -> Option<(f64, f64, f64)> {
+    let (mut dmin, mut dmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut tol = 0.0f64;
+    for (d, mag) in offsets {
+        let n = d.x.abs().max(d.y.abs());
+        if n == 0.0 {
+            return None;
+        }
+        let a = wrap_angle(d.y.atan2(d.x) - reference);
+        dmin = dmin.min(a);
+        dmax = dmax.max(a);
+        tol = tol.max(gamma(16) * (1.0 + mag / n));
+    }
+    Some((dmin, dmax, tol))
+}
+
 /// One range-and-bearing measurement as a set of offsets: the annular sector `M_L` (4.24).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AnnularSector {

@@ -9,7 +9,8 @@ use super::refine::{refine_lp, refine_sequential, RefineMode, RefineParams, Wedg
 use super::ring::{AngleInterval, Ring};
 use crate::check::{finite_scalar, nonnegative};
 use crate::rounding::gamma;
-use crate::{wrap_angle, Box2, Error, Result};
+use crate::sector::direction_spread;
+use crate::{Box2, Error, Result};
 
 /// (3.32) for one landmark: the headings compatible with bearing `c` (bound `eps`) of landmark
 /// `l` seen from some point of `b`: `[phi_min - c - eps, phi_max - c + eps]`, phi the direction
@@ -23,24 +24,14 @@ pub fn heading_interval(b: &Box2, l: &Vector2<f64>, c: f64, eps: f64) -> Option<
     let d0 = l - center;
     let reference = d0.y.atan2(d0.x);
     let (lo, hi) = (b.lower(), b.upper());
-    let (mut dmin, mut dmax) = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut tol = 0.0f64;
-    for v in [
+    let vertices = [
         Vector2::new(lo.x, lo.y),
         Vector2::new(hi.x, lo.y),
         Vector2::new(hi.x, hi.y),
         Vector2::new(lo.x, hi.y),
-    ] {
-        let d = l - v;
-        let dist = d.x.abs().max(d.y.abs());
-        if dist == 0.0 {
-            return None;
-        }
-        let a = wrap_angle(d.y.atan2(d.x) - reference);
-        dmin = dmin.min(a);
-        dmax = dmax.max(a);
-        tol = tol.max(gamma(16) * (1.0 + (l.abs().max() + v.abs().max()) / dist));
-    }
+    ];
+    let offsets = vertices.map(|v| (l - v, l.abs().max() + v.abs().max()));
+    let (dmin, dmax, tol) = direction_spread(offsets, reference)?;
     if dmax - dmin >= std::f64::consts::PI {
         return None; // only when l is on the boundary of b up to rounding
     }

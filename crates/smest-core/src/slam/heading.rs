@@ -9,7 +9,8 @@ use nalgebra::Vector2;
 use super::contract::{box_from_bounds, down, up};
 use crate::check::finite_scalar;
 use crate::rounding::gamma;
-use crate::{wrap_angle, Box2, Error, Result};
+use crate::sector::direction_spread;
+use crate::{Box2, Error, Result};
 
 use std::f64::consts::TAU;
 
@@ -240,19 +241,9 @@ pub(crate) fn bearing_heading(
         return None;
     }
     let reference = first.y.atan2(first.x);
-    let (mut dmin, mut dmax) = (0.0f64, 0.0f64);
-    let mut tol = 0.0f64;
-    for p in points {
-        let n = p.x.abs().max(p.y.abs());
-        if n == 0.0 {
-            return None;
-        }
-        let a = wrap_angle(p.y.atan2(p.x) - reference);
-        dmin = dmin.min(a);
-        dmax = dmax.max(a);
-        // The offsets carry a few ulps of `magnitude` (the differences of the sets' corners).
-        tol = tol.max(gamma(16) * (1.0 + magnitude / n));
-    }
+    // The offsets carry a few ulps of `magnitude` (the differences of the sets' corners). The
+    // first point's angle is 0 exactly, so the spread contains 0.
+    let (dmin, dmax, tol) = direction_spread(points.iter().map(|p| (*p, magnitude)), reference)?;
     if dmax - dmin >= std::f64::consts::PI - 2.0 * tol {
         return None;
     }

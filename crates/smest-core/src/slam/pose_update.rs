@@ -42,7 +42,7 @@ use super::contract::{box_from_bounds, contract_pair, difference_box};
 use super::engine::RangeBearingScan;
 use super::heading::{bearing_heading, HeadingInterval};
 use super::pose_records::{PoseOutlier, PoseOutlierStage, PoseUpdate, Recovery, RecoveryReason};
-use super::pose_slam::{contract_into, PoseSet, PoseSlam, RECOVERY_ATTEMPTS, SHRINK};
+use super::pose_slam::{contract_into, PoseSet, PoseSlam, Scratch, RECOVERY_ATTEMPTS, SHRINK};
 use super::relaxed::{relaxed_hull, Relaxed};
 use crate::Shape;
 use crate::{AnnularSector, Box2, Error, Result};
@@ -67,14 +67,44 @@ fn is_empty(e: &Error) -> bool {
     matches!(e, Error::Empty { .. })
 }
 
-/// The sector of a robot-frame bearing seen with heading interval `h`: absolute bearing
-/// `b + center(h)`, half-angle `eps_b + half_width(h)` (rounded up).
-fn absolute_sector(h: &HeadingInterval, r: f64, er: f64, b: f64, eb: f64) -> Result<AnnularSector> {
-    let half = super::contract::up(eb + h.half_width());
-    let center = h.center() + b;
+/// The sector of measurement `j` of `z` (a robot-frame bearing `b`) seen with heading interval
+/// `h`: absolute bearing `b + center(h)`, half-angle `eps_b + half_width(h)` (rounded up).
+fn absolute_sector(
+    h: &HeadingInterval,
+    z: &RangeBearingScan<'_>,
+    j: usize,
+) -> Result<AnnularSector> {
+    let half = super::contract::up(z.eps_bearing[j] + h.half_width());
+    let center = h.center() + z.bearings[j];
     // The rounding of `center` is covered by a few ulps more of half-angle.
     let half = half + crate::rounding::gamma(4) * (center.abs() + 1.0);
-    AnnularSector::new(r, er, center, half)
+    AnnularSector::new(z.ranges[j], z.eps_range[j], center, half)
+}
+
+impl<S> Scratch<S> {
+    /// The working set of measurement `j`'s landmark, unless `j` is flagged or the landmark
+    /// is unbounded (the measurements a heading or robot phase uses).
+    fn usable_landmark(&self, j: usize) -> Option<&S> {
+        if self.flags[j].is_some() {
+            return None;
+        }
+        self.work[self.widx[j] as usize].as_ref()
+    }
+}
+
+/// Flags with `stage` every informative measurement whose candidate `keep` rejects (the
+/// proven outliers of a q-relaxed intersection).
+fn flag_rejected(
+    flags: &mut [Option<PoseOutlierStage>],
+    informative: &[bool],
+    stage: PoseOutlierStage,
+    keep: impl Fn(usize) -> bool,
+) {
+    for (j, flag) in flags.iter_mut().enumerate() {
+        if informative[j] && !keep(j) {
+            *flag = Some(stage);
+        }
+    }
 }
 
 /// Sum of the widths of the position set, the heading and the working landmarks: the measure
@@ -301,10 +331,7 @@ impl<S: PoseSet> PoseSlam<S> {
         let mut n = 0usize;
         for j in 0..z.len() {
             sc.informative[j] = false;
-            if sc.flags[j].is_some() {
-                continue;
-            }
-            let Some(l) = &sc.work[sc.widx[j] as usize] else {
+            let Some(l) = sc.usable_landmark(j) else {
                 continue;
             };
             let mut pts = [Vector2::zeros(); 16];
@@ -363,15 +390,13 @@ impl<S: PoseSet> PoseSlam<S> {
                     .ok_or(Stop::Inconsistent(RecoveryReason::Heading, None))?;
             }
         }
-        for j in 0..z.len() {
-            if sc.informative[j] {
-                let keep =
-                    sc.heading_cand[j].is_some_and(|(a, b)| b >= h.lower() && a <= h.upper());
-                if !keep {
-                    sc.flags[j] = Some(PoseOutlierStage::Heading);
-                }
-            }
-        }
+        let cand = &sc.heading_cand;
+        flag_rejected(
+            &mut sc.flags,
+            &sc.informative,
+            PoseOutlierStage::Heading,
+            |j| cand[j].is_some_and(|(a, b)| b >= h.lower() && a <= h.upper()),
+        );
         Ok(h)
     }
 
@@ -389,19 +414,10 @@ impl<S: PoseSet> PoseSlam<S> {
         let pbox = p.bounding_box();
         for j in 0..z.len() {
             sc.informative[j] = false;
-            if sc.flags[j].is_some() {
-                continue;
-            }
-            let Some(l) = &sc.work[sc.widx[j] as usize] else {
+            let Some(l) = sc.usable_landmark(j) else {
                 continue;
             };
-            let s = absolute_sector(
-                h,
-                z.ranges[j],
-                z.eps_range[j],
-                z.bearings[j],
-                z.eps_bearing[j],
-            )?;
+            let s = absolute_sector(h, z, j)?;
             if qk == 0 {
                 let p0 = p.clone();
                 match contract_into(&mut p, &p0, l, &s, true) {
@@ -413,9 +429,10 @@ impl<S: PoseSet> PoseSlam<S> {
                     Err(e) => return Err(Stop::Fatal(e)),
                 }
             } else {
+                let lb = l.bounding_box();
                 n += 1;
                 sc.informative[j] = true;
-                sc.box_cand[j] = match contract_pair(&pbox, &l.bounding_box(), &s) {
+                sc.box_cand[j] = match contract_pair(&pbox, &lb, &s) {
                     Ok((pb, _)) => Some(pb),
                     Err(e) if is_empty(&e) => None,
                     Err(e) => return Err(Stop::Fatal(e)),
@@ -453,16 +470,13 @@ impl<S: PoseSet> PoseSlam<S> {
             Err(e) => return Err(Stop::Fatal(e)),
         }
         let pb = p.bounding_box();
-        for j in 0..z.len() {
-            if sc.informative[j] {
-                let keep = sc.box_cand[j]
-                    .as_ref()
-                    .is_some_and(|b| b.intersect(&pb).is_ok());
-                if !keep {
-                    sc.flags[j] = Some(PoseOutlierStage::Robot);
-                }
-            }
-        }
+        let cand = &sc.box_cand;
+        flag_rejected(
+            &mut sc.flags,
+            &sc.informative,
+            PoseOutlierStage::Robot,
+            |j| cand[j].as_ref().is_some_and(|b| b.intersect(&pb).is_ok()),
+        );
         Ok(p)
     }
 
@@ -483,13 +497,7 @@ impl<S: PoseSet> PoseSlam<S> {
             if sc.flags[j].is_some() {
                 continue;
             }
-            let s = absolute_sector(
-                h,
-                z.ranges[j],
-                z.eps_range[j],
-                z.bearings[j],
-                z.eps_bearing[j],
-            )?;
+            let s = absolute_sector(h, z, j)?;
             let w = sc.widx[j] as usize;
             if let Some(l) = &sc.work[w] {
                 // A point (an exactly known landmark) cannot shrink; its consistency with the
