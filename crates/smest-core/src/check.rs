@@ -21,32 +21,46 @@ pub(crate) fn nonnegative(x: f64, what: &'static str) -> Result<()> {
     }
 }
 
-pub(crate) fn finite_vector<R: Dim, C: Dim>(
-    m: &OMatrix<f64, R, C>,
-    what: &'static str,
-) -> Result<()>
+/// `check(values[i], names[i])` for every `i` in order (e.g. [`finite_scalar`] or
+/// [`nonnegative`]); the first error.
+pub(crate) fn scalars<const N: usize>(
+    check: fn(f64, &'static str) -> Result<()>,
+    values: [f64; N],
+    names: [&'static str; N],
+) -> Result<()> {
+    values
+        .into_iter()
+        .zip(names)
+        .try_for_each(|(x, what)| check(x, what))
+}
+
+/// A vector or matrix whose entries are one contiguous slice (column-major).
+pub(crate) trait Entries {
+    /// Every entry.
+    fn entries(&self) -> &[f64];
+}
+
+impl<R: Dim, C: Dim> Entries for OMatrix<f64, R, C>
 where
     DefaultAllocator: Allocator<R, C>,
 {
-    if m.as_slice().iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
-        Err(Error::NonFinite { what })
+    fn entries(&self) -> &[f64] {
+        self.as_slice()
     }
 }
 
-pub(crate) fn nonnegative_all<R: Dim, C: Dim>(
-    m: &OMatrix<f64, R, C>,
-    what: &'static str,
-) -> Result<()>
-where
-    DefaultAllocator: Allocator<R, C>,
-{
-    if m.as_slice().iter().all(|x| *x >= 0.0) {
-        Ok(())
-    } else {
-        Err(Error::Negative { what })
+impl<T: Entries + ?Sized> Entries for &T {
+    fn entries(&self) -> &[f64] {
+        (**self).entries()
     }
+}
+
+pub(crate) fn finite_vector(m: &impl Entries, what: &'static str) -> Result<()> {
+    m.entries().iter().try_for_each(|&x| finite_scalar(x, what))
+}
+
+pub(crate) fn nonnegative_all(m: &impl Entries, what: &'static str) -> Result<()> {
+    m.entries().iter().try_for_each(|&x| nonnegative(x, what))
 }
 
 pub(crate) fn shape<R: Dim, C: Dim>(

@@ -257,22 +257,12 @@ impl TeamSlam {
 
     /// Replaces robot `i`'s set. Errors: `i` out of range.
     pub fn set_robot(&mut self, i: usize, set: Option<Box2>) -> Result<()> {
-        let n = self.n_robots();
-        *self
-            .robots
-            .get_mut(i)
-            .ok_or_else(|| index_error("robot", i, n))? = set;
-        Ok(())
+        replace_set(&mut self.robots, i, set, "robot")
     }
 
     /// Replaces landmark `h`'s set. Errors: `h` out of range.
     pub fn set_landmark(&mut self, h: usize, set: Option<Box2>) -> Result<()> {
-        let m = self.n_landmarks();
-        *self
-            .landmarks
-            .get_mut(h)
-            .ok_or_else(|| index_error("landmark", h, m))? = set;
-        Ok(())
+        replace_set(&mut self.landmarks, h, set, "landmark")
     }
 
     /// The team's map: robots then landmarks (unknown sets unbounded), e.g. for a fusion.
@@ -334,57 +324,13 @@ impl TeamSlam {
         }
         // Step 2: each observer against the predicted robots and the landmarks at k-1.
         self.hat.clone_from(&self.robots);
-        for (idx, m) in z.iter().enumerate() {
-            let Some(off) = self.offsets[idx].clone() else {
-                continue;
-            };
-            let target = match m.target {
-                Target::Robot(i) => &self.robots[i],
-                Target::Landmark(h) => &self.landmarks[h],
-            };
-            let Some(t) = target else { continue };
-            let c = match t.minkowski_sum(&reflect(&off)) {
-                Ok(c) => c,
-                Err(e) => return Err(self.fail(e, idx, before)),
-            };
-            if let Err(e) = meet(&mut self.hat[m.observer], c) {
-                self.skip_or_fail(e, idx, m, TeamOutlierStage::Observer, before)?;
-            }
-        }
+        self.meet_measured(z, TeamOutlierStage::Observer, before)?;
         // Step 3: each robot against the other robots' measurements of it (their R^).
         self.next_robots.clone_from(&self.hat);
-        for (idx, m) in z.iter().enumerate() {
-            let (Target::Robot(i), Some(off)) = (m.target, self.offsets[idx].clone()) else {
-                continue;
-            };
-            let Some(h) = &self.hat[m.observer] else {
-                continue;
-            };
-            let c = match h.minkowski_sum(&off) {
-                Ok(c) => c,
-                Err(e) => return Err(self.fail(e, idx, before)),
-            };
-            if let Err(e) = meet(&mut self.next_robots[i], c) {
-                self.skip_or_fail(e, idx, m, TeamOutlierStage::TargetRobot, before)?;
-            }
-        }
+        self.meet_measured(z, TeamOutlierStage::TargetRobot, before)?;
         // Step 4: each landmark against the robots that see it (their R(k|k)).
         self.next_landmarks.clone_from(&self.landmarks);
-        for (idx, m) in z.iter().enumerate() {
-            let (Target::Landmark(l), Some(off)) = (m.target, self.offsets[idx].clone()) else {
-                continue;
-            };
-            let Some(p) = &self.next_robots[m.observer] else {
-                continue;
-            };
-            let c = match p.minkowski_sum(&off) {
-                Ok(c) => c,
-                Err(e) => return Err(self.fail(e, idx, before)),
-            };
-            if let Err(e) = meet(&mut self.next_landmarks[l], c) {
-                self.skip_or_fail(e, idx, m, TeamOutlierStage::Landmark, before)?;
-            }
-        }
+        self.meet_measured(z, TeamOutlierStage::Landmark, before)?;
         std::mem::swap(&mut self.robots, &mut self.next_robots);
         std::mem::swap(&mut self.landmarks, &mut self.next_landmarks);
         self.updates = step + 1;
@@ -464,6 +410,58 @@ impl TeamSlam {
         });
     }
 
+    /// One of steps 2-4 of SPEC 6.1, named by the stage it flags, over the measurements not
+    /// skipped, in order: `dest <- dest ∩ (source + M)` (Prop. 4.1, boxes exact) with
+    /// - `Observer` (step 2): `dest = R^_observer`, `source` the target's predicted set (a
+    ///   robot) or its set at k-1 (a landmark), `M = B{M_R} = -B{M_L}`;
+    /// - `TargetRobot` (step 3): `dest` the measured robot's `R(k|k)`, `source = R^_observer`,
+    ///   `M = B{M_L}`;
+    /// - `Landmark` (step 4): `dest` the landmark's `R(k|k)`, `source = R_observer(k|k)`,
+    ///   `M = B{M_L}`.
+    ///
+    /// An unknown source gives no constraint; an emptied `dest` is [`Self::skip_or_fail`].
+    fn meet_measured(
+        &mut self,
+        z: &[RangeBearing],
+        stage: TeamOutlierStage,
+        before: usize,
+    ) -> Result<()> {
+        for (idx, m) in z.iter().enumerate() {
+            let Some(off) = self.offsets[idx].clone() else {
+                continue;
+            };
+            let (source, dest) = match (stage, m.target) {
+                (TeamOutlierStage::Observer, Target::Robot(i)) => {
+                    (&self.robots[i], &mut self.hat[m.observer])
+                }
+                (TeamOutlierStage::Observer, Target::Landmark(h)) => {
+                    (&self.landmarks[h], &mut self.hat[m.observer])
+                }
+                (TeamOutlierStage::TargetRobot, Target::Robot(i)) => {
+                    (&self.hat[m.observer], &mut self.next_robots[i])
+                }
+                (TeamOutlierStage::Landmark, Target::Landmark(l)) => {
+                    (&self.next_robots[m.observer], &mut self.next_landmarks[l])
+                }
+                _ => continue,
+            };
+            let Some(s) = source else { continue };
+            let sum = if stage == TeamOutlierStage::Observer {
+                s.minkowski_sum(&reflect(&off))
+            } else {
+                s.minkowski_sum(&off)
+            };
+            let c = match sum {
+                Ok(c) => c,
+                Err(e) => return Err(self.fail(e, idx, before)),
+            };
+            if let Err(e) = meet(dest, c) {
+                self.skip_or_fail(e, idx, m, stage, before)?;
+            }
+        }
+        Ok(())
+    }
+
     /// Robust: flag `idx` and skip it in the later steps; strict: fail.
     fn skip_or_fail(
         &mut self,
@@ -491,6 +489,13 @@ impl TeamSlam {
 
 fn index_error(what: &str, i: usize, n: usize) -> Error {
     Error::Invalid(format!("{what} index {i} out of range (0..{n})"))
+}
+
+/// `sets[i] = set` (the set of robot or landmark `i`, `what` naming which in the error).
+fn replace_set(sets: &mut [Option<Box2>], i: usize, set: Option<Box2>, what: &str) -> Result<()> {
+    let n = sets.len();
+    *sets.get_mut(i).ok_or_else(|| index_error(what, i, n))? = set;
+    Ok(())
 }
 
 fn motion_box(u: Vector2<f64>, eps: Vector2<f64>) -> Result<Box2> {

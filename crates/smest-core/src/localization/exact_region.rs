@@ -310,6 +310,19 @@ pub struct ExactRegion {
     pub depth_reached: usize,
 }
 
+impl ExactRegion {
+    /// The exact set proven empty before any cell is examined (`outer` and `inner` `None`,
+    /// every count 0); also the start of the refinement, whose counts and boxes it fills in.
+    const PROVEN_EMPTY: ExactRegion = ExactRegion {
+        outer: None,
+        inner: None,
+        cells_inside: 0,
+        cells_undecided: 0,
+        cells_examined: 0,
+        depth_reached: 0,
+    };
+}
+
 #[derive(Debug, Clone, Copy)]
 struct Bounds {
     x0: f64,
@@ -387,14 +400,7 @@ pub fn exact_region(rings: &[Ring], prior: &Box2, options: RegionOptions) -> Res
     let mut inner = Bounds::EMPTY;
     let mut level = vec![root];
     let mut next: Vec<Cell> = Vec::new();
-    let mut result = ExactRegion {
-        outer: None,
-        inner: None,
-        cells_inside: 0,
-        cells_undecided: 0,
-        cells_examined: 0,
-        depth_reached: 0,
-    };
+    let mut result = ExactRegion::PROVEN_EMPTY;
     let mut undecided: Vec<Cell> = Vec::new();
     for d in 0..=options.depth {
         result.depth_reached = d;
@@ -463,16 +469,7 @@ pub fn exact_region_of_pairs(
         if relative {
             match Ring::relative(li, lj, k.angle, k.bound) {
                 Ok(r) => rings.push(r),
-                Err(Error::Empty { .. }) => {
-                    return Ok(ExactRegion {
-                        outer: None,
-                        inner: None,
-                        cells_inside: 0,
-                        cells_undecided: 0,
-                        cells_examined: 0,
-                        depth_reached: 0,
-                    })
-                }
+                Err(Error::Empty { .. }) => return Ok(ExactRegion::PROVEN_EMPTY),
                 Err(e) => return Err(e),
             }
         } else {

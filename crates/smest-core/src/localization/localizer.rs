@@ -149,20 +149,7 @@ impl VisualAngleLocalizer {
         self.set.center()
     }
 
-    /// Predictions made so far.
-    pub fn step(&self) -> usize {
-        self.step
-    }
-
-    /// Whether inconsistent measurements are skipped (robust) rather than reported (strict).
-    pub fn robust(&self) -> bool {
-        self.robust
-    }
-
-    /// The measurements skipped in robust mode, in order.
-    pub fn outliers(&self) -> &[AngleOutlier] {
-        &self.outliers
-    }
+    angle_bookkeeping_getters!("The measurements skipped in robust mode, in order.");
 
     /// Replace the set (e.g. to restart from a new prior).
     pub fn set_set(&mut self, set: LocalizerSet) {

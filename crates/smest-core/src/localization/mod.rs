@@ -11,6 +11,29 @@
 //!   (outlier-skipping) mode.
 //! - [`PoseEstimator`]: SPEC 4, pose box, heading interval (3.32), refinement (3.34)-(3.37).
 
+/// The getters `step`, `robust` and `outliers` of an angle estimator, read from its fields of
+/// those names (the bookkeeping [`VisualAngleLocalizer`] and [`PoseEstimator`] share); the
+/// argument is the documentation of `outliers`.
+macro_rules! angle_bookkeeping_getters {
+    ($outliers_doc:literal) => {
+        /// Predictions made so far.
+        pub fn step(&self) -> usize {
+            self.step
+        }
+
+        /// Whether inconsistent measurements are skipped (robust) rather than reported
+        /// (strict).
+        pub fn robust(&self) -> bool {
+            self.robust
+        }
+
+        #[doc = $outliers_doc]
+        pub fn outliers(&self) -> &[AngleOutlier] {
+            &self.outliers
+        }
+    };
+}
+
 mod box_update;
 pub mod exact_region;
 mod extent;

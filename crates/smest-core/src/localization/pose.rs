@@ -5,7 +5,7 @@ use nalgebra::{Matrix2, Vector2};
 
 use super::box_update::box_ring_update;
 use super::localizer::{bearing_pairs, check_landmarks, AngleOutlier};
-use super::refine::{refine_lp, refine_sequential, RefineMode, RefineParams, Wedge};
+use super::refine::{box_corners, refine_lp, refine_sequential, RefineMode, RefineParams, Wedge};
 use super::ring::{AngleInterval, Ring};
 use crate::check::{finite_scalar, nonnegative};
 use crate::rounding::gamma;
@@ -23,14 +23,7 @@ pub fn heading_interval(b: &Box2, l: &Vector2<f64>, c: f64, eps: f64) -> Option<
     let center = b.center();
     let d0 = l - center;
     let reference = d0.y.atan2(d0.x);
-    let (lo, hi) = (b.lower(), b.upper());
-    let vertices = [
-        Vector2::new(lo.x, lo.y),
-        Vector2::new(hi.x, lo.y),
-        Vector2::new(hi.x, hi.y),
-        Vector2::new(lo.x, hi.y),
-    ];
-    let offsets = vertices.map(|v| (l - v, l.abs().max() + v.abs().max()));
+    let offsets = box_corners(b).map(|v| (l - v, l.abs().max() + v.abs().max()));
     let (dmin, dmax, tol) = direction_spread(offsets, reference)?;
     if dmax - dmin >= std::f64::consts::PI {
         return None; // only when l is on the boundary of b up to rounding
@@ -96,21 +89,10 @@ impl PoseEstimator {
         self.heading
     }
 
-    /// Predictions made so far.
-    pub fn step(&self) -> usize {
-        self.step
-    }
-
-    /// Whether inconsistent measurements are skipped (robust) rather than reported (strict).
-    pub fn robust(&self) -> bool {
-        self.robust
-    }
-
-    /// Measurements skipped in robust mode (pairs from rings, single landmarks from (3.32) or
-    /// the wedges).
-    pub fn outliers(&self) -> &[AngleOutlier] {
-        &self.outliers
-    }
+    angle_bookkeeping_getters!(
+        "Measurements skipped in robust mode (pairs from rings, single landmarks from (3.32) \
+         or the wedges)."
+    );
 
     /// Refinement iterations run by the last update.
     pub fn last_iterations(&self) -> usize {

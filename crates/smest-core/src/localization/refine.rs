@@ -114,16 +114,22 @@ fn clip(poly: &[Vector2<f64>], n: &Vector2<f64>, b: f64, out: &mut [Vector2<f64>
     k
 }
 
-/// B{B ∩ W} for one wedge: the bounding box of the box polygon clipped by both half-planes
-/// (exact, rounded outward, never larger than `b`). [`Error::Empty`] when they do not meet.
-pub fn box_wedge_update(b: &Box2, w: &Wedge) -> Result<Box2> {
+/// The 4 vertices of the box `b`, counter-clockwise from its lower corner (exact).
+pub(super) fn box_corners(b: &Box2) -> [Vector2<f64>; 4] {
     let (lo, hi) = (b.lower(), b.upper());
-    let poly = [
+    [
         Vector2::new(lo.x, lo.y),
         Vector2::new(hi.x, lo.y),
         Vector2::new(hi.x, hi.y),
         Vector2::new(lo.x, hi.y),
-    ];
+    ]
+}
+
+/// B{B ∩ W} for one wedge: the bounding box of the box polygon clipped by both half-planes
+/// (exact, rounded outward, never larger than `b`). [`Error::Empty`] when they do not meet.
+pub fn box_wedge_update(b: &Box2, w: &Wedge) -> Result<Box2> {
+    let (lo, hi) = (b.lower(), b.upper());
+    let poly = box_corners(b);
     let scale = lo.abs().max().max(hi.abs().max()) + w.apex.abs().max();
     // Loosen each half-plane by the rounding of the clip (a few ulps of the scale).
     let slack = gamma(16) * scale;

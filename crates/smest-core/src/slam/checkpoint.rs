@@ -5,11 +5,10 @@
 //! parallelograms keep the strip form they carry (see `Parallelotope::from_checkpoint`).
 
 use super::engine::{Slam, SlamOptions};
-use super::map::LandmarkMap;
+use super::map::{check_checkpoint_shape, checkpoint_row, LandmarkMap};
 use super::outlier::{SlamOutlier, SlamOutlierStage};
 use super::set::SlamSet;
-use crate::Shape;
-use crate::{Error, Result};
+use crate::{Error, Result, Shape};
 
 /// Everything a [`Slam`] holds, as plain arrays.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,22 +32,12 @@ pub struct SlamCheckpoint {
 impl<S: SlamSet> Slam<S> {
     /// The state as plain arrays (O(m)).
     pub fn checkpoint(&self) -> SlamCheckpoint {
-        let m = self.map.len();
-        let mut robot = vec![0.0; S::STRIDE];
-        self.robot.write_row(&mut robot);
-        let mut landmarks = vec![0.0; m * S::STRIDE];
-        let mut bounded = vec![false; m];
-        for (i, s) in self.map.sets().iter().enumerate() {
-            if let Some(s) = s {
-                s.write_row(&mut landmarks[i * S::STRIDE..(i + 1) * S::STRIDE]);
-                bounded[i] = true;
-            }
-        }
+        let (bounded, landmarks) = self.map.to_rows();
         SlamCheckpoint {
             shape: S::SHAPE,
             step: self.step,
             options: self.options,
-            robot,
+            robot: checkpoint_row(&self.robot),
             bounded,
             landmarks,
             outliers: self.outliers.clone(),
@@ -58,24 +47,10 @@ impl<S: SlamSet> Slam<S> {
     /// The filter saved by [`Slam::checkpoint`]; validates the class, the lengths and every
     /// set. Later calls give results bit-identical to those of the saved filter.
     pub fn restore(c: &SlamCheckpoint) -> Result<Self> {
-        if c.shape != S::SHAPE {
-            return Err(Error::Invalid(format!(
-                "checkpoint of a {} SLAM restored as a {} SLAM",
-                c.shape.name(),
-                S::SHAPE.name()
-            )));
-        }
+        check_checkpoint_shape::<S>(c.shape, "SLAM")?;
         let m = c.bounded.len();
-        crate::check::length(c.landmarks.len(), m * S::STRIDE, "checkpoint landmarks")?;
+        let map = LandmarkMap::from_rows(&c.bounded, &c.landmarks)?;
         let robot = S::read_row(&c.robot)?;
-        let mut map = LandmarkMap::unbounded(m);
-        for i in 0..m {
-            if c.bounded[i] {
-                *map.slot_mut(i) = Some(S::read_row(
-                    &c.landmarks[i * S::STRIDE..(i + 1) * S::STRIDE],
-                )?);
-            }
-        }
         for o in &c.outliers {
             if o.landmark >= m {
                 return Err(Error::Invalid(

@@ -86,6 +86,34 @@ impl<'a> RangeBearingScan<'a> {
     }
 
     fn validate(&self, n_landmarks: usize) -> Result<()> {
+        self.validate_with(|j, id| {
+            (id >= n_landmarks).then(|| {
+                format!("ids: landmark id {id} at measurement {j} is out of range (the map has {n_landmarks} landmarks)")
+            })
+        })
+    }
+
+    /// Checks that `starts` splits the scan into `steps` steps (a log index, SPEC 5.3): `steps
+    /// + 1` non-decreasing offsets from 0 to the number of measurements (step `k` is
+    /// `starts[k]..starts[k + 1]`).
+    pub(super) fn check_starts(&self, starts: &[usize], steps: usize) -> Result<()> {
+        crate::check::length(starts.len(), steps + 1, "starts")?;
+        if starts[0] != 0 || starts[steps] != self.len() || starts.windows(2).any(|w| w[0] > w[1]) {
+            return Err(Error::Invalid(
+                "starts: expected non-decreasing offsets from 0 to the number of measurements"
+                    .into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Validates the lengths, then per measurement `j` its landmark id (`id_error(j, id)`:
+    /// the message refusing it, [`Error::Invalid`]), the finiteness of its values and the
+    /// signs of its bounds; the first failure in that order is the error. O(k).
+    pub(super) fn validate_with(
+        &self,
+        id_error: impl Fn(usize, usize) -> Option<String>,
+    ) -> Result<()> {
         let k = self.ids.len();
         for (len, what) in [
             (self.ranges.len(), "ranges"),
@@ -96,11 +124,8 @@ impl<'a> RangeBearingScan<'a> {
             crate::check::length(len, k, what)?;
         }
         for j in 0..k {
-            if self.ids[j] >= n_landmarks {
-                return Err(Error::Invalid(format!(
-                    "ids: landmark id {} at measurement {j} is out of range (the map has {n_landmarks} landmarks)",
-                    self.ids[j]
-                )));
+            if let Some(message) = id_error(j, self.ids[j]) {
+                return Err(Error::Invalid(message));
             }
             finite_scalar(self.ranges[j], "ranges")?;
             finite_scalar(self.bearings[j], "bearings")?;
@@ -182,6 +207,14 @@ impl<S: SlamSet> Scratch<S> {
             pending: Vec::with_capacity(cap),
             slot: vec![NO_SLOT; m],
         }
+    }
+
+    /// Empties the per-measurement buffers for a new step (keeping their capacity).
+    fn clear_measurements(&mut self) {
+        self.offsets.clear();
+        self.sectors.clear();
+        self.flags.clear();
+        self.order.clear();
     }
 }
 
@@ -340,10 +373,7 @@ impl<S: SlamSet> Slam<S> {
         let step = self.step;
         let fail = |e: Error, j: usize| e.at_measurement(j).at_step(step);
         let sc = &mut self.scratch;
-        sc.offsets.clear();
-        sc.sectors.clear();
-        sc.flags.clear();
-        sc.order.clear();
+        sc.clear_measurements();
         for j in 0..k {
             match AnnularSector::new(z.ranges[j], z.eps_range[j], z.bearings[j], z.eps_bearing[j]) {
                 Ok(s) => {
@@ -522,17 +552,7 @@ impl<S: SlamSet> Slam<S> {
         if let Displacements::Boxes { eps_u, .. } = log.displacements {
             crate::check::length(eps_u.len(), steps, "eps_u")?;
         }
-        crate::check::length(log.starts.len(), steps + 1, "starts")?;
-        let total = log.measurements.len();
-        if log.starts[0] != 0
-            || log.starts[steps] != total
-            || log.starts.windows(2).any(|w| w[0] > w[1])
-        {
-            return Err(Error::Invalid(
-                "starts: expected non-decreasing offsets from 0 to the number of measurements"
-                    .into(),
-            ));
-        }
+        log.measurements.check_starts(log.starts, steps)?;
         log.measurements.validate(self.map.len())?;
         for k in 0..steps {
             let (robot, step) = (self.robot.clone(), self.step);

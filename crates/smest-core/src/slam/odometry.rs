@@ -13,7 +13,7 @@
 
 use nalgebra::{Matrix2, Vector2};
 
-use crate::check::{finite_scalar, nonnegative};
+use crate::check::{finite_scalar, finite_vector, nonnegative, nonnegative_all, scalars};
 use crate::rounding::gamma;
 use crate::{wrap_angle, Error, Parallelogram, Result};
 
@@ -69,18 +69,14 @@ pub fn world_displacement(
     heading: f64,
     eps_heading: f64,
 ) -> Result<Parallelogram> {
-    for (v, what) in [
-        (body.x, "body"),
-        (body.y, "body"),
-        (eps_body.x, "eps_body"),
-        (eps_body.y, "eps_body"),
-        (heading, "heading"),
-        (eps_heading, "eps_heading"),
-    ] {
-        finite_scalar(v, what)?;
-    }
-    nonnegative(eps_body.x, "eps_body")?;
-    nonnegative(eps_body.y, "eps_body")?;
+    finite_vector(body, "body")?;
+    finite_vector(eps_body, "eps_body")?;
+    scalars(
+        finite_scalar,
+        [heading, eps_heading],
+        ["heading", "eps_heading"],
+    )?;
+    nonnegative_all(eps_body, "eps_body")?;
     nonnegative(eps_heading, "eps_heading")?;
     let beta = eps_heading.min(std::f64::consts::PI);
     let (lo, hi) = rotated_box_bounds(body, eps_body, beta);
@@ -146,21 +142,18 @@ pub fn velocity_displacement(
     heading: f64,
     eps_heading: f64,
 ) -> Result<Parallelogram> {
-    for (x, what) in [
-        (v, "v"),
-        (omega, "omega"),
-        (dt, "dt"),
-        (eps_v, "eps_v"),
-        (eps_omega, "eps_omega"),
-        (heading, "heading"),
-        (eps_heading, "eps_heading"),
-    ] {
-        finite_scalar(x, what)?;
-    }
-    nonnegative(dt, "dt")?;
-    nonnegative(eps_v, "eps_v")?;
-    nonnegative(eps_omega, "eps_omega")?;
-    nonnegative(eps_heading, "eps_heading")?;
+    scalars(finite_scalar, [v, omega, dt], ["v", "omega", "dt"])?;
+    scalars(finite_scalar, [eps_v, eps_omega], ["eps_v", "eps_omega"])?;
+    scalars(
+        finite_scalar,
+        [heading, eps_heading],
+        ["heading", "eps_heading"],
+    )?;
+    scalars(
+        nonnegative,
+        [dt, eps_v, eps_omega, eps_heading],
+        ["dt", "eps_v", "eps_omega", "eps_heading"],
+    )?;
     let half_turn = 0.5 * omega * dt;
     let (s0, s1) = sinc_range(
         0.5 * (omega - eps_omega) * dt,

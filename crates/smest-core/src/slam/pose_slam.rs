@@ -32,7 +32,7 @@ use super::pose_records::{
     OutlierPolicy, PoseOutlier, PoseOutlierStage, PoseSlamOptions, PoseUpdate, Recovery,
 };
 use super::set::SlamSet;
-use crate::check::{finite_scalar, nonnegative};
+use crate::check::{finite_scalar, nonnegative, scalars};
 use crate::Shape;
 use crate::{Box2, Error, Parallelogram, Result};
 
@@ -293,19 +293,15 @@ impl<S: PoseSet> PoseSlam<S> {
         eps_lateral: f64,
         eps_turn: f64,
     ) -> Result<()> {
-        for (v, what) in [
-            (forward, "forward"),
-            (lateral, "lateral"),
-            (turn, "turn"),
-            (eps_forward, "eps_forward"),
-            (eps_lateral, "eps_lateral"),
-            (eps_turn, "eps_turn"),
-        ] {
-            finite_scalar(v, what)?;
-        }
-        nonnegative(eps_forward, "eps_forward")?;
-        nonnegative(eps_lateral, "eps_lateral")?;
-        nonnegative(eps_turn, "eps_turn")?;
+        let bounds = [eps_forward, eps_lateral, eps_turn];
+        let bound_names = ["eps_forward", "eps_lateral", "eps_turn"];
+        scalars(
+            finite_scalar,
+            [forward, lateral, turn],
+            ["forward", "lateral", "turn"],
+        )?;
+        scalars(finite_scalar, bounds, bound_names)?;
+        scalars(nonnegative, bounds, bound_names)?;
         let d = Box2::from_center(
             Vector2::new(forward, lateral),
             Vector2::new(eps_forward, eps_lateral),
@@ -349,17 +345,7 @@ impl<S: PoseSet> PoseSlam<S> {
     pub fn run(&mut self, log: &PoseLog<'_>, mut record: impl FnMut(usize, &Self)) -> Result<()> {
         let steps = log.odometry.len();
         crate::check::length(log.bounds.len(), steps, "odometry_bounds")?;
-        crate::check::length(log.starts.len(), steps + 1, "starts")?;
-        let total = log.measurements.len();
-        if log.starts[0] != 0
-            || log.starts[steps] != total
-            || log.starts.windows(2).any(|w| w[0] > w[1])
-        {
-            return Err(Error::Invalid(
-                "starts: expected non-decreasing offsets from 0 to the number of measurements"
-                    .into(),
-            ));
-        }
+        log.measurements.check_starts(log.starts, steps)?;
         for k in 0..steps {
             for i in 0..3 {
                 finite_scalar(log.odometry[k][i], "odometry")?;
@@ -401,31 +387,14 @@ impl<S: PoseSet> PoseSlam<S> {
 
 /// Lengths, finiteness, signs and the id limit of one batch of measurements.
 fn validate(z: &RangeBearingScan<'_>) -> Result<()> {
-    let k = z.ids.len();
-    for (len, what) in [
-        (z.ranges.len(), "ranges"),
-        (z.bearings.len(), "bearings"),
-        (z.eps_range.len(), "eps_range"),
-        (z.eps_bearing.len(), "eps_bearing"),
-    ] {
-        crate::check::length(len, k, what)?;
-    }
-    for j in 0..k {
-        if z.ids[j] >= MAX_LANDMARKS {
-            return Err(Error::Invalid(format!(
-                "ids: landmark id {} at measurement {j} exceeds the limit {}",
-                z.ids[j],
+    z.validate_with(|j, id| {
+        (id >= MAX_LANDMARKS).then(|| {
+            format!(
+                "ids: landmark id {id} at measurement {j} exceeds the limit {}",
                 MAX_LANDMARKS - 1
-            )));
-        }
-        finite_scalar(z.ranges[j], "ranges")?;
-        finite_scalar(z.bearings[j], "bearings")?;
-        finite_scalar(z.eps_range[j], "eps_range")?;
-        finite_scalar(z.eps_bearing[j], "eps_bearing")?;
-        nonnegative(z.eps_range[j], "eps_range")?;
-        nonnegative(z.eps_bearing[j], "eps_bearing")?;
-    }
-    Ok(())
+            )
+        })
+    })
 }
 
 /// The exact contraction on the bounding boxes, intersected into `target` (the robot side
