@@ -93,9 +93,9 @@ impl<'a> RangeBearingScan<'a> {
         })
     }
 
-    /// Checks that `starts` splits the scan into `steps` steps (a log index, SPEC 5.3): `steps
-    /// + 1` non-decreasing offsets from 0 to the number of measurements (step `k` is
-    /// `starts[k]..starts[k + 1]`).
+    /// Checks that `starts` splits the scan into `steps` steps (a log index, SPEC 5.3): one
+    /// offset more than steps, non-decreasing from 0 to the number of measurements (step `k`
+    /// is `starts[k]..starts[k + 1]`).
     pub(super) fn check_starts(&self, starts: &[usize], steps: usize) -> Result<()> {
         crate::check::length(starts.len(), steps + 1, "starts")?;
         if starts[0] != 0 || starts[steps] != self.len() || starts.windows(2).any(|w| w[0] > w[1]) {
