@@ -30,15 +30,17 @@ pub fn wrap_angle(a: f64) -> f64 {
 }
 
 /// The directions of the offsets `d`, each given with the magnitude `mag` of the coordinates
-/// it was computed from: `(dmin, dmax, tol)`, the extremes of `wrap(atan2 d - reference)` and
+/// it was computed from: `(dmin, dmax, tol)`, the extremes of `wrap(atan2 d - reference)`
+/// joined to the range `start` (`(INF, -INF)`: none, `(0, 0)`: the reference direction), and
 /// the largest rounding tolerance `gamma(16) (1 + mag / |d|_inf)` of those angles. `None` when
 /// an offset is 0 (it has no direction). Shared by the heading interval (3.32) of
 /// `localization::pose` and the bearing constraint of `slam::heading`; O(number of offsets).
 pub(crate) fn direction_spread(
     offsets: impl IntoIterator<Item = (Vector2<f64>, f64)>,
     reference: f64,
+    start: (f64, f64),
 ) -> Option<(f64, f64, f64)> {
-    let (mut dmin, mut dmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut dmin, mut dmax) = start;
     let mut tol = 0.0f64;
     for (d, mag) in offsets {
         let n = d.x.abs().max(d.y.abs());

@@ -24,7 +24,8 @@ pub fn heading_interval(b: &Box2, l: &Vector2<f64>, c: f64, eps: f64) -> Option<
     let d0 = l - center;
     let reference = d0.y.atan2(d0.x);
     let offsets = box_corners(b).map(|v| (l - v, l.abs().max() + v.abs().max()));
-    let (dmin, dmax, tol) = direction_spread(offsets, reference)?;
+    let (dmin, dmax, tol) =
+        direction_spread(offsets, reference, (f64::INFINITY, f64::NEG_INFINITY))?;
     if dmax - dmin >= std::f64::consts::PI {
         return None; // only when l is on the boundary of b up to rounding
     }

@@ -241,9 +241,9 @@ pub(crate) fn bearing_heading(
         return None;
     }
     let reference = first.y.atan2(first.x);
-    // The offsets carry a few ulps of `magnitude` (the differences of the sets' corners). The
-    // first point's angle is 0 exactly, so the spread contains 0.
-    let (dmin, dmax, tol) = direction_spread(points.iter().map(|p| (*p, magnitude)), reference)?;
+    // The offsets carry a few ulps of `magnitude` (the differences of the sets' corners).
+    let offsets = points.iter().map(|p| (*p, magnitude));
+    let (dmin, dmax, tol) = direction_spread(offsets, reference, (0.0, 0.0))?;
     if dmax - dmin >= std::f64::consts::PI - 2.0 * tol {
         return None;
     }
