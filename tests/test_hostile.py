@@ -8,7 +8,7 @@ message must name the offending argument; a result is either valid (no NaN) or a
 from __future__ import annotations
 
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Container
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -47,16 +47,14 @@ def strip() -> Strip:
     return Strip([1.0, 0.0], 0.5, 1.0)
 
 
-def filt(shape: str = "parallelotope", **kw) -> LinearSetFilter:
-    args: dict[str, Any] = dict(A=A2, B=B2, G=G2, C=C2, eps_w=EW, eps_v=EV, initial=box())
-    args.update(kw)
-    return LinearSetFilter(**args, shape=shape)
-
-
 def filter_args(**over):
     args: dict[str, Any] = dict(A=A2, B=B2, G=G2, C=C2, eps_w=EW, eps_v=EV, initial=box())
     args.update(over)
     return args
+
+
+def filt(shape: str = "parallelotope", **kw) -> LinearSetFilter:
+    return LinearSetFilter(**filter_args(**kw), shape=shape)
 
 
 def names_argument(message: str, name: str) -> bool:
@@ -97,241 +95,176 @@ def _f(method: str, *args, shape="parallelotope", **kw):
     return getattr(filt(shape), method)(*args, **kw)
 
 
+def _filter_arg(name: str, good: Any, wrong: list[Any], none_ok: bool = False) -> Arg:
+    """The constructor argument ``name`` of LinearSetFilter (valid values elsewhere)."""
+
+    def call(v: Any) -> LinearSetFilter:
+        return LinearSetFilter(**filter_args(**{name: v}))
+
+    return Arg(f"LinearSetFilter.{name}", name, good, call, wrong, none_ok=none_ok)
+
+
+def _method_arg(method: str, first: Any, name: str, good: Any, wrong: list[Any]) -> Arg:
+    """The optional keyword argument ``name`` of ``LinearSetFilter.method(first, ...)``."""
+
+    def call(v: Any) -> Any:
+        return _f(method, first, **{name: v})
+
+    return Arg(f"LinearSetFilter.{method}.{name}", name, good, call, wrong, none_ok=True)
+
+
+def _each(
+    where: str,
+    f: Callable[..., Any],
+    valid: dict[str, Any],
+    none_ok: Container[str] = (),
+    **wrong: list[Any],
+) -> list[Arg]:
+    """One entry per argument named in ``wrong`` (its wrong shapes): that positional argument
+    of ``f(*valid.values())`` (``valid``: every argument, in order), the others valid."""
+    names = list(valid)
+
+    def with_value(name: str) -> Callable[[Any], Any]:
+        def call(v: Any) -> Any:
+            return f(*(v if n == name else valid[n] for n in names))
+
+        return call
+
+    return [
+        Arg(
+            f"{where}.{name}",
+            name,
+            valid[name],
+            with_value(name),
+            shapes,
+            none_ok=name in none_ok,
+            scalar=np.ndim(valid[name]) == 0,
+        )
+        for name, shapes in wrong.items()
+    ]
+
+
+def _last(make: Callable[[], Any], method: str, *before: Any) -> Callable[[Any], Any]:
+    """``value -> make().method(*before, value)``."""
+    return lambda v: getattr(make(), method)(*before, v)
+
+
+def _contains(owner: str, make: Callable[[], Any], wrong: list[Any]) -> Arg:
+    """The points of ``make().contains(points)``."""
+    return Arg(f"{owner}.contains.points", "points", [0.0, 0.0], _last(make, "contains"), wrong)
+
+
+def _time_update_args(owner: str, make: Callable[[], Any], **wrong: list[Any]) -> list[Arg]:
+    """The arguments A, drift and noise of ``make().time_update(A, drift, noise)``, with the
+    wrong shapes ``wrong[name]``."""
+    o, tu = f"{owner}.time_update", "time_update"
+    return [
+        Arg(f"{o}.A", "A", A2, _last(make, tu), wrong["A"]),
+        Arg(f"{o}.drift", "drift", [0.0, 0.0], _last(make, tu, A2), wrong["drift"], none_ok=True),
+        Arg(f"{o}.noise", "noise", G2, _last(make, tu, A2, None), wrong["noise"], none_ok=True),
+    ]
+
+
+def _linear_map_args(owner: str, make: Callable[[], Any], **wrong: list[Any]) -> list[Arg]:
+    """The arguments A and drift of ``make().linear_map(A, drift)``."""
+    o, lm = f"{owner}.linear_map", "linear_map"
+    return [
+        Arg(f"{o}.A", "A", A2, _last(make, lm), wrong["A"]),
+        Arg(f"{o}.drift", "drift", [0.0, 0.0], _last(make, lm, A2), wrong["drift"], none_ok=True),
+    ]
+
+
 ARGS: list[Arg] = [
     # Box
-    Arg("Box.lower", "lower", [0.0, 0.0], lambda v: Box(v, [1.0, 1.0]), [[[0.0, 0.0]]]),
-    Arg("Box.upper", "upper", [1.0, 1.0], lambda v: Box([0.0, 0.0], v), [[1.0, 1.0, 1.0], [[1.0]]]),
-    Arg(
-        "Box.from_center.center",
-        "center",
-        [0.0, 0.0],
-        lambda v: Box.from_center(v, [1.0, 1.0]),
-        [np.zeros((2, 2))],
+    *_each(
+        "Box",
+        Box,
+        {"lower": [0.0, 0.0], "upper": [1.0, 1.0]},
+        lower=[[[0.0, 0.0]]],
+        upper=[[1.0, 1.0, 1.0], [[1.0]]],
     ),
-    Arg(
-        "Box.from_center.half_widths",
-        "half_widths",
-        [1.0, 1.0],
-        lambda v: Box.from_center([0.0, 0.0], v),
-        [[1.0], [1.0, 1.0, 1.0], [[1.0, 1.0]]],
+    *_each(
+        "Box.from_center",
+        Box.from_center,
+        {"center": [0.0, 0.0], "half_widths": [1.0, 1.0]},
+        center=[np.zeros((2, 2))],
+        half_widths=[[1.0], [1.0, 1.0, 1.0], [[1.0, 1.0]]],
     ),
-    Arg(
-        "Box.contains.points",
-        "points",
-        [0.0, 0.0],
-        lambda v: box().contains(v),
-        [[0.0], [0.0, 0.0, 0.0], np.zeros((3, 3)), np.zeros((2, 2, 2))],
+    _contains("Box", box, [[0.0], [0.0, 0.0, 0.0], np.zeros((3, 3)), np.zeros((2, 2, 2))]),
+    *_time_update_args(
+        "Box",
+        box,
+        A=[np.eye(3), np.ones(2), np.ones((2, 3))],
+        drift=[[0.0], [0.0, 0.0, 0.0], np.zeros((2, 2))],
+        noise=[np.ones((3, 2)), np.ones(2)],
     ),
-    Arg(
-        "Box.time_update.A",
-        "A",
-        A2,
-        lambda v: box().time_update(v),
-        [np.eye(3), np.ones(2), np.ones((2, 3))],
-    ),
-    Arg(
-        "Box.time_update.drift",
-        "drift",
-        [0.0, 0.0],
-        lambda v: box().time_update(A2, v),
-        [[0.0], [0.0, 0.0, 0.0], np.zeros((2, 2))],
-        none_ok=True,
-    ),
-    Arg(
-        "Box.time_update.noise",
-        "noise",
-        G2,
-        lambda v: box().time_update(A2, None, v),
-        [np.ones((3, 2)), np.ones(2)],
-        none_ok=True,
-    ),
-    Arg("Box.linear_map.A", "A", A2, lambda v: box().linear_map(v), [np.eye(3), np.ones((2, 1))]),
-    Arg(
-        "Box.linear_map.drift",
-        "drift",
-        [0.0, 0.0],
-        lambda v: box().linear_map(A2, v),
-        [[0.0], [0.0, 0.0, 0.0]],
-        none_ok=True,
-    ),
+    *_linear_map_args("Box", box, A=[np.eye(3), np.ones((2, 1))], drift=[[0.0], [0.0, 0.0, 0.0]]),
     # Parallelotope
-    Arg(
-        "Parallelotope.center",
-        "center",
-        [0.0, 0.0],
-        lambda v: Parallelotope(v, np.eye(2)),
-        [np.zeros((2, 2))],
+    *_each(
+        "Parallelotope",
+        Parallelotope,
+        {"center": [0.0, 0.0], "generators": np.eye(2)},
+        center=[np.zeros((2, 2))],
+        generators=[np.eye(3), np.ones((2, 3)), np.ones(2), np.ones((2, 2, 2))],
     ),
-    Arg(
-        "Parallelotope.generators",
-        "generators",
-        np.eye(2),
-        lambda v: Parallelotope([0.0, 0.0], v),
-        [np.eye(3), np.ones((2, 3)), np.ones(2), np.ones((2, 2, 2))],
-    ),
-    Arg(
-        "Parallelotope.contains.points",
-        "points",
-        [0.0, 0.0],
-        lambda v: par().contains(v),
-        [[0.0], np.zeros((3, 3))],
-    ),
-    Arg(
-        "Parallelotope.time_update.A",
-        "A",
-        A2,
-        lambda v: par().time_update(v),
-        [np.eye(3), np.ones(2)],
-    ),
-    Arg(
-        "Parallelotope.time_update.drift",
-        "drift",
-        [0.0, 0.0],
-        lambda v: par().time_update(A2, v),
-        [[0.0], [0.0, 0.0, 0.0]],
-        none_ok=True,
-    ),
-    Arg(
-        "Parallelotope.time_update.noise",
-        "noise",
-        G2,
-        lambda v: par().time_update(A2, None, v),
-        [np.ones((3, 2)), np.ones(2)],
-        none_ok=True,
+    _contains("Parallelotope", par, [[0.0], np.zeros((3, 3))]),
+    *_time_update_args(
+        "Parallelotope",
+        par,
+        A=[np.eye(3), np.ones(2)],
+        drift=[[0.0], [0.0, 0.0, 0.0]],
+        noise=[np.ones((3, 2)), np.ones(2)],
     ),
     Arg(
         "Parallelotope.absorb.segment",
         "segment",
         [1.0, 1.0],
-        lambda v: par().absorb(v),
+        _last(par, "absorb"),
         [[1.0], [1.0, 1.0, 1.0], np.ones((2, 2))],
     ),
     Arg(
         "Parallelotope.tighten.points",
         "points",
         [[0.0, 0.0], [1.0, 1.0]],
-        lambda v: par().tighten(v),
+        _last(par, "tighten"),
         [np.zeros((2, 3)), [0.0], np.zeros((2, 2, 2))],
     ),
-    Arg("Parallelotope.linear_map.A", "A", A2, lambda v: par().linear_map(v), [np.eye(3)]),
-    Arg(
-        "Parallelotope.linear_map.drift",
-        "drift",
-        [0.0, 0.0],
-        lambda v: par().linear_map(A2, v),
-        [[0.0]],
-        none_ok=True,
-    ),
+    *_linear_map_args("Parallelotope", par, A=[np.eye(3)], drift=[[0.0]]),
     # Zonotope
-    Arg(
-        "Zonotope.center",
-        "center",
-        [0.0, 0.0],
-        lambda v: Zonotope(v, np.ones((2, 3))),
-        [np.zeros((2, 2))],
+    *_each(
+        "Zonotope",
+        Zonotope,
+        {"center": [0.0, 0.0], "generators": np.ones((2, 3))},
+        center=[np.zeros((2, 2))],
+        generators=[np.ones((3, 3)), np.ones(2)],
     ),
-    Arg(
-        "Zonotope.generators",
-        "generators",
-        np.ones((2, 3)),
-        lambda v: Zonotope([0.0, 0.0], v),
-        [np.ones((3, 3)), np.ones(2)],
+    _contains("Zonotope", zon, [[0.0], np.zeros((3, 3))]),
+    # Strip (an optional half_width: None means its default, 1.0)
+    *_each(
+        "Strip",
+        Strip,
+        {"normal": [1.0, 0.0], "value": 0.0, "half_width": 1.0},
+        none_ok={"half_width"},
+        normal=[np.eye(2)],
+        value=[[0.0, 1.0]],
+        half_width=[[1.0, 1.0]],
     ),
-    Arg(
-        "Zonotope.contains.points",
-        "points",
-        [0.0, 0.0],
-        lambda v: zon().contains(v),
-        [[0.0], np.zeros((3, 3))],
+    *_each(
+        "Strip.from_measurement",
+        Strip.from_measurement,
+        {"c": [1.0, 0.0], "y": 0.0, "eps": 1.0},
+        c=[np.eye(2)],
+        y=[[0.0, 1.0]],
+        eps=[[1.0, 1.0]],
     ),
-    # Strip
-    Arg("Strip.normal", "normal", [1.0, 0.0], lambda v: Strip(v, 0.0, 1.0), [np.eye(2)]),
-    Arg(
-        "Strip.value", "value", 0.0, lambda v: Strip([1.0, 0.0], v, 1.0), [[0.0, 1.0]], scalar=True
-    ),
-    Arg(
-        "Strip.half_width",
-        "half_width",
-        1.0,
-        lambda v: Strip([1.0, 0.0], 0.0, v),
-        [[1.0, 1.0]],
-        scalar=True,
-        none_ok=True,  # an optional argument: None means its default (1.0)
-    ),
-    Arg(
-        "Strip.from_measurement.c",
-        "c",
-        [1.0, 0.0],
-        lambda v: Strip.from_measurement(v, 0.0, 1.0),
-        [np.eye(2)],
-    ),
-    Arg(
-        "Strip.from_measurement.y",
-        "y",
-        0.0,
-        lambda v: Strip.from_measurement([1.0, 0.0], v, 1.0),
-        [[0.0, 1.0]],
-        scalar=True,
-    ),
-    Arg(
-        "Strip.from_measurement.eps",
-        "eps",
-        1.0,
-        lambda v: Strip.from_measurement([1.0, 0.0], 0.0, v),
-        [[1.0, 1.0]],
-        scalar=True,
-    ),
-    Arg(
-        "Strip.contains.points",
-        "points",
-        [0.0, 0.0],
-        lambda v: strip().contains(v),
-        [[0.0], np.zeros((3, 3))],
-    ),
+    _contains("Strip", strip, [[0.0], np.zeros((3, 3))]),
     # LinearSetFilter constructor
-    Arg(
-        "LinearSetFilter.A",
-        "A",
-        A2,
-        lambda v: LinearSetFilter(**filter_args(A=v)),
-        [np.ones((2, 3)), np.ones(2)],
-    ),
-    Arg(
-        "LinearSetFilter.B",
-        "B",
-        B2,
-        lambda v: LinearSetFilter(**filter_args(B=v)),
-        [np.ones((3, 1)), np.ones(2)],
-        none_ok=True,
-    ),
-    Arg(
-        "LinearSetFilter.G",
-        "G",
-        G2,
-        lambda v: LinearSetFilter(**filter_args(G=v)),
-        [np.ones((3, 2)), np.ones(2)],
-    ),
-    Arg(
-        "LinearSetFilter.C",
-        "C",
-        C2,
-        lambda v: LinearSetFilter(**filter_args(C=v)),
-        [np.ones((2, 3)), np.ones(2)],
-    ),
-    Arg(
-        "LinearSetFilter.eps_w",
-        "eps_w",
-        EW,
-        lambda v: LinearSetFilter(**filter_args(eps_w=v)),
-        [[0.1], [0.1, 0.1, 0.1], np.ones((2, 2))],
-    ),
-    Arg(
-        "LinearSetFilter.eps_v",
-        "eps_v",
-        EV,
-        lambda v: LinearSetFilter(**filter_args(eps_v=v)),
-        [[0.1], [0.1, 0.1, 0.1], np.ones((2, 2))],
-    ),
+    _filter_arg("A", A2, [np.ones((2, 3)), np.ones(2)]),
+    _filter_arg("B", B2, [np.ones((3, 1)), np.ones(2)], none_ok=True),
+    _filter_arg("G", G2, [np.ones((3, 2)), np.ones(2)]),
+    _filter_arg("C", C2, [np.ones((2, 3)), np.ones(2)]),
+    _filter_arg("eps_w", EW, [[0.1], [0.1, 0.1, 0.1], np.ones((2, 2))]),
+    _filter_arg("eps_v", EV, [[0.1], [0.1, 0.1, 0.1], np.ones((2, 2))]),
     # LinearSetFilter methods
     Arg(
         "LinearSetFilter.predict.u",
@@ -340,38 +273,10 @@ ARGS: list[Arg] = [
         lambda v: _f("predict", v),
         [[0.5, 0.5], np.ones((1, 1))],
     ),
-    Arg(
-        "LinearSetFilter.predict.A",
-        "A",
-        A2,
-        lambda v: _f("predict", [0.5], A=v),
-        [np.eye(3), np.ones(2)],
-        none_ok=True,
-    ),
-    Arg(
-        "LinearSetFilter.predict.B",
-        "B",
-        B2,
-        lambda v: _f("predict", [0.5], B=v),
-        [np.ones((3, 1))],
-        none_ok=True,
-    ),
-    Arg(
-        "LinearSetFilter.predict.G",
-        "G",
-        G2,
-        lambda v: _f("predict", [0.5], G=v),
-        [np.ones((3, 2)), np.ones(2)],
-        none_ok=True,
-    ),
-    Arg(
-        "LinearSetFilter.predict.eps_w",
-        "eps_w",
-        EW,
-        lambda v: _f("predict", [0.5], eps_w=v),
-        [[0.1], [0.1, 0.1, 0.1]],
-        none_ok=True,
-    ),
+    _method_arg("predict", [0.5], "A", A2, [np.eye(3), np.ones(2)]),
+    _method_arg("predict", [0.5], "B", B2, [np.ones((3, 1))]),
+    _method_arg("predict", [0.5], "G", G2, [np.ones((3, 2)), np.ones(2)]),
+    _method_arg("predict", [0.5], "eps_w", EW, [[0.1], [0.1, 0.1, 0.1]]),
     Arg(
         "LinearSetFilter.update.y",
         "y",
@@ -379,22 +284,8 @@ ARGS: list[Arg] = [
         lambda v: _f("update", v),
         [[0.0], [0.0, 0.0, 0.0], np.zeros((2, 2))],
     ),
-    Arg(
-        "LinearSetFilter.update.C",
-        "C",
-        C2,
-        lambda v: _f("update", [0.0, 0.0], C=v),
-        [np.ones((2, 3)), np.ones(2)],
-        none_ok=True,
-    ),
-    Arg(
-        "LinearSetFilter.update.eps_v",
-        "eps_v",
-        EV,
-        lambda v: _f("update", [0.0, 0.0], eps_v=v),
-        [[0.1], [0.1, 0.1, 0.1]],
-        none_ok=True,
-    ),
+    _method_arg("update", [0.0, 0.0], "C", C2, [np.ones((2, 3)), np.ones(2)]),
+    _method_arg("update", [0.0, 0.0], "eps_v", EV, [[0.1], [0.1, 0.1, 0.1]]),
     Arg("LinearSetFilter.step.u", "u", [0.5], lambda v: _f("step", v, [0.0, 0.0]), [[0.5, 0.5]]),
     Arg(
         "LinearSetFilter.step.y",
