@@ -56,11 +56,13 @@ impl<T: Entries + ?Sized> Entries for &T {
 }
 
 pub(crate) fn finite_vector(m: &impl Entries, what: &'static str) -> Result<()> {
-    m.entries().iter().try_for_each(|&x| finite_scalar(x, what))
+    let ok = m.entries().iter().all(|x| x.is_finite());
+    ok.then_some(()).ok_or(Error::NonFinite { what })
 }
 
 pub(crate) fn nonnegative_all(m: &impl Entries, what: &'static str) -> Result<()> {
-    m.entries().iter().try_for_each(|&x| nonnegative(x, what))
+    let ok = m.entries().iter().all(|x| *x >= 0.0);
+    ok.then_some(()).ok_or(Error::Negative { what })
 }
 
 pub(crate) fn shape<R: Dim, C: Dim>(
