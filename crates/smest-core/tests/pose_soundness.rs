@@ -4,13 +4,13 @@
 //! q-relaxed policies, and (with injected gross outliers) the q-relaxed guarantee.
 
 mod common;
-mod pose_common;
+mod slam_common;
 
 use common::config;
-use pose_common::{assert_pose_inside, pose_world, PoseParams, PoseWorld};
 use proptest::prelude::*;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+use slam_common::pose::{assert_pose_inside, pose_world, PoseParams, PoseWorld};
 use smest_core::slam::{OutlierPolicy, PoseSet, PoseSlam, PoseSlamOptions};
 use smest_core::{Box2, Parallelogram};
 
@@ -56,6 +56,18 @@ proptest! {
         let o = PoseSlamOptions { passes, ..Default::default() };
         run::<Box2>(&w, o, "box");
         run::<Parallelogram>(&w, o, "parallelogram");
+    }
+
+    /// The cell phase (joint position-heading contraction) keeps the truth too, in both
+    /// policies and shapes; the heading is checked as a direction (mod 2 pi).
+    #[test]
+    fn truth_inside_with_cells(seed in any::<u64>(), m in 1usize..=8, steps in 1usize..=25, vis in 0.3f64..=1.0) {
+        let w = pose_world(seed, PoseParams { m, steps, visibility: vis });
+        for outliers in [OutlierPolicy::Strict, OutlierPolicy::Reject] {
+            let o = PoseSlamOptions { outliers, cells: true, ..Default::default() };
+            run::<Box2>(&w, o, "box, cells");
+            run::<Parallelogram>(&w, o, "parallelogram, cells");
+        }
     }
 
     /// q-relaxed intersection with up to q gross outliers per step: the position and the

@@ -27,7 +27,7 @@ type Inner = ByShape<PoseSlam<Box2>, PoseSlam<Parallelogram>>;
 
 /// PoseSlam(shape="box", landmark_prior=None, outliers="reject", q=0.0, passes=3,
 /// recovery=True, recovery_inflation=0.5, recovery_heading_inflation=0.2, start=None,
-/// start_heading=None)
+/// start_heading=None, cells=False)
 ///
 /// SE(2) set-membership SLAM without a compass: the robot's position set (a box or a
 /// parallelogram) and heading interval, and one set per landmark, in the frame of the robot's
@@ -185,7 +185,7 @@ impl PyPoseSlam {
 #[pymethods]
 impl PyPoseSlam {
     #[new]
-    #[pyo3(signature = (shape=None, landmark_prior=None, outliers=None, q=None, passes=None, recovery=None, recovery_inflation=None, recovery_heading_inflation=None, start=None, start_heading=None))]
+    #[pyo3(signature = (shape=None, landmark_prior=None, outliers=None, q=None, passes=None, recovery=None, recovery_inflation=None, recovery_heading_inflation=None, start=None, start_heading=None, cells=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -199,6 +199,7 @@ impl PyPoseSlam {
         recovery_heading_inflation: Option<&Bound<'_, PyAny>>,
         start: Option<&Bound<'_, PyAny>>,
         start_heading: Option<Vector<'_>>,
+        cells: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let shape = shape.map_or(Shape::Box, |s| s.0);
         let d = PoseSlamOptions::default();
@@ -217,6 +218,7 @@ impl PyPoseSlam {
                 "recovery_heading_inflation",
                 d.recovery_heading_inflation,
             )?,
+            cells: flag(cells, "cells", d.cells)?,
         };
         let heading = match start_heading {
             Some(h) => {
@@ -395,6 +397,7 @@ impl PyPoseSlam {
         d.set_item("recovery", o.recovery)?;
         d.set_item("recovery_inflation", o.recovery_inflation)?;
         d.set_item("recovery_heading_inflation", o.recovery_heading_inflation)?;
+        d.set_item("cells", o.cells)?;
         Ok(d)
     }
 
@@ -568,6 +571,7 @@ impl PyPoseSlam {
             o.recovery,
             o.recovery_inflation,
             o.recovery_heading_inflation,
+            o.cells,
         );
         let outs: Vec<(usize, usize, usize, u8)> = c
             .outliers
@@ -613,7 +617,7 @@ impl PyPoseSlam {
 pub fn _restore_pose_slam(
     py: Python<'_>,
     shape: &str,
-    options: (String, f64, usize, bool, f64, f64),
+    options: (String, f64, usize, bool, f64, f64, bool),
     step: usize,
     robot: Vec<f64>,
     heading: (f64, f64),
@@ -637,6 +641,7 @@ pub fn _restore_pose_slam(
         recovery: options.3,
         recovery_inflation: options.4,
         recovery_heading_inflation: options.5,
+        cells: options.6,
     };
     let outliers = outliers
         .into_iter()
