@@ -5,11 +5,12 @@ use nalgebra::{Matrix2, Vector2};
 
 use super::box_update::box_ring_update;
 use super::localizer::{bearing_pairs, check_landmarks, AngleOutlier};
-use super::refine::{refine_lp, refine_sequential, RefineMode, RefineParams, Wedge};
+use super::refine::{box_corners, refine_lp, refine_sequential, RefineMode, RefineParams, Wedge};
 use super::ring::{AngleInterval, Ring};
 use crate::check::{finite_scalar, nonnegative};
 use crate::rounding::gamma;
-use crate::{wrap_angle, Box2, Error, Result};
+use crate::sector::direction_spread;
+use crate::{Box2, Error, Result};
 
 /// (3.32) for one landmark: the headings compatible with bearing `c` (bound `eps`) of landmark
 /// `l` seen from some point of `b`: `[phi_min - c - eps, phi_max - c + eps]`, phi the direction
@@ -22,25 +23,9 @@ pub fn heading_interval(b: &Box2, l: &Vector2<f64>, c: f64, eps: f64) -> Option<
     let center = b.center();
     let d0 = l - center;
     let reference = d0.y.atan2(d0.x);
-    let (lo, hi) = (b.lower(), b.upper());
-    let (mut dmin, mut dmax) = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut tol = 0.0f64;
-    for v in [
-        Vector2::new(lo.x, lo.y),
-        Vector2::new(hi.x, lo.y),
-        Vector2::new(hi.x, hi.y),
-        Vector2::new(lo.x, hi.y),
-    ] {
-        let d = l - v;
-        let dist = d.x.abs().max(d.y.abs());
-        if dist == 0.0 {
-            return None;
-        }
-        let a = wrap_angle(d.y.atan2(d.x) - reference);
-        dmin = dmin.min(a);
-        dmax = dmax.max(a);
-        tol = tol.max(gamma(16) * (1.0 + (l.abs().max() + v.abs().max()) / dist));
-    }
+    let offsets = box_corners(b).map(|v| (l - v, l.abs().max() + v.abs().max()));
+    let (dmin, dmax, tol) =
+        direction_spread(offsets, reference, (f64::INFINITY, f64::NEG_INFINITY))?;
     if dmax - dmin >= std::f64::consts::PI {
         return None; // only when l is on the boundary of b up to rounding
     }
@@ -105,21 +90,10 @@ impl PoseEstimator {
         self.heading
     }
 
-    /// Predictions made so far.
-    pub fn step(&self) -> usize {
-        self.step
-    }
-
-    /// Whether inconsistent measurements are skipped (robust) rather than reported (strict).
-    pub fn robust(&self) -> bool {
-        self.robust
-    }
-
-    /// Measurements skipped in robust mode (pairs from rings, single landmarks from (3.32) or
-    /// the wedges).
-    pub fn outliers(&self) -> &[AngleOutlier] {
-        &self.outliers
-    }
+    angle_bookkeeping_getters!(
+        "Measurements skipped in robust mode (pairs from rings, single landmarks from (3.32) \
+         or the wedges)."
+    );
 
     /// Refinement iterations run by the last update.
     pub fn last_iterations(&self) -> usize {

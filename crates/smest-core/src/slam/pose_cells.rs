@@ -153,13 +153,7 @@ impl<S: PoseSet> PoseSlam<S> {
                 sc.box_cand.clear();
                 for j in 0..k {
                     let Some(l) = &cs.lbox[j] else { continue };
-                    let s = super::pose_update::absolute_sector(
-                        &hc,
-                        z.ranges[j],
-                        z.eps_range[j],
-                        z.bearings[j],
-                        z.eps_bearing[j],
-                    )?;
+                    let s = super::pose_update::absolute_sector(&hc, z, j)?;
                     sc.box_cand.push(match contract_pair(&c, l, &s) {
                         Ok((pc, _)) => Some(pc),
                         Err(Error::Empty { .. }) => None,
