@@ -112,14 +112,14 @@ impl StateSet {
 pub struct LinearModel {
     a: DMatrix<f64>,
     b: DMatrix<f64>,
+    /// Process noise: G, its bounds eps_w and W = G diag(eps_w), the generators of its set.
     g: DMatrix<f64>,
-    c: DMatrix<f64>,
     eps_w: DVector<f64>,
-    eps_v: DVector<f64>,
-    /// W = G diag(eps_w), the generators of the process-noise set.
     w: DMatrix<f64>,
-    /// Rows of C, as strip normals.
+    /// Measurements: C, the rows of C (as strip normals) and the bounds eps_v.
+    c: DMatrix<f64>,
     rows: Vec<DVector<f64>>,
+    eps_v: DVector<f64>,
 }
 
 impl LinearModel {
@@ -159,11 +159,11 @@ impl LinearModel {
             a,
             b,
             g,
-            c,
             eps_w,
-            eps_v,
             w,
+            c,
             rows,
+            eps_v,
         })
     }
 

@@ -162,21 +162,6 @@ where
         DefaultAllocator: Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
     {
         crate::check::time_update_args(self.dim(), a, b, u, w)?;
-        self.time_update_validated(a, b, u, w)
-    }
-
-    /// [`Self::time_update`] on arguments already validated (shapes and finite matrices; the
-    /// filter validates its model once, and each input as it comes).
-    pub(crate) fn time_update_validated<P: Dim, Q: Dim>(
-        &self,
-        a: &OMatrix<f64, D, D>,
-        b: &OMatrix<f64, D, P>,
-        u: &OVector<f64, P>,
-        w: &OMatrix<f64, D, Q>,
-    ) -> Result<Self>
-    where
-        DefaultAllocator: Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
-    {
         let n = self.dim();
         let (p, q) = (u.len(), w.ncols());
         let mut center = self.center.clone_owned();
@@ -247,19 +232,94 @@ where
         Self::new(lo, hi)
     }
 
+    /// `self <- self ∩ (base + sign * offset)` for `sign = ±1` (SM-SLAM steps (4.19), (4.23)):
+    /// the same roundings as [`Self::minkowski_sum`] then [`Self::intersect`] (so the same
+    /// box, bit for bit), in one pass without the intermediate box. Empty gives
+    /// [`Error::Empty`], overflow [`Error::Overflow`]; on error `self` is unchanged.
+    pub(crate) fn intersect_shifted_sum(
+        &mut self,
+        base: &Self,
+        offset: &Self,
+        negate: bool,
+    ) -> Result<()> {
+        let n = self.dim();
+        length(base.dim(), n, "base box")?;
+        length(offset.dim(), n, "offset box")?;
+        // The sum, as minkowski_sum (its overflow check first, over every coordinate).
+        let mut sc = self.center.clone_owned();
+        let mut sh = self.half.clone_owned();
+        for i in 0..n {
+            let oc = if negate {
+                -offset.center[i]
+            } else {
+                offset.center[i]
+            };
+            sc[i] = base.center[i] + oc;
+            let h = base.half[i] + offset.half[i];
+            sh[i] = h + gamma(2) * (sc[i].abs() + h);
+        }
+        if !sc.iter().chain(sh.iter()).all(|v| v.is_finite()) {
+            return Err(Error::Overflow { what: "box sum" });
+        }
+        // The intersection, as intersect then new (the same checks in the same order).
+        let corners_finite = (0..n).all(|i| {
+            let (c1, h1) = (self.center[i], self.half[i]);
+            [c1 - h1, c1 + h1, sc[i] - sh[i], sc[i] + sh[i]]
+                .iter()
+                .all(|v| v.is_finite())
+        });
+        if !corners_finite {
+            return Err(Error::Overflow {
+                what: "box intersection",
+            });
+        }
+        let mut center = sc.clone_owned();
+        let mut half = sh.clone_owned();
+        for i in 0..n {
+            let (c1, h1, c2, h2) = (self.center[i], self.half[i], sc[i], sh[i]);
+            let mut lo = (c1 - h1).max(c2 - h2);
+            let mut hi = (c1 + h1).min(c2 + h2);
+            let slack = 2.0 * UNIT_ROUNDOFF * (c1.abs() + h1 + c2.abs() + h2);
+            if lo > hi + slack {
+                return Err(Error::empty());
+            }
+            lo -= slack;
+            hi += slack;
+            if lo > hi {
+                let m = 0.5 * lo + 0.5 * hi;
+                lo = m;
+                hi = m;
+            }
+            if !(lo.is_finite() && hi.is_finite()) {
+                return Err(Error::Overflow {
+                    what: "box intersection",
+                });
+            }
+            let c = lo * 0.5 + hi * 0.5;
+            let h = hi * 0.5 - lo * 0.5;
+            let need = (hi - c).max(c - lo);
+            center[i] = c;
+            half[i] = h.max(need) + UNIT_ROUNDOFF * (c.abs() + h);
+        }
+        if !center.iter().chain(half.iter()).all(|v| v.is_finite()) {
+            return Err(Error::Overflow { what: "box" });
+        }
+        self.center = center;
+        self.half = half;
+        Ok(())
+    }
+
     /// Theorem 2.6, box variant: the minimum box containing `B ∩ S` (orientation kept).
     /// Exact: each interval is the projection of `B ∩ S` on its axis. Empty gives
     /// [`Error::Empty`]. Cost O(n), no allocation for fixed dimensions.
     pub fn intersect_strip(&self, strip: &Strip<D>) -> Result<Self> {
         let mut out = self.clone();
-        out.intersect_strip_mut(strip)?;
-        Ok(out)
+        out.intersect_strip_mut(strip).map(|()| out)
     }
 
     /// In-place [`IntervalBox::intersect_strip`]; on error the box is unchanged.
     pub fn intersect_strip_mut(&mut self, strip: &Strip<D>) -> Result<()> {
-        length(strip.dim(), self.dim(), "strip normal")?;
-        self.intersect_slab(strip.normal(), strip.value(), strip.half_width())
+        cut_in_place(self.dim(), strip, |d, y, e| self.intersect_slab(d, y, e))
     }
 
     /// Theorem 2.6 (box variant) with the strip `|d . x - y| <= e` given by parts.
@@ -303,6 +363,20 @@ where
         }
         Self::check_finite(center, half, "box sum")
     }
+}
+
+/// The public `intersect_strip_mut` of boxes and parallelotopes: checks the strip's dimension
+/// against the set's `n`, then runs the set's Theorem 2.6 `kernel` on the strip's parts.
+pub(crate) fn cut_in_place<D: Dim>(
+    n: usize,
+    strip: &Strip<D>,
+    kernel: impl FnOnce(&OVector<f64, D>, f64, f64) -> Result<()>,
+) -> Result<()>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    length(strip.dim(), n, "strip normal")?;
+    kernel(strip.normal(), strip.value(), strip.half_width())
 }
 
 /// The planar box as a dynamic-dimension box (exact).

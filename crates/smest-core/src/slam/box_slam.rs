@@ -67,12 +67,8 @@ impl SlamSet for Box2 {
     }
 
     fn intersect_sum(&mut self, base: &Self, offset: &Box2, robot_side: bool) -> Result<()> {
-        let c = if robot_side {
-            base.sum(&offset.reflected())?
-        } else {
-            base.sum(offset)?
-        };
-        self.intersect_in_place(&c)
+        // self ∩ (base + M), M = B{M_L} or its reflection: one fused pass.
+        self.intersect_shifted_sum(base, offset, robot_side)
     }
 
     fn enclose_sum(base: &Self, offset: &Box2) -> Result<Self> {
@@ -107,13 +103,20 @@ impl SlamSet for Box2 {
     }
 
     fn read_row(row: &[f64]) -> Result<Self> {
-        if row.len() != Self::STRIDE {
-            return Err(Error::Dimension {
-                what: "box checkpoint row",
-                expected: format!("length {}", Self::STRIDE),
-                got: format!("length {}", row.len()),
-            });
-        }
+        row_length::<Self>(row, "box checkpoint row")?;
         Box2::from_center(Vector2::new(row[0], row[1]), Vector2::new(row[2], row[3]))
+    }
+}
+
+/// Checks that a checkpoint row holds exactly one set of class `S` ([`SlamSet::STRIDE`] floats).
+pub(super) fn row_length<S: SlamSet>(row: &[f64], what: &'static str) -> Result<()> {
+    if row.len() == S::STRIDE {
+        Ok(())
+    } else {
+        Err(Error::Dimension {
+            what,
+            expected: format!("length {}", S::STRIDE),
+            got: format!("length {}", row.len()),
+        })
     }
 }

@@ -307,13 +307,7 @@ impl SlamSet for Parallelogram {
     }
 
     fn read_row(row: &[f64]) -> Result<Self> {
-        if row.len() != Self::STRIDE {
-            return Err(Error::Dimension {
-                what: "parallelogram checkpoint row",
-                expected: format!("length {}", Self::STRIDE),
-                got: format!("length {}", row.len()),
-            });
-        }
+        super::box_slam::row_length::<Self>(row, "parallelogram checkpoint row")?;
         let strips = if row[6] == 1.0 {
             Some(Matrix2::from_column_slice(&row[7..11]))
         } else if row[6] == 0.0 {

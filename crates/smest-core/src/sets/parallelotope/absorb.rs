@@ -31,21 +31,6 @@ where
         DefaultAllocator: Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
     {
         crate::check::time_update_args(self.dim(), a, b, u, w)?;
-        self.time_update_validated(a, b, u, w)
-    }
-
-    /// [`Self::time_update`] on arguments already validated (shapes and finite matrices; the
-    /// filter validates its model once, and each input as it comes).
-    pub(crate) fn time_update_validated<P: Dim, Q: Dim>(
-        &self,
-        a: &OMatrix<f64, D, D>,
-        b: &OMatrix<f64, D, P>,
-        u: &OVector<f64, P>,
-        w: &OMatrix<f64, D, Q>,
-    ) -> Result<Self>
-    where
-        DefaultAllocator: Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
-    {
         let n = self.dim();
         let bu = b * u;
         let mut bu_mag = self.center.map(|_| 0.0f64);
@@ -97,17 +82,18 @@ where
     }
 
     /// Theorem 2.5 for the segment `t` (a slice of length n), accumulating the rounding bound
-    /// into `err`. Allocation-free on the strip-form path for n <= 128.
+    /// into `err`. Allocation-free on the strip-form path for n <= 102.
     pub(crate) fn absorb_column_slice(&mut self, t: &[f64], err: &mut [f64]) {
         let n = self.dim();
         if t.iter().all(|x| *x == 0.0) {
             return;
         }
         if self.strips.is_some() {
-            let done = with_scratch(4 * n, |buf| {
+            let done = with_scratch(5 * n, |buf| {
                 let (h, buf) = buf.split_at_mut(n);
                 let (th, buf) = buf.split_at_mut(n);
-                let (mag, size) = buf.split_at_mut(n);
+                let (mag, buf) = buf.split_at_mut(n);
+                let size = &mut buf[..];
                 let p = self.strips.as_ref().expect("checked above");
                 // h = T^-1 t (same summation order as nalgebra's gemv).
                 for (j, (col, tj)) in p.as_slice().chunks_exact(n).zip(t).enumerate() {
@@ -181,7 +167,8 @@ where
     }
 
     /// Theorem 2.5 with the coordinates h of t in the basis T (t = T h up to the residual
-    /// already accounted in `err`). `work` is scratch of length n.
+    /// already accounted in `err`). `work` is scratch of length 2n (its first n entries may
+    /// hold anything on entry).
     fn apply_theorem_2_5(&mut self, h: &[f64], t: &[f64], err: &mut [f64], work: &mut [f64]) {
         let n = self.dim();
         let mut star = None;
@@ -198,7 +185,10 @@ where
             Some(k) => (h[k].abs(), k),
             None => (1.0, n),
         };
-        let inv_r = work;
+        let (inv_r, ratio) = work.split_at_mut(n);
+        // The new columns and, in the same pass (the same order), the bound gamma(4) |T'| of
+        // their rounding.
+        let g4 = gamma(4);
         for (j, col) in self
             .generators
             .as_mut_slice()
@@ -209,12 +199,14 @@ where
             inv_r[j] = 1.0 / rj;
             if j == k {
                 let rk = 1.0 + 1.0 / hs;
-                for (cv, tv) in col.iter_mut().zip(t.iter()) {
+                for ((cv, tv), ei) in col.iter_mut().zip(t.iter()).zip(err.iter_mut()) {
                     *cv = rk * tv;
+                    *ei += g4 * cv.abs();
                 }
             } else {
-                for cv in col.iter_mut() {
+                for (cv, ei) in col.iter_mut().zip(err.iter_mut()) {
                     *cv *= rj;
+                    *ei += g4 * cv.abs();
                 }
             }
         }
@@ -222,12 +214,17 @@ where
             if k < n {
                 let hk = h[k];
                 let rk = 1.0 + 1.0 / hs;
+                let hk_rk = hk * rk;
+                // The ratios h_j / h_k once (n divisions instead of n^2; the same roundings).
+                for (f, hj) in ratio.iter_mut().zip(h.iter()) {
+                    *f = hj / hk;
+                }
                 for col in p.as_mut_slice().chunks_exact_mut(n) {
                     let pk = col[k];
-                    for ((pv, hj), ir) in col.iter_mut().zip(h.iter()).zip(inv_r.iter()) {
-                        *pv = (*pv - (hj / hk) * pk) * ir;
+                    for ((pv, f), ir) in col.iter_mut().zip(ratio.iter()).zip(inv_r.iter()) {
+                        *pv = (*pv - f * pk) * ir;
                     }
-                    col[k] = pk / (hk * rk);
+                    col[k] = pk / hk_rk;
                 }
             } else {
                 for col in p.as_mut_slice().chunks_exact_mut(n) {
@@ -235,12 +232,6 @@ where
                         *pv *= ir;
                     }
                 }
-            }
-        }
-        let g4 = gamma(4);
-        for col in self.generators.as_slice().chunks_exact(n) {
-            for (ei, cv) in err.iter_mut().zip(col) {
-                *ei += g4 * cv.abs();
             }
         }
     }
@@ -278,13 +269,8 @@ where
                 err[i] += res[i].abs() + gamma(n + 2) * (tv[i].abs() + smax * hd.amax());
             }
             self.strips = None;
-            let mut work = h.clone();
-            self.apply_theorem_2_5(
-                h.as_slice(),
-                t.as_slice(),
-                err.as_mut_slice(),
-                work.as_mut_slice(),
-            );
+            let mut work = vec![0.0; 2 * n];
+            self.apply_theorem_2_5(h.as_slice(), t.as_slice(), err.as_mut_slice(), &mut work);
             self.strips = invert(&self.generators);
             return;
         }

@@ -7,6 +7,7 @@ use nalgebra::{DMatrix, DefaultAllocator, Dim, OVector};
 use crate::check::length;
 use crate::linalg::{dot_with_magnitude, robust_svd, with_scratch};
 use crate::rounding::{gamma, UNIT_ROUNDOFF};
+use crate::sets::interval_box::cut_in_place;
 use crate::sets::strip::{tighten_into, Strip};
 use crate::Result;
 
@@ -16,30 +17,28 @@ impl<D: Dim> Parallelotope<D>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
+    /// Theorem 2.6 with the strip `|d . x - y| <= e` given by parts (validated by the caller).
+    ///
+    /// Allocation-free for n <= 64 (stack scratch); three passes over n x n data: g = d'T (four
+    /// columns at a time), the new generators with the center, and the strip-form update fused
+    /// with the rounding absorption's |T^-1| err (then the column scaling of T).
+    pub(crate) fn intersect_slab(&mut self, d: &OVector<f64, D>, y: f64, e: f64) -> Result<()> {
+        let n = self.dim();
+        with_scratch(8 * n, |buf| self.intersect_slab_in(d.as_slice(), y, e, buf))
+    }
+
     /// Theorem 2.6: the minimum-volume parallelotope, among the n+1 made of n of the strips of
     /// P and the new strip (all tightened to P ∩ S), containing P ∩ S. Empty gives
     /// [`crate::Error::Empty`]. Works in generator coordinates, so degenerate P and zero-width
     /// strips are handled. Cost O(n^2).
     pub fn intersect_strip(&self, strip: &Strip<D>) -> Result<Self> {
         let mut out = self.clone();
-        out.intersect_strip_mut(strip)?;
-        Ok(out)
+        out.intersect_strip_mut(strip).map(|()| out)
     }
 
     /// In-place [`Parallelotope::intersect_strip`]; on [`crate::Error::Empty`] the set is unchanged.
     pub fn intersect_strip_mut(&mut self, strip: &Strip<D>) -> Result<()> {
-        length(strip.dim(), self.dim(), "strip normal")?;
-        self.intersect_slab(strip.normal(), strip.value(), strip.half_width())
-    }
-
-    /// Theorem 2.6 with the strip `|d . x - y| <= e` given by parts (validated by the caller).
-    ///
-    /// Allocation-free for n <= 64 (stack scratch); four passes over n x n data: g = d'T, the
-    /// center, the new generators, and the strip-form update fused with the rounding
-    /// absorption's |T^-1| err (then the column scaling of T).
-    pub(crate) fn intersect_slab(&mut self, d: &OVector<f64, D>, y: f64, e: f64) -> Result<()> {
-        let n = self.dim();
-        with_scratch(8 * n, |buf| self.intersect_slab_in(d.as_slice(), y, e, buf))
+        cut_in_place(self.dim(), strip, |d, y, e| self.intersect_slab(d, y, e))
     }
 
     fn intersect_slab_in(&mut self, d: &[f64], y: f64, e: f64, buf: &mut [f64]) -> Result<()> {
@@ -52,17 +51,7 @@ where
         let (mid, buf) = buf.split_at_mut(n);
         let (half, scale) = buf.split_at_mut(n);
         // g = d' T (in generator coordinates), with the magnitude of its terms.
-        let mut mag_g = 0.0;
-        for (gj, col) in g.iter_mut().zip(self.generators.as_slice().chunks_exact(n)) {
-            let (mut s, mut m) = (0.0, 0.0);
-            for (dv, tv) in d.iter().zip(col) {
-                let v = dv * tv;
-                s += v;
-                m += v.abs();
-            }
-            *gj = s;
-            mag_g += m;
-        }
+        let mag_g = row_times_columns(d, self.generators.as_slice(), g);
         let (mut dc, mut mag_c) = (0.0, 0.0);
         for (x, c) in d.iter().zip(self.center.iter()) {
             dc += x * c;
@@ -99,33 +88,23 @@ where
                 *tki = *ti;
             }
         }
-        // Center c' = c + T a0.
-        {
-            let c = self.center.as_mut_slice();
-            for (mi, ci) in mag.iter_mut().zip(c.iter()) {
-                *mi = ci.abs();
-            }
-            for (col, aj) in self.generators.as_slice().chunks_exact(n).zip(mid.iter()) {
-                for ((ci, mi), ti) in c.iter_mut().zip(mag.iter_mut()).zip(col) {
-                    let v = ti * aj;
-                    *ci += v;
-                    *mi += v.abs();
-                }
-            }
-            for (ei, mi) in err.iter_mut().zip(mag.iter()) {
-                *ei += gamma(n + 2) * mi;
-            }
-        }
         // New generators, and the row factors of the strip form (row k: the new strip).
         for (r, w) in row_scale.iter_mut().zip(half.iter()) {
             *r = 1.0 / w;
         }
+        // Center c' = c + T a0, accumulated from each old column in the same pass that
+        // replaces it (the same sum in the same order as a separate pass).
         let g4 = gamma(4);
+        let c = self.center.as_mut_slice();
+        for (mi, ci) in mag.iter_mut().zip(c.iter()) {
+            *mi = ci.abs();
+        }
         let t = self.generators.as_mut_slice();
         match star {
             Some(k) => {
                 let gk = g[k];
                 for (j, col) in t.chunks_exact_mut(n).enumerate() {
+                    add_scaled_column(c, mag, col, mid[j]);
                     if j == k {
                         let fk = h_half / gk;
                         for ((ci, tv), ei) in col.iter_mut().zip(tk.iter()).zip(err.iter_mut()) {
@@ -145,13 +124,17 @@ where
                 row_scale[k] = 1.0 / h_half;
             }
             None => {
-                for (col, w) in t.chunks_exact_mut(n).zip(half.iter()) {
+                for ((col, w), aj) in t.chunks_exact_mut(n).zip(half.iter()).zip(mid.iter()) {
+                    add_scaled_column(c, mag, col, *aj);
                     for (ci, ei) in col.iter_mut().zip(err.iter_mut()) {
                         *ci *= w;
                         *ei += UNIT_ROUNDOFF * ci.abs();
                     }
                 }
             }
+        }
+        for (ei, mi) in err.iter_mut().zip(mag.iter()) {
+            *ei += gamma(n + 2) * mi;
         }
         // Strip form: rows scaled by 1/w_j, row k replaced by d / h_half (exact update), in the
         // same pass as scale_i = 1 + 2 (|T^-1| err)_i of the rounding absorption.
@@ -238,4 +221,55 @@ where
         }
         Ok(out)
     }
+}
+
+/// `c += t a_j` and `mag += |t a_j|` for one column `t` (the center update of Theorem 2.6).
+#[inline(always)]
+fn add_scaled_column(c: &mut [f64], mag: &mut [f64], t: &[f64], aj: f64) {
+    for ((ci, mi), ti) in c.iter_mut().zip(mag.iter_mut()).zip(t) {
+        let v = ti * aj;
+        *ci += v;
+        *mi += v.abs();
+    }
+}
+
+/// `g_j = d . t_j` for the columns `t_j` of the column-major n x n slice `t`; returns the sum
+/// over j of `|d| . |t_j|` (added column by column). Four columns run at a time with their own
+/// accumulators: each sum is formed in the same order (the same roundings) as one column at a
+/// time, without one long dependency chain.
+#[inline]
+fn row_times_columns(d: &[f64], t: &[f64], g: &mut [f64]) -> f64 {
+    let n = d.len();
+    let mut mag = 0.0;
+    let quads = n / 4;
+    for (q4, gq) in g.chunks_exact_mut(4).take(quads).enumerate() {
+        let base = 4 * q4 * n;
+        let (c0, rest) = t[base..base + 4 * n].split_at(n);
+        let (c1, rest) = rest.split_at(n);
+        let (c2, c3) = rest.split_at(n);
+        let (mut s, mut m) = ([0.0f64; 4], [0.0f64; 4]);
+        for ((((dv, a), b), c), e) in d.iter().zip(c0).zip(c1).zip(c2).zip(c3) {
+            let v = [dv * a, dv * b, dv * c, dv * e];
+            for q in 0..4 {
+                s[q] += v[q];
+                m[q] += v[q].abs();
+            }
+        }
+        gq.copy_from_slice(&s);
+        for mq in m {
+            mag += mq;
+        }
+    }
+    let cols = t.chunks_exact(n).skip(4 * quads);
+    for (gj, col) in g[4 * quads..].iter_mut().zip(cols) {
+        let (mut s, mut m) = (0.0, 0.0);
+        for (dv, tv) in d.iter().zip(col) {
+            let v = dv * tv;
+            s += v;
+            m += v.abs();
+        }
+        *gj = s;
+        mag += m;
+    }
+    mag
 }
