@@ -395,13 +395,21 @@ where
         // of about 1e-15 could be skipped, but the factors are large whenever the rounding
         // bound is large against the set (a tiny set far from the origin, a thin set): leaving
         // the rows unscaled there breaks P T = I and with it `contains` and later margins.
+        // The rows are multiplied by 1 / scale_i (n divisions instead of n^2: the strip form
+        // moves by one more ulp per entry, far inside the factor 2 of the absorption that
+        // covers its inaccuracy, see absorb_rounding).
         if let Some(p) = self.strips.as_mut() {
             if scale.iter().any(|s| *s > 1.0 + 1e-12) {
-                for col in p.as_mut_slice().chunks_exact_mut(n) {
-                    for (pv, s) in col.iter_mut().zip(scale.iter()) {
-                        *pv /= s;
+                with_scratch(n, |inv| {
+                    for (r, s) in inv.iter_mut().zip(scale.iter()) {
+                        *r = 1.0 / s;
                     }
-                }
+                    for col in p.as_mut_slice().chunks_exact_mut(n) {
+                        for (pv, r) in col.iter_mut().zip(inv.iter()) {
+                            *pv *= r;
+                        }
+                    }
+                });
             }
         }
         let mut finite = self.center.iter().all(|v| v.is_finite());
