@@ -28,6 +28,14 @@ fn cutting_strip(g: &mut Gen, c: &DVector<f64>, t: &DMatrix<f64>) -> Strip {
     Strip::new(d.clone(), d.dot(&x), g.range(0.05, 0.9) * sg).unwrap()
 }
 
+/// A box B(c, b) in general position, T = diag(b), and a strip cutting it.
+fn box_and_cutting_strip(g: &mut Gen, n: usize) -> (SBox, DMatrix<f64>, Strip) {
+    let b = g.good_box(n);
+    let t = DMatrix::from_diagonal(b.half_widths());
+    let s = cutting_strip(g, b.center(), &t);
+    (b, t, s)
+}
+
 /// Exact coordinate bounds of P(T, c) ∩ S along the axes (exact LP over cube ∩ slab).
 fn exact_axis_bounds(
     c: &DVector<f64>,
@@ -52,6 +60,27 @@ fn scale_of(b: &SBox) -> f64 {
     b.center().amax() + b.half_widths().amax()
 }
 
+/// The bounds of `r` equal `(lo, hi)` (the `what` reference) up to `rel` of `scale`.
+fn box_matches(
+    what: &str,
+    r: &SBox,
+    (lo, hi): &(DVector<f64>, DVector<f64>),
+    rel: f64,
+    scale: f64,
+) -> Result<(), TestCaseError> {
+    prop_assert!(
+        oracle::close_vec(&r.lower(), lo, rel, scale),
+        "lower {:?} vs {what} {lo:?}",
+        r.lower()
+    );
+    prop_assert!(
+        oracle::close_vec(&r.upper(), hi, rel, scale),
+        "upper {:?} vs {what} {hi:?}",
+        r.upper()
+    );
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(config(2))]
 
@@ -69,10 +98,7 @@ proptest! {
             .with_fixed(Some(&a), b0.center()).with_fixed(Some(&bm), &u)
             .with_block(Some(&a), &DMatrix::from_diagonal(b0.half_widths()))
             .with_block(None, &w);
-        let (lo, hi) = oracle::bbox(&z.axis_extremes());
-        let sc = scale_of(&r);
-        prop_assert!(oracle::close_vec(&r.lower(), &lo, REL, sc), "lower {:?} vs exact {:?}", r.lower(), lo);
-        prop_assert!(oracle::close_vec(&r.upper(), &hi, REL, sc), "upper {:?} vs exact {:?}", r.upper(), hi);
+        box_matches("exact", &r, &oracle::bbox(&z.axis_extremes()), REL, scale_of(&r))?;
     }
 
     /// Lemma 6.1 is exact: the bounding box of P is the bounding box of its vertices.
@@ -82,10 +108,7 @@ proptest! {
         let p = g.good_parallelotope(n);
         let r = p.bounding_box();
         let z = ExactZono::new(n).with_fixed(None, p.center()).with_block(None, p.generators());
-        let (lo, hi) = oracle::bbox(&z.all_vertices());
-        let sc = scale_of(&r);
-        prop_assert!(oracle::close_vec(&r.lower(), &lo, REL, sc));
-        prop_assert!(oracle::close_vec(&r.upper(), &hi, REL, sc));
+        box_matches("exact", &r, &oracle::bbox(&z.all_vertices()), REL, scale_of(&r))?;
     }
 
     /// Theorem 3.1 is optimal: the area equals the minimum over the 6 pairs of generator
@@ -113,14 +136,9 @@ proptest! {
     #[test]
     fn thm26_box_exact(seed in any::<u64>(), n in 1usize..=6) {
         let mut g = Gen::new(seed);
-        let b = g.good_box(n);
-        let t = DMatrix::from_diagonal(b.half_widths());
-        let s = cutting_strip(&mut g, b.center(), &t);
+        let (b, t, s) = box_and_cutting_strip(&mut g, n);
         let r = b.intersect_strip(&s).unwrap();
-        let (lo, hi) = exact_axis_bounds(b.center(), &t, &s);
-        let sc = scale_of(&b);
-        prop_assert!(oracle::close_vec(&r.lower(), &lo, REL, sc), "lower {:?} vs exact {:?}", r.lower(), lo);
-        prop_assert!(oracle::close_vec(&r.upper(), &hi, REL, sc), "upper {:?} vs exact {:?}", r.upper(), hi);
+        box_matches("exact", &r, &exact_axis_bounds(b.center(), &t, &s), REL, scale_of(&b))?;
     }
 
     /// Theorem 2.5 is optimal among its n+1 candidates (each drops one of the n+1
@@ -220,14 +238,9 @@ proptest! {
     #[test]
     fn thm26_box_vs_lp(seed in any::<u64>(), n in 1usize..=4) {
         let mut g = Gen::new(seed);
-        let b = g.good_box(n);
-        let t = DMatrix::from_diagonal(b.half_widths());
-        let s = cutting_strip(&mut g, b.center(), &t);
+        let (b, _, s) = box_and_cutting_strip(&mut g, n);
         let r = b.intersect_strip(&s).unwrap();
-        let (lo, hi) = oracle::lp_box_strip_bounds(&b, &s).unwrap();
-        let sc = scale_of(&b);
-        prop_assert!(oracle::close_vec(&r.lower(), &lo, 1e-6, sc), "lower {:?} vs LP {:?}", r.lower(), lo);
-        prop_assert!(oracle::close_vec(&r.upper(), &hi, 1e-6, sc), "upper {:?} vs LP {:?}", r.upper(), hi);
+        box_matches("LP", &r, &oracle::lp_box_strip_bounds(&b, &s).unwrap(), 1e-6, scale_of(&b))?;
     }
 }
 
@@ -237,9 +250,7 @@ fn exact_lp_agrees_with_clarabel() {
     let mut g = Gen::new(7);
     for _ in 0..cases_for(100) {
         let n = 1 + g.index(4);
-        let b = g.good_box(n);
-        let t = DMatrix::from_diagonal(b.half_widths());
-        let s = cutting_strip(&mut g, b.center(), &t);
+        let (b, t, s) = box_and_cutting_strip(&mut g, n);
         let (lo, hi) = exact_axis_bounds(b.center(), &t, &s);
         let (llo, lhi) = oracle::lp_box_strip_bounds(&b, &s).unwrap();
         let sc = scale_of(&b);
