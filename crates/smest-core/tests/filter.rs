@@ -168,6 +168,18 @@ proptest! {
     }
 }
 
+/// Cases the deep run (`make deep`, 1000 steps) found: the truth reported outside the
+/// parallelotope after a correction (R(164|164) at n = 12, R(787|787) at n = 4), with
+/// near-degenerate generators. Replayed at full length in every gate run.
+#[test]
+fn deep_run_filter_cases() {
+    for (seed, n) in [(9_456_762_100_400_609_107_u64, 12), (11_239_965_387_954_994_565, 4)] {
+        if let Err(e) = run_both(seed, n, 1000) {
+            panic!("seed {seed}, n = {n}: {e}");
+        }
+    }
+}
+
 /// How often the parallelotope is larger than the box on the same data. Reported with
 /// `--nocapture`. What the runs show (SMEST_CASES = 50000): with near-axis measurement rows
 /// (C close to a permutation, the systems of the soundness runs) the box is often the smaller
