@@ -13,8 +13,9 @@ use crate::{Error, Result};
 /// Largest dimension for which [`crate::IntervalBox::vertices`] and `Parallelotope::vertices` enumerate.
 pub const MAX_VERTEX_DIM: usize = 16;
 
-/// Largest accepted column-equilibrated residual `max |(P T - I)_jl| |t_j|_1 / |t_l|_1` of a
-/// computed inverse P. Beyond it T is numerically singular: its computed inverse is not a
+/// Largest accepted column-equilibrated residual bound
+/// `max (|(P T - I)_jl| + gamma_{n+1} (|P| |T|)_jl) |t_j|_1 / |t_l|_1` of a computed inverse P
+/// (the computed residual plus the bound on its own rounding, so the test is certified). Beyond it T is numerically singular: its computed inverse is not a
 /// reliable strip form (it would mis-size the rounding margins and `contains`), and the set is
 /// handled as degenerate. The measure is invariant under column scaling of T, so a badly
 /// scaled but well-conditioned T (a box with widths 1 and 1e-12) keeps its strip form.
@@ -46,10 +47,15 @@ where
         .map(|m| m * (1.0 / s))
         .filter(|inv| inv.as_slice().iter().all(|x| x.is_finite()))?;
     let e = &inv * t;
+    // |P| |T| bounds the rounding of the computed residual (gamma_{n+1} |P| |T|): without it an
+    // inverse of an ill-conditioned T (cond ~ 1/u) can show a residual of exactly 0 while being
+    // wrong in its leading digits.
+    let mag = inv.abs() * t.abs();
+    let g = crate::rounding::gamma(n + 1);
     for l in 0..n {
         for j in 0..n {
             let target = if j == l { 1.0 } else { 0.0 };
-            let r = (e[(j, l)] - target).abs() * (colnorm[j] / colnorm[l]);
+            let r = ((e[(j, l)] - target).abs() + g * mag[(j, l)]) * (colnorm[j] / colnorm[l]);
             if r.is_nan() || r > INVERSE_TOLERANCE {
                 return None;
             }

@@ -16,6 +16,7 @@ use common::gen::Gen;
 use common::{oracle, soundness_config};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
+use proptest::test_runner::TestCaseError;
 use smest_core::{sum_parallelograms, Error, Parallelotope, Strip, Zonotope};
 
 /// A strip for Theorem 2.6: usually through P, sometimes nearly tangent or disjoint.
@@ -33,6 +34,67 @@ fn strip_for(g: &mut Gen, c: &DVector<f64>, t: &DMatrix<f64>) -> Strip {
         return Strip::new(s.normal().clone(), v, e).unwrap();
     }
     s
+}
+
+/// Theorem 2.6: P ∩ S is inside the result; Empty only when the intersection is empty.
+fn thm26_case(seed: u64, n: usize) -> Result<(), TestCaseError> {
+    let mut g = Gen::new(seed);
+    let p = g.parallelotope(n);
+    let s = strip_for(&mut g, p.center(), p.generators());
+    match p.intersect_strip(&s) {
+        Ok(r) => {
+            let dirs = check_directions(&r, &mut g);
+            for x in par_strip_points(p.center(), p.generators(), &s, &dirs, &mut g) {
+                prop_assert!(
+                    r.contains(&x),
+                    "point {x:?} of P ∩ S outside {r:?}\nP = {p:?}\nS = {s:?}"
+                );
+            }
+        }
+        Err(Error::Empty { .. }) => {
+            let w = par_strip_nonempty(p.center(), p.generators(), &s);
+            prop_assert!(
+                w.is_none(),
+                "Empty, but {w:?} is in P ∩ S\nP = {p:?}\nS = {s:?}"
+            );
+        }
+        Err(e) => prop_assert!(false, "unexpected error {e:?}"),
+    }
+    Ok(())
+}
+
+/// Theorem 2.5 at large n: P + seg(t) is inside the result.
+fn thm25_large_case(seed: u64, n: usize) -> Result<(), TestCaseError> {
+    let mut g = Gen::new(seed);
+    let p = g.parallelotope(n);
+    let t = if g.bool(0.3) {
+        p.generators() * g.vec(n)
+    } else {
+        g.vec(n) * g.scale()
+    };
+    let r = p.absorb(&t).unwrap();
+    zono_in_par(
+        "Theorem 2.5 (large n)",
+        &oracle::par_plus_segment(&p, &t),
+        &r,
+        &mut g,
+    )
+}
+
+/// Zonotope::contains (an LP) accepts an exact vertex of Z.
+fn zonotope_vertex_case(seed: u64, n: usize, m: usize) -> Result<(), TestCaseError> {
+    let mut g = Gen::new(seed);
+    let c = g.vec(n) * g.scale();
+    let gm = g.mat(n, m) * g.scale();
+    let zt = Zonotope::new(c.clone(), gm.clone()).unwrap();
+    let z = ExactZono::new(n).with_fixed(None, &c).with_block(None, &gm);
+    let gmat = z.gen_matrix();
+    let v = z.extreme(&gmat, &g.generic_vec(n));
+    prop_assert!(
+        zt.contains(&v),
+        "Zonotope::contains rejects its own vertex {v:?}"
+    );
+    Ok(())
 }
 
 proptest! {
@@ -247,22 +309,7 @@ proptest! {
     /// Theorem 2.6: P ∩ S is inside the result; Empty only when the intersection is empty.
     #[test]
     fn thm26_intersect_strip(seed in any::<u64>(), n in 1usize..=5) {
-        let mut g = Gen::new(seed);
-        let p = g.parallelotope(n);
-        let s = strip_for(&mut g, p.center(), p.generators());
-        match p.intersect_strip(&s) {
-            Ok(r) => {
-                let dirs = check_directions(&r, &mut g);
-                for x in par_strip_points(p.center(), p.generators(), &s, &dirs, &mut g) {
-                    prop_assert!(r.contains(&x), "point {x:?} of P ∩ S outside {r:?}\nP = {p:?}\nS = {s:?}");
-                }
-            }
-            Err(Error::Empty { .. }) => {
-                let w = par_strip_nonempty(p.center(), p.generators(), &s);
-                prop_assert!(w.is_none(), "Empty, but {w:?} is in P ∩ S\nP = {p:?}\nS = {s:?}");
-            }
-            Err(e) => prop_assert!(false, "unexpected error {e:?}"),
-        }
+        thm26_case(seed, n)?;
     }
 }
 
@@ -308,29 +355,13 @@ proptest! {
     /// Theorem 2.6 up to n = 24.
     #[test]
     fn thm26_intersect_strip_large(seed in any::<u64>(), n in 5usize..=24) {
-        let mut g = Gen::new(seed);
-        let p = g.parallelotope(n);
-        let s = strip_for(&mut g, p.center(), p.generators());
-        match p.intersect_strip(&s) {
-            Ok(r) => {
-                let dirs = check_directions(&r, &mut g);
-                for x in par_strip_points(p.center(), p.generators(), &s, &dirs, &mut g) {
-                    prop_assert!(r.contains(&x), "point {x:?} of P ∩ S outside the result");
-                }
-            }
-            Err(Error::Empty { .. }) => prop_assert!(par_strip_nonempty(p.center(), p.generators(), &s).is_none()),
-            Err(e) => prop_assert!(false, "unexpected error {e:?}"),
-        }
+        thm26_case(seed, n)?;
     }
 
     /// Theorem 2.5 up to n = 24.
     #[test]
     fn thm25_absorb_large(seed in any::<u64>(), n in 6usize..=24) {
-        let mut g = Gen::new(seed);
-        let p = g.parallelotope(n);
-        let t = if g.bool(0.3) { p.generators() * g.vec(n) } else { g.vec(n) * g.scale() };
-        let r = p.absorb(&t).unwrap();
-        zono_in_par("Theorem 2.5 (large n)", &oracle::par_plus_segment(&p, &t), &r, &mut g)?;
+        thm25_large_case(seed, n)?;
     }
 
     /// Parallelotope ∩ parallelotope: points of P ∩ Q (LP maximisers in the result's face
@@ -375,14 +406,7 @@ proptest! {
     /// Zonotope::contains (an LP) accepts the exact vertices of Z.
     #[test]
     fn zonotope_contains_vertices(seed in any::<u64>(), n in 1usize..=4, m in 0usize..=7) {
-        let mut g = Gen::new(seed);
-        let c = g.vec(n) * g.scale();
-        let gm = g.mat(n, m) * g.scale();
-        let zt = Zonotope::new(c.clone(), gm.clone()).unwrap();
-        let z = ExactZono::new(n).with_fixed(None, &c).with_block(None, &gm);
-        let gmat = z.gen_matrix();
-        let v = z.extreme(&gmat, &g.generic_vec(n));
-        prop_assert!(zt.contains(&v), "Zonotope::contains rejects its own vertex {v:?}");
+        zonotope_vertex_case(seed, n, m)?;
     }
 
     /// The allocation-free planar types (U2) give the same sets as Dyn, and are sound.
@@ -452,5 +476,36 @@ proptest! {
                 prop_assert!(r.contains(&x));
             }
         }
+    }
+}
+
+/// Cases found by the deep run (`SMEST_CASES=1000000`, issue 13 item 7), replayed exactly.
+mod deep_regressions {
+    use super::*;
+
+    #[test]
+    #[ignore = "open (issue 13 item 7)"]
+    fn thm25_absorb_large_seed_8044522087064011196() {
+        thm25_large_case(8044522087064011196, 21).unwrap();
+    }
+
+    /// P with cond(T) ~ 1e17: its computed inverse had a floating-point residual of exactly 0
+    /// but wrong leading digits, so the strip form mis-sized the rounding margin (fixed by the
+    /// certified residual bound in `linalg::invert`).
+    #[test]
+    fn thm26_intersect_strip_seed_5011082297079032061() {
+        thm26_case(5011082297079032061, 2).unwrap();
+    }
+
+    #[test]
+    #[ignore = "open (issue 13 item 7)"]
+    fn thm26_intersect_strip_large_seed_9411088101697344457() {
+        thm26_case(9411088101697344457, 13).unwrap();
+    }
+
+    #[test]
+    #[ignore = "open (issue 13 item 7)"]
+    fn zonotope_contains_vertices_seed_11909052546428046710() {
+        zonotope_vertex_case(11909052546428046710, 4, 6).unwrap();
     }
 }
