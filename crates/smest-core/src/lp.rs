@@ -303,23 +303,31 @@ impl DenseLp {
     /// status is an [`Error::Solver`]; infeasible is [`Error::Empty`] only with a Farkas
     /// certificate (which needs [`DenseLp::bounds`]), else [`Error::Solver`].
     pub fn solve(&self) -> Result<LpSolution> {
+        let (sol, rejected) = self.solve_point()?;
+        match rejected {
+            None => Ok(sol),
+            Some(why) => Err(Error::Solver(why)),
+        }
+    }
+
+    /// As [`DenseLp::solve`], but a point the solver stopped at without the optimality
+    /// certificate is returned too, with the reason `solve` rejects it (`None`: certified).
+    /// Only for callers that verify the point themselves (e.g. a membership certificate
+    /// whose residual is computed directly).
+    pub fn solve_point(&self) -> Result<(LpSolution, Option<String>)> {
         let mut lp = CertifiedLp::new(self.sparse()?)?;
         let r = lp.minimize(&self.objective)?;
         let gap_ok = r.primal - r.lower <= 1e-7 * (1.0 + r.primal.abs());
-        match r.status {
-            SolverStatus::Solved => {}
-            SolverStatus::AlmostSolved if gap_ok => {}
-            s => {
-                return Err(Error::Solver(format!(
-                    "{s:?} (certified gap {:.3e})",
-                    r.primal - r.lower
-                )))
-            }
-        }
-        Ok(LpSolution {
+        let rejected = match r.status {
+            SolverStatus::Solved => None,
+            SolverStatus::AlmostSolved if gap_ok => None,
+            s => Some(format!("{s:?} (certified gap {:.3e})", r.primal - r.lower)),
+        };
+        let sol = LpSolution {
             x: r.x,
             objective: r.primal,
             lower_bound: r.lower,
-        })
+        };
+        Ok((sol, rejected))
     }
 }

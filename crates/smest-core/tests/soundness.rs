@@ -483,8 +483,10 @@ proptest! {
 mod deep_regressions {
     use super::*;
 
+    /// Result numerically singular (exactly nonsingular): the LP of `in_zonotope` stopped `AlmostSolved`
+    /// without a certified gap and `contains` answered "outside" without trying its
+    /// certificate (the point is 1.9e-12 from the set in exact arithmetic; now accepted by the polished certificate).
     #[test]
-    #[ignore = "open (issue 13 item 7)"]
     fn thm25_absorb_large_seed_8044522087064011196() {
         thm25_large_case(8044522087064011196, 21).unwrap();
     }
@@ -497,14 +499,18 @@ mod deep_regressions {
         thm26_case(5011082297079032061, 2).unwrap();
     }
 
+    /// Degenerate P (no strip form): the LP of `in_zonotope` stopped `AlmostSolved`
+    /// without a certified gap and `contains` answered "outside" without trying its
+    /// certificate (a false negative of the membership test; now accepted by the polished certificate).
     #[test]
-    #[ignore = "open (issue 13 item 7)"]
     fn thm26_intersect_strip_large_seed_9411088101697344457() {
         thm26_case(9411088101697344457, 13).unwrap();
     }
 
+    /// An exact vertex of Z (n = 4, m = 6): the LP of `in_zonotope` stopped `AlmostSolved`
+    /// without a certified gap and `contains` answered "outside" without trying its
+    /// certificate (a false negative of the membership test; now accepted by the polished certificate).
     #[test]
-    #[ignore = "open (issue 13 item 7)"]
     fn zonotope_contains_vertices_seed_11909052546428046710() {
         zonotope_vertex_case(11909052546428046710, 4, 6).unwrap();
     }
