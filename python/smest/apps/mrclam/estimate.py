@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -28,7 +28,7 @@ import numpy as np
 
 from smest.datasets.mrclam import read_inputs
 
-from .pose_calibration import Calibration, measurement_bounds, odometry_bounds
+from .pose_calibration import Calibration, measurement_bounds, odometry_bounds, scaled_commands
 from .pose_inputs import Steps, build_steps
 
 __all__ = ["FilterOptions", "EstimateInputs", "prepare", "estimate", "save", "NPZ_KEYS"]
@@ -59,6 +59,7 @@ class FilterOptions:
     recovery: bool = True
     recovery_inflation: float = 0.5
     recovery_heading_inflation: float = 0.2
+    cells: bool = False
 
 
 @dataclass
@@ -81,6 +82,7 @@ def prepare(
 ) -> EstimateInputs:
     """The inputs of robot ``robot`` (no ground truth read), first ``steps`` steps if given."""
     inp = read_inputs(data, robot)
+    inp = replace(inp, odometry=scaled_commands(cal, inp.odometry))
     st = build_steps(inp, cal.delay_s, cal.merge_s, cal.max_step_s, steps)
     subjects = np.unique(st.subject)
     ids = np.searchsorted(subjects, st.subject).astype(np.int64)
@@ -102,6 +104,7 @@ def estimate(x: EstimateInputs, cal: Calibration, opts: FilterOptions) -> dict[s
         recovery=opts.recovery,
         recovery_inflation=opts.recovery_inflation,
         recovery_heading_inflation=opts.recovery_heading_inflation,
+        cells=opts.cells,
     )
     st = x.steps
     t0 = time.perf_counter()
