@@ -47,7 +47,7 @@ test: rust-checks python-checks
 # The deep property run (not part of the gate): 10^6 base cases, costly properties at full size
 # (hours on two cores; see README "Tests and property-test depth").
 deep:
-	SMEST_CASES=1000000 cargo test -p smest-core --profile gate -- --test-threads=1
+	SMEST_CASES=1000000 cargo test -p smest-core --profile gate --no-fail-fast -- --test-threads=1
 
 # Full criterion run and the Python-level benchmark (not part of the gate).
 bench: install
