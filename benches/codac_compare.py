@@ -3,7 +3,7 @@
 Not part of the gate (Codac is not a dependency): ``pip install codac==2.1.2`` into the venv,
 then ``python benches/codac_compare.py [--repeats R] [--seeds S]``.
 
-Setup (issue 10, item 3): known heading (0), exact landmarks, range bound 0.1 m, bearing
+Setup: known heading (0), exact landmarks, range bound 0.1 m, bearing
 bound 0.02 rad, a 40 x 40 m prior box; N landmarks uniform in the prior, the truth uniform in
 [-15, 15]^2, noise uniform within the bounds. Both tools contract the same box with the same
 measurements until a fixed point (Codac: the forward-backward CtcPolar on the offset

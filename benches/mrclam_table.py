@@ -1,4 +1,4 @@
-"""The MRCLAM leave-one-out table of issue 10: every robot estimated blind (no compass, no ground
+"""The MRCLAM leave-one-out table: every robot estimated blind (no compass, no ground
 truth) with bounds calibrated on the ground truth of the OTHER robots, then scored beside the
 SE(2) EKF-SLAM on the same inputs. Also the time of a whole robot log (median over repeats).
 

@@ -6,7 +6,7 @@
 //! errors within 0.5 px. Each iteration processes frame 6 (t = 3 s) from a clone of the tracker
 //! after frames 0..5 (the clone is made outside the timed part).
 //!
-//! - `frame_points/12`, `frame_points/8`: one frame in the guaranteed mode (issue 13) =
+//! - `frame_points/12`, `frame_points/8`: one frame in the guaranteed mode =
 //!   remainder bound (a rate walk over 256 vertices) + prediction (2.20) + 32 strips (2.21) +
 //!   Theorem 6.1 on B{P} (Lemma 6.1); the target is <= 100 us for the 12-state.
 //!   `frame_points/12/plain`, `frame_points/8/plain`: the same with the plain model (6.13).

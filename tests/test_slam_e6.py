@@ -37,7 +37,7 @@ def test_e6_tiny_run(tmp_path):
 
 
 def test_e6_range_bounds_come_from_the_measured_range():
-    """Issue 10, item 5: the filter's range interval is the quadratic-bound interval of the
+    """The filter's range interval is the quadratic-bound interval of the
     measured range (it holds the true distance), not kappa_d d^2 of the true distance."""
     import numpy as np
 

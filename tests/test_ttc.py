@@ -1,4 +1,4 @@
-"""Time to contact (SPEC 7, issue 6) through the Python API: the shape space against brute force,
+"""Time to contact (SPEC 7) through the Python API: the shape space against brute force,
 Theorem 6.1 against vertex enumeration and sampling, the trackers (soundness on an exact model,
 model invalidation, the Kalman baseline, end to end from rendered frames), hostile inputs, and a
 tiny E9 run through the CLI."""
@@ -175,7 +175,7 @@ def test_wrong_guess_invalidates(guess):
     st.sampled_from(["box", "parallelotope"]),
 )
 def test_guaranteed_mode_never_a_wrong_interval(seed, guess, target, shape):
-    """The default guaranteed mode (issue 13) on the E9 approach with right and wrong guesses:
+    """The default guaranteed mode on the E9 approach with right and wrong guesses:
     at every frame the true tau is inside the bounds or the set is empty (reported)."""
     tr, est = approach(guess, seed=seed, target=target, eps_w=0.0, shape=shape)
     for k, e in enumerate(est):

@@ -50,17 +50,17 @@ __all__ = [
     # -- batch reference --
     "batch_hull",
     "BatchHull",
-    # -- localization (issue 3) --
+    # -- localization --
     "VisualAngleLocalizer",
     "PoseEstimator",
     "HeadingInterval",
-    # -- slam (issue 4) --
+    # -- slam --
     "Slam",
     "PoseSlam",
     "world_displacement",
     "world_displacements",
     "velocity_displacement",
-    # -- fusion (issue 5) --
+    # -- fusion --
     "fuse_maps",
     "FusionResult",
     "TeamSlam",

@@ -33,13 +33,13 @@ __all__ = [
     "_restore_parallelotope",
     "batch_hull",
     "sum_parallelograms",
-    # -- localization (issue 3) --
+    # -- localization --
     "HeadingInterval",
     "PoseEstimator",
     "VisualAngleLocalizer",
     "ExactRegion",
     "exact_region",
-    # -- slam (issue 4) --
+    # -- slam --
     "Slam",
     "_restore_slam",
     "PoseSlam",
@@ -47,14 +47,14 @@ __all__ = [
     "velocity_displacement",
     "world_displacement",
     "world_displacements",
-    # -- fusion (issue 5) --
+    # -- fusion --
     "FusionResult",
     "TeamSlam",
     "_restore_team",
     "contains_up_to_translation",
     "fuse_map_bounds",
     "self_centred_map",
-    # -- ttc (issue 6) --
+    # -- ttc --
     "ApproachScene",
     "ContourTracker",
     "KalmanTracker",
@@ -375,7 +375,7 @@ def _restore_filter(
     order: int,
 ) -> LinearSetFilter: ...
 
-# -- localization (issue 3) --
+# -- localization --
 
 _Outlier: TypeAlias = tuple[int, int, int | None]
 
@@ -503,7 +503,7 @@ class PoseEstimator:
     @property
     def outliers(self) -> list[_Outlier]: ...
 
-# -- slam (issue 4) --
+# -- slam --
 
 @final
 class Slam:
@@ -672,7 +672,7 @@ def velocity_displacement(
     eps_heading: float,
 ) -> Parallelotope: ...
 
-# -- fusion (issue 5) --
+# -- fusion --
 
 @final
 class FusionResult:
@@ -791,7 +791,7 @@ def self_centred_map(
     eps_bearing: _ArrayLike,
 ) -> _FloatArray: ...
 
-# -- ttc (issue 6) --
+# -- ttc --
 
 _Estimate: TypeAlias = tuple[float, float, float, float, bool]
 

@@ -173,7 +173,10 @@ proptest! {
 /// near-degenerate generators. Replayed at full length in every gate run.
 #[test]
 fn deep_run_filter_cases() {
-    for (seed, n) in [(9_456_762_100_400_609_107_u64, 12), (11_239_965_387_954_994_565, 4)] {
+    for (seed, n) in [
+        (9_456_762_100_400_609_107_u64, 12),
+        (11_239_965_387_954_994_565, 4),
+    ] {
         if let Err(e) = run_both(seed, n, 1000) {
             panic!("seed {seed}, n = {n}: {e}");
         }

@@ -1,4 +1,4 @@
-//! The exact contraction of issue 10 (item 3): `sector_box_hull` against a dense sampling of
+//! The exact contraction: `sector_box_hull` against a dense sampling of
 //! the sector inside the box (containment and tightness), and `contract_pair` against a
 //! brute-force feasibility grid (containment, tightness, never looser than Table 4.1).
 

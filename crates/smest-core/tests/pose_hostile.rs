@@ -1,4 +1,4 @@
-//! SE(2) SM-SLAM on hostile input (issue 10): bearings at ±pi, zero range, duplicate ids in a
+//! SE(2) SM-SLAM on hostile input: bearings at ±pi, zero range, duplicate ids in a
 //! step, a landmark seen once, NaN and negative bounds, impossible ranges, huge ids; and the
 //! recovery path (a violated odometry bound, re-localization from the map), with every
 //! rejection and recovery reported.

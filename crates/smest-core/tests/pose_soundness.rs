@@ -1,4 +1,4 @@
-//! SE(2) SM-SLAM soundness (issue 10): on random worlds with unknown heading from the start
+//! SE(2) SM-SLAM soundness: on random worlds with unknown heading from the start
 //! pose, bounded odometry and measurement noise, the true position, heading and every bounded
 //! landmark stay inside their sets at every step — boxes and parallelograms, strict and
 //! q-relaxed policies, and (with injected gross outliers) the q-relaxed guarantee.

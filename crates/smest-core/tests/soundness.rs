@@ -509,7 +509,7 @@ proptest! {
     }
 }
 
-/// Cases found by the deep run (`SMEST_CASES=1000000`, issue 13 item 7), replayed exactly.
+/// Cases found by the deep run (`SMEST_CASES=1000000`), replayed exactly.
 mod deep_regressions {
     use super::*;
 

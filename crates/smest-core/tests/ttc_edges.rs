@@ -1,4 +1,4 @@
-//! Time to contact, the image measurement stage (SPEC 7.2 "From images", issue 13).
+//! Time to contact, the image measurement stage (SPEC 7.2 "From images").
 //!
 //! - `certified_intervals_contain_the_true_crossing` (soundness of the certified edge bound):
 //!   on rendered frames of the E9 scene — random times over the whole approach, both sequences

@@ -1,4 +1,4 @@
-//! Time to contact, guaranteed mode (SPEC 7.2-7.3, issue 13): the linearization remainder of the
+//! Time to contact, guaranteed mode (SPEC 7.2-7.3): the linearization remainder of the
 //! uniform-approach model (6.13) bounded over the set (`ModelError::Bounded`). On the E9
 //! approach (tau(0) = 12.5 s, delta = 0.5 s, 21 frames) with right and wrong guesses, both
 //! sequences, from contour points and from rendered frames: at every frame the true tau is inside
@@ -151,7 +151,7 @@ proptest! {
 }
 
 /// The hole the guaranteed mode closes: the plain model with wrong guesses returns confident
-/// intervals that miss the true tau before the set empties (issue 13), on the same data.
+/// intervals that miss the true tau before the set empties, on the same data.
 #[test]
 fn plain_model_gives_wrong_intervals_on_wrong_guesses() {
     let mut wrong = 0;

@@ -1,4 +1,4 @@
-//! Bindings of map fusion (SPEC 6.2) and the team filter (SPEC 6.1), issue 5.
+//! Bindings of map fusion (SPEC 6.2) and the team filter (SPEC 6.1).
 //!
 //! Map arrays are `(N, 2, 2)` (feature, axis, lower/upper) and stacks of maps `(k, N, 2, 2)`.
 //! A NaN or infinite bound means "no information on that side"; a feature a map did not see has

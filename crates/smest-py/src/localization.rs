@@ -1,4 +1,4 @@
-//! Bindings of visual-angle localization and pose estimation (SPEC 3-4, issue 3).
+//! Bindings of visual-angle localization and pose estimation (SPEC 3-4).
 
 use numpy::PyArray1;
 use pyo3::prelude::*;

@@ -1,4 +1,4 @@
-//! Bindings of set-membership SLAM (SPEC 5, issue 4): the `Slam` class and the odometry
+//! Bindings of set-membership SLAM (SPEC 5): the `Slam` class and the odometry
 //! helpers. Thin: convert, validate, call `smest_core::slam`, map errors.
 
 use numpy::ndarray::{Array1, Array2, Array3};

@@ -1,4 +1,4 @@
-//! Bindings of time to contact (SPEC 7, issue 6). The documented Python face is the
+//! Bindings of time to contact (SPEC 7). The documented Python face is the
 //! `smest.ttc` package; these classes are its engine.
 
 use numpy::ndarray::Array2;

@@ -1,5 +1,5 @@
 //! Exact contraction of a range-and-bearing measurement on a robot box and a landmark box
-//! (issue 10, item 3; the candidate-point method of SPEC 3.2 applied to the annular sectors of
+//! (the candidate-point method of SPEC 3.2 applied to the annular sectors of
 //! SPEC 5, (4.24)).
 //!
 //! With `P` the robot box, `L` the landmark box and `S` the annular sector `M_L` (the offset

@@ -19,7 +19,7 @@ pub struct SlamOptions {
     /// Use only the `m_bar` measurements of smallest range at each update (SPEC 5.3: constant
     /// time per step). `None`: every measurement.
     pub nearest: Option<usize>,
-    /// Exact contraction (issue 10): after each Table 4.1 / 4.2 intersection, the robot and
+    /// Exact contraction: after each Table 4.1 / 4.2 intersection, the robot and
     /// landmark sets are also intersected with the exact bounding boxes of their feasible
     /// parts ([`super::contract::contract_pair`]), which are never larger than the Table 4.1
     /// boxes. Off by default: Tables 4.1 and 4.2 exactly as specified.

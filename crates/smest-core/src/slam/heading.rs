@@ -1,4 +1,4 @@
-//! The heading state of SE(2) set-membership SLAM (issue 10, item 1): an interval on the real
+//! The heading state of SE(2) set-membership SLAM: an interval on the real
 //! line (not wrapped; relative to the start heading), its time update, the exact enclosure of
 //! a body-frame displacement box rotated by every heading of the interval, and the heading
 //! constraint of a robot-frame bearing to an uncertain landmark (SPEC 4, (3.32), with the

@@ -1,4 +1,4 @@
-//! Joint position-heading contraction of [`PoseSlam`] on a grid of cells (issue 10).
+//! Joint position-heading contraction of [`PoseSlam`] on a grid of cells.
 //!
 //! The decomposed update (heading, then robot, then landmarks, each against the whole of the
 //! other sets) loses the coupling of position and heading: the heading allowed by a bearing
@@ -27,6 +27,7 @@ use nalgebra::Vector2;
 use super::contract::{box_from_bounds, contract_pair, difference_box};
 use super::engine::RangeBearingScan;
 use super::heading::{bearing_heading, HeadingInterval};
+use super::pose_records::CellOutcome;
 use super::pose_slam::{PoseSet, PoseSlam};
 use super::relaxed::{relaxed_hull, Relaxed};
 use crate::{Box2, Error, Result};
@@ -37,23 +38,6 @@ pub const CELLS: usize = 8;
 /// Measurements per step that may break their bounds without losing the truth: each cell
 /// keeps what all but this many of the measurements allow (q-relaxed, [`relaxed_hull`]).
 pub const TOLERATED: usize = 1;
-
-/// The outcome of [`PoseSlam::cell_phase`].
-pub(super) enum CellOutcome {
-    /// The contracted position box and heading (to be intersected into the sets).
-    Contracted(Box2, HeadingInterval),
-    /// Nothing to contract (no measurement of a bounded landmark, or a point set).
-    Skipped,
-    /// No cell is consistent with the measurements.
-    Inconsistent,
-}
-
-/// The per-cell working memory (grown once, then reused).
-#[derive(Debug, Clone, Default)]
-pub(super) struct CellScratch {
-    /// Per measurement: its landmark's bounding box (`None`: not used).
-    pub lbox: Vec<Option<Box2>>,
-}
 
 /// The heading of cell `c` allowed by all but `q` of the bearings (q-relaxed intersection of
 /// their constraints from `c`, [`relaxed_hull`]), within `h`; `None` when empty.

@@ -1,8 +1,9 @@
 //! Options and reports of [`super::PoseSlam`]: the outlier policy, the q-relaxation, the
 //! recovery, and the records of every rejection and recovery.
 
+use super::heading::HeadingInterval;
 use crate::check::{finite_scalar, nonnegative};
-use crate::{Error, Result};
+use crate::{Box2, Error, Result};
 
 /// What an inconsistency does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -226,4 +227,21 @@ impl PoseUpdate {
     pub fn clean(&self) -> bool {
         self.outliers == 0 && !self.recovered
     }
+}
+
+/// The outcome of the cell phase (`pose_cells.rs`).
+pub(super) enum CellOutcome {
+    /// The contracted position box and heading (to be intersected into the sets).
+    Contracted(Box2, HeadingInterval),
+    /// Nothing to contract (no measurement of a bounded landmark, or a point set).
+    Skipped,
+    /// No cell is consistent with the measurements.
+    Inconsistent,
+}
+
+/// The per-cell working memory (grown once, then reused).
+#[derive(Debug, Clone, Default)]
+pub(super) struct CellScratch {
+    /// Per measurement: its landmark's bounding box (`None`: not used).
+    pub lbox: Vec<Option<Box2>>,
 }

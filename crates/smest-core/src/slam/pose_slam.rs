@@ -1,4 +1,4 @@
-//! SE(2) set-membership SLAM (issue 10, item 1): the robot state is a planar position set (box
+//! SE(2) set-membership SLAM: the robot state is a planar position set (box
 //! or parallelogram) and a heading interval, in the frame of the robot's start pose (position
 //! 0, heading 0, known exactly); no compass.
 //!
@@ -111,7 +111,7 @@ pub(super) struct Scratch<S> {
     /// Sweep events of the relaxed intersection.
     pub events: Vec<(f64, i8)>,
     /// Working memory of the cell phase.
-    pub cells: super::pose_cells::CellScratch,
+    pub cells: super::pose_records::CellScratch,
 }
 
 impl<S> Default for Scratch<S> {

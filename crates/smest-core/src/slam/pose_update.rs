@@ -1,4 +1,4 @@
-//! The measurement update of [`PoseSlam`] and its robustness rules (issue 10, item 2).
+//! The measurement update of [`PoseSlam`] and its robustness rules.
 //!
 //! Rules, per step with `k` measurements and `q_k = options.tolerated(k)`:
 //! - A measurement with `range + eps_range < 0` is impossible: flagged `Range` (an error in
@@ -41,8 +41,9 @@ use nalgebra::Vector2;
 use super::contract::{box_from_bounds, contract_pair, difference_box};
 use super::engine::RangeBearingScan;
 use super::heading::{bearing_heading, HeadingInterval};
-use super::pose_cells::CellOutcome;
-use super::pose_records::{PoseOutlier, PoseOutlierStage, PoseUpdate, Recovery, RecoveryReason};
+use super::pose_records::{
+    CellOutcome, PoseOutlier, PoseOutlierStage, PoseUpdate, Recovery, RecoveryReason,
+};
 use super::pose_slam::{contract_into, PoseSet, PoseSlam, Scratch, RECOVERY_ATTEMPTS, SHRINK};
 use super::relaxed::{relaxed_hull, Relaxed};
 use crate::Shape;

@@ -1,4 +1,4 @@
-//! The q-relaxed intersection of intervals (issue 10, item 2, robustness).
+//! The q-relaxed intersection of intervals (robustness).
 //!
 //! Given `n` measurements, each either an interval `X_i` (the values it allows) or nothing (it
 //! contradicts the prior), the q-relaxed intersection is the set of values allowed by at

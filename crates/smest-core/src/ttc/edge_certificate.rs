@@ -1,7 +1,7 @@
-//! The certified edge bound (SPEC 7.2 "From images", issue 13): per searched normal, an interval
+//! The certified edge bound (SPEC 7.2 "From images"): per searched normal, an interval
 //! along the normal that provably contains the crossing of the true contour, and a bound on the
 //! tangential slip of the parameter, both computed from the image, the current set and the stated
-//! scene bounds ([`SceneBounds`]) — no fixed edge bound. Decision (issue 13, way (b)): the search
+//! scene bounds ([`SceneBounds`]) — no fixed edge bound. Decision: the search
 //! certifies its own result; an edge whose certificate fails is dropped.
 //!
 //! What is assumed (the scene, [`SceneBounds`]):
@@ -43,6 +43,7 @@
 //! Every computed bound carries an a-priori rounding pad (all quantities are sums of at most a
 //! few hundred products of pixel-sized numbers).
 
+use super::gray_image::GrayImage;
 use super::shape_space::{ShapeSpace, SHAPE_DIM};
 use super::StateLayout;
 use crate::check::finite_scalar;
@@ -130,7 +131,7 @@ impl<'a> SetRanges<'a> {
         let (p, o) = (self.layout.shape_dim(), self.layout.offset());
         let mut state_row = vec![0.0; 2 * p];
         state_row[..p].copy_from_slice(&row[o..]);
-        let hw = super::image::functional_half_width(self.set, &state_row);
+        let hw = functional_half_width(self.set, &state_row);
         let mut mag = a.abs() + hw;
         let mut v = a;
         for i in 0..SHAPE_DIM {
@@ -342,7 +343,7 @@ impl<'a> Certifier<'a> {
     /// when a condition of the module doc cannot be established (the edge is then dropped).
     pub(crate) fn certify(
         &self,
-        image: &super::image::GrayImage,
+        image: &GrayImage,
         u: f64,
         p: (f64, f64),
         n: (f64, f64),
@@ -470,7 +471,7 @@ impl<'a> Certifier<'a> {
 /// Pixels (row, column) of the image whose centers lie within the bounding box of the rectangle
 /// |s| <= s_max, |r| <= r_max around p.
 fn pixels_near(
-    image: &super::image::GrayImage,
+    image: &GrayImage,
     p: (f64, f64),
     t: (f64, f64),
     n: (f64, f64),
@@ -489,4 +490,25 @@ fn pixels_near(
         clamp((p.1 + ey).ceil(), image.height),
     );
     (i0..=i1).flat_map(move |i| (j0..=j1).map(move |j| (i, j)))
+}
+
+/// Half-length of the range of n . curve(u) over a set of states (the window of the search):
+/// the half-width of the linear functional `row` over the set, exact for boxes,
+/// parallelotopes and zonotopes.
+pub fn functional_half_width(set: &StateSet, row: &[f64]) -> f64 {
+    let generators = |t: &nalgebra::DMatrix<f64>| -> f64 {
+        t.column_iter()
+            .map(|c| c.iter().zip(row).map(|(a, r)| a * r).sum::<f64>().abs())
+            .sum()
+    };
+    match set {
+        StateSet::Box(b) => b
+            .half_widths()
+            .iter()
+            .zip(row)
+            .map(|(h, r)| h * r.abs())
+            .sum(),
+        StateSet::Parallelotope(p) => generators(p.generators()),
+        StateSet::Zonotope(z) => generators(z.generators()),
+    }
 }

@@ -16,8 +16,9 @@
 //!   curve(u_k))| <= bound is assumed, not proven (it neglects the slip; checked on rendered
 //!   frames by `ttc_edges.rs`).
 
+pub use super::edge_certificate::functional_half_width;
 use super::edge_certificate::{Certifier, SceneBounds};
-use super::image::GrayImage;
+use super::gray_image::GrayImage;
 use super::kalman::KalmanTracker;
 use super::shape_space::ShapeSpace;
 use super::tracker::{ContourTracker, NormalColumns, TtcEstimate};
@@ -215,27 +216,6 @@ fn strongest_step(
         }
     }
     Some((r, best))
-}
-
-/// Half-length of the range of n . curve(u) over a set of states (the window of the search):
-/// the half-width of the linear functional `row` over the set, exact for boxes,
-/// parallelotopes and zonotopes.
-pub fn functional_half_width(set: &StateSet, row: &[f64]) -> f64 {
-    let generators = |t: &nalgebra::DMatrix<f64>| -> f64 {
-        t.column_iter()
-            .map(|c| c.iter().zip(row).map(|(a, r)| a * r).sum::<f64>().abs())
-            .sum()
-    };
-    match set {
-        StateSet::Box(b) => b
-            .half_widths()
-            .iter()
-            .zip(row)
-            .map(|(h, r)| h * r.abs())
-            .sum(),
-        StateSet::Parallelotope(p) => generators(p.generators()),
-        StateSet::Zonotope(z) => generators(z.generators()),
-    }
 }
 
 /// The state row of the normal functional n . curve(u) (layout of the tracker).

@@ -18,6 +18,7 @@ pub mod bspline;
 pub mod chi2;
 pub mod edge_certificate;
 pub mod edges;
+mod gray_image;
 pub mod image;
 mod interval;
 pub mod kalman;

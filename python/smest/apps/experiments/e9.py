@@ -15,7 +15,7 @@ slip, no stated pixel bound; the plain model and the Kalman baseline use the for
 equal-volume ellipsoids) and its bounds at 99% and 99.9%. ``--runs N``: N noise realizations per
 configuration (run 0 is the one plotted).
 
-The set-membership tracker runs in its guaranteed mode (``model_error="bounded"``, issue 13): the
+The set-membership tracker runs in its guaranteed mode (``model_error="bounded"``): the
 remainder of the linearized model is bounded over the set at every step, under the stated
 physical bounds (a uniform approach, eps_w = 0; tau >= 2 delta at every frame; tau(0) anything
 positive) — no hand-picked eps_w. The plain model (``model_error="none"``, eps_w = 1e-3, the

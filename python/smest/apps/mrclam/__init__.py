@@ -3,7 +3,7 @@ heading-state SLAM of one robot (``calibrate | estimate | score``, or ``--robot 
 compass mode of one robot beside EKF-SLAM (``--robot N --compass-deg X``) or the whole team in
 the team filter beside each robot alone (``--team``, compass mode).
 
-Blind (no compass, no ground truth at run time, issue 10):
+Blind (no compass, no ground truth at run time):
 
 - :mod:`.pose_inputs`: steps, exact command integration with the calibrated delay.
 - :mod:`.pose_calibration`: every bound fitted on the ground truth of given robots (READS
