@@ -15,13 +15,14 @@ use common::linsys::{acc_sum, trajectory};
 use common::oracle::for_each_active_set;
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
+use rand::Rng;
 use smest_core::{
     batch_hull, Error, IntervalBox as SBox, LinearModel, LinearSetFilter, Parallelotope, Shape,
     StateSet,
 };
 
-/// A random system, its data and simulated truth (exact model trajectory rounded once per
-/// step), for `k` steps.
+/// A random system, its data and simulated truth for `k` steps: generic ([`case`], the exact
+/// trajectory rounded once per step) or exact ([`exact_case`]).
 struct Case {
     model: LinearModel,
     initial: StateSet,
@@ -64,14 +65,134 @@ fn case(gen: &mut Gen, n: usize, q: usize, m: usize, k: usize, parallelotope: bo
     }
 }
 
-/// A few ulps of `x` (the truth is the exact state rounded once).
-fn ulps(x: f64) -> f64 {
-    1e-15 * (1.0 + x.abs())
+/// A multiple of 2^-`bits` in [-1, 1].
+fn dyadic(gen: &mut Gen, bits: i32) -> f64 {
+    let steps = 1i64 << bits;
+    (gen.rng.random_range(-steps..=steps) as f64) / steps as f64
+}
+
+fn dyadic_mat(gen: &mut Gen, r: usize, c: usize, bits: i32) -> DMatrix<f64> {
+    DMatrix::from_fn(r, c, |_, _| dyadic(gen, bits))
+}
+
+/// A bound: 0 with probability `p_zero`, else a multiple of 1/64 in [lo, hi].
+fn dyadic_bounds(gen: &mut Gen, n: usize, p_zero: f64, lo: f64, hi: f64) -> DVector<f64> {
+    DVector::from_fn(n, |_, _| {
+        if gen.bool(p_zero) {
+            0.0
+        } else {
+            (gen.range(lo, hi) * 64.0).round().max(1.0) / 64.0
+        }
+    })
+}
+
+/// Row `i` of `sum m v` if every product and every partial sum is exact in f64, else None.
+fn exact_row(parts: &[(&DMatrix<f64>, &DVector<f64>)], i: usize) -> Option<f64> {
+    let mut s = 0.0f64;
+    for (m, v) in parts {
+        for j in 0..v.len() {
+            let p = m[(i, j)] * v[j];
+            let t = s + p;
+            let bb = t - s;
+            if m[(i, j)].mul_add(v[j], -p) != 0.0 || (s - (t - bb)) + (p - bb) != 0.0 {
+                return None;
+            }
+            s = t;
+        }
+    }
+    Some(s)
+}
+
+fn exact_sum(n: usize, parts: &[(&DMatrix<f64>, &DVector<f64>)]) -> Option<DVector<f64>> {
+    (0..n)
+        .map(|i| exact_row(parts, i))
+        .collect::<Option<Vec<_>>>()
+        .map(DVector::from_vec)
+}
+
+/// Like [`case`], but every number is a short dyadic and the simulation is checked to be
+/// exact in f64, so the data are an exact trajectory of the model and the truth is exactly
+/// feasible — also with zero-width bounds, where data rounded once can be inconsistent in exact
+/// arithmetic (then a certified `Empty` would be right; deep run seed 14283272769760625770).
+/// None when some step would round (the caller draws again).
+fn exact_case(gen: &mut Gen, n: usize, q: usize, m: usize, k: usize, par: bool) -> Option<Case> {
+    // A = 3/4 I + D / 8 with D a multiple of 1/4: |A|_inf <= 3/4 + n / 8.
+    let a = DMatrix::identity(n, n) * 0.75 + dyadic_mat(gen, n, n, 2) * 0.125;
+    let b = dyadic_mat(gen, n, 1, 4);
+    let g = dyadic_mat(gen, n, q, 4);
+    let c = dyadic_mat(gen, m, n, 4);
+    let eps_w = dyadic_bounds(gen, q, 0.1, 0.02, 0.3);
+    let eps_v = dyadic_bounds(gen, m, 0.1, 0.05, 0.5);
+    let model = LinearModel::new(a, b, g, c, eps_w.clone(), eps_v.clone()).unwrap();
+    let half = dyadic_bounds(gen, n, 0.1, 0.3, 2.0);
+    let mut x = DVector::from_fn(n, |_, _| dyadic(gen, 4));
+    let shift = DVector::from_fn(n, |i, _| half[i] * 0.75 * dyadic(gen, 4));
+    let center = exact_sum(
+        n,
+        &[
+            (&DMatrix::identity(n, n), &x),
+            (&DMatrix::identity(n, n), &shift),
+        ],
+    )?;
+    let initial = if par {
+        let t = DMatrix::from_fn(n, n, |i, j| {
+            if i == j {
+                half[i]
+            } else {
+                0.25 * dyadic(gen, 4)
+            }
+        });
+        let a0 = DVector::from_fn(n, |_, _| 0.75 * dyadic(gen, 4));
+        x = exact_sum(n, &[(&DMatrix::identity(n, n), &center), (&t, &a0)])?;
+        StateSet::Parallelotope(Parallelotope::new(center, t).unwrap())
+    } else {
+        StateSet::Box(SBox::from_center(center, half).unwrap())
+    };
+    let noise = |gen: &mut Gen, eps: &DVector<f64>| {
+        DVector::from_fn(eps.len(), |i, _| match gen.index(4) {
+            0 => eps[i],
+            1 => -eps[i],
+            _ => eps[i] * dyadic(gen, 4),
+        })
+    };
+    let (mut u, mut y, mut truth) = (DMatrix::zeros(k, 1), DMatrix::zeros(k, m), Vec::new());
+    let id_m = DMatrix::identity(m, m);
+    for s in 0..k {
+        let uk = DVector::from_element(1, dyadic(gen, 4));
+        let w = noise(gen, &eps_w);
+        x = exact_sum(n, &[(model.a(), &x), (model.b(), &uk), (model.g(), &w)])?;
+        let v = noise(gen, &eps_v);
+        let ys = exact_sum(m, &[(model.c(), &x), (&id_m, &v)])?;
+        u.set_row(s, &uk.transpose());
+        y.set_row(s, &ys.transpose());
+        truth.push(x.clone());
+    }
+    Some(Case {
+        model,
+        initial,
+        u,
+        y,
+        truth,
+    })
+}
+
+/// An exact case (drawn again until the simulation is exact; it almost always is at once).
+fn exact_case_retry(gen: &mut Gen, n: usize, q: usize, m: usize, k: usize, par: bool) -> Case {
+    (0..100)
+        .find_map(|_| exact_case(gen, n, q, m, k, par))
+        .expect("no exact dyadic simulation in 100 draws")
+}
+
+/// How far apart the solver's primal values may be: it is feasible up to its tolerance
+/// (clarabel's default 1e-8, relative), checked at 100 times that, as the certificate gap.
+fn inner_tol(width: f64) -> f64 {
+    1e-6 * (1.0 + width)
 }
 
 proptest! {
     #![proptest_config(config(40))]
-    /// Truth inside at every step; the hull inside both filters' sets; the inner values
+    /// Truth inside at every step (exact dyadic data, so exactly inside); the hull inside both
+    /// filters' sets (they clip it: a check of the clipping); the inner values ordered and
     /// within 1e-6 of the widths of the certified bounds.
     #[test]
     fn truth_inside_and_inside_the_filters(seed in any::<u64>()) {
@@ -80,7 +201,7 @@ proptest! {
         let (q, m) = (1 + gen.index(n), 1 + gen.index(n));
         let k = 1 + gen.index(6);
         let par = gen.bool(0.3);
-        let cs = case(&mut gen, n, q, m, k, par);
+        let cs = exact_case_retry(&mut gen, n, q, m, k, par);
         let h = batch_hull(&cs.model, &cs.initial, &cs.u, &cs.y, None).unwrap();
         prop_assert_eq!(h.steps.clone(), (0..k).collect::<Vec<_>>());
         prop_assert_eq!(h.fallbacks, 0);
@@ -93,11 +214,14 @@ proptest! {
             for i in 0..n {
                 let (lo, hi) = (h.lower[(s, i)], h.upper[(s, i)]);
                 let x = cs.truth[s][i];
-                prop_assert!(lo - ulps(x) <= x && x <= hi + ulps(x),
+                prop_assert!(lo <= x && x <= hi,
                     "step {s} coordinate {i}: truth {x} outside [{lo}, {hi}]");
                 let (il, iu) = (h.inner_lower[(s, i)], h.inner_upper[(s, i)]);
-                prop_assert!(lo <= il && il <= iu + 1e-9 && iu <= hi);
                 let width = hi - lo;
+                // Deep run seed 3870943790573987165: a hull 5e-9 wide whose primal minimum
+                // came out 1.1e-9 above its primal maximum (both within the solver tolerance).
+                prop_assert!(lo <= il && il <= iu + inner_tol(width) && iu <= hi,
+                    "inner [{il}, {iu}] of [{lo}, {hi}]");
                 prop_assert!((il - lo) + (hi - iu) <= 1e-6 * (1.0 + width),
                     "certificate gap {} at width {width}", (il - lo) + (hi - iu));
                 for sets in &boxes {
@@ -117,7 +241,7 @@ proptest! {
     fn one_dimension_equals_the_exact_recursion(seed in any::<u64>()) {
         let mut gen = Gen::new(seed);
         let k = 1 + gen.index(8);
-        let cs = case(&mut gen, 1, 1, 1, k, false);
+        let cs = exact_case_retry(&mut gen, 1, 1, 1, k, false);
         let h = batch_hull(&cs.model, &cs.initial, &cs.u, &cs.y, None).unwrap();
         let mut f = LinearSetFilter::new(cs.model.clone(), cs.initial.clone(), Shape::Box, 1).unwrap();
         let sets = f.run(&cs.u, &cs.y).unwrap();

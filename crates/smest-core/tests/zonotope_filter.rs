@@ -223,7 +223,8 @@ proptest! {
     #![proptest_config(config(4))]
     /// `Zonotope::contains` is certified both ways (n up to 12, up to 4n generators, some
     /// parallel or zero): boundary points c + G ξ (ξ with entries ±1 and some inside) are
-    /// accepted, points 1e-6 (relative) beyond the support in a random direction are rejected.
+    /// accepted, points 1e-6 (relative) beyond the support in a random direction are rejected
+    /// (the zero zonotope included: deep run seed 6406032211203309811, n = 1).
     #[test]
     fn contains_is_certified(seed in any::<u64>(), n in 1usize..=12, k in 1usize..=4) {
         let mut gen = Gen::new(seed);
@@ -247,7 +248,9 @@ proptest! {
             let u = gen.generic_vec(n);
             let u = &u / u.norm();
             let top = z.center() + g * DVector::from_fn(m, |j, _| g.column(j).dot(&u).signum());
-            let out = &top + &u * (1e-6 * scale);
+            // 1e-6 of the set's scale beyond the support (1e-6 when the set is the point 0,
+            // where a relative offset would be no offset).
+            let out = &top + &u * (1e-6 * if scale > 0.0 { scale } else { 1.0 });
             prop_assert!(!z.contains(&out), "point {out:?} beyond the support accepted");
         }
     }
@@ -351,4 +354,18 @@ fn tightness_against_exact_hull() {
         zmean <= pmean * 1.2,
         "zonotope {zmean} vs parallelotope {pmean}"
     );
+}
+
+/// The zero zonotope {0} holds 0 and nothing else (the deep-run case of
+/// `contains_is_certified` whose "beyond" point had been 0 itself).
+#[test]
+fn zero_zonotope_is_a_point() {
+    let z = Zonotope::new(DVector::zeros(1), DMatrix::zeros(1, 1)).unwrap();
+    assert!(z.contains(&DVector::zeros(1)));
+    for x in [1e-6, -1e-6, f64::MIN_POSITIVE] {
+        assert!(
+            !z.contains(&DVector::from_element(1, x)),
+            "{x} inside {{0}}"
+        );
+    }
 }

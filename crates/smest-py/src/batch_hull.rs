@@ -15,8 +15,8 @@ use crate::getters::pymethods_with_getters;
 /// `lower` / `upper` (len(steps), n) — certified bounds that contain the exact interval hull
 /// of the feasible set — and `inner_lower` / `inner_upper`, the LP solver's primal values
 /// (feasible up to its tolerance, not certified; `upper - inner_upper` is what the certificate
-/// costs). `fallbacks`: bounds without a finite certificate, replaced by the box filter's
-/// (normally 0).
+/// costs). `fallbacks`: bounds without a finite certificate, replaced by the box and
+/// parallelotope filters' bound (normally 0).
 #[pyclass(module = "smest._core", name = "BatchHull", frozen)]
 pub struct PyBatchHull {
     inner: BatchHull,

@@ -19,9 +19,11 @@
 //! ([`crate::lp::certificate`]): weak duality from the solver's dual point evaluated with
 //! directed rounding, the rounded data `B u` enclosed in intervals, the strips' right-hand
 //! sides rounded outward; the a-priori variable bounds it needs come from the box and
-//! parallelotope filters (SPEC 2, sound). The box filter also clips the result, so a solve
-//! without a usable certificate falls back to the box filter's bound (counted in
-//! [`BatchHull::fallbacks`]). `inner_lower` / `inner_upper` are the solver's primal values
+//! parallelotope filters (SPEC 2, sound). Those filter bounds also clip the result, so a solve
+//! without a usable certificate falls back to the filters' bound (counted in
+//! [`BatchHull::fallbacks`]), and a near-degenerate feasible set, where the solver's dual point
+//! certifies only to ~1e-6 while the parallelotope filter is ~1e-10 wide, keeps the filter's
+//! width (deep run seed 16564618880971383634 of `tests/batch_hull.rs`). `inner_lower` / `inner_upper` are the solver's primal values
 //! (feasible up to its tolerance, not certified): the exact hull lies between the inner and
 //! the outer bounds up to that tolerance, so `upper - inner_upper` shows what the certificate
 //! costs. Infeasible data: [`Error::Empty`] (found by the box filter, or by the LP with a
@@ -55,8 +57,8 @@ pub struct BatchHull {
     pub inner_lower: DMatrix<f64>,
     /// The solver's primal maxima (inside `[lower, upper]`; not certified).
     pub inner_upper: DMatrix<f64>,
-    /// How many of the `2 n len(steps)` bounds had no finite certificate and are the box
-    /// filter's bound instead (normally 0).
+    /// How many of the `2 n len(steps)` bounds had no finite certificate and are the filters'
+    /// bound instead (normally 0).
     pub fallbacks: usize,
 }
 
@@ -116,7 +118,7 @@ pub fn batch_hull(
         let repair = |q: &[f64], z: &mut [f64]| layout.repair_duals(model, q, z);
         let x_h = n + (s + 1) * n; // offset of x_H in the variables
         let nvar = solver.problem().a.n;
-        let (f_lo, f_hi) = &boxes[s + 1];
+        let (f_lo, f_hi) = &bounds[s + 1];
         for i in 0..n {
             let mut q = vec![0.0; nvar];
             q[x_h + i] = 1.0;
