@@ -20,7 +20,8 @@ pub fn wrap_angle(a: f64) -> f64 {
     if a > -PI && a <= PI {
         return a; // already wrapped (the common case): skip the costly remainder
     }
-    let mut r = a % TAU;
+    // |a| < 2 pi: the remainder is `a` itself (fmod is exact), so skip it (bit for bit the same).
+    let mut r = if a.abs() < TAU { a } else { a % TAU };
     if r > PI {
         r -= TAU;
     } else if r <= -PI {
@@ -84,6 +85,17 @@ impl AnnularSector {
         finite_scalar(eps_bearing, "eps_bearing")?;
         nonnegative(eps_range, "eps_range")?;
         nonnegative(eps_bearing, "eps_bearing")?;
+        Self::from_checked(range, eps_range, bearing, eps_bearing)
+    }
+
+    /// [`AnnularSector::new`] for values already checked finite with non-negative bounds
+    /// (e.g. a validated [`crate::slam::RangeBearingScan`]); the same sector and errors.
+    pub(crate) fn from_checked(
+        range: f64,
+        eps_range: f64,
+        bearing: f64,
+        eps_bearing: f64,
+    ) -> Result<Self> {
         let outer = range + eps_range;
         if outer < 0.0 {
             return Err(Error::Empty {

@@ -245,6 +245,76 @@ where
         let n = self.dim();
         length(base.dim(), n, "base box")?;
         length(offset.dim(), n, "offset box")?;
+        match self.shifted_sum_unchecked(base, offset, negate) {
+            Some((center, half)) => {
+                self.center = center;
+                self.half = half;
+                Ok(())
+            }
+            None => self.intersect_shifted_sum_checked(base, offset, negate),
+        }
+    }
+
+    /// The arithmetic of [`Self::intersect_shifted_sum_checked`] (the same operations in the
+    /// same order, so the same box bit for bit) with its checks folded into one test at the
+    /// end: `None` if the intersection is empty or any value a check reads is not finite
+    /// (their running sum is then not finite; an overflow of the sum alone also gives `None`),
+    /// in which case the checked pass runs and reports the error. Same dimensions.
+    #[inline]
+    fn shifted_sum_unchecked(
+        &self,
+        base: &Self,
+        offset: &Self,
+        negate: bool,
+    ) -> Option<(OVector<f64, D>, OVector<f64, D>)> {
+        let mut center = self.center.clone_owned();
+        let mut half = self.half.clone_owned();
+        let mut checked = 0.0;
+        let mut empty = false;
+        for i in 0..self.dim() {
+            let oc = if negate {
+                -offset.center[i]
+            } else {
+                offset.center[i]
+            };
+            let c2 = base.center[i] + oc;
+            let h = base.half[i] + offset.half[i];
+            let h2 = h + gamma(2) * (c2.abs() + h);
+            let (c1, h1) = (self.center[i], self.half[i]);
+            let (lo1, hi1, lo2, hi2) = (c1 - h1, c1 + h1, c2 - h2, c2 + h2);
+            let mut lo = lo1.max(lo2);
+            let mut hi = hi1.min(hi2);
+            let slack = 2.0 * UNIT_ROUNDOFF * (c1.abs() + h1 + c2.abs() + h2);
+            empty |= lo > hi + slack;
+            lo -= slack;
+            hi += slack;
+            if lo > hi {
+                let m = 0.5 * lo + 0.5 * hi;
+                lo = m;
+                hi = m;
+            }
+            let c = lo * 0.5 + hi * 0.5;
+            let h = hi * 0.5 - lo * 0.5;
+            let need = (hi - c).max(c - lo);
+            let b = h.max(need) + UNIT_ROUNDOFF * (c.abs() + h);
+            checked += c2 + h2 + lo1 + hi1 + lo2 + hi2 + lo + hi + c + b;
+            center[i] = c;
+            half[i] = b;
+        }
+        (!empty && checked.is_finite()).then_some((center, half))
+    }
+
+    /// [`Self::intersect_shifted_sum`] with every check where it belongs (the error of the
+    /// first failing check; `self` unchanged on error).
+    #[cold]
+    #[inline(never)]
+    fn intersect_shifted_sum_checked(
+        &mut self,
+        base: &Self,
+        offset: &Self,
+        negate: bool,
+    ) -> Result<()> {
+        let n = self.dim();
         // The sum, as minkowski_sum (its overflow check first, over every coordinate).
         let mut sc = self.center.clone_owned();
         let mut sh = self.half.clone_owned();

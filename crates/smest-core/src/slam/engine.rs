@@ -184,7 +184,7 @@ const PLACEHOLDER: AnnularSector = AnnularSector::POINT;
 struct Scratch<S: SlamSet> {
     /// [`SlamSet::prepare`] of `M_L^j` per measurement.
     offsets: Vec<S::Offset>,
-    /// The sectors `M_L^j` (for the exact contraction).
+    /// The sectors `M_L^j` (filled only with the exact contraction on, its only reader).
     sectors: Vec<AnnularSector>,
     /// The measurements processed this step (all, or the `m_bar` nearest).
     order: Vec<usize>,
@@ -374,21 +374,22 @@ impl<S: SlamSet> Slam<S> {
         let fail = |e: Error, j: usize| e.at_measurement(j).at_step(step);
         let sc = &mut self.scratch;
         sc.clear_measurements();
+        let contract = self.options.contract;
         for j in 0..k {
-            match AnnularSector::new(z.ranges[j], z.eps_range[j], z.bearings[j], z.eps_bearing[j]) {
-                Ok(s) => {
-                    sc.offsets.push(S::prepare(&s));
-                    sc.sectors.push(s);
-                    sc.flags.push(None);
-                }
-                Err(Error::Empty { .. }) if robust => {
-                    // Never read (flagged): any valid sector.
-                    sc.offsets.push(S::prepare(&PLACEHOLDER));
-                    sc.sectors.push(PLACEHOLDER);
-                    sc.flags.push(Some(SlamOutlierStage::Range));
-                }
+            // `z` is validated: only the sector's own checks (range + eps_range) remain.
+            let (r, er) = (z.ranges[j], z.eps_range[j]);
+            let sector = AnnularSector::from_checked(r, er, z.bearings[j], z.eps_bearing[j]);
+            let (s, flag) = match sector {
+                Ok(s) => (s, None),
+                // Never read (flagged): any valid sector.
+                Err(Error::Empty { .. }) if robust => (PLACEHOLDER, Some(SlamOutlierStage::Range)),
                 Err(e) => return Err(fail(e, j)),
+            };
+            sc.offsets.push(S::prepare(&s));
+            if contract {
+                sc.sectors.push(s);
             }
+            sc.flags.push(flag);
             sc.order.push(j);
         }
         if let Some(m_bar) = self.options.nearest {
@@ -444,17 +445,18 @@ impl<S: SlamSet> Slam<S> {
                 let Some(l) = self.map.get(z.ids[j]) else {
                     continue; // unbounded landmark: no constraint on the robot
                 };
-                let contract = self.options.contract;
-                let mut next = robot.clone();
-                let r = next.intersect_sum(l, &sc.offsets[j], true).and_then(|_| {
-                    if contract {
-                        contract_robot(&mut next, l, &sc.sectors[j])
-                    } else {
-                        Ok(())
-                    }
-                });
+                let r = if contract {
+                    // Transactional: the contraction may fail after the intersection.
+                    let mut next = robot.clone();
+                    next.intersect_sum(l, &sc.offsets[j], true)
+                        .and_then(|_| contract_robot(&mut next, l, &sc.sectors[j]))
+                        .map(|()| robot = next)
+                } else {
+                    // On error the robot set is unchanged (`SlamSet::intersect_sum`).
+                    robot.intersect_sum(l, &sc.offsets[j], true)
+                };
                 match r {
-                    Ok(()) => robot = next,
+                    Ok(()) => {}
                     Err(Error::Empty { .. }) if robust => {
                         sc.flags[j] = Some(SlamOutlierStage::Robot)
                     }
@@ -463,8 +465,11 @@ impl<S: SlamSet> Slam<S> {
             }
             // Step 3: R_li(k|k) = R_li(k|k-1) ∩ R{R_p(k|k) + R{M_L^i}} (the first sighting of
             // an unbounded landmark gives R_p(k|k) + R{M_L^i}, SPEC 5.3).
-            sc.pending.clear();
-            sc.pending.resize(k, None);
+            // Entry j is written before it is read (through `slot`, set this step): grow
+            // only, no per-step clearing.
+            if sc.pending.len() < k {
+                sc.pending.resize(k, None);
+            }
             let mut flagged = false;
             for &j in &sc.order {
                 if sc.flags[j].is_some() {
@@ -487,7 +492,7 @@ impl<S: SlamSet> Slam<S> {
                     }
                 }
                 .and_then(|mut l| {
-                    if self.options.contract && !first {
+                    if contract && !first {
                         contract_landmark(&mut l, &robot, &sc.sectors[j])?;
                     }
                     Ok(l)
