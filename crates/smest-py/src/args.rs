@@ -81,7 +81,13 @@ impl<'py> Floats<'py> {
     /// Shape and row-major values (any strides), finiteness not checked.
     fn raw(&self, what: &str) -> PyResult<(Vec<usize>, Vec<f64>)> {
         let a = self.array(what)?;
-        let values = a.readonly().as_array().iter().cloned().collect();
+        let ro = a.readonly();
+        // One copy of a C-contiguous array (row-major, the order of `iter`); elementwise
+        // otherwise (strided or Fortran order).
+        let values = match ro.as_slice() {
+            Ok(s) if a.is_c_contiguous() => s.to_vec(),
+            _ => ro.as_array().iter().cloned().collect(),
+        };
         Ok((a.shape().to_vec(), values))
     }
 
@@ -309,19 +315,19 @@ impl Ids<'_> {
     /// outside the domain, not a shape error); NaN / inf a [`NonFiniteError`].
     pub fn get(&self, what: &str) -> PyResult<Vec<usize>> {
         let (_, v) = self.0.flat(what)?;
-        v.iter()
-            .enumerate()
-            .map(|(j, &x)| {
-                if x < 0.0 || x.fract() != 0.0 || x > u32::MAX as f64 {
-                    Err(InvalidInputError::new_err(
-                        self.0.py,
-                        format!("{what}[{j}] = {x}: expected a non-negative integer"),
-                    ))
-                } else {
-                    Ok(x as usize)
-                }
-            })
-            .collect()
+        let mut ids = Vec::with_capacity(v.len());
+        for (j, &x) in v.iter().enumerate() {
+            // Integer in [0, u32::MAX] (x is finite): the round trip through u64 is exact
+            // exactly then (a cheaper test than `fract`, a libm call on baseline x86-64).
+            if !(x >= 0.0 && x <= u32::MAX as f64 && (x as u64) as f64 == x) {
+                return Err(InvalidInputError::new_err(
+                    self.0.py,
+                    format!("{what}[{j}] = {x}: expected a non-negative integer"),
+                ));
+            }
+            ids.push(x as usize);
+        }
+        Ok(ids)
     }
 }
 
