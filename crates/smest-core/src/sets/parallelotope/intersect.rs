@@ -103,32 +103,52 @@ where
         match star {
             Some(k) => {
                 let gk = g[k];
+                // Per entry: the center term of the old column, then its replacement (the
+                // entries are independent, so one loop gives the same values as two passes).
+                let (c, mag, err, tk) = (&mut c[..n], &mut mag[..n], &mut err[..n], &tk[..n]);
                 for (j, col) in t.chunks_exact_mut(n).enumerate() {
-                    add_scaled_column(c, mag, col, mid[j]);
+                    let col = &mut col[..n];
+                    let aj = mid[j];
                     if j == k {
                         let fk = h_half / gk;
-                        for ((ci, tv), ei) in col.iter_mut().zip(tk.iter()).zip(err.iter_mut()) {
-                            *ci = fk * tv;
-                            *ei += g4 * ci.abs();
+                        for i in 0..n {
+                            let v = col[i] * aj;
+                            c[i] += v;
+                            mag[i] += v.abs();
+                            let s = fk * tk[i];
+                            col[i] = s;
+                            err[i] += g4 * s.abs();
                         }
                     } else {
                         let f = g[j] / gk;
                         let w = half[j];
-                        for ((ci, tv), ei) in col.iter_mut().zip(tk.iter()).zip(err.iter_mut()) {
-                            let ft = f * tv;
-                            *ei += g4 * w * (ci.abs() + ft.abs());
-                            *ci = w * (*ci - ft);
+                        for i in 0..n {
+                            let old = col[i];
+                            let v = old * aj;
+                            c[i] += v;
+                            mag[i] += v.abs();
+                            let ft = f * tk[i];
+                            err[i] += g4 * w * (old.abs() + ft.abs());
+                            col[i] = w * (old - ft);
                         }
                     }
                 }
                 row_scale[k] = 1.0 / h_half;
             }
             None => {
-                for ((col, w), aj) in t.chunks_exact_mut(n).zip(half.iter()).zip(mid.iter()) {
-                    add_scaled_column(c, mag, col, *aj);
-                    for (ci, ei) in col.iter_mut().zip(err.iter_mut()) {
-                        *ci *= w;
-                        *ei += UNIT_ROUNDOFF * ci.abs();
+                // Per entry: the center term of the old column, then the column scaling (the
+                // entries are independent, so one loop gives the same values as two passes).
+                let (c, mag, err) = (&mut c[..n], &mut mag[..n], &mut err[..n]);
+                for (j, col) in t.chunks_exact_mut(n).enumerate() {
+                    let col = &mut col[..n];
+                    let (w, aj) = (half[j], mid[j]);
+                    for i in 0..n {
+                        let v = col[i] * aj;
+                        c[i] += v;
+                        mag[i] += v.abs();
+                        let s = col[i] * w;
+                        col[i] = s;
+                        err[i] += UNIT_ROUNDOFF * s.abs();
                     }
                 }
             }
@@ -150,15 +170,17 @@ where
             return self.absorb_rounding(&err);
         };
         scale.fill(1.0 + 4.0 * UNIT_ROUNDOFF);
-        for ((col, dl), el) in p.as_mut_slice().chunks_exact_mut(n).zip(d).zip(err.iter()) {
-            for (pv, r) in col.iter_mut().zip(row_scale.iter()) {
-                *pv *= r;
-            }
+        let (scale, row_scale) = (&mut scale[..n], &row_scale[..n]);
+        for (l, col) in p.as_mut_slice().chunks_exact_mut(n).enumerate() {
+            let col = &mut col[..n];
             if let Some(k) = star {
-                col[k] = dl * row_scale[k];
+                col[k] = d[l]; // times row_scale[k] below: d_l / h_half
             }
-            for (si, pv) in scale.iter_mut().zip(col.iter()) {
-                *si += 2.0 * (pv * el).abs();
+            let el = err[l];
+            for i in 0..n {
+                let v = col[i] * row_scale[i];
+                col[i] = v;
+                scale[i] += 2.0 * (v * el).abs();
             }
         }
         self.scale_columns(scale)
@@ -220,16 +242,6 @@ where
                 .map_err(|e| e.at_measurement(i))?;
         }
         Ok(out)
-    }
-}
-
-/// `c += t a_j` and `mag += |t a_j|` for one column `t` (the center update of Theorem 2.6).
-#[inline(always)]
-fn add_scaled_column(c: &mut [f64], mag: &mut [f64], t: &[f64], aj: f64) {
-    for ((ci, mi), ti) in c.iter_mut().zip(mag.iter_mut()).zip(t) {
-        let v = ti * aj;
-        *ci += v;
-        *mi += v.abs();
     }
 }
 
