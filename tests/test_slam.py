@@ -326,3 +326,34 @@ def test_table42_method_is_sound_wider_and_pickled():
         Slam(shape="box", method="table-4.2")
     with pytest.raises(smest.InvalidInputError):
         Slam(shape="parallelotope", method="literal")
+
+
+@pytest.mark.parametrize("shape", ["box", "parallelotope"])
+def test_contract_is_sound_never_larger_and_pickled(shape):
+    """``contract=True`` (the exact contraction after each intersection) keeps the truth
+    inside, never has a larger robot set or final landmark set than the plain method on the
+    same data (the contraction only cuts and every update is monotone in its sets), and
+    survives pickling mid-run."""
+    sc = e6_scenario(np.random.default_rng(7))
+    plain = run_scenario(sc, shape, per_step=False)
+    cut = run_scenario(sc, shape, per_step=False, contract=True)
+    assert cut.all_inside and plain.all_inside
+    assert np.all(cut.robot_area <= plain.robot_area * (1 + 1e-9) + 1e-12)
+    assert cut.landmark_area[-1] <= plain.landmark_area[-1] * (1 + 1e-9)
+    assert np.mean(cut.robot_area) < np.mean(plain.robot_area)
+    s = Slam(shape=shape, n_landmarks=sc.landmarks.shape[0], contract=True)
+    assert s.contract is True and Slam(shape=shape).contract is False
+    for k in range(5):
+        s.predict(sc.u[k], sc.eps_u[k])
+        s.update(*sc.scan(k))
+    r = pickle.loads(pickle.dumps(s))
+    assert r.contract is True
+    for t in (s, r):
+        t.predict(sc.u[5], sc.eps_u[5])
+        t.update(*sc.scan(5))
+    assert same_bits(s.robot.center, r.robot.center)
+
+
+def test_contract_must_be_a_bool():
+    with pytest.raises(smest.ShapeError):
+        Slam(contract="yes")

@@ -22,7 +22,13 @@ def test_e6_tiny_run(tmp_path):
     }
     assert rep["truth_always_inside"] is True and rep["configurations_outside"] == 0
     assert rep["configurations"] == 2 * (6 + 2 * 5)
-    for shape in ("box", "parallelotope", "parallelotope_table42"):
+    for shape in (
+        "box",
+        "parallelotope",
+        "parallelotope_table42",
+        "box_contract",
+        "parallelotope_contract",
+    ):
         t = rep["typical"][shape]
         assert METRICS | {"final_mean_landmark_error_m", "truth_inside", "us_per_step"} == set(t)
         assert t["truth_inside"] is True

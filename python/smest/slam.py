@@ -227,14 +227,16 @@ def run_scenario(
     per_step: bool = True,
     robust: bool = False,
     method: str = "tight",
+    contract: bool = False,
 ) -> ScenarioRun:
-    """Run ``Slam(shape, method=method)`` on ``sc`` (``method="table-4.2"``: the source's Table
-    4.2 taken literally, parallelotopes only). With ``per_step`` the landmark sets are scored
+    """Run ``Slam(shape, method=method, contract=contract)`` on ``sc`` (``method="table-4.2"``:
+    the source's Table 4.2 taken literally, parallelotopes only; ``contract``: the exact
+    contraction after each intersection). With ``per_step`` the landmark sets are scored
     after every step (one Python call per step); otherwise the log goes through one batched
     ``run`` and the landmarks are scored at the end only (their arrays then hold the final value
     only)."""
     m = sc.landmarks.shape[0]
-    slam = Slam(shape=shape, n_landmarks=m, robust=robust, method=method)
+    slam = Slam(shape=shape, n_landmarks=m, robust=robust, method=method, contract=contract)
     k_steps = sc.n_steps
     t0 = time.perf_counter()
     trace = slam.run(*sc.run_arguments())
@@ -245,7 +247,9 @@ def run_scenario(
         [_inside(trace["center"][k], trace["generators"][k], truth[k]) for k in range(k_steps)]
     )
     if per_step:
-        slam_ps = Slam(shape=shape, n_landmarks=m, robust=robust, method=method)
+        slam_ps = Slam(
+            shape=shape, n_landmarks=m, robust=robust, method=method, contract=contract
+        )
         lm_area = np.empty(k_steps)
         lm_err = np.empty(k_steps)
         lm_in = True

@@ -28,7 +28,7 @@ use crate::sets::{parallelogram_out, PyBox, PyParallelotope};
 type Inner = ByShape<Slam<Box2>, Slam<Parallelogram>>;
 
 /// Slam(shape="box", n_landmarks=None, landmark_priors=None, robust=False, nearest=None,
-/// start=None, method="tight")
+/// start=None, method="tight", contract=False)
 ///
 /// Set-membership SLAM with a compass (SPEC 5): the robot position and each landmark are
 /// kept as planar sets, boxes (Table 4.1) or parallelograms (Table 4.2). The frame is the
@@ -44,6 +44,9 @@ type Inner = ByShape<Slam<Box2>, Slam<Parallelogram>>;
 /// `method` (parallelotopes only): "tight" (the default: exact-support strips, tighter than
 /// the source's table) or "table-4.2" (Table 4.2 literally: Proposition 4.3 rectangles,
 /// Theorem 3.1 sums, two-strip Theorem 2.6 intersections).
+/// `contract=True` adds the exact contraction after each intersection: the robot and the
+/// landmark are cut to the bounding boxes of their feasible parts given the annular sector
+/// (`smest_core::slam::contract`), never larger than the Table 4.1 / 4.2 sets.
 ///
 /// Guarantee: if the start is in the start set, every displacement error and every
 /// measurement used respects its bound and every prior contains its landmark, the true robot
@@ -221,7 +224,7 @@ impl PySlam {
 impl PySlam {
     #[new]
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (shape=None, n_landmarks=None, landmark_priors=None, robust=None, nearest=None, start=None, method=None))]
+    #[pyo3(signature = (shape=None, n_landmarks=None, landmark_priors=None, robust=None, nearest=None, start=None, method=None, contract=None))]
     fn new(
         py: Python<'_>,
         shape: Option<ShapeArg>,
@@ -231,16 +234,18 @@ impl PySlam {
         nearest: Option<&Bound<'_, PyAny>>,
         start: Option<&Bound<'_, PyAny>>,
         method: Option<SlamMethodArg>,
+        contract: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let shape = shape.map_or(Shape::Box, |s| s.0);
         let method = method.map_or(SlamMethod::Tight, |m| m.0);
         let robust = flag(robust, "robust", false)?;
         let nearest = nearest_arg(nearest)?;
+        let contract = flag(contract, "contract", false)?;
         let options = SlamOptions {
             robust,
             nearest,
             method,
-            contract: false,
+            contract,
         };
         let n_given = match n_landmarks {
             Some(o) if !o.is_none() => {
@@ -516,6 +521,12 @@ impl PySlam {
         dispatch!(&self.inner, s => method_name(s.options().method))
     }
 
+    /// Whether the exact contraction follows each intersection.
+    #[getter]
+    fn contract(&self) -> bool {
+        dispatch!(&self.inner, s => s.options().contract)
+    }
+
     /// m_bar (None: every measurement is used).
     #[getter]
     fn nearest(&self) -> Option<usize> {
@@ -571,15 +582,17 @@ impl PySlam {
                 PyArray2::from_owned_array(py, out).into_any(),
                 prior,
                 method_name(c.options.method).into_pyobject(py)?.into_any(),
+                c.options.contract.into_pyobject(py)?.to_owned().into_any(),
             ],
         )?;
         reduce_by(py, "_restore_slam", args)
     }
 }
 
-/// Restore a pickled Slam exactly (`method` absent in pickles made before it existed: "tight").
+/// Restore a pickled Slam exactly (`method` / `contract` absent in pickles made before they
+/// existed: "tight" / False).
 #[pyfunction]
-#[pyo3(signature = (shape, step, robust, nearest, growable, robot, bounded, landmarks, outliers, default_prior, method=None))]
+#[pyo3(signature = (shape, step, robust, nearest, growable, robot, bounded, landmarks, outliers, default_prior, method=None, contract=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn _restore_slam(
     py: Python<'_>,
@@ -594,6 +607,7 @@ pub fn _restore_slam(
     outliers: Vec<Vec<i64>>,
     default_prior: Option<Vec<f64>>,
     method: Option<SlamMethodArg>,
+    contract: bool,
 ) -> PyResult<PySlam> {
     let shape = shape.0;
     let method = method.map_or(SlamMethod::Tight, |m| m.0);
@@ -616,7 +630,7 @@ pub fn _restore_slam(
             robust,
             nearest,
             method,
-            contract: false,
+            contract,
         },
         robot,
         bounded,

@@ -8,7 +8,10 @@ parallelograms in two methods: ``parallelotope`` is the default, tighter method 
 intersection with ``P_l + M`` by strips containing the exact sum, in six directions, the smaller
 of that and the box step kept); ``parallelotope_table42`` is the source's Table 4.2 taken
 literally (Proposition 4.3 rectangles, Theorem 3.1 sums, two-strip Theorem 2.6 intersections,
-``Slam(method="table-4.2")``), the comparison the source's figures make.
+``Slam(method="table-4.2")``), the comparison the source's figures make; ``box_contract`` and
+``parallelotope_contract`` add the exact contraction after each intersection
+(``Slam(contract=True)``: robot and landmark cut to the bounding boxes of their feasible parts
+given the annular sector).
 
 - Typical run: rho = 5 %, eps_theta = 3 deg, kappa_d = 0.002: mean landmark area, robot area
   and robot error versus time (``e6_typical.csv``, ``e6_typical.png``).
@@ -24,7 +27,8 @@ robot error, and whether the truth stayed inside every set (it must).
 JSON keys (``E6.json``):
 
 - ``typical``: ``params`` and, per method (``box``, ``parallelotope``,
-  ``parallelotope_table42``; "per shape" below means per one of these three):
+  ``parallelotope_table42``, ``box_contract``, ``parallelotope_contract``; "per shape" below
+  means per one of these five):
   ``final_mean_landmark_area_m2``, ``mean_robot_area_m2``, ``mean_robot_error_m``,
   ``final_mean_landmark_error_m``, ``truth_inside`` (bool), ``us_per_step``.
 - ``kappa_sweep``: ``eps_theta_deg``, ``rho``, ``kappa_d`` (list) and per shape the lists
@@ -47,11 +51,13 @@ from smest.slam import e6_scenario, run_scenario
 
 from ._runner import Context, Result, experiment
 
-#: Result key -> (Slam shape, Slam method).
+#: Result key -> (Slam shape, Slam method, exact contraction).
 METHODS = {
-    "box": ("box", "tight"),
-    "parallelotope": ("parallelotope", "tight"),
-    "parallelotope_table42": ("parallelotope", "table-4.2"),
+    "box": ("box", "tight", False),
+    "parallelotope": ("parallelotope", "tight", False),
+    "parallelotope_table42": ("parallelotope", "table-4.2", False),
+    "box_contract": ("box", "tight", True),
+    "parallelotope_contract": ("parallelotope", "tight", True),
 }
 SHAPES = tuple(METHODS)
 KAPPAS = [0.0002, 0.0005, 0.001, 0.002, 0.005, 0.01]
@@ -68,8 +74,8 @@ def _one(item: tuple[str, float, float, float, int]) -> dict[str, Any]:
         np.random.default_rng(seed), rho=rho, kappa_d=kappa, eps_theta=np.deg2rad(eps_deg)
     )
     out: dict[str, Any] = {"sweep": sweep, "kappa_d": kappa, "rho": rho}
-    for key, (shape, method) in METHODS.items():
-        r = run_scenario(sc, shape, per_step=False, method=method)
+    for key, (shape, method, contract) in METHODS.items():
+        r = run_scenario(sc, shape, per_step=False, method=method, contract=contract)
         out[key] = {
             "final_mean_landmark_area_m2": float(r.landmark_area[-1]),
             "mean_robot_area_m2": float(np.mean(r.robot_area)),
@@ -89,8 +95,8 @@ def run(ctx: Context) -> Result:
     # Typical run (step by step, to score the landmark sets after every step).
     sc = e6_scenario(ctx.rng(6, 0))
     typ = {
-        key: run_scenario(sc, shape, per_step=True, method=method)
-        for key, (shape, method) in METHODS.items()
+        key: run_scenario(sc, shape, per_step=True, method=method, contract=contract)
+        for key, (shape, method, contract) in METHODS.items()
     }
     typical_rows = [
         {
@@ -211,6 +217,8 @@ def _figures(ctx: Context, typ: dict, kappa: dict, rho: dict) -> list:
         "box": ("C1", "--"),
         "parallelotope": ("C0", "-"),
         "parallelotope_table42": ("C2", ":"),
+        "box_contract": ("C3", "-."),
+        "parallelotope_contract": ("C4", "-"),
     }
     figs = []
 
