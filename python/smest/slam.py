@@ -247,9 +247,7 @@ def run_scenario(
         [_inside(trace["center"][k], trace["generators"][k], truth[k]) for k in range(k_steps)]
     )
     if per_step:
-        slam_ps = Slam(
-            shape=shape, n_landmarks=m, robust=robust, method=method, contract=contract
-        )
+        slam_ps = Slam(shape=shape, n_landmarks=m, robust=robust, method=method, contract=contract)
         lm_area = np.empty(k_steps)
         lm_err = np.empty(k_steps)
         lm_in = True
