@@ -207,22 +207,13 @@ where
             });
         }
         for i in 0..self.dim() {
-            lo[i] = lo[i].max(olo[i]);
-            hi[i] = hi[i].min(ohi[i]);
             // Widen by the rounding of lower()/upper() before deciding emptiness.
-            let slack = 2.0
-                * UNIT_ROUNDOFF
-                * (self.center[i].abs() + self.half[i] + other.center[i].abs() + other.half[i]);
-            if lo[i] > hi[i] + slack {
+            let mag = self.center[i].abs() + self.half[i] + other.center[i].abs() + other.half[i];
+            let (l, h, slack) = meet(lo[i], hi[i], olo[i], ohi[i], mag);
+            if l > h + slack {
                 return Err(Error::empty());
             }
-            lo[i] -= slack;
-            hi[i] += slack;
-            if lo[i] > hi[i] {
-                let m = 0.5 * lo[i] + 0.5 * hi[i];
-                lo[i] = m;
-                hi[i] = m;
-            }
+            (lo[i], hi[i]) = widen(l, h, slack);
             if !(lo[i].is_finite() && hi[i].is_finite()) {
                 return Err(Error::Overflow {
                     what: "box intersection",
@@ -245,77 +236,13 @@ where
         let n = self.dim();
         length(base.dim(), n, "base box")?;
         length(offset.dim(), n, "offset box")?;
-        match self.shifted_sum_unchecked(base, offset, negate) {
-            Some((center, half)) => {
-                self.center = center;
-                self.half = half;
-                Ok(())
-            }
-            None => self.intersect_shifted_sum_checked(base, offset, negate),
+        if let Some((center, half)) = self.shifted_sum_unchecked(base, offset, negate) {
+            self.center = center;
+            self.half = half;
+            return Ok(());
         }
-    }
-
-    /// The arithmetic of [`Self::intersect_shifted_sum_checked`] (the same operations in the
-    /// same order, so the same box bit for bit) with its checks folded into one test at the
-    /// end: `None` if the intersection is empty or any value a check reads is not finite
-    /// (their running sum is then not finite; an overflow of the sum alone also gives `None`),
-    /// in which case the checked pass runs and reports the error. Same dimensions.
-    #[inline]
-    fn shifted_sum_unchecked(
-        &self,
-        base: &Self,
-        offset: &Self,
-        negate: bool,
-    ) -> Option<(OVector<f64, D>, OVector<f64, D>)> {
-        let mut center = self.center.clone_owned();
-        let mut half = self.half.clone_owned();
-        let mut checked = 0.0;
-        let mut empty = false;
-        for i in 0..self.dim() {
-            let oc = if negate {
-                -offset.center[i]
-            } else {
-                offset.center[i]
-            };
-            let c2 = base.center[i] + oc;
-            let h = base.half[i] + offset.half[i];
-            let h2 = h + gamma(2) * (c2.abs() + h);
-            let (c1, h1) = (self.center[i], self.half[i]);
-            let (lo1, hi1, lo2, hi2) = (c1 - h1, c1 + h1, c2 - h2, c2 + h2);
-            let mut lo = lo1.max(lo2);
-            let mut hi = hi1.min(hi2);
-            let slack = 2.0 * UNIT_ROUNDOFF * (c1.abs() + h1 + c2.abs() + h2);
-            empty |= lo > hi + slack;
-            lo -= slack;
-            hi += slack;
-            if lo > hi {
-                let m = 0.5 * lo + 0.5 * hi;
-                lo = m;
-                hi = m;
-            }
-            let c = lo * 0.5 + hi * 0.5;
-            let h = hi * 0.5 - lo * 0.5;
-            let need = (hi - c).max(c - lo);
-            let b = h.max(need) + UNIT_ROUNDOFF * (c.abs() + h);
-            checked += c2 + h2 + lo1 + hi1 + lo2 + hi2 + lo + hi + c + b;
-            center[i] = c;
-            half[i] = b;
-        }
-        (!empty && checked.is_finite()).then_some((center, half))
-    }
-
-    /// [`Self::intersect_shifted_sum`] with every check where it belongs (the error of the
-    /// first failing check; `self` unchanged on error).
-    #[cold]
-    #[inline(never)]
-    fn intersect_shifted_sum_checked(
-        &mut self,
-        base: &Self,
-        offset: &Self,
-        negate: bool,
-    ) -> Result<()> {
-        let n = self.dim();
-        // The sum, as minkowski_sum (its overflow check first, over every coordinate).
+        // A check fails: the checked pass, each check where it belongs (the error of the
+        // first failing one). The sum, as minkowski_sum (its overflow check first).
         let mut sc = self.center.clone_owned();
         let mut sh = self.half.clone_owned();
         for i in 0..n {
@@ -347,29 +274,18 @@ where
         let mut half = sh.clone_owned();
         for i in 0..n {
             let (c1, h1, c2, h2) = (self.center[i], self.half[i], sc[i], sh[i]);
-            let mut lo = (c1 - h1).max(c2 - h2);
-            let mut hi = (c1 + h1).min(c2 + h2);
-            let slack = 2.0 * UNIT_ROUNDOFF * (c1.abs() + h1 + c2.abs() + h2);
+            let mag = c1.abs() + h1 + c2.abs() + h2;
+            let (lo, hi, slack) = meet(c1 - h1, c1 + h1, c2 - h2, c2 + h2, mag);
             if lo > hi + slack {
                 return Err(Error::empty());
             }
-            lo -= slack;
-            hi += slack;
-            if lo > hi {
-                let m = 0.5 * lo + 0.5 * hi;
-                lo = m;
-                hi = m;
-            }
+            let (lo, hi) = widen(lo, hi, slack);
             if !(lo.is_finite() && hi.is_finite()) {
                 return Err(Error::Overflow {
                     what: "box intersection",
                 });
             }
-            let c = lo * 0.5 + hi * 0.5;
-            let h = hi * 0.5 - lo * 0.5;
-            let need = (hi - c).max(c - lo);
-            center[i] = c;
-            half[i] = h.max(need) + UNIT_ROUNDOFF * (c.abs() + h);
+            (center[i], half[i]) = outward_center_half(lo, hi);
         }
         if !center.iter().chain(half.iter()).all(|v| v.is_finite()) {
             return Err(Error::Overflow { what: "box" });
@@ -377,6 +293,44 @@ where
         self.center = center;
         self.half = half;
         Ok(())
+    }
+
+    /// The arithmetic of the checked pass of [`Self::intersect_shifted_sum`] (the same
+    /// operations in the same order, so the same box bit for bit) with its checks folded into
+    /// one test at the end: `None` if the intersection is empty or any value a check reads is
+    /// not finite (their running sum is then not finite; an overflow of the sum alone also
+    /// gives `None`), in which case the checked pass runs and reports the error.
+    #[inline]
+    fn shifted_sum_unchecked(
+        &self,
+        base: &Self,
+        offset: &Self,
+        negate: bool,
+    ) -> Option<(OVector<f64, D>, OVector<f64, D>)> {
+        let mut center = self.center.clone_owned();
+        let mut half = self.half.clone_owned();
+        let mut checked = 0.0;
+        let mut empty = false;
+        for i in 0..self.dim() {
+            let oc = if negate {
+                -offset.center[i]
+            } else {
+                offset.center[i]
+            };
+            let c2 = base.center[i] + oc;
+            let h = base.half[i] + offset.half[i];
+            let h2 = h + gamma(2) * (c2.abs() + h);
+            let (c1, h1) = (self.center[i], self.half[i]);
+            let (lo1, hi1, lo2, hi2) = (c1 - h1, c1 + h1, c2 - h2, c2 + h2);
+            let (lo, hi, slack) = meet(lo1, hi1, lo2, hi2, c1.abs() + h1 + c2.abs() + h2);
+            empty |= lo > hi + slack;
+            let (lo, hi) = widen(lo, hi, slack);
+            let (c, b) = outward_center_half(lo, hi);
+            checked += c2 + h2 + lo1 + hi1 + lo2 + hi2 + lo + hi + c + b;
+            center[i] = c;
+            half[i] = b;
+        }
+        (!empty && checked.is_finite()).then_some((center, half))
     }
 
     /// Theorem 2.6, box variant: the minimum box containing `B ∩ S` (orientation kept).
@@ -433,6 +387,36 @@ where
         }
         Self::check_finite(center, half, "box sum")
     }
+}
+
+/// One coordinate of a box intersection: `[max(lo1, lo2), min(hi1, hi2)]` and the slack
+/// `2 u mag` covering the rounding of the four corners (`mag = |c1| + b1 + |c2| + b2`).
+#[inline(always)]
+fn meet(lo1: f64, hi1: f64, lo2: f64, hi2: f64, mag: f64) -> (f64, f64, f64) {
+    (lo1.max(lo2), hi1.min(hi2), 2.0 * UNIT_ROUNDOFF * mag)
+}
+
+/// `[lo - slack, hi + slack]`, collapsed to its midpoint if still crossed (a non-empty
+/// intersection within the slack).
+#[inline(always)]
+fn widen(lo: f64, hi: f64, slack: f64) -> (f64, f64) {
+    let (lo, hi) = (lo - slack, hi + slack);
+    if lo > hi {
+        let m = 0.5 * lo + 0.5 * hi;
+        (m, m)
+    } else {
+        (lo, hi)
+    }
+}
+
+/// Center and half-width of `[lo, hi]`, rounded outward as [`IntervalBox::new`] does
+/// (`[c - b, c + b]` contains `[lo, hi]`).
+#[inline(always)]
+fn outward_center_half(lo: f64, hi: f64) -> (f64, f64) {
+    let c = lo * 0.5 + hi * 0.5;
+    let h = hi * 0.5 - lo * 0.5;
+    let need = (hi - c).max(c - lo);
+    (c, h.max(need) + UNIT_ROUNDOFF * (c.abs() + h))
 }
 
 /// The public `intersect_strip_mut` of boxes and parallelotopes: checks the strip's dimension
