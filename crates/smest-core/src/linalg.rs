@@ -46,7 +46,24 @@ where
         .try_inverse()
         .map(|m| m * (1.0 / s))
         .filter(|inv| inv.as_slice().iter().all(|x| x.is_finite()))?;
-    let e = &inv * t;
+    inverse_is_accurate(&inv, t, &colnorm).then_some(inv)
+}
+
+/// Whether `inv` is an accurate inverse of `t` in the sense of [`INVERSE_TOLERANCE`] (the
+/// certified test of [`invert`], cost O(n^3)); `colnorm` are the column 1-norms of `t`.
+fn inverse_is_accurate<D: Dim>(
+    inv: &OMatrix<f64, D, D>,
+    t: &OMatrix<f64, D, D>,
+    colnorm: &OVector<f64, D>,
+) -> bool
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    let n = t.nrows();
+    if inv.as_slice().iter().any(|x| !x.is_finite()) {
+        return false;
+    }
+    let e = inv * t;
     // |P| |T| bounds the rounding of the computed residual (gamma_{n+1} |P| |T|): without it an
     // inverse of an ill-conditioned T (cond ~ 1/u) can show a residual of exactly 0 while being
     // wrong in its leading digits.
@@ -57,11 +74,37 @@ where
             let target = if j == l { 1.0 } else { 0.0 };
             let r = ((e[(j, l)] - target).abs() + g * mag[(j, l)]) * (colnorm[j] / colnorm[l]);
             if r.is_nan() || r > INVERSE_TOLERANCE {
-                return None;
+                return false;
             }
         }
     }
-    Some(inv)
+    true
+}
+
+/// `inv` if it passes the certified test of [`invert`] for `t`, else [`invert`] of `t`: a
+/// carried strip form is only trusted after the same check as a fresh inverse (cost O(n^3)).
+pub(crate) fn certified_inverse<D: Dim>(
+    inv: Option<&OMatrix<f64, D, D>>,
+    t: &OMatrix<f64, D, D>,
+) -> Option<OMatrix<f64, D, D>>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    let n = t.nrows();
+    if let Some(p) = inv {
+        let colnorm: OVector<f64, D> = OVector::from_iterator_generic(
+            t.shape_generic().1,
+            nalgebra::U1,
+            t.as_slice()
+                .chunks_exact(n.max(1))
+                .map(|c| c.iter().map(|v| v.abs()).sum::<f64>()),
+        );
+        if colnorm.iter().all(|c| c.is_finite() && *c > 0.0) && inverse_is_accurate(p, t, &colnorm)
+        {
+            return Some(p.clone());
+        }
+    }
+    invert(t)
 }
 
 /// |det T| by Gaussian elimination with partial pivoting (0 for singular T).

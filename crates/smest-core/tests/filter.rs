@@ -169,13 +169,15 @@ proptest! {
 }
 
 /// Cases the deep run (`make deep`, 1000 steps) found: the truth reported outside the
-/// parallelotope after a correction (R(164|164) at n = 12, R(787|787) at n = 4), with
+/// parallelotope after a correction (R(164|164) at n = 12, R(787|787) and R(978|978) at n = 4), with
 /// near-degenerate generators. Replayed at full length in every gate run.
 #[test]
 fn deep_run_filter_cases() {
     for (seed, n) in [
         (9_456_762_100_400_609_107_u64, 12),
         (11_239_965_387_954_994_565, 4),
+        // A set 2e-15 thin across a zero-width strip whose rounding bound was dropped.
+        (15_746_062_852_948_548_418, 4),
     ] {
         if let Err(e) = run_both(seed, n, 1000) {
             panic!("seed {seed}, n = {n}: {e}");

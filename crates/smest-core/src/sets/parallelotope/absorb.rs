@@ -353,23 +353,11 @@ where
             // relative margin first, then the strip form of the result, if it has one, absorbs
             // the x-space bound as for any nondegenerate set. `contains` recomputes exactly
             // this inverse from exactly these generators, so the two always agree on whether
-            // the set is degenerate (the x-space bound would otherwise be dropped for a set
-            // that `contains` then tests to a few ulps).
+            // the set is degenerate.
             self.generators.scale_mut(1.0 + gamma(4 * n + 4));
             self.strips = invert(&self.generators);
             if self.strips.is_none() {
-                return if self
-                    .center
-                    .iter()
-                    .chain(self.generators.iter())
-                    .all(|v| v.is_finite())
-                {
-                    Ok(())
-                } else {
-                    Err(Error::Overflow {
-                        what: "parallelotope",
-                    })
-                };
+                return self.absorb_rounding_degenerate(err);
             }
         }
         let mut scale = self.center.map(|_| 1.0 + 4.0 * UNIT_ROUNDOFF);
@@ -385,6 +373,47 @@ where
             None => scale.fill(1.0 + gamma(4 * n + 4)),
         }
         self.scale_columns(scale.as_mut_slice())
+    }
+
+    /// [`Self::absorb_rounding`] for a set that stays degenerate: a relative margin cannot
+    /// cover an absolute bound across a flat direction, so B(0, err) is absorbed as its n axis
+    /// segments by Theorem 2.5 (whose degenerate path fills or frees a slot, making the set
+    /// full-dimensional where err is not 0); the rounding of those absorptions then goes
+    /// through the strip form of the result, or, if there is still none, into the bounding
+    /// box (Lemma 6.1). Deep run seed 15746062852948548418 of `tests/filter.rs`: dropping
+    /// the bound here lost a truth 1e-12 outside a set 2e-15 thin.
+    fn absorb_rounding_degenerate(&mut self, err: &OVector<f64, D>) -> Result<()> {
+        let finite = |s: &Self| {
+            if s.center
+                .iter()
+                .chain(s.generators.iter())
+                .all(|v| v.is_finite())
+            {
+                Ok(())
+            } else {
+                Err(Error::Overflow {
+                    what: "parallelotope",
+                })
+            }
+        };
+        if err.iter().all(|v| *v == 0.0) {
+            return finite(self);
+        }
+        let mut rest = self.center.map(|_| 0.0f64);
+        let mut seg = self.center.map(|_| 0.0f64);
+        for (i, ei) in err.iter().enumerate() {
+            if *ei != 0.0 {
+                seg.fill(0.0);
+                seg[i] = *ei;
+                self.absorb_column_slice(seg.as_slice(), rest.as_mut_slice());
+            }
+        }
+        if self.strips.is_some() {
+            return self.absorb_rounding(&rest);
+        }
+        // Sound: P + B(0, rest) is inside B(c, d + rest).
+        self.enclose_in_bounding_box(&rest);
+        finite(self)
     }
 
     /// The column scaling T diag(scale) of the rounding absorption, the strip form following

@@ -152,15 +152,20 @@ where
     /// [`IntervalBox::contains`]). Nonsingular T: the coordinates a = T^-1 (x - c), iteratively refined,
     /// satisfy |a_i| <= 1 + tol + (|T^-1| m)_i, where m = tol' (|x| + |c| + |T| |a|) bounds the
     /// rounding of x - c - T a in x-space (so the double nearest to a boundary point of P far
-    /// from the origin is accepted). Degenerate T: an LP (polished to a certificate) decides
+    /// from the origin is accepted). Degenerate T (no inverse passing the certified test of
+    /// `linalg::invert`, the carried one included): an LP (polished to a certificate) decides
     /// whether |x - c - T a|_inf <= 1e-9 (1 + |x - c| + |T| + |c|) for some |a|_inf <= 1.
+    /// Cost O(n^3).
     pub fn contains(&self, x: &OVector<f64, D>) -> bool {
         let n = self.dim();
         if x.len() != n || x.iter().any(|v| !v.is_finite()) {
             return false;
         }
         let d = x - &self.center;
-        match self.strip_matrix() {
+        // The carried strip form is updated in O(n^2) by the kernels; membership trusts it
+        // only after the certified test of a fresh inverse (deep run seed 9456762100400609107
+        // of tests/filter.rs: an inaccurate carried form rejected a truth at |a| = 1 - 8e-9).
+        match crate::linalg::certified_inverse(self.strips.as_ref(), &self.generators) {
             Some(p) => {
                 let mut a = &p * &d;
                 for _ in 0..3 {
