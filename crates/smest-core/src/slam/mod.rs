@@ -17,6 +17,9 @@
 //! flags and skips measurements that contradict the sets ([`SlamOutlier`]); [`odometry`] turns
 //! body-frame odometry and a heading interval into a world-frame displacement set;
 //! [`SlamCheckpoint`] saves and restores a state exactly.
+//!
+//! Without a compass: [`PoseSlam`] (one robot, the heading as a state) and [`TeamPoseSlam`]
+//! (a team in robot 0's start frame, no known starts).
 
 mod batch;
 mod box_slam;
@@ -37,6 +40,8 @@ mod pose_update;
 mod relaxed;
 mod set;
 mod table42;
+mod team_pose;
+mod team_update;
 
 pub use batch::RangeBearingBatch;
 pub use box_slam::BoxSlam;
@@ -54,3 +59,6 @@ pub use pose_records::{
 };
 pub use pose_slam::{PoseLog, PoseSet, PoseSlam, MAX_LANDMARKS, RECOVERY_ATTEMPTS, SHRINK};
 pub use set::SlamSet;
+pub use team_pose::{
+    LinkKind, TeamLink, TeamPoseLog, TeamPoseOutlier, TeamPoseSlam, TeamRecovery, TeamScan,
+};

@@ -218,7 +218,7 @@ impl<S: PoseSet> PoseSlam<S> {
         self.heading = heading;
     }
 
-    fn grow(&mut self, m: usize) -> Result<()> {
+    pub(super) fn grow(&mut self, m: usize) -> Result<()> {
         if m > MAX_LANDMARKS {
             return Err(Error::Invalid(format!(
                 "landmark id {} exceeds the limit {}",

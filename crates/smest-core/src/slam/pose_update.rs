@@ -83,6 +83,40 @@ pub(super) fn absolute_sector(
     AnnularSector::new(z.ranges[j], z.eps_range[j], center, half)
 }
 
+/// The headings (mod 2 pi) at which a robot anywhere in `p` (its corners `pc`, its bounding box
+/// `pbox`) sees a point of `l` at the robot-frame bearing `b ± eps`: `directions(L - P) - b ±
+/// eps` (SPEC 4 (3.32) with uncertain landmarks; boxes by the difference box, parallelograms
+/// by the 16 vertex differences, exact for the difference set). `None` when the difference
+/// set meets the origin (no constraint).
+pub(super) fn bearing_constraint<S: PoseSet>(
+    pc: &[Vector2<f64>; 4],
+    pbox: &Box2,
+    l: &S,
+    b: f64,
+    eps: f64,
+) -> Option<(f64, f64)> {
+    let mut pts = [Vector2::zeros(); 16];
+    let npts = if S::SHAPE == Shape::Box {
+        let d = difference_box(pbox, &l.bounding_box());
+        pts[..4].copy_from_slice(&PoseSet::corners(&d));
+        4
+    } else {
+        let lc = l.corners();
+        for a in 0..4 {
+            for c in 0..4 {
+                pts[4 * a + c] = lc[a] - pc[c];
+            }
+        }
+        16
+    };
+    let lb = l.bounding_box();
+    let mag = pbox.lower().abs().max()
+        + pbox.upper().abs().max()
+        + lb.lower().abs().max()
+        + lb.upper().abs().max();
+    bearing_heading(&pts[..npts], mag, b, eps)
+}
+
 impl<S> Scratch<S> {
     /// The working set of measurement `j`'s landmark, unless `j` is flagged or the landmark
     /// is unbounded (the measurements a heading or robot phase uses).
@@ -352,27 +386,7 @@ impl<S: PoseSet> PoseSlam<S> {
             let Some(l) = sc.usable_landmark(j) else {
                 continue;
             };
-            let mut pts = [Vector2::zeros(); 16];
-            let npts = if S::SHAPE == Shape::Box {
-                let d = difference_box(&pbox, &l.bounding_box());
-                pts[..4].copy_from_slice(&PoseSet::corners(&d));
-                4
-            } else {
-                let lc = l.corners();
-                for a in 0..4 {
-                    for b in 0..4 {
-                        pts[4 * a + b] = lc[a] - pc[b];
-                    }
-                }
-                16
-            };
-            let lb = l.bounding_box();
-            let mag = pbox.lower().abs().max()
-                + pbox.upper().abs().max()
-                + lb.lower().abs().max()
-                + lb.upper().abs().max();
-            let Some((lo, hi)) =
-                bearing_heading(&pts[..npts], mag, z.bearings[j], z.eps_bearing[j])
+            let Some((lo, hi)) = bearing_constraint(&pc, &pbox, l, z.bearings[j], z.eps_bearing[j])
             else {
                 continue;
             };
