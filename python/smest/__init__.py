@@ -8,7 +8,8 @@ Sets: :class:`Box`, :class:`Parallelotope`, :class:`Zonotope`, :class:`Strip`.
 Estimation: :class:`LinearSetFilter` (SPEC 2: prediction (2.20), correction (2.21)) and its
 exact batch reference :func:`batch_hull` (the certified interval hull of the feasible set, by LP).
 SLAM: :class:`Slam` (SPEC 5, boxes and parallelograms, with a compass), :class:`PoseSlam`
-(SE(2): heading as a state, no compass) and the odometry helpers
+(SE(2): heading as a state, no compass), :class:`TeamPoseSlam` (a team without compass or
+known starts) and the odometry helpers
 :func:`world_displacement`, :func:`world_displacements`, :func:`velocity_displacement`.
 Localization (SPEC 3-4): :class:`VisualAngleLocalizer` (visual angles), :class:`PoseEstimator`
 (relative bearings, heading as a :class:`HeadingInterval`).
@@ -38,7 +39,14 @@ from .fusion import (
     fuse_maps,
 )
 from .localization import HeadingInterval, PoseEstimator, VisualAngleLocalizer
-from .slam import PoseSlam, Slam, velocity_displacement, world_displacement, world_displacements
+from .slam import (
+    PoseSlam,
+    Slam,
+    TeamPoseSlam,
+    velocity_displacement,
+    world_displacement,
+    world_displacements,
+)
 
 __all__ = [
     "Box",
@@ -57,6 +65,7 @@ __all__ = [
     # -- slam --
     "Slam",
     "PoseSlam",
+    "TeamPoseSlam",
     "world_displacement",
     "world_displacements",
     "velocity_displacement",

@@ -43,6 +43,7 @@ __all__ = [
     "Slam",
     "_restore_slam",
     "PoseSlam",
+    "TeamPoseSlam",
     "_restore_pose_slam",
     "velocity_displacement",
     "world_displacement",
@@ -656,6 +657,78 @@ def _restore_pose_slam(
     recoveries: Sequence[tuple[int, int, float, float, bool]],
     ids: Sequence[int],
 ) -> PoseSlam: ...
+@final
+class TeamPoseSlam:
+    def __new__(
+        cls,
+        n_robots: int,
+        shape: str | None = None,
+        landmark_prior: Box | Parallelotope | None = None,
+        outliers: str | None = None,
+        q: float | None = None,
+        passes: int | None = None,
+        recovery: bool | None = None,
+        recovery_inflation: float | None = None,
+        recovery_heading_inflation: float | None = None,
+        cells: bool | None = None,
+    ) -> TeamPoseSlam: ...
+    def predict(
+        self,
+        robot: int,
+        forward: float,
+        lateral: float,
+        turn: float,
+        eps_forward: float,
+        eps_lateral: float,
+        eps_turn: float,
+    ) -> None: ...
+    def update(
+        self,
+        observers: _ArrayLike,
+        targets: _ArrayLike,
+        ranges: _ArrayLike,
+        bearings: _ArrayLike,
+        eps_range: _ArrayLike | float,
+        eps_bearing: _ArrayLike | float,
+    ) -> int: ...
+    def run(
+        self,
+        robot_step: _ArrayLike,
+        robot: _ArrayLike,
+        odometry: _ArrayLike,
+        odometry_bounds: _ArrayLike,
+        meas_step: _ArrayLike,
+        observers: _ArrayLike,
+        targets: _ArrayLike,
+        ranges: _ArrayLike,
+        bearings: _ArrayLike,
+        eps_range: _ArrayLike | float,
+        eps_bearing: _ArrayLike | float,
+        steps: int,
+    ) -> dict[str, Any]: ...
+    def is_known(self, i: int) -> bool: ...
+    def position(self, i: int) -> Box | Parallelotope | None: ...
+    def heading(self, i: int) -> HeadingInterval | None: ...
+    def landmark(self, h: int) -> Box | Parallelotope | None: ...
+    @property
+    def landmarks(self) -> dict[int, Box | Parallelotope]: ...
+    @property
+    def n_robots(self) -> int: ...
+    @property
+    def updates(self) -> int: ...
+    @property
+    def unlinked(self) -> int: ...
+    @property
+    def shape(self) -> Literal["box", "parallelotope"]: ...
+    @property
+    def links(self) -> list[dict[str, Any]]: ...
+    @property
+    def outliers(self) -> list[dict[str, Any]]: ...
+    @property
+    def recoveries(self) -> list[dict[str, Any]]: ...
+    def __copy__(self) -> TeamPoseSlam: ...
+    def __deepcopy__(self, _memo: Any) -> TeamPoseSlam: ...
+
 def world_displacement(
     body: _ArrayLike, eps_body: _ArrayLike, heading: float, eps_heading: float
 ) -> Parallelotope: ...

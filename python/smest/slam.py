@@ -3,6 +3,8 @@
 :class:`Slam` (from the compiled core) keeps one guaranteed planar set for the robot and one
 per landmark, boxes (Table 4.1) or parallelograms (Table 4.2). :func:`world_displacement` and
 friends turn body-frame odometry and a compass interval into world-frame displacement sets.
+Without a compass: :class:`PoseSlam` (one robot, the heading as a state) and
+:class:`TeamPoseSlam` (a team in robot 0's start frame, no known starts).
 
 :func:`e6_scenario` simulates the E6 world: a robot driving three rough circles (about 100 m)
 in a 20 m square with 10 random landmarks, a SLAM step every metre, every landmark seen at
@@ -26,6 +28,7 @@ from ._core import (
     Parallelotope,
     PoseSlam,
     Slam,
+    TeamPoseSlam,
     velocity_displacement,
     world_displacement,
     world_displacements,
@@ -35,6 +38,7 @@ from .fusion import quadratic_range_interval
 __all__ = [
     "Slam",
     "PoseSlam",
+    "TeamPoseSlam",
     "world_displacement",
     "world_displacements",
     "velocity_displacement",

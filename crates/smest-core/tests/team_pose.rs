@@ -74,15 +74,18 @@ fn team_world(seed: u64, n: usize, m: usize, steps: usize, vis: f64) -> TeamWorl
             if i == 0 {
                 Vector2::zeros()
             } else {
-                Vector2::new(
-                    rng.random_range(-half..half),
-                    rng.random_range(-half..half),
-                )
+                Vector2::new(rng.random_range(-half..half), rng.random_range(-half..half))
             }
         })
         .collect();
     let mut th: Vec<f64> = (0..n)
-        .map(|i| if i == 0 { 0.0 } else { rng.random_range(-4.0..4.0) })
+        .map(|i| {
+            if i == 0 {
+                0.0
+            } else {
+                rng.random_range(-4.0..4.0)
+            }
+        })
         .collect();
     let (mut path, mut theta) = (vec![p.clone()], vec![th.clone()]);
     let (mut moves, mut batches) = (vec![], vec![]);
@@ -178,7 +181,12 @@ fn run<S: PoseSet>(w: &TeamWorld, options: PoseSlamOptions, what: &str) -> TeamP
             s.predict(i, o[0], o[1], o[2], b[0], b[1], b[2]).unwrap();
         }
         let flagged = s.update(&w.batches[k].view()).unwrap();
-        assert_eq!(flagged, 0, "{what}: step {k}: clean data flagged: {:?}", s.outliers());
+        assert_eq!(
+            flagged,
+            0,
+            "{what}: step {k}: clean data flagged: {:?}",
+            s.outliers()
+        );
         check_inside(&s, w, k + 1, what);
     }
     s
@@ -293,7 +301,10 @@ fn sighting_links_an_unknown_robot() {
     z.push(0, 2, 5.0, (4.0f64).atan2(3.0), 0.01, 0.01);
     s.update(&z.view()).unwrap();
     assert!(s.is_known(1));
-    assert!(s.position(1).unwrap().contains_point(&Vector2::new(3.0, 0.0)));
+    assert!(s
+        .position(1)
+        .unwrap()
+        .contains_point(&Vector2::new(3.0, 0.0)));
     assert!(s.heading(1).unwrap().width() >= std::f64::consts::TAU);
     assert_eq!(s.links()[0].kind, LinkKind::Sighted);
     let mut z = Batch::default();
@@ -333,16 +344,19 @@ fn hostile_inputs_are_refused() {
     s.update(&ok.view()).unwrap();
     let before = (s.landmark(0).cloned(), s.updates());
     let bad: Vec<(usize, usize, f64)> = vec![
-        (3, 0, 1.0),        // observer out of range
-        (1, 1, 1.0),        // self-sighting
+        (3, 0, 1.0),             // observer out of range
+        (1, 1, 1.0),             // self-sighting
         (0, 3 + (1 << 24), 1.0), // landmark id past the limit
-        (0, 3, f64::NAN),   // NaN range
+        (0, 3, f64::NAN),        // NaN range
     ];
     for (o, t, r) in bad {
         let mut z = Batch::default();
         z.push(o, t, r, 0.0, 0.1, 0.01);
         let e = s.update(&z.view());
-        assert!(matches!(e, Err(Error::Invalid(_) | Error::NonFinite { .. })), "{o} {t} {r}: {e:?}");
+        assert!(
+            matches!(e, Err(Error::Invalid(_) | Error::NonFinite { .. })),
+            "{o} {t} {r}: {e:?}"
+        );
         assert_eq!((s.landmark(0).cloned(), s.updates()), before);
     }
     let mut z = Batch::default();
@@ -353,7 +367,13 @@ fn hostile_inputs_are_refused() {
     assert!(s.update(&z.view()).is_err());
     assert!(TeamPoseSlam::<Box2>::new(0, strict()).is_err());
     assert!(s.predict(3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0).is_err());
-    assert!(s.set_robot(5, Box2::point(Vector2::zeros()).unwrap(), HeadingInterval::point(0.0).unwrap()).is_err());
+    assert!(s
+        .set_robot(
+            5,
+            Box2::point(Vector2::zeros()).unwrap(),
+            HeadingInterval::point(0.0).unwrap()
+        )
+        .is_err());
     // Strict: a contradicting measurement is an error naming it; nothing changes.
     let mut z = Batch::default();
     z.push(0, 3, 50.0, 0.0, 0.1, 0.01);
@@ -364,7 +384,12 @@ fn hostile_inputs_are_refused() {
     assert_eq!((s.landmark(0).cloned(), s.updates()), before);
     // Reject: the same measurement is flagged; a contradicting sighting too.
     let mut s = TeamPoseSlam::<Box2>::new(2, PoseSlamOptions::default()).unwrap();
-    s.set_robot(1, Box2::point(Vector2::new(3.0, 0.0)).unwrap(), HeadingInterval::point(0.0).unwrap()).unwrap();
+    s.set_robot(
+        1,
+        Box2::point(Vector2::new(3.0, 0.0)).unwrap(),
+        HeadingInterval::point(0.0).unwrap(),
+    )
+    .unwrap();
     let mut z = Batch::default();
     z.push(0, 1, 10.0, 0.0, 0.1, 0.01);
     assert_eq!(s.update(&z.view()).unwrap(), 1);

@@ -24,6 +24,7 @@ mod planar;
 mod pose_slam;
 mod sets;
 mod slam;
+mod team_pose;
 mod ttc;
 
 /// This module, kept at initialisation so that `__reduce__` can name its restore functions
@@ -59,6 +60,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     exact_region::register(m)?;
     slam::register(m)?;
     pose_slam::register(m)?;
+    team_pose::register(m)?;
     fusion::register(m)?;
     ttc::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

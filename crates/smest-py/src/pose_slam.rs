@@ -16,7 +16,7 @@ use smest_core::slam::{
 use smest_core::{Box2, Parallelogram, Shape};
 
 use crate::args::{flag, number, positive_count, Matrix, PerItem, ShapeArg, Vector};
-use crate::convert::{reduce_by, Reduced};
+use crate::convert::{reduce_by, step_offsets, Reduced};
 use crate::errors::{detached, guarded};
 use crate::exceptions::{InternalError, InvalidInputError, ShapeError};
 use crate::localization::PyHeadingInterval;
@@ -65,7 +65,7 @@ fn policy_of(py: Python<'_>, s: &str) -> PyResult<OutlierPolicy> {
 
 /// `outliers`: "strict" or "reject" (an unknown string is an [`InvalidInputError`], a
 /// non-string a [`ShapeError`]).
-struct PolicyArg(OutlierPolicy);
+pub(crate) struct PolicyArg(pub(crate) OutlierPolicy);
 
 impl<'a, 'py> FromPyObject<'a, 'py> for PolicyArg {
     type Error = PyErr;
@@ -78,7 +78,7 @@ impl<'a, 'py> FromPyObject<'a, 'py> for PolicyArg {
     }
 }
 
-fn float_or(obj: Option<&Bound<'_, PyAny>>, what: &str, default: f64) -> PyResult<f64> {
+pub(crate) fn float_or(obj: Option<&Bound<'_, PyAny>>, what: &str, default: f64) -> PyResult<f64> {
     match obj {
         Some(o) if !o.is_none() => number(o, what),
         _ => Ok(default),
@@ -125,7 +125,7 @@ fn outlier_dict<'py>(py: Python<'py>, o: &PoseOutlier, id: i64) -> PyResult<Boun
     Ok(d)
 }
 
-fn recovery_dict<'py>(py: Python<'py>, r: &Recovery) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn recovery_dict<'py>(py: Python<'py>, r: &Recovery) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("step", r.step)?;
     d.set_item("reason", r.reason.name())?;
@@ -436,30 +436,7 @@ impl PyPoseSlam {
         let b = meas_bearing.get("meas_bearing", Some(n))?;
         let er = eps_range.get("eps_range", Some(n))?;
         let eb = eps_bearing.get("eps_bearing", Some(n))?;
-        let mut starts = vec![0usize; k + 1];
-        let mut prev = 0usize;
-        for (j, s) in steps.iter().enumerate() {
-            if s.fract() != 0.0 || *s < 0.0 || *s >= k as f64 {
-                return Err(InvalidInputError::new_err(
-                    py,
-                    format!("meas_step[{j}] = {s}: expected an integer step in [0, {k})"),
-                ));
-            }
-            let s = *s as usize;
-            if s < prev {
-                return Err(InvalidInputError::new_err(
-                    py,
-                    format!(
-                        "meas_step: expected non-decreasing steps (meas_step[{j}] = {s} < {prev})"
-                    ),
-                ));
-            }
-            prev = s;
-            starts[s + 1] += 1;
-        }
-        for i in 0..k {
-            starts[i + 1] += starts[i];
-        }
+        let starts = step_offsets(py, steps.as_slice(), k, "meas_step")?;
         let odometry: Vec<[f64; 3]> = (0..k)
             .map(|i| [odo[(i, 0)], odo[(i, 1)], odo[(i, 2)]])
             .collect();

@@ -187,9 +187,8 @@ impl<S: PoseSet> TeamPoseSlam<S> {
             return Ok(());
         }
         if !self.known[o] {
-            let first = (0..g.index.len()).find(|&i| {
-                g.ranges[i] + g.eps_range[i] >= 0.0 && self.map.get(g.ids[i]).is_some()
-            });
+            let first = (0..g.index.len())
+                .find(|&i| g.ranges[i] + g.eps_range[i] >= 0.0 && self.map.get(g.ids[i]).is_some());
             let Some(i) = first else {
                 self.unlinked += g.index.len();
                 return Ok(());
