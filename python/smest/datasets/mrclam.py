@@ -139,13 +139,15 @@ def load(path: str | Path, robots: list[int] | None = None) -> Dataset:
 class Inputs:
     """One robot's logs without ground truth: ``odometry`` (n, 3) t, v, omega (commands);
     ``measurements`` (n, 4) t, subject, range, bearing (robot frame) of landmarks only
-    (barcodes mapped to subjects; unknown barcodes and robot sightings dropped, counted)."""
+    (barcodes mapped to subjects; unknown barcodes dropped, counted); ``sightings`` (s, 4) the
+    same for the other robots it saw (subjects 1-5; ``robot_sightings`` rows)."""
 
     robot: int
     odometry: np.ndarray
     measurements: np.ndarray
     unknown_barcodes: int
     robot_sightings: int
+    sightings: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
 
 
 def read_inputs(path: str | Path, robot: int) -> Inputs:
@@ -166,4 +168,6 @@ def read_inputs(path: str | Path, robot: int) -> Inputs:
     keep = known & ~is_robot
     out = meas[keep].copy()
     out[:, 1] = subj[keep]
-    return Inputs(robot, odo, out, int((~known).sum()), int((known & is_robot).sum()))
+    sight = meas[known & is_robot].copy()
+    sight[:, 1] = subj[known & is_robot]
+    return Inputs(robot, odo, out, int((~known).sum()), int(sight.shape[0]), sight)

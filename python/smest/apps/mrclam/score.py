@@ -33,7 +33,17 @@ from smest.datasets import mrclam as loader
 from .estimate import EstimateInputs, load_estimates, prepare
 from .pose_calibration import Calibration
 
-__all__ = ["score", "run_ekf", "truth_in_start_frame", "figure", "SCORE_KEYS"]
+__all__ = [
+    "score",
+    "run_ekf",
+    "truth_in_start_frame",
+    "truth_in_frame",
+    "true_pose",
+    "in_box",
+    "in_interval_mod",
+    "figure",
+    "SCORE_KEYS",
+]
 
 SCORE_KEYS = (
     "position_inside",
@@ -53,24 +63,44 @@ def truth_in_start_frame(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """True positions (K, 2), relative headings (K,) unwrapped, and landmarks (M, 2) in the start
     frame of ``t[0]``. READS GROUND TRUTH."""
+    return truth_in_frame(ds, robot, t, subjects, true_pose(ds, robot, float(t[0])))
+
+
+def true_pose(ds: loader.Dataset, robot: int, t: float) -> tuple[float, float, float]:
+    """The true pose (x, y, theta) of ``robot`` at time ``t``. READS GROUND TRUTH."""
+    gt = ds.robots[robot].groundtruth
+    th = float(np.interp(t, gt[:, 0], np.unwrap(gt[:, 3])))
+    return float(np.interp(t, gt[:, 0], gt[:, 1])), float(np.interp(t, gt[:, 0], gt[:, 2])), th
+
+
+def truth_in_frame(
+    ds: loader.Dataset,
+    robot: int,
+    t: np.ndarray,
+    subjects: np.ndarray,
+    origin: tuple[float, float, float],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """As :func:`truth_in_start_frame` in the frame of the pose ``origin`` (x0, y0, theta0):
+    headings ``theta - theta0`` (unwrapped along ``t``). READS GROUND TRUTH."""
     gt = ds.robots[robot].groundtruth
     th = np.interp(t, gt[:, 0], np.unwrap(gt[:, 3]))
     x = np.interp(t, gt[:, 0], gt[:, 1])
     y = np.interp(t, gt[:, 0], gt[:, 2])
-    c, s = np.cos(th[0]), np.sin(th[0])
+    x0, y0, th0 = origin
+    c, s = np.cos(th0), np.sin(th0)
     rot = np.array([[c, s], [-s, c]])
-    pos = (np.column_stack([x - x[0], y - y[0]])) @ rot.T
+    pos = (np.column_stack([x - x0, y - y0])) @ rot.T
     lm = np.array([ds.landmarks[int(k)] for k in subjects]).reshape(-1, 2)
-    lm = (lm - [x[0], y[0]]) @ rot.T
-    return pos, th - th[0], lm
+    lm = (lm - [x0, y0]) @ rot.T
+    return pos, th - th0, lm
 
 
-def _in_box(lo: np.ndarray, hi: np.ndarray, p: np.ndarray) -> np.ndarray:
+def in_box(lo: np.ndarray, hi: np.ndarray, p: np.ndarray) -> np.ndarray:
     tol = 1e-9 * (1.0 + np.abs(p))
     return np.all((lo - tol <= p) & (p <= hi + tol), axis=-1)
 
 
-def _in_interval_mod(lo: np.ndarray, hi: np.ndarray, a: np.ndarray) -> np.ndarray:
+def in_interval_mod(lo: np.ndarray, hi: np.ndarray, a: np.ndarray) -> np.ndarray:
     """a + 2 pi k in [lo, hi] for some integer k (intervals of width >= 2 pi contain all)."""
     shifted = lo + np.mod(a - lo, 2 * np.pi)
     return (hi - lo >= 2 * np.pi) | (shifted <= hi + 1e-12)
@@ -102,9 +132,9 @@ def score(
     cal = Calibration.from_dict(json.loads(str(est["calibration"])))
     t = np.asarray(est["t"])
     pos, head, lm = truth_in_start_frame(ds, robot, t, est["landmark_subjects"])
-    p_in = _in_box(est["robot_lower"], est["robot_upper"], pos)
-    h_in = _in_interval_mod(est["heading_lower"], est["heading_upper"], head)
-    l_in = _in_box(est["landmark_lower"], est["landmark_upper"], lm)
+    p_in = in_box(est["robot_lower"], est["robot_upper"], pos)
+    h_in = in_interval_mod(est["heading_lower"], est["heading_upper"], head)
+    l_in = in_box(est["landmark_lower"], est["landmark_upper"], lm)
     sm: dict[str, Any] = {
         "position_inside": float(np.mean(p_in)),
         "heading_inside": float(np.mean(h_in)),
