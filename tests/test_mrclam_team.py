@@ -1,5 +1,6 @@
-"""``smest mrclam --team`` on small files written in the MRCLAM format by the tests (three
-robots, landmark and robot sightings; the real data are never copied), plus a short run on the
+"""``smest mrclam --team --compass-deg 2`` (the compass team mode) on small files written in the
+MRCLAM format by the tests (three robots, landmark and robot sightings; the real data are never
+copied), plus a short run on the
 real data when ``shared/data/mrclam6`` beside the repository (or $SMEST_MRCLAM, see
 ``conftest.mrclam_data``) exists."""
 
@@ -73,7 +74,7 @@ def write_team_dataset(root: Path, seed: int = 0, duration: float = 30.0, outlie
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess:
-    return run_smest("mrclam", "--team", *args)
+    return run_smest("mrclam", "--team", "--compass-deg", "2", *args)
 
 
 TOP_KEYS = {
@@ -209,9 +210,9 @@ def test_snapping_widens_bounds(tmp_path):
     ("extra", "message"),
     [
         (["--team", "--robot", "1"], "drop --robot"),
-        (["--team", "--period", "0"], "--period"),
-        (["--team", "--shape", "parallelotope"], "boxes"),
-        (["--team", "--series-every", "0"], "--series-every"),
+        (["--team", "--compass-deg", "2", "--period", "0"], "--period"),
+        (["--team", "--compass-deg", "2", "--shape", "parallelotope"], "boxes"),
+        (["--team", "--compass-deg", "2", "--series-every", "0"], "--series-every"),
         (["--team", "--steps", "0"], "--steps"),
         ([], "--robot"),
     ],

@@ -657,6 +657,7 @@ def _restore_pose_slam(
     recoveries: Sequence[tuple[int, int, float, float, bool]],
     ids: Sequence[int],
 ) -> PoseSlam: ...
+
 @final
 class TeamPoseSlam:
     def __new__(

@@ -5,7 +5,9 @@
 - ``smest mrclam --robot N``: blind one-shot form (calibrate on the other robots, estimate,
   score; :func:`.subcommands.run_blind`); with ``--compass-deg X`` the compass mode of
   :mod:`.single` instead.
-- ``smest mrclam --team``: :mod:`.team` (compass mode; ``--compass-deg`` default 2)."""
+- ``smest mrclam --team``: the blind team (calibrate leave-one-out, estimate with
+  ``TeamPoseSlam``, score; :func:`.team_command.run_team`); with ``--compass-deg X`` the
+  former compass mode of :mod:`.team` instead (SIMULATED compass, known starts)."""
 
 from __future__ import annotations
 
@@ -16,10 +18,12 @@ import numpy as np
 
 from smest import EmptySetError, NumericalOverflowError
 
+from . import subcommands, team_command
 from .calibration import calibrate
 from .common import check_arguments, load_dataset, print_table, save_figure, write_report
+from .pose_calibration import DEFAULT_QUANTILES
 from .single import build_log, run_ekf, run_slam
-from .subcommands import add_subcommands, filter_args, run_blind, run_subcommand
+from .subcommands import add_subcommands, filter_args, run_blind, run_subcommand, sighting_arg
 from .team import compare, run_alone, run_team
 from .team_log import build_team_log
 
@@ -54,8 +58,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--compass-deg",
         type=float,
         default=None,
-        help="compass mode: simulated compass of this bound in deg (--team: default 2); "
-        "without it --robot N is blind (calibrate on the other robots, estimate, score)",
+        help="compass mode: simulated compass of this bound in deg; without it --robot N and "
+        "--team are blind (calibrate on the other robots, estimate, score)",
     )
     p.add_argument("--quantile", type=float, default=0.99, help="measurement-bound quantile")
     p.add_argument("--odo-quantile", type=float, default=1.0, help="odometry-bound quantile")
@@ -75,8 +79,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--series-every", type=int, default=1, help="write every K-th step to the JSON series"
     )
-    blind = p.add_argument_group("blind form (--robot N without --compass-deg)")
+    blind = p.add_argument_group("blind forms (--robot N or --team without --compass-deg)")
     filter_args(blind, common=False)
+    sighting_arg(blind)
     add_subcommands(p)
 
 
@@ -91,7 +96,8 @@ def run(args: argparse.Namespace) -> int:
         if args.robot is not None:
             raise SystemExit("smest mrclam: --team runs every robot; drop --robot")
         if args.compass_deg is None:
-            args.compass_deg = 2.0
+            check_arguments(args)
+            return team_command.run_team(args, subcommands.options_of(args), DEFAULT_QUANTILES)
         return run_team_command(args)
     if args.robot is None:
         raise SystemExit("smest mrclam: give --robot N (or --team)")

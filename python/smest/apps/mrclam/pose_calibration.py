@@ -202,7 +202,7 @@ def _wrap(a: np.ndarray) -> np.ndarray:
     return (a + np.pi) % (2 * np.pi) - np.pi
 
 
-def _least_mean_side_bound(err: np.ndarray, x: np.ndarray, q: float) -> tuple[float, float]:
+def least_mean_side_bound(err: np.ndarray, x: np.ndarray, q: float) -> tuple[float, float]:
     """(a, b) with ``err <= a + b x`` for the ``q`` share and the least mean ``a + b x``
     (signed ``err``; ``a`` may be negative, ``b >= 0``)."""
     best = None
@@ -339,8 +339,8 @@ def calibrate(
         odo[name] = {"a": a, "b": b}
     rr, er, eb = np.concatenate(r_all), np.concatenate(er_all), np.concatenate(eb_all)
     side = (1.0 + q["range"]) / 2.0
-    upper_a, upper_b = _least_mean_side_bound(er, rr, side)
-    lower_a, lower_b = _least_mean_side_bound(-er, rr, side)
+    upper_a, upper_b = least_mean_side_bound(er, rr, side)
+    lower_a, lower_b = least_mean_side_bound(-er, rr, side)
     return Calibration(
         robots=sorted(grids),
         delay_s=delay,

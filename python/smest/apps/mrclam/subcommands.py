@@ -6,6 +6,7 @@
   opens a ground-truth file (:mod:`smest.apps.mrclam.estimate`).
 - ``score --data DIR --estimates est.npz [--json report.json] [--figure F.png]``: READS GROUND
   TRUTH (:mod:`smest.apps.mrclam.score`).
+- ``--team`` forms of the three (the whole team, blind): :mod:`.team_command`.
 - ``smest mrclam --data DIR --robot N`` (no sub-command, no ``--compass-deg``): the three in a
   row, calibrated on the other robots of the folder (leave-one-out); files in ``--out``.
 """
@@ -16,8 +17,11 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 import smest
 
+from . import team_command
 from .common import exit_on, load_dataset, print_table, write_report
 from .estimate import FilterOptions, estimate, prepare, save
 from .pose_calibration import DEFAULT_QUANTILES, Calibration, calibrate, describe
@@ -58,7 +62,7 @@ def filter_args(p: Any, common: bool = True) -> None:
     )
 
 
-def _options(args: argparse.Namespace) -> FilterOptions:
+def options_of(args: argparse.Namespace) -> FilterOptions:
     if not 0.0 <= args.q < 1.0:
         raise SystemExit("smest mrclam: --q must be in [0, 1)")
     if args.passes < 1:
@@ -85,9 +89,13 @@ def add_subcommands(p: argparse.ArgumentParser) -> None:
     c.add_argument("--out", type=Path, required=True, help="calibration JSON to write")
     for k, v in DEFAULT_QUANTILES.items():
         c.add_argument(f"--{k}-quantile", type=float, default=v, help=f"default {v:g}")
+    c.add_argument("--team", action="store_true", help="every robot fitted on the others")
+    sighting_arg(c)
     e = sub.add_parser("estimate", help="heading-state SM-SLAM on one robot, no ground truth")
     e.add_argument("--data", type=Path, required=True)
-    e.add_argument("--robot", type=int, required=True)
+    e.add_argument("--robot", type=int, default=None, help="the robot (not with --team)")
+    e.add_argument("--team", action="store_true", help="the whole team (TeamPoseSlam)")
+    e.add_argument("--robots", type=int, nargs="+", default=None, help="--team: default all")
     e.add_argument("--calibration", type=Path, required=True)
     e.add_argument("--out", type=Path, required=True, help="estimates (.npz) to write")
     filter_args(e)
@@ -97,14 +105,32 @@ def add_subcommands(p: argparse.ArgumentParser) -> None:
     s.add_argument("--json", type=Path, default=None, help="write the report here")
     s.add_argument("--figure", type=Path, default=None, help="figure path (default: beside npz)")
     s.add_argument("--no-plot", action="store_true")
+    s.add_argument("--no-alone", action="store_true", help="team: skip each robot alone")
+
+
+def sighting_arg(p: Any) -> None:
+    """``--sighting-quantile`` (team calibration)."""
+    p.add_argument(
+        "--sighting-quantile",
+        type=float,
+        default=0.999,
+        help="team: quantile of the robot-sighting bounds (default 0.999)",
+    )
+
+
+def quantiles_of(args: argparse.Namespace) -> dict[str, float]:
+    """The ``--odometry/range/bearing-quantile`` values."""
+    return {k: getattr(args, f"{k}_quantile") for k in DEFAULT_QUANTILES}
 
 
 def _calibrate(args: argparse.Namespace) -> int:
     from smest.datasets import mrclam as loader
 
+    if args.team:
+        return team_command.calibrate_command(args, quantiles_of(args))
     with exit_on("smest mrclam calibrate", FileNotFoundError, ValueError):
         ds = loader.load(args.data, robots=args.robots)
-        q = {k: getattr(args, f"{k}_quantile") for k in DEFAULT_QUANTILES}
+        q = quantiles_of(args)
         cal = calibrate(ds, args.robots or sorted(ds.robots), q)
     cal.to_json(args.out)
     print("smest mrclam calibrate: READS GROUND TRUTH")
@@ -133,7 +159,13 @@ def _estimate_into(data: Path, robot: int, cal: Calibration, opts: FilterOptions
 
 
 def _estimate(args: argparse.Namespace) -> int:
-    opts = _options(args)
+    opts = options_of(args)
+    if args.team:
+        if args.robot is not None:
+            raise SystemExit("smest mrclam estimate: --team estimates every robot; drop --robot")
+        return team_command.estimate_command(args, opts)
+    if args.robot is None:
+        raise SystemExit("smest mrclam estimate: give --robot N (or --team)")
     with exit_on("smest mrclam estimate", OSError, ValueError):
         cal = Calibration.from_json(args.calibration)
     _estimate_into(args.data, args.robot, cal, opts, args.out, args.steps)
@@ -172,13 +204,17 @@ def run_subcommand(args: argparse.Namespace) -> int:
         return _calibrate(args)
     if args.action == "estimate":
         return _estimate(args)
+    with exit_on("smest mrclam score", OSError, ValueError):
+        team = "team" in np.load(args.estimates, allow_pickle=False).files
+    if team:
+        return team_command.score_command(args)
     _score(args.data, args.estimates, args.json, args.figure, not args.no_plot)
     return 0
 
 
 def run_blind(args: argparse.Namespace) -> int:
     """The one-shot form: calibrate on the other robots, estimate blind, score."""
-    opts = _options(args)
+    opts = options_of(args)
     ds = load_dataset(args.data)
     if args.robot not in ds.robots:
         raise SystemExit(f"smest mrclam: no robot {args.robot} in {args.data}")

@@ -20,11 +20,11 @@ Design (README, "MRCLAM with the whole team"):
   is in a step of the observer and in a step of the target, each starting at most ``merge_s``
   before ``t`` (the same merge the landmark measurements get, covered by the calibrated
   bounds), and is applied at the later of the two.
-- **Bounds**: robot N's odometry bounds and the bounds of its measurements (landmarks and
-  robot sightings alike) come from its entry of the team calibration (by default fitted on the
-  ground truth of the other robots, :func:`calibrate_team`). The landmark bounds are used for
-  the sightings as well (the robots carry the same barcode tubes); the score step reports the
-  share of sightings within them.
+- **Bounds**: robot N's odometry bounds and the bounds of its landmark measurements come from
+  its entry of the team calibration, its robot-sighting bounds from its sighting entry (by
+  default both fitted on the ground truth of the other robots,
+  :func:`.team_calibration.calibrate_team`); the score step reports the share of sightings
+  within them.
 
 The npz: ``team`` (True), ``robots`` (R,) robot numbers, ``frame_robot``; per robot N the keys
 ``rN_t``, ``rN_known`` (bool), ``rN_robot_lower``, ``rN_robot_upper`` (K_N, 2) (NaN while
@@ -45,72 +45,14 @@ from typing import Any
 
 import numpy as np
 
-from smest.datasets import mrclam as loader
 from smest.datasets.mrclam import read_inputs
 
 from .estimate import FilterOptions
-from .pose_calibration import (
-    GROUND_TRUTH_NOTE,
-    Calibration,
-    calibrate,
-    measurement_bounds,
-    odometry_bounds,
-    scaled_commands,
-)
+from .pose_calibration import measurement_bounds, odometry_bounds, scaled_commands
 from .pose_inputs import CommandPath, step_grid
+from .team_calibration import TeamCalibration
 
-__all__ = ["TeamCalibration", "calibrate_team", "TeamInputs", "prepare_team", "estimate_team"]
-
-
-@dataclass
-class TeamCalibration:
-    """One :class:`.pose_calibration.Calibration` per robot (its odometry and measurement
-    bounds). READS GROUND TRUTH when fitted (:func:`calibrate_team`)."""
-
-    calibrations: dict[int, Calibration]
-    note: str = GROUND_TRUTH_NOTE + "; each robot's bounds fitted on the other robots listed"
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "team": True,
-            "note": self.note,
-            "calibrations": {str(n): asdict(c) for n, c in self.calibrations.items()},
-        }
-
-    def to_json(self, path: str | Path) -> None:
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        Path(path).write_text(json.dumps(self.to_dict(), indent=2) + "\n")
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any], robots: list[int]) -> TeamCalibration:
-        """A team calibration, or a single-robot one used for every robot of ``robots``."""
-        if "calibrations" not in d:
-            one = Calibration.from_dict(d)
-            return cls({n: one for n in robots}, note=one.note + "; used for every robot")
-        try:
-            cals = {int(n): Calibration.from_dict(c) for n, c in d["calibrations"].items()}
-        except (TypeError, ValueError, AttributeError) as e:
-            raise ValueError(f"not a smest MRCLAM team calibration: {e!r}") from None
-        missing = [n for n in robots if n not in cals]
-        if missing:
-            raise ValueError(f"the team calibration has no entry for robots {missing}")
-        return cls(cals, note=str(d.get("note", GROUND_TRUTH_NOTE)))
-
-    @classmethod
-    def from_json(cls, path: str | Path, robots: list[int]) -> TeamCalibration:
-        return cls.from_dict(json.loads(Path(path).read_text()), robots)
-
-
-def calibrate_team(
-    ds: loader.Dataset, robots: list[int], quantiles: dict[str, float] | None = None
-) -> TeamCalibration:
-    """Every robot's bounds fitted on the ground truth of the *other* robots of ``robots``
-    (leave-one-out, as the single-robot default). READS GROUND TRUTH."""
-    if len(robots) < 2:
-        raise ValueError("a team calibration needs at least two robots (leave-one-out)")
-    return TeamCalibration(
-        {n: calibrate(ds, [o for o in robots if o != n], quantiles) for n in robots}
-    )
+__all__ = ["TeamInputs", "prepare_team", "estimate_team"]
 
 
 @dataclass
@@ -233,8 +175,9 @@ def prepare_team(
     er = np.empty_like(rng)
     eb = np.empty_like(rng)
     for i, n in enumerate(robots):
-        sel = cat["obs"] == i
-        rng[sel], er[sel], eb[sel] = measurement_bounds(cal.calibrations[n], cat["r"][sel])
+        for kind, c in ((0, cal.calibrations[n]), (1, cal.sighting_calibration(n))):
+            sel = (cat["obs"] == i) & (cat["kind"] == kind)
+            rng[sel], er[sel], eb[sel] = measurement_bounds(c, cat["r"][sel])
     return TeamInputs(
         robots=list(robots),
         times=times,

@@ -28,7 +28,8 @@ from smest.datasets import mrclam as loader
 
 from .estimate import FilterOptions, estimate, prepare
 from .score import in_box, in_interval_mod, score, true_pose, truth_in_frame
-from .team_blind import TeamCalibration, TeamInputs, prepare_team
+from .team_blind import prepare_team
+from .team_calibration import TeamCalibration, sighting_errors
 
 __all__ = ["score_team", "score_alone", "load_team_estimates", "ALONE_KEYS"]
 
@@ -52,22 +53,6 @@ def load_team_estimates(path: str | Path) -> dict[str, Any]:
     if "team" not in res or "robots" not in res:
         raise ValueError(f"{path}: not a smest mrclam team estimate")
     return res
-
-
-def _sightings_within(ds: loader.Dataset, x: TeamInputs) -> float:
-    sel = np.flatnonzero(x.kind == 1)
-    if sel.size == 0:
-        return float("nan")
-    ok = 0
-    for j in sel:
-        o, t = x.robots[int(x.observers[j])], x.robots[int(x.targets[j])]
-        po = ds.robots[o].pose_at(x.times[o][x.own_step[j]])
-        pt = ds.robots[t].pose_at(x.times[t][x.target_step[j]])
-        q = np.asarray(pt[:2]) - np.asarray(po[:2])
-        d = float(np.hypot(*q))
-        e = (x.bearings[j] - (np.arctan2(q[1], q[0]) - po[2]) + np.pi) % (2 * np.pi) - np.pi
-        ok += abs(x.ranges[j] - d) <= x.eps_range[j] and abs(e) <= x.eps_bearing[j]
-    return ok / sel.size
 
 
 def score_team(ds: loader.Dataset, est: dict[str, Any], data: str | Path) -> dict[str, Any]:
@@ -94,9 +79,7 @@ def score_team(ds: loader.Dataset, est: dict[str, Any], data: str | Path) -> dic
             "known_share": k / len(t),
             "first_known_s": float(t[np.argmax(known)] - t0) if k else None,
             "position_inside": float(np.mean(in_box(lo, hi, pos[known]))) if k else None,
-            "heading_inside": float(np.mean(in_interval_mod(hlo, hhi, head[known])))
-            if k
-            else None,
+            "heading_inside": float(np.mean(in_interval_mod(hlo, hhi, head[known]))) if k else None,
             "mean_robot_area_m2": float(np.mean(est[f"r{n}_robot_area"][known])) if k else None,
             "mean_heading_width_rad": float(np.mean(hhi - hlo)) if k else None,
             "outliers": int(flagged[i]),
@@ -108,6 +91,7 @@ def score_team(ds: loader.Dataset, est: dict[str, Any], data: str | Path) -> dic
     x = prepare_team(data, robots, cal, steps=int(est["team_steps"]))
     if any(not np.array_equal(x.times[n], est[f"r{n}_t"]) for n in robots):
         raise ValueError("the estimate's steps do not match the data folder and its calibration")
+    inside = sighting_errors(ds, x)["inside"]
     return {
         "robots": robots,
         "frame_robot": frame,
@@ -119,7 +103,7 @@ def score_team(ds: loader.Dataset, est: dict[str, Any], data: str | Path) -> dic
         "links": json.loads(str(est["links"])),
         "unlinked": int(est["unlinked"]),
         "sightings": int(est["sightings"]),
-        "sightings_within_bounds": _sightings_within(ds, x),
+        "sightings_within_bounds": float(np.mean(inside)) if inside.size else float("nan"),
         "landmarks_inside": float(np.mean(l_in)) if l_in.size else float("nan"),
         "landmarks_bounded": int(bounded.sum()),
         "mean_landmark_area_m2": float(np.mean(est["landmark_area"][bounded]))
@@ -130,7 +114,11 @@ def score_team(ds: loader.Dataset, est: dict[str, Any], data: str | Path) -> dic
 
 
 def score_alone(
-    ds: loader.Dataset, data: str | Path, cal: TeamCalibration, robots: list[int], opts: FilterOptions
+    ds: loader.Dataset,
+    data: str | Path,
+    cal: TeamCalibration,
+    robots: list[int],
+    opts: FilterOptions,
 ) -> dict[str, Any]:
     """Each robot alone: the single-robot blind estimate (its own start frame, the same
     calibration entry) and its score. READS GROUND TRUTH (the scoring)."""
