@@ -51,6 +51,9 @@ impl Batch {
     }
 }
 
+/// One robot's motion in a step: (robot, odometry, bounds).
+type Move = (usize, [f64; 3], [f64; 3]);
+
 /// A team world: truth per robot and step (robot 0 starts at 0 with heading 0).
 struct TeamWorld {
     n: usize,
@@ -59,7 +62,7 @@ struct TeamWorld {
     path: Vec<Vec<Vector2<f64>>>,
     theta: Vec<Vec<f64>>,
     /// Per step: (robot, odometry, bounds) of the robots that step.
-    moves: Vec<Vec<(usize, [f64; 3], [f64; 3])>>,
+    moves: Vec<Vec<Move>>,
     batches: Vec<Batch>,
 }
 

@@ -104,12 +104,12 @@ def prepare_team(
     for n in robots:
         c = cal.calibrations[n]
         own = inp[n].measurements[:, 0]
-        times = np.concatenate([own, st_t])
+        ts = np.concatenate([own, st_t])
         mine = np.array([s[0] == n or s[1] == n for s in sights], dtype=bool)
         keep = np.concatenate([np.ones(own.shape[0], dtype=bool), mine])
-        order = np.argsort(times[keep], kind="stable")
-        grid, step_sorted = step_grid(times[keep][order], c.merge_s, c.max_step_s)
-        step_of = np.full(times.shape[0], -1, dtype=np.int64)
+        order = np.argsort(ts[keep], kind="stable")
+        grid, step_sorted = step_grid(ts[keep][order], c.merge_s, c.max_step_s)
+        step_of = np.full(ts.shape[0], -1, dtype=np.int64)
         step_of[np.flatnonzero(keep)[order]] = step_sorted
         grids[n] = (grid, step_of)
     team_t = np.unique(np.concatenate([g[0] for g in grids.values()]))
@@ -118,7 +118,12 @@ def prepare_team(
     subjects = np.unique(np.concatenate([inp[n].measurements[:, 1] for n in robots])).astype(int)
     nr = len(robots)
     # Robot steps, sorted by team step (then robot).
-    rs_step, rs_robot, rs_odo, rs_bnd, times, rows = [], [], [], [], {}, {}
+    rs_step: list[np.ndarray] = []
+    rs_robot: list[np.ndarray] = []
+    rs_odo: list[np.ndarray] = []
+    rs_bnd: list[np.ndarray] = []
+    times: dict[int, np.ndarray] = {}
+    rows: dict[int, np.ndarray] = {}
     gidx: dict[int, np.ndarray] = {}
     for n in robots:
         c = cal.calibrations[n]
