@@ -16,34 +16,12 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::Vector2;
-use smest_core::slam::{HeadingInterval, PoseSlamOptions, TeamPoseSlam, TeamScan};
+use smest_core::slam::{HeadingInterval, PoseSlamOptions, TeamBatch, TeamPoseSlam};
 use smest_core::Box2;
 
 const N: usize = 5;
 
-/// One batch, owned.
-#[derive(Default)]
-struct Batch {
-    observers: Vec<usize>,
-    targets: Vec<usize>,
-    ranges: Vec<f64>,
-    bearings: Vec<f64>,
-    eps_range: Vec<f64>,
-    eps_bearing: Vec<f64>,
-}
-
-impl Batch {
-    fn view(&self) -> TeamScan<'_> {
-        TeamScan {
-            observers: &self.observers,
-            targets: &self.targets,
-            ranges: &self.ranges,
-            bearings: &self.bearings,
-            eps_range: &self.eps_range,
-            eps_bearing: &self.eps_bearing,
-        }
-    }
-}
+type Batch = TeamBatch;
 
 fn bench_step(c: &mut Criterion) {
     let mut rng = StdRng::seed_from_u64(11);
@@ -55,13 +33,9 @@ fn bench_step(c: &mut Criterion) {
     let measure = |b: &mut Batch, rng: &mut StdRng, o: usize, t: usize, q: Vector2<f64>| {
         let d = q.norm();
         let er = 0.05 + 0.002 * d;
-        b.observers.push(o);
-        b.targets.push(t);
-        b.ranges.push(d + rng.random_range(-er..er));
-        b.bearings
-            .push(q.y.atan2(q.x) - head[o] + rng.random_range(-0.02..0.02));
-        b.eps_range.push(er);
-        b.eps_bearing.push(0.02);
+        let r = d + rng.random_range(-er..er);
+        let bearing = q.y.atan2(q.x) - head[o] + rng.random_range(-0.02..0.02);
+        b.push(o, t, r, bearing, er, 0.02);
     };
     let batches: Vec<Batch> = (0..6)
         .map(|_| {

@@ -14,42 +14,12 @@ use rand::{Rng, SeedableRng};
 use slam_common::{noise, square_landmarks};
 use smest_core::nalgebra::Vector2;
 use smest_core::slam::{
-    HeadingInterval, LinkKind, OutlierPolicy, PoseSet, PoseSlamOptions, SlamSet, TeamPoseLog,
-    TeamPoseSlam, TeamScan,
+    HeadingInterval, LinkKind, OutlierPolicy, PoseSet, PoseSlamOptions, SlamSet, TeamBatch,
+    TeamPoseLog, TeamPoseSlam,
 };
 use smest_core::{Box2, Error, Parallelogram};
 
-/// One team step's measurements (owned).
-#[derive(Debug, Clone, Default)]
-struct Batch {
-    observers: Vec<usize>,
-    targets: Vec<usize>,
-    ranges: Vec<f64>,
-    bearings: Vec<f64>,
-    eps_range: Vec<f64>,
-    eps_bearing: Vec<f64>,
-}
-
-impl Batch {
-    fn push(&mut self, o: usize, t: usize, r: f64, b: f64, er: f64, eb: f64) {
-        self.observers.push(o);
-        self.targets.push(t);
-        self.ranges.push(r);
-        self.bearings.push(b);
-        self.eps_range.push(er);
-        self.eps_bearing.push(eb);
-    }
-    fn view(&self) -> TeamScan<'_> {
-        TeamScan {
-            observers: &self.observers,
-            targets: &self.targets,
-            ranges: &self.ranges,
-            bearings: &self.bearings,
-            eps_range: &self.eps_range,
-            eps_bearing: &self.eps_bearing,
-        }
-    }
-}
+type Batch = TeamBatch;
 
 /// One robot's motion in a step: (robot, odometry, bounds).
 type Move = (usize, [f64; 3], [f64; 3]);
@@ -266,15 +236,9 @@ impl Log {
             }
             l.step_starts.push(l.robots.len());
             for j in 0..z.observers.len() {
-                let a = &mut l.all;
-                a.push(
-                    z.observers[j],
-                    z.targets[j],
-                    z.ranges[j],
-                    z.bearings[j],
-                    z.eps_range[j],
-                    z.eps_bearing[j],
-                );
+                let m = &z.measurements;
+                let (r, b, er, eb) = (m.ranges[j], m.bearings[j], m.eps_range[j], m.eps_bearing[j]);
+                l.all.push(z.observers[j], m.ids[j], r, b, er, eb);
             }
             l.starts.push(l.all.observers.len());
         }
@@ -366,7 +330,7 @@ fn hostile_inputs_are_refused() {
     z.push(0, 3, 5.0, 0.0, -0.1, 0.01);
     assert!(s.update(&z.view()).is_err());
     let mut z = ok.clone();
-    z.eps_bearing.pop();
+    z.measurements.eps_bearing.pop();
     assert!(s.update(&z.view()).is_err());
     assert!(TeamPoseSlam::<Box2>::new(0, strict()).is_err());
     assert!(s.predict(3, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0).is_err());

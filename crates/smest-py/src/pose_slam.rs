@@ -78,11 +78,34 @@ impl<'a, 'py> FromPyObject<'a, 'py> for PolicyArg {
     }
 }
 
-pub(crate) fn float_or(obj: Option<&Bound<'_, PyAny>>, what: &str, default: f64) -> PyResult<f64> {
+fn float_or(obj: Option<&Bound<'_, PyAny>>, what: &str, default: f64) -> PyResult<f64> {
     match obj {
         Some(o) if !o.is_none() => number(o, what),
         _ => Ok(default),
     }
+}
+
+/// The options of `PoseSlam` / `TeamPoseSlam` from their keyword arguments (`None`: the
+/// default): `outliers`, then `[q, passes, recovery, recovery_inflation,
+/// recovery_heading_inflation, cells]`.
+pub(crate) fn options_arg(
+    outliers: Option<PolicyArg>,
+    [q, passes, recovery, inflation, heading_inflation, cells]: [Option<&Bound<'_, PyAny>>; 6],
+) -> PyResult<PoseSlamOptions> {
+    let d = PoseSlamOptions::default();
+    Ok(PoseSlamOptions {
+        outliers: outliers.map_or(OutlierPolicy::Reject, |o| o.0),
+        q: float_or(q, "q", d.q)?,
+        passes: positive_count(passes, "passes", d.passes)?,
+        recovery: flag(recovery, "recovery", d.recovery)?,
+        recovery_inflation: float_or(inflation, "recovery_inflation", d.recovery_inflation)?,
+        recovery_heading_inflation: float_or(
+            heading_inflation,
+            "recovery_heading_inflation",
+            d.recovery_heading_inflation,
+        )?,
+        cells: flag(cells, "cells", d.cells)?,
+    })
 }
 
 /// Integer ids, any sign (any integers representable exactly; `Ids` takes non-negative ids
@@ -202,24 +225,17 @@ impl PyPoseSlam {
         cells: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let shape = shape.map_or(Shape::Box, |s| s.0);
-        let d = PoseSlamOptions::default();
-        let options = PoseSlamOptions {
-            outliers: outliers.map_or(OutlierPolicy::Reject, |o| o.0),
-            q: float_or(q, "q", d.q)?,
-            passes: positive_count(passes, "passes", d.passes)?,
-            recovery: flag(recovery, "recovery", d.recovery)?,
-            recovery_inflation: float_or(
+        let options = options_arg(
+            outliers,
+            [
+                q,
+                passes,
+                recovery,
                 recovery_inflation,
-                "recovery_inflation",
-                d.recovery_inflation,
-            )?,
-            recovery_heading_inflation: float_or(
                 recovery_heading_inflation,
-                "recovery_heading_inflation",
-                d.recovery_heading_inflation,
-            )?,
-            cells: flag(cells, "cells", d.cells)?,
-        };
+                cells,
+            ],
+        )?;
         let heading = match start_heading {
             Some(h) => {
                 let v = h.get("start_heading", Some(2))?;

@@ -7,17 +7,17 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use smest_core::slam::{
-    OutlierPolicy, PoseSet, PoseSlamOptions, SlamSet, TeamPoseLog, TeamPoseSlam, TeamScan,
+    PoseSet, PoseSlamOptions, RangeBearingBatch, SlamSet, TeamBatch, TeamPoseLog, TeamPoseSlam,
 };
 use smest_core::{Box2, Parallelogram, Shape};
 
-use crate::args::{flag, number, positive_count, Ids, Matrix, PerItem, ShapeArg, Vector};
+use crate::args::{number, Ids, Matrix, PerItem, ShapeArg, Vector};
 use crate::convert::step_offsets;
 use crate::errors::{detached, guarded};
 use crate::exceptions::ShapeError;
 use crate::localization::PyHeadingInterval;
 use crate::planar::{by_shape, dispatch, ByShape, PySet};
-use crate::pose_slam::{float_or, recovery_dict, PolicyArg};
+use crate::pose_slam::{options_arg, recovery_dict, PolicyArg};
 
 type Inner = ByShape<TeamPoseSlam<Box2>, TeamPoseSlam<Parallelogram>>;
 
@@ -71,54 +71,34 @@ fn set_or_none<S: PySet>(py: Python<'_>, s: Option<&S>) -> PyResult<Option<Py<Py
     s.map(|x| x.to_py(py)).transpose()
 }
 
-/// The measurement fields of one batch (lengths checked against `observers`).
-struct Fields {
-    observers: Vec<usize>,
-    targets: Vec<usize>,
-    ranges: Vec<f64>,
-    bearings: Vec<f64>,
-    eps_range: Vec<f64>,
-    eps_bearing: Vec<f64>,
-}
-
-impl Fields {
-    fn get(
-        observers: Ids<'_>,
-        targets: Ids<'_>,
-        ranges: Vector<'_>,
-        bearings: Vector<'_>,
-        eps_range: PerItem<'_>,
-        eps_bearing: PerItem<'_>,
-    ) -> PyResult<Self> {
-        let observers = observers.get("observers")?;
-        let k = observers.len();
-        let targets = targets.get("targets")?;
-        if targets.len() != k {
-            return Err(ShapeError::new_err(
-                ranges.py(),
-                format!("targets: expected length {k}, got {}", targets.len()),
-            ));
-        }
-        Ok(Fields {
-            observers,
-            targets,
+/// One batch of measurements from its arrays (lengths checked against `observers`).
+fn batch(
+    observers: Ids<'_>,
+    targets: Ids<'_>,
+    ranges: Vector<'_>,
+    bearings: Vector<'_>,
+    eps_range: PerItem<'_>,
+    eps_bearing: PerItem<'_>,
+) -> PyResult<TeamBatch> {
+    let observers = observers.get("observers")?;
+    let k = observers.len();
+    let targets = targets.get("targets")?;
+    if targets.len() != k {
+        return Err(ShapeError::new_err(
+            ranges.py(),
+            format!("targets: expected length {k}, got {}", targets.len()),
+        ));
+    }
+    Ok(TeamBatch {
+        observers,
+        measurements: RangeBearingBatch {
+            ids: targets,
             ranges: ranges.get("ranges", Some(k))?.as_slice().to_vec(),
             bearings: bearings.get("bearings", Some(k))?.as_slice().to_vec(),
             eps_range: eps_range.get("eps_range", k)?,
             eps_bearing: eps_bearing.get("eps_bearing", k)?,
-        })
-    }
-
-    fn scan(&self) -> TeamScan<'_> {
-        TeamScan {
-            observers: &self.observers,
-            targets: &self.targets,
-            ranges: &self.ranges,
-            bearings: &self.bearings,
-            eps_range: &self.eps_range,
-            eps_bearing: &self.eps_bearing,
-        }
-    }
+        },
+    })
 }
 
 #[pymethods]
@@ -140,24 +120,17 @@ impl PyTeamPoseSlam {
         cells: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let n = robot_arg(n_robots, "n_robots")?;
-        let d = PoseSlamOptions::default();
-        let options = PoseSlamOptions {
-            outliers: outliers.map_or(OutlierPolicy::Reject, |o| o.0),
-            q: float_or(q, "q", d.q)?,
-            passes: positive_count(passes, "passes", d.passes)?,
-            recovery: flag(recovery, "recovery", d.recovery)?,
-            recovery_inflation: float_or(
+        let options = options_arg(
+            outliers,
+            [
+                q,
+                passes,
+                recovery,
                 recovery_inflation,
-                "recovery_inflation",
-                d.recovery_inflation,
-            )?,
-            recovery_heading_inflation: float_or(
                 recovery_heading_inflation,
-                "recovery_heading_inflation",
-                d.recovery_heading_inflation,
-            )?,
-            cells: flag(cells, "cells", d.cells)?,
-        };
+                cells,
+            ],
+        )?;
         let shape = shape.map_or(Shape::Box, |s| s.0);
         let inner =
             by_shape!(py, shape, "TeamPoseSlam", S => build::<S>(py, n, options, landmark_prior)?);
@@ -204,8 +177,8 @@ impl PyTeamPoseSlam {
         eps_range: PerItem<'_>,
         eps_bearing: PerItem<'_>,
     ) -> PyResult<usize> {
-        let f = Fields::get(observers, targets, ranges, bearings, eps_range, eps_bearing)?;
-        dispatch!(&mut self.inner, s => guarded(py, || s.update(&f.scan())))
+        let f = batch(observers, targets, ranges, bearings, eps_range, eps_bearing)?;
+        dispatch!(&mut self.inner, s => guarded(py, || s.update(&f.view())))
     }
 
     /// run(robot_step, robot, odometry, odometry_bounds, meas_step, observers, targets,
@@ -241,7 +214,7 @@ impl PyTeamPoseSlam {
         let bnd = odometry_bounds.get("odometry_bounds", Some(r), Some(3))?;
         let rs = robot_step.get("robot_step", Some(r))?;
         let step_starts = step_offsets(py, rs.as_slice(), steps, "robot_step")?;
-        let f = Fields::get(observers, targets, ranges, bearings, eps_range, eps_bearing)?;
+        let f = batch(observers, targets, ranges, bearings, eps_range, eps_bearing)?;
         let ms = meas_step.get("meas_step", Some(f.observers.len()))?;
         let starts = step_offsets(py, ms.as_slice(), steps, "meas_step")?;
         let row =
@@ -253,7 +226,7 @@ impl PyTeamPoseSlam {
             odometry: &odometry,
             bounds: &bounds,
             step_starts: &step_starts,
-            measurements: f.scan(),
+            measurements: f.view(),
             starts: &starts,
         };
         let mut known = Array1::<bool>::from_elem(r, false);

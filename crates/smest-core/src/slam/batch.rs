@@ -30,6 +30,15 @@ impl RangeBearingBatch {
         self.eps_bearing.push(eps_bearing);
     }
 
+    /// Remove every measurement (the capacity is kept).
+    pub fn clear(&mut self) {
+        self.ids.clear();
+        self.ranges.clear();
+        self.bearings.clear();
+        self.eps_range.clear();
+        self.eps_bearing.clear();
+    }
+
     /// Number of measurements (the length of `ids`).
     pub fn len(&self) -> usize {
         self.ids.len()

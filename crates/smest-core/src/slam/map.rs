@@ -51,6 +51,20 @@ impl<S: SlamSet> LandmarkMap<S> {
         }
     }
 
+    /// Give every unbounded landmark the set `prior` (SPEC 5.3 priors). O(m).
+    pub(crate) fn fill_unbounded(&mut self, prior: &S) {
+        for slot in self.sets.iter_mut().filter(|s| s.is_none()) {
+            *slot = Some(prior.clone());
+        }
+    }
+
+    /// Grow to `m` landmarks, the new ones set to `prior` (unbounded when `None`).
+    pub(crate) fn grow_with(&mut self, m: usize, prior: Option<&S>) {
+        if m > self.sets.len() {
+            self.sets.resize(m, prior.cloned());
+        }
+    }
+
     pub(crate) fn slot_mut(&mut self, i: usize) -> &mut Option<S> {
         &mut self.sets[i]
     }

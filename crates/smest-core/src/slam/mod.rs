@@ -60,5 +60,6 @@ pub use pose_records::{
 pub use pose_slam::{PoseLog, PoseSet, PoseSlam, MAX_LANDMARKS, RECOVERY_ATTEMPTS, SHRINK};
 pub use set::SlamSet;
 pub use team_pose::{
-    LinkKind, TeamLink, TeamPoseLog, TeamPoseOutlier, TeamPoseSlam, TeamRecovery, TeamScan,
+    LinkKind, TeamBatch, TeamLink, TeamPoseLog, TeamPoseOutlier, TeamPoseSlam, TeamRecovery,
+    TeamScan,
 };

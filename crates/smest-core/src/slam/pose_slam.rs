@@ -195,12 +195,7 @@ impl<S: PoseSet> PoseSlam<S> {
     /// still unbounded and to those the map grows to.
     pub fn set_landmark_prior(&mut self, prior: Option<S>) {
         if let Some(p) = &prior {
-            for i in 0..self.map.len() {
-                let slot = self.map.slot_mut(i);
-                if slot.is_none() {
-                    *slot = Some(p.clone());
-                }
-            }
+            self.map.fill_unbounded(p);
         }
         self.prior = prior;
     }
@@ -226,14 +221,8 @@ impl<S: PoseSet> PoseSlam<S> {
                 MAX_LANDMARKS - 1
             )));
         }
-        let have = self.map.len();
-        if m > have {
-            self.map.grow(m);
-            if let Some(p) = &self.prior {
-                for i in have..m {
-                    *self.map.slot_mut(i) = Some(p.clone());
-                }
-            }
+        if m > self.map.len() {
+            self.map.grow_with(m, self.prior.as_ref());
             self.scratch.slot.resize(m, u32::MAX);
         }
         Ok(())

@@ -26,6 +26,7 @@
 
 use std::f64::consts::PI;
 
+use super::batch::RangeBearingBatch;
 use super::engine::RangeBearingScan;
 use super::heading::HeadingInterval;
 use super::map::LandmarkMap;
@@ -34,23 +35,16 @@ use super::pose_slam::{PoseSet, PoseSlam, MAX_LANDMARKS};
 use crate::check::{finite_scalar, nonnegative};
 use crate::{Error, Result};
 
-/// One batch of team measurements (robot-frame range and bearing). `targets` uses the joint
-/// numbering of SPEC 6 (robots first): `t < n_robots` is robot `t`, `t >= n_robots` landmark
-/// `t - n_robots`. All slices have the same length.
+/// One batch of team measurements (robot-frame range and bearing): the observers, and the
+/// measurements as a [`RangeBearingScan`] whose `ids` are the targets in the joint numbering of
+/// SPEC 6 (robots first): `t < n_robots` is robot `t`, `t >= n_robots` landmark `t - n_robots`.
 #[derive(Debug, Clone, Copy)]
 pub struct TeamScan<'a> {
     /// The measuring robot of each measurement (`< n_robots`).
     pub observers: &'a [usize],
-    /// The measured robot or landmark (joint numbering).
-    pub targets: &'a [usize],
-    /// Measured ranges (m).
-    pub ranges: &'a [f64],
-    /// Measured bearings, relative to the observer's heading (rad).
-    pub bearings: &'a [f64],
-    /// Range bounds (>= 0).
-    pub eps_range: &'a [f64],
-    /// Bearing bounds (>= 0, rad).
-    pub eps_bearing: &'a [f64],
+    /// Targets (joint numbering), ranges (m), bearings relative to the observer's heading
+    /// (rad) and their bounds.
+    pub measurements: RangeBearingScan<'a>,
 }
 
 impl<'a> TeamScan<'a> {
@@ -64,69 +58,76 @@ impl<'a> TeamScan<'a> {
         self.observers.is_empty()
     }
 
+    /// The target of measurement `j` (joint numbering).
+    pub fn target(&self, j: usize) -> usize {
+        self.measurements.ids[j]
+    }
+
     /// The measurements `r` (a sub-slice of every field).
     pub fn slice(&self, r: std::ops::Range<usize>) -> TeamScan<'a> {
         TeamScan {
             observers: &self.observers[r.clone()],
-            targets: &self.targets[r.clone()],
-            ranges: &self.ranges[r.clone()],
-            bearings: &self.bearings[r.clone()],
-            eps_range: &self.eps_range[r.clone()],
-            eps_bearing: &self.eps_bearing[r],
-        }
-    }
-
-    /// The measurements as a [`RangeBearingScan`] (ids: the joint targets), for the sector
-    /// helpers that read only ranges, bearings and bounds.
-    pub(super) fn as_scan(&self) -> RangeBearingScan<'a> {
-        RangeBearingScan {
-            ids: self.targets,
-            ranges: self.ranges,
-            bearings: self.bearings,
-            eps_range: self.eps_range,
-            eps_bearing: self.eps_bearing,
+            measurements: self.measurements.slice(r),
         }
     }
 
     /// Lengths, indices (observer `< n`, target `< n + MAX_LANDMARKS`, no self-sighting),
-    /// finiteness and signs; the first failure is the error ([`Error::Invalid`]). O(k).
+    /// finiteness and signs; the first failure is the error. O(k).
     pub fn validate(&self, n: usize) -> Result<()> {
-        let k = self.len();
-        for (len, what) in [
-            (self.targets.len(), "targets"),
-            (self.ranges.len(), "ranges"),
-            (self.bearings.len(), "bearings"),
-            (self.eps_range.len(), "eps_range"),
-            (self.eps_bearing.len(), "eps_bearing"),
-        ] {
-            crate::check::length(len, k, what)?;
-        }
-        for j in 0..k {
-            let (o, t) = (self.observers[j], self.targets[j]);
-            let bad = if o >= n {
-                Some(format!("observer robot {o} out of range (0..{n})"))
+        crate::check::length(self.measurements.len(), self.len(), "targets")?;
+        let obs = self.observers;
+        self.measurements.validate_with(|j, t| {
+            let o = obs[j];
+            if o >= n {
+                Some(format!(
+                    "measurement {j}: observer robot {o} out of range (0..{n})"
+                ))
             } else if t == o {
-                Some(format!("robot {o} cannot measure itself"))
+                Some(format!("measurement {j}: robot {o} cannot measure itself"))
             } else if t >= n && t - n >= MAX_LANDMARKS {
                 Some(format!(
-                    "landmark id {} exceeds the limit {}",
+                    "measurement {j}: landmark id {} exceeds the limit {}",
                     t - n,
                     MAX_LANDMARKS - 1
                 ))
             } else {
                 None
-            };
-            if let Some(s) = bad {
-                return Err(Error::Invalid(format!("measurement {j}: {s}")));
             }
-            finite_scalar(self.ranges[j], "ranges")?;
-            finite_scalar(self.bearings[j], "bearings")?;
-            finite_scalar(self.eps_range[j], "eps_range")?;
-            finite_scalar(self.eps_bearing[j], "eps_bearing")?;
-            nonnegative(self.eps_range[j], "eps_range")?;
-            nonnegative(self.eps_bearing[j], "eps_bearing")?;
+        })
+    }
+}
+
+/// One batch of team measurements, owned ([`TeamBatch::view`] lends it as a [`TeamScan`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TeamBatch {
+    /// The measuring robots.
+    pub observers: Vec<usize>,
+    /// The measurements (`ids`: the targets, joint numbering).
+    pub measurements: RangeBearingBatch,
+}
+
+impl TeamBatch {
+    /// Append one measurement of `target` by robot `observer`.
+    pub fn push(
+        &mut self,
+        observer: usize,
+        target: usize,
+        range: f64,
+        bearing: f64,
+        eps_range: f64,
+        eps_bearing: f64,
+    ) {
+        self.observers.push(observer);
+        self.measurements
+            .push(target, range, bearing, eps_range, eps_bearing);
+    }
+
+    /// The batch as a [`TeamScan`] (no copy).
+    pub fn view(&self) -> TeamScan<'_> {
+        TeamScan {
+            observers: &self.observers,
+            measurements: self.measurements.view(),
         }
-        Ok(())
     }
 }
 
@@ -234,15 +235,12 @@ pub struct TeamPoseSlam<S: PoseSet> {
     pub(super) gather: Gather,
 }
 
-/// Reused buffers of one observer's landmark measurements.
+/// Reused buffers of one observer's landmark measurements: their indices in the batch, and
+/// the measurements with the landmark ids.
 #[derive(Debug, Clone, Default)]
 pub(super) struct Gather {
     pub index: Vec<usize>,
-    pub ids: Vec<usize>,
-    pub ranges: Vec<f64>,
-    pub bearings: Vec<f64>,
-    pub eps_range: Vec<f64>,
-    pub eps_bearing: Vec<f64>,
+    pub batch: RangeBearingBatch,
 }
 
 /// The unknown heading `[-pi, pi]` of a robot just linked (width 2 pi: every direction).
@@ -290,29 +288,18 @@ impl<S: PoseSet> TeamPoseSlam<S> {
     /// The prior set of every landmark not bounded yet (as [`PoseSlam::set_landmark_prior`]).
     pub fn set_landmark_prior(&mut self, prior: Option<S>) {
         if let Some(p) = &prior {
-            for i in 0..self.map.len() {
-                let slot = self.map.slot_mut(i);
-                if slot.is_none() {
-                    *slot = Some(p.clone());
-                }
-            }
+            self.map.fill_unbounded(p);
         }
         self.prior = prior;
     }
 
     /// Grows the shared map (and every robot's slot table) to `m` landmarks.
     pub(super) fn grow(&mut self, m: usize) -> Result<()> {
-        let have = self.map.len();
-        if m > have {
+        if m > self.map.len() {
             for r in &mut self.robots {
                 r.grow(m)?;
             }
-            self.map.grow(m);
-            if let Some(p) = &self.prior {
-                for i in have..m {
-                    *self.map.slot_mut(i) = Some(p.clone());
-                }
-            }
+            self.map.grow_with(m, self.prior.as_ref());
         }
         Ok(())
     }
@@ -419,7 +406,8 @@ impl<S: PoseSet> TeamPoseSlam<S> {
         let n = self.n_robots();
         z.validate(n)?;
         let need = z
-            .targets
+            .measurements
+            .ids
             .iter()
             .filter(|&&t| t >= n)
             .map(|&t| t - n + 1)

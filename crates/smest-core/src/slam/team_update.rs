@@ -50,7 +50,7 @@ impl<S: PoseSet> TeamPoseSlam<S> {
         let before = self.outliers.len();
         let n = self.n_robots();
         for j in 0..z.len() {
-            if z.targets[j] < n {
+            if z.target(j) < n {
                 self.sighting(z, j)?;
             }
         }
@@ -73,7 +73,7 @@ impl<S: PoseSet> TeamPoseSlam<S> {
             step: self.updates,
             measurement: j,
             observer: z.observers[j],
-            target: z.targets[j],
+            target: z.target(j),
             stage,
         });
         Ok(())
@@ -93,16 +93,21 @@ impl<S: PoseSet> TeamPoseSlam<S> {
 
     /// The range corona `{q : |q| in [r - eps, r + eps]}` of measurement `j` (any bearing).
     fn corona(z: &TeamScan<'_>, j: usize) -> Result<AnnularSector> {
-        AnnularSector::new(z.ranges[j], z.eps_range[j], 0.0, PI)
+        AnnularSector::new(
+            z.measurements.ranges[j],
+            z.measurements.eps_range[j],
+            0.0,
+            PI,
+        )
     }
 
     /// A robot sighting (module documentation).
     fn sighting(&mut self, z: &TeamScan<'_>, j: usize) -> Result<()> {
-        let (o, t) = (z.observers[j], z.targets[j]);
-        if z.ranges[j] + z.eps_range[j] < 0.0 {
+        let (o, t) = (z.observers[j], z.target(j));
+        if z.measurements.ranges[j] + z.measurements.eps_range[j] < 0.0 {
             return self.flag(z, j, PoseOutlierStage::Range);
         }
-        let scan = z.as_scan();
+        let scan = z.measurements;
         match (self.known[o], self.known[t]) {
             (false, false) => {
                 self.unlinked += 1;
@@ -137,9 +142,13 @@ impl<S: PoseSet> TeamPoseSlam<S> {
         let mut h = self.robots[o].heading();
         if h.width() > 0.0 {
             let pbox = po.bounding_box();
-            if let Some((lo, hi)) =
-                bearing_constraint(&po.corners(), &pbox, &pt, z.bearings[j], z.eps_bearing[j])
-            {
+            if let Some((lo, hi)) = bearing_constraint(
+                &po.corners(),
+                &pbox,
+                &pt,
+                z.measurements.bearings[j],
+                z.measurements.eps_bearing[j],
+            ) {
                 match h.intersect_direction(lo, hi) {
                     Some(h2) => h = h2,
                     None => return self.flag(z, j, PoseOutlierStage::Heading),
@@ -168,32 +177,33 @@ impl<S: PoseSet> TeamPoseSlam<S> {
         let n = self.n_robots();
         let g = &mut self.gather;
         g.index.clear();
-        g.ids.clear();
-        g.ranges.clear();
-        g.bearings.clear();
-        g.eps_range.clear();
-        g.eps_bearing.clear();
+        g.batch.clear();
         for j in 0..z.len() {
-            if z.observers[j] == o && z.targets[j] >= n {
+            let t = z.target(j);
+            if z.observers[j] == o && t >= n {
+                let m = &z.measurements;
                 g.index.push(j);
-                g.ids.push(z.targets[j] - n);
-                g.ranges.push(z.ranges[j]);
-                g.bearings.push(z.bearings[j]);
-                g.eps_range.push(z.eps_range[j]);
-                g.eps_bearing.push(z.eps_bearing[j]);
+                g.batch.push(
+                    t - n,
+                    m.ranges[j],
+                    m.bearings[j],
+                    m.eps_range[j],
+                    m.eps_bearing[j],
+                );
             }
         }
         if g.index.is_empty() {
             return Ok(());
         }
         if !self.known[o] {
+            let b = &g.batch;
             let first = (0..g.index.len())
-                .find(|&i| g.ranges[i] + g.eps_range[i] >= 0.0 && self.map.get(g.ids[i]).is_some());
+                .find(|&i| b.ranges[i] + b.eps_range[i] >= 0.0 && self.map.get(b.ids[i]).is_some());
             let Some(i) = first else {
                 self.unlinked += g.index.len();
                 return Ok(());
             };
-            let (j, id) = (g.index[i], g.ids[i]);
+            let (j, id) = (g.index[i], b.ids[i]);
             let c = Self::corona(z, j)?;
             let l = self.map.get(id).cloned();
             if let Some(l) = l {
@@ -202,16 +212,10 @@ impl<S: PoseSet> TeamPoseSlam<S> {
             }
         }
         let g = &self.gather;
-        let scan = RangeBearingScan {
-            ids: &g.ids,
-            ranges: &g.ranges,
-            bearings: &g.bearings,
-            eps_range: &g.eps_range,
-            eps_bearing: &g.eps_bearing,
-        };
+        let scan = g.batch.view();
         let robot = &mut self.robots[o];
         // Swap the shared sets in (once per id, duplicates included), update, swap back.
-        for &id in &g.ids {
+        for &id in &g.batch.ids {
             let slot = robot.map.slot_mut(id);
             if slot.is_none() {
                 *slot = self.map.slot_mut(id).take();
@@ -219,7 +223,7 @@ impl<S: PoseSet> TeamPoseSlam<S> {
         }
         let (n_out, n_rec) = (robot.outliers().len(), robot.recoveries().len());
         let r = robot.update(&scan);
-        for &id in &g.ids {
+        for &id in &g.batch.ids {
             if let Some(s) = robot.map.slot_mut(id).take() {
                 *self.map.slot_mut(id) = Some(s);
             }

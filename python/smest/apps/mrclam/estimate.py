@@ -96,16 +96,7 @@ def estimate(x: EstimateInputs, cal: Calibration, opts: FilterOptions) -> dict[s
     """Run :class:`smest.PoseSlam` on ``x``; the npz content (module documentation)."""
     from smest import PoseSlam
 
-    slam = PoseSlam(
-        shape=opts.shape,
-        outliers=opts.outliers,
-        q=opts.q,
-        passes=opts.passes,
-        recovery=opts.recovery,
-        recovery_inflation=opts.recovery_inflation,
-        recovery_heading_inflation=opts.recovery_heading_inflation,
-        cells=opts.cells,
-    )
+    slam = PoseSlam(**asdict(opts))
     st = x.steps
     t0 = time.perf_counter()
     out = slam.run(

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -211,17 +211,7 @@ def estimate_team(x: TeamInputs, cal: TeamCalibration, opts: FilterOptions) -> d
     """Run :class:`smest.TeamPoseSlam` on ``x``; the npz content (module documentation)."""
     from smest import TeamPoseSlam
 
-    slam = TeamPoseSlam(
-        len(x.robots),
-        shape=opts.shape,
-        outliers=opts.outliers,
-        q=opts.q,
-        passes=opts.passes,
-        recovery=opts.recovery,
-        recovery_inflation=opts.recovery_inflation,
-        recovery_heading_inflation=opts.recovery_heading_inflation,
-        cells=opts.cells,
-    )
+    slam = TeamPoseSlam(len(x.robots), **asdict(opts))
     t0 = time.perf_counter()
     out = slam.run(
         x.robot_step, x.robot, x.odometry, x.bounds, x.meas_step, x.observers, x.targets,
@@ -257,5 +247,5 @@ def estimate_team(x: TeamInputs, cal: TeamCalibration, opts: FilterOptions) -> d
     res["sightings"] = np.int64(int(np.sum(x.kind == 1)))
     res["seconds"] = np.float64(seconds)
     res["calibration"] = np.str_(json.dumps(cal.to_dict()))
-    res["options"] = np.str_(json.dumps(asdict(replace(opts))))
+    res["options"] = np.str_(json.dumps(asdict(opts)))
     return res

@@ -27,23 +27,13 @@ import numpy as np
 from smest.datasets import mrclam as loader
 
 from .estimate import FilterOptions, estimate, prepare
-from .score import in_box, in_interval_mod, score, true_pose, truth_in_frame
+from .score import SCORE_KEYS, in_box, in_interval_mod, score, true_pose, truth_in_frame
 from .team_blind import prepare_team
 from .team_calibration import TeamCalibration, sighting_errors
 
 __all__ = ["score_team", "score_alone", "load_team_estimates", "ALONE_KEYS"]
 
-ALONE_KEYS = (
-    "position_inside",
-    "heading_inside",
-    "landmarks_inside",
-    "mean_robot_area_m2",
-    "mean_landmark_area_m2",
-    "mean_heading_width_rad",
-    "outliers",
-    "recoveries",
-    "seconds",
-)
+ALONE_KEYS = (*SCORE_KEYS, "recoveries")
 
 
 def load_team_estimates(path: str | Path) -> dict[str, Any]:
