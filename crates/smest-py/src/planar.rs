@@ -2,8 +2,11 @@
 //! parallelograms (their `shape`), and the conversion of its planar sets to and from the
 //! Python set classes.
 
+use numpy::ndarray::{Array1, Array2};
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use smest_core::slam::SlamSet;
+use pyo3::types::PyDict;
+use smest_core::slam::{HeadingInterval, SlamSet};
 use smest_core::{Box2, Parallelogram};
 
 use crate::errors::guarded;
@@ -99,3 +102,72 @@ macro_rules! by_shape {
     };
 }
 pub(crate) use by_shape;
+
+/// Per-row bounding boxes and areas of planar sets, and optionally heading intervals: the
+/// arrays a whole-log `run` returns.
+pub(crate) struct SetRows {
+    lower: Array2<f64>,
+    upper: Array2<f64>,
+    area: Array1<f64>,
+    heading: Option<(Array1<f64>, Array1<f64>)>,
+}
+
+impl SetRows {
+    /// `k` rows; a row never set keeps the bounds `bound` (`[bound.0, bound.1]` per
+    /// coordinate), the area `area` and (with `heading`) the heading `[NaN, NaN]`.
+    pub(crate) fn new(k: usize, bound: (f64, f64), area: f64, heading: bool) -> Self {
+        let h = || Array1::from_elem(k, f64::NAN);
+        SetRows {
+            lower: Array2::from_elem((k, 2), bound.0),
+            upper: Array2::from_elem((k, 2), bound.1),
+            area: Array1::from_elem(k, area),
+            heading: heading.then(|| (h(), h())),
+        }
+    }
+
+    /// Row `i`: the bounding box and area of `s`, and the heading `h` (when kept).
+    pub(crate) fn set<S: SlamSet>(&mut self, i: usize, s: &S, h: Option<HeadingInterval>) {
+        let bb = s.bounding_box();
+        let (l, u) = (bb.lower(), bb.upper());
+        self.lower[(i, 0)] = l.x;
+        self.lower[(i, 1)] = l.y;
+        self.upper[(i, 0)] = u.x;
+        self.upper[(i, 1)] = u.y;
+        self.area[i] = s.area();
+        if let (Some((lo, hi)), Some(h)) = (self.heading.as_mut(), h) {
+            lo[i] = h.lower();
+            hi[i] = h.upper();
+        }
+    }
+
+    /// `{prefix}_lower`, `{prefix}_upper`, `{prefix}_area` (and `heading_lower`,
+    /// `heading_upper`) into `d`.
+    pub(crate) fn put(self, py: Python<'_>, d: &Bound<'_, PyDict>, prefix: &str) -> PyResult<()> {
+        d.set_item(
+            format!("{prefix}_lower"),
+            PyArray2::from_owned_array(py, self.lower),
+        )?;
+        d.set_item(
+            format!("{prefix}_upper"),
+            PyArray2::from_owned_array(py, self.upper),
+        )?;
+        d.set_item(
+            format!("{prefix}_area"),
+            PyArray1::from_owned_array(py, self.area),
+        )?;
+        if let Some((lo, hi)) = self.heading {
+            d.set_item("heading_lower", PyArray1::from_owned_array(py, lo))?;
+            d.set_item("heading_upper", PyArray1::from_owned_array(py, hi))?;
+        }
+        Ok(())
+    }
+}
+
+/// The six odometry arguments of `predict` (forward, lateral, turn and their bounds).
+pub(crate) fn odometry_args(args: [(&Bound<'_, PyAny>, &str); 6]) -> PyResult<[f64; 6]> {
+    let mut out = [0.0; 6];
+    for (o, (a, what)) in out.iter_mut().zip(args) {
+        *o = crate::args::number(a, what)?;
+    }
+    Ok(out)
+}

@@ -4,14 +4,14 @@
 
 use std::collections::HashMap;
 
-use numpy::ndarray::{Array1, Array2};
-use numpy::{PyArray1, PyArray2};
+use numpy::ndarray::Array1;
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use smest_core::nalgebra::Vector2;
 use smest_core::slam::{
     HeadingInterval, OutlierPolicy, PoseCheckpoint, PoseLog, PoseOutlier, PoseOutlierStage,
-    PoseSet, PoseSlam, PoseSlamOptions, RangeBearingScan, Recovery, RecoveryReason, SlamSet,
+    PoseSet, PoseSlam, PoseSlamOptions, RangeBearingScan, Recovery, RecoveryReason,
 };
 use smest_core::{Box2, Parallelogram, Shape};
 
@@ -20,7 +20,7 @@ use crate::convert::{reduce_by, step_offsets, Reduced};
 use crate::errors::{detached, guarded};
 use crate::exceptions::{InternalError, InvalidInputError, ShapeError};
 use crate::localization::PyHeadingInterval;
-use crate::planar::{by_shape, dispatch, ByShape, PySet};
+use crate::planar::{by_shape, dispatch, odometry_args, ByShape, PySet, SetRows};
 
 /// The filter of either shape.
 type Inner = ByShape<PoseSlam<Box2>, PoseSlam<Parallelogram>>;
@@ -268,14 +268,14 @@ impl PyPoseSlam {
         eps_lateral: &Bound<'_, PyAny>,
         eps_turn: &Bound<'_, PyAny>,
     ) -> PyResult<()> {
-        let a = [
-            number(forward, "forward")?,
-            number(lateral, "lateral")?,
-            number(turn, "turn")?,
-            number(eps_forward, "eps_forward")?,
-            number(eps_lateral, "eps_lateral")?,
-            number(eps_turn, "eps_turn")?,
-        ];
+        let a = odometry_args([
+            (forward, "forward"),
+            (lateral, "lateral"),
+            (turn, "turn"),
+            (eps_forward, "eps_forward"),
+            (eps_lateral, "eps_lateral"),
+            (eps_turn, "eps_turn"),
+        ])?;
         dispatch!(&mut self.inner, s => guarded(py, || s.predict(a[0], a[1], a[2], a[3], a[4], a[5])))
     }
 
@@ -473,25 +473,11 @@ impl PyPoseSlam {
                 eps_bearing: eb.as_slice(),
             },
         };
-        let mut lo = Array2::<f64>::zeros((k, 2));
-        let mut hi = Array2::<f64>::zeros((k, 2));
-        let mut area = Array1::<f64>::zeros(k);
-        let mut hlo = Array1::<f64>::zeros(k);
-        let mut hhi = Array1::<f64>::zeros(k);
+        let mut rows = SetRows::new(k, (0.0, 0.0), 0.0, true);
         let (o0, r0) = dispatch!(&self.inner, s => (s.outliers().len(), s.recoveries().len()));
         let step0 = dispatch!(&self.inner, s => s.step());
         let res = dispatch!(&mut self.inner, s => detached(py, || {
-            s.run(&log, |i, s| {
-                let bb = s.position().bounding_box();
-                let (l, u) = (bb.lower(), bb.upper());
-                lo[(i, 0)] = l.x;
-                lo[(i, 1)] = l.y;
-                hi[(i, 0)] = u.x;
-                hi[(i, 1)] = u.y;
-                area[i] = s.position().area();
-                hlo[i] = s.heading().lower();
-                hhi[i] = s.heading().upper();
-            })
+            s.run(&log, |i, s| rows.set(i, s.position(), Some(s.heading())))
         }));
         if let Err(e) = res {
             // Validation errors change nothing; a later step's error keeps the earlier steps.
@@ -505,31 +491,17 @@ impl PyPoseSlam {
         let ids = self.sorted_ids();
         let m = ids.len();
         let mut lid = Array1::<i64>::zeros(m);
-        let mut llo = Array2::<f64>::from_elem((m, 2), f64::NEG_INFINITY);
-        let mut lhi = Array2::<f64>::from_elem((m, 2), f64::INFINITY);
-        let mut larea = Array1::<f64>::from_elem(m, f64::INFINITY);
+        let mut lms = SetRows::new(m, (f64::NEG_INFINITY, f64::INFINITY), f64::INFINITY, false);
         for (row, (id, i)) in ids.iter().enumerate() {
             lid[row] = *id;
             dispatch!(&self.inner, s => if let Some(l) = s.landmark(*i) {
-                let bb = l.bounding_box();
-                let (a, c) = (bb.lower(), bb.upper());
-                llo[(row, 0)] = a.x;
-                llo[(row, 1)] = a.y;
-                lhi[(row, 0)] = c.x;
-                lhi[(row, 1)] = c.y;
-                larea[row] = l.area();
+                lms.set(row, l, None);
             });
         }
         let d = PyDict::new(py);
-        d.set_item("robot_lower", PyArray2::from_owned_array(py, lo))?;
-        d.set_item("robot_upper", PyArray2::from_owned_array(py, hi))?;
-        d.set_item("robot_area", PyArray1::from_owned_array(py, area))?;
-        d.set_item("heading_lower", PyArray1::from_owned_array(py, hlo))?;
-        d.set_item("heading_upper", PyArray1::from_owned_array(py, hhi))?;
+        rows.put(py, &d, "robot")?;
         d.set_item("landmark_ids", PyArray1::from_owned_array(py, lid))?;
-        d.set_item("landmark_lower", PyArray2::from_owned_array(py, llo))?;
-        d.set_item("landmark_upper", PyArray2::from_owned_array(py, lhi))?;
-        d.set_item("landmark_area", PyArray1::from_owned_array(py, larea))?;
+        lms.put(py, &d, "landmark")?;
         d.set_item("outliers", o1 - o0)?;
         d.set_item("recoveries", r1 - r0)?;
         Ok(d)

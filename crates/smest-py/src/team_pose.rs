@@ -2,12 +2,12 @@
 //! class. Thin: convert, validate, call the core, map errors. Targets use the joint numbering
 //! of the core (robots `0..n`, then landmark `h` as `n + h`).
 
-use numpy::ndarray::{Array1, Array2};
-use numpy::{PyArray1, PyArray2};
+use numpy::ndarray::Array1;
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use smest_core::slam::{
-    PoseSet, PoseSlamOptions, RangeBearingBatch, SlamSet, TeamBatch, TeamPoseLog, TeamPoseSlam,
+    PoseSet, PoseSlamOptions, RangeBearingBatch, TeamBatch, TeamPoseLog, TeamPoseSlam,
 };
 use smest_core::{Box2, Parallelogram, Shape};
 
@@ -16,7 +16,7 @@ use crate::convert::step_offsets;
 use crate::errors::{detached, guarded};
 use crate::exceptions::ShapeError;
 use crate::localization::PyHeadingInterval;
-use crate::planar::{by_shape, dispatch, ByShape, PySet};
+use crate::planar::{by_shape, dispatch, odometry_args, ByShape, PySet, SetRows};
 use crate::pose_slam::{options_arg, recovery_dict, PolicyArg};
 
 type Inner = ByShape<TeamPoseSlam<Box2>, TeamPoseSlam<Parallelogram>>;
@@ -152,14 +152,14 @@ impl PyTeamPoseSlam {
         eps_turn: &Bound<'_, PyAny>,
     ) -> PyResult<()> {
         let i = robot_arg(robot, "robot")?;
-        let a = [
-            number(forward, "forward")?,
-            number(lateral, "lateral")?,
-            number(turn, "turn")?,
-            number(eps_forward, "eps_forward")?,
-            number(eps_lateral, "eps_lateral")?,
-            number(eps_turn, "eps_turn")?,
-        ];
+        let a = odometry_args([
+            (forward, "forward"),
+            (lateral, "lateral"),
+            (turn, "turn"),
+            (eps_forward, "eps_forward"),
+            (eps_lateral, "eps_lateral"),
+            (eps_turn, "eps_turn"),
+        ])?;
         dispatch!(&mut self.inner, s => guarded(py, || s.predict(i, a[0], a[1], a[2], a[3], a[4], a[5])))
     }
 
@@ -230,56 +230,32 @@ impl PyTeamPoseSlam {
             starts: &starts,
         };
         let mut known = Array1::<bool>::from_elem(r, false);
-        let mut lo = Array2::<f64>::from_elem((r, 2), f64::NAN);
-        let mut hi = Array2::<f64>::from_elem((r, 2), f64::NAN);
-        let mut area = Array1::<f64>::from_elem(r, f64::INFINITY);
-        let mut hlo = Array1::<f64>::from_elem(r, f64::NAN);
-        let mut hhi = Array1::<f64>::from_elem(r, f64::NAN);
+        let mut rows = SetRows::new(r, (f64::NAN, f64::NAN), f64::INFINITY, true);
         let before = dispatch!(&self.inner, s => (s.outliers().len(), s.recoveries().len(), s.links().len()));
         dispatch!(&mut self.inner, s => detached(py, || {
             s.run(&log, |k, s| {
                 for x in step_starts[k]..step_starts[k + 1] {
                     let i = robots[x];
                     let (Some(p), Some(h)) = (s.position(i), s.heading(i)) else { continue };
-                    let bb = p.bounding_box();
                     known[x] = true;
-                    lo[(x, 0)] = bb.lower().x;
-                    lo[(x, 1)] = bb.lower().y;
-                    hi[(x, 0)] = bb.upper().x;
-                    hi[(x, 1)] = bb.upper().y;
-                    area[x] = p.area();
-                    hlo[x] = h.lower();
-                    hhi[x] = h.upper();
+                    rows.set(x, p, Some(h));
                 }
             })
         }))?;
         let after = dispatch!(&self.inner, s => (s.outliers().len(), s.recoveries().len(), s.links().len()));
         let m = dispatch!(&self.inner, s => s.map().len());
-        let mut llo = Array2::<f64>::from_elem((m, 2), f64::NEG_INFINITY);
-        let mut lhi = Array2::<f64>::from_elem((m, 2), f64::INFINITY);
-        let mut larea = Array1::<f64>::from_elem(m, f64::INFINITY);
+        let mut lms = SetRows::new(m, (f64::NEG_INFINITY, f64::INFINITY), f64::INFINITY, false);
         for h in 0..m {
             dispatch!(&self.inner, s => if let Some(l) = s.landmark(h) {
-                let bb = l.bounding_box();
-                llo[(h, 0)] = bb.lower().x;
-                llo[(h, 1)] = bb.lower().y;
-                lhi[(h, 0)] = bb.upper().x;
-                lhi[(h, 1)] = bb.upper().y;
-                larea[h] = l.area();
+                lms.set(h, l, None);
             });
         }
         let d = PyDict::new(py);
         d.set_item("known", PyArray1::from_owned_array(py, known))?;
-        d.set_item("robot_lower", PyArray2::from_owned_array(py, lo))?;
-        d.set_item("robot_upper", PyArray2::from_owned_array(py, hi))?;
-        d.set_item("robot_area", PyArray1::from_owned_array(py, area))?;
-        d.set_item("heading_lower", PyArray1::from_owned_array(py, hlo))?;
-        d.set_item("heading_upper", PyArray1::from_owned_array(py, hhi))?;
+        rows.put(py, &d, "robot")?;
         let ids = Array1::from_iter(0..m as i64);
         d.set_item("landmark_ids", PyArray1::from_owned_array(py, ids))?;
-        d.set_item("landmark_lower", PyArray2::from_owned_array(py, llo))?;
-        d.set_item("landmark_upper", PyArray2::from_owned_array(py, lhi))?;
-        d.set_item("landmark_area", PyArray1::from_owned_array(py, larea))?;
+        lms.put(py, &d, "landmark")?;
         d.set_item("outliers", after.0 - before.0)?;
         d.set_item("recoveries", after.1 - before.1)?;
         d.set_item("links", after.2 - before.2)?;
