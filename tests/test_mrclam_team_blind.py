@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 import pathlib
 import shutil
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -16,10 +17,10 @@ import pytest
 import smest
 from conftest import mrclam_data, run_smest
 from smest.apps.mrclam.estimate import FilterOptions
-from smest.apps.mrclam.pose_calibration import Calibration
 from smest.apps.mrclam.team_blind import estimate_team, prepare_team
 from smest.apps.mrclam.team_calibration import TeamCalibration, calibrate_team
 from smest.datasets import mrclam as loader
+from test_mrclam_blind import _cal
 from test_mrclam_team import write_team_dataset
 
 REAL = mrclam_data()
@@ -81,22 +82,14 @@ def _covering_calibration(robots: list[int]) -> TeamCalibration:
     """Bounds that hold on :func:`write_team_dataset` by construction: exact commands with the
     written 0.25 s delay, ranges within 3% (written to 1 mm), bearings within 0.01 rad (written to
     1 mrad), time stamps to 1 ms."""
-    c = Calibration(
+    c = replace(
+        _cal(),
         robots=robots,
         delay_s=0.25,
-        merge_s=0.05,
-        max_step_s=1.0,
-        window_steps=16,
-        odometry={
-            "forward": {"a": 0.002, "b": 0.02},
-            "lateral": {"a": 0.002, "b": 0.02},
-            "turn": {"a": 0.002, "b": 0.02},
-        },
+        odometry={k: {"a": 0.002, "b": 0.02} for k in ("forward", "lateral", "turn")},
         range={"lower_a": 0.005, "lower_b": 0.035, "upper_a": 0.005, "upper_b": 0.035},
         bearing_rad=0.012,
         quantiles={"odometry": 1.0, "range": 1.0, "bearing": 1.0},
-        steps=0,
-        measurements=0,
     )
     return TeamCalibration({n: c for n in robots})
 
