@@ -46,8 +46,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--team",
         action="store_true",
-        help="all robots: the team filter (robot sightings too) vs each robot alone "
-        "(python/smest/apps/mrclam/team.py documents the design and the report keys)",
+        help="all robots, blind: TeamPoseSlam (robot sightings too) vs each robot alone "
+        "(python/smest/apps/mrclam/team_blind.py documents the design); with --compass-deg the "
+        "compass team mode (team.py)",
     )
     p.add_argument("--json", type=Path, default=None, help="write the report here (JSON)")
     p.add_argument("--steps", type=int, default=None, help="only the first K steps")
