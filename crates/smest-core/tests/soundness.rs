@@ -110,6 +110,38 @@ fn thm26_sound(p: &Parallelotope, g: &mut Gen) -> Result<(), TestCaseError> {
     Ok(())
 }
 
+/// The case of `par_time_update_small` (replayable).
+fn par_time_update_small_case(
+    seed: u64,
+    n: usize,
+    p: usize,
+    q: usize,
+) -> Result<(), TestCaseError> {
+    let mut g = Gen::new(seed);
+    let p0 = g.parallelotope(n);
+    let a = g.generators(n);
+    let bm = g.mat(n, p);
+    let u = g.vec(p) * g.scale();
+    let w = g.mat(n, q) * g.scale();
+    par_time_update_sound("time update (2.20)", &p0, (&a, &bm, &u, &w), &mut g)
+}
+
+/// The case of `par_time_update_large` (replayable).
+fn par_time_update_large_case(seed: u64, n: usize, q: usize) -> Result<(), TestCaseError> {
+    let mut g = Gen::new(seed);
+    let p0 = g.parallelotope(n);
+    let a = g.generators(n);
+    let bm = g.mat(n, 2);
+    let u = g.vec(2);
+    let w = g.mat(n, q) * g.scale();
+    par_time_update_sound(
+        "time update (2.20, large n)",
+        &p0,
+        (&a, &bm, &u, &w),
+        &mut g,
+    )
+}
+
 /// Theorem 2.6 on `Gen::new(seed).parallelotope(n)` (the properties' case, replayable).
 fn thm26_case(seed: u64, n: usize) -> Result<(), TestCaseError> {
     let mut g = Gen::new(seed);
@@ -310,13 +342,7 @@ proptest! {
     /// Time update (2.20) for parallelotopes at n = 2, 3, 4 (all vertices when few).
     #[test]
     fn par_time_update_small(seed in any::<u64>(), n in 2usize..=4, p in 0usize..=2, q in 0usize..=4) {
-        let mut g = Gen::new(seed);
-        let p0 = g.parallelotope(n);
-        let a = g.generators(n);
-        let bm = g.mat(n, p);
-        let u = g.vec(p) * g.scale();
-        let w = g.mat(n, q) * g.scale();
-        par_time_update_sound("time update (2.20)", &p0, (&a, &bm, &u, &w), &mut g)?;
+        par_time_update_small_case(seed, n, p, q)?;
     }
 
     /// The linear image A P + drift.
@@ -373,13 +399,7 @@ proptest! {
     /// Time update (2.20) up to n = 24 (extreme vertices in the result's face directions).
     #[test]
     fn par_time_update_large(seed in any::<u64>(), n in 5usize..=24, q in 0usize..=24) {
-        let mut g = Gen::new(seed);
-        let p0 = g.parallelotope(n);
-        let a = g.generators(n);
-        let bm = g.mat(n, 2);
-        let u = g.vec(2);
-        let w = g.mat(n, q) * g.scale();
-        par_time_update_sound("time update (2.20, large n)", &p0, (&a, &bm, &u, &w), &mut g)?;
+        par_time_update_large_case(seed, n, q)?;
     }
 
     /// Theorem 2.6 up to n = 24.
@@ -512,6 +532,21 @@ proptest! {
 /// Cases found by the deep run (`SMEST_CASES=1000000`), replayed exactly.
 mod deep_regressions {
     use super::*;
+
+    /// A = 0 (the image is the drift B u plus the noise segment, a flat set): the rounding bound
+    /// of B u had been scaled by gamma twice and, the result being degenerate, then dropped;
+    /// both hid behind the degenerate membership test's 1e-9 tolerance until the flat
+    /// directions absorbed their bound and the precise test applied.
+    #[test]
+    fn par_time_update_small_seed_15963024205838664495() {
+        par_time_update_small_case(15963024205838664495, 2, 2, 1).unwrap();
+    }
+
+    /// The same at n = 8, q = 0 (no noise: the image A P of a set with a power-of-two center).
+    #[test]
+    fn par_time_update_large_seed_14337907566988236180() {
+        par_time_update_large_case(14337907566988236180, 8, 0).unwrap();
+    }
 
     /// Result numerically singular (exactly nonsingular): the LP of `in_zonotope` stopped `AlmostSolved`
     /// without a certified gap and `contains` answered "outside" without trying its

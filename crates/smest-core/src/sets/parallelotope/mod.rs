@@ -241,10 +241,11 @@ where
                 *mi += av.abs() * vj;
             }
         }
+        let mut err = mag * gamma(n + 2);
+        // The drift's own rounding bound (already a bound: not scaled again).
         if let Some(m) = drift_mag {
-            mag += m;
+            err += m;
         }
-        let err = mag * gamma(n + 2);
         MappedParallelotope {
             set: Parallelotope {
                 center,
