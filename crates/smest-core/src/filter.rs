@@ -4,8 +4,9 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::check::{finite_vector, length, nonnegative_all, shape};
+use crate::sets::constrained_zonotope::filter::{self as cz_filter, CzLimits};
 use crate::sets::zonotope::filter::{self as zonotope_filter, ZonoWork};
-use crate::{Error, IntervalBox, Parallelotope, Result, Shape, Zonotope};
+use crate::{ConstrainedZonotope, Error, IntervalBox, Parallelotope, Result, Shape, Zonotope};
 
 /// A set held by the filter.
 #[derive(Debug, Clone, PartialEq)]
@@ -16,6 +17,8 @@ pub enum StateSet {
     Parallelotope(Parallelotope),
     /// A zonotope.
     Zonotope(Zonotope),
+    /// A constrained zonotope (Scott et al. 2016).
+    ConstrainedZonotope(ConstrainedZonotope),
 }
 
 impl StateSet {
@@ -25,35 +28,42 @@ impl StateSet {
             StateSet::Box(b) => b.dim(),
             StateSet::Parallelotope(p) => p.dim(),
             StateSet::Zonotope(z) => z.dim(),
+            StateSet::ConstrainedZonotope(z) => z.dim(),
         }
     }
 
-    /// Center (the nominal estimate).
+    /// Center (the nominal estimate; for a constrained zonotope the center c of its
+    /// generators, which need not lie in the set).
     pub fn center(&self) -> &DVector<f64> {
         match self {
             StateSet::Box(b) => b.center(),
             StateSet::Parallelotope(p) => p.center(),
             StateSet::Zonotope(z) => z.center(),
+            StateSet::ConstrainedZonotope(z) => z.center(),
         }
     }
 
     /// Volume. For a zonotope the exact sum over generator subsets ([`Zonotope::volume`],
     /// cost C(m, n)); +infinity when it has more than
-    /// [`crate::MAX_VOLUME_SUBSETS`] subsets.
+    /// [`crate::MAX_VOLUME_SUBSETS`] subsets. For a constrained zonotope the volume of its
+    /// interval hull (an upper bound).
     pub fn volume(&self) -> f64 {
         match self {
             StateSet::Box(b) => b.volume(),
             StateSet::Parallelotope(p) => p.volume(),
             StateSet::Zonotope(z) => z.volume().unwrap_or(f64::INFINITY),
+            StateSet::ConstrainedZonotope(z) => z.bounding_box().volume(),
         }
     }
 
-    /// The minimum box containing the set (Lemma 6.1 for parallelotopes).
+    /// The minimum box containing the set (Lemma 6.1 for parallelotopes; for a constrained
+    /// zonotope the certified LP hull of [`ConstrainedZonotope::bounding_box`], 2n LPs).
     pub fn bounding_box(&self) -> IntervalBox {
         match self {
             StateSet::Box(b) => b.clone(),
             StateSet::Parallelotope(p) => p.bounding_box(),
             StateSet::Zonotope(z) => z.bounding_box(),
+            StateSet::ConstrainedZonotope(z) => z.bounding_box(),
         }
     }
 
@@ -63,6 +73,7 @@ impl StateSet {
             StateSet::Box(b) => b.contains(x),
             StateSet::Parallelotope(p) => p.contains(x),
             StateSet::Zonotope(z) => z.contains(x),
+            StateSet::ConstrainedZonotope(z) => z.contains(x),
         }
     }
 
@@ -72,6 +83,7 @@ impl StateSet {
             StateSet::Box(_) => Shape::Box,
             StateSet::Parallelotope(_) => Shape::Parallelotope,
             StateSet::Zonotope(_) => Shape::Zonotope,
+            StateSet::ConstrainedZonotope(_) => Shape::ConstrainedZonotope,
         }
     }
 
@@ -79,8 +91,27 @@ impl StateSet {
     /// Z(diag b, c) (exact); a parallelotope P(T, c) becomes its bounding box (Lemma 6.1, the
     /// minimum box containing it) or Z(T, c) (exact); a zonotope becomes its bounding box,
     /// the parallelotope of Theorem 2.5 applied to its generators in turn, or itself (the
-    /// filter then reduces it to its order). Errors on overflow.
+    /// filter then reduces it to its order). Every set becomes a constrained zonotope exactly
+    /// (no constraints); a constrained zonotope becomes its interval hull (box), its zonotope
+    /// Z(G, c) without the constraints, or the parallelotope of that. Errors on overflow.
     pub fn into_shape(self, shape: Shape) -> Result<StateSet> {
+        if let StateSet::ConstrainedZonotope(z) = &self {
+            let zono = || Zonotope::new(z.center().clone(), z.generators().clone());
+            return Ok(match shape {
+                Shape::ConstrainedZonotope => self,
+                Shape::Box => StateSet::Box(z.bounding_box()),
+                Shape::Zonotope => StateSet::Zonotope(zono()?),
+                Shape::Parallelotope => StateSet::Parallelotope(zono()?.to_parallelotope()?),
+            });
+        }
+        if shape == Shape::ConstrainedZonotope {
+            let StateSet::Zonotope(z) = self.into_shape(Shape::Zonotope)? else {
+                return Err(Error::Invalid("conversion to a zonotope failed".into()));
+            };
+            return Ok(StateSet::ConstrainedZonotope(
+                ConstrainedZonotope::from_zonotope(&z),
+            ));
+        }
         Ok(match (self, shape) {
             (StateSet::Box(b), Shape::Parallelotope) => {
                 StateSet::Parallelotope(b.to_parallelotope())
@@ -99,6 +130,9 @@ impl StateSet {
                         Zonotope::new(p.center().clone(), p.generators().clone())?
                     }
                     StateSet::Zonotope(z) => z,
+                    StateSet::ConstrainedZonotope(z) => {
+                        Zonotope::new(z.center().clone(), z.generators().clone())?
+                    }
                 };
                 StateSet::Zonotope(z)
             }
@@ -215,8 +249,10 @@ pub struct LinearSetFilter {
     model: LinearModel,
     set: StateSet,
     shape: Shape,
-    /// Zonotope order: at most `order * n` generators (zonotope shape only).
+    /// Zonotope order: at most `order * n` generators (zonotope shapes only).
     order: usize,
+    /// Most constraint rows of a constrained zonotope (that shape only).
+    constraints: usize,
     passes: usize,
     step: usize,
     /// Work buffers of the zonotope kernels (not part of the filter's state).
@@ -232,6 +268,7 @@ impl PartialEq for LinearSetFilter {
             && self.set == other.set
             && self.shape == other.shape
             && self.order == other.order
+            && self.constraints == other.constraints
             && self.passes == other.passes
             && self.step == other.step
     }
@@ -252,16 +289,13 @@ impl LinearSetFilter {
     /// A filter with sets of class `shape`, starting from R{initial} (the initial set converted
     /// to the class, see [`StateSet::into_shape`]). `passes >= 1` sweeps of the measurement
     /// strips per update (further passes may tighten parallelotopes and zonotopes). Zonotopes
-    /// have at most [`zonotope_filter::DEFAULT_ORDER`] `* n` generators; see
-    /// [`Self::with_order`].
+    /// have at most [`zonotope_filter::DEFAULT_ORDER`] `* n` generators, constrained
+    /// zonotopes [`cz_filter::DEFAULT_ORDER`] `* n` generators and
+    /// [`cz_filter::DEFAULT_CONSTRAINTS_PER_DIM`] `* n` constraints; see [`Self::with_order`]
+    /// and [`Self::with_constraints`]. Constrained zonotopes intersect each strip exactly, so
+    /// further passes would change nothing: they run one sweep whatever `passes` is.
     pub fn new(model: LinearModel, initial: StateSet, shape: Shape, passes: usize) -> Result<Self> {
-        Self::build(
-            model,
-            initial,
-            shape,
-            zonotope_filter::DEFAULT_ORDER,
-            passes,
-        )
+        Self::build(model, initial, shape, default_order(shape), passes)
     }
 
     /// [`Self::new`] with the zonotope order given (a zonotope reduced to it once).
@@ -276,11 +310,13 @@ impl LinearSetFilter {
         if passes == 0 {
             return Err(Error::Invalid("passes must be at least 1".into()));
         }
+        let constraints = cz_filter::DEFAULT_CONSTRAINTS_PER_DIM * model.state_dim();
         LinearSetFilter {
             model,
             set: initial.into_shape(shape)?,
             shape,
-            order: zonotope_filter::DEFAULT_ORDER,
+            order: default_order(shape),
+            constraints,
             passes,
             step: 0,
             zwork: ZonoWork::default(),
@@ -296,11 +332,38 @@ impl LinearSetFilter {
         if order == 0 {
             return Err(Error::Invalid("zonotope order must be at least 1".into()));
         }
+        if let StateSet::ConstrainedZonotope(z) = &self.set {
+            let limits = CzLimits::new(z.dim(), order, self.constraints)?;
+            self.set = StateSet::ConstrainedZonotope(cz_filter::reduce_to(z, limits)?);
+        }
         self.order = order;
         if let StateSet::Zonotope(z) = &self.set {
             self.set = StateSet::Zonotope(zonotope_filter::zonotope_reduce(z.clone(), order)?);
         }
         Ok(self)
+    }
+
+    /// The constraint budget of the constrained-zonotope shape: at most `constraints` rows
+    /// (0: a zonotope filter with exact strips folded in by elimination); the set is reduced
+    /// now. Errors unless `order * n >= n + constraints + 1` ([`CzLimits::new`]). Kept, and
+    /// ignored, by the other shapes.
+    pub fn with_constraints(mut self, constraints: usize) -> Result<Self> {
+        if let StateSet::ConstrainedZonotope(z) = &self.set {
+            let limits = CzLimits::new(z.dim(), self.order, constraints)?;
+            self.set = StateSet::ConstrainedZonotope(cz_filter::reduce_to(z, limits)?);
+        }
+        self.constraints = constraints;
+        Ok(self)
+    }
+
+    /// The constraint budget (constrained-zonotope shape).
+    pub fn constraints(&self) -> usize {
+        self.constraints
+    }
+
+    /// The complexity bound of the constrained-zonotope shape.
+    fn cz_limits(&self) -> Result<CzLimits> {
+        CzLimits::new(self.model.state_dim(), self.order, self.constraints)
     }
 
     /// The zonotope order (generators per dimension).
@@ -369,6 +432,12 @@ impl LinearSetFilter {
             StateSet::Parallelotope(p) => {
                 StateSet::Parallelotope(p.time_update(&m.a, &m.b, u, &m.w)?)
             }
+            StateSet::ConstrainedZonotope(z) => {
+                let limits = CzLimits::new(z.dim(), self.order, self.constraints)?;
+                StateSet::ConstrainedZonotope(cz_filter::time_update(
+                    z, limits, &m.a, &m.b, u, &m.w,
+                )?)
+            }
             StateSet::Zonotope(z) => {
                 // In place: `z` changes only when the whole update succeeded.
                 let order = self.order;
@@ -389,6 +458,14 @@ impl LinearSetFilter {
     pub fn update(&mut self, y: &DVector<f64>) -> Result<()> {
         length(y.len(), self.model.output_dim(), "y")?;
         finite_vector(y, "y")?;
+        if let StateSet::ConstrainedZonotope(z) = &self.set {
+            // Transactional: the new set replaces the old only on success.
+            let (rows, eps_v, step) = (&self.model.rows, &self.model.eps_v, self.step);
+            let next = cz_filter::measurement_update(z, self.cz_limits()?, rows, y, eps_v)
+                .map_err(|e| e.at_step(step))?;
+            self.set = StateSet::ConstrainedZonotope(next);
+            return Ok(());
+        }
         if let StateSet::Zonotope(z) = &mut self.set {
             // Transactional by construction: `z` is written only after every strip succeeded.
             let cap = self.order * z.dim();
@@ -418,9 +495,9 @@ impl LinearSetFilter {
                 let r = match &mut *work {
                     StateSet::Box(b) => b.intersect_slab(row, yi, ei),
                     StateSet::Parallelotope(p) => p.intersect_slab(row, yi, ei),
-                    StateSet::Zonotope(_) => Err(Error::Invalid(
-                        "zonotope sets are updated by zonotope_filter::sweep".into(),
-                    )),
+                    StateSet::Zonotope(_) | StateSet::ConstrainedZonotope(_) => Err(
+                        Error::Invalid("zonotope sets are updated by their own kernels".into()),
+                    ),
                 };
                 r.map_err(|e| e.at_measurement(i).at_step(self.step))?;
             }
@@ -468,5 +545,13 @@ impl LinearSetFilter {
             visit(s, &self.set);
         }
         Ok(())
+    }
+}
+
+/// The default zonotope order of a shape (ignored by boxes and parallelotopes).
+fn default_order(shape: Shape) -> usize {
+    match shape {
+        Shape::ConstrainedZonotope => cz_filter::DEFAULT_ORDER,
+        _ => zonotope_filter::DEFAULT_ORDER,
     }
 }

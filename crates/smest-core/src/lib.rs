@@ -73,6 +73,10 @@ pub use localization::{
     VisualAngleLocalizer,
 };
 pub use sector::{wrap_angle, AnnularSector};
+pub use sets::constrained_zonotope::filter::{
+    CzLimits, DEFAULT_CONSTRAINTS_PER_DIM, DEFAULT_ORDER as CZ_DEFAULT_ORDER,
+};
+pub use sets::constrained_zonotope::ConstrainedZonotope;
 pub use sets::interval_box::{Box2, IntervalBox};
 pub use sets::parallelotope::{sum_parallelograms, Parallelogram, Parallelotope};
 pub use sets::strip::Strip;

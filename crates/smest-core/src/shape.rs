@@ -18,15 +18,20 @@ pub enum Shape {
     Parallelotope,
     /// Zonotopes (parpolygons): the exact Minkowski sums of SPEC 2.3.
     Zonotope,
+    /// Constrained zonotopes (Scott et al. 2016): exact under (2.20) and (2.21) up to their
+    /// complexity bound.
+    ConstrainedZonotope,
 }
 
 impl Shape {
-    /// The lower-case name: `"box"`, `"parallelotope"` or `"zonotope"`.
+    /// The lower-case name: `"box"`, `"parallelotope"`, `"zonotope"` or
+    /// `"constrained_zonotope"`.
     pub fn name(self) -> &'static str {
         match self {
             Shape::Box => "box",
             Shape::Parallelotope => "parallelotope",
             Shape::Zonotope => "zonotope",
+            Shape::ConstrainedZonotope => "constrained_zonotope",
         }
     }
 
@@ -46,14 +51,17 @@ impl fmt::Display for Shape {
 impl FromStr for Shape {
     type Err = Error;
 
-    /// Parse `"box"`, `"parallelotope"` (or its planar name `"parallelogram"`) or `"zonotope"`.
+    /// Parse `"box"`, `"parallelotope"` (or its planar name `"parallelogram"`), `"zonotope"`
+    /// or `"constrained_zonotope"`.
     fn from_str(s: &str) -> Result<Self> {
         match s {
             "box" => Ok(Shape::Box),
             "parallelotope" | "parallelogram" => Ok(Shape::Parallelotope),
             "zonotope" => Ok(Shape::Zonotope),
+            "constrained_zonotope" => Ok(Shape::ConstrainedZonotope),
             other => Err(Error::Invalid(format!(
-                "shape must be 'box', 'parallelotope' or 'zonotope', got {other:?}"
+                "shape must be 'box', 'parallelotope', 'zonotope' or 'constrained_zonotope', \
+                 got {other:?}"
             ))),
         }
     }
@@ -65,7 +73,12 @@ mod tests {
 
     #[test]
     fn names_round_trip() {
-        for s in [Shape::Box, Shape::Parallelotope, Shape::Zonotope] {
+        for s in [
+            Shape::Box,
+            Shape::Parallelotope,
+            Shape::Zonotope,
+            Shape::ConstrainedZonotope,
+        ] {
             assert_eq!(s.name().parse::<Shape>().unwrap(), s);
             assert_eq!(s.to_string(), s.name());
         }

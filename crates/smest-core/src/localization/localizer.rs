@@ -122,7 +122,9 @@ impl VisualAngleLocalizer {
         let set = match shape {
             Shape::Box => LocalizerSet::Box(prior),
             Shape::Parallelotope => LocalizerSet::Parallelogram(Parallelogram::from_box(&prior)),
-            Shape::Zonotope => return Err(shape.unsupported("VisualAngleLocalizer")),
+            Shape::Zonotope | Shape::ConstrainedZonotope => {
+                return Err(shape.unsupported("VisualAngleLocalizer"))
+            }
         };
         Ok(VisualAngleLocalizer {
             landmarks,

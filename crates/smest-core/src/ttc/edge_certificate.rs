@@ -510,5 +510,8 @@ pub fn functional_half_width(set: &StateSet, row: &[f64]) -> f64 {
             .sum(),
         StateSet::Parallelotope(p) => generators(p.generators()),
         StateSet::Zonotope(z) => generators(z.generators()),
+        // Of the zonotope Z(G, c) without the constraints: a superset (never used by the
+        // tracker, which refuses that shape).
+        StateSet::ConstrainedZonotope(z) => generators(z.generators()),
     }
 }

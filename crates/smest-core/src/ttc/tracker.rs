@@ -113,8 +113,8 @@ impl ContourTracker {
             DVector::from_vec(cfg.initial_center.clone()),
             DVector::from_vec(cfg.initial_half_widths.clone()),
         )?;
-        if cfg.shape == Shape::Zonotope {
-            return Err(Shape::Zonotope.unsupported("ContourTracker"));
+        if matches!(cfg.shape, Shape::Zonotope | Shape::ConstrainedZonotope) {
+            return Err(cfg.shape.unsupported("ContourTracker"));
         }
         let set = StateSet::Box(prior).into_shape(cfg.shape)?;
         let evaluator = TauEvaluator::new(&layout_area_form(&space, cfg.layout))?;
@@ -238,7 +238,9 @@ impl ContourTracker {
                 StateSet::Parallelotope(p) => {
                     StateSet::Parallelotope(p.time_update(&a, &b0, &u0, &w)?)
                 }
-                StateSet::Zonotope(_) => return Err(Shape::Zonotope.unsupported("ContourTracker")),
+                StateSet::Zonotope(_) | StateSet::ConstrainedZonotope(_) => {
+                    return Err(Shape::Zonotope.unsupported("ContourTracker"))
+                }
             };
         }
         self.predicted = true;
@@ -316,7 +318,9 @@ impl ContourTracker {
             let r = match &mut work {
                 StateSet::Box(b) => b.intersect_slab(&d, *y, *e),
                 StateSet::Parallelotope(q) => q.intersect_slab(&d, *y, *e),
-                StateSet::Zonotope(_) => Err(Shape::Zonotope.unsupported("ContourTracker")),
+                StateSet::Zonotope(_) | StateSet::ConstrainedZonotope(_) => {
+                    Err(Shape::Zonotope.unsupported("ContourTracker"))
+                }
             };
             r.map_err(|err| err.at_measurement(idx).at_step(self.frame))?;
         }

@@ -1,0 +1,266 @@
+//! Complexity reduction of a constrained zonotope (Scott et al. 2016, sections 4.2-4.3), both
+//! steps containing their input:
+//!
+//! - **Constraint elimination**: a Gauss-Jordan pivot on row i, column j removes the row and
+//!   the variable xi_j (x = c + G xi - λ (a_i'xi - b_i), λ = G_j / a_ij, and the same for the
+//!   other rows). Dropping the bound |xi_j| <= 1 can only enlarge the set; it is exact when the
+//!   bound is implied by the constraints. The variable is the one of least estimated loss
+//!   `r_j |[G_j; σ A_j]|_2`, with `r_j = max(0, R_j - 1)` the excess of the interval of xi_j
+//!   implied by the constraints (interval propagation, Scott et al.'s R_j: `r_j = 0` means an
+//!   exact elimination) and σ the row scaling of the lifted reduction below; the pivot row is
+//!   the one where |a_ij| is largest relative to the row.
+//! - **Generator reduction**: Girard's reduction ("Reachability of uncertain linear systems
+//!   using zonotopes", HSCC 2005) of the lifted zonotope Z([G; A], (c, -b)): the generators
+//!   of least `|g|_1 - |g|_inf` (rows of A scaled by σ_r = max_i |G_i|_1 / |A_r|_1, so that a
+//!   constraint counts in units of the set's width) are replaced by the box of their sum,
+//!   then the lifted zonotope is split back (Scott et al., Proposition 6). Single-entry
+//!   columns (axis generators, the strips' own columns) are merged exactly into that box.
+//!
+//! Rounding: each pivot's error goes to `err` (x rows) and `slack` (constraint rows), with
+//! the a-priori bound `gamma_2 (|g| + |λ a|)` per updated entry, and the residual of the
+//! eliminated column; the box takes `err` and `slack` as its own entries, so the stored set
+//! has no pending error.
+
+use nalgebra::DMatrix;
+
+use super::{CzLimits, CzWork};
+use crate::sets::constrained_zonotope::hull::{propagate, PROPAGATION_SWEEPS};
+use crate::rounding::gamma;
+use crate::{Error, Result};
+
+impl CzWork {
+    /// Both reductions (module doc) and the pending errors made generators: at most
+    /// `limits.constraints` rows and `limits.generators` columns. [`Error::Empty`] when the
+    /// propagation proves the set empty; [`Error::Overflow`] on non-finite values.
+    pub(crate) fn reduce(&mut self, limits: CzLimits) -> Result<()> {
+        let finite = |m: &DMatrix<f64>| m.iter().all(|v| v.is_finite());
+        let ok = finite(&self.g)
+            && finite(&self.a)
+            && self.c.iter().chain(self.b.iter()).all(|v| v.is_finite())
+            && self.err.iter().chain(&self.slack).all(|v| v.is_finite());
+        if !ok {
+            return Err(Error::Overflow {
+                what: "constrained zonotope",
+            });
+        }
+        while self.a.nrows() > limits.constraints {
+            let (i, j) = self.choose_pivot()?;
+            self.eliminate(i, j);
+        }
+        self.reduce_generators(limits)
+    }
+
+    /// σ_r of the module doc: the scale of constraint row r in the lifted space.
+    fn row_scales(&self) -> Vec<f64> {
+        let width = self
+            .g
+            .row_iter()
+            .map(|r| r.iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        self.a
+            .row_iter()
+            .map(|r| {
+                let s: f64 = r.iter().map(|v| v.abs()).sum();
+                if s > 0.0 {
+                    width / s
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+
+    /// The pivot (row, column) of least estimated loss (module doc).
+    fn choose_pivot(&self) -> Result<(usize, usize)> {
+        let p = propagate(&self.a, self.b.as_slice(), &self.slack, PROPAGATION_SWEEPS)?;
+        let sigma = self.row_scales();
+        let (k, m) = self.a.shape();
+        let row_max: Vec<f64> = self.a.row_iter().map(|r| r.amax()).collect();
+        let mut best: Option<(f64, f64, usize, usize)> = None;
+        for j in 0..m {
+            // The pivot row: largest |a_ij| relative to its row.
+            let mut piv: Option<(f64, usize)> = None;
+            for i in 0..k {
+                let v = self.a[(i, j)].abs();
+                if v > 0.0 && row_max[i] > 0.0 {
+                    let rel = v / row_max[i];
+                    if piv.is_none_or(|(r, _)| rel > r) {
+                        piv = Some((rel, i));
+                    }
+                }
+            }
+            let Some((rel, i)) = piv else { continue };
+            let (lo, hi) = p.implied[j];
+            let excess = ((-lo).max(hi) - 1.0).max(0.0);
+            let lifted: f64 = self.g.column(j).norm_squared()
+                + (0..k)
+                    .map(|r| (sigma[r] * self.a[(r, j)]).powi(2))
+                    .sum::<f64>();
+            let cost = if excess == 0.0 {
+                0.0
+            } else {
+                excess * lifted.sqrt()
+            };
+            let better = match best {
+                None => true,
+                Some((c, r, _, _)) => cost < c || (cost == c && rel > r),
+            };
+            if better && cost.is_finite() {
+                best = Some((cost, rel, i, j));
+            }
+        }
+        match best {
+            Some((_, _, i, j)) => Ok((i, j)),
+            // Every row is zero: drop the last one (it constrains no variable; its slack
+            // or right-hand side was checked by the propagation), through any column.
+            None => Ok((k - 1, usize::MAX)),
+        }
+    }
+
+    /// Eliminate row `i` through column `j` (module doc), rounding into `err` and `slack`.
+    /// `j == usize::MAX`: row `i` is zero and is dropped alone (exact: the propagation
+    /// accepted it).
+    fn eliminate(&mut self, i: usize, j: usize) {
+        if j != usize::MAX {
+            let (n, m) = self.g.shape();
+            let k = self.a.nrows();
+            let piv = self.a[(i, j)];
+            let (bi, si) = (self.b[i], self.slack[i]);
+            let g2 = gamma(2);
+            let fix = 1.0 + gamma(m + 8);
+            for r in 0..n {
+                let lam = self.g[(r, j)] / piv;
+                if lam == 0.0 {
+                    continue;
+                }
+                let mut mag = self.c[r].abs() + (lam * bi).abs();
+                self.c[r] += lam * bi;
+                for l in 0..m {
+                    let al = self.a[(i, l)];
+                    if l != j && al != 0.0 {
+                        let gl = self.g[(r, l)];
+                        mag += gl.abs() + (lam * al).abs();
+                        self.g[(r, l)] = gl - lam * al;
+                    }
+                }
+                let gj = self.g[(r, j)];
+                let resid = (gj - lam * piv).abs() + g2 * (gj.abs() + (lam * piv).abs());
+                self.err[r] = (self.err[r] + lam.abs() * si + g2 * mag + resid) * fix;
+            }
+            for q in 0..k {
+                if q == i {
+                    continue;
+                }
+                let mu = self.a[(q, j)] / piv;
+                if mu == 0.0 {
+                    continue;
+                }
+                let mut mag = self.b[q].abs() + (mu * bi).abs();
+                self.b[q] -= mu * bi;
+                for l in 0..m {
+                    let al = self.a[(i, l)];
+                    if l != j && al != 0.0 {
+                        let ql = self.a[(q, l)];
+                        mag += ql.abs() + (mu * al).abs();
+                        self.a[(q, l)] = ql - mu * al;
+                    }
+                }
+                let qj = self.a[(q, j)];
+                let resid = (qj - mu * piv).abs() + g2 * (qj.abs() + (mu * piv).abs());
+                self.slack[q] = (self.slack[q] + mu.abs() * si + g2 * mag + resid) * fix;
+            }
+            self.g = std::mem::take(&mut self.g).remove_column(j);
+            self.a = std::mem::take(&mut self.a).remove_column(j);
+        }
+        self.a = std::mem::take(&mut self.a).remove_row(i);
+        self.b = std::mem::take(&mut self.b).remove_row(i);
+        self.slack.remove(i);
+    }
+
+    /// Girard's reduction of the lifted zonotope to `limits.generators` columns (module doc),
+    /// the pending `err` and `slack` joining the box. Exact when nothing is dropped.
+    fn reduce_generators(&mut self, limits: CzLimits) -> Result<()> {
+        let (n, m) = self.g.shape();
+        let k = self.a.nrows();
+        // The box of the lifted space: x rows, then constraint rows.
+        let mut boxed: Vec<f64> = self.err.iter().chain(&self.slack).copied().collect();
+        let mut others: Vec<usize> = Vec::with_capacity(m);
+        for j in 0..m {
+            let (gc, ac) = (self.g.column(j), self.a.column(j));
+            let mut nz = gc.iter().chain(ac.iter()).enumerate().filter(|(_, v)| **v != 0.0);
+            match (nz.next(), nz.next()) {
+                (None, _) => {}
+                (Some((r, v)), None) => boxed[r] += v.abs(),
+                _ => others.push(j),
+            }
+        }
+        let slots = limits.generators.saturating_sub(n + k);
+        let box_count = boxed.iter().filter(|v| **v > 0.0).count();
+        let need_drop = others.len() + box_count > limits.generators;
+        let mut kept = others.clone();
+        if need_drop && others.len() > slots {
+            let sigma = self.row_scales();
+            let score = |j: usize| -> f64 {
+                let (mut l1, mut linf) = (0.0f64, 0.0f64);
+                for v in self.g.column(j).iter() {
+                    l1 += v.abs();
+                    linf = linf.max(v.abs());
+                }
+                for (r, v) in self.a.column(j).iter().enumerate() {
+                    let s = (sigma[r] * v).abs();
+                    l1 += s;
+                    linf = linf.max(s);
+                }
+                l1 - linf
+            };
+            let mut scored: Vec<(f64, usize)> = others.iter().map(|&j| (score(j), j)).collect();
+            scored.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+            kept = scored[..slots].iter().map(|s| s.1).collect();
+            kept.sort_unstable();
+            for &(_, j) in &scored[slots..] {
+                for r in 0..n {
+                    boxed[r] += self.g[(r, j)].abs();
+                }
+                for r in 0..k {
+                    boxed[n + r] += self.a[(r, j)].abs();
+                }
+            }
+        }
+        // Round the box up (each entry a sum of at most m + 2 terms).
+        let up = 1.0 + gamma(m + 4);
+        let extra: Vec<(usize, f64)> = boxed
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| **v > 0.0)
+            .map(|(r, v)| (r, v * up))
+            .collect();
+        let total = kept.len() + extra.len();
+        let mut g = DMatrix::zeros(n, total);
+        let mut a = DMatrix::zeros(k, total);
+        for (t, &j) in kept.iter().enumerate() {
+            g.set_column(t, &self.g.column(j));
+            a.set_column(t, &self.a.column(j));
+        }
+        for (t, &(r, v)) in extra.iter().enumerate() {
+            if r < n {
+                g[(r, kept.len() + t)] = v;
+            } else {
+                a[(r - n, kept.len() + t)] = v;
+            }
+        }
+        if !v_finite(&g) || !v_finite(&a) {
+            return Err(Error::Overflow {
+                what: "constrained zonotope",
+            });
+        }
+        self.g = g;
+        self.a = a;
+        self.err.iter_mut().for_each(|e| *e = 0.0);
+        self.slack.iter_mut().for_each(|e| *e = 0.0);
+        Ok(())
+    }
+}
+
+fn v_finite(m: &DMatrix<f64>) -> bool {
+    m.iter().all(|v| v.is_finite())
+}

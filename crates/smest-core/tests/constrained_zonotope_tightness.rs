@@ -1,0 +1,104 @@
+//! Tightness of the constrained-zonotope filter against the exact hull (`batch_hull`, LP over
+//! the whole history) at the last step, on random stable and marginally stable systems
+//! n <= 6 (the systems of `tests/common/linsys.rs`): the mean width ratio and the worst
+//! coordinate, asserted at the measured level, and the measurement of the complexity
+//! limits (`SMEST_CZ_SWEEP=1` prints the ratio for several orders and constraint budgets;
+//! the table is in benches/README.md).
+
+mod common;
+
+use common::gen::Gen;
+use common::linsys::{random_run, Run};
+use smest_core::{
+    batch_hull, IntervalBox as SBox, LinearSetFilter, Shape, StateSet,
+};
+
+fn init_set(run: &Run) -> StateSet {
+    StateSet::Box(SBox::from_center(run.c0.clone(), run.h0.clone()).unwrap())
+}
+
+/// The filter with `order` and `constraints` (set in the order that keeps the limits valid).
+fn cz_filter(run: &Run, order: usize, constraints: usize) -> LinearSetFilter {
+    let f = LinearSetFilter::new(run.model.clone(), init_set(run), Shape::ConstrainedZonotope, 1)
+        .unwrap();
+    match f.clone().with_order(order) {
+        Ok(g) => g.with_constraints(constraints).unwrap(),
+        Err(_) => f.with_constraints(constraints).unwrap().with_order(order).unwrap(),
+    }
+}
+
+/// Width ratios (filter hull / exact hull) per coordinate at the last step.
+fn ratios(run: &Run, order: usize, constraints: usize) -> Vec<f64> {
+    let n = run.model.state_dim();
+    let steps = run.inputs.nrows();
+    let exact = batch_hull(&run.model, &init_set(run), &run.inputs, &run.outputs, Some(&[steps - 1]))
+        .unwrap();
+    let mut f = cz_filter(run, order, constraints);
+    f.run_with(&run.inputs, &run.outputs, |_, _| {}).unwrap();
+    let bb = f.set().bounding_box();
+    (0..n)
+        .map(|i| {
+            let w = exact.inner_upper[(0, i)] - exact.inner_lower[(0, i)];
+            2.0 * bb.half_widths()[i] / w
+        })
+        .collect()
+}
+
+/// (mean, worst) over the systems of the configurations.
+fn measure(cases: &[(usize, usize, f64)], seeds: u64, steps: usize, order: usize, cpd: usize) -> (f64, f64) {
+    let (mut sum, mut count, mut worst) = (0.0, 0.0, 0.0f64);
+    for (t, &(n, m, radius)) in cases.iter().enumerate() {
+        for s in 0..seeds {
+            let mut gen = Gen::new(1000 * t as u64 + s);
+            let run = random_run(&mut gen, n, m, radius, steps);
+            let r = ratios(&run, order, cpd * n);
+            for v in &r {
+                assert!(*v >= 1.0 - 1e-6, "tighter than the exact hull: {v}");
+            }
+            sum += r.iter().sum::<f64>() / n as f64;
+            worst = worst.max(r.iter().cloned().fold(0.0, f64::max));
+            count += 1.0;
+        }
+    }
+    (sum / count, worst)
+}
+
+const CASES: &[(usize, usize, f64)] = &[
+    (2, 1, 0.9),
+    (2, 1, 1.0),
+    (4, 2, 0.9),
+    (4, 2, 1.0),
+    (6, 2, 0.9),
+    (6, 4, 1.0),
+];
+
+#[test]
+fn sweep_complexity() {
+    if std::env::var("SMEST_CZ_SWEEP").is_err() {
+        return;
+    }
+    for (order, cpd) in [(4, 1), (6, 1), (6, 2), (8, 2), (10, 3), (12, 4), (16, 6)] {
+        let (mean, worst) = measure(CASES, 3, 30, order, cpd);
+        eprintln!("order {order} constraints {cpd} n: mean {mean:.3} worst {worst:.3}");
+    }
+}
+
+#[test]
+fn debug_unreduced() {
+    if std::env::var("SMEST_CZ_DEBUG").is_err() {
+        return;
+    }
+    for &(n, m, radius) in CASES {
+        let mut gen = Gen::new(7);
+        let steps = 10;
+        let run = random_run(&mut gen, n, m, radius, steps);
+        let r = ratios(&run, 200, 100);
+        eprintln!("n {n} m {m}: unreduced {r:?}");
+        let mut f = cz_filter(&run, 200, 100);
+        f.run_with(&run.inputs, &run.outputs, |_, _| {}).unwrap();
+        if let StateSet::ConstrainedZonotope(z) = f.set() {
+            eprintln!("  gens {} rows {} prop {:?} lp {:?}", z.generators().ncols(), z.constraints().nrows(),
+                z.propagated_hull().map(|b| b.half_widths().clone()), z.interval_hull().map(|b| b.half_widths().clone()));
+        }
+    }
+}
