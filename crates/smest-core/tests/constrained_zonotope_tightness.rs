@@ -77,7 +77,13 @@ fn sweep_complexity() {
     if std::env::var("SMEST_CZ_SWEEP").is_err() {
         return;
     }
-    for (order, cpd) in [(4, 1), (6, 1), (6, 2), (8, 2), (10, 3), (12, 4), (16, 6)] {
+    let grid: Vec<(usize, usize)> = std::env::var("SMEST_CZ_SWEEP")
+        .unwrap()
+        .split(',')
+        .filter_map(|p| p.split_once(':'))
+        .map(|(a, b)| (a.parse().unwrap(), b.parse().unwrap()))
+        .collect();
+    for (order, cpd) in grid {
         let (mean, worst) = measure(CASES, 3, 30, order, cpd);
         eprintln!("order {order} constraints {cpd} n: mean {mean:.3} worst {worst:.3}");
     }

@@ -5,7 +5,9 @@
 //!   the variable xi_j (x = c + G xi - λ (a_i'xi - b_i), λ = G_j / a_ij, and the same for the
 //!   other rows). Dropping the bound |xi_j| <= 1 can only enlarge the set; it is exact when the
 //!   bound is implied by the constraints. The variable is the one of least estimated loss
-//!   `r_j |[G_j; σ A_j]|_2`, with `r_j = max(0, R_j - 1)` the excess of the interval of xi_j
+//!   `r_j |G_j|_2` (`r_j |[G_j; σ A_j]|_2` for a column with G_j = 0, e.g. a strip's own
+//!   column, whose elimination drops the strip; measured against `r_j |[G_j; σ A_j]|_2` for
+//!   every column: mean ratio 1.18 against 2.87 at 4n constraints, benches/README.md), with `r_j = max(0, R_j - 1)` the excess of the interval of xi_j
 //!   implied by the constraints (interval propagation, Scott et al.'s R_j: `r_j = 0` means an
 //!   exact elimination) and σ the row scaling of the lifted reduction below; the pivot row is
 //!   the one where |a_ij| is largest relative to the row.
@@ -26,6 +28,7 @@ use nalgebra::DMatrix;
 use super::{CzLimits, CzWork};
 use crate::sets::constrained_zonotope::hull::{propagate, PROPAGATION_SWEEPS};
 use crate::rounding::gamma;
+use crate::sets::zonotope::filter::reduce_generators_with_error;
 use crate::{Error, Result};
 
 impl CzWork {
@@ -96,11 +99,11 @@ impl CzWork {
                 + (0..k)
                     .map(|r| (sigma[r] * self.a[(r, j)]).powi(2))
                     .sum::<f64>();
-            let cost = if excess == 0.0 {
-                0.0
-            } else {
-                excess * lifted.sqrt()
-            };
+            // Loss of dropping |xi_j| <= 1: the excess times the x-space size of the
+            // generator; a column with no x part (a strip's own column) by its lifted size.
+            let gn = self.g.column(j).norm();
+            let size = if gn > 0.0 { gn } else { lifted.sqrt() };
+            let cost = if excess == 0.0 { 0.0 } else { excess * size };
             let better = match best {
                 None => true,
                 Some((c, r, _, _)) => cost < c || (cost == c && rel > r),
@@ -177,76 +180,87 @@ impl CzWork {
         self.slack.remove(i);
     }
 
-    /// Girard's reduction of the lifted zonotope to `limits.generators` columns (module doc),
-    /// the pending `err` and `slack` joining the box. Exact when nothing is dropped.
+    /// The generator reduction to `limits.generators` columns (module doc), the pending `err`
+    /// and `slack` joining it. Exact when nothing is dropped.
+    ///
+    /// The columns split into constrained ones (A_j != 0) and free ones (A_j = 0, the
+    /// zonotope Z(G_F, 0) summed to the rest). Constrained columns beyond
+    /// `generators - 2n - k` are decoupled, those of least scaled constraint part
+    /// `sum_r σ_r |A_rj|` first: the lifted segment [G_j; A_j] t is contained in
+    /// [G_j; 0] t1 + [0; A_j] t2 (Girard's step applied to the lifted zonotope, with the box
+    /// replaced by this split), G_j joining the free part and |A_j| the row slacks; the slacks
+    /// (one single-entry column per row, merged exactly with that row's former one) and the
+    /// free part, reduced by the zonotope filter's parallelotope-frame reduction
+    /// ([`crate::sets::zonotope::filter`]; an axis box here would wrap on rotations), fill the
+    /// rest.
     fn reduce_generators(&mut self, limits: CzLimits) -> Result<()> {
         let (n, m) = self.g.shape();
         let k = self.a.nrows();
-        // The box of the lifted space: x rows, then constraint rows.
-        let mut boxed: Vec<f64> = self.err.iter().chain(&self.slack).copied().collect();
-        let mut others: Vec<usize> = Vec::with_capacity(m);
+        let mut slack = self.slack.clone();
+        let (mut constrained, mut free) = (Vec::with_capacity(m), Vec::with_capacity(m));
         for j in 0..m {
-            let (gc, ac) = (self.g.column(j), self.a.column(j));
-            let mut nz = gc.iter().chain(ac.iter()).enumerate().filter(|(_, v)| **v != 0.0);
+            let ac = self.a.column(j);
+            let mut nz = ac.iter().enumerate().filter(|(_, v)| **v != 0.0);
+            let g_zero = self.g.column(j).iter().all(|v| *v == 0.0);
             match (nz.next(), nz.next()) {
-                (None, _) => {}
-                (Some((r, v)), None) => boxed[r] += v.abs(),
-                _ => others.push(j),
+                (None, _) if g_zero => {}
+                (None, _) => free.push(j),
+                (Some((r, v)), None) if g_zero => slack[r] += v.abs(),
+                _ => constrained.push(j),
             }
         }
-        let slots = limits.generators.saturating_sub(n + k);
-        let box_count = boxed.iter().filter(|v| **v > 0.0).count();
-        let need_drop = others.len() + box_count > limits.generators;
-        let mut kept = others.clone();
-        if need_drop && others.len() > slots {
+        let room = limits.generators.saturating_sub(2 * n + k);
+        let mut decoupled = Vec::new();
+        if constrained.len() > room {
             let sigma = self.row_scales();
-            let score = |j: usize| -> f64 {
-                let (mut l1, mut linf) = (0.0f64, 0.0f64);
-                for v in self.g.column(j).iter() {
-                    l1 += v.abs();
-                    linf = linf.max(v.abs());
-                }
-                for (r, v) in self.a.column(j).iter().enumerate() {
-                    let s = (sigma[r] * v).abs();
-                    l1 += s;
-                    linf = linf.max(s);
-                }
-                l1 - linf
-            };
-            let mut scored: Vec<(f64, usize)> = others.iter().map(|&j| (score(j), j)).collect();
+            let mut scored: Vec<(f64, usize)> = constrained
+                .iter()
+                .map(|&j| {
+                    let s: f64 = (0..k).map(|r| (sigma[r] * self.a[(r, j)]).abs()).sum();
+                    (s, j)
+                })
+                .collect();
             scored.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
-            kept = scored[..slots].iter().map(|s| s.1).collect();
-            kept.sort_unstable();
-            for &(_, j) in &scored[slots..] {
-                for r in 0..n {
-                    boxed[r] += self.g[(r, j)].abs();
-                }
+            constrained = scored[..room].iter().map(|s| s.1).collect();
+            constrained.sort_unstable();
+            for &(_, j) in &scored[room..] {
                 for r in 0..k {
-                    boxed[n + r] += self.a[(r, j)].abs();
+                    slack[r] += self.a[(r, j)].abs();
                 }
+                decoupled.push(j);
             }
         }
-        // Round the box up (each entry a sum of at most m + 2 terms).
         let up = 1.0 + gamma(m + 4);
-        let extra: Vec<(usize, f64)> = boxed
+        let slack_cols: Vec<(usize, f64)> = slack
             .iter()
             .enumerate()
             .filter(|(_, v)| **v > 0.0)
             .map(|(r, v)| (r, v * up))
             .collect();
-        let total = kept.len() + extra.len();
+        let mut gf = DMatrix::zeros(n, free.len() + decoupled.len());
+        for (t, &j) in free.iter().chain(&decoupled).enumerate() {
+            gf.set_column(t, &self.g.column(j));
+        }
+        let cap_free = limits
+            .generators
+            .saturating_sub(constrained.len() + slack_cols.len());
+        let gf = if gf.ncols() <= cap_free && self.err.iter().all(|e| *e == 0.0) {
+            gf
+        } else {
+            reduce_generators_with_error(&gf, &self.err, cap_free)?
+        };
+        let total = constrained.len() + gf.ncols() + slack_cols.len();
         let mut g = DMatrix::zeros(n, total);
         let mut a = DMatrix::zeros(k, total);
-        for (t, &j) in kept.iter().enumerate() {
+        for (t, &j) in constrained.iter().enumerate() {
             g.set_column(t, &self.g.column(j));
             a.set_column(t, &self.a.column(j));
         }
-        for (t, &(r, v)) in extra.iter().enumerate() {
-            if r < n {
-                g[(r, kept.len() + t)] = v;
-            } else {
-                a[(r - n, kept.len() + t)] = v;
-            }
+        let off = constrained.len();
+        g.columns_mut(off, gf.ncols()).copy_from(&gf);
+        let off = off + gf.ncols();
+        for (t, &(r, v)) in slack_cols.iter().enumerate() {
+            a[(r, off + t)] = -v;
         }
         if !v_finite(&g) || !v_finite(&a) {
             return Err(Error::Overflow {

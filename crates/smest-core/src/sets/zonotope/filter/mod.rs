@@ -205,6 +205,18 @@ pub(crate) fn sweep(
     Ok(())
 }
 
+/// `Z(G, 0) ⊕ B(0, err)` reduced to at most `cap >= n` generators by this module's reduction
+/// (the parallelotope part absorbing the rest, containing the input): the free part of a
+/// constrained zonotope (`sets/constrained_zonotope/filter/reduce.rs`). Errors on overflow.
+pub(crate) fn reduce_generators_with_error(g: &DMatrix<f64>, err: &[f64], cap: usize) -> Result<DMatrix<f64>> {
+    let n = g.nrows();
+    let mut work = ZonoWork::default();
+    work.load(&Zonotope::new(DVector::zeros(n), g.clone())?);
+    work.err.copy_from_slice(err);
+    work.reduce(cap.max(n))?;
+    Ok(DMatrix::from_column_slice(n, work.r, &work.g[..n * work.r]))
+}
+
 /// `z` with at most `order * n` generators (Girard's reduction, containing `z`; unchanged when
 /// it has no more). Errors on `order == 0` and on overflow.
 pub fn zonotope_reduce(z: Zonotope, order: usize) -> Result<Zonotope> {
