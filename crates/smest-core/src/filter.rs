@@ -328,15 +328,22 @@ impl LinearSetFilter {
     /// The zonotope order (`order >= 1`): the filter's zonotopes keep at most `order * n`
     /// generators; a zonotope set with more is reduced now (containing it). The order is kept,
     /// and ignored, by the other shapes.
-    pub fn with_order(mut self, order: usize) -> Result<Self> {
+    pub fn with_order(self, order: usize) -> Result<Self> {
+        let constraints = self.constraints;
+        self.with_limits(order, constraints)
+    }
+
+    /// [`Self::with_order`] and [`Self::with_constraints`] at once (validated together).
+    pub fn with_limits(mut self, order: usize, constraints: usize) -> Result<Self> {
         if order == 0 {
             return Err(Error::Invalid("zonotope order must be at least 1".into()));
         }
         if let StateSet::ConstrainedZonotope(z) = &self.set {
-            let limits = CzLimits::new(z.dim(), order, self.constraints)?;
+            let limits = CzLimits::new(z.dim(), order, constraints)?;
             self.set = StateSet::ConstrainedZonotope(cz_filter::reduce_to(z, limits)?);
         }
         self.order = order;
+        self.constraints = constraints;
         if let StateSet::Zonotope(z) = &self.set {
             self.set = StateSet::Zonotope(zonotope_filter::zonotope_reduce(z.clone(), order)?);
         }
@@ -347,13 +354,9 @@ impl LinearSetFilter {
     /// (0: a zonotope filter with exact strips folded in by elimination); the set is reduced
     /// now. Errors unless `order * n >= n + constraints + 1` ([`CzLimits::new`]). Kept, and
     /// ignored, by the other shapes.
-    pub fn with_constraints(mut self, constraints: usize) -> Result<Self> {
-        if let StateSet::ConstrainedZonotope(z) = &self.set {
-            let limits = CzLimits::new(z.dim(), self.order, constraints)?;
-            self.set = StateSet::ConstrainedZonotope(cz_filter::reduce_to(z, limits)?);
-        }
-        self.constraints = constraints;
-        Ok(self)
+    pub fn with_constraints(self, constraints: usize) -> Result<Self> {
+        let order = self.order;
+        self.with_limits(order, constraints)
     }
 
     /// The constraint budget (constrained-zonotope shape).
@@ -396,17 +399,18 @@ impl LinearSetFilter {
         self.step
     }
 
-    /// Restore a filter exactly (checkpointing): the model, the set, the zonotope order,
-    /// passes and step counter.
+    /// Restore a filter exactly (checkpointing): the model, the set, the zonotope order, the
+    /// constraint budget (constrained zonotopes), passes and step counter.
     pub fn from_parts(
         model: LinearModel,
         set: StateSet,
-        order: usize,
+        (order, constraints): (usize, usize),
         passes: usize,
         step: usize,
     ) -> Result<Self> {
         let shape = set.shape();
-        let mut f = Self::build(model, set, shape, order, passes)?;
+        let mut f = Self::build(model, set, shape, default_order(shape), passes)?
+            .with_limits(order, constraints)?;
         f.step = step;
         Ok(f)
     }

@@ -423,7 +423,7 @@ fn filter_rejects_bad_arguments() {
         .unwrap();
         dimension(f.set_model(m3.clone()), "model state dimension");
         dimension(
-            LinearSetFilter::from_parts(m3, init.clone(), smest_core::DEFAULT_ORDER, 1, 0),
+            LinearSetFilter::from_parts(m3, init.clone(), (smest_core::DEFAULT_ORDER, 6), 1, 0),
             "initial set",
         );
     }

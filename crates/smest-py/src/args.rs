@@ -428,11 +428,12 @@ option_arg!(
 );
 option_arg!(
     /// `shape` of `LinearSetFilter`: "box", "parallelotope" or "zonotope".
-    FilterShapeArg(Shape), "shape", "'box', 'parallelotope' or 'zonotope'", {
+    FilterShapeArg(Shape), "shape", "'box', 'parallelotope', 'zonotope' or 'constrained_zonotope'", {
         "box" => Shape::Box,
         "parallelotope" => Shape::Parallelotope,
         "parallelogram" => Shape::Parallelotope,
         "zonotope" => Shape::Zonotope,
+        "constrained_zonotope" => Shape::ConstrainedZonotope,
     }
 );
 option_arg!(

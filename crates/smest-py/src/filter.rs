@@ -12,6 +12,7 @@ use crate::convert::{mat_out, reduce_by, vec_out, Array1Out, Array2Out, Reduced}
 use crate::errors::{detached, guarded, to_py};
 use crate::exceptions::ShapeError;
 use crate::getters::pymethods_with_getters;
+use crate::constrained_zonotope::PyConstrainedZonotope;
 use crate::sets::{PyBox, PyParallelotope, PyZonotope};
 
 pub fn set_to_py(py: Python<'_>, s: &StateSet) -> PyResult<Py<PyAny>> {
@@ -19,6 +20,9 @@ pub fn set_to_py(py: Python<'_>, s: &StateSet) -> PyResult<Py<PyAny>> {
         StateSet::Box(b) => Py::new(py, PyBox { inner: b.clone() })?.into_any(),
         StateSet::Parallelotope(p) => Py::new(py, PyParallelotope { inner: p.clone() })?.into_any(),
         StateSet::Zonotope(z) => Py::new(py, PyZonotope { inner: z.clone() })?.into_any(),
+        StateSet::ConstrainedZonotope(z) => {
+            Py::new(py, PyConstrainedZonotope { inner: z.clone() })?.into_any()
+        }
     })
 }
 
@@ -32,9 +36,12 @@ pub(crate) fn set_from_py(py: Python<'_>, obj: &Bound<'_, PyAny>) -> PyResult<St
     if let Ok(z) = obj.cast::<PyZonotope>() {
         return Ok(StateSet::Zonotope(z.get().inner.clone()));
     }
+    if let Ok(z) = obj.cast::<PyConstrainedZonotope>() {
+        return Ok(StateSet::ConstrainedZonotope(z.get().inner.clone()));
+    }
     Err(ShapeError::new_err(
         py,
-        "initial: expected a Box, a Parallelotope or a Zonotope",
+        "initial: expected a Box, a Parallelotope, a Zonotope or a ConstrainedZonotope",
     ))
 }
 
@@ -251,8 +258,10 @@ pymethods_with_getters! {
         center(s, py: 'py) -> Array1Out<'py> { vec_out(py, s.inner.set().center()) }
         /// "box", "parallelotope" or "zonotope".
         shape(s) -> &'static str { shape_name(s.inner.set().shape()) }
-        /// Zonotope order: at most order * n generators (zonotope shape; kept by the others).
+        /// Zonotope order: at most order * n generators (zonotope shapes; kept by the others).
         order(s) -> usize { s.inner.order() }
+        /// Most constraint rows (constrained_zonotope shape; kept by the others).
+        constraints(s) -> usize { s.inner.constraints() }
         /// Measurement passes per update.
         passes(s) -> usize { s.inner.passes() }
         /// Number of predictions made so far.
@@ -274,7 +283,7 @@ pymethods_with_getters! {
     }
 
     #[new]
-    #[pyo3(signature = (A, B, G, C, eps_w, eps_v, initial, shape=None, passes=None, order=None))]
+    #[pyo3(signature = (A, B, G, C, eps_w, eps_v, initial, shape=None, passes=None, order=None, constraints=None))]
     #[allow(clippy::too_many_arguments, non_snake_case)]
     fn new(
         py: Python<'_>,
@@ -288,14 +297,20 @@ pymethods_with_getters! {
         shape: Option<FilterShapeArg>,
         passes: Option<&Bound<'_, PyAny>>,
         order: Option<&Bound<'_, PyAny>>,
+        constraints: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let shape = shape.map_or(Shape::Parallelotope, |s| s.0);
         let passes = positive_count(passes, "passes", 1)?;
-        let order = positive_count(order, "order", smest_core::DEFAULT_ORDER)?;
+        let order = positive_count(order, "order", 0)?;
+        let constraints = positive_count(constraints, "constraints", 0)?;
         let (model, initial) = ModelArgs::parse(py, (A, B, G, C, eps_w, eps_v), initial)?;
         let model = model.build(py)?;
         let inner = guarded(py, || {
-            LinearSetFilter::new(model, initial, shape, passes)?.with_order(order)
+            // 0: the core's default for the shape.
+            let f = LinearSetFilter::new(model, initial, shape, passes)?;
+            let order = if order == 0 { f.order() } else { order };
+            let constraints = if constraints == 0 { f.constraints() } else { constraints };
+            f.with_limits(order, constraints)
         })?;
         Ok(PyLinearSetFilter { inner })
     }
@@ -390,7 +405,10 @@ pymethods_with_getters! {
     /// arrays instead of K Python objects: centers (K, n) and generators (K, n, n) (for boxes
     /// diag(half-widths), the exact parallelotope P(diag b, c)), or (K, n, order * n) for
     /// zonotopes (unused columns zero). Step k's set is P(generators[k], centers[k]) (Z(...)
-    /// for zonotopes). Raises EmptySetError at the first inconsistent step.
+    /// for zonotopes). For constrained zonotopes the arrays hold the propagated hull
+    /// (ConstrainedZonotope.propagated_hull, a box containing the set: center and
+    /// diag(half-widths)); `run` returns the sets themselves. Raises EmptySetError at the
+    /// first inconsistent step.
     #[pyo3(signature = (U, Y))]
     #[allow(non_snake_case)]
     fn run_arrays<'py>(
@@ -409,6 +427,7 @@ pymethods_with_getters! {
             Shape::Zonotope => self.inner.order() * n,
             _ => n,
         };
+        let mut failed: Option<smest_core::Error> = None;
         let mut gens = Array3::<f64>::zeros((k, n, width));
         let inner = &mut self.inner;
         detached(py, || {
@@ -439,8 +458,20 @@ pymethods_with_getters! {
                             }
                         }
                     }
+                    StateSet::ConstrainedZonotope(z) => match z.propagated_hull() {
+                        Ok(b) => {
+                            for i in 0..n {
+                                centers[(s, i)] = b.center()[i];
+                                gens[(s, i, i)] = b.half_widths()[i];
+                            }
+                        }
+                        Err(e) => {
+                            failed.get_or_insert(e.at_step(s + 1));
+                        }
+                    },
                 }
-            })
+            })?;
+            failed.map_or(Ok(()), Err)
         })?;
         Ok((
             PyArray2::from_owned_array(py, centers),
@@ -460,6 +491,14 @@ pymethods_with_getters! {
                 "LinearSetFilter(dim={n}, shape={shape:?}, order={}, steps={steps}, generators={})",
                 self.inner.order(),
                 z.generators().ncols()
+            ),
+            StateSet::ConstrainedZonotope(z) => format!(
+                "LinearSetFilter(dim={n}, shape={shape:?}, order={}, constraints={}, \
+                 steps={steps}, generators={}, rows={})",
+                self.inner.order(),
+                self.inner.constraints(),
+                z.generators().ncols(),
+                z.constraints().nrows()
             ),
             set => format!(
                 "LinearSetFilter(dim={n}, shape={shape:?}, steps={steps}, volume={:e})",
@@ -483,6 +522,7 @@ pymethods_with_getters! {
                 self.inner.passes().into_pyobject(py)?.into_any(),
                 self.inner.step_count().into_pyobject(py)?.into_any(),
                 self.inner.order().into_pyobject(py)?.into_any(),
+                self.inner.constraints().into_pyobject(py)?.into_any(),
             ],
         )?;
         reduce_by(py, "_restore_filter", args)
@@ -504,11 +544,12 @@ pub fn _restore_filter(
     passes: usize,
     step: usize,
     order: usize,
+    constraints: usize,
 ) -> PyResult<PyLinearSetFilter> {
     let (model, set) = ModelArgs::parse(py, (A, Some(B), G, C, eps_w, eps_v), set)?;
     let model = model.build(py)?;
     let inner = guarded(py, || {
-        LinearSetFilter::from_parts(model, set, order, passes, step)
+        LinearSetFilter::from_parts(model, set, (order, constraints), passes, step)
     })?;
     Ok(PyLinearSetFilter { inner })
 }

@@ -12,6 +12,7 @@ use pyo3::sync::PyOnceLock;
 
 mod args;
 mod batch_hull;
+mod constrained_zonotope;
 mod convert;
 mod errors;
 mod exact_region;
@@ -48,6 +49,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sets::PyBox>()?;
     m.add_class::<sets::PyParallelotope>()?;
     m.add_class::<sets::PyZonotope>()?;
+    m.add_class::<constrained_zonotope::PyConstrainedZonotope>()?;
     m.add_class::<sets::PyStrip>()?;
     m.add_class::<filter::PyLinearSetFilter>()?;
     m.add_function(wrap_pyfunction!(sets::sum_parallelograms, m)?)?;

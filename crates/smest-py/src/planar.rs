@@ -92,7 +92,7 @@ macro_rules! by_shape {
                 type $S = smest_core::Parallelogram;
                 $crate::planar::ByShape::Par($body)
             }
-            s @ smest_core::Shape::Zonotope => {
+            s @ (smest_core::Shape::Zonotope | smest_core::Shape::ConstrainedZonotope) => {
                 return Err($crate::errors::to_py($py, s.unsupported($class)))
             }
         }

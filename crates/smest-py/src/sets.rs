@@ -15,7 +15,7 @@ use crate::exceptions::{NegativeBoundError, ShapeError};
 use crate::getters::pymethods_with_getters;
 
 /// `contains` for one point (bool) or k points (bool array).
-fn contains_any(
+pub(crate) fn contains_any(
     py: Python<'_>,
     x: &Points<'_>,
     n: usize,
