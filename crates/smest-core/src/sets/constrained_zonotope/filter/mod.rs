@@ -46,16 +46,15 @@ pub struct CzLimits {
 
 impl CzLimits {
     /// The limits for dimension n: `order * n` generators and `constraints` rows. The
-    /// reduction needs room for one slack column per row, a free part of at least 2n
-    /// generators and one constrained generator: errors unless
-    /// `order * n >= 2 n + constraints + 1`.
+    /// lifted reduction keeps a parallelotope part of n + constraints generators and needs one
+    /// more: errors unless `order * n >= n + constraints + 1`.
     pub fn new(n: usize, order: usize, constraints: usize) -> Result<Self> {
         let generators = order.saturating_mul(n);
-        if order == 0 || generators < 2 * n + constraints + 1 {
+        if order == 0 || generators < n + constraints + 1 {
             return Err(Error::Invalid(format!(
                 "constrained zonotope: order * n = {generators} generators must be at least \
-                 2 n + constraints + 1 = {} (n = {n}, constraints = {constraints})",
-                2 * n + constraints + 1
+                 n + constraints + 1 = {} (n = {n}, constraints = {constraints})",
+                n + constraints + 1
             )));
         }
         Ok(CzLimits {

@@ -182,85 +182,44 @@ impl CzWork {
 
     /// The generator reduction to `limits.generators` columns (module doc), the pending `err`
     /// and `slack` joining it. Exact when nothing is dropped.
-    ///
-    /// The columns split into constrained ones (A_j != 0) and free ones (A_j = 0, the
-    /// zonotope Z(G_F, 0) summed to the rest). Constrained columns beyond
-    /// `generators - 2n - k` are decoupled, those of least scaled constraint part
-    /// `sum_r σ_r |A_rj|` first: the lifted segment [G_j; A_j] t is contained in
-    /// [G_j; 0] t1 + [0; A_j] t2 (Girard's step applied to the lifted zonotope, with the box
-    /// replaced by this split), G_j joining the free part and |A_j| the row slacks; the slacks
-    /// (one single-entry column per row, merged exactly with that row's former one) and the
-    /// free part, reduced by the zonotope filter's parallelotope-frame reduction
-    /// ([`crate::sets::zonotope::filter`]; an axis box here would wrap on rotations), fill the
-    /// rest.
     fn reduce_generators(&mut self, limits: CzLimits) -> Result<()> {
         let (n, m) = self.g.shape();
         let k = self.a.nrows();
-        let mut slack = self.slack.clone();
-        let (mut constrained, mut free) = (Vec::with_capacity(m), Vec::with_capacity(m));
-        for j in 0..m {
-            let ac = self.a.column(j);
-            let mut nz = ac.iter().enumerate().filter(|(_, v)| **v != 0.0);
-            let g_zero = self.g.column(j).iter().all(|v| *v == 0.0);
-            match (nz.next(), nz.next()) {
-                (None, _) if g_zero => {}
-                (None, _) => free.push(j),
-                (Some((r, v)), None) if g_zero => slack[r] += v.abs(),
-                _ => constrained.push(j),
-            }
+        let pending = self.err.iter().chain(&self.slack).any(|e| *e != 0.0);
+        if m <= limits.generators && !pending {
+            return Ok(());
         }
-        let room = limits.generators.saturating_sub(2 * n + k);
-        let mut decoupled = Vec::new();
-        if constrained.len() > room {
-            let sigma = self.row_scales();
-            let mut scored: Vec<(f64, usize)> = constrained
-                .iter()
-                .map(|&j| {
-                    let s: f64 = (0..k).map(|r| (sigma[r] * self.a[(r, j)]).abs()).sum();
-                    (s, j)
-                })
-                .collect();
-            scored.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
-            constrained = scored[..room].iter().map(|s| s.1).collect();
-            constrained.sort_unstable();
-            for &(_, j) in &scored[room..] {
-                for r in 0..k {
-                    slack[r] += self.a[(r, j)].abs();
-                }
-                decoupled.push(j);
-            }
-        }
-        let up = 1.0 + gamma(m + 4);
-        let slack_cols: Vec<(usize, f64)> = slack
+        // Row scales rounded to powers of two: scaling and unscaling are exact.
+        let scale: Vec<f64> = self
+            .row_scales()
             .iter()
-            .enumerate()
-            .filter(|(_, v)| **v > 0.0)
-            .map(|(r, v)| (r, v * up))
+            .map(|s| if *s > 0.0 && s.is_finite() { 2f64.powi(s.log2().round() as i32) } else { 1.0 })
             .collect();
-        let mut gf = DMatrix::zeros(n, free.len() + decoupled.len());
-        for (t, &j) in free.iter().chain(&decoupled).enumerate() {
-            gf.set_column(t, &self.g.column(j));
+        let mut lifted = DMatrix::zeros(n + k, m);
+        lifted.rows_mut(0, n).copy_from(&self.g);
+        for r in 0..k {
+            for j in 0..m {
+                lifted[(n + r, j)] = self.a[(r, j)] * scale[r];
+            }
         }
-        let cap_free = limits
-            .generators
-            .saturating_sub(constrained.len() + slack_cols.len());
-        let gf = if gf.ncols() <= cap_free && self.err.iter().all(|e| *e == 0.0) {
-            gf
-        } else {
-            reduce_generators_with_error(&gf, &self.err, cap_free)?
-        };
-        let total = constrained.len() + gf.ncols() + slack_cols.len();
-        let mut g = DMatrix::zeros(n, total);
-        let mut a = DMatrix::zeros(k, total);
-        for (t, &j) in constrained.iter().enumerate() {
-            g.set_column(t, &self.g.column(j));
-            a.set_column(t, &self.a.column(j));
+        let mut err: Vec<f64> = self.err.clone();
+        err.extend(self.slack.iter().zip(&scale).map(|(s, f)| s * f));
+        let reduced = reduce_generators_with_error(&lifted, &err, limits.generators)?;
+        let r = reduced.ncols();
+        let mut g = reduced.rows(0, n).clone_owned();
+        let mut a = DMatrix::zeros(k, r);
+        for row in 0..k {
+            for j in 0..r {
+                a[(row, j)] = reduced[(n + row, j)] / scale[row];
+            }
         }
-        let off = constrained.len();
-        g.columns_mut(off, gf.ncols()).copy_from(&gf);
-        let off = off + gf.ncols();
-        for (t, &(r, v)) in slack_cols.iter().enumerate() {
-            a[(r, off + t)] = -v;
+        // Zero columns (padding of the parallelotope part) carry nothing.
+        let keep: Vec<usize> = (0..r)
+            .filter(|&j| g.column(j).iter().chain(a.column(j).iter()).any(|v| *v != 0.0))
+            .collect();
+        if keep.len() < r {
+            g = g.select_columns(&keep);
+            a = a.select_columns(&keep);
         }
         if !v_finite(&g) || !v_finite(&a) {
             return Err(Error::Overflow {
