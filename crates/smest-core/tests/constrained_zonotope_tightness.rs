@@ -56,7 +56,11 @@ fn measure(cases: &[(usize, usize, f64)], seeds: u64, steps: usize, order: usize
                 assert!(*v >= 1.0 - 1e-6, "tighter than the exact hull: {v}");
             }
             sum += r.iter().sum::<f64>() / n as f64;
-            worst = worst.max(r.iter().cloned().fold(0.0, f64::max));
+            let w = r.iter().cloned().fold(0.0, f64::max);
+            if std::env::var("SMEST_CZ_VERBOSE").is_ok() {
+                eprintln!("  n {n} m {m} radius {radius} seed {s}: mean {:.3} worst {w:.3}", r.iter().sum::<f64>() / n as f64);
+            }
+            worst = worst.max(w);
             count += 1.0;
         }
     }

@@ -129,6 +129,47 @@ impl ConstrainedZonotope {
         self.lifted().contains(&p)
     }
 
+    /// This set reduced to `limits` (constraint elimination, then the lifted generator
+    /// reduction of [`filter`]; Scott et al. 2016, sections 4.2-4.3): contains it.
+    /// [`Error::Empty`] when the propagation proves the set empty.
+    pub fn reduce(&self, limits: filter::CzLimits) -> Result<Self> {
+        filter::reduce_to(self, limits)
+    }
+
+    /// This set intersected exactly with the strip |d'x - y| <= e (one new row and, for
+    /// e > 0, one new generator; Scott et al. 2016, generalized intersection), then reduced
+    /// to `limits`. Contains the exact intersection; [`Error::Empty`] when it is certified
+    /// empty. Validates `d` (length n, finite), `y` (finite) and `e` (finite, >= 0).
+    pub fn intersect_strip(
+        &self,
+        d: &DVector<f64>,
+        y: f64,
+        e: f64,
+        limits: filter::CzLimits,
+    ) -> Result<Self> {
+        length(d.len(), self.dim(), "strip normal")?;
+        finite_vector(d, "strip normal")?;
+        crate::check::finite_scalar(y, "strip value")?;
+        crate::check::finite_scalar(e, "strip half-width")?;
+        crate::check::nonnegative(e, "strip half-width")?;
+        let (y, e) = (DVector::from_element(1, y), DVector::from_element(1, e));
+        filter::measurement_update(self, limits, std::slice::from_ref(d), &y, &e)
+    }
+
+    /// The time update (2.20) `A Z + B u ⊕ Z(W, 0)`, exact, then reduced to `limits`:
+    /// contains the exact image. Validates shapes and finiteness.
+    pub fn time_update(
+        &self,
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        u: &DVector<f64>,
+        w: &DMatrix<f64>,
+        limits: filter::CzLimits,
+    ) -> Result<Self> {
+        crate::check::time_update_args(self.dim(), a, b, u, w)?;
+        filter::time_update(self, limits, a, b, u, w)
+    }
+
     /// The interval hull (the minimum box containing the set) up to the LP solver's accuracy,
     /// never smaller than the exact hull: per coordinate two LPs (clarabel), each bound
     /// certified by weak duality with directed rounding ([`hull`]); the propagated hull where

@@ -193,7 +193,7 @@ impl CzWork {
         let scale: Vec<f64> = self
             .row_scales()
             .iter()
-            .map(|s| if *s > 0.0 && s.is_finite() { 2f64.powi(s.log2().round() as i32) } else { 1.0 })
+            .map(|&s| if s > 0.0 && s.is_finite() { 2f64.powi(s.log2().round() as i32) } else { 1.0 })
             .collect();
         let mut lifted = DMatrix::zeros(n + k, m);
         lifted.rows_mut(0, n).copy_from(&self.g);
