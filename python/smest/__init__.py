@@ -4,7 +4,8 @@ Noise is only known to be bounded; every estimate is a set guaranteed to contain
 state whenever the noise respects its bounds. The sets and kernels live in a Rust core
 (``smest._core``); this package is its public Python face.
 
-Sets: :class:`Box`, :class:`Parallelotope`, :class:`Zonotope`, :class:`Strip`.
+Sets: :class:`Box`, :class:`Parallelotope`, :class:`Zonotope`, :class:`ConstrainedZonotope`,
+:class:`Strip`.
 Estimation: :class:`LinearSetFilter` (SPEC 2: prediction (2.20), correction (2.21)) and its
 exact batch reference :func:`batch_hull` (the certified interval hull of the feasible set, by LP).
 SLAM: :class:`Slam` (SPEC 5, boxes and parallelograms, with a compass), :class:`PoseSlam`
@@ -22,6 +23,7 @@ from . import _errors
 from ._core import (
     BatchHull,
     Box,
+    ConstrainedZonotope,
     LinearSetFilter,
     Parallelotope,
     Strip,
@@ -44,6 +46,7 @@ __all__ = [
     "Box",
     "Parallelotope",
     "Zonotope",
+    "ConstrainedZonotope",
     "Strip",
     "LinearSetFilter",
     "sum_parallelograms",

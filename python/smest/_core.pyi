@@ -23,6 +23,7 @@ __all__ = [
     # -- sets and the filter --
     "BatchHull",
     "Box",
+    "ConstrainedZonotope",
     "LinearSetFilter",
     "Parallelotope",
     "Strip",
@@ -243,6 +244,33 @@ class Zonotope:
     def __ne__(self, value: object, /) -> bool: ...
 
 @final
+class ConstrainedZonotope:
+    def __new__(
+        cls, center: _ArrayLike, generators: _ArrayLike, A: _ArrayLike, b: _ArrayLike
+    ) -> ConstrainedZonotope: ...
+    @property
+    def dim(self) -> int: ...
+    @property
+    def center(self) -> _FloatArray: ...
+    @property
+    def generators(self) -> _FloatArray: ...
+    @property
+    def A(self) -> _FloatArray: ...
+    @property
+    def b(self) -> _FloatArray: ...
+    def contains(self, points: _ArrayLike) -> Any: ...
+    def bounding_box(self) -> Box: ...
+    def propagated_hull(self) -> Box: ...
+    def __reduce__(
+        self,
+    ) -> tuple[Any, tuple[_FloatArray, _FloatArray, _FloatArray, _FloatArray]]: ...
+    def __eq__(self, value: object, /) -> bool: ...
+    def __ne__(self, value: object, /) -> bool: ...
+
+_FilterSet: TypeAlias = Box | Parallelotope | Zonotope | ConstrainedZonotope
+_FilterShape: TypeAlias = Literal["box", "parallelotope", "zonotope", "constrained_zonotope"]
+
+@final
 class Strip:
     def __new__(
         cls, normal: _ArrayLike, value: float, half_width: float | None = None
@@ -300,10 +328,12 @@ class LinearSetFilter:
         C: _ArrayLike,
         eps_w: _ArrayLike,
         eps_v: _ArrayLike,
-        initial: Box | Parallelotope | Zonotope,
-        shape: Literal["box", "parallelotope", "zonotope"] | None = None,
+        initial: _FilterSet,
+        shape: Literal["box", "parallelotope", "parallelogram", "zonotope", "constrained_zonotope"]
+        | None = None,
         passes: int | None = None,
         order: int | None = None,
+        constraints: int | None = None,
     ) -> LinearSetFilter: ...
     def predict(
         self,
@@ -325,18 +355,20 @@ class LinearSetFilter:
     def step(
         self, u: _ArrayLike | None, y: _ArrayLike, raise_on_empty: bool | None = None
     ) -> bool: ...
-    def run(self, U: _ArrayLike | None, Y: _ArrayLike) -> list[Box | Parallelotope | Zonotope]: ...
+    def run(self, U: _ArrayLike | None, Y: _ArrayLike) -> list[_FilterSet]: ...
     def run_arrays(
         self, U: _ArrayLike | None, Y: _ArrayLike
     ) -> tuple[_FloatArray, _FloatArray]: ...
     @property
-    def set(self) -> Box | Parallelotope | Zonotope: ...
+    def set(self) -> _FilterSet: ...
     @property
     def center(self) -> _FloatArray: ...
     @property
-    def shape(self) -> Literal["box", "parallelotope", "zonotope"]: ...
+    def shape(self) -> _FilterShape: ...
     @property
     def order(self) -> int: ...
+    @property
+    def constraints(self) -> int: ...
     @property
     def passes(self) -> int: ...
     @property
@@ -369,10 +401,11 @@ def _restore_filter(
     C: _ArrayLike,
     eps_w: _ArrayLike,
     eps_v: _ArrayLike,
-    set: Box | Parallelotope | Zonotope,
+    set: _FilterSet,
     passes: int,
     step: int,
     order: int,
+    constraints: int,
 ) -> LinearSetFilter: ...
 
 # -- localization --

@@ -30,10 +30,10 @@ use crate::rounding::gamma;
 use crate::{Error, Result};
 
 /// Default generator order: at most `DEFAULT_ORDER * n` generators (measured, benches/README.md).
-pub const DEFAULT_ORDER: usize = 8;
+pub const DEFAULT_ORDER: usize = 32;
 /// Default constraint budget per state dimension: at most `DEFAULT_CONSTRAINTS_PER_DIM * n`
 /// constraint rows (measured, benches/README.md).
-pub const DEFAULT_CONSTRAINTS_PER_DIM: usize = 2;
+pub const DEFAULT_CONSTRAINTS_PER_DIM: usize = 12;
 
 /// The complexity bound of the filter's sets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
