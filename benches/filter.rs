@@ -11,7 +11,9 @@
 //! Benches: one `step` (predict + update) per iteration; `predict` and `update` alone (from a
 //! clone of a filter after `WARM` steps); `run` over `RUN` steps (throughput in steps).
 //! `zonotope_step`: one zonotope-filter step (default order 3) at n = 6 with 4 dense strips
-//! (q = 6) and at n = 12 with the dense 12-strip system above.
+//! (q = 6) and at n = 12 with the dense 12-strip system above. `constrained_zonotope_step`:
+//! the constrained-zonotope filter (Scott et al. 2016) at its steady-state size, and its
+//! certified LP hull.
 
 mod common;
 
@@ -259,9 +261,50 @@ fn bench_zonotope(c: &mut Criterion) {
     g.finish();
 }
 
+/// One constrained-zonotope step (predict + update) at its steady-state size: the filter
+/// after `CZ_WARM` steps (generators and constraints at their bounds), cloned per iteration.
+/// Default limits (order 32, 12 n constraints) and order 16 with 8 n constraints; n = 6 with
+/// 4 dense strips, n = 12 with the dense 12-strip system above. Also the certified LP hull.
+fn bench_constrained_zonotope(c: &mut Criterion) {
+    const CZ_WARM: usize = 40;
+    let mut g = c.benchmark_group("constrained_zonotope_step");
+    g.sample_size(10);
+    for (n, m, seed) in [(6usize, 4usize, 2030u64), (N, N, 2021)] {
+        let sc = if n == N {
+            scenario(Sensor::Dense)
+        } else {
+            Scenario::simulate(n, m, Sensor::Dense, seed, STEPS)
+        };
+        for (order, per_dim) in [(32usize, 12usize), (16, 8)] {
+            let f = sc
+                .filter_after(Shape::ConstrainedZonotope, 0)
+                .with_limits(order, per_dim * n)
+                .expect("valid limits");
+            let mut warm = f;
+            for k in 0..CZ_WARM {
+                warm.step(&sc.inputs[k], &sc.outputs[k])
+                    .expect("consistent data");
+            }
+            let (u, y) = (&sc.inputs[CZ_WARM], &sc.outputs[CZ_WARM]);
+            let label = format!("n{n}_m{m}_order{order}_c{}", per_dim * n);
+            g.bench_function(BenchmarkId::new("step", &label), |b| {
+                b.iter_batched(
+                    || warm.clone(),
+                    |mut f| f.step(black_box(u), black_box(y)).expect("consistent data"),
+                    BatchSize::SmallInput,
+                )
+            });
+            g.bench_function(BenchmarkId::new("lp_hull", &label), |b| {
+                b.iter(|| black_box(warm.set()).bounding_box())
+            });
+        }
+    }
+    g.finish();
+}
+
 criterion_group! {
     name = filter;
     config = config();
-    targets = bench_step, bench_parts, bench_run, bench_zonotope
+    targets = bench_step, bench_parts, bench_run, bench_zonotope, bench_constrained_zonotope
 }
 criterion_main!(filter);

@@ -76,6 +76,25 @@ const CASES: &[(usize, usize, f64)] = &[
     (6, 4, 1.0),
 ];
 
+/// The targets of issue 11 at the default limits (order 32, 12 n constraints), 30 steps,
+/// 3 systems of each of the 6 configurations (n = 2, 4, 6; stable and marginally stable):
+/// measured mean 1.057, worst coordinate 1.251 (targets 1.15 / 1.3). At order 16 with 8 n
+/// constraints (a quarter of the generators' cost): mean 1.112 / worst 1.573, asserted
+/// at that level.
+#[test]
+fn tightness_against_batch_hull() {
+    assert_eq!(
+        (smest_core::CZ_DEFAULT_ORDER, smest_core::DEFAULT_CONSTRAINTS_PER_DIM),
+        (32, 12)
+    );
+    let (mean, worst) = measure(CASES, 3, 30, 32, 12);
+    eprintln!("default limits: mean {mean:.3} worst {worst:.3}");
+    assert!(mean <= 1.15 && worst <= 1.3, "mean {mean} worst {worst}");
+    let (mean, worst) = measure(CASES, 3, 30, 16, 8);
+    eprintln!("order 16, 8 n constraints: mean {mean:.3} worst {worst:.3}");
+    assert!(mean <= 1.15 && worst <= 1.6, "mean {mean} worst {worst}");
+}
+
 #[test]
 fn sweep_complexity() {
     if std::env::var("SMEST_CZ_SWEEP").is_err() {

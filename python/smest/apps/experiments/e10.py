@@ -4,7 +4,9 @@ Random stable (eigenvalues of modulus 0.72-0.9) and marginally stable (rotations
 systems x(k+1) = A x + B u + w, y = C x + v with n = 2, 4, 6, 12 and several output counts m
 (random dense C), |w_i| <= eps_w_i in [0.02, 0.1], |v_i| <= eps_v_i in [0.05, 0.3], noise at
 its bounds or inside, 30 steps from a box containing the truth. For every shape (box,
-parallelotope, zonotope of order 3 and 5) the filter's final interval hull is compared with
+parallelotope, zonotope of order 3 and 5, constrained zonotope (Scott et al. 2016) at order 16
+with 8 n constraints and at order 32 with 12 n constraints, its hull the certified LP hull)
+the filter's final interval hull is compared with
 the exact interval hull of the feasible set given all the data (``batch_hull``, LP over the
 whole history; the solver's primal optimum, so the ratios are not understated): the width
 ratio per coordinate, its mean and its worst, and the time per step (one Python call per
@@ -29,12 +31,15 @@ from smest import Box, LinearSetFilter, batch_hull
 from ._runner import Context, Result, experiment
 
 STEPS = 30
-_Shape = Literal["box", "parallelotope", "zonotope"]
-SHAPES: tuple[tuple[str, _Shape, int], ...] = (
-    ("box", "box", 1),
-    ("parallelotope", "parallelotope", 1),
-    ("zonotope-3", "zonotope", 3),
-    ("zonotope-5", "zonotope", 5),
+_Shape = Literal["box", "parallelotope", "zonotope", "constrained_zonotope"]
+# (label, shape, order, constraints per state dimension; 0: not a constrained zonotope)
+SHAPES: tuple[tuple[str, _Shape, int, int], ...] = (
+    ("box", "box", 1, 0),
+    ("parallelotope", "parallelotope", 1, 0),
+    ("zonotope-3", "zonotope", 3, 0),
+    ("zonotope-5", "zonotope", 5, 0),
+    ("cz-16/8n", "constrained_zonotope", 16, 8),
+    ("cz-32/12n", "constrained_zonotope", 32, 12),
 )
 CONFIGS: tuple[tuple[int, int], ...] = ((2, 1), (4, 1), (4, 2), (6, 2), (6, 4), (12, 4), (12, 8))
 
@@ -88,11 +93,12 @@ def run_system(item: tuple[int, int, int, bool]) -> list[dict]:
     hull = batch_hull(**sys, initial=init, U=us, Y=ys, steps=[STEPS - 1])
     exact = np.asarray(hull.inner_upper)[0] - np.asarray(hull.inner_lower)[0]
     rows = []
-    for label, shape, order in SHAPES:
+    for label, shape, order, per_dim in SHAPES:
 
-        def make(shape: _Shape = shape, order: int = order) -> LinearSetFilter:
+        def make(shape: _Shape = shape, order: int = order, per_dim: int = per_dim):
             a, b, g, c, ew, ev = (sys[k] for k in ("A", "B", "G", "C", "eps_w", "eps_v"))
-            return LinearSetFilter(a, b, g, c, ew, ev, init, shape=shape, order=order)
+            limits = dict(constraints=per_dim * n) if per_dim else {}
+            return LinearSetFilter(a, b, g, c, ew, ev, init, shape=shape, order=order, **limits)
 
         f = make()
         t0 = time.perf_counter()
@@ -170,7 +176,7 @@ def run(ctx: Context) -> Result:
         import matplotlib.pyplot as plt
 
         fig, ax = plt.subplots(figsize=(6, 4.5))
-        for label, _, _ in SHAPES:
+        for label, *_ in SHAPES:
             pts = [r for r in configs if r["shape"] == label]
             ax.scatter([r["batch_us"] for r in pts], [r["ratio_mean"] for r in pts], label=label)
         ax.set_xscale("log")
