@@ -2,8 +2,9 @@
 //! the whole history) at the last step, on random stable and marginally stable systems
 //! n <= 6 (the systems of `tests/common/linsys.rs`): the mean width ratio and the worst
 //! coordinate, asserted at the measured level, and the measurement of the complexity
-//! limits (`SMEST_CZ_SWEEP=1` prints the ratio for several orders and constraint budgets;
-//! the table is in benches/README.md).
+//! limits (`SMEST_CZ_SWEEP=order:per_dim,...` prints the ratio for those orders and
+//! constraint budgets per state dimension, `SMEST_CZ_STEPS` the horizon, default 30;
+//! `SMEST_CZ_VERBOSE=1` per system; the table is in benches/README.md).
 
 mod common;
 
@@ -106,28 +107,34 @@ fn sweep_complexity() {
         .filter_map(|p| p.split_once(':'))
         .map(|(a, b)| (a.parse().unwrap(), b.parse().unwrap()))
         .collect();
+    let steps = std::env::var("SMEST_CZ_STEPS").map_or(30, |s| s.parse().unwrap());
     for (order, cpd) in grid {
-        let (mean, worst) = measure(CASES, 3, 30, order, cpd);
+        let (mean, worst) = measure(CASES, 3, steps, order, cpd);
         eprintln!("order {order} constraints {cpd} n: mean {mean:.3} worst {worst:.3}");
     }
 }
 
+/// Without reduction (limits above what 10 steps need) the filter is the exact recursion:
+/// its certified hull equals the exact hull up to the LP tolerance (measured: within 1.2e-8).
 #[test]
-fn debug_unreduced() {
-    if std::env::var("SMEST_CZ_DEBUG").is_err() {
-        return;
-    }
+fn unreduced_is_exact() {
     for &(n, m, radius) in CASES {
         let mut gen = Gen::new(7);
-        let steps = 10;
-        let run = random_run(&mut gen, n, m, radius, steps);
+        let run = random_run(&mut gen, n, m, radius, 10);
         let r = ratios(&run, 200, 100);
-        eprintln!("n {n} m {m}: unreduced {r:?}");
-        let mut f = cz_filter(&run, 200, 100);
-        f.run_with(&run.inputs, &run.outputs, |_, _| {}).unwrap();
-        if let StateSet::ConstrainedZonotope(z) = f.set() {
-            eprintln!("  gens {} rows {} prop {:?} lp {:?}", z.generators().ncols(), z.constraints().nrows(),
-                z.propagated_hull().map(|b| b.half_widths().clone()), z.interval_hull().map(|b| b.half_widths().clone()));
+        let StateSet::ConstrainedZonotope(z) = cz_filter_after(&run, 200, 100).set().clone() else {
+            panic!("not a constrained zonotope");
+        };
+        // Nothing was dropped: n + 10 (q + m) generators (the rounding columns merged), 10 m rows.
+        assert_eq!(z.constraints().nrows(), 10 * m);
+        for v in &r {
+            assert!((v - 1.0).abs() <= 1e-6, "n {n} m {m}: ratio {v}");
         }
     }
+}
+
+fn cz_filter_after(run: &Run, order: usize, constraints: usize) -> LinearSetFilter {
+    let mut f = cz_filter(run, order, constraints);
+    f.run_with(&run.inputs, &run.outputs, |_, _| {}).unwrap();
+    f
 }
