@@ -276,6 +276,9 @@ fn vertex_hull(cs: &Case, hsteps: usize) -> (DVector<f64>, DVector<f64>) {
         StateSet::Box(b) => (DMatrix::from_diagonal(b.half_widths()), b.center().clone()),
         StateSet::Parallelotope(p) => (p.generators().clone(), p.center().clone()),
         StateSet::Zonotope(z) => (z.generators().clone(), z.center().clone()),
+        StateSet::ConstrainedZonotope(_) => {
+            unreachable!("cases start from boxes or parallelotopes")
+        }
     };
     let d = n + q * hsteps;
     // x_k = M_k z + o_k.

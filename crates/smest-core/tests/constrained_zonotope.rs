@@ -20,8 +20,8 @@ use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 
 use smest_core::{
-    ConstrainedZonotope, CzLimits, Error, IntervalBox as SBox, LinearModel, LinearSetFilter,
-    Shape, StateSet,
+    ConstrainedZonotope, CzLimits, Error, IntervalBox as SBox, LinearModel, LinearSetFilter, Shape,
+    StateSet,
 };
 
 fn init_set(run: &Run) -> StateSet {
@@ -58,7 +58,10 @@ fn check_run(
                 return Err(TestCaseError::fail("not a constrained zonotope"));
             };
             prop_assert!(z.generators().ncols() <= order * n, "too many generators");
-            prop_assert!(z.constraints().nrows() <= constraints, "too many constraints");
+            prop_assert!(
+                z.constraints().nrows() <= constraints,
+                "too many constraints"
+            );
             let hull = z.propagated_hull();
             prop_assert!(
                 hull.as_ref().is_ok_and(|b| b.contains(x)),
@@ -134,11 +137,27 @@ proptest! {
 /// A random constrained zonotope with k consistent constraints and a feasible xi0 with
 /// entries at ±1 (a point on the boundary of the cube), and `count` further feasible
 /// points: xi0 moved along the null space of A until an entry reaches ±1.
-fn random_cz(gen: &mut Gen, n: usize, m: usize, k: usize, count: usize) -> (ConstrainedZonotope, Vec<DVector<f64>>) {
+fn random_cz(
+    gen: &mut Gen,
+    n: usize,
+    m: usize,
+    k: usize,
+    count: usize,
+) -> (ConstrainedZonotope, Vec<DVector<f64>>) {
     let s = gen.scale();
     let g = gen.mat(n, m) * s;
     let a = gen.generic_mat(k, m);
-    let xi0 = DVector::from_fn(m, |_, _| if gen.bool(0.3) { if gen.bool(0.5) { 1.0 } else { -1.0 } } else { 0.8 * gen.unit() });
+    let xi0 = DVector::from_fn(m, |_, _| {
+        if gen.bool(0.3) {
+            if gen.bool(0.5) {
+                1.0
+            } else {
+                -1.0
+            }
+        } else {
+            0.8 * gen.unit()
+        }
+    });
     let b = &a * &xi0;
     let c = gen.vec(n) * s;
     let z = ConstrainedZonotope::new(c.clone(), g.clone(), a.clone(), b).unwrap();
@@ -150,9 +169,19 @@ fn random_cz(gen: &mut Gen, n: usize, m: usize, k: usize, count: usize) -> (Cons
         let dir = &r - a.transpose() * (&aat_inv * (&a * &r));
         let step = (0..m)
             .filter(|&j| dir[j] != 0.0)
-            .map(|j| if dir[j] > 0.0 { (1.0 - xi0[j]) / dir[j] } else { (-1.0 - xi0[j]) / dir[j] })
+            .map(|j| {
+                if dir[j] > 0.0 {
+                    (1.0 - xi0[j]) / dir[j]
+                } else {
+                    (-1.0 - xi0[j]) / dir[j]
+                }
+            })
             .fold(f64::INFINITY, f64::min);
-        let xi = if step.is_finite() { &xi0 + &dir * step } else { xi0.clone() };
+        let xi = if step.is_finite() {
+            &xi0 + &dir * step
+        } else {
+            xi0.clone()
+        };
         pts.push(&c + &g * xi);
     }
     (z, pts)
@@ -237,16 +266,33 @@ proptest! {
 fn hostile_inputs() {
     let c = DVector::zeros(2);
     let g = DMatrix::identity(2, 2);
-    let ok = |a: DMatrix<f64>, b: DVector<f64>| ConstrainedZonotope::new(c.clone(), g.clone(), a, b);
-    assert!(matches!(ok(DMatrix::zeros(1, 3), DVector::zeros(1)), Err(Error::Dimension { .. })));
-    assert!(matches!(ok(DMatrix::zeros(1, 2), DVector::zeros(2)), Err(Error::Dimension { .. })));
+    let ok =
+        |a: DMatrix<f64>, b: DVector<f64>| ConstrainedZonotope::new(c.clone(), g.clone(), a, b);
+    assert!(matches!(
+        ok(DMatrix::zeros(1, 3), DVector::zeros(1)),
+        Err(Error::Dimension { .. })
+    ));
+    assert!(matches!(
+        ok(DMatrix::zeros(1, 2), DVector::zeros(2)),
+        Err(Error::Dimension { .. })
+    ));
     assert!(matches!(
         ok(DMatrix::from_element(1, 2, f64::NAN), DVector::zeros(1)),
         Err(Error::NonFinite { .. })
     ));
-    assert!(ConstrainedZonotope::new(DVector::zeros(0), DMatrix::zeros(0, 0), DMatrix::zeros(0, 0), DVector::zeros(0)).is_err());
+    assert!(ConstrainedZonotope::new(
+        DVector::zeros(0),
+        DMatrix::zeros(0, 0),
+        DMatrix::zeros(0, 0),
+        DVector::zeros(0)
+    )
+    .is_err());
     // x1 = 2 is outside [-1, 1]: certified empty by both hulls.
-    let empty = ok(DMatrix::from_row_slice(1, 2, &[1.0, 0.0]), DVector::from_element(1, 2.0)).unwrap();
+    let empty = ok(
+        DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+        DVector::from_element(1, 2.0),
+    )
+    .unwrap();
     assert!(matches!(empty.propagated_hull(), Err(Error::Empty { .. })));
     assert!(matches!(empty.interval_hull(), Err(Error::Empty { .. })));
     assert!(!empty.contains(&DVector::zeros(2)));
@@ -256,13 +302,22 @@ fn hostile_inputs() {
     let zero_row = ok(DMatrix::zeros(1, 2), DVector::zeros(1)).unwrap();
     assert!(zero_row.interval_hull().is_ok());
     let bad_row = ok(DMatrix::zeros(1, 2), DVector::from_element(1, 1e-3)).unwrap();
-    assert!(matches!(bad_row.propagated_hull(), Err(Error::Empty { .. })));
+    assert!(matches!(
+        bad_row.propagated_hull(),
+        Err(Error::Empty { .. })
+    ));
     // Limits need room; strip arguments are validated.
     assert!(CzLimits::new(2, 1, 1).is_err());
     let lim = CzLimits::new(2, 4, 2).unwrap();
-    assert!(zero_row.intersect_strip(&DVector::zeros(3), 0.0, 1.0, lim).is_err());
-    assert!(zero_row.intersect_strip(&DVector::zeros(2), f64::NAN, 1.0, lim).is_err());
-    assert!(zero_row.intersect_strip(&DVector::zeros(2), 0.0, -1.0, lim).is_err());
+    assert!(zero_row
+        .intersect_strip(&DVector::zeros(3), 0.0, 1.0, lim)
+        .is_err());
+    assert!(zero_row
+        .intersect_strip(&DVector::zeros(2), f64::NAN, 1.0, lim)
+        .is_err());
+    assert!(zero_row
+        .intersect_strip(&DVector::zeros(2), 0.0, -1.0, lim)
+        .is_err());
     assert!(!zero_row.contains(&DVector::from_element(2, f64::NAN)));
     assert!(!zero_row.contains(&DVector::zeros(3)));
 }
@@ -273,16 +328,32 @@ fn hostile_inputs() {
 fn empty_update_leaves_filter_unchanged() {
     let mut gen = Gen::new(11);
     let run = random_run(&mut gen, 3, 2, 0.9, 5);
-    let mut f = LinearSetFilter::new(run.model.clone(), init_set(&run), Shape::ConstrainedZonotope, 1).unwrap();
+    let mut f = LinearSetFilter::new(
+        run.model.clone(),
+        init_set(&run),
+        Shape::ConstrainedZonotope,
+        1,
+    )
+    .unwrap();
     for k in 0..3 {
-        f.step(&run.inputs.row(k).transpose(), &run.outputs.row(k).transpose()).unwrap();
+        f.step(
+            &run.inputs.row(k).transpose(),
+            &run.outputs.row(k).transpose(),
+        )
+        .unwrap();
     }
     let mut y = run.outputs.row(3).transpose();
     y[1] += 1e6;
     f.predict(&run.inputs.row(3).transpose()).unwrap();
     let predicted = f.clone();
     let r = f.update(&y);
-    assert_eq!(r, Err(Error::Empty { measurement: Some(1), step: Some(4) }));
+    assert_eq!(
+        r,
+        Err(Error::Empty {
+            measurement: Some(1),
+            step: Some(4)
+        })
+    );
     assert_eq!(f, predicted);
     assert!(f.clone().with_limits(1, 1).is_err());
     assert!(f.clone().with_limits(0, 1).is_err());

@@ -10,9 +10,7 @@ mod common;
 
 use common::gen::Gen;
 use common::linsys::{random_run, Run};
-use smest_core::{
-    batch_hull, IntervalBox as SBox, LinearSetFilter, Shape, StateSet,
-};
+use smest_core::{batch_hull, IntervalBox as SBox, LinearSetFilter, Shape, StateSet};
 
 fn init_set(run: &Run) -> StateSet {
     StateSet::Box(SBox::from_center(run.c0.clone(), run.h0.clone()).unwrap())
@@ -20,11 +18,20 @@ fn init_set(run: &Run) -> StateSet {
 
 /// The filter with `order` and `constraints` (set in the order that keeps the limits valid).
 fn cz_filter(run: &Run, order: usize, constraints: usize) -> LinearSetFilter {
-    let f = LinearSetFilter::new(run.model.clone(), init_set(run), Shape::ConstrainedZonotope, 1)
-        .unwrap();
+    let f = LinearSetFilter::new(
+        run.model.clone(),
+        init_set(run),
+        Shape::ConstrainedZonotope,
+        1,
+    )
+    .unwrap();
     match f.clone().with_order(order) {
         Ok(g) => g.with_constraints(constraints).unwrap(),
-        Err(_) => f.with_constraints(constraints).unwrap().with_order(order).unwrap(),
+        Err(_) => f
+            .with_constraints(constraints)
+            .unwrap()
+            .with_order(order)
+            .unwrap(),
     }
 }
 
@@ -32,8 +39,14 @@ fn cz_filter(run: &Run, order: usize, constraints: usize) -> LinearSetFilter {
 fn ratios(run: &Run, order: usize, constraints: usize) -> Vec<f64> {
     let n = run.model.state_dim();
     let steps = run.inputs.nrows();
-    let exact = batch_hull(&run.model, &init_set(run), &run.inputs, &run.outputs, Some(&[steps - 1]))
-        .unwrap();
+    let exact = batch_hull(
+        &run.model,
+        &init_set(run),
+        &run.inputs,
+        &run.outputs,
+        Some(&[steps - 1]),
+    )
+    .unwrap();
     let mut f = cz_filter(run, order, constraints);
     f.run_with(&run.inputs, &run.outputs, |_, _| {}).unwrap();
     let bb = f.set().bounding_box();
@@ -46,7 +59,13 @@ fn ratios(run: &Run, order: usize, constraints: usize) -> Vec<f64> {
 }
 
 /// (mean, worst) over the systems of the configurations.
-fn measure(cases: &[(usize, usize, f64)], seeds: u64, steps: usize, order: usize, cpd: usize) -> (f64, f64) {
+fn measure(
+    cases: &[(usize, usize, f64)],
+    seeds: u64,
+    steps: usize,
+    order: usize,
+    cpd: usize,
+) -> (f64, f64) {
     let (mut sum, mut count, mut worst) = (0.0, 0.0, 0.0f64);
     for (t, &(n, m, radius)) in cases.iter().enumerate() {
         for s in 0..seeds {
@@ -59,7 +78,10 @@ fn measure(cases: &[(usize, usize, f64)], seeds: u64, steps: usize, order: usize
             sum += r.iter().sum::<f64>() / n as f64;
             let w = r.iter().cloned().fold(0.0, f64::max);
             if std::env::var("SMEST_CZ_VERBOSE").is_ok() {
-                eprintln!("  n {n} m {m} radius {radius} seed {s}: mean {:.3} worst {w:.3}", r.iter().sum::<f64>() / n as f64);
+                eprintln!(
+                    "  n {n} m {m} radius {radius} seed {s}: mean {:.3} worst {w:.3}",
+                    r.iter().sum::<f64>() / n as f64
+                );
             }
             worst = worst.max(w);
             count += 1.0;
@@ -85,7 +107,10 @@ const CASES: &[(usize, usize, f64)] = &[
 #[test]
 fn tightness_against_batch_hull() {
     assert_eq!(
-        (smest_core::CZ_DEFAULT_ORDER, smest_core::DEFAULT_CONSTRAINTS_PER_DIM),
+        (
+            smest_core::CZ_DEFAULT_ORDER,
+            smest_core::DEFAULT_CONSTRAINTS_PER_DIM
+        ),
         (32, 12)
     );
     let (mean, worst) = measure(CASES, 3, 30, 32, 12);

@@ -116,6 +116,7 @@ proptest! {
                     StateSet::Box(b) => box_finite(b),
                     StateSet::Parallelotope(p) => par_finite(p),
                     StateSet::Zonotope(z) => common::all_finite(z.generators().iter().chain(z.center())),
+                    StateSet::ConstrainedZonotope(z) => common::all_finite(z.generators().iter().chain(z.constraints().iter())),
                 };
                 prop_assert!(ok, "non-finite set {:?}", f.set());
             }

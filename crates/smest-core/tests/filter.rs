@@ -85,6 +85,9 @@ fn no_nan(s: &StateSet) -> bool {
         StateSet::Box(b) => common::check::box_finite(b),
         StateSet::Parallelotope(p) => common::check::par_finite(p),
         StateSet::Zonotope(z) => common::all_finite(z.generators().iter().chain(z.center())),
+        StateSet::ConstrainedZonotope(z) => {
+            common::all_finite(z.generators().iter().chain(z.center()))
+        }
     }
 }
 

@@ -8,11 +8,11 @@ use smest_core::nalgebra::{DMatrix, DVector};
 use smest_core::{Error, LinearModel, LinearSetFilter, Shape, StateSet};
 
 use crate::args::{flag, positive_count, shape_name, FilterShapeArg, Matrix, Vector};
+use crate::constrained_zonotope::PyConstrainedZonotope;
 use crate::convert::{mat_out, reduce_by, vec_out, Array1Out, Array2Out, Reduced};
 use crate::errors::{detached, guarded, to_py};
 use crate::exceptions::ShapeError;
 use crate::getters::pymethods_with_getters;
-use crate::constrained_zonotope::PyConstrainedZonotope;
 use crate::sets::{PyBox, PyParallelotope, PyZonotope};
 
 pub fn set_to_py(py: Python<'_>, s: &StateSet) -> PyResult<Py<PyAny>> {

@@ -170,7 +170,9 @@ fn generator_form(initial: &StateSet) -> Result<(DMatrix<f64>, DVector<f64>)> {
         StateSet::Box(b) => Ok((DMatrix::from_diagonal(b.half_widths()), b.center().clone())),
         StateSet::Parallelotope(p) => Ok((p.generators().clone(), p.center().clone())),
         StateSet::Zonotope(_) => Err(Shape::Zonotope.unsupported("batch_hull (initial set)")),
-        StateSet::ConstrainedZonotope(_) => Err(Shape::ConstrainedZonotope.unsupported("batch_hull (initial set)")),
+        StateSet::ConstrainedZonotope(_) => {
+            Err(Shape::ConstrainedZonotope.unsupported("batch_hull (initial set)"))
+        }
     }
 }
 

@@ -26,8 +26,8 @@
 use nalgebra::DMatrix;
 
 use super::{CzLimits, CzWork};
-use crate::sets::constrained_zonotope::hull::{propagate, PROPAGATION_SWEEPS};
 use crate::rounding::gamma;
+use crate::sets::constrained_zonotope::hull::{propagate, PROPAGATION_SWEEPS};
 use crate::sets::zonotope::filter::reduce_generators_with_error;
 use crate::{Error, Result};
 
@@ -193,7 +193,13 @@ impl CzWork {
         let scale: Vec<f64> = self
             .row_scales()
             .iter()
-            .map(|&s| if s > 0.0 && s.is_finite() { 2f64.powi(s.log2().round() as i32) } else { 1.0 })
+            .map(|&s| {
+                if s > 0.0 && s.is_finite() {
+                    2f64.powi(s.log2().round() as i32)
+                } else {
+                    1.0
+                }
+            })
             .collect();
         let mut lifted = DMatrix::zeros(n + k, m);
         lifted.rows_mut(0, n).copy_from(&self.g);
@@ -215,7 +221,12 @@ impl CzWork {
         }
         // Zero columns (padding of the parallelotope part) carry nothing.
         let keep: Vec<usize> = (0..r)
-            .filter(|&j| g.column(j).iter().chain(a.column(j).iter()).any(|v| *v != 0.0))
+            .filter(|&j| {
+                g.column(j)
+                    .iter()
+                    .chain(a.column(j).iter())
+                    .any(|v| *v != 0.0)
+            })
             .collect();
         if keep.len() < r {
             g = g.select_columns(&keep);

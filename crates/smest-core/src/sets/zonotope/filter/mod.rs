@@ -208,7 +208,11 @@ pub(crate) fn sweep(
 /// `Z(G, 0) ⊕ B(0, err)` reduced to at most `cap >= n` generators by this module's reduction
 /// (the parallelotope part absorbing the rest, containing the input): the free part of a
 /// constrained zonotope (`sets/constrained_zonotope/filter/reduce.rs`). Errors on overflow.
-pub(crate) fn reduce_generators_with_error(g: &DMatrix<f64>, err: &[f64], cap: usize) -> Result<DMatrix<f64>> {
+pub(crate) fn reduce_generators_with_error(
+    g: &DMatrix<f64>,
+    err: &[f64],
+    cap: usize,
+) -> Result<DMatrix<f64>> {
     let n = g.nrows();
     let mut work = ZonoWork::default();
     work.load(&Zonotope::new(DVector::zeros(n), g.clone())?);
