@@ -8,11 +8,11 @@ import pickle
 
 import numpy as np
 import pytest
-from test_zonotope_filter import simulate, system
 
 import smest
 from conftest import examples
 from smest import Box, ConstrainedZonotope, LinearSetFilter
+from test_zonotope_filter import simulate, system
 
 CASES = examples(40)
 
