@@ -211,3 +211,25 @@ pub fn exact_hull(run: &Run, k_last: usize) -> (DVector<f64>, DVector<f64>) {
     }
     (lower, upper)
 }
+
+/// A degenerate system of dimension n and its run of `steps` steps, by `kind`: 0 zero process
+/// noise, 1 zero-width strips (exact measurements), 2 a point start, 3 a singular A (first
+/// column zero); marginally stable dynamics, G = I, 1..=n random outputs.
+pub fn degenerate_run(gen: &mut Gen, n: usize, kind: usize, steps: usize) -> Run {
+    let m = 1 + gen.index(n);
+    let mut a = dynamics(gen, n, 1.0);
+    let mut eps_w = DVector::from_fn(n, |_, _| gen.range(0.02, 0.1));
+    let mut eps_v = DVector::from_fn(m, |_, _| gen.range(0.05, 0.3));
+    let mut h0 = DVector::from_fn(n, |_, _| gen.range(0.5, 2.0));
+    match kind {
+        0 => eps_w.fill(0.0),
+        1 => eps_v.fill(0.0),
+        2 => h0.fill(0.0),
+        _ => a.set_column(0, &DVector::zeros(n)),
+    }
+    let g = DMatrix::identity(n, n);
+    let b = gen.generic_mat(n, 1);
+    let c = gen.generic_mat(m, n);
+    let model = LinearModel::new(a, b, g, c, eps_w, eps_v).unwrap();
+    simulate(gen, model, h0, steps)
+}

@@ -127,50 +127,31 @@ impl CzWork {
         if j != usize::MAX {
             let (n, m) = self.g.shape();
             let k = self.a.nrows();
-            let piv = self.a[(i, j)];
+            let pivot: Vec<f64> = self.a.row(i).iter().copied().collect();
             let (bi, si) = (self.b[i], self.slack[i]);
-            let g2 = gamma(2);
             let fix = 1.0 + gamma(m + 8);
             for r in 0..n {
-                let lam = self.g[(r, j)] / piv;
-                if lam == 0.0 {
-                    continue;
+                let lam = self.g[(r, j)] / pivot[j];
+                if lam != 0.0 {
+                    let e = subtract_pivot_row(
+                        &mut self.g,
+                        r,
+                        &pivot,
+                        j,
+                        lam,
+                        &mut self.c[r],
+                        lam * bi,
+                    );
+                    self.err[r] = (self.err[r] + lam.abs() * si + e) * fix;
                 }
-                let mut mag = self.c[r].abs() + (lam * bi).abs();
-                self.c[r] += lam * bi;
-                for l in 0..m {
-                    let al = self.a[(i, l)];
-                    if l != j && al != 0.0 {
-                        let gl = self.g[(r, l)];
-                        mag += gl.abs() + (lam * al).abs();
-                        self.g[(r, l)] = gl - lam * al;
-                    }
-                }
-                let gj = self.g[(r, j)];
-                let resid = (gj - lam * piv).abs() + g2 * (gj.abs() + (lam * piv).abs());
-                self.err[r] = (self.err[r] + lam.abs() * si + g2 * mag + resid) * fix;
             }
-            for q in 0..k {
-                if q == i {
-                    continue;
+            for q in (0..k).filter(|&q| q != i) {
+                let mu = self.a[(q, j)] / pivot[j];
+                if mu != 0.0 {
+                    let e =
+                        subtract_pivot_row(&mut self.a, q, &pivot, j, mu, &mut self.b[q], -mu * bi);
+                    self.slack[q] = (self.slack[q] + mu.abs() * si + e) * fix;
                 }
-                let mu = self.a[(q, j)] / piv;
-                if mu == 0.0 {
-                    continue;
-                }
-                let mut mag = self.b[q].abs() + (mu * bi).abs();
-                self.b[q] -= mu * bi;
-                for l in 0..m {
-                    let al = self.a[(i, l)];
-                    if l != j && al != 0.0 {
-                        let ql = self.a[(q, l)];
-                        mag += ql.abs() + (mu * al).abs();
-                        self.a[(q, l)] = ql - mu * al;
-                    }
-                }
-                let qj = self.a[(q, j)];
-                let resid = (qj - mu * piv).abs() + g2 * (qj.abs() + (mu * piv).abs());
-                self.slack[q] = (self.slack[q] + mu.abs() * si + g2 * mag + resid) * fix;
             }
             self.g = std::mem::take(&mut self.g).remove_column(j);
             self.a = std::mem::take(&mut self.a).remove_column(j);
@@ -243,6 +224,35 @@ impl CzWork {
         self.slack.iter_mut().for_each(|e| *e = 0.0);
         Ok(())
     }
+}
+
+/// Row `r` of `m` minus `mult` times the pivot row (column `j`, the eliminated one, left as
+/// it is: the caller drops it), and `rhs += rhs_delta` (the matching move of c or b). Returns
+/// the bound of what this leaves unaccounted for: the rounding of every updated entry and of
+/// `rhs` (`gamma_2 (|old| + |mult a|)` each) and the exact residual `|m_rj - mult a_ij|` of
+/// the dropped column (rounded up by the same bound). Cost O(m).
+fn subtract_pivot_row(
+    m: &mut DMatrix<f64>,
+    r: usize,
+    pivot: &[f64],
+    j: usize,
+    mult: f64,
+    rhs: &mut f64,
+    rhs_delta: f64,
+) -> f64 {
+    let g2 = gamma(2);
+    let mut mag = rhs.abs() + rhs_delta.abs();
+    *rhs += rhs_delta;
+    for (l, &al) in pivot.iter().enumerate() {
+        if l != j && al != 0.0 {
+            let old = m[(r, l)];
+            mag += old.abs() + (mult * al).abs();
+            m[(r, l)] = old - mult * al;
+        }
+    }
+    let mj = m[(r, j)];
+    let resid = (mj - mult * pivot[j]).abs() + g2 * (mj.abs() + (mult * pivot[j]).abs());
+    g2 * mag + resid
 }
 
 fn v_finite(m: &DMatrix<f64>) -> bool {
