@@ -295,22 +295,29 @@ impl LinearSetFilter {
     /// and [`Self::with_constraints`]. Constrained zonotopes intersect each strip exactly, so
     /// further passes would change nothing: they run one sweep whatever `passes` is.
     pub fn new(model: LinearModel, initial: StateSet, shape: Shape, passes: usize) -> Result<Self> {
-        Self::build(model, initial, shape, default_order(shape), passes)
+        let constraints = cz_filter::DEFAULT_CONSTRAINTS_PER_DIM * model.state_dim();
+        Self::build(
+            model,
+            initial,
+            shape,
+            (default_order(shape), constraints),
+            passes,
+        )
     }
 
-    /// [`Self::new`] with the zonotope order given (a zonotope reduced to it once).
+    /// [`Self::new`] with the zonotope order and the constraint budget given (a zonotope
+    /// or constrained zonotope reduced to them once).
     fn build(
         model: LinearModel,
         initial: StateSet,
         shape: Shape,
-        order: usize,
+        (order, constraints): (usize, usize),
         passes: usize,
     ) -> Result<Self> {
         length(initial.dim(), model.state_dim(), "initial set")?;
         if passes == 0 {
             return Err(Error::Invalid("passes must be at least 1".into()));
         }
-        let constraints = cz_filter::DEFAULT_CONSTRAINTS_PER_DIM * model.state_dim();
         LinearSetFilter {
             model,
             set: initial.into_shape(shape)?,
@@ -322,7 +329,7 @@ impl LinearSetFilter {
             zwork: ZonoWork::default(),
             backup: None,
         }
-        .with_order(order)
+        .with_limits(order, constraints)
     }
 
     /// The zonotope order (`order >= 1`): the filter's zonotopes keep at most `order * n`
@@ -409,8 +416,7 @@ impl LinearSetFilter {
         step: usize,
     ) -> Result<Self> {
         let shape = set.shape();
-        let mut f = Self::build(model, set, shape, default_order(shape), passes)?
-            .with_limits(order, constraints)?;
+        let mut f = Self::build(model, set, shape, (order, constraints), passes)?;
         f.step = step;
         Ok(f)
     }

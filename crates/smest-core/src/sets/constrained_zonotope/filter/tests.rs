@@ -34,10 +34,11 @@ fn strip_adds_one_row_and_column() {
     assert!(out.contains(&DVector::from_vec(vec![0.25, 0.25])));
 }
 
-/// Limits need room for the lifted box.
+/// Limits need room for the lifted parallelotope part and one more generator.
 #[test]
 fn limits_are_validated() {
-    assert!(CzLimits::new(3, 2, 2).is_err());
-    assert!(CzLimits::new(3, 2, 1).is_ok());
+    // order * n >= n + constraints + 1.
+    assert!(CzLimits::new(3, 2, 3).is_err());
+    assert!(CzLimits::new(3, 2, 2).is_ok());
     assert!(CzLimits::new(3, 0, 0).is_err());
 }
