@@ -239,11 +239,14 @@ impl LinearModel {
     }
 }
 
-/// The recursive set-membership estimator (2.20)-(2.21) with box or parallelotope sets.
+/// The recursive set-membership estimator (2.20)-(2.21) with boxes, parallelotopes, zonotopes
+/// or constrained zonotopes (Scott et al. 2016, [`ConstrainedZonotope`]).
 ///
 /// Guarantee: if the true initial state is in the initial set and every noise sample respects
 /// its bound, the true state is in [`LinearSetFilter::set`] after every call. Cost per step
-/// O(n^2 (n + q + m)) for parallelotopes, O(n (n + p + q + m)) for boxes.
+/// O(n^2 (n + q + m)) for parallelotopes, O(n (n + p + q + m)) for boxes; for constrained
+/// zonotopes O(d^2 r + d^3) with r = order n generators and d = n + constraints (the lifted
+/// reduction), milliseconds at n = 6 (benches/README.md).
 #[derive(Debug, Clone)]
 pub struct LinearSetFilter {
     model: LinearModel,

@@ -167,15 +167,20 @@ pub(crate) fn inputs_arg(
     }
 }
 
-/// LinearSetFilter(A, B, G, C, eps_w, eps_v, initial, shape="parallelotope", passes=1, order=3)
+/// LinearSetFilter(A, B, G, C, eps_w, eps_v, initial, shape="parallelotope", passes=1, order=None,
+/// constraints=None)
 ///
 /// The recursive set-membership estimator of SPEC 2 for x(k+1) = A x + B u + G w,
 /// y = C x + v, |w_i| <= eps_w[i], |v_i| <= eps_v[i]: prediction (2.20) and correction (2.21)
 /// with boxes (Proposition 2.1, Theorem 2.6 box variant), parallelotopes (Theorem 2.5 /
 /// Theorem 3.1, Theorem 2.6) or zonotopes with at most `order * n` generators (exact image
 /// plus noise generators, reduction into a parallelotope part by Theorem 2.5; each strip by
-/// Theorem 2.6 generalised to zonotopes: see smest_core::sets::zonotope::filter). `order` (default 3)
-/// is used by the zonotope shape only.
+/// Theorem 2.6 generalised to zonotopes: see smest_core::sets::zonotope::filter), or
+/// constrained zonotopes (shape="constrained_zonotope", Scott et al. 2016: exact time update
+/// and exact strip intersections, then at most `order * n` generators and `constraints` rows
+/// by constraint elimination and a lifted reduction; its `bounding_box()` is a certified LP
+/// hull). `order` (default 3 for zonotopes, 32 for constrained zonotopes) is used by those two
+/// shapes only; `constraints` (default 12 n) by the constrained zonotope only.
 ///
 /// Guarantee: if the initial state is in `initial` and every noise sample respects its bound,
 /// the true state is in `.set` after every call. B may be None (no input). Matrices may change

@@ -7,18 +7,20 @@
 //! - Measurement update (2.21): each strip |d'x - y| <= e intersected exactly (Scott et al.,
 //!   Proposition 1, generalized intersection): one new generator column (zero in G, -e in the
 //!   new row) and one new constraint row d'G xi - e s = y - d'c.
-//! - Complexity: at most `max_constraints` rows, by constraint elimination ([`reduce`]:
-//!   Gauss-Jordan pivot, the variable chosen by interval propagation, Scott et al. 4.2), and
-//!   at most `max_generators` columns, by Girard's reduction of the lifted zonotope [G; A]
-//!   (Scott et al. 4.3), then unlifted. Both contain their input.
+//! - Complexity ([`CzLimits`]): at most `constraints` rows, by constraint elimination
+//!   ([`reduce`]: Gauss-Jordan pivot, the variable chosen by interval propagation, Scott et al.
+//!   4.2), and at most `generators` columns, by reducing the lifted zonotope [G; A] (Scott et
+//!   al. 4.3) with the zonotope filter's parallelotope-frame reduction, then unlifted. Both
+//!   contain their input.
 //!
 //! Floating point: a set under update is
 //! `{c + G xi : |xi|_inf <= 1, |A xi - b| <= slack} ⊕ B(0, err)`. Every kernel adds the
 //! a-priori bound of its own rounding to `err` (errors in c and G, x-space) or to `slack`
 //! (errors in A and b: the exactly feasible xi then satisfies the computed rows only up to
-//! `slack`). Before a set is stored both are made generators exactly ([`reduce`]): `err` as
-//! axis columns with zero constraint entries, `slack` as one column per row that is zero in G
-//! (A xi + diag(slack) s = b). So every stored set contains the exact result.
+//! `slack`). Before a set is stored both are absorbed by the lifted reduction ([`reduce`]) as
+//! the box B(0, (err, slack)) of the lifted space: `err` as x-space noise, `slack` as
+//! A xi + diag(slack) s = b with s free in the box. So every stored set contains the exact
+//! result.
 
 mod reduce;
 

@@ -5,23 +5,26 @@
 //!   the variable xi_j (x = c + G xi - λ (a_i'xi - b_i), λ = G_j / a_ij, and the same for the
 //!   other rows). Dropping the bound |xi_j| <= 1 can only enlarge the set; it is exact when the
 //!   bound is implied by the constraints. The variable is the one of least estimated loss
-//!   `r_j |G_j|_2` (`r_j |[G_j; σ A_j]|_2` for a column with G_j = 0, e.g. a strip's own
-//!   column, whose elimination drops the strip; measured against `r_j |[G_j; σ A_j]|_2` for
-//!   every column: mean ratio 1.18 against 2.87 at 4n constraints, benches/README.md), with `r_j = max(0, R_j - 1)` the excess of the interval of xi_j
-//!   implied by the constraints (interval propagation, Scott et al.'s R_j: `r_j = 0` means an
-//!   exact elimination) and σ the row scaling of the lifted reduction below; the pivot row is
-//!   the one where |a_ij| is largest relative to the row.
-//! - **Generator reduction**: Girard's reduction ("Reachability of uncertain linear systems
-//!   using zonotopes", HSCC 2005) of the lifted zonotope Z([G; A], (c, -b)): the generators
-//!   of least `|g|_1 - |g|_inf` (rows of A scaled by σ_r = max_i |G_i|_1 / |A_r|_1, so that a
-//!   constraint counts in units of the set's width) are replaced by the box of their sum,
-//!   then the lifted zonotope is split back (Scott et al., Proposition 6). Single-entry
-//!   columns (axis generators, the strips' own columns) are merged exactly into that box.
+//!   `r_j |G_j|_2`, with `r_j = max(0, R_j - 1)` the excess of the interval of xi_j implied by
+//!   the constraints (interval propagation, Scott et al.'s R_j: `r_j = 0` means an exact
+//!   elimination); a column with G_j = 0 (a strip's own column, whose elimination drops the
+//!   strip) by `r_j |[G_j; σ A_j]|_2`, σ the row scale below. Measured against the lifted size
+//!   for every column: mean ratio 1.72 against 4.43 (benches/README.md). The pivot row is the
+//!   one where |a_ij| is largest relative to the row.
+//! - **Generator reduction**: the lifted zonotope Z([G; σA], (c, -σb)) (Scott et al.,
+//!   Proposition 6: x is in the set iff (x, 0) is in it), rows of A scaled by σ_r, a power of
+//!   two near `max_i |G_i|_1 / |A_r|_1` (exact, so that a constraint counts in units of the
+//!   set's width), is reduced by the zonotope filter's reduction (the parallelotope part of
+//!   n + k generators chosen as a well-conditioned frame absorbs the others by Theorem 2.5,
+//!   [`crate::sets::zonotope::filter`]), then split back. It contains the lifted zonotope, so
+//!   the result contains the set. Measured against Girard's box ("Reachability of uncertain
+//!   linear systems using zonotopes", HSCC 2005) in the lifted space, which wraps on rotations:
+//!   mean ratio 1.23 against 6.23 (order 16, 4 n rows).
 //!
 //! Rounding: each pivot's error goes to `err` (x rows) and `slack` (constraint rows), with
 //! the a-priori bound `gamma_2 (|g| + |λ a|)` per updated entry, and the residual of the
-//! eliminated column; the box takes `err` and `slack` as its own entries, so the stored set
-//! has no pending error.
+//! eliminated column; the reduction absorbs both as the box B(0, (err, σ slack)) of the
+//! lifted space, so the stored set has no pending error.
 
 use nalgebra::DMatrix;
 
