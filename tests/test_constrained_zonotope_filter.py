@@ -1,6 +1,7 @@
 """The constrained-zonotope shape of LinearSetFilter (Scott et al. 2016): soundness on random
-runs, the complexity bounds, run_arrays, pickling (of the set and of the filter), the
-empty-set transaction, tightness against batch_hull, and one test per hostile input."""
+runs, the complexity bounds, run_arrays, pickling (of the set and of the filter), tightness
+against batch_hull, and one test per hostile input (the empty-set transaction and exact data
+are tested with the zonotope shape's, in test_zonotope_filter.py)."""
 
 from __future__ import annotations
 
@@ -85,34 +86,6 @@ def test_filter_pickle_round_trip_resumes_identically():
     assert g.set == f.set
     a, b = f.run(us[4:], ys[4:]), g.run(us[4:], ys[4:])
     assert a == b
-
-
-def test_empty_update_leaves_filter_unchanged():
-    rng = np.random.default_rng(7)
-    sys = system(rng, 3, 2)
-    init, us, ys, _ = simulate(rng, sys, 3)
-    f = LinearSetFilter(**sys, initial=init, shape="constrained_zonotope")
-    f.predict(us[0])
-    before = f.set
-    with pytest.raises(smest.EmptySetError) as e:
-        f.update(ys[0] + 1e6)
-    assert e.value.measurement == 0 and e.value.step == 1
-    assert f.set == before
-    assert f.update(ys[0] + 1e6, raise_on_empty=False) is False
-    assert f.set == before
-
-
-def test_zero_noise_and_exact_measurements():
-    rng = np.random.default_rng(9)
-    sys = system(rng, 3, 3)
-    sys["eps_w"] = np.zeros(3)
-    sys["eps_v"] = np.zeros(3)
-    init, us, ys, xs = simulate(rng, sys, 6)
-    f = LinearSetFilter(**sys, initial=init, shape="constrained_zonotope")
-    for u, y, x in zip(us, ys, xs, strict=True):
-        f.step(u, y)
-        assert np.all(np.isfinite(f.set.generators))
-        assert f.set.propagated_hull().contains(x)
 
 
 def test_tightness_against_batch_hull():

@@ -103,11 +103,12 @@ def test_pickle_round_trip_resumes_identically():
     assert a == b
 
 
-def test_empty_update_leaves_filter_unchanged():
+@pytest.mark.parametrize("shape", ["zonotope", "constrained_zonotope"])
+def test_empty_update_leaves_filter_unchanged(shape):
     rng = np.random.default_rng(7)
     sys = system(rng, 3, 2)
     init, us, ys, _ = simulate(rng, sys, 3)
-    f = LinearSetFilter(**sys, initial=init, shape="zonotope")
+    f = LinearSetFilter(**sys, initial=init, shape=shape)
     f.predict(us[0])
     before = f.set
     with pytest.raises(smest.EmptySetError) as e:
@@ -118,13 +119,14 @@ def test_empty_update_leaves_filter_unchanged():
     assert f.set == before
 
 
-def test_zero_noise_and_exact_measurements():
+@pytest.mark.parametrize("shape", ["zonotope", "constrained_zonotope"])
+def test_zero_noise_and_exact_measurements(shape):
     rng = np.random.default_rng(9)
     sys = system(rng, 3, 3)
     sys["eps_w"] = np.zeros(3)
     sys["eps_v"] = np.zeros(3)
     init, us, ys, xs = simulate(rng, sys, 6)
-    f = LinearSetFilter(**sys, initial=init, shape="zonotope")
+    f = LinearSetFilter(**sys, initial=init, shape=shape)
     for u, y, x in zip(us, ys, xs, strict=True):
         f.step(u, y)
         assert np.all(np.isfinite(f.set.generators))
