@@ -3,109 +3,14 @@
 
 use nalgebra::{DMatrix, DVector};
 
+mod state_set;
+
+pub use state_set::StateSet;
+
 use crate::check::{finite_vector, length, nonnegative_all, shape};
+use crate::sets::constrained_zonotope::filter::{self as cz_filter, CzLimits};
 use crate::sets::zonotope::filter::{self as zonotope_filter, ZonoWork};
-use crate::{Error, IntervalBox, Parallelotope, Result, Shape, Zonotope};
-
-/// A set held by the filter.
-#[derive(Debug, Clone, PartialEq)]
-pub enum StateSet {
-    /// A box.
-    Box(IntervalBox),
-    /// A parallelotope.
-    Parallelotope(Parallelotope),
-    /// A zonotope.
-    Zonotope(Zonotope),
-}
-
-impl StateSet {
-    /// Dimension n.
-    pub fn dim(&self) -> usize {
-        match self {
-            StateSet::Box(b) => b.dim(),
-            StateSet::Parallelotope(p) => p.dim(),
-            StateSet::Zonotope(z) => z.dim(),
-        }
-    }
-
-    /// Center (the nominal estimate).
-    pub fn center(&self) -> &DVector<f64> {
-        match self {
-            StateSet::Box(b) => b.center(),
-            StateSet::Parallelotope(p) => p.center(),
-            StateSet::Zonotope(z) => z.center(),
-        }
-    }
-
-    /// Volume. For a zonotope the exact sum over generator subsets ([`Zonotope::volume`],
-    /// cost C(m, n)); +infinity when it has more than
-    /// [`crate::MAX_VOLUME_SUBSETS`] subsets.
-    pub fn volume(&self) -> f64 {
-        match self {
-            StateSet::Box(b) => b.volume(),
-            StateSet::Parallelotope(p) => p.volume(),
-            StateSet::Zonotope(z) => z.volume().unwrap_or(f64::INFINITY),
-        }
-    }
-
-    /// The minimum box containing the set (Lemma 6.1 for parallelotopes).
-    pub fn bounding_box(&self) -> IntervalBox {
-        match self {
-            StateSet::Box(b) => b.clone(),
-            StateSet::Parallelotope(p) => p.bounding_box(),
-            StateSet::Zonotope(z) => z.bounding_box(),
-        }
-    }
-
-    /// Whether the set contains `x` (up to a few ulps).
-    pub fn contains(&self, x: &DVector<f64>) -> bool {
-        match self {
-            StateSet::Box(b) => b.contains(x),
-            StateSet::Parallelotope(p) => p.contains(x),
-            StateSet::Zonotope(z) => z.contains(x),
-        }
-    }
-
-    /// The shape class.
-    pub fn shape(&self) -> Shape {
-        match self {
-            StateSet::Box(_) => Shape::Box,
-            StateSet::Parallelotope(_) => Shape::Parallelotope,
-            StateSet::Zonotope(_) => Shape::Zonotope,
-        }
-    }
-
-    /// This set as a member of `shape`, containing it: a box becomes P(diag b, c) or
-    /// Z(diag b, c) (exact); a parallelotope P(T, c) becomes its bounding box (Lemma 6.1, the
-    /// minimum box containing it) or Z(T, c) (exact); a zonotope becomes its bounding box,
-    /// the parallelotope of Theorem 2.5 applied to its generators in turn, or itself (the
-    /// filter then reduces it to its order). Errors on overflow.
-    pub fn into_shape(self, shape: Shape) -> Result<StateSet> {
-        Ok(match (self, shape) {
-            (StateSet::Box(b), Shape::Parallelotope) => {
-                StateSet::Parallelotope(b.to_parallelotope())
-            }
-            (StateSet::Parallelotope(p), Shape::Box) => StateSet::Box(p.bounding_box()),
-            (StateSet::Zonotope(z), Shape::Box) => StateSet::Box(z.bounding_box()),
-            (StateSet::Zonotope(z), Shape::Parallelotope) => {
-                StateSet::Parallelotope(z.to_parallelotope()?)
-            }
-            (s, Shape::Zonotope) => {
-                let z = match s {
-                    StateSet::Box(b) => {
-                        Zonotope::new(b.center().clone(), DMatrix::from_diagonal(b.half_widths()))?
-                    }
-                    StateSet::Parallelotope(p) => {
-                        Zonotope::new(p.center().clone(), p.generators().clone())?
-                    }
-                    StateSet::Zonotope(z) => z,
-                };
-                StateSet::Zonotope(z)
-            }
-            (s, _) => s,
-        })
-    }
-}
+use crate::{Error, Result, Shape};
 
 /// The system matrices and noise bounds of one step (they may change from step to step).
 #[derive(Debug, Clone, PartialEq)]
@@ -205,18 +110,23 @@ impl LinearModel {
     }
 }
 
-/// The recursive set-membership estimator (2.20)-(2.21) with box or parallelotope sets.
+/// The recursive set-membership estimator (2.20)-(2.21) with boxes, parallelotopes, zonotopes
+/// or constrained zonotopes (Scott et al. 2016, [`ConstrainedZonotope`]).
 ///
 /// Guarantee: if the true initial state is in the initial set and every noise sample respects
 /// its bound, the true state is in [`LinearSetFilter::set`] after every call. Cost per step
-/// O(n^2 (n + q + m)) for parallelotopes, O(n (n + p + q + m)) for boxes.
+/// O(n^2 (n + q + m)) for parallelotopes, O(n (n + p + q + m)) for boxes; for constrained
+/// zonotopes O(d^2 r + d^3) with r = order n generators and d = n + constraints (the lifted
+/// reduction), milliseconds at n = 6 (benches/README.md).
 #[derive(Debug, Clone)]
 pub struct LinearSetFilter {
     model: LinearModel,
     set: StateSet,
     shape: Shape,
-    /// Zonotope order: at most `order * n` generators (zonotope shape only).
+    /// Zonotope order: at most `order * n` generators (zonotope shapes only).
     order: usize,
+    /// Most constraint rows of a constrained zonotope (that shape only).
+    constraints: usize,
     passes: usize,
     step: usize,
     /// Work buffers of the zonotope kernels (not part of the filter's state).
@@ -232,6 +142,7 @@ impl PartialEq for LinearSetFilter {
             && self.set == other.set
             && self.shape == other.shape
             && self.order == other.order
+            && self.constraints == other.constraints
             && self.passes == other.passes
             && self.step == other.step
     }
@@ -252,24 +163,29 @@ impl LinearSetFilter {
     /// A filter with sets of class `shape`, starting from R{initial} (the initial set converted
     /// to the class, see [`StateSet::into_shape`]). `passes >= 1` sweeps of the measurement
     /// strips per update (further passes may tighten parallelotopes and zonotopes). Zonotopes
-    /// have at most [`zonotope_filter::DEFAULT_ORDER`] `* n` generators; see
-    /// [`Self::with_order`].
+    /// have at most [`zonotope_filter::DEFAULT_ORDER`] `* n` generators, constrained
+    /// zonotopes [`cz_filter::DEFAULT_ORDER`] `* n` generators and
+    /// [`cz_filter::DEFAULT_CONSTRAINTS_PER_DIM`] `* n` constraints; see [`Self::with_order`]
+    /// and [`Self::with_constraints`]. Constrained zonotopes intersect each strip exactly, so
+    /// further passes would change nothing: they run one sweep whatever `passes` is.
     pub fn new(model: LinearModel, initial: StateSet, shape: Shape, passes: usize) -> Result<Self> {
+        let constraints = cz_filter::DEFAULT_CONSTRAINTS_PER_DIM * model.state_dim();
         Self::build(
             model,
             initial,
             shape,
-            zonotope_filter::DEFAULT_ORDER,
+            (default_order(shape), constraints),
             passes,
         )
     }
 
-    /// [`Self::new`] with the zonotope order given (a zonotope reduced to it once).
+    /// [`Self::new`] with the zonotope order and the constraint budget given (a zonotope
+    /// or constrained zonotope reduced to them once).
     fn build(
         model: LinearModel,
         initial: StateSet,
         shape: Shape,
-        order: usize,
+        (order, constraints): (usize, usize),
         passes: usize,
     ) -> Result<Self> {
         length(initial.dim(), model.state_dim(), "initial set")?;
@@ -280,27 +196,58 @@ impl LinearSetFilter {
             model,
             set: initial.into_shape(shape)?,
             shape,
-            order: zonotope_filter::DEFAULT_ORDER,
+            order: default_order(shape),
+            constraints,
             passes,
             step: 0,
             zwork: ZonoWork::default(),
             backup: None,
         }
-        .with_order(order)
+        .with_limits(order, constraints)
     }
 
     /// The zonotope order (`order >= 1`): the filter's zonotopes keep at most `order * n`
     /// generators; a zonotope set with more is reduced now (containing it). The order is kept,
     /// and ignored, by the other shapes.
-    pub fn with_order(mut self, order: usize) -> Result<Self> {
+    pub fn with_order(self, order: usize) -> Result<Self> {
+        let constraints = self.constraints;
+        self.with_limits(order, constraints)
+    }
+
+    /// [`Self::with_order`] and [`Self::with_constraints`] at once (validated together).
+    pub fn with_limits(mut self, order: usize, constraints: usize) -> Result<Self> {
         if order == 0 {
             return Err(Error::Invalid("zonotope order must be at least 1".into()));
         }
+        if let StateSet::ConstrainedZonotope(z) = &self.set {
+            let limits = CzLimits::new(z.dim(), order, constraints)?;
+            self.set = StateSet::ConstrainedZonotope(cz_filter::reduce_to(z, limits)?);
+        }
         self.order = order;
+        self.constraints = constraints;
         if let StateSet::Zonotope(z) = &self.set {
             self.set = StateSet::Zonotope(zonotope_filter::zonotope_reduce(z.clone(), order)?);
         }
         Ok(self)
+    }
+
+    /// The constraint budget of the constrained-zonotope shape: at most `constraints` rows
+    /// (0: a zonotope filter with exact strips folded in by elimination); the set is reduced
+    /// now. Errors unless `order * n >= n + constraints + 1` ([`CzLimits::new`]). Kept, and
+    /// ignored, by the other shapes.
+    pub fn with_constraints(self, constraints: usize) -> Result<Self> {
+        let order = self.order;
+        self.with_limits(order, constraints)
+    }
+
+    /// The constraint budget (constrained-zonotope shape).
+    pub fn constraints(&self) -> usize {
+        self.constraints
+    }
+
+    /// The complexity bound of the constrained-zonotope shape.
+    fn cz_limits(&self) -> Result<CzLimits> {
+        CzLimits::new(self.model.state_dim(), self.order, self.constraints)
     }
 
     /// The zonotope order (generators per dimension).
@@ -333,17 +280,17 @@ impl LinearSetFilter {
         self.step
     }
 
-    /// Restore a filter exactly (checkpointing): the model, the set, the zonotope order,
-    /// passes and step counter.
+    /// Restore a filter exactly (checkpointing): the model, the set, the zonotope order, the
+    /// constraint budget (constrained zonotopes), passes and step counter.
     pub fn from_parts(
         model: LinearModel,
         set: StateSet,
-        order: usize,
+        (order, constraints): (usize, usize),
         passes: usize,
         step: usize,
     ) -> Result<Self> {
         let shape = set.shape();
-        let mut f = Self::build(model, set, shape, order, passes)?;
+        let mut f = Self::build(model, set, shape, (order, constraints), passes)?;
         f.step = step;
         Ok(f)
     }
@@ -369,6 +316,12 @@ impl LinearSetFilter {
             StateSet::Parallelotope(p) => {
                 StateSet::Parallelotope(p.time_update(&m.a, &m.b, u, &m.w)?)
             }
+            StateSet::ConstrainedZonotope(z) => {
+                let limits = CzLimits::new(z.dim(), self.order, self.constraints)?;
+                StateSet::ConstrainedZonotope(cz_filter::time_update(
+                    z, limits, &m.a, &m.b, u, &m.w,
+                )?)
+            }
             StateSet::Zonotope(z) => {
                 // In place: `z` changes only when the whole update succeeded.
                 let order = self.order;
@@ -389,6 +342,14 @@ impl LinearSetFilter {
     pub fn update(&mut self, y: &DVector<f64>) -> Result<()> {
         length(y.len(), self.model.output_dim(), "y")?;
         finite_vector(y, "y")?;
+        if let StateSet::ConstrainedZonotope(z) = &self.set {
+            // Transactional: the new set replaces the old only on success.
+            let (rows, eps_v, step) = (&self.model.rows, &self.model.eps_v, self.step);
+            let next = cz_filter::measurement_update(z, self.cz_limits()?, rows, y, eps_v)
+                .map_err(|e| e.at_step(step))?;
+            self.set = StateSet::ConstrainedZonotope(next);
+            return Ok(());
+        }
         if let StateSet::Zonotope(z) = &mut self.set {
             // Transactional by construction: `z` is written only after every strip succeeded.
             let cap = self.order * z.dim();
@@ -418,9 +379,9 @@ impl LinearSetFilter {
                 let r = match &mut *work {
                     StateSet::Box(b) => b.intersect_slab(row, yi, ei),
                     StateSet::Parallelotope(p) => p.intersect_slab(row, yi, ei),
-                    StateSet::Zonotope(_) => Err(Error::Invalid(
-                        "zonotope sets are updated by zonotope_filter::sweep".into(),
-                    )),
+                    StateSet::Zonotope(_) | StateSet::ConstrainedZonotope(_) => Err(
+                        Error::Invalid("zonotope sets are updated by their own kernels".into()),
+                    ),
                 };
                 r.map_err(|e| e.at_measurement(i).at_step(self.step))?;
             }
@@ -468,5 +429,13 @@ impl LinearSetFilter {
             visit(s, &self.set);
         }
         Ok(())
+    }
+}
+
+/// The default zonotope order of a shape (ignored by boxes and parallelotopes).
+fn default_order(shape: Shape) -> usize {
+    match shape {
+        Shape::ConstrainedZonotope => cz_filter::DEFAULT_ORDER,
+        _ => zonotope_filter::DEFAULT_ORDER,
     }
 }
