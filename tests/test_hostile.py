@@ -554,7 +554,11 @@ def test_singular_a_works(shape, a):
     p = par().time_update(a)
     assert_finite(p)
     assert p.contains(a @ par().center)
-    assert box().linear_map(a).is_degenerate
+    # The exact image of the box is flat; the sound result is flat up to its rounding bound
+    # (absorbed across the flat direction, not dropped) and holds every vertex's image.
+    q = box().linear_map(a)
+    assert all(q.contains(a @ v) for v in box().vertices())
+    assert q.volume <= 1e-12
 
 
 @pytest.mark.parametrize(
