@@ -7,14 +7,14 @@
 mod common;
 
 use common::gen::Gen;
-use common::linsys::{exact_hull, random_run, simulate, Run};
+use common::linsys::{degenerate_run, exact_hull, random_run, Run};
 use common::{cases_for, config};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 
 use smest_core::{
     zonotope_intersect_strip, zonotope_reduce, zonotope_time_update, Error, IntervalBox as SBox,
-    LinearModel, LinearSetFilter, Shape, StateSet, Zonotope,
+    LinearSetFilter, Shape, StateSet, Zonotope,
 };
 
 /// Support function h_Z(v) = v'c + sum_j |v'g_j| (accurate enough for a relative test).
@@ -122,22 +122,7 @@ proptest! {
     #[test]
     fn truth_inside_degenerate(seed in any::<u64>(), n in 1usize..=4, kind in 0usize..4) {
         let mut gen = Gen::new(seed);
-        let m = 1 + gen.index(n);
-        let mut a = common::linsys::dynamics(&mut gen, n, 1.0);
-        let mut eps_w = DVector::from_fn(n, |_, _| gen.range(0.02, 0.1));
-        let mut eps_v = DVector::from_fn(m, |_, _| gen.range(0.05, 0.3));
-        let mut h0 = DVector::from_fn(n, |_, _| gen.range(0.5, 2.0));
-        match kind {
-            0 => eps_w.fill(0.0),
-            1 => eps_v.fill(0.0),
-            2 => h0.fill(0.0),
-            _ => a.set_column(0, &DVector::zeros(n)),
-        }
-        let g = DMatrix::identity(n, n);
-        let b = gen.generic_mat(n, 1);
-        let c = gen.generic_mat(m, n);
-        let model = LinearModel::new(a, b, g, c, eps_w, eps_v).unwrap();
-        let run = simulate(&mut gen, model, h0, 10);
+        let run = degenerate_run(&mut gen, n, kind, 10);
         check_run(&run, 2, 1, 1)?;
     }
 }
