@@ -10,6 +10,7 @@
 mod common;
 
 use common::config;
+use common::exact::exact_sum;
 use common::gen::Gen;
 use common::linsys::{acc_sum, trajectory};
 use common::oracle::for_each_active_set;
@@ -84,30 +85,6 @@ fn dyadic_bounds(gen: &mut Gen, n: usize, p_zero: f64, lo: f64, hi: f64) -> DVec
             (gen.range(lo, hi) * 64.0).round().max(1.0) / 64.0
         }
     })
-}
-
-/// Row `i` of `sum m v` if every product and every partial sum is exact in f64, else None.
-fn exact_row(parts: &[(&DMatrix<f64>, &DVector<f64>)], i: usize) -> Option<f64> {
-    let mut s = 0.0f64;
-    for (m, v) in parts {
-        for j in 0..v.len() {
-            let p = m[(i, j)] * v[j];
-            let t = s + p;
-            let bb = t - s;
-            if m[(i, j)].mul_add(v[j], -p) != 0.0 || (s - (t - bb)) + (p - bb) != 0.0 {
-                return None;
-            }
-            s = t;
-        }
-    }
-    Some(s)
-}
-
-fn exact_sum(n: usize, parts: &[(&DMatrix<f64>, &DVector<f64>)]) -> Option<DVector<f64>> {
-    (0..n)
-        .map(|i| exact_row(parts, i))
-        .collect::<Option<Vec<_>>>()
-        .map(DVector::from_vec)
 }
 
 /// Like [`case`], but every number is a short dyadic and the simulation is checked to be

@@ -13,11 +13,13 @@
 
 mod common;
 
+use common::exact::exact_sum;
 use common::gen::Gen;
 use common::linsys::{degenerate_run, random_run, Run};
 use common::{config, sized, soundness_config};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
+use rand::Rng;
 
 use smest_core::{
     ConstrainedZonotope, CzLimits, Error, IntervalBox as SBox, LinearSetFilter, Shape, StateSet,
@@ -118,9 +120,18 @@ proptest! {
     }
 }
 
-/// A random constrained zonotope with k consistent constraints and a feasible xi0 with
-/// entries at ±1 (a point on the boundary of the cube), and `count` further feasible
-/// points: xi0 moved along the null space of A until an entry reaches ±1.
+/// A multiple of 2^-`bits` in [-1, 1].
+fn dyadic(gen: &mut Gen, bits: i32) -> f64 {
+    let steps = 1i64 << bits;
+    (gen.rng.random_range(-steps..=steps) as f64) / steps as f64
+}
+
+/// A random constrained zonotope (n x m generators, k constraint rows) and `count` + 1 of its
+/// points, every one exactly in the set: short dyadic data and A = [I_k | A2] with its columns
+/// permuted, so that the dependent part xi_d = b - A2 xi_f of a dyadic free part is exact, as
+/// are b and c + G xi (checked; a sample with |xi_d| > 1 is drawn again). Points computed in
+/// floating point from an approximately feasible xi would lie up to 1e-11 outside the set
+/// (deep run seed 7718816253425076121 of `hull_contains_points`).
 fn random_cz(
     gen: &mut Gen,
     n: usize,
@@ -129,44 +140,57 @@ fn random_cz(
     count: usize,
 ) -> (ConstrainedZonotope, Vec<DVector<f64>>) {
     let s = gen.scale();
-    let g = gen.mat(n, m) * s;
-    let a = gen.generic_mat(k, m);
-    let xi0 = DVector::from_fn(m, |_, _| {
-        if gen.bool(0.3) {
-            if gen.bool(0.5) {
-                1.0
+    let g = DMatrix::from_fn(n, m, |_, _| dyadic(gen, 4) * s);
+    let c = DVector::from_fn(n, |_, _| 4.0 * dyadic(gen, 4) * s);
+    let mut perm: Vec<usize> = (0..m).collect();
+    for i in (1..m).rev() {
+        perm.swap(i, gen.index(i + 1));
+    }
+    let a2 = DMatrix::from_fn(k, m - k, |_, _| dyadic(gen, 3));
+    let mut a = DMatrix::zeros(k, m);
+    for j in 0..m {
+        for r in 0..k {
+            a[(r, perm[j])] = if j < k {
+                f64::from(u8::from(r == j))
             } else {
-                -1.0
-            }
-        } else {
-            0.8 * gen.unit()
+                a2[(r, j - k)]
+            };
         }
-    });
-    let b = &a * &xi0;
-    let c = gen.vec(n) * s;
-    let z = ConstrainedZonotope::new(c.clone(), g.clone(), a.clone(), b).unwrap();
-    // Directions in the null space of A: r - A'(AA')^-1 A r.
-    let aat_inv = (&a * a.transpose()).try_inverse().unwrap();
-    let mut pts = vec![&c + &g * &xi0];
-    for _ in 0..count {
-        let r = gen.generic_vec(m);
-        let dir = &r - a.transpose() * (&aat_inv * (&a * &r));
-        let step = (0..m)
-            .filter(|&j| dir[j] != 0.0)
-            .map(|j| {
-                if dir[j] > 0.0 {
-                    (1.0 - xi0[j]) / dir[j]
-                } else {
-                    (-1.0 - xi0[j]) / dir[j]
-                }
-            })
-            .fold(f64::INFINITY, f64::min);
-        let xi = if step.is_finite() {
-            &xi0 + &dir * step
-        } else {
-            xi0.clone()
-        };
-        pts.push(&c + &g * xi);
+    }
+    let free = |gen: &mut Gen| {
+        DVector::from_fn(m - k, |_, _| match gen.index(4) {
+            0 => 1.0,
+            1 => -1.0,
+            _ => dyadic(gen, 4),
+        })
+    };
+    // xi in the permuted layout from its dependent and free parts.
+    let assemble = |d: &DVector<f64>, f: &DVector<f64>| {
+        let mut xi = DVector::zeros(m);
+        for j in 0..m {
+            xi[perm[j]] = if j < k { d[j] } else { f[j - k] };
+        }
+        xi
+    };
+    let id = DMatrix::identity(k, k);
+    let d0 = DVector::from_fn(k, |_, _| 0.5 * dyadic(gen, 4));
+    let f0 = free(gen).map(|v| 0.5 * v);
+    let b = exact_sum(k, &[(&id, &d0), (&a2, &f0)]).expect("short dyadics are exact");
+    let z = ConstrainedZonotope::new(c.clone(), g.clone(), a, b.clone()).unwrap();
+    let id_n = DMatrix::identity(n, n);
+    let point = |xi: &DVector<f64>| {
+        exact_sum(n, &[(&id_n, &c), (&g, xi)]).expect("short dyadics are exact")
+    };
+    let mut pts = vec![point(&assemble(&d0, &f0))];
+    let minus_a2 = -&a2;
+    let mut tries = 0;
+    while pts.len() <= count && tries < 50 * (count + 1) {
+        tries += 1;
+        let f = free(gen);
+        let d = exact_sum(k, &[(&id, &b), (&minus_a2, &f)]).expect("short dyadics are exact");
+        if d.amax() <= 1.0 {
+            pts.push(point(&assemble(&d, &f)));
+        }
     }
     (z, pts)
 }

@@ -326,3 +326,27 @@ impl ExactZono {
         out
     }
 }
+
+/// Row `i` of `sum m v` if every product and every partial sum is exact in f64, else None.
+pub fn exact_row(parts: &[(&DMatrix<f64>, &DVector<f64>)], i: usize) -> Option<f64> {
+    let mut s = 0.0f64;
+    for (m, v) in parts {
+        for j in 0..v.len() {
+            let p = m[(i, j)] * v[j];
+            let t = s + p;
+            let bb = t - s;
+            if m[(i, j)].mul_add(v[j], -p) != 0.0 || (s - (t - bb)) + (p - bb) != 0.0 {
+                return None;
+            }
+            s = t;
+        }
+    }
+    Some(s)
+}
+
+pub fn exact_sum(n: usize, parts: &[(&DMatrix<f64>, &DVector<f64>)]) -> Option<DVector<f64>> {
+    (0..n)
+        .map(|i| exact_row(parts, i))
+        .collect::<Option<Vec<_>>>()
+        .map(DVector::from_vec)
+}
