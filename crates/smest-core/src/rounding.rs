@@ -12,11 +12,14 @@
 //! The margins are a few ulps of the magnitudes involved, so the soundness tests check
 //! containment with a tolerance of a few ulps only.
 //!
-//! Known limit: numerically singular parallelotopes (no reliable strip form, e.g. a filter with
-//! zero process noise whose set collapses) receive a relative margin of a few ulps on their
-//! generators but no x-space absorption across their collapsed directions; their membership
-//! test (`contains`, an LP certificate) accepts residuals up to 1e-9 of max(1, the magnitudes).
-//! Subnormal underflow of tiny products is not covered by the a-priori bounds.
+//! Numerically singular parallelotopes (no certified strip form, e.g. a filter with zero
+//! process noise whose set collapses) absorb the x-space bound across their collapsed
+//! directions as axis segments by Theorem 2.5 (else into their bounding box), so the result is
+//! full-dimensional where the bound is not 0. Their membership test (`contains`, an LP
+//! certificate) accepts residuals up to 1e-9 of max(1, the magnitudes).
+//! Known limits: the carried strip form is trusted to a factor 2 between certified inversions
+//! (README, "Decisions"); subnormal underflow of tiny products is not covered by the a-priori
+//! bounds.
 
 /// Unit roundoff of f64 (2^-53).
 pub const UNIT_ROUNDOFF: f64 = f64::EPSILON / 2.0;

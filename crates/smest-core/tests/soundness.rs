@@ -533,6 +533,34 @@ proptest! {
 mod deep_regressions {
     use super::*;
 
+    /// Theorem 3.1 on four nearly collinear generators (a review's exact-arithmetic repro):
+    /// the naive determinants cancelled and the sum lost 43% of its extent.
+    #[test]
+    fn thm31_nearly_collinear_generators() {
+        let t = [
+            [0.1378168285431361, -0.10185717762446922],
+            [-0.6155837979168344, 0.4549635114229538],
+            [0.20152687953207643, -0.14894377835852513],
+            [0.6306009101623232, -0.4660623060009802],
+        ];
+        let par = |a: [f64; 2], b: [f64; 2]| {
+            Parallelotope::new(
+                DVector::zeros(2),
+                DMatrix::from_column_slice(2, 2, &[a[0], a[1], b[0], b[1]]),
+            )
+            .unwrap()
+        };
+        let r = smest_core::sum_parallelograms(&par(t[0], t[1]), &par(t[2], t[3])).unwrap();
+        for s in 0..16 {
+            let v = DVector::from_fn(2, |i, _| {
+                (0..4)
+                    .map(|k| if s >> k & 1 == 1 { t[k][i] } else { -t[k][i] })
+                    .sum::<f64>()
+            });
+            assert!(r.contains(&v), "vertex {v:?} of the sum outside {r:?}");
+        }
+    }
+
     /// A = 0 (the image is the drift B u plus the noise segment, a flat set): the rounding bound
     /// of B u had been scaled by gamma twice and, the result being degenerate, then dropped;
     /// both hid behind the degenerate membership test's 1e-9 tolerance until the flat

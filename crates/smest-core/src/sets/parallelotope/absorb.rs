@@ -266,7 +266,9 @@ where
             }
             let res = &tv - &tm * &hd;
             for i in 0..n {
-                err[i] += res[i].abs() + gamma(n + 2) * (tv[i].abs() + smax * hd.amax());
+                // The rounding of t - T h: gamma_{n+2} (|t| + |T| |h|), row by row.
+                let th: f64 = (0..n).map(|j| (tm[(i, j)] * hd[j]).abs()).sum();
+                err[i] += res[i].abs() + gamma(n + 2) * (tv[i].abs() + th);
             }
             self.strips = None;
             let mut work = vec![0.0; 2 * n];

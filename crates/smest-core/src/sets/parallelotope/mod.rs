@@ -192,7 +192,7 @@ where
     fn contains_degenerate(&self, d: &OVector<f64, D>) -> bool {
         let n = self.dim();
         // Numerically singular sets are decided to 1e-9 of max(1, their magnitudes): see
-        // crate::rounding (their collapsed directions carry no x-space margin).
+        // crate::rounding.
         let scale = 1.0 + d.amax() + self.generators.amax() + self.center.amax();
         let g = DMatrix::from_iterator(n, n, self.generators.iter().cloned());
         let dv = DVector::from_iterator(n, d.iter().cloned());

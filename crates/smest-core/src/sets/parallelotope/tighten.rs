@@ -62,7 +62,10 @@ where
                 .map(|j| (self.generators[(i, j)] * mid[j]).abs())
                 .sum::<f64>()
                 + self.center[i].abs();
-            err[i] += gamma(n + 3) * mag;
+            // The rounding of the scaled columns themselves (each entry by at most
+            // gamma_1 of its value): an x-space error, not covered by the widths' margin.
+            let scaled: f64 = (0..n).map(|j| out.generators[(i, j)].abs()).sum();
+            err[i] += gamma(n + 3) * mag + gamma(1) * scaled;
         }
         out.strips = if lo.iter().all(|w| *w > 0.0) {
             let mut q = p;
