@@ -7,14 +7,19 @@ use nalgebra::{DefaultAllocator, Dim, OMatrix};
 
 use crate::rounding::gamma;
 
-/// det[a b] by Kahan's algorithm with fused multiply-adds: relative error at most 2u
-/// (Jeannerod, Louvet, Muller 2013), also when the columns are nearly collinear. The naive
-/// a0 b1 - a1 b0 cancels there, and Theorem 3.1's coefficients alpha / eta then lost all
+/// det[a b] with a relative error of at most about 3u: the plain a0 b1 - a1 b0 when its two
+/// products do not cancel (|p| + |q| <= 2 |p - q|), else Kahan's algorithm with fused
+/// multiply-adds (at most 2u, Jeannerod, Louvet, Muller 2013). The plain form alone cancels
+/// for nearly collinear columns, and Theorem 3.1's coefficients alpha / eta then lost all
 /// accuracy: results 43% too short along nearly collinear generators (found by review).
 fn det2(a: [f64; 2], b: [f64; 2]) -> f64 {
-    let w = a[1] * b[0];
-    let e = a[1].mul_add(b[0], -w);
-    let f = a[0].mul_add(b[1], -w);
+    let (p, q) = (a[0] * b[1], a[1] * b[0]);
+    let d = p - q;
+    if p.abs() + q.abs() <= 2.0 * d.abs() {
+        return d;
+    }
+    let e = a[1].mul_add(b[0], -q);
+    let f = a[0].mul_add(b[1], -q);
     f - e
 }
 
