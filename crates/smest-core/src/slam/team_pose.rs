@@ -7,7 +7,7 @@
 //! - **State**: per robot a [`PoseSlam`] (position set and heading interval in the team
 //!   frame, its outlier and recovery records), and one landmark map shared by the team.
 //! - **Time update** ([`TeamPoseSlam::predict`]): [`PoseSlam::predict`] of that robot (the
-//!   exact rotated-displacement enclosure). An unknown robot's placeholder is predicted too
+//!   exact rotated-displacement enclosure). An unknown robot's stand-in state is predicted too
 //!   (so that its step count is its own number of steps) and replaced when it is linked.
 //! - **Measurement update** ([`TeamPoseSlam::update`], `team_update`): first the robot
 //!   sightings, in batch order, then each observer's landmark measurements (robots in index
