@@ -284,8 +284,18 @@ impl SectorSupport {
     }
 
     /// `[min, max]` of `d . q` over the sector, rounded outward.
+    ///
+    /// `|d|` is `sqrt(d.x^2 + d.y^2)` (relative error at most 2.5u, inside the `gamma(8)`
+    /// slack below) when the squares neither overflow nor lose precision to underflow, and
+    /// libm's `hypot` otherwise: the SLAM strips are unit directions, where `hypot` was 10% of
+    /// the parallelogram step.
     pub fn interval(&self, d: &Vector2<f64>) -> (f64, f64) {
-        let norm = d.x.hypot(d.y);
+        let n2 = d.x * d.x + d.y * d.y;
+        let norm = if (1e-280..=1e280).contains(&n2) {
+            n2.sqrt()
+        } else {
+            d.x.hypot(d.y)
+        };
         let du = d.dot(&self.u);
         let mut hi = f64::NEG_INFINITY;
         let mut lo = f64::INFINITY;

@@ -210,10 +210,12 @@ fn parallelogram_update_is_close_to_the_exact_set() {
         // Sound: the result contains the exact set (its vertices, to a relative 1e-9).
         for v in &exact_r {
             let tol = 1e-9 * (1.0 + v.norm());
-            assert!((0..4).all(|k| {
-                let e = P2::new([tol, -tol, 0.0, 0.0][k], [0.0, 0.0, tol, -tol][k]);
-                r.contains(&(v + e)) || r.contains(v)
-            }));
+            // Within `tol` of r: v itself, or v moved by `tol` towards r's center (the exact
+            // vertices are computed in floating point and may sit an ulp outside a boundary
+            // that the step left unchanged).
+            let to_center = r.center() - v;
+            let inward = to_center * (tol / to_center.norm().max(tol));
+            assert!(r.contains(v) || r.contains(&(v + inward)), "{v:?} outside {r:?}");
         }
         pr.push(r.volume() / ar);
         pl.push(l.volume() / al);

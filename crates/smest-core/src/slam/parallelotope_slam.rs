@@ -123,6 +123,26 @@ fn exact_sum_strip(
     )
 }
 
+/// Whether `p` lies inside the strip `|d . x - value| <= width`, judged by its outward-rounded
+/// support in `d` ([`enclosing_strip`]). Then `p ∩ strip = p` and Theorem 2.6 could only keep
+/// `p` and round it outward: the cut is skipped. Skipping a cut is sound whatever this test
+/// says (the set contains its intersection with the strip); the test only keeps the skipped
+/// cuts to those that cannot shrink the set. About 20 flops against a Theorem 2.6 step's 400
+/// instructions.
+fn inside_strip(p: &Parallelogram, d: &Vector2<f64>, value: f64, width: f64) -> bool {
+    let (c, w) = enclosing_strip(p, d);
+    (c - value).abs() + w <= width
+}
+
+/// Theorem 2.6 by the strip `|d . x - value| <= width`, unless `set` already lies inside it
+/// ([`inside_strip`]: nothing to cut).
+fn cut(set: &mut Parallelogram, d: &Vector2<f64>, value: f64, width: f64) -> Result<()> {
+    if inside_strip(set, d, value, width) {
+        return Ok(());
+    }
+    set.intersect_slab(d, value, width)
+}
+
 /// `P{set ∩ (base + M)}`: the smaller (in area) of two candidates, both containing the exact
 /// intersection (an implementation choice beyond Table 4.2, see README):
 ///
@@ -131,11 +151,13 @@ fn exact_sum_strip(
 ///    of `base`;
 /// 2. the exact box intersection `B{set} ∩ B{base + M}` (the box method's step: the exact
 ///    axis strips of `base + M` are `B{base} + B{M}`), cut by the faces of `set` and the same
-///    oblique strips.
+///    oblique strips; only when the axis strips cut `B{set}` (otherwise it starts from
+///    `B{set}` and is cut by the same strips as candidate 1, which starts from `set`).
 ///
 /// Each strip contains `base + M` (resp. `set`) and Theorem 2.6 never enlarges a set, so the
-/// result contains `set ∩ (base + M)`. Cost: 8 exact strips (2 cos/sin-free support
-/// evaluations each) and 14 Theorem 2.6 steps.
+/// result contains `set ∩ (base + M)`; a strip that `set` already lies in is not applied
+/// ([`cut`]). Cost: 8 exact strips (cos/sin-free support evaluations) and at most 14
+/// Theorem 2.6 steps, in steady state few (most strips of a well-known map do not cut).
 fn intersect_exact_sum(
     set: &mut Parallelogram,
     base: &Parallelogram,
@@ -168,25 +190,29 @@ fn intersect_exact_sum(
     // measurable here: they serve candidate 2).
     let mut out = set.clone();
     for (d, &(value, width)) in dirs.iter().zip(&strips).take(6) {
-        out.intersect_slab(d, value, width)?;
+        cut(&mut out, d, value, width)?;
     }
     // Candidate 2: the exact box intersection B{set} ∩ B{base + M} (the box method's step,
     // the axis strips being exact), cut by the set's own faces and the other strips.
     let (x, y) = (strips[6], strips[7]);
-    let cb = Box2::from_parts(Vector2::new(x.0, y.0), Vector2::new(x.1, y.1));
-    let mut alt = Parallelogram::from_box(&set.bounding_box().intersect(&cb)?);
-    for d in [a0, a1] {
-        let (value, width) = enclosing_strip(set, &d);
-        alt.intersect_slab(&d, value, width)?;
+    let sb = set.bounding_box();
+    let (sc, sh) = (sb.center(), sb.half_widths());
+    let box_cuts = (sc.x - x.0).abs() + sh.x > x.1 || (sc.y - y.0).abs() + sh.y > y.1;
+    if box_cuts {
+        let cb = Box2::from_parts(Vector2::new(x.0, y.0), Vector2::new(x.1, y.1));
+        let mut alt = Parallelogram::from_box(&sb.intersect(&cb)?);
+        for d in [a0, a1] {
+            let (value, width) = enclosing_strip(set, &d);
+            cut(&mut alt, &d, value, width)?;
+        }
+        for (d, &(value, width)) in dirs.iter().zip(&strips).take(6) {
+            cut(&mut alt, d, value, width)?;
+        }
+        if alt.volume() < out.volume() {
+            out = alt;
+        }
     }
-    for (d, &(value, width)) in dirs.iter().zip(&strips).take(6) {
-        alt.intersect_slab(d, value, width)?;
-    }
-    *set = if alt.volume() < out.volume() {
-        alt
-    } else {
-        out
-    };
+    *set = out;
     Ok(())
 }
 
