@@ -163,8 +163,32 @@ impl AnnularSector {
             self.bearing - self.half_angle,
             self.bearing + self.half_angle,
         );
-        let (s0, c0) = a0.sin_cos();
-        let (s1, c1) = a1.sin_cos();
+        self.box_from_ends(a0.sin_cos(), a1.sin_cos())
+    }
+
+    /// [`AnnularSector::landmark_offset_box`] with the directions of the two bounding rays
+    /// taken from `half = half_angle.sin_cos()` (shared by the measurements of a scan with one
+    /// bearing bound) by the angle-sum formulas: one `sin_cos` instead of two. Their rounding
+    /// (at most about 4u each, the subtraction `T -/+ eps_theta` being avoided) is inside
+    /// [`AnnularSector::margin`] (32u); the box contains `M_L` like the two-`sin_cos` one,
+    /// which it equals up to a few ulps.
+    pub(crate) fn landmark_offset_box_with(&self, half: (f64, f64)) -> Box2 {
+        let [e0, e1] = self.ends_with(half);
+        self.box_from_ends((e0.y, e0.x), (e1.y, e1.x))
+    }
+
+    /// The directions `(cos, sin)` of the rays `T - eps_theta` and `T + eps_theta` from
+    /// `half = eps_theta.sin_cos()` and one `sin_cos` of the bearing (angle-sum formulas).
+    fn ends_with(&self, (sh, ch): (f64, f64)) -> [Vector2<f64>; 2] {
+        let (sb, cb) = self.bearing.sin_cos();
+        [
+            Vector2::new(cb * ch + sb * sh, sb * ch - cb * sh),
+            Vector2::new(cb * ch - sb * sh, sb * ch + cb * sh),
+        ]
+    }
+
+    /// Proposition 4.2 from the `(sin, cos)` of the two bounding rays.
+    fn box_from_ends(&self, (s0, c0): (f64, f64), (s1, c1): (f64, f64)) -> Box2 {
         let mut lo = Vector2::new(f64::INFINITY, f64::INFINITY);
         let mut hi = -lo;
         let mut add = |p: Vector2<f64>| {
@@ -241,6 +265,23 @@ impl AnnularSector {
             u: Vector2::new(c, s),
             cos_half: self.half_angle.cos(),
             ends: [Vector2::new(c0, s0), Vector2::new(c1, s1)],
+            pad: 2.0 * self.margin(),
+        }
+    }
+
+    /// [`AnnularSector::support`] with `half = half_angle.sin_cos()` given (shared by the
+    /// measurements of a scan with one bearing bound): the ray directions by the angle-sum
+    /// formulas ([`AnnularSector::landmark_offset_box_with`]), one `sin_cos` instead of three
+    /// and a `cos`. Their rounding (about 4u) is inside the support's `pad` (64u).
+    pub(crate) fn support_with(&self, half: (f64, f64)) -> SectorSupport {
+        let (s, c) = self.bearing.sin_cos();
+        SectorSupport {
+            sector: *self,
+            inner: self.inner,
+            outer: self.outer,
+            u: Vector2::new(c, s),
+            cos_half: half.1,
+            ends: self.ends_with(half),
             pad: 2.0 * self.margin(),
         }
     }
@@ -367,6 +408,39 @@ mod tests {
             assert!(pts.iter().all(|q| p.contains(q)));
             let m = s.robot_offset_parallelogram();
             assert!(pts.iter().all(|q| m.contains(&-q)));
+        }
+    }
+
+    /// The one-`sin_cos` forms (angle-sum ray directions) contain the sector and agree with
+    /// the two-`sin_cos` forms to a few ulps of the radius.
+    #[test]
+    fn shared_half_angle_forms_contain_the_sector() {
+        for &(d, ed, t, et) in &[
+            (5.0, 0.5, 0.3, 0.1),
+            (5.0, 0.5, PI, 0.2),
+            (5.0, 6.0, -3.0, 0.5),
+            (2.0, 0.1, 1.0, 2.5),
+            (2.0, 0.0, 0.0, 0.0),
+            (3.0, 1.0, 0.7, 4.0),
+            (40.0, 1.6, -1.5707963267948966, 0.02),
+        ] {
+            let s = AnnularSector::new(d, ed, t, et).unwrap();
+            let half = s.half_angle().sin_cos();
+            let (b, bw) = (s.landmark_offset_box(), s.landmark_offset_box_with(half));
+            let pts = samples(&s, 150);
+            assert!(pts.iter().all(|p| bw.contains(p)));
+            let tol = 1e-14 * s.outer_radius();
+            assert!((b.lower() - bw.lower()).amax() <= tol);
+            assert!((b.upper() - bw.upper()).amax() <= tol);
+            let (sp, sw) = (s.support(), s.support_with(half));
+            for k in 0..64 {
+                let a = k as f64 * PI / 32.0;
+                let dir = Vector2::new(a.cos(), a.sin());
+                let (lo, hi) = sw.interval(&dir);
+                assert!(pts.iter().all(|p| (lo..=hi).contains(&dir.dot(p))));
+                let (lo0, hi0) = sp.interval(&dir);
+                assert!((lo - lo0).abs() <= tol && (hi - hi0).abs() <= tol);
+            }
         }
     }
 

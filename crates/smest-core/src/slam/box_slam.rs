@@ -24,6 +24,10 @@ impl SlamSet for Box2 {
         s.landmark_offset_box()
     }
 
+    fn prepare_with(s: &AnnularSector, half: (f64, f64)) -> Box2 {
+        s.landmark_offset_box_with(half)
+    }
+
     fn point(p: &Vector2<f64>) -> Result<Self> {
         Box2::point(*p)
     }

@@ -375,6 +375,8 @@ impl<S: SlamSet> Slam<S> {
         let sc = &mut self.scratch;
         sc.clear_measurements();
         let contract = self.options.contract;
+        // The sin_cos of the last half-angle (a scan's bearing bounds are usually equal).
+        let mut half = (f64::NAN, (0.0, 0.0));
         for j in 0..k {
             // `z` is validated: only the sector's own checks (range + eps_range) remain.
             let (r, er) = (z.ranges[j], z.eps_range[j]);
@@ -385,7 +387,11 @@ impl<S: SlamSet> Slam<S> {
                 Err(Error::Empty { .. }) if robust => (PLACEHOLDER, Some(SlamOutlierStage::Range)),
                 Err(e) => return Err(fail(e, j)),
             };
-            sc.offsets.push(S::prepare(&s));
+            let h = s.half_angle();
+            if h != half.0 {
+                half = (h, h.sin_cos());
+            }
+            sc.offsets.push(S::prepare_with(&s, half.1));
             if contract {
                 sc.sectors.push(s);
             }

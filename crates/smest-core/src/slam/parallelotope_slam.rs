@@ -225,6 +225,10 @@ impl SlamSet for Parallelogram {
         s.support()
     }
 
+    fn prepare_with(s: &AnnularSector, half: (f64, f64)) -> SectorSupport {
+        s.support_with(half)
+    }
+
     fn point(p: &Vector2<f64>) -> Result<Self> {
         Parallelogram::new(*p, Matrix2::zeros())
     }

@@ -30,6 +30,11 @@ pub trait SlamSet:
     /// The per-measurement data of the sector `s` used by [`SlamSet::intersect_sum`] and
     /// [`SlamSet::enclose_sum`].
     fn prepare(s: &AnnularSector) -> Self::Offset;
+    /// [`SlamSet::prepare`] with `half = s.half_angle().sin_cos()` given (the measurements of
+    /// a scan usually share their bearing bound, [`super::Slam::update`] reuses it): the same
+    /// guarantee with one `sin_cos` per measurement (the ray directions by the angle-sum
+    /// formulas, their rounding inside the sector's margin), equal to `prepare` up to ulps.
+    fn prepare_with(s: &AnnularSector, half: (f64, f64)) -> Self::Offset;
 
     /// The degenerate set holding the single point `p` (e.g. the robot start, SPEC 5.3).
     fn point(p: &Vector2<f64>) -> Result<Self>;
