@@ -363,7 +363,7 @@ impl SectorSupport {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::f64::consts::PI;
+    use std::f64::consts::{FRAC_PI_2, PI};
 
     fn samples(s: &AnnularSector, k: usize) -> Vec<Vector2<f64>> {
         let mut out = Vec::new();
@@ -422,7 +422,7 @@ mod tests {
             (2.0, 0.1, 1.0, 2.5),
             (2.0, 0.0, 0.0, 0.0),
             (3.0, 1.0, 0.7, 4.0),
-            (40.0, 1.6, -1.5707963267948966, 0.02),
+            (40.0, 1.6, -FRAC_PI_2, 0.02),
         ] {
             let s = AnnularSector::new(d, ed, t, et).unwrap();
             let half = s.half_angle().sin_cos();

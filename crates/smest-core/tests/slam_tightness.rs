@@ -215,7 +215,10 @@ fn parallelogram_update_is_close_to_the_exact_set() {
             // that the step left unchanged).
             let to_center = r.center() - v;
             let inward = to_center * (tol / to_center.norm().max(tol));
-            assert!(r.contains(v) || r.contains(&(v + inward)), "{v:?} outside {r:?}");
+            assert!(
+                r.contains(v) || r.contains(&(v + inward)),
+                "{v:?} outside {r:?}"
+            );
         }
         pr.push(r.volume() / ar);
         pl.push(l.volume() / al);
