@@ -377,16 +377,21 @@ mod tests {
         out
     }
 
+    /// Sectors `(range, eps_range, bearing, eps_bearing)`: thin and thick, at pi, clipped at
+    /// the origin, wider than pi/2, the whole corona, a point, a far landmark on an axis.
+    const CASES: [(f64, f64, f64, f64); 7] = [
+        (5.0, 0.5, 0.3, 0.1),
+        (5.0, 0.5, PI, 0.2),
+        (5.0, 6.0, -3.0, 0.5),
+        (2.0, 0.1, 1.0, 2.5),
+        (2.0, 0.0, 0.0, 0.0),
+        (3.0, 1.0, 0.7, 4.0),
+        (40.0, 1.6, -FRAC_PI_2, 0.02),
+    ];
+
     #[test]
     fn box_contains_and_is_tight() {
-        for &(d, ed, t, et) in &[
-            (5.0, 0.5, 0.3, 0.1),
-            (5.0, 0.5, PI, 0.2),
-            (5.0, 6.0, -3.0, 0.5),
-            (2.0, 0.1, 1.0, 2.5),
-            (2.0, 0.0, 0.0, 0.0),
-            (3.0, 1.0, 0.7, 4.0),
-        ] {
+        for &(d, ed, t, et) in &CASES {
             let s = AnnularSector::new(d, ed, t, et).unwrap();
             let b = s.landmark_offset_box();
             let pts = samples(&s, 150);
@@ -415,15 +420,7 @@ mod tests {
     /// the two-`sin_cos` forms to a few ulps of the radius.
     #[test]
     fn shared_half_angle_forms_contain_the_sector() {
-        for &(d, ed, t, et) in &[
-            (5.0, 0.5, 0.3, 0.1),
-            (5.0, 0.5, PI, 0.2),
-            (5.0, 6.0, -3.0, 0.5),
-            (2.0, 0.1, 1.0, 2.5),
-            (2.0, 0.0, 0.0, 0.0),
-            (3.0, 1.0, 0.7, 4.0),
-            (40.0, 1.6, -FRAC_PI_2, 0.02),
-        ] {
+        for &(d, ed, t, et) in &CASES {
             let s = AnnularSector::new(d, ed, t, et).unwrap();
             let half = s.half_angle().sin_cos();
             let (b, bw) = (s.landmark_offset_box(), s.landmark_offset_box_with(half));
