@@ -49,6 +49,19 @@ pub(crate) struct ZonoWork {
     a: Vec<f64>,
     lam: Vec<f64>,
     score: Vec<(f64, usize)>,
+    kept: Vec<bool>,
+    rows: Vec<f64>,
+    drift: Vec<f64>,
+    frame: FrameScratch,
+}
+
+/// Scratch of the frame choice of the reduction (reused, no allocation per step).
+#[derive(Debug, Clone, Default)]
+struct FrameScratch {
+    resid: Vec<f64>,
+    norms: Vec<f64>,
+    order: Vec<usize>,
+    q: Vec<f64>,
 }
 
 impl ZonoWork {
@@ -99,15 +112,19 @@ impl ZonoWork {
     pub(crate) fn linear_map(&mut self, a: &DMatrix<f64>, drift: &[f64], drift_err: &[f64]) {
         let (n, r) = (self.n, self.r);
         // v = |c| + sum_j |g_j|; the rounding of A c, A G is within gamma_{n+1} |A| v.
-        let mut v = self.c.iter().map(|x| x.abs()).collect::<Vec<f64>>();
+        let mut rows = std::mem::take(&mut self.rows);
+        rows.clear();
+        rows.extend(self.c.iter().map(|x| x.abs()));
+        rows.resize(2 * n, 0.0);
+        rows.extend_from_slice(drift);
+        let (v, rest) = rows.split_at_mut(n);
+        let (err_new, c_new) = rest.split_at_mut(n);
         for col in self.g[..n * r].chunks_exact(n) {
             for (vi, x) in v.iter_mut().zip(col) {
                 *vi += x.abs();
             }
         }
         let g_new = gamma(n + 2);
-        let mut err_new = vec![0.0; n];
-        let mut c_new = drift.to_vec();
         for (j, acol) in a.as_slice().chunks_exact(n).enumerate() {
             let (cj, vj, ej) = (self.c[j], v[j], self.err[j]);
             for i in 0..n {
@@ -119,6 +136,9 @@ impl ZonoWork {
         for i in 0..n {
             err_new[i] += g_new * drift[i].abs() + drift_err[i];
         }
+        self.c.copy_from_slice(c_new);
+        self.err.copy_from_slice(err_new);
+        self.rows = rows;
         self.tmp.clear();
         self.tmp.resize(n * r, 0.0);
         if r > 0 {
@@ -127,8 +147,6 @@ impl ZonoWork {
             out.gemm(1.0, a, &gv, 0.0);
         }
         std::mem::swap(&mut self.g, &mut self.tmp);
-        self.c = c_new;
-        self.err = err_new;
     }
 
     /// Sum of the half-widths of the interval hull (the size measure of repeated sweeps).
@@ -163,8 +181,10 @@ pub(crate) fn time_update(
     w: &DMatrix<f64>,
 ) -> Result<()> {
     let n = work.n;
-    let mut bu = vec![0.0; n];
-    let mut bu_err = vec![0.0; n];
+    let mut drift = std::mem::take(&mut work.drift);
+    drift.clear();
+    drift.resize(2 * n, 0.0);
+    let (bu, bu_err) = drift.split_at_mut(n);
     let gp = gamma(u.len() + 1);
     for (j, bcol) in b.as_slice().chunks_exact(n).enumerate() {
         for i in 0..n {
@@ -173,7 +193,8 @@ pub(crate) fn time_update(
             bu_err[i] += gp * v.abs();
         }
     }
-    work.linear_map(a, &bu, &bu_err);
+    work.linear_map(a, bu, bu_err);
+    work.drift = drift;
     work.append(w);
     work.reduce(order * n)
 }

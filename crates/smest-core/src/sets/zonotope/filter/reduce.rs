@@ -14,10 +14,14 @@
 //! where an axis-aligned box would suffer the wrapping effect (measured: the box filter
 //! diverges on marginally stable systems with generic outputs).
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DMatrixView, DMatrixViewMut, DVector};
 
-use super::ZonoWork;
+use super::{FrameScratch, ZonoWork};
 use crate::{Error, Parallelotope};
+
+/// From this dimension on the scores are one blocked gemm (matrixmultiply), below it a plain
+/// column loop (the gemm's packing costs more than the product at small n).
+const GEMM_FROM: usize = 16;
 
 impl ZonoWork {
     /// Move into the first n slots the generators of a well-conditioned frame: greedy
@@ -30,12 +34,18 @@ impl ZonoWork {
     /// 100x for one step (measured on E10, n = 2, m = 1). Cost O(n^2 r).
     fn choose_frame(&mut self) {
         let (n, r) = (self.n, self.r);
-        let mut resid = self.g[..n * r].to_vec();
-        let mut norms: Vec<f64> = resid
-            .chunks_exact(n)
-            .map(|c| c.iter().map(|v| v * v).sum())
-            .collect();
-        let mut order: Vec<usize> = (0..r).collect();
+        let mut resid = std::mem::take(&mut self.frame.resid);
+        let mut norms = std::mem::take(&mut self.frame.norms);
+        let mut order = std::mem::take(&mut self.frame.order);
+        let mut q = std::mem::take(&mut self.frame.q);
+        resid.clear();
+        resid.extend_from_slice(&self.g[..n * r]);
+        norms.clear();
+        norms.extend(resid.chunks_exact(n).map(|c| c.iter().map(|v| v * v).sum::<f64>()));
+        order.clear();
+        order.extend(0..r);
+        q.clear();
+        q.resize(n, 0.0);
         for k in 0..n {
             let best = (k..r)
                 .max_by(|&i, &j| norms[order[i]].total_cmp(&norms[order[j]]).then(j.cmp(&i)))
@@ -46,29 +56,74 @@ impl ZonoWork {
             if nrm == 0.0 || !nrm.is_finite() {
                 break;
             }
-            let q: Vec<f64> = resid[p * n..(p + 1) * n].iter().map(|v| v / nrm).collect();
+            q.iter_mut()
+                .zip(&resid[p * n..(p + 1) * n])
+                .for_each(|(qi, v)| *qi = v / nrm);
             for &j in &order[k + 1..] {
                 let col = &mut resid[j * n..(j + 1) * n];
                 let dot: f64 = col.iter().zip(&q).map(|(a, b)| a * b).sum();
-                col.iter_mut().zip(&q).for_each(|(a, b)| *a -= dot * b);
-                norms[j] = col.iter().map(|v| v * v).sum();
+                let mut nrm2 = 0.0;
+                for (a, b) in col.iter_mut().zip(&q) {
+                    *a -= dot * b;
+                    nrm2 += *a * *a;
+                }
+                norms[j] = nrm2;
             }
         }
-        if order[..n].iter().enumerate().all(|(k, &p)| k == p) {
-            return;
+        let unchanged = order[..n].iter().enumerate().all(|(k, &p)| k == p);
+        if !unchanged {
+            // Chosen frame first, the others after it in their previous order (`norms` is
+            // reused as the chosen flags: 0 chosen, 1 not).
+            norms.iter_mut().for_each(|v| *v = 1.0);
+            order[..n].iter().for_each(|&p| norms[p] = 0.0);
+            let mut out = std::mem::take(&mut self.tmp);
+            out.clear();
+            for &p in &order[..n] {
+                out.extend_from_slice(&self.g[p * n..(p + 1) * n]);
+            }
+            for p in (0..r).filter(|&p| norms[p] != 0.0) {
+                out.extend_from_slice(&self.g[p * n..(p + 1) * n]);
+            }
+            self.tmp = std::mem::replace(&mut self.g, out);
         }
-        // Chosen frame first, the others after it in their previous order.
-        let mut chosen = vec![false; r];
-        order[..n].iter().for_each(|&p| chosen[p] = true);
-        let mut out = std::mem::take(&mut self.tmp);
-        out.clear();
-        for &p in &order[..n] {
-            out.extend_from_slice(&self.g[p * n..(p + 1) * n]);
+        self.frame = FrameScratch {
+            resid,
+            norms,
+            order,
+            q,
+        };
+    }
+
+    /// `self.score[j] = (|T^-1 g_{n+j}|_1, j)` for the free generators, `inv` = T^-1 (n x n,
+    /// column-major), by one product T^-1 G_free (blocked gemm for large n). Cost O(n^2 r).
+    fn score_by_inverse(&mut self, inv: &DMatrix<f64>) {
+        let (n, r) = (self.n, self.r);
+        let free = r - n;
+        let mut prod = std::mem::take(&mut self.tmp);
+        prod.clear();
+        prod.resize(n * free, 0.0);
+        let gf = &self.g[n * n..n * r];
+        if n >= GEMM_FROM {
+            let gv = DMatrixView::from_slice(gf, n, free);
+            let mut out = DMatrixViewMut::from_slice(&mut prod, n, free);
+            out.gemm(1.0, inv, &gv, 0.0);
+        } else {
+            let m = inv.as_slice();
+            for (col, out) in gf.chunks_exact(n).zip(prod.chunks_exact_mut(n)) {
+                for (mk, &x) in m.chunks_exact(n).zip(col) {
+                    for (o, &v) in out.iter_mut().zip(mk) {
+                        *o += v * x;
+                    }
+                }
+            }
         }
-        for p in (0..r).filter(|&p| !chosen[p]) {
-            out.extend_from_slice(&self.g[p * n..(p + 1) * n]);
-        }
-        self.tmp = std::mem::replace(&mut self.g, out);
+        self.score.clear();
+        self.score.extend(
+            prod.chunks_exact(n)
+                .enumerate()
+                .map(|(j, v)| (v.iter().map(|x| x.abs()).sum::<f64>(), j)),
+        );
+        self.tmp = prod;
     }
 
     /// Reduce `Z(c, G) ⊕ B(0, err)` to at most `cap` generators (`cap >= n`), containing it.
@@ -94,37 +149,25 @@ impl ZonoWork {
         self.choose_frame();
         let t = DMatrix::from_column_slice(n, n, &self.g[..n * n]);
         let mut p = Parallelotope::new(DVector::zeros(n), t)?;
-        self.score.clear();
-        {
-            let inv = p.strips.as_ref();
-            for j in 0..free {
-                let col = &self.g[(n + j) * n..(n + j + 1) * n];
-                let s = match inv {
-                    Some(m) => {
-                        let mut s = 0.0;
-                        for i in 0..n {
-                            let mut v = 0.0;
-                            for k in 0..n {
-                                v += m[(i, k)] * col[k];
-                            }
-                            s += v.abs();
-                        }
-                        s
-                    }
-                    None => {
+        let mut is_kept = std::mem::take(&mut self.kept);
+        is_kept.clear();
+        is_kept.resize(free, true);
+        if free > keep {
+            match p.strips.as_ref() {
+                Some(inv) => self.score_by_inverse(inv),
+                None => {
+                    self.score.clear();
+                    for j in 0..free {
+                        let col = &self.g[(n + j) * n..(n + j + 1) * n];
                         let (mut l1, mut linf) = (0.0f64, 0.0f64);
                         for x in col {
                             l1 += x.abs();
                             linf = linf.max(x.abs());
                         }
-                        l1 - linf
+                        self.score.push((l1 - linf, j));
                     }
-                };
-                self.score.push((s, j));
+                }
             }
-        }
-        let mut is_kept = vec![true; free];
-        if free > keep {
             let by_score =
                 |x: &(f64, usize), y: &(f64, usize)| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1));
             if keep > 0 {
@@ -172,6 +215,7 @@ impl ZonoWork {
         }
         self.tmp = std::mem::replace(&mut self.g, out);
         self.r = count;
+        self.kept = is_kept;
         Ok(())
     }
 }

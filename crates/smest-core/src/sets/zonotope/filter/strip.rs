@@ -79,19 +79,26 @@ impl ZonoWork {
         let out =
             crate::sets::strip::tighten_into(&self.a, dc - y, e, data_err, &mut mid, &mut half);
         if out.is_ok() {
+            // Column by column (contiguous); per coordinate the sums run over k in order.
             let g2 = gamma(r + 3);
-            for i in 0..n {
-                let (mut shift, mut mag) = (0.0f64, self.c[i].abs());
-                for k in 0..r {
-                    let x = self.g[k * n + i];
-                    let v = x * mid[k];
-                    shift += v;
-                    mag += v.abs() + (x * half[k]).abs();
-                    self.g[k * n + i] = x * half[k];
+            let mut rows = std::mem::take(&mut self.rows);
+            rows.clear();
+            rows.resize(2 * n, 0.0);
+            let (shift, mag) = rows.split_at_mut(n);
+            mag.iter_mut().zip(&self.c).for_each(|(m, c)| *m = c.abs());
+            for ((col, &mk), &hk) in self.g[..n * r].chunks_exact_mut(n).zip(&mid).zip(&half) {
+                for ((x, s), m) in col.iter_mut().zip(shift.iter_mut()).zip(mag.iter_mut()) {
+                    let v = *x * mk;
+                    *s += v;
+                    *m += v.abs() + (*x * hk).abs();
+                    *x *= hk;
                 }
-                self.c[i] += shift;
-                self.err[i] += g2 * mag;
             }
+            for i in 0..n {
+                self.c[i] += shift[i];
+                self.err[i] += g2 * mag[i];
+            }
+            self.rows = rows;
         }
         self.lam = mid;
         self.tmp = half;
