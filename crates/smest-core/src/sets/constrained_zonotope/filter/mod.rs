@@ -149,9 +149,10 @@ impl CzWork {
     /// intersection): the row `d'G xi - E s = y - d'c` with a new variable s, where
     /// `E = e + |d|'err + tau` covers the pending x-space error and the rounding `tau` of d'G and
     /// y - d'c, so the exactly feasible points satisfy the computed row. E = 0 (a zero-width
-    /// strip without error) adds the row alone. [`Error::Empty`] when the interval
-    /// propagation then proves the set empty. Cost O(n m + sweeps k m).
-    fn intersect_strip(&mut self, d: &[f64], y: f64, e: f64) -> Result<()> {
+    /// strip without error) adds the row alone. With `check`, [`Error::Empty`] when the
+    /// interval propagation then proves the set empty. Cost O(n m), plus O(sweeps k m) with
+    /// `check`.
+    fn intersect_strip(&mut self, d: &[f64], y: f64, e: f64, check: bool) -> Result<()> {
         let (n, m) = self.g.shape();
         let (mut row, mut mag) = (vec![0.0; m], 0.0f64);
         for (l, col) in self.g.column_iter().enumerate() {
@@ -188,7 +189,43 @@ impl CzWork {
             self.a = std::mem::take(&mut self.a).insert_column(m, 0.0);
             self.a[(k, m)] = -width;
         }
+        if check {
+            self.check_nonempty()?;
+        }
+        Ok(())
+    }
+
+    /// [`Error::Empty`] when interval propagation proves the set empty. Cost O(sweeps k m).
+    fn check_nonempty(&self) -> Result<()> {
         propagate(&self.a, self.b.as_slice(), &self.slack, PROPAGATION_SWEEPS).map(|_| ())
+    }
+
+    /// The strips |d_i'x - y_i| <= eps_v_i intersected exactly, one at a time, then one
+    /// emptiness check by propagation over all the new rows (the check after the last strip
+    /// sees every row, so it proves emptiness whenever a per-strip check would). Only when it
+    /// fails are the strips redone from `redo()` with a check after each, to name the
+    /// measurement whose strip made the set certifiably empty. Cost O(m n r + sweeps k r).
+    fn intersect_strips(
+        &mut self,
+        rows: &[DVector<f64>],
+        y: &DVector<f64>,
+        eps_v: &DVector<f64>,
+        redo: impl Fn() -> CzWork,
+    ) -> Result<()> {
+        for (i, d) in rows.iter().enumerate() {
+            self.intersect_strip(d.as_slice(), y[i], eps_v[i], false)
+                .map_err(|e| e.at_measurement(i))?;
+        }
+        if rows.is_empty() || self.check_nonempty().is_ok() {
+            return Ok(());
+        }
+        let mut again = redo();
+        for (i, d) in rows.iter().enumerate() {
+            again
+                .intersect_strip(d.as_slice(), y[i], eps_v[i], true)
+                .map_err(|e| e.at_measurement(i))?;
+        }
+        Err(Error::empty().at_measurement(rows.len() - 1))
     }
 }
 
@@ -202,23 +239,64 @@ pub(crate) fn time_update(
     u: &DVector<f64>,
     w: &DMatrix<f64>,
 ) -> Result<ConstrainedZonotope> {
-    let n = z.dim();
     let mut work = CzWork::load(z);
-    let (mut bu, mut bu_err) = (vec![0.0; n], vec![0.0; n]);
-    let gp = gamma(u.len() + 2);
-    for i in 0..n {
-        let mut mag = 0.0;
-        for j in 0..u.len() {
-            let v = b[(i, j)] * u[j];
-            bu[i] += v;
-            mag += v.abs();
-        }
-        bu_err[i] = gp * mag;
-    }
-    work.linear_map(a, &bu, &bu_err);
-    work.append_noise(w);
+    work.map_and_add_noise(a, b, u, w);
     work.reduce(limits)?;
     work.store()
+}
+
+/// One whole step (2.20)-(2.21) on `z`: the exact time update and the exact strips, then one
+/// reduction to `limits` (instead of one after each half-step; both contain their input, so
+/// the result contains the exact R(k|k)). [`Error::Empty`] names the measurement whose strip
+/// made the set certifiably empty (`z` is not changed).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn fused_step(
+    z: &ConstrainedZonotope,
+    limits: CzLimits,
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    u: &DVector<f64>,
+    w: &DMatrix<f64>,
+    rows: &[DVector<f64>],
+    y: &DVector<f64>,
+    eps_v: &DVector<f64>,
+) -> Result<ConstrainedZonotope> {
+    let predicted = || {
+        let mut work = CzWork::load(z);
+        work.map_and_add_noise(a, b, u, w);
+        work
+    };
+    let mut work = predicted();
+    work.intersect_strips(rows, y, eps_v, predicted)?;
+    work.reduce(limits)
+        .map_err(|e| e.at_measurement(rows.len().saturating_sub(1)))?;
+    work.store()
+}
+
+impl CzWork {
+    /// `Z <- A Z + B u ⊕ Z(W, 0)` (exact, rounding bounds pending), not reduced.
+    fn map_and_add_noise(
+        &mut self,
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        u: &DVector<f64>,
+        w: &DMatrix<f64>,
+    ) {
+        let n = self.dim();
+        let (mut bu, mut bu_err) = (vec![0.0; n], vec![0.0; n]);
+        let gp = gamma(u.len() + 2);
+        for i in 0..n {
+            let mut mag = 0.0;
+            for j in 0..u.len() {
+                let v = b[(i, j)] * u[j];
+                bu[i] += v;
+                mag += v.abs();
+            }
+            bu_err[i] = gp * mag;
+        }
+        self.linear_map(a, &bu, &bu_err);
+        self.append_noise(w);
+    }
 }
 
 /// The measurement update (2.21) on `z`: the strips |y_i - d_i'x| <= eps_v_i intersected
@@ -232,10 +310,7 @@ pub(crate) fn measurement_update(
     eps_v: &DVector<f64>,
 ) -> Result<ConstrainedZonotope> {
     let mut work = CzWork::load(z);
-    for (i, d) in rows.iter().enumerate() {
-        work.intersect_strip(d.as_slice(), y[i], eps_v[i])
-            .map_err(|e| e.at_measurement(i))?;
-    }
+    work.intersect_strips(rows, y, eps_v, || CzWork::load(z))?;
     work.reduce(limits)
         .map_err(|e| e.at_measurement(rows.len().saturating_sub(1)))?;
     work.store()

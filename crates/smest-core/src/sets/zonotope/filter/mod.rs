@@ -181,6 +181,20 @@ pub(crate) fn time_update(
     w: &DMatrix<f64>,
 ) -> Result<()> {
     let n = work.n;
+    map_and_add_noise(work, a, b, u, w);
+    work.reduce(order * n)
+}
+
+/// `Z <- A Z + B u ⊕ Z(W, 0)` (exact image and Minkowski sum, rounding bound in `err`), not
+/// reduced. Cost O(n^2 r + n p).
+fn map_and_add_noise(
+    work: &mut ZonoWork,
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    u: &DVector<f64>,
+    w: &DMatrix<f64>,
+) {
+    let n = work.n;
     let mut drift = std::mem::take(&mut work.drift);
     drift.clear();
     drift.resize(2 * n, 0.0);
@@ -196,7 +210,29 @@ pub(crate) fn time_update(
     work.linear_map(a, bu, bu_err);
     work.drift = drift;
     work.append(w);
-    work.reduce(order * n)
+}
+
+/// One whole step of the zonotope filter on `work`: the time update (2.20) without its
+/// reduction (the image and the noise generators, at most `cap + q` generators), then the
+/// measurement update [`sweep`], whose reduction to `cap` generators absorbs the noise
+/// generators and every pending rounding bound at once. Contains the exact R(k|k) (each kernel
+/// contains its input, the strips see the unreduced, smaller set); one reduction per step
+/// instead of two. Errors as [`sweep`]; `work` is then partly updated.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn fused_step(
+    work: &mut ZonoWork,
+    cap: usize,
+    passes: usize,
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    u: &DVector<f64>,
+    w: &DMatrix<f64>,
+    rows: &[DVector<f64>],
+    y: &DVector<f64>,
+    eps_v: &DVector<f64>,
+) -> Result<()> {
+    map_and_add_noise(work, a, b, u, w);
+    sweep(work, cap, passes, rows, y, eps_v)
 }
 
 /// The measurement update (2.21) of the zonotope filter on `work`: `passes` sweeps over the
