@@ -394,59 +394,8 @@ impl LinearSetFilter {
 
     /// One step: predict with `u`, then update with `y`.
     pub fn step(&mut self, u: &DVector<f64>, y: &DVector<f64>) -> Result<()> {
-        if matches!(self.set, StateSet::ConstrainedZonotope(_)) && self.fused_step(u, y)?
-        {
-            return Ok(());
-        }
         self.predict(u)?;
         self.update(y)
-    }
-
-    /// The zonotope shapes' step with one reduction instead of two (their `fused_step`
-    /// kernels). `Ok(false)` when the data fail a check or the update fails: the caller then
-    /// runs `predict` and `update`, which leave the set and the error as they always do.
-    fn fused_step(&mut self, u: &DVector<f64>, y: &DVector<f64>) -> Result<bool> {
-        let m = &self.model;
-        let valid = u.len() == m.input_dim()
-            && y.len() == m.output_dim()
-            && u.iter().chain(y.iter()).all(|v| v.is_finite());
-        if !valid {
-            return Ok(false);
-        }
-        match &mut self.set {
-            StateSet::Zonotope(z) => {
-                let cap = self.order * z.dim();
-                self.zwork.load(z);
-                let done = zonotope_filter::fused_step(
-                    &mut self.zwork,
-                    cap,
-                    self.passes,
-                    &m.a,
-                    &m.b,
-                    u,
-                    &m.w,
-                    &m.rows,
-                    y,
-                    &m.eps_v,
-                );
-                if done.is_err() || self.zwork.store(z).is_err() {
-                    return Ok(false);
-                }
-            }
-            StateSet::ConstrainedZonotope(z) => {
-                let limits = CzLimits::new(z.dim(), self.order, self.constraints)?;
-                let next = cz_filter::fused_step(
-                    z, limits, &m.a, &m.b, u, &m.w, &m.rows, y, &m.eps_v,
-                );
-                match next {
-                    Ok(next) => *z = next,
-                    Err(_) => return Ok(false),
-                }
-            }
-            _ => return Ok(false),
-        }
-        self.step += 1;
-        Ok(true)
     }
 
     /// Run a whole sequence: row k of `inputs` (K x p) and of `outputs` (K x m) drive step k.

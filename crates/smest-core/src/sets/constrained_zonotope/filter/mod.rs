@@ -245,34 +245,6 @@ pub(crate) fn time_update(
     work.store()
 }
 
-/// One whole step (2.20)-(2.21) on `z`: the exact time update and the exact strips, then one
-/// reduction to `limits` (instead of one after each half-step; both contain their input, so
-/// the result contains the exact R(k|k)). [`Error::Empty`] names the measurement whose strip
-/// made the set certifiably empty (`z` is not changed).
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn fused_step(
-    z: &ConstrainedZonotope,
-    limits: CzLimits,
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    u: &DVector<f64>,
-    w: &DMatrix<f64>,
-    rows: &[DVector<f64>],
-    y: &DVector<f64>,
-    eps_v: &DVector<f64>,
-) -> Result<ConstrainedZonotope> {
-    let predicted = || {
-        let mut work = CzWork::load(z);
-        work.map_and_add_noise(a, b, u, w);
-        work
-    };
-    let mut work = predicted();
-    work.intersect_strips(rows, y, eps_v, predicted)?;
-    work.reduce(limits)
-        .map_err(|e| e.at_measurement(rows.len().saturating_sub(1)))?;
-    work.store()
-}
-
 impl CzWork {
     /// `Z <- A Z + B u ⊕ Z(W, 0)` (exact, rounding bounds pending), not reduced.
     fn map_and_add_noise(

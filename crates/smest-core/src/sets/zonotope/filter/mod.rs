@@ -212,29 +212,6 @@ fn map_and_add_noise(
     work.append(w);
 }
 
-/// One whole step of the zonotope filter on `work`: the time update (2.20) without its
-/// reduction (the image and the noise generators, at most `cap + q` generators), then the
-/// measurement update [`sweep`], whose reduction to `cap` generators absorbs the noise
-/// generators and every pending rounding bound at once. Contains the exact R(k|k) (each kernel
-/// contains its input, the strips see the unreduced, smaller set); one reduction per step
-/// instead of two. Errors as [`sweep`]; `work` is then partly updated.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn fused_step(
-    work: &mut ZonoWork,
-    cap: usize,
-    passes: usize,
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    u: &DVector<f64>,
-    w: &DMatrix<f64>,
-    rows: &[DVector<f64>],
-    y: &DVector<f64>,
-    eps_v: &DVector<f64>,
-) -> Result<()> {
-    map_and_add_noise(work, a, b, u, w);
-    sweep(work, cap, passes, rows, y, eps_v)
-}
-
 /// The measurement update (2.21) of the zonotope filter on `work`: `passes` sweeps over the
 /// strips |y_i - C_i x| <= eps_v_i (the Alamo-family step of [`strip`] each), each sweep
 /// followed by the reduction to `cap` generators; further sweeps stop when the interval hull
