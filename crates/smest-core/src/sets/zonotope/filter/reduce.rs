@@ -56,6 +56,9 @@ impl ZonoWork {
             if nrm == 0.0 || !nrm.is_finite() {
                 break;
             }
+            if k + 1 == n {
+                break; // the last pivot is chosen: no residual is read again
+            }
             q.iter_mut()
                 .zip(&resid[p * n..(p + 1) * n])
                 .for_each(|(qi, v)| *qi = v / nrm);
