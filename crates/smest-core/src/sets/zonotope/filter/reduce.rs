@@ -41,7 +41,11 @@ impl ZonoWork {
         resid.clear();
         resid.extend_from_slice(&self.g[..n * r]);
         norms.clear();
-        norms.extend(resid.chunks_exact(n).map(|c| c.iter().map(|v| v * v).sum::<f64>()));
+        norms.extend(
+            resid
+                .chunks_exact(n)
+                .map(|c| c.iter().map(|v| v * v).sum::<f64>()),
+        );
         order.clear();
         order.extend(0..r);
         q.clear();
