@@ -374,3 +374,41 @@ fn empty_update_leaves_filter_unchanged() {
         assert!(s.bounding_box().contains(&x));
     }
 }
+
+/// The measurement update proves emptiness once after all its strips; the error still names
+/// the first strip that made the set certifiably empty (here the first of two, a later strip
+/// consistent), and the set is unchanged.
+#[test]
+fn empty_update_names_the_first_inconsistent_strip() {
+    let mut gen = Gen::new(11);
+    let run = random_run(&mut gen, 3, 2, 0.9, 5);
+    let mut f = LinearSetFilter::new(
+        run.model.clone(),
+        init_set(&run),
+        Shape::ConstrainedZonotope,
+        1,
+    )
+    .unwrap();
+    for k in 0..3 {
+        f.step(
+            &run.inputs.row(k).transpose(),
+            &run.outputs.row(k).transpose(),
+        )
+        .unwrap();
+    }
+    f.predict(&run.inputs.row(3).transpose()).unwrap();
+    let predicted = f.clone();
+    let mut y = run.outputs.row(3).transpose();
+    y[0] -= 1e6;
+    assert_eq!(
+        f.update(&y),
+        Err(Error::Empty {
+            measurement: Some(0),
+            step: Some(4)
+        })
+    );
+    assert_eq!(f, predicted);
+    // Both strips consistent: the update succeeds and keeps the truth.
+    f.update(&run.outputs.row(3).transpose()).unwrap();
+    assert!(f.set().contains(&run.truth[4]));
+}
