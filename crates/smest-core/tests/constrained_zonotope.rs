@@ -330,10 +330,8 @@ fn hostile_inputs() {
     assert!(!zero_row.contains(&DVector::zeros(3)));
 }
 
-/// An inconsistent measurement: Error::Empty with measurement and step; the filter is
-/// unchanged (transactional). Bad limits are refused.
-#[test]
-fn empty_update_leaves_filter_unchanged() {
+/// A constrained-zonotope filter on a random run (n = 3, m = 2) after 3 steps, and the run.
+fn filter_after_three_steps() -> (LinearSetFilter, Run) {
     let mut gen = Gen::new(11);
     let run = random_run(&mut gen, 3, 2, 0.9, 5);
     let mut f = LinearSetFilter::new(
@@ -350,6 +348,14 @@ fn empty_update_leaves_filter_unchanged() {
         )
         .unwrap();
     }
+    (f, run)
+}
+
+/// An inconsistent measurement: Error::Empty with measurement and step; the filter is
+/// unchanged (transactional). Bad limits are refused.
+#[test]
+fn empty_update_leaves_filter_unchanged() {
+    let (mut f, run) = filter_after_three_steps();
     let mut y = run.outputs.row(3).transpose();
     y[1] += 1e6;
     f.predict(&run.inputs.row(3).transpose()).unwrap();
@@ -380,22 +386,7 @@ fn empty_update_leaves_filter_unchanged() {
 /// consistent), and the set is unchanged.
 #[test]
 fn empty_update_names_the_first_inconsistent_strip() {
-    let mut gen = Gen::new(11);
-    let run = random_run(&mut gen, 3, 2, 0.9, 5);
-    let mut f = LinearSetFilter::new(
-        run.model.clone(),
-        init_set(&run),
-        Shape::ConstrainedZonotope,
-        1,
-    )
-    .unwrap();
-    for k in 0..3 {
-        f.step(
-            &run.inputs.row(k).transpose(),
-            &run.outputs.row(k).transpose(),
-        )
-        .unwrap();
-    }
+    let (mut f, run) = filter_after_three_steps();
     f.predict(&run.inputs.row(3).transpose()).unwrap();
     let predicted = f.clone();
     let mut y = run.outputs.row(3).transpose();
