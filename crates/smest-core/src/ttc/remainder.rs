@@ -130,7 +130,8 @@ pub struct BoundedStep {
 /// a1 = alpha'(rho_hat) (beta' = delta^2 alpha, alpha' = 2 delta / (1 - rho delta)^3):
 ///     r_q = v_i b1 (rho - rho_hat) + v_i e_beta(rho) + dv_i (beta(rho) - beta_hat),
 /// with |e_beta| = |beta(rho) - beta_hat - b1 (rho - rho_hat)| <= max |beta'(zeta) - b1| |rho - rho_hat|
-/// over zeta in the range (mean value theorem), and the same for r_q'. The first term is one
+/// + |beta(rho_hat) - beta_hat| over zeta in the range (mean value theorem; the second term is
+/// the rounding of the float beta_hat the filter uses), and the same for r_q'. The first term is one
 /// generator column [v b1; v a1] (rho - rho_hat) shared by all components — the remainder is
 /// mostly "all rates scaled alike", which the data constrain — and the others are bounded
 /// componentwise: |v_i| max|e| + h_i max|beta - beta_hat| (resp. alpha). Every bound is computed
@@ -172,7 +173,14 @@ pub fn approach_step(
     let b1 = delta * delta * alpha_hat;
     let a1 = 2.0 * delta * alpha_hat / (1.0 - rate_hat * delta);
     let one = Iv::point(1.0);
-    let inv = one.div_pos(one.sub(rate.scale(delta)));
+    let gap = one.sub(rate.scale(delta));
+    if !(gap.lo > 0.0) {
+        // 1 - rho delta not provably positive in floating point (rho within an ulp of 1/delta).
+        return Err(Error::Overflow {
+            what: "guaranteed uniform-approach prediction (rate too close to 1 / delta)",
+        });
+    }
+    let inv = one.div_pos(gap);
     let alpha = inv.mul(inv);
     let beta = inv.scale(delta);
     let (dbeta, dalpha) = (
@@ -180,7 +188,11 @@ pub fn approach_step(
         alpha.mul(inv).scale(2.0 * delta),
     );
     let (d_beta, d_alpha) = (beta.dev(beta_hat), alpha.dev(alpha_hat));
-    let (e_beta, e_alpha) = (up(dbeta.dev(b1) * half), up(dalpha.dev(a1) * half));
+    // The exact coefficients at rho_hat against their rounded values beta_hat, alpha_hat.
+    let inv_hat = one.div_pos(one.sub(Iv::point(rate_hat).scale(delta)));
+    let (beta_at_hat, alpha_at_hat) = (inv_hat.scale(delta), inv_hat.mul(inv_hat));
+    let e_beta = up(up(dbeta.dev(b1) * half) + beta_at_hat.dev(beta_hat));
+    let e_alpha = up(up(dalpha.dev(a1) * half) + alpha_at_hat.dev(alpha_hat));
     // Disturbance response: midpoints and half-spreads over [1, alpha_hi].
     let m_hi = alpha.hi.max(1.0);
     let (g_mid, e_mid) = (
