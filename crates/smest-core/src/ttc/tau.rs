@@ -271,7 +271,7 @@ impl TauEvaluator {
             hi = hi.max(r);
             r_abs = r_abs.max(r.abs());
         }
-        let slack = (ed + 2.0 * r_abs * ea) / (2.0 * (a_lo - ea));
+        let slack = quotient_up(up(ed + up(2.0 * r_abs * ea)), 2.0 * (a_lo - ea));
         Some(RateBounds {
             rate: (down(down(lo) - slack), up(up(hi) + slack)),
             area: (down(a_lo - ea), up(a_hi + ea)),
@@ -331,7 +331,7 @@ impl TauEvaluator {
                 hi = hi.max(t);
                 t_abs = t_abs.max(t.abs());
             }
-            let slack = (2.0 * ea + t_abs * ed) / (d_abs - ed);
+            let slack = quotient_up(up(2.0 * ea + up(t_abs * ed)), d_abs - ed);
             return TauBounds {
                 min: down(down(lo) - slack),
                 nominal,
@@ -349,7 +349,7 @@ impl TauEvaluator {
                 r_max = r_max.max(r);
                 r_abs = r_abs.max(r.abs());
             }
-            let slack = (ed + 2.0 * r_abs * ea) / (2.0 * (a_lo - ea));
+            let slack = quotient_up(up(ed + up(2.0 * r_abs * ea)), 2.0 * (a_lo - ea));
             let r_max = up(up(r_max) + slack);
             let min = if r_max > 0.0 {
                 down(1.0 / r_max)
@@ -380,6 +380,19 @@ fn down(x: f64) -> f64 {
         x - 2.0 * UNIT_ROUNDOFF * x.abs() - f64::MIN_POSITIVE
     } else {
         x
+    }
+}
+
+/// An upper bound of `num / den` for `num >= 0` and the computed denominator `den` (the one
+/// rounding of the subtraction that produced it, and of the quotient, rounded outward); `+inf`
+/// when `den` is not provably positive. The slacks of the vertex errors go through it, so that
+/// they are upper bounds too, not only their inputs.
+fn quotient_up(num: f64, den: f64) -> f64 {
+    let den = down(den);
+    if den > 0.0 {
+        up(num / den)
+    } else {
+        f64::INFINITY
     }
 }
 
