@@ -346,3 +346,45 @@ fn hostile_bounds() {
     let none = approach_step(layout8, 0.5, &[0.0; 4], (1.5, 1.9), &mut ev, &c, &h).unwrap();
     assert!(none.is_none());
 }
+
+/// tau(0) stated exactly (a point range) and a period that is not a dyadic number (delta =
+/// 0.1): every reported bound contains the exact true tau 12.5 - k delta (decided with an
+/// error-free transformation). Regression: the propagated range tau(k) = tau(k-1) - delta was
+/// rounded to nearest, so a point range drifted off the exact value by ulps.
+#[test]
+fn stated_point_tau_propagates_outward() {
+    let (sc, sp) = scene_and_space((0.0, 0.0), 0.0);
+    let delta = 0.1;
+    let me = ModelError::Bounded(ApproachBounds {
+        tau0_range: (12.5, 12.5),
+        min_tau: 2.0 * delta,
+    });
+    let model = MotionModel::UniformApproach { tau0_guess: 12.5 };
+    let mut cfg = approach_config(model, StateLayout::Full12, Shape::Parallelotope, 0.0, me);
+    cfg.delta = delta;
+    let mut tr = ContourTracker::new(sp.clone(), cfg).unwrap();
+    // Points of the contour at the rounded times k delta: within 1e-13 px of the contour at the
+    // exact times, far inside the 0.5 px bound.
+    let run = points_run(
+        &sc,
+        &|k| delta * k as f64,
+        &|k| 12.5 - delta * k as f64,
+        &mut tr,
+        7,
+    );
+    for (k, b) in run.iter().enumerate() {
+        let (lo, _, hi) = b.expect("the exact data are consistent");
+        // 12.5 - k delta = s + tail exactly (TwoProduct and TwoSum; the tail's own rounding is
+        // of order u^2 and cannot reach a float boundary).
+        let p = k as f64 * delta;
+        let pe = (k as f64).mul_add(delta, -p);
+        let s = 12.5 - p;
+        let bb = s - 12.5;
+        let s2 = (12.5 - (s - bb)) + (-p - bb);
+        let tail = s2 - pe;
+        assert!(
+            lo - s <= tail && tail <= hi - s,
+            "frame {k}: [{lo}, {hi}] misses 12.5 - k delta = {s} + {tail:e}"
+        );
+    }
+}

@@ -15,6 +15,7 @@ use super::remainder::{approach_step, ModelError};
 use super::shape_space::{ShapeSpace, SHAPE_DIM};
 use super::tau::{TauBounds, TauEvaluator};
 use crate::check::{finite_scalar, nonnegative};
+use crate::lp::{next_down, next_up};
 use crate::{Error, IntervalBox, Result, Shape, StateSet};
 
 /// Configuration of a tracker.
@@ -203,7 +204,8 @@ impl ContourTracker {
                 bb.half_widths().as_slice(),
             )?;
             let d = self.cfg.delta;
-            self.tau_known = Some((lo - d, hi - d));
+            // tau decreases by exactly delta: the range shifted, rounded outward.
+            self.tau_known = Some((next_down(lo - d), next_up(hi - d)));
             return Ok(step.map(|s| (s.a, s.drift, s.w)));
         }
         let (a, g) = self.transition()?;
