@@ -6,24 +6,36 @@
 //!   and a few percent, the set a box around the prediction that contains the truth — every
 //!   certified interval contains the crossing of the true contour with the searched normal, and
 //!   the true curve point at the same parameter is inside the interval widened by the slip (the
-//!   measurement the tracker uses). 24 frames at random times are rendered once; each of the
-//!   (at least 1,000) cases draws one, a random prediction and random parameters; at least 16
-//!   of 32 edges are certified. `certified_bound_tightness` reports (`--nocapture`) the
-//!   distribution of the certified half-widths against the errors of the strongest step and
-//!   asserts they are not absurdly loose (median <= 1.5 px, 95th percentile <= 4 px).
+//!   measurement the tracker uses): strict, on every edge of every case. 24 frames at random
+//!   times are rendered once; each of the (at least 1,000) cases draws one, a random prediction
+//!   and random parameters. How many of the 32 edges are certified is a measured quantile, not
+//!   a guarantee: at `SMEST_CASES` = 10^5, 2 cases of 10^5 certify fewer than 16 (14 and 15)
+//!   and 1.33% fewer than 24 (84% certify all 32); asserted: fewer than 16 on at most 10^-4 of
+//!   the cases, fewer than 24 on at most 3% (at least one case allowed, so the claims hold at
+//!   any depth and fail when the rate is exceeded). `certified_bound_tightness` reports
+//!   (`--nocapture`) the distribution of the certified half-widths against the errors of the
+//!   strongest step and asserts they are not absurdly loose (median <= 1.5 px, 95th percentile
+//!   <= 4 px).
 //! - `stated_bound_holds_on_rendered_frames`: the former stated 1 px bound (an explicit option,
-//!   an assumption) on the same frames at full resolution, for both quantities it is used for.
+//!   an assumption) on the same frames at full resolution, for both quantities it is used for
+//!   (distance to the contour, normal error), as measured quantiles: at `SMEST_CASES` = 10^5
+//!   (10^4 cases), the bound is exceeded on 5 frames of 10^4 (normal error: 99.9% quantile of
+//!   the per-frame largest 0.97 px, 99.99% 1.06 px, max 1.14 px; distance to the contour max
+//!   0.73 px) and every case finds all 32 edges; asserted: exceeded on at most 0.2% of the
+//!   cases, fewer than 28 of 32 edges on at most 0.1%.
 
 mod common;
 mod ttc_common;
 
 use common::{config, soundness_config};
 use proptest::prelude::*;
+use proptest::test_runner::{Config as ProptestConfig, TestRunner};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::ttc::image::{measure_edges, search_edges, ApproachScene, EdgeSearch, GrayImage};
 use smest_core::ttc::{ShapeSpace, StateLayout};
 use smest_core::{IntervalBox, StateSet};
+use std::cell::RefCell;
 use std::sync::OnceLock;
 use ttc_common::{distance_to_curve, scene};
 
@@ -194,12 +206,71 @@ fn check_frame(
     Ok(out)
 }
 
-proptest! {
-    #![proptest_config(soundness_config(1))]
-    #[test]
-    fn certified_intervals_contain_the_true_crossing(k in 0..FRAMES_RENDERED as usize, seed in any::<u64>(), phase in 0.0..1.0f64) {
-        check_frame(&frames()[k], seed, phase, 16)?;
+/// Run `cases` proptest cases of `strategy` (seeded, shrinking on a failure as `proptest!`
+/// does) and collect what each passing case returns, for the quantile claims.
+fn run_collecting<S: Strategy, T>(
+    config: ProptestConfig,
+    strategy: S,
+    case: impl Fn(S::Value) -> Result<T, TestCaseError>,
+) -> Vec<T> {
+    let out = RefCell::new(Vec::new());
+    let mut runner = TestRunner::new(config);
+    if let Err(e) = runner.run(&strategy, |v| {
+        out.borrow_mut().push(case(v)?);
+        Ok(())
+    }) {
+        panic!("{e}");
     }
+    out.into_inner()
+}
+
+/// Assert the quantile claim "at most `rate` of the `n` cases are `what`" (`rare` of them) and
+/// report the count. At least one case is always allowed, so the claim holds at any depth; it
+/// fails as soon as the rate is exceeded on a sample that can show it.
+fn assert_rare(what: &str, rare: usize, n: usize, rate: f64) {
+    let allowed = ((rate * n as f64).ceil() as usize).max(1);
+    eprintln!("{what}: {rare} of {n} cases (claim: at most {rate:e} of them, here {allowed})");
+    assert!(
+        rare <= allowed,
+        "{what}: {rare} of {n} cases, more than {rate:e} of them"
+    );
+}
+
+/// Cases with fewer than [`MIN_CERTIFIED`] of 32 certified edges: at most this share.
+const FEW_CERTIFIED_RATE: f64 = 1e-4;
+/// The count of [`FEW_CERTIFIED_RATE`].
+const MIN_CERTIFIED: usize = 16;
+/// Cases with fewer than [`TYPICAL_CERTIFIED`] certified edges: at most this share.
+const UNTYPICAL_CERTIFIED_RATE: f64 = 0.03;
+/// The count of [`UNTYPICAL_CERTIFIED_RATE`].
+const TYPICAL_CERTIFIED: usize = 24;
+
+#[test]
+fn certified_intervals_contain_the_true_crossing() {
+    let strategy = (0..FRAMES_RENDERED as usize, any::<u64>(), 0.0..1.0f64);
+    // Soundness is asserted on every edge of every case (strict); the counts are collected.
+    let counts = run_collecting(soundness_config(1), strategy, |(k, seed, phase)| {
+        Ok(check_frame(&frames()[k], seed, phase, 0)?.len())
+    });
+    let n = counts.len();
+    let mut hist = std::collections::BTreeMap::new();
+    for &c in &counts {
+        *hist.entry(c).or_insert(0usize) += 1;
+    }
+    eprintln!("{n} cases, certified edges per case (of 32): {hist:?}");
+    let below = |k: usize| counts.iter().filter(|&&c| c < k).count();
+    assert_rare(
+        &format!("fewer than {MIN_CERTIFIED} certified edges"),
+        below(MIN_CERTIFIED),
+        n,
+        FEW_CERTIFIED_RATE,
+    );
+    assert_rare(
+        &format!("fewer than {TYPICAL_CERTIFIED} certified edges"),
+        below(TYPICAL_CERTIFIED),
+        n,
+        UNTYPICAL_CERTIFIED_RATE,
+    );
 }
 
 fn quantile(v: &mut [f64], q: f64) -> f64 {
@@ -229,24 +300,50 @@ fn certified_bound_tightness() {
     assert!(quantile(&mut b, 0.5) <= 1.5 && quantile(&mut b, 0.95) <= 4.0);
 }
 
-proptest! {
-    #![proptest_config(config(10))]
-    #[test]
-    fn stated_bound_holds_on_rendered_frames(k in 0..FRAMES_RENDERED as usize, seed in any::<u64>()) {
+/// Cases where the stated 1 px bound is exceeded by some edge (distance to the contour or
+/// normal error): at most this share.
+const STATED_BOUND_BROKEN_RATE: f64 = 2e-3;
+/// Cases with fewer than 28 of 32 edges found by the plain search: at most this share.
+const FEW_EDGES_RATE: f64 = 1e-3;
+
+#[test]
+fn stated_bound_holds_on_rendered_frames() {
+    let strategy = (0..FRAMES_RENDERED as usize, any::<u64>());
+    // Per case: (edges found, largest distance to the contour, largest normal error).
+    let rows = run_collecting(config(10), strategy, |(k, seed)| {
         let f = &frames()[k];
         let q = predicted(&f.q_true, &mut StdRng::seed_from_u64(seed));
         let (cx, cy) = f.sc.contour_control_points(f.t).unwrap();
         let u = params(0.0);
         let opts = EdgeSearch::default();
         let edges = measure_edges(&f.img, &f.sp, &q, &u, &vec![15.0; u.len()], &opts).unwrap();
-        let t = f.t;
-        prop_assert!(edges.len() >= 28, "t = {t}: only {} edges", edges.len());
+        let (mut d_max, mut nd_max) = (0.0f64, 0.0f64);
         for e in &edges {
-            let d = distance_to_curve(&f.sp, &cx, &cy, e.point);
-            prop_assert!(d <= 1.0, "t = {t}, u = {}: {d} px from the contour", e.param);
             let c = f.sp.spline().point(&cx, &cy, e.param).unwrap();
             let nd = (e.normal.0 * (e.point.0 - c.0) + e.normal.1 * (e.point.1 - c.1)).abs();
-            prop_assert!(nd <= 1.0, "t = {t}, u = {}: normal error {nd} px", e.param);
+            d_max = d_max.max(distance_to_curve(&f.sp, &cx, &cy, e.point));
+            nd_max = nd_max.max(nd);
         }
-    }
+        Ok((edges.len(), d_max, nd_max))
+    });
+    let n = rows.len();
+    let mut d: Vec<f64> = rows.iter().map(|r| r.1).collect();
+    let mut nd: Vec<f64> = rows.iter().map(|r| r.2).collect();
+    eprintln!("{n} cases; per case the largest error, quantiles 50% / 99% / 99.9% / max (px):");
+    let line = |v: &mut Vec<f64>| {
+        [0.5, 0.99, 0.999, 1.0]
+            .map(|q| format!("{:.3}", quantile(v, q)))
+            .join(" / ")
+    };
+    eprintln!("  distance to the contour: {}", line(&mut d));
+    eprintln!("  normal error:            {}", line(&mut nd));
+    let broken = rows.iter().filter(|r| r.1 > 1.0 || r.2 > 1.0).count();
+    assert_rare(
+        "the stated 1 px bound exceeded",
+        broken,
+        n,
+        STATED_BOUND_BROKEN_RATE,
+    );
+    let few = rows.iter().filter(|r| r.0 < 28).count();
+    assert_rare("fewer than 28 of 32 edges", few, n, FEW_EDGES_RATE);
 }

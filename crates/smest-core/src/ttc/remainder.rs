@@ -129,9 +129,10 @@ pub struct BoundedStep {
 /// With q'_i = v_i + dv_i (v_i the center of B{X}, |dv_i| <= h_i) and the slopes b1 = beta'(rho_hat),
 /// a1 = alpha'(rho_hat) (beta' = delta^2 alpha, alpha' = 2 delta / (1 - rho delta)^3):
 ///     r_q = v_i b1 (rho - rho_hat) + v_i e_beta(rho) + dv_i (beta(rho) - beta_hat),
-/// with |e_beta| = |beta(rho) - beta_hat - b1 (rho - rho_hat)| <= max |beta'(zeta) - b1| |rho - rho_hat|
-/// + |beta(rho_hat) - beta_hat| over zeta in the range (mean value theorem; the second term is
-/// the rounding of the float beta_hat the filter uses), and the same for r_q'. The first term is one
+/// with |e_beta| = |beta(rho) - beta_hat - b1 (rho - rho_hat)| bounded by the sum of
+/// max |beta'(zeta) - b1| |rho - rho_hat| over zeta in the range (mean value theorem) and
+/// |beta(rho_hat) - beta_hat| (the rounding of the float beta_hat the filter uses), and the same
+/// for r_q'. The first term is one
 /// generator column [v b1; v a1] (rho - rho_hat) shared by all components — the remainder is
 /// mostly "all rates scaled alike", which the data constrain — and the others are bounded
 /// componentwise: |v_i| max|e| + h_i max|beta - beta_hat| (resp. alpha). Every bound is computed
@@ -174,7 +175,7 @@ pub fn approach_step(
     let a1 = 2.0 * delta * alpha_hat / (1.0 - rate_hat * delta);
     let one = Iv::point(1.0);
     let gap = one.sub(rate.scale(delta));
-    if !(gap.lo > 0.0) {
+    if gap.lo.is_nan() || gap.lo <= 0.0 {
         // 1 - rho delta not provably positive in floating point (rho within an ulp of 1/delta).
         return Err(Error::Overflow {
             what: "guaranteed uniform-approach prediction (rate too close to 1 / delta)",
