@@ -630,6 +630,7 @@ class PoseSlam:
         start: Box | Parallelotope | None = None,
         start_heading: _ArrayLike | None = None,
         cells: bool | None = None,
+        pairs: bool | None = None,
     ) -> PoseSlam: ...
     def predict(
         self,
@@ -683,7 +684,7 @@ class PoseSlam:
 
 def _restore_pose_slam(
     shape: str,
-    options: tuple[str, float, int, bool, float, float, bool],
+    options: tuple[str, float, int, bool, float, float, bool, bool],
     step: int,
     robot: Sequence[float],
     heading: tuple[float, float],
@@ -709,6 +710,7 @@ class TeamPoseSlam:
         recovery_inflation: float | None = None,
         recovery_heading_inflation: float | None = None,
         cells: bool | None = None,
+        pairs: bool | None = None,
     ) -> TeamPoseSlam: ...
     def predict(
         self,

@@ -27,7 +27,7 @@ type Inner = ByShape<PoseSlam<Box2>, PoseSlam<Parallelogram>>;
 
 /// PoseSlam(shape="box", landmark_prior=None, outliers="reject", q=0.0, passes=3,
 /// recovery=True, recovery_inflation=0.5, recovery_heading_inflation=0.2, start=None,
-/// start_heading=None, cells=False)
+/// start_heading=None, cells=False, pairs=True)
 ///
 /// SE(2) set-membership SLAM without a compass: the robot's position set (a box or a
 /// parallelogram) and heading interval, and one set per landmark, in the frame of the robot's
@@ -38,6 +38,7 @@ type Inner = ByShape<PoseSlam<Box2>, PoseSlam<Parallelogram>>;
 /// `.outliers`); `q` tolerates that many outliers per step by a q-relaxed intersection (a
 /// fraction when below 1); `recovery` inflates and re-localizes a position set proven
 /// inconsistent (see `.recoveries`). `outliers="strict"` raises EmptySetError instead.
+/// `pairs` adds the position-free heading of two landmarks seen in the same step (q = 0).
 ///
 /// Guarantee (strict, q = 0): if every odometry error and measurement respects its bound and
 /// the prior contains every landmark, the true position, heading (relative to the start, not
@@ -87,10 +88,10 @@ fn float_or(obj: Option<&Bound<'_, PyAny>>, what: &str, default: f64) -> PyResul
 
 /// The options of `PoseSlam` / `TeamPoseSlam` from their keyword arguments (`None`: the
 /// default): `outliers`, then `[q, passes, recovery, recovery_inflation,
-/// recovery_heading_inflation, cells]`.
+/// recovery_heading_inflation, cells, pairs]`.
 pub(crate) fn options_arg(
     outliers: Option<PolicyArg>,
-    [q, passes, recovery, inflation, heading_inflation, cells]: [Option<&Bound<'_, PyAny>>; 6],
+    [q, passes, recovery, inflation, heading_inflation, cells, pairs]: [Option<&Bound<'_, PyAny>>; 7],
 ) -> PyResult<PoseSlamOptions> {
     let d = PoseSlamOptions::default();
     Ok(PoseSlamOptions {
@@ -105,6 +106,7 @@ pub(crate) fn options_arg(
             d.recovery_heading_inflation,
         )?,
         cells: flag(cells, "cells", d.cells)?,
+        pairs: flag(pairs, "pairs", d.pairs)?,
     })
 }
 
@@ -208,7 +210,7 @@ impl PyPoseSlam {
 #[pymethods]
 impl PyPoseSlam {
     #[new]
-    #[pyo3(signature = (shape=None, landmark_prior=None, outliers=None, q=None, passes=None, recovery=None, recovery_inflation=None, recovery_heading_inflation=None, start=None, start_heading=None, cells=None))]
+    #[pyo3(signature = (shape=None, landmark_prior=None, outliers=None, q=None, passes=None, recovery=None, recovery_inflation=None, recovery_heading_inflation=None, start=None, start_heading=None, cells=None, pairs=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -223,6 +225,7 @@ impl PyPoseSlam {
         start: Option<&Bound<'_, PyAny>>,
         start_heading: Option<Vector<'_>>,
         cells: Option<&Bound<'_, PyAny>>,
+        pairs: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let shape = shape.map_or(Shape::Box, |s| s.0);
         let options = options_arg(
@@ -234,6 +237,7 @@ impl PyPoseSlam {
                 recovery_inflation,
                 recovery_heading_inflation,
                 cells,
+                pairs,
             ],
         )?;
         let heading = match start_heading {
@@ -414,6 +418,7 @@ impl PyPoseSlam {
         d.set_item("recovery_inflation", o.recovery_inflation)?;
         d.set_item("recovery_heading_inflation", o.recovery_heading_inflation)?;
         d.set_item("cells", o.cells)?;
+        d.set_item("pairs", o.pairs)?;
         Ok(d)
     }
 
@@ -537,6 +542,7 @@ impl PyPoseSlam {
             o.recovery_inflation,
             o.recovery_heading_inflation,
             o.cells,
+            o.pairs,
         );
         let outs: Vec<(usize, usize, usize, u8)> = c
             .outliers
@@ -582,7 +588,7 @@ impl PyPoseSlam {
 pub fn _restore_pose_slam(
     py: Python<'_>,
     shape: &str,
-    options: (String, f64, usize, bool, f64, f64, bool),
+    options: (String, f64, usize, bool, f64, f64, bool, bool),
     step: usize,
     robot: Vec<f64>,
     heading: (f64, f64),
@@ -607,6 +613,7 @@ pub fn _restore_pose_slam(
         recovery_inflation: options.4,
         recovery_heading_inflation: options.5,
         cells: options.6,
+        pairs: options.7,
     };
     let outliers = outliers
         .into_iter()

@@ -23,7 +23,7 @@ type Inner = ByShape<TeamPoseSlam<Box2>, TeamPoseSlam<Parallelogram>>;
 
 /// TeamPoseSlam(n_robots, shape="box", landmark_prior=None, outliers="reject", q=0.0,
 /// passes=3, recovery=True, recovery_inflation=0.5, recovery_heading_inflation=0.2,
-/// cells=False)
+/// cells=False, pairs=True)
 ///
 /// SE(2) set-membership SLAM for a team without a compass and without known starts: the
 /// frame is robot 0's start pose (position 0, heading 0, exact); every other robot is unknown
@@ -104,7 +104,7 @@ fn batch(
 #[pymethods]
 impl PyTeamPoseSlam {
     #[new]
-    #[pyo3(signature = (n_robots, shape=None, landmark_prior=None, outliers=None, q=None, passes=None, recovery=None, recovery_inflation=None, recovery_heading_inflation=None, cells=None))]
+    #[pyo3(signature = (n_robots, shape=None, landmark_prior=None, outliers=None, q=None, passes=None, recovery=None, recovery_inflation=None, recovery_heading_inflation=None, cells=None, pairs=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -118,6 +118,7 @@ impl PyTeamPoseSlam {
         recovery_inflation: Option<&Bound<'_, PyAny>>,
         recovery_heading_inflation: Option<&Bound<'_, PyAny>>,
         cells: Option<&Bound<'_, PyAny>>,
+        pairs: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let n = robot_arg(n_robots, "n_robots")?;
         let options = options_arg(
@@ -129,6 +130,7 @@ impl PyTeamPoseSlam {
                 recovery_inflation,
                 recovery_heading_inflation,
                 cells,
+                pairs,
             ],
         )?;
         let shape = shape.map_or(Shape::Box, |s| s.0);

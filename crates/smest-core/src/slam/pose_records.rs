@@ -47,6 +47,9 @@ pub struct PoseSlamOptions {
     /// The joint position-heading contraction on a grid of cells after each pass (q = 0
     /// only; see `pose_cells`, which tolerates one out-of-bound measurement per step).
     pub cells: bool,
+    /// The position-free heading from pairs of landmarks seen in the same step
+    /// (`heading::pair_heading`; q = 0 only; default on).
+    pub pairs: bool,
 }
 
 impl Default for PoseSlamOptions {
@@ -59,6 +62,7 @@ impl Default for PoseSlamOptions {
             recovery_inflation: 0.5,
             recovery_heading_inflation: 0.2,
             cells: false,
+            pairs: true,
         }
     }
 }
