@@ -78,6 +78,37 @@ def test_team_pose_slam_run_matches_steps():
     assert a.landmarks == b.landmarks
 
 
+def test_team_pose_slam_pickle_continues_identically():
+    """A pickled / copied TeamPoseSlam (links, a landmark prior, outliers) continues bit for bit
+    like the original; a corrupted pickle is refused."""
+    import copy
+    import pickle
+
+    t = smest.TeamPoseSlam(3, shape="parallelotope", landmark_prior=smest.Box([-20, -20], [20, 20]))
+    t.predict(0, 0.5, 0.0, 0.1, 0.05, 0.02, 0.02)
+    t.update([0, 0, 0], [1, 3, 4], [3.0, 5.0, 4.0], [0.0, 0.9, -0.5], 0.05, 0.02)
+    t.update([0, 0], [3, 3], [5.0, 40.0], [0.9, 0.9], 0.05, 0.02)  # a gross range: flagged
+    assert t.outliers and t.links
+    u, c = pickle.loads(pickle.dumps(t)), copy.deepcopy(t)
+    for x in (t, u, c):
+        x.predict(0, 0.4, 0.0, 0.05, 0.05, 0.02, 0.02)
+        x.predict(1, 0.2, 0.0, 0.0, 0.05, 0.02, 0.02)
+        x.update([0, 1], [3, 4], [4.8, 3.0], [0.85, 0.2], 0.05, 0.02)
+    for i in range(3):
+        assert u.is_known(i) == t.is_known(i) and u.position(i) == t.position(i)
+        assert (u.heading(i) is None) == (t.heading(i) is None)
+        if t.heading(i) is not None:
+            assert u.heading(i) == t.heading(i)
+    assert u.landmarks == t.landmarks == c.landmarks
+    assert (u.links, u.outliers, u.recoveries) == (t.links, t.outliers, t.recoveries)
+    assert (u.updates, u.unlinked, u.shape) == (t.updates, t.unlinked, t.shape)
+    fn, args = t.__reduce__()
+    with pytest.raises(smest.InvalidInputError):
+        fn(args[0], args[1], args[2], [False] + list(args[3][1:]), *args[4:])
+    with pytest.raises(smest.InvalidInputError):
+        fn("cone", *args[1:])
+
+
 def _covering_calibration(robots: list[int]) -> TeamCalibration:
     """Bounds that hold on :func:`write_team_dataset` by construction: exact commands with the
     written 0.25 s delay, ranges within 3% (written to 1 mm), bearings within 0.01 rad (written to

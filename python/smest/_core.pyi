@@ -768,6 +768,30 @@ class TeamPoseSlam:
     def recoveries(self) -> list[dict[str, Any]]: ...
     def __copy__(self) -> TeamPoseSlam: ...
     def __deepcopy__(self, _memo: Any) -> TeamPoseSlam: ...
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]: ...
+
+def _restore_team_pose_slam(
+    shape: str,
+    options: tuple[str, float, int, bool, float, float, bool, bool],
+    robots: Sequence[
+        tuple[
+            int,
+            Sequence[float],
+            tuple[float, float],
+            Sequence[float] | None,
+            Sequence[tuple[int, int, int, int]],
+            Sequence[tuple[int, int, float, float, bool]],
+        ]
+    ],
+    known: Sequence[bool],
+    bounded: Sequence[bool],
+    landmarks: Sequence[float],
+    prior: Sequence[float] | None,
+    counts: tuple[int, int],
+    links: Sequence[tuple[int, int, str, int, int]],
+    outliers: Sequence[tuple[int, int, int, int, int]],
+    recoveries: Sequence[tuple[int, int, tuple[int, int, float, float, bool]]],
+) -> TeamPoseSlam: ...
 
 def world_displacement(
     body: _ArrayLike, eps_body: _ArrayLike, heading: float, eps_heading: float

@@ -533,52 +533,115 @@ impl PyPoseSlam {
 
     fn __reduce__<'py>(&self, py: Python<'py>) -> Reduced<'py, Bound<'py, PyTuple>> {
         let c: PoseCheckpoint = dispatch!(&self.inner, s => s.checkpoint());
-        let o = c.options;
-        let opts = (
-            o.outliers.name(),
-            o.q,
-            o.passes,
-            o.recovery,
-            o.recovery_inflation,
-            o.recovery_heading_inflation,
-            o.cells,
-            o.pairs,
-        );
-        let outs: Vec<(usize, usize, usize, u8)> = c
-            .outliers
-            .iter()
-            .map(|x| (x.step, x.measurement, x.landmark, x.stage.code()))
-            .collect();
-        let recs: Vec<(usize, u8, f64, f64, bool)> = c
-            .recoveries
-            .iter()
-            .map(|r| {
-                (
-                    r.step,
-                    r.reason.code(),
-                    r.inflation,
-                    r.heading_inflation,
-                    r.resolved,
-                )
-            })
-            .collect();
         let args = PyTuple::new(
             py,
             [
                 self.shape().into_pyobject(py)?.into_any(),
-                opts.into_pyobject(py)?.into_any(),
+                options_tuple(&c.options).into_pyobject(py)?.into_any(),
                 c.step.into_pyobject(py)?.into_any(),
                 c.robot.into_pyobject(py)?.into_any(),
                 c.heading.into_pyobject(py)?.into_any(),
                 c.bounded.into_pyobject(py)?.into_any(),
                 c.landmarks.into_pyobject(py)?.into_any(),
                 c.prior.into_pyobject(py)?.into_any(),
-                outs.into_pyobject(py)?.into_any(),
-                recs.into_pyobject(py)?.into_any(),
+                outlier_rows(&c.outliers).into_pyobject(py)?.into_any(),
+                recovery_rows(&c.recoveries).into_pyobject(py)?.into_any(),
                 self.ids.clone().into_pyobject(py)?.into_any(),
             ],
         )?;
         reduce_by(py, "_restore_pose_slam", args)
+    }
+}
+
+/// The pickled options: `(outliers, q, passes, recovery, recovery_inflation,
+/// recovery_heading_inflation, cells, pairs)`.
+pub(crate) type OptionsRow = (String, f64, usize, bool, f64, f64, bool, bool);
+/// A pickled outlier `(step, measurement, landmark, stage code)`.
+pub(crate) type OutlierRow = (usize, usize, usize, u8);
+/// A pickled recovery `(step, reason code, inflation, heading_inflation, resolved)`.
+pub(crate) type RecoveryRow = (usize, u8, f64, f64, bool);
+
+pub(crate) fn options_tuple(o: &PoseSlamOptions) -> OptionsRow {
+    (
+        o.outliers.name().to_string(),
+        o.q,
+        o.passes,
+        o.recovery,
+        o.recovery_inflation,
+        o.recovery_heading_inflation,
+        o.cells,
+        o.pairs,
+    )
+}
+
+pub(crate) fn outlier_rows(v: &[PoseOutlier]) -> Vec<OutlierRow> {
+    v.iter()
+        .map(|x| (x.step, x.measurement, x.landmark, x.stage.code()))
+        .collect()
+}
+
+pub(crate) fn recovery_rows(v: &[Recovery]) -> Vec<RecoveryRow> {
+    v.iter().map(recovery_row).collect()
+}
+
+pub(crate) fn recovery_row(r: &Recovery) -> RecoveryRow {
+    (
+        r.step,
+        r.reason.code(),
+        r.inflation,
+        r.heading_inflation,
+        r.resolved,
+    )
+}
+
+pub(crate) fn bad_pickle(py: Python<'_>, class: &str, what: &str) -> PyErr {
+    InvalidInputError::new_err(py, format!("pickled {class}: bad {what}"))
+}
+
+pub(crate) fn options_of(py: Python<'_>, o: &OptionsRow) -> PyResult<PoseSlamOptions> {
+    Ok(PoseSlamOptions {
+        outliers: policy_of(py, &o.0)?,
+        q: o.1,
+        passes: o.2,
+        recovery: o.3,
+        recovery_inflation: o.4,
+        recovery_heading_inflation: o.5,
+        cells: o.6,
+        pairs: o.7,
+    })
+}
+
+pub(crate) fn outliers_of(py: Python<'_>, rows: Vec<OutlierRow>) -> PyResult<Vec<PoseOutlier>> {
+    rows.into_iter()
+        .map(|(s, m, l, c)| {
+            Ok(PoseOutlier {
+                step: s,
+                measurement: m,
+                landmark: l,
+                stage: PoseOutlierStage::from_code(c)
+                    .ok_or_else(|| bad_pickle(py, "PoseSlam", "outlier stage"))?,
+            })
+        })
+        .collect()
+}
+
+pub(crate) fn recovery_of(py: Python<'_>, (s, c, d, dh, ok): RecoveryRow) -> PyResult<Recovery> {
+    Ok(Recovery {
+        step: s,
+        reason: RecoveryReason::from_code(c)
+            .ok_or_else(|| bad_pickle(py, "PoseSlam", "recovery reason"))?,
+        inflation: d,
+        heading_inflation: dh,
+        resolved: ok,
+    })
+}
+
+/// The shape named in a pickle.
+pub(crate) fn shape_of(py: Python<'_>, shape: &str, class: &str) -> PyResult<Shape> {
+    match shape {
+        "box" => Ok(Shape::Box),
+        "parallelotope" => Ok(Shape::Parallelotope),
+        _ => Err(bad_pickle(py, class, "shape")),
     }
 }
 
@@ -588,70 +651,35 @@ impl PyPoseSlam {
 pub fn _restore_pose_slam(
     py: Python<'_>,
     shape: &str,
-    options: (String, f64, usize, bool, f64, f64, bool, bool),
+    options: OptionsRow,
     step: usize,
     robot: Vec<f64>,
     heading: (f64, f64),
     bounded: Vec<bool>,
     landmarks: Vec<f64>,
     prior: Option<Vec<f64>>,
-    outliers: Vec<(usize, usize, usize, u8)>,
-    recoveries: Vec<(usize, u8, f64, f64, bool)>,
+    outliers: Vec<OutlierRow>,
+    recoveries: Vec<RecoveryRow>,
     ids: Vec<i64>,
 ) -> PyResult<PyPoseSlam> {
-    let bad = |what: &str| InvalidInputError::new_err(py, format!("pickled PoseSlam: bad {what}"));
-    let shape = match shape {
-        "box" => Shape::Box,
-        "parallelotope" => Shape::Parallelotope,
-        _ => return Err(bad("shape")),
-    };
-    let opts = PoseSlamOptions {
-        outliers: policy_of(py, &options.0)?,
-        q: options.1,
-        passes: options.2,
-        recovery: options.3,
-        recovery_inflation: options.4,
-        recovery_heading_inflation: options.5,
-        cells: options.6,
-        pairs: options.7,
-    };
-    let outliers = outliers
-        .into_iter()
-        .map(|(s, m, l, c)| {
-            Ok(PoseOutlier {
-                step: s,
-                measurement: m,
-                landmark: l,
-                stage: PoseOutlierStage::from_code(c).ok_or_else(|| bad("outlier stage"))?,
-            })
-        })
-        .collect::<PyResult<Vec<_>>>()?;
-    let recoveries = recoveries
-        .into_iter()
-        .map(|(s, c, d, dh, ok)| {
-            Ok(Recovery {
-                step: s,
-                reason: RecoveryReason::from_code(c).ok_or_else(|| bad("recovery reason"))?,
-                inflation: d,
-                heading_inflation: dh,
-                resolved: ok,
-            })
-        })
-        .collect::<PyResult<Vec<_>>>()?;
+    let shape = shape_of(py, shape, "PoseSlam")?;
     let c = PoseCheckpoint {
         shape,
         step,
-        options: opts,
+        options: options_of(py, &options)?,
         robot,
         heading,
         bounded,
         landmarks,
         prior,
-        outliers,
-        recoveries,
+        outliers: outliers_of(py, outliers)?,
+        recoveries: recoveries
+            .into_iter()
+            .map(|r| recovery_of(py, r))
+            .collect::<PyResult<_>>()?,
     };
     if ids.len() > c.bounded.len() {
-        return Err(bad("ids"));
+        return Err(bad_pickle(py, "PoseSlam", "ids"));
     }
     let inner = by_shape!(py, shape, "PoseSlam", S => guarded(py, || PoseSlam::<S>::restore(&c))?);
     let index = ids.iter().cloned().zip(0..).collect();

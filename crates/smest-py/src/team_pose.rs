@@ -5,19 +5,25 @@
 use numpy::ndarray::Array1;
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyList, PyTuple};
 use smest_core::slam::{
-    PoseSet, PoseSlamOptions, RangeBearingBatch, TeamBatch, TeamPoseLog, TeamPoseSlam,
+    LinkKind, PoseCheckpoint, PoseOutlierStage, PoseSet, PoseSlamOptions, RangeBearingBatch,
+    TeamBatch, TeamLink, TeamPoseCheckpoint, TeamPoseLog, TeamPoseOutlier, TeamPoseSlam,
+    TeamRecovery,
 };
 use smest_core::{Box2, Parallelogram, Shape};
 
 use crate::args::{number, Ids, Matrix, PerItem, ShapeArg, Vector};
-use crate::convert::step_offsets;
+use crate::convert::{reduce_by, step_offsets, Reduced};
 use crate::errors::{detached, guarded};
 use crate::exceptions::ShapeError;
 use crate::localization::PyHeadingInterval;
 use crate::planar::{by_shape, dispatch, odometry_args, ByShape, PySet, SetRows};
-use crate::pose_slam::{options_arg, recovery_dict, PolicyArg};
+use crate::pose_slam::{
+    bad_pickle, options_arg, options_of, options_tuple, outlier_rows, outliers_of, recovery_dict,
+    recovery_of, recovery_row, recovery_rows, shape_of, OptionsRow, OutlierRow, PolicyArg,
+    RecoveryRow,
+};
 
 type Inner = ByShape<TeamPoseSlam<Box2>, TeamPoseSlam<Parallelogram>>;
 
@@ -392,6 +398,56 @@ impl PyTeamPoseSlam {
         self.clone()
     }
 
+    fn __reduce__<'py>(&self, py: Python<'py>) -> Reduced<'py, Bound<'py, PyTuple>> {
+        let c: TeamPoseCheckpoint = dispatch!(&self.inner, s => s.checkpoint());
+        let robots: Vec<RobotRow> = c
+            .robots
+            .iter()
+            .map(|r| {
+                (
+                    r.step,
+                    r.robot.clone(),
+                    r.heading,
+                    r.prior.clone(),
+                    outlier_rows(&r.outliers),
+                    recovery_rows(&r.recoveries),
+                )
+            })
+            .collect();
+        let links: Vec<LinkRow> = c
+            .links
+            .iter()
+            .map(|l| (l.step, l.robot, l.kind.name().to_string(), l.via, l.measurement))
+            .collect();
+        let outs: Vec<TeamOutlierRow> = c
+            .outliers
+            .iter()
+            .map(|o| (o.step, o.measurement, o.observer, o.target, o.stage.code()))
+            .collect();
+        let recs: Vec<(usize, usize, RecoveryRow)> = c
+            .recoveries
+            .iter()
+            .map(|r| (r.team_step, r.robot, recovery_row(&r.recovery)))
+            .collect();
+        let args = PyTuple::new(
+            py,
+            [
+                self.shape().into_pyobject(py)?.into_any(),
+                options_tuple(&c.options).into_pyobject(py)?.into_any(),
+                robots.into_pyobject(py)?.into_any(),
+                c.known.into_pyobject(py)?.into_any(),
+                c.bounded.into_pyobject(py)?.into_any(),
+                c.landmarks.into_pyobject(py)?.into_any(),
+                c.prior.into_pyobject(py)?.into_any(),
+                (c.updates, c.unlinked).into_pyobject(py)?.into_any(),
+                links.into_pyobject(py)?.into_any(),
+                outs.into_pyobject(py)?.into_any(),
+                recs.into_pyobject(py)?.into_any(),
+            ],
+        )?;
+        reduce_by(py, "_restore_team_pose_slam", args)
+    }
+
     fn __repr__(&self) -> String {
         let (n, k, u) = dispatch!(&self.inner, s => (s.n_robots(), (0..s.n_robots()).filter(|&i| s.is_known(i)).count(), s.updates()));
         format!(
@@ -401,7 +457,116 @@ impl PyTeamPoseSlam {
     }
 }
 
+/// A pickled robot filter `(step, position row, heading, prior row, outliers, recoveries)`
+/// (its own map holds no set between updates).
+type RobotRow = (
+    usize,
+    Vec<f64>,
+    (f64, f64),
+    Option<Vec<f64>>,
+    Vec<OutlierRow>,
+    Vec<RecoveryRow>,
+);
+/// A pickled link `(step, robot, kind name, via, measurement)`.
+type LinkRow = (usize, usize, String, usize, usize);
+/// A pickled team outlier `(step, measurement, observer, target, stage code)`.
+type TeamOutlierRow = (usize, usize, usize, usize, u8);
+
+/// Unpickling of `TeamPoseSlam` (validated by the core).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+pub fn _restore_team_pose_slam(
+    py: Python<'_>,
+    shape: &str,
+    options: OptionsRow,
+    robots: Vec<RobotRow>,
+    known: Vec<bool>,
+    bounded: Vec<bool>,
+    landmarks: Vec<f64>,
+    prior: Option<Vec<f64>>,
+    counts: (usize, usize),
+    links: Vec<LinkRow>,
+    outliers: Vec<TeamOutlierRow>,
+    recoveries: Vec<(usize, usize, RecoveryRow)>,
+) -> PyResult<PyTeamPoseSlam> {
+    let bad = |what: &str| bad_pickle(py, "TeamPoseSlam", what);
+    let shape = shape_of(py, shape, "TeamPoseSlam")?;
+    let options = options_of(py, &options)?;
+    let robots = robots
+        .into_iter()
+        .map(|(step, robot, heading, prior, outs, recs)| {
+            Ok(PoseCheckpoint {
+                shape,
+                step,
+                options,
+                robot,
+                heading,
+                bounded: Vec::new(),
+                landmarks: Vec::new(),
+                prior,
+                outliers: outliers_of(py, outs)?,
+                recoveries: recs
+                    .into_iter()
+                    .map(|r| recovery_of(py, r))
+                    .collect::<PyResult<_>>()?,
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let links = links
+        .into_iter()
+        .map(|(step, robot, kind, via, measurement)| {
+            Ok(TeamLink {
+                step,
+                robot,
+                kind: LinkKind::from_name(&kind).ok_or_else(|| bad("link kind"))?,
+                via,
+                measurement,
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let outliers = outliers
+        .into_iter()
+        .map(|(step, measurement, observer, target, c)| {
+            Ok(TeamPoseOutlier {
+                step,
+                measurement,
+                observer,
+                target,
+                stage: PoseOutlierStage::from_code(c).ok_or_else(|| bad("outlier stage"))?,
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let recoveries = recoveries
+        .into_iter()
+        .map(|(team_step, robot, r)| {
+            Ok(TeamRecovery {
+                team_step,
+                robot,
+                recovery: recovery_of(py, r)?,
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let c = TeamPoseCheckpoint {
+        shape,
+        options,
+        robots,
+        known,
+        bounded,
+        landmarks,
+        prior,
+        updates: counts.0,
+        links,
+        outliers,
+        recoveries,
+        unlinked: counts.1,
+    };
+    let inner =
+        by_shape!(py, shape, "TeamPoseSlam", S => guarded(py, || TeamPoseSlam::<S>::restore(&c))?);
+    Ok(PyTeamPoseSlam { inner })
+}
+
 /// Adds this module's class to `smest._core`.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<PyTeamPoseSlam>()
+    m.add_class::<PyTeamPoseSlam>()?;
+    m.add_function(wrap_pyfunction!(_restore_team_pose_slam, m)?)
 }

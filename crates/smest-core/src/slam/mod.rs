@@ -52,7 +52,7 @@ pub use heading::HeadingInterval;
 pub use map::LandmarkMap;
 pub use outlier::{SlamOutlier, SlamOutlierStage};
 pub use parallelotope_slam::ParallelotopeSlam;
-pub use pose_checkpoint::PoseCheckpoint;
+pub use pose_checkpoint::{PoseCheckpoint, TeamPoseCheckpoint};
 pub use pose_records::{
     OutlierPolicy, PoseOutlier, PoseOutlierStage, PoseSlamOptions, PoseUpdate, Recovery,
     RecoveryReason,

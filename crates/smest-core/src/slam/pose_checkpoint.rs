@@ -1,9 +1,11 @@
-//! Save and restore a [`PoseSlam`] exactly, as plain data (the Python bindings pickle it).
+//! Save and restore a [`PoseSlam`] or a [`TeamPoseSlam`] exactly, as plain data (the Python
+//! bindings pickle them).
 
 use super::heading::HeadingInterval;
 use super::map::{check_checkpoint_shape, checkpoint_row, LandmarkMap};
 use super::pose_records::{PoseOutlier, PoseSlamOptions, Recovery};
 use super::pose_slam::{PoseSet, PoseSlam};
+use super::team_pose::{TeamLink, TeamPoseOutlier, TeamPoseSlam, TeamRecovery};
 use crate::{Error, Result, Shape};
 
 /// Everything a [`PoseSlam`] holds, as plain arrays.
@@ -71,6 +73,108 @@ impl<S: PoseSet> PoseSlam<S> {
         s.step = c.step;
         s.outliers = c.outliers.clone();
         s.recoveries = c.recoveries.clone();
+        Ok(s)
+    }
+}
+
+/// Everything a [`TeamPoseSlam`] holds, as plain data (the per-robot filters as
+/// [`PoseCheckpoint`]s; their own maps hold no set between updates, the shared map is here).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TeamPoseCheckpoint {
+    /// The set class.
+    pub shape: Shape,
+    /// The options.
+    pub options: PoseSlamOptions,
+    /// Each robot's filter, its own map empty (it holds no set between updates; restored at
+    /// the length of the shared map).
+    pub robots: Vec<PoseCheckpoint>,
+    /// Which robots are known (linked).
+    pub known: Vec<bool>,
+    /// Whether each landmark of the shared map is bounded.
+    pub bounded: Vec<bool>,
+    /// `m * STRIDE` floats: the shared map.
+    pub landmarks: Vec<f64>,
+    /// The prior of new landmarks.
+    pub prior: Option<Vec<f64>>,
+    /// Updates made so far.
+    pub updates: usize,
+    /// The links.
+    pub links: Vec<TeamLink>,
+    /// The outliers.
+    pub outliers: Vec<TeamPoseOutlier>,
+    /// The recoveries.
+    pub recoveries: Vec<TeamRecovery>,
+    /// Measurements that named a robot or landmark not known yet.
+    pub unlinked: usize,
+}
+
+impl<S: PoseSet> TeamPoseSlam<S> {
+    /// The state as plain data (O(n m) for n robots and m landmarks).
+    pub fn checkpoint(&self) -> TeamPoseCheckpoint {
+        let (bounded, landmarks) = self.map.to_rows();
+        TeamPoseCheckpoint {
+            shape: S::SHAPE,
+            options: self.options,
+            robots: self
+                .robots
+                .iter()
+                .map(|r| {
+                    let mut c = r.checkpoint();
+                    // A robot's own map holds no set between updates: saved empty.
+                    c.bounded.clear();
+                    c.landmarks.clear();
+                    c
+                })
+                .collect(),
+            known: self.known.clone(),
+            bounded,
+            landmarks,
+            prior: self.prior.as_ref().map(checkpoint_row),
+            updates: self.updates,
+            links: self.links.clone(),
+            outliers: self.outliers.clone(),
+            recoveries: self.recoveries.clone(),
+            unlinked: self.unlinked,
+        }
+    }
+
+    /// The filter saved by [`TeamPoseSlam::checkpoint`] (validated: class, counts, every set,
+    /// the options, record indices). It continues bit for bit like the saved one.
+    pub fn restore(c: &TeamPoseCheckpoint) -> Result<Self> {
+        check_checkpoint_shape::<S>(c.shape, "TeamPoseSlam")?;
+        let n = c.robots.len();
+        let bad = |what: &str| Err(Error::Invalid(format!("team checkpoint: bad {what}")));
+        if n == 0 || c.known.len() != n || !c.known[0] {
+            return bad("robot count or known flags");
+        }
+        let mut s = TeamPoseSlam::new(n, c.options)?;
+        s.map = LandmarkMap::from_rows(&c.bounded, &c.landmarks)?;
+        let m = s.map.len();
+        for (slot, r) in s.robots.iter_mut().zip(&c.robots) {
+            if !r.bounded.is_empty() || r.options != c.options {
+                return bad("robot filter");
+            }
+            let mut r = r.clone();
+            r.bounded = vec![false; m];
+            r.landmarks = vec![0.0; m * S::STRIDE];
+            *slot = PoseSlam::restore(&r)?;
+        }
+        if let Some(p) = &c.prior {
+            s.prior = Some(S::read_row(p)?);
+        }
+        let robot_ok = |i: usize| i < n;
+        if c.links.iter().any(|l| !robot_ok(l.robot))
+            || c.outliers.iter().any(|o| !robot_ok(o.observer) || o.target >= n + m)
+            || c.recoveries.iter().any(|r| !robot_ok(r.robot))
+        {
+            return bad("record index");
+        }
+        s.known = c.known.clone();
+        s.updates = c.updates;
+        s.links = c.links.clone();
+        s.outliers = c.outliers.clone();
+        s.recoveries = c.recoveries.clone();
+        s.unlinked = c.unlinked;
         Ok(s)
     }
 }

@@ -173,6 +173,13 @@ impl LinkKind {
             LinkKind::Landmark => "landmark",
         }
     }
+
+    /// The kind of a [`LinkKind::name`] (`None` for another string).
+    pub fn from_name(name: &str) -> Option<Self> {
+        [LinkKind::Sighted, LinkKind::Sighting, LinkKind::Landmark]
+            .into_iter()
+            .find(|k| k.name() == name)
+    }
 }
 
 /// The moment a robot became known (its heading then starts as `[-pi, pi]`: unknown).
