@@ -6,7 +6,7 @@ each ablation of :data:`smest.apps.mrclam.limits.ABLATIONS`. The ``true_heading`
 not estimates); the ``half_*`` ones use bounds below the calibration (not guaranteed).
 
 Usage: python benches/mrclam_limits.py [--data DIR] [--robots 1 2 3 4 5] [--ablations ...]
-       [--shape box] [--no-pairs] [--json FILE]
+       [--shape box] [--pairs] [--json FILE]
 """
 
 from __future__ import annotations
@@ -32,12 +32,12 @@ def main() -> int:
     ap.add_argument("--robots", type=int, nargs="+", default=None)
     ap.add_argument("--ablations", nargs="+", default=list(ABLATIONS))
     ap.add_argument("--shape", default="box")
-    ap.add_argument("--no-pairs", action="store_true", help="PoseSlam(pairs=False)")
+    ap.add_argument("--pairs", action="store_true", help="PoseSlam(pairs=True)")
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args()
     ds = loader.load(args.data)
     robots = args.robots or sorted(ds.robots)
-    opts = FilterOptions(shape=args.shape, pairs=not args.no_pairs)
+    opts = FilterOptions(shape=args.shape, pairs=args.pairs)
     rows = []
     print(
         "| ablation | robot | position in | heading in | landmarks in | robot m² | landmark m² "

@@ -4,7 +4,7 @@ SE(2) EKF-SLAM on the same inputs. Also the time of a whole robot log (median ov
 
 Usage: python benches/mrclam_table.py [--data DIR] [--robots 1 2 3 4 5] [--shape box]
        [--odometry-quantile Q] [--range-quantile Q] [--bearing-quantile Q] [--q Q]
-       [--repeats R] [--json FILE]
+       [--repeats R] [--pairs] [--json FILE]
 Prints a Markdown table (the README's) and, with --json, every report. Same steps as
 ``smest mrclam calibrate --robots <others>``, ``estimate``, ``score`` (in process).
 """
@@ -40,13 +40,18 @@ def main() -> int:
     ap.add_argument("--shape", default=d.shape)
     ap.add_argument("--q", type=float, default=d.q)
     ap.add_argument("--passes", type=int, default=d.passes)
+    ap.add_argument("--pairs", action="store_true", help="PoseSlam(pairs=True)")
     ap.add_argument("--recovery-inflation", type=float, default=d.recovery_inflation)
     args = ap.parse_args()
     ds = loader.load(args.data)
     robots = args.robots or sorted(ds.robots)
     quantiles = {k: getattr(args, f"{k}_quantile") for k in DEFAULT_QUANTILES}
     opts = FilterOptions(
-        shape=args.shape, q=args.q, passes=args.passes, recovery_inflation=args.recovery_inflation
+        shape=args.shape,
+        q=args.q,
+        passes=args.passes,
+        recovery_inflation=args.recovery_inflation,
+        pairs=args.pairs,
     )
     reports = []
     for n in robots:

@@ -27,7 +27,7 @@ type Inner = ByShape<PoseSlam<Box2>, PoseSlam<Parallelogram>>;
 
 /// PoseSlam(shape="box", landmark_prior=None, outliers="reject", q=0.0, passes=3,
 /// recovery=True, recovery_inflation=0.5, recovery_heading_inflation=0.2, start=None,
-/// start_heading=None, cells=False, pairs=True)
+/// start_heading=None, cells=False, pairs=False)
 ///
 /// SE(2) set-membership SLAM without a compass: the robot's position set (a box or a
 /// parallelogram) and heading interval, and one set per landmark, in the frame of the robot's

@@ -29,7 +29,7 @@ type Inner = ByShape<TeamPoseSlam<Box2>, TeamPoseSlam<Parallelogram>>;
 
 /// TeamPoseSlam(n_robots, shape="box", landmark_prior=None, outliers="reject", q=0.0,
 /// passes=3, recovery=True, recovery_inflation=0.5, recovery_heading_inflation=0.2,
-/// cells=False, pairs=True)
+/// cells=False, pairs=False)
 ///
 /// SE(2) set-membership SLAM for a team without a compass and without known starts: the
 /// frame is robot 0's start pose (position 0, heading 0, exact); every other robot is unknown

@@ -48,7 +48,9 @@ pub struct PoseSlamOptions {
     /// only; see `pose_cells`, which tolerates one out-of-bound measurement per step).
     pub cells: bool,
     /// The position-free heading from pairs of landmarks seen in the same step
-    /// (`heading::pair_heading`; q = 0 only; default on).
+    /// (`heading::pair_heading`; q = 0 only; default off: on MRCLAM it shrinks the sets,
+    /// which then expose the measurements beyond their calibrated bounds, README "MRCLAM
+    /// without a compass").
     pub pairs: bool,
 }
 
@@ -62,7 +64,7 @@ impl Default for PoseSlamOptions {
             recovery_inflation: 0.5,
             recovery_heading_inflation: 0.2,
             cells: false,
-            pairs: true,
+            pairs: false,
         }
     }
 }

@@ -60,7 +60,7 @@ class FilterOptions:
     recovery_inflation: float = 0.5
     recovery_heading_inflation: float = 0.2
     cells: bool = False
-    pairs: bool = True
+    pairs: bool = False
 
 
 @dataclass

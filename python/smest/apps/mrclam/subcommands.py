@@ -53,6 +53,9 @@ def filter_args(p: Any, common: bool = True) -> None:
     p.add_argument("--passes", type=int, default=d.passes, help="contraction passes per step")
     p.add_argument("--outlier-mode", choices=["strict", "reject"], default=d.outliers)
     p.add_argument("--no-recovery", action="store_true", help="fail instead of recovering")
+    p.add_argument(
+        "--pairs", action="store_true", help="heading from pairs of landmarks seen in a step"
+    )
     p.add_argument("--recovery-inflation", type=float, default=d.recovery_inflation, help="metres")
     p.add_argument(
         "--recovery-heading-inflation",
@@ -77,6 +80,7 @@ def options_of(args: argparse.Namespace) -> FilterOptions:
         recovery=not args.no_recovery,
         recovery_inflation=args.recovery_inflation,
         recovery_heading_inflation=args.recovery_heading_inflation,
+        pairs=args.pairs,
     )
 
 
