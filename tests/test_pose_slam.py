@@ -115,11 +115,12 @@ def step_by_step(s: PoseSlam, w: dict, check: bool = True) -> None:
     seed=st.integers(0, 2**32 - 1),
     shape=st.sampled_from(["box", "parallelotope"]),
     cells=st.booleans(),
+    pairs=st.booleans(),
 )
-def test_truth_inside_every_step(seed: int, shape: str, cells: bool) -> None:
+def test_truth_inside_every_step(seed: int, shape: str, cells: bool, pairs: bool) -> None:
     w = simulate(seed)
-    s = PoseSlam(shape=shape, outliers="strict", cells=cells)
-    assert s.options["cells"] is cells
+    s = PoseSlam(shape=shape, outliers="strict", cells=cells, pairs=pairs)
+    assert s.options["cells"] is cells and s.options["pairs"] is pairs
     step_by_step(s, w)
     assert s.step_count == len(w["odometry"])
 
@@ -161,6 +162,7 @@ def test_pickle_and_copy_continue_identically() -> None:
     s = PoseSlam(shape="parallelotope", q=0.2, landmark_prior=Box([-30, -30], [30, 30]))
     step_by_step(s, w, check=False)
     assert pickle.loads(pickle.dumps(PoseSlam(cells=True))).options["cells"] is True
+    assert pickle.loads(pickle.dumps(PoseSlam(pairs=True))).options["pairs"] is True
     t = pickle.loads(pickle.dumps(s))
     c = copy.deepcopy(s)
     for x in (s, t, c):
