@@ -29,7 +29,7 @@ use smest_core::{Box2, Parallelogram};
 
 type Scan = RangeBearingBatch;
 
-fn bench_step<S: PoseSet>(c: &mut Criterion, name: &str) {
+fn bench_step<S: PoseSet>(c: &mut Criterion, name: &str, pairs: bool) {
     let mut rng = StdRng::seed_from_u64(7);
     let lms = common::disc_landmarks(&mut rng, 40, 30.0, 1.0);
     let truth = Vector2::new(0.01, -0.02);
@@ -49,6 +49,7 @@ fn bench_step<S: PoseSet>(c: &mut Criterion, name: &str) {
         HeadingInterval::new(0.25, 0.35).unwrap(),
         PoseSlamOptions {
             outliers: OutlierPolicy::Strict,
+            pairs,
             ..Default::default()
         },
     )
@@ -73,8 +74,9 @@ fn bench_step<S: PoseSet>(c: &mut Criterion, name: &str) {
 }
 
 fn steps(c: &mut Criterion) {
-    bench_step::<Box2>(c, "box");
-    bench_step::<Parallelogram>(c, "parallelotope");
+    bench_step::<Box2>(c, "box", false);
+    bench_step::<Parallelogram>(c, "parallelotope", false);
+    bench_step::<Box2>(c, "box_pairs", true);
 }
 
 /// The static localization setup of the Codac comparison.

@@ -91,7 +91,8 @@ fn float_or(obj: Option<&Bound<'_, PyAny>>, what: &str, default: f64) -> PyResul
 /// recovery_heading_inflation, cells, pairs]`.
 pub(crate) fn options_arg(
     outliers: Option<PolicyArg>,
-    [q, passes, recovery, inflation, heading_inflation, cells, pairs]: [Option<&Bound<'_, PyAny>>; 7],
+    [q, passes, recovery, inflation, heading_inflation, cells, pairs]: [Option<&Bound<'_, PyAny>>;
+        7],
 ) -> PyResult<PoseSlamOptions> {
     let d = PoseSlamOptions::default();
     Ok(PoseSlamOptions {

@@ -417,7 +417,15 @@ impl PyTeamPoseSlam {
         let links: Vec<LinkRow> = c
             .links
             .iter()
-            .map(|l| (l.step, l.robot, l.kind.name().to_string(), l.via, l.measurement))
+            .map(|l| {
+                (
+                    l.step,
+                    l.robot,
+                    l.kind.name().to_string(),
+                    l.via,
+                    l.measurement,
+                )
+            })
             .collect();
         let outs: Vec<TeamOutlierRow> = c
             .outliers

@@ -34,6 +34,7 @@ mod outlier;
 mod parallelotope_slam;
 mod pose_cells;
 mod pose_checkpoint;
+mod pose_pairs;
 mod pose_records;
 mod pose_slam;
 mod pose_update;

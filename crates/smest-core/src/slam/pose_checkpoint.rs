@@ -164,7 +164,9 @@ impl<S: PoseSet> TeamPoseSlam<S> {
         }
         let robot_ok = |i: usize| i < n;
         if c.links.iter().any(|l| !robot_ok(l.robot))
-            || c.outliers.iter().any(|o| !robot_ok(o.observer) || o.target >= n + m)
+            || c.outliers
+                .iter()
+                .any(|o| !robot_ok(o.observer) || o.target >= n + m)
             || c.recoveries.iter().any(|r| !robot_ok(r.robot))
         {
             return bad("record index");

@@ -11,7 +11,9 @@
 //!   `directions(L - P) - b ± eps_b` (SPEC 4 (3.32) with the landmark a set), intersected with
 //!   the heading interval; (2) the robot update of SPEC 5 with the absolute bearing
 //!   `b + heading ± eps_b` (a sector of half-angle `eps_b + width/2` around `b + center`),
-//!   by the exact contraction [`contract_pair`]; (3) the landmark updates, likewise. Passes
+//!   by the exact contraction [`contract_pair`]; (3) the landmark updates, likewise. With
+//!   `pairs` (q = 0), step (1) also intersects the position-free heading of each pair of
+//!   landmarks seen in the step (`heading::pair_heading`). Passes
 //!   repeat while one shrinks something by more than [`SHRINK`] (relative, of the sum of the
 //!   widths), at most `passes` times.
 //!
