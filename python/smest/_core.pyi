@@ -46,6 +46,7 @@ __all__ = [
     "PoseSlam",
     "TeamPoseSlam",
     "_restore_pose_slam",
+    "_restore_team_pose_slam",
     "velocity_displacement",
     "world_displacement",
     "world_displacements",
@@ -792,7 +793,6 @@ def _restore_team_pose_slam(
     outliers: Sequence[tuple[int, int, int, int, int]],
     recoveries: Sequence[tuple[int, int, tuple[int, int, float, float, bool]]],
 ) -> TeamPoseSlam: ...
-
 def world_displacement(
     body: _ArrayLike, eps_body: _ArrayLike, heading: float, eps_heading: float
 ) -> Parallelotope: ...

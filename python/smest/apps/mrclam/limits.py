@@ -74,7 +74,9 @@ def ablate(
     for k in range(k_n):
         slam.predict(*st.motion[k], *eps[k])
         if give_heading:
-            slam = _with_heading(slam, head[k] - TRUE_HEADING_HALF_WIDTH, head[k] + TRUE_HEADING_HALF_WIDTH)
+            slam = _with_heading(
+                slam, head[k] - TRUE_HEADING_HALF_WIDTH, head[k] + TRUE_HEADING_HALF_WIDTH
+            )
         j = order[bounds[k] : bounds[k + 1]]
         if len(j):
             slam.update(x.ids[j], x.ranges[j], st.bearing[j], x.eps_range[j], x.eps_bearing[j])
