@@ -13,17 +13,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from pathlib import Path
 
+from mrclam_table import DEFAULT  # the same data folder (SMEST_MRCLAM)
 from smest.apps.mrclam.estimate import FilterOptions
 from smest.apps.mrclam.limits import ABLATIONS, ablate
 from smest.apps.mrclam.pose_calibration import calibrate
 from smest.datasets import mrclam as loader
-
-REPO = Path(__file__).resolve().parents[1]
-DEFAULT = Path(os.environ.get("SMEST_MRCLAM", REPO.parent / "shared" / "data" / "mrclam6"))
 
 
 def main() -> int:
