@@ -234,3 +234,24 @@ def test_team_estimate_reads_no_ground_truth(tmp_path, monkeypatch):
     rep = json.loads(rep_path.read_text())
     assert set(rep["per_robot"]) == {"1", "2", "3", "4", "5"}
     assert rep["per_robot"]["1"]["position_inside"] > 0.95 and rep["team_steps"] == 400
+
+
+def test_limit_ablations_on_written_files(tmp_path):
+    """The DIAGNOSTIC ablations (smest.apps.mrclam.limits) on clean written data: every one that
+    keeps the calibrated bounds holds the truth; the true heading shrinks the heading width to
+    its 2 mrad and the robot set below the blind one; exact landmarks give point landmark sets."""
+    from smest.apps.mrclam.limits import TRUE_HEADING_HALF_WIDTH, ablate
+
+    write_team_dataset(tmp_path, duration=12.0)
+    ds = loader.load(tmp_path)
+    cal = _covering_calibration([1, 2, 3]).calibrations[1]
+    r = {a: ablate(ds, tmp_path, 1, cal, a) for a in ("blind", "true_heading", "exact_landmarks")}
+    for a in r:
+        assert r[a]["position_inside"] == 1.0 and r[a]["landmarks_inside"] == 1.0, a
+        assert r[a]["reads_ground_truth_in_loop"] == (a != "blind")
+    assert r["blind"]["heading_inside"] == 1.0
+    assert r["true_heading"]["mean_heading_width_rad"] <= 2 * TRUE_HEADING_HALF_WIDTH + 1e-9
+    assert r["true_heading"]["mean_robot_area_m2"] < r["blind"]["mean_robot_area_m2"]
+    assert r["exact_landmarks"]["mean_landmark_area_m2"] < 1e-12
+    with pytest.raises(KeyError):
+        ablate(ds, tmp_path, 1, cal, "no such ablation")
