@@ -319,8 +319,8 @@ pub(crate) fn bearing_heading(
 /// The heading constraint of two landmarks seen in the same step, independent of the robot
 /// position (the rigid-transform form of the visual angle, SPEC 3): the world offset `l2 - l1`
 /// between the landmarks is the robot-frame offset `m2 - m1` between the measured points
-/// turned by the heading, `l2 - l1 = R(theta) (m2 - m1)`, so `theta` is in `directions(L2 - L1)
-/// - directions(M2 - M1)` (mod 2 pi). `world` are points of the difference set `L2 - L1`
+/// turned by the heading, `l2 - l1 = R(theta) (m2 - m1)`, so `theta` is in
+/// `directions(L2 - L1) - directions(M2 - M1)` (mod 2 pi). `world` are points of `L2 - L1`
 /// whose convex hull contains it, `body` points of `M2 - M1` likewise (e.g. the 16 vertex
 /// differences of the two sectors' enclosing rectangles, Proposition 4.3), each with the
 /// magnitude of its coordinates (for rounding). Exact for the two hulls; `None` when either
