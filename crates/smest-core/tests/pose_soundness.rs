@@ -1,7 +1,8 @@
 //! SE(2) SM-SLAM soundness: on random worlds with unknown heading from the start
 //! pose, bounded odometry and measurement noise, the true position, heading and every bounded
-//! landmark stay inside their sets at every step — boxes and parallelograms, strict and
-//! q-relaxed policies, and (with injected gross outliers) the q-relaxed guarantee.
+//! landmark stay inside their sets at every step — boxes and parallelograms, strict (with
+//! and without the landmark pairs) and q-relaxed policies, and (with injected gross
+//! outliers) the q-relaxed guarantee.
 
 mod common;
 mod slam_common;
@@ -47,6 +48,9 @@ proptest! {
         let w = pose_world(seed, PoseParams { m, steps, visibility: vis });
         run::<Box2>(&w, strict(), "box");
         run::<Parallelogram>(&w, strict(), "parallelogram");
+        let pairs = PoseSlamOptions { pairs: true, ..strict() };
+        run::<Box2>(&w, pairs, "box, pairs");
+        run::<Parallelogram>(&w, pairs, "parallelogram, pairs");
     }
 
     /// The reject policy never flags clean data; passes = 1 and 6 alike.
