@@ -330,10 +330,8 @@ fn hostile_inputs() {
     assert!(!zero_row.contains(&DVector::zeros(3)));
 }
 
-/// An inconsistent measurement: Error::Empty with measurement and step; the filter is
-/// unchanged (transactional). Bad limits are refused.
-#[test]
-fn empty_update_leaves_filter_unchanged() {
+/// A constrained-zonotope filter on a random run (n = 3, m = 2) after 3 steps, and the run.
+fn filter_after_three_steps() -> (LinearSetFilter, Run) {
     let mut gen = Gen::new(11);
     let run = random_run(&mut gen, 3, 2, 0.9, 5);
     let mut f = LinearSetFilter::new(
@@ -350,6 +348,14 @@ fn empty_update_leaves_filter_unchanged() {
         )
         .unwrap();
     }
+    (f, run)
+}
+
+/// An inconsistent measurement: Error::Empty with measurement and step; the filter is
+/// unchanged (transactional). Bad limits are refused.
+#[test]
+fn empty_update_leaves_filter_unchanged() {
+    let (mut f, run) = filter_after_three_steps();
     let mut y = run.outputs.row(3).transpose();
     y[1] += 1e6;
     f.predict(&run.inputs.row(3).transpose()).unwrap();
@@ -373,4 +379,27 @@ fn empty_update_leaves_filter_unchanged() {
         assert_eq!(s.shape(), shape);
         assert!(s.bounding_box().contains(&x));
     }
+}
+
+/// The measurement update proves emptiness once after all its strips; the error still names
+/// the first strip that made the set certifiably empty (here the first of two, a later strip
+/// consistent), and the set is unchanged.
+#[test]
+fn empty_update_names_the_first_inconsistent_strip() {
+    let (mut f, run) = filter_after_three_steps();
+    f.predict(&run.inputs.row(3).transpose()).unwrap();
+    let predicted = f.clone();
+    let mut y = run.outputs.row(3).transpose();
+    y[0] -= 1e6;
+    assert_eq!(
+        f.update(&y),
+        Err(Error::Empty {
+            measurement: Some(0),
+            step: Some(4)
+        })
+    );
+    assert_eq!(f, predicted);
+    // Both strips consistent: the update succeeds and keeps the truth.
+    f.update(&run.outputs.row(3).transpose()).unwrap();
+    assert!(f.set().contains(&run.truth[4]));
 }
