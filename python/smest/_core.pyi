@@ -46,6 +46,7 @@ __all__ = [
     "PoseSlam",
     "TeamPoseSlam",
     "_restore_pose_slam",
+    "_restore_team_pose_slam",
     "velocity_displacement",
     "world_displacement",
     "world_displacements",
@@ -630,6 +631,7 @@ class PoseSlam:
         start: Box | Parallelotope | None = None,
         start_heading: _ArrayLike | None = None,
         cells: bool | None = None,
+        pairs: bool | None = None,
     ) -> PoseSlam: ...
     def predict(
         self,
@@ -683,7 +685,7 @@ class PoseSlam:
 
 def _restore_pose_slam(
     shape: str,
-    options: tuple[str, float, int, bool, float, float, bool],
+    options: tuple[str, float, int, bool, float, float, bool, bool],
     step: int,
     robot: Sequence[float],
     heading: tuple[float, float],
@@ -709,6 +711,7 @@ class TeamPoseSlam:
         recovery_inflation: float | None = None,
         recovery_heading_inflation: float | None = None,
         cells: bool | None = None,
+        pairs: bool | None = None,
     ) -> TeamPoseSlam: ...
     def predict(
         self,
@@ -766,7 +769,30 @@ class TeamPoseSlam:
     def recoveries(self) -> list[dict[str, Any]]: ...
     def __copy__(self) -> TeamPoseSlam: ...
     def __deepcopy__(self, _memo: Any) -> TeamPoseSlam: ...
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]: ...
 
+def _restore_team_pose_slam(
+    shape: str,
+    options: tuple[str, float, int, bool, float, float, bool, bool],
+    robots: Sequence[
+        tuple[
+            int,
+            Sequence[float],
+            tuple[float, float],
+            Sequence[float] | None,
+            Sequence[tuple[int, int, int, int]],
+            Sequence[tuple[int, int, float, float, bool]],
+        ]
+    ],
+    known: Sequence[bool],
+    bounded: Sequence[bool],
+    landmarks: Sequence[float],
+    prior: Sequence[float] | None,
+    counts: tuple[int, int],
+    links: Sequence[tuple[int, int, str, int, int]],
+    outliers: Sequence[tuple[int, int, int, int, int]],
+    recoveries: Sequence[tuple[int, int, tuple[int, int, float, float, bool]]],
+) -> TeamPoseSlam: ...
 def world_displacement(
     body: _ArrayLike, eps_body: _ArrayLike, heading: float, eps_heading: float
 ) -> Parallelotope: ...

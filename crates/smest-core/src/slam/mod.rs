@@ -34,6 +34,7 @@ mod outlier;
 mod parallelotope_slam;
 mod pose_cells;
 mod pose_checkpoint;
+mod pose_pairs;
 mod pose_records;
 mod pose_slam;
 mod pose_update;
@@ -52,7 +53,7 @@ pub use heading::HeadingInterval;
 pub use map::LandmarkMap;
 pub use outlier::{SlamOutlier, SlamOutlierStage};
 pub use parallelotope_slam::ParallelotopeSlam;
-pub use pose_checkpoint::PoseCheckpoint;
+pub use pose_checkpoint::{PoseCheckpoint, TeamPoseCheckpoint};
 pub use pose_records::{
     OutlierPolicy, PoseOutlier, PoseOutlierStage, PoseSlamOptions, PoseUpdate, Recovery,
     RecoveryReason,

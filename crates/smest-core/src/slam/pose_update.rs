@@ -52,7 +52,7 @@ use crate::{AnnularSector, Box2, Error, Result};
 const NO_SLOT: u32 = u32::MAX;
 
 /// Why an attempt stopped.
-enum Stop {
+pub(super) enum Stop {
     /// A proof of inconsistency (reason, measurement).
     Inconsistent(RecoveryReason, Option<usize>),
     /// An error (overflow and the like), or the strict policy's emptiness.
@@ -120,7 +120,7 @@ pub(super) fn bearing_constraint<S: PoseSet>(
 impl<S> Scratch<S> {
     /// The working set of measurement `j`'s landmark, unless `j` is flagged or the landmark
     /// is unbounded (the measurements a heading or robot phase uses).
-    fn usable_landmark(&self, j: usize) -> Option<&S> {
+    pub(super) fn usable_landmark(&self, j: usize) -> Option<&S> {
         if self.flags[j].is_some() {
             return None;
         }
@@ -405,6 +405,9 @@ impl<S: PoseSet> PoseSlam<S> {
             }
         }
         if qk == 0 {
+            if self.options.pairs {
+                h = self.pair_phase(z, h)?;
+            }
             return Ok(h);
         }
         let cand = sc
