@@ -26,59 +26,169 @@ pub(crate) fn invert<D: Dim>(t: &OMatrix<f64, D, D>) -> Option<OMatrix<f64, D, D
 where
     DefaultAllocator: Allocator<D, D> + Allocator<D>,
 {
-    let n = t.nrows();
-    // Column 1-norms (no allocation for fixed dimensions).
-    let colnorm: OVector<f64, D> = OVector::from_iterator_generic(
-        t.shape_generic().1,
-        nalgebra::U1,
-        t.as_slice()
-            .chunks_exact(n.max(1))
-            .map(|c| c.iter().map(|v| v.abs()).sum::<f64>()),
-    );
-    if colnorm.iter().any(|c| !(c.is_finite() && *c > 0.0)) {
+    invert_certified(t).map(|(p, _)| p)
+}
+
+/// [`invert`] with the certificate of the result (see [`InverseCertificate`]).
+pub(crate) fn invert_certified<D: Dim>(
+    t: &OMatrix<f64, D, D>,
+) -> Option<(OMatrix<f64, D, D>, InverseCertificate<D>)>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    if t.as_slice().iter().any(|v| !v.is_finite()) {
         return None;
     }
     // Invert T / s for a power of two s near its largest entry (exact scaling): the small-n
     // closed forms go through det T, which would under- or overflow for sets of extreme size.
     let amax = t.as_slice().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    if amax == 0.0 {
+        return None;
+    }
     let s = 2f64.powi((amax.log2().round() as i32).clamp(-1000, 1000));
     let inv = (t * (1.0 / s))
         .try_inverse()
         .map(|m| m * (1.0 / s))
         .filter(|inv| inv.as_slice().iter().all(|x| x.is_finite()))?;
-    inverse_is_accurate(&inv, t, &colnorm).then_some(inv)
+    let cert = InverseCertificate::new(&inv, t)?;
+    Some((inv, cert))
 }
 
-/// Whether `inv` is an accurate inverse of `t` in the sense of [`INVERSE_TOLERANCE`] (the
-/// certified test of [`invert`], cost O(n^3)); `colnorm` are the column 1-norms of `t`.
-fn inverse_is_accurate<D: Dim>(
-    inv: &OMatrix<f64, D, D>,
-    t: &OMatrix<f64, D, D>,
-    colnorm: &OVector<f64, D>,
-) -> bool
+/// A certified bound on the exact inverse of T obtained from an approximate inverse P (the
+/// strip form (2.16), whatever its history): built in O(n^3) from the residual P T - I, it
+/// bounds `|T'^-1| e` in O(n^2) for the column-scaled matrix `T' = fl(T diag s)` of the
+/// rounding absorption (see [`InverseCertificate::absorption_bound`]).
+///
+/// Derivation (cn_l = column 1-norms of T; any positive weights would do). Computed
+/// `C = fl(P T)` and `M = fl(|P| |T|)` give the rigorous entrywise bound
+/// `r_il = |C_il - delta_il| + gamma_{n+3} M_il >= |(P T - I)_il| + u (|P| |T|)_il` (the
+/// `u |P| |T|` term covers the rounding F of the later column scaling, |F| <= u |T| diag s).
+/// For `P' = diag(1/s) P` and `T' = fl(T diag s)`: `|P' T' - I| <= diag(1/s) r diag(s)`, whose
+/// rows weighted by `D = diag(cn s)` sum to `rho_i = cn_i sum_l r_il / cn_l` (s cancels).
+/// With `rho = max rho_i < 1` and `z = T'^-1 x`, `z = P' x - (P' T' - I) z` gives
+/// `|D z|_inf <= max_j cn_j (|P| |x|)_j / (1 - rho)` and
+/// `|z_i| <= ((|P| |x|)_i + (rho_i / cn_i) max_j cn_j (|P| |x|)_j / (1 - rho)) / s_i`.
+/// Checked in exact rational arithmetic by `tests/strip_certificate.rs`.
+#[derive(Debug, Clone)]
+pub(crate) struct InverseCertificate<D: Dim>
 where
-    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+    DefaultAllocator: Allocator<D>,
 {
-    let n = t.nrows();
-    if inv.as_slice().iter().any(|x| !x.is_finite()) {
-        return false;
+    /// Column 1-norms cn of T.
+    colnorm: OVector<f64, D>,
+    /// rho_i / cn_i = sum_l r_il / cn_l, rounded up.
+    spill: OVector<f64, D>,
+    /// 1 / (1 - rho), rounded up.
+    amplify: f64,
+}
+
+impl<D: Dim> InverseCertificate<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// The certificate of `p` as an inverse of `t`, or `None` when `p` is not accurate in the
+    /// sense of [`INVERSE_TOLERANCE`] (then T is numerically singular or `p` is stale), has
+    /// `rho > 1/2`, or anything is non-finite. Cost O(n^3) (two n x n products, fused, no
+    /// allocation beyond 2n scratch).
+    pub(crate) fn new(p: &OMatrix<f64, D, D>, t: &OMatrix<f64, D, D>) -> Option<Self>
+    where
+        DefaultAllocator: Allocator<D, D>,
+    {
+        let n = t.nrows();
+        if p.as_slice().iter().any(|x| !x.is_finite()) {
+            return None;
+        }
+        // Column 1-norms (no allocation for fixed dimensions).
+        let colnorm: OVector<f64, D> = OVector::from_iterator_generic(
+            t.shape_generic().1,
+            nalgebra::U1,
+            t.as_slice()
+                .chunks_exact(n.max(1))
+                .map(|c| c.iter().map(|v| v.abs()).sum::<f64>()),
+        );
+        if colnorm.iter().any(|c| !(c.is_finite() && *c > 0.0)) {
+            return None;
+        }
+        // gamma_{n+1} |P| |T| bounds the rounding of the computed residual (without it an
+        // inverse of an ill-conditioned T, cond ~ 1/u, can show a residual of exactly 0 while
+        // being wrong in its leading digits); two more u cover M's own rounding and the
+        // column scaling's.
+        let g = crate::rounding::gamma(n + 3);
+        let mut spill = colnorm.map(|_| 0.0f64);
+        let ok = with_scratch(2 * n, |buf| {
+            let (col, mag) = buf.split_at_mut(n);
+            let ps = p.as_slice();
+            for (l, tl) in t.as_slice().chunks_exact(n).enumerate() {
+                col.fill(0.0);
+                mag.fill(0.0);
+                for (pk, tkl) in ps.chunks_exact(n).zip(tl) {
+                    let at = tkl.abs();
+                    for ((ci, mi), pv) in col.iter_mut().zip(mag.iter_mut()).zip(pk) {
+                        *ci += pv * tkl;
+                        *mi += pv.abs() * at;
+                    }
+                }
+                let cl = colnorm[l];
+                for i in 0..n {
+                    let target = if i == l { 1.0 } else { 0.0 };
+                    let r = (col[i] - target).abs() + g * mag[i];
+                    // The column-equilibrated entry: the test of `invert`.
+                    if r.is_nan() || r * (colnorm[i] / cl) > INVERSE_TOLERANCE {
+                        return false;
+                    }
+                    spill[i] += r / cl;
+                }
+            }
+            true
+        });
+        if !ok {
+            return None;
+        }
+        let up = 1.0 + crate::rounding::gamma(n + 4);
+        let mut rho = 0.0f64;
+        for (s, c) in spill.iter_mut().zip(colnorm.iter()) {
+            *s *= up;
+            rho = rho.max(*s * c);
+        }
+        let rho = rho * (1.0 + crate::rounding::gamma(2));
+        if !(rho <= 0.5) {
+            return None;
+        }
+        let amplify = (1.0 / (1.0 - rho)) * (1.0 + crate::rounding::gamma(3));
+        Some(InverseCertificate {
+            colnorm,
+            spill,
+            amplify,
+        })
     }
-    let e = inv * t;
-    // |P| |T| bounds the rounding of the computed residual (gamma_{n+1} |P| |T|): without it an
-    // inverse of an ill-conditioned T (cond ~ 1/u) can show a residual of exactly 0 while being
-    // wrong in its leading digits.
-    let mag = inv.abs() * t.abs();
-    let g = crate::rounding::gamma(n + 1);
-    for l in 0..n {
-        for j in 0..n {
-            let target = if j == l { 1.0 } else { 0.0 };
-            let r = ((e[(j, l)] - target).abs() + g * mag[(j, l)]) * (colnorm[j] / colnorm[l]);
-            if r.is_nan() || r > INVERSE_TOLERANCE {
-                return false;
+
+    /// Overwrite `y = |P| e` (x-space bound `e >= 0`, computed here) with `beta`, the
+    /// rigorous bound `(1 + beta_i) / s_i >= 1 / s_i + |T'^-1 e|_i` for every scaling
+    /// `s >= 1` of the columns: absorbing B(0, e) into P(T, c) takes `s_i >= 1 + beta_i`
+    /// (see the type's derivation; `e` must already contain `u |T| 1`, the scaling's own
+    /// rounding). Cost O(n^2).
+    pub(crate) fn absorption_bound(&self, p: &OMatrix<f64, D, D>, e: &[f64], beta: &mut [f64])
+    where
+        DefaultAllocator: Allocator<D, D>,
+    {
+        let n = self.colnorm.len();
+        beta.fill(0.0);
+        for (col, ej) in p.as_slice().chunks_exact(n).zip(e) {
+            for (bi, pv) in beta.iter_mut().zip(col) {
+                *bi += pv.abs() * ej;
             }
         }
+        let mut m = 0.0f64;
+        for (bi, c) in beta.iter().zip(self.colnorm.iter()) {
+            m = m.max(bi * c);
+        }
+        let spread = m * self.amplify;
+        // The rounding of |P| e (gamma_n), of e itself and of these few operations.
+        let up = 1.0 + crate::rounding::gamma(2 * n + 8);
+        for (bi, si) in beta.iter_mut().zip(self.spill.iter()) {
+            *bi = (*bi + si * spread) * up;
+        }
     }
-    true
 }
 
 /// `inv` if it passes the certified test of [`invert`] for `t`, else [`invert`] of `t`: a
@@ -90,17 +200,8 @@ pub(crate) fn certified_inverse<D: Dim>(
 where
     DefaultAllocator: Allocator<D, D> + Allocator<D>,
 {
-    let n = t.nrows();
     if let Some(p) = inv {
-        let colnorm: OVector<f64, D> = OVector::from_iterator_generic(
-            t.shape_generic().1,
-            nalgebra::U1,
-            t.as_slice()
-                .chunks_exact(n.max(1))
-                .map(|c| c.iter().map(|v| v.abs()).sum::<f64>()),
-        );
-        if colnorm.iter().all(|c| c.is_finite() && *c > 0.0) && inverse_is_accurate(p, t, &colnorm)
-        {
+        if InverseCertificate::new(p, t).is_some() {
             return Some(p.clone());
         }
     }

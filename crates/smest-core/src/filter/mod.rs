@@ -374,16 +374,28 @@ impl LinearSetFilter {
         let work = &mut self.set;
         for pass in 0..self.passes {
             let before = if self.passes > 1 { work.volume() } else { 0.0 };
-            for (i, row) in self.model.rows.iter().enumerate() {
-                let (yi, ei) = (y[i], self.model.eps_v[i]);
-                let r = match &mut *work {
-                    StateSet::Box(b) => b.intersect_slab(row, yi, ei),
-                    StateSet::Parallelotope(p) => p.intersect_slab(row, yi, ei),
-                    StateSet::Zonotope(_) | StateSet::ConstrainedZonotope(_) => Err(
-                        Error::Invalid("zonotope sets are updated by their own kernels".into()),
-                    ),
-                };
-                r.map_err(|e| e.at_measurement(i).at_step(self.step))?;
+            let (rows, eps_v, step) = (&self.model.rows, &self.model.eps_v, self.step);
+            match &mut *work {
+                StateSet::Box(b) => {
+                    for (i, row) in rows.iter().enumerate() {
+                        b.intersect_slab(row, y[i], eps_v[i])
+                            .map_err(|e| e.at_measurement(i).at_step(step))?;
+                    }
+                }
+                // All strips of the pass by Theorem 2.6 with one certified rounding absorption
+                // (`Parallelotope::intersect_slabs`; errors name the measurement).
+                StateSet::Parallelotope(p) => p
+                    .intersect_slabs(
+                        rows.iter()
+                            .zip(y.iter().zip(eps_v.iter()))
+                            .map(|(row, (yi, ei))| (row.as_slice(), *yi, *ei)),
+                    )
+                    .map_err(|e| e.at_step(step))?,
+                StateSet::Zonotope(_) | StateSet::ConstrainedZonotope(_) => {
+                    return Err(Error::Invalid(
+                        "zonotope sets are updated by their own kernels".into(),
+                    ))
+                }
             }
             if pass + 1 < self.passes && work.volume() >= before * (1.0 - 1e-9) {
                 break;

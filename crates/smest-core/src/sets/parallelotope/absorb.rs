@@ -6,7 +6,7 @@ use nalgebra::allocator::Allocator;
 use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OMatrix, OVector};
 
 use crate::check::{finite_vector, length};
-use crate::linalg::{invert, robust_svd, with_scratch};
+use crate::linalg::{invert, invert_certified, robust_svd, with_scratch, InverseCertificate};
 use crate::rounding::{gamma, UNIT_ROUNDOFF};
 use crate::{Error, Result};
 
@@ -346,8 +346,14 @@ where
         Ok(self)
     }
 
-    /// Absorb the x-space rounding bound `err` (a box B(0, err)) exactly into the generators
-    /// through the strip form, and check the result is finite.
+    /// Absorb the x-space rounding bound `err` (a box B(0, err)) into the generators, and
+    /// check the result is finite. The strip form is never trusted as carried: it is
+    /// certified first ([`InverseCertificate`], O(n^3)), or, when the certificate fails,
+    /// recomputed by the certified [`crate::linalg::invert`]; with a certificate, column i is
+    /// scaled by `s_i = 1 + beta_i` (rounded up), where `beta` bounds `|T'^-1| (err + u |T| 1)`
+    /// for the scaled `T' = fl(T diag s)` ([`InverseCertificate::absorption_bound`]), so
+    /// `P(T, c) + B(0, err) ⊂ P(T', c)` exactly. Without one (numerically singular T) the
+    /// degenerate absorption runs. Cost O(n^3).
     pub(super) fn absorb_rounding(&mut self, err: &OVector<f64, D>) -> Result<()> {
         let n = self.dim();
         if self.strips.is_none() {
@@ -362,19 +368,43 @@ where
                 return self.absorb_rounding_degenerate(err);
             }
         }
-        let mut scale = self.center.map(|_| 1.0 + 4.0 * UNIT_ROUNDOFF);
-        match self.strips.as_ref() {
-            Some(p) => {
-                // scale_i = 1 + 2 (|T^-1| err)_i: B(0, err) ⊂ P(T diag(scale - 1), 0).
-                for (col, ej) in p.as_slice().chunks_exact(n).zip(err.iter()) {
-                    for (si, pv) in scale.iter_mut().zip(col) {
-                        *si += 2.0 * (pv * ej).abs();
-                    }
+        if err.iter().all(|v| *v == 0.0) {
+            // Nothing to absorb: no scaling (and no rounding of one).
+            return self.scale_columns(&[]);
+        }
+        let carried = self
+            .strips
+            .as_ref()
+            .and_then(|p| InverseCertificate::new(p, &self.generators));
+        let cert = match carried {
+            Some(c) => c,
+            None => match invert_certified(&self.generators) {
+                Some((p, c)) => {
+                    self.strips = Some(p);
+                    c
+                }
+                None => {
+                    self.strips = None;
+                    return self.absorb_rounding_degenerate(err);
+                }
+            },
+        };
+        with_scratch(2 * n, |buf| {
+            let (e, scale) = buf.split_at_mut(n);
+            // e = err + u |T| 1: the rounding of the column scaling itself.
+            e.copy_from_slice(err.as_slice());
+            for col in self.generators.as_slice().chunks_exact(n) {
+                for (ei, tv) in e.iter_mut().zip(col) {
+                    *ei += UNIT_ROUNDOFF * tv.abs();
                 }
             }
-            None => scale.fill(1.0 + gamma(4 * n + 4)),
-        }
-        self.scale_columns(scale.as_mut_slice())
+            let p = self.strips.as_ref().expect("certified above");
+            cert.absorption_bound(p, e, scale);
+            for s in scale.iter_mut() {
+                *s = (1.0 + *s) * (1.0 + 4.0 * UNIT_ROUNDOFF);
+            }
+            self.scale_columns(scale)
+        })
     }
 
     /// [`Self::absorb_rounding`] for a set that stays degenerate: a relative margin cannot
@@ -419,16 +449,15 @@ where
     }
 
     /// The column scaling T diag(scale) of the rounding absorption, the strip form following
-    /// it; checks that the result is finite.
+    /// it; checks that the result is finite (an empty `scale`: the check alone).
     pub(super) fn scale_columns(&mut self, scale: &[f64]) -> Result<()> {
         let n = self.dim();
         // The strip form follows the column scaling (rows divided by scale_i). A relative change
         // of about 1e-15 could be skipped, but the factors are large whenever the rounding
         // bound is large against the set (a tiny set far from the origin, a thin set): leaving
-        // the rows unscaled there breaks P T = I and with it `contains` and later margins.
-        // The rows are multiplied by 1 / scale_i (n divisions instead of n^2: the strip form
-        // moves by one more ulp per entry, far inside the factor 2 of the absorption that
-        // covers its inaccuracy, see absorb_rounding).
+        // the rows unscaled there breaks P T = I and with it the next certificate. The rows
+        // are multiplied by 1 / scale_i (n divisions instead of n^2; the strip form is only
+        // an approximation, certified again before any absorption relies on it).
         if let Some(p) = self.strips.as_mut() {
             if scale.iter().any(|s| *s > 1.0 + 1e-12) {
                 with_scratch(n, |inv| {
@@ -444,6 +473,9 @@ where
             }
         }
         let mut finite = self.center.iter().all(|v| v.is_finite());
+        if scale.is_empty() {
+            finite &= self.generators.iter().all(|v| v.is_finite());
+        }
         for (col, s) in self
             .generators
             .as_mut_slice()

@@ -20,7 +20,9 @@ where
 
     /// Restore a set saved with [`Parallelotope::carried_strip_form`]: the same center,
     /// generators and strip form, so every later operation gives bit-identical results.
-    /// Validates shapes and finiteness; the strip form is trusted to be T^-1 up to rounding.
+    /// Validates shapes and finiteness. The strip form is not trusted: every absorption
+    /// certifies it first (a stale one is replaced by a fresh inverse), so a wrong one costs
+    /// time, never soundness.
     pub fn from_checkpoint(
         center: OVector<f64, D>,
         generators: OMatrix<f64, D, D>,

@@ -17,14 +17,68 @@ impl<D: Dim> Parallelotope<D>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
 {
-    /// Theorem 2.6 with the strip `|d . x - y| <= e` given by parts (validated by the caller).
-    ///
-    /// Allocation-free for n <= 64 (stack scratch); three passes over n x n data: g = d'T (four
-    /// columns at a time), the new generators with the center, and the strip-form update fused
-    /// with the rounding absorption's |T^-1| err (then the column scaling of T).
+    /// Theorem 2.6 with the strip `|d . x - y| <= e` given by parts (validated by the caller),
+    /// its rounding bound absorbed at once (certified, O(n^3): see
+    /// [`Parallelotope::intersect_slabs`] for the O(n^2)-per-strip sequence).
     pub(crate) fn intersect_slab(&mut self, d: &OVector<f64, D>, y: f64, e: f64) -> Result<()> {
         let n = self.dim();
-        with_scratch(8 * n, |buf| self.intersect_slab_in(d.as_slice(), y, e, buf))
+        with_scratch(8 * n, |buf| {
+            let (pending, buf) = buf.split_at_mut(n);
+            self.intersect_slab_deferred(d.as_slice(), y, e, pending, buf)?;
+            self.absorb_pending(pending)
+        })
+    }
+
+    /// Theorem 2.6 with the strips `(d_i, y_i, e_i)` in turn (validated by the caller), with one
+    /// certified rounding absorption at the end instead of one per strip. Between strips the
+    /// kernels' rounding bounds are carried as an x-space box: the truth is in P + B(0, E), so
+    /// the next strip is widened by |d| . E (x = p + b with |b| <= E and |d . x - y| <= e gives
+    /// |d . p - y| <= e + |d| . E), and (P + B(0, E)) ∩ S ⊂ (P ∩ S_widened) + B(0, E): the
+    /// bounds add up, and B(0, E) is absorbed once at the end through a certified strip form
+    /// ([`Self::absorb_rounding`]). A set that loses its strip form on the way absorbs its bound
+    /// at once. Cost O(n^2) per strip plus one O(n^3) certificate. An error names the strip
+    /// (`at_measurement`); the set is then partly updated (callers keep a copy).
+    pub(crate) fn intersect_slabs<'a>(
+        &mut self,
+        strips: impl IntoIterator<Item = (&'a [f64], f64, f64)>,
+    ) -> Result<()> {
+        let n = self.dim();
+        with_scratch(8 * n, |buf| {
+            let (pending, buf) = buf.split_at_mut(n);
+            for (i, (d, y, e)) in strips.into_iter().enumerate() {
+                buf.fill(0.0);
+                self.intersect_slab_deferred(d, y, e, pending, buf)
+                    .map_err(|err| err.at_measurement(i))?;
+            }
+            self.absorb_pending(pending)
+        })
+    }
+
+    /// [`Parallelotope::intersect_strip`] for several strips in turn, with one certified
+    /// rounding absorption (see `intersect_slabs`): the result contains P ∩ S_1 ∩ ... ∩ S_m.
+    /// Empty gives [`crate::Error::Empty`] naming the strip. Cost O(n^2 m + n^3).
+    pub fn intersect_strips(&self, strips: &[Strip<D>]) -> Result<Self> {
+        for s in strips {
+            length(s.dim(), self.dim(), "strip normal")?;
+        }
+        let mut out = self.clone();
+        out.intersect_slabs(
+            strips
+                .iter()
+                .map(|s| (s.normal().as_slice(), s.value(), s.half_width())),
+        )?;
+        Ok(out)
+    }
+
+    /// Absorb the carried bound `pending` (certified) and clear it.
+    fn absorb_pending(&mut self, pending: &mut [f64]) -> Result<()> {
+        let e = OVector::<f64, D>::from_column_slice_generic(
+            self.center.shape_generic().0,
+            nalgebra::U1,
+            pending,
+        );
+        pending.fill(0.0);
+        self.absorb_rounding(&e)
     }
 
     /// Theorem 2.6: the minimum-volume parallelotope, among the n+1 made of n of the strips of
@@ -41,15 +95,36 @@ where
         cut_in_place(self.dim(), strip, |d, y, e| self.intersect_slab(d, y, e))
     }
 
-    fn intersect_slab_in(&mut self, d: &[f64], y: f64, e: f64, buf: &mut [f64]) -> Result<()> {
+    /// Theorem 2.6 on P ∩ S, S widened by the carried bound `err` (x-space, see
+    /// `intersect_slabs`), adding this kernel's rounding bound to `err` (not absorbed). Three
+    /// passes over n x n data: g = d'T (four columns at a time), the new generators with the
+    /// center, the strip-form update. `buf`: zeroed scratch of 7n. Errors: empty (the set and
+    /// `err` unchanged), non-finite results ([`crate::Error::Overflow`]).
+    fn intersect_slab_deferred(
+        &mut self,
+        d: &[f64],
+        y: f64,
+        e: f64,
+        err: &mut [f64],
+        buf: &mut [f64],
+    ) -> Result<()> {
         let n = self.dim();
         let (g, buf) = buf.split_at_mut(n);
-        let (err, buf) = buf.split_at_mut(n);
         let (mag, buf) = buf.split_at_mut(n);
         let (row_scale, buf) = buf.split_at_mut(n);
         let (tk, buf) = buf.split_at_mut(n);
-        let (mid, buf) = buf.split_at_mut(n);
-        let (half, scale) = buf.split_at_mut(n);
+        let (mid, half) = buf.split_at_mut(n);
+        let half = &mut half[..n];
+        // The strip widened by |d| . err (rounded up: n + 1 nonnegative terms).
+        let mut widen = 0.0;
+        for (dv, ev) in d.iter().zip(err.iter()) {
+            widen += dv.abs() * ev;
+        }
+        let e = if widen > 0.0 {
+            (e + widen) * (1.0 + gamma(n + 2))
+        } else {
+            e
+        };
         // g = d' T (in generator coordinates), with the magnitude of its terms.
         let mag_g = row_times_columns(d, self.generators.as_slice(), g);
         let (mut dc, mut mag_c) = (0.0, 0.0);
@@ -156,34 +231,36 @@ where
         for (ei, mi) in err.iter_mut().zip(mag.iter()) {
             *ei += gamma(n + 2) * mi;
         }
-        // Strip form: rows scaled by 1/w_j, row k replaced by d / h_half (exact update), in the
-        // same pass as scale_i = 1 + 2 (|T^-1| err)_i of the rounding absorption.
+        if !err.iter().all(|v| v.is_finite()) {
+            // Every new generator and center entry entered `err` through its magnitude.
+            return Err(crate::Error::Overflow {
+                what: "parallelotope",
+            });
+        }
+        // Strip form: rows scaled by 1/w_j, row k replaced by d / h_half (exact update of the
+        // exact inverse; the computed one is certified before any absorption relies on it).
         if !row_scale.iter().all(|r| r.is_finite()) {
             self.strips = None;
         }
         let Some(p) = self.strips.as_mut() else {
-            let err = OVector::<f64, D>::from_column_slice_generic(
+            let e = OVector::<f64, D>::from_column_slice_generic(
                 self.center.shape_generic().0,
                 nalgebra::U1,
                 err,
             );
-            return self.absorb_rounding(&err);
+            err.fill(0.0);
+            return self.absorb_rounding(&e);
         };
-        scale.fill(1.0 + 4.0 * UNIT_ROUNDOFF);
-        let (scale, row_scale) = (&mut scale[..n], &row_scale[..n]);
         for (l, col) in p.as_mut_slice().chunks_exact_mut(n).enumerate() {
             let col = &mut col[..n];
             if let Some(k) = star {
                 col[k] = d[l]; // times row_scale[k] below: d_l / h_half
             }
-            let el = err[l];
-            for i in 0..n {
-                let v = col[i] * row_scale[i];
-                col[i] = v;
-                scale[i] += 2.0 * (v * el).abs();
+            for (pv, r) in col.iter_mut().zip(row_scale.iter()) {
+                *pv *= r;
             }
         }
-        self.scale_columns(scale)
+        Ok(())
     }
 
     /// The strips of another parallelotope that contain it: the rows of its T^-1 when it is

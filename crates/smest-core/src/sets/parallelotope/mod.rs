@@ -5,7 +5,8 @@
 //! kept alongside whenever T is nonsingular and is updated in O(n^2) by every kernel that
 //! changes T (Theorem 2.5: Sherman–Morrison on one column; Theorem 2.6: row scaling and one row
 //! replaced by the new strip's normal). It is also what absorbs each kernel's rounding error
-//! (see [`crate::rounding`]).
+//! (see [`crate::rounding`]), after a certificate of its accuracy: the carried form is an
+//! approximation that no bound relies on uncertified.
 //!
 //! Files: this one holds the type, its accessors, membership, the bounding box (Lemma 6.1) and
 //! the linear image; `absorb.rs` Theorem 2.5 and the time update (2.20); `intersect.rs`
