@@ -177,6 +177,23 @@ fn bench_strip_parallelotope(c: &mut Criterion) {
     bench_strip(c, "thm2_6_strip_parallelotope", 26, make, to_u2);
 }
 
+/// Theorem 2.6 as the filter runs it: n = 12 strips in turn with one certified rounding
+/// absorption (`Parallelotope::intersect_strips`); the per-strip cost is the median / 12.
+fn bench_strip_sequence_parallelotope(c: &mut Criterion) {
+    let mut g = c.benchmark_group("thm2_6_strip_sequence_parallelotope");
+    let n = 12;
+    let mut r = rng(27 + n as u64);
+    let p = random_parallelotope(n, &mut r);
+    let strips: Vec<Strip> = (0..n)
+        .map(|_| strip_for_parallelotope(&p, &mut r))
+        .collect();
+    assert!(p.intersect_strips(&strips).is_ok());
+    g.bench_function(BenchmarkId::new("dyn_12_strips", n), |b| {
+        b.iter(|| black_box(&p).intersect_strips(black_box(&strips)))
+    });
+    g.finish();
+}
+
 fn bench_strip_box(c: &mut Criterion) {
     let make = |n, r: &mut StdRng| {
         let b = random_box(n, r);
@@ -258,6 +275,7 @@ criterion_group! {
     name = kernels;
     config = config();
     targets = bench_strip_parallelotope,
+        bench_strip_sequence_parallelotope,
         bench_strip_box,
         bench_absorb,
         bench_sum_parallelograms,

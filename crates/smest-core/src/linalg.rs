@@ -36,6 +36,17 @@ pub(crate) fn invert_certified<D: Dim>(
 where
     DefaultAllocator: Allocator<D, D> + Allocator<D>,
 {
+    let inv = approximate_inverse(t)?;
+    let cert = InverseCertificate::new(&inv, t)?;
+    Some((inv, cert))
+}
+
+/// A finite computed inverse of T, without a certificate (an approximation: for coordinates
+/// whose residual the caller bounds itself, or a strip form certified before use). Cost O(n^3).
+pub(crate) fn approximate_inverse<D: Dim>(t: &OMatrix<f64, D, D>) -> Option<OMatrix<f64, D, D>>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
     if t.as_slice().iter().any(|v| !v.is_finite()) {
         return None;
     }
@@ -46,12 +57,10 @@ where
         return None;
     }
     let s = 2f64.powi((amax.log2().round() as i32).clamp(-1000, 1000));
-    let inv = (t * (1.0 / s))
+    (t * (1.0 / s))
         .try_inverse()
         .map(|m| m * (1.0 / s))
-        .filter(|inv| inv.as_slice().iter().all(|x| x.is_finite()))?;
-    let cert = InverseCertificate::new(&inv, t)?;
-    Some((inv, cert))
+        .filter(|inv| inv.as_slice().iter().all(|x| x.is_finite()))
 }
 
 /// A certified bound on the exact inverse of T obtained from an approximate inverse P (the

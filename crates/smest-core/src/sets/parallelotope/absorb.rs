@@ -6,7 +6,9 @@ use nalgebra::allocator::Allocator;
 use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, OMatrix, OVector};
 
 use crate::check::{finite_vector, length};
-use crate::linalg::{invert, invert_certified, robust_svd, with_scratch, InverseCertificate};
+use crate::linalg::{
+    approximate_inverse, invert, invert_certified, robust_svd, with_scratch, InverseCertificate,
+};
 use crate::rounding::{gamma, UNIT_ROUNDOFF};
 use crate::{Error, Result};
 
@@ -54,9 +56,12 @@ where
             for i in 0..2 {
                 err[i] += e[i];
             }
-            out.strips = invert(&out.generators);
+            out.strips = approximate_inverse(&out.generators);
         } else {
-            out.strips = invert(&out.generators);
+            // No certificate here: Theorem 2.5 bounds the residual t - T h of the coordinates
+            // it takes from this inverse (into `err`), and `finish` certifies the strip form
+            // before the rounding absorption relies on it.
+            out.strips = approximate_inverse(&out.generators);
             let e = err.as_mut_slice();
             for col in w.as_slice().chunks_exact(n) {
                 out.absorb_column_slice(col, e);
@@ -356,39 +361,35 @@ where
     /// degenerate absorption runs. Cost O(n^3).
     pub(super) fn absorb_rounding(&mut self, err: &OVector<f64, D>) -> Result<()> {
         let n = self.dim();
-        if self.strips.is_none() {
-            // No carried strip form (the set was degenerate when the kernel started): the
-            // relative margin first, then the strip form of the result, if it has one, absorbs
-            // the x-space bound as for any nondegenerate set. `contains` recomputes exactly
-            // this inverse from exactly these generators, so the two always agree on whether
-            // the set is degenerate.
-            self.generators.scale_mut(1.0 + gamma(4 * n + 4));
-            self.strips = invert(&self.generators);
-            if self.strips.is_none() {
-                return self.absorb_rounding_degenerate(err);
-            }
-        }
-        if err.iter().all(|v| *v == 0.0) {
-            // Nothing to absorb: no scaling (and no rounding of one).
-            return self.scale_columns(&[]);
-        }
         let carried = self
             .strips
             .as_ref()
             .and_then(|p| InverseCertificate::new(p, &self.generators));
         let cert = match carried {
             Some(c) => c,
-            None => match invert_certified(&self.generators) {
-                Some((p, c)) => {
-                    self.strips = Some(p);
-                    c
+            None => {
+                // No certified strip form (none carried: the set was degenerate when the
+                // kernel started; or a stale one): the relative margin first, then the strip
+                // form of the result, if it has one, absorbs the x-space bound as for any
+                // nondegenerate set. `contains` recomputes exactly this inverse from exactly
+                // these generators, so the two always agree on whether the set is degenerate.
+                self.generators.scale_mut(1.0 + gamma(4 * n + 4));
+                match invert_certified(&self.generators) {
+                    Some((p, c)) => {
+                        self.strips = Some(p);
+                        c
+                    }
+                    None => {
+                        self.strips = None;
+                        return self.absorb_rounding_degenerate(err);
+                    }
                 }
-                None => {
-                    self.strips = None;
-                    return self.absorb_rounding_degenerate(err);
-                }
-            },
+            }
         };
+        if err.iter().all(|v| *v == 0.0) {
+            // Nothing to absorb: no scaling (and no rounding of one).
+            return self.scale_columns(&[]);
+        }
         with_scratch(2 * n, |buf| {
             let (e, scale) = buf.split_at_mut(n);
             // e = err + u |T| 1: the rounding of the column scaling itself.
