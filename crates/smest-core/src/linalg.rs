@@ -160,7 +160,7 @@ where
             rho = rho.max(*s * c);
         }
         let rho = rho * (1.0 + crate::rounding::gamma(2));
-        if !(rho <= 0.5) {
+        if rho.is_nan() || rho > 0.5 {
             return None;
         }
         let amplify = (1.0 / (1.0 - rho)) * (1.0 + crate::rounding::gamma(3));

@@ -37,12 +37,12 @@ fn solve(m: &[Vec<Q>], b: &[Q]) -> Option<Vec<Q>> {
     for k in 0..n {
         let p = (k..n).find(|&i| !a[i][k].is_zero())?;
         a.swap(k, p);
-        for i in 0..n {
-            if i != k && !a[i][k].is_zero() {
-                let f = &a[i][k] / &a[k][k];
-                for j in k..=n {
-                    let v = &f * &a[k][j];
-                    a[i][j] -= v;
+        let pivot = a[k].clone();
+        for (i, row) in a.iter_mut().enumerate() {
+            if i != k && !row[k].is_zero() {
+                let f = &row[k] / &pivot[k];
+                for (x, pv) in row.iter_mut().zip(&pivot).skip(k) {
+                    *x -= &f * pv;
                 }
             }
         }
