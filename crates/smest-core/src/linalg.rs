@@ -371,8 +371,9 @@ pub(crate) fn robust_svd(m: &DMatrix<f64>) -> Option<nalgebra::SVD<f64, Dyn, Dyn
 /// `a` whose residual is computed directly. Candidates: the least-squares solution, then the
 /// LP solution polished by least-squares steps on its unsaturated coordinates. A point whose
 /// distance to the span of G exceeds the tolerance is rejected without an LP.
-/// "Outside" is answered only from a certified LP optimum: a point at which the solver
-/// stopped uncertified (`AlmostSolved` without a gap) is only a start for the certificate.
+/// "Inside" is answered only with such a point (never from the solver's objective alone), so
+/// the test cannot certify a point that is not in the set; a point the solver stopped at
+/// uncertified (`AlmostSolved` without a gap) is only a start for the certificate.
 pub(crate) fn in_zonotope(g: &DMatrix<f64>, d: &DVector<f64>, tol: f64) -> bool {
     // Zero generators contribute nothing.
     let nonzero: Vec<usize> = (0..g.ncols())
@@ -436,9 +437,8 @@ pub(crate) fn in_zonotope(g: &DMatrix<f64>, d: &DVector<f64>, tol: f64) -> bool 
         lp.inequalities.push((b, 1.0));
     }
     // A point the solver stopped at without its optimality certificate (e.g. `AlmostSolved`
-    // on a numerically singular G) is still a start for the polished certificate below; only
-    // the final "outside" answer needs the certified optimum.
-    let Ok((sol, rejected)) = lp.solve_point() else {
+    // on a numerically singular G) is still a start for the polished certificate below.
+    let Ok((sol, _)) = lp.solve_point() else {
         return false;
     };
     let a_lp = DVector::from_iterator(m, sol.x[..m].iter().map(|v| v.clamp(-1.0, 1.0)));
@@ -483,5 +483,7 @@ pub(crate) fn in_zonotope(g: &DMatrix<f64>, d: &DVector<f64>, tol: f64) -> bool 
             }
         }
     }
-    rejected.is_none() && sol.objective <= tol
+    // No coefficient vector within the tolerance was found: the solver's objective alone is
+    // not a certificate of membership (its point failed the residual check above).
+    false
 }

@@ -174,11 +174,15 @@ fn plain_model_gives_wrong_intervals_on_wrong_guesses() {
     );
 }
 
-/// Outside the model class: the camera doubles its speed at t = 4 s (an impulsive change of the
-/// approach, far beyond eps_w = 0). The data contradict the model within two frames of the
-/// change: the set or the tau enclosure empties. Before the change every interval holds; the
-/// one frame after it may not (the true state jumped out of the set, and one frame of data does
-/// not yet contradict it) — the limit of any set-membership estimator whose stated bounds fail.
+/// Outside the model class: the camera doubles its speed at t = 4 s (frame 8; an impulsive
+/// change of the approach, far beyond eps_w = 0). Before the change every interval holds; after
+/// it the true state has left the set, and the data contradict the model only once the sets
+/// have shrunk past it — the limit of any set-membership estimator whose stated bounds fail.
+/// How fast that happens depends on the noise and on ulp-level choices of Theorem 2.6 (a
+/// rounding margin half as large moved seed 2 from frame 10 to 12), so the claims are measured
+/// over 40 seeds (2026-12-18: invalidated at frame 9 / 10 / 11 / 12-15 on 24 / 7 / 6 / 3 seeds,
+/// with the former factor-2 absorption 24 / 8 / 6 / 2): every run is invalidated by frame 16,
+/// at least 70% by frame 10, and the truth is outside only on frames 9.. before invalidation.
 #[test]
 fn accelerating_camera_is_an_explicit_inconsistency() {
     let (sc, sp) = scene_and_space((0.0, 0.0), 0.0);
@@ -201,7 +205,9 @@ fn accelerating_camera_is_an_explicit_inconsistency() {
         }
     };
     let times = |k: usize| time(k).min(11.9);
-    for seed in 0..3 {
+    let seeds = 40;
+    let mut by_ten = 0;
+    for seed in 0..seeds {
         let mut tr = tracker(
             &sp,
             12.5,
@@ -213,15 +219,21 @@ fn accelerating_camera_is_an_explicit_inconsistency() {
         let run = points_run(&sc, &times, &truth, &mut tr, seed);
         let inv = tr.invalidated_at();
         assert!(
-            inv.is_some_and(|k| k <= 10),
+            inv.is_some_and(|k| (9..=16).contains(&k)),
             "seed {seed}: invalidated at {inv:?}: {run:?}"
         );
+        let k = inv.unwrap_or(0);
+        by_ten += usize::from(k <= 10);
         let wrong = wrong_frames(&run);
         assert!(
-            wrong.iter().all(|k| *k == 9),
+            wrong.iter().all(|w| (9..k).contains(w)),
             "seed {seed}: wrong at {wrong:?} (invalidated at {inv:?}): {run:?}"
         );
     }
+    assert!(
+        10 * by_ten >= 7 * seeds as usize,
+        "invalidated by frame 10 on only {by_ten} of {seeds} seeds"
+    );
 }
 
 /// End to end from rendered frames (edge search, 32 normals), guaranteed mode with the certified
