@@ -14,7 +14,7 @@ use crate::{Error, Result};
 pub const MAX_VERTEX_DIM: usize = 16;
 
 /// Largest accepted column-equilibrated residual bound
-/// `max (|(P T - I)_jl| + gamma_{n+1} (|P| |T|)_jl) |t_j|_1 / |t_l|_1` of a computed inverse P
+/// `max (|(P T - I)_jl| + gamma_{n+3} (|P| |T|)_jl) |t_j|_1 / |t_l|_1` of a computed inverse P
 /// (the computed residual plus the bound on its own rounding, so the test is certified). Beyond it T is numerically singular: its computed inverse is not a
 /// reliable strip form (it would mis-size the rounding margins and `contains`), and the set is
 /// handled as degenerate. The measure is invariant under column scaling of T, so a badly

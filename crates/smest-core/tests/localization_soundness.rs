@@ -345,3 +345,32 @@ fn hostile_configurations_are_sound() {
         }
     }
 }
+
+/// Review of 2026-12-18: the ring update took the carried strip form as T^-1 exactly. A
+/// restored checkpoint with a stale form (here 2 T^-1) then clipped the true coordinates
+/// [0.4, 0.9] to [0.8, 1] and lost points; the form is now certified (or recomputed).
+#[test]
+fn ring_update_does_not_trust_a_stale_strip_form() {
+    use nalgebra::{Matrix2, Vector2};
+    use smest_core::{parallelogram_ring_update, Parallelogram, Ring};
+    let (li, lj) = (Vector2::new(-3.0, 5.0), Vector2::new(4.0, 6.0));
+    let c = Vector2::new(0.0, 0.0);
+    let t = Matrix2::new(1.0, 0.3, -0.2, 0.8);
+    let stale = t.try_inverse().unwrap() * 2.0;
+    for fresh in [false, true] {
+        let strips = (!fresh).then_some(stale);
+        let p = Parallelogram::from_checkpoint(c, t, strips).unwrap();
+        for k in 0..41 {
+            for l in 0..41 {
+                let a = Vector2::new(-1.0 + k as f64 / 20.0, -1.0 + l as f64 / 20.0);
+                let truth = c + t * a;
+                let ring = Ring::absolute(li, lj, visual_angle(&li, &lj, &truth), 1e-3).unwrap();
+                let r = parallelogram_ring_update(&p, &ring).unwrap();
+                assert!(
+                    r.contains(&truth),
+                    "fresh {fresh}: a = {a:?} lost by {r:?} (stale strip form)"
+                );
+            }
+        }
+    }
+}

@@ -295,3 +295,35 @@ proptest! {
         assert_inside("Theorem 2.6 (one by one)", &one, &exact)?;
     }
 }
+
+#[test]
+fn fallback_margin_keeps_the_vertices_of_an_ill_conditioned_set() {
+    // Review of 2026-12-18: with no (or a stale) strip form, the absorption first scales T by
+    // 1 + gamma and certifies the scaled matrix; for a T of Skeel condition ~ 1e8 that scaling
+    // alone moved a vertex 2.9e-7 outside. Every exact vertex of P(T, 0) must stay inside.
+    let t = DMatrix::from_row_slice(
+        2,
+        2,
+        &[
+            0.5464704040521288,
+            0.5464704057128859,
+            0.5354101733206795,
+            0.5354101742927068,
+        ],
+    );
+    let c = DVector::zeros(2);
+    let vertices: Vec<Vec<Q>> = [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+        .iter()
+        .map(|&(a, b)| {
+            (0..2)
+                .map(|i| q(t[(i, 0)]) * q(a) + q(t[(i, 1)]) * q(b))
+                .collect()
+        })
+        .collect();
+    let stale = (&t * 3.0).try_inverse();
+    for strips in [None, stale] {
+        let p = Parallelotope::from_checkpoint(c.clone(), t.clone(), strips).unwrap();
+        let r = p.absorb(&DVector::zeros(2)).unwrap();
+        assert_inside("absorb(0), fallback margin", &r, &vertices).unwrap();
+    }
+}

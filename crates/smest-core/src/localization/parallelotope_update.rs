@@ -24,7 +24,10 @@ pub fn parallelogram_ring_update(p: &Parallelogram, ring: &Ring) -> Result<Paral
     if ring.is_full() {
         return Ok(p.clone());
     }
-    let Some((rows, _)) = p.strip_form() else {
+    let Some((rows, resid)) = p
+        .strip_form()
+        .and_then(|(r, _)| certified_rows(r, p.generators()))
+    else {
         let b = box_ring_update(&p.bounding_box(), ring)?;
         return Ok(Parallelogram::from_box(&b));
     };
@@ -56,7 +59,8 @@ pub fn parallelogram_ring_update(p: &Parallelogram, ring: &Ring) -> Result<Paral
     // Outward rounding of c + T mid and T diag(w), mapped to generator coordinates.
     let at = t.abs();
     let err_x = (c.abs() + at * (mid.abs() + w)) * gamma(6);
-    let pad = rows.abs() * err_x;
+    // ... plus the strip form's own error: |a - rows (x - c)| <= resid for |a|_inf <= 1.
+    let pad = (rows.abs() * err_x + resid) * (1.0 + gamma(3));
     let mut w = w + pad;
     for i in 0..2 {
         if w[i] >= 1.0 {
@@ -92,7 +96,10 @@ pub fn parallelogram_ring_update(p: &Parallelogram, ring: &Ring) -> Result<Paral
 /// The reshaping step of (3.24) on the fixed-shape result `pt` (see
 /// [`parallelogram_ring_update`]); returns `pt` itself when Fs does not have two points.
 fn reshape(pt: Parallelogram, ring: &Ring) -> Result<Parallelogram> {
-    let Some((rows, _)) = pt.strip_form() else {
+    let Some((rows, _)) = pt
+        .strip_form()
+        .and_then(|(r, _)| certified_rows(r, pt.generators()))
+    else {
         return Ok(pt);
     };
     let quad = Quad {
@@ -138,4 +145,24 @@ fn reshape(pt: Parallelogram, ring: &Ring) -> Result<Parallelogram> {
         // The strip holds P_T ∩ C, which is not empty: only rounding can get here.
         Err(_) => Ok(pt),
     }
+}
+
+/// The strip form `rows` of a parallelogram with generators `t`, certified: with
+/// `resid_i >= sum_l |(rows t - I)_il|` (rounding of the product included), the exact
+/// coordinates `a = t^-1 (x - c)` of a point of the set (|a|_inf <= 1) satisfy
+/// `|a_i - rows_i (x - c)| <= resid_i`. A carried form whose residual exceeds 1e-10 (inside the
+/// 1e-9 membership tolerance of the candidate method) is replaced by a fresh inverse; `None`
+/// when neither qualifies (the caller takes the degenerate path).
+fn certified_rows(rows: Matrix2<f64>, t: &Matrix2<f64>) -> Option<(Matrix2<f64>, Vector2<f64>)> {
+    let bound = |r: &Matrix2<f64>| {
+        let e = r * t - Matrix2::identity();
+        let m = r.abs() * t.abs();
+        let res = (e.abs() + m * gamma(4)) * Vector2::new(1.0, 1.0) * (1.0 + gamma(3));
+        (res.iter().all(|v| v.is_finite() && *v <= 1e-10)).then_some(res)
+    };
+    if let Some(res) = bound(&rows) {
+        return Some((rows, res));
+    }
+    let fresh = t.try_inverse()?;
+    bound(&fresh).map(|res| (fresh, res))
 }

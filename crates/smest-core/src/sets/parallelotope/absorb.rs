@@ -373,19 +373,39 @@ where
                 // form of the result, if it has one, absorbs the x-space bound as for any
                 // nondegenerate set. `contains` recomputes exactly this inverse from exactly
                 // these generators, so the two always agree on whether the set is degenerate.
+                // fl((1 + g) T) = (1 + g) T + F with |F| <= u (1 + g) |T|, so
+                // P(T, c) ⊂ P(fl((1 + g) T), c) + B(0, u |T| 1) (the rows of |F| / (1 + g)):
+                // that bound joins err (rounded up; review of 2026-12-18: without it a T of
+                // Skeel condition > 4n + 4 lost a vertex by 2.9e-7).
+                let mut err = err.clone();
+                let up = UNIT_ROUNDOFF * (1.0 + gamma(n + 2));
+                for col in self.generators.as_slice().chunks_exact(n) {
+                    for (ei, tv) in err.iter_mut().zip(col) {
+                        *ei += up * tv.abs();
+                    }
+                }
+                err.iter_mut().for_each(|v| *v *= 1.0 + gamma(n + 2));
                 self.generators.scale_mut(1.0 + gamma(4 * n + 4));
-                match invert_certified(&self.generators) {
+                let cert = match invert_certified(&self.generators) {
                     Some((p, c)) => {
                         self.strips = Some(p);
                         c
                     }
                     None => {
                         self.strips = None;
-                        return self.absorb_rounding_degenerate(err);
+                        return self.absorb_rounding_degenerate(&err);
                     }
-                }
+                };
+                return self.absorb_with(&cert, &err);
             }
         };
+        self.absorb_with(&cert, err)
+    }
+
+    /// Scale the columns so that `P(T, c) + B(0, err) ⊂ P(T', c)` exactly, by the certificate
+    /// `cert` of the carried strip form (see [`Self::absorb_rounding`]).
+    fn absorb_with(&mut self, cert: &InverseCertificate<D>, err: &OVector<f64, D>) -> Result<()> {
+        let n = self.dim();
         if err.iter().all(|v| *v == 0.0) {
             // Nothing to absorb: no scaling (and no rounding of one).
             return self.scale_columns(&[]);
@@ -399,7 +419,11 @@ where
                     *ei += UNIT_ROUNDOFF * tv.abs();
                 }
             }
-            let p = self.strips.as_ref().expect("certified above");
+            let Some(p) = self.strips.as_ref() else {
+                return Err(Error::Invalid(
+                    "rounding absorption without the certified strip form".into(),
+                ));
+            };
             cert.absorption_bound(p, e, scale);
             for s in scale.iter_mut() {
                 *s = (1.0 + *s) * (1.0 + 4.0 * UNIT_ROUNDOFF);

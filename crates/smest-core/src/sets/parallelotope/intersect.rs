@@ -121,7 +121,7 @@ where
             widen += dv.abs() * ev;
         }
         let e = if widen > 0.0 {
-            (e + widen) * (1.0 + gamma(n + 2))
+            (e + widen) * (1.0 + gamma(n + 3))
         } else {
             e
         };
