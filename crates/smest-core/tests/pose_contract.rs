@@ -1,6 +1,8 @@
 //! The exact contraction: `sector_box_hull` against a dense sampling of
 //! the sector inside the box (containment and tightness), and `contract_pair` against a
-//! brute-force feasibility grid (containment, tightness, never looser than Table 4.1).
+//! brute-force feasibility grid (containment, tightness, never looser than Table 4.1);
+//! `sector_contains_box` (the test that a measurement cannot cut) against sampling and
+//! `contract_pair`, and the localization fixed point it shortens against a full pass.
 
 mod common;
 
@@ -9,7 +11,10 @@ use proptest::prelude::*;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::Vector2;
-use smest_core::slam::contract::{contract_pair, sector_box_hull};
+use smest_core::slam::contract::{contract_pair, sector_box_hull, sector_contains_box};
+use smest_core::slam::{
+    HeadingInterval, OutlierPolicy, PoseSlam, PoseSlamOptions, RangeBearingBatch,
+};
 use smest_core::{AnnularSector, Box2};
 
 fn random_box(rng: &mut StdRng, span: f64) -> Box2 {
@@ -213,6 +218,60 @@ proptest! {
             }
         }
     }
+
+    /// `sector_contains_box` says true only for boxes inside the sector (a dense grid of the
+    /// box, boundary included, is in it; `contract_pair` on such a difference box gives the
+    /// robot and landmark boxes back), and says true for a small box well inside a sector of
+    /// half-angle at most pi/2 (the skip is not vacuous).
+    #[test]
+    fn sector_contains_box_is_exact(seed in any::<u64>()) {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let s = random_sector(&mut rng);
+        // A box around a sector sample (inside, straddling or outside the boundary).
+        let q0 = sector_samples(&s, 8)[rng.random_range(0..81)];
+        let w = rng.random_range(0.0..0.5) * (1.0 + s.outer_radius() - s.inner_radius());
+        let d = Box2::from_center(
+            q0 + Vector2::new(rng.random_range(-w..w), rng.random_range(-w..w)),
+            Vector2::new(rng.random_range(0.0..w + 1e-12), rng.random_range(0.0..w + 1e-12)),
+        ).unwrap();
+        if sector_contains_box(&s, &d) {
+            let (lo, hi) = (d.lower(), d.upper());
+            let g = 40;
+            for i in 0..=g {
+                for j in 0..=g {
+                    let q = Vector2::new(
+                        lo.x + (hi.x - lo.x) * i as f64 / g as f64,
+                        lo.y + (hi.y - lo.y) * j as f64 / g as f64,
+                    );
+                    prop_assert!(s.contains(&q), "{q:?} of {d:?} outside {s:?}");
+                }
+            }
+            // d as L - P: P a random box, L = P + d (the exact difference box is P-width
+            // wider than d, so take L of d's width minus P's where it fits: a point P).
+            let p = Box2::point(Vector2::new(rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0))).unwrap();
+            let l = Box2::new(p.center() + lo, p.center() + hi).unwrap();
+            let (rp, rl) = contract_pair(&p, &l, &s).unwrap();
+            prop_assert!(rp.contains(&p.center()));
+            for c in [l.lower(), l.upper(), Vector2::new(l.lower().x, l.upper().y), Vector2::new(l.upper().x, l.lower().y)] {
+                let slack = 1e-9 * (1.0 + c.amax());
+                prop_assert!((rl.lower() - c).max() <= slack && (c - rl.upper()).max() <= slack,
+                    "landmark corner {c:?} cut by {rl:?} although {d:?} is inside {s:?}");
+            }
+        }
+        // Well inside: radius and angle 1e-3 (relative) from every edge, width 1e-6.
+        let a = s.half_angle();
+        if a > 1e-2 && a <= std::f64::consts::FRAC_PI_2 && s.outer_radius() - s.inner_radius() > 1e-2 {
+            let r = s.inner_radius() + (s.outer_radius() - s.inner_radius()) * rng.random_range(0.1..0.9);
+            let ang = s.bearing() + a * rng.random_range(-0.9..0.9);
+            let c = Vector2::new(r * ang.cos(), r * ang.sin());
+            let h = 1e-6 * r.min(a * r).max(1e-300);
+            if r > 1e-3 {
+                let inside = Box2::from_center(c, Vector2::repeat(h)).unwrap();
+                prop_assert!(sector_contains_box(&s, &inside), "{inside:?} well inside {s:?} not proven");
+            }
+        }
+    }
+
 }
 
 /// A box vertex exactly on the outer arc and a box tangent to the inner arc: the hull is
@@ -231,4 +290,54 @@ fn tangent_and_vertex_cases() {
     let s = AnnularSector::new(5.0, 1.0, 0.0, 4.0).unwrap();
     let b = Box2::new(Vector2::new(-1.0, -1.0), Vector2::new(1.0, 1.0)).unwrap();
     assert!(sector_box_hull(&s, &b).is_none());
+}
+
+/// Static localization (known heading, exact landmarks, the Codac comparison's setup): the
+/// update skips the measurements proven unable to cut, so its fixed point is checked against
+/// a full pass of `contract_pair` over every measurement (which must not shrink it by more
+/// than the stopping rule's relative 1e-6 per pass, with margin), and contains the truth.
+#[test]
+fn localization_fixed_point_survives_a_full_pass() {
+    for (n, seed) in [(60usize, 1u64), (200, 2), (400, 3)] {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let lms: Vec<Vector2<f64>> = (0..n)
+            .map(|_| Vector2::new(rng.random_range(-20.0..20.0), rng.random_range(-20.0..20.0)))
+            .collect();
+        let truth = Vector2::new(rng.random_range(-15.0..15.0), rng.random_range(-15.0..15.0));
+        let mut z = RangeBearingBatch::default();
+        for (i, l) in lms.iter().enumerate() {
+            let q = l - truth;
+            let range = q.norm() + rng.random_range(-0.1..0.1) * 0.999;
+            let bearing = q.y.atan2(q.x) + rng.random_range(-0.02..0.02) * 0.999;
+            z.push(i, range, bearing, 0.1, 0.02);
+        }
+        let mut slam = PoseSlam::<Box2>::with_start(
+            Box2::from_center(Vector2::zeros(), Vector2::repeat(20.0)).unwrap(),
+            HeadingInterval::point(0.0).unwrap(),
+            PoseSlamOptions {
+                outliers: OutlierPolicy::Strict,
+                passes: 20,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        for (i, l) in lms.iter().enumerate() {
+            slam.set_landmark(i, Box2::point(*l).unwrap()).unwrap();
+        }
+        slam.update(&z.view()).unwrap();
+        let p = slam.position().clone();
+        assert!(p.contains(&truth), "N = {n}: truth {truth:?} outside {p:?}");
+        let mut full = p.clone();
+        for (i, l) in lms.iter().enumerate() {
+            let s = AnnularSector::new(z.ranges[i], 0.1, z.bearings[i], 0.02).unwrap();
+            full = contract_pair(&full, &Box2::point(*l).unwrap(), &s)
+                .unwrap()
+                .0;
+        }
+        let (w, wf) = (p.half_widths().sum(), full.half_widths().sum());
+        assert!(
+            wf >= w * (1.0 - 1e-5),
+            "N = {n}: a full pass shrinks {p:?} to {full:?}"
+        );
+    }
 }

@@ -208,6 +208,54 @@ pub fn sector_box_hull(s: &AnnularSector, b: &Box2) -> Option<Box2> {
     Some(box_from_bounds(lo, hi.sup(&lo)))
 }
 
+/// Whether the whole box `d` lies inside the annular sector `s`, with an inward margin of a
+/// few ulps (`false` when in doubt, and always for a half-angle in (pi/2, pi), where the
+/// angular range is not convex). When `d` is the difference box `L - P` this proves that the
+/// measurement cannot cut: `hull(S ∩ d) = d`, so [`contract_pair`] gives back `P` and `L`;
+/// it stays true while `P`, `L` and `S` only shrink. The outer disk and a convex angular
+/// range hold the box iff they hold its 4 vertices; the inner disk misses it iff its point
+/// nearest to the origin is outside. Squares only (no square root); one sin/cos pair and a
+/// cos. Cost: about 30 ns.
+pub fn sector_contains_box(s: &AnnularSector, d: &Box2) -> bool {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let (lo, hi) = (d.lower(), d.upper());
+    let (r0, r1) = (s.inner_radius(), s.outer_radius());
+    let (t, a) = (s.bearing(), s.half_angle());
+    let corners = [
+        Vector2::new(lo.x, lo.y),
+        Vector2::new(hi.x, lo.y),
+        Vector2::new(hi.x, hi.y),
+        Vector2::new(lo.x, hi.y),
+    ];
+    // Squares of sums of 2 products: relative error below gamma(3); margins of gamma(8).
+    let outer2 = r1 * r1 * (1.0 - gamma(8));
+    if corners.iter().any(|q| q.x * q.x + q.y * q.y > outer2) {
+        return false;
+    }
+    if r0 > 0.0 {
+        let near = Vector2::new(0.0f64.clamp(lo.x, hi.x), 0.0f64.clamp(lo.y, hi.y));
+        if near.x * near.x + near.y * near.y < r0 * r0 * (1.0 + gamma(8)) {
+            return false;
+        }
+    }
+    if a >= PI {
+        return true;
+    }
+    if a > FRAC_PI_2 {
+        return false;
+    }
+    // Angle between q and u = (cos t, sin t) at most a iff q.u >= |q| cos a (a <= pi/2):
+    // with m bounding the rounding of q.u (u within an ulp or two of the unit vector) and cos
+    // a rounded up, (q.u - m) >= 0 and (q.u - m)^2 >= |q|^2 cos^2 a, both with margins.
+    let (su, cu) = t.sin_cos();
+    let ca = a.cos() + gamma(4);
+    corners.iter().all(|q| {
+        let m = gamma(8) * (q.x.abs() + q.y.abs()) + f64::MIN_POSITIVE;
+        let dot = cu * q.x + su * q.y - m;
+        dot >= 0.0 && dot * dot >= (q.x * q.x + q.y * q.y) * (ca * ca) * (1.0 + gamma(8))
+    })
+}
+
 /// The box `L - P = [L.lo - P.hi, L.hi - P.lo]` of the offsets from `P` to `L`, rounded outward.
 pub(crate) fn difference_box(p: &Box2, l: &Box2) -> Box2 {
     let (plo, phi, llo, lhi) = (p.lower(), p.upper(), l.lower(), l.upper());

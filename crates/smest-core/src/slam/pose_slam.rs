@@ -112,6 +112,11 @@ pub(super) struct Scratch<S> {
     pub informative: Vec<bool>,
     /// Sweep events of the relaxed intersection.
     pub events: Vec<(f64, i8)>,
+    /// Per measurement (box sets, q = 0): proven unable to cut the robot or its landmark for
+    /// the rest of the attempt (`contract::sector_contains_box`), valid while the heading
+    /// interval is `inert_heading` (the sets only shrink within an attempt).
+    pub inert: Vec<bool>,
+    pub inert_heading: Option<super::heading::HeadingInterval>,
     /// Working memory of the cell phase.
     pub cells: super::pose_records::CellScratch,
 }
@@ -130,6 +135,8 @@ impl<S> Default for Scratch<S> {
             box_cand: Vec::new(),
             informative: Vec::new(),
             events: Vec::new(),
+            inert: Vec::new(),
+            inert_heading: None,
             cells: Default::default(),
         }
     }

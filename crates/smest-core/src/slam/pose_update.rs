@@ -38,7 +38,7 @@
 
 use nalgebra::Vector2;
 
-use super::contract::{box_from_bounds, contract_pair, difference_box};
+use super::contract::{box_from_bounds, contract_pair, difference_box, sector_contains_box};
 use super::engine::RangeBearingScan;
 use super::heading::{bearing_heading, HeadingInterval};
 use super::pose_records::{
@@ -265,6 +265,9 @@ impl<S: PoseSet> PoseSlam<S> {
         sc.box_cand.resize(k, None);
         sc.informative.clear();
         sc.informative.resize(k, false);
+        sc.inert.clear();
+        sc.inert.resize(k, false);
+        sc.inert_heading = None;
         Ok(())
     }
 
@@ -318,6 +321,7 @@ impl<S: PoseSet> PoseSlam<S> {
                 let sc = &mut self.scratch;
                 sc.flags.clear();
                 sc.flags.extend_from_slice(&sc.restart_flags);
+                sc.inert_heading = None;
                 for (w, &id) in sc.work.iter_mut().zip(&sc.work_id) {
                     *w = self.map.get(id).cloned();
                 }
@@ -447,12 +451,29 @@ impl<S: PoseSet> PoseSlam<S> {
         let sc = &mut self.scratch;
         let mut n = 0usize;
         let pbox = p.bounding_box();
+        // Inert marks (box sets, q = 0) hold while the heading, hence every sector, is the
+        // one they were proven with; the robot and landmark sets only shrink meanwhile.
+        let skip_inert = qk == 0 && S::SHAPE == Shape::Box;
+        if skip_inert && sc.inert_heading != Some(*h) {
+            sc.inert.iter_mut().for_each(|m| *m = false);
+            sc.inert_heading = Some(*h);
+        }
         for j in 0..z.len() {
             sc.informative[j] = false;
+            if skip_inert && sc.inert[j] {
+                continue;
+            }
             let Some(l) = sc.usable_landmark(j) else {
                 continue;
             };
             let s = absolute_sector(h, z, j)?;
+            if skip_inert
+                && sector_contains_box(&s, &difference_box(&p.bounding_box(), &l.bounding_box()))
+            {
+                // Cannot cut now nor later in the attempt (and is consistent): skipped.
+                sc.inert[j] = true;
+                continue;
+            }
             if qk == 0 {
                 let p0 = p.clone();
                 match contract_into(&mut p, &p0, l, &s, true) {
@@ -528,8 +549,11 @@ impl<S: PoseSet> PoseSlam<S> {
         // set is a proven outlier in either policy.
         let strict = self.strict() && qk == 0;
         let sc = &mut self.scratch;
+        // The robot phase's inert marks (`L - P` inside the sector, P and L shrunk since):
+        // the landmark contraction gives `L` back as well.
+        let skip_inert = qk == 0 && S::SHAPE == Shape::Box && sc.inert_heading == Some(*h);
         for j in 0..z.len() {
-            if sc.flags[j].is_some() {
+            if sc.flags[j].is_some() || (skip_inert && sc.inert[j]) {
                 continue;
             }
             let s = absolute_sector(h, z, j)?;
