@@ -32,6 +32,13 @@
 //!
 //! Every rejection is a [`PoseOutlier`], every recovery a [`Recovery`].
 //!
+//! With box sets and q = 0, a measurement whose difference box `L - P` lies inside its sector
+//! (`contract::sector_contains_box`) cannot cut the robot nor its landmark, now or later in
+//! the attempt (both only shrink; the sector is fixed while the heading is): it is marked
+//! inert and skipped by the robot and landmark phases until the heading changes or the
+//! attempt restarts. Static localization with many landmarks spends its later passes on the
+//! few measurements that still bound the box.
+//!
 //! Two updates that cannot shrink anything are skipped: the heading correction when the
 //! heading is exact (q = 0) and the update of a landmark known as a point; their only effect
 //! would be a consistency test, which the robot update makes as well.
