@@ -251,7 +251,7 @@ proptest! {
             let p = Box2::point(Vector2::new(rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0))).unwrap();
             let l = Box2::new(p.center() + lo, p.center() + hi).unwrap();
             let (rp, rl) = contract_pair(&p, &l, &s).unwrap();
-            prop_assert!(rp.contains(&p.center()));
+            prop_assert!(rp.contains(p.center()));
             for c in [l.lower(), l.upper(), Vector2::new(l.lower().x, l.upper().y), Vector2::new(l.upper().x, l.lower().y)] {
                 let slack = 1e-9 * (1.0 + c.amax());
                 prop_assert!((rl.lower() - c).max() <= slack && (c - rl.upper()).max() <= slack,

@@ -173,10 +173,7 @@ pub(crate) fn candidates(
     let c = quad.c;
     let t0 = quad.t.column(0).into_owned();
     let t1 = quad.t.column(1).into_owned();
-    let scale = c.x.abs().max(c.y.abs())
-        + (t0.x.abs() + t1.x.abs()).max(t0.y.abs() + t1.y.abs())
-        + ring.m.x.abs().max(ring.m.y.abs())
-        + ring.d.x.abs().max(ring.d.y.abs());
+    let scale = quad_scale(quad, ring);
     let mut out = Candidates::new(dirs, gamma(8) * scale);
     // Unit directions for the tangent points (E4).
     let mut unit = [Vector2::zeros(); MAX_DIRS];
@@ -215,43 +212,12 @@ pub(crate) fn candidates(
     ];
     let mut max_err = out.err;
     for lv in &ring.levels[..ring.nlevels] {
-        // Quick rejection (circles only): P entirely inside the disc, or an edge that certainly
-        // misses the circle, has no E2 candidate. The margin is far above the rounding.
-        let circle = lv.radius.is_finite();
-        let margin = 1e-9 * (lv.radius + scale + lv.center.x.abs().max(lv.center.y.abs()));
-        let (r_in, r_out) = ((lv.radius - margin).max(0.0), lv.radius + margin);
-        let vd = [
-            (verts[0] - lv.center).norm_squared(),
-            (verts[1] - lv.center).norm_squared(),
-            (verts[2] - lv.center).norm_squared(),
-            (verts[3] - lv.center).norm_squared(),
-        ];
-        if circle && vd.iter().all(|d| *d < r_in * r_in) {
-            continue; // P inside the open disc: the circle does not meet P (no E2, no E4)
-        }
-        if circle {
-            // The circle's bounding box misses P's bounding box: no E2, no E4.
-            let hx = t0.x.abs() + t1.x.abs();
-            let hy = t0.y.abs() + t1.y.abs();
-            if (lv.center.x - c.x).abs() > r_out + hx || (lv.center.y - c.y).abs() > r_out + hy {
-                continue;
-            }
-        }
-        // Edge k joins vertices ends[k] (see `edges` and `verts`).
-        let ends = [(0, 1), (3, 2), (0, 3), (1, 2)];
+        let Some(misses) = circle_misses(lv, quad, &verts, &edges, scale) else {
+            continue; // the circle does not meet P: no E2, no E4
+        };
         for (k, (x0, g)) in edges.iter().enumerate() {
-            if g.x == 0.0 && g.y == 0.0 {
-                continue; // a degenerate edge is a vertex (E1)
-            }
-            if circle {
-                let (v0, v1) = ends[k];
-                if vd[v0] < r_in * r_in && vd[v1] < r_in * r_in {
-                    continue; // the segment is inside the disc
-                }
-                let t = ((lv.center - x0).dot(g) / g.norm_squared()).clamp(-1.0, 1.0);
-                if (x0 + g * t - lv.center).norm_squared() > r_out * r_out {
-                    continue; // the segment is outside the circle
-                }
+            if misses[k] || (g.x == 0.0 && g.y == 0.0) {
+                continue; // misses the circle, or a degenerate edge (a vertex: E1)
             }
             let q0 = x0 - ring.m;
             let (gg, qg) = (g.norm_squared(), q0.dot(g));
@@ -311,6 +277,61 @@ pub(crate) fn candidates(
     out
 }
 
+/// Quick rejection for the level `lv` against P (vertices `verts`, `edges` as in
+/// [`candidates`]; edge k joins the vertices `ends[k]`): `None` when the circle certainly
+/// misses P (P inside the open disc, or the circle's bounding box misses P's), else per edge
+/// whether the segment certainly misses the circle (both ends inside the disc, or its point
+/// nearest to the centre outside). A line level rejects nothing. The margin (1e-9 relative)
+/// is far above the rounding, so a rejected edge has no root in [-1, 1] either.
+#[inline(always)]
+fn circle_misses(
+    lv: &super::ring::Level,
+    quad: &Quad,
+    verts: &[Vector2<f64>; 4],
+    edges: &[(Vector2<f64>, Vector2<f64>); 4],
+    scale: f64,
+) -> Option<[bool; 4]> {
+    if !lv.radius.is_finite() {
+        return Some([false; 4]);
+    }
+    let (c, t0, t1) = (quad.c, quad.t.column(0), quad.t.column(1));
+    let margin = 1e-9 * (lv.radius + scale + lv.center.x.abs().max(lv.center.y.abs()));
+    let (r_in, r_out) = ((lv.radius - margin).max(0.0), lv.radius + margin);
+    let vd = verts.map(|v| (v - lv.center).norm_squared());
+    if vd.iter().all(|d| *d < r_in * r_in) {
+        return None;
+    }
+    let hx = t0.x.abs() + t1.x.abs();
+    let hy = t0.y.abs() + t1.y.abs();
+    if (lv.center.x - c.x).abs() > r_out + hx || (lv.center.y - c.y).abs() > r_out + hy {
+        return None;
+    }
+    let ends = [(0, 1), (3, 2), (0, 3), (1, 2)];
+    let mut out = [false; 4];
+    for (k, (x0, g)) in edges.iter().enumerate() {
+        let (v0, v1) = ends[k];
+        if vd[v0] < r_in * r_in && vd[v1] < r_in * r_in {
+            out[k] = true;
+            continue;
+        }
+        let gg = g.norm_squared();
+        if gg > 0.0 {
+            let t = ((lv.center - x0).dot(g) / gg).clamp(-1.0, 1.0);
+            out[k] = (x0 + g * t - lv.center).norm_squared() > r_out * r_out;
+        }
+    }
+    Some(out)
+}
+
+/// The scale of [`candidates`]' error terms: |c| + the half-extent of P + |m| + |d|.
+fn quad_scale(quad: &Quad, ring: &Ring) -> f64 {
+    let (c, t0, t1) = (quad.c, quad.t.column(0), quad.t.column(1));
+    c.x.abs().max(c.y.abs())
+        + (t0.x.abs() + t1.x.abs()).max(t0.y.abs() + t1.y.abs())
+        + ring.m.x.abs().max(ring.m.y.abs())
+        + ring.d.x.abs().max(ring.d.y.abs())
+}
+
 /// The points where the edges of P cross the level `level` of the ring itself (not its
 /// antipodal level a + pi): the intersections used by the reshaping step of (3.24).
 /// Returns how many were written into `out` (at most 8).
@@ -325,9 +346,14 @@ pub(crate) fn level_edge_points(
     let t0 = quad.t.column(0).into_owned();
     let t1 = quad.t.column(1).into_owned();
     let edges = [(c - t1, t0), (c + t1, t0), (c - t0, t1), (c + t0, t1)];
+    let verts = [c - t0 - t1, c + t0 - t1, c + t0 + t1, c - t0 + t1];
+    // Edges that certainly miss the level's circle have no crossing (the rejection of E2).
+    let Some(misses) = circle_misses(&lv, quad, &verts, &edges, quad_scale(quad, ring)) else {
+        return 0;
+    };
     let mut k = 0;
-    for (x0, g) in &edges {
-        if g.x == 0.0 && g.y == 0.0 {
+    for (e, (x0, g)) in edges.iter().enumerate() {
+        if misses[e] || (g.x == 0.0 && g.y == 0.0) {
             continue;
         }
         let q0 = x0 - ring.m;

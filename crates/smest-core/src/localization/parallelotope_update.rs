@@ -24,9 +24,9 @@ pub fn parallelogram_ring_update(p: &Parallelogram, ring: &Ring) -> Result<Paral
     if ring.is_full() {
         return Ok(p.clone());
     }
-    let Some((rows, resid)) = p
-        .strip_form()
-        .and_then(|(r, _)| certified_rows(r, p.generators()))
+    let Some((rows, resid, entry)) = p
+        .strip_matrix()
+        .and_then(|r| certified_rows(r, p.generators()))
     else {
         let b = box_ring_update(&p.bounding_box(), ring)?;
         return Ok(Parallelogram::from_box(&b));
@@ -85,21 +85,42 @@ pub fn parallelogram_ring_update(p: &Parallelogram, ring: &Ring) -> Result<Paral
     } else {
         None
     };
+    let certified = strips.and_then(|q| rescaled_certificate(&entry, &w).map(|_| q));
     let pt = Parallelogram {
         center,
         generators: tt,
         strips,
     };
-    reshape(pt, ring)
+    reshape(pt, ring, certified)
+}
+
+/// The certificate of the rescaled strip form `R' = fl(diag(1/w) R)` of `T' = fl(T diag(w))`
+/// from that of `R` (entrywise bound `entry`, see [`certified_rows`]), without a product:
+/// exactly, `(R' T')_il = (w_l / w_i) sum_k R_ik T_kl (1 + theta_3)` (two roundings in R', one
+/// in T'; the ratio is 1 on the diagonal), so `|R' T' - I|_il <= (w_l / w_i) (|R T - I|_il +
+/// gamma_3 (|R| |T|)_il) <= (w_l / w_i) entry_il`. Returns the residual bound per row (rounded
+/// up), `None` when it exceeds the 1e-10 of [`certified_rows`] (the caller certifies afresh).
+fn rescaled_certificate(entry: &Matrix2<f64>, w: &Vector2<f64>) -> Option<Vector2<f64>> {
+    let res = Vector2::new(
+        (entry[(0, 0)] + entry[(0, 1)] * (w[1] / w[0])) * (1.0 + gamma(4)),
+        (entry[(1, 0)] * (w[0] / w[1]) + entry[(1, 1)]) * (1.0 + gamma(4)),
+    );
+    (res.iter().all(|v| v.is_finite() && *v <= 1e-10)).then_some(res)
 }
 
 /// The reshaping step of (3.24) on the fixed-shape result `pt` (see
 /// [`parallelogram_ring_update`]); returns `pt` itself when Fs does not have two points.
-fn reshape(pt: Parallelogram, ring: &Ring) -> Result<Parallelogram> {
-    let Some((rows, _)) = pt
-        .strip_form()
-        .and_then(|(r, _)| certified_rows(r, pt.generators()))
-    else {
+/// `certified`: `pt`'s strip form when already certified ([`rescaled_certificate`]).
+fn reshape(
+    pt: Parallelogram,
+    ring: &Ring,
+    certified: Option<Matrix2<f64>>,
+) -> Result<Parallelogram> {
+    let Some(rows) = certified.or_else(|| {
+        pt.strip_matrix()
+            .and_then(|r| certified_rows(r, pt.generators()))
+            .map(|(r, _, _)| r)
+    }) else {
         return Ok(pt);
     };
     let quad = Quad {
@@ -152,17 +173,105 @@ fn reshape(pt: Parallelogram, ring: &Ring) -> Result<Parallelogram> {
 /// coordinates `a = t^-1 (x - c)` of a point of the set (|a|_inf <= 1) satisfy
 /// `|a_i - rows_i (x - c)| <= resid_i`. A carried form whose residual exceeds 1e-10 (inside the
 /// 1e-9 membership tolerance of the candidate method) is replaced by a fresh inverse; `None`
-/// when neither qualifies (the caller takes the degenerate path).
-fn certified_rows(rows: Matrix2<f64>, t: &Matrix2<f64>) -> Option<(Matrix2<f64>, Vector2<f64>)> {
+/// when neither qualifies (the caller takes the degenerate path). Also returns the entrywise
+/// bound `entry_il >= |R T - I|_il + gamma_3 (|R| |T|)_il` for [`rescaled_certificate`]:
+/// `|fl(R T) - I - (R T - I)| <= gamma_3 |R| |T|` (plus u of the entry, below u |R| |T| off the
+/// diagonal and below 1e-10 u on it) and `fl(|R| |T|) >= (1 - gamma_2) |R| |T|`, so
+/// `|e| + gamma_12 m` covers both with room for its own two roundings.
+fn certified_rows(
+    rows: Matrix2<f64>,
+    t: &Matrix2<f64>,
+) -> Option<(Matrix2<f64>, Vector2<f64>, Matrix2<f64>)> {
     let bound = |r: &Matrix2<f64>| {
         let e = r * t - Matrix2::identity();
         let m = r.abs() * t.abs();
         let res = (e.abs() + m * gamma(4)) * Vector2::new(1.0, 1.0) * (1.0 + gamma(3));
-        (res.iter().all(|v| v.is_finite() && *v <= 1e-10)).then_some(res)
+        let entry = e.abs() + m * gamma(12);
+        (res.iter().all(|v| v.is_finite() && *v <= 1e-10)).then_some((res, entry))
     };
-    if let Some(res) = bound(&rows) {
-        return Some((rows, res));
+    if let Some((res, entry)) = bound(&rows) {
+        return Some((rows, res, entry));
     }
     let fresh = t.try_inverse()?;
-    bound(&fresh).map(|res| (fresh, res))
+    bound(&fresh).map(|(res, entry)| (fresh, res, entry))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `sum_k a_k b_k - delta` nearly exactly (products split by fma, then summed in order of
+    /// magnitude in double-double): an oracle for the residual, ~1e-30 relative.
+    fn exact_entry(a: [f64; 2], b: [f64; 2], delta: f64) -> f64 {
+        let mut terms = vec![-delta];
+        for k in 0..2 {
+            let p = a[k] * b[k];
+            terms.push(p);
+            terms.push(a[k].mul_add(b[k], -p));
+        }
+        terms.sort_by(|x, y| x.abs().total_cmp(&y.abs()));
+        let (mut hi, mut lo) = (0.0f64, 0.0f64);
+        for t in terms {
+            let s = hi + t;
+            let bb = s - hi;
+            lo += (hi - (s - bb)) + (t - bb);
+            hi = s;
+        }
+        hi + lo
+    }
+
+    /// The rescaled certificate bounds the exact residual `|R' T' - I|` row sums of the
+    /// rescaled strip form, for stale forms (R = T^-1 perturbed by up to 1e-13 relative) and
+    /// axis ratios w_1 / w_0 up to 1e3; without the ratios (or with the plain entrywise
+    /// residual) it would not.
+    #[test]
+    fn rescaled_certificate_bounds_the_exact_residual() {
+        let mut state = 0x2545f4914f6cdd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut checked = 0;
+        let mut tight = 0;
+        for _ in 0..20000 {
+            let t = Matrix2::from_fn(|_, _| (next() - 0.5) * 10f64.powf(4.0 * next() - 2.0));
+            let Some(inv) = t.try_inverse() else { continue };
+            let r = inv.map(|v| v * (1.0 + (next() - 0.5) * 2e-13));
+            let Some((r, _, entry)) = certified_rows(r, &t) else {
+                continue;
+            };
+            let w = Vector2::new(10f64.powf(-3.0 * next()), 10f64.powf(-3.0 * next()));
+            let Some(res) = rescaled_certificate(&entry, &w) else {
+                continue;
+            };
+            let mut q = r;
+            q.row_mut(0).scale_mut(1.0 / w[0]);
+            q.row_mut(1).scale_mut(1.0 / w[1]);
+            let tt = Matrix2::from_columns(&[t.column(0) * w[0], t.column(1) * w[1]]);
+            for i in 0..2 {
+                let mut sum = 0.0;
+                for l in 0..2 {
+                    let a = [q[(i, 0)], q[(i, 1)]];
+                    let b = [tt[(0, l)], tt[(1, l)]];
+                    sum += exact_entry(a, b, if i == l { 1.0 } else { 0.0 }).abs();
+                }
+                assert!(
+                    sum <= res[i],
+                    "row {i}: exact residual {sum:e} above {:e}",
+                    res[i]
+                );
+                if sum > 0.5 * res[i] {
+                    tight += 1;
+                }
+            }
+            checked += 1;
+        }
+        assert!(checked > 5000, "only {checked} cases certified");
+        assert!(
+            tight > 0,
+            "the bound is never within 2x of the residual: the test is vacuous"
+        );
+    }
 }

@@ -117,7 +117,7 @@ where
         self.strip_matrix().is_none()
     }
 
-    pub(super) fn strip_matrix(&self) -> Option<OMatrix<f64, D, D>> {
+    pub(crate) fn strip_matrix(&self) -> Option<OMatrix<f64, D, D>> {
         self.strips.clone().or_else(|| invert(&self.generators))
     }
 
