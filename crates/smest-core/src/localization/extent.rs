@@ -133,6 +133,49 @@ fn quadratic_roots(
     k
 }
 
+/// `F_a(x0 + s g) = A s^2 + B s + C` on an edge (SPEC 3, the level quadratic of `ring.rs`):
+/// the parts that do not depend on the level, computed once per edge for both levels.
+struct EdgeQuadratic {
+    /// |g|^2, 2 (x0 - m) . g, d x g, |x0 - m|^2 - h^2, d x (x0 - m).
+    gg: f64,
+    qg2: f64,
+    dxg: f64,
+    qqh: f64,
+    dxq: f64,
+    /// |g|_1 and the magnitudes of the coefficients' terms (for [`quadratic_roots`]).
+    gm: f64,
+    mags: (f64, f64, f64),
+}
+
+impl EdgeQuadratic {
+    fn new(x0: &Vector2<f64>, g: &Vector2<f64>, ring: &Ring) -> Self {
+        let q0 = x0 - ring.m;
+        let gm = g.x.abs() + g.y.abs();
+        let qm = q0.x.abs() + q0.y.abs();
+        let dm = ring.d.x.abs() + ring.d.y.abs();
+        let gg = g.norm_squared();
+        EdgeQuadratic {
+            gg,
+            qg2: 2.0 * q0.dot(g),
+            dxg: ring.d.x * g.y - ring.d.y * g.x,
+            qqh: q0.norm_squared() - ring.h2,
+            dxq: ring.d.x * q0.y - ring.d.y * q0.x,
+            gm,
+            mags: (gg, 2.0 * qm * gm + dm * gm, qm * qm + ring.h2 + dm * qm),
+        }
+    }
+
+    /// (A, B, C) for the level `lv` (the same floating-point values as the direct formulas:
+    /// the factor 2 is exact).
+    fn coefficients(&self, lv: &super::ring::Level) -> (f64, f64, f64) {
+        (
+            lv.sin * self.gg,
+            lv.sin * self.qg2 - lv.cos * self.dxg,
+            lv.sin * self.qqh - lv.cos * self.dxq,
+        )
+    }
+}
+
 /// The parallelogram P = { c + T a : |a|_inf <= 1 } (a box: T diagonal).
 pub(crate) struct Quad {
     pub c: Vector2<f64>,
@@ -211,6 +254,7 @@ pub(crate) fn candidates(
         (c + t0, t1), // a0 = +1
     ];
     let mut max_err = out.err;
+    let edge_quads = edges.map(|(x0, g)| EdgeQuadratic::new(&x0, &g, ring));
     for lv in &ring.levels[..ring.nlevels] {
         let Some(misses) = circle_misses(lv, quad, &verts, &edges, scale) else {
             continue; // the circle does not meet P: no E2, no E4
@@ -219,20 +263,11 @@ pub(crate) fn candidates(
             if misses[k] || (g.x == 0.0 && g.y == 0.0) {
                 continue; // misses the circle, or a degenerate edge (a vertex: E1)
             }
-            let q0 = x0 - ring.m;
-            let (gg, qg) = (g.norm_squared(), q0.dot(g));
-            let dxg = ring.d.x * g.y - ring.d.y * g.x;
-            let dxq = ring.d.x * q0.y - ring.d.y * q0.x;
-            let qq = q0.norm_squared();
-            let a = lv.sin * gg;
-            let b = 2.0 * lv.sin * qg - lv.cos * dxg;
-            let cc = lv.sin * (qq - ring.h2) - lv.cos * dxq;
-            let gm = g.x.abs() + g.y.abs();
-            let qm = q0.x.abs() + q0.y.abs();
-            let dm = ring.d.x.abs() + ring.d.y.abs();
-            let mags = (gg, 2.0 * qm * gm + dm * gm, qm * qm + ring.h2 + dm * qm);
+            let eq = &edge_quads[k];
+            let (a, b, cc) = eq.coefficients(lv);
+            let gm = eq.gm;
             let mut roots = [(0.0, 0.0); 2];
-            let k = quadratic_roots(a, b, cc, mags, &mut roots);
+            let k = quadratic_roots(a, b, cc, eq.mags, &mut roots);
             for &(s, es) in &roots[..k] {
                 if es.is_nan() || es > 1.0 {
                     // The edge is (nearly) on the zero set: the root is ill-determined, so the
@@ -356,22 +391,10 @@ pub(crate) fn level_edge_points(
         if misses[e] || (g.x == 0.0 && g.y == 0.0) {
             continue;
         }
-        let q0 = x0 - ring.m;
-        let dxg = ring.d.x * g.y - ring.d.y * g.x;
-        let dxq = ring.d.x * q0.y - ring.d.y * q0.x;
-        let a = lv.sin * g.norm_squared();
-        let b = 2.0 * lv.sin * q0.dot(g) - lv.cos * dxg;
-        let cc = lv.sin * (q0.norm_squared() - ring.h2) - lv.cos * dxq;
-        let gm = g.x.abs() + g.y.abs();
-        let qm = q0.x.abs() + q0.y.abs();
-        let dm = ring.d.x.abs() + ring.d.y.abs();
-        let mags = (
-            g.norm_squared(),
-            2.0 * qm * gm + dm * gm,
-            qm * qm + ring.h2 + dm * qm,
-        );
+        let eq = EdgeQuadratic::new(x0, g, ring);
+        let (a, b, cc) = eq.coefficients(&lv);
         let mut roots = [(0.0, 0.0); 2];
-        let n = quadratic_roots(a, b, cc, mags, &mut roots);
+        let n = quadratic_roots(a, b, cc, eq.mags, &mut roots);
         for &(s, _) in &roots[..n] {
             if s.abs() > 1.0 {
                 continue;
