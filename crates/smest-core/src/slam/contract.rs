@@ -214,13 +214,19 @@ pub fn sector_box_hull(s: &AnnularSector, b: &Box2) -> Option<Box2> {
 /// measurement cannot cut: `hull(S ∩ d) = d`, so [`contract_pair`] gives back `P` and `L`;
 /// it stays true while `P`, `L` and `S` only shrink. The outer disk and a convex angular
 /// range hold the box iff they hold its 4 vertices; the inner disk misses it iff its point
-/// nearest to the origin is outside. Squares only (no square root); one sin/cos pair and a
-/// cos. Cost: about 30 ns.
+/// nearest to the origin is outside. First a necessary condition without trigonometry: the
+/// chord of `d` through its centre along the radial direction, at least its smaller side
+/// long, lies in one radial piece of S, at most `r1 - r0` long (unless S is a whole disc).
+/// Squares only (no square root); one sin/cos pair and a cos. Cost: about 30 ns, a few ns
+/// when the box is wider than the ring.
 pub fn sector_contains_box(s: &AnnularSector, d: &Box2) -> bool {
     use std::f64::consts::{FRAC_PI_2, PI};
-    let (lo, hi) = (d.lower(), d.upper());
     let (r0, r1) = (s.inner_radius(), s.outer_radius());
     let (t, a) = (s.bearing(), s.half_angle());
+    if wider_than_ring(s, d.half_widths()) {
+        return false;
+    }
+    let (lo, hi) = (d.lower(), d.upper());
     let corners = [
         Vector2::new(lo.x, lo.y),
         Vector2::new(hi.x, lo.y),
@@ -254,6 +260,22 @@ pub fn sector_contains_box(s: &AnnularSector, d: &Box2) -> bool {
         let dot = cu * q.x + su * q.y - m;
         dot >= 0.0 && dot * dot >= (q.x * q.x + q.y * q.y) * (ca * ca) * (1.0 + gamma(8))
     })
+}
+
+/// The necessary condition of [`sector_contains_box`] on the half-widths `h` of a box: `true`
+/// when its smaller side exceeds the radial thickness of the sector (the box is then not
+/// inside; `false` decides nothing).
+fn wider_than_ring(s: &AnnularSector, h: &Vector2<f64>) -> bool {
+    let (r0, r1) = (s.inner_radius(), s.outer_radius());
+    (s.half_angle() <= std::f64::consts::FRAC_PI_2 || r0 > 0.0) && 2.0 * h.min() > r1 - r0
+}
+
+/// Whether the measurement of sector `s` cannot cut the robot box `p` nor the landmark box
+/// `l`: [`sector_contains_box`] on `L - P`, after the necessary condition on its half-widths
+/// `h_P + h_L` (a few ns, no box built, when the boxes are wider than the ring).
+pub(crate) fn cannot_cut(s: &AnnularSector, p: &Box2, l: &Box2) -> bool {
+    !wider_than_ring(s, &(p.half_widths() + l.half_widths()))
+        && sector_contains_box(s, &difference_box(p, l))
 }
 
 /// The box `L - P = [L.lo - P.hi, L.hi - P.lo]` of the offsets from `P` to `L`, rounded outward.

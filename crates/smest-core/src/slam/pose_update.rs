@@ -45,7 +45,7 @@
 
 use nalgebra::Vector2;
 
-use super::contract::{box_from_bounds, contract_pair, difference_box, sector_contains_box};
+use super::contract::{box_from_bounds, cannot_cut, contract_pair, difference_box};
 use super::engine::RangeBearingScan;
 use super::heading::{bearing_heading, HeadingInterval};
 use super::pose_records::{
@@ -474,9 +474,7 @@ impl<S: PoseSet> PoseSlam<S> {
                 continue;
             };
             let s = absolute_sector(h, z, j)?;
-            if skip_inert
-                && sector_contains_box(&s, &difference_box(&p.bounding_box(), &l.bounding_box()))
-            {
+            if skip_inert && cannot_cut(&s, &p.bounding_box(), &l.bounding_box()) {
                 // Cannot cut now nor later in the attempt (and is consistent): skipped.
                 sc.inert[j] = true;
                 continue;
