@@ -213,10 +213,61 @@ pub(crate) fn candidates(
     ring: &Ring,
     dirs: &[Vector2<f64>],
 ) -> Candidates {
-    let c = quad.c;
+    candidates_on(quad, &QuadEdges::new(quad, ring), inv, ring, dirs)
+}
+
+/// The vertices and edges of P with their ring data (the level-independent parts of each
+/// edge's quadratic, the circle rejection per level), computed once for [`candidates_on`]
+/// and [`level_edge_points`] on the same P and ring.
+pub(crate) struct QuadEdges {
+    verts: [Vector2<f64>; 4],
+    edges: [(Vector2<f64>, Vector2<f64>); 4],
+    quads: [EdgeQuadratic; 4],
+    /// Per level: `None` when its circle misses P, else the edges that miss it.
+    misses: [Option<[bool; 4]>; 2],
+    scale: f64,
+}
+
+impl QuadEdges {
+    #[inline(always)]
+    pub(crate) fn new(quad: &Quad, ring: &Ring) -> Self {
+        let c = quad.c;
+        let t0 = quad.t.column(0).into_owned();
+        let t1 = quad.t.column(1).into_owned();
+        let verts = [c - t0 - t1, c + t0 - t1, c + t0 + t1, c - t0 + t1];
+        // Edges x(s) = x0 + s g, s in [-1, 1].
+        let edges = [
+            (c - t1, t0), // a1 = -1, a0 = s
+            (c + t1, t0), // a1 = +1
+            (c - t0, t1), // a0 = -1, a1 = s
+            (c + t0, t1), // a0 = +1
+        ];
+        let scale = quad_scale(quad, ring);
+        let mut misses = [None; 2];
+        for (m, lv) in misses.iter_mut().zip(&ring.levels[..ring.nlevels]) {
+            *m = circle_misses(lv, quad, &verts, &edges, scale);
+        }
+        QuadEdges {
+            verts,
+            edges,
+            quads: edges.map(|(x0, g)| EdgeQuadratic::new(&x0, &g, ring)),
+            misses,
+            scale,
+        }
+    }
+}
+
+/// [`candidates`] with the edge data `qe` of `quad` (from [`QuadEdges::new`] on the same ring).
+pub(crate) fn candidates_on(
+    quad: &Quad,
+    qe: &QuadEdges,
+    inv: &Option<Matrix2<f64>>,
+    ring: &Ring,
+    dirs: &[Vector2<f64>],
+) -> Candidates {
     let t0 = quad.t.column(0).into_owned();
     let t1 = quad.t.column(1).into_owned();
-    let scale = quad_scale(quad, ring);
+    let scale = qe.scale;
     let mut out = Candidates::new(dirs, gamma(8) * scale);
     // Unit directions for the tangent points (E4).
     let mut unit = [Vector2::zeros(); MAX_DIRS];
@@ -230,9 +281,9 @@ pub(crate) fn candidates(
     }
     let in_tol = 1e-9;
     // E1: vertices.
-    let verts = [c - t0 - t1, c + t0 - t1, c + t0 + t1, c - t0 + t1];
+    let verts = &qe.verts;
     let vert_err = gamma(4) * scale;
-    for v in &verts {
+    for v in verts {
         if ring.contains_with(v, vert_err) {
             out.push(*v);
         }
@@ -246,24 +297,17 @@ pub(crate) fn candidates(
             out.push(l);
         }
     }
-    // E2: edges x(s) = x0 + s g, s in [-1, 1], against the zero set of each level.
-    let edges = [
-        (c - t1, t0), // a1 = -1, a0 = s
-        (c + t1, t0), // a1 = +1
-        (c - t0, t1), // a0 = -1, a1 = s
-        (c + t0, t1), // a0 = +1
-    ];
+    // E2: the edges of P against the zero set of each level.
     let mut max_err = out.err;
-    let edge_quads = edges.map(|(x0, g)| EdgeQuadratic::new(&x0, &g, ring));
-    for lv in &ring.levels[..ring.nlevels] {
-        let Some(misses) = circle_misses(lv, quad, &verts, &edges, scale) else {
+    for (lv, misses) in ring.levels[..ring.nlevels].iter().zip(&qe.misses) {
+        let Some(misses) = misses else {
             continue; // the circle does not meet P: no E2, no E4
         };
-        for (k, (x0, g)) in edges.iter().enumerate() {
+        for (k, (x0, g)) in qe.edges.iter().enumerate() {
             if misses[k] || (g.x == 0.0 && g.y == 0.0) {
                 continue; // misses the circle, or a degenerate edge (a vertex: E1)
             }
-            let eq = &edge_quads[k];
+            let eq = &qe.quads[k];
             let (a, b, cc) = eq.coefficients(lv);
             let gm = eq.gm;
             let mut roots = [(0.0, 0.0); 2];
@@ -371,27 +415,22 @@ fn quad_scale(quad: &Quad, ring: &Ring) -> f64 {
 /// antipodal level a + pi): the intersections used by the reshaping step of (3.24).
 /// Returns how many were written into `out` (at most 8).
 pub(crate) fn level_edge_points(
-    quad: &Quad,
+    qe: &QuadEdges,
     ring: &Ring,
     level: usize,
     out: &mut [Vector2<f64>; 8],
 ) -> usize {
     let lv = ring.levels[level];
-    let c = quad.c;
-    let t0 = quad.t.column(0).into_owned();
-    let t1 = quad.t.column(1).into_owned();
-    let edges = [(c - t1, t0), (c + t1, t0), (c - t0, t1), (c + t0, t1)];
-    let verts = [c - t0 - t1, c + t0 - t1, c + t0 + t1, c - t0 + t1];
     // Edges that certainly miss the level's circle have no crossing (the rejection of E2).
-    let Some(misses) = circle_misses(&lv, quad, &verts, &edges, quad_scale(quad, ring)) else {
+    let Some(misses) = qe.misses[level] else {
         return 0;
     };
     let mut k = 0;
-    for (e, (x0, g)) in edges.iter().enumerate() {
+    for (e, (x0, g)) in qe.edges.iter().enumerate() {
         if misses[e] || (g.x == 0.0 && g.y == 0.0) {
             continue;
         }
-        let eq = EdgeQuadratic::new(x0, g, ring);
+        let eq = &qe.quads[e];
         let (a, b, cc) = eq.coefficients(&lv);
         let mut roots = [(0.0, 0.0); 2];
         let n = quadratic_roots(a, b, cc, eq.mags, &mut roots);

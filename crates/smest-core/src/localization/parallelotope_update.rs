@@ -3,7 +3,7 @@
 use nalgebra::{Matrix2, Vector2};
 
 use super::box_update::box_ring_update;
-use super::extent::{candidates, level_edge_points, Quad};
+use super::extent::{candidates, candidates_on, level_edge_points, Quad, QuadEdges};
 use super::ring::Ring;
 use crate::rounding::gamma;
 use crate::{Parallelogram, Result, Strip};
@@ -135,7 +135,8 @@ fn reshape(
         0
     };
     let mut fs = [Vector2::zeros(); 8];
-    let mut k = level_edge_points(&quad, ring, inner, &mut fs);
+    let qe = QuadEdges::new(&quad, ring);
+    let mut k = level_edge_points(&qe, ring, inner, &mut fs);
     for l in [ring.li, ring.lj] {
         let a = rows * (l - quad.c);
         if a.x.abs() <= 1.0 && a.y.abs() <= 1.0 && k < fs.len() {
@@ -153,7 +154,7 @@ fn reshape(
         return Ok(pt);
     }
     let n = n / scale;
-    let cand = candidates(&quad, &inv, ring, &[n]);
+    let cand = candidates_on(&quad, &qe, &inv, ring, &[n]);
     let Ok((lo, hi)) = cand.range(0) else {
         return Ok(pt); // the reshaping is optional: keep P_T
     };
