@@ -42,6 +42,7 @@ def main() -> int:
     ap.add_argument("--passes", type=int, default=d.passes)
     ap.add_argument("--pairs", action="store_true", help="PoseSlam(pairs=True)")
     ap.add_argument("--recovery-inflation", type=float, default=d.recovery_inflation)
+    ap.add_argument("--no-turn-windows", action="store_true", help="ignore the turn windows")
     args = ap.parse_args()
     ds = loader.load(args.data)
     robots = args.robots or sorted(ds.robots)
@@ -52,6 +53,7 @@ def main() -> int:
         passes=args.passes,
         recovery_inflation=args.recovery_inflation,
         pairs=args.pairs,
+        turn_windows=not args.no_turn_windows,
     )
     reports = []
     for n in robots:

@@ -7,6 +7,8 @@
 //!   0.3 rad, so that the pre-generated scans can be cycled through forever; 40 landmarks in
 //!   a disc of radius 30 m, range bound 0.05 + 0.002 d, bearing bound 0.02 rad; the map is
 //!   warmed up before timing.
+//! - `pose_slam_step/box_windows/15`: as `box/15` with six turn windows (32 to 1024 steps,
+//!   as a MRCLAM calibration gives), the history full.
 //! - `localization/{100,1000}`: static range-bearing localization (known heading, exact
 //!   landmarks, range ±0.1 m, bearing ±0.02 rad, a 40 x 40 m prior box, N landmarks uniform in
 //!   it): one `PoseSlam::update` with passes until no pass shrinks the set (at most 20). The
@@ -24,12 +26,13 @@ use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::Vector2;
 use smest_core::slam::{
     HeadingInterval, OutlierPolicy, PoseSet, PoseSlam, PoseSlamOptions, RangeBearingBatch,
+    TurnWindow,
 };
 use smest_core::{Box2, Parallelogram};
 
 type Scan = RangeBearingBatch;
 
-fn bench_step<S: PoseSet>(c: &mut Criterion, name: &str, pairs: bool) {
+fn bench_step<S: PoseSet>(c: &mut Criterion, name: &str, pairs: bool, windows: &[TurnWindow]) {
     let mut rng = StdRng::seed_from_u64(7);
     let lms = common::disc_landmarks(&mut rng, 40, 30.0, 1.0);
     let truth = Vector2::new(0.01, -0.02);
@@ -54,7 +57,8 @@ fn bench_step<S: PoseSet>(c: &mut Criterion, name: &str, pairs: bool) {
         },
     )
     .unwrap();
-    for _ in 0..5 {
+    s.set_turn_windows(windows).unwrap();
+    for _ in 0..(1 + windows.iter().map(|w| w.steps).max().unwrap_or(0) / 6).max(5) {
         for sc in &scans {
             s.predict(0.0, 0.0, 0.0, 0.05, 0.05, 0.01).unwrap();
             s.update(&sc.view()).unwrap();
@@ -74,9 +78,18 @@ fn bench_step<S: PoseSet>(c: &mut Criterion, name: &str, pairs: bool) {
 }
 
 fn steps(c: &mut Criterion) {
-    bench_step::<Box2>(c, "box", false);
-    bench_step::<Parallelogram>(c, "parallelotope", false);
-    bench_step::<Box2>(c, "box_pairs", true);
+    bench_step::<Box2>(c, "box", false, &[]);
+    bench_step::<Parallelogram>(c, "parallelotope", false, &[]);
+    bench_step::<Box2>(c, "box_pairs", true, &[]);
+    let windows: Vec<TurnWindow> = [32, 64, 128, 256, 512, 1024]
+        .iter()
+        .map(|&steps| TurnWindow {
+            steps,
+            a: 5e-4,
+            b: 0.1,
+        })
+        .collect();
+    bench_step::<Box2>(c, "box_windows", false, &windows);
 }
 
 /// The static localization setup of the Codac comparison.

@@ -25,6 +25,7 @@ from smest.apps.mrclam.pose_calibration import (
     odometry_bounds,
 )
 from smest.apps.mrclam.pose_inputs import CommandPath, step_grid
+from smest.apps.mrclam.turn_windows import fit_turn_windows
 from smest.baselines.ekf_se2 import EkfSe2Slam, normal_quantile
 from smest.datasets import mrclam as loader
 from smest.datasets.mrclam import read_inputs
@@ -165,6 +166,29 @@ def test_ekf_se2_tracks_a_simulated_robot():
     assert math.isclose(normal_quantile(0.99), 2.5758, abs_tol=1e-4)
 
 
+def test_turn_windows_cover_the_calibration_runs():
+    """The fitted windows (safety included) cover every run of every calibration log, at
+    least the held-out worst case; fewer than 3 robots give none."""
+    rng = np.random.default_rng(3)
+    turns = [rng.uniform(-0.3, 0.3, 3000) for _ in range(4)]
+    errs = [0.05 * t + rng.uniform(-0.01, 0.01, 3000) for t in turns]
+    rows, safety = fit_turn_windows(errs, turns, 0.99, (16, 64, 256))
+    assert [r[0] for r in rows] == [16, 64, 256] and all(f >= 1.0 for f in safety)
+    for (w, a, b), f in zip(rows, safety, strict=True):
+        assert a >= 0 and b >= 0 and f >= 1
+        ones = np.ones(int(w))
+        cover = []
+        for e, t in zip(errs, turns, strict=True):
+            se = np.abs(np.convolve(e, ones, "valid"))
+            sx = np.abs(np.convolve(t, ones, "valid"))
+            cover.append(np.mean(se <= w * a + b * sx))
+        # the fit covers 99% of the pooled runs; the safety factor only widens it
+        assert np.mean(cover) >= 0.99 and min(cover) >= 0.97, cover
+    assert fit_turn_windows(errs[:2], turns[:2], 0.99) == ([], [])
+    with pytest.raises(ValueError):
+        fit_turn_windows(errs, turns[:3], 0.99)
+
+
 @real
 def test_calibration_round_trip_on_real_data(tmp_path):
     ds = loader.load(REAL, robots=[2, 4])
@@ -175,6 +199,12 @@ def test_calibration_round_trip_on_real_data(tmp_path):
     assert back == cal
     assert 0.0 <= cal.delay_s <= 0.5 and cal.robots == [2, 4]
     assert cal.bearing_rad > 0 and cal.window_steps == 16
+    assert cal.turn_windows == []  # two robots: no leave-one-out, no windows
+    three = calibrate(loader.load(REAL, robots=[2, 3, 4]), [2, 3, 4])
+    assert [int(r[0]) for r in three.turn_windows] == [32, 64, 128, 256, 512, 1024]
+    assert all(f >= 1.0 for f in three.turn_window_safety)
+    three.to_json(tmp_path / "cal3.json")
+    assert Calibration.from_json(tmp_path / "cal3.json") == three
     # The commands are scaled to the true motion (the robots turn less than commanded).
     assert 0.5 < cal.scale["forward"] < 1.5 and 0.5 < cal.scale["turn"] < 1.5
     # The range interval [lo, hi] holds most true ranges (skewed: measured often too short).

@@ -175,6 +175,26 @@ def test_pickle_and_copy_continue_identically() -> None:
     assert t.outliers == s.outliers and t.recoveries == s.recoveries
 
 
+def test_turn_windows_bound_the_heading_and_pickle() -> None:
+    """A window bounds the turn error over a run: after 4 steps of turn 0.1 +- 0.05 the
+    heading is within 0.4 +- 0.04 (window 4 x 0.01), not +- 0.2; pickles keep the history."""
+    s = PoseSlam(turn_windows=[[4, 0.01, 0.0]])
+    assert s.turn_windows.shape == (1, 3) and s.turn_windows[0, 0] == 4
+    plain = PoseSlam()
+    for _ in range(4):
+        for x in (s, plain):
+            x.predict(0.0, 0.0, 0.1, 0.0, 0.0, 0.05)
+    assert plain.heading.width == pytest.approx(0.4)
+    assert s.heading.width == pytest.approx(0.08) and s.heading.contains(0.4)
+    t = pickle.loads(pickle.dumps(s))
+    assert np.array_equal(t.turn_windows, s.turn_windows)
+    for x in (s, t):
+        x.predict(0.0, 0.0, 0.1, 0.0, 0.0, 0.05)
+    # from the heading after step 1 ([0.05, 0.15]) plus 0.4 +- 0.04
+    assert t.heading == s.heading and s.heading.width == pytest.approx(0.18)
+    assert PoseSlam().turn_windows.shape == (0, 3) and s.turn_window_conflicts == 0
+
+
 def test_cells_tolerate_one_gross_outlier_per_step() -> None:
     """The cell phase keeps what all but one measurement allow: one gross outlier per step
     among measurements of known landmarks never loses the truth (positions and headings)."""
@@ -260,6 +280,13 @@ def test_landmark_lookup_and_shapes() -> None:
         ({"start": "origin"}, SmestError),
         ({"start_heading": (0.0,)}, ShapeError),
         ({"start_heading": (1.0, 0.0)}, InvalidInputError),
+        ({"turn_windows": [4, 0.01, 0.1]}, ShapeError),
+        ({"turn_windows": [[4, 0.01]]}, ShapeError),
+        ({"turn_windows": [[0, 0.01, 0.1]]}, InvalidInputError),
+        ({"turn_windows": [[2.5, 0.01, 0.1]]}, InvalidInputError),
+        ({"turn_windows": [[4, -0.01, 0.1]]}, NegativeBoundError),
+        ({"turn_windows": [[4, 0.01, float("nan")]]}, NonFiniteError),
+        ({"turn_windows": [[4, 0.01, 0.1]] * 17}, InvalidInputError),
     ],
 )
 def test_bad_constructor_argument(kwargs: dict, error: type) -> None:

@@ -4,14 +4,16 @@
 
 use std::collections::HashMap;
 
-use numpy::ndarray::Array1;
-use numpy::PyArray1;
+use numpy::ndarray::{Array1, Array2};
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
-use smest_core::nalgebra::Vector2;
+use smest_core::nalgebra::{DMatrix, Vector2};
+use smest_core::slam::turn_windows::MAX_TURN_WINDOW_STEPS;
 use smest_core::slam::{
     HeadingInterval, OutlierPolicy, PoseCheckpoint, PoseLog, PoseOutlier, PoseOutlierStage,
-    PoseSet, PoseSlam, PoseSlamOptions, RangeBearingScan, Recovery, RecoveryReason,
+    PoseSet, PoseSlam, PoseSlamOptions, RangeBearingScan, Recovery, RecoveryReason, TurnRecord,
+    TurnWindow,
 };
 use smest_core::{Box2, Parallelogram, Shape};
 
@@ -27,7 +29,7 @@ type Inner = ByShape<PoseSlam<Box2>, PoseSlam<Parallelogram>>;
 
 /// PoseSlam(shape="box", landmark_prior=None, outliers="reject", q=0.0, passes=3,
 /// recovery=True, recovery_inflation=0.5, recovery_heading_inflation=0.2, start=None,
-/// start_heading=None, cells=False, pairs=False)
+/// start_heading=None, cells=False, pairs=False, turn_windows=None)
 ///
 /// SE(2) set-membership SLAM without a compass: the robot's position set (a box or a
 /// parallelogram) and heading interval, and one set per landmark, in the frame of the robot's
@@ -39,6 +41,11 @@ type Inner = ByShape<PoseSlam<Box2>, PoseSlam<Parallelogram>>;
 /// fraction when below 1); `recovery` inflates and re-localizes a position set proven
 /// inconsistent (see `.recoveries`). `outliers="strict"` raises EmptySetError instead.
 /// `pairs` adds the position-free heading of two landmarks seen in the same step (q = 0).
+/// `turn_windows` (rows `[steps, a, b]`) bounds the turn error accumulated over any `steps`
+/// consecutive predictions by `steps * a + b * |summed commanded turn|`; each window
+/// intersects the predicted heading with the heading `steps` predictions before plus the
+/// run's turn and bound (a window that misses it raises EmptySetError when strict, else is
+/// skipped and counted in `.turn_window_conflicts`).
 ///
 /// Guarantee (strict, q = 0): if every odometry error and measurement respects its bound and
 /// the prior contains every landmark, the true position, heading (relative to the start, not
@@ -211,7 +218,7 @@ impl PyPoseSlam {
 #[pymethods]
 impl PyPoseSlam {
     #[new]
-    #[pyo3(signature = (shape=None, landmark_prior=None, outliers=None, q=None, passes=None, recovery=None, recovery_inflation=None, recovery_heading_inflation=None, start=None, start_heading=None, cells=None, pairs=None))]
+    #[pyo3(signature = (shape=None, landmark_prior=None, outliers=None, q=None, passes=None, recovery=None, recovery_inflation=None, recovery_heading_inflation=None, start=None, start_heading=None, cells=None, pairs=None, turn_windows=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -227,8 +234,13 @@ impl PyPoseSlam {
         start_heading: Option<Vector<'_>>,
         cells: Option<&Bound<'_, PyAny>>,
         pairs: Option<&Bound<'_, PyAny>>,
+        turn_windows: Option<Matrix<'_>>,
     ) -> PyResult<Self> {
         let shape = shape.map_or(Shape::Box, |s| s.0);
+        let windows = match turn_windows {
+            Some(m) => turn_windows_arg(py, &m.get("turn_windows", None, Some(3))?)?,
+            None => Vec::new(),
+        };
         let options = options_arg(
             outliers,
             [
@@ -249,7 +261,9 @@ impl PyPoseSlam {
             None => guarded(py, || HeadingInterval::point(0.0))?,
         };
         let inner = by_shape!(py, shape, "PoseSlam", S => {
-            Self::build::<S>(py, options, landmark_prior, start, heading)?
+            let mut f = Self::build::<S>(py, options, landmark_prior, start, heading)?;
+            guarded(py, || f.set_turn_windows(&windows))?;
+            f
         });
         Ok(PyPoseSlam {
             inner,
@@ -423,6 +437,24 @@ impl PyPoseSlam {
         Ok(d)
     }
 
+    /// The turn windows, rows `[steps, a, b]` (shape (W, 3); empty: none).
+    #[getter]
+    fn turn_windows<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let w = dispatch!(&self.inner, s => s.turn_windows().windows().to_vec());
+        let a = Array2::from_shape_fn((w.len(), 3), |(i, j)| match j {
+            0 => w[i].steps as f64,
+            1 => w[i].a,
+            _ => w[i].b,
+        });
+        PyArray2::from_owned_array(py, a)
+    }
+
+    /// Windows skipped so far because they missed the predicted heading (reject policy).
+    #[getter]
+    fn turn_window_conflicts(&self) -> usize {
+        dispatch!(&self.inner, s => s.turn_windows().conflicts())
+    }
+
     /// run(odometry, odometry_bounds, meas_step, meas_id, meas_range, meas_bearing, eps_range,
     /// eps_bearing) -> dict: a whole log (K steps, N measurements; measurement j is applied
     /// after the prediction of step meas_step[j], non-decreasing). The interpreter is released.
@@ -548,6 +580,18 @@ impl PyPoseSlam {
                 outlier_rows(&c.outliers).into_pyobject(py)?.into_any(),
                 recovery_rows(&c.recoveries).into_pyobject(py)?.into_any(),
                 self.ids.clone().into_pyobject(py)?.into_any(),
+                turn_window_rows(&c.turn_windows)
+                    .into_pyobject(py)?
+                    .into_any(),
+                c.turn_history
+                    .iter()
+                    .map(|r| (r.heading.lower(), r.heading.upper(), r.sum, r.err))
+                    .collect::<Vec<_>>()
+                    .into_pyobject(py)?
+                    .into_any(),
+                (c.turn_sum.0, c.turn_sum.1, c.turn_conflicts)
+                    .into_pyobject(py)?
+                    .into_any(),
             ],
         )?;
         reduce_by(py, "_restore_pose_slam", args)
@@ -593,6 +637,36 @@ pub(crate) fn recovery_row(r: &Recovery) -> RecoveryRow {
         r.heading_inflation,
         r.resolved,
     )
+}
+
+/// A pickled turn window `(steps, a, b)`.
+type TurnWindowRow = (usize, f64, f64);
+
+fn turn_window_rows(v: &[TurnWindow]) -> Vec<TurnWindowRow> {
+    v.iter().map(|w| (w.steps, w.a, w.b)).collect()
+}
+
+/// The windows of a `(W, 3)` array `[steps, a, b]` (steps a whole number >= 1; the core
+/// checks the ranges).
+fn turn_windows_arg(py: Python<'_>, m: &DMatrix<f64>) -> PyResult<Vec<TurnWindow>> {
+    (0..m.nrows())
+        .map(|i| {
+            let steps = m[(i, 0)];
+            if !(steps >= 1.0 && steps.fract() == 0.0 && steps <= MAX_TURN_WINDOW_STEPS as f64) {
+                return Err(InvalidInputError::new_err(
+                    py,
+                    format!(
+                        "turn_windows: steps must be a whole number in 1..={MAX_TURN_WINDOW_STEPS}, got {steps} (row {i})"
+                    ),
+                ));
+            }
+            Ok(TurnWindow {
+                steps: steps as usize,
+                a: m[(i, 1)],
+                b: m[(i, 2)],
+            })
+        })
+        .collect()
 }
 
 pub(crate) fn bad_pickle(py: Python<'_>, class: &str, what: &str) -> PyErr {
@@ -662,8 +736,18 @@ pub fn _restore_pose_slam(
     outliers: Vec<OutlierRow>,
     recoveries: Vec<RecoveryRow>,
     ids: Vec<i64>,
+    turn_windows: Vec<TurnWindowRow>,
+    turn_history: Vec<(f64, f64, f64, f64)>,
+    turn_sum: (f64, f64, usize),
 ) -> PyResult<PyPoseSlam> {
     let shape = shape_of(py, shape, "PoseSlam")?;
+    let turn_history = turn_history
+        .into_iter()
+        .map(|(lo, hi, sum, err)| {
+            let heading = guarded(py, || HeadingInterval::new(lo, hi))?;
+            Ok(TurnRecord { heading, sum, err })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
     let c = PoseCheckpoint {
         shape,
         step,
@@ -678,6 +762,13 @@ pub fn _restore_pose_slam(
             .into_iter()
             .map(|r| recovery_of(py, r))
             .collect::<PyResult<_>>()?,
+        turn_windows: turn_windows
+            .into_iter()
+            .map(|(steps, a, b)| TurnWindow { steps, a, b })
+            .collect(),
+        turn_history,
+        turn_sum: (turn_sum.0, turn_sum.1),
+        turn_conflicts: turn_sum.2,
     };
     if ids.len() > c.bounded.len() {
         return Err(bad_pickle(py, "PoseSlam", "ids"));

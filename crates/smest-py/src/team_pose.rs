@@ -517,6 +517,10 @@ pub fn _restore_team_pose_slam(
                     .into_iter()
                     .map(|r| recovery_of(py, r))
                     .collect::<PyResult<_>>()?,
+                turn_windows: Vec::new(),
+                turn_history: Vec::new(),
+                turn_sum: (0.0, 0.0),
+                turn_conflicts: 0,
             })
         })
         .collect::<PyResult<Vec<_>>>()?;

@@ -43,6 +43,7 @@ mod set;
 mod table42;
 mod team_pose;
 mod team_update;
+pub mod turn_windows;
 
 pub use batch::RangeBearingBatch;
 pub use box_slam::BoxSlam;
@@ -64,3 +65,4 @@ pub use team_pose::{
     LinkKind, TeamBatch, TeamLink, TeamPoseLog, TeamPoseOutlier, TeamPoseSlam, TeamRecovery,
     TeamScan,
 };
+pub use turn_windows::{TurnRecord, TurnWindow, TurnWindows};

@@ -6,6 +6,7 @@ use super::map::{check_checkpoint_shape, checkpoint_row, LandmarkMap};
 use super::pose_records::{PoseOutlier, PoseSlamOptions, Recovery};
 use super::pose_slam::{PoseSet, PoseSlam};
 use super::team_pose::{TeamLink, TeamPoseOutlier, TeamPoseSlam, TeamRecovery};
+use super::turn_windows::{TurnRecord, TurnWindow, TurnWindows};
 use crate::{Error, Result, Shape};
 
 /// Everything a [`PoseSlam`] holds, as plain arrays.
@@ -31,12 +32,21 @@ pub struct PoseCheckpoint {
     pub outliers: Vec<PoseOutlier>,
     /// The recoveries.
     pub recoveries: Vec<Recovery>,
+    /// The turn windows (empty: none).
+    pub turn_windows: Vec<TurnWindow>,
+    /// Their history, oldest first (at most the longest window's length).
+    pub turn_history: Vec<TurnRecord>,
+    /// The running sum of the commanded turns and its rounding bound.
+    pub turn_sum: (f64, f64),
+    /// Windows skipped because they missed the predicted heading.
+    pub turn_conflicts: usize,
 }
 
 impl<S: PoseSet> PoseSlam<S> {
     /// The state as plain arrays (O(m)).
     pub fn checkpoint(&self) -> PoseCheckpoint {
         let (bounded, landmarks) = self.map.to_rows();
+        let (turn_history, sum, err, turn_conflicts) = self.turns.history();
         PoseCheckpoint {
             shape: S::SHAPE,
             step: self.step,
@@ -48,6 +58,10 @@ impl<S: PoseSet> PoseSlam<S> {
             prior: self.prior.as_ref().map(checkpoint_row),
             outliers: self.outliers.clone(),
             recoveries: self.recoveries.clone(),
+            turn_windows: self.turns.windows().to_vec(),
+            turn_history,
+            turn_sum: (sum, err),
+            turn_conflicts,
         }
     }
 
@@ -73,6 +87,13 @@ impl<S: PoseSet> PoseSlam<S> {
         s.step = c.step;
         s.outliers = c.outliers.clone();
         s.recoveries = c.recoveries.clone();
+        s.turns = TurnWindows::with_history(
+            &c.turn_windows,
+            &c.turn_history,
+            c.turn_sum.0,
+            c.turn_sum.1,
+            c.turn_conflicts,
+        )?;
         Ok(s)
     }
 }

@@ -34,6 +34,7 @@ use super::pose_records::{
     OutlierPolicy, PoseOutlier, PoseOutlierStage, PoseSlamOptions, PoseUpdate, Recovery,
 };
 use super::set::SlamSet;
+use super::turn_windows::{TurnMark, TurnWindow, TurnWindows};
 use crate::check::{finite_scalar, nonnegative, scalars};
 use crate::Shape;
 use crate::{Box2, Error, Parallelogram, Result};
@@ -159,6 +160,7 @@ pub struct PoseSlam<S: PoseSet> {
     pub(super) options: PoseSlamOptions,
     pub(super) outliers: Vec<PoseOutlier>,
     pub(super) recoveries: Vec<Recovery>,
+    pub(super) turns: TurnWindows,
     pub(super) scratch: Scratch<S>,
 }
 
@@ -188,6 +190,7 @@ impl<S: PoseSet> PoseSlam<S> {
             options,
             outliers: Vec::new(),
             recoveries: Vec::new(),
+            turns: TurnWindows::default(),
             scratch: Scratch::default(),
         })
     }
@@ -207,6 +210,20 @@ impl<S: PoseSet> PoseSlam<S> {
         self.grow(i + 1)?;
         *self.map.slot_mut(i) = Some(set);
         Ok(())
+    }
+
+    /// Bound the accumulated turn error over runs of steps ([`TurnWindow`], module
+    /// `turn_windows`): from the next time update on, each window intersects the predicted
+    /// heading with the heading of `steps` steps before plus the run's commanded turn and
+    /// its bound. Replaces earlier windows; the history starts empty. Validated first.
+    pub fn set_turn_windows(&mut self, windows: &[TurnWindow]) -> Result<()> {
+        self.turns = TurnWindows::new(windows)?;
+        Ok(())
+    }
+
+    /// The turn windows and their history.
+    pub fn turn_windows(&self) -> &TurnWindows {
+        &self.turns
     }
 
     /// Replace the robot's position set and heading interval (they must contain the truth).
@@ -291,6 +308,20 @@ impl<S: PoseSet> PoseSlam<S> {
         eps_lateral: f64,
         eps_turn: f64,
     ) -> Result<()> {
+        self.predict_marked(forward, lateral, turn, eps_forward, eps_lateral, eps_turn)
+            .map(|_| ())
+    }
+
+    /// [`PoseSlam::predict`], returning the mark that undoes its turn-window record.
+    fn predict_marked(
+        &mut self,
+        forward: f64,
+        lateral: f64,
+        turn: f64,
+        eps_forward: f64,
+        eps_lateral: f64,
+        eps_turn: f64,
+    ) -> Result<TurnMark> {
         let bounds = [eps_forward, eps_lateral, eps_turn];
         let bound_names = ["eps_forward", "eps_lateral", "eps_turn"];
         scalars(
@@ -319,10 +350,14 @@ impl<S: PoseSet> PoseSlam<S> {
             }
         }
         let heading = self.heading.turned(turn, eps_turn)?;
+        let (heading, pending) = self
+            .turns
+            .advance(self.heading, turn, heading, self.strict())
+            .map_err(|e| e.at_step(self.step))?;
         self.robot = robot;
         self.heading = heading;
         self.step += 1;
-        Ok(())
+        Ok(self.turns.commit(pending))
     }
 
     /// Measurement update with robot-frame ranges and bearings (`z.bearings` relative to the
@@ -364,10 +399,17 @@ impl<S: PoseSet> PoseSlam<S> {
             let (robot, heading, step) = (self.robot.clone(), self.heading, self.step);
             let (o, b) = (log.odometry[k], log.bounds[k]);
             let z = log.measurements.slice(log.starts[k]..log.starts[k + 1]);
-            let r = self
-                .predict(o[0], o[1], o[2], b[0], b[1], b[2])
-                .and_then(|_| self.update_validated(&z));
-            if let Err(e) = r {
+            let mark = match self.predict_marked(o[0], o[1], o[2], b[0], b[1], b[2]) {
+                Ok(m) => m,
+                Err(e) => {
+                    self.robot = robot;
+                    self.heading = heading;
+                    self.step = step;
+                    return Err(e.at_step(step));
+                }
+            };
+            if let Err(e) = self.update_validated(&z) {
+                self.turns.rollback(mark);
                 self.robot = robot;
                 self.heading = heading;
                 self.step = step;

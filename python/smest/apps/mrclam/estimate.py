@@ -31,7 +31,15 @@ from smest.datasets.mrclam import read_inputs
 from .pose_calibration import Calibration, measurement_bounds, odometry_bounds, scaled_commands
 from .pose_inputs import Steps, build_steps
 
-__all__ = ["FilterOptions", "EstimateInputs", "prepare", "estimate", "save", "NPZ_KEYS"]
+__all__ = [
+    "FilterOptions",
+    "EstimateInputs",
+    "prepare",
+    "estimate",
+    "pose_slam",
+    "save",
+    "NPZ_KEYS",
+]
 
 NPZ_KEYS = (
     "t",
@@ -61,6 +69,19 @@ class FilterOptions:
     recovery_heading_inflation: float = 0.2
     cells: bool = False
     pairs: bool = False
+    #: Give the calibration's turn windows to the filter (``PoseSlam(turn_windows=...)``).
+    turn_windows: bool = True
+
+
+def pose_slam(opts: FilterOptions, cal: Calibration) -> Any:
+    """The :class:`smest.PoseSlam` of ``opts``, with the calibration's turn windows when
+    ``opts.turn_windows``."""
+    from smest import PoseSlam
+
+    kw = asdict(opts)
+    use = kw.pop("turn_windows")
+    windows = np.asarray(cal.turn_windows, dtype=np.float64).reshape(-1, 3)
+    return PoseSlam(**kw, turn_windows=windows if use and len(windows) else None)
 
 
 @dataclass
@@ -95,9 +116,7 @@ def prepare(
 
 def estimate(x: EstimateInputs, cal: Calibration, opts: FilterOptions) -> dict[str, Any]:
     """Run :class:`smest.PoseSlam` on ``x``; the npz content (module documentation)."""
-    from smest import PoseSlam
-
-    slam = PoseSlam(**asdict(opts))
+    slam = pose_slam(opts, cal)
     st = x.steps
     t0 = time.perf_counter()
     out = slam.run(
@@ -124,6 +143,7 @@ def estimate(x: EstimateInputs, cal: Calibration, opts: FilterOptions) -> dict[s
         "landmark_upper": np.asarray(out["landmark_upper"]).reshape(-1, 2),
         "landmark_area": np.asarray(out["landmark_area"]),
         "outliers": np.int64(_count(out["outliers"])),
+        "turn_window_conflicts": np.int64(slam.turn_window_conflicts),
         "recoveries": np.int64(_count(out["recoveries"])),
         "robot": np.int64(x.robot),
         "shape": np.str_(opts.shape),

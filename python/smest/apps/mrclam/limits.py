@@ -13,7 +13,7 @@ Each ablation runs :class:`smest.PoseSlam` step by step on the same inputs as ``
 
 from __future__ import annotations
 
-from dataclasses import asdict, replace
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -21,7 +21,7 @@ import numpy as np
 
 from smest.datasets import mrclam as loader
 
-from .estimate import EstimateInputs, FilterOptions, prepare
+from .estimate import EstimateInputs, FilterOptions, pose_slam, prepare
 from .pose_calibration import Calibration
 from .score import in_box, in_interval_mod, truth_in_start_frame
 
@@ -62,7 +62,7 @@ def ablate(
     pos, head, lm = truth_in_start_frame(ds, robot, st.times, x.subjects)
     eps = x.eps_motion * np.asarray(motion_scale)
     x = replace(x, eps_range=x.eps_range * r_scale, eps_bearing=x.eps_bearing * b_scale)
-    slam = smest.PoseSlam(**asdict(opts or FilterOptions()))
+    slam = pose_slam(opts or FilterOptions(), cal)
     if give_map:
         for i, p in enumerate(lm):
             slam.set_landmark(i, smest.Box(p, p))

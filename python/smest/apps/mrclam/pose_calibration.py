@@ -36,6 +36,10 @@ The fit (all against the motion-capture truth, interpolated at the step times):
    the interval covers the ``range_quantile`` share); the filter gets the interval's centre
    ``r - (a_hi + b_hi r - a_lo - b_lo r) / 2`` and half-width as range and bound.
 5. Bearing: the ``bearing_quantile`` quantile of the wrapped bearing error.
+6. Turn windows (:mod:`.turn_windows`): bounds on the turn error summed over runs of 32 to
+   1024 steps, at the odometry quantile, each times a leave-one-out safety factor (needs 3
+   calibration robots or more); ``estimate`` gives them to :class:`smest.PoseSlam`
+   (``turn_windows``).
 
 Measurement errors are taken against the truth *at the step time* the measurement is assigned
 to, as the filter uses them.
@@ -59,6 +63,7 @@ from smest.datasets import mrclam as loader
 from smest.datasets.mrclam import Inputs
 
 from .pose_inputs import CommandPath, build_steps
+from .turn_windows import fit_turn_windows
 
 __all__ = [
     "Calibration",
@@ -104,6 +109,8 @@ class Calibration:
     steps: int
     measurements: int
     scale: dict[str, float] = field(default_factory=lambda: {"forward": 1.0, "turn": 1.0})
+    turn_windows: list[list[float]] = field(default_factory=list)
+    turn_window_safety: list[float] = field(default_factory=list)
     note: str = GROUND_TRUTH_NOTE
     model: dict[str, str] = field(
         default_factory=lambda: {
@@ -115,6 +122,8 @@ class Calibration:
             "summed error at the odometry quantile",
             "range": "measured - true in [-(lower_a + lower_b r), upper_a + upper_b r] (m)",
             "bearing": "constant (rad)",
+            "turn_windows": "rows [W, a, b]: over any W consecutive steps |summed turn error| "
+            "<= W a + b |summed commanded turn| (rad), safety factor included",
             "delay": "commands act delay_s after their time stamps",
             "steps": "measurement times within merge_s form one step; gaps filled every max_step_s",
         }
@@ -143,12 +152,17 @@ class Calibration:
                 steps=int(d["steps"]),
                 measurements=int(d["measurements"]),
                 scale={k: float(d["scale"][k]) for k in ("forward", "turn")},
+                turn_windows=[[float(v) for v in r] for r in d.get("turn_windows", [])],
+                turn_window_safety=[float(v) for v in d.get("turn_window_safety", [])],
             )
         except (KeyError, TypeError, ValueError) as e:
             raise ValueError(f"not a smest MRCLAM calibration: {e!r}") from None
         vals = [cal.delay_s, cal.bearing_rad, cal.range["lower_b"], cal.range["upper_b"]]
         vals += [v for o in cal.odometry.values() for v in o.values()]
         vals += list(cal.scale.values())
+        vals += [v for r in cal.turn_windows for v in r] + cal.turn_window_safety
+        if any(len(r) != 3 or r[0] < 1 or r[0] != int(r[0]) for r in cal.turn_windows):
+            raise ValueError("calibration: turn_windows rows must be [steps >= 1, a, b]")
         if not all(np.isfinite(v) and v >= 0 for v in vals) or cal.max_step_s <= 0:
             raise ValueError("calibration: bounds must be finite and non-negative")
         if not all(np.isfinite(v) for v in cal.range.values()) or cal.window_steps < 1:
@@ -337,6 +351,9 @@ def calibrate(
         xs = [np.hypot(c[:, 0], c[:, 1]) if i < 2 else np.abs(c[:, 2]) for c in cmd]
         a, b = _least_mean_window_bound([e[:, i] for e in err], xs, q["odometry"], window)
         odo[name] = {"a": a, "b": b}
+    windows, safety = fit_turn_windows(
+        [e[:, 2] for e in err], [c[:, 2] for c in cmd], q["odometry"]
+    )
     rr, er, eb = np.concatenate(r_all), np.concatenate(er_all), np.concatenate(eb_all)
     side = (1.0 + q["range"]) / 2.0
     upper_a, upper_b = least_mean_side_bound(er, rr, side)
@@ -354,6 +371,8 @@ def calibrate(
         steps=int(sum(len(c) for c in cmd)),
         measurements=int(rr.shape[0]),
         scale=sc,
+        turn_windows=windows,
+        turn_window_safety=safety,
     )
 
 
@@ -373,5 +392,13 @@ def describe(cal: Calibration) -> str:
         f"{o['turn']['b']:g}|w| rad\n"
         f"  range: measured - true in [-({g['lower_a']:.4g} + {g['lower_b']:g} r), "
         f"{g['upper_a']:.4g} + {g['upper_b']:g} r] m, bearing "
-        f"{cal.bearing_rad:.4g} rad"
+        f"{cal.bearing_rad:.4g} rad\n"
+        f"  turn windows: "
+        + (
+            ", ".join(
+                f"{int(r[0])} steps {r[0] * r[1]:.3g} + {r[2]:.3g}|S| rad (safety {f:.2f})"
+                for r, f in zip(cal.turn_windows, cal.turn_window_safety, strict=True)
+            )
+            or "none"
+        )
     )

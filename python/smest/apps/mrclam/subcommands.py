@@ -56,6 +56,11 @@ def filter_args(p: Any, common: bool = True) -> None:
     p.add_argument(
         "--pairs", action="store_true", help="heading from pairs of landmarks seen in a step"
     )
+    p.add_argument(
+        "--no-turn-windows",
+        action="store_true",
+        help="ignore the calibration's turn windows (bounds on the turn error over runs)",
+    )
     p.add_argument("--recovery-inflation", type=float, default=d.recovery_inflation, help="metres")
     p.add_argument(
         "--recovery-heading-inflation",
@@ -81,6 +86,7 @@ def options_of(args: argparse.Namespace) -> FilterOptions:
         recovery_inflation=args.recovery_inflation,
         recovery_heading_inflation=args.recovery_heading_inflation,
         pairs=args.pairs,
+        turn_windows=not args.no_turn_windows,
     )
 
 

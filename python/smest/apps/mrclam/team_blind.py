@@ -211,7 +211,9 @@ def estimate_team(x: TeamInputs, cal: TeamCalibration, opts: FilterOptions) -> d
     """Run :class:`smest.TeamPoseSlam` on ``x``; the npz content (module documentation)."""
     from smest import TeamPoseSlam
 
-    slam = TeamPoseSlam(len(x.robots), **asdict(opts))
+    kw = asdict(opts)
+    kw.pop("turn_windows")  # TeamPoseSlam takes no turn windows (README, team mode)
+    slam = TeamPoseSlam(len(x.robots), **kw)
     t0 = time.perf_counter()
     out = slam.run(
         x.robot_step, x.robot, x.odometry, x.bounds, x.meas_step, x.observers, x.targets,
