@@ -47,9 +47,11 @@ type Inner = ByShape<PoseSlam<Box2>, PoseSlam<Parallelogram>>;
 /// run's turn and bound (a window that misses it raises EmptySetError when strict, else is
 /// skipped and counted in `.turn_window_conflicts`).
 ///
-/// Guarantee (strict, q = 0): if every odometry error and measurement respects its bound and
-/// the prior contains every landmark, the true position, heading (relative to the start, not
-/// wrapped) and every bounded landmark are inside their sets after every call. Cost O(k) per
+/// Guarantee (strict, q = 0): if every odometry error and measurement respects its bound,
+/// every turn window holds and the prior contains every landmark, the true position, the true
+/// heading's direction (relative to the start; the interval is not wrapped, but holds the
+/// heading up to a multiple of 2 pi) and every bounded landmark are inside their sets after
+/// every call. Cost O(k) per
 /// update of k measurements.
 #[pyclass(module = "smest._core", name = "PoseSlam")]
 #[derive(Clone)]

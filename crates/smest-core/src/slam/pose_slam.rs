@@ -139,7 +139,8 @@ impl<S> Default for Scratch<S> {
 /// SE(2) set-membership SLAM without a compass (module documentation).
 ///
 /// Guarantee (strict policy, q = 0): if every odometry error and every measurement respects
-/// its bound and every prior contains its landmark, the true position is in
+/// its bound, every turn window bound holds ([`PoseSlam::set_turn_windows`]) and every prior
+/// contains its landmark, the true position is in
 /// [`PoseSlam::position`], the direction of the true heading (relative to the start) in
 /// [`PoseSlam::heading`] ([`HeadingInterval::contains_direction`]: up to a multiple of
 /// 2 pi, since the q = 0 heading correction keeps directions, not turn counts, which lets a
@@ -227,6 +228,8 @@ impl<S: PoseSet> PoseSlam<S> {
     }
 
     /// Replace the robot's position set and heading interval (they must contain the truth).
+    /// The turn-window history is kept: the new heading must be in the same frame (use
+    /// [`PoseSlam::set_turn_windows`] to restart the history after a change of frame).
     pub fn set_pose(&mut self, robot: S, heading: HeadingInterval) {
         self.robot = robot;
         self.heading = heading;

@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -211,8 +211,12 @@ def estimate_team(x: TeamInputs, cal: TeamCalibration, opts: FilterOptions) -> d
     """Run :class:`smest.TeamPoseSlam` on ``x``; the npz content (module documentation)."""
     from smest import TeamPoseSlam
 
+    # TeamPoseSlam takes no turn windows (a link moves a robot's frame, which their history
+    # would not follow); recorded as off, so that the "alone" runs scored against the team
+    # (team_score.score_alone, from the saved options) run without them too.
+    opts = replace(opts, turn_windows=False)
     kw = asdict(opts)
-    kw.pop("turn_windows")  # TeamPoseSlam takes no turn windows (README, team mode)
+    kw.pop("turn_windows")
     slam = TeamPoseSlam(len(x.robots), **kw)
     t0 = time.perf_counter()
     out = slam.run(
