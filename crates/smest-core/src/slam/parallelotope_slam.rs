@@ -134,13 +134,40 @@ fn inside_strip(p: &Parallelogram, d: &Vector2<f64>, value: f64, width: f64) -> 
     (c - value).abs() + w <= width
 }
 
-/// Theorem 2.6 by the strip `|d . x - value| <= width`, unless `set` already lies inside it
-/// ([`inside_strip`]: nothing to cut).
-fn cut(set: &mut Parallelogram, d: &Vector2<f64>, value: f64, width: f64) -> Result<()> {
+/// One Theorem 2.6 step of a deferred sequence (`Parallelotope::intersect_slab_pending`: its
+/// rounding bound joins `seq.pending`, absorbed once by [`Cuts::finish`]), unless `set`
+/// already lies inside the strip ([`inside_strip`]: nothing to cut; skipping is sound whatever
+/// the pending bound, the truth staying in `set + B(0, pending)`).
+fn cut(
+    set: &mut Parallelogram,
+    d: &Vector2<f64>,
+    value: f64,
+    width: f64,
+    seq: &mut Cuts,
+) -> Result<()> {
     if inside_strip(set, d, value, width) {
         return Ok(());
     }
-    set.intersect_slab(d, value, width)
+    seq.applied = true;
+    set.intersect_slab_pending(d.as_slice(), value, width, &mut seq.pending)
+}
+
+/// The carried rounding bound of one candidate's cuts: one certified absorption per candidate
+/// instead of one per strip (none when no strip cut).
+#[derive(Default)]
+struct Cuts {
+    pending: [f64; 2],
+    applied: bool,
+}
+
+impl Cuts {
+    /// Absorb the carried bound into `set` (certified), if any strip was applied.
+    fn finish(mut self, set: &mut Parallelogram) -> Result<()> {
+        if self.applied {
+            set.absorb_pending(&mut self.pending)?;
+        }
+        Ok(())
+    }
 }
 
 /// `P{set ∩ (base + M)}`: the smaller (in area) of two candidates, both containing the exact
@@ -156,8 +183,10 @@ fn cut(set: &mut Parallelogram, d: &Vector2<f64>, value: f64, width: f64) -> Res
 ///
 /// Each strip contains `base + M` (resp. `set`) and Theorem 2.6 never enlarges a set, so the
 /// result contains `set ∩ (base + M)`; a strip that `set` already lies in is not applied
-/// ([`cut`]). Cost: 8 exact strips (cos/sin-free support evaluations) and at most 14
-/// Theorem 2.6 steps, in steady state few (most strips of a well-known map do not cut).
+/// ([`cut`]). The cuts of a candidate form one deferred sequence (their rounding carried and
+/// absorbed once, certified). Cost: 8 exact strips (cos/sin-free support evaluations), at
+/// most 14 Theorem 2.6 steps (in steady state few: most strips of a well-known map do not
+/// cut) and at most two 2 x 2 certificates.
 fn intersect_exact_sum(
     set: &mut Parallelogram,
     base: &Parallelogram,
@@ -189,9 +218,11 @@ fn intersect_exact_sum(
     // Candidate 1: the set cut by the six oblique strips (the axis strips add nothing
     // measurable here: they serve candidate 2).
     let mut out = set.clone();
+    let mut seq = Cuts::default();
     for (d, &(value, width)) in dirs.iter().zip(&strips).take(6) {
-        cut(&mut out, d, value, width)?;
+        cut(&mut out, d, value, width, &mut seq)?;
     }
+    seq.finish(&mut out)?;
     // Candidate 2: the exact box intersection B{set} ∩ B{base + M} (the box method's step,
     // the axis strips being exact), cut by the set's own faces and the other strips.
     let (x, y) = (strips[6], strips[7]);
@@ -201,13 +232,15 @@ fn intersect_exact_sum(
     if box_cuts {
         let cb = Box2::from_parts(Vector2::new(x.0, y.0), Vector2::new(x.1, y.1));
         let mut alt = Parallelogram::from_box(&sb.intersect(&cb)?);
+        let mut seq = Cuts::default();
         for d in [a0, a1] {
             let (value, width) = enclosing_strip(set, &d);
-            cut(&mut alt, &d, value, width)?;
+            cut(&mut alt, &d, value, width, &mut seq)?;
         }
         for (d, &(value, width)) in dirs.iter().zip(&strips).take(6) {
-            cut(&mut alt, d, value, width)?;
+            cut(&mut alt, d, value, width, &mut seq)?;
         }
+        seq.finish(&mut alt)?;
         if alt.volume() < out.volume() {
             out = alt;
         }
@@ -269,7 +302,9 @@ impl SlamSet for Parallelogram {
     }
 
     fn intersect_in_place(&mut self, other: &Self) -> Result<()> {
+        // Both strips in one deferred sequence (one certified absorption).
         let mut out = self.clone();
+        let mut pending = [0.0; 2];
         for d in strip_directions(other) {
             let (value, width) = enclosing_strip(other, &d);
             if !(value.is_finite() && width.is_finite()) {
@@ -277,8 +312,9 @@ impl SlamSet for Parallelogram {
                     what: "parallelogram intersection",
                 });
             }
-            out.intersect_slab(&d, value, width)?;
+            out.intersect_slab_pending(d.as_slice(), value, width, &mut pending)?;
         }
+        out.absorb_pending(&mut pending)?;
         *self = out;
         Ok(())
     }

@@ -70,8 +70,30 @@ where
         Ok(out)
     }
 
-    /// Absorb the carried bound `pending` (certified) and clear it.
-    fn absorb_pending(&mut self, pending: &mut [f64]) -> Result<()> {
+    /// One step of a deferred Theorem 2.6 sequence driven by the caller (as
+    /// [`Self::intersect_slabs`], for callers that decide strip by strip, e.g. from the current
+    /// set): the strip `|d . x - y| <= e` widened by `|d| . pending`, this kernel's rounding
+    /// bound added to `pending` (length n) instead of absorbed. The truth stays in
+    /// `self + B(0, pending)`; [`Self::absorb_pending`] ends the sequence (one certificate).
+    /// Errors as `intersect_slabs` (empty: the set and `pending` unchanged). Cost O(n^2).
+    pub(crate) fn intersect_slab_pending(
+        &mut self,
+        d: &[f64],
+        y: f64,
+        e: f64,
+        pending: &mut [f64],
+    ) -> Result<()> {
+        let n = self.dim();
+        if n == 2 {
+            return self.intersect_slab_planar(d, y, e, pending);
+        }
+        with_scratch(7 * n, |buf| {
+            self.intersect_slab_generic(d, y, e, pending, buf)
+        })
+    }
+
+    /// Absorb the carried bound `pending` (certified, O(n^3)) and clear it.
+    pub(crate) fn absorb_pending(&mut self, pending: &mut [f64]) -> Result<()> {
         let e = OVector::<f64, D>::from_column_slice_generic(
             self.center.shape_generic().0,
             nalgebra::U1,
@@ -96,11 +118,28 @@ where
     }
 
     /// Theorem 2.6 on P ∩ S, S widened by the carried bound `err` (x-space, see
-    /// `intersect_slabs`), adding this kernel's rounding bound to `err` (not absorbed). Three
-    /// passes over n x n data: g = d'T (four columns at a time), the new generators with the
-    /// center, the strip-form update. `buf`: zeroed scratch of 7n. Errors: empty (the set and
-    /// `err` unchanged), non-finite results ([`crate::Error::Overflow`]).
+    /// `intersect_slabs`), adding this kernel's rounding bound to `err` (not absorbed): the
+    /// planar kernel for n = 2 (`planar.rs`, the same operations written out), else the
+    /// generic one. `buf`: zeroed scratch of 7n (unused for n = 2).
     fn intersect_slab_deferred(
+        &mut self,
+        d: &[f64],
+        y: f64,
+        e: f64,
+        err: &mut [f64],
+        buf: &mut [f64],
+    ) -> Result<()> {
+        if self.dim() == 2 {
+            return self.intersect_slab_planar(d, y, e, err);
+        }
+        self.intersect_slab_generic(d, y, e, err, buf)
+    }
+
+    /// The generic Theorem 2.6 step of [`Self::intersect_slab_deferred`]. Three passes over
+    /// n x n data: g = d'T (four columns at a time), the new generators with the center, the
+    /// strip-form update. `buf`: zeroed scratch of 7n. Errors: empty (the set and `err`
+    /// unchanged), non-finite results ([`crate::Error::Overflow`]).
+    pub(super) fn intersect_slab_generic(
         &mut self,
         d: &[f64],
         y: f64,
