@@ -420,4 +420,69 @@ mod tests {
             assert!((s.volume() - r.volume()).abs() <= 1e-9 * (1.0 + r.volume()));
         }
     }
+
+    /// The intersection with the exact sum (the candidates' cuts as deferred sequences, one
+    /// certified absorption each) contains every point of `set ∩ (base + M)`, and of
+    /// `set ∩ (base - M)` on the robot side: points b + m (b a vertex or the center of base,
+    /// m a dense sample of the sector, its boundary included) kept when `set` contains them.
+    #[test]
+    fn exact_sum_intersection_contains_the_intersection() {
+        let mut x = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x % 20_001) as f64 / 10_000.0 - 1.0
+        };
+        let mut kept = 0usize;
+        for case in 0..300 {
+            let far = if case % 3 == 0 { 1e4 } else { 1.0 };
+            let base = Parallelogram::new(
+                Vector2::new(next(), next()) * far,
+                Matrix2::new(next(), next(), next(), next()) * 0.3,
+            )
+            .unwrap();
+            let range = 1.0 + 4.0 * next().abs();
+            let sector = AnnularSector::new(
+                range,
+                0.01 + 0.1 * next().abs(),
+                3.0 * next(),
+                0.01 + 0.2 * next().abs(),
+            )
+            .unwrap();
+            let robot_side = case % 2 == 1;
+            let sign = if robot_side { -1.0 } else { 1.0 };
+            // A set around part of base +- M: the enclosing parallelogram, shifted and shrunk.
+            let rect = sector.landmark_offset_parallelogram();
+            let rect = if robot_side { rect.reflected() } else { rect };
+            let mut set = planar_sum(&base, &rect).unwrap();
+            set.center += Vector2::new(next(), next()) * 0.5;
+            set.generators *= 0.4 + 0.6 * next().abs();
+            set.strips = crate::linalg::invert(&set.generators);
+            let mut out = set.clone();
+            match out.intersect_sum(&base, &sector.support(), robot_side) {
+                Ok(()) => {}
+                Err(Error::Empty { .. }) => continue,
+                Err(e) => panic!("case {case}: {e:?}"),
+            }
+            let mut bs = base.vertices().unwrap();
+            bs.push(*base.center());
+            let (r0, r1) = (sector.inner_radius(), sector.outer_radius());
+            let (t, h) = (sector.bearing(), sector.half_angle());
+            for b in &bs {
+                for i in 0..=8 {
+                    let r = r0 + (r1 - r0) * i as f64 / 8.0;
+                    for j in 0..=16 {
+                        let a = t - h + 2.0 * h * j as f64 / 16.0;
+                        let p = b + sign * Vector2::new(r * a.cos(), r * a.sin());
+                        if set.contains(&p) {
+                            kept += 1;
+                            assert!(out.contains(&p), "case {case}: {p:?} lost");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(kept > 10_000, "only {kept} points inside the sets");
+    }
 }

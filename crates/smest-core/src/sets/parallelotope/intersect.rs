@@ -84,11 +84,8 @@ where
         pending: &mut [f64],
     ) -> Result<()> {
         let n = self.dim();
-        if n == 2 {
-            return self.intersect_slab_planar(d, y, e, pending);
-        }
         with_scratch(7 * n, |buf| {
-            self.intersect_slab_generic(d, y, e, pending, buf)
+            self.intersect_slab_deferred(d, y, e, pending, buf)
         })
     }
 
@@ -118,28 +115,11 @@ where
     }
 
     /// Theorem 2.6 on P ∩ S, S widened by the carried bound `err` (x-space, see
-    /// `intersect_slabs`), adding this kernel's rounding bound to `err` (not absorbed): the
-    /// planar kernel for n = 2 (`planar.rs`, the same operations written out), else the
-    /// generic one. `buf`: zeroed scratch of 7n (unused for n = 2).
+    /// `intersect_slabs`), adding this kernel's rounding bound to `err` (not absorbed). Three
+    /// passes over n x n data: g = d'T (four columns at a time), the new generators with the
+    /// center, the strip-form update. `buf`: zeroed scratch of 7n. Errors: empty (the set and
+    /// `err` unchanged), non-finite results ([`crate::Error::Overflow`]).
     fn intersect_slab_deferred(
-        &mut self,
-        d: &[f64],
-        y: f64,
-        e: f64,
-        err: &mut [f64],
-        buf: &mut [f64],
-    ) -> Result<()> {
-        if self.dim() == 2 {
-            return self.intersect_slab_planar(d, y, e, err);
-        }
-        self.intersect_slab_generic(d, y, e, err, buf)
-    }
-
-    /// The generic Theorem 2.6 step of [`Self::intersect_slab_deferred`]. Three passes over
-    /// n x n data: g = d'T (four columns at a time), the new generators with the center, the
-    /// strip-form update. `buf`: zeroed scratch of 7n. Errors: empty (the set and `err`
-    /// unchanged), non-finite results ([`crate::Error::Overflow`]).
-    pub(super) fn intersect_slab_generic(
         &mut self,
         d: &[f64],
         y: f64,

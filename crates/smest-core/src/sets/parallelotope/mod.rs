@@ -10,13 +10,12 @@
 //!
 //! Files: this one holds the type, its accessors, membership, the bounding box (Lemma 6.1) and
 //! the linear image; `absorb.rs` Theorem 2.5 and the time update (2.20); `intersect.rs`
-//! Theorem 2.6 (`planar.rs` its n = 2 kernel); `tighten.rs` Proposition 3.1; `convert.rs` checkpoints and the planar
+//! Theorem 2.6; `tighten.rs` Proposition 3.1; `convert.rs` checkpoints and the planar
 //! conversions.
 
 mod absorb;
 mod convert;
 mod intersect;
-mod planar;
 mod tighten;
 
 use nalgebra::allocator::Allocator;
