@@ -330,6 +330,7 @@ impl SectorSupport {
     /// slack below) when the squares neither overflow nor lose precision to underflow, and
     /// libm's `hypot` otherwise: the SLAM strips are unit directions, where `hypot` was 10% of
     /// the parallelogram step.
+    #[inline]
     pub fn interval(&self, d: &Vector2<f64>) -> (f64, f64) {
         let n2 = d.x * d.x + d.y * d.y;
         let norm = if (1e-280..=1e280).contains(&n2) {

@@ -117,6 +117,7 @@ where
 /// [`tighten_coordinates`] on slices: writes the midpoints and half-widths of the tightened
 /// coordinate intervals into `mid` and `half` (left untouched on [`Error::Empty`]) and returns
 /// `(h_mid, h_half)`. No allocation.
+#[inline]
 pub(crate) fn tighten_into(
     g: &[f64],
     delta: f64,
