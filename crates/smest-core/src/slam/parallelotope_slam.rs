@@ -395,16 +395,20 @@ impl SlamSet for Parallelogram {
 mod tests {
     use super::*;
 
-    /// The direct Theorem 3.1 sum contains every vertex sum and matches the general path's area.
-    #[test]
-    fn planar_sum_contains_the_sum() {
-        let mut x = 0x1234_5678_u64;
-        let mut next = move || {
+    /// Uniform values in [-1, 1] on a 1e-4 grid (xorshift, seeded).
+    fn uniform(mut x: u64) -> impl FnMut() -> f64 {
+        move || {
             x ^= x << 13;
             x ^= x >> 7;
             x ^= x << 17;
             (x % 20_001) as f64 / 10_000.0 - 1.0
-        };
+        }
+    }
+
+    /// The direct Theorem 3.1 sum contains every vertex sum and matches the general path's area.
+    #[test]
+    fn planar_sum_contains_the_sum() {
+        let mut next = uniform(0x1234_5678);
         for case in 0..500 {
             let mut g = || Matrix2::new(next(), next(), next(), next());
             let (ta, tb) = (g(), if case % 7 == 0 { Matrix2::zeros() } else { g() });
@@ -427,13 +431,7 @@ mod tests {
     /// m a dense sample of the sector, its boundary included) kept when `set` contains them.
     #[test]
     fn exact_sum_intersection_contains_the_intersection() {
-        let mut x = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x % 20_001) as f64 / 10_000.0 - 1.0
-        };
+        let mut next = uniform(0x2545_f491_4f6c_dd1d);
         let mut kept = 0usize;
         for case in 0..300 {
             let far = if case % 3 == 0 { 1e4 } else { 1.0 };
