@@ -134,13 +134,40 @@ fn inside_strip(p: &Parallelogram, d: &Vector2<f64>, value: f64, width: f64) -> 
     (c - value).abs() + w <= width
 }
 
-/// Theorem 2.6 by the strip `|d . x - value| <= width`, unless `set` already lies inside it
-/// ([`inside_strip`]: nothing to cut).
-fn cut(set: &mut Parallelogram, d: &Vector2<f64>, value: f64, width: f64) -> Result<()> {
+/// One Theorem 2.6 step of a deferred sequence (`Parallelotope::intersect_slab_pending`: its
+/// rounding bound joins `seq.pending`, absorbed once by [`Cuts::finish`]), unless `set`
+/// already lies inside the strip ([`inside_strip`]: nothing to cut; skipping is sound whatever
+/// the pending bound, the truth staying in `set + B(0, pending)`).
+fn cut(
+    set: &mut Parallelogram,
+    d: &Vector2<f64>,
+    value: f64,
+    width: f64,
+    seq: &mut Cuts,
+) -> Result<()> {
     if inside_strip(set, d, value, width) {
         return Ok(());
     }
-    set.intersect_slab(d, value, width)
+    seq.applied = true;
+    set.intersect_slab_pending(d.as_slice(), value, width, &mut seq.pending)
+}
+
+/// The carried rounding bound of one candidate's cuts: one certified absorption per candidate
+/// instead of one per strip (none when no strip cut).
+#[derive(Default)]
+struct Cuts {
+    pending: [f64; 2],
+    applied: bool,
+}
+
+impl Cuts {
+    /// Absorb the carried bound into `set` (certified), if any strip was applied.
+    fn finish(mut self, set: &mut Parallelogram) -> Result<()> {
+        if self.applied {
+            set.absorb_pending(&mut self.pending)?;
+        }
+        Ok(())
+    }
 }
 
 /// `P{set ∩ (base + M)}`: the smaller (in area) of two candidates, both containing the exact
@@ -156,8 +183,10 @@ fn cut(set: &mut Parallelogram, d: &Vector2<f64>, value: f64, width: f64) -> Res
 ///
 /// Each strip contains `base + M` (resp. `set`) and Theorem 2.6 never enlarges a set, so the
 /// result contains `set ∩ (base + M)`; a strip that `set` already lies in is not applied
-/// ([`cut`]). Cost: 8 exact strips (cos/sin-free support evaluations) and at most 14
-/// Theorem 2.6 steps, in steady state few (most strips of a well-known map do not cut).
+/// ([`cut`]). The cuts of a candidate form one deferred sequence (their rounding carried and
+/// absorbed once, certified). Cost: 8 exact strips (cos/sin-free support evaluations), at
+/// most 14 Theorem 2.6 steps (in steady state few: most strips of a well-known map do not
+/// cut) and at most two 2 x 2 certificates.
 fn intersect_exact_sum(
     set: &mut Parallelogram,
     base: &Parallelogram,
@@ -189,9 +218,11 @@ fn intersect_exact_sum(
     // Candidate 1: the set cut by the six oblique strips (the axis strips add nothing
     // measurable here: they serve candidate 2).
     let mut out = set.clone();
+    let mut seq = Cuts::default();
     for (d, &(value, width)) in dirs.iter().zip(&strips).take(6) {
-        cut(&mut out, d, value, width)?;
+        cut(&mut out, d, value, width, &mut seq)?;
     }
+    seq.finish(&mut out)?;
     // Candidate 2: the exact box intersection B{set} ∩ B{base + M} (the box method's step,
     // the axis strips being exact), cut by the set's own faces and the other strips.
     let (x, y) = (strips[6], strips[7]);
@@ -201,13 +232,15 @@ fn intersect_exact_sum(
     if box_cuts {
         let cb = Box2::from_parts(Vector2::new(x.0, y.0), Vector2::new(x.1, y.1));
         let mut alt = Parallelogram::from_box(&sb.intersect(&cb)?);
+        let mut seq = Cuts::default();
         for d in [a0, a1] {
             let (value, width) = enclosing_strip(set, &d);
-            cut(&mut alt, &d, value, width)?;
+            cut(&mut alt, &d, value, width, &mut seq)?;
         }
         for (d, &(value, width)) in dirs.iter().zip(&strips).take(6) {
-            cut(&mut alt, d, value, width)?;
+            cut(&mut alt, d, value, width, &mut seq)?;
         }
+        seq.finish(&mut alt)?;
         if alt.volume() < out.volume() {
             out = alt;
         }
@@ -269,7 +302,9 @@ impl SlamSet for Parallelogram {
     }
 
     fn intersect_in_place(&mut self, other: &Self) -> Result<()> {
+        // Both strips in one deferred sequence (one certified absorption).
         let mut out = self.clone();
+        let mut pending = [0.0; 2];
         for d in strip_directions(other) {
             let (value, width) = enclosing_strip(other, &d);
             if !(value.is_finite() && width.is_finite()) {
@@ -277,8 +312,9 @@ impl SlamSet for Parallelogram {
                     what: "parallelogram intersection",
                 });
             }
-            out.intersect_slab(&d, value, width)?;
+            out.intersect_slab_pending(d.as_slice(), value, width, &mut pending)?;
         }
+        out.absorb_pending(&mut pending)?;
         *self = out;
         Ok(())
     }
@@ -359,16 +395,20 @@ impl SlamSet for Parallelogram {
 mod tests {
     use super::*;
 
-    /// The direct Theorem 3.1 sum contains every vertex sum and matches the general path's area.
-    #[test]
-    fn planar_sum_contains_the_sum() {
-        let mut x = 0x1234_5678_u64;
-        let mut next = move || {
+    /// Uniform values in [-1, 1] on a 1e-4 grid (xorshift, seeded).
+    fn uniform(mut x: u64) -> impl FnMut() -> f64 {
+        move || {
             x ^= x << 13;
             x ^= x >> 7;
             x ^= x << 17;
             (x % 20_001) as f64 / 10_000.0 - 1.0
-        };
+        }
+    }
+
+    /// The direct Theorem 3.1 sum contains every vertex sum and matches the general path's area.
+    #[test]
+    fn planar_sum_contains_the_sum() {
+        let mut next = uniform(0x1234_5678);
         for case in 0..500 {
             let mut g = || Matrix2::new(next(), next(), next(), next());
             let (ta, tb) = (g(), if case % 7 == 0 { Matrix2::zeros() } else { g() });
@@ -383,5 +423,64 @@ mod tests {
             }
             assert!((s.volume() - r.volume()).abs() <= 1e-9 * (1.0 + r.volume()));
         }
+    }
+
+    /// The intersection with the exact sum (the candidates' cuts as deferred sequences, one
+    /// certified absorption each) contains every point of `set ∩ (base + M)`, and of
+    /// `set ∩ (base - M)` on the robot side: points b + m (b a vertex or the center of base,
+    /// m a dense sample of the sector, its boundary included) kept when `set` contains them.
+    #[test]
+    fn exact_sum_intersection_contains_the_intersection() {
+        let mut next = uniform(0x2545_f491_4f6c_dd1d);
+        let mut kept = 0usize;
+        for case in 0..300 {
+            let far = if case % 3 == 0 { 1e4 } else { 1.0 };
+            let base = Parallelogram::new(
+                Vector2::new(next(), next()) * far,
+                Matrix2::new(next(), next(), next(), next()) * 0.3,
+            )
+            .unwrap();
+            let range = 1.0 + 4.0 * next().abs();
+            let sector = AnnularSector::new(
+                range,
+                0.01 + 0.1 * next().abs(),
+                3.0 * next(),
+                0.01 + 0.2 * next().abs(),
+            )
+            .unwrap();
+            let robot_side = case % 2 == 1;
+            let sign = if robot_side { -1.0 } else { 1.0 };
+            // A set around part of base +- M: the enclosing parallelogram, shifted and shrunk.
+            let rect = sector.landmark_offset_parallelogram();
+            let rect = if robot_side { rect.reflected() } else { rect };
+            let mut set = planar_sum(&base, &rect).unwrap();
+            set.center += Vector2::new(next(), next()) * 0.5;
+            set.generators *= 0.4 + 0.6 * next().abs();
+            set.strips = crate::linalg::invert(&set.generators);
+            let mut out = set.clone();
+            match out.intersect_sum(&base, &sector.support(), robot_side) {
+                Ok(()) => {}
+                Err(Error::Empty { .. }) => continue,
+                Err(e) => panic!("case {case}: {e:?}"),
+            }
+            let mut bs = base.vertices().unwrap();
+            bs.push(*base.center());
+            let (r0, r1) = (sector.inner_radius(), sector.outer_radius());
+            let (t, h) = (sector.bearing(), sector.half_angle());
+            for b in &bs {
+                for i in 0..=8 {
+                    let r = r0 + (r1 - r0) * i as f64 / 8.0;
+                    for j in 0..=16 {
+                        let a = t - h + 2.0 * h * j as f64 / 16.0;
+                        let p = b + sign * Vector2::new(r * a.cos(), r * a.sin());
+                        if set.contains(&p) {
+                            kept += 1;
+                            assert!(out.contains(&p), "case {case}: {p:?} lost");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(kept > 10_000, "only {kept} points inside the sets");
     }
 }
