@@ -133,6 +133,49 @@ fn quadratic_roots(
     k
 }
 
+/// `F_a(x0 + s g) = A s^2 + B s + C` on an edge (SPEC 3, the level quadratic of `ring.rs`):
+/// the parts that do not depend on the level, computed once per edge for both levels.
+struct EdgeQuadratic {
+    /// |g|^2, 2 (x0 - m) . g, d x g, |x0 - m|^2 - h^2, d x (x0 - m).
+    gg: f64,
+    qg2: f64,
+    dxg: f64,
+    qqh: f64,
+    dxq: f64,
+    /// |g|_1 and the magnitudes of the coefficients' terms (for [`quadratic_roots`]).
+    gm: f64,
+    mags: (f64, f64, f64),
+}
+
+impl EdgeQuadratic {
+    fn new(x0: &Vector2<f64>, g: &Vector2<f64>, ring: &Ring) -> Self {
+        let q0 = x0 - ring.m;
+        let gm = g.x.abs() + g.y.abs();
+        let qm = q0.x.abs() + q0.y.abs();
+        let dm = ring.d.x.abs() + ring.d.y.abs();
+        let gg = g.norm_squared();
+        EdgeQuadratic {
+            gg,
+            qg2: 2.0 * q0.dot(g),
+            dxg: ring.d.x * g.y - ring.d.y * g.x,
+            qqh: q0.norm_squared() - ring.h2,
+            dxq: ring.d.x * q0.y - ring.d.y * q0.x,
+            gm,
+            mags: (gg, 2.0 * qm * gm + dm * gm, qm * qm + ring.h2 + dm * qm),
+        }
+    }
+
+    /// (A, B, C) for the level `lv` (the same floating-point values as the direct formulas:
+    /// the factor 2 is exact).
+    fn coefficients(&self, lv: &super::ring::Level) -> (f64, f64, f64) {
+        (
+            lv.sin * self.gg,
+            lv.sin * self.qg2 - lv.cos * self.dxg,
+            lv.sin * self.qqh - lv.cos * self.dxq,
+        )
+    }
+}
+
 /// The parallelogram P = { c + T a : |a|_inf <= 1 } (a box: T diagonal).
 pub(crate) struct Quad {
     pub c: Vector2<f64>,
@@ -170,13 +213,61 @@ pub(crate) fn candidates(
     ring: &Ring,
     dirs: &[Vector2<f64>],
 ) -> Candidates {
-    let c = quad.c;
+    candidates_on(quad, &QuadEdges::new(quad, ring), inv, ring, dirs)
+}
+
+/// The vertices and edges of P with their ring data (the level-independent parts of each
+/// edge's quadratic, the circle rejection per level), computed once for [`candidates_on`]
+/// and [`level_edge_points`] on the same P and ring.
+pub(crate) struct QuadEdges {
+    verts: [Vector2<f64>; 4],
+    edges: [(Vector2<f64>, Vector2<f64>); 4],
+    quads: [EdgeQuadratic; 4],
+    /// Per level: `None` when its circle misses P, else the edges that miss it.
+    misses: [Option<[bool; 4]>; 2],
+    scale: f64,
+}
+
+impl QuadEdges {
+    #[inline(always)]
+    pub(crate) fn new(quad: &Quad, ring: &Ring) -> Self {
+        let c = quad.c;
+        let t0 = quad.t.column(0).into_owned();
+        let t1 = quad.t.column(1).into_owned();
+        let verts = [c - t0 - t1, c + t0 - t1, c + t0 + t1, c - t0 + t1];
+        // Edges x(s) = x0 + s g, s in [-1, 1].
+        let edges = [
+            (c - t1, t0), // a1 = -1, a0 = s
+            (c + t1, t0), // a1 = +1
+            (c - t0, t1), // a0 = -1, a1 = s
+            (c + t0, t1), // a0 = +1
+        ];
+        let scale = quad_scale(quad, ring);
+        let mut misses = [None; 2];
+        for (m, lv) in misses.iter_mut().zip(&ring.levels[..ring.nlevels]) {
+            *m = circle_misses(lv, quad, &verts, &edges, scale);
+        }
+        QuadEdges {
+            verts,
+            edges,
+            quads: edges.map(|(x0, g)| EdgeQuadratic::new(&x0, &g, ring)),
+            misses,
+            scale,
+        }
+    }
+}
+
+/// [`candidates`] with the edge data `qe` of `quad` (from [`QuadEdges::new`] on the same ring).
+pub(crate) fn candidates_on(
+    quad: &Quad,
+    qe: &QuadEdges,
+    inv: &Option<Matrix2<f64>>,
+    ring: &Ring,
+    dirs: &[Vector2<f64>],
+) -> Candidates {
     let t0 = quad.t.column(0).into_owned();
     let t1 = quad.t.column(1).into_owned();
-    let scale = c.x.abs().max(c.y.abs())
-        + (t0.x.abs() + t1.x.abs()).max(t0.y.abs() + t1.y.abs())
-        + ring.m.x.abs().max(ring.m.y.abs())
-        + ring.d.x.abs().max(ring.d.y.abs());
+    let scale = qe.scale;
     let mut out = Candidates::new(dirs, gamma(8) * scale);
     // Unit directions for the tangent points (E4).
     let mut unit = [Vector2::zeros(); MAX_DIRS];
@@ -190,9 +281,9 @@ pub(crate) fn candidates(
     }
     let in_tol = 1e-9;
     // E1: vertices.
-    let verts = [c - t0 - t1, c + t0 - t1, c + t0 + t1, c - t0 + t1];
+    let verts = &qe.verts;
     let vert_err = gamma(4) * scale;
-    for v in &verts {
+    for v in verts {
         if ring.contains_with(v, vert_err) {
             out.push(*v);
         }
@@ -206,67 +297,21 @@ pub(crate) fn candidates(
             out.push(l);
         }
     }
-    // E2: edges x(s) = x0 + s g, s in [-1, 1], against the zero set of each level.
-    let edges = [
-        (c - t1, t0), // a1 = -1, a0 = s
-        (c + t1, t0), // a1 = +1
-        (c - t0, t1), // a0 = -1, a1 = s
-        (c + t0, t1), // a0 = +1
-    ];
+    // E2: the edges of P against the zero set of each level.
     let mut max_err = out.err;
-    for lv in &ring.levels[..ring.nlevels] {
-        // Quick rejection (circles only): P entirely inside the disc, or an edge that certainly
-        // misses the circle, has no E2 candidate. The margin is far above the rounding.
-        let circle = lv.radius.is_finite();
-        let margin = 1e-9 * (lv.radius + scale + lv.center.x.abs().max(lv.center.y.abs()));
-        let (r_in, r_out) = ((lv.radius - margin).max(0.0), lv.radius + margin);
-        let vd = [
-            (verts[0] - lv.center).norm_squared(),
-            (verts[1] - lv.center).norm_squared(),
-            (verts[2] - lv.center).norm_squared(),
-            (verts[3] - lv.center).norm_squared(),
-        ];
-        if circle && vd.iter().all(|d| *d < r_in * r_in) {
-            continue; // P inside the open disc: the circle does not meet P (no E2, no E4)
-        }
-        if circle {
-            // The circle's bounding box misses P's bounding box: no E2, no E4.
-            let hx = t0.x.abs() + t1.x.abs();
-            let hy = t0.y.abs() + t1.y.abs();
-            if (lv.center.x - c.x).abs() > r_out + hx || (lv.center.y - c.y).abs() > r_out + hy {
-                continue;
+    for (lv, misses) in ring.levels[..ring.nlevels].iter().zip(&qe.misses) {
+        let Some(misses) = misses else {
+            continue; // the circle does not meet P: no E2, no E4
+        };
+        for (k, (x0, g)) in qe.edges.iter().enumerate() {
+            if misses[k] || (g.x == 0.0 && g.y == 0.0) {
+                continue; // misses the circle, or a degenerate edge (a vertex: E1)
             }
-        }
-        // Edge k joins vertices ends[k] (see `edges` and `verts`).
-        let ends = [(0, 1), (3, 2), (0, 3), (1, 2)];
-        for (k, (x0, g)) in edges.iter().enumerate() {
-            if g.x == 0.0 && g.y == 0.0 {
-                continue; // a degenerate edge is a vertex (E1)
-            }
-            if circle {
-                let (v0, v1) = ends[k];
-                if vd[v0] < r_in * r_in && vd[v1] < r_in * r_in {
-                    continue; // the segment is inside the disc
-                }
-                let t = ((lv.center - x0).dot(g) / g.norm_squared()).clamp(-1.0, 1.0);
-                if (x0 + g * t - lv.center).norm_squared() > r_out * r_out {
-                    continue; // the segment is outside the circle
-                }
-            }
-            let q0 = x0 - ring.m;
-            let (gg, qg) = (g.norm_squared(), q0.dot(g));
-            let dxg = ring.d.x * g.y - ring.d.y * g.x;
-            let dxq = ring.d.x * q0.y - ring.d.y * q0.x;
-            let qq = q0.norm_squared();
-            let a = lv.sin * gg;
-            let b = 2.0 * lv.sin * qg - lv.cos * dxg;
-            let cc = lv.sin * (qq - ring.h2) - lv.cos * dxq;
-            let gm = g.x.abs() + g.y.abs();
-            let qm = q0.x.abs() + q0.y.abs();
-            let dm = ring.d.x.abs() + ring.d.y.abs();
-            let mags = (gg, 2.0 * qm * gm + dm * gm, qm * qm + ring.h2 + dm * qm);
+            let eq = &qe.quads[k];
+            let (a, b, cc) = eq.coefficients(lv);
+            let gm = eq.gm;
             let mut roots = [(0.0, 0.0); 2];
-            let k = quadratic_roots(a, b, cc, mags, &mut roots);
+            let k = quadratic_roots(a, b, cc, eq.mags, &mut roots);
             for &(s, es) in &roots[..k] {
                 if es.is_nan() || es > 1.0 {
                     // The edge is (nearly) on the zero set: the root is ill-determined, so the
@@ -311,41 +356,84 @@ pub(crate) fn candidates(
     out
 }
 
+/// Quick rejection for the level `lv` against P (vertices `verts`, `edges` as in
+/// [`candidates`]; edge k joins the vertices `ends[k]`): `None` when the circle certainly
+/// misses P (P inside the open disc, or the circle's bounding box misses P's), else per edge
+/// whether the segment certainly misses the circle (both ends inside the disc, or its point
+/// nearest to the centre outside). A line level rejects nothing. The margin (1e-9 relative)
+/// is far above the rounding, so a rejected edge has no root in [-1, 1] either.
+#[inline(always)]
+fn circle_misses(
+    lv: &super::ring::Level,
+    quad: &Quad,
+    verts: &[Vector2<f64>; 4],
+    edges: &[(Vector2<f64>, Vector2<f64>); 4],
+    scale: f64,
+) -> Option<[bool; 4]> {
+    if !lv.radius.is_finite() {
+        return Some([false; 4]);
+    }
+    let (c, t0, t1) = (quad.c, quad.t.column(0), quad.t.column(1));
+    let margin = 1e-9 * (lv.radius + scale + lv.center.x.abs().max(lv.center.y.abs()));
+    let (r_in, r_out) = ((lv.radius - margin).max(0.0), lv.radius + margin);
+    let vd = verts.map(|v| (v - lv.center).norm_squared());
+    if vd.iter().all(|d| *d < r_in * r_in) {
+        return None;
+    }
+    let hx = t0.x.abs() + t1.x.abs();
+    let hy = t0.y.abs() + t1.y.abs();
+    if (lv.center.x - c.x).abs() > r_out + hx || (lv.center.y - c.y).abs() > r_out + hy {
+        return None;
+    }
+    let ends = [(0, 1), (3, 2), (0, 3), (1, 2)];
+    let mut out = [false; 4];
+    for (k, (x0, g)) in edges.iter().enumerate() {
+        let (v0, v1) = ends[k];
+        if vd[v0] < r_in * r_in && vd[v1] < r_in * r_in {
+            out[k] = true;
+            continue;
+        }
+        let gg = g.norm_squared();
+        if gg > 0.0 {
+            let t = ((lv.center - x0).dot(g) / gg).clamp(-1.0, 1.0);
+            out[k] = (x0 + g * t - lv.center).norm_squared() > r_out * r_out;
+        }
+    }
+    Some(out)
+}
+
+/// The scale of [`candidates`]' error terms: |c| + the half-extent of P + |m| + |d|.
+fn quad_scale(quad: &Quad, ring: &Ring) -> f64 {
+    let (c, t0, t1) = (quad.c, quad.t.column(0), quad.t.column(1));
+    c.x.abs().max(c.y.abs())
+        + (t0.x.abs() + t1.x.abs()).max(t0.y.abs() + t1.y.abs())
+        + ring.m.x.abs().max(ring.m.y.abs())
+        + ring.d.x.abs().max(ring.d.y.abs())
+}
+
 /// The points where the edges of P cross the level `level` of the ring itself (not its
 /// antipodal level a + pi): the intersections used by the reshaping step of (3.24).
 /// Returns how many were written into `out` (at most 8).
 pub(crate) fn level_edge_points(
-    quad: &Quad,
+    qe: &QuadEdges,
     ring: &Ring,
     level: usize,
     out: &mut [Vector2<f64>; 8],
 ) -> usize {
     let lv = ring.levels[level];
-    let c = quad.c;
-    let t0 = quad.t.column(0).into_owned();
-    let t1 = quad.t.column(1).into_owned();
-    let edges = [(c - t1, t0), (c + t1, t0), (c - t0, t1), (c + t0, t1)];
+    // Edges that certainly miss the level's circle have no crossing (the rejection of E2).
+    let Some(misses) = qe.misses[level] else {
+        return 0;
+    };
     let mut k = 0;
-    for (x0, g) in &edges {
-        if g.x == 0.0 && g.y == 0.0 {
+    for (e, (x0, g)) in qe.edges.iter().enumerate() {
+        if misses[e] || (g.x == 0.0 && g.y == 0.0) {
             continue;
         }
-        let q0 = x0 - ring.m;
-        let dxg = ring.d.x * g.y - ring.d.y * g.x;
-        let dxq = ring.d.x * q0.y - ring.d.y * q0.x;
-        let a = lv.sin * g.norm_squared();
-        let b = 2.0 * lv.sin * q0.dot(g) - lv.cos * dxg;
-        let cc = lv.sin * (q0.norm_squared() - ring.h2) - lv.cos * dxq;
-        let gm = g.x.abs() + g.y.abs();
-        let qm = q0.x.abs() + q0.y.abs();
-        let dm = ring.d.x.abs() + ring.d.y.abs();
-        let mags = (
-            g.norm_squared(),
-            2.0 * qm * gm + dm * gm,
-            qm * qm + ring.h2 + dm * qm,
-        );
+        let eq = &qe.quads[e];
+        let (a, b, cc) = eq.coefficients(&lv);
         let mut roots = [(0.0, 0.0); 2];
-        let n = quadratic_roots(a, b, cc, mags, &mut roots);
+        let n = quadratic_roots(a, b, cc, eq.mags, &mut roots);
         for &(s, _) in &roots[..n] {
             if s.abs() > 1.0 {
                 continue;

@@ -32,13 +32,20 @@
 //!
 //! Every rejection is a [`PoseOutlier`], every recovery a [`Recovery`].
 //!
+//! With box sets and q = 0, a measurement whose difference box `L - P` lies inside its sector
+//! (`contract::sector_contains_box`) cannot cut the robot nor its landmark, now or later in
+//! the attempt (both only shrink; the sector is fixed while the heading is): it is marked
+//! inert and skipped by the robot and landmark phases until the heading changes or the
+//! attempt restarts. Static localization with many landmarks spends its later passes on the
+//! few measurements that still bound the box.
+//!
 //! Two updates that cannot shrink anything are skipped: the heading correction when the
 //! heading is exact (q = 0) and the update of a landmark known as a point; their only effect
 //! would be a consistency test, which the robot update makes as well.
 
 use nalgebra::Vector2;
 
-use super::contract::{box_from_bounds, contract_pair, difference_box};
+use super::contract::{box_from_bounds, cannot_cut, contract_pair, difference_box};
 use super::engine::RangeBearingScan;
 use super::heading::{bearing_heading, HeadingInterval};
 use super::pose_records::{
@@ -265,6 +272,9 @@ impl<S: PoseSet> PoseSlam<S> {
         sc.box_cand.resize(k, None);
         sc.informative.clear();
         sc.informative.resize(k, false);
+        sc.inert.clear();
+        sc.inert.resize(k, false);
+        sc.inert_heading = None;
         Ok(())
     }
 
@@ -318,6 +328,7 @@ impl<S: PoseSet> PoseSlam<S> {
                 let sc = &mut self.scratch;
                 sc.flags.clear();
                 sc.flags.extend_from_slice(&sc.restart_flags);
+                sc.inert_heading = None;
                 for (w, &id) in sc.work.iter_mut().zip(&sc.work_id) {
                     *w = self.map.get(id).cloned();
                 }
@@ -447,12 +458,27 @@ impl<S: PoseSet> PoseSlam<S> {
         let sc = &mut self.scratch;
         let mut n = 0usize;
         let pbox = p.bounding_box();
+        // Inert marks (box sets, q = 0) hold while the heading, hence every sector, is the
+        // one they were proven with; the robot and landmark sets only shrink meanwhile.
+        let skip_inert = qk == 0 && S::SHAPE == Shape::Box;
+        if skip_inert && sc.inert_heading != Some(*h) {
+            sc.inert.iter_mut().for_each(|m| *m = false);
+            sc.inert_heading = Some(*h);
+        }
         for j in 0..z.len() {
             sc.informative[j] = false;
+            if skip_inert && sc.inert[j] {
+                continue;
+            }
             let Some(l) = sc.usable_landmark(j) else {
                 continue;
             };
             let s = absolute_sector(h, z, j)?;
+            if skip_inert && cannot_cut(&s, &p.bounding_box(), &l.bounding_box()) {
+                // Cannot cut now nor later in the attempt (and is consistent): skipped.
+                sc.inert[j] = true;
+                continue;
+            }
             if qk == 0 {
                 let p0 = p.clone();
                 match contract_into(&mut p, &p0, l, &s, true) {
@@ -528,8 +554,11 @@ impl<S: PoseSet> PoseSlam<S> {
         // set is a proven outlier in either policy.
         let strict = self.strict() && qk == 0;
         let sc = &mut self.scratch;
+        // The robot phase's inert marks (`L - P` inside the sector, P and L shrunk since):
+        // the landmark contraction gives `L` back as well.
+        let skip_inert = qk == 0 && S::SHAPE == Shape::Box && sc.inert_heading == Some(*h);
         for j in 0..z.len() {
-            if sc.flags[j].is_some() {
+            if sc.flags[j].is_some() || (skip_inert && sc.inert[j]) {
                 continue;
             }
             let s = absolute_sector(h, z, j)?;
