@@ -351,6 +351,22 @@ where
         Ok(self)
     }
 
+    /// [`Self::finish`] with the certificate `cert` of the current strip form (the caller
+    /// guarantees generators and strip form are exactly the pair `cert` was built from, e.g.
+    /// by [`crate::linalg::invert_certified`] with nothing absorbed since): the rounding
+    /// absorption without certifying the same pair twice. Cost O(n^2).
+    pub(crate) fn finish_certified(
+        mut self,
+        err: OVector<f64, D>,
+        cert: &InverseCertificate<D>,
+    ) -> Result<Self> {
+        if self.strips.is_none() {
+            return self.finish(err);
+        }
+        self.absorb_with(cert, &err)?;
+        Ok(self)
+    }
+
     /// Absorb the x-space rounding bound `err` (a box B(0, err)) into the generators, and
     /// check the result is finite. The strip form is never trusted as carried: it is
     /// certified first ([`InverseCertificate`], O(n^3)), or, when the certificate fails,

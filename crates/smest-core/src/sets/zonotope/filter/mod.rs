@@ -48,11 +48,21 @@ pub(crate) struct ZonoWork {
     tmp: Vec<f64>,
     a: Vec<f64>,
     lam: Vec<f64>,
+    /// The strip step's coefficient half-widths (hi_k - lo_k)/2.
+    half: Vec<f64>,
     score: Vec<(f64, usize)>,
     kept: Vec<bool>,
     rows: Vec<f64>,
+    /// Row magnitudes `sum_j |g_ij|` of the last strip projection.
+    row_abs: Vec<f64>,
     drift: Vec<f64>,
     frame: FrameScratch,
+    /// An approximate inverse of the first n generators (n x n), when `inv_valid`: the strip
+    /// form of the last reduction's parallelotope part, carried through the strips (row
+    /// scaling and row replacement, O(n^2) per strip). An approximation only: the reduction
+    /// certifies it before use ([`crate::linalg::InverseCertificate`]).
+    inv: DMatrix<f64>,
+    inv_valid: bool,
 }
 
 /// Scratch of the frame choice of the reduction (reused, no allocation per step).
@@ -62,6 +72,7 @@ struct FrameScratch {
     norms: Vec<f64>,
     order: Vec<usize>,
     q: Vec<f64>,
+    dots: Vec<f64>,
 }
 
 impl ZonoWork {
@@ -69,6 +80,13 @@ impl ZonoWork {
     pub(crate) fn load(&mut self, z: &Zonotope) {
         let n = z.dim();
         let gens = z.generators();
+        // The carried strip form stays with the same first n generators (the filter reloads
+        // the set it stored): a cheap test, the form being certified before any use anyway.
+        self.inv_valid &= self.n == n
+            && self.r >= n
+            && gens.ncols() >= n
+            && self.g.len() >= n * n
+            && gens.as_slice()[..n * n] == self.g[..n * n];
         self.n = n;
         self.r = gens.ncols();
         self.c.clear();
@@ -111,6 +129,7 @@ impl ZonoWork {
     /// caller's bound on the rounding of `drift` itself. Cost O(n^2 r).
     pub(crate) fn linear_map(&mut self, a: &DMatrix<f64>, drift: &[f64], drift_err: &[f64]) {
         let (n, r) = (self.n, self.r);
+        self.inv_valid = false;
         // v = |c| + sum_j |g_j|; the rounding of A c, A G is within gamma_{n+1} |A| v.
         let mut rows = std::mem::take(&mut self.rows);
         rows.clear();

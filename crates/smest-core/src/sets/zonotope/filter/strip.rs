@@ -34,23 +34,32 @@ impl ZonoWork {
         self.eliminate(d, y, e)
     }
 
-    /// The strip normal seen from the set: `a = G'd` into `self.a`, `d'c`, `|d|'err` and the
-    /// magnitudes of their terms (for the rounding bounds): returns `(sum_jk |d_k g_kj|, d'c,
-    /// sum_k |d_k c_k|, |d|'err)`. Cost O(n r).
+    /// The strip normal seen from the set: `a = G'd` into `self.a`, the row magnitudes
+    /// `sum_j |g_ij|` into `self.row_abs`, `d'c`, `|d|'err` and the magnitudes of their terms
+    /// (for the rounding bounds): returns `(sum_jk |d_k g_kj|, d'c, sum_k |d_k c_k|, |d|'err)`.
+    /// Cost O(n r).
     fn project(&mut self, d: &[f64]) -> (f64, f64, f64, f64) {
         let (n, r) = (self.n, self.r);
         self.a.clear();
-        let mut mag_a = 0.0f64;
+        let mut row_abs = std::mem::take(&mut self.row_abs);
+        row_abs.clear();
+        row_abs.resize(n, 0.0);
         for col in self.g[..n * r].chunks_exact(n) {
-            let (mut s, mut m) = (0.0, 0.0);
-            for (dv, x) in d.iter().zip(col) {
-                let v = dv * x;
-                s += v;
-                m += v.abs();
-            }
-            self.a.push(s);
-            mag_a += m;
+            self.a.push(dot_adding_abs(d, col, &mut row_abs));
         }
+        self.row_abs = row_abs;
+        self.center_terms(d)
+    }
+
+    /// [`Self::project`] from its O(n) part, with `self.a` and `self.row_abs` already
+    /// describing the current generators: `(sum_jk |d_k g_kj|, d'c, sum_k |d_k c_k|, |d|'err)`.
+    fn center_terms(&self, d: &[f64]) -> (f64, f64, f64, f64) {
+        // sum_jk |d_k g_kj| as |d|' (sum_j |g_j|) (the same sum, grouped by rows).
+        let mag_a: f64 = d
+            .iter()
+            .zip(&self.row_abs)
+            .map(|(dv, ra)| dv.abs() * ra)
+            .sum();
         let (mut dc, mut mag_c, mut de) = (0.0f64, 0.0f64, 0.0f64);
         for ((dv, cv), ev) in d.iter().zip(&self.c).zip(&self.err) {
             dc += dv * cv;
@@ -64,6 +73,11 @@ impl ZonoWork {
     /// the exact interval [lo_k, hi_k] of { |ξ|_inf <= 1, |a'ξ + d'c - y| <= e }; the zonotope
     /// with generators g_k (hi_k - lo_k)/2 and centre c + sum_k g_k (hi_k + lo_k)/2 contains
     /// Z ∩ S and is contained in Z (so its intersection with S is Z ∩ S).
+    ///
+    /// Leaves the projection of the result for [`Self::eliminate`]: `self.a` = a_k h_k
+    /// (h_k = (hi_k - lo_k)/2; `fl(fl(d'g_k) h_k)` is within gamma_{n+3} of d'fl(g_k h_k)
+    /// times sum_i |d_i fl(g_ik h_k)|, inside the gamma_{n+r+4} margin of the bounds that use
+    /// it) and `self.row_abs` the row sums of |fl(g_k h_k)|.
     fn tighten_generators(&mut self, d: &[f64], y: f64, e: f64) -> Result<()> {
         let (n, r) = (self.n, self.r);
         let (mag_a, dc, mag_c, de) = self.project(d);
@@ -71,7 +85,7 @@ impl ZonoWork {
         self.a.push(de * (1.0 + gamma(n + 2)));
         let data_err = gamma(n + r + 4) * (mag_c + mag_a + y.abs());
         let mut mid = std::mem::take(&mut self.lam);
-        let mut half = std::mem::take(&mut self.tmp);
+        let mut half = std::mem::take(&mut self.half);
         mid.clear();
         mid.resize(r + 1, 0.0);
         half.clear();
@@ -86,29 +100,51 @@ impl ZonoWork {
             rows.resize(2 * n, 0.0);
             let (shift, mag) = rows.split_at_mut(n);
             mag.iter_mut().zip(&self.c).for_each(|(m, c)| *m = c.abs());
+            let row_abs = &mut self.row_abs;
+            row_abs.iter_mut().for_each(|v| *v = 0.0);
             for ((col, &mk), &hk) in self.g[..n * r].chunks_exact_mut(n).zip(&mid).zip(&half) {
-                for ((x, s), m) in col.iter_mut().zip(shift.iter_mut()).zip(mag.iter_mut()) {
+                for (((x, s), m), ra) in col
+                    .iter_mut()
+                    .zip(shift.iter_mut())
+                    .zip(mag.iter_mut())
+                    .zip(row_abs.iter_mut())
+                {
                     let v = *x * mk;
                     *s += v;
-                    *m += v.abs() + (*x * hk).abs();
-                    *x *= hk;
+                    let xh = *x * hk;
+                    *m += v.abs() + xh.abs();
+                    *ra += xh.abs();
+                    *x = xh;
                 }
             }
+            self.a.truncate(r);
+            self.a.iter_mut().zip(&half).for_each(|(a, h)| *a *= h);
             for i in 0..n {
                 self.c[i] += shift[i];
                 self.err[i] += g2 * mag[i];
             }
+            // The carried strip form follows the column scaling of the parallelotope part.
+            if self.inv_valid {
+                if half[..n].iter().all(|h| *h > 0.0) {
+                    shift.iter_mut().zip(&half).for_each(|(s, h)| *s = 1.0 / h);
+                    for col in self.inv.as_mut_slice().chunks_exact_mut(n) {
+                        col.iter_mut().zip(shift.iter()).for_each(|(p, s)| *p *= s);
+                    }
+                } else {
+                    self.inv_valid = false;
+                }
+            }
             self.rows = rows;
         }
         self.lam = mid;
-        self.tmp = half;
+        self.half = half;
         out.map(|_| ())
     }
 
     /// Step 2 of the module doc: the eliminating gain of the tightened strip, in place.
     fn eliminate(&mut self, d: &[f64], y: f64, e: f64) -> Result<()> {
         let (n, r) = (self.n, self.r);
-        let (mag_a, dc, mag_c, mut de) = self.project(d);
+        let (mag_a, dc, mag_c, mut de) = self.center_terms(d);
         let sum_abs_a: f64 = self.a.iter().map(|v| v.abs()).sum();
         de *= 1.0 + gamma(n + 2);
         // The range of d'x over Z ⊕ B(0, err), widened by the rounding of dc and of sum |a_j|.
@@ -145,6 +181,20 @@ impl ZonoWork {
             self.lam.push(if l.is_finite() { l } else { 0.0 });
         }
         self.apply_gain(k, dc, mag_c + mag_a, sum_abs_a, de, yt, st);
+        // The carried strip form: eliminating a column k of the parallelotope part T maps
+        // T to (I - λ d') T with column k replaced by λ st, whose inverse is T^-1 with row k
+        // replaced by d' / st (the other rows r_j satisfy r_j λ = 0, and d'λ = 1). Eliminating
+        // any other generator flattens T into d'x = 0: no strip form.
+        if self.inv_valid {
+            if k < n && st > 0.0 {
+                let inv_st = 1.0 / st;
+                for (col, dj) in self.inv.as_mut_slice().chunks_exact_mut(n).zip(d) {
+                    col[k] = dj * inv_st;
+                }
+            } else {
+                self.inv_valid = false;
+            }
+        }
         Ok(())
     }
 
@@ -167,13 +217,10 @@ impl ZonoWork {
         let delta = yt - dc;
         let gk = gamma(n + r + 4);
         let g2 = gamma(3);
-        // Row magnitudes sum_j |g_ij| before the shear.
-        let mut row_mag = std::mem::take(&mut self.tmp);
-        row_mag.clear();
-        row_mag.resize(n, 0.0);
+        // Row magnitudes sum_j |g_ij| before the shear: from the projection of `eliminate`.
+        let row_mag = std::mem::take(&mut self.row_abs);
         for (col, aj) in self.g[..n * r].chunks_exact_mut(n).zip(&self.a) {
-            for ((x, li), rm) in col.iter_mut().zip(&self.lam).zip(row_mag.iter_mut()) {
-                *rm += x.abs();
+            for (x, li) in col.iter_mut().zip(&self.lam) {
                 *x -= li * aj;
             }
         }
@@ -190,6 +237,33 @@ impl ZonoWork {
                 + g2 * (c_old.abs() + la * (delta.abs() + sum_abs_a) + row_mag[i])
                 + left * (1.0 + gk);
         }
-        self.tmp = row_mag;
+        self.row_abs = row_mag;
     }
+}
+
+/// `d'x` by two interleaved partial sums (even and odd i, then the last odd coordinate),
+/// adding `|x_i|` to `row_abs[i]` on the way; vectorises. Any summation order keeps the
+/// callers' bounds: the rounding of a sum of k products is within gamma_k of the sum of their
+/// magnitudes whatever the order ([`crate::rounding`]).
+#[inline]
+fn dot_adding_abs(d: &[f64], x: &[f64], row_abs: &mut [f64]) -> f64 {
+    let n = x.len();
+    let h = n / 2 * 2;
+    let mut s = [0.0f64; 2];
+    for ((dc, xc), rc) in d[..h]
+        .chunks_exact(2)
+        .zip(x[..h].chunks_exact(2))
+        .zip(row_abs[..h].chunks_exact_mut(2))
+    {
+        for t in 0..2 {
+            s[t] += dc[t] * xc[t];
+            rc[t] += xc[t].abs();
+        }
+    }
+    let mut dot = s[0] + s[1];
+    if h < n {
+        dot += d[h] * x[h];
+        row_abs[h] += x[h].abs();
+    }
+    dot
 }
