@@ -316,6 +316,29 @@ fn empty_intersection_reports_measurement_and_step() {
                 &before,
                 "the set must be unchanged after an empty update"
             );
+            // The same through step() (for parallelotopes one fused absorption per step): the
+            // error and the set `predict` alone leaves, bit for bit.
+            let mut f = LinearSetFilter::new(model.clone(), init.clone(), shape, 1).unwrap();
+            for _ in 0..2 {
+                f.step(&u, &DVector::zeros(n)).unwrap();
+            }
+            let mut predicted = f.clone();
+            predicted.predict(&u).unwrap();
+            let err = f.step(&u, &y).unwrap_err();
+            assert_eq!(
+                err,
+                Error::Empty {
+                    measurement: Some(bad),
+                    step: Some(3)
+                },
+                "{shape:?}"
+            );
+            assert_eq!(f.step_count(), 3);
+            assert_eq!(
+                f.set(),
+                predicted.set(),
+                "a failed step leaves the prediction"
+            );
             // The same through run(): rows are steps; step 2 (the third row) is inconsistent.
             let mut f = LinearSetFilter::new(model.clone(), init.clone(), shape, 1).unwrap();
             let inputs = DMatrix::zeros(3, 1);

@@ -15,7 +15,7 @@ use nalgebra::{DMatrix, DVector};
 use num_rational::BigRational;
 use num_traits::{One, Signed, Zero};
 use proptest::prelude::*;
-use smest_core::{Parallelotope, Strip};
+use smest_core::{LinearModel, LinearSetFilter, Parallelotope, Shape, StateSet, Strip};
 
 use common::gen::Gen;
 use common::{config, sized};
@@ -67,6 +67,12 @@ impl ExactCut {
         let t: Vec<Vec<Q>> = (0..n)
             .map(|i| (0..n).map(|j| q(p.generators()[(i, j)])).collect())
             .collect();
+        Self::from_exact(c, t, strips)
+    }
+
+    /// P(t, c) ∩ strips for an exact (rational) center and generator matrix (rows of `t`).
+    fn from_exact(c: Vec<Q>, t: Vec<Vec<Q>>, strips: &[Strip]) -> Self {
+        let n = c.len();
         let (mut g, mut lo, mut hi) = (vec![], vec![], vec![]);
         for s in strips {
             let d: Vec<Q> = s.normal().iter().map(|v| q(*v)).collect();
@@ -325,5 +331,70 @@ fn fallback_margin_keeps_the_vertices_of_an_ill_conditioned_set() {
         let p = Parallelotope::from_checkpoint(c.clone(), t.clone(), strips).unwrap();
         let r = p.absorb(&DVector::zeros(2)).unwrap();
         assert_inside("absorb(0), fallback margin", &r, &vertices).unwrap();
+    }
+}
+
+#[test]
+fn fused_filter_step_keeps_exact_vertices() {
+    // `LinearSetFilter::step` on a parallelotope carries the time update's rounding bound E
+    // into the strips (widened by |d| . E) and absorbs it once at the end. Here A c + B u
+    // cancels to about 1e-7 while |A| |c| + |B| |u| is about 1e9: the predicted center's
+    // rounding (about 1e-7, all of it in E) is large against the set (size about 1), and the
+    // strips' own bounds are tiny (their data is near 0). Dropping E loses exact vertices.
+    // Exact reference: P(A T, A c + B u) ∩ S_1 ∩ ... in rationals (no process noise).
+    for seed in 0..30u64 {
+        let mut gen = Gen::new(0xf05ed + seed);
+        let n = 2 + (seed as usize % 2);
+        let m = 1 + (seed as usize % 3);
+        let (c, t) = far_set(&mut gen, n);
+        let a = gen.conditioned(n, 10.0);
+        let ac = &a * &c;
+        let b = DMatrix::from_fn(n, 1, |i, _| -ac[i]);
+        let u = DVector::from_element(1, 1.0);
+        let (c1, t1) = (&ac + &b * &u, &a * &t);
+        let strips: Vec<Strip> = (0..m).map(|_| cutting_strip(&mut gen, &c1, &t1)).collect();
+        let cm = DMatrix::from_fn(m, n, |i, j| strips[i].normal()[j]);
+        let y = DVector::from_fn(m, |i, _| strips[i].value());
+        let ev = DVector::from_fn(m, |i, _| strips[i].half_width());
+        let model = LinearModel::new(
+            a.clone(),
+            b.clone(),
+            DMatrix::identity(n, n),
+            cm,
+            DVector::zeros(n),
+            ev,
+        )
+        .unwrap();
+        let initial = StateSet::Parallelotope(Parallelotope::new(c.clone(), t.clone()).unwrap());
+        let mut f = LinearSetFilter::new(model, initial, Shape::Parallelotope, 1).unwrap();
+        // Exact image: center A c + B u, generators A T.
+        let (qa, qc, qt) = (
+            |i: usize, k: usize| q(a[(i, k)]),
+            |k: usize| q(c[k]),
+            |k: usize, j: usize| q(t[(k, j)]),
+        );
+        let center: Vec<Q> = (0..n)
+            .map(|i| (0..n).fold(q(b[(i, 0)]), |acc, k| acc + qa(i, k) * qc(k)))
+            .collect();
+        let gens: Vec<Vec<Q>> = (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| (0..n).fold(Q::zero(), |acc, k| acc + qa(i, k) * qt(k, j)))
+                    .collect()
+            })
+            .collect();
+        let exact = ExactCut::from_exact(center, gens, &strips).vertices();
+        match f.step(&u, &y) {
+            Ok(()) => {
+                let StateSet::Parallelotope(r) = f.set() else {
+                    panic!("not a parallelotope")
+                };
+                assert_inside("fused filter step", r, &exact).unwrap();
+            }
+            Err(smest_core::Error::Empty { .. }) => {
+                assert!(exact.is_empty(), "empty, but exact vertices exist")
+            }
+            Err(e) => panic!("{e}"),
+        }
     }
 }

@@ -32,6 +32,29 @@ where
     where
         DefaultAllocator: Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
     {
+        let (out, err) = self.time_update_deferred(a, b, u, w, None)?;
+        out.finish(err)
+    }
+
+    /// (2.20) without its final rounding absorption: returns `(P', E)` with the exact sum inside
+    /// P' + B(0, E) (E is the x-space bound of the image and of the Theorem 2.5 steps). The
+    /// caller absorbs E ([`Self::finish`]) or carries it into the next strips
+    /// ([`Self::intersect_slabs_from`]: one certificate for the whole filter step). The strip
+    /// form of P' is an uncertified approximation (Theorem 2.5 bounds the residual of every
+    /// coordinate it takes from it; any later absorption certifies it first): with `a_inv`,
+    /// any approximate inverse of A, it is the carried form times A^-1 (T'^-1 = T^-1 A^-1, one
+    /// product) instead of a fresh inversion of A T. Cost O(n^2 (n + q)).
+    pub(crate) fn time_update_deferred<P: Dim, Q: Dim>(
+        &self,
+        a: &OMatrix<f64, D, D>,
+        b: &OMatrix<f64, D, P>,
+        u: &OVector<f64, P>,
+        w: &OMatrix<f64, D, Q>,
+        a_inv: Option<&OMatrix<f64, D, D>>,
+    ) -> Result<(Self, OVector<f64, D>)>
+    where
+        DefaultAllocator: Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
+    {
         crate::check::time_update_args(self.dim(), a, b, u, w)?;
         let n = self.dim();
         let bu = b * u;
@@ -59,15 +82,19 @@ where
             out.strips = approximate_inverse(&out.generators);
         } else {
             // No certificate here: Theorem 2.5 bounds the residual t - T h of the coordinates
-            // it takes from this inverse (into `err`), and `finish` certifies the strip form
-            // before the rounding absorption relies on it.
-            out.strips = approximate_inverse(&out.generators);
+            // it takes from this inverse (into `err`), and the final absorption certifies the
+            // strip form before relying on it.
+            out.strips = match (self.strips.as_ref(), a_inv) {
+                (Some(p), Some(ai)) => Some(p * ai).filter(|q| q.iter().all(|v| v.is_finite())),
+                _ => None,
+            }
+            .or_else(|| approximate_inverse(&out.generators));
             let e = err.as_mut_slice();
             for col in w.as_slice().chunks_exact(n) {
                 out.absorb_column_slice(col, e);
             }
         }
-        out.finish(err)
+        Ok((out, err))
     }
 
     /// Theorem 2.5 for one segment: the minimum-volume parallelotope, among those built from
