@@ -89,6 +89,8 @@ where
     spill: OVector<f64, D>,
     /// 1 / (1 - rho), rounded up.
     amplify: f64,
+    /// rho, the weighted bound of the residual P T - I (at most 1/2).
+    rho: f64,
 }
 
 impl<D: Dim> InverseCertificate<D>
@@ -168,7 +170,14 @@ where
             colnorm,
             spill,
             amplify,
+            rho,
         })
+    }
+
+    /// rho: a bound of the residual P T - I, rows weighted by the column norms of T (the
+    /// strip form's accuracy; 0 for an exact inverse, at most 1/2).
+    pub(crate) fn residual(&self) -> f64 {
+        self.rho
     }
 
     /// Overwrite `y = |P| e` (x-space bound `e >= 0`, computed here) with `beta`, the

@@ -398,3 +398,29 @@ fn fused_filter_step_keeps_exact_vertices() {
         }
     }
 }
+
+#[test]
+fn drifted_strip_form_is_refreshed() {
+    // A carried strip form accurate to 1e-8 only (as a long run without re-inversion could
+    // leave it) passes the certificate, is used once, and is then replaced by a fresh
+    // inverse: the result's carried form is accurate to about the unit roundoff again.
+    for seed in 0..10u64 {
+        let mut gen = Gen::new(0xd41f7 + seed);
+        let n = 2 + (seed as usize % 4);
+        let p = gen.good_parallelotope(n);
+        let t = p.generators().clone();
+        let drifted = t
+            .clone()
+            .try_inverse()
+            .unwrap()
+            .map(|v| v * (1.0 + 1e-8 * gen.range(-1.0, 1.0)));
+        let p = Parallelotope::from_checkpoint(p.center().clone(), t, Some(drifted)).unwrap();
+        let r = p.intersect_strips(&[]).unwrap();
+        let (form, _) = r.strip_form().unwrap();
+        let residual = (&form * r.generators() - DMatrix::identity(n, n)).amax();
+        assert!(
+            residual < 1e-12,
+            "the drifted form was kept: residual {residual:e}"
+        );
+    }
+}

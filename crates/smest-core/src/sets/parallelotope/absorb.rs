@@ -14,6 +14,12 @@ use crate::{Error, Result};
 
 use super::{MappedParallelotope, Parallelotope};
 
+/// Residual bound (`InverseCertificate::residual`) above which a carried strip form is
+/// recomputed after its absorption: fresh inverses of the filter's sets certify at about
+/// 1e-14, and Theorem 2.5 sends coordinates whose residual exceeds 1e-8 of the data down its
+/// (costly) degenerate path.
+const STRIP_FORM_REFRESH: f64 = 1e-10;
+
 impl<D: Dim> Parallelotope<D>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
@@ -127,15 +133,32 @@ where
                 let (mag, buf) = buf.split_at_mut(n);
                 let size = &mut buf[..];
                 let p = self.strips.as_ref().expect("checked above");
-                // h = T^-1 t (same summation order as nalgebra's gemv).
-                for (j, (col, tj)) in p.as_slice().chunks_exact(n).zip(t).enumerate() {
-                    if j == 0 {
+                // h = T^-1 t (same summation order as nalgebra's gemv). A segment along an axis
+                // (diagonal process noise: W = diag(eps_w)) takes one column of the strip form
+                // (the other terms are zeros, so the values are the same).
+                let mut support = t.iter().enumerate().filter(|(_, v)| **v != 0.0);
+                let axis = match (support.next(), support.next()) {
+                    (Some((j, _)), None) => Some(j),
+                    _ => None,
+                };
+                match axis {
+                    Some(j) => {
+                        let col = &p.as_slice()[j * n..(j + 1) * n];
                         for (hi, pv) in h.iter_mut().zip(col) {
-                            *hi = pv * tj;
+                            *hi = pv * t[j];
                         }
-                    } else {
-                        for (hi, pv) in h.iter_mut().zip(col) {
-                            *hi += pv * tj;
+                    }
+                    None => {
+                        for (j, (col, tj)) in p.as_slice().chunks_exact(n).zip(t).enumerate() {
+                            if j == 0 {
+                                for (hi, pv) in h.iter_mut().zip(col) {
+                                    *hi = pv * tj;
+                                }
+                            } else {
+                                for (hi, pv) in h.iter_mut().zip(col) {
+                                    *hi += pv * tj;
+                                }
+                            }
                         }
                     }
                 }
@@ -426,7 +449,17 @@ where
                 return self.absorb_with(&cert, &err);
             }
         };
-        self.absorb_with(&cert, err)
+        // A carried form that has drifted (the filter no longer re-inverts at every time
+        // update, see `time_update_deferred`) is used once more, certified, then replaced by a
+        // fresh inverse of the result (certified in its turn before any later use).
+        let drifted = cert.residual() > STRIP_FORM_REFRESH;
+        self.absorb_with(&cert, err)?;
+        if drifted {
+            if let Some(p) = approximate_inverse(&self.generators) {
+                self.strips = Some(p);
+            }
+        }
+        Ok(())
     }
 
     /// Scale the columns so that `P(T, c) + B(0, err) ⊂ P(T', c)` exactly, by the certificate
