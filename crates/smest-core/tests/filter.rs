@@ -316,8 +316,8 @@ fn empty_intersection_reports_measurement_and_step() {
                 &before,
                 "the set must be unchanged after an empty update"
             );
-            // The same through step() (for parallelotopes one fused absorption per step): the
-            // error and the set `predict` alone leaves, bit for bit.
+            // The same through step(): the error and the set `predict` alone leaves, bit for
+            // bit.
             let mut f = LinearSetFilter::new(model.clone(), init.clone(), shape, 1).unwrap();
             for _ in 0..2 {
                 f.step(&u, &DVector::zeros(n)).unwrap();

@@ -335,12 +335,12 @@ fn fallback_margin_keeps_the_vertices_of_an_ill_conditioned_set() {
 }
 
 #[test]
-fn fused_filter_step_keeps_exact_vertices() {
-    // `LinearSetFilter::step` on a parallelotope carries the time update's rounding bound E
-    // into the strips (widened by |d| . E) and absorbs it once at the end. Here A c + B u
-    // cancels to about 1e-7 while |A| |c| + |B| |u| is about 1e9: the predicted center's
-    // rounding (about 1e-7, all of it in E) is large against the set (size about 1), and the
-    // strips' own bounds are tiny (their data is near 0). Dropping E loses exact vertices.
+fn filter_step_keeps_exact_vertices() {
+    // `LinearSetFilter::step` on a parallelotope: the time update (strip form carried as
+    // T^-1 A^-1) absorbs its rounding bound E, then the strips. Here A c + B u cancels to
+    // about 1e-7 while |A| |c| + |B| |u| is about 1e9: the predicted center's rounding (about
+    // 1e-7, all of it in E) is large against the set (size about 1), and the strips' own
+    // bounds are tiny (their data is near 0). Dropping E loses exact vertices (by 4e-7).
     // Exact reference: P(A T, A c + B u) ∩ S_1 ∩ ... in rationals (no process noise).
     for seed in 0..30u64 {
         let mut gen = Gen::new(0xf05ed + seed);
@@ -389,7 +389,7 @@ fn fused_filter_step_keeps_exact_vertices() {
                 let StateSet::Parallelotope(r) = f.set() else {
                     panic!("not a parallelotope")
                 };
-                assert_inside("fused filter step", r, &exact).unwrap();
+                assert_inside("filter step", r, &exact).unwrap();
             }
             Err(smest_core::Error::Empty { .. }) => {
                 assert!(exact.is_empty(), "empty, but exact vertices exist")

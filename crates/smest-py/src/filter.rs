@@ -10,7 +10,7 @@ use smest_core::{Error, LinearModel, LinearSetFilter, Shape, StateSet};
 use crate::args::{flag, positive_count, shape_name, FilterShapeArg, Matrix, Vector};
 use crate::constrained_zonotope::PyConstrainedZonotope;
 use crate::convert::{mat_out, reduce_by, vec_out, Array1Out, Array2Out, Reduced};
-use crate::errors::{detached, guarded, to_py};
+use crate::errors::{detached, guarded};
 use crate::exceptions::ShapeError;
 use crate::getters::pymethods_with_getters;
 use crate::sets::{PyBox, PyParallelotope, PyZonotope};
@@ -371,7 +371,8 @@ pymethods_with_getters! {
         self.apply(py, raise_on_empty, move |f| f.update(&y))
     }
 
-    /// step(u, y, raise_on_empty=True) -> bool: predict(u) then update(y).
+    /// step(u, y, raise_on_empty=True) -> bool: predict(u) then update(y) (one core call,
+    /// the interpreter released).
     #[pyo3(signature = (u, y, raise_on_empty=None))]
     fn step(
         &mut self,
@@ -383,8 +384,7 @@ pymethods_with_getters! {
         let raise_on_empty = flag(raise_on_empty, "raise_on_empty", true)?;
         let u = input_arg(py, u, self.inner.model().input_dim())?;
         let y = y.get("y", Some(self.inner.model().output_dim()))?;
-        self.inner.predict(&u).map_err(|e| to_py(py, e))?;
-        self.apply(py, raise_on_empty, move |f| f.update(&y))
+        self.apply(py, raise_on_empty, move |f| f.step(&u, &y))
     }
 
     /// run(U, Y) -> list of sets: step k uses U[k] (shape (K, p); None when p = 0) and Y[k]

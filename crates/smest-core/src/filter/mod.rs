@@ -378,12 +378,6 @@ impl LinearSetFilter {
 
     /// The `passes` sweeps of [`Self::update`], in place.
     fn sweep(&mut self, y: &DVector<f64>) -> Result<()> {
-        self.sweep_from(y, None)
-    }
-
-    /// [`Self::sweep`] of a parallelotope P + B(0, E) whose bound E = `carried` (the time
-    /// update's, not yet absorbed) joins the first pass's carried bound.
-    fn sweep_from(&mut self, y: &DVector<f64>, mut carried: Option<&[f64]>) -> Result<()> {
         let work = &mut self.set;
         for pass in 0..self.passes {
             let before = if self.passes > 1 { work.volume() } else { 0.0 };
@@ -398,11 +392,10 @@ impl LinearSetFilter {
                 // All strips of the pass by Theorem 2.6 with one certified rounding absorption
                 // (`Parallelotope::intersect_slabs`; errors name the measurement).
                 StateSet::Parallelotope(p) => p
-                    .intersect_slabs_from(
+                    .intersect_slabs(
                         rows.iter()
                             .zip(y.iter().zip(eps_v.iter()))
                             .map(|(row, (yi, ei))| (row.as_slice(), *yi, *ei)),
-                        carried.take(),
                     )
                     .map_err(|e| e.at_step(step))?,
                 StateSet::Zonotope(_) | StateSet::ConstrainedZonotope(_) => {
@@ -418,48 +411,10 @@ impl LinearSetFilter {
         Ok(())
     }
 
-    /// One step: predict with `u`, then update with `y`. Parallelotopes run both with one
-    /// certified rounding absorption (the time update's bound is carried into the strips,
-    /// see [`Parallelotope::intersect_slabs_from`]); the result contains the truth as the two
-    /// calls' does, and the errors and the set left on error are those of the two calls.
+    /// One step: predict with `u`, then update with `y`.
     pub fn step(&mut self, u: &DVector<f64>, y: &DVector<f64>) -> Result<()> {
-        let valid = y.len() == self.model.output_dim()
-            && y.iter().all(|v| v.is_finite())
-            && u.len() == self.model.input_dim()
-            && u.iter().all(|v| v.is_finite());
-        match &self.set {
-            StateSet::Parallelotope(p) if valid => {
-                let m = &self.model;
-                let (predicted, err) =
-                    p.time_update_deferred(&m.a, &m.b, u, &m.w, m.a_inv.as_ref())?;
-                let before = std::mem::replace(&mut self.set, StateSet::Parallelotope(predicted));
-                self.step += 1;
-                copy_set(&mut self.backup, &self.set);
-                let Err(e) = self.sweep_from(y, Some(err.as_slice())) else {
-                    return Ok(());
-                };
-                // The update failed: leave the set `predict` would have left (the predicted
-                // set with its bound absorbed), or, if that absorption fails, `predict`'s
-                // error with the set and step unchanged.
-                if let Some(b) = self.backup.as_mut() {
-                    std::mem::swap(&mut self.set, b);
-                }
-                if let StateSet::Parallelotope(q) = std::mem::replace(&mut self.set, before) {
-                    match q.finish(err) {
-                        Ok(q) => self.set = StateSet::Parallelotope(q),
-                        Err(pe) => {
-                            self.step -= 1;
-                            return Err(pe);
-                        }
-                    }
-                }
-                Err(e)
-            }
-            _ => {
-                self.predict(u)?;
-                self.update(y)
-            }
-        }
+        self.predict(u)?;
+        self.update(y)
     }
 
     /// Run a whole sequence: row k of `inputs` (K x p) and of `outputs` (K x m) drive step k.

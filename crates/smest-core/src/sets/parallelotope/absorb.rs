@@ -43,9 +43,8 @@ where
     }
 
     /// (2.20) without its final rounding absorption: returns `(P', E)` with the exact sum inside
-    /// P' + B(0, E) (E is the x-space bound of the image and of the Theorem 2.5 steps). The
-    /// caller absorbs E ([`Self::finish`]) or carries it into the next strips
-    /// ([`Self::intersect_slabs_from`]: one certificate for the whole filter step). The strip
+    /// P' + B(0, E) (E is the x-space bound of the image and of the Theorem 2.5 steps), for the
+    /// caller to absorb ([`Self::finish`]). The strip
     /// form of P' is an uncertified approximation (Theorem 2.5 bounds the residual of every
     /// coordinate it takes from it; any later absorption certifies it first): with `a_inv`,
     /// any approximate inverse of A, it is the carried form times A^-1 (T'^-1 = T^-1 A^-1, one

@@ -42,25 +42,9 @@ where
         &mut self,
         strips: impl IntoIterator<Item = (&'a [f64], f64, f64)>,
     ) -> Result<()> {
-        self.intersect_slabs_from(strips, None)
-    }
-
-    /// [`Self::intersect_slabs`] for the set P + B(0, E) with the bound `E = carried` of an
-    /// earlier kernel not yet absorbed (the filter's time update,
-    /// [`Self::time_update_deferred`]): E is the initial value of the carried bound, so the
-    /// strips are widened by it and it is absorbed with theirs (one certificate per filter
-    /// step). The result contains (P + B(0, E)) ∩ S_1 ∩ ... ∩ S_m.
-    pub(crate) fn intersect_slabs_from<'a>(
-        &mut self,
-        strips: impl IntoIterator<Item = (&'a [f64], f64, f64)>,
-        carried: Option<&[f64]>,
-    ) -> Result<()> {
         let n = self.dim();
         with_scratch(8 * n, |buf| {
             let (pending, buf) = buf.split_at_mut(n);
-            if let Some(e) = carried {
-                pending.copy_from_slice(e);
-            }
             for (i, (d, y, e)) in strips.into_iter().enumerate() {
                 buf.fill(0.0);
                 self.intersect_slab_deferred(d, y, e, pending, buf)
