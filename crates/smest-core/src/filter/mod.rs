@@ -25,6 +25,10 @@ pub struct LinearModel {
     c: DMatrix<f64>,
     rows: Vec<DVector<f64>>,
     eps_v: DVector<f64>,
+    /// A^-1 when A is invertible with an accurate computed inverse (`linalg::invert`): the
+    /// parallelotope time update carries its strip form as T^-1 A^-1 instead of inverting
+    /// A T every step (derived from `a`; an approximation no bound relies on uncertified).
+    a_inv: Option<DMatrix<f64>>,
 }
 
 impl LinearModel {
@@ -60,7 +64,9 @@ impl LinearModel {
             w.column_mut(j).scale_mut(*e);
         }
         let rows = (0..c.nrows()).map(|i| c.row(i).transpose()).collect();
+        let a_inv = crate::linalg::invert(&a);
         Ok(LinearModel {
+            a_inv,
             a,
             b,
             g,
@@ -314,7 +320,8 @@ impl LinearSetFilter {
         self.set = match &mut self.set {
             StateSet::Box(b) => StateSet::Box(b.time_update(&m.a, &m.b, u, &m.w)?),
             StateSet::Parallelotope(p) => {
-                StateSet::Parallelotope(p.time_update(&m.a, &m.b, u, &m.w)?)
+                let (q, err) = p.time_update_deferred(&m.a, &m.b, u, &m.w, m.a_inv.as_ref())?;
+                StateSet::Parallelotope(q.finish(err)?)
             }
             StateSet::ConstrainedZonotope(z) => {
                 let limits = CzLimits::new(z.dim(), self.order, self.constraints)?;

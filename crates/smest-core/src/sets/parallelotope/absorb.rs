@@ -14,6 +14,12 @@ use crate::{Error, Result};
 
 use super::{MappedParallelotope, Parallelotope};
 
+/// Residual bound (`InverseCertificate::residual`) above which a carried strip form is
+/// recomputed after its absorption: fresh inverses of the filter's sets certify at about
+/// 1e-14, and Theorem 2.5 sends coordinates whose residual exceeds 1e-8 of the data down its
+/// (costly) degenerate path.
+const STRIP_FORM_REFRESH: f64 = 1e-10;
+
 impl<D: Dim> Parallelotope<D>
 where
     DefaultAllocator: Allocator<D> + Allocator<D, D>,
@@ -29,6 +35,28 @@ where
         u: &OVector<f64, P>,
         w: &OMatrix<f64, D, Q>,
     ) -> Result<Self>
+    where
+        DefaultAllocator: Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
+    {
+        let (out, err) = self.time_update_deferred(a, b, u, w, None)?;
+        out.finish(err)
+    }
+
+    /// (2.20) without its final rounding absorption: returns `(P', E)` with the exact sum inside
+    /// P' + B(0, E) (E is the x-space bound of the image and of the Theorem 2.5 steps), for the
+    /// caller to absorb ([`Self::finish`]). The strip
+    /// form of P' is an uncertified approximation (Theorem 2.5 bounds the residual of every
+    /// coordinate it takes from it; any later absorption certifies it first): with `a_inv`,
+    /// any approximate inverse of A, it is the carried form times A^-1 (T'^-1 = T^-1 A^-1, one
+    /// product) instead of a fresh inversion of A T. Cost O(n^2 (n + q)).
+    pub(crate) fn time_update_deferred<P: Dim, Q: Dim>(
+        &self,
+        a: &OMatrix<f64, D, D>,
+        b: &OMatrix<f64, D, P>,
+        u: &OVector<f64, P>,
+        w: &OMatrix<f64, D, Q>,
+        a_inv: Option<&OMatrix<f64, D, D>>,
+    ) -> Result<(Self, OVector<f64, D>)>
     where
         DefaultAllocator: Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
     {
@@ -59,15 +87,19 @@ where
             out.strips = approximate_inverse(&out.generators);
         } else {
             // No certificate here: Theorem 2.5 bounds the residual t - T h of the coordinates
-            // it takes from this inverse (into `err`), and `finish` certifies the strip form
-            // before the rounding absorption relies on it.
-            out.strips = approximate_inverse(&out.generators);
+            // it takes from this inverse (into `err`), and the final absorption certifies the
+            // strip form before relying on it.
+            out.strips = match (self.strips.as_ref(), a_inv) {
+                (Some(p), Some(ai)) => Some(p * ai).filter(|q| q.iter().all(|v| v.is_finite())),
+                _ => None,
+            }
+            .or_else(|| approximate_inverse(&out.generators));
             let e = err.as_mut_slice();
             for col in w.as_slice().chunks_exact(n) {
                 out.absorb_column_slice(col, e);
             }
         }
-        out.finish(err)
+        Ok((out, err))
     }
 
     /// Theorem 2.5 for one segment: the minimum-volume parallelotope, among those built from
@@ -100,15 +132,32 @@ where
                 let (mag, buf) = buf.split_at_mut(n);
                 let size = &mut buf[..];
                 let p = self.strips.as_ref().expect("checked above");
-                // h = T^-1 t (same summation order as nalgebra's gemv).
-                for (j, (col, tj)) in p.as_slice().chunks_exact(n).zip(t).enumerate() {
-                    if j == 0 {
+                // h = T^-1 t (same summation order as nalgebra's gemv). A segment along an axis
+                // (diagonal process noise: W = diag(eps_w)) takes one column of the strip form
+                // (the other terms are zeros, so the values are the same).
+                let mut support = t.iter().enumerate().filter(|(_, v)| **v != 0.0);
+                let axis = match (support.next(), support.next()) {
+                    (Some((j, _)), None) => Some(j),
+                    _ => None,
+                };
+                match axis {
+                    Some(j) => {
+                        let col = &p.as_slice()[j * n..(j + 1) * n];
                         for (hi, pv) in h.iter_mut().zip(col) {
-                            *hi = pv * tj;
+                            *hi = pv * t[j];
                         }
-                    } else {
-                        for (hi, pv) in h.iter_mut().zip(col) {
-                            *hi += pv * tj;
+                    }
+                    None => {
+                        for (j, (col, tj)) in p.as_slice().chunks_exact(n).zip(t).enumerate() {
+                            if j == 0 {
+                                for (hi, pv) in h.iter_mut().zip(col) {
+                                    *hi = pv * tj;
+                                }
+                            } else {
+                                for (hi, pv) in h.iter_mut().zip(col) {
+                                    *hi += pv * tj;
+                                }
+                            }
                         }
                     }
                 }
@@ -415,7 +464,17 @@ where
                 return self.absorb_with(&cert, &err);
             }
         };
-        self.absorb_with(&cert, err)
+        // A carried form that has drifted (the filter no longer re-inverts at every time
+        // update, see `time_update_deferred`) is used once more, certified, then replaced by a
+        // fresh inverse of the result (certified in its turn before any later use).
+        let drifted = cert.residual() > STRIP_FORM_REFRESH;
+        self.absorb_with(&cert, err)?;
+        if drifted {
+            if let Some(p) = approximate_inverse(&self.generators) {
+                self.strips = Some(p);
+            }
+        }
+        Ok(())
     }
 
     /// Scale the columns so that `P(T, c) + B(0, err) ⊂ P(T', c)` exactly, by the certificate
