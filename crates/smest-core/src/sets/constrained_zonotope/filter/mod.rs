@@ -26,7 +26,7 @@ mod reduce;
 
 use nalgebra::{DMatrix, DVector};
 
-use super::hull::{propagate, PROPAGATION_SWEEPS};
+use super::hull::{propagate, Propagation, PROPAGATION_SWEEPS};
 use super::ConstrainedZonotope;
 use crate::rounding::gamma;
 use crate::{Error, Result};
@@ -75,6 +75,9 @@ pub(crate) struct CzWork {
     b: DVector<f64>,
     err: Vec<f64>,
     slack: Vec<f64>,
+    /// The propagation of the current rows, when [`Self::check_nonempty`] computed it and
+    /// nothing changed since (the first pivot choice reuses it).
+    propagation: Option<Propagation>,
 }
 
 impl CzWork {
@@ -87,6 +90,7 @@ impl CzWork {
             b: z.rhs.clone(),
             err: vec![0.0; z.dim()],
             slack: vec![0.0; z.rhs.len()],
+            propagation: None,
         }
     }
 
@@ -135,6 +139,7 @@ impl CzWork {
     /// Append the nonzero columns of `w` (n x q) as generators with zero constraint columns:
     /// the Minkowski sum with Z(W, 0) (exact).
     fn append_noise(&mut self, w: &DMatrix<f64>) {
+        self.propagation = None;
         for col in w.column_iter() {
             if col.iter().any(|x| *x != 0.0) {
                 let m = self.g.ncols();
@@ -153,6 +158,7 @@ impl CzWork {
     /// interval propagation then proves the set empty. Cost O(n m), plus O(sweeps k m) with
     /// `check`.
     fn intersect_strip(&mut self, d: &[f64], y: f64, e: f64, check: bool) -> Result<()> {
+        self.propagation = None;
         let (n, m) = self.g.shape();
         let (mut row, mut mag) = (vec![0.0; m], 0.0f64);
         for (l, col) in self.g.column_iter().enumerate() {
@@ -196,8 +202,11 @@ impl CzWork {
     }
 
     /// [`Error::Empty`] when interval propagation proves the set empty. Cost O(sweeps k m).
-    fn check_nonempty(&self) -> Result<()> {
-        propagate(&self.a, self.b.as_slice(), &self.slack, PROPAGATION_SWEEPS).map(|_| ())
+    /// Keeps the propagation for the next pivot choice.
+    fn check_nonempty(&mut self) -> Result<()> {
+        let p = propagate(&self.a, self.b.as_slice(), &self.slack, PROPAGATION_SWEEPS)?;
+        self.propagation = Some(p);
+        Ok(())
     }
 
     /// The strips |d_i'x - y_i| <= eps_v_i intersected exactly, one at a time, then one
@@ -241,7 +250,8 @@ pub(crate) fn time_update(
 ) -> Result<ConstrainedZonotope> {
     let mut work = CzWork::load(z);
     work.map_and_add_noise(a, b, u, w);
-    work.reduce(limits)?;
+    let margin = work.dim();
+    work.reduce(limits, margin)?;
     work.store()
 }
 
@@ -283,7 +293,8 @@ pub(crate) fn measurement_update(
 ) -> Result<ConstrainedZonotope> {
     let mut work = CzWork::load(z);
     work.intersect_strips(rows, y, eps_v, || CzWork::load(z))?;
-    work.reduce(limits)
+    let margin = work.dim();
+    work.reduce(limits, margin)
         .map_err(|e| e.at_measurement(rows.len().saturating_sub(1)))?;
     work.store()
 }
@@ -295,7 +306,7 @@ pub(crate) fn reduce_to(z: &ConstrainedZonotope, limits: CzLimits) -> Result<Con
         return Ok(z.clone());
     }
     let mut work = CzWork::load(z);
-    work.reduce(limits)?;
+    work.reduce(limits, 0)?;
     work.store()
 }
 

@@ -29,6 +29,7 @@
 use nalgebra::DMatrix;
 
 use super::{CzLimits, CzWork};
+use crate::lp::next_up;
 use crate::rounding::gamma;
 use crate::sets::constrained_zonotope::hull::{propagate, PROPAGATION_SWEEPS};
 use crate::sets::zonotope::filter::reduce_generators_with_error;
@@ -36,9 +37,16 @@ use crate::{Error, Result};
 
 impl CzWork {
     /// Both reductions (module doc) and the pending errors made generators: at most
-    /// `limits.constraints` rows and `limits.generators` columns. [`Error::Empty`] when the
-    /// propagation proves the set empty; [`Error::Overflow`] on non-finite values.
-    pub(crate) fn reduce(&mut self, limits: CzLimits) -> Result<()> {
+    /// `limits.constraints` rows and `limits.generators` columns. With `margin` > 0 (the
+    /// filter's updates pass n) and room for it (below), a generator reduction goes down to
+    /// `limits.generators - margin`, and an update whose rounding columns fit within the
+    /// bound joins them to private columns ([`Self::absorb_pending_within`]) instead of
+    /// running the lifted reduction: one lifted reduction per filter step instead of two
+    /// (the measurement update's only absorbed the rounding). Otherwise (and for
+    /// `margin = 0`) the lifted reduction absorbs the pending errors, dropping generators only
+    /// above the bound. [`Error::Empty`] when the propagation proves the set empty;
+    /// [`Error::Overflow`] on non-finite values.
+    pub(crate) fn reduce(&mut self, limits: CzLimits, margin: usize) -> Result<()> {
         let finite = |m: &DMatrix<f64>| m.iter().all(|v| v.is_finite());
         let ok = finite(&self.g)
             && finite(&self.a)
@@ -53,7 +61,114 @@ impl CzWork {
             let (i, j) = self.choose_pivot()?;
             self.eliminate(i, j);
         }
-        self.reduce_generators(limits)
+        // The room kept for the next update's rounding columns, and with it the cheap
+        // absorption: only where the room is at most 1/8 of the free budget (measured: at
+        // order 16, 8 n rows, n of the 42 free slots cost 1.12 -> 1.18 in the mean width
+        // ratio; benches/README.md). Elsewhere the lifted reduction absorbs them.
+        let upper = limits.generators;
+        let frame = self.g.nrows() + self.a.nrows();
+        let free = upper.saturating_sub(self.g.nrows() + limits.constraints);
+        let room = if 8 * margin <= free { margin } else { 0 };
+        if room > 0 && self.absorb_pending_within(upper)? {
+            return Ok(());
+        }
+        let m = self.g.ncols();
+        let target = if m <= upper {
+            m
+        } else {
+            (upper - room).max(frame + 1)
+        };
+        self.reduce_generators(target)
+    }
+
+    /// The pending `err` and `slack` made generators without a reduction, when the result
+    /// stays within `cap` columns: each joins a *private* column of its coordinate or row
+    /// (an x-axis column `β e_i` with a zero constraint part, or a constraint column `β e_r`
+    /// with a zero x part: its variable appears nowhere else), whose magnitude becomes
+    /// `|β| + err_i` rounded up — exact, since {β s + t : |s| <= 1, |t| <= e} is the
+    /// segment of half-length |β| + e; a coordinate or row without one gets a new private
+    /// column. Returns `false` (nothing changed) when that would exceed `cap`. Cost O((n + k) m).
+    pub(super) fn absorb_pending_within(&mut self, cap: usize) -> Result<bool> {
+        self.propagation = None;
+        let (n, m) = self.g.shape();
+        let k = self.a.nrows();
+        let mut x_private: Vec<Option<usize>> = vec![None; n];
+        let mut row_private: Vec<Option<usize>> = vec![None; k];
+        for j in 0..m {
+            let single = |v: &[f64]| {
+                let mut at = None;
+                for (i, x) in v.iter().enumerate() {
+                    if *x != 0.0 {
+                        if at.is_some() {
+                            return Err(());
+                        }
+                        at = Some(i);
+                    }
+                }
+                Ok(at)
+            };
+            match (
+                single(self.g.column(j).as_slice()),
+                single(self.a.column(j).as_slice()),
+            ) {
+                (Ok(Some(i)), Ok(None)) => {
+                    x_private[i].get_or_insert(j);
+                }
+                (Ok(None), Ok(Some(r))) => {
+                    row_private[r].get_or_insert(j);
+                }
+                _ => {}
+            }
+        }
+        let missing = |e: &[f64], p: &[Option<usize>]| {
+            e.iter()
+                .zip(p)
+                .filter(|(e, p)| **e > 0.0 && p.is_none())
+                .count()
+        };
+        let (new_x, new_rows) = (
+            missing(&self.err, &x_private),
+            missing(&self.slack, &row_private),
+        );
+        if m + new_x + new_rows > cap {
+            return Ok(false);
+        }
+        let extra = new_x + new_rows;
+        if extra > 0 {
+            self.g = std::mem::take(&mut self.g).insert_columns(m, extra, 0.0);
+            self.a = std::mem::take(&mut self.a).insert_columns(m, extra, 0.0);
+        }
+        let mut next = m;
+        let grow =
+            |v: f64, e: f64| (next_up(v.abs() + e)).copysign(if v < 0.0 { -1.0 } else { 1.0 });
+        for i in 0..n {
+            let e = self.err[i];
+            if e > 0.0 {
+                let j = x_private[i].unwrap_or_else(|| {
+                    next += 1;
+                    next - 1
+                });
+                self.g[(i, j)] = grow(self.g[(i, j)], e);
+            }
+        }
+        for r in 0..k {
+            let e = self.slack[r];
+            if e > 0.0 {
+                let j = row_private[r].unwrap_or_else(|| {
+                    next += 1;
+                    next - 1
+                });
+                self.a[(r, j)] = grow(self.a[(r, j)], e);
+            }
+        }
+        if !v_finite(&self.g) || !v_finite(&self.a) {
+            return Err(Error::Overflow {
+                what: "constrained zonotope",
+            });
+        }
+        self.err.iter_mut().for_each(|e| *e = 0.0);
+        self.slack.iter_mut().for_each(|e| *e = 0.0);
+        Ok(true)
     }
 
     /// σ_r of the module doc: the scale of constraint row r in the lifted space.
@@ -77,9 +192,13 @@ impl CzWork {
     }
 
     /// The pivot (row, column) of least estimated loss (module doc).
-    fn choose_pivot(&self) -> Result<(usize, usize)> {
-        let p = propagate(&self.a, self.b.as_slice(), &self.slack, PROPAGATION_SWEEPS)?;
-        let sigma = self.row_scales();
+    fn choose_pivot(&mut self) -> Result<(usize, usize)> {
+        let p = match self.propagation.take() {
+            Some(p) => p,
+            None => propagate(&self.a, self.b.as_slice(), &self.slack, PROPAGATION_SWEEPS)?,
+        };
+        // The row scales only for columns with no x part (computed on first use).
+        let mut sigma: Option<Vec<f64>> = None;
         let (k, m) = self.a.shape();
         let row_max: Vec<f64> = self.a.row_iter().map(|r| r.amax()).collect();
         let mut best: Option<(f64, f64, usize, usize)> = None;
@@ -98,14 +217,18 @@ impl CzWork {
             let Some((rel, i)) = piv else { continue };
             let (lo, hi) = p.implied[j];
             let excess = ((-lo).max(hi) - 1.0).max(0.0);
-            let lifted: f64 = self.g.column(j).norm_squared()
-                + (0..k)
-                    .map(|r| (sigma[r] * self.a[(r, j)]).powi(2))
-                    .sum::<f64>();
             // Loss of dropping |xi_j| <= 1: the excess times the x-space size of the
             // generator; a column with no x part (a strip's own column) by its lifted size.
             let gn = self.g.column(j).norm();
-            let size = if gn > 0.0 { gn } else { lifted.sqrt() };
+            let size = if gn > 0.0 {
+                gn
+            } else {
+                let sigma = sigma.get_or_insert_with(|| self.row_scales());
+                (0..k)
+                    .map(|r| (sigma[r] * self.a[(r, j)]).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            };
             let cost = if excess == 0.0 { 0.0 } else { excess * size };
             let better = match best {
                 None => true,
@@ -127,6 +250,7 @@ impl CzWork {
     /// `j == usize::MAX`: row `i` is zero and is dropped alone (exact: the propagation
     /// accepted it).
     fn eliminate(&mut self, i: usize, j: usize) {
+        self.propagation = None;
         if j != usize::MAX {
             let (n, m) = self.g.shape();
             let k = self.a.nrows();
@@ -166,11 +290,12 @@ impl CzWork {
 
     /// The generator reduction to `limits.generators` columns (module doc), the pending `err`
     /// and `slack` joining it. Exact when nothing is dropped.
-    fn reduce_generators(&mut self, limits: CzLimits) -> Result<()> {
+    fn reduce_generators(&mut self, cap: usize) -> Result<()> {
+        self.propagation = None;
         let (n, m) = self.g.shape();
         let k = self.a.nrows();
         let pending = self.err.iter().chain(&self.slack).any(|e| *e != 0.0);
-        if m <= limits.generators && !pending {
+        if m <= cap && !pending {
             return Ok(());
         }
         // Row scales rounded to powers of two: scaling and unscaling are exact.
@@ -194,7 +319,7 @@ impl CzWork {
         }
         let mut err: Vec<f64> = self.err.clone();
         err.extend(self.slack.iter().zip(&scale).map(|(s, f)| s * f));
-        let reduced = reduce_generators_with_error(&lifted, &err, limits.generators)?;
+        let reduced = reduce_generators_with_error(&lifted, &err, cap)?;
         let r = reduced.ncols();
         let mut g = reduced.rows(0, n).clone_owned();
         let mut a = DMatrix::zeros(k, r);
