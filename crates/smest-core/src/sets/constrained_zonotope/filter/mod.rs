@@ -17,10 +17,14 @@
 //! `{c + G xi : |xi|_inf <= 1, |A xi - b| <= slack} ⊕ B(0, err)`. Every kernel adds the
 //! a-priori bound of its own rounding to `err` (errors in c and G, x-space) or to `slack`
 //! (errors in A and b: the exactly feasible xi then satisfies the computed rows only up to
-//! `slack`). Before a set is stored both are absorbed by the lifted reduction ([`reduce`]) as
-//! the box B(0, (err, slack)) of the lifted space: `err` as x-space noise, `slack` as
-//! A xi + diag(slack) s = b with s free in the box. So every stored set contains the exact
-//! result.
+//! `slack`). Before a set is stored both become generators ([`reduce`]): joined to private
+//! columns (an x-axis column with no constraint part, a constraint column of one row with no
+//! x part, grown by the bound, exact) when they fit in the generator bound, otherwise absorbed
+//! by the lifted reduction as the box B(0, (err, slack)) of the lifted space. So every stored
+//! set contains the exact result.
+//!
+//! Cost: one lifted reduction per filter step at the default limits (the time update's, which
+//! leaves n columns of room for the measurement update's rounding); O((n + k)^2 m) each.
 
 mod reduce;
 

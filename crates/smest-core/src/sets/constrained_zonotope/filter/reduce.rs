@@ -23,8 +23,14 @@
 //!
 //! Rounding: each pivot's error goes to `err` (x rows) and `slack` (constraint rows), with
 //! the a-priori bound `gamma_2 (|g| + |λ a|)` per updated entry, and the residual of the
-//! eliminated column; the reduction absorbs both as the box B(0, (err, σ slack)) of the
-//! lifted space, so the stored set has no pending error.
+//! eliminated column. Both join private columns when the result fits the generator bound
+//! (a strip's own column stays private to its row until that row is eliminated, so the
+//! slack of the rows usually needs no new column; the x-space error needs up to n), else the
+//! generator reduction absorbs them as the box B(0, (err, σ slack)) of the lifted space; so
+//! the stored set has no pending error. Measured (benches/README.md, 2026-12-24): the
+//! measurement update's lifted reduction only absorbed rounding; with n columns of room left
+//! by the time update's reduction it is skipped, -39% instructions per step at the default
+//! limits, mean / worst width ratio 1.057 / 1.251 -> 1.066 / 1.279.
 
 use nalgebra::DMatrix;
 
