@@ -145,28 +145,8 @@ impl CzWork {
             self.a = std::mem::take(&mut self.a).insert_columns(m, extra, 0.0);
         }
         let mut next = m;
-        let grow =
-            |v: f64, e: f64| (next_up(v.abs() + e)).copysign(if v < 0.0 { -1.0 } else { 1.0 });
-        for i in 0..n {
-            let e = self.err[i];
-            if e > 0.0 {
-                let j = x_private[i].unwrap_or_else(|| {
-                    next += 1;
-                    next - 1
-                });
-                self.g[(i, j)] = grow(self.g[(i, j)], e);
-            }
-        }
-        for r in 0..k {
-            let e = self.slack[r];
-            if e > 0.0 {
-                let j = row_private[r].unwrap_or_else(|| {
-                    next += 1;
-                    next - 1
-                });
-                self.a[(r, j)] = grow(self.a[(r, j)], e);
-            }
-        }
+        grow_private(&mut self.g, &self.err, &x_private, &mut next);
+        grow_private(&mut self.a, &self.slack, &row_private, &mut next);
         if !v_finite(&self.g) || !v_finite(&self.a) {
             return Err(Error::Overflow {
                 what: "constrained zonotope",
@@ -387,6 +367,26 @@ fn subtract_pivot_row(
     let mj = m[(r, j)];
     let resid = (mj - mult * pivot[j]).abs() + g2 * (mj.abs() + (mult * pivot[j]).abs());
     g2 * mag + resid
+}
+
+/// Row i of `mat`: the bound `bounds[i]` added to the magnitude of its private column
+/// (rounded up, the sign kept), or to a new column `*next` (counted up) when it has none.
+fn grow_private(
+    mat: &mut DMatrix<f64>,
+    bounds: &[f64],
+    private: &[Option<usize>],
+    next: &mut usize,
+) {
+    for (i, (&e, p)) in bounds.iter().zip(private).enumerate() {
+        if e > 0.0 {
+            let j = p.unwrap_or_else(|| {
+                *next += 1;
+                *next - 1
+            });
+            let v = mat[(i, j)];
+            mat[(i, j)] = next_up(v.abs() + e).copysign(if v < 0.0 { -1.0 } else { 1.0 });
+        }
+    }
 }
 
 fn v_finite(m: &DMatrix<f64>) -> bool {
