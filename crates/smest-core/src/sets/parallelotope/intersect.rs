@@ -70,8 +70,27 @@ where
         Ok(out)
     }
 
-    /// Absorb the carried bound `pending` (certified) and clear it.
-    fn absorb_pending(&mut self, pending: &mut [f64]) -> Result<()> {
+    /// One step of a deferred Theorem 2.6 sequence driven by the caller (as
+    /// [`Self::intersect_slabs`], for callers that decide strip by strip, e.g. from the current
+    /// set): the strip `|d . x - y| <= e` widened by `|d| . pending`, this kernel's rounding
+    /// bound added to `pending` (length n) instead of absorbed. The truth stays in
+    /// `self + B(0, pending)`; [`Self::absorb_pending`] ends the sequence (one certificate).
+    /// Errors as `intersect_slabs` (empty: the set and `pending` unchanged). Cost O(n^2).
+    pub(crate) fn intersect_slab_pending(
+        &mut self,
+        d: &[f64],
+        y: f64,
+        e: f64,
+        pending: &mut [f64],
+    ) -> Result<()> {
+        let n = self.dim();
+        with_scratch(7 * n, |buf| {
+            self.intersect_slab_deferred(d, y, e, pending, buf)
+        })
+    }
+
+    /// Absorb the carried bound `pending` (certified, O(n^3)) and clear it.
+    pub(crate) fn absorb_pending(&mut self, pending: &mut [f64]) -> Result<()> {
         let e = OVector::<f64, D>::from_column_slice_generic(
             self.center.shape_generic().0,
             nalgebra::U1,
