@@ -101,8 +101,7 @@ const CASES: &[(usize, usize, f64)] = &[
 
 /// The targets of issue 11 at the default limits (order 32, 12 n constraints), 30 steps,
 /// 3 systems of each of the 6 configurations (n = 2, 4, 6; stable and marginally stable):
-/// measured mean 1.066, worst coordinate 1.279 (targets 1.15 / 1.3; 1.057 / 1.251 before the
-/// rounding columns of 2026-12-24). At order 16 with 8 n
+/// measured mean 1.057, worst coordinate 1.251 (targets 1.15 / 1.3). At order 16 with 8 n
 /// constraints (a quarter of the generators' cost): mean 1.112 / worst 1.573, asserted
 /// at that level.
 #[test]

@@ -17,14 +17,10 @@
 //! `{c + G xi : |xi|_inf <= 1, |A xi - b| <= slack} ⊕ B(0, err)`. Every kernel adds the
 //! a-priori bound of its own rounding to `err` (errors in c and G, x-space) or to `slack`
 //! (errors in A and b: the exactly feasible xi then satisfies the computed rows only up to
-//! `slack`). Before a set is stored both become generators ([`reduce`]): joined to private
-//! columns (an x-axis column with no constraint part, a constraint column of one row with no
-//! x part, grown by the bound, exact) when they fit in the generator bound, otherwise absorbed
-//! by the lifted reduction as the box B(0, (err, slack)) of the lifted space. So every stored
-//! set contains the exact result.
-//!
-//! Cost: one lifted reduction per filter step at the default limits (the time update's, which
-//! leaves n columns of room for the measurement update's rounding); O((n + k)^2 m) each.
+//! `slack`). Before a set is stored both are absorbed by the lifted reduction ([`reduce`]) as
+//! the box B(0, (err, slack)) of the lifted space: `err` as x-space noise, `slack` as
+//! A xi + diag(slack) s = b with s free in the box. So every stored set contains the exact
+//! result.
 
 mod reduce;
 
@@ -80,7 +76,7 @@ pub(crate) struct CzWork {
     err: Vec<f64>,
     slack: Vec<f64>,
     /// The propagation of the current rows, when [`Self::check_nonempty`] computed it and
-    /// nothing changed since (the first pivot choice reuses it).
+    /// nothing changed since (the first pivot choice reuses it: identical results).
     propagation: Option<Propagation>,
 }
 
@@ -254,8 +250,7 @@ pub(crate) fn time_update(
 ) -> Result<ConstrainedZonotope> {
     let mut work = CzWork::load(z);
     work.map_and_add_noise(a, b, u, w);
-    let margin = work.dim();
-    work.reduce(limits, margin)?;
+    work.reduce(limits)?;
     work.store()
 }
 
@@ -297,8 +292,7 @@ pub(crate) fn measurement_update(
 ) -> Result<ConstrainedZonotope> {
     let mut work = CzWork::load(z);
     work.intersect_strips(rows, y, eps_v, || CzWork::load(z))?;
-    let margin = work.dim();
-    work.reduce(limits, margin)
+    work.reduce(limits)
         .map_err(|e| e.at_measurement(rows.len().saturating_sub(1)))?;
     work.store()
 }
@@ -310,7 +304,7 @@ pub(crate) fn reduce_to(z: &ConstrainedZonotope, limits: CzLimits) -> Result<Con
         return Ok(z.clone());
     }
     let mut work = CzWork::load(z);
-    work.reduce(limits, 0)?;
+    work.reduce(limits)?;
     work.store()
 }
 

@@ -23,19 +23,12 @@
 //!
 //! Rounding: each pivot's error goes to `err` (x rows) and `slack` (constraint rows), with
 //! the a-priori bound `gamma_2 (|g| + |λ a|)` per updated entry, and the residual of the
-//! eliminated column. Both join private columns when the result fits the generator bound
-//! (a strip's own column stays private to its row until that row is eliminated, so the
-//! slack of the rows usually needs no new column; the x-space error needs up to n), else the
-//! generator reduction absorbs them as the box B(0, (err, σ slack)) of the lifted space; so
-//! the stored set has no pending error. Measured (benches/README.md, 2026-12-24): the
-//! measurement update's lifted reduction only absorbed rounding; with n columns of room left
-//! by the time update's reduction it is skipped, -39% instructions per step at the default
-//! limits, mean / worst width ratio 1.057 / 1.251 -> 1.066 / 1.279.
+//! eliminated column; the reduction absorbs both as the box B(0, (err, σ slack)) of the
+//! lifted space, so the stored set has no pending error.
 
 use nalgebra::DMatrix;
 
 use super::{CzLimits, CzWork};
-use crate::lp::next_up;
 use crate::rounding::gamma;
 use crate::sets::constrained_zonotope::hull::{propagate, PROPAGATION_SWEEPS};
 use crate::sets::zonotope::filter::reduce_generators_with_error;
@@ -43,16 +36,9 @@ use crate::{Error, Result};
 
 impl CzWork {
     /// Both reductions (module doc) and the pending errors made generators: at most
-    /// `limits.constraints` rows and `limits.generators` columns. With `margin` > 0 (the
-    /// filter's updates pass n) and room for it (below), a generator reduction goes down to
-    /// `limits.generators - margin`, and an update whose rounding columns fit within the
-    /// bound joins them to private columns ([`Self::absorb_pending_within`]) instead of
-    /// running the lifted reduction: one lifted reduction per filter step instead of two
-    /// (the measurement update's only absorbed the rounding). Otherwise (and for
-    /// `margin = 0`) the lifted reduction absorbs the pending errors, dropping generators only
-    /// above the bound. [`Error::Empty`] when the propagation proves the set empty;
-    /// [`Error::Overflow`] on non-finite values.
-    pub(crate) fn reduce(&mut self, limits: CzLimits, margin: usize) -> Result<()> {
+    /// `limits.constraints` rows and `limits.generators` columns. [`Error::Empty`] when the
+    /// propagation proves the set empty; [`Error::Overflow`] on non-finite values.
+    pub(crate) fn reduce(&mut self, limits: CzLimits) -> Result<()> {
         let finite = |m: &DMatrix<f64>| m.iter().all(|v| v.is_finite());
         let ok = finite(&self.g)
             && finite(&self.a)
@@ -67,94 +53,7 @@ impl CzWork {
             let (i, j) = self.choose_pivot()?;
             self.eliminate(i, j);
         }
-        // The room kept for the next update's rounding columns, and with it the cheap
-        // absorption: only where the room is at most 1/8 of the free budget (measured: at
-        // order 16, 8 n rows, n of the 42 free slots cost 1.12 -> 1.18 in the mean width
-        // ratio; benches/README.md). Elsewhere the lifted reduction absorbs them.
-        let upper = limits.generators;
-        let frame = self.g.nrows() + self.a.nrows();
-        let free = upper.saturating_sub(self.g.nrows() + limits.constraints);
-        let room = if 8 * margin <= free { margin } else { 0 };
-        if room > 0 && self.absorb_pending_within(upper)? {
-            return Ok(());
-        }
-        let m = self.g.ncols();
-        let target = if m <= upper {
-            m
-        } else {
-            (upper - room).max(frame + 1)
-        };
-        self.reduce_generators(target)
-    }
-
-    /// The pending `err` and `slack` made generators without a reduction, when the result
-    /// stays within `cap` columns: each joins a *private* column of its coordinate or row
-    /// (an x-axis column `β e_i` with a zero constraint part, or a constraint column `β e_r`
-    /// with a zero x part: its variable appears nowhere else), whose magnitude becomes
-    /// `|β| + err_i` rounded up — exact, since {β s + t : |s| <= 1, |t| <= e} is the
-    /// segment of half-length |β| + e; a coordinate or row without one gets a new private
-    /// column. Returns `false` (nothing changed) when that would exceed `cap`. Cost O((n + k) m).
-    pub(super) fn absorb_pending_within(&mut self, cap: usize) -> Result<bool> {
-        self.propagation = None;
-        let (n, m) = self.g.shape();
-        let k = self.a.nrows();
-        let mut x_private: Vec<Option<usize>> = vec![None; n];
-        let mut row_private: Vec<Option<usize>> = vec![None; k];
-        for j in 0..m {
-            let single = |v: &[f64]| {
-                let mut at = None;
-                for (i, x) in v.iter().enumerate() {
-                    if *x != 0.0 {
-                        if at.is_some() {
-                            return Err(());
-                        }
-                        at = Some(i);
-                    }
-                }
-                Ok(at)
-            };
-            match (
-                single(self.g.column(j).as_slice()),
-                single(self.a.column(j).as_slice()),
-            ) {
-                (Ok(Some(i)), Ok(None)) => {
-                    x_private[i].get_or_insert(j);
-                }
-                (Ok(None), Ok(Some(r))) => {
-                    row_private[r].get_or_insert(j);
-                }
-                _ => {}
-            }
-        }
-        let missing = |e: &[f64], p: &[Option<usize>]| {
-            e.iter()
-                .zip(p)
-                .filter(|(e, p)| **e > 0.0 && p.is_none())
-                .count()
-        };
-        let (new_x, new_rows) = (
-            missing(&self.err, &x_private),
-            missing(&self.slack, &row_private),
-        );
-        if m + new_x + new_rows > cap {
-            return Ok(false);
-        }
-        let extra = new_x + new_rows;
-        if extra > 0 {
-            self.g = std::mem::take(&mut self.g).insert_columns(m, extra, 0.0);
-            self.a = std::mem::take(&mut self.a).insert_columns(m, extra, 0.0);
-        }
-        let mut next = m;
-        grow_private(&mut self.g, &self.err, &x_private, &mut next);
-        grow_private(&mut self.a, &self.slack, &row_private, &mut next);
-        if !v_finite(&self.g) || !v_finite(&self.a) {
-            return Err(Error::Overflow {
-                what: "constrained zonotope",
-            });
-        }
-        self.err.iter_mut().for_each(|e| *e = 0.0);
-        self.slack.iter_mut().for_each(|e| *e = 0.0);
-        Ok(true)
+        self.reduce_generators(limits)
     }
 
     /// σ_r of the module doc: the scale of constraint row r in the lifted space.
@@ -276,12 +175,12 @@ impl CzWork {
 
     /// The generator reduction to `limits.generators` columns (module doc), the pending `err`
     /// and `slack` joining it. Exact when nothing is dropped.
-    fn reduce_generators(&mut self, cap: usize) -> Result<()> {
+    fn reduce_generators(&mut self, limits: CzLimits) -> Result<()> {
         self.propagation = None;
         let (n, m) = self.g.shape();
         let k = self.a.nrows();
         let pending = self.err.iter().chain(&self.slack).any(|e| *e != 0.0);
-        if m <= cap && !pending {
+        if m <= limits.generators && !pending {
             return Ok(());
         }
         // Row scales rounded to powers of two: scaling and unscaling are exact.
@@ -305,7 +204,7 @@ impl CzWork {
         }
         let mut err: Vec<f64> = self.err.clone();
         err.extend(self.slack.iter().zip(&scale).map(|(s, f)| s * f));
-        let reduced = reduce_generators_with_error(&lifted, &err, cap)?;
+        let reduced = reduce_generators_with_error(&lifted, &err, limits.generators)?;
         let r = reduced.ncols();
         let mut g = reduced.rows(0, n).clone_owned();
         let mut a = DMatrix::zeros(k, r);
@@ -367,26 +266,6 @@ fn subtract_pivot_row(
     let mj = m[(r, j)];
     let resid = (mj - mult * pivot[j]).abs() + g2 * (mj.abs() + (mult * pivot[j]).abs());
     g2 * mag + resid
-}
-
-/// Row i of `mat`: the bound `bounds[i]` added to the magnitude of its private column
-/// (rounded up, the sign kept), or to a new column `*next` (counted up) when it has none.
-fn grow_private(
-    mat: &mut DMatrix<f64>,
-    bounds: &[f64],
-    private: &[Option<usize>],
-    next: &mut usize,
-) {
-    for (i, (&e, p)) in bounds.iter().zip(private).enumerate() {
-        if e > 0.0 {
-            let j = p.unwrap_or_else(|| {
-                *next += 1;
-                *next - 1
-            });
-            let v = mat[(i, j)];
-            mat[(i, j)] = next_up(v.abs() + e).copysign(if v < 0.0 { -1.0 } else { 1.0 });
-        }
-    }
 }
 
 fn v_finite(m: &DMatrix<f64>) -> bool {
