@@ -77,9 +77,13 @@ impl CzWork {
     }
 
     /// The pivot (row, column) of least estimated loss (module doc).
-    fn choose_pivot(&self) -> Result<(usize, usize)> {
-        let p = propagate(&self.a, self.b.as_slice(), &self.slack, PROPAGATION_SWEEPS)?;
-        let sigma = self.row_scales();
+    fn choose_pivot(&mut self) -> Result<(usize, usize)> {
+        let p = match self.propagation.take() {
+            Some(p) => p,
+            None => propagate(&self.a, self.b.as_slice(), &self.slack, PROPAGATION_SWEEPS)?,
+        };
+        // The row scales only for columns with no x part (computed on first use).
+        let mut sigma: Option<Vec<f64>> = None;
         let (k, m) = self.a.shape();
         let row_max: Vec<f64> = self.a.row_iter().map(|r| r.amax()).collect();
         let mut best: Option<(f64, f64, usize, usize)> = None;
@@ -98,14 +102,18 @@ impl CzWork {
             let Some((rel, i)) = piv else { continue };
             let (lo, hi) = p.implied[j];
             let excess = ((-lo).max(hi) - 1.0).max(0.0);
-            let lifted: f64 = self.g.column(j).norm_squared()
-                + (0..k)
-                    .map(|r| (sigma[r] * self.a[(r, j)]).powi(2))
-                    .sum::<f64>();
             // Loss of dropping |xi_j| <= 1: the excess times the x-space size of the
             // generator; a column with no x part (a strip's own column) by its lifted size.
             let gn = self.g.column(j).norm();
-            let size = if gn > 0.0 { gn } else { lifted.sqrt() };
+            let size = if gn > 0.0 {
+                gn
+            } else {
+                let sigma = sigma.get_or_insert_with(|| self.row_scales());
+                (0..k)
+                    .map(|r| (sigma[r] * self.a[(r, j)]).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            };
             let cost = if excess == 0.0 { 0.0 } else { excess * size };
             let better = match best {
                 None => true,
@@ -127,6 +135,7 @@ impl CzWork {
     /// `j == usize::MAX`: row `i` is zero and is dropped alone (exact: the propagation
     /// accepted it).
     fn eliminate(&mut self, i: usize, j: usize) {
+        self.propagation = None;
         if j != usize::MAX {
             let (n, m) = self.g.shape();
             let k = self.a.nrows();
@@ -167,6 +176,7 @@ impl CzWork {
     /// The generator reduction to `limits.generators` columns (module doc), the pending `err`
     /// and `slack` joining it. Exact when nothing is dropped.
     fn reduce_generators(&mut self, limits: CzLimits) -> Result<()> {
+        self.propagation = None;
         let (n, m) = self.g.shape();
         let k = self.a.nrows();
         let pending = self.err.iter().chain(&self.slack).any(|e| *e != 0.0);
