@@ -11,32 +11,12 @@ use common::config;
 use proptest::prelude::*;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use slam_common::pose::{assert_pose_inside, pose_world, PoseParams, PoseWorld};
+use slam_common::pose::{pose_world, run_pose, strict, PoseParams, PoseWorld};
 use smest_core::slam::{OutlierPolicy, PoseSet, PoseSlam, PoseSlamOptions};
 use smest_core::{Box2, Parallelogram};
 
 fn run<S: PoseSet>(w: &PoseWorld, options: PoseSlamOptions, what: &str) -> PoseSlam<S> {
-    let mut s = PoseSlam::<S>::new(options).unwrap();
-    assert_pose_inside(&s, w, 0, what);
-    for k in 0..w.odo.len() {
-        let (o, b) = (w.odo[k], w.bounds[k]);
-        s.predict(o[0], o[1], o[2], b[0], b[1], b[2]).unwrap();
-        let r = s.update(&w.scans[k].view()).unwrap();
-        assert!(
-            r.clean(),
-            "{what}: step {k}: clean data flagged: {:?}",
-            s.outliers()
-        );
-        assert_pose_inside(&s, w, k + 1, what);
-    }
-    s
-}
-
-fn strict() -> PoseSlamOptions {
-    PoseSlamOptions {
-        outliers: OutlierPolicy::Strict,
-        ..Default::default()
-    }
+    run_pose(w, options, &[], what)
 }
 
 proptest! {

@@ -9,10 +9,8 @@ mod slam_common;
 
 use common::config;
 use proptest::prelude::*;
-use slam_common::pose::{assert_pose_inside, pose_world, PoseParams, PoseWorld};
-use smest_core::slam::{
-    HeadingInterval, OutlierPolicy, PoseSet, PoseSlam, PoseSlamOptions, TurnWindow,
-};
+use slam_common::pose::{pose_world, run_pose, strict, PoseParams, PoseWorld};
+use smest_core::slam::{HeadingInterval, OutlierPolicy, PoseSlam, PoseSlamOptions, TurnWindow};
 use smest_core::{Box2, Error, Parallelogram};
 
 /// The tightest windows that hold on `w`: for each length, the largest |summed true turn -
@@ -41,35 +39,6 @@ fn true_windows(w: &PoseWorld, lengths: &[usize]) -> Vec<TurnWindow> {
     out
 }
 
-fn run<S: PoseSet>(
-    w: &PoseWorld,
-    options: PoseSlamOptions,
-    windows: &[TurnWindow],
-    what: &str,
-) -> PoseSlam<S> {
-    let mut s = PoseSlam::<S>::new(options).unwrap();
-    s.set_turn_windows(windows).unwrap();
-    for k in 0..w.odo.len() {
-        let (o, b) = (w.odo[k], w.bounds[k]);
-        s.predict(o[0], o[1], o[2], b[0], b[1], b[2]).unwrap();
-        s.update(&w.scans[k].view()).unwrap();
-        assert_pose_inside(&s, w, k + 1, what);
-    }
-    assert_eq!(
-        s.turn_windows().conflicts(),
-        0,
-        "{what}: a true window conflicted"
-    );
-    s
-}
-
-fn strict() -> PoseSlamOptions {
-    PoseSlamOptions {
-        outliers: OutlierPolicy::Strict,
-        ..Default::default()
-    }
-}
-
 proptest! {
     #![proptest_config(config(100))]
 
@@ -80,8 +49,8 @@ proptest! {
         let w = pose_world(seed, PoseParams { m, steps, visibility: vis });
         let win = true_windows(&w, &[1, 2, 3, 5, 8, 13]);
         for o in [strict(), PoseSlamOptions::default()] {
-            run::<Box2>(&w, o, &win, "box");
-            run::<Parallelogram>(&w, o, &win, "parallelogram");
+            run_pose::<Box2>(&w, o, &win, "box");
+            run_pose::<Parallelogram>(&w, o, &win, "parallelogram");
         }
     }
 }

@@ -4,7 +4,7 @@
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use smest_core::nalgebra::Vector2;
-use smest_core::slam::{PoseSet, PoseSlam};
+use smest_core::slam::{OutlierPolicy, PoseSet, PoseSlam, PoseSlamOptions, TurnWindow};
 
 use super::{assert_map_inside, measure, noise, square_landmarks, Scan};
 
@@ -105,4 +105,42 @@ pub fn assert_pose_inside<S: PoseSet>(s: &PoseSlam<S>, w: &PoseWorld, k: usize, 
         w.theta[k],
         s.heading()
     );
+}
+
+/// Runs `w` step by step with `options` and `windows`, asserting after every step that no
+/// clean measurement is flagged, no true window conflicts and the truth is inside.
+pub fn run_pose<S: PoseSet>(
+    w: &PoseWorld,
+    options: PoseSlamOptions,
+    windows: &[TurnWindow],
+    what: &str,
+) -> PoseSlam<S> {
+    let mut s = PoseSlam::<S>::new(options).unwrap();
+    s.set_turn_windows(windows).unwrap();
+    assert_pose_inside(&s, w, 0, what);
+    for k in 0..w.odo.len() {
+        let (o, b) = (w.odo[k], w.bounds[k]);
+        s.predict(o[0], o[1], o[2], b[0], b[1], b[2]).unwrap();
+        let r = s.update(&w.scans[k].view()).unwrap();
+        assert!(
+            r.clean(),
+            "{what}: step {k}: clean data flagged: {:?}",
+            s.outliers()
+        );
+        assert_pose_inside(&s, w, k + 1, what);
+    }
+    assert_eq!(
+        s.turn_windows().conflicts(),
+        0,
+        "{what}: a true window conflicted"
+    );
+    s
+}
+
+/// The default options with the strict policy.
+pub fn strict() -> PoseSlamOptions {
+    PoseSlamOptions {
+        outliers: OutlierPolicy::Strict,
+        ..Default::default()
+    }
 }
