@@ -62,6 +62,7 @@ import numpy as np
 from smest.datasets import mrclam as loader
 from smest.datasets.mrclam import Inputs
 
+from .bound_fit import least_mean_cover, least_mean_side_bound
 from .pose_inputs import CommandPath, build_steps
 from .turn_windows import fit_turn_windows
 
@@ -88,7 +89,6 @@ MAX_STEP_S = 1.0
 WINDOW = 16
 DELAYS = np.round(np.arange(0.0, 0.5001, 0.02), 2)
 RANGE_KEYS = ("lower_a", "lower_b", "upper_a", "upper_b")
-SLOPES = np.round(np.arange(0.0, 1.5001, 0.01), 2)
 
 
 @dataclass
@@ -216,19 +216,6 @@ def _wrap(a: np.ndarray) -> np.ndarray:
     return (a + np.pi) % (2 * np.pi) - np.pi
 
 
-def least_mean_side_bound(err: np.ndarray, x: np.ndarray, q: float) -> tuple[float, float]:
-    """(a, b) with ``err <= a + b x`` for the ``q`` share and the least mean ``a + b x``
-    (signed ``err``; ``a`` may be negative, ``b >= 0``)."""
-    best = None
-    xm = float(np.mean(x))
-    for b in SLOPES:
-        a = float(np.quantile(err - b * x, q))
-        if best is None or a + b * xm < best[0] - 1e-15:
-            best = (a + b * xm, a, float(b))
-    assert best is not None
-    return best[1], best[2]
-
-
 def _least_mean_window_bound(
     err: list[np.ndarray], x: list[np.ndarray], q: float, window: int
 ) -> tuple[float, float]:
@@ -245,15 +232,7 @@ def _least_mean_window_bound(
         raise ValueError(f"calibration: no log has {window} steps")
     se = np.concatenate([r[0] for r in runs])
     sx = np.concatenate([r[1] for r in runs])
-    xm = float(np.mean(np.concatenate(x)))
-    best = None
-    for b in SLOPES:
-        a = float(np.quantile(np.maximum(0.0, se - b * sx), q)) / window
-        mean = a + b * xm
-        if best is None or mean < best[0] - 1e-15:
-            best = (mean, a, float(b))
-    assert best is not None
-    return best[1], best[2]
+    return least_mean_cover(se, sx, q, float(np.mean(np.concatenate(x))), window)
 
 
 def _true_steps(robot: loader.Robot, times: np.ndarray) -> np.ndarray:

@@ -19,12 +19,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from .bound_fit import least_mean_cover
+
 __all__ = ["TURN_WINDOW_STEPS", "fit_turn_windows"]
 
 #: Window lengths fitted (steps; about 0.5-1 s each on MRCLAM).
 TURN_WINDOW_STEPS = (32, 64, 128, 256, 512, 1024)
-#: Slopes tried for b.
-SLOPES = np.round(np.arange(0.0, 1.5001, 0.01), 2)
 
 
 def _runs(err: np.ndarray, turn: np.ndarray, w: int) -> tuple[np.ndarray, np.ndarray]:
@@ -40,14 +40,7 @@ def _fit(runs: list[tuple[np.ndarray, np.ndarray]], q: float) -> tuple[float, fl
         return None
     se = np.concatenate([r[0] for r in runs])
     sx = np.concatenate([r[1] for r in runs])
-    best = None
-    for b in SLOPES:
-        big_a = float(np.quantile(np.maximum(0.0, se - b * sx), q))
-        mean = big_a + b * float(np.mean(sx))
-        if best is None or mean < best[0] - 1e-15:
-            best = (mean, big_a, float(b))
-    assert best is not None
-    return best[1], best[2]
+    return least_mean_cover(se, sx, q, float(np.mean(sx)))
 
 
 def fit_turn_windows(
