@@ -9,7 +9,6 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use smest_core::nalgebra::{DMatrix, Vector2};
-use smest_core::slam::turn_windows::MAX_TURN_WINDOW_STEPS;
 use smest_core::slam::{
     HeadingInterval, OutlierPolicy, PoseCheckpoint, PoseLog, PoseOutlier, PoseOutlierStage,
     PoseSet, PoseSlam, PoseSlamOptions, RangeBearingScan, Recovery, RecoveryReason, TurnRecord,
@@ -654,16 +653,16 @@ fn turn_windows_arg(py: Python<'_>, m: &DMatrix<f64>) -> PyResult<Vec<TurnWindow
     (0..m.nrows())
         .map(|i| {
             let steps = m[(i, 0)];
-            if !(steps >= 1.0 && steps.fract() == 0.0 && steps <= MAX_TURN_WINDOW_STEPS as f64) {
+            if !(steps >= 1.0 && steps.fract() == 0.0) {
                 return Err(InvalidInputError::new_err(
                     py,
                     format!(
-                        "turn_windows: steps must be a whole number in 1..={MAX_TURN_WINDOW_STEPS}, got {steps} (row {i})"
+                        "turn_windows: steps must be a whole number >= 1, got {steps} (row {i})"
                     ),
                 ));
             }
             Ok(TurnWindow {
-                steps: steps as usize,
+                steps: steps as usize, // saturates; the core refuses beyond its limit
                 a: m[(i, 1)],
                 b: m[(i, 2)],
             })

@@ -34,7 +34,7 @@ use super::pose_records::{
     OutlierPolicy, PoseOutlier, PoseOutlierStage, PoseSlamOptions, PoseUpdate, Recovery,
 };
 use super::set::SlamSet;
-use super::turn_windows::{TurnMark, TurnWindow, TurnWindows};
+use super::turn_windows::{TurnWindow, TurnWindows};
 use crate::check::{finite_scalar, nonnegative, scalars};
 use crate::Shape;
 use crate::{Box2, Error, Parallelogram, Result};
@@ -318,20 +318,6 @@ impl<S: PoseSet> PoseSlam<S> {
         eps_lateral: f64,
         eps_turn: f64,
     ) -> Result<()> {
-        self.predict_marked(forward, lateral, turn, eps_forward, eps_lateral, eps_turn)
-            .map(|_| ())
-    }
-
-    /// [`PoseSlam::predict`], returning the mark that undoes its turn-window record.
-    fn predict_marked(
-        &mut self,
-        forward: f64,
-        lateral: f64,
-        turn: f64,
-        eps_forward: f64,
-        eps_lateral: f64,
-        eps_turn: f64,
-    ) -> Result<TurnMark> {
         let bounds = [eps_forward, eps_lateral, eps_turn];
         let bound_names = ["eps_forward", "eps_lateral", "eps_turn"];
         scalars(
@@ -367,7 +353,8 @@ impl<S: PoseSet> PoseSlam<S> {
         self.robot = robot;
         self.heading = heading;
         self.step += 1;
-        Ok(self.turns.commit(pending))
+        self.turns.commit(pending);
+        Ok(())
     }
 
     /// Measurement update with robot-frame ranges and bearings (`z.bearings` relative to the
@@ -409,15 +396,10 @@ impl<S: PoseSet> PoseSlam<S> {
             let (robot, heading, step) = (self.robot.clone(), self.heading, self.step);
             let (o, b) = (log.odometry[k], log.bounds[k]);
             let z = log.measurements.slice(log.starts[k]..log.starts[k + 1]);
-            let mark = match self.predict_marked(o[0], o[1], o[2], b[0], b[1], b[2]) {
-                Ok(m) => m,
-                Err(e) => {
-                    self.robot = robot;
-                    self.heading = heading;
-                    self.step = step;
-                    return Err(e.at_step(step));
-                }
-            };
+            let mark = self.turns.mark();
+            // `predict` is all-or-nothing; a failed update undoes the step's prediction.
+            self.predict(o[0], o[1], o[2], b[0], b[1], b[2])
+                .map_err(|e| e.at_step(step))?;
             if let Err(e) = self.update_validated(&z) {
                 self.turns.rollback(mark);
                 self.robot = robot;

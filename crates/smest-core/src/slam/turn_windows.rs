@@ -189,27 +189,30 @@ impl TurnWindows {
         Ok((h, pending))
     }
 
-    /// Apply a time update computed by [`TurnWindows::advance`]; the returned mark undoes it
-    /// ([`TurnWindows::rollback`]). O(1).
-    pub(crate) fn commit(&mut self, p: PendingTurn) -> TurnMark {
-        let mark = TurnMark {
+    /// The state [`TurnWindows::rollback`] returns to (taken before a [`TurnWindows::commit`]).
+    /// O(1).
+    pub(crate) fn mark(&self) -> TurnMark {
+        TurnMark {
             next: self.next,
             len: self.ring.len(),
             slot: self.ring.get(self.next).copied(),
             sum: self.sum,
             err: self.err,
             conflicts: self.conflicts,
-        };
+        }
+    }
+
+    /// Apply a time update computed by [`TurnWindows::advance`]. O(1).
+    pub(crate) fn commit(&mut self, p: PendingTurn) {
         if self.cap > 0 {
             self.push(p.record);
         }
         self.sum = p.sum;
         self.err = p.err;
         self.conflicts += p.conflicts;
-        mark
     }
 
-    /// Undo the last [`TurnWindows::commit`] (the one that returned `m`).
+    /// Undo the one [`TurnWindows::commit`] made since `m` was taken.
     pub(crate) fn rollback(&mut self, m: TurnMark) {
         self.ring.truncate(m.len);
         if let Some(r) = m.slot {
@@ -294,7 +297,7 @@ pub(crate) struct PendingTurn {
     conflicts: usize,
 }
 
-/// What [`TurnWindows::rollback`] needs to undo one commit.
+/// What [`TurnWindows::rollback`] needs to undo one commit ([`TurnWindows::mark`]).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct TurnMark {
     next: usize,
