@@ -341,3 +341,19 @@ fn localization_fixed_point_survives_a_full_pass() {
         );
     }
 }
+
+/// `sector_contains_box` says false when its squares overflow or underflow (it decides only
+/// what it can prove): a far box in a huge sector, a box of tiny corners one of which lies
+/// at about 90 degrees from the bearing.
+#[test]
+fn sector_contains_box_refuses_out_of_range_magnitudes() {
+    // range 1e155 +- 1e154 about +x: r1^2 overflows; the box at 1e200 is far outside.
+    let huge = AnnularSector::new(1e155, 1e154, 0.0, 0.1).unwrap();
+    let far = Box2::new(Vector2::new(1e200, 0.0), Vector2::new(1.1e200, 1.0)).unwrap();
+    assert!(!sector_contains_box(&huge, &far));
+    // range 0.5 +- 0.5 (inner radius 0) about +x, half-angle 0.1: the corner (1e-170, 1e-165)
+    // is at about 90 degrees from the bearing; its square underflows.
+    let apex = AnnularSector::new(0.5, 0.5, 0.0, 0.1).unwrap();
+    let tiny = Box2::new(Vector2::new(1e-170, 1e-170), Vector2::new(1e-169, 1e-165)).unwrap();
+    assert!(!sector_contains_box(&apex, &tiny));
+}

@@ -234,8 +234,13 @@ pub fn sector_contains_box(s: &AnnularSector, d: &Box2) -> bool {
         Vector2::new(lo.x, hi.y),
     ];
     // Squares of sums of 2 products: relative error below gamma(3); margins of gamma(8).
+    // Squares that overflow or fall below TINY2 (subnormal range) decide nothing: false.
+    const TINY2: f64 = 1e-280;
     let outer2 = r1 * r1 * (1.0 - gamma(8));
-    if corners.iter().any(|q| q.x * q.x + q.y * q.y > outer2) {
+    if !outer2.is_finite() || corners.iter().any(|q| q.x * q.x + q.y * q.y > outer2) {
+        return false;
+    }
+    if r0 > 0.0 && r0 * r0 < TINY2 {
         return false;
     }
     if r0 > 0.0 {
@@ -256,9 +261,10 @@ pub fn sector_contains_box(s: &AnnularSector, d: &Box2) -> bool {
     let (su, cu) = t.sin_cos();
     let ca = a.cos() + gamma(4);
     corners.iter().all(|q| {
+        let n2 = q.x * q.x + q.y * q.y;
         let m = gamma(8) * (q.x.abs() + q.y.abs()) + f64::MIN_POSITIVE;
         let dot = cu * q.x + su * q.y - m;
-        dot >= 0.0 && dot * dot >= (q.x * q.x + q.y * q.y) * (ca * ca) * (1.0 + gamma(8))
+        n2 >= TINY2 && dot >= 0.0 && dot * dot >= n2 * (ca * ca) * (1.0 + gamma(8))
     })
 }
 
