@@ -76,8 +76,8 @@ impl ZonoWork {
     ///
     /// Leaves the projection of the result for [`Self::eliminate`]: `self.a` = a_k h_k
     /// (h_k = (hi_k - lo_k)/2; `fl(fl(d'g_k) h_k)` is within gamma_{n+3} of d'fl(g_k h_k)
-    /// times sum_i |d_i fl(g_ik h_k)|, inside the gamma_{n+r+4} margin of the bounds that use
-    /// it) and `self.row_abs` the row sums of |fl(g_k h_k)|.
+    /// times sum_i |d_i fl(g_ik h_k)|; [`Self::eliminate`] budgets it) and `self.row_abs` the
+    /// row sums of |fl(g_k h_k)|.
     fn tighten_generators(&mut self, d: &[f64], y: f64, e: f64) -> Result<()> {
         let (n, r) = (self.n, self.r);
         let (mag_a, dc, mag_c, de) = self.project(d);
@@ -147,8 +147,10 @@ impl ZonoWork {
         let (mag_a, dc, mag_c, mut de) = self.center_terms(d);
         let sum_abs_a: f64 = self.a.iter().map(|v| v.abs()).sum();
         de *= 1.0 + gamma(n + 2);
-        // The range of d'x over Z ⊕ B(0, err), widened by the rounding of dc and of sum |a_j|.
-        let data_err = gamma(n + r + 4) * (mag_c + mag_a + de);
+        // The range of d'x over Z ⊕ B(0, err), widened by the rounding of dc and of sum |a_j|:
+        // per unit of mag_a, the carried a_k (n + 3), the sum of |a_j| (r - 1), the additions
+        // of `reach` (2) and of `dc + reach` (1), i.e. gamma_{n+r+5}; gamma_{n+r+7} is taken.
+        let data_err = gamma(n + r + 7) * (mag_c + mag_a + de);
         let reach = sum_abs_a + de + data_err;
         let range = (dc - reach, dc + reach);
         let strip_err = 2.0 * UNIT_ROUNDOFF * (y.abs() + e);
