@@ -371,8 +371,9 @@ pymethods_with_getters! {
         self.apply(py, raise_on_empty, move |f| f.update(&y))
     }
 
-    /// step(u, y, raise_on_empty=True) -> bool: predict(u) then update(y) (one core call,
-    /// the interpreter released).
+    /// step(u, y, raise_on_empty=True) -> bool: predict(u) then update(y) (the interpreter
+    /// released). As the two calls: `raise_on_empty` applies to the update; an empty set
+    /// proven by the prediction always raises.
     #[pyo3(signature = (u, y, raise_on_empty=None))]
     fn step(
         &mut self,
@@ -384,7 +385,9 @@ pymethods_with_getters! {
         let raise_on_empty = flag(raise_on_empty, "raise_on_empty", true)?;
         let u = input_arg(py, u, self.inner.model().input_dim())?;
         let y = y.get("y", Some(self.inner.model().output_dim()))?;
-        self.apply(py, raise_on_empty, move |f| f.step(&u, &y))
+        let inner = &mut self.inner;
+        detached(py, || inner.predict(&u))?;
+        self.apply(py, raise_on_empty, move |f| f.update(&y))
     }
 
     /// run(U, Y) -> list of sets: step k uses U[k] (shape (K, p); None when p = 0) and Y[k]
