@@ -319,10 +319,13 @@ impl LinearSetFilter {
         let m = &self.model;
         self.set = match &mut self.set {
             StateSet::Box(b) => StateSet::Box(b.time_update(&m.a, &m.b, u, &m.w)?),
-            StateSet::Parallelotope(p) => {
-                let (q, err) = p.time_update_deferred(&m.a, &m.b, u, &m.w, m.a_inv.as_ref())?;
-                StateSet::Parallelotope(q.finish(err)?)
-            }
+            StateSet::Parallelotope(p) => StateSet::Parallelotope(p.time_update_with(
+                &m.a,
+                &m.b,
+                u,
+                &m.w,
+                m.a_inv.as_ref(),
+            )?),
             StateSet::ConstrainedZonotope(z) => {
                 let limits = CzLimits::new(z.dim(), self.order, self.constraints)?;
                 StateSet::ConstrainedZonotope(cz_filter::time_update(

@@ -462,7 +462,7 @@ impl<S: PoseSet> PoseSlam<S> {
         // one they were proven with; the robot and landmark sets only shrink meanwhile.
         let skip_inert = qk == 0 && S::SHAPE == Shape::Box;
         if skip_inert && sc.inert_heading != Some(*h) {
-            sc.inert.iter_mut().for_each(|m| *m = false);
+            sc.inert.fill(false);
             sc.inert_heading = Some(*h);
         }
         for j in 0..z.len() {

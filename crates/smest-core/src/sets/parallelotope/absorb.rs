@@ -38,25 +38,22 @@ where
     where
         DefaultAllocator: Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
     {
-        let (out, err) = self.time_update_deferred(a, b, u, w, None)?;
-        out.finish(err)
+        self.time_update_with(a, b, u, w, None)
     }
 
-    /// (2.20) without its final rounding absorption: returns `(P', E)` with the exact sum inside
-    /// P' + B(0, E) (E is the x-space bound of the image and of the Theorem 2.5 steps), for the
-    /// caller to absorb ([`Self::finish`]). The strip
-    /// form of P' is an uncertified approximation (Theorem 2.5 bounds the residual of every
-    /// coordinate it takes from it; any later absorption certifies it first): with `a_inv`,
-    /// any approximate inverse of A, it is the carried form times A^-1 (T'^-1 = T^-1 A^-1, one
-    /// product) instead of a fresh inversion of A T. Cost O(n^2 (n + q)).
-    pub(crate) fn time_update_deferred<P: Dim, Q: Dim>(
+    /// [`Self::time_update`] with `a_inv`, any approximate inverse of A: the strip form of the
+    /// image is then the carried form times A^-1 (T'^-1 = T^-1 A^-1, one product) instead of
+    /// a fresh inversion of A T. That form is an uncertified approximation until the final
+    /// rounding absorption certifies it (Theorem 2.5 bounds the residual of every coordinate
+    /// it takes from it). Always contains the exact sum. Cost O(n^2 (n + q)).
+    pub(crate) fn time_update_with<P: Dim, Q: Dim>(
         &self,
         a: &OMatrix<f64, D, D>,
         b: &OMatrix<f64, D, P>,
         u: &OVector<f64, P>,
         w: &OMatrix<f64, D, Q>,
         a_inv: Option<&OMatrix<f64, D, D>>,
-    ) -> Result<(Self, OVector<f64, D>)>
+    ) -> Result<Self>
     where
         DefaultAllocator: Allocator<D, P> + Allocator<P> + Allocator<D, Q>,
     {
@@ -99,7 +96,7 @@ where
                 out.absorb_column_slice(col, e);
             }
         }
-        Ok((out, err))
+        out.finish(err)
     }
 
     /// Theorem 2.5 for one segment: the minimum-volume parallelotope, among those built from
@@ -465,7 +462,7 @@ where
             }
         };
         // A carried form that has drifted (the filter no longer re-inverts at every time
-        // update, see `time_update_deferred`) is used once more, certified, then replaced by a
+        // update, see `time_update_with`) is used once more, certified, then replaced by a
         // fresh inverse of the result (certified in its turn before any later use).
         let drifted = cert.residual() > STRIP_FORM_REFRESH;
         self.absorb_with(&cert, err)?;

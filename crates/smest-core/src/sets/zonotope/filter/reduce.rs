@@ -267,10 +267,7 @@ impl ZonoWork {
         let (strips, mut cert) = if free > keep && pivots >= FRAME_WELL_CONDITIONED {
             (approximate_inverse(&t), None)
         } else {
-            match invert_certified(&t) {
-                Some((inv, c)) => (Some(inv), Some(c)),
-                None => (None, None),
-            }
+            invert_certified(&t).unzip()
         };
         let mut p = Parallelotope {
             center: DVector::zeros(n),
